@@ -1,0 +1,69 @@
+"""Command line: `python -m derive robots/puma560.yaml [...] --out generated` (also `dhgen`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from derive.catalogue import kinematic_functions
+from derive.emit import Derived, manifest_entry, render, write_outputs
+from derive.errors import RobotFileError
+from derive.ir import OP_KINDS
+from derive.robot import load_robot
+
+
+def display_path(path: Path) -> str:
+    """The source path as written in generated headers: relative to the working directory
+    when inside it (so output does not depend on where the repository lives)."""
+    try:
+        return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
+    except ValueError:
+        return path.name
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="dhgen", description="Generate C, CasADi and numpy models of serial DH robots."
+    )
+    parser.add_argument("robots", nargs="+", type=Path, help="robot description files (YAML)")
+    parser.add_argument("--out", type=Path, default=Path("generated"), help="output folder")
+    parser.add_argument("--quiet", action="store_true", help="do not print the op-count table")
+    args = parser.parse_args(argv)
+    files: dict[str, str] = {}
+    manifest = {}
+    report = []
+    try:
+        robots = [(path, load_robot(path)) for path in args.robots]
+    except RobotFileError as exc:
+        print(f"dhgen: error: {exc}", file=sys.stderr)
+        return 2
+    names = [robot.name for _, robot in robots]
+    for name in {n for n in names if names.count(n) > 1}:
+        print(f"dhgen: error: two robot files define name {name!r}", file=sys.stderr)
+        return 2
+    for path, robot in robots:
+        start = time.perf_counter()
+        derived = Derived(robot, display_path(path), tuple(kinematic_functions(robot)))
+        files.update(render(derived))
+        manifest[robot.name] = manifest_entry(derived, robot.source_sha256)
+        report.append((derived, time.perf_counter() - start))
+    write_outputs(args.out, files, manifest)
+    if not args.quiet:
+        for derived, seconds in report:
+            print(format_table(derived, seconds))
+    return 0
+
+
+def format_table(derived: Derived, seconds: float) -> str:
+    """One row per function: op counts by kind, temporaries, and the baseline where known."""
+    header = f"{'function':<20}" + "".join(f"{k:>6}" for k in (*OP_KINDS, "total")) + "  temps"
+    lines = [f"{derived.robot.name} ({derived.source}): generated in {seconds:.2f} s", header]
+    for f in derived.functions:
+        row = f"{f.spec.name:<20}" + "".join(f"{f.ops[k]:>6}" for k in (*OP_KINDS, "total"))
+        row += f"  {f.n_temps:>5}"
+        if f.spec.baseline_ops is not None:
+            row += f"  (plain chain product + CSE: {f.spec.baseline_ops['total']})"
+        lines.append(row)
+    return "\n".join(lines) + "\n"

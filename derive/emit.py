@@ -1,0 +1,208 @@
+"""Emission: every target's files rendered from templates/ by one render function, then
+written atomically together with generated/manifest.json."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import jinja2
+import numpy as np
+
+from derive import __version__
+from derive.ir import OP_KINDS
+from derive.optimize import OptimizedFunction
+from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter, Printer
+from derive.robot import Robot
+from derive.spec import size
+from derive.status import STATUS_CODES, TOLERANCES
+
+TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
+
+
+@dataclass(frozen=True)
+class Target:
+    """A target language: its printer and the (template, output path) pairs it renders."""
+
+    name: str
+    printer: Callable[[Robot], Printer]
+    files: tuple[tuple[str, str], ...]
+
+
+TARGETS: tuple[Target, ...] = (
+    Target(
+        "c",
+        lambda robot: CPrinter(robot.prefix),
+        (
+            ("c/robot.h.jinja", "c/{name}.h"),
+            ("c/robot.c.jinja", "c/{name}.c"),
+            ("c/CMakeLists.txt.jinja", "c/CMakeLists.txt"),
+        ),
+    ),
+    Target(
+        "casadi",
+        lambda robot: CasadiPrinter(),
+        (("python/robot_casadi.py.jinja", "python/{name}_casadi.py"),),
+    ),
+    Target(
+        "numpy",
+        lambda robot: NumpyPrinter(),
+        (("python/robot_numpy.py.jinja", "python/{name}_numpy.py"),),
+    ),
+)
+
+
+@dataclass(frozen=True)
+class Derived:
+    """A robot and its optimised functions: everything the templates need."""
+
+    robot: Robot
+    source: str
+    functions: tuple[OptimizedFunction, ...]
+
+
+def _environment() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATES),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+
+
+def render(derived: Derived) -> dict[str, str]:
+    """All files of one robot for every target, as {relative path: text}."""
+    env = _environment()
+    files: dict[str, str] = {}
+    for target in TARGETS:
+        printer = target.printer(derived.robot)
+        context = _context(derived, printer)
+        for template, output in target.files:
+            files[output.format(name=derived.robot.name)] = env.get_template(template).render(
+                **context
+            )
+    return files
+
+
+def _context(derived: Derived, printer: Printer) -> dict[str, Any]:
+    robot = derived.robot
+    used_status = {"OK"} | {g.status for f in derived.functions for g in f.spec.guards}
+    used_tols = {g.tolerance for f in derived.functions for g in f.spec.guards}
+    return {
+        "version": __version__,
+        "source": derived.source,
+        "robot": robot,
+        "name": robot.name,
+        "P": robot.prefix,
+        "nq": robot.n,
+        "status_codes": [(k, v, doc) for k, (v, doc) in STATUS_CODES.items() if k in used_status],
+        "tolerances": [(k, *TOLERANCES[k]) for k in sorted(used_tols)],
+        "functions": [_function_context(f, printer) for f in derived.functions],
+    }
+
+
+def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str, Any]:
+    spec = function.spec
+    outputs = []
+    for out, nodes in function.outputs:
+        entries = [
+            (index, tuple(int(i) for i in np.unravel_index(index, out.shape)), printer.print(node))
+            for index, node in enumerate(nodes)
+        ]
+        outputs.append(
+            {"name": out.name, "shape": out.shape, "size": size(out.shape), "doc": out.doc,
+             "entries": entries}
+        )
+    return {
+        "name": spec.name,
+        "summary": spec.summary,
+        "details": spec.details,
+        "inputs": [
+            {"name": a.name, "shape": a.shape, "size": size(a.shape), "doc": a.doc,
+             "used": a.name in function.used_inputs}
+            for a in spec.inputs
+        ],
+        "outputs": outputs,
+        "guard_temps": [(a.name, printer.print(a.node)) for a in function.guard_temps],
+        "guards": [
+            {"expr": printer.print(node), "status": g.status, "tolerance": g.tolerance,
+             "meaning": g.meaning}
+            for node, g in function.guards
+        ],
+        "temps": [(a.name, printer.print(a.node)) for a in function.temps],
+        "ops": function.ops,
+        "n_temps": function.n_temps,
+        "returns_status": spec.returns_status,
+    }
+
+
+def manifest_entry(derived: Derived, source_bytes_sha256: str) -> dict[str, Any]:
+    """The manifest record of one robot: source, version and per-function signature and ops."""
+    functions = {}
+    for f in derived.functions:
+        spec = f.spec
+        entry: dict[str, Any] = {
+            "ops": {k: f.ops[k] for k in (*OP_KINDS, "total")},
+            "temporaries": f.n_temps,
+            "inputs": [{"name": a.name, "shape": list(a.shape)} for a in spec.inputs],
+            "outputs": [{"name": o.name, "shape": list(o.shape)} for o in spec.outputs],
+            "returns_status": spec.returns_status,
+        }
+        if spec.baseline_ops is not None:
+            entry["baseline_plain_chain_ops"] = spec.baseline_ops
+        functions[spec.name] = entry
+    robot = derived.robot
+    return {
+        "source": derived.source,
+        "sha256": source_bytes_sha256,
+        "dhgen_version": __version__,
+        "nq": robot.n,
+        "convention": robot.convention,
+        "status_codes": {k: v for k, (v, _) in STATUS_CODES.items()},
+        "functions": functions,
+    }
+
+
+def write_outputs(out_dir: Path, files: dict[str, str], manifest_update: dict[str, Any]) -> None:
+    """Write `files` and merge `manifest_update` into out_dir/manifest.json, all or nothing:
+    the new tree is assembled in a staging folder next to out_dir, then swapped in."""
+    out_dir = out_dir.resolve()
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.staging-", dir=out_dir.parent))
+    try:
+        tree = staging / "tree"
+        if out_dir.exists():
+            shutil.copytree(out_dir, tree, symlinks=True)
+        else:
+            tree.mkdir()
+        manifest = _read_manifest(tree / "manifest.json")
+        manifest.update(manifest_update)
+        files = {**files, "manifest.json": json.dumps(manifest, indent=2, sort_keys=True) + "\n"}
+        for relative, text in files.items():
+            path = tree / relative
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text, encoding="utf-8")
+        old = staging / "old"
+        if out_dir.exists():
+            os.replace(out_dir, old)
+        os.replace(tree, out_dir)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _read_manifest(path: Path) -> dict[str, Any]:
+    if not path.exists():
+        return {}
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}

@@ -1,0 +1,170 @@
+"""A tiny expression IR between sympy and the printers, so every target prints the same tree
+and the op counter counts exactly what is printed (a negation counts as an add)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import sympy as sp
+
+
+@dataclass(frozen=True)
+class Num:
+    """A literal (non-negative; negative literals only as a whole-expression constant)."""
+
+    value: float
+
+
+@dataclass(frozen=True)
+class Ref:
+    """A temporary (`index` None) or an entry of an input array."""
+
+    name: str
+    index: int | None = None
+
+
+@dataclass(frozen=True)
+class Neg:
+    arg: Node
+
+
+@dataclass(frozen=True)
+class Sum:
+    """Terms with signs: +1 added, -1 subtracted; a leading -1 is a negation."""
+
+    terms: tuple[tuple[int, Node], ...]
+
+
+@dataclass(frozen=True)
+class Prod:
+    factors: tuple[Node, ...]
+
+
+@dataclass(frozen=True)
+class Div:
+    num: Node
+    den: Node
+
+
+@dataclass(frozen=True)
+class Call:
+    """A libm function: sin, cos, atan2, sqrt, fabs."""
+
+    fn: str
+    args: tuple[Node, ...]
+
+
+Node = Num | Ref | Neg | Sum | Prod | Div | Call
+
+OP_KINDS = ("mul", "add", "div", "trig", "sqrt")
+_TRIG = {"sin", "cos", "atan2"}
+_SYMPY_CALLS = {sp.sin: "sin", sp.cos: "cos", sp.atan2: "atan2", sp.Abs: "fabs"}
+
+
+def count_ops(node: Node, counts: dict[str, int]) -> None:
+    """Add the operations of `node` (as printed) to `counts`."""
+    match node:
+        case Num() | Ref():
+            pass
+        case Neg(arg):
+            counts["add"] += 1
+            count_ops(arg, counts)
+        case Sum(terms):
+            counts["add"] += len(terms) - 1 + (1 if terms[0][0] < 0 else 0)
+            for _, term in terms:
+                count_ops(term, counts)
+        case Prod(factors):
+            counts["mul"] += len(factors) - 1
+            for factor in factors:
+                count_ops(factor, counts)
+        case Div(num, den):
+            counts["div"] += 1
+            count_ops(num, counts)
+            count_ops(den, counts)
+        case Call(fn, args):
+            if fn in _TRIG:
+                counts["trig"] += 1
+            elif fn == "sqrt":
+                counts["sqrt"] += 1
+            for arg in args:
+                count_ops(arg, counts)
+
+
+def lower(expr: sp.Expr, refs: Mapping[sp.Symbol, Ref]) -> Node:
+    """Translate a sympy expression (after CSE) into the IR; `refs` names every free symbol."""
+    if expr.is_Symbol:
+        return refs[expr]
+    if expr.is_Number or expr.is_NumberSymbol:
+        return Num(float(expr))
+    if expr.is_Add:
+        return _lower_add(expr, refs)
+    if expr.is_Mul:
+        coeff, rest = expr.as_coeff_Mul()
+        if coeff < 0:
+            return Neg(_lower_product(-coeff, rest, refs))
+        return _lower_product(coeff, rest, refs)
+    if expr.is_Pow:
+        return _lower_product(sp.Integer(1), expr, refs)
+    if expr.func in _SYMPY_CALLS:
+        return Call(_SYMPY_CALLS[expr.func], tuple(lower(a, refs) for a in expr.args))
+    raise ValueError(f"cannot lower {type(expr).__name__}: {expr}")
+
+
+def _lower_add(expr: sp.Expr, refs: Mapping[sp.Symbol, Ref]) -> Node:
+    """A sum with positive terms first; terms sharing a numeric factor are grouped, so
+    0.4318*a + 0.4318*b prints as 0.4318 * (a + b) (sympy distributes numbers over sums)."""
+    groups: dict[sp.Expr, list[tuple[int, sp.Expr]]] = {}
+    for term in expr.args:
+        coeff, rest = term.as_coeff_Mul()
+        sign = -1 if coeff < 0 else 1
+        groups.setdefault(abs(coeff), []).append((sign, rest))
+    terms: list[tuple[int, Node]] = []
+    for coeff, members in groups.items():
+        if coeff == 1 or len(members) == 1:
+            terms += [(sign, _lower_product(coeff, rest, refs)) for sign, rest in members]
+            continue
+        inner = _signed_sum([(sign, lower(rest, refs)) for sign, rest in members])
+        if inner.terms[0][0] < 0:
+            inner = Sum(tuple((-sign, node) for sign, node in inner.terms))
+            terms.append((-1, Prod((Num(float(coeff)), inner))))
+        else:
+            terms.append((1, Prod((Num(float(coeff)), inner))))
+    return _signed_sum(terms)
+
+
+def _signed_sum(terms: list[tuple[int, Node]]) -> Sum:
+    """A Sum with its positive terms first, so a negation is printed only when needed."""
+    return Sum(tuple([t for t in terms if t[0] > 0] + [t for t in terms if t[0] < 0]))
+
+
+def _lower_product(coeff: sp.Expr, expr: sp.Expr, refs: Mapping[sp.Symbol, Ref]) -> Node:
+    numerator: list[Node] = [] if coeff == 1 else [Num(float(coeff))]
+    denominator: list[Node] = []
+    for factor in sp.Mul.make_args(expr):
+        if factor == 1:
+            continue
+        if factor.is_Pow and factor.exp.is_Rational:
+            base, exp = factor.base, factor.exp
+            target = denominator if exp < 0 else numerator
+            target.extend(_lower_power(base, abs(exp), refs))
+        else:
+            numerator.append(lower(factor, refs))
+    num: Node = _product(numerator) if numerator else Num(1.0)
+    return Div(num, _product(denominator)) if denominator else num
+
+
+def _lower_power(base: sp.Expr, exp: sp.Rational, refs: Mapping[sp.Symbol, Ref]) -> list[Node]:
+    """x**n as n factors (x*x*...), x**(1/2) as sqrt(x), x**(n/2) as sqrt(x)*x*..."""
+    whole, half = divmod(exp, 1)
+    if half not in (0, sp.Rational(1, 2)):
+        raise ValueError(f"unsupported exponent {exp}")
+    lowered = lower(base, refs)
+    factors = [lowered] * int(whole)
+    if half:
+        factors.append(Call("sqrt", (lowered,)))
+    return factors
+
+
+def _product(factors: list[Node]) -> Node:
+    return factors[0] if len(factors) == 1 else Prod(tuple(factors))

@@ -1,0 +1,103 @@
+"""Printers: one per target, each turning IR nodes into source text; nothing else."""
+
+from __future__ import annotations
+
+from derive.ir import Call, Div, Neg, Node, Num, Prod, Ref, Sum
+
+
+class Printer:
+    """Infix printing shared by C and Python: the same tree, the same parenthesisation, so
+    that every target evaluates the expressions in the same order."""
+
+    def literal(self, value: float) -> str:
+        raise NotImplementedError
+
+    def input_ref(self, name: str, index: int) -> str:
+        raise NotImplementedError
+
+    def call(self, fn: str) -> str:
+        raise NotImplementedError
+
+    def print(self, node: Node) -> str:
+        match node:
+            case Num(value):
+                text = self.literal(abs(value))
+                return f"(-{text})" if value < 0 else text
+            case Ref(name, None):
+                return name
+            case Ref(name, index):
+                assert index is not None
+                return self.input_ref(name, index)
+            case Call(fn, args):
+                return f"{self.call(fn)}({', '.join(self.print(a) for a in args)})"
+            case Neg(arg):
+                return "-" + self._wrap(arg, _is_atom(arg) or isinstance(arg, Prod | Div))
+            case Prod(factors):
+                return " * ".join(self._wrap(f, _is_atom(f)) for f in factors)
+            case Div(num, den):
+                left = self._wrap(num, _is_atom(num) or isinstance(num, Prod))
+                return f"{left} / {self._wrap(den, _is_atom(den))}"
+            case Sum(terms):
+                sign, first = terms[0]
+                parts = [("-" if sign < 0 else "") + self._wrap(first, not isinstance(first, Sum))]
+                for sign, term in terms[1:]:
+                    simple = not isinstance(term, Sum | Neg)
+                    parts.append(("- " if sign < 0 else "+ ") + self._wrap(term, simple))
+                return " ".join(parts)
+        raise TypeError(f"unknown node {node!r}")
+
+    def _wrap(self, node: Node, bare: bool) -> str:
+        text = self.print(node)
+        return text if bare else f"({text})"
+
+
+def _is_atom(node: Node) -> bool:
+    return isinstance(node, Ref | Call) or (isinstance(node, Num) and node.value >= 0)
+
+
+class CPrinter(Printer):
+    """C99 with the robot's precision macros: PREFIX_K(1.5) literals, PREFIX_SIN(x) calls."""
+
+    def __init__(self, prefix: str) -> None:
+        self.prefix = prefix
+
+    def literal(self, value: float) -> str:
+        return f"{self.prefix}_K({python_float(value)})"
+
+    def input_ref(self, name: str, index: int) -> str:
+        return f"{name}[{index}]"
+
+    def call(self, fn: str) -> str:
+        return f"{self.prefix}_{fn.upper()}"
+
+
+class CasadiPrinter(Printer):
+    """CasADi SX expressions: inputs are SX column vectors, calls go to the casadi module."""
+
+    def literal(self, value: float) -> str:
+        return python_float(value)
+
+    def input_ref(self, name: str, index: int) -> str:
+        return f"{name}[{index}]"
+
+    def call(self, fn: str) -> str:
+        return {"fabs": "ca.fabs"}.get(fn, f"ca.{fn}")
+
+
+class NumpyPrinter(Printer):
+    """numpy, vectorised: inputs have the batch in the leading axes, entries in the last."""
+
+    def literal(self, value: float) -> str:
+        return python_float(value)
+
+    def input_ref(self, name: str, index: int) -> str:
+        return f"{name}[..., {index}]"
+
+    def call(self, fn: str) -> str:
+        return {"atan2": "np.arctan2", "fabs": "np.abs"}.get(fn, f"np.{fn}")
+
+
+def python_float(value: float) -> str:
+    """Shortest repr that round-trips the double (repr precision), always with a dot or e."""
+    text = repr(float(value))
+    return text if any(ch in text for ch in ".en") else text + ".0"

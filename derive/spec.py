@@ -1,0 +1,70 @@
+"""Function specifications: what a generated function computes, as data (no text)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+
+@dataclass(frozen=True)
+class Arg:
+    """An input array: its name, shape and one sympy symbol per entry (row-major)."""
+
+    name: str
+    shape: tuple[int, ...]
+    symbols: tuple[sp.Symbol, ...]
+    doc: str
+
+
+@dataclass(frozen=True)
+class Output:
+    """An output array: its name, shape and one expression per entry (row-major)."""
+
+    name: str
+    shape: tuple[int, ...]
+    exprs: tuple[sp.Expr, ...]
+    doc: str
+
+
+@dataclass(frozen=True)
+class Guard:
+    """A precondition: the function fails with `status` when `expr` < the tolerance macro.
+
+    The outputs are then set to zero; `expr` must be non-negative by construction.
+    """
+
+    expr: sp.Expr
+    status: str
+    tolerance: str
+    meaning: str
+
+
+@dataclass(frozen=True)
+class FunctionSpec:
+    """A generated function: name (without robot prefix), documentation, inputs, outputs."""
+
+    name: str
+    summary: str
+    details: tuple[str, ...]
+    inputs: tuple[Arg, ...]
+    outputs: tuple[Output, ...]
+    guards: tuple[Guard, ...] = field(default=())
+    baseline_ops: dict[str, int] | None = None
+
+    @property
+    def returns_status(self) -> bool:
+        return bool(self.guards)
+
+
+def size(shape: tuple[int, ...]) -> int:
+    """Number of entries of an array of this shape."""
+    total = 1
+    for extent in shape:
+        total *= extent
+    return total
+
+
+def matrix_symbols(name: str, count: int) -> tuple[sp.Symbol, ...]:
+    """Real symbols name_0 .. name_{count-1} for the entries of an input array."""
+    return tuple(sp.Symbol(f"{name}_{i}", real=True) for i in range(count))

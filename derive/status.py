@@ -1,0 +1,13 @@
+"""Status codes shared by every generated target (stable numbers: users rely on them)."""
+
+from __future__ import annotations
+
+STATUS_CODES: dict[str, tuple[int, str]] = {
+    "OK": (0, "success"),
+    "E_SINGULAR": (-1, "the configuration is singular (a determinant or norm below tolerance)"),
+}
+
+TOLERANCES: dict[str, tuple[str, str, str]] = {
+    # name: (double value, float value, meaning)
+    "SINGULAR_TOL": ("1e-12", "1e-6", "threshold below which a squared norm counts as zero"),
+}
