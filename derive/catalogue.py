@@ -12,7 +12,6 @@ from derive.robot import Robot
 from derive.spec import Arg, FunctionSpec, Guard, Output, matrix_symbols
 
 
-
 def joint_input(robot: Robot) -> Arg:
     """The joint vector q (rad for revolute joints, m for prismatic ones)."""
     return Arg("q", (robot.n,), matrix_symbols("q", robot.n), "joint positions (rad or m)")
@@ -123,9 +122,8 @@ def kinematic_functions(robot: Robot) -> list[OptimizedFunction]:
         T: tuple[sp.Expr, ...] = ()
         Tinv: tuple[sp.Expr, ...] = ()
         for i in range(n):
-            R, p = kin.link_transform(robot, q.symbols, i)
-            T += flat(kin.homogeneous(R, p))
-            Tinv += flat(kin.inverse_homogeneous(R, p))
+            T += flat(kin.homogeneous(*kin.link_transform(robot, q.symbols, i)))
+            Tinv += flat(kin.homogeneous(*kin.link_transform_inverse(robot, q.symbols, i)))
         return FunctionSpec(
             "link_transforms",
             "the elementary DH transforms T(i-1,i) and their inverses",
@@ -192,7 +190,11 @@ def _plain_chain(robot: Robot, q: Sequence[sp.Symbol]) -> _PlainChain:
 def _baseline_ops(q: Arg) -> Callable[[str, tuple[tuple[sp.Expr, ...], ...]], dict[str, int]]:
     def ops_of(name: str, outputs: tuple[tuple[sp.Expr, ...], ...]) -> dict[str, int]:
         spec = FunctionSpec(
-            name, "", (), (q,), tuple(Output(f"o{i}", (len(o),), o, "") for i, o in enumerate(outputs))
+            name,
+            "",
+            (),
+            (q,),
+            tuple(Output(f"o{i}", (len(o),), o, "") for i, o in enumerate(outputs)),
         )
         return optimize(spec).ops
 

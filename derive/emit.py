@@ -118,23 +118,37 @@ def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str
             for index, node in enumerate(nodes)
         ]
         outputs.append(
-            {"name": out.name, "shape": out.shape, "size": size(out.shape), "doc": out.doc,
-             "entries": entries}
+            {
+                "name": out.name,
+                "shape": out.shape,
+                "size": size(out.shape),
+                "doc": out.doc,
+                "entries": entries,
+            }
         )
     return {
         "name": spec.name,
         "summary": spec.summary,
         "details": spec.details,
         "inputs": [
-            {"name": a.name, "shape": a.shape, "size": size(a.shape), "doc": a.doc,
-             "used": a.name in function.used_inputs}
+            {
+                "name": a.name,
+                "shape": a.shape,
+                "size": size(a.shape),
+                "doc": a.doc,
+                "used": a.name in function.used_inputs,
+            }
             for a in spec.inputs
         ],
         "outputs": outputs,
         "guard_temps": [(a.name, printer.print(a.node)) for a in function.guard_temps],
         "guards": [
-            {"expr": printer.print(node), "status": g.status, "tolerance": g.tolerance,
-             "meaning": g.meaning}
+            {
+                "expr": printer.print(node),
+                "status": g.status,
+                "tolerance": g.tolerance,
+                "meaning": g.meaning,
+            }
             for node, g in function.guards
         ],
         "temps": [(a.name, printer.print(a.node)) for a in function.temps],

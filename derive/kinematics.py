@@ -11,10 +11,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import sympy as sp
+from sympy import Matrix
 
 from derive.robot import Placement, Robot
-
-Matrix = sp.Matrix
 
 
 @dataclass(frozen=True)
@@ -52,11 +51,15 @@ def link_ops(robot: Robot, q: Sequence[sp.Symbol]) -> list[list[ElementaryOp]]:
     result = []
     for i, link in enumerate(robot.links):
         revolute = link.joint == "revolute"
-        theta = ElementaryOp("rz", q[i] + link.theta if revolute else link.theta, i if revolute else None)
+        theta = ElementaryOp(
+            "rz", q[i] + link.theta if revolute else link.theta, i if revolute else None
+        )
         d = ElementaryOp("tz", link.d if revolute else q[i] + link.d, None if revolute else i)
         a = ElementaryOp("tx", link.a)
         alpha = ElementaryOp("rx", link.alpha)
-        result.append([theta, d, a, alpha] if robot.convention == "standard" else [alpha, a, theta, d])
+        result.append(
+            [theta, d, a, alpha] if robot.convention == "standard" else [alpha, a, theta, d]
+        )
     return result
 
 
@@ -156,24 +159,28 @@ def homogeneous(R: Matrix, p: Matrix) -> Matrix:
     return Matrix.vstack(Matrix.hstack(R, p), Matrix([[0, 0, 0, 1]]))
 
 
-def inverse_homogeneous(R: Matrix, p: Matrix) -> Matrix:
-    """[R p; 0 1]^-1 = [R^T -R^T p; 0 1]."""
-    return homogeneous(R.T, -(R.T * p))
-
-
 def link_transform(robot: Robot, q: Sequence[sp.Symbol], i: int) -> tuple[Matrix, Matrix]:
     """R and p of the elementary transform T(i-1,i)."""
+    return _product(link_ops(robot, q)[i])
+
+
+def link_transform_inverse(robot: Robot, q: Sequence[sp.Symbol], i: int) -> tuple[Matrix, Matrix]:
+    """R and p of T(i-1,i)^-1 as the product of the inverted factors in reverse order, so
+    no cos^2 + sin^2 appears (R^T p would leave it unsimplified)."""
+    ops = link_ops(robot, q)[i]
+    return _product([ElementaryOp(op.kind, -op.value, op.joint) for op in reversed(ops)])
+
+
+def _product(ops: Sequence[ElementaryOp]) -> tuple[Matrix, Matrix]:
     walker = _ForwardWalker(merge_parallel=False)
-    for op in link_ops(robot, q)[i]:
+    for op in ops:
         walker.apply(op)
     return walker.R, walker.p
 
 
 def cross(a: Matrix, b: Matrix) -> Matrix:
     """Cross product of two 3-vectors, written out so exact zeros drop out."""
-    return Matrix(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
+    return Matrix([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def jacobian_world(chain: Chain) -> Matrix:
@@ -258,5 +265,12 @@ def analytic_jacobian(R: Matrix, J: Matrix) -> Matrix:
         roll_rate.append(u / n2)
         pitch_rate.append((R[0, 0] * wy - R[1, 0] * wx) / cp)
         yaw_rate.append(wz - R[2, 0] * u / n2)
-    rows = [J[0, :], J[1, :], J[2, :], Matrix([roll_rate]), Matrix([pitch_rate]), Matrix([yaw_rate])]
+    rows = [
+        J[0, :],
+        J[1, :],
+        J[2, :],
+        Matrix([roll_rate]),
+        Matrix([pitch_rate]),
+        Matrix([yaw_rate]),
+    ]
     return Matrix.vstack(*rows)

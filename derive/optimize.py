@@ -50,8 +50,16 @@ def optimize(spec: FunctionSpec) -> OptimizedFunction:
     n_guards = len(spec.guards)
     needed = _closure(reduced[:n_guards], temps)
     lowered = [(names[sym], lower(expr, refs)) for sym, expr in temps]
-    guard_temps = tuple(Assignment(n, node) for (sym, _), (n, node) in zip(temps, lowered, strict=True) if sym in needed)
-    body_temps = tuple(Assignment(n, node) for (sym, _), (n, node) in zip(temps, lowered, strict=True) if sym not in needed)
+    guard_temps = tuple(
+        Assignment(n, node)
+        for (sym, _), (n, node) in zip(temps, lowered, strict=True)
+        if sym in needed
+    )
+    body_temps = tuple(
+        Assignment(n, node)
+        for (sym, _), (n, node) in zip(temps, lowered, strict=True)
+        if sym not in needed
+    )
     nodes = [lower(e, refs) for e in reduced]
     guards = tuple(zip(nodes[:n_guards], spec.guards, strict=True))
     outputs = []

@@ -25,9 +25,7 @@ JointType = Literal["revolute", "prismatic"]
 
 _C_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]{0,31}$")
 _C_KEYWORDS = frozenset(
-    "auto break case char const continue default do double else enum extern float for goto if "
-    "inline int long register restrict return short signed sizeof static struct switch typedef "
-    "union unsigned void volatile while _Bool _Complex _Imaginary".split()
+    ["auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else", "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long", "register", "restrict", "return", "short", "signed", "sizeof", "static", "struct", "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "_Bool", "_Complex", "_Imaginary"]
 )
 _TOP_KEYS = {
     "name": True,
@@ -68,7 +66,7 @@ class Placement:
         return all(v == 0 for v in self.xyz + self.rpy)
 
 
-IDENTITY = Placement((sp.Integer(0),) * 3, (sp.Integer(0),) * 3)  # type: ignore[arg-type]
+IDENTITY = Placement((sp.Integer(0),) * 3, (sp.Integer(0),) * 3)
 
 
 @dataclass(frozen=True)
@@ -130,7 +128,7 @@ def _construct_unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode) 
 
 _UniqueKeyLoader.add_constructor(
     yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
-    _construct_unique_mapping,  # type: ignore[arg-type]
+    _construct_unique_mapping,
 )
 
 
@@ -145,7 +143,7 @@ def load_robot(path: str | Path) -> Robot:
         raise RobotFileError(path_text, "(file)", f"at most {MAX_FILE_BYTES} bytes", len(raw))
     try:
         text = raw.decode("utf-8")
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
     except UnicodeDecodeError:
         raise RobotFileError(path_text, "(file)", "UTF-8 text") from None
     except yaml.YAMLError as exc:
@@ -180,7 +178,7 @@ def parse_robot(data: object, path: str, sha256: str = "") -> Robot:
     return Robot(
         name=name,
         convention=convention,
-        gravity=fields.vector(top["gravity"], "gravity", 3, "length"),  # type: ignore[arg-type]
+        gravity=fields.vector(top["gravity"], "gravity", 3, "length"),
         links=links,
         base=fields.placement(top.get("base"), "base"),
         tool=fields.placement(top.get("tool"), "tool"),
@@ -252,7 +250,7 @@ class _Fields:
         zero = [0, 0, 0]
         xyz = self.vector(data.get("xyz", zero), f"{field}.xyz", 3, "length")
         rpy = self.vector(data.get("rpy", zero), f"{field}.rpy", 3, "angle")
-        return Placement(xyz, rpy)  # type: ignore[arg-type]
+        return Placement(xyz, rpy)
 
     def link(self, value: object, field: str) -> Link:
         data = self.mapping(value, field, _LINK_KEYS)
@@ -273,8 +271,8 @@ class _Fields:
             theta=self.scalar(data["theta"], f"{field}.theta", "angle"),
             limits=(limits[0], limits[1]),
             mass=self.nonnegative(data["mass"], f"{field}.mass"),
-            com=self.vector(data["com"], f"{field}.com", 3, "length"),  # type: ignore[arg-type]
-            inertia=inertia,  # type: ignore[arg-type]
+            com=self.vector(data["com"], f"{field}.com", 3, "length"),
+            inertia=inertia,
             motor_inertia=self.nonnegative(data["motor_inertia"], f"{field}.motor_inertia"),
             viscous=self.nonnegative(data.get("viscous", 0), f"{field}.viscous"),
             coulomb=self.nonnegative(data.get("coulomb", 0), f"{field}.coulomb"),

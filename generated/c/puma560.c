@@ -74,7 +74,7 @@ void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
     T[15] = PUMA560_K(1.0);
 }
 
-/* the elementary DH transforms T(i-1,i) and their inverses. Cost: 10 mul, 10 add, 0 div, 12 trig, 0 sqrt (32 total), 18 temporaries. */
+/* the elementary DH transforms T(i-1,i) and their inverses. Cost: 4 mul, 6 add, 0 div, 12 trig, 0 sqrt (22 total), 18 temporaries. */
 void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 96], puma560_real Tinv[PUMA560_RESTRICT 96])
 {
     const puma560_real x0 = PUMA560_COS(q[0]);
@@ -210,7 +210,7 @@ void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RES
     Tinv[16] = x3;
     Tinv[17] = x4;
     Tinv[18] = PUMA560_K(0.0);
-    Tinv[19] = -PUMA560_K(0.4318) * (x3 * x3 + x4 * x4);
+    Tinv[19] = (-PUMA560_K(0.4318));
     Tinv[20] = x5;
     Tinv[21] = x3;
     Tinv[22] = PUMA560_K(0.0);
@@ -226,7 +226,7 @@ void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RES
     Tinv[32] = x6;
     Tinv[33] = x7;
     Tinv[34] = PUMA560_K(0.0);
-    Tinv[35] = -PUMA560_K(0.0203) * (x6 * x6 + x7 * x7);
+    Tinv[35] = (-PUMA560_K(0.0203));
     Tinv[36] = PUMA560_K(0.0);
     Tinv[37] = PUMA560_K(0.0);
     Tinv[38] = (-PUMA560_K(1.0));

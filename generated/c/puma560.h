@@ -64,7 +64,7 @@ void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16]);
  * In:  q[6] joint positions (rad or m)
  * Out: T[96] 6 4x4 row-major transforms
  * Out: Tinv[96] 6 4x4 row-major inverses
- * Cost: 10 mul, 10 add, 0 div, 12 trig, 0 sqrt (32 total), 18 temporaries.
+ * Cost: 4 mul, 6 add, 0 div, 12 trig, 0 sqrt (22 total), 18 temporaries.
  */
 void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 96], puma560_real Tinv[PUMA560_RESTRICT 96]);
 

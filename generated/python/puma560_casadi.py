@@ -80,7 +80,7 @@ fk = _fk()
 
 
 def _link_transforms() -> ca.Function:
-    """The elementary dh transforms t(i-1,i) and their inverses. 32 operations."""
+    """The elementary dh transforms t(i-1,i) and their inverses. 22 operations."""
     q = ca.SX.sym("q", 6)
     x0 = ca.cos(q[0])
     x1 = ca.sin(q[0])
@@ -217,7 +217,7 @@ def _link_transforms() -> ca.Function:
     Tinv[4, 0] = x3
     Tinv[4, 1] = x4
     Tinv[4, 2] = 0.0
-    Tinv[4, 3] = -0.4318 * (x3 * x3 + x4 * x4)
+    Tinv[4, 3] = (-0.4318)
     Tinv[5, 0] = x5
     Tinv[5, 1] = x3
     Tinv[5, 2] = 0.0
@@ -233,7 +233,7 @@ def _link_transforms() -> ca.Function:
     Tinv[8, 0] = x6
     Tinv[8, 1] = x7
     Tinv[8, 2] = 0.0
-    Tinv[8, 3] = -0.0203 * (x6 * x6 + x7 * x7)
+    Tinv[8, 3] = (-0.0203)
     Tinv[9, 0] = 0.0
     Tinv[9, 1] = 0.0
     Tinv[9, 2] = (-1.0)

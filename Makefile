@@ -1,0 +1,47 @@
+# dhgen: `make generate` then `make test` on a fresh clone does everything.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+ROBOTS := $(sort $(wildcard robots/*.yaml))
+
+.PHONY: all generate test verify lint format clean system-deps
+
+all: generate
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+system-deps:
+	bash scripts/install-system-deps.sh
+
+## generate: derive and emit C, CasADi and numpy code for every robot in robots/
+generate: $(STAMP)
+	$(PY) -m derive $(ROBOTS) --out generated
+
+## test: lint, unit tests, compile-and-run tests, the verification harness and the drift check
+test: $(STAMP) system-deps
+	$(PY) -m ruff check .
+	$(PY) -m ruff format --check .
+	$(PY) -m mypy
+	$(PY) -m pytest
+
+## verify: the verification harness alone, with its full table
+verify: $(STAMP) system-deps
+	$(PY) -m verify
+
+lint: $(STAMP)
+	$(PY) -m ruff check .
+	$(PY) -m ruff format --check .
+	$(PY) -m mypy
+
+format: $(STAMP)
+	$(PY) -m ruff format .
+	$(PY) -m ruff check --fix .
+
+clean:
+	rm -rf $(VENV) build .pytest_cache .mypy_cache .ruff_cache *.egg-info
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +

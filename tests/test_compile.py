@@ -1,0 +1,113 @@
+"""Compile-and-run tests of the generated C: gcc and clang, strict warnings, double and
+float, the demo under AddressSanitizer and UndefinedBehaviorSanitizer, C++ header use, CMake."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import GENERATED, ROOT, STRICT_C_FLAGS, compilers, require
+
+ROBOTS = sorted(p.stem for p in (GENERATED / "c").glob("*.c"))
+
+
+@pytest.mark.parametrize("cc", compilers())
+@pytest.mark.parametrize("real", ["double", "float"])
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_generated_c_compiles_without_warnings(
+    cc: str, real: str, robot: str, tmp_path: Path
+) -> None:
+    require(cc)
+    command = [
+        cc,
+        *STRICT_C_FLAGS,
+        "-O2",
+        f"-D{robot.upper()}_REAL={real}",
+        "-c",
+        str(GENERATED / "c" / f"{robot}.c"),
+        "-o",
+        str(tmp_path / "out.o"),
+    ]
+    result = subprocess.run(command, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+def test_unsupported_real_type_is_a_compile_error(tmp_path: Path) -> None:
+    command = [
+        "gcc",
+        "-std=c99",
+        "-DPUMA560_REAL=int",
+        "-c",
+        str(GENERATED / "c" / "puma560.c"),
+        "-o",
+        str(tmp_path / "out.o"),
+    ]
+    result = subprocess.run(command, capture_output=True, text=True)
+    assert result.returncode != 0
+    assert "PUMA560_REAL must be float or double" in result.stderr
+
+
+@pytest.mark.parametrize("cc", compilers())
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_demo_runs_clean_under_sanitizers(cc: str, real: str, tmp_path: Path) -> None:
+    require(cc)
+    binary = tmp_path / "demo"
+    command = [
+        cc,
+        *STRICT_C_FLAGS,
+        "-g",
+        "-O1",
+        "-fsanitize=address,undefined",
+        "-fno-sanitize-recover=all",
+        "-fno-omit-frame-pointer",
+        f"-DPUMA560_REAL={real}",
+        f"-I{GENERATED / 'c'}",
+        str(ROOT / "examples" / "c" / "puma560_demo.c"),
+        str(GENERATED / "c" / "puma560.c"),
+        "-o",
+        str(binary),
+        "-lm",
+    ]
+    build = subprocess.run(command, capture_output=True, text=True)
+    assert build.returncode == 0, build.stderr
+    run = subprocess.run([str(binary)], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    assert "T =" in run.stdout and "Ja =" in run.stdout
+    assert "runtime error" not in run.stderr and "ERROR: AddressSanitizer" not in run.stderr
+
+
+def test_header_is_usable_from_cpp(tmp_path: Path) -> None:
+    source = tmp_path / "use.cpp"
+    source.write_text(
+        '#include "puma560.h"\nint main() { double q[6] = {0}; double T[16];\n'
+        "puma560_fk(q, T); return T[15] == 1.0 ? 0 : 1; }\n"
+    )
+    command = [
+        "g++",
+        "-std=c++11",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        f"-I{GENERATED / 'c'}",
+        "-fsyntax-only",
+        str(source),
+    ]
+    result = subprocess.run(command, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+def test_cmake_builds_every_robot_library(tmp_path: Path) -> None:
+    require("cmake")
+    build = tmp_path / "build"
+    configure = subprocess.run(
+        ["cmake", "-S", str(GENERATED / "c"), "-B", str(build), "-DDHGEN_FLOAT=ON"],
+        capture_output=True,
+        text=True,
+    )
+    assert configure.returncode == 0, configure.stderr
+    result = subprocess.run(["cmake", "--build", str(build)], capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr
+    for robot in ROBOTS:
+        assert (build / f"libdhgen_{robot}.a").exists()

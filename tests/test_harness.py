@@ -1,0 +1,68 @@
+"""The verification harness on every robot, and proof that it catches a wrong model."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import GENERATED, ROOT
+
+
+def run_verify(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "verify", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+@pytest.mark.parametrize("robot", ["puma560", "stanford"])
+def test_harness_passes(robot: str) -> None:
+    result = run_verify(robot, "--samples", "2000")
+    assert result.returncode == 0, result.stdout[-4000:] + result.stderr
+    assert "FAIL" not in result.stdout
+    for backend in ("C double", "C float", "CasADi", "numpy"):
+        assert backend in result.stdout
+    assert re.search(rf"{robot}: \d+ passed, 0 failed", result.stdout)
+
+
+def _corrupt_copy(tmp_path: Path, relative: str, old: str, new: str) -> Path:
+    copy = tmp_path / "generated"
+    shutil.copytree(GENERATED, copy)
+    target = copy / relative
+    text = target.read_text()
+    assert old in text
+    target.write_text(text.replace(old, new, 1))
+    return copy
+
+
+@pytest.mark.parametrize(
+    ("relative", "old", "new", "backend"),
+    [
+        ("c/puma560.c", "PUMA560_K(0.4318)", "PUMA560_K(0.4319)", "C double"),
+        ("python/puma560_numpy.py", "np.sin(q[..., 1])", "np.sin(q[..., 2])", "numpy"),
+        ("python/puma560_casadi.py", "0.15005", "0.15006", "CasADi"),
+    ],
+)
+def test_harness_catches_a_wrong_model(
+    tmp_path: Path, relative: str, old: str, new: str, backend: str
+) -> None:
+    copy = _corrupt_copy(tmp_path, relative, old, new)
+    result = run_verify(
+        "puma560", "--generated", str(copy), "--samples", "200", "--fd-samples", "50"
+    )
+    assert result.returncode == 1
+    assert re.search(rf"{backend}\s.*FAIL", result.stdout), result.stdout[-3000:]
+
+
+def test_unknown_robot_is_an_error() -> None:
+    result = run_verify("no_such_robot")
+    assert result.returncode == 2
+    assert "no_such_robot" in result.stderr

@@ -1,0 +1,45 @@
+"""The generated Python modules: importable from the repo root, batched numpy, exact
+CasADi derivatives that agree with the generated geometric Jacobian."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from generated.python import puma560_casadi as pc
+from generated.python import puma560_numpy as pn
+
+
+def test_numpy_accepts_single_and_batched_q() -> None:
+    q = np.random.default_rng(3).uniform(-1, 1, (5, 6))
+    assert pn.fk(q[0]).shape == (4, 4)
+    assert pn.fk(q).shape == (5, 4, 4)
+    np.testing.assert_array_equal(pn.fk(q)[2], pn.fk(q[2]))
+    Ja, status = pn.fk_pose_jacobian(q)
+    assert Ja.shape == (5, 6, 6) and status.shape == (5,)
+
+
+def test_numpy_rejects_wrong_shape() -> None:
+    with pytest.raises(ValueError, match=r"q must have shape \(6,\)"):
+        pn.fk(np.zeros(5))
+
+
+def test_casadi_functions_have_named_io_and_matrix_outputs() -> None:
+    assert pc.fk.name_in() == ["q"] and pc.fk.name_out() == ["T"]
+    assert pc.fk.size_out(0) == (4, 4)
+    assert pc.jacobian0.size_out(0) == (6, 6)
+    assert pc.fk_pose_jacobian.name_out() == ["Ja", "status"]
+
+
+def test_casadi_exact_derivative_of_fk_is_the_linear_jacobian() -> None:
+    q = ca.SX.sym("q", 6)
+    position = pc.fk(q)[:3, 3]
+    dpdq = ca.Function("dpdq", [q], [ca.jacobian(position, q)])
+    x = np.array([0.3, -0.2, 0.5, 1.0, -0.7, 0.4])
+    np.testing.assert_allclose(np.array(dpdq(x)), np.array(pc.jacobian0(x))[:3], atol=1e-14)
+
+
+def test_casadi_and_numpy_agree_with_each_other() -> None:
+    x = np.array([0.3, -0.2, 0.5, 1.0, -0.7, 0.4])
+    np.testing.assert_allclose(np.array(pc.jacobianN(x)), pn.jacobianN(x), atol=1e-15)

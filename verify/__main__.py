@@ -1,0 +1,92 @@
+"""`python -m verify [ROBOT ...]`: run the harness, print one table, exit 1 on any failure."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from verify import checks, samples
+from verify.backends import Backend, CasadiBackend, CBackend, NumpyBackend
+from verify.robot_data import read_robot
+
+
+def run(
+    robot_name: str, generated: Path, entry: dict[str, Any], count: int, fd_count: int
+) -> list[checks.Row]:
+    """All checks of one robot on every backend."""
+    robot = read_robot(entry["source"])
+    manifest = entry["functions"]
+    q_random = samples.random_configurations(robot, count)
+    edges = samples.edge_configurations(robot)
+    q = np.vstack([q_random, *edges.values()])
+    labels = [f"sample {i}" for i in range(count)] + list(edges)
+    singular = samples.rpy_singular_configurations(robot, 8)
+    backends: list[Backend] = [
+        CBackend(robot_name, generated / "c", "double"),
+        CBackend(robot_name, generated / "c", "float"),
+        CasadiBackend(robot_name, generated / "python"),
+        NumpyBackend(robot_name, generated / "python"),
+    ]
+    rows = []
+    for backend in backends:
+        rows += checks.against_reference(robot, backend, manifest, q, labels)
+        rows += checks.singular_status(backend, manifest, singular)
+        if backend.precision == "double":
+            rows += checks.finite_differences(
+                robot, backend, manifest, q[:fd_count], labels[:fd_count]
+            )
+    return rows
+
+
+def format_rows(robot: str, rows: list[checks.Row], samples_used: int) -> str:
+    lines = [
+        f"{robot}: {samples_used} random in-limit configurations + edge cases",
+        f"{'function':<18} {'backend':<9} {'check':<30} {'max error':>10} {'tol':>8}"
+        "  result  worst at",
+    ]
+    for r in rows:
+        verdict = "pass" if r.passed else "FAIL"
+        lines.append(
+            f"{r.function:<18} {r.backend:<9} {r.check:<30} {r.error:>10.2e} {r.tolerance:>8.0e}"
+            f"  {verdict:<6}  {r.where}"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m verify", description=__doc__)
+    parser.add_argument("robots", nargs="*", help="robot names (default: all in the manifest)")
+    parser.add_argument("--generated", type=Path, default=Path("generated"))
+    parser.add_argument("--samples", type=int, default=2000, help="random configurations per robot")
+    parser.add_argument("--fd-samples", type=int, default=300, help="configurations for FD checks")
+    args = parser.parse_args(argv)
+    manifest = json.loads((args.generated / "manifest.json").read_text(encoding="utf-8"))
+    names = args.robots or sorted(manifest)
+    failed = 0
+    for name in names:
+        if name not in manifest:
+            print(
+                f"verify: error: {name!r} is not in {args.generated / 'manifest.json'}",
+                file=sys.stderr,
+            )
+            return 2
+        start = time.perf_counter()
+        rows = run(name, args.generated, manifest[name], args.samples, args.fd_samples)
+        print(format_rows(name, rows, args.samples))
+        bad = [r for r in rows if not r.passed]
+        failed += len(bad)
+        print(
+            f"{name}: {len(rows) - len(bad)} passed, {len(bad)} failed"
+            f" ({time.perf_counter() - start:.1f} s)\n"
+        )
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

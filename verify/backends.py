@@ -1,0 +1,146 @@
+"""Backends that run the generated functions on a batch of inputs: the C (compiled here,
+double and float, loaded with ctypes), the CasADi module and the numpy module."""
+
+from __future__ import annotations
+
+import ctypes
+import importlib.util
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+Signature = dict[str, Any]  # a manifest entry: inputs, outputs, returns_status
+
+C_FLAGS = (
+    "-std=c99",
+    "-O2",
+    "-Wall",
+    "-Wextra",
+    "-Wpedantic",
+    "-Werror",
+    "-Wconversion",
+    "-Wdouble-promotion",
+    "-fPIC",
+    "-shared",
+)
+
+
+@dataclass
+class Result:
+    """Outputs by name, each (N, *shape), and the status per sample (zeros if none)."""
+
+    outputs: dict[str, np.ndarray]
+    status: np.ndarray
+
+
+class Backend:
+    name: str
+    precision: str = "double"
+
+    def call(self, function: str, signature: Signature, inputs: dict[str, np.ndarray]) -> Result:
+        raise NotImplementedError
+
+
+def compile_shared_library(
+    source: Path, prefix: str, real: str, build_dir: Path, cc: str = "gcc"
+) -> Path:
+    """Compile one generated C file into a shared library with the project's warning flags."""
+    library = build_dir / f"lib{source.stem}_{real}_{cc}.so"
+    command = [cc, *C_FLAGS, f"-D{prefix}_REAL={real}", str(source), "-o", str(library), "-lm"]
+    subprocess.run(command, check=True, capture_output=True, text=True)
+    return library
+
+
+class CBackend(Backend):
+    def __init__(self, robot: str, c_dir: Path, real: str, build_dir: Path | None = None) -> None:
+        self.name = f"C {real}"
+        self.precision = real
+        self.robot = robot
+        self._ctype = ctypes.c_float if real == "float" else ctypes.c_double
+        self._dtype = np.float32 if real == "float" else np.float64
+        self._tmp = (
+            tempfile.TemporaryDirectory(prefix="dhgen-verify-") if build_dir is None else None
+        )
+        directory = Path(self._tmp.name) if self._tmp else build_dir
+        assert directory is not None
+        path = compile_shared_library(c_dir / f"{robot}.c", robot.upper(), real, directory)
+        self._lib = ctypes.CDLL(str(path))
+
+    def call(self, function: str, signature: Signature, inputs: dict[str, np.ndarray]) -> Result:
+        fn = getattr(self._lib, f"{self.robot}_{function}")
+        fn.restype = ctypes.c_int if signature["returns_status"] else None
+        args_in = [
+            np.ascontiguousarray(inputs[a["name"]], dtype=self._dtype) for a in signature["inputs"]
+        ]
+        N = args_in[0].shape[0]
+        outs = {
+            o["name"]: np.zeros((N, int(np.prod(o["shape"]))), dtype=self._dtype)
+            for o in signature["outputs"]
+        }
+        status = np.zeros(N, dtype=int)
+        pointer = ctypes.POINTER(self._ctype)
+        for k in range(N):
+            ptrs = [a[k].ctypes.data_as(pointer) for a in args_in]
+            ptrs += [o[k].ctypes.data_as(pointer) for o in outs.values()]
+            value = fn(*ptrs)
+            if signature["returns_status"]:
+                status[k] = value
+        shaped = {
+            o["name"]: outs[o["name"]].astype(np.float64).reshape((N, *o["shape"]))
+            for o in signature["outputs"]
+        }
+        return Result(shaped, status)
+
+
+def load_module(path: Path) -> ModuleType:
+    """Import a generated Python file by path (it is standalone)."""
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+class NumpyBackend(Backend):
+    def __init__(self, robot: str, python_dir: Path) -> None:
+        self.name = "numpy"
+        self.module = load_module(python_dir / f"{robot}_numpy.py")
+
+    def call(self, function: str, signature: Signature, inputs: dict[str, np.ndarray]) -> Result:
+        values = getattr(self.module, function)(*(inputs[a["name"]] for a in signature["inputs"]))
+        values = values if isinstance(values, tuple) else (values,)
+        outputs = {
+            o["name"]: np.asarray(v) for o, v in zip(signature["outputs"], values, strict=False)
+        }
+        N = next(iter(inputs.values())).shape[0]
+        status = np.asarray(values[-1]) if signature["returns_status"] else np.zeros(N, dtype=int)
+        return Result(outputs, status.astype(int))
+
+
+class CasadiBackend(Backend):
+    def __init__(self, robot: str, python_dir: Path) -> None:
+        self.name = "CasADi"
+        self.module = load_module(python_dir / f"{robot}_casadi.py")
+
+    def call(self, function: str, signature: Signature, inputs: dict[str, np.ndarray]) -> Result:
+        fn = getattr(self.module, function)
+        args = [inputs[a["name"]] for a in signature["inputs"]]
+        N = args[0].shape[0]
+        values = fn.map(N)(*(a.T for a in args))
+        values = values if isinstance(values, tuple) else (values,)
+        unpacked = []
+        for value in values:
+            matrix = np.array(value)
+            rows, cols = matrix.shape[0], matrix.shape[1] // N
+            unpacked.append(matrix.reshape(rows, N, cols).transpose(1, 0, 2))
+        outputs = {
+            o["name"]: v.reshape((N, *o["shape"]))
+            for o, v in zip(signature["outputs"], unpacked, strict=False)
+        }
+        status = unpacked[-1].reshape(N) if signature["returns_status"] else np.zeros(N)
+        return Result(outputs, np.rint(status).astype(int))

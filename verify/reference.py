@@ -1,0 +1,114 @@
+"""Independent numeric kinematics, written from the textbook algorithms: the DH chain
+product of 4x4 matrices and the geometric Jacobian by cross products. Batched over q (N, n)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from verify.robot_data import NumericRobot
+
+
+def dh_matrices(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
+    """T(i-1,i) for every joint: shape (N, n, 4, 4).
+
+    Standard (Spong/Corke): Rz(theta) Tz(d) Tx(a) Rx(alpha).
+    Modified (Craig): Rx(alpha) Tx(a) Rz(theta) Tz(d).
+    """
+    q = np.atleast_2d(q)
+    theta = np.where(robot.prismatic, robot.theta, q + robot.theta)
+    d = np.where(robot.prismatic, q + robot.d, robot.d)
+    ct, st = np.cos(theta), np.sin(theta)
+    ca, sa = np.cos(robot.alpha) + 0 * q, np.sin(robot.alpha) + 0 * q
+    a = robot.a + 0 * q
+    T = np.zeros((*q.shape, 4, 4))
+    if robot.modified:
+        rows = [
+            [ct, -st, 0 * q, a],
+            [st * ca, ct * ca, -sa, -d * sa],
+            [st * sa, ct * sa, ca, d * ca],
+        ]
+    else:
+        rows = [
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0 * q, sa, ca, d],
+        ]
+    for i, row in enumerate(rows):
+        for j, value in enumerate(row):
+            T[..., i, j] = value
+    T[..., 3, 3] = 1.0
+    return T
+
+
+def frames(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
+    """World frames base * T(0,1) * ... * T(i-1,i) for i = 0..n, and the tool: (N, n+2, 4, 4)."""
+    A = dh_matrices(robot, q)
+    N = A.shape[0]
+    out = np.empty((N, robot.n + 2, 4, 4))
+    out[:, 0] = robot.base
+    for i in range(robot.n):
+        out[:, i + 1] = out[:, i] @ A[:, i]
+    out[:, -1] = out[:, robot.n] @ robot.tool
+    return out
+
+
+def fk(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
+    return frames(robot, q)[:, -1]
+
+
+def jacobian0(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
+    """Geometric Jacobian [v; w] of the tool origin in the world frame, (N, 6, n)."""
+    F = frames(robot, q)
+    p = F[:, -1, :3, 3]
+    J = np.zeros((F.shape[0], 6, robot.n))
+    for i in range(robot.n):
+        # joint i moves about/along z of frame i-1 (standard) or frame i (modified)
+        axis_frame = F[:, i + 1] if robot.modified else F[:, i]
+        z, o = axis_frame[:, :3, 2], axis_frame[:, :3, 3]
+        if robot.prismatic[i]:
+            J[:, :3, i] = z
+        else:
+            J[:, :3, i] = np.cross(z, p - o)
+            J[:, 3:, i] = z
+    return J
+
+
+def jacobianN(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
+    """Geometric Jacobian in the tool frame: blockdiag(R^T, R^T) J0."""
+    R = fk(robot, q)[:, :3, :3]
+    J = jacobian0(robot, q)
+    Rt = np.swapaxes(R, 1, 2)
+    return np.concatenate([Rt @ J[:, :3], Rt @ J[:, 3:]], axis=1)
+
+
+def rpy(R: np.ndarray) -> np.ndarray:
+    """(roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll); pitch in [-pi/2, pi/2]."""
+    roll = np.arctan2(R[..., 2, 1], R[..., 2, 2])
+    pitch = np.arctan2(-R[..., 2, 0], np.hypot(R[..., 0, 0], R[..., 1, 0]))
+    yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
+    return np.stack([roll, pitch, yaw], axis=-1)
+
+
+def fk_pose(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
+    T = fk(robot, q)
+    return np.concatenate([T[:, :3, 3], rpy(T[:, :3, :3])], axis=1)
+
+
+def fk_pose_jacobian(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
+    """d(x, y, z, roll, pitch, yaw)/dq = blockdiag(I, E^-1) J0, where w = E d(rpy)/dt and
+    E's columns are the world-frame axes of the roll, pitch and yaw rotations."""
+    angles = fk_pose(robot, q)[:, 3:]
+    _, pitch, yaw = angles.T
+    E = np.zeros((len(angles), 3, 3))
+    E[:, :, 0] = np.stack(
+        [np.cos(yaw) * np.cos(pitch), np.sin(yaw) * np.cos(pitch), -np.sin(pitch)], 1
+    )
+    E[:, :, 1] = np.stack([-np.sin(yaw), np.cos(yaw), 0 * yaw], 1)
+    E[:, 2, 2] = 1.0
+    J = jacobian0(robot, q)
+    return np.concatenate([J[:, :3], np.linalg.solve(E, J[:, 3:])], axis=1)
+
+
+def cos_pitch_squared(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
+    R = fk(robot, q)[:, :3, :3]
+    return R[:, 0, 0] ** 2 + R[:, 1, 0] ** 2

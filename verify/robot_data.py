@@ -1,0 +1,118 @@
+"""Reads robot files numerically, independently of derive/ (its own expression evaluator)."""
+
+from __future__ import annotations
+
+import ast
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+_DEG = re.compile(r"(\d(?:[\d.]*)(?:[eE][+-]?\d+)?|pi|\))\s*deg\b")
+
+
+def evaluate(value: object) -> float:
+    """A robot-file scalar as a float: numbers, or text such as 'pi/2' or '-90deg'."""
+    if isinstance(value, bool):
+        raise ValueError("boolean")
+    if isinstance(value, int | float):
+        return float(value)
+    if not isinstance(value, str):
+        raise ValueError(f"not a number: {value!r}")
+    text = _DEG.sub(r"\1*(pi/180)", value)
+    return _eval_node(ast.parse(text, mode="eval").body)
+
+
+def _eval_node(node: ast.AST) -> float:
+    if isinstance(node, ast.Constant) and isinstance(node.value, int | float):
+        return float(node.value)
+    if isinstance(node, ast.Name) and node.id == "pi":
+        return math.pi
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub | ast.UAdd):
+        operand = _eval_node(node.operand)
+        return -operand if isinstance(node.op, ast.USub) else operand
+    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Add | ast.Sub | ast.Mult | ast.Div):
+        left, right = _eval_node(node.left), _eval_node(node.right)
+        match node.op:
+            case ast.Add():
+                return left + right
+            case ast.Sub():
+                return left - right
+            case ast.Mult():
+                return left * right
+        return left / right
+    raise ValueError(f"unsupported expression element {ast.dump(node)}")
+
+
+@dataclass(frozen=True)
+class NumericRobot:
+    """DH table and placements as floats; prismatic[i] is True for a prismatic joint i."""
+
+    name: str
+    modified: bool
+    a: np.ndarray
+    alpha: np.ndarray
+    d: np.ndarray
+    theta: np.ndarray
+    prismatic: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    base: np.ndarray
+    tool: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return len(self.a)
+
+
+def placement_matrix(spec: dict[str, list[object]] | None) -> np.ndarray:
+    """4x4 transform: translation xyz, rotation Rz(yaw) Ry(pitch) Rx(roll)."""
+    spec = spec or {}
+    x, y, z = (evaluate(v) for v in spec.get("xyz", [0, 0, 0]))
+    roll, pitch, yaw = (evaluate(v) for v in spec.get("rpy", [0, 0, 0]))
+    T = np.eye(4)
+    T[:3, :3] = rpy_matrix(roll, pitch, yaw)
+    T[:3, 3] = (x, y, z)
+    return T
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(roll),
+        math.sin(roll),
+        math.cos(pitch),
+        math.sin(pitch),
+        math.cos(yaw),
+        math.sin(yaw),
+    )
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def read_robot(path: str | Path) -> NumericRobot:
+    """Parse a robot YAML file (assumed valid: the generator has validated it)."""
+    data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    links = data["links"]
+    column = {
+        key: np.array([evaluate(link[key]) for link in links])
+        for key in ("a", "alpha", "d", "theta")
+    }
+    return NumericRobot(
+        name=data["name"],
+        modified=data["convention"] == "modified",
+        prismatic=np.array([link["joint"] == "prismatic" for link in links]),
+        lower=np.array([evaluate(link["limits"][0]) for link in links]),
+        upper=np.array([evaluate(link["limits"][1]) for link in links]),
+        base=placement_matrix(data.get("base")),
+        tool=placement_matrix(data.get("tool")),
+        **column,
+    )
