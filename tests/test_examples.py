@@ -1,0 +1,22 @@
+"""The examples in examples/ and the README run and do what they say."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+
+from tests.conftest import ROOT
+
+
+def test_casadi_pose_ik_example_reaches_the_target() -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "examples.python.casadi_pose_ik"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    match = re.search(r"max \|fk\(q\) - T_target\| = (\S+)", result.stdout)
+    assert match is not None and float(match.group(1)) < 1e-9
