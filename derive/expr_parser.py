@@ -18,7 +18,8 @@ MAX_DEPTH = 16
 MAX_EXPONENT = 300
 
 _TOKEN = re.compile(
-    r"\s*(?:(?P<num>(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)|(?P<name>[A-Za-z_]+)|(?P<op>[-+*/()]))"
+    r"\s*(?:(?P<num>(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)|(?P<name>[A-Za-z_]+)|(?P<op>[-+*/()]))",
+    re.ASCII,
 )
 
 
@@ -146,7 +147,8 @@ def exact_from_yaml(value: object) -> sp.Expr:
     if isinstance(value, float):
         if value != value or value in (float("inf"), float("-inf")):
             raise ExpressionError("not a finite number")
-        return _exact_number(repr(value))
+        # the decimal as written in the file (YAML floats round-trip through repr)
+        return sp.Rational(repr(value))
     if isinstance(value, str):
         return parse_expression(value).value
     raise ExpressionError(f"a {type(value).__name__} is not a number")

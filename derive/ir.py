@@ -59,7 +59,16 @@ Node = Num | Ref | Neg | Sum | Prod | Div | Call
 
 OP_KINDS = ("mul", "add", "div", "trig", "sqrt")
 _TRIG = {"sin", "cos", "atan2"}
-_SYMPY_CALLS = {sp.sin: "sin", sp.cos: "cos", sp.atan2: "atan2", sp.Abs: "fabs"}
+
+
+class Atan2(sp.Function):  # type: ignore[misc]
+    """atan2(y, x) kept as written: sympy's own atan2 rewrites itself to atan(y/x) when it
+    can prove x > 0, which loses the quadrant handling and costs a division."""
+
+    nargs = 2
+
+
+_SYMPY_CALLS = {sp.sin: "sin", sp.cos: "cos", Atan2: "atan2", sp.Abs: "fabs"}
 
 
 def count_ops(node: Node, counts: dict[str, int]) -> None:
@@ -95,7 +104,7 @@ def lower(expr: sp.Expr, refs: Mapping[sp.Symbol, Ref]) -> Node:
     """Translate a sympy expression (after CSE) into the IR; `refs` names every free symbol."""
     if expr.is_Symbol:
         return refs[expr]
-    if expr.is_Number or expr.is_NumberSymbol:
+    if not expr.free_symbols:
         return Num(float(expr))
     if expr.is_Add:
         return _lower_add(expr, refs)

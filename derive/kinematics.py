@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy import Matrix
 
+from derive.ir import Atan2
 from derive.robot import Placement, Robot
 
 
@@ -239,9 +240,9 @@ def rpy_angles(R: Matrix) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
     At pitch = +-pi/2 (R[0,0] = R[1,0] = 0) roll and yaw are not unique; atan2(0, 0) = 0
     then gives yaw = 0 and roll carries the whole rotation about the vertical.
     """
-    roll = sp.atan2(R[2, 1], R[2, 2])
-    pitch = sp.atan2(-R[2, 0], sp.sqrt(R[0, 0] ** 2 + R[1, 0] ** 2))
-    yaw = sp.atan2(R[1, 0], R[0, 0])
+    roll = Atan2(R[2, 1], R[2, 2])
+    pitch = Atan2(-R[2, 0], sp.sqrt(R[0, 0] ** 2 + R[1, 0] ** 2))
+    yaw = Atan2(R[1, 0], R[0, 0])
     return roll, pitch, yaw
 
 

@@ -10,6 +10,7 @@ from derive.ir import OP_KINDS, Node, Ref, count_ops, lower
 from derive.spec import FunctionSpec, Guard, Output
 
 TEMP_PREFIX = "x"
+CONSTANT_DIGITS = 30
 
 
 @dataclass(frozen=True)
@@ -39,7 +40,10 @@ class OptimizedFunction:
 
 def optimize(spec: FunctionSpec) -> OptimizedFunction:
     """CSE over guards and all outputs together, then lower every expression to the IR."""
-    exprs = [g.expr for g in spec.guards] + [e for out in spec.outputs for e in out.exprs]
+    exact = [g.expr for g in spec.guards] + [e for out in spec.outputs for e in out.exprs]
+    # Fold constants (sqrt(3)/2 from cos(pi/6), cos(3/10) of a tool rotation) into literals;
+    # 30 digits so that the final rounding to double is the only one.
+    exprs = [fold_constants(e) for e in exact]
     replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_cse"), order="canonical")
     temps, reduced = _hoist_power_bases(replacements, reduced)
     names = {sym: f"{TEMP_PREFIX}{i}" for i, (sym, _) in enumerate(temps)}
@@ -122,3 +126,14 @@ def _printed_copies(exp: sp.Expr) -> int:
         return 1
     whole, half = divmod(abs(exp), 1)
     return int(whole) + (1 if half else 0)
+
+
+def fold_constants(expr: sp.Expr) -> sp.Expr:
+    """Replace every constant subtree that is not already a plain number (sqrt(3)/2,
+    cos(3/10), pi) by a float literal of CONSTANT_DIGITS digits, leaving exponents alone."""
+    if expr.is_Number or expr.is_Symbol:
+        return expr
+    if not expr.free_symbols:
+        return sp.Float(expr.evalf(CONSTANT_DIGITS), CONSTANT_DIGITS)
+    args = [a if (expr.is_Pow and i == 1) else fold_constants(a) for i, a in enumerate(expr.args)]
+    return expr.func(*args) if args != list(expr.args) else expr

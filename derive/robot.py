@@ -8,6 +8,7 @@ from __future__ import annotations
 import hashlib
 import keyword
 import re
+from collections.abc import Hashable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -23,7 +24,7 @@ MAX_LINKS = 32
 Convention = Literal["standard", "modified"]
 JointType = Literal["revolute", "prismatic"]
 
-_C_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]{0,31}$")
+_C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,31}", re.ASCII)
 _C_KEYWORDS = frozenset(
     [
         "auto",
@@ -156,6 +157,10 @@ def _construct_unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode) 
     mapping: dict[Any, Any] = {}
     for key_node, value_node in node.value:
         key = loader.construct_object(key_node)
+        if not isinstance(key, Hashable):
+            raise yaml.constructor.ConstructorError(
+                None, None, "a list or mapping used as a key", key_node.start_mark
+            )
         if key in mapping:
             raise yaml.constructor.ConstructorError(
                 None, None, f"duplicate key {key!r}", key_node.start_mark
@@ -184,6 +189,8 @@ def load_robot(path: str | Path) -> Robot:
         data = yaml.load(text, Loader=_UniqueKeyLoader)
     except UnicodeDecodeError:
         raise RobotFileError(path_text, "(file)", "UTF-8 text") from None
+    except RecursionError:
+        raise RobotFileError(path_text, "(yaml)", "YAML nested less deeply", "too deep") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark is not None else "(yaml)"
@@ -197,7 +204,7 @@ def parse_robot(data: object, path: str, sha256: str = "") -> Robot:
     fields = _Fields(path)
     top = fields.mapping(data, "", _TOP_KEYS)
     name = top["name"]
-    if not isinstance(name, str) or not _C_IDENTIFIER.match(name) or name in _C_KEYWORDS:
+    if not isinstance(name, str) or not _C_IDENTIFIER.fullmatch(name) or name in _C_KEYWORDS:
         fields.fail("name", "a C identifier of at most 32 characters (letters, digits, _)", name)
     if keyword.iskeyword(name):
         fields.fail("name", "a name that is not a Python keyword", name)
@@ -246,7 +253,9 @@ class _Fields:
         for key in data:
             if key not in keys:
                 allowed = ", ".join(keys)
-                self.fail(_join(field, str(key)), f"a known key (one of: {allowed})", "unknown key")
+                self.fail(
+                    _join(field, _key_text(key)), f"a known key (one of: {allowed})", "unknown key"
+                )
         for key, required in keys.items():
             if required and key not in data:
                 self.fail(_join(field, key), "this required field", "nothing")
@@ -323,6 +332,13 @@ class _Fields:
         minors = [xx, yy, zz, xx * yy - xy**2, xx * zz - xz**2, yy * zz - yz**2, matrix.det()]
         if any(m < 0 for m in minors):
             self.fail(field, "a positive semi-definite inertia [xx, yy, zz, xy, xz, yz]", inertia)
+
+
+def _key_text(key: object) -> str:
+    """A key as shown in a field path: plain when it is an identifier, else its repr (so a
+    newline in a key cannot split the one-line error)."""
+    text = str(key)
+    return text if re.fullmatch(r"\w+", text, re.ASCII) else repr(key)
 
 
 def _join(field: str, key: str) -> str:

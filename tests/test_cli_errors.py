@@ -89,32 +89,22 @@ _BAD_FILES: list[tuple[str, Callable[[], bytes], str]] = [
     ("too big", lambda: b"#" * ((1 << 20) + 1), "(file): expected at most 1048576 bytes"),
 ]
 
-# Known bugs: these bad files crash or print more than one line (see the reasons).
+# Bad files that once crashed or printed more than one line (regression tests).
 _BUGGY_FILES = [
     pytest.param(
         lambda: (_puma_text() + "[1]: 2\n").encode("utf-8"),
         "expected",
         id="unhashable key",
-        marks=pytest.mark.xfail(
-            strict=True, reason="BUG: TypeError traceback from _construct_unique_mapping"
-        ),
     ),
     pytest.param(
         lambda: ("[" * 5000 + "]" * 5000 + "\n").encode("utf-8"),
         "expected",
         id="deep nesting",
-        marks=pytest.mark.xfail(
-            strict=True, reason="BUG: RecursionError traceback from PyYAML's composer"
-        ),
     ),
     pytest.param(
         lambda: (_puma_text() + '"bad\\nkey": 1\n').encode("utf-8"),
         "expected a known key",
         id="newline in key",
-        marks=pytest.mark.xfail(
-            strict=True,
-            reason="BUG: the unknown key is printed raw, so the error spans two lines",
-        ),
     ),
 ]
 

@@ -217,20 +217,12 @@ def test_exact_from_yaml_rejections(value: object) -> None:
     "value",
     [1e-301, 5e-324, 2.2250738585072014e-308, 1e301, 1.7976931348623157e308, -1e-310],
 )
-@pytest.mark.xfail(
-    strict=True,
-    raises=ExpressionError,
-    reason="BUG: exact_from_yaml goes through repr() and MAX_EXPONENT=300, so finite floats "
-    "whose shortest repr has an exponent beyond +-300 are rejected",
-)
 def test_exact_from_yaml_extreme_finite_floats(value: float) -> None:
     assert float(exact_from_yaml(value)) == value
 
 
-# Finite floats whose repr exponent stays within the parser's +-300 (see the xfail above).
-_finite_floats = st.floats(
-    allow_nan=False, allow_infinity=False, min_value=-1e300, max_value=1e300
-).filter(lambda x: x == 0 or abs(x) >= 1e-300)
+# Finite floats of any magnitude round-trip (see the extreme cases above).
+_finite_floats = st.floats(allow_nan=False, allow_infinity=False)
 
 
 @settings(max_examples=500, deadline=None)

@@ -66,3 +66,21 @@ def test_unknown_robot_is_an_error() -> None:
     result = run_verify("no_such_robot")
     assert result.returncode == 2
     assert "no_such_robot" in result.stderr
+
+
+TEST_ROBOTS = sorted((ROOT / "tests" / "data" / "robots").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("robot_file", TEST_ROBOTS, ids=lambda p: p.stem)
+def test_harness_passes_on_unusual_robots(robot_file: Path, tmp_path: Path) -> None:
+    """Offsets, odd twists, three parallel axes, prismatic joints, base and tool transforms."""
+    out = tmp_path / "generated"
+    relative = robot_file.relative_to(ROOT).as_posix()
+    subprocess.run(
+        [sys.executable, "-m", "derive", relative, "--out", str(out), "--quiet"],
+        cwd=ROOT,
+        check=True,
+    )
+    result = run_verify("--generated", str(out), "--samples", "1000", "--fd-samples", "200")
+    assert result.returncode == 0, result.stdout[-4000:] + result.stderr
+    assert "FAIL" not in result.stdout

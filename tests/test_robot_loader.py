@@ -424,15 +424,9 @@ def test_control_character_is_rejected(tmp_path: Path) -> None:
     assert str(path) in str(info.value)
 
 
-# ---------------------------------------------------------------- known bugs (strict xfail)
+# ---------------------------------------------------------------- regressions (bugs fixed)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=TypeError,
-    reason="BUG: _construct_unique_mapping does `key in mapping` on an unhashable key "
-    "(a list or mapping used as a key) and raises TypeError instead of RobotFileError",
-)
 @pytest.mark.parametrize("key", ["[1]", "{a: 1}"])
 def test_unhashable_key_is_a_robot_file_error(tmp_path: Path, key: str) -> None:
     path = tmp_path / "robot.yaml"
@@ -441,12 +435,6 @@ def test_unhashable_key_is_a_robot_file_error(tmp_path: Path, key: str) -> None:
         load_robot(path)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=RecursionError,
-    reason="BUG: deeply nested YAML (well under 1 MiB) makes PyYAML's recursive composer "
-    "raise RecursionError, which load_robot does not turn into a RobotFileError",
-)
 @pytest.mark.parametrize(
     "text", ["[" * 5000 + "]" * 5000, "x: " + "{a: " * 3000 + "1" + "}" * 3000]
 )
@@ -457,11 +445,6 @@ def test_deeply_nested_yaml_is_a_robot_file_error(tmp_path: Path, text: str) -> 
         load_robot(path)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG: _C_IDENTIFIER ends in `$`, which also matches before a trailing newline, "
-    "so the name 'puma560\\n' is accepted (and later used in output file names)",
-)
 def test_name_with_trailing_newline_is_rejected(tmp_path: Path) -> None:
     data = _puma_data()
     data["name"] = "puma560\n"
