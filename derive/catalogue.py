@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 
 import sympy as sp
@@ -23,7 +24,14 @@ def flat(matrix: sp.Matrix) -> tuple[sp.Expr, ...]:
 
 
 def kinematic_functions(robot: Robot) -> list[OptimizedFunction]:
-    """fk, link_transforms, link_frames, jacobian0, jacobianN, fk_pose, fk_pose_jacobian."""
+    """fk, link_transforms, link_frames, jacobian0, jacobianN, fk_pose, fk_pose_jacobian.
+
+    Each is derived in several exact forms and the cheapest after CSE is kept (its `form` is
+    recorded in the manifest): "merged" walks the chain with rotations about parallel axes
+    combined (cos/sin of q2+q3 shared), "walked" applies each elementary factor in turn,
+    "plain" multiplies full 4x4 DH matrices (the baseline), "backward" computes the tool-frame
+    Jacobian from the tool back to the base.
+    """
     q = joint_input(robot)
     n = robot.n
     plain = _plain_chain(robot, q.symbols)
@@ -149,7 +157,7 @@ def kinematic_functions(robot: Robot) -> list[OptimizedFunction]:
 def _cheapest(build: Callable[[str], FunctionSpec], variants: Sequence[str]) -> OptimizedFunction:
     """Optimise every exact variant and keep the one with the fewest operations (the first
     on ties, so the choice is deterministic)."""
-    candidates = [optimize(build(v)) for v in variants]
+    candidates = [optimize(dataclasses.replace(build(v), form=v)) for v in variants]
     return min(candidates, key=lambda f: f.ops["total"])
 
 

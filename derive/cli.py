@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from derive.catalogue import kinematic_functions
-from derive.emit import Derived, manifest_entry, render, write_outputs
+from derive.emit import Derived, OutputError, manifest_entry, render, write_outputs
 from derive.errors import RobotFileError
 from derive.ir import OP_KINDS
 from derive.robot import load_robot
@@ -49,7 +49,11 @@ def main(argv: list[str] | None = None) -> int:
         files.update(render(derived))
         manifest[robot.name] = manifest_entry(derived, robot.source_sha256)
         report.append((derived, time.perf_counter() - start))
-    write_outputs(args.out, files, manifest)
+    try:
+        write_outputs(args.out, files, manifest)
+    except OutputError as exc:
+        print(f"dhgen: error: {args.out}/{exc}", file=sys.stderr)
+        return 2
     if not args.quiet:
         for derived, seconds in report:
             print(format_table(derived, seconds))

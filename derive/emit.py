@@ -169,6 +169,7 @@ def manifest_entry(derived: Derived, source_bytes_sha256: str) -> dict[str, Any]
             "inputs": [{"name": a.name, "shape": list(a.shape)} for a in spec.inputs],
             "outputs": [{"name": o.name, "shape": list(o.shape)} for o in spec.outputs],
             "returns_status": spec.returns_status,
+            "form": spec.form,
         }
         if spec.baseline_ops is not None:
             entry["baseline_plain_chain_ops"] = spec.baseline_ops
@@ -212,11 +213,19 @@ def write_outputs(out_dir: Path, files: dict[str, str], manifest_update: dict[st
         shutil.rmtree(staging, ignore_errors=True)
 
 
+class OutputError(Exception):
+    """The output folder holds something dhgen will not overwrite blindly."""
+
+
 def _read_manifest(path: Path) -> dict[str, Any]:
+    """The existing manifest; a corrupt one is an error (overwriting it would silently drop
+    the entries of the other robots already generated there)."""
     if not path.exists():
         return {}
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return {}
-    return data if isinstance(data, dict) else {}
+    except (OSError, ValueError) as exc:
+        raise OutputError(f"{path.name}: expected valid JSON ({exc}); fix or delete it") from None
+    if not isinstance(data, dict):
+        raise OutputError(f"{path.name}: expected a JSON object; fix or delete it")
+    return data

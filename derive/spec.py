@@ -51,6 +51,7 @@ class FunctionSpec:
     outputs: tuple[Output, ...]
     guards: tuple[Guard, ...] = field(default=())
     baseline_ops: dict[str, int] | None = None
+    form: str = ""
 
     @property
     def returns_status(self) -> bool:

@@ -9,18 +9,12 @@ from typing import Any
 
 import pytest
 
+from verify import backends
+
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 ROBOT_FILES = sorted((ROOT / "robots").glob("*.yaml"))
-STRICT_C_FLAGS = [
-    "-std=c99",
-    "-Wall",
-    "-Wextra",
-    "-Wpedantic",
-    "-Werror",
-    "-Wconversion",
-    "-Wdouble-promotion",
-]
+STRICT_C_FLAGS = list(backends.STRICT_C_FLAGS)
 
 
 @pytest.fixture(scope="session")

@@ -244,3 +244,15 @@ def test_good_run_keeps_other_robots(tmp_path: Path, out_dir: Path) -> None:
     assert manifest["stanford"]["convention"] == "modified"
     assert manifest["puma560"]["convention"] == "standard"
     assert sorted(p.name for p in out_dir.parent.iterdir()) == ["out"]
+
+
+def test_corrupt_manifest_in_out_is_an_error_and_nothing_is_written(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "manifest.json").write_text("{not json")
+    before = tree_digest(out)
+    result = run_dhgen(PUMA, "--out", out)
+    assert result.returncode == 2
+    assert result.stderr.startswith("dhgen: error: ") and "manifest.json" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert tree_digest(out) == before

@@ -16,18 +16,17 @@ import numpy as np
 
 Signature = dict[str, Any]  # a manifest entry: inputs, outputs, returns_status
 
-C_FLAGS = (
+# The project's warning flags for generated C (DEVELOPERS.md): any warning is an error.
+STRICT_C_FLAGS = (
     "-std=c99",
-    "-O2",
     "-Wall",
     "-Wextra",
     "-Wpedantic",
     "-Werror",
     "-Wconversion",
     "-Wdouble-promotion",
-    "-fPIC",
-    "-shared",
 )
+C_FLAGS = (*STRICT_C_FLAGS, "-O2", "-fPIC", "-shared")
 
 
 @dataclass
