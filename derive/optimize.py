@@ -39,12 +39,25 @@ class OptimizedFunction:
 
 
 def optimize(spec: FunctionSpec) -> OptimizedFunction:
-    """CSE over guards and all outputs together, then lower every expression to the IR."""
+    """CSE over guards and all outputs together, then lower every expression to the IR;
+    with and without folding negated temporaries into their uses, keeping the cheaper."""
     exact = [g.expr for g in spec.guards] + [e for out in spec.outputs for e in out.exprs]
     # Fold constants (sqrt(3)/2 from cos(pi/6), cos(3/10) of a tool rotation) into literals;
     # 30 digits so that the final rounding to double is the only one.
     exprs = [fold_constants(e) for e in exact]
     replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_cse"), order="canonical")
+    plain = _lowered(spec, exprs, replacements, reduced)
+    folded = _lowered(spec, exprs, *_inline_negations(replacements, reduced))
+    return folded if folded.ops["total"] < plain.ops["total"] else plain
+
+
+def _lowered(
+    spec: FunctionSpec,
+    exprs: list[sp.Expr],
+    replacements: list[tuple[sp.Symbol, sp.Expr]],
+    reduced: list[sp.Expr],
+) -> OptimizedFunction:
+    """Lower a CSE'd program to the IR, split off the guards' temporaries, count the ops."""
     temps, reduced = _hoist_power_bases(replacements, reduced)
     names = {sym: f"{TEMP_PREFIX}{i}" for i, (sym, _) in enumerate(temps)}
     refs: dict[sp.Symbol, Ref] = {sym: Ref(name) for sym, name in names.items()}
@@ -79,6 +92,22 @@ def optimize(spec: FunctionSpec) -> OptimizedFunction:
     return OptimizedFunction(
         spec, guard_temps, guards, body_temps, tuple(outputs), counts, frozenset(used)
     )
+
+
+def _inline_negations(
+    temps: list[tuple[sp.Symbol, sp.Expr]], exprs: list[sp.Expr]
+) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]]:
+    """Drop temporaries of the form t = -u and write -u where t was used: the sign is then
+    usually absorbed by a subtraction instead of costing a negation of its own."""
+    negated: dict[sp.Symbol, sp.Expr] = {}
+    kept = []
+    for sym, expr in temps:
+        expr = expr.xreplace(negated)
+        if (-expr).is_Symbol:
+            negated[sym] = expr
+        else:
+            kept.append((sym, expr))
+    return kept, [e.xreplace(negated) for e in exprs]
 
 
 def _closure(exprs: list[sp.Expr], temps: list[tuple[sp.Symbol, sp.Expr]]) -> set[sp.Symbol]:

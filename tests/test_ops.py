@@ -77,3 +77,16 @@ def test_puma_beats_the_plain_chain_product(manifest: dict[str, Any]) -> None:
         assert info["ops"]["trig"] == (
             12 if function == "fk" else 10
         )  # sin+cos once per joint used
+
+
+def test_readme_op_table_matches_the_manifest(manifest: dict[str, Any]) -> None:
+    """The README's PUMA 560 table is copied from the manifest; keep it current."""
+    readme = (GENERATED.parent / "README.md").read_text()
+    functions = manifest["puma560"]["functions"]
+    for name, info in functions.items():
+        ops = info["ops"]
+        row = (
+            f"| {name} | {ops['mul']} | {ops['add']} | {ops['div']} | {ops['trig']} | "
+            f"{ops['sqrt']} | {ops['total']} |"
+        )
+        assert row in readme, f"README op table is stale for {name}: expected {row}"

@@ -89,7 +89,7 @@ void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 80 mul, 48 add, 0 div, 12 trig, 0 sqrt (140 total), 46 temporaries.
+ * Cost: 80 mul, 47 add, 0 div, 12 trig, 0 sqrt (139 total), 43 temporaries.
  */
 void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36]);
 
