@@ -49,7 +49,15 @@ def _eval_node(node: ast.AST) -> float:
 
 @dataclass(frozen=True)
 class NumericRobot:
-    """DH table and placements as floats; prismatic[i] is True for a prismatic joint i."""
+    """DH table, placements and inertial data as floats; prismatic[i] is True for a prismatic
+    joint i.
+
+    Dynamics: link i's body (mass[i], com[i] in link frame i, inertia[i] about the COM in
+    link-frame axes, the full symmetric 3x3 built from the file's [xx, yy, zz, xy, xz, yz])
+    is rigidly attached to DH frame i. gravity is the gravitational acceleration in the world
+    frame (the frame of the base transform's parent). motor_inertia, viscous and coulomb are
+    per joint (viscous and coulomb are 0 when the file omits them).
+    """
 
     name: str
     modified: bool
@@ -62,6 +70,13 @@ class NumericRobot:
     upper: np.ndarray
     base: np.ndarray
     tool: np.ndarray
+    gravity: np.ndarray
+    mass: np.ndarray
+    com: np.ndarray
+    inertia: np.ndarray
+    motor_inertia: np.ndarray
+    viscous: np.ndarray
+    coulomb: np.ndarray
 
     @property
     def n(self) -> int:
@@ -98,6 +113,12 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     )
 
 
+def inertia_matrix(values: list[object]) -> np.ndarray:
+    """The symmetric 3x3 inertia tensor from a robot file's [xx, yy, zz, xy, xz, yz]."""
+    xx, yy, zz, xy, xz, yz = (evaluate(v) for v in values)
+    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
 def read_robot(path: str | Path) -> NumericRobot:
     """Parse a robot YAML file (assumed valid: the generator has validated it)."""
     data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
@@ -114,5 +135,12 @@ def read_robot(path: str | Path) -> NumericRobot:
         upper=np.array([evaluate(link["limits"][1]) for link in links]),
         base=placement_matrix(data.get("base")),
         tool=placement_matrix(data.get("tool")),
+        gravity=np.array([evaluate(v) for v in data["gravity"]]),
+        mass=np.array([evaluate(link["mass"]) for link in links]),
+        com=np.array([[evaluate(v) for v in link["com"]] for link in links]).reshape(-1, 3),
+        inertia=np.array([inertia_matrix(link["inertia"]) for link in links]).reshape(-1, 3, 3),
+        motor_inertia=np.array([evaluate(link["motor_inertia"]) for link in links]),
+        viscous=np.array([evaluate(link.get("viscous", 0)) for link in links]),
+        coulomb=np.array([evaluate(link.get("coulomb", 0)) for link in links]),
         **column,
     )
