@@ -207,3 +207,10 @@ def _baseline_ops(q: Arg) -> Callable[[str, tuple[tuple[sp.Expr, ...], ...]], di
         return optimize(spec).ops
 
     return ops_of
+
+
+def all_functions(robot: Robot) -> list[OptimizedFunction]:
+    """Every generated function of a robot: kinematics, then dynamics."""
+    from derive.dynamics_catalogue import dynamic_functions  # it imports this module
+
+    return kinematic_functions(robot) + dynamic_functions(robot)

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from derive.catalogue import kinematic_functions
+from derive.catalogue import all_functions
 from derive.emit import Derived, OutputError, manifest_entry, render, write_outputs
 from derive.errors import RobotFileError
 from derive.ir import OP_KINDS
@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     for path, robot in robots:
         start = time.perf_counter()
-        derived = Derived(robot, display_path(path), tuple(kinematic_functions(robot)))
+        derived = Derived(robot, display_path(path), tuple(all_functions(robot)))
         files.update(render(derived))
         manifest[robot.name] = manifest_entry(derived, robot.source_sha256)
         report.append((derived, time.perf_counter() - start))

@@ -49,7 +49,8 @@ class Div:
 
 @dataclass(frozen=True)
 class Call:
-    """A libm function: sin, cos, atan2, sqrt, fabs."""
+    """A libm function: sin, cos, atan2, sqrt, fabs; or sign (-1, 0, 1; two comparisons,
+    not counted as arithmetic)."""
 
     fn: str
     args: tuple[Node, ...]
@@ -68,7 +69,7 @@ class Atan2(sp.Function):  # type: ignore[misc]
     nargs = 2
 
 
-_SYMPY_CALLS = {sp.sin: "sin", sp.cos: "cos", Atan2: "atan2", sp.Abs: "fabs"}
+_SYMPY_CALLS = {sp.sin: "sin", sp.cos: "cos", Atan2: "atan2", sp.Abs: "fabs", sp.sign: "sign"}
 
 
 def count_ops(node: Node, counts: dict[str, int]) -> None:

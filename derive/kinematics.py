@@ -162,17 +162,18 @@ def homogeneous(R: Matrix, p: Matrix) -> Matrix:
 
 def link_transform(robot: Robot, q: Sequence[sp.Symbol], i: int) -> tuple[Matrix, Matrix]:
     """R and p of the elementary transform T(i-1,i)."""
-    return _product(link_ops(robot, q)[i])
+    return product_of(link_ops(robot, q)[i])
 
 
 def link_transform_inverse(robot: Robot, q: Sequence[sp.Symbol], i: int) -> tuple[Matrix, Matrix]:
     """R and p of T(i-1,i)^-1 as the product of the inverted factors in reverse order, so
     no cos^2 + sin^2 appears (R^T p would leave it unsimplified)."""
     ops = link_ops(robot, q)[i]
-    return _product([ElementaryOp(op.kind, -op.value, op.joint) for op in reversed(ops)])
+    return product_of([ElementaryOp(op.kind, -op.value, op.joint) for op in reversed(ops)])
 
 
-def _product(ops: Sequence[ElementaryOp]) -> tuple[Matrix, Matrix]:
+def product_of(ops: Sequence[ElementaryOp]) -> tuple[Matrix, Matrix]:
+    """R and p of a product of elementary factors (no merging of rotations)."""
     walker = _ForwardWalker(merge_parallel=False)
     for op in ops:
         walker.apply(op)
@@ -258,7 +259,6 @@ def analytic_jacobian(R: Matrix, J: Matrix) -> Matrix:
     cos(yaw) = R00/cos(pitch), sin(yaw) = R10/cos(pitch), sin(pitch) = -R20."""
     n2 = rpy_cos_pitch_squared(R)
     cp = sp.sqrt(n2)
-    rows = []
     roll_rate, pitch_rate, yaw_rate = [], [], []
     for j in range(J.shape[1]):
         wx, wy, wz = J[3, j], J[4, j], J[5, j]

@@ -39,26 +39,99 @@ class OptimizedFunction:
 
 
 def optimize(spec: FunctionSpec) -> OptimizedFunction:
-    """CSE over guards and all outputs together, then lower every expression to the IR;
-    with and without folding negated temporaries into their uses, keeping the cheaper."""
-    exact = [g.expr for g in spec.guards] + [e for out in spec.outputs for e in out.exprs]
-    # Fold constants (sqrt(3)/2 from cos(pi/6), cos(3/10) of a tool rotation) into literals;
-    # 30 digits so that the final rounding to double is the only one.
-    exprs = [fold_constants(e) for e in exact]
-    replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_cse"), order="canonical")
-    plain = _lowered(spec, exprs, replacements, reduced)
-    folded = _lowered(spec, exprs, *_inline_negations(replacements, reduced))
-    return folded if folded.ops["total"] < plain.ops["total"] else plain
+    """CSE over guards and all outputs together, then lower every expression to the IR.
+
+    Variants, the cheapest kept: numeric parameters bound before or after CSE (when the spec
+    has placeholders), and negated temporaries kept or folded into their uses."""
+    defined = [sym for sym, _ in spec.definitions]
+    exact = [e for _, e in spec.definitions]
+    exact += [g.expr for g in spec.guards] + [e for out in spec.outputs for e in out.exprs]
+    constants = dict(spec.constants)
+    candidates = []
+    for late in (False, True) if constants else (False,):
+        early = Binder({} if late else constants)
+        exprs = [early(e) for e in exact]
+        temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_cse"), order="canonical")
+        if defined:
+            named = list(zip(defined, reduced[: len(defined)], strict=True))
+            temps = _in_dependency_order(temps + named)
+            reduced = reduced[len(defined) :]
+        if late:
+            bind = Binder(constants)
+            temps = [(sym, bind(e)) for sym, e in temps]
+            reduced = [bind(e) for e in reduced]
+        candidates.append(_lowered(spec, temps, reduced))
+        candidates.append(_lowered(spec, *_inline_negations(temps, reduced)))
+    return min(candidates, key=lambda f: f.ops["total"])
+
+
+def _in_dependency_order(temps: list[tuple[sp.Symbol, sp.Expr]]) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """Order CSE temporaries and named definitions so each comes after what it uses (stable:
+    the earliest item whose dependencies are met goes first)."""
+    pending = list(temps)
+    names = {sym for sym, _ in pending}
+    deps = {sym: {s for s in expr.free_symbols if s in names} for sym, expr in pending}
+    done: set[sp.Symbol] = set()
+    ordered = []
+    while pending:
+        for index, (sym, expr) in enumerate(pending):
+            if deps[sym] <= done:
+                ordered.append((sym, expr))
+                done.add(sym)
+                del pending[index]
+                break
+        else:
+            raise ValueError("cyclic definitions")
+    return ordered
+
+
+class Binder:
+    """Substitutes numbers for placeholder symbols and folds every constant subtree that is
+    not already a plain number (sqrt(3)/2 from cos(pi/6), cos(3/10) of a tool rotation) into
+    a float literal of CONSTANT_DIGITS digits, so the final rounding to double is the only
+    one. Memoised per subexpression: the expressions are DAGs whose trees are exponential."""
+
+    def __init__(self, constants: dict[sp.Symbol, sp.Expr]) -> None:
+        self.constants = constants
+        self.cache: dict[sp.Expr, tuple[sp.Expr, bool]] = {}
+
+    def __call__(self, expr: sp.Expr) -> sp.Expr:
+        return self._visit(expr)[0]
+
+    def _visit(self, expr: sp.Expr) -> tuple[sp.Expr, bool]:
+        """(rewritten expression, whether it is constant)."""
+        cached = self.cache.get(expr)
+        if cached is not None:
+            return cached
+        if expr.is_Symbol:
+            value = self.constants.get(expr)
+            result = (expr, False) if value is None else self._visit(value)
+        elif expr.is_Number:
+            result = (expr, True)
+        elif not expr.args:
+            result = (sp.Float(expr.evalf(CONSTANT_DIGITS), CONSTANT_DIGITS), True)
+        else:
+            visited = [
+                (a, True) if (expr.is_Pow and i == 1) else self._visit(a)
+                for i, a in enumerate(expr.args)
+            ]
+            args = [a for a, _ in visited]
+            rebuilt = expr.func(*args) if args != list(expr.args) else expr
+            if all(const for _, const in visited) and not rebuilt.is_Number:
+                rebuilt = sp.Float(rebuilt.evalf(CONSTANT_DIGITS), CONSTANT_DIGITS)
+            result = (rebuilt, all(const for _, const in visited) or rebuilt.is_Number)
+        self.cache[expr] = result
+        return result
 
 
 def _lowered(
     spec: FunctionSpec,
-    exprs: list[sp.Expr],
     replacements: list[tuple[sp.Symbol, sp.Expr]],
     reduced: list[sp.Expr],
 ) -> OptimizedFunction:
     """Lower a CSE'd program to the IR, split off the guards' temporaries, count the ops."""
-    temps, reduced = _hoist_power_bases(replacements, reduced)
+    live = _closure(reduced, replacements)  # binding numbers can cancel terms: drop dead temps
+    temps, reduced = _hoist_power_bases([t for t in replacements if t[0] in live], reduced)
     names = {sym: f"{TEMP_PREFIX}{i}" for i, (sym, _) in enumerate(temps)}
     refs: dict[sp.Symbol, Ref] = {sym: Ref(name) for sym, name in names.items()}
     for arg in spec.inputs:
@@ -88,7 +161,8 @@ def _lowered(
     for node in [a.node for a in guard_temps + body_temps] + nodes:
         count_ops(node, counts)
     counts["total"] = sum(counts[k] for k in OP_KINDS)
-    used = {refs[s].name for e in exprs for s in e.free_symbols if refs[s].index is not None}
+    program = [e for _, e in temps] + list(reduced)
+    used = {refs[s].name for e in program for s in e.free_symbols if refs[s].index is not None}
     return OptimizedFunction(
         spec, guard_temps, guards, body_temps, tuple(outputs), counts, frozenset(used)
     )
@@ -155,14 +229,3 @@ def _printed_copies(exp: sp.Expr) -> int:
         return 1
     whole, half = divmod(abs(exp), 1)
     return int(whole) + (1 if half else 0)
-
-
-def fold_constants(expr: sp.Expr) -> sp.Expr:
-    """Replace every constant subtree that is not already a plain number (sqrt(3)/2,
-    cos(3/10), pi) by a float literal of CONSTANT_DIGITS digits, leaving exponents alone."""
-    if expr.is_Number or expr.is_Symbol:
-        return expr
-    if not expr.free_symbols:
-        return sp.Float(expr.evalf(CONSTANT_DIGITS), CONSTANT_DIGITS)
-    args = [a if (expr.is_Pow and i == 1) else fold_constants(a) for i, a in enumerate(expr.args)]
-    return expr.func(*args) if args != list(expr.args) else expr

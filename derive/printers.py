@@ -81,7 +81,7 @@ class CasadiPrinter(Printer):
         return f"{name}[{index}]"
 
     def call(self, fn: str) -> str:
-        return {"fabs": "ca.fabs"}.get(fn, f"ca.{fn}")
+        return f"ca.{fn}"
 
 
 class NumpyPrinter(Printer):

@@ -52,6 +52,12 @@ class FunctionSpec:
     guards: tuple[Guard, ...] = field(default=())
     baseline_ops: dict[str, int] | None = None
     form: str = ""
+    # placeholder symbols for numeric parameters and their values: CSE may run before they
+    # are substituted, so that sympy does not distribute numbers over shared sums
+    constants: tuple[tuple[sp.Symbol, sp.Expr], ...] = ()
+    # named intermediate results (symbol, expression over inputs and earlier symbols), for
+    # algorithms whose expression trees would otherwise nest exponentially (an LDL^T solve)
+    definitions: tuple[tuple[sp.Symbol, sp.Expr], ...] = ()
 
     @property
     def returns_status(self) -> bool:

@@ -5,9 +5,11 @@ from __future__ import annotations
 STATUS_CODES: dict[str, tuple[int, str]] = {
     "OK": (0, "success"),
     "E_SINGULAR": (-1, "the configuration is singular (a determinant or norm below tolerance)"),
+    "E_NOT_POSITIVE_DEFINITE": (-2, "the mass matrix is not positive definite (bad parameters)"),
 }
 
 TOLERANCES: dict[str, tuple[str, str, str]] = {
     # name: (double value, float value, meaning)
     "SINGULAR_TOL": ("1e-12", "1e-6", "threshold below which a squared norm counts as zero"),
+    "PD_TOL": ("1e-12", "1e-6", "smallest LDL^T pivot of the mass matrix accepted (kg m^2)"),
 }

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from verify import checks, samples
+from verify import checks, dynamics_checks, samples
 from verify.backends import Backend, CasadiBackend, CBackend, NumpyBackend
 from verify.robot_data import read_robot
 
@@ -33,6 +33,9 @@ def run(
         CasadiBackend(robot_name, generated / "python"),
         NumpyBackend(robot_name, generated / "python"),
     ]
+    states = dynamics_checks.dynamic_states(robot, count)
+    fd_states = {k: v[:fd_count] for k, v in states.items()}
+    q_fall = edges["zero"] + np.where(robot.prismatic, 0.0, 0.1)
     rows = []
     for backend in backends:
         rows += checks.against_reference(robot, backend, manifest, q, labels)
@@ -41,6 +44,16 @@ def run(
             rows += checks.finite_differences(
                 robot, backend, manifest, q[:fd_count], labels[:fd_count]
             )
+        if "mass_matrix" in manifest:
+            rows += dynamics_checks.against_reference(robot, backend, manifest, states)
+            rows += dynamics_checks.energy_conservation(robot, backend, manifest, q_fall)
+            if backend.precision == "double":
+                rows += dynamics_checks.finite_difference_identities(
+                    robot, backend, manifest, fd_states
+                )
+    checked = {r.function for r in rows}
+    for function in sorted(set(manifest) - checked):
+        rows.append(checks.Row(function, "all", "is checked by the harness", 1.0, 0.0, "no check"))
     return rows
 
 

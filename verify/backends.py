@@ -76,7 +76,7 @@ class CBackend(Backend):
         args_in = [
             np.ascontiguousarray(inputs[a["name"]], dtype=self._dtype) for a in signature["inputs"]
         ]
-        N = args_in[0].shape[0]
+        N = args_in[0].shape[0] if args_in else 1
         outs = {
             o["name"]: np.zeros((N, int(np.prod(o["shape"]))), dtype=self._dtype)
             for o in signature["outputs"]
@@ -116,7 +116,8 @@ class NumpyBackend(Backend):
         outputs = {
             o["name"]: np.asarray(v) for o, v in zip(signature["outputs"], values, strict=False)
         }
-        N = next(iter(inputs.values())).shape[0]
+        N = next(iter(inputs.values())).shape[0] if inputs else 1
+        outputs = {k: v if inputs else v[None] for k, v in outputs.items()}
         status = np.asarray(values[-1]) if signature["returns_status"] else np.zeros(N, dtype=int)
         return Result(outputs, status.astype(int))
 
@@ -129,8 +130,10 @@ class CasadiBackend(Backend):
     def call(self, function: str, signature: Signature, inputs: dict[str, np.ndarray]) -> Result:
         fn = getattr(self.module, function)
         args = [inputs[a["name"]] for a in signature["inputs"]]
-        N = args[0].shape[0]
-        values = fn.map(N)(*(a.T for a in args))
+        N = args[0].shape[0] if args else 1
+        values = fn.map(N)(*(a.T for a in args)) if args else fn()
+        if isinstance(values, dict):
+            values = tuple(values.values())
         values = values if isinstance(values, tuple) else (values,)
         unpacked = []
         for value in values:

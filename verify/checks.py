@@ -95,8 +95,7 @@ def against_reference(
     rows = []
     for function, signature in manifest.items():
         if function not in expected_all:
-            rows.append(Row(function, backend.name, "has a reference", 1.0, 0.0, "no reference"))
-            continue
+            continue  # not a kinematic function: checked elsewhere (coverage in __main__)
         result = backend.call(function, signature, {"q": q})
         mask = np.ones(len(q), dtype=bool)
         if function == "fk_pose_jacobian":

@@ -41,6 +41,16 @@ extern "C" {
 /* Status codes returned by the functions that can fail. */
 #define PUMA560_OK (0) /* success */
 #define PUMA560_E_SINGULAR (-1) /* the configuration is singular (a determinant or norm below tolerance) */
+#define PUMA560_E_NOT_POSITIVE_DEFINITE (-2) /* the mass matrix is not positive definite (bad parameters) */
+
+/* smallest LDL^T pivot of the mass matrix accepted (kg m^2); override by defining it before including this file. */
+#ifndef PUMA560_PD_TOL
+#if PUMA560_REAL_IS_FLOAT
+#define PUMA560_PD_TOL 1e-6f
+#else
+#define PUMA560_PD_TOL 1e-12
+#endif
+#endif
 
 /* threshold below which a squared norm counts as zero; override by defining it before including this file. */
 #ifndef PUMA560_SINGULAR_TOL
@@ -111,6 +121,168 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * Cost: 99 mul, 52 add, 2 div, 12 trig, 1 sqrt (166 total), 59 temporaries.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
+
+/* puma560_mass_matrix: joint-space inertia matrix A(q), motor inertias on the diagonal.
+ * Symmetric positive definite; full matrix written (both triangles).
+ * In:  q[6] joint positions (rad or m)
+ * Out: A[36] 6x6 row-major
+ * Cost: 256 mul, 197 add, 0 div, 10 trig, 0 sqrt (463 total), 135 temporaries.
+ */
+void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRICT 36]);
+
+/* puma560_coriolis_b: Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6).
+ * tau = A qdd + B [qd qd] + C [qd^2] + G with [qd qd] = (qd1 qd2, qd1 qd3, ...,
+ * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
+ * In:  q[6] joint positions (rad or m)
+ * Out: B[90] 6x15 row-major
+ * Cost: 650 mul, 437 add, 0 div, 10 trig, 0 sqrt (1097 total), 335 temporaries.
+ */
+void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90]);
+
+/* puma560_centrifugal_c: centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6).
+ * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
+ * In:  q[6] joint positions (rad or m)
+ * Out: C[36] 6x6 row-major
+ * Cost: 422 mul, 305 add, 0 div, 10 trig, 0 sqrt (737 total), 209 temporaries.
+ */
+void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTRICT 36]);
+
+/* puma560_coriolis_matrix: Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque.
+ * Built from Christoffel symbols of the first kind, so Adot - 2C is skew-symmetric.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: C[36] 6x6 row-major
+ * Cost: 811 mul, 631 add, 0 div, 10 trig, 0 sqrt (1452 total), 381 temporaries.
+ */
+void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], puma560_real C[PUMA560_RESTRICT 36]);
+
+/* puma560_gravity: gravity torques G(q) = dU/dq.
+ * The torques that hold the arm still against gravity.
+ * In:  q[6] joint positions (rad or m)
+ * Out: G[6] joint torques (N m or N)
+ * Cost: 77 mul, 55 add, 0 div, 10 trig, 0 sqrt (142 total), 47 temporaries.
+ */
+void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]);
+
+/* puma560_inverse_dynamics: inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler).
+ * tau = A qdd + B [qd qd] + C [qd^2] + G + Fv qd + Fc sign(qd), sign(0) = 0,
+ * evaluated in its cheapest exact form (Newton-Euler in joint frames).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
+ * Out: tau[6] joint torques (N m or N)
+ * Cost: 283 mul, 232 add, 0 div, 10 trig, 0 sqrt (525 total), 134 temporaries.
+ */
+void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6]);
+
+/* puma560_forward_dynamics: forward dynamics: joint accelerations for q, qd, tau.
+ * qdd = A^-1 (tau - G - C(q,qd) qd - friction) by an unrolled LDL^T solve of the
+ * mass matrix (no allocation, no square roots).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces (N m or N)
+ * Out: qdd[6] joint accelerations
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 0 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 1 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 2 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 3 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 4 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 5 of the LDL^T factorisation of A is below tolerance.
+ * Cost: 630 mul, 470 add, 6 div, 10 trig, 0 sqrt (1116 total), 320 temporaries.
+ */
+int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
+
+/* puma560_kinetic_energy: kinetic energy 1/2 qd^T A qd (links and rotors).
+ * From link velocities (not from A), in joules.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: K[1] kinetic energy (J)
+ * Cost: 130 mul, 92 add, 0 div, 10 trig, 0 sqrt (232 total), 44 temporaries.
+ */
+void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], puma560_real K[PUMA560_RESTRICT 1]);
+
+/* puma560_potential_energy: gravitational potential energy U(q), zero with every COM at the world origin.
+ * U = -g^T sum m_i p_com,i in the world frame; G = dU/dq.
+ * In:  q[6] joint positions (rad or m)
+ * Out: U[1] potential energy (J)
+ * Cost: 13 mul, 9 add, 0 div, 7 trig, 0 sqrt (29 total), 7 temporaries.
+ */
+void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RESTRICT 1]);
+
+/* puma560_mass_matrix_param: joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input).
+ * Symmetric positive definite; full matrix written (both triangles).
+ * In:  q[6] joint positions (rad or m)
+ * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
+ * Out: A[36] 6x6 row-major
+ * Cost: 405 mul, 362 add, 0 div, 10 trig, 0 sqrt (777 total), 169 temporaries.
+ */
+void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36]);
+
+/* puma560_coriolis_matrix_param: Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input).
+ * Built from Christoffel symbols of the first kind, so Adot - 2C is skew-symmetric.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
+ * Out: C[36] 6x6 row-major
+ * Cost: 1293 mul, 1153 add, 0 div, 10 trig, 0 sqrt (2456 total), 595 temporaries.
+ */
+void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36]);
+
+/* puma560_gravity_param: gravity torques G(q) = dU/dq (parameters as an input).
+ * The torques that hold the arm still against gravity.
+ * In:  q[6] joint positions (rad or m)
+ * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
+ * Out: G[6] joint torques (N m or N)
+ * Cost: 104 mul, 72 add, 0 div, 10 trig, 0 sqrt (186 total), 48 temporaries.
+ */
+void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78], puma560_real G[PUMA560_RESTRICT 6]);
+
+/* puma560_inverse_dynamics_param: inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input).
+ * tau = A qdd + B [qd qd] + C [qd^2] + G + Fv qd + Fc sign(qd), sign(0) = 0,
+ * evaluated in its cheapest exact form (Newton-Euler in joint frames).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
+ * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
+ * Out: tau[6] joint torques (N m or N)
+ * Cost: 417 mul, 354 add, 0 div, 10 trig, 0 sqrt (781 total), 149 temporaries.
+ */
+void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6]);
+
+/* puma560_forward_dynamics_param: forward dynamics: joint accelerations for q, qd, tau (parameters as an input).
+ * qdd = A^-1 (tau - G - C(q,qd) qd - friction) by an unrolled LDL^T solve of the
+ * mass matrix (no allocation, no square roots).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces (N m or N)
+ * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
+ * Out: qdd[6] joint accelerations
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 0 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 1 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 2 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 3 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 4 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 5 of the LDL^T factorisation of A is below tolerance.
+ * Cost: 919 mul, 756 add, 6 div, 10 trig, 0 sqrt (1691 total), 364 temporaries.
+ */
+int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
+
+/* puma560_regressor: regressor Y(q, qd, qdd) of the standard parameters: tau = Y params.
+ * params as in the _param functions (13 per link).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
+ * Out: Y[468] 6x78 row-major
+ * Cost: 926 mul, 808 add, 0 div, 10 trig, 0 sqrt (1744 total), 500 temporaries.
+ */
+void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468]);
+
+/* puma560_nominal_parameters: the robot file's standard parameters, in the _param functions' order.
+ * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
+ * Out: params[78] standard parameters
+ * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
+ */
+void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
 
 #ifdef __cplusplus
 }

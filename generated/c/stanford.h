@@ -41,6 +41,16 @@ extern "C" {
 /* Status codes returned by the functions that can fail. */
 #define STANFORD_OK (0) /* success */
 #define STANFORD_E_SINGULAR (-1) /* the configuration is singular (a determinant or norm below tolerance) */
+#define STANFORD_E_NOT_POSITIVE_DEFINITE (-2) /* the mass matrix is not positive definite (bad parameters) */
+
+/* smallest LDL^T pivot of the mass matrix accepted (kg m^2); override by defining it before including this file. */
+#ifndef STANFORD_PD_TOL
+#if STANFORD_REAL_IS_FLOAT
+#define STANFORD_PD_TOL 1e-6f
+#else
+#define STANFORD_PD_TOL 1e-12
+#endif
+#endif
 
 /* threshold below which a squared norm counts as zero; override by defining it before including this file. */
 #ifndef STANFORD_SINGULAR_TOL
@@ -111,6 +121,168 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
  * Cost: 91 mul, 47 add, 2 div, 10 trig, 1 sqrt (151 total), 45 temporaries.
  */
 int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFORD_RESTRICT 36]);
+
+/* stanford_mass_matrix: joint-space inertia matrix A(q), motor inertias on the diagonal.
+ * Symmetric positive definite; full matrix written (both triangles).
+ * In:  q[6] joint positions (rad or m)
+ * Out: A[36] 6x6 row-major
+ * Cost: 246 mul, 174 add, 0 div, 8 trig, 0 sqrt (428 total), 101 temporaries.
+ */
+void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36]);
+
+/* stanford_coriolis_b: Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6).
+ * tau = A qdd + B [qd qd] + C [qd^2] + G with [qd qd] = (qd1 qd2, qd1 qd3, ...,
+ * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
+ * In:  q[6] joint positions (rad or m)
+ * Out: B[90] 6x15 row-major
+ * Cost: 706 mul, 461 add, 0 div, 8 trig, 0 sqrt (1175 total), 280 temporaries.
+ */
+void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_RESTRICT 90]);
+
+/* stanford_centrifugal_c: centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6).
+ * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
+ * In:  q[6] joint positions (rad or m)
+ * Out: C[36] 6x6 row-major
+ * Cost: 327 mul, 209 add, 0 div, 8 trig, 0 sqrt (544 total), 137 temporaries.
+ */
+void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_RESTRICT 36]);
+
+/* stanford_coriolis_matrix: Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque.
+ * Built from Christoffel symbols of the first kind, so Adot - 2C is skew-symmetric.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: C[36] 6x6 row-major
+ * Cost: 880 mul, 700 add, 0 div, 8 trig, 0 sqrt (1588 total), 395 temporaries.
+ */
+void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36]);
+
+/* stanford_gravity: gravity torques G(q) = dU/dq.
+ * The torques that hold the arm still against gravity.
+ * In:  q[6] joint positions (rad or m)
+ * Out: G[6] joint torques (N m or N)
+ * Cost: 71 mul, 45 add, 0 div, 8 trig, 0 sqrt (124 total), 31 temporaries.
+ */
+void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRICT 6]);
+
+/* stanford_inverse_dynamics: inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler).
+ * tau = A qdd + B [qd qd] + C [qd^2] + G + Fv qd + Fc sign(qd), sign(0) = 0,
+ * evaluated in its cheapest exact form (Newton-Euler in joint frames).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
+ * Out: tau[6] joint torques (N m or N)
+ * Cost: 228 mul, 187 add, 0 div, 8 trig, 0 sqrt (423 total), 98 temporaries.
+ */
+void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6]);
+
+/* stanford_forward_dynamics: forward dynamics: joint accelerations for q, qd, tau.
+ * qdd = A^-1 (tau - G - C(q,qd) qd - friction) by an unrolled LDL^T solve of the
+ * mass matrix (no allocation, no square roots).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces (N m or N)
+ * Out: qdd[6] joint accelerations
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 0 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 1 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 2 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 3 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 4 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 5 of the LDL^T factorisation of A is below tolerance.
+ * Cost: 586 mul, 433 add, 6 div, 8 trig, 0 sqrt (1033 total), 264 temporaries.
+ */
+int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
+
+/* stanford_kinetic_energy: kinetic energy 1/2 qd^T A qd (links and rotors).
+ * From link velocities (not from A), in joules.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: K[1] kinetic energy (J)
+ * Cost: 121 mul, 70 add, 0 div, 8 trig, 0 sqrt (199 total), 46 temporaries.
+ */
+void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6], stanford_real K[STANFORD_RESTRICT 1]);
+
+/* stanford_potential_energy: gravitational potential energy U(q), zero with every COM at the world origin.
+ * U = -g^T sum m_i p_com,i in the world frame; G = dU/dq.
+ * In:  q[6] joint positions (rad or m)
+ * Out: U[1] potential energy (J)
+ * Cost: 9 mul, 5 add, 0 div, 6 trig, 0 sqrt (20 total), 2 temporaries.
+ */
+void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFORD_RESTRICT 1]);
+
+/* stanford_mass_matrix_param: joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input).
+ * Symmetric positive definite; full matrix written (both triangles).
+ * In:  q[6] joint positions (rad or m)
+ * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
+ * Out: A[36] 6x6 row-major
+ * Cost: 366 mul, 304 add, 0 div, 8 trig, 0 sqrt (678 total), 122 temporaries.
+ */
+void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36]);
+
+/* stanford_coriolis_matrix_param: Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input).
+ * Built from Christoffel symbols of the first kind, so Adot - 2C is skew-symmetric.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
+ * Out: C[36] 6x6 row-major
+ * Cost: 1276 mul, 1077 add, 0 div, 8 trig, 0 sqrt (2361 total), 512 temporaries.
+ */
+void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36]);
+
+/* stanford_gravity_param: gravity torques G(q) = dU/dq (parameters as an input).
+ * The torques that hold the arm still against gravity.
+ * In:  q[6] joint positions (rad or m)
+ * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
+ * Out: G[6] joint torques (N m or N)
+ * Cost: 86 mul, 63 add, 0 div, 8 trig, 0 sqrt (157 total), 38 temporaries.
+ */
+void stanford_gravity_param(const stanford_real q[6], const stanford_real params[78], stanford_real G[STANFORD_RESTRICT 6]);
+
+/* stanford_inverse_dynamics_param: inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input).
+ * tau = A qdd + B [qd qd] + C [qd^2] + G + Fv qd + Fc sign(qd), sign(0) = 0,
+ * evaluated in its cheapest exact form (Newton-Euler in joint frames).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
+ * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
+ * Out: tau[6] joint torques (N m or N)
+ * Cost: 385 mul, 345 add, 0 div, 8 trig, 0 sqrt (738 total), 135 temporaries.
+ */
+void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6]);
+
+/* stanford_forward_dynamics_param: forward dynamics: joint accelerations for q, qd, tau (parameters as an input).
+ * qdd = A^-1 (tau - G - C(q,qd) qd - friction) by an unrolled LDL^T solve of the
+ * mass matrix (no allocation, no square roots).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces (N m or N)
+ * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
+ * Out: qdd[6] joint accelerations
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 0 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 1 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 2 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 3 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 4 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 5 of the LDL^T factorisation of A is below tolerance.
+ * Cost: 867 mul, 687 add, 6 div, 8 trig, 0 sqrt (1568 total), 315 temporaries.
+ */
+int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);
+
+/* stanford_regressor: regressor Y(q, qd, qdd) of the standard parameters: tau = Y params.
+ * params as in the _param functions (13 per link).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
+ * Out: Y[468] 6x78 row-major
+ * Cost: 566 mul, 480 add, 0 div, 8 trig, 0 sqrt (1054 total), 323 temporaries.
+ */
+void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468]);
+
+/* stanford_nominal_parameters: the robot file's standard parameters, in the _param functions' order.
+ * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
+ * Out: params[78] standard parameters
+ * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
+ */
+void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
 
 #ifdef __cplusplus
 }

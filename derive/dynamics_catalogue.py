@@ -1,0 +1,272 @@
+"""The generated dynamics functions of a robot, each as a function spec in its cheapest form:
+baked-in parameters (numbers bound after CSE) and the parametric variant with a parameter
+vector input, plus the regressor."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+import sympy as sp
+from sympy import Matrix
+
+from derive import dynamics as dyn
+from derive.catalogue import flat, joint_input
+from derive.optimize import OptimizedFunction, optimize
+from derive.robot import Robot
+from derive.spec import Arg, FunctionSpec, Guard, Output, matrix_symbols
+
+
+class Placeholders:
+    """Stand-in symbols for nonzero numeric parameters (zeros stay exact zeros)."""
+
+    def __init__(self) -> None:
+        self.values: dict[sp.Symbol, sp.Expr] = {}
+
+    def __call__(self, value: sp.Expr) -> sp.Expr:
+        if value == 0:
+            return sp.Integer(0)
+        symbol = sp.Symbol(f"_k{len(self.values)}")
+        self.values[symbol] = value
+        return symbol
+
+    def items(self) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
+        return tuple(self.values.items())
+
+
+@dataclasses.dataclass(frozen=True)
+class _Model:
+    """Joint frames, gravity and the constants to bind, for one parameter source."""
+
+    frames: list[dyn.JointFrame]
+    gravity: Matrix
+    constants: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    params: Arg | None
+
+
+def _baked_model(robot: Robot, q: Arg) -> _Model:
+    bind = Placeholders()
+    params = [
+        dyn.LinkParameters.from_vector([bind(v) for v in link.as_vector()])
+        for link in dyn.nominal_parameters(robot)
+    ]
+    gravity = Matrix([bind(g) for g in robot.gravity])
+    return _Model(dyn.joint_frames(robot, q.symbols, params), gravity, bind.items(), None)
+
+
+def _parametric_model(robot: Robot, q: Arg) -> _Model:
+    symbols, params = dyn.symbolic_parameters(robot.n)
+    bind = Placeholders()
+    gravity = Matrix([bind(g) for g in robot.gravity])
+    arg = Arg(
+        "params",
+        (len(symbols),),
+        symbols,
+        f"standard parameters, {dyn.PARAMETERS_PER_LINK} per link: "
+        + " ".join(dyn.PARAMETER_NAMES),
+    )
+    return _Model(dyn.joint_frames(robot, q.symbols, params), gravity, bind.items(), arg)
+
+
+def dynamic_functions(robot: Robot) -> list[OptimizedFunction]:
+    """mass_matrix, coriolis_b, centrifugal_c, coriolis_matrix, gravity, inverse_dynamics,
+    forward_dynamics, kinetic_energy, potential_energy; their _param variants; regressor."""
+    n = robot.n
+    q = joint_input(robot)
+    qd = Arg("qd", (n,), matrix_symbols("qd", n), "joint velocities (rad/s or m/s)")
+    qdd = Arg("qdd", (n,), matrix_symbols("qdd", n), "joint accelerations (rad/s^2 or m/s^2)")
+    tau = Arg("tau", (n,), matrix_symbols("tau", n), "joint torques or forces (N m or N)")
+    result: list[OptimizedFunction] = []
+    for model, suffix in ((_baked_model(robot, q), ""), (_parametric_model(robot, q), "_param")):
+        extra = (model.params,) if model.params is not None else ()
+        for name, builder in _BUILDERS.items():
+            if suffix and name not in _PARAMETRIC:
+                continue
+            spec = builder(model, q, qd, qdd, tau)
+            spec = dataclasses.replace(
+                spec,
+                name=spec.name + suffix,
+                inputs=spec.inputs + extra,
+                constants=model.constants,
+                summary=spec.summary + (" (parameters as an input)" if suffix else ""),
+            )
+            result.append(optimize(spec))
+    result.append(optimize(_regressor(robot, q, qd, qdd)))
+    result.append(optimize(_nominal(robot)))
+    return result
+
+
+def _sum(a: list[sp.Expr], b: list[sp.Expr]) -> list[sp.Expr]:
+    return [x + y for x, y in zip(a, b, strict=True)]
+
+
+def _mass_matrix(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
+    A = dyn.mass_matrix(m.frames)
+    n = A.rows
+    return FunctionSpec(
+        "mass_matrix",
+        "joint-space inertia matrix A(q), motor inertias on the diagonal",
+        ("Symmetric positive definite; full matrix written (both triangles).",),
+        (q,),
+        (Output("A", (n, n), flat(A), f"{n}x{n} row-major"),),
+    )
+
+
+def _coriolis_b(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
+    B = dyn.armstrong_b(m.frames, qd.symbols)
+    n = B.rows
+    return FunctionSpec(
+        "coriolis_b",
+        "Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6)",
+        (
+            "tau = A qdd + B [qd qd] + C [qd^2] + G with [qd qd] = (qd1 qd2, qd1 qd3, ...,",
+            "qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.",
+        ),
+        (q,),
+        (Output("B", (n, B.cols), flat(B), f"{n}x{B.cols} row-major"),),
+    )
+
+
+def _centrifugal_c(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
+    C = dyn.armstrong_c(m.frames)
+    n = C.rows
+    return FunctionSpec(
+        "centrifugal_c",
+        "centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6)",
+        ("Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.",),
+        (q,),
+        (Output("C", (n, n), flat(C), f"{n}x{n} row-major"),),
+    )
+
+
+def _coriolis_matrix(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
+    C = dyn.christoffel_matrix(m.frames, qd.symbols)
+    n = C.rows
+    return FunctionSpec(
+        "coriolis_matrix",
+        "Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque",
+        ("Built from Christoffel symbols of the first kind, so Adot - 2C is skew-symmetric.",),
+        (q, qd),
+        (Output("C", (n, n), flat(C), f"{n}x{n} row-major"),),
+    )
+
+
+def _gravity(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
+    zero = [sp.Integer(0)] * len(m.frames)
+    G = dyn.newton_euler(m.frames, zero, zero, m.gravity)
+    return FunctionSpec(
+        "gravity",
+        "gravity torques G(q) = dU/dq",
+        ("The torques that hold the arm still against gravity.",),
+        (q,),
+        (Output("G", (len(G),), tuple(G), "joint torques (N m or N)"),),
+    )
+
+
+def _inverse_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
+    rigid = dyn.newton_euler(m.frames, qd.symbols, qdd.symbols, m.gravity)
+    torque = _sum(rigid, dyn.joint_terms(m.frames, qd.symbols, qdd.symbols))
+    return FunctionSpec(
+        "inverse_dynamics",
+        "inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler)",
+        (
+            "tau = A qdd + B [qd qd] + C [qd^2] + G + Fv qd + Fc sign(qd), sign(0) = 0,",
+            "evaluated in its cheapest exact form (Newton-Euler in joint frames).",
+        ),
+        (q, qd, qdd),
+        (Output("tau", (len(torque),), tuple(torque), "joint torques (N m or N)"),),
+    )
+
+
+def _forward_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
+    n = len(m.frames)
+    zero = [sp.Integer(0)] * n
+    bias = _sum(
+        dyn.newton_euler(m.frames, qd.symbols, zero, m.gravity),
+        dyn.joint_terms(m.frames, qd.symbols, zero),
+    )
+    A = dyn.mass_matrix(m.frames)
+    solve = dyn.ldlt_solve(A, [t - b for t, b in zip(tau.symbols, bias, strict=True)])
+    guards = tuple(
+        Guard(
+            d,
+            "E_NOT_POSITIVE_DEFINITE",
+            "PD_TOL",
+            f"pivot {j} of the LDL^T factorisation of A is below tolerance",
+        )
+        for j, d in enumerate(solve.pivots)
+    )
+    return FunctionSpec(
+        "forward_dynamics",
+        "forward dynamics: joint accelerations for q, qd, tau",
+        (
+            "qdd = A^-1 (tau - G - C(q,qd) qd - friction) by an unrolled LDL^T solve of the",
+            "mass matrix (no allocation, no square roots).",
+        ),
+        (q, qd, tau),
+        (Output("qdd", (n,), solve.x, "joint accelerations"),),
+        guards=guards,
+        definitions=solve.definitions,
+    )
+
+
+def _kinetic_energy(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
+    K = dyn.kinetic_energy(m.frames, qd.symbols)
+    return FunctionSpec(
+        "kinetic_energy",
+        "kinetic energy 1/2 qd^T A qd (links and rotors)",
+        ("From link velocities (not from A), in joules.",),
+        (q, qd),
+        (Output("K", (1,), (K,), "kinetic energy (J)"),),
+    )
+
+
+def _potential_energy(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
+    U = dyn.potential_energy(m.frames, m.gravity)
+    return FunctionSpec(
+        "potential_energy",
+        "gravitational potential energy U(q), zero with every COM at the world origin",
+        ("U = -g^T sum m_i p_com,i in the world frame; G = dU/dq.",),
+        (q,),
+        (Output("U", (1,), (U,), "potential energy (J)"),),
+    )
+
+
+_Builder = Callable[[_Model, Arg, Arg, Arg, Arg], FunctionSpec]
+_BUILDERS: dict[str, _Builder] = {
+    "mass_matrix": _mass_matrix,
+    "coriolis_b": _coriolis_b,
+    "centrifugal_c": _centrifugal_c,
+    "coriolis_matrix": _coriolis_matrix,
+    "gravity": _gravity,
+    "inverse_dynamics": _inverse_dynamics,
+    "forward_dynamics": _forward_dynamics,
+    "kinetic_energy": _kinetic_energy,
+    "potential_energy": _potential_energy,
+}
+_PARAMETRIC = {"mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics"}
+
+
+def _regressor(robot: Robot, q: Arg, qd: Arg, qdd: Arg) -> FunctionSpec:
+    model = _parametric_model(robot, q)
+    assert model.params is not None
+    Y = dyn.regressor(model.frames, qd.symbols, qdd.symbols, model.gravity)
+    return FunctionSpec(
+        "regressor",
+        "regressor Y(q, qd, qdd) of the standard parameters: tau = Y params",
+        (f"params as in the _param functions ({dyn.PARAMETERS_PER_LINK} per link).",),
+        (q, qd, qdd),
+        (Output("Y", (Y.rows, Y.cols), flat(Y), f"{Y.rows}x{Y.cols} row-major"),),
+        constants=model.constants,
+    )
+
+
+def _nominal(robot: Robot) -> FunctionSpec:
+    values = [v for link in dyn.nominal_parameters(robot) for v in link.as_vector()]
+    return FunctionSpec(
+        "nominal_parameters",
+        "the robot file's standard parameters, in the _param functions' order",
+        ("Per link: " + " ".join(dyn.PARAMETER_NAMES) + " (inertia about the link frame origin).",),
+        (),
+        (Output("params", (len(values),), tuple(values), "standard parameters"),),
+    )

@@ -1,0 +1,50 @@
+"""Unit tests of derive's building blocks that the harness exercises only indirectly."""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+
+from derive import dynamics as dyn
+from derive.dag import Derivative, Substitution
+from derive.optimize import Binder
+
+
+def test_dag_derivative_matches_sympy() -> None:
+    x, y, q = sp.symbols("x y q")
+    shared = sp.sin(q) * x + y**2
+    expr = shared * (shared + x) * sp.cos(q * x) - 3 * x**3 * sp.sign(y) + x / (1 + y**2)
+    for var in (x, y, q):
+        assert (
+            sp.simplify(
+                Derivative(var)(expr) - sp.diff(expr, var).subs(sp.Derivative(sp.sign(y), y), 0)
+            )
+            == 0
+        )
+
+
+def test_dag_substitution_folds_zeros() -> None:
+    x, y = sp.symbols("x y")
+    assert Substitution({x: sp.Integer(0)})(x * y + sp.sin(x) + y) == y
+
+
+def test_binder_folds_constant_subtrees_to_floats() -> None:
+    k, x = sp.symbols("k x")
+    bound = Binder({k: sp.Rational(1, 3)})(sp.sqrt(3) / 2 * x + sp.cos(k) * x**2)
+    floats = [a for a in sp.preorder_traversal(bound) if a.is_Float]
+    assert floats and not bound.has(sp.cos) and not bound.has(sp.sqrt(3))
+    assert abs(float(bound.subs(x, 1)) - (np.sqrt(3) / 2 + np.cos(1 / 3))) < 1e-15
+
+
+def test_ldlt_solve_named_steps_solve_a_numeric_system() -> None:
+    rng = np.random.default_rng(0)
+    M = rng.normal(size=(4, 4))
+    A = M @ M.T + 4 * np.eye(4)
+    b = rng.normal(size=4)
+    solve = dyn.ldlt_solve(sp.Matrix(A.tolist()), [sp.Float(v) for v in b])
+    values: dict[sp.Symbol, float] = {}
+    for symbol, expr in solve.definitions:
+        values[symbol] = float(expr.xreplace(values))
+    x = np.array([values[s] for s in solve.x])
+    np.testing.assert_allclose(A @ x, b, atol=1e-12)
+    assert all(values[d] > 0 for d in solve.pivots)

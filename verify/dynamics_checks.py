@@ -1,0 +1,396 @@
+"""Dynamics checks: every backend against the independent Newton-Euler / composite-rigid-body
+reference, finite-difference identities (Adot - 2C skew, G = dU/dq), the Armstrong form,
+forward(inverse dynamics), the parametric model and regressor, and energy conservation."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from verify import reference_dynamics as rd
+from verify.backends import Backend, Signature
+from verify.checks import TOL_DOUBLE, TOL_FLOAT, Row, relative_error
+from verify.robot_data import NumericRobot
+
+# Forward dynamics solves with A: rounding is amplified by cond(A) (up to ~1e3 on the shipped
+# robots), so its tolerance is the base one times 1e3.
+CONDITION_ALLOWANCE = 1e3
+# Central differences of A and U in q with step h: truncation h^2/6 |f'''| ~ 1e-10 with
+# |f'''| ~ 1e2, rounding eps |f| / h ~ 1e-10; 1e-7 relative leaves margin.
+FD_STEP = 1e-5
+TOL_FD = 1e-7
+# RK4 with a 1 ms step over 2 s: local error O(h^5). Measured drift |dE| / max K: about
+# 4e-13 in double and 4e-7 in float (rounding over 8000 evaluations) on the shipped robots;
+# the tolerances leave a factor of ~100 to 1000.
+SIM_STEP = 1e-3
+SIM_TIME = 2.0
+TOL_ENERGY = {"double": 1e-10, "float": 1e-4}
+# Checks that add up many float outputs (Y p sums 13 n products whose terms are larger than
+# the result) lose about one more digit than a single output.
+TOL_FLOAT_SUMMED = 1e-4
+
+
+def standard_parameters(robot: NumericRobot) -> np.ndarray:
+    """The robot file's data as the 13 standard parameters per link (XX XY XZ YY YZ ZZ MX MY
+    MZ M Im Fv Fc), inertia about the link frame origin by the parallel-axis theorem."""
+    rows = []
+    for i in range(robot.n):
+        m, c = robot.mass[i], robot.com[i]
+        J = robot.inertia[i] + m * (c @ c * np.eye(3) - np.outer(c, c))
+        rows.append(
+            [
+                J[0, 0],
+                J[0, 1],
+                J[0, 2],
+                J[1, 1],
+                J[1, 2],
+                J[2, 2],
+                *(m * c),
+                m,
+                robot.motor_inertia[i],
+                robot.viscous[i],
+                robot.coulomb[i],
+            ]
+        )
+    return np.array(rows).ravel()
+
+
+def dynamic_states(robot: NumericRobot, count: int, seed: int = 7) -> dict[str, np.ndarray]:
+    """Random (q, qd, qdd) with q within the limits, |qd| <= 2, |qdd| <= 5."""
+    rng = np.random.default_rng(seed)
+    q = robot.lower + (robot.upper - robot.lower) * rng.random((count, robot.n))
+    return {
+        "q": q,
+        "qd": rng.uniform(-2, 2, (count, robot.n)),
+        "qdd": rng.uniform(-5, 5, (count, robot.n)),
+    }
+
+
+class _Caller:
+    """Calls one backend's functions with the manifest's signatures; batch inputs by name."""
+
+    def __init__(self, backend: Backend, manifest: dict[str, Signature]) -> None:
+        self.backend = backend
+        self.manifest = manifest
+
+    def __call__(self, function: str, **inputs: np.ndarray) -> dict[str, np.ndarray]:
+        result = self.backend.call(function, self.manifest[function], inputs)
+        outputs = dict(result.outputs)
+        outputs["status"] = result.status
+        return outputs
+
+
+def _row(function: str, backend: Backend, check: str, errors: np.ndarray, tol: float) -> Row:
+    k = int(np.argmax(errors)) if errors.size else 0
+    worst = float(errors.max()) if errors.size else 0.0
+    return Row(function, backend.name, check, worst, tol, f"sample {k}")
+
+
+def against_reference(
+    robot: NumericRobot,
+    backend: Backend,
+    manifest: dict[str, Signature],
+    states: dict[str, np.ndarray],
+) -> list[Row]:
+    """A, G, tau, B, C (Armstrong), Christoffel C qd, energies, forward dynamics, parametric
+    variants and regressor against the reference and against each other."""
+    call = _Caller(backend, manifest)
+    tol = TOL_FLOAT if backend.precision == "float" else TOL_DOUBLE
+    q, qd, qdd = states["q"], states["qd"], states["qdd"]
+    N, n = q.shape
+    A_ref = rd.mass_matrix(robot, q)
+    G_ref = rd.gravity_torque(robot, q)
+    tau_ref = rd.rnea(robot, q, qd, qdd)
+    rows = [
+        _row(
+            "mass_matrix",
+            backend,
+            "A vs CRBA",
+            relative_error(call("mass_matrix", q=q)["A"], A_ref),
+            tol,
+        ),
+        _row(
+            "gravity", backend, "G vs RNEA", relative_error(call("gravity", q=q)["G"], G_ref), tol
+        ),
+        _row(
+            "inverse_dynamics",
+            backend,
+            "tau vs RNEA",
+            relative_error(call("inverse_dynamics", q=q, qd=qd, qdd=qdd)["tau"], tau_ref),
+            tol,
+        ),
+    ]
+    # Armstrong form: C column j is the bias at qd = e_j; B column (j,k) by polarisation.
+    eye = np.eye(n)
+    single = np.stack([rd.bias(robot, q, np.tile(eye[j], (N, 1))) for j in range(n)], axis=2)
+    C_ref = single
+    pairs = [(j, k) for j in range(n) for k in range(j + 1, n)]
+    B_ref = np.stack(
+        [
+            rd.bias(robot, q, np.tile(eye[j] + eye[k], (N, 1))) - single[:, :, j] - single[:, :, k]
+            for j, k in pairs
+        ],
+        axis=2,
+    )
+    B = call("coriolis_b", q=q)["B"]
+    C = call("centrifugal_c", q=q)["C"]
+    rows.append(
+        _row("coriolis_b", backend, "B vs RNEA polarisation", relative_error(B, B_ref), tol)
+    )
+    rows.append(
+        _row("centrifugal_c", backend, "C vs RNEA unit velocities", relative_error(C, C_ref), tol)
+    )
+    qdqd = np.stack([qd[:, j] * qd[:, k] for j, k in pairs], axis=1)
+    A = call("mass_matrix", q=q)["A"]
+    G = call("gravity", q=q)["G"]
+    friction = robot.viscous * qd + robot.coulomb * np.sign(qd)
+    armstrong = (
+        np.einsum("nij,nj->ni", A, qdd)
+        + np.einsum("nij,nj->ni", B, qdqd)
+        + np.einsum("nij,nj->ni", C, qd**2)
+        + G
+        + friction
+    )
+    tau = call("inverse_dynamics", q=q, qd=qd, qdd=qdd)["tau"]
+    rows.append(
+        _row(
+            "inverse_dynamics",
+            backend,
+            "A qdd+B[qdqd]+C[qd2]+G+F = tau",
+            relative_error(armstrong, tau),
+            tol,
+        )
+    )
+    Cm = call("coriolis_matrix", q=q, qd=qd)["C"]
+    rows.append(
+        _row(
+            "coriolis_matrix",
+            backend,
+            "C(q,qd) qd vs RNEA bias",
+            relative_error(np.einsum("nij,nj->ni", Cm, qd), rd.bias(robot, q, qd)),
+            tol,
+        )
+    )
+    K = call("kinetic_energy", q=q, qd=qd)["K"][:, 0]
+    rows.append(
+        _row(
+            "kinetic_energy",
+            backend,
+            "K vs link velocities",
+            relative_error(K[:, None], rd.kinetic_energy(robot, q, qd)[:, None]),
+            tol,
+        )
+    )
+    rows.append(
+        _row(
+            "kinetic_energy",
+            backend,
+            "K = 1/2 qd^T A qd",
+            relative_error(K[:, None], 0.5 * np.einsum("ni,nij,nj->n", qd, A, qd)[:, None]),
+            tol,
+        )
+    )
+    U = call("potential_energy", q=q)["U"]
+    rows.append(
+        _row(
+            "potential_energy",
+            backend,
+            "U vs reference",
+            relative_error(U, rd.potential_energy(robot, q)[:, None]),
+            tol,
+        )
+    )
+    forward = call("forward_dynamics", q=q, qd=qd, tau=tau_ref)
+    rows.append(
+        _row(
+            "forward_dynamics",
+            backend,
+            "fd(q, qd, RNEA(q,qd,qdd)) = qdd",
+            relative_error(forward["qdd"], qdd),
+            tol * CONDITION_ALLOWANCE,
+        )
+    )
+    rows.append(
+        _row(
+            "forward_dynamics",
+            backend,
+            "status 0 for the robot's A",
+            (forward["status"] != 0).astype(float),
+            0.0,
+        )
+    )
+    rows += _parametric(robot, backend, call, states, tol)
+    return rows
+
+
+def _parametric(
+    robot: NumericRobot, backend: Backend, call: _Caller, states: dict[str, np.ndarray], tol: float
+) -> list[Row]:
+    q, qd, qdd = states["q"], states["qd"], states["qdd"]
+    N = len(q)
+    nominal = call("nominal_parameters")["params"][0]
+    expected = standard_parameters(robot)
+    rows = [
+        _row(
+            "nominal_parameters",
+            backend,
+            "params vs robot file",
+            relative_error(nominal[None], expected[None]),
+            tol,
+        )
+    ]
+    P = np.tile(expected, (N, 1))
+    pairs = (
+        ("mass_matrix", {"q": q}, "A"),
+        ("gravity", {"q": q}, "G"),
+        ("coriolis_matrix", {"q": q, "qd": qd}, "C"),
+        ("inverse_dynamics", {"q": q, "qd": qd, "qdd": qdd}, "tau"),
+    )
+    for name, inputs, output in pairs:
+        baked = call(name, **inputs)[output]
+        param = call(f"{name}_param", **inputs, params=P)[output]
+        rows.append(
+            _row(
+                f"{name}_param",
+                backend,
+                f"{output} at nominal = {name}",
+                relative_error(param, baked),
+                tol,
+            )
+        )
+    tau_ref = rd.rnea(robot, q, qd, qdd)
+    forward = call("forward_dynamics_param", q=q, qd=qd, tau=tau_ref, params=P)
+    rows.append(
+        _row(
+            "forward_dynamics_param",
+            backend,
+            "at nominal: fd(RNEA) = qdd",
+            relative_error(forward["qdd"], qdd),
+            tol * CONDITION_ALLOWANCE,
+        )
+    )
+    bad = call("forward_dynamics_param", q=q[:8], qd=qd[:8], tau=tau_ref[:8], params=-P[:8])
+    missed = (bad["status"] != -2) | (np.abs(bad["qdd"]).max(axis=1) != 0)
+    rows.append(
+        _row(
+            "forward_dynamics_param",
+            backend,
+            "E_NOT_POSITIVE_DEFINITE, zero qdd",
+            missed.astype(float),
+            0.0,
+        )
+    )
+    Y = call("regressor", q=q, qd=qd, qdd=qdd)["Y"]
+    summed = TOL_FLOAT_SUMMED if backend.precision == "float" else tol
+    rows.append(
+        _row(
+            "regressor",
+            backend,
+            "Y params = RNEA",
+            relative_error(np.einsum("nij,nj->ni", Y, P), tau_ref),
+            summed,
+        )
+    )
+    other = P * np.random.default_rng(11).uniform(0.5, 1.5, P.shape)
+    rows.append(
+        _row(
+            "regressor",
+            backend,
+            "Y p = inverse_dynamics_param(p)",
+            relative_error(
+                np.einsum("nij,nj->ni", Y, other),
+                call("inverse_dynamics_param", q=q, qd=qd, qdd=qdd, params=other)["tau"],
+            ),
+            summed,
+        )
+    )
+    return rows
+
+
+def finite_difference_identities(
+    robot: NumericRobot,
+    backend: Backend,
+    manifest: dict[str, Signature],
+    states: dict[str, np.ndarray],
+) -> list[Row]:
+    """Adot - 2C skew-symmetric with Adot = dA/dq qd by central differences, and G = dU/dq."""
+    call = _Caller(backend, manifest)
+    q, qd = states["q"], states["qd"]
+    h = FD_STEP
+    Adot = (call("mass_matrix", q=q + h * qd)["A"] - call("mass_matrix", q=q - h * qd)["A"]) / (
+        2 * h
+    )
+    Cm = call("coriolis_matrix", q=q, qd=qd)["C"]
+    Nmat = Adot - 2 * Cm
+    skew = relative_error(Nmat + np.swapaxes(Nmat, 1, 2), np.zeros_like(Nmat)) / np.maximum(
+        1.0, np.abs(Adot).reshape(len(q), -1).max(axis=1)
+    )
+    dU = np.zeros_like(q)
+    for j in range(robot.n):
+        step = np.zeros(robot.n)
+        step[j] = h
+        dU[:, j] = (
+            call("potential_energy", q=q + step)["U"][:, 0]
+            - call("potential_energy", q=q - step)["U"][:, 0]
+        ) / (2 * h)
+    G = call("gravity", q=q)["G"]
+    return [
+        _row("coriolis_matrix", backend, "Adot - 2C skew (FD of A)", skew, TOL_FD),
+        _row("gravity", backend, "G = dU/dq (central FD)", relative_error(G, dU), TOL_FD),
+    ]
+
+
+def energy_conservation(
+    robot: NumericRobot, backend: Backend, manifest: dict[str, Signature], q0: np.ndarray
+) -> list[Row]:
+    """The arm released at rest from q0 falls under gravity for SIM_TIME with RK4 on the
+    generated forward dynamics and zero torque; without friction K + U must stay constant."""
+    if np.any(robot.viscous) or np.any(robot.coulomb):
+        return []
+    call = _Caller(backend, manifest)
+    n = robot.n
+    zero = np.zeros((1, n))
+
+    def accel(x: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return call("forward_dynamics", q=x[None], qd=v[None], tau=zero)["qdd"][0]
+
+    def energy(x: np.ndarray, v: np.ndarray) -> tuple[float, float]:
+        K = float(call("kinetic_energy", q=x[None], qd=v[None])["K"][0, 0])
+        return K, K + float(call("potential_energy", q=x[None])["U"][0, 0])
+
+    x, v = q0.astype(float).copy(), np.zeros(n)
+    _, E0 = energy(x, v)
+    drift, K_max = 0.0, 0.0
+    steps = round(SIM_TIME / SIM_STEP)
+    rk4: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] = _rk4(accel, SIM_STEP)
+    for _ in range(steps):
+        x, v = rk4(x, v)
+        K, E = energy(x, v)
+        drift, K_max = max(drift, abs(E - E0)), max(K_max, K)
+    relative = drift / max(K_max, 1e-12)
+    return [
+        Row(
+            "forward_dynamics",
+            backend.name,
+            f"energy drift, {SIM_TIME:g} s fall (RK4 1 ms)",
+            relative,
+            TOL_ENERGY[backend.precision],
+            f"|dE|/max K, K max {K_max:.3g} J",
+        )
+    ]
+
+
+def _rk4(
+    accel: Callable[[np.ndarray, np.ndarray], np.ndarray], h: float
+) -> Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    def step(x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        k1x, k1v = v, accel(x, v)
+        k2x, k2v = v + h / 2 * k1v, accel(x + h / 2 * k1x, v + h / 2 * k1v)
+        k3x, k3v = v + h / 2 * k2v, accel(x + h / 2 * k2x, v + h / 2 * k2v)
+        k4x, k4v = v + h * k3v, accel(x + h * k3x, v + h * k3v)
+        return x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x), v + h / 6 * (
+            k1v + 2 * k2v + 2 * k3v + k4v
+        )
+
+    return step
