@@ -11,6 +11,7 @@ from derive.catalogue import all_functions
 from derive.emit import Derived, OutputError, manifest_entry, render, write_outputs
 from derive.errors import RobotFileError
 from derive.ir import OP_KINDS
+from derive.optimize import Stopwatch
 from derive.robot import load_robot
 
 
@@ -45,27 +46,37 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     for path, robot in robots:
         start = time.perf_counter()
+        Stopwatch.reset()
         derived = Derived(robot, display_path(path), tuple(all_functions(robot)))
+        derived_at = time.perf_counter()
+        optimising = Stopwatch.reset()
         files.update(render(derived))
         manifest[robot.name] = manifest_entry(derived, robot.source_sha256)
-        report.append((derived, time.perf_counter() - start))
+        end = time.perf_counter()
+        split = (derived_at - start - optimising, optimising, end - derived_at)
+        report.append((derived, end - start, split))
     try:
         write_outputs(args.out, files, manifest)
     except OutputError as exc:
         print(f"dhgen: error: {args.out}/{exc}", file=sys.stderr)
         return 2
     if not args.quiet:
-        for derived, seconds in report:
-            print(format_table(derived, seconds))
+        for derived, seconds, split in report:
+            print(format_table(derived, seconds, split))
     return 0
 
 
-def format_table(derived: Derived, seconds: float) -> str:
+def format_table(derived: Derived, seconds: float, split: tuple[float, float, float]) -> str:
     """One row per function: op counts by kind, temporaries, and the baseline where known."""
-    header = f"{'function':<20}" + "".join(f"{k:>6}" for k in (*OP_KINDS, "total")) + "  temps"
-    lines = [f"{derived.robot.name} ({derived.source}): generated in {seconds:.2f} s", header]
+    header = f"{'function':<22}" + "".join(f"{k:>6}" for k in (*OP_KINDS, "total")) + "  temps"
+    lines = [
+        f"{derived.robot.name} ({derived.source}): generated in {seconds:.2f} s (symbolic "
+        f"derivation {split[0]:.2f} s, CSE and op counting {split[1]:.2f} s, rendering "
+        f"{split[2]:.2f} s)",
+        header,
+    ]
     for f in derived.functions:
-        row = f"{f.spec.name:<20}" + "".join(f"{f.ops[k]:>6}" for k in (*OP_KINDS, "total"))
+        row = f"{f.spec.name:<22}" + "".join(f"{f.ops[k]:>6}" for k in (*OP_KINDS, "total"))
         row += f"  {f.n_temps:>5}"
         if f.spec.baseline_ops is not None:
             row += f"  (plain chain product + CSE: {f.spec.baseline_ops['total']})"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import sympy as sp
@@ -38,7 +39,30 @@ class OptimizedFunction:
         return len(self.guard_temps) + len(self.temps)
 
 
+class Stopwatch:
+    """Seconds spent in optimize() since the last reset, for the generation-time report."""
+
+    seconds = 0.0
+
+    @classmethod
+    def reset(cls) -> float:
+        elapsed, cls.seconds = cls.seconds, 0.0
+        return elapsed
+
+
 def optimize(spec: FunctionSpec) -> OptimizedFunction:
+    """CSE over guards and all outputs together, then lower every expression to the IR.
+
+    Variants, the cheapest kept: numeric parameters bound before or after CSE (when the spec
+    has placeholders), and negated temporaries kept or folded into their uses."""
+    start = time.perf_counter()
+    try:
+        return _optimize(spec)
+    finally:
+        Stopwatch.seconds += time.perf_counter() - start
+
+
+def _optimize(spec: FunctionSpec) -> OptimizedFunction:
     """CSE over guards and all outputs together, then lower every expression to the IR.
 
     Variants, the cheapest kept: numeric parameters bound before or after CSE (when the spec

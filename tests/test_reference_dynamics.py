@@ -405,8 +405,9 @@ def test_friction_terms_exactly_as_specified(tmp_path: Path) -> None:
     expected = np.asarray(viscous) * qd + np.asarray(coulomb) * np.sign(qd)
     assert_close("friction", with_f - without, expected, 1e-14)
     assert np.all((with_f - without)[qd == 0] == 0)
-    assert_close("no friction", without, rd.rnea(base, q, qd, qdd), 0.0)
-    assert_close("friction default on", with_f, rd.rnea(base, q, qd, qdd) + expected, 1e-14)
+    rigid = rd.rnea(base, q, qd, qdd, friction=False)  # oddball.yaml has friction of its own
+    assert_close("no friction", without, rigid, 0.0)
+    assert_close("friction default on", with_f, rigid + expected, 1e-14)
     assert_close("A", rd.mass_matrix(robot, q), rd.mass_matrix(base, q), 0.0)
     assert_close("b", rd.bias(robot, q, qd), rd.bias(base, q, qd), 0.0)
     assert_close("G", rd.gravity_torque(robot, q), rd.gravity_torque(base, q), 0.0)
