@@ -7,6 +7,7 @@ from collections.abc import Callable, Sequence
 
 import sympy as sp
 
+from derive import inverse as inv
 from derive import kinematics as kin
 from derive.optimize import OptimizedFunction, optimize
 from derive.robot import Robot
@@ -210,7 +211,76 @@ def _baseline_ops(q: Arg) -> Callable[[str, tuple[tuple[sp.Expr, ...], ...]], di
 
 
 def all_functions(robot: Robot) -> list[OptimizedFunction]:
-    """Every generated function of a robot: kinematics, then dynamics."""
+    """Every generated function of a robot: kinematics, inverse models, then dynamics."""
     from derive.dynamics_catalogue import dynamic_functions  # it imports this module
 
-    return kinematic_functions(robot) + dynamic_functions(robot)
+    return kinematic_functions(robot) + inverse_functions(robot) + dynamic_functions(robot)
+
+
+def skipped(robot: Robot) -> list[str]:
+    """Functions not generated for this robot, with the reason (printed, not an error)."""
+    reason = inv.decoupled_reason(robot)
+    if reason is None:
+        return []
+    return [f"jacobian_inverse, manipulability, singularity_factors skipped: {reason}"]
+
+
+def inverse_functions(robot: Robot) -> list[OptimizedFunction]:
+    """jacobian_inverse, manipulability and singularity_factors of a spherical-wrist arm."""
+    if inv.decoupled_reason(robot) is not None:
+        return []
+    q = joint_input(robot)
+    d = inv.decoupled_jacobian(robot, q.symbols)
+    Jinv, steps = inv.jacobian_inverse(d)
+    n = robot.n
+    guards = (
+        Guard(
+            d.shoulder**2,
+            "E_SHOULDER_SINGULAR",
+            "SINGULAR_TOL",
+            "the shoulder factor (distance of the wrist centre from axis 1, m) is below tolerance",
+        ),
+        Guard(
+            d.elbow**2,
+            "E_ELBOW_SINGULAR",
+            "SINGULAR_TOL",
+            "the elbow factor (a3-d4 lever times sin of the elbow angle, m) is below tolerance",
+        ),
+        Guard(
+            d.wrist**2,
+            "E_WRIST_SINGULAR",
+            "SINGULAR_TOL",
+            "the wrist factor (sin q5) is below tolerance",
+        ),
+    )
+    inverse = FunctionSpec(
+        "jacobian_inverse",
+        "closed-form inverse of the geometric Jacobian jacobian0 (spherical wrist)",
+        (
+            "J_W = [A 0; B C] at the wrist centre, J^-1 = J_W^-1 [I [r]x; 0 I] (thesis 3.2);",
+            "det J = det A det C with det A = -sin(alpha1) a2 shoulder elbow, det C = wrist.",
+            "Fails (zero output) when a factor squared is below SINGULAR_TOL (|factor| < 1e-6).",
+        ),
+        (q,),
+        (Output("Jinv", (n, 6), flat(Jinv), f"{n}x6 row-major: qd = Jinv [v; w]"),),
+        guards=guards,
+        definitions=steps,
+    )
+    manipulability = FunctionSpec(
+        "manipulability",
+        "Yoshikawa manipulability sqrt(det(J J^T)) = |det J| = |det A det C|",
+        ("Zero exactly at the shoulder, elbow and wrist singularities.",),
+        (q,),
+        (Output("w", (1,), (sp.Abs(d.det_A * d.wrist),), "manipulability (m^2)"),),
+    )
+    factors = FunctionSpec(
+        "singularity_factors",
+        "the three factors of det J: shoulder, elbow, wrist",
+        (
+            "f[0] shoulder (m): distance of the wrist centre from axis 1 in the arm plane;",
+            "f[1] elbow (m): zero with the arm stretched or folded; f[2] wrist: det C = +-sin(q5).",
+        ),
+        (q,),
+        (Output("f", (3,), (d.shoulder, d.elbow, d.wrist), "shoulder, elbow, wrist factors"),),
+    )
+    return [optimize(inverse), optimize(manipulability), optimize(factors)]

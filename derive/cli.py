@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from derive.catalogue import all_functions
+from derive.catalogue import all_functions, skipped
 from derive.emit import Derived, OutputError, manifest_entry, render, write_outputs
 from derive.errors import RobotFileError
 from derive.ir import OP_KINDS
@@ -63,6 +63,8 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quiet:
         for derived, seconds, split in report:
             print(format_table(derived, seconds, split))
+            for note in skipped(derived.robot):
+                print(f"{derived.robot.name}: {note}\n")
     return 0
 
 

@@ -6,6 +6,9 @@ STATUS_CODES: dict[str, tuple[int, str]] = {
     "OK": (0, "success"),
     "E_SINGULAR": (-1, "the configuration is singular (a determinant or norm below tolerance)"),
     "E_NOT_POSITIVE_DEFINITE": (-2, "the mass matrix is not positive definite (bad parameters)"),
+    "E_SHOULDER_SINGULAR": (-5, "shoulder singularity: the wrist centre is on the axis of joint 1"),
+    "E_ELBOW_SINGULAR": (-6, "elbow singularity: the arm is fully stretched or folded"),
+    "E_WRIST_SINGULAR": (-7, "wrist singularity: axes 4 and 6 are aligned (q5 = 0)"),
 }
 
 TOLERANCES: dict[str, tuple[str, str, str]] = {

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from verify import checks, dynamics_checks, samples
+from verify import checks, dynamics_checks, inverse_checks, samples
 from verify.backends import Backend, CasadiBackend, CBackend, NumpyBackend
 from verify.robot_data import read_robot
 
@@ -36,10 +36,15 @@ def run(
     states = dynamics_checks.dynamic_states(robot, count)
     fd_states = {k: v[:fd_count] for k, v in states.items()}
     q_fall = edges["zero"] + np.where(robot.prismatic, 0.0, 0.1)
+    singular_q = (
+        inverse_checks.singular_configurations(robot, 16) if "jacobian_inverse" in manifest else {}
+    )
     rows = []
     for backend in backends:
         rows += checks.against_reference(robot, backend, manifest, q, labels)
         rows += checks.singular_status(backend, manifest, singular)
+        rows += inverse_checks.against_reference(robot, backend, manifest, q)
+        rows += inverse_checks.singular_status(robot, backend, manifest, singular_q)
         if backend.precision == "double":
             rows += checks.finite_differences(
                 robot, backend, manifest, q[:fd_count], labels[:fd_count]

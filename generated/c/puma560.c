@@ -746,6 +746,193 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
     return PUMA560_OK;
 }
 
+/* closed-form inverse of the geometric Jacobian jacobian0 (spherical wrist). Cost: 145 mul, 87 add, 2 div, 10 trig, 0 sqrt (244 total), 96 temporaries. */
+int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36])
+{
+    const puma560_real x1 = PUMA560_COS(q[1]);
+    const puma560_real x4 = PUMA560_SIN(q[1]);
+    const puma560_real x5 = PUMA560_SIN(q[2]);
+    const puma560_real x6 = x4 * x5;
+    const puma560_real x7 = PUMA560_COS(q[2]);
+    const puma560_real x10 = x4 * x7;
+    const puma560_real x11 = x1 * x5;
+    const puma560_real x17 = x1 * x7;
+    const puma560_real x18 = PUMA560_K(0.4318) * (x17 - x6) + PUMA560_K(0.0203) * (x10 + x11);
+    const puma560_real x19 = x18 + PUMA560_K(0.4318) * x4;
+    const puma560_real x29 = PUMA560_SIN(q[4]);
+    const puma560_real x32 = PUMA560_K(0.4318) * (x1 - x10 - x11) + PUMA560_K(0.0203) * (x1 * x7 - x6);
+    const puma560_real x33 = x1 * x19 - x32 * x4;
+    if (!(x32 * x32 >= PUMA560_SINGULAR_TOL)) {
+        for (int i = 0; i < 36; ++i) {
+            Jinv[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_SHOULDER_SINGULAR;
+    }
+    if (!(x33 * x33 >= PUMA560_SINGULAR_TOL)) {
+        for (int i = 0; i < 36; ++i) {
+            Jinv[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_ELBOW_SINGULAR;
+    }
+    if (!(x29 * x29 >= PUMA560_SINGULAR_TOL)) {
+        for (int i = 0; i < 36; ++i) {
+            Jinv[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_WRIST_SINGULAR;
+    }
+    const puma560_real x0 = PUMA560_SIN(q[0]);
+    const puma560_real x2 = PUMA560_K(0.4318) * x1;
+    const puma560_real x3 = PUMA560_COS(q[0]);
+    const puma560_real x8 = x1 * x7 - x6;
+    const puma560_real x9 = PUMA560_K(0.0203) * x8;
+    const puma560_real x12 = x10 + x11;
+    const puma560_real x13 = -x12;
+    const puma560_real x14 = x0 * x13;
+    const puma560_real x15 = PUMA560_K(0.4318) * x14 + x0 * x9 - PUMA560_K(0.15005) * x3;
+    const puma560_real x16 = x15 + x0 * x2;
+    const puma560_real x20 = x13 * x3;
+    const puma560_real x21 = PUMA560_K(0.4318) * x20 + PUMA560_K(0.15005) * x0 + x3 * x9;
+    const puma560_real x22 = x21 + x2 * x3;
+    const puma560_real x23 = -x3;
+    const puma560_real x24 = PUMA560_COS(q[3]);
+    const puma560_real x25 = x0 * x24;
+    const puma560_real x26 = PUMA560_SIN(q[3]);
+    const puma560_real x27 = x26 * x3;
+    const puma560_real x28 = PUMA560_COS(q[4]);
+    const puma560_real x30 = x0 * x26;
+    const puma560_real x31 = x24 * x3;
+    const puma560_real x34 = -x16;
+    const puma560_real x35 = -x19 * x3;
+    const puma560_real x36 = -x18 * x3;
+    const puma560_real x37 = x22;
+    const puma560_real x38 = -x0 * x19;
+    const puma560_real x39 = -x0 * x18;
+    const puma560_real x40 = x0 * x16 + x22 * x3;
+    const puma560_real x41 = x0 * x15 + x21 * x3;
+    const puma560_real x42 = x0;
+    const puma560_real x43 = x0;
+    const puma560_real x44 = x23;
+    const puma560_real x45 = x23;
+    const puma560_real x46 = PUMA560_K(1.0);
+    const puma560_real x47 = x20;
+    const puma560_real x48 = x25 + x27 * x8;
+    const puma560_real x49 = x20 * x28 - x29 * (x31 * x8 - x30);
+    const puma560_real x50 = x14;
+    const puma560_real x51 = x30 * x8 - x31;
+    const puma560_real x52 = x14 * x28 - x29 * (x27 + x25 * x8);
+    const puma560_real x53 = x8;
+    const puma560_real x54 = x12 * x26;
+    const puma560_real x55 = x28 * x8 - x12 * x24 * x29;
+    const puma560_real x56 = PUMA560_K(1.0) / (x33 * (PUMA560_K(0.18645124) * (x10 + x11 - x1) + PUMA560_K(0.00876554) * (x6 - x17)));
+    const puma560_real x57 = x41 * x56;
+    const puma560_real x58 = x40 * x56;
+    const puma560_real x59 = -PUMA560_K(1.0) / x29;
+    const puma560_real x60 = x56 * (x38 * x41 - x39 * x40);
+    const puma560_real x61 = x56 * (x36 * x40 - x35 * x41);
+    const puma560_real x62 = x56 * (x35 * x39 - x36 * x38);
+    const puma560_real x63 = -x37 * x57;
+    const puma560_real x64 = x34 * x57;
+    const puma560_real x65 = x56 * (x36 * x37 - x34 * x39);
+    const puma560_real x66 = x37 * x58;
+    const puma560_real x67 = -x34 * x58;
+    const puma560_real x68 = x56 * (x34 * x38 - x35 * x37);
+    const puma560_real x69 = x59 * (x51 * x55 - x52 * x54);
+    const puma560_real x70 = x59 * (x49 * x54 - x48 * x55);
+    const puma560_real x71 = x42 * x69 + x44 * x70;
+    const puma560_real x72 = x43 * x69 + x45 * x70;
+    const puma560_real x73 = x59 * (x48 * x52 - x49 * x51);
+    const puma560_real x74 = x46 * x73;
+    const puma560_real x75 = x59 * (x52 * x53 - x50 * x55);
+    const puma560_real x76 = x59 * (x47 * x55 - x49 * x53);
+    const puma560_real x77 = x42 * x75 + x44 * x76;
+    const puma560_real x78 = x43 * x75 + x45 * x76;
+    const puma560_real x79 = x59 * (x49 * x50 - x47 * x52);
+    const puma560_real x80 = x46 * x79;
+    const puma560_real x81 = x59 * (x50 * x54 - x51 * x53);
+    const puma560_real x82 = x59 * (x48 * x53 - x47 * x54);
+    const puma560_real x83 = x42 * x81 + x44 * x82;
+    const puma560_real x84 = x43 * x81 + x45 * x82;
+    const puma560_real x85 = x59 * (x47 * x51 - x48 * x50);
+    const puma560_real x86 = x46 * x85;
+    const puma560_real x87 = -x60 * x74 - x63 * x71 - x66 * x72;
+    const puma560_real x88 = -x61 * x74 - x64 * x71 - x67 * x72;
+    const puma560_real x89 = -x62 * x74 - x65 * x71 - x68 * x72;
+    const puma560_real x90 = -x60 * x80 - x63 * x77 - x66 * x78;
+    const puma560_real x91 = -x61 * x80 - x64 * x77 - x67 * x78;
+    const puma560_real x92 = -x62 * x80 - x65 * x77 - x68 * x78;
+    const puma560_real x93 = -x60 * x86 - x63 * x83 - x66 * x84;
+    const puma560_real x94 = -x61 * x86 - x64 * x83 - x67 * x84;
+    const puma560_real x95 = -x62 * x86 - x65 * x83 - x68 * x84;
+    Jinv[0] = x60;
+    Jinv[1] = x61;
+    Jinv[2] = x62;
+    Jinv[3] = PUMA560_K(0.0);
+    Jinv[4] = PUMA560_K(0.0);
+    Jinv[5] = PUMA560_K(0.0);
+    Jinv[6] = x63;
+    Jinv[7] = x64;
+    Jinv[8] = x65;
+    Jinv[9] = PUMA560_K(0.0);
+    Jinv[10] = PUMA560_K(0.0);
+    Jinv[11] = PUMA560_K(0.0);
+    Jinv[12] = x66;
+    Jinv[13] = x67;
+    Jinv[14] = x68;
+    Jinv[15] = PUMA560_K(0.0);
+    Jinv[16] = PUMA560_K(0.0);
+    Jinv[17] = PUMA560_K(0.0);
+    Jinv[18] = x87;
+    Jinv[19] = x88;
+    Jinv[20] = x89;
+    Jinv[21] = x69;
+    Jinv[22] = x70;
+    Jinv[23] = x73;
+    Jinv[24] = x90;
+    Jinv[25] = x91;
+    Jinv[26] = x92;
+    Jinv[27] = x75;
+    Jinv[28] = x76;
+    Jinv[29] = x79;
+    Jinv[30] = x93;
+    Jinv[31] = x94;
+    Jinv[32] = x95;
+    Jinv[33] = x81;
+    Jinv[34] = x82;
+    Jinv[35] = x85;
+    return PUMA560_OK;
+}
+
+/* Yoshikawa manipulability sqrt(det(J J^T)) = |det J| = |det A det C|. Cost: 23 mul, 13 add, 0 div, 5 trig, 0 sqrt (41 total), 9 temporaries. */
+void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_RESTRICT 1])
+{
+    const puma560_real x0 = PUMA560_COS(q[1]);
+    const puma560_real x1 = PUMA560_K(0.18645124) * x0;
+    const puma560_real x2 = PUMA560_SIN(q[1]);
+    const puma560_real x3 = PUMA560_SIN(q[2]);
+    const puma560_real x4 = PUMA560_COS(q[2]);
+    const puma560_real x5 = PUMA560_K(0.4318) * x2;
+    const puma560_real x6 = PUMA560_K(0.0203) * x2;
+    const puma560_real x7 = PUMA560_K(0.0203) * x0;
+    const puma560_real x8 = PUMA560_K(0.4318) * x0;
+    w[0] = PUMA560_FABS((x0 * (x5 + x3 * x7 + x4 * x6 + x4 * x8 - x3 * x5) + x2 * (x3 * x6 + x3 * x8 + x4 * x5 - x8 - x4 * x7)) * (x1 * x3 + PUMA560_K(0.00876554) * (x2 * x3 - x0 * x4) + PUMA560_K(0.18645124) * x2 * x4 - x1) * PUMA560_SIN(q[4]));
+}
+
+/* the three factors of det J: shoulder, elbow, wrist. Cost: 16 mul, 10 add, 0 div, 5 trig, 0 sqrt (31 total), 8 temporaries. */
+void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560_RESTRICT 3])
+{
+    const puma560_real x0 = PUMA560_COS(q[1]);
+    const puma560_real x1 = PUMA560_SIN(q[1]);
+    const puma560_real x2 = PUMA560_SIN(q[2]);
+    const puma560_real x3 = PUMA560_K(0.0203) * x2;
+    const puma560_real x4 = PUMA560_COS(q[2]);
+    const puma560_real x5 = PUMA560_K(0.4318) * x1;
+    const puma560_real x6 = PUMA560_K(0.4318) * x0;
+    const puma560_real x7 = PUMA560_K(0.4318) * x0 + PUMA560_K(0.0203) * x0 * x4 - x1 * x3 - x2 * x6 - x4 * x5;
+    f[0] = x7;
+    f[1] = x0 * (x5 + x0 * x3 + x4 * x6 + PUMA560_K(0.0203) * x1 * x4 - x2 * x5) - x1 * x7;
+    f[2] = -PUMA560_SIN(q[4]);
+}
+
 /* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 256 mul, 197 add, 0 div, 10 trig, 0 sqrt (463 total), 135 temporaries. */
 void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRICT 36])
 {

@@ -42,6 +42,9 @@ extern "C" {
 #define PUMA560_OK (0) /* success */
 #define PUMA560_E_SINGULAR (-1) /* the configuration is singular (a determinant or norm below tolerance) */
 #define PUMA560_E_NOT_POSITIVE_DEFINITE (-2) /* the mass matrix is not positive definite (bad parameters) */
+#define PUMA560_E_SHOULDER_SINGULAR (-5) /* shoulder singularity: the wrist centre is on the axis of joint 1 */
+#define PUMA560_E_ELBOW_SINGULAR (-6) /* elbow singularity: the arm is fully stretched or folded */
+#define PUMA560_E_WRIST_SINGULAR (-7) /* wrist singularity: axes 4 and 6 are aligned (q5 = 0) */
 
 /* smallest LDL^T pivot of the mass matrix accepted (kg m^2); override by defining it before including this file. */
 #ifndef PUMA560_PD_TOL
@@ -121,6 +124,36 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * Cost: 99 mul, 52 add, 2 div, 12 trig, 1 sqrt (166 total), 59 temporaries.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
+
+/* puma560_jacobian_inverse: closed-form inverse of the geometric Jacobian jacobian0 (spherical wrist).
+ * J_W = [A 0; B C] at the wrist centre, J^-1 = J_W^-1 [I [r]x; 0 I] (thesis 3.2);
+ * det J = det A det C with det A = -sin(alpha1) a2 shoulder elbow, det C = wrist.
+ * Fails (zero output) when a factor squared is below SINGULAR_TOL (|factor| < 1e-6).
+ * In:  q[6] joint positions (rad or m)
+ * Out: Jinv[36] 6x6 row-major: qd = Jinv [v; w]
+ * Returns PUMA560_OK, or PUMA560_E_SHOULDER_SINGULAR when the shoulder factor (distance of the wrist centre from axis 1, m) is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_ELBOW_SINGULAR when the elbow factor (a3-d4 lever times sin of the elbow angle, m) is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_WRIST_SINGULAR when the wrist factor (sin q5) is below tolerance.
+ * Cost: 145 mul, 87 add, 2 div, 10 trig, 0 sqrt (244 total), 96 temporaries.
+ */
+int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36]);
+
+/* puma560_manipulability: Yoshikawa manipulability sqrt(det(J J^T)) = |det J| = |det A det C|.
+ * Zero exactly at the shoulder, elbow and wrist singularities.
+ * In:  q[6] joint positions (rad or m)
+ * Out: w[1] manipulability (m^2)
+ * Cost: 23 mul, 13 add, 0 div, 5 trig, 0 sqrt (41 total), 9 temporaries.
+ */
+void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_RESTRICT 1]);
+
+/* puma560_singularity_factors: the three factors of det J: shoulder, elbow, wrist.
+ * f[0] shoulder (m): distance of the wrist centre from axis 1 in the arm plane;
+ * f[1] elbow (m): zero with the arm stretched or folded; f[2] wrist: det C = +-sin(q5).
+ * In:  q[6] joint positions (rad or m)
+ * Out: f[3] shoulder, elbow, wrist factors
+ * Cost: 16 mul, 10 add, 0 div, 5 trig, 0 sqrt (31 total), 8 temporaries.
+ */
+void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560_RESTRICT 3]);
 
 /* puma560_mass_matrix: joint-space inertia matrix A(q), motor inertias on the diagonal.
  * Symmetric positive definite; full matrix written (both triangles).

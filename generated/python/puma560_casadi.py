@@ -9,7 +9,7 @@ Functions that can fail in C have an extra output `status` (0 = OK) and zero out
 import casadi as ca
 
 NQ = 6
-STATUS = { "OK": 0, "E_SINGULAR": -1, "E_NOT_POSITIVE_DEFINITE": -2 }
+STATUS = { "OK": 0, "E_SINGULAR": -1, "E_NOT_POSITIVE_DEFINITE": -2, "E_SHOULDER_SINGULAR": -5, "E_ELBOW_SINGULAR": -6, "E_WRIST_SINGULAR": -7 }
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
 
@@ -813,6 +813,214 @@ def _fk_pose_jacobian() -> ca.Function:
 
 
 fk_pose_jacobian = _fk_pose_jacobian()
+
+
+def _jacobian_inverse() -> ca.Function:
+    """Closed-form inverse of the geometric jacobian jacobian0 (spherical wrist). 244 operations."""
+    q = ca.SX.sym("q", 6)
+    x1 = ca.cos(q[1])
+    x4 = ca.sin(q[1])
+    x5 = ca.sin(q[2])
+    x6 = x4 * x5
+    x7 = ca.cos(q[2])
+    x10 = x4 * x7
+    x11 = x1 * x5
+    x17 = x1 * x7
+    x18 = 0.4318 * (x17 - x6) + 0.0203 * (x10 + x11)
+    x19 = x18 + 0.4318 * x4
+    x29 = ca.sin(q[4])
+    x32 = 0.4318 * (x1 - x10 - x11) + 0.0203 * (x1 * x7 - x6)
+    x33 = x1 * x19 - x32 * x4
+    x0 = ca.sin(q[0])
+    x2 = 0.4318 * x1
+    x3 = ca.cos(q[0])
+    x8 = x1 * x7 - x6
+    x9 = 0.0203 * x8
+    x12 = x10 + x11
+    x13 = -x12
+    x14 = x0 * x13
+    x15 = 0.4318 * x14 + x0 * x9 - 0.15005 * x3
+    x16 = x15 + x0 * x2
+    x20 = x13 * x3
+    x21 = 0.4318 * x20 + 0.15005 * x0 + x3 * x9
+    x22 = x21 + x2 * x3
+    x23 = -x3
+    x24 = ca.cos(q[3])
+    x25 = x0 * x24
+    x26 = ca.sin(q[3])
+    x27 = x26 * x3
+    x28 = ca.cos(q[4])
+    x30 = x0 * x26
+    x31 = x24 * x3
+    x34 = -x16
+    x35 = -x19 * x3
+    x36 = -x18 * x3
+    x37 = x22
+    x38 = -x0 * x19
+    x39 = -x0 * x18
+    x40 = x0 * x16 + x22 * x3
+    x41 = x0 * x15 + x21 * x3
+    x42 = x0
+    x43 = x0
+    x44 = x23
+    x45 = x23
+    x46 = 1.0
+    x47 = x20
+    x48 = x25 + x27 * x8
+    x49 = x20 * x28 - x29 * (x31 * x8 - x30)
+    x50 = x14
+    x51 = x30 * x8 - x31
+    x52 = x14 * x28 - x29 * (x27 + x25 * x8)
+    x53 = x8
+    x54 = x12 * x26
+    x55 = x28 * x8 - x12 * x24 * x29
+    x56 = 1.0 / (x33 * (0.18645124 * (x10 + x11 - x1) + 0.00876554 * (x6 - x17)))
+    x57 = x41 * x56
+    x58 = x40 * x56
+    x59 = -1.0 / x29
+    x60 = x56 * (x38 * x41 - x39 * x40)
+    x61 = x56 * (x36 * x40 - x35 * x41)
+    x62 = x56 * (x35 * x39 - x36 * x38)
+    x63 = -x37 * x57
+    x64 = x34 * x57
+    x65 = x56 * (x36 * x37 - x34 * x39)
+    x66 = x37 * x58
+    x67 = -x34 * x58
+    x68 = x56 * (x34 * x38 - x35 * x37)
+    x69 = x59 * (x51 * x55 - x52 * x54)
+    x70 = x59 * (x49 * x54 - x48 * x55)
+    x71 = x42 * x69 + x44 * x70
+    x72 = x43 * x69 + x45 * x70
+    x73 = x59 * (x48 * x52 - x49 * x51)
+    x74 = x46 * x73
+    x75 = x59 * (x52 * x53 - x50 * x55)
+    x76 = x59 * (x47 * x55 - x49 * x53)
+    x77 = x42 * x75 + x44 * x76
+    x78 = x43 * x75 + x45 * x76
+    x79 = x59 * (x49 * x50 - x47 * x52)
+    x80 = x46 * x79
+    x81 = x59 * (x50 * x54 - x51 * x53)
+    x82 = x59 * (x48 * x53 - x47 * x54)
+    x83 = x42 * x81 + x44 * x82
+    x84 = x43 * x81 + x45 * x82
+    x85 = x59 * (x47 * x51 - x48 * x50)
+    x86 = x46 * x85
+    x87 = -x60 * x74 - x63 * x71 - x66 * x72
+    x88 = -x61 * x74 - x64 * x71 - x67 * x72
+    x89 = -x62 * x74 - x65 * x71 - x68 * x72
+    x90 = -x60 * x80 - x63 * x77 - x66 * x78
+    x91 = -x61 * x80 - x64 * x77 - x67 * x78
+    x92 = -x62 * x80 - x65 * x77 - x68 * x78
+    x93 = -x60 * x86 - x63 * x83 - x66 * x84
+    x94 = -x61 * x86 - x64 * x83 - x67 * x84
+    x95 = -x62 * x86 - x65 * x83 - x68 * x84
+    Jinv = ca.SX.zeros(6, 6)
+    Jinv[0, 0] = x60
+    Jinv[0, 1] = x61
+    Jinv[0, 2] = x62
+    Jinv[0, 3] = 0.0
+    Jinv[0, 4] = 0.0
+    Jinv[0, 5] = 0.0
+    Jinv[1, 0] = x63
+    Jinv[1, 1] = x64
+    Jinv[1, 2] = x65
+    Jinv[1, 3] = 0.0
+    Jinv[1, 4] = 0.0
+    Jinv[1, 5] = 0.0
+    Jinv[2, 0] = x66
+    Jinv[2, 1] = x67
+    Jinv[2, 2] = x68
+    Jinv[2, 3] = 0.0
+    Jinv[2, 4] = 0.0
+    Jinv[2, 5] = 0.0
+    Jinv[3, 0] = x87
+    Jinv[3, 1] = x88
+    Jinv[3, 2] = x89
+    Jinv[3, 3] = x69
+    Jinv[3, 4] = x70
+    Jinv[3, 5] = x73
+    Jinv[4, 0] = x90
+    Jinv[4, 1] = x91
+    Jinv[4, 2] = x92
+    Jinv[4, 3] = x75
+    Jinv[4, 4] = x76
+    Jinv[4, 5] = x79
+    Jinv[5, 0] = x93
+    Jinv[5, 1] = x94
+    Jinv[5, 2] = x95
+    Jinv[5, 3] = x81
+    Jinv[5, 4] = x82
+    Jinv[5, 5] = x85
+    # the first guard that fails gives the status, as in the C
+    status = ca.SX(0)
+    status = ca.if_else(x29 * x29 >= SINGULAR_TOL, status, STATUS["E_WRIST_SINGULAR"])
+    status = ca.if_else(x33 * x33 >= SINGULAR_TOL, status, STATUS["E_ELBOW_SINGULAR"])
+    status = ca.if_else(x32 * x32 >= SINGULAR_TOL, status, STATUS["E_SHOULDER_SINGULAR"])
+    ok = status == 0
+    Jinv = ca.if_else(ok, Jinv, ca.SX.zeros(6, 6))
+    return ca.Function(
+        "jacobian_inverse",
+        [q],
+        [Jinv, status],
+        ["q"],
+        ["Jinv", "status"],
+    )
+
+
+jacobian_inverse = _jacobian_inverse()
+
+
+def _manipulability() -> ca.Function:
+    """Yoshikawa manipulability sqrt(det(j j^t)) = |det j| = |det a det c|. 41 operations."""
+    q = ca.SX.sym("q", 6)
+    x0 = ca.cos(q[1])
+    x1 = 0.18645124 * x0
+    x2 = ca.sin(q[1])
+    x3 = ca.sin(q[2])
+    x4 = ca.cos(q[2])
+    x5 = 0.4318 * x2
+    x6 = 0.0203 * x2
+    x7 = 0.0203 * x0
+    x8 = 0.4318 * x0
+    w = ca.SX.zeros(1, 1)
+    w[0, 0] = ca.fabs((x0 * (x5 + x3 * x7 + x4 * x6 + x4 * x8 - x3 * x5) + x2 * (x3 * x6 + x3 * x8 + x4 * x5 - x8 - x4 * x7)) * (x1 * x3 + 0.00876554 * (x2 * x3 - x0 * x4) + 0.18645124 * x2 * x4 - x1) * ca.sin(q[4]))
+    return ca.Function(
+        "manipulability",
+        [q],
+        [w],
+        ["q"],
+        ["w"],
+    )
+
+
+manipulability = _manipulability()
+
+
+def _singularity_factors() -> ca.Function:
+    """The three factors of det j: shoulder, elbow, wrist. 31 operations."""
+    q = ca.SX.sym("q", 6)
+    x0 = ca.cos(q[1])
+    x1 = ca.sin(q[1])
+    x2 = ca.sin(q[2])
+    x3 = 0.0203 * x2
+    x4 = ca.cos(q[2])
+    x5 = 0.4318 * x1
+    x6 = 0.4318 * x0
+    x7 = 0.4318 * x0 + 0.0203 * x0 * x4 - x1 * x3 - x2 * x6 - x4 * x5
+    f = ca.SX.zeros(3, 1)
+    f[0, 0] = x7
+    f[1, 0] = x0 * (x5 + x0 * x3 + x4 * x6 + 0.0203 * x1 * x4 - x2 * x5) - x1 * x7
+    f[2, 0] = -ca.sin(q[4])
+    return ca.Function(
+        "singularity_factors",
+        [q],
+        [f],
+        ["q"],
+        ["f"],
+    )
+
+
+singularity_factors = _singularity_factors()
 
 
 def _mass_matrix() -> ca.Function:
