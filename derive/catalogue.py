@@ -7,8 +7,10 @@ from collections.abc import Callable, Sequence
 
 import sympy as sp
 
+from derive import ik as ikm
 from derive import inverse as inv
 from derive import kinematics as kin
+from derive.ir import Select
 from derive.optimize import OptimizedFunction, optimize
 from derive.robot import Robot
 from derive.spec import Arg, FunctionSpec, Guard, Output, matrix_symbols
@@ -222,7 +224,9 @@ def skipped(robot: Robot) -> list[str]:
     reason = inv.decoupled_reason(robot)
     if reason is None:
         return []
-    return [f"jacobian_inverse, manipulability, singularity_factors skipped: {reason}"]
+    return [
+        f"ik, ik_nearest, jacobian_inverse, manipulability, singularity_factors skipped: {reason}"
+    ]
 
 
 def inverse_functions(robot: Robot) -> list[OptimizedFunction]:
@@ -283,4 +287,80 @@ def inverse_functions(robot: Robot) -> list[OptimizedFunction]:
         (q,),
         (Output("f", (3,), (d.shoulder, d.elbow, d.wrist), "shoulder, elbow, wrist factors"),),
     )
-    return [optimize(inverse), optimize(manipulability), optimize(factors)]
+    return [*ik_functions(robot), optimize(inverse), optimize(manipulability), optimize(factors)]
+
+
+IK_BRANCH_DOC = (
+    "Branch k = 4 s + 2 e + w: s shoulder, e elbow, w wrist; a 0 bit takes the + square root",
+    "(see derive/ik.py). status[k]: 0 valid, 1 valid at the wrist singularity (q4 = 0, q6 takes",
+    "the rest), -3 unreachable (q zero), -4 outside the joint limits (q still returned).",
+)
+
+
+def ik_functions(robot: Robot) -> list[OptimizedFunction]:
+    """ik (every closed-form branch) and ik_nearest (the closest valid one to q_ref)."""
+    n = robot.n
+    T = Arg("T", (4, 4), matrix_symbols("T", 16), "tool pose in the world frame, 4x4 row-major")
+    branches = ikm.ik_branches(robot, T.symbols)
+    valid = [ikm.positive(b.status + sp.Rational(1, 2)) for b in branches]
+    ik = FunctionSpec(
+        "ik",
+        "inverse geometric model: every closed-form solution for a tool pose",
+        (*IK_BRANCH_DOC, "Angles are brought into the joint limits by +-2 pi where possible."),
+        (T,),
+        (
+            Output(
+                "q",
+                (ikm.BRANCHES, n),
+                tuple(v for b in branches for v in b.q),
+                f"{ikm.BRANCHES} solutions of {n} joints, row k = branch k",
+            ),
+            Output(
+                "status", (ikm.BRANCHES,), tuple(b.status for b in branches), "per branch", "int"
+            ),
+        ),
+        returns=Output(
+            "count", (1,), (sp.Add(*valid),), "the number of valid solutions (status >= 0)"
+        ),
+        codes=("IK_WRIST_SINGULAR", "E_UNREACHABLE", "E_JOINT_LIMIT"),
+    )
+    q_ref = Arg("q_ref", (n,), matrix_symbols("qr", n), "reference joint positions")
+    big = sp.Integer(10) ** 30
+    steps = inv.NamedSteps([])
+    best_q: list[sp.Expr] = [sp.Integer(0)] * n
+    best_d: sp.Expr = big
+    for k, (b, ok) in enumerate(zip(branches, valid, strict=True)):
+        q_k = [steps.scalar(f"s{k}_{j}", v) for j, v in enumerate(b.q)]
+        ok = steps.scalar(f"ok{k}", ok)
+        # only a joint whose range exceeds 2 pi can have a second turn inside its limits
+        q_near = [
+            steps.scalar(f"n{k}_{j}", ikm.nearest_turn(v, r, link.limits))
+            if link.limits[1] - link.limits[0] > 2 * sp.pi
+            else v
+            for j, (v, r, link) in enumerate(zip(q_k, q_ref.symbols, robot.links, strict=True))
+        ]
+        distance = sp.Add(*[(v - r) ** 2 for v, r in zip(q_near, q_ref.symbols, strict=True)])
+        d = steps.scalar(f"d{k}", ok * distance + (1 - ok) * big)
+        better = steps.scalar(f"better{k}", best_d - d)
+        best_q = [
+            steps.scalar(f"q{k}_{j}", Select(better, v, old))
+            for j, (v, old) in enumerate(zip(q_near, best_q, strict=True))
+        ]
+        best_d = steps.scalar(f"best{k}", Select(better, d, best_d))
+    found = ikm.positive(big / 2 - best_d)
+    nearest = FunctionSpec(
+        "ik_nearest",
+        "the valid in-limit ik solution closest to q_ref (sum of squared joint differences)",
+        (
+            "Each joint takes the turn (value +- 2 pi) inside its limits that is closest to q_ref.",
+            "Returns OK, or E_NO_SOLUTION (-8, q zero) when no branch is valid.",
+        ),
+        (T, q_ref),
+        (Output("q", (n,), tuple(found * v for v in best_q), "the nearest solution"),),
+        returns=Output(
+            "status", (1,), (Select(found - sp.Rational(1, 2), 0, -8),), "OK or E_NO_SOLUTION"
+        ),
+        codes=("E_NO_SOLUTION",),
+        definitions=tuple(steps.steps),
+    )
+    return [optimize(ik), optimize(nearest)]

@@ -95,7 +95,9 @@ def render(derived: Derived) -> dict[str, str]:
 def _context(derived: Derived, printer: Printer) -> dict[str, Any]:
     robot = derived.robot
     used_status = {"OK"} | {g.status for f in derived.functions for g in f.spec.guards}
+    used_status |= {code for f in derived.functions for code in f.spec.codes}
     used_tols = {g.tolerance for f in derived.functions for g in f.spec.guards}
+    used_tols |= {name for f in derived.functions for name in f.macros}
     return {
         "version": __version__,
         "source": derived.source,
@@ -124,6 +126,7 @@ def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str
                 "size": size(out.shape),
                 "doc": out.doc,
                 "entries": entries,
+                "int": out.dtype == "int",
             }
         )
     return {
@@ -155,7 +158,16 @@ def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str
         "ops": function.ops,
         "n_temps": function.n_temps,
         "returns_status": spec.returns_status,
+        "returns_int": spec.returns_int,
+        "returns": _returned(function, printer),
     }
+
+
+def _returned(function: OptimizedFunction, printer: Printer) -> dict[str, str] | None:
+    returns = function.spec.returns
+    if returns is None or function.returned is None:
+        return None
+    return {"name": returns.name, "doc": returns.doc, "text": printer.print(function.returned)}
 
 
 def manifest_entry(derived: Derived, source_bytes_sha256: str) -> dict[str, Any]:
@@ -167,8 +179,11 @@ def manifest_entry(derived: Derived, source_bytes_sha256: str) -> dict[str, Any]
             "ops": {k: f.ops[k] for k in (*OP_KINDS, "total")},
             "temporaries": f.n_temps,
             "inputs": [{"name": a.name, "shape": list(a.shape)} for a in spec.inputs],
-            "outputs": [{"name": o.name, "shape": list(o.shape)} for o in spec.outputs],
+            "outputs": [
+                {"name": o.name, "shape": list(o.shape), "dtype": o.dtype} for o in spec.outputs
+            ],
             "returns_status": spec.returns_status,
+            "returns": None if spec.returns is None else spec.returns.name,
             "form": spec.form,
         }
         if spec.baseline_ops is not None:

@@ -19,13 +19,14 @@ import sympy as sp
 from sympy import Matrix
 
 from derive import kinematics as kin
-from derive.ir import Select
+from derive.ir import Atan2, Finite, Select, Tolerance
 from derive.robot import Robot
 
 BRANCHES = 8
-REACH_TOL = sp.Rational(1, 10**9)  # clamp sqrt arguments above -1e-9 (m^2, and unitless)
-WRIST_TOL = sp.Rational(1, 10**12)  # sin^2 of the middle wrist angle below this: singular
-LIMIT_TOL = sp.Rational(1, 10**9)  # rad (m) of slack at the joint limits
+# precision-dependent tolerances (derive.status.TOLERANCES: 1e-9, 1e-12, 1e-9 in double)
+REACH_TOL = Tolerance("IK_REACH_TOL")  # clamp sqrt arguments above -tol (m^2, and unitless)
+WRIST_TOL = Tolerance("IK_WRIST_TOL")  # sin^2 of the middle wrist angle below this: singular
+LIMIT_TOL = Tolerance("IK_LIMIT_TOL")  # rad (m) of slack at the joint limits
 STATUS_VALID, STATUS_WRIST_SINGULAR, STATUS_UNREACHABLE, STATUS_LIMITS = 0, 1, -3, -4
 
 
@@ -74,20 +75,20 @@ def ik_branches(robot: Robot, T: Sequence[sp.Symbol]) -> list[Branch]:
     s_alpha3 = sp.sin(links[2].alpha)
     L3 = sp.sqrt(a3**2 + d4**2)
     beta = sp.atan2(-s_alpha3 * d4, a3)
-    finite = positive(sum(T) - sum(T) + 1)  # NaN or inf anywhere makes this 0
+    finite = Finite(sp.Add(*T))  # NaN or inf anywhere makes this 0
     shoulder_arg = x**2 + y**2 - D**2
     branches = []
     for k in range(BRANCHES):
         s_sign, e_sign, w_sign = (1 - 2 * ((k >> b) & 1) for b in (2, 1, 0))
-        theta1 = sp.atan2(y, x) + sp.atan2(D, s_sign * clamp_sqrt(shoulder_arg))
+        theta1 = Atan2(y, x) + Atan2(D, s_sign * clamp_sqrt(shoulder_arg))
         c1, s1 = sp.cos(theta1), sp.sin(theta1)
         u = c1 * x + s1 * y - links[0].a
         v = s_alpha1 * z
         K = (u**2 + v**2 - a2**2 - L3**2) / (2 * a2 * L3)
         elbow_arg = 1 - K**2
         S = e_sign * clamp_sqrt(elbow_arg)
-        theta3 = sp.atan2(S, K) - beta
-        theta2 = sp.atan2(v, u) - sp.atan2(L3 * S, a2 + L3 * K)
+        theta3 = Atan2(S, K) - beta
+        theta2 = Atan2(v, u) - Atan2(L3 * S, a2 + L3 * K)
         q123 = [theta1 - links[0].theta, theta2 - links[1].theta, theta3 - links[2].theta]
         reach = finite * positive(shoulder_arg + REACH_TOL) * positive(elbow_arg + REACH_TOL)
         wrist, singular = _wrist(robot, q123, R, w_sign)
@@ -97,8 +98,11 @@ def ik_branches(robot: Robot, T: Sequence[sp.Symbol]) -> list[Branch]:
         inside = sp.Mul(*[flag for _, flag in wrapped])
         status = Select(
             reach - sp.Rational(1, 2),
-            Select(inside - sp.Rational(1, 2), Select(singular - sp.Rational(1, 2), STATUS_WRIST_SINGULAR,
-                                                       STATUS_VALID), STATUS_LIMITS),
+            Select(
+                inside - sp.Rational(1, 2),
+                Select(singular - sp.Rational(1, 2), STATUS_WRIST_SINGULAR, STATUS_VALID),
+                STATUS_LIMITS,
+            ),
             STATUS_UNREACHABLE,
         )
         branches.append(Branch(tuple(values), sp.sympify(status)))
@@ -118,13 +122,13 @@ def _wrist(
     sb2 = M[0, 2] ** 2 + M[1, 2] ** 2
     regular = positive(sb2 - WRIST_TOL)
     sb = w_sign * sp.sqrt(sb2)
-    b = sp.atan2(sb, M[2, 2])
-    a_regular = sp.atan2(w_sign * M[1, 2], w_sign * M[0, 2])
-    c_regular = sp.atan2(w_sign * M[2, 1], -w_sign * M[2, 0])
+    b = Atan2(sb, M[2, 2])
+    a_regular = Atan2(w_sign * M[1, 2], w_sign * M[0, 2])
+    c_regular = Atan2(w_sign * M[2, 1], -w_sign * M[2, 0])
     # singular: th4 = its offset (q4 = 0); M = Rz(a + c) if cos b > 0, Rz(a - c) Ry(pi) if < 0
     a_singular = links[3].theta
     c_singular = Select(
-        M[2, 2], sp.atan2(M[1, 0], M[0, 0]) - a_singular, a_singular - sp.atan2(-M[1, 0], -M[0, 0])
+        M[2, 2], Atan2(M[1, 0], M[0, 0]) - a_singular, a_singular - Atan2(-M[1, 0], -M[0, 0])
     )
     theta4 = Select(regular - sp.Rational(1, 2), a_regular, a_singular)
     theta6 = Select(regular - sp.Rational(1, 2), c_regular, c_singular)
@@ -139,8 +143,30 @@ def _into_limits(value: sp.Expr, limits: tuple[sp.Expr, sp.Expr]) -> tuple[sp.Ex
     lo, hi = limits[0] - LIMIT_TOL, limits[1] + LIMIT_TOL
     candidates = [value, value + 2 * sp.pi, value - 2 * sp.pi]
     flags = [positive((c - lo) * (hi - c)) for c in candidates]
-    chosen = Select(flags[0] - sp.Rational(1, 2), candidates[0],
-                    Select(flags[1] - sp.Rational(1, 2), candidates[1],
-                           Select(flags[2] - sp.Rational(1, 2), candidates[2], candidates[0])))
+    chosen = Select(
+        flags[0] - sp.Rational(1, 2),
+        candidates[0],
+        Select(
+            flags[1] - sp.Rational(1, 2),
+            candidates[1],
+            Select(flags[2] - sp.Rational(1, 2), candidates[2], candidates[0]),
+        ),
+    )
     inside = positive(flags[0] + flags[1] + flags[2] - sp.Rational(1, 2))
     return chosen, inside
+
+
+def nearest_turn(value: sp.Expr, reference: sp.Expr, limits: tuple[sp.Expr, sp.Expr]) -> sp.Expr:
+    """Of value and value +- 2 pi, the one inside the limits closest to reference (value
+    itself when neither alternative is inside)."""
+    lo, hi = limits[0] - LIMIT_TOL, limits[1] + LIMIT_TOL
+    best = value
+    best_distance = (value - reference) ** 2
+    for turn in (2 * sp.pi, -2 * sp.pi):
+        candidate = value + turn
+        inside = positive((candidate - lo) * (hi - candidate))
+        distance = (candidate - reference) ** 2
+        closer = inside * positive(best_distance - distance)
+        best = Select(closer - sp.Rational(1, 2), candidate, best)
+        best_distance = Select(closer - sp.Rational(1, 2), distance, best_distance)
+    return best

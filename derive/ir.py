@@ -25,6 +25,13 @@ class Ref:
 
 
 @dataclass(frozen=True)
+class Macro:
+    """A precision-dependent named constant (a tolerance)."""
+
+    name: str
+
+
+@dataclass(frozen=True)
 class Neg:
     arg: Node
 
@@ -56,7 +63,7 @@ class Call:
     args: tuple[Node, ...]
 
 
-Node = Num | Ref | Neg | Sum | Prod | Div | Call
+Node = Num | Ref | Macro | Neg | Sum | Prod | Div | Call
 
 OP_KINDS = ("mul", "add", "div", "trig", "sqrt")
 _TRIG = {"sin", "cos", "atan2"}
@@ -68,14 +75,53 @@ class Atan2(sp.Function):  # type: ignore[misc]
 
     nargs = 2
 
+    def _eval_evalf(self, prec: int) -> sp.Expr:
+        return sp.atan2(*self.args)._eval_evalf(prec)
 
-_SYMPY_CALLS = {sp.sin: "sin", sp.cos: "cos", Atan2: "atan2", sp.Abs: "fabs", sp.sign: "sign"}
+
+class Select(sp.Function):  # type: ignore[misc]
+    """Select(c, a, b) = a if c > 0 else b (also b when c is NaN): a branch without control
+    flow, printed as ?: in C, if_else in CasADi, where in numpy."""
+
+    nargs = 3
+
+    @classmethod
+    def eval(cls, c: sp.Expr, a: sp.Expr, b: sp.Expr) -> sp.Expr | None:
+        if c.is_Number:
+            return a if c > 0 else b
+        return None
+
+
+class Finite(sp.Function):  # type: ignore[misc]
+    """1 if x is finite, 0 for NaN and +-inf (x - x would be simplified away by sympy)."""
+
+    nargs = 1
+
+    @classmethod
+    def eval(cls, x: sp.Expr) -> sp.Expr | None:
+        return sp.Integer(1) if x.is_Number and x.is_finite else None
+
+
+class Tolerance(sp.Symbol):  # type: ignore[misc]
+    """A named tolerance whose value depends on the precision: a macro in C
+    (PREFIX_NAME, see derive.status.TOLERANCES), the double value in Python."""
+
+
+_SYMPY_CALLS = {
+    sp.sin: "sin",
+    sp.cos: "cos",
+    Atan2: "atan2",
+    sp.Abs: "fabs",
+    sp.sign: "sign",
+    Select: "select",
+    Finite: "finite",
+}
 
 
 def count_ops(node: Node, counts: dict[str, int]) -> None:
     """Add the operations of `node` (as printed) to `counts`."""
     match node:
-        case Num() | Ref():
+        case Num() | Ref() | Macro():
             pass
         case Neg(arg):
             counts["add"] += 1
@@ -103,6 +149,8 @@ def count_ops(node: Node, counts: dict[str, int]) -> None:
 
 def lower(expr: sp.Expr, refs: Mapping[sp.Symbol, Ref]) -> Node:
     """Translate a sympy expression (after CSE) into the IR; `refs` names every free symbol."""
+    if isinstance(expr, Tolerance):
+        return Macro(expr.name)
     if expr.is_Symbol:
         return refs[expr]
     if not expr.free_symbols:

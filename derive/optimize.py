@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive.ir import OP_KINDS, Node, Ref, count_ops, lower
+from derive.ir import OP_KINDS, Node, Ref, Tolerance, count_ops, lower
 from derive.spec import FunctionSpec, Guard, Output
 
 TEMP_PREFIX = "x"
@@ -33,6 +33,8 @@ class OptimizedFunction:
     outputs: tuple[tuple[Output, tuple[Node, ...]], ...]
     ops: dict[str, int]
     used_inputs: frozenset[str]
+    returned: Node | None = None
+    macros: frozenset[str] = frozenset()
 
     @property
     def n_temps(self) -> int:
@@ -70,6 +72,8 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
     defined = [sym for sym, _ in spec.definitions]
     exact = [e for _, e in spec.definitions]
     exact += [g.expr for g in spec.guards] + [e for out in spec.outputs for e in out.exprs]
+    if spec.returns is not None:
+        exact += list(spec.returns.exprs)
     constants = dict(spec.constants)
     candidates = []
     for late in (False, True) if constants else (False,):
@@ -161,6 +165,10 @@ def _lowered(
     for arg in spec.inputs:
         for index, sym in enumerate(arg.symbols):
             refs[sym] = Ref(arg.name, index)
+    program_symbols = {s for _, e in temps for s in e.free_symbols} | {
+        s for e in reduced for s in e.free_symbols
+    }
+    macros = frozenset(s.name for s in program_symbols if isinstance(s, Tolerance))
     n_guards = len(spec.guards)
     needed = _closure(reduced[:n_guards], temps)
     lowered = [(names[sym], lower(expr, refs)) for sym, expr in temps]
@@ -186,9 +194,23 @@ def _lowered(
         count_ops(node, counts)
     counts["total"] = sum(counts[k] for k in OP_KINDS)
     program = [e for _, e in temps] + list(reduced)
-    used = {refs[s].name for e in program for s in e.free_symbols if refs[s].index is not None}
+    used = {
+        refs[s].name
+        for e in program
+        for s in e.free_symbols
+        if not isinstance(s, Tolerance) and refs[s].index is not None
+    }
+    returned = nodes[offset] if spec.returns is not None else None
     return OptimizedFunction(
-        spec, guard_temps, guards, body_temps, tuple(outputs), counts, frozenset(used)
+        spec,
+        guard_temps,
+        guards,
+        body_temps,
+        tuple(outputs),
+        counts,
+        frozenset(used),
+        returned,
+        macros,
     )
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from derive.ir import Call, Div, Neg, Node, Num, Prod, Ref, Sum
+from derive.ir import Call, Div, Macro, Neg, Node, Num, Prod, Ref, Sum
 
 
 class Printer:
@@ -18,6 +18,18 @@ class Printer:
     def call(self, fn: str) -> str:
         raise NotImplementedError
 
+    def select(self, condition: str, a: str, b: str) -> str:
+        """a if condition > 0 else b."""
+        raise NotImplementedError
+
+    def finite(self, x: str) -> str:
+        """1 if x is finite else 0 (NaN and infinities give 0)."""
+        raise NotImplementedError
+
+    def macro(self, name: str) -> str:
+        """A precision-dependent constant: Python modules define it at module level."""
+        return name
+
     def print(self, node: Node) -> str:
         match node:
             case Num(value):
@@ -25,9 +37,15 @@ class Printer:
                 return f"(-{text})" if value < 0 else text
             case Ref(name, None):
                 return name
+            case Macro(name):
+                return self.macro(name)
+            case Call("finite", (x,)):
+                return self.finite(self.print(x))
             case Ref(name, index):
                 assert index is not None
                 return self.input_ref(name, index)
+            case Call("select", (condition, a, b)):
+                return self.select(self.print(condition), self.print(a), self.print(b))
             case Call(fn, args):
                 return f"{self.call(fn)}({', '.join(self.print(a) for a in args)})"
             case Neg(arg):
@@ -70,6 +88,16 @@ class CPrinter(Printer):
     def call(self, fn: str) -> str:
         return f"{self.prefix}_{fn.upper()}"
 
+    def select(self, condition: str, a: str, b: str) -> str:
+        return f"(({condition}) > {self.prefix}_K(0.0) ? ({a}) : ({b}))"
+
+    def finite(self, x: str) -> str:
+        one, zero = f"{self.prefix}_K(1.0)", f"{self.prefix}_K(0.0)"
+        return f"({self.prefix}_FABS({x}) <= {self.prefix}_REAL_MAX ? {one} : {zero})"
+
+    def macro(self, name: str) -> str:
+        return f"{self.prefix}_{name}"
+
 
 class CasadiPrinter(Printer):
     """CasADi SX expressions: inputs are SX column vectors, calls go to the casadi module."""
@@ -83,6 +111,12 @@ class CasadiPrinter(Printer):
     def call(self, fn: str) -> str:
         return f"ca.{fn}"
 
+    def select(self, condition: str, a: str, b: str) -> str:
+        return f"ca.if_else(({condition}) > 0, {a}, {b})"
+
+    def finite(self, x: str) -> str:
+        return f"ca.if_else(ca.fabs({x}) <= 1.7976931348623157e308, 1, 0)"
+
 
 class NumpyPrinter(Printer):
     """numpy, vectorised: inputs have the batch in the leading axes, entries in the last."""
@@ -95,6 +129,12 @@ class NumpyPrinter(Printer):
 
     def call(self, fn: str) -> str:
         return {"atan2": "np.arctan2", "fabs": "np.abs"}.get(fn, f"np.{fn}")
+
+    def select(self, condition: str, a: str, b: str) -> str:
+        return f"np.where(({condition}) > 0, {a}, {b})"
+
+    def finite(self, x: str) -> str:
+        return f"np.where(np.isfinite({x}), 1.0, 0.0)"
 
 
 def python_float(value: float) -> str:

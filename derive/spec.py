@@ -25,6 +25,7 @@ class Output:
     shape: tuple[int, ...]
     exprs: tuple[sp.Expr, ...]
     doc: str
+    dtype: str = "real"  # "int": integral values written to an int array
 
 
 @dataclass(frozen=True)
@@ -58,10 +59,18 @@ class FunctionSpec:
     # named intermediate results (symbol, expression over inputs and earlier symbols), for
     # algorithms whose expression trees would otherwise nest exponentially (an LDL^T solve)
     definitions: tuple[tuple[sp.Symbol, sp.Expr], ...] = ()
+    # an int computed like an output and returned by the C function (Python: extra output)
+    returns: Output | None = None
+    codes: tuple[str, ...] = ()  # status codes the function can produce besides its guards'
 
     @property
     def returns_status(self) -> bool:
         return bool(self.guards)
+
+    @property
+    def returns_int(self) -> bool:
+        """Whether the C function returns an int (a guard status or `returns`)."""
+        return bool(self.guards) or self.returns is not None
 
 
 def size(shape: tuple[int, ...]) -> int:

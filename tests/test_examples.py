@@ -20,3 +20,17 @@ def test_casadi_pose_ik_example_reaches_the_target() -> None:
     assert result.returncode == 0, result.stderr
     match = re.search(r"max \|fk\(q\) - T_target\| = (\S+)", result.stdout)
     assert match is not None and float(match.group(1)) < 1e-9
+
+
+def test_ellipse_tracking_example_follows_the_path() -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "examples.python.ellipse_tracking"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "thesis ellipse as printed: 0% of samples reachable" in result.stdout
+    errors = [float(m) for m in re.findall(r"max path error (\S+) m", result.stdout)]
+    assert len(errors) == 2 and errors[0] < 1e-9 and errors[1] < 1e-4

@@ -24,6 +24,8 @@ def count_c_text(body: str) -> dict[str, int]:
         line = line.strip()
         if line.startswith("if (!("):
             expressions.append(line[len("if (!(") : line.rindex(" >= ")])
+        elif line.startswith("return (int)("):
+            expressions.append(line[len("return (int)(") : -2])
         elif "=" in line and not line.startswith(("for", "return")) and "[i]" not in line:
             expressions.append(line.split(" = ", 1)[1].rstrip(";"))
     for text in expressions:

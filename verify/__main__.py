@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from verify import checks, dynamics_checks, inverse_checks, samples
+from verify import checks, dynamics_checks, ik_checks, inverse_checks, samples
 from verify.backends import Backend, CasadiBackend, CBackend, NumpyBackend
 from verify.robot_data import read_robot
 
@@ -45,6 +45,8 @@ def run(
         rows += checks.singular_status(backend, manifest, singular)
         rows += inverse_checks.against_reference(robot, backend, manifest, q)
         rows += inverse_checks.singular_status(robot, backend, manifest, singular_q)
+        rows += ik_checks.check_ik(robot, backend, manifest)
+        rows += ik_checks.solution_count(robot, backend, manifest)
         if backend.precision == "double":
             rows += checks.finite_differences(
                 robot, backend, manifest, q[:fd_count], labels[:fd_count]

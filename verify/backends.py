@@ -72,27 +72,38 @@ class CBackend(Backend):
 
     def call(self, function: str, signature: Signature, inputs: dict[str, np.ndarray]) -> Result:
         fn = getattr(self._lib, f"{self.robot}_{function}")
-        fn.restype = ctypes.c_int if signature["returns_status"] else None
+        returned = signature.get("returns")
+        fn.restype = ctypes.c_int if signature["returns_status"] or returned else None
         args_in = [
             np.ascontiguousarray(inputs[a["name"]], dtype=self._dtype) for a in signature["inputs"]
         ]
         N = args_in[0].shape[0] if args_in else 1
         outs = {
-            o["name"]: np.zeros((N, int(np.prod(o["shape"]))), dtype=self._dtype)
+            o["name"]: np.zeros(
+                (N, int(np.prod(o["shape"]))),
+                dtype=np.intc if o.get("dtype") == "int" else self._dtype,
+            )
             for o in signature["outputs"]
         }
-        status = np.zeros(N, dtype=int)
-        pointer = ctypes.POINTER(self._ctype)
+        value_of = np.zeros(N, dtype=int)
+        real_pointer = ctypes.POINTER(self._ctype)
+        int_pointer = ctypes.POINTER(ctypes.c_int)
         for k in range(N):
-            ptrs = [a[k].ctypes.data_as(pointer) for a in args_in]
-            ptrs += [o[k].ctypes.data_as(pointer) for o in outs.values()]
+            ptrs = [a[k].ctypes.data_as(real_pointer) for a in args_in]
+            ptrs += [
+                o[k].ctypes.data_as(int_pointer if o.dtype == np.intc else real_pointer)
+                for o in outs.values()
+            ]
             value = fn(*ptrs)
-            if signature["returns_status"]:
-                status[k] = value
+            if fn.restype is not None:
+                value_of[k] = value
         shaped = {
             o["name"]: outs[o["name"]].astype(np.float64).reshape((N, *o["shape"]))
             for o in signature["outputs"]
         }
+        if returned:
+            shaped[returned] = value_of.astype(np.float64)
+        status = value_of if signature["returns_status"] else np.zeros(N, dtype=int)
         return Result(shaped, status)
 
 
@@ -114,8 +125,11 @@ class NumpyBackend(Backend):
         values = getattr(self.module, function)(*(inputs[a["name"]] for a in signature["inputs"]))
         values = values if isinstance(values, tuple) else (values,)
         outputs = {
-            o["name"]: np.asarray(v) for o, v in zip(signature["outputs"], values, strict=False)
+            o["name"]: np.asarray(v, dtype=np.float64)
+            for o, v in zip(signature["outputs"], values, strict=False)
         }
+        if signature.get("returns"):
+            outputs[signature["returns"]] = np.asarray(values[-1], dtype=np.float64)
         N = next(iter(inputs.values())).shape[0] if inputs else 1
         outputs = {k: v if inputs else v[None] for k, v in outputs.items()}
         status = np.asarray(values[-1]) if signature["returns_status"] else np.zeros(N, dtype=int)
@@ -144,5 +158,7 @@ class CasadiBackend(Backend):
             o["name"]: v.reshape((N, *o["shape"]))
             for o, v in zip(signature["outputs"], unpacked, strict=False)
         }
+        if signature.get("returns"):
+            outputs[signature["returns"]] = unpacked[-1].reshape(N)
         status = unpacked[-1].reshape(N) if signature["returns_status"] else np.zeros(N)
         return Result(outputs, np.rint(status).astype(int))

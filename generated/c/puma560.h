@@ -42,9 +42,40 @@ extern "C" {
 #define PUMA560_OK (0) /* success */
 #define PUMA560_E_SINGULAR (-1) /* the configuration is singular (a determinant or norm below tolerance) */
 #define PUMA560_E_NOT_POSITIVE_DEFINITE (-2) /* the mass matrix is not positive definite (bad parameters) */
+#define PUMA560_IK_WRIST_SINGULAR (1) /* ik branch valid at the wrist singularity (q4 set to 0) */
+#define PUMA560_E_UNREACHABLE (-3) /* ik branch: the pose is out of reach */
+#define PUMA560_E_JOINT_LIMIT (-4) /* ik branch: the solution is outside the joint limits (still returned) */
+#define PUMA560_E_NO_SOLUTION (-8) /* ik_nearest: no valid solution within the joint limits */
 #define PUMA560_E_SHOULDER_SINGULAR (-5) /* shoulder singularity: the wrist centre is on the axis of joint 1 */
 #define PUMA560_E_ELBOW_SINGULAR (-6) /* elbow singularity: the arm is fully stretched or folded */
 #define PUMA560_E_WRIST_SINGULAR (-7) /* wrist singularity: axes 4 and 6 are aligned (q5 = 0) */
+
+/* ik: slack at the joint limits (rad or m); override by defining it before including this file. */
+#ifndef PUMA560_IK_LIMIT_TOL
+#if PUMA560_REAL_IS_FLOAT
+#define PUMA560_IK_LIMIT_TOL 1e-4f
+#else
+#define PUMA560_IK_LIMIT_TOL 1e-9
+#endif
+#endif
+
+/* ik: square-root arguments above -tol are clamped to 0; override by defining it before including this file. */
+#ifndef PUMA560_IK_REACH_TOL
+#if PUMA560_REAL_IS_FLOAT
+#define PUMA560_IK_REACH_TOL 1e-5f
+#else
+#define PUMA560_IK_REACH_TOL 1e-9
+#endif
+#endif
+
+/* ik: sin^2 of the middle wrist angle below this is singular; override by defining it before including this file. */
+#ifndef PUMA560_IK_WRIST_TOL
+#if PUMA560_REAL_IS_FLOAT
+#define PUMA560_IK_WRIST_TOL 1e-8f
+#else
+#define PUMA560_IK_WRIST_TOL 1e-12
+#endif
+#endif
 
 /* smallest LDL^T pivot of the mass matrix accepted (kg m^2); override by defining it before including this file. */
 #ifndef PUMA560_PD_TOL
@@ -124,6 +155,30 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * Cost: 99 mul, 52 add, 2 div, 12 trig, 1 sqrt (166 total), 59 temporaries.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
+
+/* puma560_ik: inverse geometric model: every closed-form solution for a tool pose.
+ * Branch k = 4 s + 2 e + w: s shoulder, e elbow, w wrist; a 0 bit takes the + square root
+ * (see derive/ik.py). status[k]: 0 valid, 1 valid at the wrist singularity (q4 = 0, q6 takes
+ * the rest), -3 unreachable (q zero), -4 outside the joint limits (q still returned).
+ * Angles are brought into the joint limits by +-2 pi where possible.
+ * In:  T[16] tool pose in the world frame, 4x4 row-major
+ * Out: q[48] 8 solutions of 6 joints, row k = branch k
+ * Out: status[8] per branch
+ * Returns count: the number of valid solutions (status >= 0).
+ * Cost: 288 mul, 751 add, 0 div, 65 trig, 7 sqrt (1111 total), 380 temporaries.
+ */
+int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], int status[PUMA560_RESTRICT 8]);
+
+/* puma560_ik_nearest: the valid in-limit ik solution closest to q_ref (sum of squared joint differences).
+ * Each joint takes the turn (value +- 2 pi) inside its limits that is closest to q_ref.
+ * Returns OK, or E_NO_SOLUTION (-8, q zero) when no branch is valid.
+ * In:  T[16] tool pose in the world frame, 4x4 row-major
+ * In:  q_ref[6] reference joint positions
+ * Out: q[6] the nearest solution
+ * Returns status: OK or E_NO_SOLUTION.
+ * Cost: 414 mul, 972 add, 0 div, 65 trig, 7 sqrt (1458 total), 581 temporaries.
+ */
+int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], puma560_real q[PUMA560_RESTRICT 6]);
 
 /* puma560_jacobian_inverse: closed-form inverse of the geometric Jacobian jacobian0 (spherical wrist).
  * J_W = [A 0; B C] at the wrist centre, J^-1 = J_W^-1 [I [r]x; 0 I] (thesis 3.2);

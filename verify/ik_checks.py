@@ -1,0 +1,173 @@
+"""Inverse geometric model checks: FK(IK(T)) = T on every valid branch of 10,000 reachable
+poses, the original q among the branches, ik_nearest returning it, unreachable and NaN/inf
+poses rejected without NaN, and the solution count against an independent numerical search."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from verify import reference as ref
+from verify.backends import Backend, Signature
+from verify.checks import Row
+from verify.robot_data import NumericRobot
+
+# Valid branches reproduce T to rounding: double 1e-10 (the issue's bound), float 1e-3
+# (atan2 and sqrt near their branch points lose about half of the 24-bit mantissa).
+TOL_POSE = {"double": 1e-10, "float": 1e-3}
+# The original q is found when some branch matches it (mod 2 pi) to this, in rad or m.
+TOL_MATCH = {"double": 1e-7, "float": 5e-3}
+IK_POSES = 10_000
+SEARCH_POSES = 60
+SEARCH_STARTS = 48
+
+
+def _wrap(d: np.ndarray) -> np.ndarray:
+    return (d + np.pi) % (2 * np.pi) - np.pi
+
+
+def poses(robot: NumericRobot, count: int, seed: int = 5) -> tuple[np.ndarray, np.ndarray]:
+    """In-limit configurations and their reference tool poses (N, 16)."""
+    rng = np.random.default_rng(seed)
+    q = robot.lower + (robot.upper - robot.lower) * rng.random((count, robot.n))
+    return q, ref.fk(robot, q).reshape(count, 16)
+
+
+def unreachable_poses(T: np.ndarray) -> np.ndarray:
+    """Poses beyond the arm's reach (positions pushed 3 m further from the base), and poses
+    with NaN and infinite entries."""
+    far = T.copy().reshape(-1, 4, 4)
+    direction = far[:, :3, 3] / np.linalg.norm(far[:, :3, 3], axis=1, keepdims=True)
+    far[:, :3, 3] += 3.0 * direction
+    bad = np.tile(T[:1], (4, 1))
+    bad[0, 3], bad[1, 0], bad[2, 7], bad[3, :] = np.nan, np.inf, -np.inf, np.nan
+    return np.vstack([far.reshape(-1, 16), bad])
+
+
+def check_ik(robot: NumericRobot, backend: Backend, manifest: dict[str, Signature]) -> list[Row]:
+    if "ik" not in manifest:
+        return []
+    precision = backend.precision
+    q, T = poses(robot, IK_POSES)
+    result = backend.call("ik", manifest["ik"], {"T": T})
+    Q, status, count = result.outputs["q"], result.outputs["status"], result.outputs["count"]
+    valid = status >= 0
+    worst = np.zeros(len(q))
+    for k in range(Q.shape[1]):
+        Tk = ref.fk(robot, Q[:, k]).reshape(len(q), 16)
+        error = np.abs(Tk - T).max(axis=1)
+        worst = np.maximum(worst, np.where(valid[:, k], error, 0.0))
+    distance = np.abs(_wrap(Q - q[:, None, :])).max(axis=2)
+    found = (distance < TOL_MATCH[precision]).any(axis=1)
+    nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
+    nearest_error = np.where(
+        nearest.outputs["status"] == 0, np.abs(nearest.outputs["q"] - q).max(axis=1), np.inf
+    )
+    bad_T = unreachable_poses(T[:500])
+    rejected = backend.call("ik", manifest["ik"], {"T": bad_T})
+    nan_out = (~np.isfinite(rejected.outputs["q"])).sum() + (~np.isfinite(Q)).sum()
+    where = f"{IK_POSES} poses"
+    return [
+        Row(
+            "ik",
+            backend.name,
+            "FK(IK(T)) = T, valid branches",
+            float(worst.max()),
+            TOL_POSE[precision],
+            where,
+        ),
+        Row(
+            "ik",
+            backend.name,
+            "count = number of status >= 0",
+            float(np.abs(count - valid.sum(axis=1)).max()),
+            0.0,
+            where,
+        ),
+        Row("ik", backend.name, "original q among the branches", float((~found).sum()), 0.0, where),
+        Row(
+            "ik_nearest",
+            backend.name,
+            "returns the original q",
+            float(nearest_error.max()),
+            TOL_MATCH[precision],
+            where,
+        ),
+        Row(
+            "ik",
+            backend.name,
+            "unreachable/NaN/inf: all -3, count 0",
+            float(
+                (
+                    (rejected.outputs["status"] != -3).any(axis=1)
+                    | (rejected.outputs["count"] != 0)
+                ).sum()
+            ),
+            0.0,
+            f"{len(bad_T)} poses",
+        ),
+        Row(
+            "ik",
+            backend.name,
+            "no NaN or inf in any output",
+            float(nan_out),
+            0.0,
+            f"{len(bad_T) + IK_POSES} poses",
+        ),
+    ]
+
+
+def numerical_solutions(
+    robot: NumericRobot, T: np.ndarray, starts: int, seed: int = 9
+) -> list[np.ndarray]:
+    """Distinct joint solutions (mod 2 pi, limits ignored) of fk(q) = T by damped Newton on the
+    reference kinematics from many random starts: an independent count of the IK branches."""
+    rng = np.random.default_rng(seed)
+    target = T.reshape(4, 4)
+    q = rng.uniform(-np.pi, np.pi, (starts, robot.n))
+    for _ in range(60):
+        F = ref.fk(robot, q)
+        e_p = target[:3, 3] - F[:, :3, 3]
+        e_r = 0.5 * sum(np.cross(F[:, :3, i], target[:3, i]) for i in range(3))
+        e = np.concatenate([e_p, e_r], axis=1)
+        J = ref.jacobian0(robot, q)
+        JT = np.swapaxes(J, 1, 2)
+        rhs = np.einsum("nij,nj->ni", JT, e)[..., None]
+        step = np.linalg.solve(JT @ J + 1e-6 * np.eye(robot.n), rhs)[..., 0]
+        q = q + step
+    F = ref.fk(robot, q)
+    converged = np.abs(F.reshape(starts, 16) - T).max(axis=1) < 1e-9
+    distinct: list[np.ndarray] = []
+    for candidate in q[converged]:
+        if all(np.abs(_wrap(candidate - d)).max() > 1e-5 for d in distinct):
+            distinct.append(candidate)
+    return distinct
+
+
+def solution_count(
+    robot: NumericRobot, backend: Backend, manifest: dict[str, Signature]
+) -> list[Row]:
+    """The closed form's reachable branches (status != -3) against the numerical search."""
+    if "ik" not in manifest or backend.precision != "double":
+        return []
+    _, T = poses(robot, SEARCH_POSES, seed=13)
+    result = backend.call("ik", manifest["ik"], {"T": T})
+    mismatches = 0
+    for i in range(SEARCH_POSES):
+        branches = result.outputs["q"][i][result.outputs["status"][i] != -3]
+        closed: list[np.ndarray] = []
+        for b in branches:
+            if all(np.abs(_wrap(b - d)).max() > 1e-5 for d in closed):
+                closed.append(b)
+        numeric = numerical_solutions(robot, T[i], SEARCH_STARTS)
+        missing = [d for d in numeric if all(np.abs(_wrap(d - b)).max() > 1e-5 for b in closed)]
+        mismatches += int(len(missing) > 0 or len(numeric) > len(closed))
+    return [
+        Row(
+            "ik",
+            backend.name,
+            "no solution beyond the closed form's",
+            float(mismatches),
+            0.0,
+            f"{SEARCH_POSES} poses x {SEARCH_STARTS} Newton starts",
+        )
+    ]
