@@ -238,12 +238,15 @@ def _premultiply(op: ElementaryOp, R: Matrix, p: Matrix) -> tuple[Matrix, Matrix
 def rpy_angles(R: Matrix) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
     """Roll, pitch, yaw with R = Rz(yaw) Ry(pitch) Rx(roll); pitch in [-pi/2, pi/2].
 
-    At pitch = +-pi/2 (R[0,0] = R[1,0] = 0) roll and yaw are not unique; atan2(0, 0) = 0
-    then gives yaw = 0 and roll carries the whole rotation about the vertical.
+    yaw = atan2(R10, R00); pitch and roll are then read from Rz(yaw)^T R = Ry(pitch) Rx(roll)
+    (first column (cp, 0, -sp); second and third give cr and sr), so the three angles always
+    describe R exactly, also at pitch = +-pi/2 where yaw alone is arbitrary (0 when R00 = R10
+    = 0 exactly) and roll takes the rest.
     """
-    roll = Atan2(R[2, 1], R[2, 2])
-    pitch = Atan2(-R[2, 0], sp.sqrt(R[0, 0] ** 2 + R[1, 0] ** 2))
     yaw = Atan2(R[1, 0], R[0, 0])
+    cy, sy = sp.cos(yaw), sp.sin(yaw)
+    pitch = Atan2(-R[2, 0], cy * R[0, 0] + sy * R[1, 0])
+    roll = Atan2(sy * R[0, 2] - cy * R[1, 2], cy * R[1, 1] - sy * R[0, 1])
     return roll, pitch, yaw
 
 

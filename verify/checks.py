@@ -23,7 +23,6 @@ TOL_FD = 1e-8
 # Analytic (roll-pitch-yaw) Jacobian: derivatives grow like 1/cos(pitch)^2, so it is compared
 # only where cos(pitch)^2 > 1e-2 (elsewhere the float rounding and the FD truncation grow too).
 RPY_WELL_CONDITIONED = 1e-2
-ANGLE_OUTPUTS = {"fk_pose": slice(3, 6)}
 
 
 @dataclass(frozen=True)
@@ -54,6 +53,34 @@ def relative_error(
     )
     scale = np.maximum(1.0, np.abs(expected.reshape(N, -1)).max(axis=1))
     return np.abs(diff).max(axis=1) / scale
+
+
+def _pose_of(x: np.ndarray) -> np.ndarray:
+    """(N, 12): position and the rotation Rz(yaw) Ry(pitch) Rx(roll) of pose vectors x."""
+    roll, pitch, yaw = x[:, 3], x[:, 4], x[:, 5]
+    cr, sr, cp, sp, cy, sy = (
+        np.cos(roll),
+        np.sin(roll),
+        np.cos(pitch),
+        np.sin(pitch),
+        np.cos(yaw),
+        np.sin(yaw),
+    )
+    R = np.stack(
+        [
+            cy * cp,
+            cy * sp * sr - sy * cr,
+            cy * sp * cr + sy * sr,
+            sy * cp,
+            sy * sp * sr + cy * cr,
+            sy * sp * cr - cy * sr,
+            -sp,
+            cp * sr,
+            cp * cr,
+        ],
+        axis=1,
+    )
+    return np.concatenate([x[:, :3], R], axis=1)
 
 
 def _angle_diff(actual: np.ndarray, expected: np.ndarray, angles: slice) -> np.ndarray:
@@ -101,7 +128,12 @@ def against_reference(
         if function == "fk_pose_jacobian":
             mask = cos2 > RPY_WELL_CONDITIONED
         for name, expected in expected_all[function].items():
-            errors = relative_error(result.outputs[name], expected, ANGLE_OUTPUTS.get(function))
+            actual = result.outputs[name]
+            if function == "fk_pose":
+                # at pitch = +-pi/2 only roll -+ yaw is defined: compare the pose the angles
+                # describe, [p, Rz(yaw) Ry(pitch) Rx(roll)], with the reference pose
+                actual, expected = _pose_of(actual), _pose_of(expected)
+            errors = relative_error(actual, expected)
             errors = np.where(mask, errors, 0.0)
             rows.append(
                 Row(

@@ -51,11 +51,12 @@ def check_ik(robot: NumericRobot, backend: Backend, manifest: dict[str, Signatur
     result = backend.call("ik", manifest["ik"], {"T": T})
     Q, status, count = result.outputs["q"], result.outputs["status"], result.outputs["count"]
     valid = status >= 0
+    reachable = status != -3  # out-of-limit branches (-4) are solutions too
     worst = np.zeros(len(q))
     for k in range(Q.shape[1]):
         Tk = ref.fk(robot, Q[:, k]).reshape(len(q), 16)
         error = np.abs(Tk - T).max(axis=1)
-        worst = np.maximum(worst, np.where(valid[:, k], error, 0.0))
+        worst = np.maximum(worst, np.where(reachable[:, k], error, 0.0))
     distance = np.abs(_wrap(Q - q[:, None, :])).max(axis=2)
     found = (distance < TOL_MATCH[precision]).any(axis=1)
     nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
@@ -70,10 +71,18 @@ def check_ik(robot: NumericRobot, backend: Backend, manifest: dict[str, Signatur
         Row(
             "ik",
             backend.name,
-            "FK(IK(T)) = T, valid branches",
+            "FK(IK(T)) = T, reachable branches",
             float(worst.max()),
             TOL_POSE[precision],
             where,
+        ),
+        Row(
+            "ik",
+            backend.name,
+            "8 reachable branches in 99% of poses",
+            float(np.mean(reachable.sum(axis=1) < 8) > 0.01),
+            0.0,
+            f"{np.mean(reachable.sum(axis=1) == 8):.1%} of {IK_POSES}",
         ),
         Row(
             "ik",

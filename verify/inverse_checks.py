@@ -55,7 +55,9 @@ def against_reference(
         regular, relative_error(J @ Jinv, np.broadcast_to(np.eye(6), J.shape)), 0.0
     )
     w = backend.call("manipulability", manifest["manipulability"], {"q": q}).outputs["w"][:, 0]
-    w_ref = np.sqrt(np.abs(np.linalg.det(J @ np.swapaxes(J, 1, 2))))
+    # compare w^2 with det(J J^T): the square root would amplify the reference's rounding
+    # near singular configurations (det ~ 1e-18 gives sqrt ~ 1e-9 of noise)
+    w2_ref = np.linalg.det(J @ np.swapaxes(J, 1, 2))
     product = -np.sin(robot.alpha[0]) * robot.a[1] * factors.prod(axis=1)
     return [
         _row(
@@ -76,8 +78,8 @@ def against_reference(
         _row(
             "manipulability",
             backend,
-            "w vs sqrt(det(J J^T))",
-            relative_error(w[:, None], w_ref[:, None]),
+            "w^2 vs det(J J^T)",
+            relative_error((w**2)[:, None], w2_ref[:, None]),
             tol,
         ),
         _row(

@@ -82,11 +82,20 @@ def jacobianN(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
 
 
 def rpy(R: np.ndarray) -> np.ndarray:
-    """(roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll); pitch in [-pi/2, pi/2]."""
-    roll = np.arctan2(R[..., 2, 1], R[..., 2, 2])
-    pitch = np.arctan2(-R[..., 2, 0], np.hypot(R[..., 0, 0], R[..., 1, 0]))
+    """(roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll); pitch in [-pi/2, pi/2]: yaw from
+    the first column, then pitch and roll from Rz(yaw)^T R = Ry(pitch) Rx(roll)."""
     yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
+    undone = np.einsum("...ji,...jk->...ik", _rz(yaw), R)  # Rz(yaw)^T R
+    pitch = np.arctan2(-undone[..., 2, 0], undone[..., 0, 0])
+    roll = np.arctan2(-undone[..., 1, 2], undone[..., 1, 1])
     return np.stack([roll, pitch, yaw], axis=-1)
+
+
+def _rz(angle: np.ndarray) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    R = np.zeros((*np.shape(angle), 3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
+    return R
 
 
 def fk_pose(robot: NumericRobot, q: np.ndarray) -> np.ndarray:

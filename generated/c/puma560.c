@@ -602,7 +602,7 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
     J[35] = PUMA560_K(1.0);
 }
 
-/* tool position and roll-pitch-yaw angles. Cost: 49 mul, 28 add, 0 div, 15 trig, 1 sqrt (93 total), 29 temporaries. */
+/* tool position and roll-pitch-yaw angles. Cost: 57 mul, 31 add, 0 div, 17 trig, 0 sqrt (105 total), 37 temporaries. */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6])
 {
     const puma560_real x0 = PUMA560_SIN(q[0]);
@@ -620,26 +620,34 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
     const puma560_real x12 = x10 + x11;
     const puma560_real x13 = -x12;
     const puma560_real x14 = PUMA560_K(0.4318) * x0;
-    const puma560_real x15 = PUMA560_COS(q[5]);
-    const puma560_real x16 = PUMA560_SIN(q[3]);
-    const puma560_real x17 = PUMA560_SIN(q[5]);
-    const puma560_real x18 = PUMA560_SIN(q[4]);
-    const puma560_real x19 = PUMA560_COS(q[4]);
+    const puma560_real x15 = PUMA560_COS(q[4]);
+    const puma560_real x16 = x0 * x13;
+    const puma560_real x17 = PUMA560_SIN(q[4]);
+    const puma560_real x18 = PUMA560_SIN(q[3]);
+    const puma560_real x19 = x18 * x2;
     const puma560_real x20 = PUMA560_COS(q[3]);
-    const puma560_real x21 = x12 * x20;
-    const puma560_real x22 = x18 * x8 + x19 * x21;
-    const puma560_real x23 = x0 * x16;
-    const puma560_real x24 = x13 * x18;
-    const puma560_real x25 = x16 * x2;
-    const puma560_real x26 = x0 * x20;
-    const puma560_real x27 = x15 * (x0 * x24 + x19 * (x25 + x26 * x8)) + x17 * (x2 * x20 - x23 * x8);
-    const puma560_real x28 = x15 * (x19 * (x2 * x20 * x8 - x23) + x2 * x24) + x17 * (-x26 - x25 * x8);
+    const puma560_real x21 = x0 * x20;
+    const puma560_real x22 = x19 + x21 * x8;
+    const puma560_real x23 = PUMA560_SIN(q[5]);
+    const puma560_real x24 = x0 * x18;
+    const puma560_real x25 = x2 * x20 - x24 * x8;
+    const puma560_real x26 = PUMA560_COS(q[5]);
+    const puma560_real x27 = x15 * x22 + x16 * x17;
+    const puma560_real x28 = x23 * x25 + x26 * x27;
+    const puma560_real x29 = -x21 - x19 * x8;
+    const puma560_real x30 = x13 * x2;
+    const puma560_real x31 = x2 * x20 * x8 - x24;
+    const puma560_real x32 = x15 * x31 + x17 * x30;
+    const puma560_real x33 = x23 * x29 + x26 * x32;
+    const puma560_real x34 = PUMA560_ATAN2(x28, x33);
+    const puma560_real x35 = PUMA560_COS(x34);
+    const puma560_real x36 = PUMA560_SIN(x34);
     x[0] = PUMA560_K(0.15005) * x0 + x1 * x3 + x13 * x3 + x2 * x9;
     x[1] = x0 * x9 + x1 * x14 + x13 * x14 - PUMA560_K(0.15005) * x2;
     x[2] = PUMA560_K(0.4318) * (x4 + x1 * x7 - x6) + PUMA560_K(0.0203) * (x10 + x11);
-    x[3] = PUMA560_ATAN2(-x17 * x22 - x12 * x15 * x16, x19 * x8 - x18 * x21);
-    x[4] = PUMA560_ATAN2(x12 * x16 * x17 - x15 * x22, PUMA560_SQRT(x27 * x27 + x28 * x28));
-    x[5] = PUMA560_ATAN2(x27, x28);
+    x[3] = PUMA560_ATAN2(x36 * (x15 * x30 - x17 * x31) - x35 * (x15 * x16 - x17 * x22), x35 * (x25 * x26 - x23 * x27) - x36 * (x26 * x29 - x23 * x32));
+    x[4] = PUMA560_ATAN2(x12 * x18 * x23 - x26 * (x17 * x8 + x12 * x15 * x20), x28 * x36 + x33 * x35);
+    x[5] = x34;
 }
 
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 99 mul, 52 add, 2 div, 12 trig, 1 sqrt (166 total), 59 temporaries. */

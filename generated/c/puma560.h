@@ -142,7 +142,7 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 49 mul, 28 add, 0 div, 15 trig, 1 sqrt (93 total), 29 temporaries.
+ * Cost: 57 mul, 31 add, 0 div, 17 trig, 0 sqrt (105 total), 37 temporaries.
  */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]);
 

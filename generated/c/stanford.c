@@ -578,7 +578,7 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
     J[35] = STANFORD_K(1.0);
 }
 
-/* tool position and roll-pitch-yaw angles. Cost: 47 mul, 24 add, 0 div, 13 trig, 1 sqrt (85 total), 23 temporaries. */
+/* tool position and roll-pitch-yaw angles. Cost: 53 mul, 27 add, 0 div, 15 trig, 0 sqrt (95 total), 31 temporaries. */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6])
 {
     const stanford_real x0 = STANFORD_SIN(q[0]);
@@ -586,30 +586,38 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
     const stanford_real x2 = STANFORD_SIN(q[1]);
     const stanford_real x3 = x2 * q[2];
     const stanford_real x4 = STANFORD_COS(q[4]);
-    const stanford_real x5 = STANFORD_K(0.263) * x2 * x4;
-    const stanford_real x6 = STANFORD_COS(q[3]);
-    const stanford_real x7 = x0 * x6;
-    const stanford_real x8 = STANFORD_COS(q[1]);
-    const stanford_real x9 = STANFORD_SIN(q[3]);
-    const stanford_real x10 = x1 * x9;
-    const stanford_real x11 = x7 + x10 * x8;
-    const stanford_real x12 = STANFORD_SIN(q[4]);
-    const stanford_real x13 = STANFORD_K(0.263) * x12;
-    const stanford_real x14 = x0 * x9;
-    const stanford_real x15 = x14 * x8 - x1 * x6;
-    const stanford_real x16 = x2 * x9;
-    const stanford_real x17 = STANFORD_COS(q[5]);
-    const stanford_real x18 = STANFORD_SIN(q[5]);
-    const stanford_real x19 = -x12 * x8 - x16 * x4;
-    const stanford_real x20 = x12 * x2;
-    const stanford_real x21 = x17 * (x11 * x4 - x1 * x20) + x18 * (x1 * x6 * x8 - x14);
-    const stanford_real x22 = x17 * (x15 * x4 - x0 * x20) + x18 * (x10 + x7 * x8);
-    x[0] = x1 * x3 + x1 * x5 + x11 * x13 - STANFORD_K(0.154) * x0;
-    x[1] = STANFORD_K(0.154) * x1 + x0 * x3 + x0 * x5 + x13 * x15;
-    x[2] = STANFORD_K(0.412) + x8 * q[2] + STANFORD_K(0.263) * x4 * x8 - x13 * x16;
-    x[3] = STANFORD_ATAN2(-x18 * x19 - x17 * x2 * x6, x4 * x8 - x12 * x16);
-    x[4] = STANFORD_ATAN2(x18 * x2 * x6 - x17 * x19, STANFORD_SQRT(x21 * x21 + x22 * x22));
-    x[5] = STANFORD_ATAN2(x22, x21);
+    const stanford_real x5 = STANFORD_K(0.263) * x4;
+    const stanford_real x6 = x1 * x2;
+    const stanford_real x7 = STANFORD_SIN(q[4]);
+    const stanford_real x8 = STANFORD_COS(q[3]);
+    const stanford_real x9 = x0 * x8;
+    const stanford_real x10 = STANFORD_COS(q[1]);
+    const stanford_real x11 = STANFORD_SIN(q[3]);
+    const stanford_real x12 = x1 * x11;
+    const stanford_real x13 = x9 + x10 * x12;
+    const stanford_real x14 = x13 * x7;
+    const stanford_real x15 = x0 * x2;
+    const stanford_real x16 = x0 * x11;
+    const stanford_real x17 = x10 * x16 - x1 * x8;
+    const stanford_real x18 = x17 * x7;
+    const stanford_real x19 = x11 * x2;
+    const stanford_real x20 = STANFORD_SIN(q[5]);
+    const stanford_real x21 = x12 + x10 * x9;
+    const stanford_real x22 = STANFORD_COS(q[5]);
+    const stanford_real x23 = x17 * x4 - x15 * x7;
+    const stanford_real x24 = x20 * x21 + x22 * x23;
+    const stanford_real x25 = x1 * x10 * x8 - x16;
+    const stanford_real x26 = x13 * x4 - x6 * x7;
+    const stanford_real x27 = x20 * x25 + x22 * x26;
+    const stanford_real x28 = STANFORD_ATAN2(x24, x27);
+    const stanford_real x29 = STANFORD_SIN(x28);
+    const stanford_real x30 = STANFORD_COS(x28);
+    x[0] = STANFORD_K(0.263) * x14 + x1 * x3 + x5 * x6 - STANFORD_K(0.154) * x0;
+    x[1] = STANFORD_K(0.154) * x1 + STANFORD_K(0.263) * x18 + x0 * x3 + x15 * x5;
+    x[2] = STANFORD_K(0.412) + x10 * x5 + x10 * q[2] - STANFORD_K(0.263) * x19 * x7;
+    x[3] = STANFORD_ATAN2(x29 * (x14 + x4 * x6) - x30 * (x18 + x15 * x4), x30 * (x21 * x22 - x20 * x23) - x29 * (x22 * x25 - x20 * x26));
+    x[4] = STANFORD_ATAN2(x2 * x20 * x8 - x22 * (-x10 * x7 - x19 * x4), x24 * x29 + x27 * x30);
+    x[5] = x28;
 }
 
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 91 mul, 47 add, 2 div, 10 trig, 1 sqrt (151 total), 45 temporaries. */

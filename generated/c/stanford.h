@@ -108,7 +108,7 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 47 mul, 24 add, 0 div, 13 trig, 1 sqrt (85 total), 23 temporaries.
+ * Cost: 53 mul, 27 add, 0 div, 15 trig, 0 sqrt (95 total), 31 temporaries.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6]);
 

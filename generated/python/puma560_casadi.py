@@ -652,7 +652,7 @@ jacobianN = _jacobianN()
 
 
 def _fk_pose() -> ca.Function:
-    """Tool position and roll-pitch-yaw angles. 93 operations."""
+    """Tool position and roll-pitch-yaw angles. 105 operations."""
     q = ca.SX.sym("q", 6)
     x0 = ca.sin(q[0])
     x1 = ca.cos(q[1])
@@ -669,27 +669,35 @@ def _fk_pose() -> ca.Function:
     x12 = x10 + x11
     x13 = -x12
     x14 = 0.4318 * x0
-    x15 = ca.cos(q[5])
-    x16 = ca.sin(q[3])
-    x17 = ca.sin(q[5])
-    x18 = ca.sin(q[4])
-    x19 = ca.cos(q[4])
+    x15 = ca.cos(q[4])
+    x16 = x0 * x13
+    x17 = ca.sin(q[4])
+    x18 = ca.sin(q[3])
+    x19 = x18 * x2
     x20 = ca.cos(q[3])
-    x21 = x12 * x20
-    x22 = x18 * x8 + x19 * x21
-    x23 = x0 * x16
-    x24 = x13 * x18
-    x25 = x16 * x2
-    x26 = x0 * x20
-    x27 = x15 * (x0 * x24 + x19 * (x25 + x26 * x8)) + x17 * (x2 * x20 - x23 * x8)
-    x28 = x15 * (x19 * (x2 * x20 * x8 - x23) + x2 * x24) + x17 * (-x26 - x25 * x8)
+    x21 = x0 * x20
+    x22 = x19 + x21 * x8
+    x23 = ca.sin(q[5])
+    x24 = x0 * x18
+    x25 = x2 * x20 - x24 * x8
+    x26 = ca.cos(q[5])
+    x27 = x15 * x22 + x16 * x17
+    x28 = x23 * x25 + x26 * x27
+    x29 = -x21 - x19 * x8
+    x30 = x13 * x2
+    x31 = x2 * x20 * x8 - x24
+    x32 = x15 * x31 + x17 * x30
+    x33 = x23 * x29 + x26 * x32
+    x34 = ca.atan2(x28, x33)
+    x35 = ca.cos(x34)
+    x36 = ca.sin(x34)
     x = ca.SX.zeros(6, 1)
     x[0, 0] = 0.15005 * x0 + x1 * x3 + x13 * x3 + x2 * x9
     x[1, 0] = x0 * x9 + x1 * x14 + x13 * x14 - 0.15005 * x2
     x[2, 0] = 0.4318 * (x4 + x1 * x7 - x6) + 0.0203 * (x10 + x11)
-    x[3, 0] = ca.atan2(-x17 * x22 - x12 * x15 * x16, x19 * x8 - x18 * x21)
-    x[4, 0] = ca.atan2(x12 * x16 * x17 - x15 * x22, ca.sqrt(x27 * x27 + x28 * x28))
-    x[5, 0] = ca.atan2(x27, x28)
+    x[3, 0] = ca.atan2(x36 * (x15 * x30 - x17 * x31) - x35 * (x15 * x16 - x17 * x22), x35 * (x25 * x26 - x23 * x27) - x36 * (x26 * x29 - x23 * x32))
+    x[4, 0] = ca.atan2(x12 * x18 * x23 - x26 * (x17 * x8 + x12 * x15 * x20), x28 * x36 + x33 * x35)
+    x[5, 0] = x34
     return ca.Function(
         "fk_pose",
         [q],

@@ -625,38 +625,46 @@ jacobianN = _jacobianN()
 
 
 def _fk_pose() -> ca.Function:
-    """Tool position and roll-pitch-yaw angles. 85 operations."""
+    """Tool position and roll-pitch-yaw angles. 95 operations."""
     q = ca.SX.sym("q", 6)
     x0 = ca.sin(q[0])
     x1 = ca.cos(q[0])
     x2 = ca.sin(q[1])
     x3 = x2 * q[2]
     x4 = ca.cos(q[4])
-    x5 = 0.263 * x2 * x4
-    x6 = ca.cos(q[3])
-    x7 = x0 * x6
-    x8 = ca.cos(q[1])
-    x9 = ca.sin(q[3])
-    x10 = x1 * x9
-    x11 = x7 + x10 * x8
-    x12 = ca.sin(q[4])
-    x13 = 0.263 * x12
-    x14 = x0 * x9
-    x15 = x14 * x8 - x1 * x6
-    x16 = x2 * x9
-    x17 = ca.cos(q[5])
-    x18 = ca.sin(q[5])
-    x19 = -x12 * x8 - x16 * x4
-    x20 = x12 * x2
-    x21 = x17 * (x11 * x4 - x1 * x20) + x18 * (x1 * x6 * x8 - x14)
-    x22 = x17 * (x15 * x4 - x0 * x20) + x18 * (x10 + x7 * x8)
+    x5 = 0.263 * x4
+    x6 = x1 * x2
+    x7 = ca.sin(q[4])
+    x8 = ca.cos(q[3])
+    x9 = x0 * x8
+    x10 = ca.cos(q[1])
+    x11 = ca.sin(q[3])
+    x12 = x1 * x11
+    x13 = x9 + x10 * x12
+    x14 = x13 * x7
+    x15 = x0 * x2
+    x16 = x0 * x11
+    x17 = x10 * x16 - x1 * x8
+    x18 = x17 * x7
+    x19 = x11 * x2
+    x20 = ca.sin(q[5])
+    x21 = x12 + x10 * x9
+    x22 = ca.cos(q[5])
+    x23 = x17 * x4 - x15 * x7
+    x24 = x20 * x21 + x22 * x23
+    x25 = x1 * x10 * x8 - x16
+    x26 = x13 * x4 - x6 * x7
+    x27 = x20 * x25 + x22 * x26
+    x28 = ca.atan2(x24, x27)
+    x29 = ca.sin(x28)
+    x30 = ca.cos(x28)
     x = ca.SX.zeros(6, 1)
-    x[0, 0] = x1 * x3 + x1 * x5 + x11 * x13 - 0.154 * x0
-    x[1, 0] = 0.154 * x1 + x0 * x3 + x0 * x5 + x13 * x15
-    x[2, 0] = 0.412 + x8 * q[2] + 0.263 * x4 * x8 - x13 * x16
-    x[3, 0] = ca.atan2(-x18 * x19 - x17 * x2 * x6, x4 * x8 - x12 * x16)
-    x[4, 0] = ca.atan2(x18 * x2 * x6 - x17 * x19, ca.sqrt(x21 * x21 + x22 * x22))
-    x[5, 0] = ca.atan2(x22, x21)
+    x[0, 0] = 0.263 * x14 + x1 * x3 + x5 * x6 - 0.154 * x0
+    x[1, 0] = 0.154 * x1 + 0.263 * x18 + x0 * x3 + x15 * x5
+    x[2, 0] = 0.412 + x10 * x5 + x10 * q[2] - 0.263 * x19 * x7
+    x[3, 0] = ca.atan2(x29 * (x14 + x4 * x6) - x30 * (x18 + x15 * x4), x30 * (x21 * x22 - x20 * x23) - x29 * (x22 * x25 - x20 * x26))
+    x[4, 0] = ca.atan2(x2 * x20 * x8 - x22 * (-x10 * x7 - x19 * x4), x24 * x29 + x27 * x30)
+    x[5, 0] = x28
     return ca.Function(
         "fk_pose",
         [q],
