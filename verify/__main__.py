@@ -45,8 +45,8 @@ def run(
         rows += checks.singular_status(backend, manifest, singular)
         rows += inverse_checks.against_reference(robot, backend, manifest, q)
         rows += inverse_checks.singular_status(robot, backend, manifest, singular_q)
-        rows += ik_checks.check_ik(robot, backend, manifest)
-        rows += ik_checks.solution_count(robot, backend, manifest)
+        rows += ik_checks.check_ik(robot, backend, manifest, count)
+        rows += ik_checks.solution_count(robot, backend, manifest, count)
         if backend.precision == "double":
             rows += checks.finite_differences(
                 robot, backend, manifest, q[:fd_count], labels[:fd_count]

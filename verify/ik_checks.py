@@ -16,8 +16,8 @@ from verify.robot_data import NumericRobot
 TOL_POSE = {"double": 1e-10, "float": 1e-3}
 # The original q is found when some branch matches it (mod 2 pi) to this, in rad or m.
 TOL_MATCH = {"double": 1e-7, "float": 5e-3}
-IK_POSES = 10_000
-SEARCH_POSES = 60
+POSES_PER_SAMPLE = 5  # ik poses per harness sample: 10,000 at the default 2000 samples
+SEARCH_PER_SAMPLE = 0.03  # poses of the numerical solution search per sample: 60 at 2000
 SEARCH_STARTS = 48
 
 
@@ -43,11 +43,14 @@ def unreachable_poses(T: np.ndarray) -> np.ndarray:
     return np.vstack([far.reshape(-1, 16), bad])
 
 
-def check_ik(robot: NumericRobot, backend: Backend, manifest: dict[str, Signature]) -> list[Row]:
+def check_ik(
+    robot: NumericRobot, backend: Backend, manifest: dict[str, Signature], samples: int
+) -> list[Row]:
     if "ik" not in manifest:
         return []
+    count_poses = POSES_PER_SAMPLE * samples
     precision = backend.precision
-    q, T = poses(robot, IK_POSES)
+    q, T = poses(robot, count_poses)
     result = backend.call("ik", manifest["ik"], {"T": T})
     Q, status, count = result.outputs["q"], result.outputs["status"], result.outputs["count"]
     valid = status >= 0
@@ -66,7 +69,7 @@ def check_ik(robot: NumericRobot, backend: Backend, manifest: dict[str, Signatur
     bad_T = unreachable_poses(T[:500])
     rejected = backend.call("ik", manifest["ik"], {"T": bad_T})
     nan_out = (~np.isfinite(rejected.outputs["q"])).sum() + (~np.isfinite(Q)).sum()
-    where = f"{IK_POSES} poses"
+    where = f"{count_poses} poses"
     return [
         Row(
             "ik",
@@ -82,7 +85,7 @@ def check_ik(robot: NumericRobot, backend: Backend, manifest: dict[str, Signatur
             "8 reachable branches in 99% of poses",
             float(np.mean(reachable.sum(axis=1) < 8) > 0.01),
             0.0,
-            f"{np.mean(reachable.sum(axis=1) == 8):.1%} of {IK_POSES}",
+            f"{np.mean(reachable.sum(axis=1) == 8):.1%} of {count_poses}",
         ),
         Row(
             "ik",
@@ -120,7 +123,7 @@ def check_ik(robot: NumericRobot, backend: Backend, manifest: dict[str, Signatur
             "no NaN or inf in any output",
             float(nan_out),
             0.0,
-            f"{len(bad_T) + IK_POSES} poses",
+            f"{len(bad_T) + count_poses} poses",
         ),
     ]
 
@@ -153,15 +156,16 @@ def numerical_solutions(
 
 
 def solution_count(
-    robot: NumericRobot, backend: Backend, manifest: dict[str, Signature]
+    robot: NumericRobot, backend: Backend, manifest: dict[str, Signature], samples: int
 ) -> list[Row]:
     """The closed form's reachable branches (status != -3) against the numerical search."""
     if "ik" not in manifest or backend.precision != "double":
         return []
-    _, T = poses(robot, SEARCH_POSES, seed=13)
+    search_poses = max(1, round(SEARCH_PER_SAMPLE * samples))
+    _, T = poses(robot, search_poses, seed=13)
     result = backend.call("ik", manifest["ik"], {"T": T})
     mismatches = 0
-    for i in range(SEARCH_POSES):
+    for i in range(search_poses):
         branches = result.outputs["q"][i][result.outputs["status"][i] != -3]
         closed: list[np.ndarray] = []
         for b in branches:
@@ -177,6 +181,6 @@ def solution_count(
             "no solution beyond the closed form's",
             float(mismatches),
             0.0,
-            f"{SEARCH_POSES} poses x {SEARCH_STARTS} Newton starts",
+            f"{search_poses} poses x {SEARCH_STARTS} Newton starts",
         )
     ]
