@@ -41,6 +41,13 @@ class Row:
         return bool(self.error <= self.tolerance)
 
 
+def worst_row(function: str, backend: Backend, check: str, errors: np.ndarray, tol: float) -> Row:
+    """A table row for per-sample errors: the largest, and the sample where it occurs."""
+    k = int(np.argmax(errors)) if errors.size else 0
+    worst = float(errors.max()) if errors.size else 0.0
+    return Row(function, backend.name, check, worst, tol, f"sample {k}")
+
+
 def relative_error(
     actual: np.ndarray, expected: np.ndarray, angles: slice | None = None
 ) -> np.ndarray:

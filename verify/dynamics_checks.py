@@ -10,7 +10,7 @@ import numpy as np
 
 from verify import reference_dynamics as rd
 from verify.backends import Backend, Signature
-from verify.checks import TOL_DOUBLE, TOL_FLOAT, Row, relative_error
+from verify.checks import TOL_DOUBLE, TOL_FLOAT, Row, relative_error, worst_row
 from verify.robot_data import NumericRobot
 
 # Forward dynamics solves with A: rounding is amplified by cond(A) (up to ~1e3 on the shipped
@@ -81,12 +81,6 @@ class _Caller:
         return outputs
 
 
-def _row(function: str, backend: Backend, check: str, errors: np.ndarray, tol: float) -> Row:
-    k = int(np.argmax(errors)) if errors.size else 0
-    worst = float(errors.max()) if errors.size else 0.0
-    return Row(function, backend.name, check, worst, tol, f"sample {k}")
-
-
 def against_reference(
     robot: NumericRobot,
     backend: Backend,
@@ -103,17 +97,17 @@ def against_reference(
     G_ref = rd.gravity_torque(robot, q)
     tau_ref = rd.rnea(robot, q, qd, qdd)
     rows = [
-        _row(
+        worst_row(
             "mass_matrix",
             backend,
             "A vs CRBA",
             relative_error(call("mass_matrix", q=q)["A"], A_ref),
             tol,
         ),
-        _row(
+        worst_row(
             "gravity", backend, "G vs RNEA", relative_error(call("gravity", q=q)["G"], G_ref), tol
         ),
-        _row(
+        worst_row(
             "inverse_dynamics",
             backend,
             "tau vs RNEA",
@@ -136,10 +130,12 @@ def against_reference(
     B = call("coriolis_b", q=q)["B"]
     C = call("centrifugal_c", q=q)["C"]
     rows.append(
-        _row("coriolis_b", backend, "B vs RNEA polarisation", relative_error(B, B_ref), tol)
+        worst_row("coriolis_b", backend, "B vs RNEA polarisation", relative_error(B, B_ref), tol)
     )
     rows.append(
-        _row("centrifugal_c", backend, "C vs RNEA unit velocities", relative_error(C, C_ref), tol)
+        worst_row(
+            "centrifugal_c", backend, "C vs RNEA unit velocities", relative_error(C, C_ref), tol
+        )
     )
     qdqd = np.stack([qd[:, j] * qd[:, k] for j, k in pairs], axis=1)
     A = call("mass_matrix", q=q)["A"]
@@ -154,7 +150,7 @@ def against_reference(
     )
     tau = call("inverse_dynamics", q=q, qd=qd, qdd=qdd)["tau"]
     rows.append(
-        _row(
+        worst_row(
             "inverse_dynamics",
             backend,
             "A qdd+B[qdqd]+C[qd2]+G+F = tau",
@@ -164,7 +160,7 @@ def against_reference(
     )
     Cm = call("coriolis_matrix", q=q, qd=qd)["C"]
     rows.append(
-        _row(
+        worst_row(
             "coriolis_matrix",
             backend,
             "C(q,qd) qd vs RNEA bias",
@@ -174,7 +170,7 @@ def against_reference(
     )
     K = call("kinetic_energy", q=q, qd=qd)["K"][:, 0]
     rows.append(
-        _row(
+        worst_row(
             "kinetic_energy",
             backend,
             "K vs link velocities",
@@ -183,7 +179,7 @@ def against_reference(
         )
     )
     rows.append(
-        _row(
+        worst_row(
             "kinetic_energy",
             backend,
             "K = 1/2 qd^T A qd",
@@ -193,7 +189,7 @@ def against_reference(
     )
     U = call("potential_energy", q=q)["U"]
     rows.append(
-        _row(
+        worst_row(
             "potential_energy",
             backend,
             "U vs reference",
@@ -203,7 +199,7 @@ def against_reference(
     )
     forward = call("forward_dynamics", q=q, qd=qd, tau=tau_ref)
     rows.append(
-        _row(
+        worst_row(
             "forward_dynamics",
             backend,
             "fd(q, qd, RNEA(q,qd,qdd)) = qdd",
@@ -212,7 +208,7 @@ def against_reference(
         )
     )
     rows.append(
-        _row(
+        worst_row(
             "forward_dynamics",
             backend,
             "status 0 for the robot's A",
@@ -232,7 +228,7 @@ def _parametric(
     nominal = call("nominal_parameters")["params"][0]
     expected = standard_parameters(robot)
     rows = [
-        _row(
+        worst_row(
             "nominal_parameters",
             backend,
             "params vs robot file",
@@ -251,7 +247,7 @@ def _parametric(
         baked = call(name, **inputs)[output]
         param = call(f"{name}_param", **inputs, params=P)[output]
         rows.append(
-            _row(
+            worst_row(
                 f"{name}_param",
                 backend,
                 f"{output} at nominal = {name}",
@@ -262,7 +258,7 @@ def _parametric(
     tau_ref = rd.rnea(robot, q, qd, qdd)
     forward = call("forward_dynamics_param", q=q, qd=qd, tau=tau_ref, params=P)
     rows.append(
-        _row(
+        worst_row(
             "forward_dynamics_param",
             backend,
             "at nominal: fd(RNEA) = qdd",
@@ -273,7 +269,7 @@ def _parametric(
     bad = call("forward_dynamics_param", q=q[:8], qd=qd[:8], tau=tau_ref[:8], params=-P[:8])
     missed = (bad["status"] != -2) | (np.abs(bad["qdd"]).max(axis=1) != 0)
     rows.append(
-        _row(
+        worst_row(
             "forward_dynamics_param",
             backend,
             "E_NOT_POSITIVE_DEFINITE, zero qdd",
@@ -284,7 +280,7 @@ def _parametric(
     Y = call("regressor", q=q, qd=qd, qdd=qdd)["Y"]
     summed = TOL_FLOAT_SUMMED if backend.precision == "float" else tol
     rows.append(
-        _row(
+        worst_row(
             "regressor",
             backend,
             "Y params = RNEA",
@@ -294,7 +290,7 @@ def _parametric(
     )
     other = P * np.random.default_rng(11).uniform(0.5, 1.5, P.shape)
     rows.append(
-        _row(
+        worst_row(
             "regressor",
             backend,
             "Y p = inverse_dynamics_param(p)",
@@ -336,8 +332,8 @@ def finite_difference_identities(
         ) / (2 * h)
     G = call("gravity", q=q)["G"]
     return [
-        _row("coriolis_matrix", backend, "Adot - 2C skew (FD of A)", skew, TOL_FD),
-        _row("gravity", backend, "G = dU/dq (central FD)", relative_error(G, dU), TOL_FD),
+        worst_row("coriolis_matrix", backend, "Adot - 2C skew (FD of A)", skew, TOL_FD),
+        worst_row("gravity", backend, "G = dU/dq (central FD)", relative_error(G, dU), TOL_FD),
     ]
 
 

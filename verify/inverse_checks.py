@@ -8,7 +8,7 @@ import numpy as np
 
 from verify import reference as ref
 from verify.backends import Backend, Signature
-from verify.checks import TOL_DOUBLE, TOL_FLOAT, Row, relative_error
+from verify.checks import TOL_DOUBLE, TOL_FLOAT, Row, relative_error, worst_row
 from verify.robot_data import NumericRobot
 
 # J^-1 is compared where every factor of det J exceeds WELL_CONDITIONED; there cond(J) stays
@@ -21,18 +21,6 @@ STATUS = {"shoulder": -5, "elbow": -6, "wrist": -7}
 # the status turns singular (|factor| < 1e-6 in double, 1e-3 in float: SINGULAR_TOL squared).
 NEAR_STEP = {"double": 1e-3, "float": 1e-2}
 NEAR_TOL = {"double": 1e-8, "float": 1e-2}
-
-
-def _row(function: str, backend: Backend, check: str, errors: np.ndarray, tol: float) -> Row:
-    k = int(np.argmax(errors)) if errors.size else 0
-    return Row(
-        function,
-        backend.name,
-        check,
-        float(errors.max()) if errors.size else 0.0,
-        tol,
-        f"sample {k}",
-    )
 
 
 def against_reference(
@@ -60,29 +48,31 @@ def against_reference(
     w2_ref = np.linalg.det(J @ np.swapaxes(J, 1, 2))
     product = -np.sin(robot.alpha[0]) * robot.a[1] * factors.prod(axis=1)
     return [
-        _row(
+        worst_row(
             "jacobian_inverse",
             backend,
             "Jinv vs inv(J0 reference)",
             inverse_error,
             tol * CONDITION_ALLOWANCE,
         ),
-        _row("jacobian_inverse", backend, "J0 Jinv = I", identity_error, tol * CONDITION_ALLOWANCE),
-        _row(
+        worst_row(
+            "jacobian_inverse", backend, "J0 Jinv = I", identity_error, tol * CONDITION_ALLOWANCE
+        ),
+        worst_row(
             "jacobian_inverse",
             backend,
             "status 0 where regular",
             ((result.status != 0) & regular).astype(float),
             0.0,
         ),
-        _row(
+        worst_row(
             "manipulability",
             backend,
             "w^2 vs det(J J^T)",
             relative_error((w**2)[:, None], w2_ref[:, None]),
             tol,
         ),
-        _row(
+        worst_row(
             "singularity_factors",
             backend,
             "-sin(alpha1) a2 f0 f1 f2 = det J",
