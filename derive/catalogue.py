@@ -14,6 +14,7 @@ from derive.ir import Select
 from derive.optimize import OptimizedFunction, optimize
 from derive.robot import Robot
 from derive.spec import Arg, FunctionSpec, Guard, Output, matrix_symbols
+from derive.status import STATUS_CODES
 
 
 def joint_input(robot: Robot) -> Arg:
@@ -358,7 +359,10 @@ def ik_functions(robot: Robot) -> list[OptimizedFunction]:
         (T, q_ref),
         (Output("q", (n,), tuple(found * v for v in best_q), "the nearest solution"),),
         returns=Output(
-            "status", (1,), (Select(found - sp.Rational(1, 2), 0, -8),), "OK or E_NO_SOLUTION"
+            "status",
+            (1,),
+            (Select(found - sp.Rational(1, 2), 0, STATUS_CODES["E_NO_SOLUTION"][0]),),
+            "OK or E_NO_SOLUTION",
         ),
         codes=("E_NO_SOLUTION",),
         definitions=tuple(steps.steps),

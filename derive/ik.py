@@ -21,13 +21,17 @@ from sympy import Matrix
 from derive import kinematics as kin
 from derive.ir import Atan2, Finite, Select, Tolerance
 from derive.robot import Robot
+from derive.status import STATUS_CODES
 
 BRANCHES = 8
 # precision-dependent tolerances (derive.status.TOLERANCES: 1e-9, 1e-12, 1e-9 in double)
 REACH_TOL = Tolerance("IK_REACH_TOL")  # clamp sqrt arguments above -tol (m^2, and unitless)
 WRIST_TOL = Tolerance("IK_WRIST_TOL")  # sin^2 of the middle wrist angle below this: singular
 LIMIT_TOL = Tolerance("IK_LIMIT_TOL")  # rad (m) of slack at the joint limits
-STATUS_VALID, STATUS_WRIST_SINGULAR, STATUS_UNREACHABLE, STATUS_LIMITS = 0, 1, -3, -4
+STATUS_VALID = STATUS_CODES["OK"][0]
+STATUS_WRIST_SINGULAR = STATUS_CODES["IK_WRIST_SINGULAR"][0]
+STATUS_UNREACHABLE = STATUS_CODES["E_UNREACHABLE"][0]
+STATUS_LIMITS = STATUS_CODES["E_JOINT_LIMIT"][0]
 
 
 @dataclass(frozen=True)
