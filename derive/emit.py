@@ -97,8 +97,8 @@ def render(derived: Derived) -> dict[str, str]:
 
 def _context(derived: Derived, printer: Printer) -> dict[str, Any]:
     robot = derived.robot
-    # E_INVALID_ARGUMENT: the controller steps of c/control.c.jinja
-    used_status = {"OK", "E_INVALID_ARGUMENT"}
+    # every status-returning function and controller step checks its arguments and results
+    used_status = {"OK", "E_INVALID_ARGUMENT", "E_OVERFLOW"}
     used_status |= {g.status for f in derived.functions for g in f.spec.guards}
     used_status |= {code for f in derived.functions for code in f.spec.codes}
     used_tols = {g.tolerance for f in derived.functions for g in f.spec.guards}
@@ -180,6 +180,11 @@ def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str
         "returns_status": spec.returns_status,
         "returns_int": spec.returns_int,
         "returns": _returned(function, printer),
+        # the functions that report a status reject non-finite arguments; those whose status
+        # marks their outputs valid also reject non-finite results (ik's count does not)
+        "checks_arguments": spec.returns_int and bool(spec.inputs),
+        "checks_result": spec.returns_status
+        or (spec.returns is not None and spec.returns.name == "status"),
     }
 
 

@@ -13,7 +13,8 @@ STATUS_CODES: dict[str, tuple[int, str]] = {
     "E_SHOULDER_SINGULAR": (-5, "shoulder singularity: the wrist centre is on the axis of joint 1"),
     "E_ELBOW_SINGULAR": (-6, "elbow singularity: the arm is fully stretched or folded"),
     "E_WRIST_SINGULAR": (-7, "wrist singularity: axes 4 and 6 are aligned (q5 = 0)"),
-    "E_INVALID_ARGUMENT": (-9, "controller step: a NaN, infinite or negative argument, or dt <= 0"),
+    "E_INVALID_ARGUMENT": (-9, "a NaN or infinite argument (or, to a controller, a gain < 0)"),
+    "E_OVERFLOW": (-10, "a result is not finite: an argument is too large for the real type"),
 }
 
 TOLERANCES: dict[str, tuple[str, str, str]] = {

@@ -5,10 +5,11 @@
  *      [-FUZZ_QD_MAX, FUZZ_QD_MAX], tau in [-2, 2] times the actuator torque limits;
  *   1  q, qd, tau raw: 18 reals bit for bit (NaN, inf, huge, subnormal, -0.0).
  * Asserted on every input (the header comment's contract):
- *   the status is one the header documents (OK or E_NOT_POSITIVE_DEFINITE); a failure status
- *   comes with qdd all zero; OK with finite inputs of moderate size (|x| <= REAL_MAX^(1/4),
- *   so that the quadratic velocity terms cannot overflow) comes with a finite qdd
- *   (FUZZ_STRICT_NONFINITE: OK with any inputs).
+ *   the status is one the header documents (OK, E_NOT_POSITIVE_DEFINITE, E_INVALID_ARGUMENT,
+ *   E_OVERFLOW); a failure status comes with qdd all zero; OK comes with a finite qdd; an
+ *   input with a NaN or infinite entry gives E_INVALID_ARGUMENT; finite inputs of moderate
+ *   size (|x| <= REAL_MAX^(1/4), so that the quadratic velocity terms cannot overflow) never
+ *   give E_OVERFLOW.
  * Asserted in mode 0: the status is OK (the nominal mass matrix is positive definite at
  *   every finite q; the header reserves E_NOT_POSITIVE_DEFINITE for bad parameters).
  * Asserted for OK with inputs of physical size (|q| <= 100, |qd| <= 1e3, |tau| <= 1e6; beyond,
@@ -72,6 +73,7 @@ static void check(const fz_real q[FZ_NQ], const fz_real qd[FZ_NQ], const fz_real
     fz_real qdd[FZ_NQ], zero[FZ_NQ], tau2[FZ_NQ], n[FZ_NQ], A[FZ_NQ * FZ_NQ];
     double err = 0.0, scale, bound;
     int status, i;
+    const int finite = fz_all_finite(q, FZ_NQ) && fz_all_finite(qd, FZ_NQ) && fz_all_finite(tau, FZ_NQ);
     const int moderate = fz_all_moderate(q, FZ_NQ) && fz_all_moderate(qd, FZ_NQ) && fz_all_moderate(tau, FZ_NQ);
     const int sized = fz_all_within(q, FZ_NQ, FZ_PHYSICAL_Q) && fz_all_within(qd, FZ_NQ, FZ_PHYSICAL_QD)
         && fz_all_within(tau, FZ_NQ, FZ_PHYSICAL_TAU);
@@ -86,6 +88,12 @@ static void check(const fz_real q[FZ_NQ], const fz_real qd[FZ_NQ], const fz_real
     if (!fz_status_in(status, documented, n_documented)) {
         fz_fail("forward_dynamics", "undocumented status", status, 0);
     }
+    if (finite != (status != FZ_CODE(E_INVALID_ARGUMENT))) {
+        fz_fail("forward_dynamics", "E_INVALID_ARGUMENT if and only if an input is not finite", status, finite);
+    }
+    if (moderate && status == FZ_CODE(E_OVERFLOW)) {
+        fz_fail("forward_dynamics", "E_OVERFLOW for moderate finite inputs", status, 0);
+    }
     if (physical && status != FZ_CODE(OK)) {
         fz_fail("forward_dynamics", "failure status for physical inputs with the nominal model", status, 0);
     }
@@ -95,16 +103,11 @@ static void check(const fz_real q[FZ_NQ], const fz_real qd[FZ_NQ], const fz_real
         }
         return;
     }
-#ifdef FUZZ_STRICT_NONFINITE
     if (!fz_all_finite(qdd, FZ_NQ)) {
         fz_fail("forward_dynamics", "OK with a non-finite qdd", status, 0);
     }
-#endif
     if (!moderate) {
-        return; /* the header documents nothing more for non-finite or huge inputs */
-    }
-    if (!fz_all_finite(qdd, FZ_NQ)) {
-        fz_fail("forward_dynamics", "OK with a non-finite qdd for moderate finite inputs", status, 0);
+        return;
     }
     if (!sized) {
         return;

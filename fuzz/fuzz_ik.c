@@ -8,12 +8,13 @@
  *   2  T raw: 16 reals bit for bit (NaN, inf, huge, not a rigid transform).
  * Asserted on every input (the header comment's contract):
  *   count in [0, 8] and equal to the number of branches with status >= 0; every status one of
- *   OK (0), IK_WRIST_SINGULAR (1), E_UNREACHABLE (-3), E_JOINT_LIMIT (-4); an unreachable branch
- *   has q zero; a valid branch has finite q, and so has an E_JOINT_LIMIT branch when every entry
- *   of T is moderate (|T_ij| <= REAL_MAX^(1/4): beyond, a prismatic joint's extension
- *   |p| overflows; FUZZ_STRICT_NONFINITE: always); a valid branch lies inside the joint limits
- *   (slack IK_LIMIT_TOL plus rounding); a T with a NaN or infinite entry gives count 0, every
- *   status E_UNREACHABLE and (so) finite, zero q.
+ *   OK (0), IK_WRIST_SINGULAR (1), E_UNREACHABLE (-3), E_JOINT_LIMIT (-4),
+ *   E_INVALID_ARGUMENT (-9); an unreachable or invalid branch has q zero; a valid branch has
+ *   finite q, and so has an E_JOINT_LIMIT branch when every entry of T is moderate
+ *   (|T_ij| <= REAL_MAX^(1/4): beyond, the extension a prismatic joint would need can overflow
+ *   to inf, which is outside its limits, so E_JOINT_LIMIT is the right answer); a valid branch
+ *   lies inside the joint limits (slack IK_LIMIT_TOL plus rounding); a T with a NaN or
+ *   infinite entry gives count 0, every status E_INVALID_ARGUMENT and zero q.
  * Asserted for a rigid T (modes 0, 1): every valid branch reproduces the pose,
  *   max |fk(q)_ij - T_ij| <= FUZZ_IK_TOL over the 12 non-constant entries (rotation entries
  *   are unitless, translations in m, the robots' reach about 1 m).
@@ -109,15 +110,15 @@ static int inside_limits(const fz_real q[FZ_NQ], double margin)
 
 static void check(const fz_real T[16], int rigid, const fz_real *q0)
 {
-    static const int documented[4] = {
-        FZ_CODE(OK), FZ_CODE(IK_WRIST_SINGULAR), FZ_CODE(E_UNREACHABLE), FZ_CODE(E_JOINT_LIMIT)
+    static const int documented[5] = {
+        FZ_CODE(OK), FZ_CODE(IK_WRIST_SINGULAR), FZ_CODE(E_UNREACHABLE), FZ_CODE(E_JOINT_LIMIT),
+        FZ_CODE(E_INVALID_ARGUMENT)
     };
     fz_real q[FZ_BRANCHES * FZ_NQ];
     int status[FZ_BRANCHES];
     int count, k, j, valid = 0;
     const int finite = fz_all_finite(T, 16);
     const int moderate = fz_all_moderate(T, 16);
-    (void)moderate; /* unused with FUZZ_STRICT_NONFINITE */
     for (k = 0; k < FZ_BRANCHES * FZ_NQ; ++k) {
         q[k] = (fz_real)NAN; /* an output left unwritten shows as NaN */
     }
@@ -134,20 +135,16 @@ static void check(const fz_real T[16], int rigid, const fz_real *q0)
     }
     for (k = 0; k < FZ_BRANCHES; ++k) {
         const fz_real *row = &q[FZ_NQ * k];
-        if (!fz_status_in(status[k], documented, 4)) {
+        if (!fz_status_in(status[k], documented, 5)) {
             fz_fail("ik", "undocumented branch status", status[k], k);
         }
-        if (status[k] == FZ_CODE(E_UNREACHABLE)) {
+        if (status[k] == FZ_CODE(E_UNREACHABLE) || status[k] == FZ_CODE(E_INVALID_ARGUMENT)) {
             if (!fz_all_zero(row, FZ_NQ)) {
-                fz_fail("ik", "unreachable branch with q not zero", k, 0);
+                fz_fail("ik", "unreachable or invalid branch with q not zero", k, status[k]);
             }
             continue;
         }
-#ifdef FUZZ_STRICT_NONFINITE
-        if (!fz_all_finite(row, FZ_NQ)) {
-#else
         if (!fz_all_finite(row, FZ_NQ) && (status[k] >= 0 || moderate)) {
-#endif
             fz_fail("ik", "non-finite q in a returned branch (branch, status)", k, status[k]);
         }
         if (status[k] < 0) {
@@ -176,8 +173,8 @@ static void check(const fz_real T[16], int rigid, const fz_real *q0)
     }
     if (!finite) {
         for (k = 0; k < FZ_BRANCHES; ++k) {
-            if (status[k] != FZ_CODE(E_UNREACHABLE)) {
-                fz_fail("ik", "non-finite T: branch status not E_UNREACHABLE", status[k], k);
+            if (status[k] != FZ_CODE(E_INVALID_ARGUMENT)) {
+                fz_fail("ik", "non-finite T: branch status not E_INVALID_ARGUMENT", status[k], k);
             }
         }
     }

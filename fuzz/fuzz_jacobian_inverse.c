@@ -6,7 +6,7 @@
  * Asserted on every input (the header comment's contract):
  *   the status is one the header documents for jacobian_inverse (FUZZ_STATUS_JACOBIAN_INVERSE);
  *   a status other than OK comes with Jinv all zero;
- *   OK with a finite q comes with a finite Jinv (FUZZ_STRICT_NONFINITE: with any q).
+ *   OK comes with a finite Jinv; a q with a NaN or infinite entry gives E_INVALID_ARGUMENT.
  * Asserted for OK and |q| <= 100 (rad or m): Jinv inverts J = jacobian0(q),
  *   max |J Jinv - I| <= FUZZ_JINV_TOL * kappa,  kappa = ||J||_1 ||Jinv||_1,
  * the 1-norm condition number estimate from the computed inverse. An inverse computed with
@@ -59,22 +59,17 @@ static void check(const fz_real q[FZ_NQ])
     if (!fz_status_in(status, documented, n_documented)) {
         fz_fail("jacobian_inverse", "undocumented status", status, 0);
     }
+    if (finite != (status != FZ_CODE(E_INVALID_ARGUMENT))) {
+        fz_fail("jacobian_inverse", "E_INVALID_ARGUMENT if and only if q is not finite", status, finite);
+    }
     if (status != FZ_CODE(OK)) {
         if (!fz_all_zero(Jinv, 36)) {
             fz_fail("jacobian_inverse", "failure status with Jinv not zero", status, 0);
         }
         return;
     }
-#ifdef FUZZ_STRICT_NONFINITE
     if (!fz_all_finite(Jinv, 36)) {
         fz_fail("jacobian_inverse", "OK with a non-finite Jinv", status, 0);
-    }
-#endif
-    if (!finite) {
-        return; /* the header documents nothing more for a non-finite q */
-    }
-    if (!fz_all_finite(Jinv, 36)) {
-        fz_fail("jacobian_inverse", "OK with a non-finite Jinv for a finite q", status, 0);
     }
     if (!fz_all_within(q, FZ_NQ, FZ_PHYSICAL_Q)) {
         return;

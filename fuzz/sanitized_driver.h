@@ -9,8 +9,7 @@
  *
  * Every input and output is its own malloc'ed buffer of exactly its size, so an access out of
  * bounds is an AddressSanitizer report; outputs start as 0xA5 bytes, so an element left
- * unwritten is seen. A failed check prints VIOLATION (exit 1 at the end); an undocumented case
- * prints NOTE.
+ * unwritten is seen. A failed check prints VIOLATION (exit 1 at the end).
  */
 #ifndef SANITIZED_DRIVER_H
 #define SANITIZED_DRIVER_H
@@ -43,7 +42,7 @@ typedef SD_CAT(SD_ROBOT, _pid_gains) sd_gains;
 typedef SD_CAT(SD_ROBOT, _pid_state) sd_state;
 
 static FILE *input;
-static long failures, notes, calls;
+static long failures, calls;
 static const int all_codes[] = SD_ALL_CODES;
 
 static void violation(const char *fn, const char *what, size_t sample)
@@ -52,11 +51,6 @@ static void violation(const char *fn, const char *what, size_t sample)
     failures++;
 }
 
-static void note(const char *fn, const char *what, size_t sample)
-{
-    printf("NOTE %s sample %lu: %s\n", fn, (unsigned long)sample, what);
-    notes++;
-}
 
 /* The next n reals of the input file, in a buffer of exactly n reals. */
 static real *take(size_t n)
@@ -155,7 +149,8 @@ static void check_failure_zero(const char *fn, int rc, const real *x, size_t n, 
     }
 }
 
-/* OK comes with finite outputs: required for a sane sample, a NOTE for a hostile one. */
+/* OK comes with finite outputs, whatever the input (the header's E_INVALID_ARGUMENT and
+ * E_OVERFLOW contract); the input kind only labels the report. */
 static void check_ok_finite(const char *fn, int rc, const real *x, size_t n, real kind,
     int finite_in, size_t sample)
 {
@@ -165,9 +160,9 @@ static void check_ok_finite(const char *fn, int rc, const real *x, size_t n, rea
     if (kind == (real)SD_SANE) {
         violation(fn, "OK with a non-finite output (sane input)", sample);
     } else if (finite_in) {
-        note(fn, "OK with a non-finite output for finite (huge) inputs", sample);
+        violation(fn, "OK with a non-finite output for finite (huge) inputs", sample);
     } else {
-        note(fn, "OK with a non-finite output for non-finite inputs", sample);
+        violation(fn, "OK with a non-finite output for non-finite inputs", sample);
     }
 }
 
@@ -241,10 +236,13 @@ static void run_control(size_t count)
             rc = control_step(k, gains, state, q, qd, q_des, qd_des, qdd_des, dt[0], tau);
             calls++;
             check_written(fn, "tau not fully written", tau, SD_NQ, sizeof(real), s);
-            if (invalid) {
-                if (rc != SD_CODE(E_INVALID_ARGUMENT)) {
-                    violation(fn, "invalid argument not refused", s);
-                }
+            /* huge finite inputs may overflow: E_OVERFLOW, refused like an invalid step */
+            const int refused = invalid
+                || (flag[0] == (real)SD_VALID_HUGE && rc == SD_CODE(E_OVERFLOW));
+            if (invalid && rc != SD_CODE(E_INVALID_ARGUMENT)) {
+                violation(fn, "invalid argument not refused", s);
+            }
+            if (refused) {
                 if (!all_zero(tau, SD_NQ)) {
                     violation(fn, "refused step with tau not zero", s);
                 }
@@ -257,11 +255,7 @@ static void run_control(size_t count)
                 }
                 for (j = 0; j < SD_NQ; ++j) {
                     if (!isfinite(tau[j])) {
-                        if (flag[0] == (real)SD_VALID_HUGE) {
-                            note(fn, "OK with a non-finite tau for huge finite inputs", s);
-                        } else {
-                            violation(fn, "OK with a non-finite tau", s);
-                        }
+                        violation(fn, "OK with a non-finite tau", s);
                     } else if (fabs((double)tau[j]) > (double)tmax[j]) {
                         violation(fn, "tau beyond tau_max", s);
                     }
@@ -313,7 +307,7 @@ static int sd_finish(void)
         return 3;
     }
     fclose(input);
-    printf("DONE %ld calls, %ld violations, %ld notes\n", calls, failures, notes);
+    printf("DONE %ld calls, %ld violations\n", calls, failures);
     return failures == 0 ? 0 : 1;
 }
 

@@ -68,7 +68,8 @@ def test_robot_config_reads_documented_statuses() -> None:
     for robot in ("puma560", "stanford"):
         codes = manifest[robot]["status_codes"]
         statuses = fuzzlib.documented_statuses(robot, "forward_dynamics", codes)
-        assert statuses == [codes["OK"], codes["E_NOT_POSITIVE_DEFINITE"]]
+        contract = [codes["E_INVALID_ARGUMENT"], codes["E_OVERFLOW"]]
+        assert statuses == [codes["OK"], codes["E_NOT_POSITIVE_DEFINITE"], *contract]
         inverse = fuzzlib.documented_statuses(robot, "jacobian_inverse", codes)
-        assert codes["OK"] in inverse and len(inverse) >= 2
+        assert codes["OK"] in inverse and set(contract) <= set(inverse) and len(inverse) >= 4
         assert fuzzlib.documented_statuses(robot, "fk", codes) == []

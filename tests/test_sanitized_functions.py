@@ -14,14 +14,14 @@ VIOLATION (exit 1):
   a status return is one the function's header comment documents, and any status other than
   OK comes with every real output zero (the generated numpy module's stated contract);
   a count return (ik) lies in [0, rows] and equals the number of rows with status >= 0;
-  on a SANE sample, outputs are finite (for ik, the rows with status >= 0).
-A status function returning OK with a non-finite output for a HOSTILE sample is printed as
-NOTE (the headers document nothing for non-finite inputs; listed by the test, not a failure).
+  on a SANE sample, outputs are finite (for ik, the rows with status >= 0);
+  a status function returning OK has finite outputs on every sample, HOSTILE ones included
+  (NaN or infinite arguments give E_INVALID_ARGUMENT, overflowing results E_OVERFLOW).
 Controller steps (<robot>_control.h; not in the manifest, their signatures are fixed): valid
 inputs give OK, a finite torque within +-tau_max and an integral within its clamp; invalid ones
 (NaN or infinite entries, negative gains or limits, dt <= 0, NaN or infinite dt) give
-E_INVALID_ARGUMENT, tau zero and the state unchanged; huge but finite inputs are valid and
-must give OK with |tau| <= tau_max (a NaN torque there is printed as NOTE).
+E_INVALID_ARGUMENT, tau zero and the state unchanged; huge but finite inputs give OK with a
+finite |tau| <= tau_max, or E_OVERFLOW with tau zero and the state unchanged.
 """
 
 from __future__ import annotations
@@ -364,17 +364,8 @@ def test_sanitized(runs: dict[tuple[str, str, str], Any], robot: str, real: str,
     stage, result = runs[(robot, real, cc)]
     assert stage == "run", f"build failed:\n{result}"
     output = result.stdout + result.stderr
-    notes = sorted(
-        {
-            line.split(" sample ")[0] + ": " + line.split(": ", 1)[1]
-            for line in result.stdout.splitlines()
-            if line.startswith("NOTE")
-        }
-    )
     done = [line for line in result.stdout.splitlines() if line.startswith("DONE")]
     print(f"\n{robot} {real} {cc}: {done[0] if done else 'no DONE line'}")
-    for line in notes:
-        print(f"  {line}")
     assert "runtime error" not in output and "Sanitizer" not in output, output[-6000:]
     assert result.returncode == 0, output[-6000:]
     assert done, output[-6000:]

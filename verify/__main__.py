@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from verify import checks, dynamics_checks, ik_checks, inverse_checks, samples
+from verify import checks, contract_checks, dynamics_checks, ik_checks, inverse_checks, samples
 from verify.backends import Backend, CasadiBackend, CBackend, NumpyBackend
 from verify.robot_data import read_robot
 
@@ -50,6 +50,7 @@ def run(
         rows += ik_checks.check_ik(robot, backend, manifest, count)
         rows += ik_checks.wrist_singular(robot, backend, manifest)
         rows += ik_checks.solution_count(robot, backend, manifest, count)
+        rows += contract_checks.check_arguments(backend, manifest)
         if backend.precision == "double":
             rows += checks.finite_differences(
                 robot, backend, manifest, q[:fd_count], labels[:fd_count]

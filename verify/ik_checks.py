@@ -19,6 +19,7 @@ TOL_MATCH = {"double": 1e-7, "float": 5e-3}
 POSES_PER_SAMPLE = 5  # ik poses per harness sample: 10,000 at the default 2000 samples
 SEARCH_PER_SAMPLE = 0.03  # poses of the numerical solution search per sample: 60 at 2000
 SEARCH_STARTS = 48
+E_INVALID_ARGUMENT = -9
 
 
 def _wrap(d: np.ndarray) -> np.ndarray:
@@ -119,8 +120,15 @@ def check_ik(
         Row(
             "ik",
             backend.name,
-            "NaN/inf poses: all -3, count 0",
-            float(((rejected_status[far:] != -3).any(axis=1) | (rejected_count[far:] != 0)).sum()),
+            # CasADi graphs carry no argument checks (verify/contract_checks.py): no branch valid
+            "NaN/inf poses: none valid, count 0"
+            if backend.name == "CasADi"
+            else "NaN/inf poses: all -9, count 0",
+            float(
+                (
+                    _bad_pose_missed(backend, rejected_status[far:]) | (rejected_count[far:] != 0)
+                ).sum()
+            ),
             0.0,
             f"{len(bad_T) - far} poses",
         ),
@@ -133,6 +141,13 @@ def check_ik(
             f"{len(bad_T) + count_poses} poses",
         ),
     ]
+
+
+def _bad_pose_missed(backend: Backend, status: np.ndarray) -> np.ndarray:
+    """Per pose with a NaN or infinite entry: a branch status breaks the contract."""
+    if backend.name == "CasADi":
+        return np.asarray((status >= 0).any(axis=1))
+    return np.asarray((status != E_INVALID_ARGUMENT).any(axis=1))
 
 
 def wrist_singular(

@@ -24,6 +24,18 @@
 /* sign(x) with sign(0) = 0, for Coulomb friction */
 #define PUMA560_SIGN(x) ((x) > PUMA560_K(0.0) ? PUMA560_K(1.0) : ((x) < PUMA560_K(0.0) ? -PUMA560_K(1.0) : PUMA560_K(0.0)))
 
+/* 1 when every x[i] is finite: the status-returning functions reject NaN and infinite
+ * arguments (E_INVALID_ARGUMENT) and report non-finite results (E_OVERFLOW). */
+static int puma560_all_finite(const puma560_real *x, int n)
+{
+    for (int i = 0; i < n; ++i) {
+        if (!isfinite(x[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 /* forward kinematics: pose of the tool in the world frame. Cost: 51 mul, 30 add, 0 div, 12 trig, 0 sqrt (93 total), 33 temporaries. */
 void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
 {
@@ -651,6 +663,12 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 99 mul, 52 add, 2 div, 12 trig, 1 sqrt (166 total), 59 temporaries. */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36])
 {
+    if (!(puma560_all_finite(q, 6))) {
+        for (int i = 0; i < 36; ++i) {
+            Ja[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_INVALID_ARGUMENT;
+    }
     const puma560_real x0 = PUMA560_SIN(q[5]);
     const puma560_real x1 = PUMA560_COS(q[0]);
     const puma560_real x2 = PUMA560_COS(q[3]);
@@ -752,12 +770,27 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
     Ja[33] = -x8 - x48 * x57;
     Ja[34] = x11 * x18 - x49 * x57;
     Ja[35] = x21 * x9 - x15 * x56 - x53 * x57;
+    if (!(puma560_all_finite(Ja, 36))) {
+        for (int i = 0; i < 36; ++i) {
+            Ja[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_OVERFLOW;
+    }
     return PUMA560_OK;
 }
 
 /* inverse geometric model: every closed-form solution for a tool pose. Cost: 272 mul, 752 add, 0 div, 65 trig, 7 sqrt (1096 total), 355 temporaries. */
 int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], int status[PUMA560_RESTRICT 8])
 {
+    if (!(puma560_all_finite(T, 16))) {
+        for (int i = 0; i < 48; ++i) {
+            q[i] = PUMA560_K(0.0);
+        }
+        for (int i = 0; i < 8; ++i) {
+            status[i] = PUMA560_E_INVALID_ARGUMENT;
+        }
+        return 0;
+    }
     const puma560_real x0 = PUMA560_ATAN2(T[7], T[3]);
     const puma560_real x1 = T[3] * T[3] + T[7] * T[7] - PUMA560_K(0.0225150025);
     const puma560_real x2 = PUMA560_SQRT(((x1) > PUMA560_K(0.0) ? (x1) : (PUMA560_K(0.0))));
@@ -1169,12 +1202,19 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
     status[5] = (int)(x350);
     status[6] = (int)(x353);
     status[7] = (int)(x354);
-    return (int)(((PUMA560_K(0.5) + x340) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x341) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x344) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x345) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x349) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x350) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x353) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x354) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))));
+    const int returned = (int)(((PUMA560_K(0.5) + x340) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x341) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x344) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x345) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x349) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x350) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x353) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))) + ((PUMA560_K(0.5) + x354) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0))));
+    return returned;
 }
 
 /* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 382 mul, 968 add, 0 div, 65 trig, 7 sqrt (1422 total), 581 temporaries. */
 int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], puma560_real q[PUMA560_RESTRICT 6])
 {
+    if (!(puma560_all_finite(T, 16) && puma560_all_finite(q_ref, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            q[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_INVALID_ARGUMENT;
+    }
     const puma560_real x0 = PUMA560_ATAN2(T[7], T[3]);
     const puma560_real x1 = T[3] * T[3] + T[7] * T[7] - PUMA560_K(0.0225150025);
     const puma560_real x2 = PUMA560_SQRT(((x1) > PUMA560_K(0.0) ? (x1) : (PUMA560_K(0.0))));
@@ -1762,12 +1802,25 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
     q[3] = x580 * x576;
     q[4] = x580 * x577;
     q[5] = x580 * x578;
-    return (int)(((x580 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (PUMA560_K(0.0)) : ((-PUMA560_K(8.0)))));
+    const int returned = (int)(((x580 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (PUMA560_K(0.0)) : ((-PUMA560_K(8.0)))));
+    if (returned >= 0 && !(puma560_all_finite(q, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            q[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_OVERFLOW;
+    }
+    return returned;
 }
 
 /* closed-form inverse of the geometric Jacobian jacobian0 (spherical wrist). Cost: 144 mul, 83 add, 2 div, 10 trig, 0 sqrt (239 total), 91 temporaries. */
 int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36])
 {
+    if (!(puma560_all_finite(q, 6))) {
+        for (int i = 0; i < 36; ++i) {
+            Jinv[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_INVALID_ARGUMENT;
+    }
     const puma560_real x1 = PUMA560_COS(q[1]);
     const puma560_real x4 = PUMA560_SIN(q[1]);
     const puma560_real x5 = PUMA560_SIN(q[2]);
@@ -1913,6 +1966,12 @@ int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_
     Jinv[33] = x76;
     Jinv[34] = x77;
     Jinv[35] = x80;
+    if (!(puma560_all_finite(Jinv, 36))) {
+        for (int i = 0; i < 36; ++i) {
+            Jinv[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_OVERFLOW;
+    }
     return PUMA560_OK;
 }
 
@@ -3030,6 +3089,12 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
 /* forward dynamics: joint accelerations for q, qd, tau. Cost: 407 mul, 323 add, 6 div, 12 trig, 0 sqrt (748 total), 211 temporaries. */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6])
 {
+    if (!(puma560_all_finite(q, 6) && puma560_all_finite(qd, 6) && puma560_all_finite(tau, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_INVALID_ARGUMENT;
+    }
     const puma560_real x0 = PUMA560_COS(q[4]);
     const puma560_real x1 = -PUMA560_K(0.002487168) * x0;
     const puma560_real x2 = PUMA560_COS(q[1]);
@@ -3283,6 +3348,12 @@ int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], 
     qdd[3] = x207;
     qdd[4] = x206;
     qdd[5] = x205;
+    if (!(puma560_all_finite(qdd, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_OVERFLOW;
+    }
     return PUMA560_OK;
 }
 
@@ -4405,6 +4476,12 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
 /* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 886 mul, 760 add, 6 div, 10 trig, 0 sqrt (1662 total), 364 temporaries. */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6])
 {
+    if (!(puma560_all_finite(q, 6) && puma560_all_finite(qd, 6) && puma560_all_finite(tau, 6) && puma560_all_finite(params, 78))) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_INVALID_ARGUMENT;
+    }
     const puma560_real x0 = PUMA560_SIN(q[1]);
     const puma560_real x1 = x0 * params[13];
     const puma560_real x2 = PUMA560_COS(q[1]);
@@ -4811,6 +4888,12 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
     qdd[3] = x360;
     qdd[4] = x359;
     qdd[5] = x358;
+    if (!(puma560_all_finite(qdd, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = PUMA560_K(0.0);
+        }
+        return PUMA560_E_OVERFLOW;
+    }
     return PUMA560_OK;
 }
 

@@ -49,7 +49,8 @@ extern "C" {
 #define PUMA560_E_SHOULDER_SINGULAR (-5) /* shoulder singularity: the wrist centre is on the axis of joint 1 */
 #define PUMA560_E_ELBOW_SINGULAR (-6) /* elbow singularity: the arm is fully stretched or folded */
 #define PUMA560_E_WRIST_SINGULAR (-7) /* wrist singularity: axes 4 and 6 are aligned (q5 = 0) */
-#define PUMA560_E_INVALID_ARGUMENT (-9) /* controller step: a NaN, infinite or negative argument, or dt <= 0 */
+#define PUMA560_E_INVALID_ARGUMENT (-9) /* a NaN or infinite argument (or, to a controller, a gain < 0) */
+#define PUMA560_E_OVERFLOW (-10) /* a result is not finite: an argument is too large for the real type */
 
 /* ik: slack at the joint limits (rad or m); override by defining it before including this file. */
 #ifndef PUMA560_IK_LIMIT_TOL
@@ -153,6 +154,9 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * In:  q[6] joint positions (rad or m)
  * Out: Ja[36] 6x6 row-major
  * Returns PUMA560_OK, or PUMA560_E_SINGULAR when cos(pitch)^2 below tolerance: roll-pitch-yaw singularity (pitch = +-pi/2).
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
  * Cost: 99 mul, 52 add, 2 div, 12 trig, 1 sqrt (166 total), 59 temporaries.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
@@ -167,6 +171,8 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
  * Out: q[48] 8 solutions of 6 joints, row k = branch k
  * Out: status[8] per branch
  * Returns count: the number of valid solutions (status >= 0).
+ * A NaN or infinite argument gives a count of 0 and PUMA560_E_INVALID_ARGUMENT in every
+ * status, with the real outputs zero.
  * Cost: 272 mul, 752 add, 0 div, 65 trig, 7 sqrt (1096 total), 355 temporaries.
  */
 int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], int status[PUMA560_RESTRICT 8]);
@@ -179,6 +185,9 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
  * In:  q_ref[6] reference joint positions
  * Out: q[6] the nearest solution
  * Returns status: OK or E_NO_SOLUTION.
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
  * Cost: 382 mul, 968 add, 0 div, 65 trig, 7 sqrt (1422 total), 581 temporaries.
  */
 int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], puma560_real q[PUMA560_RESTRICT 6]);
@@ -192,6 +201,9 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
  * Returns PUMA560_OK, or PUMA560_E_SHOULDER_SINGULAR when the shoulder factor (distance of the wrist centre from axis 1, m) is below tolerance.
  * Returns PUMA560_OK, or PUMA560_E_ELBOW_SINGULAR when the elbow factor (a3-d4 lever times sin of the elbow angle, m) is below tolerance.
  * Returns PUMA560_OK, or PUMA560_E_WRIST_SINGULAR when the wrist factor (sin q5) is below tolerance.
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
  * Cost: 144 mul, 83 add, 2 div, 10 trig, 0 sqrt (239 total), 91 temporaries.
  */
 int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36]);
@@ -279,6 +291,9 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
  * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 3 of the LDL^T factorisation of A is below tolerance.
  * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 4 of the LDL^T factorisation of A is below tolerance.
  * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 5 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
  * Cost: 407 mul, 323 add, 6 div, 12 trig, 0 sqrt (748 total), 211 temporaries.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
@@ -354,6 +369,9 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 3 of the LDL^T factorisation of A is below tolerance.
  * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 4 of the LDL^T factorisation of A is below tolerance.
  * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when pivot 5 of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
  * Cost: 886 mul, 760 add, 6 div, 10 trig, 0 sqrt (1662 total), 364 temporaries.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);

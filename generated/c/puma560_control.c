@@ -47,7 +47,8 @@ static int puma560_pid_terms(const puma560_pid_gains *gains,
         integral_out[j] = puma560_clamp(state->integral[j] + e * dt, gains->integral_limit[j]);
         u[j] = (gains->kp[j] * e + gains->kd[j] * de) + gains->ki[j] * integral_out[j];
     }
-    return PUMA560_OK;
+    /* huge finite arguments can overflow to inf or NaN, which saturation would not catch */
+    return puma560_valid(u, 0) ? PUMA560_OK : PUMA560_E_OVERFLOW;
 }
 
 static int puma560_fail(puma560_real tau[PUMA560_N], int status)
@@ -94,8 +95,14 @@ int puma560_pid_gravity_step(const puma560_pid_gains *gains, puma560_pid_state *
     }
     puma560_gravity(q, g);
     for (int j = 0; j < PUMA560_N; ++j) {
+        g[j] += u[j];
+    }
+    if (!puma560_valid(g, 0)) {
+        return puma560_fail(tau, PUMA560_E_OVERFLOW);
+    }
+    for (int j = 0; j < PUMA560_N; ++j) {
         state->integral[j] = integral[j];
-        tau[j] = puma560_clamp(u[j] + g[j], gains->tau_max[j]);
+        tau[j] = puma560_clamp(g[j], gains->tau_max[j]);
     }
     return PUMA560_OK;
 }
@@ -118,6 +125,9 @@ int puma560_computed_torque_step(const puma560_pid_gains *gains,
         v[j] = qdd_des[j] + u[j];
     }
     puma560_inverse_dynamics(q, qd, v, w);
+    if (!puma560_valid(v, 0) || !puma560_valid(w, 0)) {
+        return puma560_fail(tau, PUMA560_E_OVERFLOW);
+    }
     for (int j = 0; j < PUMA560_N; ++j) {
         state->integral[j] = integral[j];
         tau[j] = puma560_clamp(w[j], gains->tau_max[j]);

@@ -16,7 +16,8 @@
  *   sat(x) = clamp(x, -tau_max, tau_max)
  * Each returns PUMA560_OK, or PUMA560_E_INVALID_ARGUMENT with tau zero and the state left
  * unchanged when dt is not a positive finite number, an input or a gain is NaN or infinite,
- * or a gain, integral_limit or tau_max is negative.
+ * or a gain, integral_limit or tau_max is negative; or PUMA560_E_OVERFLOW, likewise, when
+ * finite but huge inputs make the torque before saturation infinite or NaN.
  */
 #ifndef PUMA560_CONTROL_H
 #define PUMA560_CONTROL_H

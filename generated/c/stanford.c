@@ -24,6 +24,18 @@
 /* sign(x) with sign(0) = 0, for Coulomb friction */
 #define STANFORD_SIGN(x) ((x) > STANFORD_K(0.0) ? STANFORD_K(1.0) : ((x) < STANFORD_K(0.0) ? -STANFORD_K(1.0) : STANFORD_K(0.0)))
 
+/* 1 when every x[i] is finite: the status-returning functions reject NaN and infinite
+ * arguments (E_INVALID_ARGUMENT) and report non-finite results (E_OVERFLOW). */
+static int stanford_all_finite(const stanford_real *x, int n)
+{
+    for (int i = 0; i < n; ++i) {
+        if (!isfinite(x[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 /* forward kinematics: pose of the tool in the world frame. Cost: 46 mul, 27 add, 0 div, 10 trig, 0 sqrt (83 total), 29 temporaries. */
 void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16])
 {
@@ -622,6 +634,12 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 90 mul, 47 add, 2 div, 10 trig, 1 sqrt (150 total), 45 temporaries. */
 int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFORD_RESTRICT 36])
 {
+    if (!(stanford_all_finite(q, 6))) {
+        for (int i = 0; i < 36; ++i) {
+            Ja[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_INVALID_ARGUMENT;
+    }
     const stanford_real x0 = STANFORD_SIN(q[5]);
     const stanford_real x1 = STANFORD_SIN(q[0]);
     const stanford_real x2 = STANFORD_SIN(q[3]);
@@ -709,12 +727,27 @@ int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFOR
     Ja[33] = x5 - x38 * x44;
     Ja[34] = -x31 - x39 * x44;
     Ja[35] = x12 * x5 - x27 - x42 * x44;
+    if (!(stanford_all_finite(Ja, 36))) {
+        for (int i = 0; i < 36; ++i) {
+            Ja[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_OVERFLOW;
+    }
     return STANFORD_OK;
 }
 
 /* inverse geometric model: every closed-form solution for a tool pose. Cost: 223 mul, 595 add, 0 div, 51 trig, 7 sqrt (876 total), 242 temporaries. */
 int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48], int status[STANFORD_RESTRICT 8])
 {
+    if (!(stanford_all_finite(T, 16))) {
+        for (int i = 0; i < 48; ++i) {
+            q[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 8; ++i) {
+            status[i] = STANFORD_E_INVALID_ARGUMENT;
+        }
+        return 0;
+    }
     const stanford_real x0 = T[7] - STANFORD_K(0.263) * T[6];
     const stanford_real x1 = T[3] - STANFORD_K(0.263) * T[2];
     const stanford_real x2 = -STANFORD_ATAN2(x0, x1);
@@ -1013,12 +1046,19 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
     status[5] = (int)(x196);
     status[6] = (int)(x240);
     status[7] = (int)(x241);
-    return (int)(((STANFORD_K(0.5) + x83) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x84) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x128) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x129) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x195) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x196) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x240) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x241) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))));
+    const int returned = (int)(((STANFORD_K(0.5) + x83) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x84) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x128) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x129) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x195) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x196) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x240) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) + ((STANFORD_K(0.5) + x241) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))));
+    return returned;
 }
 
 /* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 277 mul, 698 add, 0 div, 51 trig, 7 sqrt (1033 total), 411 temporaries. */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6])
 {
+    if (!(stanford_all_finite(T, 16) && stanford_all_finite(q_ref, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            q[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_INVALID_ARGUMENT;
+    }
     const stanford_real x0 = T[7] - STANFORD_K(0.263) * T[6];
     const stanford_real x1 = T[3] - STANFORD_K(0.263) * T[2];
     const stanford_real x2 = -STANFORD_ATAN2(x0, x1);
@@ -1436,12 +1476,25 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     q[3] = x410 * x406;
     q[4] = x410 * x407;
     q[5] = x410 * x408;
-    return (int)(((x410 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : ((-STANFORD_K(8.0)))));
+    const int returned = (int)(((x410 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : ((-STANFORD_K(8.0)))));
+    if (returned >= 0 && !(stanford_all_finite(q, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            q[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_OVERFLOW;
+    }
+    return returned;
 }
 
 /* inverse of the geometric Jacobian jacobian0 by elimination with partial pivoting. Cost: 330 mul, 273 add, 6 div, 8 trig, 0 sqrt (617 total), 581 temporaries. */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36])
 {
+    if (!(stanford_all_finite(q, 6))) {
+        for (int i = 0; i < 36; ++i) {
+            Jinv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_INVALID_ARGUMENT;
+    }
     const stanford_real x0 = STANFORD_COS(q[0]);
     const stanford_real x1 = STANFORD_SIN(q[0]);
     const stanford_real x2 = STANFORD_SIN(q[1]);
@@ -2059,7 +2112,14 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
     Jinv[33] = ((x580) > STANFORD_K(0.0) ? (x546) : (STANFORD_K(0.0)));
     Jinv[34] = ((x580) > STANFORD_K(0.0) ? (x547) : (STANFORD_K(0.0)));
     Jinv[35] = ((x580) > STANFORD_K(0.0) ? (x548) : (STANFORD_K(0.0)));
-    return (int)(((x580) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : ((-STANFORD_K(1.0)))));
+    const int returned = (int)(((x580) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : ((-STANFORD_K(1.0)))));
+    if (returned >= 0 && !(stanford_all_finite(Jinv, 36))) {
+        for (int i = 0; i < 36; ++i) {
+            Jinv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_OVERFLOW;
+    }
+    return returned;
 }
 
 /* Yoshikawa manipulability sqrt(det(J J^T)) = |det J|, the product of the pivots. Cost: 124 mul, 95 add, 5 div, 8 trig, 0 sqrt (232 total), 241 temporaries. */
@@ -3109,6 +3169,12 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
 /* forward dynamics: joint accelerations for q, qd, tau. Cost: 342 mul, 244 add, 6 div, 8 trig, 0 sqrt (600 total), 170 temporaries. */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6])
 {
+    if (!(stanford_all_finite(q, 6) && stanford_all_finite(qd, 6) && stanford_all_finite(tau, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_INVALID_ARGUMENT;
+    }
     const stanford_real x0 = STANFORD_COS(q[4]);
     const stanford_real x1 = x0 * x0;
     const stanford_real x2 = STANFORD_K(0.055268111683) * x1;
@@ -3321,6 +3387,12 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
     qdd[3] = x166;
     qdd[4] = x165;
     qdd[5] = x164;
+    if (!(stanford_all_finite(qdd, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_OVERFLOW;
+    }
     return STANFORD_OK;
 }
 
@@ -4279,6 +4351,12 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
 /* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 819 mul, 687 add, 6 div, 8 trig, 0 sqrt (1520 total), 313 temporaries. */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6])
 {
+    if (!(stanford_all_finite(q, 6) && stanford_all_finite(qd, 6) && stanford_all_finite(tau, 6) && stanford_all_finite(params, 78))) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_INVALID_ARGUMENT;
+    }
     const stanford_real x0 = STANFORD_SIN(q[1]);
     const stanford_real x1 = x0 * params[21];
     const stanford_real x2 = STANFORD_K(0.154) * x0;
@@ -4634,6 +4712,12 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
     qdd[3] = x309;
     qdd[4] = x308;
     qdd[5] = x307;
+    if (!(stanford_all_finite(qdd, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_OVERFLOW;
+    }
     return STANFORD_OK;
 }
 

@@ -46,7 +46,8 @@ extern "C" {
 #define STANFORD_E_UNREACHABLE (-3) /* ik branch: the pose is out of reach */
 #define STANFORD_E_JOINT_LIMIT (-4) /* ik branch: the solution is outside the joint limits (still returned) */
 #define STANFORD_E_NO_SOLUTION (-8) /* ik_nearest: no valid solution within the joint limits */
-#define STANFORD_E_INVALID_ARGUMENT (-9) /* controller step: a NaN, infinite or negative argument, or dt <= 0 */
+#define STANFORD_E_INVALID_ARGUMENT (-9) /* a NaN or infinite argument (or, to a controller, a gain < 0) */
+#define STANFORD_E_OVERFLOW (-10) /* a result is not finite: an argument is too large for the real type */
 
 /* ik: slack at the joint limits (rad or m); override by defining it before including this file. */
 #ifndef STANFORD_IK_LIMIT_TOL
@@ -150,6 +151,9 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
  * In:  q[6] joint positions (rad or m)
  * Out: Ja[36] 6x6 row-major
  * Returns STANFORD_OK, or STANFORD_E_SINGULAR when cos(pitch)^2 below tolerance: roll-pitch-yaw singularity (pitch = +-pi/2).
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
  * Cost: 90 mul, 47 add, 2 div, 10 trig, 1 sqrt (150 total), 45 temporaries.
  */
 int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFORD_RESTRICT 36]);
@@ -164,6 +168,8 @@ int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFOR
  * Out: q[48] 8 solutions of 6 joints, row k = branch k
  * Out: status[8] per branch
  * Returns count: the number of valid solutions (status >= 0).
+ * A NaN or infinite argument gives a count of 0 and STANFORD_E_INVALID_ARGUMENT in every
+ * status, with the real outputs zero.
  * Cost: 223 mul, 595 add, 0 div, 51 trig, 7 sqrt (876 total), 242 temporaries.
  */
 int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48], int status[STANFORD_RESTRICT 8]);
@@ -176,6 +182,9 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
  * In:  q_ref[6] reference joint positions
  * Out: q[6] the nearest solution
  * Returns status: OK or E_NO_SOLUTION.
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
  * Cost: 277 mul, 698 add, 0 div, 51 trig, 7 sqrt (1033 total), 411 temporaries.
  */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6]);
@@ -187,6 +196,9 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
  * In:  q[6] joint positions (rad or m)
  * Out: Jinv[36] 6x6 row-major: qd = Jinv [v; w]
  * Returns status: OK or E_SINGULAR.
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
  * Cost: 330 mul, 273 add, 6 div, 8 trig, 0 sqrt (617 total), 581 temporaries.
  */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36]);
@@ -265,6 +277,9 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 3 of the LDL^T factorisation of A is below tolerance.
  * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 4 of the LDL^T factorisation of A is below tolerance.
  * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 5 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
  * Cost: 342 mul, 244 add, 6 div, 8 trig, 0 sqrt (600 total), 170 temporaries.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
@@ -340,6 +355,9 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
  * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 3 of the LDL^T factorisation of A is below tolerance.
  * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 4 of the LDL^T factorisation of A is below tolerance.
  * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when pivot 5 of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
  * Cost: 819 mul, 687 add, 6 div, 8 trig, 0 sqrt (1520 total), 313 temporaries.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);

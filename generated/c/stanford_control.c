@@ -47,7 +47,8 @@ static int stanford_pid_terms(const stanford_pid_gains *gains,
         integral_out[j] = stanford_clamp(state->integral[j] + e * dt, gains->integral_limit[j]);
         u[j] = (gains->kp[j] * e + gains->kd[j] * de) + gains->ki[j] * integral_out[j];
     }
-    return STANFORD_OK;
+    /* huge finite arguments can overflow to inf or NaN, which saturation would not catch */
+    return stanford_valid(u, 0) ? STANFORD_OK : STANFORD_E_OVERFLOW;
 }
 
 static int stanford_fail(stanford_real tau[STANFORD_N], int status)
@@ -94,8 +95,14 @@ int stanford_pid_gravity_step(const stanford_pid_gains *gains, stanford_pid_stat
     }
     stanford_gravity(q, g);
     for (int j = 0; j < STANFORD_N; ++j) {
+        g[j] += u[j];
+    }
+    if (!stanford_valid(g, 0)) {
+        return stanford_fail(tau, STANFORD_E_OVERFLOW);
+    }
+    for (int j = 0; j < STANFORD_N; ++j) {
         state->integral[j] = integral[j];
-        tau[j] = stanford_clamp(u[j] + g[j], gains->tau_max[j]);
+        tau[j] = stanford_clamp(g[j], gains->tau_max[j]);
     }
     return STANFORD_OK;
 }
@@ -118,6 +125,9 @@ int stanford_computed_torque_step(const stanford_pid_gains *gains,
         v[j] = qdd_des[j] + u[j];
     }
     stanford_inverse_dynamics(q, qd, v, w);
+    if (!stanford_valid(v, 0) || !stanford_valid(w, 0)) {
+        return stanford_fail(tau, STANFORD_E_OVERFLOW);
+    }
     for (int j = 0; j < STANFORD_N; ++j) {
         state->integral[j] = integral[j];
         tau[j] = stanford_clamp(w[j], gains->tau_max[j]);

@@ -12,7 +12,7 @@ NQ = 6
 LOWER = np.array([-2.792526803190927, -0.7853981633974483, -3.9269908169872414, -1.9198621771937625, -1.7453292519943295, -4.642575810304916])  # joint limits from the robot file (rad or m)
 UPPER = np.array([2.792526803190927, 3.9269908169872414, 0.7853981633974483, 2.9670597283903604, 1.7453292519943295, 4.642575810304916])
 TORQUE_LIMIT = np.array([97.6, 186.4, 89.4, 24.2, 20.1, 21.3])  # actuator limits (N m or N)
-STATUS = { "OK": 0, "E_SINGULAR": -1, "E_NOT_POSITIVE_DEFINITE": -2, "IK_WRIST_SINGULAR": 1, "E_UNREACHABLE": -3, "E_JOINT_LIMIT": -4, "E_NO_SOLUTION": -8, "E_SHOULDER_SINGULAR": -5, "E_ELBOW_SINGULAR": -6, "E_WRIST_SINGULAR": -7, "E_INVALID_ARGUMENT": -9 }
+STATUS = { "OK": 0, "E_SINGULAR": -1, "E_NOT_POSITIVE_DEFINITE": -2, "IK_WRIST_SINGULAR": 1, "E_UNREACHABLE": -3, "E_JOINT_LIMIT": -4, "E_NO_SOLUTION": -8, "E_SHOULDER_SINGULAR": -5, "E_ELBOW_SINGULAR": -6, "E_WRIST_SINGULAR": -7, "E_INVALID_ARGUMENT": -9, "E_OVERFLOW": -10 }
 IK_LIMIT_TOL = 1e-9  # ik: slack at the joint limits (rad or m)
 IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
@@ -708,7 +708,7 @@ def fk_pose_jacobian(q):
     """
     q = _batch("q", q, 6)
     batch = np.broadcast_shapes(q.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = np.sin(q[..., 5])
         x1 = np.cos(q[..., 0])
         x2 = np.cos(q[..., 3])
@@ -805,9 +805,14 @@ def fk_pose_jacobian(q):
         Ja[(..., 5, 3, )] = -x8 - x48 * x57
         Ja[(..., 5, 4, )] = x11 * x18 - x49 * x57
         Ja[(..., 5, 5, )] = x21 * x9 - x15 * x56 - x53 * x57
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
+    results_finite = np.isfinite(Ja.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
     status = np.where(x29 >= SINGULAR_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
     Ja[~ok] = 0.0
     return Ja, status
@@ -826,7 +831,7 @@ def ik(T):
     """
     T = _batch("T", T, 16)
     batch = np.broadcast_shapes(T.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = np.arctan2(T[..., 7], T[..., 3])
         x1 = T[..., 3] * T[..., 3] + T[..., 7] * T[..., 7] - 0.0225150025
         x2 = np.sqrt(np.where((x1) > 0, x1, 0.0))
@@ -1241,7 +1246,12 @@ def ik(T):
         status[(..., 6, )] = x353
         status[(..., 7, )] = x354
     status = status.astype(int)
+    # as in the C: NaN or infinite arguments are invalid
+    finite = np.broadcast_to(np.isfinite(T).all(-1), batch)
     count = np.asarray(np.broadcast_to(np.where((0.5 + x340) > 0, 1.0, 0.0) + np.where((0.5 + x341) > 0, 1.0, 0.0) + np.where((0.5 + x344) > 0, 1.0, 0.0) + np.where((0.5 + x345) > 0, 1.0, 0.0) + np.where((0.5 + x349) > 0, 1.0, 0.0) + np.where((0.5 + x350) > 0, 1.0, 0.0) + np.where((0.5 + x353) > 0, 1.0, 0.0) + np.where((0.5 + x354) > 0, 1.0, 0.0), batch)).astype(int)
+    count = np.where(finite, count, 0)
+    q[~finite] = 0
+    status[~finite] = STATUS["E_INVALID_ARGUMENT"]
     return q, status, count
 
 
@@ -1256,7 +1266,7 @@ def ik_nearest(T, q_ref):
     T = _batch("T", T, 16)
     q_ref = _batch("q_ref", q_ref, 6)
     batch = np.broadcast_shapes(T.shape[:-1], q_ref.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = np.arctan2(T[..., 7], T[..., 3])
         x1 = T[..., 3] * T[..., 3] + T[..., 7] * T[..., 7] - 0.0225150025
         x2 = np.sqrt(np.where((x1) > 0, x1, 0.0))
@@ -1845,7 +1855,13 @@ def ik_nearest(T, q_ref):
         q[(..., 3, )] = x580 * x576
         q[(..., 4, )] = x580 * x577
         q[(..., 5, )] = x580 * x578
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(T).all(-1) & np.isfinite(q_ref).all(-1), batch)
+    results_finite = np.isfinite(q.reshape(batch + (-1,))).all(-1)
     status = np.asarray(np.broadcast_to(np.where((x580 - 0.5) > 0, 0.0, (-8.0)), batch)).astype(int)
+    failed = ~finite | ((status >= 0) & ~results_finite)
+    status = np.where(finite, np.where(failed, STATUS["E_OVERFLOW"], status), STATUS["E_INVALID_ARGUMENT"])
+    q[failed] = 0
     return q, status
 
 
@@ -1859,7 +1875,7 @@ def jacobian_inverse(q):
     """
     q = _batch("q", q, 6)
     batch = np.broadcast_shapes(q.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x1 = np.cos(q[..., 1])
         x4 = np.sin(q[..., 1])
         x5 = np.sin(q[..., 2])
@@ -1988,11 +2004,16 @@ def jacobian_inverse(q):
         Jinv[(..., 5, 3, )] = x76
         Jinv[(..., 5, 4, )] = x77
         Jinv[(..., 5, 5, )] = x80
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
+    results_finite = np.isfinite(Jinv.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
     status = np.where(x27 * x27 >= SINGULAR_TOL, status, STATUS["E_WRIST_SINGULAR"])
     status = np.where(x31 * x31 >= SINGULAR_TOL, status, STATUS["E_ELBOW_SINGULAR"])
     status = np.where(x30 * x30 >= SINGULAR_TOL, status, STATUS["E_SHOULDER_SINGULAR"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
     Jinv[~ok] = 0.0
     return Jinv, status
@@ -3182,7 +3203,7 @@ def forward_dynamics(q, qd, tau):
     qd = _batch("qd", qd, 6)
     tau = _batch("tau", tau, 6)
     batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], tau.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = np.cos(q[..., 4])
         x1 = -0.002487168 * x0
         x2 = np.cos(q[..., 1])
@@ -3401,6 +3422,9 @@ def forward_dynamics(q, qd, tau):
         qdd[(..., 3, )] = x207
         qdd[(..., 4, )] = x206
         qdd[(..., 5, )] = x205
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1) & np.isfinite(tau).all(-1), batch)
+    results_finite = np.isfinite(qdd.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
     status = np.where(x197 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
@@ -3409,6 +3433,8 @@ def forward_dynamics(q, qd, tau):
     status = np.where(x184 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x176 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x166 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
     qdd[~ok] = 0.0
     return qdd, status
@@ -4593,7 +4619,7 @@ def forward_dynamics_param(q, qd, tau, params):
     tau = _batch("tau", tau, 6)
     params = _batch("params", params, 78)
     batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], tau.shape[:-1], params.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = np.sin(q[..., 1])
         x1 = x0 * params[..., 13]
         x2 = np.cos(q[..., 1])
@@ -4965,6 +4991,9 @@ def forward_dynamics_param(q, qd, tau, params):
         qdd[(..., 3, )] = x360
         qdd[(..., 4, )] = x359
         qdd[(..., 5, )] = x358
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1) & np.isfinite(tau).all(-1) & np.isfinite(params).all(-1), batch)
+    results_finite = np.isfinite(qdd.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
     status = np.where(x350 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
@@ -4973,6 +5002,8 @@ def forward_dynamics_param(q, qd, tau, params):
     status = np.where(x337 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x329 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x319 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
     qdd[~ok] = 0.0
     return qdd, status

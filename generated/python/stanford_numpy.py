@@ -12,7 +12,7 @@ NQ = 6
 LOWER = np.array([-2.9670597283903604, -2.9670597283903604, 0.3048, -2.9670597283903604, -1.5707963267948966, -2.9670597283903604])  # joint limits from the robot file (rad or m)
 UPPER = np.array([2.9670597283903604, 2.9670597283903604, 1.27, 2.9670597283903604, 1.5707963267948966, 2.9670597283903604])
 TORQUE_LIMIT = None  # the robot file gives no actuator limits
-STATUS = { "OK": 0, "E_SINGULAR": -1, "E_NOT_POSITIVE_DEFINITE": -2, "IK_WRIST_SINGULAR": 1, "E_UNREACHABLE": -3, "E_JOINT_LIMIT": -4, "E_NO_SOLUTION": -8, "E_INVALID_ARGUMENT": -9 }
+STATUS = { "OK": 0, "E_SINGULAR": -1, "E_NOT_POSITIVE_DEFINITE": -2, "IK_WRIST_SINGULAR": 1, "E_UNREACHABLE": -3, "E_JOINT_LIMIT": -4, "E_NO_SOLUTION": -8, "E_INVALID_ARGUMENT": -9, "E_OVERFLOW": -10 }
 IK_LIMIT_TOL = 1e-9  # ik: slack at the joint limits (rad or m)
 IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
@@ -679,7 +679,7 @@ def fk_pose_jacobian(q):
     """
     q = _batch("q", q, 6)
     batch = np.broadcast_shapes(q.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = np.sin(q[..., 5])
         x1 = np.sin(q[..., 0])
         x2 = np.sin(q[..., 3])
@@ -762,9 +762,14 @@ def fk_pose_jacobian(q):
         Ja[(..., 5, 3, )] = x5 - x38 * x44
         Ja[(..., 5, 4, )] = -x31 - x39 * x44
         Ja[(..., 5, 5, )] = x12 * x5 - x27 - x42 * x44
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
+    results_finite = np.isfinite(Ja.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
     status = np.where(x21 >= SINGULAR_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
     Ja[~ok] = 0.0
     return Ja, status
@@ -783,7 +788,7 @@ def ik(T):
     """
     T = _batch("T", T, 16)
     batch = np.broadcast_shapes(T.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = T[..., 7] - 0.263 * T[..., 6]
         x1 = T[..., 3] - 0.263 * T[..., 2]
         x2 = -np.arctan2(x0, x1)
@@ -1085,7 +1090,12 @@ def ik(T):
         status[(..., 6, )] = x240
         status[(..., 7, )] = x241
     status = status.astype(int)
+    # as in the C: NaN or infinite arguments are invalid
+    finite = np.broadcast_to(np.isfinite(T).all(-1), batch)
     count = np.asarray(np.broadcast_to(np.where((0.5 + x83) > 0, 1.0, 0.0) + np.where((0.5 + x84) > 0, 1.0, 0.0) + np.where((0.5 + x128) > 0, 1.0, 0.0) + np.where((0.5 + x129) > 0, 1.0, 0.0) + np.where((0.5 + x195) > 0, 1.0, 0.0) + np.where((0.5 + x196) > 0, 1.0, 0.0) + np.where((0.5 + x240) > 0, 1.0, 0.0) + np.where((0.5 + x241) > 0, 1.0, 0.0), batch)).astype(int)
+    count = np.where(finite, count, 0)
+    q[~finite] = 0
+    status[~finite] = STATUS["E_INVALID_ARGUMENT"]
     return q, status, count
 
 
@@ -1100,7 +1110,7 @@ def ik_nearest(T, q_ref):
     T = _batch("T", T, 16)
     q_ref = _batch("q_ref", q_ref, 6)
     batch = np.broadcast_shapes(T.shape[:-1], q_ref.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = T[..., 7] - 0.263 * T[..., 6]
         x1 = T[..., 3] - 0.263 * T[..., 2]
         x2 = -np.arctan2(x0, x1)
@@ -1519,7 +1529,13 @@ def ik_nearest(T, q_ref):
         q[(..., 3, )] = x410 * x406
         q[(..., 4, )] = x410 * x407
         q[(..., 5, )] = x410 * x408
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(T).all(-1) & np.isfinite(q_ref).all(-1), batch)
+    results_finite = np.isfinite(q.reshape(batch + (-1,))).all(-1)
     status = np.asarray(np.broadcast_to(np.where((x410 - 0.5) > 0, 0.0, (-8.0)), batch)).astype(int)
+    failed = ~finite | ((status >= 0) & ~results_finite)
+    status = np.where(finite, np.where(failed, STATUS["E_OVERFLOW"], status), STATUS["E_INVALID_ARGUMENT"])
+    q[failed] = 0
     return q, status
 
 
@@ -1533,7 +1549,7 @@ def jacobian_inverse(q):
     """
     q = _batch("q", q, 6)
     batch = np.broadcast_shapes(q.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = np.cos(q[..., 0])
         x1 = np.sin(q[..., 0])
         x2 = np.sin(q[..., 1])
@@ -2152,7 +2168,13 @@ def jacobian_inverse(q):
         Jinv[(..., 5, 3, )] = np.where((x580) > 0, x546, 0.0)
         Jinv[(..., 5, 4, )] = np.where((x580) > 0, x547, 0.0)
         Jinv[(..., 5, 5, )] = np.where((x580) > 0, x548, 0.0)
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
+    results_finite = np.isfinite(Jinv.reshape(batch + (-1,))).all(-1)
     status = np.asarray(np.broadcast_to(np.where((x580) > 0, 0.0, (-1.0)), batch)).astype(int)
+    failed = ~finite | ((status >= 0) & ~results_finite)
+    status = np.where(finite, np.where(failed, STATUS["E_OVERFLOW"], status), STATUS["E_INVALID_ARGUMENT"])
+    Jinv[failed] = 0
     return Jinv, status
 
 
@@ -3265,7 +3287,7 @@ def forward_dynamics(q, qd, tau):
     qd = _batch("qd", qd, 6)
     tau = _batch("tau", tau, 6)
     batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], tau.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = np.cos(q[..., 4])
         x1 = x0 * x0
         x2 = 0.055268111683 * x1
@@ -3443,6 +3465,9 @@ def forward_dynamics(q, qd, tau):
         qdd[(..., 3, )] = x166
         qdd[(..., 4, )] = x165
         qdd[(..., 5, )] = x164
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1) & np.isfinite(tau).all(-1), batch)
+    results_finite = np.isfinite(qdd.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
     status = np.where(x156 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
@@ -3451,6 +3476,8 @@ def forward_dynamics(q, qd, tau):
     status = np.where(x143 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x135 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x125 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
     qdd[~ok] = 0.0
     return qdd, status
@@ -4471,7 +4498,7 @@ def forward_dynamics_param(q, qd, tau, params):
     tau = _batch("tau", tau, 6)
     params = _batch("params", params, 78)
     batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], tau.shape[:-1], params.shape[:-1], )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x0 = np.sin(q[..., 1])
         x1 = x0 * params[..., 21]
         x2 = 0.154 * x0
@@ -4792,6 +4819,9 @@ def forward_dynamics_param(q, qd, tau, params):
         qdd[(..., 3, )] = x309
         qdd[(..., 4, )] = x308
         qdd[(..., 5, )] = x307
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1) & np.isfinite(tau).all(-1) & np.isfinite(params).all(-1), batch)
+    results_finite = np.isfinite(qdd.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
     status = np.where(x299 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
@@ -4800,6 +4830,8 @@ def forward_dynamics_param(q, qd, tau, params):
     status = np.where(x286 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x278 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x268 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
     qdd[~ok] = 0.0
     return qdd, status
