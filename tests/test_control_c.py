@@ -18,6 +18,7 @@ from tests.conftest import GENERATED, STRICT_C_FLAGS, require
 
 N = puma.NQ
 E_INVALID_ARGUMENT = puma.STATUS["E_INVALID_ARGUMENT"]
+E_OVERFLOW = puma.STATUS["E_OVERFLOW"]
 KINDS = ("pid", "pid_gravity", "computed_torque")
 # Relative to the largest torque (about 200 N m). double: PID and PID + gravity do the same
 # operations in the same order as Python; computed torque calls inverse_dynamics(q, qd, v)
@@ -181,3 +182,20 @@ def test_computed_torque_qdd_des_must_be_finite(library: Any) -> None:
         "computed_torque", steps.gains(gains_for("computed_torque")), x, 1e-3
     )
     assert status[0] == E_INVALID_ARGUMENT and (tau == 0).all()
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_overflowing_inputs_are_reported(library: Any, kind: str) -> None:
+    """Finite rates whose products overflow the real type: E_OVERFLOW, zero tau, the state
+    untouched (saturation alone would pass a NaN torque through)."""
+    real, lib = library
+    steps = Steps(real, lib)
+    x = inputs(1, seed=9)
+    huge = 3e38 if real == "float" else 1.7e308  # finite; qd_des - qd is not
+    x["qd"][0] = huge
+    x["qd_des"][0] = -huge
+    tau, integral, status = steps.call(kind, steps.gains(gains_for(kind)), x, 1e-3)
+    assert status[0] == E_OVERFLOW
+    assert (tau == 0).all()
+    expected = x["integral"].astype(np.float32 if real == "float" else np.float64)
+    np.testing.assert_array_equal(integral, expected)
