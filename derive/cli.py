@@ -7,6 +7,7 @@ import sys
 import time
 from pathlib import Path
 
+from derive import stack_usage
 from derive.catalogue import all_functions, skipped
 from derive.emit import Derived, OutputError, manifest_entry, render, write_outputs
 from derive.errors import RobotFileError
@@ -50,8 +51,15 @@ def main(argv: list[str] | None = None) -> int:
         derived = Derived(robot, display_path(path), tuple(all_functions(robot)))
         derived_at = time.perf_counter()
         optimising = Stopwatch.reset()
-        files.update(render(derived))
-        manifest[robot.name] = manifest_entry(derived, robot.source_sha256)
+        stack = stack_usage.measure(render(derived), robot.prefix)
+        if stack is None:
+            print(
+                f"dhgen: warning: {stack_usage.COMPILER} could not compile {robot.name}'s C: "
+                "stack use not measured, not stated in comments and manifest",
+                file=sys.stderr,
+            )
+        files.update(render(derived, stack))
+        manifest[robot.name] = manifest_entry(derived, robot.source_sha256, stack)
         end = time.perf_counter()
         split = (derived_at - start - optimising, optimising, end - derived_at)
         report.append((derived, end - start, split))

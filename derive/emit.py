@@ -22,6 +22,7 @@ from derive.optimize import OptimizedFunction
 from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter, Printer
 from derive.robot import Robot
 from derive.spec import size
+from derive.stack_usage import StackUsage
 from derive.status import STATUS_CODES, TOLERANCES
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
@@ -35,6 +36,9 @@ class Target:
     printer: Callable[[Robot], Printer]
     files: tuple[tuple[str, str], ...]
 
+
+# the controller steps of c/control.c.jinja (their names, without the robot prefix)
+CONTROL_STEPS = ("pid_reset", "pid_step", "pid_gravity_step", "computed_torque_step")
 
 TARGETS: tuple[Target, ...] = (
     Target(
@@ -81,13 +85,14 @@ def _environment() -> jinja2.Environment:
     )
 
 
-def render(derived: Derived) -> dict[str, str]:
-    """All files of one robot for every target, as {relative path: text}."""
+def render(derived: Derived, stack: StackUsage | None = None) -> dict[str, str]:
+    """All files of one robot for every target, as {relative path: text}; `stack`, measured
+    on a first rendering, puts each function's stack use in its comments."""
     env = _environment()
     files: dict[str, str] = {}
     for target in TARGETS:
         printer = target.printer(derived.robot)
-        context = _context(derived, printer)
+        context = _context(derived, printer, stack)
         for template, output in target.files:
             files[output.format(name=derived.robot.name)] = env.get_template(template).render(
                 **context
@@ -95,8 +100,12 @@ def render(derived: Derived) -> dict[str, str]:
     return files
 
 
-def _context(derived: Derived, printer: Printer) -> dict[str, Any]:
+def _context(derived: Derived, printer: Printer, stack: StackUsage | None) -> dict[str, Any]:
     robot = derived.robot
+
+    def stack_note(function: str) -> str:
+        return "" if stack is None else stack.describe(f"{robot.name}_{function}")
+
     # every status-returning function and controller step checks its arguments and results
     used_status = {"OK", "E_INVALID_ARGUMENT", "E_OVERFLOW"}
     used_status |= {g.status for f in derived.functions for g in f.spec.guards}
@@ -113,7 +122,11 @@ def _context(derived: Derived, printer: Printer) -> dict[str, Any]:
         "nq": robot.n,
         "status_codes": [(k, v, doc) for k, (v, doc) in STATUS_CODES.items() if k in used_status],
         "tolerances": [(k, *TOLERANCES[k]) for k in sorted(used_tols)],
-        "functions": [_function_context(f, printer) for f in derived.functions],
+        "functions": [
+            {**_function_context(f, printer), "stack": stack_note(f.spec.name)}
+            for f in derived.functions
+        ],
+        "control_stack": {step: stack_note(step) for step in CONTROL_STEPS},
         "lower": [_literal(link.limits[0]) for link in robot.links],
         "upper": [_literal(link.limits[1]) for link in robot.links],
         "torque_limit": _torque_limits(robot),
@@ -212,8 +225,13 @@ def generator_sha256() -> str:
     return digest.hexdigest()
 
 
-def manifest_entry(derived: Derived, source_bytes_sha256: str) -> dict[str, Any]:
-    """The manifest record of one robot: source, version and per-function signature and ops."""
+def manifest_entry(
+    derived: Derived, source_bytes_sha256: str, stack: StackUsage | None = None
+) -> dict[str, Any]:
+    """The manifest record of one robot: source, version and per-function signature, ops and
+    stack bytes (when measured)."""
+    name = derived.robot.name
+    sizes = {} if stack is None else stack.bytes
     functions = {}
     for f in derived.functions:
         spec = f.spec
@@ -230,6 +248,8 @@ def manifest_entry(derived: Derived, source_bytes_sha256: str) -> dict[str, Any]
         }
         if spec.baseline_ops is not None:
             entry["baseline_plain_chain_ops"] = spec.baseline_ops
+        if f"{name}_{spec.name}" in sizes:
+            entry["stack_bytes"] = sizes[f"{name}_{spec.name}"]
         functions[spec.name] = entry
     robot = derived.robot
     return {
@@ -241,6 +261,12 @@ def manifest_entry(derived: Derived, source_bytes_sha256: str) -> dict[str, Any]
         "convention": robot.convention,
         "status_codes": {k: v for k, (v, _) in STATUS_CODES.items()},
         "functions": functions,
+        "controller_steps": {
+            step: {"stack_bytes": sizes[f"{name}_{step}"]}
+            for step in CONTROL_STEPS
+            if f"{name}_{step}" in sizes
+        },
+        "stack_measured_with": None if stack is None else stack.measured_with,
     }
 
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
+from derive.stack_usage import parse_su  # the generator's own reader of .su files
 from verify.backends import STRICT_C_FLAGS  # the project's warning flags
 
 CORTEX_M4_FLAGS = (
@@ -39,18 +40,6 @@ float sqrtf(float); float fabsf(float);
 #define isfinite(x) __builtin_isfinite(x)
 #endif
 """
-
-
-def parse_su(text: str) -> dict[str, tuple[int, str]]:
-    """{function: (bytes, qualifier)} from the text of a .su file."""
-    usage: dict[str, tuple[int, str]] = {}
-    for line in text.splitlines():
-        if not line.strip():
-            continue
-        location, size, qualifier = line.rsplit("\t", 2)
-        function = location.rsplit(":", 1)[1]
-        usage[function] = (int(size), qualifier.strip())
-    return usage
 
 
 def measure_detailed(

@@ -373,9 +373,19 @@ def test_stack_usage(tmp_path: Path) -> None:
                     problems.append(f"{function} ({label}): unbounded frame ({qualifier})")
                 if size > STACK_BOUND:
                     problems.append(f"{function} ({label}): {size} B > {STACK_BOUND} B")
+    stale = []
     for robot in robots():
-        missing = [f for f in manifest[robot]["functions"] if f"{robot}_{f}" not in table]
+        entry = manifest[robot]
+        missing = [f for f in entry["functions"] if f"{robot}_{f}" not in table]
         assert not missing, f"no stack figure for {robot}: {missing}"
+        # the figures that `make generate` wrote into the comments and the manifest
+        stated = {f"{robot}_{f}": e.get("stack_bytes") for f, e in entry["functions"].items()}
+        stated |= {f"{robot}_{s}": e["stack_bytes"] for s, e in entry["controller_steps"].items()}
+        for function, sizes in stated.items():
+            measured = {real: table[function].get(f"gcc {real}") for real in REALS}
+            if sizes != measured:
+                stale.append(f"{function}: manifest {sizes}, measured {measured}")
+    assert not stale, "stack figures in generated/ differ from gcc's:\n" + "\n".join(stale)
     report = tmp_path / "stack_usage.json"
     report.write_text(json.dumps(table, indent=2, sort_keys=True), "utf-8")
     labels = [label for label, _, _ in columns]

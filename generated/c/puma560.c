@@ -36,7 +36,9 @@ static int puma560_all_finite(const puma560_real *x, int n)
     return 1;
 }
 
-/* forward kinematics: pose of the tool in the world frame. Cost: 51 mul, 30 add, 0 div, 12 trig, 0 sqrt (93 total), 33 temporaries. */
+/* forward kinematics: pose of the tool in the world frame. Cost: 51 mul, 30 add, 0 div, 12 trig, 0 sqrt (93 total), 33 temporaries.
+ * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
 {
     const puma560_real x0 = PUMA560_SIN(q[5]);
@@ -90,7 +92,9 @@ void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
     T[15] = PUMA560_K(1.0);
 }
 
-/* the elementary DH transforms T(i-1,i) and their inverses. Cost: 4 mul, 6 add, 0 div, 12 trig, 0 sqrt (22 total), 18 temporaries. */
+/* the elementary DH transforms T(i-1,i) and their inverses. Cost: 4 mul, 6 add, 0 div, 12 trig, 0 sqrt (22 total), 18 temporaries.
+ * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 96], puma560_real Tinv[PUMA560_RESTRICT 96])
 {
     const puma560_real x0 = PUMA560_COS(q[0]);
@@ -305,7 +309,9 @@ void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RES
     Tinv[95] = PUMA560_K(1.0);
 }
 
-/* every link frame in the world frame. Cost: 59 mul, 37 add, 0 div, 12 trig, 0 sqrt (108 total), 47 temporaries. */
+/* every link frame in the world frame. Cost: 59 mul, 37 add, 0 div, 12 trig, 0 sqrt (108 total), 47 temporaries.
+ * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRICT 96])
 {
     const puma560_real x0 = PUMA560_COS(q[0]);
@@ -453,7 +459,9 @@ void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRIC
     F[95] = PUMA560_K(1.0);
 }
 
-/* geometric Jacobian in the world (base) frame, 0Jn. Cost: 52 mul, 31 add, 0 div, 10 trig, 0 sqrt (93 total), 35 temporaries. */
+/* geometric Jacobian in the world (base) frame, 0Jn. Cost: 52 mul, 31 add, 0 div, 10 trig, 0 sqrt (93 total), 35 temporaries.
+ * Stack frame: 224 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36])
 {
     const puma560_real x0 = PUMA560_SIN(q[0]);
@@ -529,7 +537,9 @@ void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
     J[35] = x30 * x8 - x12 * x26 * x31;
 }
 
-/* geometric Jacobian in the tool frame, nJn. Cost: 80 mul, 47 add, 0 div, 12 trig, 0 sqrt (139 total), 43 temporaries. */
+/* geometric Jacobian in the tool frame, nJn. Cost: 80 mul, 47 add, 0 div, 12 trig, 0 sqrt (139 total), 43 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36])
 {
     const puma560_real x0 = PUMA560_SIN(q[0]);
@@ -613,7 +623,9 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
     J[35] = PUMA560_K(1.0);
 }
 
-/* tool position and roll-pitch-yaw angles. Cost: 54 mul, 30 add, 0 div, 17 trig, 0 sqrt (101 total), 36 temporaries. */
+/* tool position and roll-pitch-yaw angles. Cost: 54 mul, 30 add, 0 div, 17 trig, 0 sqrt (101 total), 36 temporaries.
+ * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6])
 {
     const puma560_real x0 = PUMA560_SIN(q[0]);
@@ -660,7 +672,9 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
     x[5] = x33;
 }
 
-/* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 99 mul, 52 add, 2 div, 12 trig, 1 sqrt (166 total), 59 temporaries. */
+/* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 99 mul, 52 add, 2 div, 12 trig, 1 sqrt (166 total), 59 temporaries.
+ * Stack frame: 384 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36])
 {
     if (!(puma560_all_finite(q, 6))) {
@@ -779,7 +793,9 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
     return PUMA560_OK;
 }
 
-/* inverse geometric model: every closed-form solution for a tool pose. Cost: 272 mul, 752 add, 0 div, 65 trig, 7 sqrt (1096 total), 355 temporaries. */
+/* inverse geometric model: every closed-form solution for a tool pose. Cost: 272 mul, 752 add, 0 div, 65 trig, 7 sqrt (1096 total), 355 temporaries.
+ * Stack frame: 1296 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], int status[PUMA560_RESTRICT 8])
 {
     if (!(puma560_all_finite(T, 16))) {
@@ -1206,7 +1222,9 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
     return returned;
 }
 
-/* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 382 mul, 968 add, 0 div, 65 trig, 7 sqrt (1422 total), 581 temporaries. */
+/* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 382 mul, 968 add, 0 div, 65 trig, 7 sqrt (1422 total), 581 temporaries.
+ * Stack frame: 1344 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], puma560_real q[PUMA560_RESTRICT 6])
 {
     if (!(puma560_all_finite(T, 16) && puma560_all_finite(q_ref, 6))) {
@@ -1812,7 +1830,9 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
     return returned;
 }
 
-/* closed-form inverse of the geometric Jacobian jacobian0 (spherical wrist). Cost: 144 mul, 83 add, 2 div, 10 trig, 0 sqrt (239 total), 91 temporaries. */
+/* closed-form inverse of the geometric Jacobian jacobian0 (spherical wrist). Cost: 144 mul, 83 add, 2 div, 10 trig, 0 sqrt (239 total), 91 temporaries.
+ * Stack frame: 400 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36])
 {
     if (!(puma560_all_finite(q, 6))) {
@@ -1975,7 +1995,9 @@ int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_
     return PUMA560_OK;
 }
 
-/* Yoshikawa manipulability sqrt(det(J J^T)) = |det J| = |det A det C|. Cost: 19 mul, 13 add, 0 div, 5 trig, 0 sqrt (37 total), 9 temporaries. */
+/* Yoshikawa manipulability sqrt(det(J J^T)) = |det J| = |det A det C|. Cost: 19 mul, 13 add, 0 div, 5 trig, 0 sqrt (37 total), 9 temporaries.
+ * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_RESTRICT 1])
 {
     const puma560_real x0 = PUMA560_COS(q[1]);
@@ -1990,7 +2012,9 @@ void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_REST
     w[0] = PUMA560_FABS((x0 * (x5 + x4 * (x6 + x8) - x3 * (x5 - x7)) + x2 * (x3 * (x6 + x8) + x4 * (x5 - x7) - x8)) * (x1 * (x3 - PUMA560_K(1.0)) + x2 * (PUMA560_K(0.00876554) * x3 + PUMA560_K(0.18645124) * x4) - PUMA560_K(0.00876554) * x0 * x4) * PUMA560_SIN(q[4]));
 }
 
-/* the three factors of det J: shoulder, elbow, wrist. Cost: 14 mul, 10 add, 0 div, 5 trig, 0 sqrt (29 total), 8 temporaries. */
+/* the three factors of det J: shoulder, elbow, wrist. Cost: 14 mul, 10 add, 0 div, 5 trig, 0 sqrt (29 total), 8 temporaries.
+ * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560_RESTRICT 3])
 {
     const puma560_real x0 = PUMA560_COS(q[1]);
@@ -2006,7 +2030,9 @@ void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560
     f[2] = -PUMA560_SIN(q[4]);
 }
 
-/* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 85 mul, 82 add, 0 div, 10 trig, 0 sqrt (177 total), 51 temporaries. */
+/* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 85 mul, 82 add, 0 div, 10 trig, 0 sqrt (177 total), 51 temporaries.
+ * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRICT 36])
 {
     const puma560_real x0 = PUMA560_COS(q[4]);
@@ -2098,7 +2124,9 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
     A[35] = PUMA560_K(0.19304);
 }
 
-/* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 463 mul, 325 add, 0 div, 10 trig, 0 sqrt (798 total), 257 temporaries. */
+/* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 463 mul, 325 add, 0 div, 10 trig, 0 sqrt (798 total), 257 temporaries.
+ * Stack frame: 992 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90])
 {
     const puma560_real x0 = PUMA560_SIN(q[1]);
@@ -2450,7 +2478,9 @@ void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT
     B[89] = PUMA560_K(0.0);
 }
 
-/* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 268 mul, 184 add, 0 div, 10 trig, 0 sqrt (462 total), 131 temporaries. */
+/* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 268 mul, 184 add, 0 div, 10 trig, 0 sqrt (462 total), 131 temporaries.
+ * Stack frame: 544 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTRICT 36])
 {
     const puma560_real x0 = PUMA560_SIN(q[1]);
@@ -2622,7 +2652,9 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
     C[35] = PUMA560_K(0.0);
 }
 
-/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 544 mul, 432 add, 0 div, 10 trig, 0 sqrt (986 total), 286 temporaries. */
+/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 544 mul, 432 add, 0 div, 10 trig, 0 sqrt (986 total), 286 temporaries.
+ * Stack frame: 1024 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], puma560_real C[PUMA560_RESTRICT 36])
 {
     const puma560_real x0 = PUMA560_COS(q[1]);
@@ -2949,7 +2981,9 @@ void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], 
     C[35] = PUMA560_K(0.0);
 }
 
-/* gravity torques G(q) = dU/dq. Cost: 12 mul, 9 add, 0 div, 8 trig, 0 sqrt (29 total), 9 temporaries. */
+/* gravity torques G(q) = dU/dq. Cost: 12 mul, 9 add, 0 div, 8 trig, 0 sqrt (29 total), 9 temporaries.
+ * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6])
 {
     const puma560_real x0 = q[1] + q[2];
@@ -2969,7 +3003,9 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
     G[5] = PUMA560_K(0.0);
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 222 mul, 179 add, 0 div, 10 trig, 0 sqrt (411 total), 106 temporaries. */
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 222 mul, 179 add, 0 div, 10 trig, 0 sqrt (411 total), 106 temporaries.
+ * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6])
 {
     const puma560_real x0 = PUMA560_SIN(q[1]);
@@ -3086,7 +3122,9 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
     tau[5] = x70 + PUMA560_K(0.193) * qdd[5];
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau. Cost: 407 mul, 323 add, 6 div, 12 trig, 0 sqrt (748 total), 211 temporaries. */
+/* forward dynamics: joint accelerations for q, qd, tau. Cost: 407 mul, 323 add, 6 div, 12 trig, 0 sqrt (748 total), 211 temporaries.
+ * Stack frame: 752 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6])
 {
     if (!(puma560_all_finite(q, 6) && puma560_all_finite(qd, 6) && puma560_all_finite(tau, 6))) {
@@ -3357,7 +3395,9 @@ int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], 
     return PUMA560_OK;
 }
 
-/* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 123 mul, 80 add, 0 div, 10 trig, 0 sqrt (213 total), 46 temporaries. */
+/* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 123 mul, 80 add, 0 div, 10 trig, 0 sqrt (213 total), 46 temporaries.
+ * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], puma560_real K[PUMA560_RESTRICT 1])
 {
     const puma560_real x0 = qd[0] * qd[0];
@@ -3409,7 +3449,9 @@ void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], p
     K[0] = PUMA560_K(0.1) * qd[3] * qd[3] + PUMA560_K(0.0002) * x20 * x20 + PUMA560_K(2e-05) * x44 * x44 + PUMA560_K(0.00015) * (x28 * x28 + x45 * x45) + PUMA560_K(0.045) * (x40 * x40 + x41 * x41) + PUMA560_K(2.4) * (x24 * x24 + x25 * x25) + PUMA560_K(0.00065) * x13 * x13 + PUMA560_K(0.17) * x39 * x39 + PUMA560_K(0.58) * x37 * x37 + PUMA560_K(0.41) * (x36 * x36 + x38 * x38) + PUMA560_K(0.215) * x43 + PUMA560_K(1.49) * x1 + PUMA560_K(0.0895) * qd[4] * qd[4] + PUMA560_K(0.0965) * qd[5] * qd[5] + PUMA560_K(2.355) * qd[1] * qd[1] + PUMA560_K(0.4135) * qd[2] * qd[2] + PUMA560_K(0.00012108) * (x32 * x32 + x33 * x33) + PUMA560_K(0.00104801) * (x18 * x18 + x19 * x19) + PUMA560_K(0.045237144) * x9 * x9 + x25 * (PUMA560_K(0.06768) * x15 - PUMA560_K(0.336) * x14) + x9 * (-PUMA560_K(0.06768) * x24 - PUMA560_K(0.336) * x10) + PUMA560_K(0.5) * (x14 * (PUMA560_K(0.10952) * x14 - PUMA560_K(0.0047376) * x15) + x15 * (PUMA560_K(0.013454288) * x15 - PUMA560_K(0.0047376) * x14) + x2 * (PUMA560_K(1.03118515) * x2 - PUMA560_K(0.269178) * qd[1] - PUMA560_K(0.0070992) * x4) + x4 * (PUMA560_K(1.50501635) * x4 - PUMA560_K(0.023751) * qd[1] - PUMA560_K(0.0070992) * x2) + qd[1] * (PUMA560_K(0.620084) * qd[1] - PUMA560_K(0.269178) * x2 - PUMA560_K(0.023751) * x4)) + PUMA560_K(0.01558) * (x18 * x37 - x19 * x36) + PUMA560_K(0.00288) * (x33 * x40 - x32 * x41) + PUMA560_K(0.447482976) * x0 * x3 * x3;
 }
 
-/* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 13 mul, 9 add, 0 div, 7 trig, 0 sqrt (29 total), 7 temporaries. */
+/* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 13 mul, 9 add, 0 div, 7 trig, 0 sqrt (29 total), 7 temporaries.
+ * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RESTRICT 1])
 {
     const puma560_real x0 = PUMA560_SIN(q[1]);
@@ -3422,7 +3464,9 @@ void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RE
     U[0] = PUMA560_K(8.7439473) * (x1 * x4 - x3) + PUMA560_K(0.24892875) * (x5 + x6) + PUMA560_K(1.024164) * x1 + PUMA560_K(37.2347379) * x0 + PUMA560_K(0.0282528) * ((x1 * x4 - x3) * PUMA560_COS(q[4]) - (x5 + x6) * PUMA560_COS(q[3]) * PUMA560_SIN(q[4]));
 }
 
-/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 395 mul, 357 add, 0 div, 10 trig, 0 sqrt (762 total), 167 temporaries. */
+/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 395 mul, 357 add, 0 div, 10 trig, 0 sqrt (762 total), 167 temporaries.
+ * Stack frame: 560 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36])
 {
     const puma560_real x0 = PUMA560_SIN(q[1]);
@@ -3630,7 +3674,9 @@ void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real param
     A[35] = params[70] + params[75];
 }
 
-/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 1245 mul, 1164 add, 0 div, 10 trig, 0 sqrt (2419 total), 583 temporaries. */
+/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 1245 mul, 1164 add, 0 div, 10 trig, 0 sqrt (2419 total), 583 temporaries.
+ * Stack frame: 2144 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36])
 {
     const puma560_real x0 = PUMA560_COS(q[1]);
@@ -4254,7 +4300,9 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
     C[35] = PUMA560_K(0.5) * (x535 + x536);
 }
 
-/* gravity torques G(q) = dU/dq (parameters as an input). Cost: 100 mul, 73 add, 0 div, 10 trig, 0 sqrt (183 total), 48 temporaries. */
+/* gravity torques G(q) = dU/dq (parameters as an input). Cost: 100 mul, 73 add, 0 div, 10 trig, 0 sqrt (183 total), 48 temporaries.
+ * Stack frame: 288 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78], puma560_real G[PUMA560_RESTRICT 6])
 {
     const puma560_real x0 = PUMA560_SIN(q[1]);
@@ -4313,7 +4361,9 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
     G[5] = x22 * params[71] - x35;
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 407 mul, 348 add, 0 div, 10 trig, 0 sqrt (765 total), 149 temporaries. */
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 407 mul, 348 add, 0 div, 10 trig, 0 sqrt (765 total), 149 temporaries.
+ * Stack frame: 864 B (double), 480 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6])
 {
     const puma560_real x0 = PUMA560_SIN(q[1]);
@@ -4473,7 +4523,9 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
     tau[5] = x133 + params[75] * qdd[5] + params[76] * qd[5] + params[77] * PUMA560_SIGN(qd[5]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 886 mul, 760 add, 6 div, 10 trig, 0 sqrt (1662 total), 364 temporaries. */
+/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 886 mul, 760 add, 6 div, 10 trig, 0 sqrt (1662 total), 364 temporaries.
+ * Stack frame: 1216 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6])
 {
     if (!(puma560_all_finite(q, 6) && puma560_all_finite(qd, 6) && puma560_all_finite(tau, 6) && puma560_all_finite(params, 78))) {
@@ -4897,7 +4949,9 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
     return PUMA560_OK;
 }
 
-/* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 916 mul, 772 add, 0 div, 10 trig, 0 sqrt (1698 total), 500 temporaries. */
+/* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 916 mul, 772 add, 0 div, 10 trig, 0 sqrt (1698 total), 500 temporaries.
+ * Stack frame: 2560 B (double), 1248 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468])
 {
     const puma560_real x0 = PUMA560_SIN(q[1]);
@@ -5870,7 +5924,9 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
     Y[467] = PUMA560_SIGN(qd[5]);
 }
 
-/* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries. */
+/* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
+ * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78])
 {
     params[0] = PUMA560_K(0.0);

@@ -102,6 +102,7 @@ extern "C" {
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 51 mul, 30 add, 0 div, 12 trig, 0 sqrt (93 total), 33 temporaries.
+ * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16]);
 
@@ -111,6 +112,7 @@ void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16]);
  * Out: T[96] 6 4x4 row-major transforms
  * Out: Tinv[96] 6 4x4 row-major inverses
  * Cost: 4 mul, 6 add, 0 div, 12 trig, 0 sqrt (22 total), 18 temporaries.
+ * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 96], puma560_real Tinv[PUMA560_RESTRICT 96]);
 
@@ -119,6 +121,7 @@ void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RES
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
  * Cost: 59 mul, 37 add, 0 div, 12 trig, 0 sqrt (108 total), 47 temporaries.
+ * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRICT 96]);
 
@@ -128,6 +131,7 @@ void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRIC
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 52 mul, 31 add, 0 div, 10 trig, 0 sqrt (93 total), 35 temporaries.
+ * Stack frame: 224 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36]);
 
@@ -136,6 +140,7 @@ void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 80 mul, 47 add, 0 div, 12 trig, 0 sqrt (139 total), 43 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36]);
 
@@ -145,6 +150,7 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 54 mul, 30 add, 0 div, 17 trig, 0 sqrt (101 total), 36 temporaries.
+ * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]);
 
@@ -158,6 +164,7 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 99 mul, 52 add, 2 div, 12 trig, 1 sqrt (166 total), 59 temporaries.
+ * Stack frame: 384 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
 
@@ -174,6 +181,7 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
  * A NaN or infinite argument gives a count of 0 and PUMA560_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
  * Cost: 272 mul, 752 add, 0 div, 65 trig, 7 sqrt (1096 total), 355 temporaries.
+ * Stack frame: 1296 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], int status[PUMA560_RESTRICT 8]);
 
@@ -189,6 +197,7 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 382 mul, 968 add, 0 div, 65 trig, 7 sqrt (1422 total), 581 temporaries.
+ * Stack frame: 1344 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], puma560_real q[PUMA560_RESTRICT 6]);
 
@@ -205,6 +214,7 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 144 mul, 83 add, 2 div, 10 trig, 0 sqrt (239 total), 91 temporaries.
+ * Stack frame: 400 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36]);
 
@@ -213,6 +223,7 @@ int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^2)
  * Cost: 19 mul, 13 add, 0 div, 5 trig, 0 sqrt (37 total), 9 temporaries.
+ * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_RESTRICT 1]);
 
@@ -222,6 +233,7 @@ void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_REST
  * In:  q[6] joint positions (rad or m)
  * Out: f[3] shoulder, elbow, wrist factors
  * Cost: 14 mul, 10 add, 0 div, 5 trig, 0 sqrt (29 total), 8 temporaries.
+ * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560_RESTRICT 3]);
 
@@ -230,6 +242,7 @@ void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
  * Cost: 85 mul, 82 add, 0 div, 10 trig, 0 sqrt (177 total), 51 temporaries.
+ * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRICT 36]);
 
@@ -239,6 +252,7 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
  * Cost: 463 mul, 325 add, 0 div, 10 trig, 0 sqrt (798 total), 257 temporaries.
+ * Stack frame: 992 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90]);
 
@@ -247,6 +261,7 @@ void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
  * Cost: 268 mul, 184 add, 0 div, 10 trig, 0 sqrt (462 total), 131 temporaries.
+ * Stack frame: 544 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -256,6 +271,7 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
  * Cost: 544 mul, 432 add, 0 div, 10 trig, 0 sqrt (986 total), 286 temporaries.
+ * Stack frame: 1024 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -264,6 +280,7 @@ void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], 
  * In:  q[6] joint positions (rad or m)
  * Out: G[6] joint torques (N m or N)
  * Cost: 12 mul, 9 add, 0 div, 8 trig, 0 sqrt (29 total), 9 temporaries.
+ * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]);
 
@@ -275,6 +292,7 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
  * Cost: 222 mul, 179 add, 0 div, 10 trig, 0 sqrt (411 total), 106 temporaries.
+ * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -295,6 +313,7 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 407 mul, 323 add, 6 div, 12 trig, 0 sqrt (748 total), 211 temporaries.
+ * Stack frame: 752 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -304,6 +323,7 @@ int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
  * Cost: 123 mul, 80 add, 0 div, 10 trig, 0 sqrt (213 total), 46 temporaries.
+ * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], puma560_real K[PUMA560_RESTRICT 1]);
 
@@ -312,6 +332,7 @@ void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], p
  * In:  q[6] joint positions (rad or m)
  * Out: U[1] potential energy (J)
  * Cost: 13 mul, 9 add, 0 div, 7 trig, 0 sqrt (29 total), 7 temporaries.
+ * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RESTRICT 1]);
 
@@ -321,6 +342,7 @@ void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RE
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
  * Cost: 395 mul, 357 add, 0 div, 10 trig, 0 sqrt (762 total), 167 temporaries.
+ * Stack frame: 560 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36]);
 
@@ -331,6 +353,7 @@ void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real param
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
  * Cost: 1245 mul, 1164 add, 0 div, 10 trig, 0 sqrt (2419 total), 583 temporaries.
+ * Stack frame: 2144 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -340,6 +363,7 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
  * Cost: 100 mul, 73 add, 0 div, 10 trig, 0 sqrt (183 total), 48 temporaries.
+ * Stack frame: 288 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78], puma560_real G[PUMA560_RESTRICT 6]);
 
@@ -352,6 +376,7 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
  * Cost: 407 mul, 348 add, 0 div, 10 trig, 0 sqrt (765 total), 149 temporaries.
+ * Stack frame: 864 B (double), 480 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -373,6 +398,7 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 886 mul, 760 add, 6 div, 10 trig, 0 sqrt (1662 total), 364 temporaries.
+ * Stack frame: 1216 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -383,6 +409,7 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
  * Cost: 916 mul, 772 add, 0 div, 10 trig, 0 sqrt (1698 total), 500 temporaries.
+ * Stack frame: 2560 B (double), 1248 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468]);
 
@@ -390,6 +417,7 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
  * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
  * Out: params[78] standard parameters
  * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
+ * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
 

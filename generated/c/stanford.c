@@ -36,7 +36,9 @@ static int stanford_all_finite(const stanford_real *x, int n)
     return 1;
 }
 
-/* forward kinematics: pose of the tool in the world frame. Cost: 46 mul, 27 add, 0 div, 10 trig, 0 sqrt (83 total), 29 temporaries. */
+/* forward kinematics: pose of the tool in the world frame. Cost: 46 mul, 27 add, 0 div, 10 trig, 0 sqrt (83 total), 29 temporaries.
+ * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16])
 {
     const stanford_real x0 = STANFORD_SIN(q[5]);
@@ -86,7 +88,9 @@ void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16]
     T[15] = STANFORD_K(1.0);
 }
 
-/* the elementary DH transforms T(i-1,i) and their inverses. Cost: 0 mul, 8 add, 0 div, 10 trig, 0 sqrt (18 total), 16 temporaries. */
+/* the elementary DH transforms T(i-1,i) and their inverses. Cost: 0 mul, 8 add, 0 div, 10 trig, 0 sqrt (18 total), 16 temporaries.
+ * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 96], stanford_real Tinv[STANFORD_RESTRICT 96])
 {
     const stanford_real x0 = STANFORD_COS(q[0]);
@@ -299,7 +303,9 @@ void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD
     Tinv[95] = STANFORD_K(1.0);
 }
 
-/* every link frame in the world frame. Cost: 47 mul, 39 add, 0 div, 10 trig, 0 sqrt (96 total), 40 temporaries. */
+/* every link frame in the world frame. Cost: 47 mul, 39 add, 0 div, 10 trig, 0 sqrt (96 total), 40 temporaries.
+ * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RESTRICT 96])
 {
     const stanford_real x0 = STANFORD_COS(q[0]);
@@ -440,7 +446,9 @@ void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RES
     F[95] = STANFORD_K(1.0);
 }
 
-/* geometric Jacobian in the world (base) frame, 0Jn. Cost: 48 mul, 28 add, 0 div, 8 trig, 0 sqrt (84 total), 28 temporaries. */
+/* geometric Jacobian in the world (base) frame, 0Jn. Cost: 48 mul, 28 add, 0 div, 8 trig, 0 sqrt (84 total), 28 temporaries.
+ * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36])
 {
     const stanford_real x0 = STANFORD_COS(q[0]);
@@ -509,7 +517,9 @@ void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTR
     J[35] = x4 * x8 - x14;
 }
 
-/* geometric Jacobian in the tool frame, nJn. Cost: 76 mul, 42 add, 0 div, 10 trig, 0 sqrt (128 total), 39 temporaries. */
+/* geometric Jacobian in the tool frame, nJn. Cost: 76 mul, 42 add, 0 div, 10 trig, 0 sqrt (128 total), 39 temporaries.
+ * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36])
 {
     const stanford_real x0 = STANFORD_SIN(q[0]);
@@ -589,7 +599,9 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
     J[35] = STANFORD_K(1.0);
 }
 
-/* tool position and roll-pitch-yaw angles. Cost: 52 mul, 27 add, 0 div, 15 trig, 0 sqrt (94 total), 31 temporaries. */
+/* tool position and roll-pitch-yaw angles. Cost: 52 mul, 27 add, 0 div, 15 trig, 0 sqrt (94 total), 31 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6])
 {
     const stanford_real x0 = STANFORD_SIN(q[0]);
@@ -631,7 +643,9 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
     x[5] = x28;
 }
 
-/* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 90 mul, 47 add, 2 div, 10 trig, 1 sqrt (150 total), 45 temporaries. */
+/* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 90 mul, 47 add, 2 div, 10 trig, 1 sqrt (150 total), 45 temporaries.
+ * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFORD_RESTRICT 36])
 {
     if (!(stanford_all_finite(q, 6))) {
@@ -736,7 +750,9 @@ int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFOR
     return STANFORD_OK;
 }
 
-/* inverse geometric model: every closed-form solution for a tool pose. Cost: 223 mul, 595 add, 0 div, 51 trig, 7 sqrt (876 total), 242 temporaries. */
+/* inverse geometric model: every closed-form solution for a tool pose. Cost: 223 mul, 595 add, 0 div, 51 trig, 7 sqrt (876 total), 242 temporaries.
+ * Stack frame: 1072 B (double), 576 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48], int status[STANFORD_RESTRICT 8])
 {
     if (!(stanford_all_finite(T, 16))) {
@@ -1050,7 +1066,9 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
     return returned;
 }
 
-/* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 277 mul, 698 add, 0 div, 51 trig, 7 sqrt (1033 total), 411 temporaries. */
+/* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 277 mul, 698 add, 0 div, 51 trig, 7 sqrt (1033 total), 411 temporaries.
+ * Stack frame: 1104 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6])
 {
     if (!(stanford_all_finite(T, 16) && stanford_all_finite(q_ref, 6))) {
@@ -1486,7 +1504,9 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     return returned;
 }
 
-/* inverse of the geometric Jacobian jacobian0 by elimination with partial pivoting. Cost: 330 mul, 273 add, 6 div, 8 trig, 0 sqrt (617 total), 581 temporaries. */
+/* inverse of the geometric Jacobian jacobian0 by elimination with partial pivoting. Cost: 330 mul, 273 add, 6 div, 8 trig, 0 sqrt (617 total), 581 temporaries.
+ * Stack frame: 464 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36])
 {
     if (!(stanford_all_finite(q, 6))) {
@@ -2122,7 +2142,9 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
     return returned;
 }
 
-/* Yoshikawa manipulability sqrt(det(J J^T)) = |det J|, the product of the pivots. Cost: 124 mul, 95 add, 5 div, 8 trig, 0 sqrt (232 total), 241 temporaries. */
+/* Yoshikawa manipulability sqrt(det(J J^T)) = |det J|, the product of the pivots. Cost: 124 mul, 95 add, 5 div, 8 trig, 0 sqrt (232 total), 241 temporaries.
+ * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_RESTRICT 1])
 {
     const stanford_real x0 = STANFORD_COS(q[0]);
@@ -2369,7 +2391,9 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
     w[0] = x240 * STANFORD_FABS(x238 * x75 * x135 * x186 * x216 * x231);
 }
 
-/* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 77 mul, 68 add, 0 div, 6 trig, 0 sqrt (151 total), 47 temporaries. */
+/* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 77 mul, 68 add, 0 div, 6 trig, 0 sqrt (151 total), 47 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36])
 {
     const stanford_real x0 = STANFORD_COS(q[4]);
@@ -2457,7 +2481,9 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
     A[35] = STANFORD_K(0.0203);
 }
 
-/* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 325 mul, 231 add, 0 div, 8 trig, 0 sqrt (564 total), 142 temporaries. */
+/* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 325 mul, 231 add, 0 div, 8 trig, 0 sqrt (564 total), 142 temporaries.
+ * Stack frame: 544 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_RESTRICT 90])
 {
     const stanford_real x0 = STANFORD_SIN(q[1]);
@@ -2694,7 +2720,9 @@ void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_REST
     B[89] = STANFORD_K(0.0);
 }
 
-/* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 193 mul, 118 add, 0 div, 8 trig, 0 sqrt (319 total), 79 temporaries. */
+/* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 193 mul, 118 add, 0 div, 8 trig, 0 sqrt (319 total), 79 temporaries.
+ * Stack frame: 416 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_RESTRICT 36])
 {
     const stanford_real x0 = STANFORD_SIN(q[1]);
@@ -2814,7 +2842,9 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
     C[35] = STANFORD_K(0.0);
 }
 
-/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 500 mul, 380 add, 0 div, 8 trig, 0 sqrt (888 total), 212 temporaries. */
+/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 500 mul, 380 add, 0 div, 8 trig, 0 sqrt (888 total), 212 temporaries.
+ * Stack frame: 1120 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36])
 {
     const stanford_real x0 = STANFORD_SIN(q[1]);
@@ -3067,7 +3097,9 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
     C[35] = STANFORD_K(0.0);
 }
 
-/* gravity torques G(q) = dU/dq. Cost: 15 mul, 7 add, 0 div, 6 trig, 0 sqrt (28 total), 8 temporaries. */
+/* gravity torques G(q) = dU/dq. Cost: 15 mul, 7 add, 0 div, 6 trig, 0 sqrt (28 total), 8 temporaries.
+ * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRICT 6])
 {
     const stanford_real x0 = STANFORD_SIN(q[1]);
@@ -3086,7 +3118,9 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
     G[5] = STANFORD_K(0.0);
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 153 mul, 121 add, 0 div, 8 trig, 0 sqrt (282 total), 69 temporaries. */
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 153 mul, 121 add, 0 div, 8 trig, 0 sqrt (282 total), 69 temporaries.
+ * Stack frame: 496 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6])
 {
     const stanford_real x0 = STANFORD_SIN(q[1]);
@@ -3166,7 +3200,9 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
     tau[5] = x53 + STANFORD_K(0.02) * qdd[5];
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau. Cost: 342 mul, 244 add, 6 div, 8 trig, 0 sqrt (600 total), 170 temporaries. */
+/* forward dynamics: joint accelerations for q, qd, tau. Cost: 342 mul, 244 add, 6 div, 8 trig, 0 sqrt (600 total), 170 temporaries.
+ * Stack frame: 592 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6])
 {
     if (!(stanford_all_finite(q, 6) && stanford_all_finite(qd, 6) && stanford_all_finite(tau, 6))) {
@@ -3396,7 +3432,9 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
     return STANFORD_OK;
 }
 
-/* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 110 mul, 71 add, 0 div, 8 trig, 0 sqrt (189 total), 37 temporaries. */
+/* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 110 mul, 71 add, 0 div, 8 trig, 0 sqrt (189 total), 37 temporaries.
+ * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6], stanford_real K[STANFORD_RESTRICT 1])
 {
     const stanford_real x0 = qd[0] * qd[0];
@@ -3439,7 +3477,9 @@ void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6]
     K[0] = STANFORD_K(0.01) * qd[5] * qd[5] + STANFORD_K(0.00015) * x36 * x36 + STANFORD_K(2.125) * x7 * x7 + STANFORD_K(0.54) * x14 * x14 + STANFORD_K(0.255) * (x34 * x34 + x35 * x35) + STANFORD_K(0.053) * qd[3] * qd[3] + STANFORD_K(0.57) * x24 * x24 + STANFORD_K(0.315) * x26 * x26 + STANFORD_K(0.0485) * qd[4] * qd[4] + STANFORD_K(0.855) * x12 * x12 + STANFORD_K(0.391) * qd[2] * qd[2] + STANFORD_K(2.665) * x5 * x5 + STANFORD_K(0.00100061452) * x11 * x11 + STANFORD_K(0.0015100914975) * x20 * x20 + STANFORD_K(0.006561580358) * (x30 * x30 + x31 * x31) + STANFORD_K(2.3693323094125) * qd[1] * qd[1] + x0 * (STANFORD_K(0.604005671661125) + STANFORD_K(0.104554832858) * x3 * x3) + x11 * (STANFORD_K(0.0009936) * x12 - STANFORD_K(0.0005832) * x5) + x14 * (STANFORD_K(0.0009936) * (x13 - x16) + STANFORD_K(0.0005832) * x15) + x2 * (STANFORD_K(1.3693871422705) + STANFORD_K(2.125) * q[2] * q[2] - STANFORD_K(0.2739975) * q[2]) + x20 * (STANFORD_K(0.0035658) * x24 - STANFORD_K(1.89e-05) * x12) + x26 * (STANFORD_K(1.89e-05) * (qd[4] + x9 * qd[1] - x13) - STANFORD_K(0.0035658) * x23) + STANFORD_K(0.5) * (x15 * (STANFORD_K(5.36544e-07) * (x13 - x16) + STANFORD_K(0.001000314928) * x15) + x28 * (STANFORD_K(0.000400000567) * (qd[4] + x9 * qd[1] - x13) - STANFORD_K(1.06974e-07) * x23) + (x9 * qd[1] - x13) * (STANFORD_K(0.001000914112) * (x9 * qd[1] - x13) - STANFORD_K(5.36544e-07) * x15) - x23 * (STANFORD_K(1.06974e-07) * (qd[4] + x9 * qd[1] - x13) - STANFORD_K(2.0182428e-05) * x23)) + STANFORD_K(0.0079254) * (x31 * x34 - x30 * x35) - STANFORD_K(0.2739975) * x7 * qd[1];
 }
 
-/* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 7 mul, 6 add, 0 div, 6 trig, 0 sqrt (19 total), 2 temporaries. */
+/* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 7 mul, 6 add, 0 div, 6 trig, 0 sqrt (19 total), 2 temporaries.
+ * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFORD_RESTRICT 1])
 {
     const stanford_real x0 = STANFORD_COS(q[1]);
@@ -3447,7 +3487,9 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
     U[0] = STANFORD_K(83.9305757925) + x0 * (STANFORD_K(63.4707) * q[2] + STANFORD_K(1.393748883) * STANFORD_COS(q[4]) - STANFORD_K(2.697662691)) + x1 * (-STANFORD_K(0.029259306) * STANFORD_COS(q[3]) - STANFORD_K(1.393748883) * STANFORD_SIN(q[3]) * STANFORD_SIN(q[4]));
 }
 
-/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 343 mul, 300 add, 0 div, 8 trig, 0 sqrt (651 total), 122 temporaries. */
+/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 343 mul, 300 add, 0 div, 8 trig, 0 sqrt (651 total), 122 temporaries.
+ * Stack frame: 432 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36])
 {
     const stanford_real x0 = STANFORD_SIN(q[1]);
@@ -3610,7 +3652,9 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
     A[35] = params[70] + params[75];
 }
 
-/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 1214 mul, 1090 add, 0 div, 8 trig, 0 sqrt (2312 total), 503 temporaries. */
+/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 1214 mul, 1090 add, 0 div, 8 trig, 0 sqrt (2312 total), 503 temporaries.
+ * Stack frame: 2336 B (double), 1248 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36])
 {
     const stanford_real x0 = STANFORD_SIN(q[1]);
@@ -4154,7 +4198,9 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
     C[35] = STANFORD_K(0.5) * (x483 + x484);
 }
 
-/* gravity torques G(q) = dU/dq (parameters as an input). Cost: 78 mul, 63 add, 0 div, 8 trig, 0 sqrt (149 total), 37 temporaries. */
+/* gravity torques G(q) = dU/dq (parameters as an input). Cost: 78 mul, 63 add, 0 div, 8 trig, 0 sqrt (149 total), 37 temporaries.
+ * Stack frame: 176 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_gravity_param(const stanford_real q[6], const stanford_real params[78], stanford_real G[STANFORD_RESTRICT 6])
 {
     const stanford_real x0 = STANFORD_SIN(q[1]);
@@ -4202,7 +4248,9 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
     G[5] = x28;
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 364 mul, 342 add, 0 div, 8 trig, 0 sqrt (714 total), 135 temporaries. */
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 364 mul, 342 add, 0 div, 8 trig, 0 sqrt (714 total), 135 temporaries.
+ * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6])
 {
     const stanford_real x0 = STANFORD_SIN(q[1]);
@@ -4348,7 +4396,9 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
     tau[5] = x110 + x116 + x117 + x118 + x120 + params[75] * qdd[5] + params[76] * qd[5] + params[77] * STANFORD_SIGN(qd[5]) - x114 - x119;
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 819 mul, 687 add, 6 div, 8 trig, 0 sqrt (1520 total), 313 temporaries. */
+/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 819 mul, 687 add, 6 div, 8 trig, 0 sqrt (1520 total), 313 temporaries.
+ * Stack frame: 1280 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6])
 {
     if (!(stanford_all_finite(q, 6) && stanford_all_finite(qd, 6) && stanford_all_finite(tau, 6) && stanford_all_finite(params, 78))) {
@@ -4721,7 +4771,9 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
     return STANFORD_OK;
 }
 
-/* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 549 mul, 463 add, 0 div, 8 trig, 0 sqrt (1020 total), 286 temporaries. */
+/* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 549 mul, 463 add, 0 div, 8 trig, 0 sqrt (1020 total), 286 temporaries.
+ * Stack frame: 1696 B (double), 848 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468])
 {
     const stanford_real x0 = STANFORD_SIN(q[1]);
@@ -5480,7 +5532,9 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     Y[467] = STANFORD_SIGN(qd[5]);
 }
 
-/* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries. */
+/* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
+ * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
 void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78])
 {
     params[0] = STANFORD_K(0.2760116278285);

@@ -99,6 +99,7 @@ extern "C" {
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 46 mul, 27 add, 0 div, 10 trig, 0 sqrt (83 total), 29 temporaries.
+ * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16]);
 
@@ -108,6 +109,7 @@ void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16]
  * Out: T[96] 6 4x4 row-major transforms
  * Out: Tinv[96] 6 4x4 row-major inverses
  * Cost: 0 mul, 8 add, 0 div, 10 trig, 0 sqrt (18 total), 16 temporaries.
+ * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 96], stanford_real Tinv[STANFORD_RESTRICT 96]);
 
@@ -116,6 +118,7 @@ void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
  * Cost: 47 mul, 39 add, 0 div, 10 trig, 0 sqrt (96 total), 40 temporaries.
+ * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RESTRICT 96]);
 
@@ -125,6 +128,7 @@ void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RES
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 48 mul, 28 add, 0 div, 8 trig, 0 sqrt (84 total), 28 temporaries.
+ * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36]);
 
@@ -133,6 +137,7 @@ void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 76 mul, 42 add, 0 div, 10 trig, 0 sqrt (128 total), 39 temporaries.
+ * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36]);
 
@@ -142,6 +147,7 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 52 mul, 27 add, 0 div, 15 trig, 0 sqrt (94 total), 31 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6]);
 
@@ -155,6 +161,7 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 90 mul, 47 add, 2 div, 10 trig, 1 sqrt (150 total), 45 temporaries.
+ * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFORD_RESTRICT 36]);
 
@@ -171,6 +178,7 @@ int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFOR
  * A NaN or infinite argument gives a count of 0 and STANFORD_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
  * Cost: 223 mul, 595 add, 0 div, 51 trig, 7 sqrt (876 total), 242 temporaries.
+ * Stack frame: 1072 B (double), 576 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48], int status[STANFORD_RESTRICT 8]);
 
@@ -186,6 +194,7 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 277 mul, 698 add, 0 div, 51 trig, 7 sqrt (1033 total), 411 temporaries.
+ * Stack frame: 1104 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6]);
 
@@ -200,6 +209,7 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 330 mul, 273 add, 6 div, 8 trig, 0 sqrt (617 total), 581 temporaries.
+ * Stack frame: 464 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36]);
 
@@ -208,6 +218,7 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
  * Cost: 124 mul, 95 add, 5 div, 8 trig, 0 sqrt (232 total), 241 temporaries.
+ * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_RESTRICT 1]);
 
@@ -216,6 +227,7 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
  * Cost: 77 mul, 68 add, 0 div, 6 trig, 0 sqrt (151 total), 47 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -225,6 +237,7 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
  * Cost: 325 mul, 231 add, 0 div, 8 trig, 0 sqrt (564 total), 142 temporaries.
+ * Stack frame: 544 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_RESTRICT 90]);
 
@@ -233,6 +246,7 @@ void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_REST
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
  * Cost: 193 mul, 118 add, 0 div, 8 trig, 0 sqrt (319 total), 79 temporaries.
+ * Stack frame: 416 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -242,6 +256,7 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
  * Cost: 500 mul, 380 add, 0 div, 8 trig, 0 sqrt (888 total), 212 temporaries.
+ * Stack frame: 1120 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -250,6 +265,7 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
  * In:  q[6] joint positions (rad or m)
  * Out: G[6] joint torques (N m or N)
  * Cost: 15 mul, 7 add, 0 div, 6 trig, 0 sqrt (28 total), 8 temporaries.
+ * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRICT 6]);
 
@@ -261,6 +277,7 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
  * Cost: 153 mul, 121 add, 0 div, 8 trig, 0 sqrt (282 total), 69 temporaries.
+ * Stack frame: 496 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -281,6 +298,7 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 342 mul, 244 add, 6 div, 8 trig, 0 sqrt (600 total), 170 temporaries.
+ * Stack frame: 592 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -290,6 +308,7 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
  * Cost: 110 mul, 71 add, 0 div, 8 trig, 0 sqrt (189 total), 37 temporaries.
+ * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6], stanford_real K[STANFORD_RESTRICT 1]);
 
@@ -298,6 +317,7 @@ void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6]
  * In:  q[6] joint positions (rad or m)
  * Out: U[1] potential energy (J)
  * Cost: 7 mul, 6 add, 0 div, 6 trig, 0 sqrt (19 total), 2 temporaries.
+ * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFORD_RESTRICT 1]);
 
@@ -307,6 +327,7 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
  * Cost: 343 mul, 300 add, 0 div, 8 trig, 0 sqrt (651 total), 122 temporaries.
+ * Stack frame: 432 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -317,6 +338,7 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
  * Cost: 1214 mul, 1090 add, 0 div, 8 trig, 0 sqrt (2312 total), 503 temporaries.
+ * Stack frame: 2336 B (double), 1248 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -326,6 +348,7 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
  * Cost: 78 mul, 63 add, 0 div, 8 trig, 0 sqrt (149 total), 37 temporaries.
+ * Stack frame: 176 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_gravity_param(const stanford_real q[6], const stanford_real params[78], stanford_real G[STANFORD_RESTRICT 6]);
 
@@ -338,6 +361,7 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
  * Cost: 364 mul, 342 add, 0 div, 8 trig, 0 sqrt (714 total), 135 temporaries.
+ * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -359,6 +383,7 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 819 mul, 687 add, 6 div, 8 trig, 0 sqrt (1520 total), 313 temporaries.
+ * Stack frame: 1280 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -369,6 +394,7 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
  * Cost: 549 mul, 463 add, 0 div, 8 trig, 0 sqrt (1020 total), 286 temporaries.
+ * Stack frame: 1696 B (double), 848 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468]);
 
@@ -376,6 +402,7 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
  * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
  * Out: params[78] standard parameters
  * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
+ * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
 
