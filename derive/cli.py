@@ -26,8 +26,24 @@ def display_path(path: Path) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """`dhgen ROBOT.yaml ... --out DIR` generates; `dhgen view ROBOT` serves the HMI page."""
+    args_in = sys.argv[1:] if argv is None else argv
+    if args_in[:1] == ["view"]:
+        # the HMI imports generated/python as the package `generated`, from the checkout
+        # (the `dhgen` script does not put the working directory on sys.path as -m does)
+        sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+        from hmi.cli import main as view
+
+        return view(args_in[1:])
+    return generate(args_in)
+
+
+def generate(argv: list[str]) -> int:
+    """Derive, optimise and emit every robot file given; exit status 2 on bad input."""
     parser = argparse.ArgumentParser(
-        prog="dhgen", description="Generate C, CasADi and numpy models of serial DH robots."
+        prog="dhgen",
+        description="Generate C, CasADi and numpy models of serial DH robots "
+        "(`dhgen view ROBOT` serves the HMI page instead).",
     )
     parser.add_argument("robots", nargs="+", type=Path, help="robot description files (YAML)")
     parser.add_argument("--out", type=Path, default=Path("generated"), help="output folder")

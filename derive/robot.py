@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
 import sympy as sp
 import yaml
 
@@ -90,6 +91,7 @@ _LINK_KEYS = {
     "viscous": False,
     "coulomb": False,
     "torque_limit": False,
+    "unphysical_inertia": False,
 }
 _TRANSFORM_KEYS = {"xyz": False, "rpy": False}
 
@@ -318,6 +320,15 @@ class _Fields:
             self.fail(f"{field}.limits", "[lower, upper] with lower < upper", data["limits"])
         inertia = self.vector(data["inertia"], f"{field}.inertia", 6, "number")
         self._check_inertia(inertia, f"{field}.inertia")
+        reason = data.get("unphysical_inertia")
+        if reason is not None and not (isinstance(reason, str) and reason.strip()):
+            self.fail(
+                f"{field}.unphysical_inertia",
+                "a non-empty string: why published inertia data that no rigid body has is kept",
+                reason,
+            )
+        if reason is None:
+            self._check_triangle_inequality(inertia, f"{field}.inertia")
         return Link(
             joint=joint,
             a=self.scalar(data["a"], f"{field}.a", "length"),
@@ -343,6 +354,27 @@ class _Fields:
         minors = [xx, yy, zz, xx * yy - xy**2, xx * zz - xz**2, yy * zz - yz**2, matrix.det()]
         if any(m < 0 for m in minors):
             self.fail(field, "a positive semi-definite inertia [xx, yy, zz, xy, xz, yz]", inertia)
+
+
+    def _check_triangle_inequality(self, inertia: tuple[sp.Expr, ...], field: str) -> None:
+        """Every principal moment of a rigid body is at most the sum of the other two
+        (I_zz = sum m (x^2 + y^2) <= I_xx + I_yy = sum m (x^2 + y^2 + 2 z^2), and cyclically)."""
+        scale = max(abs(v) for v in inertia)
+        if scale == 0:
+            return
+        # scaled exactly first, so that no magnitude overflows a float
+        xx, yy, zz, xy, xz, yz = (float(v / scale) for v in inertia)
+        moments = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+        slack = 1e-9 * float(np.abs(moments).max())  # equality (a lamina or a rod) is physical
+        if moments[2] > moments[0] + moments[1] + slack:
+            principal = ", ".join(f"{m * float(scale):.6g}" for m in moments)
+            self.fail(
+                field,
+                "principal moments each at most the sum of the other two (the triangle "
+                f"inequality of rigid bodies; principal moments here {principal}), or the link "
+                "key unphysical_inertia: <why the published data is kept>",
+                list(inertia),
+            )
 
 
 def _key_text(key: object) -> str:

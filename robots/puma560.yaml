@@ -26,6 +26,9 @@ links:
     mass: 0
     com: [0, 0, 0]
     inertia: [0, 0.35, 0, 0, 0, 0]
+    unphysical_inertia: >-
+      massless link 1 with only the yy moment about joint 1's axis, as published; the other
+      moments never enter the dynamics (the link turns about y1 alone)
     motor_inertia: 1.14
     torque_limit: 97.6
   - joint: revolute
@@ -48,6 +51,9 @@ links:
     mass: 4.8
     com: [-0.0203, -0.0141, 0.070]
     inertia: [0.066, 0.086, 0.0125, 0, 0, 0]
+    unphysical_inertia: >-
+      Armstrong, Khatib and Burdick (1986) as collected by Corke: yy = 0.086 exceeds
+      xx + zz = 0.0785; kept as published, the flagship data every PUMA model compares with
     motor_inertia: 0.827
     torque_limit: 89.4
   - joint: revolute

@@ -65,6 +65,9 @@ links:
     mass: 0.630
     com: [0, -0.00003, 0.00566]
     inertia: [0.003, 0, 0.0004, 0, 0, 0]
+    unphysical_inertia: >-
+      Paul (1981) Table 6.6 as transcribed by Corke: xx = 0.003 exceeds yy + zz = 0.0004;
+      kept as published
     motor_inertia: 0.097
   - joint: revolute
     alpha: pi/2

@@ -201,6 +201,22 @@ _BAD_FIELDS: list[tuple[str, tuple[Any, ...], Any, str, str]] = [
         "links[1].inertia",
         "positive semi-definite",
     ),
+    (
+        "triangle inequality",
+        ("links", 1, "inertia"),
+        [0.1, 0.1, 0.3, 0, 0, 0],
+        "links[1].inertia",
+        "at most the sum of the other two",
+    ),
+    (
+        "triangle inequality rotated",  # the same principal moments with products of inertia
+        ("links", 4, "inertia"),
+        [0.2, 0.2, 0.1, 0.1, 0, 0],
+        "links[4].inertia",
+        "the triangle inequality",
+    ),
+    ("empty reason", ("links", 2, "unphysical_inertia"), " ", "links[2].unphysical_inertia", ""),
+    ("reason number", ("links", 0, "unphysical_inertia"), 1, "links[0].unphysical_inertia", ""),
     ("inertia 3 entries", ("links", 1, "inertia"), [1, 1, 1], "links[1].inertia", "a list of 6"),
     ("com 2 entries", ("links", 1, "com"), [0, 0], "links[1].com", "a list of 3"),
     ("empty links", ("links",), [], "links", "a list of 1 to"),
@@ -235,6 +251,17 @@ def test_bad_field(
     else:
         parent[keys[-1]] = value
     _expect_error(_write(tmp_path, data), field, expected)
+
+
+def test_unphysical_inertia_is_accepted_with_a_reason(tmp_path: Path) -> None:
+    """The published PUMA link 3 breaks the triangle inequality: refused without the link's
+    stated reason, loaded with it, and the reason changes no number of the model."""
+    data = _puma_data()
+    reason = data["links"][2].pop("unphysical_inertia")
+    _expect_error(_write(tmp_path, data), "links[2].inertia", "triangle inequality")
+    data["links"][2]["unphysical_inertia"] = reason
+    robot = load_robot(_write(tmp_path, data))
+    assert robot.links[2].inertia == load_robot(PUMA).links[2].inertia
 
 
 def test_too_many_links(tmp_path: Path) -> None:

@@ -9,13 +9,14 @@ base: {xyz: [0.1, -0.2, 0.6], rpy: [0, 0, 30deg]}
 tool: {xyz: [0.02, 0, 0.1]}
 links:
   - {joint: revolute, alpha: 0, a: 0, d: 0, theta: 0, limits: [-160deg, 160deg],
-     mass: 0, com: [0, 0, 0], inertia: [0, 0, 0.35, 0, 0, 0], motor_inertia: 1.14}
+     mass: 0, com: [0, 0, 0], inertia: [0, 0, 0.35, 0, 0, 0], motor_inertia: 1.14,
+     unphysical_inertia: the PUMA's published link 1 (robots/puma560.yaml)}
   - {joint: revolute, alpha: -pi/2, a: 0, d: 0, theta: 10deg, limits: [-55deg, 215deg],
      mass: 17.4, com: [0.068, 0.006, -0.016], inertia: [0.13, 0.524, 0.539, 0, 0, 0],
      motor_inertia: 4.71}
   - {joint: revolute, alpha: 0, a: 0.4318, d: 0.15005, theta: 0, limits: [-225deg, 45deg],
      mass: 4.8, com: [0, -0.070, 0.014], inertia: [0.066, 0.0125, 0.086, 0, 0, 0],
-     motor_inertia: 0.827}
+     motor_inertia: 0.827, unphysical_inertia: the PUMA's published link 3 (robots/puma560.yaml)}
   - {joint: revolute, alpha: -pi/2, a: 0.0203, d: 0.4318, theta: 0, limits: [-110deg, 170deg],
      mass: 0.82, com: [0, 0, -0.019], inertia: [1.8e-3, 1.8e-3, 1.3e-3, 0, 0, 0],
      motor_inertia: 0.2}

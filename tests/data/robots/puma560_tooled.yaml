@@ -21,6 +21,7 @@ links:
     mass: 0
     com: [0, 0, 0]
     inertia: [0, 0.35, 0, 0, 0, 0]
+    unphysical_inertia: as published (robots/puma560.yaml)
     motor_inertia: 1.14
   - joint: revolute
     alpha: 0
@@ -41,6 +42,7 @@ links:
     mass: 4.8
     com: [-0.0203, -0.0141, 0.070]
     inertia: [0.066, 0.086, 0.0125, 0, 0, 0]
+    unphysical_inertia: as published (robots/puma560.yaml)
     motor_inertia: 0.827
   - joint: revolute
     alpha: pi/2
