@@ -355,7 +355,6 @@ class _Fields:
         if any(m < 0 for m in minors):
             self.fail(field, "a positive semi-definite inertia [xx, yy, zz, xy, xz, yz]", inertia)
 
-
     def _check_triangle_inequality(self, inertia: tuple[sp.Expr, ...], field: str) -> None:
         """Every principal moment of a rigid body is at most the sum of the other two
         (I_zz = sum m (x^2 + y^2) <= I_xx + I_yy = sum m (x^2 + y^2 + 2 z^2), and cyclically)."""
