@@ -22,6 +22,8 @@ def count_c_text(body: str) -> dict[str, int]:
     expressions = []
     for line in body.splitlines():
         line = line.strip()
+        if "_all_finite(" in line:
+            continue  # the argument and result checks compare, they do no arithmetic
         if line.startswith("if (!("):
             expressions.append(line[len("if (!(") : line.rindex(" >= ")])
         elif line.startswith("return (int)("):
