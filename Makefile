@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 ROBOTS := $(sort $(wildcard robots/*.yaml))
 
-.PHONY: all generate test verify lint format clean system-deps experiments bench
+.PHONY: all generate test verify lint format clean system-deps experiments bench view
 
 all: generate
 
@@ -18,12 +18,22 @@ $(STAMP): pyproject.toml
 system-deps:
 	bash scripts/install-system-deps.sh
 
+## node_modules: three.js for the HMI page and playwright-core for its browser test
+node_modules/.installed: package.json package-lock.json | system-deps
+	npm ci --no-audit --no-fund
+	touch node_modules/.installed
+
+## view: the HMI page (python -m hmi) for ROBOT, default puma560, on 127.0.0.1:8560
+ROBOT ?= puma560
+view: $(STAMP) node_modules/.installed
+	$(PY) -m hmi $(ROBOT)
+
 ## generate: derive and emit C, CasADi and numpy code for every robot in robots/
 generate: $(STAMP)
 	$(PY) -m derive $(ROBOTS) --out generated
 
 ## test: lint, unit tests, compile-and-run tests, the verification harness and the drift check
-test: $(STAMP) system-deps
+test: $(STAMP) system-deps node_modules/.installed
 	$(PY) -m ruff check .
 	$(PY) -m ruff format --check .
 	$(PY) -m mypy

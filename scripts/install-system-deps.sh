@@ -11,6 +11,8 @@ command -v cmake >/dev/null 2>&1 || need+=(cmake)
 command -v valgrind >/dev/null 2>&1 || need+=(valgrind)
 command -v cppcheck >/dev/null 2>&1 || need+=(cppcheck)
 command -v clang-tidy >/dev/null 2>&1 || need+=(clang-tidy)
+command -v chromium >/dev/null 2>&1 || need+=(chromium)
+{ command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1; } || need+=(nodejs npm)
 # the sanitizer and libFuzzer runtimes for clang come with libclang-rt / compiler-rt
 if command -v clang >/dev/null 2>&1; then
   if ! printf '#include <stddef.h>\n#include <stdint.h>\nint LLVMFuzzerTestOneInput(const uint8_t *d, size_t n){(void)d;(void)n;return 0;}\n' \
