@@ -33,7 +33,8 @@ def kinematic_functions(robot: Robot) -> list[OptimizedFunction]:
 
     Each is derived in several exact forms and the cheapest after CSE is kept (its `form` is
     recorded in the manifest): "merged" walks the chain with rotations about parallel axes
-    combined (cos/sin of q2+q3 shared), "walked" applies each elementary factor in turn,
+    combined (cos/sin of q2+q3 from those of q2 and q3), "summed" likewise but with cos and
+    sin of the summed angle itself, "walked" applies each elementary factor in turn,
     "plain" multiplies full 4x4 DH matrices (the baseline), "backward" computes the tool-frame
     Jacobian from the tool back to the base.
     """
@@ -42,6 +43,7 @@ def kinematic_functions(robot: Robot) -> list[OptimizedFunction]:
     plain = _plain_chain(robot, q.symbols)
     chains = {
         "merged": kin.walk_chain(robot, q.symbols, merge_parallel=True),
+        "summed": kin.walk_chain(robot, q.symbols, merge_parallel=True, direct_sums=True),
         "walked": kin.walk_chain(robot, q.symbols, merge_parallel=False),
         "plain": plain.chain,
     }

@@ -237,7 +237,7 @@ def motion_pass(
         Rt = frame.R.T
         w_prev = Rt * w
         u_prev = w_prev if qd_second is None else Rt * u
-        vd = Rt * (vd + kin.cross(wd, frame.p) + kin.cross(w, kin.cross(u, frame.p)))
+        vd = Rt * (vd + u_matrix(w, u, wd) * frame.p)
         wd = Rt * wd
         if frame.revolute:
             w = w_prev + qd[i] * Z
@@ -250,11 +250,22 @@ def motion_pass(
     return motions
 
 
+def u_matrix(w: Matrix, u: Matrix, wd: Matrix) -> Matrix:
+    """Khalil's U = skew(wd) + skew(w) skew(u): U x = wd x x + w x (u x x), its entries
+    (products w_i u_j) shared by the velocity propagation and the link force."""
+    return Matrix(
+        [
+            [-(w[1] * u[1] + w[2] * u[2]), w[1] * u[0] - wd[2], w[2] * u[0] + wd[1]],
+            [w[0] * u[1] + wd[2], -(w[0] * u[0] + w[2] * u[2]), w[2] * u[1] - wd[0]],
+            [w[0] * u[2] - wd[1], w[1] * u[2] + wd[0], -(w[0] * u[0] + w[1] * u[1])],
+        ]
+    )
+
+
 def link_wrench(body: LinkParameters, motion: LinkMotion) -> tuple[Matrix, Matrix]:
     """Force and moment about the frame origin that accelerate one body:
     F = m vd + wd x ms + w x (u x ms), N = J wd + w x (J u) + ms x vd."""
-    F = body.m * motion.vd + kin.cross(motion.wd, body.ms)
-    F = F + kin.cross(motion.w, kin.cross(motion.u, body.ms))
+    F = body.m * motion.vd + u_matrix(motion.w, motion.u, motion.wd) * body.ms
     N = body.J * motion.wd + kin.cross(motion.w, body.J * motion.u) + kin.cross(body.ms, motion.vd)
     return F, N
 

@@ -85,8 +85,13 @@ def rotation(kind: str, c: sp.Expr, s: sp.Expr) -> Matrix:
 _UNIT = {"tx": 0, "ty": 1, "tz": 2}
 
 
-def _cos_sin_of_sum(angles: Sequence[sp.Expr]) -> tuple[sp.Expr, sp.Expr]:
-    """cos and sin of a sum of angles by the addition formulas, sharing each angle's trig."""
+def _cos_sin_of_sum(angles: Sequence[sp.Expr], direct: bool) -> tuple[sp.Expr, sp.Expr]:
+    """cos and sin of a sum of angles: by the addition formulas, sharing each angle's trig,
+    or `direct`ly of the summed angle (cheaper where the single angles' trig is not needed
+    elsewhere: 1 add instead of 4 mul and 2 add, with as many trig calls)."""
+    if direct:
+        total = sp.Add(*angles)
+        return sp.cos(total), sp.sin(total)
     c, s = sp.cos(angles[0]), sp.sin(angles[0])
     for angle in angles[1:]:
         ca, sa = sp.cos(angle), sp.sin(angle)
@@ -102,8 +107,9 @@ class _ForwardWalker:
     R03 = R01 Rz(q2+q3) with cos/sin(q2+q3) computed once from those of q2 and q3.
     """
 
-    def __init__(self, merge_parallel: bool) -> None:
+    def __init__(self, merge_parallel: bool, direct_sums: bool = False) -> None:
         self.merge = merge_parallel
+        self.direct = direct_sums
         self.anchor: Matrix = sp.eye(3)
         self.pending: list[sp.Expr] = []
         self.p: Matrix = sp.zeros(3, 1)
@@ -114,7 +120,7 @@ class _ForwardWalker:
         if not self.pending:
             return self.anchor
         if self._cache is None:
-            c, s = _cos_sin_of_sum(self.pending)
+            c, s = _cos_sin_of_sum(self.pending, self.direct)
             self._cache = self.anchor * rotation("rz", c, s)
         return self._cache
 
@@ -134,9 +140,12 @@ class _ForwardWalker:
             self._cache = None
 
 
-def walk_chain(robot: Robot, q: Sequence[sp.Symbol], merge_parallel: bool = True) -> Chain:
-    """World frames of every link and of the tool, and every joint axis, for joint symbols q."""
-    walker = _ForwardWalker(merge_parallel)
+def walk_chain(
+    robot: Robot, q: Sequence[sp.Symbol], merge_parallel: bool = True, direct_sums: bool = False
+) -> Chain:
+    """World frames of every link and of the tool, and every joint axis, for joint symbols q;
+    with `direct_sums`, merged rotations take cos and sin of the summed angle itself."""
+    walker = _ForwardWalker(merge_parallel, direct_sums)
     for op in placement_ops(robot.base):
         walker.apply(op)
     frames = []

@@ -101,7 +101,7 @@ extern "C" {
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
- * Cost: 51 mul, 30 add, 0 div, 12 trig, 0 sqrt (93 total), 33 temporaries.
+ * Cost: 49 mul, 29 add, 0 div, 12 trig, 0 sqrt (90 total), 26 temporaries.
  * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16]);
@@ -130,8 +130,8 @@ void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRIC
  * both in the world frame: [v; w] = J qd.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 52 mul, 31 add, 0 div, 10 trig, 0 sqrt (93 total), 35 temporaries.
- * Stack frame: 224 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 40 mul, 27 add, 0 div, 10 trig, 0 sqrt (77 total), 23 temporaries.
+ * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36]);
 
@@ -149,7 +149,7 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 54 mul, 30 add, 0 div, 17 trig, 0 sqrt (101 total), 36 temporaries.
+ * Cost: 50 mul, 29 add, 0 div, 17 trig, 0 sqrt (96 total), 29 temporaries.
  * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]);
@@ -163,8 +163,8 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 99 mul, 52 add, 2 div, 12 trig, 1 sqrt (166 total), 59 temporaries.
- * Stack frame: 384 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 82 mul, 45 add, 2 div, 12 trig, 1 sqrt (142 total), 47 temporaries.
+ * Stack frame: 368 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
 
@@ -251,8 +251,8 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 463 mul, 325 add, 0 div, 10 trig, 0 sqrt (798 total), 257 temporaries.
- * Stack frame: 992 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 460 mul, 329 add, 0 div, 10 trig, 0 sqrt (799 total), 258 temporaries.
+ * Stack frame: 1040 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90]);
 
@@ -260,8 +260,8 @@ void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
- * Cost: 268 mul, 184 add, 0 div, 10 trig, 0 sqrt (462 total), 131 temporaries.
- * Stack frame: 544 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 264 mul, 184 add, 0 div, 10 trig, 0 sqrt (458 total), 129 temporaries.
+ * Stack frame: 528 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -270,8 +270,8 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 544 mul, 432 add, 0 div, 10 trig, 0 sqrt (986 total), 286 temporaries.
- * Stack frame: 1024 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 544 mul, 436 add, 0 div, 10 trig, 0 sqrt (990 total), 303 temporaries.
+ * Stack frame: 1008 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -291,7 +291,7 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 222 mul, 179 add, 0 div, 10 trig, 0 sqrt (411 total), 106 temporaries.
+ * Cost: 221 mul, 171 add, 0 div, 10 trig, 0 sqrt (402 total), 104 temporaries.
  * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6]);
@@ -312,8 +312,8 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 407 mul, 323 add, 6 div, 12 trig, 0 sqrt (748 total), 211 temporaries.
- * Stack frame: 752 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 394 mul, 301 add, 6 div, 12 trig, 0 sqrt (713 total), 210 temporaries.
+ * Stack frame: 720 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -341,7 +341,7 @@ void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RE
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 395 mul, 357 add, 0 div, 10 trig, 0 sqrt (762 total), 167 temporaries.
+ * Cost: 395 mul, 356 add, 0 div, 10 trig, 0 sqrt (761 total), 167 temporaries.
  * Stack frame: 560 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36]);
@@ -352,8 +352,8 @@ void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real param
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1245 mul, 1164 add, 0 div, 10 trig, 0 sqrt (2419 total), 583 temporaries.
- * Stack frame: 2144 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1182 mul, 1174 add, 0 div, 10 trig, 0 sqrt (2366 total), 609 temporaries.
+ * Stack frame: 2000 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -375,8 +375,8 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 407 mul, 348 add, 0 div, 10 trig, 0 sqrt (765 total), 149 temporaries.
- * Stack frame: 864 B (double), 480 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 399 mul, 364 add, 0 div, 10 trig, 0 sqrt (773 total), 152 temporaries.
+ * Stack frame: 848 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -397,8 +397,8 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 886 mul, 760 add, 6 div, 10 trig, 0 sqrt (1662 total), 364 temporaries.
- * Stack frame: 1216 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 875 mul, 752 add, 6 div, 10 trig, 0 sqrt (1643 total), 358 temporaries.
+ * Stack frame: 1248 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -408,8 +408,8 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 916 mul, 772 add, 0 div, 10 trig, 0 sqrt (1698 total), 500 temporaries.
- * Stack frame: 2560 B (double), 1248 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 891 mul, 743 add, 0 div, 10 trig, 0 sqrt (1644 total), 488 temporaries.
+ * Stack frame: 2544 B (double), 1264 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468]);
 

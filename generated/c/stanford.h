@@ -236,8 +236,8 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 325 mul, 231 add, 0 div, 8 trig, 0 sqrt (564 total), 142 temporaries.
- * Stack frame: 544 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 319 mul, 231 add, 0 div, 8 trig, 0 sqrt (558 total), 142 temporaries.
+ * Stack frame: 576 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_RESTRICT 90]);
 
@@ -245,8 +245,8 @@ void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_REST
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
- * Cost: 193 mul, 118 add, 0 div, 8 trig, 0 sqrt (319 total), 79 temporaries.
- * Stack frame: 416 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 189 mul, 119 add, 0 div, 8 trig, 0 sqrt (316 total), 80 temporaries.
+ * Stack frame: 384 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -255,8 +255,8 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 500 mul, 380 add, 0 div, 8 trig, 0 sqrt (888 total), 212 temporaries.
- * Stack frame: 1120 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 485 mul, 374 add, 0 div, 8 trig, 0 sqrt (867 total), 217 temporaries.
+ * Stack frame: 1056 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -276,7 +276,7 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 153 mul, 121 add, 0 div, 8 trig, 0 sqrt (282 total), 69 temporaries.
+ * Cost: 151 mul, 125 add, 0 div, 8 trig, 0 sqrt (284 total), 72 temporaries.
  * Stack frame: 496 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6]);
@@ -297,7 +297,7 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 342 mul, 244 add, 6 div, 8 trig, 0 sqrt (600 total), 170 temporaries.
+ * Cost: 339 mul, 245 add, 6 div, 8 trig, 0 sqrt (598 total), 169 temporaries.
  * Stack frame: 592 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
@@ -326,8 +326,8 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 343 mul, 300 add, 0 div, 8 trig, 0 sqrt (651 total), 122 temporaries.
- * Stack frame: 432 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 346 mul, 298 add, 0 div, 8 trig, 0 sqrt (652 total), 120 temporaries.
+ * Stack frame: 432 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -337,8 +337,8 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1214 mul, 1090 add, 0 div, 8 trig, 0 sqrt (2312 total), 503 temporaries.
- * Stack frame: 2336 B (double), 1248 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1153 mul, 1110 add, 0 div, 8 trig, 0 sqrt (2271 total), 516 temporaries.
+ * Stack frame: 2128 B (double), 1104 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -360,8 +360,8 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 364 mul, 342 add, 0 div, 8 trig, 0 sqrt (714 total), 135 temporaries.
- * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 340 mul, 348 add, 0 div, 8 trig, 0 sqrt (696 total), 132 temporaries.
+ * Stack frame: 784 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -382,8 +382,8 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 819 mul, 687 add, 6 div, 8 trig, 0 sqrt (1520 total), 313 temporaries.
- * Stack frame: 1280 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 804 mul, 696 add, 6 div, 8 trig, 0 sqrt (1514 total), 308 temporaries.
+ * Stack frame: 1248 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -393,8 +393,8 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 549 mul, 463 add, 0 div, 8 trig, 0 sqrt (1020 total), 286 temporaries.
- * Stack frame: 1696 B (double), 848 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 518 mul, 441 add, 0 div, 8 trig, 0 sqrt (967 total), 278 temporaries.
+ * Stack frame: 1664 B (double), 864 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468]);
 
