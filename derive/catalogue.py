@@ -218,9 +218,13 @@ def _baseline_ops(q: Arg) -> Callable[[str, tuple[tuple[sp.Expr, ...], ...]], di
 
 def all_functions(robot: Robot) -> list[OptimizedFunction]:
     """Every generated function of a robot: kinematics, inverse models, then dynamics."""
+    return [f for stage in STAGES for f in stage.build(robot)]
+
+
+def _dynamic_functions(robot: Robot) -> list[OptimizedFunction]:
     from derive.dynamics_catalogue import dynamic_functions  # it imports this module
 
-    return kinematic_functions(robot) + inverse_functions(robot) + dynamic_functions(robot)
+    return dynamic_functions(robot)
 
 
 def skipped(robot: Robot) -> list[str]:
@@ -445,3 +449,42 @@ def ik_functions(robot: Robot) -> list[OptimizedFunction]:
         definitions=tuple(steps.steps),
     )
     return [optimize(ik), optimize(nearest)]
+
+
+@dataclasses.dataclass(frozen=True)
+class Stage:
+    """A group of functions derived together: its name, the functions it can produce (a robot
+    may get fewer, see `skipped`) and the function that derives them."""
+
+    name: str
+    functions: tuple[str, ...]
+    build: Callable[[Robot], list[OptimizedFunction]]
+
+
+STAGES = (
+    Stage(
+        "kinematics",
+        (
+            *("fk", "link_transforms", "link_frames", "jacobian0", "jacobianN", "fk_pose"),
+            "fk_pose_jacobian",
+        ),
+        kinematic_functions,
+    ),
+    Stage(
+        "inverse models",
+        ("ik", "ik_nearest", "jacobian_inverse", "manipulability", "singularity_factors"),
+        inverse_functions,
+    ),
+    Stage(
+        "dynamics",
+        (
+            *("mass_matrix", "coriolis_b", "centrifugal_c", "coriolis_matrix", "gravity"),
+            *("inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy"),
+            *("mass_matrix_param", "coriolis_matrix_param", "gravity_param"),
+            *("inverse_dynamics_param", "forward_dynamics_param", "regressor"),
+            "nominal_parameters",
+        ),
+        _dynamic_functions,
+    ),
+)
+FUNCTION_NAMES = tuple(name for stage in STAGES for name in stage.functions)

@@ -1,110 +1,199 @@
-"""Command line: `python -m derive robots/puma560.yaml [...] --out generated` (also `dhgen`)."""
+"""Command line: `dhgen COMMAND ...` (also `python -m derive COMMAND ...`).
+
+Commands: generate, verify, info, new, view. The old form `dhgen ROBOT.yaml ... --out DIR`,
+without a command word, is `dhgen generate`.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
-import time
+from collections.abc import Callable
 from pathlib import Path
 
-from derive import stack_usage
-from derive.catalogue import all_functions, skipped
-from derive.emit import Derived, OutputError, manifest_entry, render, write_outputs
-from derive.errors import RobotFileError
-from derive.ir import OP_KINDS
-from derive.optimize import Stopwatch
-from derive.robot import load_robot
+from derive import __version__, cli_generate, cli_info, cli_new
+from derive.cli_generate import display_path, format_table
+
+__all__ = ["display_path", "format_table", "main"]
+
+DESCRIPTION = """\
+dhgen turns a serial robot arm described by its Denavit-Hartenberg table and link inertias
+(a small YAML file, see `dhgen new`) into exact symbolic models: dependency-free C99 for
+firmware, CasADi functions and vectorised numpy functions (forward kinematics, Jacobians,
+inverse kinematics, dynamics), and checks them against an independent reference.
+"""
+
+EPILOG = """\
+a first session:
+  dhgen new my_arm                          write robots/my_arm.yaml, a commented template
+  dhgen generate robots/my_arm.yaml         derive it: generated/c, generated/python
+  dhgen info my_arm                         its DH table and generated functions
+  dhgen verify my_arm --samples 100         check the generated code numerically
+  dhgen view my_arm                         draw and jog it in the browser
+
+`dhgen COMMAND --help` explains each command.
+"""
+
+VERIFY_DESCRIPTION = """\
+Run the verification harness on generated code: every function in the C (double and float),
+CasADi and numpy backends against an independent numpy reference, finite differences,
+singular configurations and argument checks. Prints one table per robot; the exit status is
+1 when any check fails, 2 when a robot is not in DIR/manifest.json.
+"""
+
+VERIFY_EPILOG = """\
+examples:
+  dhgen verify                      every robot in generated/manifest.json (a few minutes)
+  dhgen verify puma560 --samples 200
+  dhgen verify my_arm --generated build/gen
+"""
+
+VIEW_DESCRIPTION = """\
+Serve the HMI, a local web page on http://127.0.0.1:8560/ that draws the arm with its DH
+frames, jogs it in joint and Cartesian space and runs simulated controllers. `dhgen view
+--help` lists its options (--host, --port, --verbose).
+"""
 
 
-def display_path(path: Path) -> str:
-    """The source path as written in generated headers: relative to the working directory
-    when inside it (so output does not depend on where the repository lives)."""
-    try:
-        return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
-    except ValueError:
-        return path.name
+def _generate_parser(prog: str) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=prog,
+        description=cli_generate.DESCRIPTION,
+        epilog=cli_generate.EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    cli_generate.add_arguments(parser)
+    return parser
+
+
+def parser() -> argparse.ArgumentParser:
+    """`dhgen` with one subparser per command."""
+    raw = argparse.RawDescriptionHelpFormatter
+    top = argparse.ArgumentParser(
+        prog="dhgen", description=DESCRIPTION, epilog=EPILOG, formatter_class=raw
+    )
+    top.add_argument("--version", action="version", version=f"dhgen {__version__}")
+    commands = top.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    def command(
+        name: str,
+        summary: str,
+        description: str,
+        epilog: str,
+        add: Callable[[argparse.ArgumentParser], None],
+    ) -> None:
+        sub = commands.add_parser(
+            name, help=summary, description=description, epilog=epilog, formatter_class=raw
+        )
+        add(sub)
+
+    command(
+        "generate",
+        "derive a robot file and write C, CasADi and numpy code",
+        cli_generate.DESCRIPTION,
+        cli_generate.EPILOG,
+        cli_generate.add_arguments,
+    )
+    command(
+        "verify",
+        "check the generated code against a reference",
+        VERIFY_DESCRIPTION,
+        VERIFY_EPILOG,
+        _verify_arguments,
+    )
+    command(
+        "info",
+        "show a robot's DH table and its generated functions",
+        cli_info.DESCRIPTION,
+        cli_info.EPILOG,
+        cli_info.add_arguments,
+    )
+    command(
+        "new",
+        "write a commented template robot file",
+        cli_new.DESCRIPTION,
+        cli_new.EPILOG,
+        cli_new.add_arguments,
+    )
+    commands.add_parser(
+        "view",
+        help="serve the HMI page: draw, jog and simulate a robot",
+        description=VIEW_DESCRIPTION,
+        add_help=False,
+    )
+    return top
+
+
+def _verify_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "robots", nargs="*", metavar="ROBOT", help="robot names (default: every generated one)"
+    )
+    parser.add_argument(
+        "--samples",
+        type=int,
+        default=2000,
+        metavar="N",
+        help="random configurations per robot (default: 2000)",
+    )
+    parser.add_argument(
+        "--fd-samples",
+        type=int,
+        default=300,
+        metavar="N",
+        help="configurations for the finite-difference checks (default: 300)",
+    )
+    parser.add_argument(
+        "--generated",
+        type=Path,
+        default=Path("generated"),
+        metavar="DIR",
+        help="the folder `dhgen generate` wrote (default: generated)",
+    )
+
+
+def verify(args: argparse.Namespace) -> int:
+    """The harness (python -m verify) on DIR; 2 when there is nothing generated there."""
+    manifest = args.generated / "manifest.json"
+    if not manifest.is_file():
+        print(f"dhgen verify: error: {manifest} not found: run dhgen generate", file=sys.stderr)
+        return 2
+    if args.samples < 1 or args.fd_samples < 1:
+        print("dhgen verify: error: --samples and --fd-samples must be >= 1", file=sys.stderr)
+        return 2
+    from verify.__main__ import main as harness
+
+    argv = [*args.robots, "--generated", str(args.generated), "--samples", str(args.samples)]
+    return harness([*argv, "--fd-samples", str(min(args.fd_samples, args.samples))])
+
+
+def view(argv: list[str]) -> int:
+    # the HMI imports generated/python as the package `generated`, from the checkout
+    # (the `dhgen` script does not put the working directory on sys.path as -m does)
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+    from hmi.cli import main as serve
+
+    return serve(argv)
+
+
+COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
+    "generate": cli_generate.run,
+    "verify": verify,
+    "info": cli_info.run,
+    "new": cli_new.run,
+}
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`dhgen ROBOT.yaml ... --out DIR` generates; `dhgen view ROBOT` serves the HMI page."""
+    """`dhgen COMMAND ...`; a first argument that is no command (a robot file, an option
+    such as --out) is the old form of `dhgen generate`."""
     args_in = sys.argv[1:] if argv is None else argv
-    if args_in[:1] == ["view"]:
-        # the HMI imports generated/python as the package `generated`, from the checkout
-        # (the `dhgen` script does not put the working directory on sys.path as -m does)
-        sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-        from hmi.cli import main as view
-
+    if not args_in:
+        parser().print_help()
+        return 2
+    first = args_in[0]
+    if first == "view":
         return view(args_in[1:])
-    return generate(args_in)
-
-
-def generate(argv: list[str]) -> int:
-    """Derive, optimise and emit every robot file given; exit status 2 on bad input."""
-    parser = argparse.ArgumentParser(
-        prog="dhgen",
-        description="Generate C, CasADi and numpy models of serial DH robots "
-        "(`dhgen view ROBOT` serves the HMI page instead).",
-    )
-    parser.add_argument("robots", nargs="+", type=Path, help="robot description files (YAML)")
-    parser.add_argument("--out", type=Path, default=Path("generated"), help="output folder")
-    parser.add_argument("--quiet", action="store_true", help="do not print the op-count table")
-    args = parser.parse_args(argv)
-    files: dict[str, str] = {}
-    manifest = {}
-    report = []
-    try:
-        robots = [(path, load_robot(path)) for path in args.robots]
-    except RobotFileError as exc:
-        print(f"dhgen: error: {exc}", file=sys.stderr)
-        return 2
-    names = [robot.name for _, robot in robots]
-    for name in {n for n in names if names.count(n) > 1}:
-        print(f"dhgen: error: two robot files define name {name!r}", file=sys.stderr)
-        return 2
-    for path, robot in robots:
-        start = time.perf_counter()
-        Stopwatch.reset()
-        derived = Derived(robot, display_path(path), tuple(all_functions(robot)))
-        derived_at = time.perf_counter()
-        optimising = Stopwatch.reset()
-        stack = stack_usage.measure(render(derived), robot.prefix)
-        if stack is None:
-            print(
-                f"dhgen: warning: {stack_usage.COMPILER} could not compile {robot.name}'s C: "
-                "stack use not measured, not stated in comments and manifest",
-                file=sys.stderr,
-            )
-        files.update(render(derived, stack))
-        manifest[robot.name] = manifest_entry(derived, robot.source_sha256, stack)
-        end = time.perf_counter()
-        split = (derived_at - start - optimising, optimising, end - derived_at)
-        report.append((derived, end - start, split))
-    try:
-        write_outputs(args.out, files, manifest)
-    except OutputError as exc:
-        print(f"dhgen: error: {args.out}/{exc}", file=sys.stderr)
-        return 2
-    if not args.quiet:
-        for derived, seconds, split in report:
-            print(format_table(derived, seconds, split))
-            for note in skipped(derived.robot):
-                print(f"{derived.robot.name}: {note}\n")
-    return 0
-
-
-def format_table(derived: Derived, seconds: float, split: tuple[float, float, float]) -> str:
-    """One row per function: op counts by kind, temporaries, and the baseline where known."""
-    header = f"{'function':<22}" + "".join(f"{k:>6}" for k in (*OP_KINDS, "total")) + "  temps"
-    lines = [
-        f"{derived.robot.name} ({derived.source}): generated in {seconds:.2f} s (symbolic "
-        f"derivation {split[0]:.2f} s, CSE and op counting {split[1]:.2f} s, rendering "
-        f"{split[2]:.2f} s)",
-        header,
-    ]
-    for f in derived.functions:
-        row = f"{f.spec.name:<22}" + "".join(f"{f.ops[k]:>6}" for k in (*OP_KINDS, "total"))
-        row += f"  {f.n_temps:>5}"
-        if f.spec.baseline_ops is not None:
-            row += f"  (plain chain product + CSE: {f.spec.baseline_ops['total']})"
-        lines.append(row)
-    return "\n".join(lines) + "\n"
+    if first in COMMANDS or first in ("-h", "--help", "--version"):
+        args = parser().parse_args(args_in)
+        return COMMANDS[args.command](args)
+    return cli_generate.run(_generate_parser("dhgen").parse_args(args_in))

@@ -270,9 +270,15 @@ def manifest_entry(
     }
 
 
-def write_outputs(out_dir: Path, files: dict[str, str], manifest_update: dict[str, Any]) -> None:
+def write_outputs(
+    out_dir: Path,
+    files: dict[str, str],
+    manifest_update: dict[str, Any],
+    remove: tuple[str, ...] = (),
+) -> None:
     """Write `files` and merge `manifest_update` into out_dir/manifest.json, all or nothing:
-    the new tree is assembled in a staging folder next to out_dir, then swapped in."""
+    the new tree is assembled in a staging folder next to out_dir, then swapped in. The
+    relative paths in `remove` (stale files of a robot generated again) are deleted."""
     out_dir = out_dir.resolve()
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.staging-", dir=out_dir.parent))
@@ -283,6 +289,8 @@ def write_outputs(out_dir: Path, files: dict[str, str], manifest_update: dict[st
         else:
             tree.mkdir()
         manifest = _read_manifest(tree / "manifest.json")
+        for relative in remove:
+            (tree / relative).unlink(missing_ok=True)
         manifest.update(manifest_update)
         files = {**files, "manifest.json": json.dumps(manifest, indent=2, sort_keys=True) + "\n"}
         for relative, text in files.items():

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import sympy as sp
 
@@ -42,9 +44,11 @@ class OptimizedFunction:
 
 
 class Stopwatch:
-    """Seconds spent in optimize() since the last reset, for the generation-time report."""
+    """Seconds spent in optimize() since the last reset, for the generation-time report;
+    `listener`, when set, is told of every optimised candidate (`dhgen generate --verbose`)."""
 
     seconds = 0.0
+    listener: ClassVar[Callable[[OptimizedFunction, float], None] | None] = None
 
     @classmethod
     def reset(cls) -> float:
@@ -59,9 +63,12 @@ def optimize(spec: FunctionSpec) -> OptimizedFunction:
     has placeholders), and negated temporaries kept or folded into their uses."""
     start = time.perf_counter()
     try:
-        return _optimize(spec)
+        result = _optimize(spec)
     finally:
         Stopwatch.seconds += time.perf_counter() - start
+    if Stopwatch.listener is not None:
+        Stopwatch.listener(result, time.perf_counter() - start)
+    return result
 
 
 def _optimize(spec: FunctionSpec) -> OptimizedFunction:

@@ -55,7 +55,7 @@ def run(
             rows += checks.finite_differences(
                 robot, backend, manifest, q[:fd_count], labels[:fd_count]
             )
-        if "mass_matrix" in manifest:
+        if set(manifest) >= dynamics_checks.FUNCTIONS:
             rows += dynamics_checks.against_reference(robot, backend, manifest, states)
             rows += dynamics_checks.energy_conservation(robot, backend, manifest, q_fall)
             if backend.precision == "double":
@@ -63,8 +63,10 @@ def run(
                     robot, backend, manifest, fd_states
                 )
     checked = {r.function for r in rows}
+    # a subset (dhgen generate --only) may lack the functions a check compares against
+    why = "no check" if "only" not in entry else "no check: it needs the full set generated"
     for function in sorted(set(manifest) - checked):
-        rows.append(checks.Row(function, "all", "is checked by the harness", 1.0, 0.0, "no check"))
+        rows.append(checks.Row(function, "all", "is checked by the harness", 1.0, 0.0, why))
     return rows
 
 

@@ -213,6 +213,9 @@ def finite_differences(
     def call(function: str, name: str) -> Callable[[np.ndarray], np.ndarray]:
         return lambda x: backend.call(function, manifest[function], {"q": x}).outputs[name]
 
+    if "fk" not in manifest:  # a subset (dhgen generate --only): nothing to differentiate
+        return []
+    pose = "fk_pose" in manifest and "fk_pose_jacobian" in manifest
     T = call("fk", "T")(q)
     Rt = np.swapaxes(T[:, :3, :3], 1, 2)
     J0 = np.zeros((len(q), 6, robot.n))
@@ -226,17 +229,18 @@ def finite_differences(
         J0[:, :3, j], J0[:, 3:, j] = dp, w
         JN[:, :3, j] = np.einsum("nij,nj->ni", Rt, dp)
         JN[:, 3:, j] = np.einsum("nij,nj->ni", Rt, w)
-        x_plus = call("fk_pose", "x")(q + FD_STEP * np.eye(robot.n)[j])
-        x_minus = call("fk_pose", "x")(q - FD_STEP * np.eye(robot.n)[j])
-        diff = _angle_diff(x_plus, x_minus, slice(3, 6))
-        Jpose[:, :, j] = diff / (2 * FD_STEP)
+        if pose:
+            x_plus = call("fk_pose", "x")(q + FD_STEP * np.eye(robot.n)[j])
+            x_minus = call("fk_pose", "x")(q - FD_STEP * np.eye(robot.n)[j])
+            diff = _angle_diff(x_plus, x_minus, slice(3, 6))
+            Jpose[:, :, j] = diff / (2 * FD_STEP)
     rows = []
     for function, name, fd in (
         ("jacobian0", "J", J0),
         ("jacobianN", "J", JN),
         ("fk_pose_jacobian", "Ja", Jpose),
     ):
-        if function not in manifest:
+        if function not in manifest or (function == "fk_pose_jacobian" and not pose):
             continue
         actual = call(function, name)(q)
         errors = relative_error(actual, fd)

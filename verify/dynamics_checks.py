@@ -29,6 +29,16 @@ TOL_ENERGY = {"double": 1e-10, "float": 1e-4}
 # Checks that add up many float outputs (Y p sums 13 n products whose terms are larger than
 # the result) lose about one more digit than a single output.
 TOL_FLOAT_SUMMED = 1e-4
+# the dynamics checks compare these functions with each other: they run when all are there
+FUNCTIONS = frozenset(
+    {
+        *("mass_matrix", "coriolis_b", "centrifugal_c", "coriolis_matrix", "gravity"),
+        *("inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy"),
+        *("mass_matrix_param", "coriolis_matrix_param", "gravity_param"),
+        *("inverse_dynamics_param", "forward_dynamics_param", "regressor"),
+        "nominal_parameters",
+    }
+)
 
 
 def standard_parameters(robot: NumericRobot) -> np.ndarray:

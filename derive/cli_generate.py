@@ -1,0 +1,255 @@
+"""`dhgen generate ROBOT.yaml ...`: derive, optimise and emit C, CasADi and numpy code."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from derive import stack_usage
+from derive.catalogue import FUNCTION_NAMES, STAGES, skipped
+from derive.emit import Derived, OutputError, manifest_entry, render, write_outputs
+from derive.errors import RobotFileError
+from derive.ir import OP_KINDS
+from derive.optimize import OptimizedFunction, Stopwatch
+from derive.robot import Robot, load_robot
+
+# the controller steps (<robot>_control.c) call these model functions
+CONTROL_NEEDS = ("gravity", "inverse_dynamics")
+
+DESCRIPTION = """\
+Derive the kinematic and dynamic models of each robot file symbolically, optimise them and
+write dependency-free C99 (DIR/c/), CasADi and numpy modules (DIR/python/) and merge their
+entries into DIR/manifest.json (other robots' entries and files are kept). Nothing is
+written when any robot file is invalid. The PUMA 560 takes about 25 s.
+"""
+
+EPILOG = """\
+examples:
+  dhgen generate robots/puma560.yaml                 write generated/ (the default --out)
+  dhgen generate robots/*.yaml --out build/gen -v    every robot, with progress and timings
+  dhgen generate my_arm.yaml --only fk,jacobian0     just two functions (fast)
+  dhgen generate my_arm.yaml --precision float       C header defaults to single precision
+
+The old form without the word `generate` (dhgen robots/puma560.yaml --out generated) is
+the same command.
+"""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of `dhgen generate` (and of the old form without the command word)."""
+    parser.add_argument(
+        "robots", nargs="+", type=Path, metavar="ROBOT.yaml", help="robot description files"
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("generated"),
+        metavar="DIR",
+        help="output folder (default: generated)",
+    )
+    parser.add_argument(
+        "--only",
+        metavar="NAMES",
+        help="comma-separated functions to generate, e.g. fk,jacobian0 (default: all); only "
+        "the groups (kinematics, inverse models, dynamics) that hold them are derived. The "
+        "manifest entry lists exactly these; the controller steps (<robot>_control.c/h) are "
+        "written only when gravity and inverse_dynamics are among them. Names: "
+        + ", ".join(FUNCTION_NAMES),
+    )
+    parser.add_argument(
+        "--precision",
+        choices=("double", "float"),
+        default="double",
+        help="the real type of the C header when <ROBOT>_REAL is not defined (default: "
+        "double); either can still be chosen at compile time with -D<ROBOT>_REAL=float|double",
+    )
+    loudness = parser.add_mutually_exclusive_group()
+    loudness.add_argument(
+        "-q", "--quiet", action="store_true", help="print only errors and warnings"
+    )
+    loudness.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="print progress to stderr: each stage and each optimised function with its op "
+        "count and time",
+    )
+
+
+class Progress:
+    """Progress lines on stderr: every stage and function with --verbose; stage starts only,
+    by default, when stderr is a terminal; nothing with --quiet."""
+
+    def __init__(self, quiet: bool, verbose: bool) -> None:
+        self.verbose = verbose
+        self.live = verbose or (not quiet and sys.stderr.isatty())
+        self.robot = ""
+
+    def stage(self, text: str) -> None:
+        if self.live:
+            print(f"{self.robot}: {text}", file=sys.stderr, flush=True)
+
+    def detail(self, text: str) -> None:
+        if self.verbose:
+            print(f"{self.robot}: {text}", file=sys.stderr, flush=True)
+
+    def optimised(self, function: OptimizedFunction, seconds: float) -> None:
+        form = function.spec.form or ("baseline" if not function.spec.summary else "")
+        shown = function.spec.name + (f" [{form}]" if form else "")
+        self.detail(f"  {shown:<34} {function.ops['total']:>6} ops  {seconds:6.2f} s")
+
+
+def _fail(message: str) -> int:
+    print(f"dhgen: error: {message}", file=sys.stderr)
+    return 2
+
+
+def parse_only(text: str | None) -> frozenset[str] | None:
+    """The names given to --only, or None for all; ValueError with the message on a bad one."""
+    if text is None:
+        return None
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in FUNCTION_NAMES]
+    if unknown or not names:
+        what = f"unknown function {unknown[0]!r}" if unknown else "no function names"
+        raise ValueError(f"--only: {what}; valid names: {', '.join(FUNCTION_NAMES)}")
+    return frozenset(names)
+
+
+def _derive(
+    robot: Robot, only: frozenset[str] | None, progress: Progress
+) -> list[OptimizedFunction]:
+    """The robot's functions, stage by stage; with `only`, just the stages that hold them."""
+    functions: list[OptimizedFunction] = []
+    for stage in STAGES:
+        if only is not None and not only & set(stage.functions):
+            continue
+        progress.stage(f"deriving {stage.name} ...")
+        start = time.perf_counter()
+        before = Stopwatch.seconds
+        made = stage.build(robot)
+        progress.detail(
+            f"{stage.name}: {len(made)} functions in {time.perf_counter() - start:.2f} s "
+            f"(CSE and op counting {Stopwatch.seconds - before:.2f} s)"
+        )
+        functions += made
+    if only is None:
+        return functions
+    made_names = {f.spec.name for f in functions}
+    for name in sorted(only - made_names):
+        notes = [note for note in skipped(robot) if name in note.split(" skipped")[0]]
+        why = f" ({notes[0]})" if notes else ""
+        raise ValueError(f"--only: {robot.name} has no function {name!r}{why}")
+    return [f for f in functions if f.spec.name in only]
+
+
+def _c_files(files: dict[str, str], robot: Robot, control: bool) -> dict[str, str]:
+    if control:
+        return files
+    dropped = {f"c/{robot.name}_control.h", f"c/{robot.name}_control.c"}
+    return {path: text for path, text in files.items() if path not in dropped}
+
+
+def _set_precision(files: dict[str, str], robot: Robot, precision: str) -> None:
+    if precision == "double":
+        return
+    header = f"c/{robot.name}.h"
+    line = f"#define {robot.prefix}_REAL double\n"
+    assert files[header].count(line) == 1, "templates/c/robot.h.jinja: default real not found"
+    files[header] = files[header].replace(line, f"#define {robot.prefix}_REAL {precision}\n")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Generate every robot given; exit status 2 on bad input, nothing written then."""
+    try:
+        only = parse_only(args.only)
+    except ValueError as exc:
+        return _fail(str(exc))
+    progress = Progress(args.quiet, args.verbose)
+    files: dict[str, str] = {}
+    manifest = {}
+    remove: list[str] = []
+    report = []
+    try:
+        robots = [(path, load_robot(path)) for path in args.robots]
+    except RobotFileError as exc:
+        return _fail(str(exc))
+    names = [robot.name for _, robot in robots]
+    for name in {n for n in names if names.count(n) > 1}:
+        return _fail(f"two robot files define name {name!r}")
+    Stopwatch.listener = progress.optimised
+    try:
+        for path, robot in robots:
+            progress.robot = robot.name
+            start = time.perf_counter()
+            Stopwatch.reset()
+            try:
+                functions = _derive(robot, only, progress)
+            except ValueError as exc:
+                return _fail(str(exc))
+            derived = Derived(robot, display_path(path), tuple(functions))
+            derived_at = time.perf_counter()
+            optimising = Stopwatch.reset()
+            made = {f.spec.name for f in functions}
+            control = only is None or set(CONTROL_NEEDS) <= made
+            if not control:
+                remove += [f"c/{robot.name}_control.h", f"c/{robot.name}_control.c"]
+            progress.stage(f"measuring stack use with {stack_usage.COMPILER} ...")
+            stack = stack_usage.measure(_c_files(render(derived), robot, control), robot.prefix)
+            if stack is None:
+                print(
+                    f"dhgen: warning: {stack_usage.COMPILER} could not compile {robot.name}'s "
+                    "C: stack use not measured, not stated in comments and manifest",
+                    file=sys.stderr,
+                )
+            rendered = _c_files(render(derived, stack), robot, control)
+            _set_precision(rendered, robot, args.precision)
+            files.update(rendered)
+            manifest[robot.name] = manifest_entry(derived, robot.source_sha256, stack)
+            if only is not None:
+                manifest[robot.name]["only"] = sorted(made)
+            end = time.perf_counter()
+            progress.detail(f"stack use and rendering: {end - derived_at:.2f} s")
+            split = (derived_at - start - optimising, optimising, end - derived_at)
+            report.append((derived, end - start, split))
+    finally:
+        Stopwatch.listener = None
+    try:
+        write_outputs(args.out, files, manifest, tuple(remove))
+    except OutputError as exc:
+        return _fail(f"{args.out}/{exc}")
+    if not args.quiet:
+        for derived, seconds, split in report:
+            print(format_table(derived, seconds, split))
+            for note in skipped(derived.robot):
+                print(f"{derived.robot.name}: {note}\n")
+    return 0
+
+
+def display_path(path: Path) -> str:
+    """The source path as written in generated headers: relative to the working directory
+    when inside it (so output does not depend on where the repository lives)."""
+    try:
+        return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
+    except ValueError:
+        return path.name
+
+
+def format_table(derived: Derived, seconds: float, split: tuple[float, float, float]) -> str:
+    """One row per function: op counts by kind, temporaries, and the baseline where known."""
+    header = f"{'function':<22}" + "".join(f"{k:>6}" for k in (*OP_KINDS, "total")) + "  temps"
+    lines = [
+        f"{derived.robot.name} ({derived.source}): generated in {seconds:.2f} s (symbolic "
+        f"derivation {split[0]:.2f} s, CSE and op counting {split[1]:.2f} s, rendering "
+        f"{split[2]:.2f} s)",
+        header,
+    ]
+    for f in derived.functions:
+        row = f"{f.spec.name:<22}" + "".join(f"{f.ops[k]:>6}" for k in (*OP_KINDS, "total"))
+        row += f"  {f.n_temps:>5}"
+        if f.spec.baseline_ops is not None:
+            row += f"  (plain chain product + CSE: {f.spec.baseline_ops['total']})"
+        lines.append(row)
+    return "\n".join(lines) + "\n"
