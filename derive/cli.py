@@ -7,6 +7,7 @@ without a command word, is `dhgen generate`.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -186,7 +187,17 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
 def main(argv: list[str] | None = None) -> int:
     """`dhgen COMMAND ...`; a first argument that is no command (a robot file, an option
     such as --out) is the old form of `dhgen generate`."""
-    args_in = sys.argv[1:] if argv is None else argv
+    try:
+        return _dispatch(sys.argv[1:] if argv is None else argv)
+    except BrokenPipeError:
+        # `dhgen info puma560 | head`: the reader left; stop quietly, as other tools do
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+
+
+def _dispatch(args_in: list[str]) -> int:
+    """Run the command that args_in names."""
     if not args_in:
         parser().print_help()
         return 2
