@@ -164,7 +164,7 @@ def kinematic_functions(robot: Robot) -> list[OptimizedFunction]:
 def _cheapest(build: Callable[[str], FunctionSpec], variants: Sequence[str]) -> OptimizedFunction:
     """Optimise every exact variant and keep the one with the fewest operations (the first
     on ties, so the choice is deterministic)."""
-    candidates = [optimize(dataclasses.replace(build(v), form=v)) for v in variants]
+    candidates = [optimize(dataclasses.replace(build(v), form=v, prefactor=True)) for v in variants]
     return min(candidates, key=lambda f: f.ops["total"])
 
 

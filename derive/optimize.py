@@ -100,6 +100,20 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
         candidates.append(_lowered(spec, temps, reduced))
         candidates.append(_lowered(spec, *_inline_negations(temps, reduced)))
         candidates.append(_lowered(spec, *_factored(*_inline_negations(temps, reduced))))
+        if not spec.prefactor:
+            continue
+        # sums factored before CSE, on sin and cos too (c1 a + c1 b = c1 (a + b), with a + b
+        # then shared by the rows that repeat it: the tool position of fk)
+        pre = [_collect(e, trig=True) for e in exprs]
+        temps, reduced = sp.cse(pre, symbols=sp.numbered_symbols("_cse"), order="canonical")
+        if defined:
+            named = list(zip(defined, reduced[: len(defined)], strict=True))
+            temps = _in_dependency_order(temps + named)
+            reduced = reduced[len(defined) :]
+        if late:
+            temps = [(sym, bind(e)) for sym, e in temps]
+            reduced = [bind(e) for e in reduced]
+        candidates.append(_lowered(spec, *_inline_negations(temps, reduced)))
     return min(candidates, key=lambda f: f.ops["total"])
 
 
@@ -313,24 +327,26 @@ class _SumIndex:
         return sp.Add(*[c * b for b, c in terms.items()])
 
 
-def _collect(expr: sp.Expr) -> sp.Expr:
+def _collect(expr: sp.Expr, trig: bool = False) -> sp.Expr:
     if expr.is_Atom:
         return expr
-    args = [_collect(a) for a in expr.args]
+    args = [_collect(a, trig) for a in expr.args]
     expr = expr.func(*args) if args != list(expr.args) else expr
     if not expr.is_Add:
         return expr
     counts: dict[sp.Symbol, int] = {}
     for term in expr.args:
         for factor in set(sp.Mul.make_args(term)):
-            if factor.is_Symbol:
+            if factor.is_Symbol or (trig and isinstance(factor, (sp.sin, sp.cos))):
                 counts[factor] = counts.get(factor, 0) + 1
     best = max(sorted(counts, key=sp.default_sort_key), key=lambda f: counts[f], default=None)
     if best is None or counts[best] < 2:
         return expr
     inner = [t / best for t in expr.args if best in sp.Mul.make_args(t)]
     rest = [t for t in expr.args if best not in sp.Mul.make_args(t)]
-    return sp.Add(sp.Mul(best, _collect(sp.Add(*inner)), evaluate=False), _collect(sp.Add(*rest)))
+    return sp.Add(
+        sp.Mul(best, _collect(sp.Add(*inner), trig), evaluate=False), _collect(sp.Add(*rest), trig)
+    )
 
 
 def _closure(exprs: list[sp.Expr], temps: list[tuple[sp.Symbol, sp.Expr]]) -> set[sp.Symbol]:

@@ -62,6 +62,9 @@ class FunctionSpec:
     # an int computed like an output and returned by the C function (Python: extra output)
     returns: Output | None = None
     codes: tuple[str, ...] = ()  # status codes the function can produce besides its guards'
+    # also try factoring sums by sin/cos before CSE (worth it for the small kinematic
+    # functions; too slow on the large dynamics and ik trees)
+    prefactor: bool = False
 
     @property
     def returns_status(self) -> bool:

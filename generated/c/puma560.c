@@ -36,7 +36,7 @@ static int puma560_all_finite(const puma560_real *x, int n)
     return 1;
 }
 
-/* forward kinematics: pose of the tool in the world frame. Cost: 49 mul, 29 add, 0 div, 12 trig, 0 sqrt (90 total), 26 temporaries.
+/* forward kinematics: pose of the tool in the world frame. Cost: 45 mul, 27 add, 0 div, 12 trig, 0 sqrt (84 total), 26 temporaries.
  * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
@@ -59,7 +59,7 @@ void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
     const puma560_real x15 = x1 * x6;
     const puma560_real x16 = x2 * x5 * x7 - x15;
     const puma560_real x17 = x14 * x16 - x11 * x13;
-    const puma560_real x18 = PUMA560_COS(q[1]);
+    const puma560_real x18 = PUMA560_K(0.4318) * (PUMA560_COS(q[1]) - x12) + PUMA560_K(0.0203) * x5;
     const puma560_real x19 = x2 * x7 - x15 * x5;
     const puma560_real x20 = x1 * x12;
     const puma560_real x21 = x8 + x3 * x5;
@@ -70,11 +70,11 @@ void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
     T[0] = x0 * x9 + x10 * x17;
     T[1] = x10 * x9 - x0 * x17;
     T[2] = -x11 * x16 - x13 * x14;
-    T[3] = PUMA560_K(0.4318) * (x18 * x7 - x13) + PUMA560_K(0.15005) * x1 + PUMA560_K(0.0203) * x5 * x7;
+    T[3] = PUMA560_K(0.15005) * x1 + x18 * x7;
     T[4] = x0 * x19 + x10 * x22;
     T[5] = x10 * x19 - x0 * x22;
     T[6] = -x11 * x21 - x14 * x20;
-    T[7] = PUMA560_K(0.4318) * (x1 * x18 - x20) + PUMA560_K(0.0203) * x1 * x5 - PUMA560_K(0.15005) * x7;
+    T[7] = x1 * x18 - PUMA560_K(0.15005) * x7;
     T[8] = x10 * x25 - x0 * x23;
     T[9] = -x0 * x25 - x10 * x23;
     T[10] = x14 * x5 - x11 * x24;
@@ -604,50 +604,49 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
     J[35] = PUMA560_K(1.0);
 }
 
-/* tool position and roll-pitch-yaw angles. Cost: 50 mul, 29 add, 0 div, 17 trig, 0 sqrt (96 total), 29 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* tool position and roll-pitch-yaw angles. Cost: 47 mul, 27 add, 0 div, 17 trig, 0 sqrt (91 total), 28 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6])
 {
     const puma560_real x0 = PUMA560_SIN(q[0]);
-    const puma560_real x1 = PUMA560_COS(q[1]);
-    const puma560_real x2 = PUMA560_COS(q[0]);
-    const puma560_real x3 = PUMA560_K(0.4318) * x2;
-    const puma560_real x4 = q[1] + q[2];
-    const puma560_real x5 = PUMA560_SIN(x4);
-    const puma560_real x6 = PUMA560_COS(x4);
-    const puma560_real x7 = PUMA560_COS(q[4]);
-    const puma560_real x8 = x2 * x5;
-    const puma560_real x9 = PUMA560_SIN(q[4]);
-    const puma560_real x10 = PUMA560_SIN(q[3]);
-    const puma560_real x11 = x0 * x10;
-    const puma560_real x12 = PUMA560_COS(q[3]);
-    const puma560_real x13 = x12 * x2 * x6 - x11;
-    const puma560_real x14 = PUMA560_SIN(q[5]);
-    const puma560_real x15 = x12 * x2 - x11 * x6;
-    const puma560_real x16 = PUMA560_COS(q[5]);
-    const puma560_real x17 = x0 * x5;
-    const puma560_real x18 = x10 * x2;
-    const puma560_real x19 = x0 * x12;
-    const puma560_real x20 = x18 + x19 * x6;
-    const puma560_real x21 = x20 * x7 - x17 * x9;
-    const puma560_real x22 = x14 * x15 + x16 * x21;
-    const puma560_real x23 = -x19 - x18 * x6;
-    const puma560_real x24 = x13 * x7 - x8 * x9;
-    const puma560_real x25 = x14 * x23 + x16 * x24;
-    const puma560_real x26 = PUMA560_ATAN2(x22, x25);
-    const puma560_real x27 = PUMA560_SIN(x26);
-    const puma560_real x28 = PUMA560_COS(x26);
-    x[0] = PUMA560_K(0.15005) * x0 + x3 * (x1 - x5) + PUMA560_K(0.0203) * x2 * x6;
-    x[1] = x0 * (PUMA560_K(0.4318) * (x1 - x5) + PUMA560_K(0.0203) * x6) - PUMA560_K(0.15005) * x2;
-    x[2] = PUMA560_K(0.0203) * x5 + PUMA560_K(0.4318) * (x6 + PUMA560_SIN(q[1]));
-    x[3] = PUMA560_ATAN2(x27 * (-x13 * x9 - x7 * x8) - x28 * (-x17 * x7 - x20 * x9), x28 * (x15 * x16 - x14 * x21) - x27 * (x16 * x23 - x14 * x24));
-    x[4] = PUMA560_ATAN2(x10 * x14 * x5 - x16 * (x6 * x9 + x12 * x5 * x7), x22 * x27 + x25 * x28);
-    x[5] = x26;
+    const puma560_real x1 = PUMA560_COS(q[0]);
+    const puma560_real x2 = q[1] + q[2];
+    const puma560_real x3 = PUMA560_SIN(x2);
+    const puma560_real x4 = PUMA560_COS(x2);
+    const puma560_real x5 = PUMA560_K(0.4318) * (PUMA560_COS(q[1]) - x3) + PUMA560_K(0.0203) * x4;
+    const puma560_real x6 = PUMA560_COS(q[4]);
+    const puma560_real x7 = x1 * x3;
+    const puma560_real x8 = PUMA560_SIN(q[4]);
+    const puma560_real x9 = PUMA560_SIN(q[3]);
+    const puma560_real x10 = x0 * x9;
+    const puma560_real x11 = PUMA560_COS(q[3]);
+    const puma560_real x12 = x1 * x11 * x4 - x10;
+    const puma560_real x13 = PUMA560_SIN(q[5]);
+    const puma560_real x14 = x1 * x11 - x10 * x4;
+    const puma560_real x15 = PUMA560_COS(q[5]);
+    const puma560_real x16 = x0 * x3;
+    const puma560_real x17 = x1 * x9;
+    const puma560_real x18 = x0 * x11;
+    const puma560_real x19 = x17 + x18 * x4;
+    const puma560_real x20 = x19 * x6 - x16 * x8;
+    const puma560_real x21 = x13 * x14 + x15 * x20;
+    const puma560_real x22 = -x18 - x17 * x4;
+    const puma560_real x23 = x12 * x6 - x7 * x8;
+    const puma560_real x24 = x13 * x22 + x15 * x23;
+    const puma560_real x25 = PUMA560_ATAN2(x21, x24);
+    const puma560_real x26 = PUMA560_SIN(x25);
+    const puma560_real x27 = PUMA560_COS(x25);
+    x[0] = PUMA560_K(0.15005) * x0 + x1 * x5;
+    x[1] = x0 * x5 - PUMA560_K(0.15005) * x1;
+    x[2] = PUMA560_K(0.0203) * x3 + PUMA560_K(0.4318) * (x4 + PUMA560_SIN(q[1]));
+    x[3] = PUMA560_ATAN2(x26 * (-x12 * x8 - x6 * x7) - x27 * (-x16 * x6 - x19 * x8), x27 * (x14 * x15 - x13 * x20) - x26 * (x15 * x22 - x13 * x23));
+    x[4] = PUMA560_ATAN2(x13 * x3 * x9 - x15 * (x4 * x8 + x11 * x3 * x6), x21 * x26 + x24 * x27);
+    x[5] = x25;
 }
 
-/* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 82 mul, 45 add, 2 div, 12 trig, 1 sqrt (142 total), 47 temporaries.
- * Stack frame: 368 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 80 mul, 45 add, 2 div, 12 trig, 1 sqrt (140 total), 45 temporaries.
+ * Stack frame: 432 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36])
 {
@@ -685,67 +684,65 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
         }
         return PUMA560_E_SINGULAR;
     }
-    const puma560_real x22 = PUMA560_COS(q[1]);
-    const puma560_real x23 = PUMA560_K(0.4318) * x5;
+    const puma560_real x22 = PUMA560_K(0.15005) * x1;
+    const puma560_real x23 = PUMA560_K(0.4318) * x10;
     const puma560_real x24 = PUMA560_K(0.0203) * x4;
-    const puma560_real x25 = PUMA560_K(0.15005) * x1 + x10 * x23 - x24 * x5;
-    const puma560_real x26 = x25 - x22 * x23;
-    const puma560_real x27 = PUMA560_K(0.0203) * x10 + PUMA560_K(0.4318) * x4;
-    const puma560_real x28 = x27 + PUMA560_K(0.4318) * PUMA560_SIN(q[1]);
-    const puma560_real x29 = PUMA560_K(0.4318) * x1;
-    const puma560_real x30 = PUMA560_K(0.15005) * x5 + x1 * x24 - x10 * x29;
-    const puma560_real x31 = x30 + x22 * x29;
-    const puma560_real x32 = PUMA560_K(1.0) / x21;
-    const puma560_real x33 = x20 * x5;
-    const puma560_real x34 = x32 * (x33 - x1 * x17);
-    const puma560_real x35 = x17 * x5;
-    const puma560_real x36 = x1 * x20;
-    const puma560_real x37 = x10 * x32 * (-x35 - x36);
-    const puma560_real x38 = x32 * (x17 * x8 + x18 * x20);
-    const puma560_real x39 = x10 * x13;
-    const puma560_real x40 = -x11 * x16 - x39 * x5;
-    const puma560_real x41 = -x1 * x39 - x11 * x19;
-    const puma560_real x42 = x32 * (x17 * x40 + x20 * x41);
-    const puma560_real x43 = PUMA560_K(1.0) / PUMA560_SQRT(x21);
-    const puma560_real x44 = x43 * (-x35 - x36);
-    const puma560_real x45 = x9 * (x11 * x4 + x2 * x39) - x0 * x10 * x6;
-    const puma560_real x46 = -x34 * x45;
-    Ja[0] = x26;
-    Ja[1] = -x1 * x28;
-    Ja[2] = -x1 * x27;
+    const puma560_real x25 = x24 + PUMA560_K(0.4318) * PUMA560_COS(q[1]) - x23;
+    const puma560_real x26 = PUMA560_K(0.0203) * x10 + PUMA560_K(0.4318) * x4;
+    const puma560_real x27 = x26 + PUMA560_K(0.4318) * PUMA560_SIN(q[1]);
+    const puma560_real x28 = PUMA560_K(0.15005) * x5;
+    const puma560_real x29 = x28 + x1 * x25;
+    const puma560_real x30 = x24 - x23;
+    const puma560_real x31 = PUMA560_K(1.0) / x21;
+    const puma560_real x32 = x20 * x5 - x1 * x17;
+    const puma560_real x33 = x31 * x32;
+    const puma560_real x34 = -x1 * x20 - x17 * x5;
+    const puma560_real x35 = x10 * x31 * x34;
+    const puma560_real x36 = x31 * (x17 * x8 + x18 * x20);
+    const puma560_real x37 = x10 * x13;
+    const puma560_real x38 = -x11 * x16 - x37 * x5;
+    const puma560_real x39 = -x1 * x37 - x11 * x19;
+    const puma560_real x40 = x31 * (x17 * x38 + x20 * x39);
+    const puma560_real x41 = PUMA560_K(1.0) / PUMA560_SQRT(x21);
+    const puma560_real x42 = x34 * x41;
+    const puma560_real x43 = x9 * (x11 * x4 + x2 * x37) - x0 * x10 * x6;
+    const puma560_real x44 = -x33 * x43;
+    Ja[0] = x22 - x25 * x5;
+    Ja[1] = -x1 * x27;
+    Ja[2] = -x1 * x26;
     Ja[3] = PUMA560_K(0.0);
     Ja[4] = PUMA560_K(0.0);
     Ja[5] = PUMA560_K(0.0);
-    Ja[6] = x31;
-    Ja[7] = -x28 * x5;
-    Ja[8] = -x27 * x5;
+    Ja[6] = x29;
+    Ja[7] = -x27 * x5;
+    Ja[8] = -x26 * x5;
     Ja[9] = PUMA560_K(0.0);
     Ja[10] = PUMA560_K(0.0);
     Ja[11] = PUMA560_K(0.0);
     Ja[12] = PUMA560_K(0.0);
-    Ja[13] = x1 * x31 - x26 * x5;
-    Ja[14] = x1 * x30 - x25 * x5;
+    Ja[13] = x1 * x29 + x5 * (x25 * x5 - x22);
+    Ja[14] = x1 * (x28 + x1 * x30) + x5 * (x30 * x5 - x22);
     Ja[15] = PUMA560_K(0.0);
     Ja[16] = PUMA560_K(0.0);
     Ja[17] = PUMA560_K(0.0);
     Ja[18] = PUMA560_K(0.0);
-    Ja[19] = x34;
-    Ja[20] = x34;
-    Ja[21] = x37;
-    Ja[22] = x38;
-    Ja[23] = x42;
+    Ja[19] = x33;
+    Ja[20] = x33;
+    Ja[21] = x35;
+    Ja[22] = x36;
+    Ja[23] = x40;
     Ja[24] = PUMA560_K(0.0);
-    Ja[25] = x44;
-    Ja[26] = x44;
-    Ja[27] = x10 * x43 * (x1 * x17 - x33);
-    Ja[28] = x43 * (x20 * x8 - x17 * x18);
-    Ja[29] = x43 * (x20 * x40 - x17 * x41);
+    Ja[25] = x42;
+    Ja[26] = x42;
+    Ja[27] = -x10 * x32 * x41;
+    Ja[28] = x41 * (x20 * x8 - x17 * x18);
+    Ja[29] = x41 * (x20 * x38 - x17 * x39);
     Ja[30] = PUMA560_K(1.0);
-    Ja[31] = x46;
-    Ja[32] = x46;
-    Ja[33] = x4 - x37 * x45;
-    Ja[34] = x10 * x6 - x38 * x45;
-    Ja[35] = x13 * x4 - x12 * x2 - x42 * x45;
+    Ja[31] = x44;
+    Ja[32] = x44;
+    Ja[33] = x4 - x35 * x43;
+    Ja[34] = x10 * x6 - x36 * x43;
+    Ja[35] = x13 * x4 - x12 * x2 - x40 * x43;
     if (!(puma560_all_finite(Ja, 36))) {
         for (int i = 0; i < 36; ++i) {
             Ja[i] = PUMA560_K(0.0);

@@ -101,7 +101,7 @@ extern "C" {
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
- * Cost: 49 mul, 29 add, 0 div, 12 trig, 0 sqrt (90 total), 26 temporaries.
+ * Cost: 45 mul, 27 add, 0 div, 12 trig, 0 sqrt (84 total), 26 temporaries.
  * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16]);
@@ -149,8 +149,8 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 50 mul, 29 add, 0 div, 17 trig, 0 sqrt (96 total), 29 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 47 mul, 27 add, 0 div, 17 trig, 0 sqrt (91 total), 28 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]);
 
@@ -163,8 +163,8 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 82 mul, 45 add, 2 div, 12 trig, 1 sqrt (142 total), 47 temporaries.
- * Stack frame: 368 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 80 mul, 45 add, 2 div, 12 trig, 1 sqrt (140 total), 45 temporaries.
+ * Stack frame: 432 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
 

@@ -517,8 +517,8 @@ void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTR
     J[35] = x4 * x8 - x14;
 }
 
-/* geometric Jacobian in the tool frame, nJn. Cost: 76 mul, 42 add, 0 div, 10 trig, 0 sqrt (128 total), 39 temporaries.
- * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* geometric Jacobian in the tool frame, nJn. Cost: 76 mul, 41 add, 0 div, 10 trig, 0 sqrt (127 total), 35 temporaries.
+ * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36])
 {
@@ -546,35 +546,31 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
     const stanford_real x21 = x20 * x7 - x17 * x8;
     const stanford_real x22 = -x0 * x11 - x4 * x5;
     const stanford_real x23 = x17 * x7 + x20 * x8;
-    const stanford_real x24 = x1 * x6;
-    const stanford_real x25 = x24 * x8;
-    const stanford_real x26 = -STANFORD_K(0.263) * x25 - x10 * x7;
-    const stanford_real x27 = STANFORD_K(0.263) * x24;
-    const stanford_real x28 = x1 * x1;
-    const stanford_real x29 = STANFORD_K(0.263) * x15;
-    const stanford_real x30 = x9 * x9;
-    const stanford_real x31 = x19 + x18 * x9;
-    const stanford_real x32 = x1 * x13;
-    const stanford_real x33 = x15 * x2 - x14 * x9;
-    const stanford_real x34 = x32 * x8 + x33 * x7;
-    const stanford_real x35 = x33 * x8 - x32 * x7;
-    const stanford_real x36 = STANFORD_K(0.263) * x13;
-    const stanford_real x37 = x24 * x7 + x8 * x9;
-    const stanford_real x38 = x25 - x7 * x9;
+    const stanford_real x24 = STANFORD_K(0.263) * x6;
+    const stanford_real x25 = -x10 * x7 - x1 * x24 * x8;
+    const stanford_real x26 = STANFORD_K(0.263) * (x1 * x1 + x9 * x9);
+    const stanford_real x27 = x19 + x18 * x9;
+    const stanford_real x28 = x1 * x13;
+    const stanford_real x29 = x15 * x2 - x14 * x9;
+    const stanford_real x30 = x28 * x8 + x29 * x7;
+    const stanford_real x31 = x29 * x8 - x28 * x7;
+    const stanford_real x32 = x1 * x6;
+    const stanford_real x33 = x32 * x7 + x8 * x9;
+    const stanford_real x34 = x32 * x8 - x7 * x9;
     J[0] = x12 * (x0 * x21 + x16 * x5) + x22 * (x21 * x5 - x0 * x16);
-    J[1] = x11 * x23 + x21 * x26;
+    J[1] = x11 * x23 + x21 * x25;
     J[2] = -x17;
-    J[3] = x16 * x27 + STANFORD_K(0.263) * x1 * x2 * x20;
-    J[4] = x29 * (x28 + x30);
+    J[3] = x1 * (x16 * x24 + STANFORD_K(0.263) * x2 * x20);
+    J[4] = x15 * x26;
     J[5] = STANFORD_K(0.0);
-    J[6] = x12 * (x0 * x34 + x31 * x5) + x22 * (x34 * x5 - x0 * x31);
-    J[7] = x11 * x35 + x26 * x34;
-    J[8] = x32;
-    J[9] = x27 * x31 + STANFORD_K(0.263) * x1 * x2 * x33;
-    J[10] = x36 * (-x28 - x30);
+    J[6] = x12 * (x0 * x30 + x27 * x5) + x22 * (x30 * x5 - x0 * x27);
+    J[7] = x11 * x31 + x25 * x30;
+    J[8] = x28;
+    J[9] = x1 * (x24 * x27 + STANFORD_K(0.263) * x2 * x29);
+    J[10] = -x13 * x26;
     J[11] = STANFORD_K(0.0);
-    J[12] = x12 * (x0 * x37 - x3 * x5) + x22 * (x0 * x3 + x37 * x5);
-    J[13] = x11 * x38 + x26 * x37;
+    J[12] = x12 * (x0 * x33 - x3 * x5) + x22 * (x0 * x3 + x33 * x5);
+    J[13] = x11 * x34 + x25 * x33;
     J[14] = x9;
     J[15] = STANFORD_K(0.0);
     J[16] = STANFORD_K(0.0);
@@ -585,13 +581,13 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
     J[21] = -x17;
     J[22] = x13;
     J[23] = STANFORD_K(0.0);
-    J[24] = -x35;
-    J[25] = x31;
+    J[24] = -x31;
+    J[25] = x27;
     J[26] = STANFORD_K(0.0);
-    J[27] = x32;
+    J[27] = x28;
     J[28] = x15;
     J[29] = STANFORD_K(0.0);
-    J[30] = -x38;
+    J[30] = -x34;
     J[31] = -x3;
     J[32] = STANFORD_K(0.0);
     J[33] = x9;
@@ -599,48 +595,47 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
     J[35] = STANFORD_K(1.0);
 }
 
-/* tool position and roll-pitch-yaw angles. Cost: 52 mul, 27 add, 0 div, 15 trig, 0 sqrt (94 total), 31 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* tool position and roll-pitch-yaw angles. Cost: 51 mul, 25 add, 0 div, 15 trig, 0 sqrt (91 total), 30 temporaries.
+ * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6])
 {
     const stanford_real x0 = STANFORD_SIN(q[0]);
-    const stanford_real x1 = STANFORD_COS(q[0]);
-    const stanford_real x2 = STANFORD_SIN(q[1]);
-    const stanford_real x3 = x2 * q[2];
-    const stanford_real x4 = STANFORD_COS(q[4]);
-    const stanford_real x5 = STANFORD_K(0.263) * x4;
-    const stanford_real x6 = x1 * x2;
-    const stanford_real x7 = STANFORD_SIN(q[4]);
-    const stanford_real x8 = STANFORD_COS(q[3]);
-    const stanford_real x9 = x0 * x8;
-    const stanford_real x10 = STANFORD_COS(q[1]);
-    const stanford_real x11 = STANFORD_SIN(q[3]);
-    const stanford_real x12 = x1 * x11;
-    const stanford_real x13 = x9 + x10 * x12;
-    const stanford_real x14 = x13 * x7;
-    const stanford_real x15 = x0 * x2;
-    const stanford_real x16 = x0 * x11;
-    const stanford_real x17 = x10 * x16 - x1 * x8;
-    const stanford_real x18 = x17 * x7;
-    const stanford_real x19 = x11 * x2;
-    const stanford_real x20 = STANFORD_SIN(q[5]);
-    const stanford_real x21 = x12 + x10 * x9;
-    const stanford_real x22 = STANFORD_COS(q[5]);
-    const stanford_real x23 = x17 * x4 - x15 * x7;
-    const stanford_real x24 = x20 * x21 + x22 * x23;
-    const stanford_real x25 = x1 * x10 * x8 - x16;
-    const stanford_real x26 = x13 * x4 - x6 * x7;
-    const stanford_real x27 = x20 * x25 + x22 * x26;
-    const stanford_real x28 = STANFORD_ATAN2(x24, x27);
-    const stanford_real x29 = STANFORD_SIN(x28);
-    const stanford_real x30 = STANFORD_COS(x28);
-    x[0] = STANFORD_K(0.263) * x14 + x1 * x3 + x5 * x6 - STANFORD_K(0.154) * x0;
-    x[1] = STANFORD_K(0.154) * x1 + STANFORD_K(0.263) * x18 + x0 * x3 + x15 * x5;
-    x[2] = STANFORD_K(0.412) + x10 * (x5 + q[2]) - STANFORD_K(0.263) * x19 * x7;
-    x[3] = STANFORD_ATAN2(x29 * (x14 + x4 * x6) - x30 * (x18 + x15 * x4), x30 * (x21 * x22 - x20 * x23) - x29 * (x22 * x25 - x20 * x26));
-    x[4] = STANFORD_ATAN2(x2 * x20 * x8 - x22 * (-x10 * x7 - x19 * x4), x24 * x29 + x27 * x30);
-    x[5] = x28;
+    const stanford_real x1 = STANFORD_SIN(q[1]);
+    const stanford_real x2 = STANFORD_COS(q[0]);
+    const stanford_real x3 = STANFORD_COS(q[4]);
+    const stanford_real x4 = q[2] + STANFORD_K(0.263) * x3;
+    const stanford_real x5 = STANFORD_SIN(q[4]);
+    const stanford_real x6 = STANFORD_COS(q[3]);
+    const stanford_real x7 = x0 * x6;
+    const stanford_real x8 = STANFORD_COS(q[1]);
+    const stanford_real x9 = STANFORD_SIN(q[3]);
+    const stanford_real x10 = x2 * x9;
+    const stanford_real x11 = x7 + x10 * x8;
+    const stanford_real x12 = x11 * x5;
+    const stanford_real x13 = x0 * x9;
+    const stanford_real x14 = x13 * x8 - x2 * x6;
+    const stanford_real x15 = x14 * x5;
+    const stanford_real x16 = x1 * x9;
+    const stanford_real x17 = x1 * x2;
+    const stanford_real x18 = STANFORD_SIN(q[5]);
+    const stanford_real x19 = x10 + x7 * x8;
+    const stanford_real x20 = STANFORD_COS(q[5]);
+    const stanford_real x21 = x0 * x1;
+    const stanford_real x22 = x14 * x3 - x21 * x5;
+    const stanford_real x23 = x18 * x19 + x20 * x22;
+    const stanford_real x24 = x2 * x6 * x8 - x13;
+    const stanford_real x25 = x11 * x3 - x17 * x5;
+    const stanford_real x26 = x18 * x24 + x20 * x25;
+    const stanford_real x27 = STANFORD_ATAN2(x23, x26);
+    const stanford_real x28 = STANFORD_SIN(x27);
+    const stanford_real x29 = STANFORD_COS(x27);
+    x[0] = STANFORD_K(0.263) * x12 + x1 * x2 * x4 - STANFORD_K(0.154) * x0;
+    x[1] = STANFORD_K(0.154) * x2 + STANFORD_K(0.263) * x15 + x0 * x1 * x4;
+    x[2] = STANFORD_K(0.412) + x4 * x8 - STANFORD_K(0.263) * x16 * x5;
+    x[3] = STANFORD_ATAN2(x28 * (x12 + x17 * x3) - x29 * (x15 + x21 * x3), x29 * (x19 * x20 - x18 * x22) - x28 * (x20 * x24 - x18 * x25));
+    x[4] = STANFORD_ATAN2(x1 * x18 * x6 - x20 * (-x16 * x3 - x5 * x8), x23 * x28 + x26 * x29);
+    x[5] = x27;
 }
 
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 90 mul, 47 add, 2 div, 10 trig, 1 sqrt (150 total), 45 temporaries.

@@ -136,8 +136,8 @@ void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 76 mul, 42 add, 0 div, 10 trig, 0 sqrt (128 total), 39 temporaries.
- * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 76 mul, 41 add, 0 div, 10 trig, 0 sqrt (127 total), 35 temporaries.
+ * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36]);
 
@@ -146,8 +146,8 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 52 mul, 27 add, 0 div, 15 trig, 0 sqrt (94 total), 31 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 51 mul, 25 add, 0 div, 15 trig, 0 sqrt (91 total), 30 temporaries.
+ * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6]);
 

@@ -18,7 +18,7 @@ SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
 
 
 def _fk() -> ca.Function:
-    """Forward kinematics: pose of the tool in the world frame. 90 operations."""
+    """Forward kinematics: pose of the tool in the world frame. 84 operations."""
     q = ca.SX.sym("q", 6)
     x0 = ca.sin(q[5])
     x1 = ca.sin(q[0])
@@ -38,7 +38,7 @@ def _fk() -> ca.Function:
     x15 = x1 * x6
     x16 = x2 * x5 * x7 - x15
     x17 = x14 * x16 - x11 * x13
-    x18 = ca.cos(q[1])
+    x18 = 0.4318 * (ca.cos(q[1]) - x12) + 0.0203 * x5
     x19 = x2 * x7 - x15 * x5
     x20 = x1 * x12
     x21 = x8 + x3 * x5
@@ -50,11 +50,11 @@ def _fk() -> ca.Function:
     T[0, 0] = x0 * x9 + x10 * x17
     T[0, 1] = x10 * x9 - x0 * x17
     T[0, 2] = -x11 * x16 - x13 * x14
-    T[0, 3] = 0.4318 * (x18 * x7 - x13) + 0.15005 * x1 + 0.0203 * x5 * x7
+    T[0, 3] = 0.15005 * x1 + x18 * x7
     T[1, 0] = x0 * x19 + x10 * x22
     T[1, 1] = x10 * x19 - x0 * x22
     T[1, 2] = -x11 * x21 - x14 * x20
-    T[1, 3] = 0.4318 * (x1 * x18 - x20) + 0.0203 * x1 * x5 - 0.15005 * x7
+    T[1, 3] = x1 * x18 - 0.15005 * x7
     T[2, 0] = x10 * x25 - x0 * x23
     T[2, 1] = -x0 * x25 - x10 * x23
     T[2, 2] = x14 * x5 - x11 * x24
@@ -632,44 +632,43 @@ jacobianN = _jacobianN()
 
 
 def _fk_pose() -> ca.Function:
-    """Tool position and roll-pitch-yaw angles. 96 operations."""
+    """Tool position and roll-pitch-yaw angles. 91 operations."""
     q = ca.SX.sym("q", 6)
     x0 = ca.sin(q[0])
-    x1 = ca.cos(q[1])
-    x2 = ca.cos(q[0])
-    x3 = 0.4318 * x2
-    x4 = q[1] + q[2]
-    x5 = ca.sin(x4)
-    x6 = ca.cos(x4)
-    x7 = ca.cos(q[4])
-    x8 = x2 * x5
-    x9 = ca.sin(q[4])
-    x10 = ca.sin(q[3])
-    x11 = x0 * x10
-    x12 = ca.cos(q[3])
-    x13 = x12 * x2 * x6 - x11
-    x14 = ca.sin(q[5])
-    x15 = x12 * x2 - x11 * x6
-    x16 = ca.cos(q[5])
-    x17 = x0 * x5
-    x18 = x10 * x2
-    x19 = x0 * x12
-    x20 = x18 + x19 * x6
-    x21 = x20 * x7 - x17 * x9
-    x22 = x14 * x15 + x16 * x21
-    x23 = -x19 - x18 * x6
-    x24 = x13 * x7 - x8 * x9
-    x25 = x14 * x23 + x16 * x24
-    x26 = ca.atan2(x22, x25)
-    x27 = ca.sin(x26)
-    x28 = ca.cos(x26)
+    x1 = ca.cos(q[0])
+    x2 = q[1] + q[2]
+    x3 = ca.sin(x2)
+    x4 = ca.cos(x2)
+    x5 = 0.4318 * (ca.cos(q[1]) - x3) + 0.0203 * x4
+    x6 = ca.cos(q[4])
+    x7 = x1 * x3
+    x8 = ca.sin(q[4])
+    x9 = ca.sin(q[3])
+    x10 = x0 * x9
+    x11 = ca.cos(q[3])
+    x12 = x1 * x11 * x4 - x10
+    x13 = ca.sin(q[5])
+    x14 = x1 * x11 - x10 * x4
+    x15 = ca.cos(q[5])
+    x16 = x0 * x3
+    x17 = x1 * x9
+    x18 = x0 * x11
+    x19 = x17 + x18 * x4
+    x20 = x19 * x6 - x16 * x8
+    x21 = x13 * x14 + x15 * x20
+    x22 = -x18 - x17 * x4
+    x23 = x12 * x6 - x7 * x8
+    x24 = x13 * x22 + x15 * x23
+    x25 = ca.atan2(x21, x24)
+    x26 = ca.sin(x25)
+    x27 = ca.cos(x25)
     x = ca.SX.zeros(6, 1)
-    x[0, 0] = 0.15005 * x0 + x3 * (x1 - x5) + 0.0203 * x2 * x6
-    x[1, 0] = x0 * (0.4318 * (x1 - x5) + 0.0203 * x6) - 0.15005 * x2
-    x[2, 0] = 0.0203 * x5 + 0.4318 * (x6 + ca.sin(q[1]))
-    x[3, 0] = ca.atan2(x27 * (-x13 * x9 - x7 * x8) - x28 * (-x17 * x7 - x20 * x9), x28 * (x15 * x16 - x14 * x21) - x27 * (x16 * x23 - x14 * x24))
-    x[4, 0] = ca.atan2(x10 * x14 * x5 - x16 * (x6 * x9 + x12 * x5 * x7), x22 * x27 + x25 * x28)
-    x[5, 0] = x26
+    x[0, 0] = 0.15005 * x0 + x1 * x5
+    x[1, 0] = x0 * x5 - 0.15005 * x1
+    x[2, 0] = 0.0203 * x3 + 0.4318 * (x4 + ca.sin(q[1]))
+    x[3, 0] = ca.atan2(x26 * (-x12 * x8 - x6 * x7) - x27 * (-x16 * x6 - x19 * x8), x27 * (x14 * x15 - x13 * x20) - x26 * (x15 * x22 - x13 * x23))
+    x[4, 0] = ca.atan2(x13 * x3 * x9 - x15 * (x4 * x8 + x11 * x3 * x6), x21 * x26 + x24 * x27)
+    x[5, 0] = x25
     return ca.Function(
         "fk_pose",
         [q],
@@ -683,7 +682,7 @@ fk_pose = _fk_pose()
 
 
 def _fk_pose_jacobian() -> ca.Function:
-    """Analytic jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). 142 operations."""
+    """Analytic jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). 140 operations."""
     q = ca.SX.sym("q", 6)
     x0 = ca.sin(q[5])
     x1 = ca.cos(q[0])
@@ -707,68 +706,66 @@ def _fk_pose_jacobian() -> ca.Function:
     x19 = x1 * x2 * x4 - x7
     x20 = x9 * (x13 * x19 - x1 * x12) - x0 * x18
     x21 = x17 * x17 + x20 * x20
-    x22 = ca.cos(q[1])
-    x23 = 0.4318 * x5
+    x22 = 0.15005 * x1
+    x23 = 0.4318 * x10
     x24 = 0.0203 * x4
-    x25 = 0.15005 * x1 + x10 * x23 - x24 * x5
-    x26 = x25 - x22 * x23
-    x27 = 0.0203 * x10 + 0.4318 * x4
-    x28 = x27 + 0.4318 * ca.sin(q[1])
-    x29 = 0.4318 * x1
-    x30 = 0.15005 * x5 + x1 * x24 - x10 * x29
-    x31 = x30 + x22 * x29
-    x32 = 1.0 / x21
-    x33 = x20 * x5
-    x34 = x32 * (x33 - x1 * x17)
-    x35 = x17 * x5
-    x36 = x1 * x20
-    x37 = x10 * x32 * (-x35 - x36)
-    x38 = x32 * (x17 * x8 + x18 * x20)
-    x39 = x10 * x13
-    x40 = -x11 * x16 - x39 * x5
-    x41 = -x1 * x39 - x11 * x19
-    x42 = x32 * (x17 * x40 + x20 * x41)
-    x43 = 1.0 / ca.sqrt(x21)
-    x44 = x43 * (-x35 - x36)
-    x45 = x9 * (x11 * x4 + x2 * x39) - x0 * x10 * x6
-    x46 = -x34 * x45
+    x25 = x24 + 0.4318 * ca.cos(q[1]) - x23
+    x26 = 0.0203 * x10 + 0.4318 * x4
+    x27 = x26 + 0.4318 * ca.sin(q[1])
+    x28 = 0.15005 * x5
+    x29 = x28 + x1 * x25
+    x30 = x24 - x23
+    x31 = 1.0 / x21
+    x32 = x20 * x5 - x1 * x17
+    x33 = x31 * x32
+    x34 = -x1 * x20 - x17 * x5
+    x35 = x10 * x31 * x34
+    x36 = x31 * (x17 * x8 + x18 * x20)
+    x37 = x10 * x13
+    x38 = -x11 * x16 - x37 * x5
+    x39 = -x1 * x37 - x11 * x19
+    x40 = x31 * (x17 * x38 + x20 * x39)
+    x41 = 1.0 / ca.sqrt(x21)
+    x42 = x34 * x41
+    x43 = x9 * (x11 * x4 + x2 * x37) - x0 * x10 * x6
+    x44 = -x33 * x43
     Ja = ca.SX.zeros(6, 6)
-    Ja[0, 0] = x26
-    Ja[0, 1] = -x1 * x28
-    Ja[0, 2] = -x1 * x27
+    Ja[0, 0] = x22 - x25 * x5
+    Ja[0, 1] = -x1 * x27
+    Ja[0, 2] = -x1 * x26
     Ja[0, 3] = 0.0
     Ja[0, 4] = 0.0
     Ja[0, 5] = 0.0
-    Ja[1, 0] = x31
-    Ja[1, 1] = -x28 * x5
-    Ja[1, 2] = -x27 * x5
+    Ja[1, 0] = x29
+    Ja[1, 1] = -x27 * x5
+    Ja[1, 2] = -x26 * x5
     Ja[1, 3] = 0.0
     Ja[1, 4] = 0.0
     Ja[1, 5] = 0.0
     Ja[2, 0] = 0.0
-    Ja[2, 1] = x1 * x31 - x26 * x5
-    Ja[2, 2] = x1 * x30 - x25 * x5
+    Ja[2, 1] = x1 * x29 + x5 * (x25 * x5 - x22)
+    Ja[2, 2] = x1 * (x28 + x1 * x30) + x5 * (x30 * x5 - x22)
     Ja[2, 3] = 0.0
     Ja[2, 4] = 0.0
     Ja[2, 5] = 0.0
     Ja[3, 0] = 0.0
-    Ja[3, 1] = x34
-    Ja[3, 2] = x34
-    Ja[3, 3] = x37
-    Ja[3, 4] = x38
-    Ja[3, 5] = x42
+    Ja[3, 1] = x33
+    Ja[3, 2] = x33
+    Ja[3, 3] = x35
+    Ja[3, 4] = x36
+    Ja[3, 5] = x40
     Ja[4, 0] = 0.0
-    Ja[4, 1] = x44
-    Ja[4, 2] = x44
-    Ja[4, 3] = x10 * x43 * (x1 * x17 - x33)
-    Ja[4, 4] = x43 * (x20 * x8 - x17 * x18)
-    Ja[4, 5] = x43 * (x20 * x40 - x17 * x41)
+    Ja[4, 1] = x42
+    Ja[4, 2] = x42
+    Ja[4, 3] = -x10 * x32 * x41
+    Ja[4, 4] = x41 * (x20 * x8 - x17 * x18)
+    Ja[4, 5] = x41 * (x20 * x38 - x17 * x39)
     Ja[5, 0] = 1.0
-    Ja[5, 1] = x46
-    Ja[5, 2] = x46
-    Ja[5, 3] = x4 - x37 * x45
-    Ja[5, 4] = x10 * x6 - x38 * x45
-    Ja[5, 5] = x13 * x4 - x12 * x2 - x42 * x45
+    Ja[5, 1] = x44
+    Ja[5, 2] = x44
+    Ja[5, 3] = x4 - x35 * x43
+    Ja[5, 4] = x10 * x6 - x36 * x43
+    Ja[5, 5] = x13 * x4 - x12 * x2 - x40 * x43
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
     status = ca.if_else(x21 >= SINGULAR_TOL, status, STATUS["E_SINGULAR"])
