@@ -353,7 +353,9 @@ class _Fields:
         # Sylvester's criterion for positive semi-definiteness: all principal minors >= 0.
         minors = [xx, yy, zz, xx * yy - xy**2, xx * zz - xz**2, yy * zz - yz**2, matrix.det()]
         if any(m < 0 for m in minors):
-            self.fail(field, "a positive semi-definite inertia [xx, yy, zz, xy, xz, yz]", inertia)
+            self.fail(
+                field, "a positive semi-definite inertia [xx, yy, zz, xy, xz, yz]", list(inertia)
+            )
 
     def _check_triangle_inequality(self, inertia: tuple[sp.Expr, ...], field: str) -> None:
         """Every principal moment of a rigid body is at most the sum of the other two

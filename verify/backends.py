@@ -16,7 +16,7 @@ import numpy as np
 
 Signature = dict[str, Any]  # a manifest entry: inputs, outputs, returns_status
 
-# The project's warning flags for generated C (DEVELOPERS.md): any warning is an error.
+# The project's warning flags for generated C (the developers' guide): any warning is an error.
 STRICT_C_FLAGS = (
     "-std=c99",
     "-Wall",
