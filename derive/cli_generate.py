@@ -9,7 +9,14 @@ from pathlib import Path
 
 from derive import stack_usage
 from derive.catalogue import FUNCTION_NAMES, STAGES, skipped
-from derive.emit import Derived, OutputError, manifest_entry, render, write_outputs
+from derive.emit import (
+    Derived,
+    OutputError,
+    check_manifest,
+    manifest_entry,
+    render,
+    write_outputs,
+)
 from derive.errors import RobotFileError
 from derive.ir import OP_KINDS
 from derive.optimize import OptimizedFunction, Stopwatch
@@ -179,6 +186,10 @@ def run(args: argparse.Namespace) -> int:
     names = [robot.name for _, robot in robots]
     for name in {n for n in names if names.count(n) > 1}:
         return _fail(f"two robot files define name {name!r}")
+    try:
+        check_manifest(args.out)  # before the derivation, not after it
+    except OutputError as exc:
+        return _fail(f"{args.out}/{exc}")
     Stopwatch.listener = progress.optimised
     try:
         for path, robot in robots:

@@ -309,6 +309,11 @@ class OutputError(Exception):
     """The output folder holds something dhgen will not overwrite blindly."""
 
 
+def check_manifest(out_dir: Path) -> None:
+    """OutputError now if out_dir's manifest could not be merged into later."""
+    _read_manifest(out_dir / "manifest.json")
+
+
 def _read_manifest(path: Path) -> dict[str, Any]:
     """The existing manifest; a corrupt one is an error (overwriting it would silently drop
     the entries of the other robots already generated there)."""

@@ -221,24 +221,28 @@ def test_two_files_with_the_same_name(tmp_path: Path, out_dir: Path) -> None:
 
 
 def test_good_run_keeps_other_robots(tmp_path: Path, out_dir: Path) -> None:
-    result = run_dhgen(STANFORD, "--out", out_dir, "--quiet")
+    """Robots generated one after the other into one folder: each run replaces only its own
+    files and manifest entry (--only fk keeps the derivations short; test_good_run_into_
+    empty_folder covers a full run)."""
+    quick = ("--only", "fk", "--out", out_dir, "--quiet")
+    result = run_dhgen("generate", STANFORD, *quick)
     assert result.returncode == 0, result.stderr
     assert result.stdout == "" and result.stderr == ""
     stanford_files = {
         "c/stanford.h",
         "c/stanford.c",
-        "c/stanford_control.h",
-        "c/stanford_control.c",
         "python/stanford_casadi.py",
         "python/stanford_numpy.py",
     }
     assert stanford_files <= _files(out_dir)
     after_stanford = tree_digest(out_dir)
 
-    result = run_dhgen(PUMA, "--out", out_dir, "--quiet")
+    result = run_dhgen("generate", PUMA, *quick)
     assert result.returncode == 0, result.stderr
     files = _files(out_dir)
-    assert stanford_files | EXPECTED_PUMA_FILES | {"sentinel.txt", "c/other.h"} == files
+    puma_files = {f.replace("stanford", "puma560") for f in stanford_files}
+    expected = stanford_files | puma_files | {"c/CMakeLists.txt", "manifest.json"}
+    assert expected | {"sentinel.txt", "c/other.h"} == files
     after_puma = tree_digest(out_dir)
     for relative in stanford_files | {"sentinel.txt", "c/other.h"}:
         assert after_puma[relative] == after_stanford[relative], relative
