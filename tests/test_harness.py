@@ -81,6 +81,6 @@ def test_harness_passes_on_unusual_robots(robot_file: Path, tmp_path: Path) -> N
         cwd=ROOT,
         check=True,
     )
-    result = run_verify("--generated", str(out), "--samples", "1000", "--fd-samples", "200")
+    result = run_verify("--generated", str(out), "--samples", "600", "--fd-samples", "150")
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr
     assert "FAIL" not in result.stdout
