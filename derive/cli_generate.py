@@ -208,7 +208,8 @@ def run(args: argparse.Namespace) -> int:
             if not control:
                 remove += [f"c/{robot.name}_control.h", f"c/{robot.name}_control.c"]
             progress.stage(f"measuring stack use with {stack_usage.COMPILER} ...")
-            stack = stack_usage.measure(_c_files(render(derived), robot, control), robot.prefix)
+            c_only = render(derived, targets=("c",))
+            stack = stack_usage.measure(_c_files(c_only, robot, control), robot.prefix)
             if stack is None:
                 print(
                     f"dhgen: warning: {stack_usage.COMPILER} could not compile {robot.name}'s "

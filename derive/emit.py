@@ -85,12 +85,17 @@ def _environment() -> jinja2.Environment:
     )
 
 
-def render(derived: Derived, stack: StackUsage | None = None) -> dict[str, str]:
-    """All files of one robot for every target, as {relative path: text}; `stack`, measured
-    on a first rendering, puts each function's stack use in its comments."""
+def render(
+    derived: Derived, stack: StackUsage | None = None, targets: tuple[str, ...] | None = None
+) -> dict[str, str]:
+    """All files of one robot for every target (or the named `targets` only), as {relative
+    path: text}; `stack`, measured on a first rendering of the C, puts each function's stack
+    use in its comments."""
     env = _environment()
     files: dict[str, str] = {}
     for target in TARGETS:
+        if targets is not None and target.name not in targets:
+            continue
         printer = target.printer(derived.robot)
         context = _context(derived, printer, stack)
         for template, output in target.files:

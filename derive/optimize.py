@@ -88,32 +88,16 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
     for late in (False, True) if constants else (False,):
         early = Binder({} if late else constants)
         exprs = [early(e) for e in exact]
-        temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_cse"), order="canonical")
-        if defined:
-            named = list(zip(defined, reduced[: len(defined)], strict=True))
-            temps = _in_dependency_order(temps + named)
-            reduced = reduced[len(defined) :]
-        if late:
-            bind = Binder(constants)
-            temps = [(sym, bind(e)) for sym, e in temps]
-            reduced = [bind(e) for e in reduced]
+        bind = Binder(constants) if late else None
+        temps, reduced = _cse(exprs, defined, bind)
         candidates.append(_lowered(spec, temps, reduced))
         candidates.append(_lowered(spec, *_inline_negations(temps, reduced)))
         candidates.append(_lowered(spec, *_factored(*_inline_negations(temps, reduced))))
-        if not spec.prefactor:
-            continue
-        # sums factored before CSE, on sin and cos too (c1 a + c1 b = c1 (a + b), with a + b
-        # then shared by the rows that repeat it: the tool position of fk)
-        pre = [_collect(e, trig=True) for e in exprs]
-        temps, reduced = sp.cse(pre, symbols=sp.numbered_symbols("_cse"), order="canonical")
-        if defined:
-            named = list(zip(defined, reduced[: len(defined)], strict=True))
-            temps = _in_dependency_order(temps + named)
-            reduced = reduced[len(defined) :]
-        if late:
-            temps = [(sym, bind(e)) for sym, e in temps]
-            reduced = [bind(e) for e in reduced]
-        candidates.append(_lowered(spec, *_inline_negations(temps, reduced)))
+        if spec.prefactor:
+            # sums factored before CSE, on sin and cos too (c1 a + c1 b = c1 (a + b), with
+            # a + b then shared by the rows that repeat it: the tool position of fk)
+            pre = [_collect(e, trig=True) for e in exprs]
+            candidates.append(_lowered(spec, *_inline_negations(*_cse(pre, defined, bind))))
     return min(candidates, key=lambda f: f.ops["total"])
 
 
@@ -236,6 +220,22 @@ def _lowered(
         returned,
         macros,
     )
+
+
+def _cse(
+    exprs: list[sp.Expr], defined: list[sp.Symbol], bind: Binder | None
+) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]]:
+    """CSE of the named definitions followed by the other expressions: the definitions join
+    the temporaries in dependency order; `bind`, when given, then substitutes the constants
+    bound late."""
+    temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_cse"), order="canonical")
+    if defined:
+        named = list(zip(defined, reduced[: len(defined)], strict=True))
+        temps = _in_dependency_order(temps + named)
+        reduced = reduced[len(defined) :]
+    if bind is None:
+        return temps, reduced
+    return [(sym, bind(e)) for sym, e in temps], [bind(e) for e in reduced]
 
 
 def _inline_negations(

@@ -1,22 +1,20 @@
 """Typed access to the thesis simulation code of sim/ (controllers, RK4 step, references).
 
-sim/ and the generated numpy modules it imports carry no type annotations; a static import
-would make mypy --strict, which checks hmi/, follow into them and report their untyped
-definitions. They are loaded here with importlib, once, and every piece the HMI uses is
-re-exported with its types. No other hmi module imports sim.
+sim/ and the generated numpy modules it imports carry no type annotations (pyproject.toml
+tells mypy not to follow into them); every piece the HMI uses is re-exported here with its
+types. No other hmi module imports sim.
 """
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
 
-_controllers = importlib.import_module("sim.controllers")
-_integrator = importlib.import_module("sim.integrator")
-_references = importlib.import_module("sim.references")
+from sim import controllers as _controllers
+from sim import integrator as _integrator
+from sim import references as _references
 
 Dynamics = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 """(q, qd, tau) -> (qdd, status), as the generated forward_dynamics."""

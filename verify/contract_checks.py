@@ -10,6 +10,7 @@ import numpy as np
 
 from verify.backends import Backend, Result, Signature
 from verify.checks import Row
+from verify.inverse_checks import status_of
 
 E_INVALID_ARGUMENT = -9
 E_OVERFLOW = -10
@@ -23,13 +24,6 @@ OVERFLOWING = ("forward_dynamics", "forward_dynamics_param")
 def reports_status(signature: Signature) -> bool:
     """Whether the function's int result is a status (not a count such as ik's)."""
     return bool(signature["returns_status"]) or signature.get("returns") == "status"
-
-
-def status_of(result: Result, signature: Signature) -> np.ndarray:
-    """The status per sample, whether it comes from the guards or is the returned value."""
-    if signature.get("returns") == "status":
-        return np.rint(result.outputs["status"]).astype(int)
-    return result.status
 
 
 def _valid_inputs(
@@ -84,9 +78,7 @@ def check_arguments(backend: Backend, manifest: dict[str, Signature]) -> list[Ro
         for k, (arg_name, entry, value) in enumerate(cases):
             inputs[arg_name][k].reshape(-1)[entry] = value
         result = backend.call(name, signature, inputs)
-        missed = (status_of(result, signature) != E_INVALID_ARGUMENT) | ~_zero_outputs(
-            result, signature
-        )
+        missed = (status_of(result) != E_INVALID_ARGUMENT) | ~_zero_outputs(result, signature)
         rows.append(
             Row(
                 name,
@@ -101,9 +93,7 @@ def check_arguments(backend: Backend, manifest: dict[str, Signature]) -> list[Ro
             inputs = _valid_inputs(signature, 4, rng, params)
             inputs["qd"][:] = HUGE_RATE[backend.precision] * np.sign(inputs["qd"])
             result = backend.call(name, signature, inputs)
-            missed = (status_of(result, signature) != E_OVERFLOW) | ~_zero_outputs(
-                result, signature
-            )
+            missed = (status_of(result) != E_OVERFLOW) | ~_zero_outputs(result, signature)
             rows.append(
                 Row(
                     name,
