@@ -22,6 +22,8 @@ import numpy as np
 import sympy as sp
 from sympy import Matrix
 
+from derive.node_count import memoised_node_count
+
 DIGITS = 50
 EXTRA_SAMPLES = 4  # states beyond the minimum that gives as many rows as columns
 INDEPENDENT = 1e-9  # double: relative Gram-Schmidt residual above this is a base column
@@ -79,7 +81,8 @@ def _sampled(
 ) -> mpmath.matrix:
     """Y stacked at random states (fixed seed), to 50 digits."""
     names = [symbol for symbol, _ in constants]
-    function = sp.lambdify([*inputs, *names], Y, modules="mpmath", cse=True)
+    with memoised_node_count():
+        function = sp.lambdify([*inputs, *names], Y, modules="mpmath", cse=True)
     values = [mpmath.mpf(sp.N(value, DIGITS + 5)) for _, value in constants]
     rng = np.random.default_rng(20260101)
     samples = -(-Y.cols // Y.rows) + EXTRA_SAMPLES

@@ -139,18 +139,19 @@ def _move_parameters(body: LinkParameters, R: Matrix, p: Matrix) -> LinkParamete
     - (R ms_b) p^T (parallel-axis theorem about a moved origin; linear in the parameters)."""
     if sp.eye(3) == R and p == sp.zeros(3, 1):
         return body
-    ms = R * body.ms
-    pp = (p.T * p)[0, 0]
-    pms = (p.T * ms)[0, 0]
+    mul = kin.matmul
+    ms = mul(R, body.ms)
+    pp = mul(p.T, p)[0, 0]
+    pms = mul(p.T, ms)[0, 0]
     J = (
-        R * body.J * R.T
-        + body.m * (pp * sp.eye(3) - p * p.T)
+        mul(mul(R, body.J), R.T)
+        + kin.scaled(body.m, pp * sp.eye(3) - mul(p, p.T))
         + 2 * pms * sp.eye(3)
-        - p * ms.T
-        - ms * p.T
+        - mul(p, ms.T)
+        - mul(ms, p.T)
     )
     return LinkParameters(
-        J, body.m * p + ms, body.m, body.motor_inertia, body.viscous, body.coulomb
+        J, kin.scaled(body.m, p) + ms, body.m, body.motor_inertia, body.viscous, body.coulomb
     )
 
 
@@ -215,6 +216,7 @@ class LinkMotion:
     u: Matrix
     wd: Matrix
     vd: Matrix
+    U: Matrix  # u_matrix(w, u, wd), shared by the next link's vd and this link's force
 
 
 def motion_pass(
@@ -223,22 +225,25 @@ def motion_pass(
     qdd: Sequence[sp.Expr],
     gravity: Matrix | None,
     qd_second: Sequence[sp.Expr] | None = None,
+    name: Namer | None = None,
 ) -> list[LinkMotion]:
     """Forward recursion of Newton-Euler (Khalil 9.4): gravity enters as the base
     acceleration -g. With `qd_second` every product of two velocities takes its first factor
     from qd and its second from qd_second: the bilinear form H(u, v) with h(qd) = H(qd, qd)."""
     second = qd if qd_second is None else qd_second
+    keep = name.vector if name is not None else _unchanged
     w = sp.zeros(3, 1)
     u = sp.zeros(3, 1)
     wd = sp.zeros(3, 1)
     vd = -gravity if gravity is not None else sp.zeros(3, 1)
-    motions = []
+    motions: list[LinkMotion] = []
     for i, frame in enumerate(frames):
         Rt = frame.R.T
-        w_prev = Rt * w
-        u_prev = w_prev if qd_second is None else Rt * u
-        vd = Rt * (vd + u_matrix(w, u, wd) * frame.p)
-        wd = Rt * wd
+        w_prev = keep(kin.matmul(Rt, w))
+        u_prev = w_prev if qd_second is None else keep(kin.matmul(Rt, u))
+        U = motions[-1].U if motions else sp.zeros(3, 3)
+        vd = kin.matmul(Rt, vd + kin.matmul(U, frame.p))
+        wd = kin.matmul(Rt, wd)
         if frame.revolute:
             w = w_prev + qd[i] * Z
             u = w if qd_second is None else u_prev + second[i] * Z
@@ -246,7 +251,9 @@ def motion_pass(
         else:
             w, u = w_prev, u_prev
             vd = vd + qdd[i] * Z + 2 * kin.cross(w_prev, second[i] * Z)
-        motions.append(LinkMotion(w, u, wd, vd))
+        w, wd, vd = keep(w), keep(wd), keep(vd)
+        u = w if qd_second is None else keep(u)
+        motions.append(LinkMotion(w, u, wd, vd, keep(u_matrix(w, u, wd))))
     return motions
 
 
@@ -265,17 +272,25 @@ def u_matrix(w: Matrix, u: Matrix, wd: Matrix) -> Matrix:
 def link_wrench(body: LinkParameters, motion: LinkMotion) -> tuple[Matrix, Matrix]:
     """Force and moment about the frame origin that accelerate one body:
     F = m vd + wd x ms + w x (u x ms), N = J wd + w x (J u) + ms x vd."""
-    F = body.m * motion.vd + u_matrix(motion.w, motion.u, motion.wd) * body.ms
-    N = body.J * motion.wd + kin.cross(motion.w, body.J * motion.u) + kin.cross(body.ms, motion.vd)
+    mul = kin.matmul
+    F = kin.scaled(body.m, motion.vd) + mul(motion.U, body.ms)
+    N = (
+        mul(body.J, motion.wd)
+        + kin.cross(motion.w, mul(body.J, motion.u))
+        + kin.cross(body.ms, motion.vd)
+    )
     return F, N
 
 
 def backward_pass(
-    frames: Sequence[JointFrame], wrenches: Sequence[tuple[Matrix, Matrix] | None]
+    frames: Sequence[JointFrame],
+    wrenches: Sequence[tuple[Matrix, Matrix] | None],
+    name: Namer | None = None,
 ) -> list[sp.Expr]:
     """Backward recursion: f_i = F_i + R_i+1 f_i+1, n_i = N_i + R_i+1 n_i+1 + p_i+1 x
     (R_i+1 f_i+1); the joint torque is the z component of n_i (revolute) or f_i (prismatic).
     A missing wrench (None) is zero, so one link's wrench alone costs only its own path."""
+    keep = name.vector if name is not None else _unchanged
     n = len(frames)
     tau: list[sp.Expr] = [sp.Integer(0)] * n
     f: Matrix | None = None
@@ -283,14 +298,15 @@ def backward_pass(
     for i in reversed(range(n)):
         if f is not None and m is not None:
             nxt = frames[i + 1]
-            Rf = nxt.R * f
-            m = nxt.R * m + kin.cross(nxt.p, Rf)
+            Rf = kin.matmul(nxt.R, f)
+            m = kin.matmul(nxt.R, m) + kin.cross(nxt.p, Rf)
             f = Rf
         wrench = wrenches[i]
         if wrench is not None:
             f = wrench[0] if f is None else f + wrench[0]
             m = wrench[1] if m is None else m + wrench[1]
         if f is not None and m is not None:
+            f, m = keep(f), keep(m)
             tau[i] = m[2] if frames[i].revolute else f[2]
     return tau
 
@@ -301,12 +317,44 @@ def newton_euler(
     qdd: Sequence[sp.Expr],
     gravity: Matrix | None,
     qd_second: Sequence[sp.Expr] | None = None,
+    name: Namer | None = None,
 ) -> list[sp.Expr]:
     """Joint torques of the rigid bodies (no motor inertia, no friction) by recursive
-    Newton-Euler in joint frames; `qd_second` as in motion_pass."""
-    motions = motion_pass(frames, qd, qdd, gravity, qd_second)
+    Newton-Euler in joint frames; `qd_second` as in motion_pass. With `name`, every
+    intermediate vector is substituted on the fly (Namer)."""
+    motions = motion_pass(frames, qd, qdd, gravity, qd_second, name)
     wrenches = [link_wrench(f.body, m) for f, m in zip(frames, motions, strict=True)]
-    return backward_pass(frames, wrenches)
+    if name is not None:
+        wrenches = [(name.vector(F), name.vector(N)) for F, N in wrenches]
+    return backward_pass(frames, wrenches, name)
+
+
+class Namer:
+    """Khalil and Kleinfinger's on-the-fly substitution (Khalil and Dombre, Modeling,
+    Identification and Control of Robots, 9.5.3): each intermediate of the recursion that is
+    more than a symbol, a number or a number times a symbol becomes a named definition, so
+    the expressions never grow and the op count is the sum of the recursion's steps."""
+
+    def __init__(self, prefix: str) -> None:
+        self.prefix = prefix
+        self.definitions: list[tuple[sp.Symbol, sp.Expr]] = []
+
+    def __call__(self, expr: sp.Expr) -> sp.Expr:
+        if expr.is_Atom or (
+            expr.is_Mul and len(expr.args) == 2 and expr.args[0].is_Number and expr.args[1].is_Atom
+        ):
+            return expr
+        symbol = sp.Symbol(f"{self.prefix}{len(self.definitions)}")
+        self.definitions.append((symbol, expr))
+        return symbol
+
+    def vector(self, v: Matrix) -> Matrix:
+        """Each entry of a vector or matrix named."""
+        return v.applyfunc(self)
+
+
+def _unchanged(v: Matrix) -> Matrix:
+    return v
 
 
 def regressor(
@@ -414,8 +462,8 @@ def kinetic_energy(frames: Sequence[JointFrame], qd: Sequence[sp.Symbol]) -> sp.
     energy = sp.Integer(0)
     for i, frame in enumerate(frames):
         Rt = frame.R.T
-        v = Rt * (v + kin.cross(w, frame.p))
-        w = Rt * w
+        v = kin.matmul(Rt, v + kin.cross(w, frame.p))
+        w = kin.matmul(Rt, w)
         if frame.revolute:
             w = w + qd[i] * Z
         else:
@@ -436,9 +484,11 @@ def potential_energy(frames: Sequence[JointFrame], gravity: Matrix) -> sp.Expr:
     p: Matrix = sp.zeros(3, 1)
     energy = sp.Integer(0)
     for frame in frames:
-        p = p + R * frame.p
-        R = R * frame.R
-        energy -= (gravity.T * (frame.body.m * p + R * frame.body.ms))[0, 0]
+        p = p + kin.matmul(R, frame.p)
+        R = kin.matmul(R, frame.R)
+        energy -= kin.matmul(gravity.T, kin.scaled(frame.body.m, p) + kin.matmul(R, frame.body.ms))[
+            0, 0
+        ]
     return energy
 
 

@@ -260,16 +260,18 @@ def _gravity(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpe
 
 
 def _rigid_torques(
-    m: _Model, q: Arg, qd: Sequence[sp.Expr], qdd: Sequence[sp.Expr]
-) -> dict[str, list[sp.Expr]]:
-    """Newton-Euler torques with gravity in the recursion, and (numeric parameters) the same
-    recursion without gravity plus the explicit G: two exact forms of one quantity."""
-    forms = {"newton-euler": dyn.newton_euler(m.frames, qd, qdd, m.gravity)}
-    G = _explicit_gravity(m, q)
-    if G is not None:
-        no_gravity = dyn.newton_euler(m.frames, qd, qdd, sp.zeros(3, 1))
-        forms["newton-euler + explicit G"] = _sum(no_gravity, G)
-    return forms
+    m: _Model, qd: Sequence[sp.Expr], qdd: Sequence[sp.Expr]
+) -> dict[str, tuple[list[sp.Expr], tuple[tuple[sp.Symbol, sp.Expr], ...]]]:
+    """Newton-Euler torques, gravity in the recursion, in two exact forms, each as (torques,
+    the named definitions they use): on sympy trees, and with on-the-fly substitution
+    (dynamics.Namer). (The explicit G added to the recursion without gravity lost to both
+    on every robot of robots/.)"""
+    name = dyn.Namer("_ne")
+    substituted = dyn.newton_euler(m.frames, qd, qdd, m.gravity, name=name)
+    return {
+        "newton-euler": (dyn.newton_euler(m.frames, qd, qdd, m.gravity), ()),
+        "newton-euler, substituted": (substituted, tuple(name.definitions)),
+    }
 
 
 def _inverse_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
@@ -284,32 +286,40 @@ def _inverse_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[Fu
             ),
             (q, qd, qdd),
             (Output("tau", (len(joint),), tuple(_sum(rigid, joint)), "joint torques (N m or N)"),),
+            definitions=definitions,
             form=form,
         )
-        for form, rigid in _rigid_torques(m, q, qd.symbols, qdd.symbols).items()
+        for form, (rigid, definitions) in _rigid_torques(m, qd.symbols, qdd.symbols).items()
     ]
 
 
 def _forward_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
-    """LDL^T of A with A and the bias each in either form: Newton-Euler throughout, or the
-    explicit A and G with the velocity terms from Newton-Euler."""
+    """LDL^T of A, by Newton-Euler or explicit, with the bias by substituted Newton-Euler
+    (which beat the explicit G and the plain recursion on every robot of robots/)."""
     n = len(m.frames)
     zero = [sp.Integer(0)] * n
     joint = dyn.joint_terms(m.frames, qd.symbols, zero)
     A_ne = _ne_mass_matrix(m)
-    rigid = _rigid_torques(m, q, qd.symbols, zero)
-    forms = {"newton-euler": (A_ne, rigid["newton-euler"])}
+    rigid = _rigid_torques(m, qd.symbols, zero)
+    bias = rigid["newton-euler, substituted"]
+    forms = {"newton-euler": (A_ne, bias)}
     explicit = _explicit_mass_matrix(m, q, A_ne)
-    if explicit is not None and "newton-euler + explicit G" in rigid:
-        forms["explicit A and G"] = (explicit, rigid["newton-euler + explicit G"])
+    if explicit is not None:
+        forms["explicit A"] = (explicit, bias)
     return [
-        _forward_dynamics_spec(A, _sum(bias, joint), q, qd, tau, form)
-        for form, (A, bias) in forms.items()
+        _forward_dynamics_spec(A, _sum(bias, joint), definitions, q, qd, tau, form)
+        for form, (A, (bias, definitions)) in forms.items()
     ]
 
 
 def _forward_dynamics_spec(
-    A: Matrix, bias: list[sp.Expr], q: Arg, qd: Arg, tau: Arg, form: str
+    A: Matrix,
+    bias: list[sp.Expr],
+    bias_definitions: tuple[tuple[sp.Symbol, sp.Expr], ...],
+    q: Arg,
+    qd: Arg,
+    tau: Arg,
+    form: str,
 ) -> FunctionSpec:
     n = A.rows
     solve = dyn.ldlt_solve(A, [t - b for t, b in zip(tau.symbols, bias, strict=True)])
@@ -332,7 +342,7 @@ def _forward_dynamics_spec(
         (q, qd, tau),
         (Output("qdd", (n,), solve.x, "joint accelerations"),),
         guards=guards,
-        definitions=solve.definitions,
+        definitions=bias_definitions + solve.definitions,
         form=form,
     )
 

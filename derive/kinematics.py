@@ -191,7 +191,35 @@ def product_of(ops: Sequence[ElementaryOp]) -> tuple[Matrix, Matrix]:
 
 def cross(a: Matrix, b: Matrix) -> Matrix:
     """Cross product of two 3-vectors, written out so exact zeros drop out."""
-    return Matrix([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+    return Matrix(
+        [
+            _times(a[1], b[2]) - _times(a[2], b[1]),
+            _times(a[2], b[0]) - _times(a[0], b[2]),
+            _times(a[0], b[1]) - _times(a[1], b[0]),
+        ]
+    )
+
+
+def matmul(A: Matrix, B: Matrix) -> Matrix:
+    """A B with the products of exact zeros skipped. The same expressions as sympy's A * B,
+    which multiplies zeros out, and 0 * expr asks whether expr is finite, a walk of the
+    whole of a large expression (a third of the dynamics' generation time)."""
+    return Matrix(
+        A.rows,
+        B.cols,
+        lambda i, j: sp.Add(
+            *[A[i, k] * B[k, j] for k in range(A.cols) if A[i, k] != 0 and B[k, j] != 0]
+        ),
+    )
+
+
+def scaled(c: sp.Expr, A: Matrix) -> Matrix:
+    """c A, exact zero for c = 0 (see matmul)."""
+    return sp.zeros(A.rows, A.cols) if c == 0 else A.applyfunc(lambda x: _times(c, x))
+
+
+def _times(x: sp.Expr, y: sp.Expr) -> sp.Expr:
+    return sp.Integer(0) if x == 0 or y == 0 else x * y
 
 
 def jacobian_world(chain: Chain) -> Matrix:

@@ -10,6 +10,7 @@ from typing import ClassVar
 import sympy as sp
 
 from derive.ir import OP_KINDS, Node, Ref, Tolerance, count_ops, lower
+from derive.node_count import memoised_node_count
 from derive.spec import FunctionSpec, Guard, Output
 
 TEMP_PREFIX = "x"
@@ -228,7 +229,8 @@ def _cse(
     """CSE of the named definitions followed by the other expressions: the definitions join
     the temporaries in dependency order; `bind`, when given, then substitutes the constants
     bound late."""
-    temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_cse"), order="canonical")
+    with memoised_node_count():
+        temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_cse"), order="canonical")
     if defined:
         named = list(zip(defined, reduced[: len(defined)], strict=True))
         temps = _in_dependency_order(temps + named)
@@ -247,7 +249,7 @@ def _inline_negations(
     kept = []
     for sym, expr in temps:
         expr = expr.xreplace(negated)
-        if (-expr).is_Symbol:
+        if expr.is_Mul and len(expr.args) == 2 and expr.args[0] == -1 and expr.args[1].is_Symbol:
             negated[sym] = expr
         else:
             kept.append((sym, expr))

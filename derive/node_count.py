@@ -1,0 +1,33 @@
+"""A memoised node count for sympy's canonical ordering. sympy's cse(order="canonical")
+sorts the arguments of every Add and Mul it rebuilds by their tree size, and its
+sympy.core.sorting._node_count walks the whole tree each time: on Newton-Euler expressions,
+whose subtrees are shared many times over, that walk was half of the generation time. The
+count is the same number, so the order, and the generated code, do not change."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import sympy as sp
+from sympy.core import sorting
+
+
+@contextmanager
+def memoised_node_count() -> Iterator[None]:
+    """Within the block, sympy's ordering counts each distinct subexpression once."""
+    original = sorting._node_count
+    cache: dict[sp.Basic, float] = {}
+
+    def count(expr: sp.Basic) -> float:
+        cached = cache.get(expr)
+        if cached is None:
+            cached = 0.5 if expr.is_Float else 1 + sum(map(count, expr.args))
+            cache[expr] = cached
+        return cached
+
+    sorting._node_count = count
+    try:
+        yield
+    finally:
+        sorting._node_count = original
