@@ -218,14 +218,23 @@ def _baseline_ops(q: Arg) -> Callable[[str, tuple[tuple[sp.Expr, ...], ...]], di
 
 
 def all_functions(robot: Robot) -> list[OptimizedFunction]:
-    """Every generated function of a robot: kinematics, inverse models, then dynamics."""
-    return [f for stage in STAGES for f in stage.build(robot)]
+    """Every generated function of a robot: kinematics, inverse models, dynamics, model."""
+    made: list[OptimizedFunction] = []
+    for stage in STAGES:
+        made += stage.build(robot, made)
+    return made
 
 
-def _dynamic_functions(robot: Robot) -> list[OptimizedFunction]:
+def _dynamic_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[OptimizedFunction]:
     from derive.dynamics_catalogue import dynamic_functions  # it imports this module
 
     return dynamic_functions(robot)
+
+
+def _model_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[OptimizedFunction]:
+    from derive.control_cycle import model_functions  # it imports this module
+
+    return model_functions(robot, made)
 
 
 def skipped(robot: Robot) -> list[str]:
@@ -540,7 +549,9 @@ class Stage:
 
     name: str
     functions: tuple[str, ...]
-    build: Callable[[Robot], list[OptimizedFunction]]
+    # (robot, the functions of the earlier stages) -> this stage's functions
+    build: Callable[[Robot, Sequence[OptimizedFunction]], list[OptimizedFunction]]
+    needs: tuple[str, ...] = ()  # the earlier stages it builds on
 
 
 STAGES = (
@@ -550,7 +561,7 @@ STAGES = (
             *("fk", "link_transforms", "link_frames", "jacobian0", "jacobianN", "fk_pose"),
             "fk_pose_jacobian",
         ),
-        kinematic_functions,
+        lambda robot, made: kinematic_functions(robot),
     ),
     Stage(
         "inverse models",
@@ -558,7 +569,7 @@ STAGES = (
             *("ik", "ik_nearest", "jacobian_inverse", "manipulability", "singularity_factors"),
             *("jacobian_dls", "nullspace_projector"),
         ),
-        inverse_functions,
+        lambda robot, made: inverse_functions(robot),
     ),
     Stage(
         "dynamics",
@@ -572,5 +583,6 @@ STAGES = (
         ),
         _dynamic_functions,
     ),
+    Stage("control cycle", ("model",), _model_functions, needs=("kinematics", "dynamics")),
 )
 FUNCTION_NAMES = tuple(name for stage in STAGES for name in stage.functions)

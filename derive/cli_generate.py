@@ -131,13 +131,15 @@ def _derive(
 ) -> list[OptimizedFunction]:
     """The robot's functions, stage by stage; with `only`, just the stages that hold them."""
     functions: list[OptimizedFunction] = []
+    wanted = {s.name for s in STAGES if only is None or only & set(s.functions)}
+    wanted |= {need for s in STAGES if s.name in wanted for need in s.needs}
     for stage in STAGES:
-        if only is not None and not only & set(stage.functions):
+        if stage.name not in wanted:
             continue
         progress.stage(f"deriving {stage.name} ...")
         start = time.perf_counter()
         before = Stopwatch.seconds
-        made = stage.build(robot)
+        made = stage.build(robot, functions)
         progress.detail(
             f"{stage.name}: {len(made)} functions in {time.perf_counter() - start:.2f} s "
             f"(CSE and op counting {Stopwatch.seconds - before:.2f} s)"

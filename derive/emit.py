@@ -8,7 +8,7 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -17,8 +17,8 @@ import jinja2
 import numpy as np
 
 from derive import __version__
-from derive.ir import OP_KINDS
-from derive.optimize import OptimizedFunction
+from derive.ir import OP_KINDS, Call, Node
+from derive.optimize import Assignment, OptimizedFunction
 from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter, Printer
 from derive.robot import Robot
 from derive.spec import size
@@ -183,6 +183,8 @@ def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str
         ],
         "outputs": outputs,
         "guard_temps": [(a.name, printer.print(a.node)) for a in function.guard_temps],
+        "c_guard_temps": _statements(function.guard_temps, printer),
+        "c_temps": _statements(function.temps, printer),
         "guards": [
             {
                 "expr": printer.print(node),
@@ -204,6 +206,36 @@ def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str
         "checks_result": spec.returns_status
         or (spec.returns is not None and spec.returns.name == "status"),
     }
+
+
+def _statements(
+    temps: Sequence[Assignment], printer: Printer
+) -> list[tuple[str, tuple[str, ...], str]]:
+    """The C statements of temporaries: ("value", (name,), text), or ("sincos", (s, c),
+    angle) where one temporary is the sine and another the cosine of the same angle, at
+    the first of the two (the angle is defined before either), for the SINCOS hook."""
+    first: dict[tuple[str, Node], int] = {}
+    for index, a in enumerate(temps):
+        if isinstance(a.node, Call) and a.node.fn in ("sin", "cos"):
+            first.setdefault((a.node.fn, a.node.args[0]), index)
+    partner: dict[int, int] = {}
+    for (fn, angle), index in first.items():
+        other = first.get(("cos", angle)) if fn == "sin" else None
+        if other is not None:
+            partner[min(index, other)] = index  # the sine's position
+            partner[max(index, other)] = -1
+    statements = []
+    for index, a in enumerate(temps):
+        where = partner.get(index)
+        if where is None:
+            statements.append(("value", (a.name,), printer.print(a.node)))
+        elif where >= 0:
+            sine = temps[where]
+            assert isinstance(sine.node, Call)
+            cosine = temps[first[("cos", sine.node.args[0])]]
+            angle = printer.print(sine.node.args[0])
+            statements.append(("sincos", (sine.name, cosine.name), angle))
+    return statements
 
 
 def _returned(function: OptimizedFunction, printer: Printer) -> dict[str, str] | None:

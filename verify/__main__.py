@@ -17,6 +17,7 @@ from verify import (
     dynamics_checks,
     ik_checks,
     inverse_checks,
+    model_checks,
     redundancy_checks,
     samples,
 )
@@ -70,6 +71,7 @@ def run(
             rows += checks.finite_differences(
                 robot, backend, manifest, q[:fd_count], labels[:fd_count]
             )
+        rows += model_checks.against_reference(robot, backend, manifest, states)
         if set(manifest) >= dynamics_checks.FUNCTIONS:
             rows += dynamics_checks.against_reference(robot, backend, manifest, states)
             rows += dynamics_checks.energy_conservation(robot, backend, manifest, q_fall)
