@@ -224,7 +224,7 @@ def _statements(
         if other is not None:
             partner[min(index, other)] = index  # the sine's position
             partner[max(index, other)] = -1
-    statements = []
+    statements: list[tuple[str, tuple[str, ...], str]] = []
     for index, a in enumerate(temps):
         where = partner.get(index)
         if where is None:
@@ -233,8 +233,8 @@ def _statements(
             sine = temps[where]
             assert isinstance(sine.node, Call)
             cosine = temps[first[("cos", sine.node.args[0])]]
-            angle = printer.print(sine.node.args[0])
-            statements.append(("sincos", (sine.name, cosine.name), angle))
+            text = printer.print(sine.node.args[0])
+            statements.append(("sincos", (sine.name, cosine.name), text))
     return statements
 
 
