@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from bench import callgrind, cortex_m4, manifest, report, snapshot
+from bench import callgrind, cortex_m4, manifest, report, scaling, snapshot
 from bench.build import BuildError
 from bench.config import FULL, QUICK, REPO, Settings
 from bench.pipeline import Run
@@ -34,6 +34,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--no-callgrind", action="store_true")
     parser.add_argument("--no-generation", action="store_true", help="skip timing the generator")
     parser.add_argument("--no-cortex-m4", action="store_true", help="skip the Cortex-M4F build")
+    parser.add_argument(
+        "--no-scaling", action="store_true", help="skip the n = 2..12 random-chain table"
+    )
     return parser.parse_args(argv)
 
 
@@ -105,6 +108,8 @@ def main(argv: list[str] | None = None) -> int:
         results["notes"].append(
             "arm-none-eabi-gcc or qemu-system-arm not found: no Cortex-M4F figures"
         )
+    if not args.no_scaling:
+        results["scaling"] = scaling.results(REPO)
     results["machine"]["load_end"] = machine()["load_start"]
     results["wall_s"] = time.perf_counter() - start
     text = report.markdown(results)

@@ -12,7 +12,7 @@ import numpy as np
 from bench import callgrind, casadi_glue, driver, pinocchio_model, samples
 from bench.build import DRIVER_C, O2, Target
 from bench.config import FLAG_SETS, Settings
-from bench.manifest import load_module
+from bench.manifest import Function, load_module
 from bench.ours import RobotWork
 from bench.pinocchio_bench import ALGORITHMS, Agreement, Installation, agreement
 from bench.pinocchio_bench import target as pinocchio_target
@@ -117,9 +117,16 @@ def check_pinocchio(work: RobotWork, pw: PinocchioWork, settings: Settings) -> d
     )
     by_name = {f.name: f for f in work.functions}
     return {
-        name: agreement(ours[name], theirs[name], by_name[name].outputs[0].size)
+        name: agreement(ours[name], theirs[name], _compared_size(by_name[name]))
         for name in pw.names
     }
+
+
+def _compared_size(function: Function) -> int:
+    """Entries compared: every output of the model (Pinocchio writes each of them), the
+    main output of the other functions."""
+    outputs = function.outputs if function.name == "model" else function.outputs[:1]
+    return sum(output.size for output in outputs)
 
 
 def time_pinocchio(

@@ -19,14 +19,18 @@ class Generation:
     peak_rss_mib: float
 
 
-def measure(robot_file: Path, repo: Path) -> Generation:
-    """Wall time and peak RSS of generating one robot file into a temporary directory."""
+def measure(
+    robot_file: Path, repo: Path, extra: tuple[str, ...] = (), out: Path | None = None
+) -> Generation:
+    """Wall time and peak RSS of generating one robot file (with the `extra` arguments) into
+    `out`, or into a temporary directory."""
     # os.wait4 gives this child's own rusage, so earlier children do not count
     with (
         tempfile.TemporaryDirectory(prefix="dhgen-bench-gen-") as tmp,
         tempfile.TemporaryFile() as errors,
     ):
-        command = [sys.executable, "-m", "derive", str(robot_file), "--out", tmp]
+        target = str(out) if out is not None else tmp
+        command = [sys.executable, "-m", "derive", str(robot_file), "--out", target, *extra]
         start = time.perf_counter()
         child = subprocess.Popen(command, cwd=repo, stdout=subprocess.DEVNULL, stderr=errors)
         _, status, usage = os.wait4(child.pid, 0)

@@ -23,6 +23,7 @@ ALGORITHMS = {
     "inverse_dynamics": "rnea",
     "gravity": "computeGeneralizedGravity",
     "forward_dynamics": "aba",
+    "model": "computeAllTerms + updateFramePlacement + getFrameJacobian",
 }
 # the compile definitions of the pinocchio_headers CMake target of the wheel
 DEFINES = (

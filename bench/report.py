@@ -85,6 +85,58 @@ def pinocchio_table(robot: str, entry: Results) -> list[str]:
     return [title, "", *_table(header, rows), ""]
 
 
+# the separate calls that give what model gives: inverse_dynamics(q, qd, 0) is h + G
+SEPARATE_CALLS = ("fk", "jacobian0", "mass_matrix", "gravity", "inverse_dynamics")
+
+
+def control_cycle_table(robot: str, entry: Results) -> list[str]:
+    """One control cycle: the model function against the sum of the separate calls and
+    against Pinocchio's computeAllTerms (with the tool frame's pose and Jacobian)."""
+    functions = entry["functions"]
+    if "model" not in functions or any(name not in functions for name in SEPARATE_CALLS):
+        return []
+    slug = next(iter(entry["flag_labels"]))
+    label = entry["flag_labels"][slug]
+    model = functions["model"]
+
+    def figures(f: Results) -> tuple[float | None, float | None]:
+        return f["c_ns"].get(slug), f.get("instructions")
+
+    parts = [figures(functions[name]) for name in SEPARATE_CALLS]
+    summed = (
+        None if any(ns is None for ns, _ in parts) else sum(ns for ns, _ in parts if ns),
+        None if any(i is None for _, i in parts) else sum(i for _, i in parts if i),
+    )
+    ours = figures(model)
+    rows = [
+        ["model (one call)", str(model["ops"]["total"]), number(ours[0]), number(ours[1]), "1x"],
+        [
+            " + ".join(SEPARATE_CALLS),
+            str(sum(functions[name]["ops"]["total"] for name in SEPARATE_CALLS)),
+            number(summed[0]),
+            number(summed[1]),
+            ratio(_over(summed[1], ours[1])),
+        ],
+    ]
+    pin = (entry.get("pinocchio") or {}).get("rows", {}).get("model")
+    if pin and pin["agrees"]:
+        rows.append(
+            [
+                f"Pinocchio {pin['algorithm']}",
+                "-",
+                number(pin["ns"].get(slug)),
+                number(pin.get("instructions")),
+                ratio(_over(pin.get("instructions"), ours[1])),
+            ]
+        )
+    header = ["one control cycle", "ops", f"C {label} ns", "instr/call", "instr ÷ model"]
+    return [f"### {robot}: one control cycle (T, J, A, h, G)", "", *_table(header, rows), ""]
+
+
+def _over(value: float | None, base: float | None) -> float | None:
+    return None if value is None or not base else value / base
+
+
 def generation_table(results: Results) -> list[str]:
     """Wall time and peak RSS of generating each robot."""
     rows = [
@@ -96,6 +148,38 @@ def generation_table(results: Results) -> list[str]:
         return []
     header = ["robot", "generation wall time", "peak RSS"]
     return ["## Generation (`python -m derive ROBOT --out TMP`)", "", *_table(header, rows), ""]
+
+
+def scaling_table(results: Results) -> list[str]:
+    """Op counts and generation time of random n-joint chains, and the inverse dynamics'
+    straight-line fit in n."""
+    sc = results.get("scaling")
+    if not sc:
+        return []
+    functions = sc["functions"]
+    rows = [
+        [
+            str(p["n"]),
+            p["joints"],
+            *(str(p["ops"][f]) for f in functions),
+            number(p["ops"]["inverse_dynamics"] / p["n"]),
+            number(p["wall_s"], " s"),
+            number(p["peak_rss_mib"], " MiB"),
+        ]
+        for p in sc["points"]
+    ]
+    header = ["n", "joints", *functions, "ID ops / n", "generation", "peak RSS"]
+    fit = sc["inverse_dynamics_fit"]
+    return [
+        f"## Scaling: random serial chains (seed {sc['seed']}, `--only {','.join(functions)}`)",
+        "",
+        *_table(header, rows),
+        "",
+        f"inverse_dynamics ops ~ {fit['slope_ops_per_joint']:.1f} n + {fit['intercept']:.0f}; "
+        f"largest relative residual from that line {fit['max_relative_residual']:.1%}, "
+        f"quadratic coefficient of a parabola fit {fit['quadratic_coefficient']:.2f}.",
+        "",
+    ]
 
 
 def cortex_m4_table(results: Results) -> list[str]:
@@ -144,10 +228,12 @@ def markdown(results: Results) -> str:
     for robot, entry in results["robots"].items():
         lines += robot_table(robot, entry)
         lines += pinocchio_table(robot, entry)
+        lines += control_cycle_table(robot, entry)
         lines += [f"- {note}" for note in entry.get("notes", [])]
         if entry.get("notes"):
             lines.append("")
     lines += generation_table(results)
+    lines += scaling_table(results)
     lines += cortex_m4_table(results)
     lines += [f"- {note}" for note in results.get("notes", [])]
     return "\n".join(lines).rstrip() + "\n"

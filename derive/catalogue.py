@@ -29,8 +29,11 @@ def flat(matrix: sp.Matrix) -> tuple[sp.Expr, ...]:
     return tuple(matrix[i, j] for i in range(matrix.rows) for j in range(matrix.cols))
 
 
-def kinematic_functions(robot: Robot) -> list[OptimizedFunction]:
-    """fk, link_transforms, link_frames, jacobian0, jacobianN, fk_pose, fk_pose_jacobian.
+def kinematic_functions(
+    robot: Robot, wanted: frozenset[str] | None = None
+) -> list[OptimizedFunction]:
+    """fk, link_transforms, link_frames, jacobian0, jacobianN, fk_pose, fk_pose_jacobian (those
+    in `wanted` when it is given).
 
     Each is derived in several exact forms and the cheapest after CSE is kept (its `form` is
     recorded in the manifest): "merged" walks the chain with rotations about parallel axes
@@ -151,14 +154,19 @@ def kinematic_functions(robot: Robot) -> list[OptimizedFunction]:
             ),
         )
 
+    builders = {
+        "fk": (fk, sources),
+        "link_transforms": (link_transforms, ("elementary",)),
+        "link_frames": (link_frames, sources),
+        "jacobian0": (jacobian0, sources),
+        "jacobianN": (jacobian_n, (*sources, "backward")),
+        "fk_pose": (fk_pose, sources),
+        "fk_pose_jacobian": (fk_pose_jacobian, sources),
+    }
     return [
-        _cheapest(fk, sources),
-        _cheapest(link_transforms, ("elementary",)),
-        _cheapest(link_frames, sources),
-        _cheapest(jacobian0, sources),
-        _cheapest(jacobian_n, (*sources, "backward")),
-        _cheapest(fk_pose, sources),
-        _cheapest(fk_pose_jacobian, sources),
+        _cheapest(build, variants)
+        for name, (build, variants) in builders.items()
+        if wanted is None or name in wanted
     ]
 
 
@@ -221,20 +229,24 @@ def all_functions(robot: Robot) -> list[OptimizedFunction]:
     """Every generated function of a robot: kinematics, inverse models, dynamics, model."""
     made: list[OptimizedFunction] = []
     for stage in STAGES:
-        made += stage.build(robot, made)
+        made += stage.build(robot, made, None)
     return made
 
 
-def _dynamic_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[OptimizedFunction]:
+def _dynamic_functions(
+    robot: Robot, made: Sequence[OptimizedFunction], wanted: frozenset[str] | None
+) -> list[OptimizedFunction]:
     from derive.dynamics_catalogue import dynamic_functions  # it imports this module
 
-    return dynamic_functions(robot)
+    return dynamic_functions(robot, wanted)
 
 
-def _model_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[OptimizedFunction]:
+def _model_functions(
+    robot: Robot, made: Sequence[OptimizedFunction], wanted: frozenset[str] | None
+) -> list[OptimizedFunction]:
     from derive.control_cycle import model_functions  # it imports this module
 
-    return model_functions(robot, made)
+    return model_functions(robot, made) if wanted is None or "model" in wanted else []
 
 
 def skipped(robot: Robot) -> list[str]:
@@ -549,9 +561,13 @@ class Stage:
 
     name: str
     functions: tuple[str, ...]
-    # (robot, the functions of the earlier stages) -> this stage's functions
-    build: Callable[[Robot, Sequence[OptimizedFunction]], list[OptimizedFunction]]
-    needs: tuple[str, ...] = ()  # the earlier stages it builds on
+    # (robot, the functions of the earlier stages, the functions wanted or None for all) ->
+    # this stage's functions (at least the wanted ones it can produce)
+    build: Callable[
+        [Robot, Sequence[OptimizedFunction], frozenset[str] | None], list[OptimizedFunction]
+    ]
+    # functions of the earlier stages it builds on, derived when it is wanted
+    uses: tuple[str, ...] = ()
 
 
 STAGES = (
@@ -561,7 +577,7 @@ STAGES = (
             *("fk", "link_transforms", "link_frames", "jacobian0", "jacobianN", "fk_pose"),
             "fk_pose_jacobian",
         ),
-        lambda robot, made: kinematic_functions(robot),
+        lambda robot, made, wanted: kinematic_functions(robot, wanted),
     ),
     Stage(
         "inverse models",
@@ -569,7 +585,7 @@ STAGES = (
             *("ik", "ik_nearest", "jacobian_inverse", "manipulability", "singularity_factors"),
             *("jacobian_dls", "nullspace_projector"),
         ),
-        lambda robot, made: inverse_functions(robot),
+        lambda robot, made, wanted: inverse_functions(robot),
     ),
     Stage(
         "dynamics",
@@ -583,6 +599,11 @@ STAGES = (
         ),
         _dynamic_functions,
     ),
-    Stage("control cycle", ("model",), _model_functions, needs=("kinematics", "dynamics")),
+    Stage(
+        "control cycle",
+        ("model",),
+        _model_functions,
+        uses=("fk", "jacobian0", "mass_matrix", "gravity"),
+    ),
 )
 FUNCTION_NAMES = tuple(name for stage in STAGES for name in stage.functions)

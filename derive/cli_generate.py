@@ -61,7 +61,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--only",
         metavar="NAMES",
         help="comma-separated functions to generate, e.g. fk,jacobian0 (default: all); only "
-        "the groups (kinematics, inverse models, dynamics) that hold them are derived. The "
+        "the groups (kinematics, inverse models) that hold them are derived, and of the "
+        "dynamics only these (model also derives fk, jacobian0, mass_matrix, gravity). The "
         "manifest entry lists exactly these; the controller steps (<robot>_control.c/h) are "
         "written only when gravity and inverse_dynamics are among them. Names: "
         + ", ".join(FUNCTION_NAMES),
@@ -129,17 +130,23 @@ def parse_only(text: str | None) -> frozenset[str] | None:
 def _derive(
     robot: Robot, only: frozenset[str] | None, progress: Progress
 ) -> list[OptimizedFunction]:
-    """The robot's functions, stage by stage; with `only`, just the stages that hold them."""
+    """The robot's functions, stage by stage; with `only`, just the stages that hold them
+    (and the functions the control-cycle model builds on)."""
     functions: list[OptimizedFunction] = []
-    wanted = {s.name for s in STAGES if only is None or only & set(s.functions)}
-    wanted |= {need for s in STAGES if s.name in wanted for need in s.needs}
+    # the stages that hold a wanted function, the stages they build on, and their functions
+    names = (
+        None
+        if only is None
+        else only | {u for s in STAGES if only & set(s.functions) for u in s.uses}
+    )
+    stages = {s.name for s in STAGES if names is None or names & set(s.functions)}
     for stage in STAGES:
-        if stage.name not in wanted:
+        if stage.name not in stages:
             continue
         progress.stage(f"deriving {stage.name} ...")
         start = time.perf_counter()
         before = Stopwatch.seconds
-        made = stage.build(robot, functions)
+        made = stage.build(robot, functions, names)
         progress.detail(
             f"{stage.name}: {len(made)} functions in {time.perf_counter() - start:.2f} s "
             f"(CSE and op counting {Stopwatch.seconds - before:.2f} s)"

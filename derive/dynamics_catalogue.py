@@ -88,9 +88,16 @@ def _parametric_model(robot: Robot, q: Arg) -> _Model:
     return _Model(dyn.joint_frames(robot, q.symbols, params), gravity, bind.items(), arg)
 
 
-def dynamic_functions(robot: Robot) -> list[OptimizedFunction]:
+def dynamic_functions(
+    robot: Robot, wanted: frozenset[str] | None = None
+) -> list[OptimizedFunction]:
     """mass_matrix, coriolis_b, centrifugal_c, coriolis_matrix, gravity, inverse_dynamics,
-    forward_dynamics, kinetic_energy, potential_energy; their _param variants; regressor."""
+    forward_dynamics, kinetic_energy, potential_energy; their _param variants; regressor;
+    only those in `wanted` when it is given."""
+
+    def want(name: str) -> bool:
+        return wanted is None or name in wanted
+
     n = robot.n
     q = joint_input(robot)
     qd = Arg("qd", (n,), matrix_symbols("qd", n), "joint velocities (rad/s or m/s)")
@@ -101,7 +108,7 @@ def dynamic_functions(robot: Robot) -> list[OptimizedFunction]:
     for model, suffix in ((baked, ""), (_parametric_model(robot, q), "_param")):
         extra = (model.params,) if model.params is not None else ()
         for name, builder in _BUILDERS.items():
-            if suffix and name not in _PARAMETRIC:
+            if (suffix and name not in _PARAMETRIC) or not want(name + suffix):
                 continue
             # joint-space torques are invariant under grouping, the energies are not
             use_grouped = not suffix and name not in ("kinetic_energy", "potential_energy")
@@ -120,8 +127,10 @@ def dynamic_functions(robot: Robot) -> list[OptimizedFunction]:
                 for spec in (built if isinstance(built, list) else [built])
             ]
             result.append(min(candidates, key=lambda f: f.ops["total"]))
-    result += [optimize(spec) for spec in _regressors(robot, q, qd, qdd)]
-    result.append(optimize(_nominal(robot)))
+    if any(want(name) for name in ("regressor", "base_regressor", "base_parameters")):
+        result += [optimize(spec) for spec in _regressors(robot, q, qd, qdd)]
+    if want("nominal_parameters"):
+        result.append(optimize(_nominal(robot)))
     return result
 
 
@@ -226,8 +235,9 @@ def _coriolis_matrix(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> Function
 
 def _explicit_gravity(m: _Model, q: Arg) -> list[sp.Expr] | None:
     """G as the gradient of the potential energy, each entry a reduced trigonometric
-    polynomial (numeric parameters only, where the constants collapse terms)."""
-    if m.params is not None:
+    polynomial (numeric parameters only, where the constants collapse terms; not tried
+    beyond EXPLICIT_JOINTS, where it lost to Newton-Euler: Panda 323 against 122 ops)."""
+    if m.params is not None or len(m.frames) > EXPLICIT_JOINTS:
         return None
 
     def build() -> list[sp.Expr]:

@@ -46,6 +46,7 @@ def bench_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, dict[str, 
         "--no-pinocchio",
         "--no-generation",
         "--no-cortex-m4",  # tests/test_cortex_m4.py builds and runs it
+        "--no-scaling",  # tests/test_bench_smoke.py::test_scaling_chain runs one chain
         "--out",
         str(out),
     ]
@@ -115,3 +116,50 @@ def test_pinocchio_model_composes_to_the_dh_forward_kinematics(path: Path) -> No
             # the link's inertia is attached where its DH frame is
             np.testing.assert_allclose(T @ spec.body, frames[i + 1], atol=1e-12)
         np.testing.assert_allclose(T @ tool, frames[-1], atol=1e-12)
+
+
+def test_scaling_chain_generates_and_fits() -> None:
+    """Two random chains of bench/scaling.py generate (valid robot files, mixed joints
+    allowed) with every scaled function; the line fit is exact on linear data only."""
+    from bench import report, scaling
+
+    points = scaling.run(ROOT, (2, 3))
+    assert [p.n for p in points] == [2, 3]
+    assert all(set(p.ops) == set(scaling.FUNCTIONS) for p in points)
+    assert all(p.ops["inverse_dynamics"] > 0 and p.wall_s > 0 for p in points)
+    line = [
+        scaling.Point(n, "R" * n, {"inverse_dynamics": 40 * n + 7}, 1.0, 1.0) for n in (2, 5, 9)
+    ]
+    fit = scaling.linearity(line)
+    assert fit["slope_ops_per_joint"] == pytest.approx(40)
+    assert fit["max_relative_residual"] < 1e-9
+    curved = [
+        scaling.Point(n, "R" * n, {"inverse_dynamics": 5 * n * n}, 1.0, 1.0) for n in (2, 5, 9)
+    ]
+    assert scaling.linearity(curved)["quadratic_coefficient"] == pytest.approx(5)
+    table = report.scaling_table(
+        {
+            "scaling": {
+                "seed": scaling.SEED,
+                "functions": list(scaling.FUNCTIONS),
+                "points": [p.__dict__ for p in points],
+                "inverse_dynamics_fit": scaling.linearity(points),
+            }
+        }
+    )
+    assert table[0].startswith("## Scaling") and len(table) == 2 + 2 + len(points) + 3
+
+
+def test_control_cycle_table_sums_the_separate_calls() -> None:
+    """The control-cycle table adds up the separate calls' figures and divides by model's."""
+    from bench import report
+
+    def f(ops: int, ns: float, instructions: float) -> dict[str, Any]:
+        return {"ops": {"total": ops}, "c_ns": {"O2": ns}, "instructions": instructions}
+
+    functions = {name: f(10, 2.0, 100.0) for name in report.SEPARATE_CALLS}
+    functions["model"] = f(30, 5.0, 250.0)
+    entry = {"flag_labels": {"O2": "-O2"}, "functions": functions}
+    lines = report.control_cycle_table("arm", entry)
+    separate = next(line for line in lines if line.startswith("| fk + "))
+    assert "| 50 | 10.0 | 500 | 2.00x |" in separate

@@ -123,3 +123,31 @@ def test_cmake_builds_every_robot_library(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stdout + result.stderr
     for robot in ROBOTS:
         assert (build / f"libdhgen_{robot}.a").exists()
+
+
+def test_sincos_hook_replaces_the_sine_cosine_pairs(tmp_path: Path) -> None:
+    """-DPUMA560_SINCOS=routine makes every sin/cos pair of one angle a call of the user's
+    routine; the results equal the default build's to the last bit in double."""
+    require("gcc")
+    program = ROOT / "tests" / "data" / "sincos_hook.c"
+    outputs = {}
+    for hook in ([], ["-DPUMA560_SINCOS=counting_sincos"]):
+        binary = tmp_path / ("hooked" if hook else "default")
+        command = [
+            "gcc",
+            *STRICT_C_FLAGS,
+            "-O2",
+            "-fno-builtin",  # so gcc does not fuse sin and cos into sincos itself
+            *hook,
+            f"-I{GENERATED / 'c'}",
+            str(program),
+            str(GENERATED / "c" / "puma560.c"),
+            "-o",
+            str(binary),
+            "-lm",
+        ]
+        subprocess.run(command, check=True, capture_output=True, text=True)
+        outputs[bool(hook)] = subprocess.run([str(binary)], capture_output=True, text=True)
+    assert outputs[True].stdout == outputs[False].stdout
+    # the PUMA's model takes the sine and cosine of q1 .. q6 (and of q2 + q3) in pairs
+    assert int(outputs[True].stderr.split()[1]) >= 6

@@ -11,6 +11,8 @@
 //   inverse_dynamics rnea(q, qd, qdd)
 //   gravity          computeGeneralizedGravity(q)
 //   forward_dynamics aba(q, qd, tau)
+//   model            computeAllTerms(q, qd) + updateFramePlacement + getFrameJacobian (tool):
+//                    T, J, M, nle - g and g, the outputs of dhgen's model (one control cycle)
 #include "bench_driver.h"
 
 #include <fstream>
@@ -18,6 +20,7 @@
 #include <string>
 
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/compute-all-terms.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
@@ -145,6 +148,14 @@ void forward_dynamics(const double *s)
                    VectorMap(s + 2 * g_nq, g_nq));
 }
 
+void model(const double *s)
+{
+    pinocchio::computeAllTerms(*g_model, *g_data, VectorMap(s, g_nq), VectorMap(s + g_nq, g_nq));
+    pinocchio::updateFramePlacement(*g_model, *g_data, g_tool);
+    pinocchio::getFrameJacobian(*g_model, *g_data, g_tool, pinocchio::LOCAL_WORLD_ALIGNED,
+                                g_jacobian);
+}
+
 // One timed loop: the algorithm over the pool, one output entry summed so it stays live.
 template <void (*Algorithm)(const double *), typename Pick>
 double loop(const double *pool, long n_pool, long iters, long stride, Pick pick)
@@ -199,6 +210,11 @@ double bench_loop_forward_dynamics(const double *pool, long n_pool, long iters)
     return loop<forward_dynamics>(pool, n_pool, iters, 3 * g_nq, [] { return g_data->ddq[0]; });
 }
 
+double bench_loop_model(const double *pool, long n_pool, long iters)
+{
+    return loop<model>(pool, n_pool, iters, 2 * g_nq, [] { return g_data->nle[0]; });
+}
+
 static void call_fk(const double *s, double *out)
 {
     fk(s);
@@ -237,6 +253,22 @@ static void call_forward_dynamics(const double *s, double *out)
     copy_row_major(g_data->ddq, out);
 }
 
+static void call_model(const double *s, double *out)
+{
+    model(s);
+    copy_row_major(g_data->oMf[g_tool].toHomogeneousMatrix(), out);
+    out += 16;
+    copy_row_major(g_jacobian, out);
+    out += 6 * g_nq;
+    Eigen::MatrixXd M = g_data->M;
+    M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
+    copy_row_major(M, out);
+    out += g_nq * g_nq;
+    copy_row_major(g_data->nle - g_data->g, out);
+    out += g_nq;
+    copy_row_major(g_data->g, out);
+}
+
 const bench_entry bench_entries[] = {
     {"fk", BENCH_NQ, 16, bench_loop_fk, call_fk},
     {"jacobian0", BENCH_NQ, 6 * BENCH_NQ, bench_loop_jacobian0, call_jacobian0},
@@ -246,6 +278,8 @@ const bench_entry bench_entries[] = {
     {"gravity", BENCH_NQ, BENCH_NQ, bench_loop_gravity, call_gravity},
     {"forward_dynamics", 3 * BENCH_NQ, BENCH_NQ, bench_loop_forward_dynamics,
      call_forward_dynamics},
+    {"model", 2 * BENCH_NQ, 16 + 6 * BENCH_NQ + BENCH_NQ * BENCH_NQ + 2 * BENCH_NQ,
+     bench_loop_model, call_model},
 };
-const long bench_entry_count = 6;
+const long bench_entry_count = 7;
 }

@@ -1,0 +1,118 @@
+"""Scaling with the number of joints: random serial chains of n = 2..12 joints (mixed
+revolute and prismatic, random DH constants and inertias, fixed seed), each generated with
+a few functions; op counts and generation time against n, and how far the inverse
+dynamics' op count is from a straight line in n (it must grow linearly)."""
+
+from __future__ import annotations
+
+import json
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from bench.generation import measure
+
+SIZES = tuple(range(2, 13))
+FUNCTIONS = ("fk", "jacobian0", "mass_matrix", "gravity", "inverse_dynamics")
+SEED = 20261215
+PRISMATIC_SHARE = 0.25
+
+
+@dataclass(frozen=True)
+class Point:
+    """One chain: its joints, the op count of each function and the generation figures."""
+
+    n: int
+    joints: str  # e.g. "RRPRR"
+    ops: dict[str, int]
+    wall_s: float
+    peak_rss_mib: float
+
+
+def random_chain(n: int, rng: np.random.Generator) -> dict[str, object]:
+    """A robot file (as data) of n joints: twists from {0, +-90 deg} or random, lengths up to
+    0.4 m, box-shaped links (so the inertia satisfies the triangle inequality)."""
+    links = []
+    for i in range(n):
+        prismatic = i > 0 and rng.random() < PRISMATIC_SHARE
+        twist = rng.choice(["0", "pi/2", "-pi/2", f"{rng.uniform(-3, 3):.3f}"])
+        mass = round(float(rng.uniform(0.5, 5.0)), 3)
+        sides = rng.uniform(0.05, 0.4, 3)
+        xx, yy, zz = (
+            mass * (sides[1] ** 2 + sides[2] ** 2) / 12,
+            mass * (sides[0] ** 2 + sides[2] ** 2) / 12,
+            mass * (sides[0] ** 2 + sides[1] ** 2) / 12,
+        )
+        links.append(
+            {
+                "joint": "prismatic" if prismatic else "revolute",
+                "alpha": str(twist),
+                "a": round(float(rng.uniform(0.0, 0.4)), 3),
+                "d": 0 if prismatic else round(float(rng.uniform(0.0, 0.4)), 3),
+                "theta": 0,
+                "limits": [0, 0.5] if prismatic else ["-170deg", "170deg"],
+                "mass": mass,
+                "com": [round(float(c), 3) for c in rng.uniform(-0.2, 0.2, 3)],
+                "inertia": [round(float(v), 6) for v in (xx, yy, zz)] + [0, 0, 0],
+                "motor_inertia": round(float(rng.uniform(0.0, 0.5)), 3),
+            }
+        )
+    return {
+        "name": f"chain{n}",
+        "description": f"random {n}-joint serial chain (bench/scaling.py, seed {SEED})",
+        "convention": "standard",
+        "gravity": [0, 0, -9.81],
+        "links": links,
+    }
+
+
+def run(repo: Path, sizes: tuple[int, ...] = SIZES) -> list[Point]:
+    """Generate each chain with FUNCTIONS into a temporary folder; op counts and timing."""
+    rng = np.random.default_rng(SEED)
+    points = []
+    with tempfile.TemporaryDirectory(prefix="dhgen-bench-scaling-") as tmp:
+        for n in sizes:
+            chain = random_chain(n, rng)
+            robot_file = Path(tmp) / f"chain{n}.yaml"
+            robot_file.write_text(yaml.safe_dump(chain, sort_keys=False), encoding="utf-8")
+            out = Path(tmp) / f"out{n}"
+            generation = measure(robot_file, repo, ("--only", ",".join(FUNCTIONS)), out)
+            entry = json.loads((out / "manifest.json").read_text(encoding="utf-8"))[f"chain{n}"]
+            ops = {name: f["ops"]["total"] for name, f in entry["functions"].items()}
+            joints = "".join(
+                "P" if link["joint"] == "prismatic" else "R" for link in chain["links"]
+            )  # type: ignore[union-attr]
+            points.append(Point(n, joints, ops, generation.wall_s, generation.peak_rss_mib))
+    return points
+
+
+def linearity(points: list[Point], function: str = "inverse_dynamics") -> dict[str, float]:
+    """Least-squares line ops = a n + b and the largest relative residual from it."""
+    n = np.array([p.n for p in points], dtype=float)
+    ops = np.array([p.ops[function] for p in points], dtype=float)
+    slope, intercept = np.polyfit(n, ops, 1)
+    residual = np.abs(ops - (slope * n + intercept)) / ops
+    quadratic = np.polyfit(n, ops, 2)[0] if len(n) > 2 else 0.0
+    return {
+        "slope_ops_per_joint": float(slope),
+        "intercept": float(intercept),
+        "max_relative_residual": float(residual.max()),
+        "quadratic_coefficient": float(quadratic),
+    }
+
+
+def results(repo: Path) -> dict[str, object]:
+    """The scaling figures as a JSON-ready dict."""
+    start = time.perf_counter()
+    points = run(repo)
+    return {
+        "seed": SEED,
+        "functions": list(FUNCTIONS),
+        "points": [p.__dict__ for p in points],
+        "inverse_dynamics_fit": linearity(points),
+        "wall_s": time.perf_counter() - start,
+    }
