@@ -568,8 +568,19 @@ class Stage:
     ]
     # functions of the earlier stages it builds on, derived when it is wanted
     uses: tuple[str, ...] = ()
+    # groups of its functions that can be derived apart, side by side (derive.parallel)
+    parts: tuple[tuple[str, ...], ...] = ()
 
 
+_BAKED_DYNAMICS = (
+    *("mass_matrix", "coriolis_b", "centrifugal_c", "coriolis_matrix", "gravity"),
+    *("inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy"),
+)
+_PARAMETRIC_DYNAMICS = (
+    *("mass_matrix_param", "coriolis_matrix_param", "gravity_param"),
+    *("inverse_dynamics_param", "forward_dynamics_param", "regressor"),
+    *("base_regressor", "base_parameters", "nominal_parameters"),
+)
 STAGES = (
     Stage(
         "kinematics",
@@ -589,15 +600,9 @@ STAGES = (
     ),
     Stage(
         "dynamics",
-        (
-            *("mass_matrix", "coriolis_b", "centrifugal_c", "coriolis_matrix", "gravity"),
-            *("inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy"),
-            *("mass_matrix_param", "coriolis_matrix_param", "gravity_param"),
-            *("inverse_dynamics_param", "forward_dynamics_param", "regressor"),
-            *("base_regressor", "base_parameters"),
-            "nominal_parameters",
-        ),
+        (*_BAKED_DYNAMICS, *_PARAMETRIC_DYNAMICS),
         _dynamic_functions,
+        parts=(_BAKED_DYNAMICS, _PARAMETRIC_DYNAMICS),
     ),
     Stage(
         "control cycle",

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 import time
 from pathlib import Path
 
-from derive import stack_usage
+from derive import parallel, stack_usage
 from derive.catalogue import FUNCTION_NAMES, STAGES, skipped
 from derive.emit import (
     Derived,
@@ -129,37 +130,58 @@ def parse_only(text: str | None) -> frozenset[str] | None:
 
 def _derive(
     robot: Robot, only: frozenset[str] | None, progress: Progress
-) -> list[OptimizedFunction]:
-    """The robot's functions, stage by stage; with `only`, just the stages that hold them
-    (and the functions the control-cycle model builds on)."""
-    functions: list[OptimizedFunction] = []
-    # the stages that hold a wanted function, the stages they build on, and their functions
+) -> tuple[list[OptimizedFunction], float]:
+    """The robot's functions and the seconds their CSE and op counting took (summed over the
+    worker processes); with `only`, just the stages that hold them (and the functions the
+    control-cycle model builds on). The stages, and the parts of the dynamics, are
+    independent and run side by side (derive.parallel); the model is built on them."""
     names = (
         None
         if only is None
         else only | {u for s in STAGES if only & set(s.functions) for u in s.uses}
     )
-    stages = {s.name for s in STAGES if names is None or names & set(s.functions)}
-    for stage in STAGES:
-        if stage.name not in stages:
-            continue
-        progress.stage(f"deriving {stage.name} ...")
-        start = time.perf_counter()
-        before = Stopwatch.seconds
-        made = stage.build(robot, functions, names)
+    jobs: list[tuple[int, parallel.Job]] = []  # (start rank, job) in stage order
+    for rank, stage in enumerate(s for s in STAGES if not s.uses):
+        for part in stage.parts or (stage.functions,):
+            wanted = frozenset(part) if names is None else names & set(part)
+            if wanted:
+                label = stage.name if not stage.parts else f"{stage.name} ({part[0]}, ...)"
+                build = functools.partial(stage.build, robot, (), wanted)
+                # the split dynamics are the longest jobs: they start first
+                jobs.append((0 if stage.parts else 1 + rank, parallel.Job(label, build)))
+    progress.stage(
+        f"deriving {', '.join(job.name for _, job in jobs)} on {parallel.workers()} processes"
+    )
+    order = sorted(range(len(jobs)), key=lambda k: jobs[k][0])
+    done = dict(zip(order, parallel.run([jobs[k][1] for k in order]), strict=True))
+    functions: list[OptimizedFunction] = []
+    optimising = 0.0
+    for index in range(len(jobs)):
+        result = done[index]
         progress.detail(
-            f"{stage.name}: {len(made)} functions in {time.perf_counter() - start:.2f} s "
-            f"(CSE and op counting {Stopwatch.seconds - before:.2f} s)"
+            f"{result.name}: {len(result.functions)} functions in {result.seconds:.2f} s "
+            f"(CSE and op counting {result.optimising:.2f} s)"
         )
-        functions += made
+        functions += result.functions
+        optimising += result.optimising
+    for stage in STAGES:
+        if stage.uses and (names is None or names & set(stage.functions)):
+            result = parallel.run(
+                [parallel.Job(stage.name, functools.partial(stage.build, robot, functions, names))]
+            )[0]
+            progress.detail(
+                f"{stage.name}: {len(result.functions)} functions in {result.seconds:.2f} s"
+            )
+            functions += result.functions
+            optimising += result.optimising
     if only is None:
-        return functions
+        return functions, optimising
     made_names = {f.spec.name for f in functions}
     for name in sorted(only - made_names):
         notes = [note for note in skipped(robot) if name in note.split(" skipped")[0]]
         why = f" ({notes[0]})" if notes else ""
         raise ValueError(f"--only: {robot.name} has no function {name!r}{why}")
-    return [f for f in functions if f.spec.name in only]
+    return [f for f in functions if f.spec.name in only], optimising
 
 
 def _c_files(files: dict[str, str], robot: Robot, control: bool) -> dict[str, str]:
@@ -205,14 +227,12 @@ def run(args: argparse.Namespace) -> int:
         for path, robot in robots:
             progress.robot = robot.name
             start = time.perf_counter()
-            Stopwatch.reset()
             try:
-                functions = _derive(robot, only, progress)
+                functions, optimising = _derive(robot, only, progress)
             except ValueError as exc:
                 return _fail(str(exc))
             derived = Derived(robot, display_path(path), tuple(functions))
             derived_at = time.perf_counter()
-            optimising = Stopwatch.reset()
             made = {f.spec.name for f in functions}
             control = only is None or set(CONTROL_NEEDS) <= made
             if not control:

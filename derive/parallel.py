@@ -1,0 +1,75 @@
+"""Independent derivation jobs run side by side on forked worker processes (the symbolic
+work is pure Python, so threads would not overlap). Each job is deterministic, so the
+functions are the same as from one process; the results come back in job order."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+from derive.optimize import OptimizedFunction, Stopwatch
+
+JOBS_VARIABLE = "DHGEN_JOBS"  # worker processes; 1 derives in this process
+
+
+@dataclass(frozen=True)
+class Job:
+    """A named piece of derivation: `build()` returns its functions."""
+
+    name: str
+    build: Callable[[], list[OptimizedFunction]]
+
+
+@dataclass(frozen=True)
+class Done:
+    """A job's functions, its wall time and the time its CSE and op counting took."""
+
+    name: str
+    functions: list[OptimizedFunction]
+    seconds: float
+    optimising: float
+
+
+def workers() -> int:
+    """DHGEN_JOBS when set, else the number of processors (at most 2 help: see run)."""
+    text = os.environ.get(JOBS_VARIABLE)
+    if text is not None:
+        try:
+            return max(1, int(text))
+        except ValueError as exc:
+            raise ValueError(f"{JOBS_VARIABLE}: expected a whole number, got {text!r}") from exc
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1
+
+
+def run(jobs: Sequence[Job]) -> list[Done]:
+    """Every job's result, in order; the jobs run on workers() forked processes (the first
+    jobs given start first, so list the longest first), or here when that is 1."""
+    count = min(workers(), len(jobs))
+    if count <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+        return [_run(job) for job in jobs]
+    _PENDING[:] = jobs
+    try:
+        context = multiprocessing.get_context("fork")
+        with ProcessPoolExecutor(max_workers=count, mp_context=context) as pool:
+            return list(pool.map(_run_pending, range(len(jobs))))
+    finally:
+        _PENDING.clear()
+
+
+# the jobs of the current run, inherited by the forked workers (closures do not pickle)
+_PENDING: list[Job] = []
+
+
+def _run_pending(index: int) -> Done:
+    return _run(_PENDING[index])
+
+
+def _run(job: Job) -> Done:
+    start = time.perf_counter()
+    before = Stopwatch.seconds
+    functions = job.build()
+    return Done(job.name, functions, time.perf_counter() - start, Stopwatch.seconds - before)
