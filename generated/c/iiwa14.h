@@ -68,7 +68,7 @@ extern "C" {
  * In:  q[7] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 71 mul, 40 add, 0 div, 14 trig, 0 sqrt (125 total), 51 temporaries.
- * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_fk(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 16]);
 
@@ -97,7 +97,7 @@ void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 11
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
  * Cost: 89 mul, 55 add, 0 div, 12 trig, 0 sqrt (156 total), 57 temporaries.
- * Stack frame: 224 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 208 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobian0(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42]);
 
@@ -130,7 +130,7 @@ void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6]);
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 145 mul, 81 add, 2 div, 14 trig, 1 sqrt (243 total), 77 temporaries.
- * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 416 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRICT 42]);
 
@@ -147,7 +147,7 @@ int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRI
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 543 mul, 411 add, 6 div, 12 trig, 0 sqrt (972 total), 265 temporaries.
- * Stack frame: 496 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real Jdls[IIWA14_RESTRICT 42]);
 
@@ -184,7 +184,7 @@ void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
  * Cost: 277 mul, 213 add, 0 div, 10 trig, 0 sqrt (500 total), 115 temporaries.
- * Stack frame: 368 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 368 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49]);
 
@@ -194,7 +194,7 @@ void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
  * Cost: 1519 mul, 1204 add, 0 div, 12 trig, 0 sqrt (2735 total), 623 temporaries.
- * Stack frame: 1904 B (double), 944 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 1936 B (double), 944 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147]);
 
@@ -203,7 +203,7 @@ void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147
  * In:  q[7] joint positions (rad or m)
  * Out: C[49] 7x7 row-major
  * Cost: 575 mul, 400 add, 0 div, 12 trig, 0 sqrt (987 total), 238 temporaries.
- * Stack frame: 720 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 720 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -213,7 +213,7 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: C[49] 7x7 row-major
  * Cost: 1152 mul, 1002 add, 0 div, 12 trig, 0 sqrt (2166 total), 506 temporaries.
- * Stack frame: 1760 B (double), 992 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 1664 B (double), 928 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -233,8 +233,8 @@ void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 252 mul, 212 add, 0 div, 12 trig, 0 sqrt (476 total), 127 temporaries.
- * Stack frame: 704 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 245 mul, 213 add, 0 div, 12 trig, 0 sqrt (470 total), 176 temporaries.
+ * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -249,8 +249,8 @@ void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], co
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 677 mul, 511 add, 7 div, 12 trig, 0 sqrt (1207 total), 304 temporaries.
- * Stack frame: 848 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 677 mul, 516 add, 7 div, 12 trig, 0 sqrt (1212 total), 351 temporaries.
+ * Stack frame: 736 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -279,7 +279,7 @@ void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRI
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
  * Cost: 685 mul, 574 add, 0 div, 12 trig, 0 sqrt (1271 total), 234 temporaries.
- * Stack frame: 784 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 784 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real A[IIWA14_RESTRICT 49]);
 
@@ -290,7 +290,7 @@ void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[9
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[49] 7x7 row-major
  * Cost: 2064 mul, 2081 add, 0 div, 12 trig, 0 sqrt (4157 total), 878 temporaries.
- * Stack frame: 2800 B (double), 1536 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2784 B (double), 1536 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real params[91], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -312,8 +312,8 @@ void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], 
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 439 mul, 402 add, 0 div, 12 trig, 0 sqrt (853 total), 159 temporaries.
- * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 423 mul, 394 add, 0 div, 12 trig, 0 sqrt (829 total), 236 temporaries.
+ * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], const iiwa14_real params[91], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -329,8 +329,8 @@ void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1272 mul, 1070 add, 7 div, 12 trig, 0 sqrt (2361 total), 454 temporaries.
- * Stack frame: 1456 B (double), 768 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1258 mul, 1048 add, 7 div, 12 trig, 0 sqrt (2325 total), 528 temporaries.
+ * Stack frame: 1504 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real params[91], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -341,7 +341,7 @@ int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[637] 7x91 row-major
  * Cost: 1012 mul, 809 add, 0 div, 12 trig, 0 sqrt (1833 total), 530 temporaries.
- * Stack frame: 2720 B (double), 1536 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2720 B (double), 1488 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Y[IIWA14_RESTRICT 637]);
 
@@ -353,7 +353,7 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[434] 7x62 row-major
  * Cost: 745 mul, 586 add, 0 div, 12 trig, 0 sqrt (1343 total), 390 temporaries.
- * Stack frame: 1952 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 1952 B (double), 1088 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Yb[IIWA14_RESTRICT 434]);
 
@@ -435,6 +435,21 @@ void iiwa14_base_parameters(const iiwa14_real params[91], iiwa14_real beta[IIWA1
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91]);
+
+/* iiwa14_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
+ * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
+ * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * Out: T[16] tool pose, 4x4 row-major
+ * Out: J[42] 6x7 row-major
+ * Out: A[49] 7x7 row-major
+ * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
+ * Out: G[7] joint torques (N m or N)
+ * Cost: 646 mul, 499 add, 0 div, 14 trig, 0 sqrt (1159 total), 329 temporaries.
+ * Stack frame: 1136 B (double), 608 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void iiwa14_model(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real T[IIWA14_RESTRICT 16], iiwa14_real J[IIWA14_RESTRICT 42], iiwa14_real A[IIWA14_RESTRICT 49], iiwa14_real h[IIWA14_RESTRICT 7], iiwa14_real G[IIWA14_RESTRICT 7]);
 
 #ifdef __cplusplus
 }

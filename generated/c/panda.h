@@ -68,7 +68,7 @@ extern "C" {
  * In:  q[7] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 80 mul, 50 add, 0 div, 14 trig, 0 sqrt (144 total), 62 temporaries.
- * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16]);
 
@@ -116,7 +116,7 @@ void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
  * In:  q[7] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 86 mul, 54 add, 0 div, 19 trig, 0 sqrt (159 total), 63 temporaries.
- * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 368 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
 
@@ -130,7 +130,7 @@ void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 158 mul, 89 add, 2 div, 14 trig, 1 sqrt (264 total), 95 temporaries.
- * Stack frame: 432 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 42]);
 
@@ -175,7 +175,7 @@ int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1]
  * In:  q[7] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for an arm of revolute joints)
  * Cost: 319 mul, 248 add, 5 div, 12 trig, 1 sqrt (585 total), 394 temporaries.
- * Stack frame: 368 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 384 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1]);
 
@@ -194,7 +194,7 @@ void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
  * Cost: 3062 mul, 2661 add, 0 div, 12 trig, 0 sqrt (5735 total), 1359 temporaries.
- * Stack frame: 2896 B (double), 1648 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2752 B (double), 1648 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
 
@@ -203,7 +203,7 @@ void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
  * In:  q[7] joint positions (rad or m)
  * Out: C[49] 7x7 row-major
  * Cost: 1066 mul, 829 add, 0 div, 12 trig, 0 sqrt (1907 total), 457 temporaries.
- * Stack frame: 800 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 800 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49]);
 
@@ -233,8 +233,8 @@ void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 383 mul, 337 add, 0 div, 12 trig, 0 sqrt (732 total), 172 temporaries.
- * Stack frame: 816 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 361 mul, 316 add, 0 div, 12 trig, 0 sqrt (689 total), 225 temporaries.
+ * Stack frame: 784 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real tau[PANDA_RESTRICT 7]);
 
@@ -249,8 +249,8 @@ void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1117 mul, 895 add, 7 div, 12 trig, 0 sqrt (2031 total), 453 temporaries.
- * Stack frame: 992 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1094 mul, 878 add, 7 div, 12 trig, 0 sqrt (1991 total), 511 temporaries.
+ * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -290,7 +290,7 @@ void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91],
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[49] 7x7 row-major
  * Cost: 2144 mul, 2253 add, 0 div, 12 trig, 0 sqrt (4409 total), 1008 temporaries.
- * Stack frame: 2976 B (double), 1600 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 3008 B (double), 1552 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], const panda_real params[91], panda_real C[PANDA_RESTRICT 49]);
 
@@ -312,8 +312,8 @@ void panda_gravity_param(const panda_real q[7], const panda_real params[91], pan
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 464 mul, 467 add, 0 div, 12 trig, 0 sqrt (943 total), 213 temporaries.
- * Stack frame: 1168 B (double), 624 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 435 mul, 405 add, 0 div, 12 trig, 0 sqrt (852 total), 240 temporaries.
+ * Stack frame: 928 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], const panda_real params[91], panda_real tau[PANDA_RESTRICT 7]);
 
@@ -329,8 +329,8 @@ void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7],
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1357 mul, 1170 add, 7 div, 12 trig, 0 sqrt (2546 total), 528 temporaries.
- * Stack frame: 1600 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1312 mul, 1123 add, 7 div, 12 trig, 0 sqrt (2454 total), 576 temporaries.
+ * Stack frame: 1504 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real params[91], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -341,7 +341,7 @@ int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], 
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[637] 7x91 row-major
  * Cost: 1090 mul, 903 add, 0 div, 12 trig, 0 sqrt (2005 total), 640 temporaries.
- * Stack frame: 2608 B (double), 1696 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2704 B (double), 1456 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Y[PANDA_RESTRICT 637]);
 
@@ -353,7 +353,7 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[434] 7x62 row-major
  * Cost: 771 mul, 633 add, 0 div, 12 trig, 0 sqrt (1416 total), 458 temporaries.
- * Stack frame: 2144 B (double), 1088 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2064 B (double), 1120 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Yb[PANDA_RESTRICT 434]);
 
@@ -435,6 +435,21 @@ void panda_base_parameters(const panda_real params[91], panda_real beta[PANDA_RE
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91]);
+
+/* panda_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
+ * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
+ * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * Out: T[16] tool pose, 4x4 row-major
+ * Out: J[42] 6x7 row-major
+ * Out: A[49] 7x7 row-major
+ * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
+ * Out: G[7] joint torques (N m or N)
+ * Cost: 1091 mul, 880 add, 0 div, 14 trig, 0 sqrt (1985 total), 511 temporaries.
+ * Stack frame: 1616 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void panda_model(const panda_real q[7], const panda_real qd[7], panda_real T[PANDA_RESTRICT 16], panda_real J[PANDA_RESTRICT 42], panda_real A[PANDA_RESTRICT 49], panda_real h[PANDA_RESTRICT 7], panda_real G[PANDA_RESTRICT 7]);
 
 #ifdef __cplusplus
 }

@@ -140,7 +140,7 @@ void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 80 mul, 47 add, 0 div, 12 trig, 0 sqrt (139 total), 43 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 224 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36]);
 
@@ -150,7 +150,7 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 47 mul, 27 add, 0 div, 17 trig, 0 sqrt (91 total), 28 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]);
 
@@ -164,7 +164,7 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 80 mul, 45 add, 2 div, 12 trig, 1 sqrt (140 total), 45 temporaries.
- * Stack frame: 432 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 384 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
 
@@ -252,7 +252,7 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
  * Cost: 460 mul, 329 add, 0 div, 10 trig, 0 sqrt (799 total), 258 temporaries.
- * Stack frame: 1040 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 1120 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90]);
 
@@ -291,8 +291,8 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 221 mul, 171 add, 0 div, 10 trig, 0 sqrt (402 total), 104 temporaries.
- * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 199 mul, 168 add, 0 div, 10 trig, 0 sqrt (377 total), 140 temporaries.
+ * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -307,8 +307,8 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 394 mul, 301 add, 6 div, 12 trig, 0 sqrt (713 total), 210 temporaries.
- * Stack frame: 720 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 379 mul, 296 add, 6 div, 12 trig, 0 sqrt (693 total), 237 temporaries.
+ * Stack frame: 592 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -348,7 +348,7 @@ void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real param
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
  * Cost: 1182 mul, 1174 add, 0 div, 10 trig, 0 sqrt (2366 total), 609 temporaries.
- * Stack frame: 2000 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2000 B (double), 1040 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -358,7 +358,7 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
  * Cost: 100 mul, 73 add, 0 div, 10 trig, 0 sqrt (183 total), 48 temporaries.
- * Stack frame: 288 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 288 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78], puma560_real G[PUMA560_RESTRICT 6]);
 
@@ -370,8 +370,8 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 399 mul, 364 add, 0 div, 10 trig, 0 sqrt (773 total), 152 temporaries.
- * Stack frame: 848 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 371 mul, 349 add, 0 div, 10 trig, 0 sqrt (730 total), 211 temporaries.
+ * Stack frame: 832 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -387,8 +387,8 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 875 mul, 752 add, 6 div, 10 trig, 0 sqrt (1643 total), 358 temporaries.
- * Stack frame: 1248 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 856 mul, 742 add, 6 div, 10 trig, 0 sqrt (1614 total), 415 temporaries.
+ * Stack frame: 1264 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -399,7 +399,7 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
  * Cost: 891 mul, 743 add, 0 div, 10 trig, 0 sqrt (1644 total), 488 temporaries.
- * Stack frame: 2544 B (double), 1264 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2400 B (double), 1248 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468]);
 
@@ -411,7 +411,7 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
  * Cost: 633 mul, 519 add, 0 div, 10 trig, 0 sqrt (1162 total), 346 temporaries.
- * Stack frame: 1744 B (double), 928 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 1728 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Yb[PUMA560_RESTRICT 312]);
 
@@ -483,6 +483,21 @@ void puma560_base_parameters(const puma560_real params[78], puma560_real beta[PU
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
+
+/* puma560_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
+ * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
+ * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: T[16] tool pose, 4x4 row-major
+ * Out: J[36] 6x6 row-major
+ * Out: A[36] 6x6 row-major
+ * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
+ * Out: G[6] joint torques (N m or N)
+ * Cost: 336 mul, 270 add, 0 div, 14 trig, 0 sqrt (620 total), 200 temporaries.
+ * Stack frame: 720 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void puma560_model(const puma560_real q[6], const puma560_real qd[6], puma560_real T[PUMA560_RESTRICT 16], puma560_real J[PUMA560_RESTRICT 36], puma560_real A[PUMA560_RESTRICT 36], puma560_real h[PUMA560_RESTRICT 6], puma560_real G[PUMA560_RESTRICT 6]);
 
 #ifdef __cplusplus
 }

@@ -21,6 +21,17 @@
 #define SCARA_FABS fabs
 #define SCARA_REAL_MAX DBL_MAX
 #endif
+#ifdef SCARA_SINCOS
+/* the user's routine (scara.h): sets *s = sin(x) and *c = cos(x) */
+void SCARA_SINCOS(scara_real x, scara_real *s, scara_real *c);
+#else
+#define SCARA_SINCOS scara_sincos
+static inline void scara_sincos(scara_real x, scara_real *s, scara_real *c)
+{
+    *s = SCARA_SIN(x);
+    *c = SCARA_COS(x);
+}
+#endif
 /* sign(x) with sign(0) = 0, for Coulomb friction */
 #define SCARA_SIGN(x) ((x) > SCARA_K(0.0) ? SCARA_K(1.0) : ((x) < SCARA_K(0.0) ? -SCARA_K(1.0) : SCARA_K(0.0)))
 
@@ -41,11 +52,11 @@ static int scara_all_finite(const scara_real *x, int n)
  */
 void scara_fk(const scara_real q[4], scara_real T[SCARA_RESTRICT 16])
 {
-    const scara_real x0 = SCARA_SIN(q[3]);
+    scara_real x0, x3;
+    SCARA_SINCOS(q[3], &x0, &x3);
     const scara_real x1 = q[0] + q[1];
-    const scara_real x2 = SCARA_SIN(x1);
-    const scara_real x3 = SCARA_COS(q[3]);
-    const scara_real x4 = SCARA_COS(x1);
+    scara_real x2, x4;
+    SCARA_SINCOS(x1, &x2, &x4);
     const scara_real x5 = x0 * x2 + x3 * x4;
     const scara_real x6 = x2 * x3 - x0 * x4;
     T[0] = x5;
@@ -71,14 +82,14 @@ void scara_fk(const scara_real q[4], scara_real T[SCARA_RESTRICT 16])
  */
 void scara_link_transforms(const scara_real q[4], scara_real T[SCARA_RESTRICT 64], scara_real Tinv[SCARA_RESTRICT 64])
 {
-    const scara_real x0 = SCARA_COS(q[0]);
-    const scara_real x1 = SCARA_SIN(q[0]);
+    scara_real x1, x0;
+    SCARA_SINCOS(q[0], &x1, &x0);
     const scara_real x2 = -x1;
-    const scara_real x3 = SCARA_COS(q[1]);
-    const scara_real x4 = SCARA_SIN(q[1]);
+    scara_real x4, x3;
+    SCARA_SINCOS(q[1], &x4, &x3);
     const scara_real x5 = -x3;
-    const scara_real x6 = SCARA_COS(q[3]);
-    const scara_real x7 = SCARA_SIN(q[3]);
+    scara_real x7, x6;
+    SCARA_SINCOS(q[3], &x7, &x6);
     const scara_real x8 = -x7;
     T[0] = x0;
     T[1] = x2;
@@ -215,19 +226,19 @@ void scara_link_transforms(const scara_real q[4], scara_real T[SCARA_RESTRICT 64
  */
 void scara_link_frames(const scara_real q[4], scara_real F[SCARA_RESTRICT 64])
 {
-    const scara_real x0 = SCARA_COS(q[0]);
-    const scara_real x1 = SCARA_SIN(q[0]);
+    scara_real x1, x0;
+    SCARA_SINCOS(q[0], &x1, &x0);
     const scara_real x2 = SCARA_K(0.325) * x0;
     const scara_real x3 = SCARA_K(0.325) * x1;
     const scara_real x4 = q[0] + q[1];
-    const scara_real x5 = SCARA_COS(x4);
-    const scara_real x6 = SCARA_SIN(x4);
+    scara_real x6, x5;
+    SCARA_SINCOS(x4, &x6, &x5);
     const scara_real x7 = x2 + SCARA_K(0.275) * x5;
     const scara_real x8 = -x5;
     const scara_real x9 = x3 + SCARA_K(0.275) * x6;
     const scara_real x10 = SCARA_K(0.387) - q[2];
-    const scara_real x11 = SCARA_SIN(q[3]);
-    const scara_real x12 = SCARA_COS(q[3]);
+    scara_real x11, x12;
+    SCARA_SINCOS(q[3], &x11, &x12);
     const scara_real x13 = x11 * x6 + x12 * x5;
     const scara_real x14 = x12 * x6 - x11 * x5;
     F[0] = x0;
@@ -336,12 +347,12 @@ void scara_jacobian0(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 {
     const scara_real x0 = q[0] + q[1];
-    const scara_real x1 = SCARA_SIN(x0);
+    scara_real x1, x6;
+    SCARA_SINCOS(x0, &x1, &x6);
     const scara_real x2 = SCARA_K(0.275) * x1;
     const scara_real x3 = -x2 - SCARA_K(0.325) * SCARA_SIN(q[0]);
-    const scara_real x4 = SCARA_SIN(q[3]);
-    const scara_real x5 = SCARA_COS(q[3]);
-    const scara_real x6 = SCARA_COS(x0);
+    scara_real x4, x5;
+    SCARA_SINCOS(q[3], &x4, &x5);
     const scara_real x7 = x1 * x4 + x5 * x6;
     const scara_real x8 = SCARA_K(0.275) * x6;
     const scara_real x9 = x8 + SCARA_K(0.325) * SCARA_COS(q[0]);
@@ -379,10 +390,10 @@ void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 void scara_fk_pose(const scara_real q[4], scara_real x[SCARA_RESTRICT 6])
 {
     const scara_real x0 = q[0] + q[1];
-    const scara_real x1 = SCARA_COS(x0);
-    const scara_real x2 = SCARA_SIN(x0);
-    const scara_real x3 = SCARA_SIN(q[3]);
-    const scara_real x4 = SCARA_COS(q[3]);
+    scara_real x2, x1;
+    SCARA_SINCOS(x0, &x2, &x1);
+    scara_real x3, x4;
+    SCARA_SINCOS(q[3], &x3, &x4);
     const scara_real x5 = x1 * x4 + x2 * x3;
     const scara_real x6 = x2 * x4 - x1 * x3;
     const scara_real x7 = SCARA_ATAN2(x6, x5);
@@ -407,11 +418,11 @@ int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 2
         }
         return SCARA_E_INVALID_ARGUMENT;
     }
-    const scara_real x0 = SCARA_SIN(q[3]);
+    scara_real x0, x3;
+    SCARA_SINCOS(q[3], &x0, &x3);
     const scara_real x1 = q[0] + q[1];
-    const scara_real x2 = SCARA_SIN(x1);
-    const scara_real x3 = SCARA_COS(q[3]);
-    const scara_real x4 = SCARA_COS(x1);
+    scara_real x2, x4;
+    SCARA_SINCOS(x1, &x2, &x4);
     const scara_real x7 = x0 * x2 + x3 * x4;
     const scara_real x8 = x2 * x3 - x0 * x4;
     if (!(x7 * x7 + x8 * x8 >= SCARA_SINGULAR_TOL)) {
@@ -581,9 +592,9 @@ void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4])
  */
 void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real tau[SCARA_RESTRICT 4])
 {
-    const scara_real x0 = SCARA_SIN(q[1]);
+    scara_real x0, x2;
+    SCARA_SINCOS(q[1], &x0, &x2);
     const scara_real x1 = qd[0] * qd[0];
-    const scara_real x2 = SCARA_COS(q[1]);
     const scara_real x3 = SCARA_K(0.325) * x2;
     const scara_real x4 = SCARA_K(0.325) * x0;
     const scara_real x5 = -SCARA_K(7.8125e-05) * qdd[3];
@@ -595,7 +606,7 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
     tau[3] = -x5 - SCARA_K(7.8125e-05) * (qdd[0] + qdd[1]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 32 add, 4 div, 2 trig, 0 sqrt (92 total), 43 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau. Cost: 55 mul, 37 add, 4 div, 2 trig, 0 sqrt (98 total), 57 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4])
@@ -606,77 +617,91 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
         }
         return SCARA_E_INVALID_ARGUMENT;
     }
-    const scara_real x0 = SCARA_COS(q[1]);
-    const scara_real x5 = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x0;
-    const scara_real x6 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x0;
-    const scara_real x7 = SCARA_K(0.152928125);
-    const scara_real x8 = SCARA_K(0.0);
-    const scara_real x9 = SCARA_K(0.0);
-    const scara_real x10 = SCARA_K(1.0);
-    const scara_real x11 = (-SCARA_K(7.8125e-05));
-    const scara_real x12 = (-SCARA_K(7.8125e-05));
-    const scara_real x13 = SCARA_K(0.0);
-    const scara_real x14 = SCARA_K(7.8125e-05);
-    const scara_real x20 = x5;
-    const scara_real x21 = SCARA_K(1.0) / x20;
-    const scara_real x22 = x6 * x21;
-    const scara_real x23 = x20 * x22;
-    const scara_real x24 = x8 * x21;
-    const scara_real x25 = x11 * x21;
-    const scara_real x26 = x7 - x20 * x22 * x22;
-    const scara_real x27 = SCARA_K(1.0) / x26;
-    const scara_real x28 = x27 * (x9 - x23 * x24);
-    const scara_real x29 = x27 * (x12 - x23 * x25);
-    const scara_real x30 = x10 - x20 * x24 * x24 - x26 * x28 * x28;
-    const scara_real x31 = SCARA_K(1.0) / x30;
-    const scara_real x32 = x31 * (x13 - x20 * x24 * x25 - x26 * x28 * x29);
-    const scara_real x33 = x14 - x20 * x25 * x25 - x26 * x29 * x29 - x30 * x32 * x32;
-    if (!(x20 >= SCARA_PD_TOL)) {
+    const scara_real x1 = SCARA_COS(q[1]);
+    const scara_real x20 = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x1;
+    const scara_real x21 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x1;
+    const scara_real x22 = SCARA_K(0.152928125);
+    const scara_real x23 = SCARA_K(0.0);
+    const scara_real x24 = SCARA_K(0.0);
+    const scara_real x25 = SCARA_K(1.0);
+    const scara_real x26 = (-SCARA_K(7.8125e-05));
+    const scara_real x27 = (-SCARA_K(7.8125e-05));
+    const scara_real x28 = SCARA_K(0.0);
+    const scara_real x29 = SCARA_K(7.8125e-05);
+    const scara_real x34 = x20;
+    const scara_real x35 = SCARA_K(1.0) / x34;
+    const scara_real x36 = x21 * x35;
+    const scara_real x37 = x34 * x36;
+    const scara_real x38 = x23 * x35;
+    const scara_real x39 = x26 * x35;
+    const scara_real x40 = x22 - x34 * x36 * x36;
+    const scara_real x41 = SCARA_K(1.0) / x40;
+    const scara_real x42 = x41 * (x24 - x37 * x38);
+    const scara_real x43 = x41 * (x27 - x37 * x39);
+    const scara_real x44 = x25 - x34 * x38 * x38 - x40 * x42 * x42;
+    const scara_real x45 = SCARA_K(1.0) / x44;
+    const scara_real x46 = x45 * (x28 - x34 * x38 * x39 - x40 * x42 * x43);
+    const scara_real x47 = x29 - x34 * x39 * x39 - x40 * x43 * x43 - x44 * x46 * x46;
+    if (!(x34 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x26 >= SCARA_PD_TOL)) {
+    if (!(x40 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x30 >= SCARA_PD_TOL)) {
+    if (!(x44 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x33 >= SCARA_PD_TOL)) {
+    if (!(x47 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    const scara_real x1 = qd[0] * qd[0];
+    const scara_real x0 = -qd[0] * qd[0];
     const scara_real x2 = SCARA_SIN(q[1]);
-    const scara_real x3 = x1 * x2;
-    const scara_real x4 = SCARA_K(0.2234375) * x3;
-    const scara_real x15 = qd[0] + qd[1];
-    const scara_real x16 = tau[0] - x4 - SCARA_K(0.105625) * x0 * x3 - SCARA_K(0.325) * x2 * (-SCARA_K(0.6875) * x15 * x15 - SCARA_K(0.325) * x0 * x1);
-    const scara_real x17 = tau[1] - x4;
-    const scara_real x18 = SCARA_K(9.81) + tau[2];
-    const scara_real x19 = tau[3];
-    const scara_real x34 = SCARA_K(1.0) / x33;
-    const scara_real x35 = x16;
-    const scara_real x36 = x17 - x22 * x35;
-    const scara_real x37 = x18 - x24 * x35 - x28 * x36;
-    const scara_real x38 = x19 - x25 * x35 - x29 * x36 - x32 * x37;
-    const scara_real x39 = x34 * x38;
-    const scara_real x40 = x31 * x37 - x32 * x39;
-    const scara_real x41 = x27 * x36 - x28 * x40 - x29 * x39;
-    const scara_real x42 = x21 * x35 - x22 * x41 - x24 * x40 - x25 * x39;
-    qdd[0] = x42;
-    qdd[1] = x41;
-    qdd[2] = x40;
-    qdd[3] = x39;
+    const scara_real x3 = x0;
+    const scara_real x4 = SCARA_K(0.325) * x3;
+    const scara_real x5 = qd[0] + qd[1];
+    const scara_real x6 = -x5 * x5;
+    const scara_real x7 = x1 * x4;
+    const scara_real x8 = -x4 * x2;
+    const scara_real x9 = x6;
+    const scara_real x10 = x7 + SCARA_K(0.275) * x9;
+    const scara_real x11 = SCARA_K(0.4125) * x9;
+    const scara_real x12 = SCARA_K(0.4125) * x8;
+    const scara_real x13 = x10;
+    const scara_real x14 = -x8;
+    const scara_real x15 = x1 * x14;
+    const scara_real x16 = (-SCARA_K(9.81));
+    const scara_real x17 = x11 + x13;
+    const scara_real x18 = x12 - SCARA_K(0.275) * x14;
+    const scara_real x19 = x18 + SCARA_K(0.325) * (x2 * x17 - x15);
+    const scara_real x30 = tau[0] - x19;
+    const scara_real x31 = tau[1] - x18;
+    const scara_real x32 = tau[2] - x16;
+    const scara_real x33 = tau[3];
+    const scara_real x48 = SCARA_K(1.0) / x47;
+    const scara_real x49 = x30;
+    const scara_real x50 = x31 - x36 * x49;
+    const scara_real x51 = x32 - x38 * x49 - x42 * x50;
+    const scara_real x52 = x33 - x39 * x49 - x43 * x50 - x46 * x51;
+    const scara_real x53 = x48 * x52;
+    const scara_real x54 = x45 * x51 - x46 * x53;
+    const scara_real x55 = x41 * x50 - x42 * x54 - x43 * x53;
+    const scara_real x56 = x35 * x49 - x36 * x55 - x38 * x54 - x39 * x53;
+    qdd[0] = x56;
+    qdd[1] = x55;
+    qdd[2] = x54;
+    qdd[3] = x53;
     if (!(scara_all_finite(qdd, 4))) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
@@ -693,13 +718,13 @@ void scara_kinetic_energy(const scara_real q[4], const scara_real qd[4], scara_r
 {
     const scara_real x0 = qd[0] * qd[0];
     const scara_real x1 = qd[0] + qd[1];
-    const scara_real x2 = SCARA_COS(q[1]);
-    const scara_real x3 = SCARA_SIN(q[1]);
+    scara_real x3, x2;
+    SCARA_SINCOS(q[1], &x3, &x2);
     const scara_real x4 = SCARA_K(0.1584375) * x0;
-    const scara_real x5 = SCARA_SIN(q[3]);
+    scara_real x5, x8;
+    SCARA_SINCOS(q[3], &x5, &x8);
     const scara_real x6 = SCARA_K(0.325) * qd[0];
     const scara_real x7 = x3 * x6;
-    const scara_real x8 = SCARA_COS(q[3]);
     const scara_real x9 = -SCARA_K(0.275) * x1 - x2 * x6;
     const scara_real x10 = x5 * x9 + x7 * x8;
     const scara_real x11 = x8 * x9 - x5 * x7;
@@ -721,8 +746,8 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16])
 {
     const scara_real x0 = SCARA_K(0.325) * SCARA_SIN(q[1]);
-    const scara_real x1 = SCARA_COS(q[3]);
-    const scara_real x2 = SCARA_SIN(q[3]);
+    scara_real x2, x1;
+    SCARA_SINCOS(q[3], &x2, &x1);
     const scara_real x3 = SCARA_K(0.325) * SCARA_COS(q[1]);
     const scara_real x4 = -SCARA_K(0.275) - x3;
     const scara_real x5 = x0 * x1 + x2 * x4;
@@ -760,19 +785,19 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 71 mul, 58 add, 0 div, 4 trig, 0 sqrt (133 total), 44 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], const scara_real params[52], scara_real C[SCARA_RESTRICT 16])
 {
-    const scara_real x0 = SCARA_SIN(q[3]);
+    scara_real x0, x7;
+    SCARA_SINCOS(q[3], &x0, &x7);
     const scara_real x1 = SCARA_K(2.0) * (qd[0] + qd[1]);
     const scara_real x2 = x1 - SCARA_K(2.0) * qd[3];
     const scara_real x3 = x2 * params[45];
-    const scara_real x4 = SCARA_SIN(q[1]);
+    scara_real x4, x8;
+    SCARA_SINCOS(q[1], &x4, &x8);
     const scara_real x5 = SCARA_K(0.65) * qd[0];
     const scara_real x6 = x4 * x5;
-    const scara_real x7 = SCARA_COS(q[3]);
-    const scara_real x8 = SCARA_COS(q[1]);
     const scara_real x9 = x5 * x8;
     const scara_real x10 = SCARA_K(0.55) * (qd[0] + qd[1]);
     const scara_real x11 = -x10 - x9;
@@ -838,51 +863,61 @@ void scara_gravity_param(const scara_real q[4], const scara_real params[52], sca
     G[3] = SCARA_K(0.0);
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 67 mul, 69 add, 0 div, 4 trig, 0 sqrt (140 total), 32 temporaries.
- * Stack frame: 256 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 71 mul, 61 add, 0 div, 4 trig, 0 sqrt (136 total), 42 temporaries.
+ * Stack frame: 144 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], const scara_real params[52], scara_real tau[SCARA_RESTRICT 4])
 {
-    const scara_real x0 = qd[0] + qd[1];
-    const scara_real x1 = x0 * x0;
-    const scara_real x2 = qdd[0] + qdd[1];
-    const scara_real x3 = params[19] + SCARA_K(0.275) * params[22];
-    const scara_real x4 = -x2 * params[32];
-    const scara_real x5 = x0 * x0;
-    const scara_real x6 = x5 * params[33];
-    const scara_real x7 = SCARA_K(0.325) * SCARA_COS(q[1]);
-    const scara_real x8 = qd[0] * qd[0];
-    const scara_real x9 = SCARA_SIN(q[1]);
-    const scara_real x10 = SCARA_K(0.325) * x9;
-    const scara_real x11 = x10 * x8 + x7 * qdd[0];
-    const scara_real x12 = -x11 - SCARA_K(0.275) * x2;
-    const scara_real x13 = x12 * params[35];
-    const scara_real x14 = SCARA_SIN(q[3]);
-    const scara_real x15 = x2 - qdd[3];
-    const scara_real x16 = qd[3] - x0;
-    const scara_real x17 = x16 * x16;
-    const scara_real x18 = SCARA_COS(q[3]);
-    const scara_real x19 = x7 * x8 - SCARA_K(0.325) * x9 * qdd[0];
-    const scara_real x20 = -x19 - SCARA_K(0.275) * x1;
-    const scara_real x21 = x12 * x14 + x18 * x20;
-    const scara_real x22 = x15 * params[46] + x21 * params[48] - x17 * params[45];
-    const scara_real x23 = x14 * x22;
-    const scara_real x24 = x12 * x18 - x14 * x20;
-    const scara_real x25 = x24 * params[48] - x15 * params[45] - x17 * params[46];
-    const scara_real x26 = x18 * x25;
-    const scara_real x27 = x21 * params[46];
-    const scara_real x28 = -x15 * params[44];
-    const scara_real x29 = x24 * params[45];
-    const scara_real x30 = x27 + x11 * x3 + x2 * (params[18] + params[31] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22]) + x20 * params[33] + SCARA_K(0.275) * (x6 - x13 - x23 - x26 - x4) - x28 - x29 - x12 * params[32] - x19 * params[20];
-    const scara_real x31 = qdd[2] - SCARA_K(9.81);
-    tau[0] = x30 + x10 * (x18 * x22 + x2 * (params[20] + params[33]) + x20 * params[35] - x1 * x3 - x14 * x25 - x19 * params[22] - x5 * params[32]) + x7 * (x6 + x1 * params[20] + x11 * params[22] + x2 * x3 - x13 - x23 - x26 - x4) + params[11] * qd[0] + params[12] * SCARA_SIGN(qd[0]) + qdd[0] * (params[10] + params[5] + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9]);
-    tau[1] = x30 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * SCARA_SIGN(qd[1]);
-    tau[2] = x31 * (params[35] + params[48]) + params[36] * qdd[2] + params[37] * qd[2] + params[38] * SCARA_SIGN(qd[2]);
-    tau[3] = x28 + x29 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * SCARA_SIGN(qd[3]) - x27;
+    const scara_real x0 = qd[0] * qd[0];
+    scara_real x2, x1;
+    SCARA_SINCOS(q[1], &x2, &x1);
+    scara_real x4, x3;
+    SCARA_SINCOS(q[3], &x4, &x3);
+    const scara_real x5 = params[19] + SCARA_K(0.275) * params[22];
+    const scara_real x6 = -SCARA_K(0.325) * x0;
+    const scara_real x7 = qd[0] + qd[1];
+    const scara_real x8 = x7 * x7;
+    const scara_real x9 = qdd[0] + qdd[1];
+    const scara_real x10 = x1 * x6 + SCARA_K(0.325) * x2 * qdd[0];
+    const scara_real x11 = SCARA_K(0.325) * x1 * qdd[0] - x6 * x2;
+    const scara_real x12 = x10 - SCARA_K(0.275) * x8;
+    const scara_real x13 = -x11 - SCARA_K(0.275) * x9;
+    const scara_real x14 = qdd[2] - SCARA_K(9.81);
+    const scara_real x15 = qd[3] - x7;
+    const scara_real x16 = x15 * x15;
+    const scara_real x17 = qdd[3] - x9;
+    const scara_real x18 = x3 * x12 + x4 * x13;
+    const scara_real x19 = x3 * x13 - x4 * x12;
+    const scara_real x20 = qdd[0] * (params[5] + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9]);
+    const scara_real x21 = x9 * params[20] + x10 * params[22] - x5 * x8;
+    const scara_real x22 = x5 * x9 + x8 * params[20] + x11 * params[22];
+    const scara_real x23 = x5 * x11 + x9 * (params[18] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22]) + x10 * params[20];
+    const scara_real x24 = x9 * params[33] + x12 * params[35] - x8 * params[32];
+    const scara_real x25 = x13 * params[35] - x8 * params[33] - x9 * params[32];
+    const scara_real x26 = x14 * params[35];
+    const scara_real x27 = x13 * params[32] - x9 * params[31] - x12 * params[33];
+    const scara_real x28 = x18 * params[48] - x16 * params[45] - x17 * params[46];
+    const scara_real x29 = x17 * params[45] + x19 * params[48] - x16 * params[46];
+    const scara_real x30 = x14 * params[48];
+    const scara_real x31 = x17 * params[44] + x19 * params[45] - x18 * params[46];
+    const scara_real x32 = x24 + x3 * x28 - x4 * x29;
+    const scara_real x33 = x25 + x3 * x29 + x4 * x28;
+    const scara_real x34 = x26 + x30;
+    const scara_real x35 = x27 + x31;
+    const scara_real x36 = x21 + x32;
+    const scara_real x37 = x2 * x36;
+    const scara_real x38 = x22 - x33;
+    const scara_real x39 = x1 * x38;
+    const scara_real x40 = x23 - x35 - SCARA_K(0.275) * x33;
+    const scara_real x41 = x20 + x40 + SCARA_K(0.325) * (x37 + x39);
+    tau[0] = x41 + params[10] * qdd[0] + params[11] * qd[0] + params[12] * SCARA_SIGN(qd[0]);
+    tau[1] = x40 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * SCARA_SIGN(qd[1]);
+    tau[2] = x34 + params[36] * qdd[2] + params[37] * qd[2] + params[38] * SCARA_SIGN(qd[2]);
+    tau[3] = x31 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * SCARA_SIGN(qd[3]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 129 mul, 119 add, 4 div, 4 trig, 0 sqrt (256 total), 77 temporaries.
- * Stack frame: 288 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 125 mul, 119 add, 4 div, 4 trig, 0 sqrt (252 total), 87 temporaries.
+ * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4])
 {
@@ -892,111 +927,121 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
         }
         return SCARA_E_INVALID_ARGUMENT;
     }
-    const scara_real x0 = SCARA_SIN(q[1]);
-    const scara_real x1 = SCARA_K(0.325) * x0;
-    const scara_real x2 = x1 * params[22];
-    const scara_real x3 = x1 * params[35];
-    const scara_real x4 = SCARA_COS(q[3]);
-    const scara_real x5 = x1 * x4;
-    const scara_real x6 = SCARA_SIN(q[3]);
-    const scara_real x7 = SCARA_COS(q[1]);
-    const scara_real x8 = SCARA_K(0.325) * x7;
-    const scara_real x9 = -SCARA_K(0.275) - x8;
-    const scara_real x10 = x5 + x6 * x9;
-    const scara_real x11 = params[46] + x10 * params[48];
-    const scara_real x12 = x1 * x6;
-    const scara_real x13 = x4 * x9 - x12;
-    const scara_real x14 = x13 * params[48] - params[45];
-    const scara_real x15 = x9 * params[35];
-    const scara_real x16 = x11 * x6;
-    const scara_real x17 = x14 * x4;
-    const scara_real x18 = x8 * params[22];
-    const scara_real x19 = params[19] + SCARA_K(0.275) * params[22];
-    const scara_real x20 = params[44] + x10 * params[46] - x13 * params[45];
-    const scara_real x21 = params[18] + params[31] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22];
-    const scara_real x22 = x20 + x21 + x1 * (params[20] + params[33]) + x19 * x8 + params[32] * (SCARA_K(0.275) - x9) - SCARA_K(0.275) * (x15 + x16 + x17);
-    const scara_real x23 = SCARA_K(0.275) * x6;
-    const scara_real x24 = SCARA_K(0.275) * x4;
-    const scara_real x25 = params[44] + x24 * params[45] - x23 * params[46];
-    const scara_real x42 = x22 + params[10] + params[5] + x1 * (x2 + x3 + params[20] + params[33] + x11 * x4 - x14 * x6) + x8 * (x18 + x19 + params[32] - x15 - x16 - x17) + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9];
-    const scara_real x43 = x22;
-    const scara_real x44 = x21 + x25 + params[23] + SCARA_K(0.55) * params[32] + SCARA_K(0.075625) * params[35] - x23 * (params[46] - x23 * params[48]) - x24 * (-params[45] - x24 * params[48]);
-    const scara_real x45 = SCARA_K(0.0);
-    const scara_real x46 = SCARA_K(0.0);
-    const scara_real x47 = params[35] + params[36] + params[48];
-    const scara_real x48 = SCARA_K(0.0);
-    const scara_real x49 = params[44] + params[49];
-    const scara_real x54 = x42;
-    const scara_real x55 = SCARA_K(1.0) / x54;
-    const scara_real x56 = x43 * x55;
-    const scara_real x57 = x54 * x56;
-    const scara_real x58 = x45 * x55;
-    const scara_real x59 = -x20 * x55;
-    const scara_real x60 = x44 - x54 * x56 * x56;
-    const scara_real x61 = SCARA_K(1.0) / x60;
-    const scara_real x62 = x61 * (x46 - x57 * x58);
-    const scara_real x63 = x61 * (-x25 - x57 * x59);
-    const scara_real x64 = x47 - x54 * x58 * x58 - x60 * x62 * x62;
+    scara_real x3, x1;
+    SCARA_SINCOS(q[1], &x3, &x1);
+    const scara_real x2 = SCARA_K(0.325) * x1;
+    const scara_real x4 = SCARA_K(0.325) * x3;
+    scara_real x5, x6;
+    SCARA_SINCOS(q[3], &x5, &x6);
+    const scara_real x7 = params[19] + SCARA_K(0.275) * params[22];
+    const scara_real x8 = -SCARA_K(0.275) - x2;
+    const scara_real x9 = x8 * x5 + x4 * x6;
+    const scara_real x10 = params[46] + x9 * params[48];
+    const scara_real x11 = x8 * x6 - x4 * x5;
+    const scara_real x12 = x11 * params[48] - params[45];
+    const scara_real x13 = x8 * params[35];
+    const scara_real x14 = x10 * x5;
+    const scara_real x15 = x12 * x6;
+    const scara_real x16 = params[44] + x9 * params[46] - x11 * params[45];
+    const scara_real x17 = params[18] + params[31] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22];
+    const scara_real x18 = x16 + x17 + x7 * x2 + x4 * (params[20] + params[33]) + params[32] * (SCARA_K(0.275) - x8) - SCARA_K(0.275) * (x13 + x14 + x15);
+    const scara_real x19 = SCARA_K(0.275) * x5;
+    const scara_real x20 = SCARA_K(0.275) * x6;
+    const scara_real x21 = params[44] + x20 * params[45] - x19 * params[46];
+    const scara_real x52 = x18 + params[10] + params[5] + x2 * (x7 + params[32] + x2 * params[22] - x13 - x14 - x15) + x4 * (params[20] + params[33] + x10 * x6 + x4 * (params[22] + params[35]) - x12 * x5) + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9];
+    const scara_real x53 = x18;
+    const scara_real x54 = x17 + x21 + params[23] + SCARA_K(0.55) * params[32] + SCARA_K(0.075625) * params[35] - x19 * (params[46] - x19 * params[48]) - x20 * (-params[45] - x20 * params[48]);
+    const scara_real x55 = SCARA_K(0.0);
+    const scara_real x56 = SCARA_K(0.0);
+    const scara_real x57 = params[35] + params[36] + params[48];
+    const scara_real x58 = SCARA_K(0.0);
+    const scara_real x59 = params[44] + params[49];
+    const scara_real x64 = x52;
     const scara_real x65 = SCARA_K(1.0) / x64;
-    const scara_real x66 = x65 * (x48 - x54 * x58 * x59 - x60 * x62 * x63);
-    const scara_real x67 = x49 - x54 * x59 * x59 - x60 * x63 * x63 - x64 * x66 * x66;
-    if (!(x54 >= SCARA_PD_TOL)) {
-        for (int i = 0; i < 4; ++i) {
-            qdd[i] = SCARA_K(0.0);
-        }
-        return SCARA_E_NOT_POSITIVE_DEFINITE;
-    }
-    if (!(x60 >= SCARA_PD_TOL)) {
-        for (int i = 0; i < 4; ++i) {
-            qdd[i] = SCARA_K(0.0);
-        }
-        return SCARA_E_NOT_POSITIVE_DEFINITE;
-    }
+    const scara_real x66 = x53 * x65;
+    const scara_real x67 = x64 * x66;
+    const scara_real x68 = x55 * x65;
+    const scara_real x69 = -x16 * x65;
+    const scara_real x70 = x54 - x64 * x66 * x66;
+    const scara_real x71 = SCARA_K(1.0) / x70;
+    const scara_real x72 = x71 * (x56 - x67 * x68);
+    const scara_real x73 = x71 * (-x21 - x67 * x69);
+    const scara_real x74 = x57 - x64 * x68 * x68 - x70 * x72 * x72;
+    const scara_real x75 = SCARA_K(1.0) / x74;
+    const scara_real x76 = x75 * (x58 - x64 * x68 * x69 - x70 * x72 * x73);
+    const scara_real x77 = x59 - x64 * x69 * x69 - x70 * x73 * x73 - x74 * x76 * x76;
     if (!(x64 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x67 >= SCARA_PD_TOL)) {
+    if (!(x70 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    const scara_real x26 = qd[0] + qd[1];
-    const scara_real x27 = x26 * x26;
-    const scara_real x28 = qd[0] * qd[0];
-    const scara_real x29 = x26 * x26;
-    const scara_real x30 = x29 * params[33];
-    const scara_real x31 = qd[3] - x26;
-    const scara_real x32 = x31 * x31;
-    const scara_real x33 = -SCARA_K(0.275) * x27 - x28 * x8;
-    const scara_real x34 = x33 * x4 - x12 * x28;
-    const scara_real x35 = x34 * params[48] - x32 * params[45];
-    const scara_real x36 = -x28 * x5 - x33 * x6;
-    const scara_real x37 = x36 * params[48] - x32 * params[46];
-    const scara_real x38 = x34 * params[46];
-    const scara_real x39 = x36 * params[45];
-    const scara_real x40 = x1 * x28;
-    const scara_real x41 = x38 + x28 * (SCARA_K(0.089375) * x0 * params[35] - SCARA_K(0.325) * x7 * params[20]) + x33 * params[33] + x40 * (x19 + params[32]) + SCARA_K(0.275) * (x30 - x35 * x6 - x37 * x4) - x39;
-    const scara_real x50 = tau[0] - x41 - x1 * (x33 * params[35] + x35 * x4 - x18 * x28 - x19 * x27 - x29 * params[32] - x37 * x6) - x8 * (x30 + x27 * params[20] + x28 * (x2 + x3) - x35 * x6 - x37 * x4) - params[11] * qd[0] - params[12] * SCARA_SIGN(qd[0]);
-    const scara_real x51 = tau[1] - x41 - params[24] * qd[1] - params[25] * SCARA_SIGN(qd[1]);
-    const scara_real x52 = tau[2] + SCARA_K(9.81) * (params[35] + params[48]) - params[37] * qd[2] - params[38] * SCARA_SIGN(qd[2]);
-    const scara_real x53 = x38 + tau[3] - x39 - params[50] * qd[3] - params[51] * SCARA_SIGN(qd[3]);
-    const scara_real x68 = SCARA_K(1.0) / x67;
-    const scara_real x69 = x50;
-    const scara_real x70 = x51 - x56 * x69;
-    const scara_real x71 = x52 - x58 * x69 - x62 * x70;
-    const scara_real x72 = x53 - x59 * x69 - x63 * x70 - x66 * x71;
-    const scara_real x73 = x68 * x72;
-    const scara_real x74 = x65 * x71 - x66 * x73;
-    const scara_real x75 = x61 * x70 - x62 * x74 - x63 * x73;
-    const scara_real x76 = x55 * x69 - x56 * x75 - x58 * x74 - x59 * x73;
-    qdd[0] = x76;
-    qdd[1] = x75;
-    qdd[2] = x74;
-    qdd[3] = x73;
+    if (!(x74 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x77 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    const scara_real x0 = qd[0] * qd[0];
+    const scara_real x22 = qd[0] + qd[1];
+    const scara_real x23 = x22 * x22;
+    const scara_real x24 = -x0 * x2;
+    const scara_real x25 = x0 * x4;
+    const scara_real x26 = x24 - SCARA_K(0.275) * x23;
+    const scara_real x27 = qd[3] - x22;
+    const scara_real x28 = x27 * x27;
+    const scara_real x29 = x6 * x26 - x5 * x25;
+    const scara_real x30 = -x5 * x26 - x6 * x25;
+    const scara_real x31 = x24 * params[22] - x7 * x23;
+    const scara_real x32 = x23 * params[20] + x25 * params[22];
+    const scara_real x33 = x7 * x25 + x24 * params[20];
+    const scara_real x34 = x26 * params[35] - x23 * params[32];
+    const scara_real x35 = -x23 * params[33] - x25 * params[35];
+    const scara_real x36 = -SCARA_K(9.81) * params[35];
+    const scara_real x37 = -x25 * params[32] - x26 * params[33];
+    const scara_real x38 = x29 * params[48] - x28 * params[45];
+    const scara_real x39 = x30 * params[48] - x28 * params[46];
+    const scara_real x40 = -SCARA_K(9.81) * params[48];
+    const scara_real x41 = x30 * params[45] - x29 * params[46];
+    const scara_real x42 = x34 + x6 * x38 - x5 * x39;
+    const scara_real x43 = x35 + x5 * x38 + x6 * x39;
+    const scara_real x44 = x36 + x40;
+    const scara_real x45 = x37 + x41;
+    const scara_real x46 = x31 + x42;
+    const scara_real x47 = x3 * x46;
+    const scara_real x48 = x32 - x43;
+    const scara_real x49 = x1 * x48;
+    const scara_real x50 = x33 - x45 - SCARA_K(0.275) * x43;
+    const scara_real x51 = x50 + SCARA_K(0.325) * (x47 + x49);
+    const scara_real x60 = tau[0] - x51 - params[11] * qd[0] - params[12] * SCARA_SIGN(qd[0]);
+    const scara_real x61 = tau[1] - x50 - params[24] * qd[1] - params[25] * SCARA_SIGN(qd[1]);
+    const scara_real x62 = tau[2] - x44 - params[37] * qd[2] - params[38] * SCARA_SIGN(qd[2]);
+    const scara_real x63 = tau[3] - x41 - params[50] * qd[3] - params[51] * SCARA_SIGN(qd[3]);
+    const scara_real x78 = SCARA_K(1.0) / x77;
+    const scara_real x79 = x60;
+    const scara_real x80 = x61 - x66 * x79;
+    const scara_real x81 = x62 - x68 * x79 - x72 * x80;
+    const scara_real x82 = x63 - x69 * x79 - x73 * x80 - x76 * x81;
+    const scara_real x83 = x78 * x82;
+    const scara_real x84 = x75 * x81 - x76 * x83;
+    const scara_real x85 = x71 * x80 - x72 * x84 - x73 * x83;
+    const scara_real x86 = x65 * x79 - x66 * x85 - x68 * x84 - x69 * x83;
+    qdd[0] = x86;
+    qdd[1] = x85;
+    qdd[2] = x84;
+    qdd[3] = x83;
     if (!(scara_all_finite(qdd, 4))) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
@@ -1014,9 +1059,9 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     const scara_real x0 = qdd[0] + qdd[1];
     const scara_real x1 = qd[0] + qd[1];
     const scara_real x2 = x1 * x1;
-    const scara_real x3 = SCARA_SIN(q[1]);
+    scara_real x3, x5;
+    SCARA_SINCOS(q[1], &x3, &x5);
     const scara_real x4 = SCARA_K(0.325) * x3;
-    const scara_real x5 = SCARA_COS(q[1]);
     const scara_real x6 = SCARA_K(0.325) * x5;
     const scara_real x7 = qd[0] * qd[0];
     const scara_real x8 = x4 * x7 + x6 * qdd[0];
@@ -1032,9 +1077,9 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     const scara_real x18 = x17 + x16 * x6 - x15 * x4;
     const scara_real x19 = x1 * x1;
     const scara_real x20 = x0 - qdd[3];
-    const scara_real x21 = SCARA_COS(q[3]);
+    scara_real x23, x21;
+    SCARA_SINCOS(q[3], &x23, &x21);
     const scara_real x22 = -x20 * x21;
-    const scara_real x23 = SCARA_SIN(q[3]);
     const scara_real x24 = qd[3] - x1;
     const scara_real x25 = x24 * x24;
     const scara_real x26 = x23 * x25;
@@ -1267,9 +1312,9 @@ void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const s
     const scara_real x0 = qdd[0] + qdd[1];
     const scara_real x1 = qd[0] + qd[1];
     const scara_real x2 = x1 * x1;
-    const scara_real x3 = SCARA_SIN(q[1]);
+    scara_real x3, x5;
+    SCARA_SINCOS(q[1], &x3, &x5);
     const scara_real x4 = SCARA_K(0.325) * x3;
-    const scara_real x5 = SCARA_COS(q[1]);
     const scara_real x6 = SCARA_K(0.325) * x5;
     const scara_real x7 = qd[0] * qd[0];
     const scara_real x8 = x4 * x7 + x6 * qdd[0];
@@ -1280,9 +1325,9 @@ void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const s
     const scara_real x13 = x8 + SCARA_K(0.275) * x0;
     const scara_real x14 = SCARA_K(0.075625) * x0 + SCARA_K(0.089375) * (x3 * x7 + x5 * qdd[0]);
     const scara_real x15 = x0 - qdd[3];
-    const scara_real x16 = SCARA_COS(q[3]);
+    scara_real x18, x16;
+    SCARA_SINCOS(q[3], &x18, &x16);
     const scara_real x17 = -x15 * x16;
-    const scara_real x18 = SCARA_SIN(q[3]);
     const scara_real x19 = qd[3] - x1;
     const scara_real x20 = x19 * x19;
     const scara_real x21 = x18 * x20;
@@ -1453,4 +1498,106 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52])
     params[49] = SCARA_K(0.0);
     params[50] = SCARA_K(0.0);
     params[51] = SCARA_K(0.0);
+}
+
+/* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 22 mul, 21 add, 0 div, 8 trig, 0 sqrt (51 total), 31 temporaries.
+ * Stack frame: 192 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4])
+{
+    const scara_real x0 = -qd[0] * qd[0];
+    scara_real x2, x1;
+    SCARA_SINCOS(q[1], &x2, &x1);
+    scara_real x3, x4;
+    SCARA_SINCOS(q[3], &x3, &x4);
+    const scara_real x5 = q[0] + q[1];
+    scara_real x6, x7;
+    SCARA_SINCOS(x5, &x6, &x7);
+    const scara_real x8 = x6 * x3 + x7 * x4;
+    const scara_real x9 = x6 * x4 - x7 * x3;
+    const scara_real x10 = SCARA_K(0.275) * x7;
+    const scara_real x11 = x10 + SCARA_K(0.325) * SCARA_COS(q[0]);
+    const scara_real x12 = SCARA_K(0.275) * x6;
+    const scara_real x13 = x12 + SCARA_K(0.325) * SCARA_SIN(q[0]);
+    const scara_real x14 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x1;
+    const scara_real x15 = x0;
+    const scara_real x16 = SCARA_K(0.325) * x15;
+    const scara_real x17 = qd[0] + qd[1];
+    const scara_real x18 = -x17 * x17;
+    const scara_real x19 = x1 * x16;
+    const scara_real x20 = -x16 * x2;
+    const scara_real x21 = x18;
+    const scara_real x22 = x19 + SCARA_K(0.275) * x21;
+    const scara_real x23 = SCARA_K(0.4125) * x21;
+    const scara_real x24 = SCARA_K(0.4125) * x20;
+    const scara_real x25 = x22;
+    const scara_real x26 = -x20;
+    const scara_real x27 = x1 * x26;
+    const scara_real x28 = x23 + x25;
+    const scara_real x29 = x24 - SCARA_K(0.275) * x26;
+    const scara_real x30 = x29 + SCARA_K(0.325) * (x2 * x28 - x27);
+    T[0] = x8;
+    T[1] = x9;
+    T[2] = SCARA_K(0.0);
+    T[3] = x11;
+    T[4] = x9;
+    T[5] = -x8;
+    T[6] = SCARA_K(0.0);
+    T[7] = x13;
+    T[8] = SCARA_K(0.0);
+    T[9] = SCARA_K(0.0);
+    T[10] = (-SCARA_K(1.0));
+    T[11] = SCARA_K(0.387) - q[2];
+    T[12] = SCARA_K(0.0);
+    T[13] = SCARA_K(0.0);
+    T[14] = SCARA_K(0.0);
+    T[15] = SCARA_K(1.0);
+    J[0] = -x13;
+    J[1] = -x12;
+    J[2] = SCARA_K(0.0);
+    J[3] = SCARA_K(0.0);
+    J[4] = x11;
+    J[5] = x10;
+    J[6] = SCARA_K(0.0);
+    J[7] = SCARA_K(0.0);
+    J[8] = SCARA_K(0.0);
+    J[9] = SCARA_K(0.0);
+    J[10] = (-SCARA_K(1.0));
+    J[11] = SCARA_K(0.0);
+    J[12] = SCARA_K(0.0);
+    J[13] = SCARA_K(0.0);
+    J[14] = SCARA_K(0.0);
+    J[15] = SCARA_K(0.0);
+    J[16] = SCARA_K(0.0);
+    J[17] = SCARA_K(0.0);
+    J[18] = SCARA_K(0.0);
+    J[19] = SCARA_K(0.0);
+    J[20] = SCARA_K(1.0);
+    J[21] = SCARA_K(1.0);
+    J[22] = SCARA_K(0.0);
+    J[23] = (-SCARA_K(1.0));
+    A[0] = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x1;
+    A[1] = x14;
+    A[2] = SCARA_K(0.0);
+    A[3] = (-SCARA_K(7.8125e-05));
+    A[4] = x14;
+    A[5] = SCARA_K(0.152928125);
+    A[6] = SCARA_K(0.0);
+    A[7] = (-SCARA_K(7.8125e-05));
+    A[8] = SCARA_K(0.0);
+    A[9] = SCARA_K(0.0);
+    A[10] = SCARA_K(1.0);
+    A[11] = SCARA_K(0.0);
+    A[12] = (-SCARA_K(7.8125e-05));
+    A[13] = (-SCARA_K(7.8125e-05));
+    A[14] = SCARA_K(0.0);
+    A[15] = SCARA_K(7.8125e-05);
+    h[0] = x30;
+    h[1] = x29;
+    h[2] = SCARA_K(0.0);
+    h[3] = SCARA_K(0.0);
+    G[0] = SCARA_K(0.0);
+    G[1] = SCARA_K(0.0);
+    G[2] = (-SCARA_K(9.81));
+    G[3] = SCARA_K(0.0);
 }

@@ -204,7 +204,7 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 54 mul, 32 add, 4 div, 2 trig, 0 sqrt (92 total), 43 temporaries.
+ * Cost: 55 mul, 37 add, 4 div, 2 trig, 0 sqrt (98 total), 57 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4]);
@@ -245,7 +245,7 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[16] 4x4 row-major
  * Cost: 71 mul, 58 add, 0 div, 4 trig, 0 sqrt (133 total), 44 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], const scara_real params[52], scara_real C[SCARA_RESTRICT 16]);
 
@@ -267,8 +267,8 @@ void scara_gravity_param(const scara_real q[4], const scara_real params[52], sca
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[4] joint torques (N m or N)
- * Cost: 67 mul, 69 add, 0 div, 4 trig, 0 sqrt (140 total), 32 temporaries.
- * Stack frame: 256 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 71 mul, 61 add, 0 div, 4 trig, 0 sqrt (136 total), 42 temporaries.
+ * Stack frame: 144 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], const scara_real params[52], scara_real tau[SCARA_RESTRICT 4]);
 
@@ -284,8 +284,8 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 129 mul, 119 add, 4 div, 4 trig, 0 sqrt (256 total), 77 temporaries.
- * Stack frame: 288 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 125 mul, 119 add, 4 div, 4 trig, 0 sqrt (252 total), 87 temporaries.
+ * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4]);
 
@@ -347,6 +347,21 @@ void scara_base_parameters(const scara_real params[52], scara_real beta[SCARA_RE
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52]);
+
+/* scara_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
+ * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
+ * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
+ * In:  q[4] joint positions (rad or m)
+ * In:  qd[4] joint velocities (rad/s or m/s)
+ * Out: T[16] tool pose, 4x4 row-major
+ * Out: J[24] 6x4 row-major
+ * Out: A[16] 4x4 row-major
+ * Out: h[4] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
+ * Out: G[4] joint torques (N m or N)
+ * Cost: 22 mul, 21 add, 0 div, 8 trig, 0 sqrt (51 total), 31 temporaries.
+ * Stack frame: 192 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4]);
 
 #ifdef __cplusplus
 }

@@ -99,7 +99,7 @@ extern "C" {
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 46 mul, 27 add, 0 div, 10 trig, 0 sqrt (83 total), 29 temporaries.
- * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 160 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16]);
 
@@ -209,7 +209,7 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 330 mul, 273 add, 6 div, 8 trig, 0 sqrt (617 total), 581 temporaries.
- * Stack frame: 464 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 464 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36]);
 
@@ -256,7 +256,7 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
  * Cost: 485 mul, 374 add, 0 div, 8 trig, 0 sqrt (867 total), 217 temporaries.
- * Stack frame: 1056 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 1104 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -276,8 +276,8 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 151 mul, 125 add, 0 div, 8 trig, 0 sqrt (284 total), 72 temporaries.
- * Stack frame: 496 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 149 mul, 126 add, 0 div, 8 trig, 0 sqrt (283 total), 121 temporaries.
+ * Stack frame: 352 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -292,8 +292,8 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 339 mul, 245 add, 6 div, 8 trig, 0 sqrt (598 total), 169 temporaries.
- * Stack frame: 592 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 323 mul, 245 add, 6 div, 8 trig, 0 sqrt (582 total), 215 temporaries.
+ * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -333,7 +333,7 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
  * Cost: 1153 mul, 1110 add, 0 div, 8 trig, 0 sqrt (2271 total), 516 temporaries.
- * Stack frame: 2128 B (double), 1104 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2112 B (double), 1104 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -355,8 +355,8 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 340 mul, 348 add, 0 div, 8 trig, 0 sqrt (696 total), 132 temporaries.
- * Stack frame: 784 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 343 mul, 324 add, 0 div, 8 trig, 0 sqrt (675 total), 195 temporaries.
+ * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -372,8 +372,8 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 804 mul, 696 add, 6 div, 8 trig, 0 sqrt (1514 total), 308 temporaries.
- * Stack frame: 1248 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 783 mul, 672 add, 6 div, 8 trig, 0 sqrt (1469 total), 359 temporaries.
+ * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -384,7 +384,7 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
  * Cost: 518 mul, 441 add, 0 div, 8 trig, 0 sqrt (967 total), 278 temporaries.
- * Stack frame: 1664 B (double), 864 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 1648 B (double), 896 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468]);
 
@@ -396,7 +396,7 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[294] 6x49 row-major
  * Cost: 395 mul, 330 add, 0 div, 8 trig, 0 sqrt (733 total), 204 temporaries.
- * Stack frame: 1440 B (double), 736 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 1376 B (double), 736 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Yb[STANFORD_RESTRICT 294]);
 
@@ -465,6 +465,21 @@ void stanford_base_parameters(const stanford_real params[78], stanford_real beta
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
+
+/* stanford_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
+ * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
+ * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: T[16] tool pose, 4x4 row-major
+ * Out: J[36] 6x6 row-major
+ * Out: A[36] 6x6 row-major
+ * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
+ * Out: G[6] joint torques (N m or N)
+ * Cost: 289 mul, 219 add, 0 div, 10 trig, 0 sqrt (518 total), 182 temporaries.
+ * Stack frame: 704 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanford_real T[STANFORD_RESTRICT 16], stanford_real J[STANFORD_RESTRICT 36], stanford_real A[STANFORD_RESTRICT 36], stanford_real h[STANFORD_RESTRICT 6], stanford_real G[STANFORD_RESTRICT 6]);
 
 #ifdef __cplusplus
 }

@@ -68,7 +68,7 @@ extern "C" {
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 38 mul, 26 add, 0 div, 12 trig, 0 sqrt (76 total), 22 temporaries.
- * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 160 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_fk(const ur5_real q[6], ur5_real T[UR5_RESTRICT 16]);
 
@@ -116,7 +116,7 @@ void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 40 mul, 28 add, 0 div, 17 trig, 0 sqrt (85 total), 26 temporaries.
- * Stack frame: 256 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6]);
 
@@ -173,7 +173,7 @@ void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
  * Cost: 328 mul, 262 add, 0 div, 10 trig, 0 sqrt (600 total), 201 temporaries.
- * Stack frame: 608 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 608 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90]);
 
@@ -192,7 +192,7 @@ void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36]);
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
  * Cost: 522 mul, 430 add, 0 div, 10 trig, 0 sqrt (962 total), 286 temporaries.
- * Stack frame: 992 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 928 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[UR5_RESTRICT 36]);
 
@@ -212,8 +212,8 @@ void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6]);
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 197 mul, 169 add, 0 div, 10 trig, 0 sqrt (376 total), 108 temporaries.
- * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 187 mul, 157 add, 0 div, 10 trig, 0 sqrt (354 total), 151 temporaries.
+ * Stack frame: 432 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real tau[UR5_RESTRICT 6]);
 
@@ -228,8 +228,8 @@ void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_r
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 369 mul, 279 add, 6 div, 14 trig, 0 sqrt (668 total), 202 temporaries.
- * Stack frame: 688 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 345 mul, 261 add, 6 div, 14 trig, 0 sqrt (626 total), 237 temporaries.
+ * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6]);
 
@@ -269,7 +269,7 @@ void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_r
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
  * Cost: 1177 mul, 1190 add, 0 div, 10 trig, 0 sqrt (2377 total), 617 temporaries.
- * Stack frame: 2352 B (double), 1200 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2304 B (double), 1216 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real params[78], ur5_real C[UR5_RESTRICT 36]);
 
@@ -291,7 +291,7 @@ void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real 
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 393 mul, 372 add, 0 div, 10 trig, 0 sqrt (775 total), 167 temporaries.
+ * Cost: 374 mul, 350 add, 0 div, 10 trig, 0 sqrt (734 total), 218 temporaries.
  * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], const ur5_real params[78], ur5_real tau[UR5_RESTRICT 6]);
@@ -308,8 +308,8 @@ void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 853 mul, 759 add, 6 div, 10 trig, 0 sqrt (1628 total), 381 temporaries.
- * Stack frame: 1248 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 828 mul, 735 add, 6 div, 10 trig, 0 sqrt (1579 total), 417 temporaries.
+ * Stack frame: 1328 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real params[78], ur5_real qdd[UR5_RESTRICT 6]);
 
@@ -320,7 +320,7 @@ int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const 
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
  * Cost: 870 mul, 754 add, 0 div, 10 trig, 0 sqrt (1634 total), 470 temporaries.
- * Stack frame: 2304 B (double), 1152 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2336 B (double), 1168 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Y[UR5_RESTRICT 468]);
 
@@ -332,7 +332,7 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
  * Cost: 612 mul, 516 add, 0 div, 10 trig, 0 sqrt (1138 total), 333 temporaries.
- * Stack frame: 1648 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 1664 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Yb[UR5_RESTRICT 312]);
 
@@ -404,6 +404,21 @@ void ur5_base_parameters(const ur5_real params[78], ur5_real beta[UR5_RESTRICT 5
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78]);
+
+/* ur5_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
+ * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
+ * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: T[16] tool pose, 4x4 row-major
+ * Out: J[36] 6x6 row-major
+ * Out: A[36] 6x6 row-major
+ * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
+ * Out: G[6] joint torques (N m or N)
+ * Cost: 308 mul, 251 add, 0 div, 16 trig, 0 sqrt (575 total), 207 temporaries.
+ * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void ur5_model(const ur5_real q[6], const ur5_real qd[6], ur5_real T[UR5_RESTRICT 16], ur5_real J[UR5_RESTRICT 36], ur5_real A[UR5_RESTRICT 36], ur5_real h[UR5_RESTRICT 6], ur5_real G[UR5_RESTRICT 6]);
 
 #ifdef __cplusplus
 }

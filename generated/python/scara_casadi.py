@@ -680,64 +680,78 @@ inverse_dynamics = _inverse_dynamics()
 
 
 def _forward_dynamics() -> ca.Function:
-    """Forward dynamics: joint accelerations for q, qd, tau. 92 operations."""
+    """Forward dynamics: joint accelerations for q, qd, tau. 98 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     tau = ca.SX.sym("tau", 4)
-    x0 = ca.cos(q[1])
-    x5 = 0.7541364583333333 + 0.446875 * x0
-    x6 = 0.152928125 + 0.2234375 * x0
-    x7 = 0.152928125
-    x8 = 0.0
-    x9 = 0.0
-    x10 = 1.0
-    x11 = (-7.8125e-05)
-    x12 = (-7.8125e-05)
-    x13 = 0.0
-    x14 = 7.8125e-05
-    x20 = x5
-    x21 = 1.0 / x20
-    x22 = x6 * x21
-    x23 = x20 * x22
-    x24 = x8 * x21
-    x25 = x11 * x21
-    x26 = x7 - x20 * x22 * x22
-    x27 = 1.0 / x26
-    x28 = x27 * (x9 - x23 * x24)
-    x29 = x27 * (x12 - x23 * x25)
-    x30 = x10 - x20 * x24 * x24 - x26 * x28 * x28
-    x31 = 1.0 / x30
-    x32 = x31 * (x13 - x20 * x24 * x25 - x26 * x28 * x29)
-    x33 = x14 - x20 * x25 * x25 - x26 * x29 * x29 - x30 * x32 * x32
-    x1 = qd[0] * qd[0]
+    x1 = ca.cos(q[1])
+    x20 = 0.7541364583333333 + 0.446875 * x1
+    x21 = 0.152928125 + 0.2234375 * x1
+    x22 = 0.152928125
+    x23 = 0.0
+    x24 = 0.0
+    x25 = 1.0
+    x26 = (-7.8125e-05)
+    x27 = (-7.8125e-05)
+    x28 = 0.0
+    x29 = 7.8125e-05
+    x34 = x20
+    x35 = 1.0 / x34
+    x36 = x21 * x35
+    x37 = x34 * x36
+    x38 = x23 * x35
+    x39 = x26 * x35
+    x40 = x22 - x34 * x36 * x36
+    x41 = 1.0 / x40
+    x42 = x41 * (x24 - x37 * x38)
+    x43 = x41 * (x27 - x37 * x39)
+    x44 = x25 - x34 * x38 * x38 - x40 * x42 * x42
+    x45 = 1.0 / x44
+    x46 = x45 * (x28 - x34 * x38 * x39 - x40 * x42 * x43)
+    x47 = x29 - x34 * x39 * x39 - x40 * x43 * x43 - x44 * x46 * x46
+    x0 = -qd[0] * qd[0]
     x2 = ca.sin(q[1])
-    x3 = x1 * x2
-    x4 = 0.2234375 * x3
-    x15 = qd[0] + qd[1]
-    x16 = tau[0] - x4 - 0.105625 * x0 * x3 - 0.325 * x2 * (-0.6875 * x15 * x15 - 0.325 * x0 * x1)
-    x17 = tau[1] - x4
-    x18 = 9.81 + tau[2]
-    x19 = tau[3]
-    x34 = 1.0 / x33
-    x35 = x16
-    x36 = x17 - x22 * x35
-    x37 = x18 - x24 * x35 - x28 * x36
-    x38 = x19 - x25 * x35 - x29 * x36 - x32 * x37
-    x39 = x34 * x38
-    x40 = x31 * x37 - x32 * x39
-    x41 = x27 * x36 - x28 * x40 - x29 * x39
-    x42 = x21 * x35 - x22 * x41 - x24 * x40 - x25 * x39
+    x3 = x0
+    x4 = 0.325 * x3
+    x5 = qd[0] + qd[1]
+    x6 = -x5 * x5
+    x7 = x1 * x4
+    x8 = -x4 * x2
+    x9 = x6
+    x10 = x7 + 0.275 * x9
+    x11 = 0.4125 * x9
+    x12 = 0.4125 * x8
+    x13 = x10
+    x14 = -x8
+    x15 = x1 * x14
+    x16 = (-9.81)
+    x17 = x11 + x13
+    x18 = x12 - 0.275 * x14
+    x19 = x18 + 0.325 * (x2 * x17 - x15)
+    x30 = tau[0] - x19
+    x31 = tau[1] - x18
+    x32 = tau[2] - x16
+    x33 = tau[3]
+    x48 = 1.0 / x47
+    x49 = x30
+    x50 = x31 - x36 * x49
+    x51 = x32 - x38 * x49 - x42 * x50
+    x52 = x33 - x39 * x49 - x43 * x50 - x46 * x51
+    x53 = x48 * x52
+    x54 = x45 * x51 - x46 * x53
+    x55 = x41 * x50 - x42 * x54 - x43 * x53
+    x56 = x35 * x49 - x36 * x55 - x38 * x54 - x39 * x53
     qdd = ca.SX.zeros(4, 1)
-    qdd[0, 0] = x42
-    qdd[1, 0] = x41
-    qdd[2, 0] = x40
-    qdd[3, 0] = x39
+    qdd[0, 0] = x56
+    qdd[1, 0] = x55
+    qdd[2, 0] = x54
+    qdd[3, 0] = x53
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x33 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = ca.if_else(x30 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = ca.if_else(x26 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = ca.if_else(x20 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x47 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x44 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x40 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x34 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     ok = status == 0
     qdd = ca.if_else(ok, qdd, ca.SX.zeros(4, 1))
     return ca.Function(
@@ -954,48 +968,58 @@ gravity_param = _gravity_param()
 
 
 def _inverse_dynamics_param() -> ca.Function:
-    """Inverse dynamics: joint torques for q, qd, qdd (recursive newton-euler) (parameters as an input). 140 operations."""
+    """Inverse dynamics: joint torques for q, qd, qdd (recursive newton-euler) (parameters as an input). 136 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     qdd = ca.SX.sym("qdd", 4)
     params = ca.SX.sym("params", 52)
-    x0 = qd[0] + qd[1]
-    x1 = x0 * x0
-    x2 = qdd[0] + qdd[1]
-    x3 = params[19] + 0.275 * params[22]
-    x4 = -x2 * params[32]
-    x5 = x0 * x0
-    x6 = x5 * params[33]
-    x7 = 0.325 * ca.cos(q[1])
-    x8 = qd[0] * qd[0]
-    x9 = ca.sin(q[1])
-    x10 = 0.325 * x9
-    x11 = x10 * x8 + x7 * qdd[0]
-    x12 = -x11 - 0.275 * x2
-    x13 = x12 * params[35]
-    x14 = ca.sin(q[3])
-    x15 = x2 - qdd[3]
-    x16 = qd[3] - x0
-    x17 = x16 * x16
-    x18 = ca.cos(q[3])
-    x19 = x7 * x8 - 0.325 * x9 * qdd[0]
-    x20 = -x19 - 0.275 * x1
-    x21 = x12 * x14 + x18 * x20
-    x22 = x15 * params[46] + x21 * params[48] - x17 * params[45]
-    x23 = x14 * x22
-    x24 = x12 * x18 - x14 * x20
-    x25 = x24 * params[48] - x15 * params[45] - x17 * params[46]
-    x26 = x18 * x25
-    x27 = x21 * params[46]
-    x28 = -x15 * params[44]
-    x29 = x24 * params[45]
-    x30 = x27 + x11 * x3 + x2 * (params[18] + params[31] + 0.55 * params[19] + 0.075625 * params[22]) + x20 * params[33] + 0.275 * (x6 - x13 - x23 - x26 - x4) - x28 - x29 - x12 * params[32] - x19 * params[20]
-    x31 = qdd[2] - 9.81
+    x0 = qd[0] * qd[0]
+    x1 = ca.cos(q[1])
+    x2 = ca.sin(q[1])
+    x3 = ca.cos(q[3])
+    x4 = ca.sin(q[3])
+    x5 = params[19] + 0.275 * params[22]
+    x6 = -0.325 * x0
+    x7 = qd[0] + qd[1]
+    x8 = x7 * x7
+    x9 = qdd[0] + qdd[1]
+    x10 = x1 * x6 + 0.325 * x2 * qdd[0]
+    x11 = 0.325 * x1 * qdd[0] - x6 * x2
+    x12 = x10 - 0.275 * x8
+    x13 = -x11 - 0.275 * x9
+    x14 = qdd[2] - 9.81
+    x15 = qd[3] - x7
+    x16 = x15 * x15
+    x17 = qdd[3] - x9
+    x18 = x3 * x12 + x4 * x13
+    x19 = x3 * x13 - x4 * x12
+    x20 = qdd[0] * (params[5] + 0.65 * params[6] + 0.105625 * params[9])
+    x21 = x9 * params[20] + x10 * params[22] - x5 * x8
+    x22 = x5 * x9 + x8 * params[20] + x11 * params[22]
+    x23 = x5 * x11 + x9 * (params[18] + 0.55 * params[19] + 0.075625 * params[22]) + x10 * params[20]
+    x24 = x9 * params[33] + x12 * params[35] - x8 * params[32]
+    x25 = x13 * params[35] - x8 * params[33] - x9 * params[32]
+    x26 = x14 * params[35]
+    x27 = x13 * params[32] - x9 * params[31] - x12 * params[33]
+    x28 = x18 * params[48] - x16 * params[45] - x17 * params[46]
+    x29 = x17 * params[45] + x19 * params[48] - x16 * params[46]
+    x30 = x14 * params[48]
+    x31 = x17 * params[44] + x19 * params[45] - x18 * params[46]
+    x32 = x24 + x3 * x28 - x4 * x29
+    x33 = x25 + x3 * x29 + x4 * x28
+    x34 = x26 + x30
+    x35 = x27 + x31
+    x36 = x21 + x32
+    x37 = x2 * x36
+    x38 = x22 - x33
+    x39 = x1 * x38
+    x40 = x23 - x35 - 0.275 * x33
+    x41 = x20 + x40 + 0.325 * (x37 + x39)
     tau = ca.SX.zeros(4, 1)
-    tau[0, 0] = x30 + x10 * (x18 * x22 + x2 * (params[20] + params[33]) + x20 * params[35] - x1 * x3 - x14 * x25 - x19 * params[22] - x5 * params[32]) + x7 * (x6 + x1 * params[20] + x11 * params[22] + x2 * x3 - x13 - x23 - x26 - x4) + params[11] * qd[0] + params[12] * ca.sign(qd[0]) + qdd[0] * (params[10] + params[5] + 0.65 * params[6] + 0.105625 * params[9])
-    tau[1, 0] = x30 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * ca.sign(qd[1])
-    tau[2, 0] = x31 * (params[35] + params[48]) + params[36] * qdd[2] + params[37] * qd[2] + params[38] * ca.sign(qd[2])
-    tau[3, 0] = x28 + x29 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * ca.sign(qd[3]) - x27
+    tau[0, 0] = x41 + params[10] * qdd[0] + params[11] * qd[0] + params[12] * ca.sign(qd[0])
+    tau[1, 0] = x40 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * ca.sign(qd[1])
+    tau[2, 0] = x34 + params[36] * qdd[2] + params[37] * qd[2] + params[38] * ca.sign(qd[2])
+    tau[3, 0] = x31 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * ca.sign(qd[3])
     return ca.Function(
         "inverse_dynamics_param",
         [q, qd, qdd, params],
@@ -1009,99 +1033,109 @@ inverse_dynamics_param = _inverse_dynamics_param()
 
 
 def _forward_dynamics_param() -> ca.Function:
-    """Forward dynamics: joint accelerations for q, qd, tau (parameters as an input). 256 operations."""
+    """Forward dynamics: joint accelerations for q, qd, tau (parameters as an input). 252 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     tau = ca.SX.sym("tau", 4)
     params = ca.SX.sym("params", 52)
-    x0 = ca.sin(q[1])
-    x1 = 0.325 * x0
-    x2 = x1 * params[22]
-    x3 = x1 * params[35]
-    x4 = ca.cos(q[3])
-    x5 = x1 * x4
-    x6 = ca.sin(q[3])
-    x7 = ca.cos(q[1])
-    x8 = 0.325 * x7
-    x9 = -0.275 - x8
-    x10 = x5 + x6 * x9
-    x11 = params[46] + x10 * params[48]
-    x12 = x1 * x6
-    x13 = x4 * x9 - x12
-    x14 = x13 * params[48] - params[45]
-    x15 = x9 * params[35]
-    x16 = x11 * x6
-    x17 = x14 * x4
-    x18 = x8 * params[22]
-    x19 = params[19] + 0.275 * params[22]
-    x20 = params[44] + x10 * params[46] - x13 * params[45]
-    x21 = params[18] + params[31] + 0.55 * params[19] + 0.075625 * params[22]
-    x22 = x20 + x21 + x1 * (params[20] + params[33]) + x19 * x8 + params[32] * (0.275 - x9) - 0.275 * (x15 + x16 + x17)
-    x23 = 0.275 * x6
-    x24 = 0.275 * x4
-    x25 = params[44] + x24 * params[45] - x23 * params[46]
-    x42 = x22 + params[10] + params[5] + x1 * (x2 + x3 + params[20] + params[33] + x11 * x4 - x14 * x6) + x8 * (x18 + x19 + params[32] - x15 - x16 - x17) + 0.65 * params[6] + 0.105625 * params[9]
-    x43 = x22
-    x44 = x21 + x25 + params[23] + 0.55 * params[32] + 0.075625 * params[35] - x23 * (params[46] - x23 * params[48]) - x24 * (-params[45] - x24 * params[48])
-    x45 = 0.0
-    x46 = 0.0
-    x47 = params[35] + params[36] + params[48]
-    x48 = 0.0
-    x49 = params[44] + params[49]
-    x54 = x42
-    x55 = 1.0 / x54
-    x56 = x43 * x55
-    x57 = x54 * x56
-    x58 = x45 * x55
-    x59 = -x20 * x55
-    x60 = x44 - x54 * x56 * x56
-    x61 = 1.0 / x60
-    x62 = x61 * (x46 - x57 * x58)
-    x63 = x61 * (-x25 - x57 * x59)
-    x64 = x47 - x54 * x58 * x58 - x60 * x62 * x62
+    x1 = ca.cos(q[1])
+    x2 = 0.325 * x1
+    x3 = ca.sin(q[1])
+    x4 = 0.325 * x3
+    x5 = ca.sin(q[3])
+    x6 = ca.cos(q[3])
+    x7 = params[19] + 0.275 * params[22]
+    x8 = -0.275 - x2
+    x9 = x8 * x5 + x4 * x6
+    x10 = params[46] + x9 * params[48]
+    x11 = x8 * x6 - x4 * x5
+    x12 = x11 * params[48] - params[45]
+    x13 = x8 * params[35]
+    x14 = x10 * x5
+    x15 = x12 * x6
+    x16 = params[44] + x9 * params[46] - x11 * params[45]
+    x17 = params[18] + params[31] + 0.55 * params[19] + 0.075625 * params[22]
+    x18 = x16 + x17 + x7 * x2 + x4 * (params[20] + params[33]) + params[32] * (0.275 - x8) - 0.275 * (x13 + x14 + x15)
+    x19 = 0.275 * x5
+    x20 = 0.275 * x6
+    x21 = params[44] + x20 * params[45] - x19 * params[46]
+    x52 = x18 + params[10] + params[5] + x2 * (x7 + params[32] + x2 * params[22] - x13 - x14 - x15) + x4 * (params[20] + params[33] + x10 * x6 + x4 * (params[22] + params[35]) - x12 * x5) + 0.65 * params[6] + 0.105625 * params[9]
+    x53 = x18
+    x54 = x17 + x21 + params[23] + 0.55 * params[32] + 0.075625 * params[35] - x19 * (params[46] - x19 * params[48]) - x20 * (-params[45] - x20 * params[48])
+    x55 = 0.0
+    x56 = 0.0
+    x57 = params[35] + params[36] + params[48]
+    x58 = 0.0
+    x59 = params[44] + params[49]
+    x64 = x52
     x65 = 1.0 / x64
-    x66 = x65 * (x48 - x54 * x58 * x59 - x60 * x62 * x63)
-    x67 = x49 - x54 * x59 * x59 - x60 * x63 * x63 - x64 * x66 * x66
-    x26 = qd[0] + qd[1]
-    x27 = x26 * x26
-    x28 = qd[0] * qd[0]
-    x29 = x26 * x26
-    x30 = x29 * params[33]
-    x31 = qd[3] - x26
-    x32 = x31 * x31
-    x33 = -0.275 * x27 - x28 * x8
-    x34 = x33 * x4 - x12 * x28
-    x35 = x34 * params[48] - x32 * params[45]
-    x36 = -x28 * x5 - x33 * x6
-    x37 = x36 * params[48] - x32 * params[46]
-    x38 = x34 * params[46]
-    x39 = x36 * params[45]
-    x40 = x1 * x28
-    x41 = x38 + x28 * (0.089375 * x0 * params[35] - 0.325 * x7 * params[20]) + x33 * params[33] + x40 * (x19 + params[32]) + 0.275 * (x30 - x35 * x6 - x37 * x4) - x39
-    x50 = tau[0] - x41 - x1 * (x33 * params[35] + x35 * x4 - x18 * x28 - x19 * x27 - x29 * params[32] - x37 * x6) - x8 * (x30 + x27 * params[20] + x28 * (x2 + x3) - x35 * x6 - x37 * x4) - params[11] * qd[0] - params[12] * ca.sign(qd[0])
-    x51 = tau[1] - x41 - params[24] * qd[1] - params[25] * ca.sign(qd[1])
-    x52 = tau[2] + 9.81 * (params[35] + params[48]) - params[37] * qd[2] - params[38] * ca.sign(qd[2])
-    x53 = x38 + tau[3] - x39 - params[50] * qd[3] - params[51] * ca.sign(qd[3])
-    x68 = 1.0 / x67
-    x69 = x50
-    x70 = x51 - x56 * x69
-    x71 = x52 - x58 * x69 - x62 * x70
-    x72 = x53 - x59 * x69 - x63 * x70 - x66 * x71
-    x73 = x68 * x72
-    x74 = x65 * x71 - x66 * x73
-    x75 = x61 * x70 - x62 * x74 - x63 * x73
-    x76 = x55 * x69 - x56 * x75 - x58 * x74 - x59 * x73
+    x66 = x53 * x65
+    x67 = x64 * x66
+    x68 = x55 * x65
+    x69 = -x16 * x65
+    x70 = x54 - x64 * x66 * x66
+    x71 = 1.0 / x70
+    x72 = x71 * (x56 - x67 * x68)
+    x73 = x71 * (-x21 - x67 * x69)
+    x74 = x57 - x64 * x68 * x68 - x70 * x72 * x72
+    x75 = 1.0 / x74
+    x76 = x75 * (x58 - x64 * x68 * x69 - x70 * x72 * x73)
+    x77 = x59 - x64 * x69 * x69 - x70 * x73 * x73 - x74 * x76 * x76
+    x0 = qd[0] * qd[0]
+    x22 = qd[0] + qd[1]
+    x23 = x22 * x22
+    x24 = -x0 * x2
+    x25 = x0 * x4
+    x26 = x24 - 0.275 * x23
+    x27 = qd[3] - x22
+    x28 = x27 * x27
+    x29 = x6 * x26 - x5 * x25
+    x30 = -x5 * x26 - x6 * x25
+    x31 = x24 * params[22] - x7 * x23
+    x32 = x23 * params[20] + x25 * params[22]
+    x33 = x7 * x25 + x24 * params[20]
+    x34 = x26 * params[35] - x23 * params[32]
+    x35 = -x23 * params[33] - x25 * params[35]
+    x36 = -9.81 * params[35]
+    x37 = -x25 * params[32] - x26 * params[33]
+    x38 = x29 * params[48] - x28 * params[45]
+    x39 = x30 * params[48] - x28 * params[46]
+    x40 = -9.81 * params[48]
+    x41 = x30 * params[45] - x29 * params[46]
+    x42 = x34 + x6 * x38 - x5 * x39
+    x43 = x35 + x5 * x38 + x6 * x39
+    x44 = x36 + x40
+    x45 = x37 + x41
+    x46 = x31 + x42
+    x47 = x3 * x46
+    x48 = x32 - x43
+    x49 = x1 * x48
+    x50 = x33 - x45 - 0.275 * x43
+    x51 = x50 + 0.325 * (x47 + x49)
+    x60 = tau[0] - x51 - params[11] * qd[0] - params[12] * ca.sign(qd[0])
+    x61 = tau[1] - x50 - params[24] * qd[1] - params[25] * ca.sign(qd[1])
+    x62 = tau[2] - x44 - params[37] * qd[2] - params[38] * ca.sign(qd[2])
+    x63 = tau[3] - x41 - params[50] * qd[3] - params[51] * ca.sign(qd[3])
+    x78 = 1.0 / x77
+    x79 = x60
+    x80 = x61 - x66 * x79
+    x81 = x62 - x68 * x79 - x72 * x80
+    x82 = x63 - x69 * x79 - x73 * x80 - x76 * x81
+    x83 = x78 * x82
+    x84 = x75 * x81 - x76 * x83
+    x85 = x71 * x80 - x72 * x84 - x73 * x83
+    x86 = x65 * x79 - x66 * x85 - x68 * x84 - x69 * x83
     qdd = ca.SX.zeros(4, 1)
-    qdd[0, 0] = x76
-    qdd[1, 0] = x75
-    qdd[2, 0] = x74
-    qdd[3, 0] = x73
+    qdd[0, 0] = x86
+    qdd[1, 0] = x85
+    qdd[2, 0] = x84
+    qdd[3, 0] = x83
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x67 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x77 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x74 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x70 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x64 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = ca.if_else(x60 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = ca.if_else(x54 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     ok = status == 0
     qdd = ca.if_else(ok, qdd, ca.SX.zeros(4, 1))
     return ca.Function(
@@ -1602,3 +1636,119 @@ def _nominal_parameters() -> ca.Function:
 
 
 nominal_parameters = _nominal_parameters()
+
+
+def _model() -> ca.Function:
+    """One control cycle's model: tool pose, jacobian0, a, velocity terms h and g. 51 operations."""
+    q = ca.SX.sym("q", 4)
+    qd = ca.SX.sym("qd", 4)
+    x0 = -qd[0] * qd[0]
+    x1 = ca.cos(q[1])
+    x2 = ca.sin(q[1])
+    x3 = ca.sin(q[3])
+    x4 = ca.cos(q[3])
+    x5 = q[0] + q[1]
+    x6 = ca.sin(x5)
+    x7 = ca.cos(x5)
+    x8 = x6 * x3 + x7 * x4
+    x9 = x6 * x4 - x7 * x3
+    x10 = 0.275 * x7
+    x11 = x10 + 0.325 * ca.cos(q[0])
+    x12 = 0.275 * x6
+    x13 = x12 + 0.325 * ca.sin(q[0])
+    x14 = 0.152928125 + 0.2234375 * x1
+    x15 = x0
+    x16 = 0.325 * x15
+    x17 = qd[0] + qd[1]
+    x18 = -x17 * x17
+    x19 = x1 * x16
+    x20 = -x16 * x2
+    x21 = x18
+    x22 = x19 + 0.275 * x21
+    x23 = 0.4125 * x21
+    x24 = 0.4125 * x20
+    x25 = x22
+    x26 = -x20
+    x27 = x1 * x26
+    x28 = x23 + x25
+    x29 = x24 - 0.275 * x26
+    x30 = x29 + 0.325 * (x2 * x28 - x27)
+    T = ca.SX.zeros(4, 4)
+    T[0, 0] = x8
+    T[0, 1] = x9
+    T[0, 2] = 0.0
+    T[0, 3] = x11
+    T[1, 0] = x9
+    T[1, 1] = -x8
+    T[1, 2] = 0.0
+    T[1, 3] = x13
+    T[2, 0] = 0.0
+    T[2, 1] = 0.0
+    T[2, 2] = (-1.0)
+    T[2, 3] = 0.387 - q[2]
+    T[3, 0] = 0.0
+    T[3, 1] = 0.0
+    T[3, 2] = 0.0
+    T[3, 3] = 1.0
+    J = ca.SX.zeros(6, 4)
+    J[0, 0] = -x13
+    J[0, 1] = -x12
+    J[0, 2] = 0.0
+    J[0, 3] = 0.0
+    J[1, 0] = x11
+    J[1, 1] = x10
+    J[1, 2] = 0.0
+    J[1, 3] = 0.0
+    J[2, 0] = 0.0
+    J[2, 1] = 0.0
+    J[2, 2] = (-1.0)
+    J[2, 3] = 0.0
+    J[3, 0] = 0.0
+    J[3, 1] = 0.0
+    J[3, 2] = 0.0
+    J[3, 3] = 0.0
+    J[4, 0] = 0.0
+    J[4, 1] = 0.0
+    J[4, 2] = 0.0
+    J[4, 3] = 0.0
+    J[5, 0] = 1.0
+    J[5, 1] = 1.0
+    J[5, 2] = 0.0
+    J[5, 3] = (-1.0)
+    A = ca.SX.zeros(4, 4)
+    A[0, 0] = 0.7541364583333333 + 0.446875 * x1
+    A[0, 1] = x14
+    A[0, 2] = 0.0
+    A[0, 3] = (-7.8125e-05)
+    A[1, 0] = x14
+    A[1, 1] = 0.152928125
+    A[1, 2] = 0.0
+    A[1, 3] = (-7.8125e-05)
+    A[2, 0] = 0.0
+    A[2, 1] = 0.0
+    A[2, 2] = 1.0
+    A[2, 3] = 0.0
+    A[3, 0] = (-7.8125e-05)
+    A[3, 1] = (-7.8125e-05)
+    A[3, 2] = 0.0
+    A[3, 3] = 7.8125e-05
+    h = ca.SX.zeros(4, 1)
+    h[0, 0] = x30
+    h[1, 0] = x29
+    h[2, 0] = 0.0
+    h[3, 0] = 0.0
+    G = ca.SX.zeros(4, 1)
+    G[0, 0] = 0.0
+    G[1, 0] = 0.0
+    G[2, 0] = (-9.81)
+    G[3, 0] = 0.0
+    return ca.Function(
+        "model",
+        [q, qd],
+        [T, J, A, h, G],
+        ["q", "qd"],
+        ["T", "J", "A", "h", "G"],
+    )
+
+
+model = _model()
