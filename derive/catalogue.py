@@ -575,6 +575,7 @@ class Stage:
 _BAKED_DYNAMICS = (
     *("mass_matrix", "coriolis_b", "centrifugal_c", "coriolis_matrix", "gravity"),
     *("inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy"),
+    "inverse_dynamics_pruned",
 )
 _PARAMETRIC_DYNAMICS = (
     *("mass_matrix_param", "coriolis_matrix_param", "gravity_param"),

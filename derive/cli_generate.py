@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import functools
 import sys
 import time
@@ -10,6 +11,7 @@ from pathlib import Path
 
 from derive import parallel, stack_usage
 from derive.catalogue import FUNCTION_NAMES, STAGES, skipped
+from derive.dynamics_catalogue import EXPLICIT_JOINTS
 from derive.emit import (
     Derived,
     OutputError,
@@ -21,6 +23,7 @@ from derive.emit import (
 from derive.errors import RobotFileError
 from derive.ir import OP_KINDS
 from derive.optimize import OptimizedFunction, Stopwatch
+from derive.pruning import PruningRequest
 from derive.robot import Robot
 from derive.urdf import load_robot_file
 
@@ -74,6 +77,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="double",
         help="the real type of the C header when <ROBOT>_REAL is not defined (default: "
         "double); either can still be chosen at compile time with -D<ROBOT>_REAL=float|double",
+    )
+    parser.add_argument(
+        "--prune",
+        metavar="FRACTION",
+        type=float,
+        help="also generate inverse_dynamics_pruned: the explicit model with the smallest terms "
+        "dropped while, per joint, their bounds over the workspace add up to at most FRACTION "
+        "of the torque limit (e.g. 0.01; needs torque_limit on every link, at most 6 joints)",
+    )
+    parser.add_argument(
+        "--prune-velocity",
+        metavar="V",
+        type=float,
+        default=2.0,
+        help="the workspace's |qd| bound for --prune, rad/s or m/s (default: 2)",
+    )
+    parser.add_argument(
+        "--prune-acceleration",
+        metavar="W",
+        type=float,
+        default=5.0,
+        help="the workspace's |qdd| bound for --prune, rad/s^2 or m/s^2 (default: 5)",
     )
     loudness = parser.add_mutually_exclusive_group()
     loudness.add_argument(
@@ -218,6 +243,11 @@ def run(args: argparse.Namespace) -> int:
     names = [robot.name for _, robot in robots]
     for name in {n for n in names if names.count(n) > 1}:
         return _fail(f"two robot files define name {name!r}")
+    if args.prune is not None:
+        try:
+            robots = [(path, _with_pruning(path, robot, args)) for path, robot in robots]
+        except ValueError as exc:
+            return _fail(str(exc))
     try:
         check_manifest(args.out)  # before the derivation, not after it
     except OutputError as exc:
@@ -268,6 +298,31 @@ def run(args: argparse.Namespace) -> int:
             for note in skipped(derived.robot):
                 print(f"{derived.robot.name}: {note}\n")
     return 0
+
+
+def _with_pruning(path: Path, robot: Robot, args: argparse.Namespace) -> Robot:
+    """The robot with the --prune request, or ValueError saying what is missing."""
+    if not 0 < args.prune < 1:
+        raise ValueError(f"--prune: expected a fraction between 0 and 1, got {args.prune}")
+    for option, value in (
+        ("velocity", args.prune_velocity),
+        ("acceleration", args.prune_acceleration),
+    ):
+        if not value > 0:
+            raise ValueError(f"--prune-{option}: expected a bound > 0, got {value}")
+    if robot.n > EXPLICIT_JOINTS:
+        raise ValueError(
+            f"--prune: {path}: {robot.n} joints; the explicit model is built for at most "
+            f"{EXPLICIT_JOINTS}"
+        )
+    for i, link in enumerate(robot.links):
+        if link.torque_limit is None:
+            raise ValueError(
+                f"--prune: {path}: links[{i}].torque_limit: needed (the dropped terms are a "
+                "fraction of it), got nothing"
+            )
+    request = PruningRequest(args.prune, args.prune_velocity, args.prune_acceleration)
+    return dataclasses.replace(robot, pruning=request)
 
 
 def display_path(path: Path) -> str:

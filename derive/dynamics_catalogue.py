@@ -13,9 +13,11 @@ from sympy import Matrix
 
 from derive import base_parameters as bp
 from derive import dynamics as dyn
+from derive import pruning
 from derive import trig_expansion as trig
 from derive.catalogue import flat, joint_input
 from derive.optimize import OptimizedFunction, optimize
+from derive.pruning import PruningRequest
 from derive.robot import Robot
 from derive.spec import Arg, FunctionSpec, Guard, Output, matrix_symbols
 
@@ -127,6 +129,10 @@ def dynamic_functions(
                 for spec in (built if isinstance(built, list) else [built])
             ]
             result.append(min(candidates, key=lambda f: f.ops["total"]))
+    if robot.pruning is not None and want("inverse_dynamics_pruned"):
+        spec = _pruned_inverse_dynamics(robot, grouped, q, qd, qdd, robot.pruning)
+        if spec is not None:
+            result.append(optimize(spec))
     if any(want(name) for name in ("regressor", "base_regressor", "base_parameters")):
         result += [optimize(spec) for spec in _regressors(robot, q, qd, qdd)]
     if want("nominal_parameters"):
@@ -301,6 +307,77 @@ def _inverse_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[Fu
         )
         for form, (rigid, definitions) in _rigid_torques(m, qd.symbols, qdd.symbols).items()
     ]
+
+
+def _pruned_inverse_dynamics(
+    robot: Robot, m: _Model, q: Arg, qd: Arg, qdd: Arg, request: PruningRequest
+) -> FunctionSpec | None:
+    """inverse_dynamics with the terms of its explicit form that stay below the request's
+    fraction of the torque limits dropped (derive.pruning); None without explicit forms
+    (beyond EXPLICIT_JOINTS joints) or when a link has no torque limit."""
+    limits = [link.torque_limit for link in robot.links]
+    A = _explicit_mass_matrix(m, q, _ne_mass_matrix(m))
+    G = _explicit_gravity(m, q)
+    if A is None or G is None or any(limit is None for limit in limits):
+        return None
+    n = robot.n
+    polynomials = trig.chain_polynomials(m.frames, q.symbols)
+    constants = dict(m.constants)
+
+    def explicit(expr: sp.Expr) -> sp.Expr:
+        expanded = sp.expand(expr.xreplace(constants))
+        reduced = polynomials.simplest(expanded) if expanded != 0 else sp.Integer(0)
+        return expanded if reduced is None else reduced
+
+    B = dyn.armstrong_b(m.frames, qd.symbols)
+    C = dyn.armstrong_c(m.frames)
+    pairs = [(j, k) for j in range(n) for k in range(j + 1, n)]
+    v2, w = request.velocity**2, request.acceleration
+    v, a = qd.symbols, qdd.symbols
+    rows = [
+        [(A[i, j], a[j], w) for j in range(n)]
+        + [(explicit(B[i, c]), v[j] * v[k], v2) for c, (j, k) in enumerate(pairs)]
+        + [(explicit(C[i, j]), v[j] ** 2, v2) for j in range(n)]
+        + [(G[i], sp.Integer(1), 1.0)]
+        for i in range(n)
+    ]
+    zero = [sp.Integer(0)] * n
+    friction = [t.xreplace(constants) for t in dyn.joint_terms(m.frames, v, zero)]
+    prismatic = {
+        q.symbols[i]: float(max(abs(link.limits[0]), abs(link.limits[1])))
+        for i, link in enumerate(robot.links)
+        if link.joint == "prismatic"
+    }
+    torque = [float(limit) for limit in limits if limit is not None]
+    pruned = pruning.prune(rows, friction, prismatic, torque, request.fraction)
+    bounds = ", ".join(f"{b:.3g}" for b in pruned.bounds)
+    return FunctionSpec(
+        "inverse_dynamics_pruned",
+        "inverse dynamics with the insignificant terms of its explicit form dropped",
+        (
+            f"Certified: |tau_i - inverse_dynamics_i| <= ({bounds}) N m or N for q within the",
+            f"limits, |qd| <= {request.velocity:g} and |qdd| <= {request.acceleration:g}, at most "
+            f"{request.fraction:g} of each torque limit;",
+            f"{pruned.dropped} of {pruned.dropped + pruned.kept} explicit terms dropped "
+            "(derive/pruning.py).",
+        ),
+        (q, qd, qdd),
+        (Output("tau", (n,), pruned.torques, "joint torques (N m or N)"),),
+        form=f"pruned to {request.fraction:g} of the torque limits",
+        record=(
+            (
+                "pruning",
+                {
+                    "fraction": request.fraction,
+                    "velocity": request.velocity,
+                    "acceleration": request.acceleration,
+                    "certified_bounds": list(pruned.bounds),
+                    "terms_kept": pruned.kept,
+                    "terms_dropped": pruned.dropped,
+                },
+            ),
+        ),
+    )
 
 
 def _forward_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:

@@ -285,6 +285,7 @@ def manifest_entry(
         }
         if spec.baseline_ops is not None:
             entry["baseline_plain_chain_ops"] = spec.baseline_ops
+        entry.update(dict(spec.record))
         if f"{name}_{spec.name}" in sizes:
             entry["stack_bytes"] = sizes[f"{name}_{spec.name}"]
         functions[spec.name] = entry

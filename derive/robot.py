@@ -19,6 +19,7 @@ import yaml
 
 from derive.errors import ExpressionError, RobotFileError
 from derive.expr_parser import exact_from_yaml, parse_expression
+from derive.pruning import PruningRequest
 
 MAX_FILE_BYTES = 1 << 20
 MAX_LINKS = 32
@@ -143,6 +144,8 @@ class Robot:
     description: str
     source_path: str
     source_sha256: str
+    # `dhgen generate --prune`: also generate inverse_dynamics_pruned (not a robot-file field)
+    pruning: PruningRequest | None = None
 
     @property
     def n(self) -> int:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import sympy as sp
 
@@ -65,6 +66,9 @@ class FunctionSpec:
     # also try factoring sums by sin/cos before CSE (worth it for the small kinematic
     # functions; too slow on the large dynamics and ik trees)
     prefactor: bool = False
+    # extra fields of the function's manifest entry (JSON values), e.g. a pruned model's
+    # certified error bounds and workspace, which the harness checks
+    record: tuple[tuple[str, Any], ...] = ()
 
     @property
     def returns_status(self) -> bool:

@@ -18,6 +18,7 @@ from verify import (
     ik_checks,
     inverse_checks,
     model_checks,
+    pruning_checks,
     redundancy_checks,
     samples,
 )
@@ -72,6 +73,7 @@ def run(
                 robot, backend, manifest, q[:fd_count], labels[:fd_count]
             )
         rows += model_checks.against_reference(robot, backend, manifest, states)
+        rows += pruning_checks.certified_bounds(robot, backend, manifest)
         if set(manifest) >= dynamics_checks.FUNCTIONS:
             rows += dynamics_checks.against_reference(robot, backend, manifest, states)
             rows += dynamics_checks.energy_conservation(robot, backend, manifest, q_fall)
