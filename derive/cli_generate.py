@@ -174,8 +174,10 @@ def _derive(
                 build = functools.partial(stage.build, robot, (), wanted)
                 # the split dynamics are the longest jobs: they start first
                 jobs.append((0 if stage.parts else 1 + rank, parallel.Job(label, build)))
+    processes = parallel.workers()
     progress.stage(
-        f"deriving {', '.join(job.name for _, job in jobs)} on {parallel.workers()} processes"
+        f"deriving {', '.join(job.name for _, job in jobs)} on {processes} process"
+        + ("es" if processes != 1 else "")
     )
     order = sorted(range(len(jobs)), key=lambda k: jobs[k][0])
     done = dict(zip(order, parallel.run([jobs[k][1] for k in order]), strict=True))
@@ -184,7 +186,7 @@ def _derive(
     for index in range(len(jobs)):
         result = done[index]
         progress.detail(
-            f"{result.name}: {len(result.functions)} functions in {result.seconds:.2f} s "
+            f"{result.name}: {_count(len(result.functions))} in {result.seconds:.2f} s "
             f"(CSE and op counting {result.optimising:.2f} s)"
         )
         functions += result.functions
@@ -195,7 +197,7 @@ def _derive(
                 [parallel.Job(stage.name, functools.partial(stage.build, robot, functions, names))]
             )[0]
             progress.detail(
-                f"{stage.name}: {len(result.functions)} functions in {result.seconds:.2f} s"
+                f"{stage.name}: {_count(len(result.functions))} in {result.seconds:.2f} s"
             )
             functions += result.functions
             optimising += result.optimising
@@ -207,6 +209,10 @@ def _derive(
         why = f" ({notes[0]})" if notes else ""
         raise ValueError(f"--only: {robot.name} has no function {name!r}{why}")
     return [f for f in functions if f.spec.name in only], optimising
+
+
+def _count(functions: int) -> str:
+    return f"{functions} function" + ("" if functions == 1 else "s")
 
 
 def _c_files(files: dict[str, str], robot: Robot, control: bool) -> dict[str, str]:

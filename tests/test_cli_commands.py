@@ -238,7 +238,7 @@ def test_verbose_shows_progress_and_quiet_nothing(work: Path) -> None:
     assert loud.returncode == 0, loud.stderr
     assert "tiny: deriving kinematics" in loud.stderr
     assert "fk [summed]" in loud.stderr and " ops " in loud.stderr
-    assert "tiny: kinematics: 7 functions in" in loud.stderr
+    assert "tiny: kinematics: 1 function in" in loud.stderr  # --only fk derives fk alone
     assert "generated in" in loud.stdout
     quiet = dhgen(*args, "--quiet", cwd=work)
     assert quiet.returncode == 0
@@ -253,10 +253,11 @@ def test_stages_name_every_function_of_the_puma(manifest: dict[str, object]) -> 
     puma = manifest["puma560"]
     assert isinstance(puma, dict)
     redundant = {"jacobian_dls", "nullspace_projector"}
-    assert sorted(set(FUNCTION_NAMES) - redundant) == sorted(puma["functions"])
+    on_request = {"inverse_dynamics_pruned"}  # dhgen generate --prune (tests/test_pruning.py)
+    assert sorted(set(FUNCTION_NAMES) - redundant - on_request) == sorted(puma["functions"])
     assert len(set(FUNCTION_NAMES)) == len(FUNCTION_NAMES)
     generated = {f for entry in manifest.values() for f in entry["functions"]}  # type: ignore[attr-defined]
-    assert generated == set(FUNCTION_NAMES)
+    assert generated == set(FUNCTION_NAMES) - on_request
 
 
 def test_info_of_a_generated_robot_by_name() -> None:
@@ -268,7 +269,7 @@ def test_info_of_a_generated_robot_by_name() -> None:
     dh = [line.split() for line in out.splitlines() if line.startswith("2 ")]
     assert dh[0][:5] == ["2", "revolute", "0.4318", "0", "0"]
     assert "-45 .. 225" in out and "186.4" in out and "17.4" in out
-    assert "30 generated functions" in out
+    assert "31 generated functions" in out
     fk = next(line.split() for line in out.splitlines() if line.startswith("fk "))
     ops = json.loads((ROOT / "generated" / "manifest.json").read_text())["puma560"]["functions"]
     expected = ops["fk"]["ops"]

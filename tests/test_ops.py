@@ -13,6 +13,7 @@ from tests.conftest import GENERATED
 _FUNCTION = re.compile(r"^(?:void|int) (\w+)\(.*?\)\n\{\n(.*?)^\}", re.S | re.M)
 _LITERAL = re.compile(r"\b[A-Z0-9_]+_K\([^)]*\)")
 _CALL = re.compile(r"\b[A-Z0-9_]+_(SIN|COS|ATAN2|SQRT)\(")
+_SINCOS = re.compile(r"^[A-Z0-9_]+_SINCOS\((.*), &\w+, &\w+\);$")
 
 
 def count_c_text(body: str) -> dict[str, int]:
@@ -24,7 +25,11 @@ def count_c_text(body: str) -> dict[str, int]:
         line = line.strip()
         if "_all_finite(" in line:
             continue  # the argument and result checks compare, they do no arithmetic
-        if line.startswith("if (!("):
+        sincos = _SINCOS.match(line)
+        if sincos:  # the sine and the cosine of one angle
+            counts["trig"] += 2
+            expressions.append(sincos.group(1))
+        elif line.startswith("if (!("):
             expressions.append(line[len("if (!(") : line.rindex(" >= ")])
         elif line.startswith("return (int)("):
             expressions.append(line[len("return (int)(") : -2])

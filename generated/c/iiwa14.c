@@ -52,27 +52,34 @@ static int iiwa14_all_finite(const iiwa14_real *x, int n)
  */
 void iiwa14_fk(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 16])
 {
-    iiwa14_real x0, x19;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x19 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x0, &x19);
-    iiwa14_real x10, x1;
+    iiwa14_real x10 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x10, &x1);
-    iiwa14_real x2, x7;
+    iiwa14_real x2 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x2, &x7);
-    iiwa14_real x6, x3;
+    iiwa14_real x6 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x6, &x3);
     const iiwa14_real x4 = x2 * x3;
-    iiwa14_real x12, x5;
+    iiwa14_real x12 = IIWA14_K(0.0);
+    iiwa14_real x5 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x12, &x5);
     const iiwa14_real x8 = x6 * x7;
     const iiwa14_real x9 = -x4 - x5 * x8;
-    iiwa14_real x11, x14;
+    iiwa14_real x11 = IIWA14_K(0.0);
+    iiwa14_real x14 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x11, &x14);
     const iiwa14_real x13 = x12 * x7;
     const iiwa14_real x15 = x2 * x6;
     const iiwa14_real x16 = x3 * x5 * x7 - x15;
     const iiwa14_real x17 = x11 * x13 + x14 * x16;
     const iiwa14_real x18 = x1 * x9 - x10 * x17;
-    iiwa14_real x20, x24;
+    iiwa14_real x20 = IIWA14_K(0.0);
+    iiwa14_real x24 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x20, &x24);
     const iiwa14_real x21 = x13 * x14;
     const iiwa14_real x22 = x11 * x16;
@@ -126,25 +133,32 @@ void iiwa14_fk(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 16])
  */
 void iiwa14_link_transforms(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 112], iiwa14_real Tinv[IIWA14_RESTRICT 112])
 {
-    iiwa14_real x1, x0;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x1, &x0);
     const iiwa14_real x2 = -x1;
-    iiwa14_real x4, x3;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x4, &x3);
     const iiwa14_real x5 = -x3;
-    iiwa14_real x7, x6;
+    iiwa14_real x7 = IIWA14_K(0.0);
+    iiwa14_real x6 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x7, &x6);
     const iiwa14_real x8 = -x6;
-    iiwa14_real x10, x9;
+    iiwa14_real x10 = IIWA14_K(0.0);
+    iiwa14_real x9 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x10, &x9);
     const iiwa14_real x11 = -x10;
-    iiwa14_real x13, x12;
+    iiwa14_real x13 = IIWA14_K(0.0);
+    iiwa14_real x12 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x13, &x12);
     const iiwa14_real x14 = -x13;
-    iiwa14_real x16, x15;
+    iiwa14_real x16 = IIWA14_K(0.0);
+    iiwa14_real x15 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x16, &x15);
     const iiwa14_real x17 = -x15;
-    iiwa14_real x19, x18;
+    iiwa14_real x19 = IIWA14_K(0.0);
+    iiwa14_real x18 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x19, &x18);
     const iiwa14_real x20 = -x19;
     T[0] = x0;
@@ -378,16 +392,19 @@ void iiwa14_link_transforms(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRIC
  */
 void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 112])
 {
-    iiwa14_real x1, x0;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x1, &x0);
     const iiwa14_real x2 = -x1;
-    iiwa14_real x5, x3;
+    iiwa14_real x5 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x5, &x3);
     const iiwa14_real x4 = x0 * x3;
     const iiwa14_real x6 = x0 * x5;
     const iiwa14_real x7 = x1 * x3;
     const iiwa14_real x8 = x1 * x5;
-    iiwa14_real x9, x10;
+    iiwa14_real x9 = IIWA14_K(0.0);
+    iiwa14_real x10 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x9, &x10);
     const iiwa14_real x11 = x0 * x10 * x3 - x1 * x9;
     const iiwa14_real x12 = x1 * x10 + x4 * x9;
@@ -398,7 +415,8 @@ void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 11
     const iiwa14_real x17 = x10 * x5;
     const iiwa14_real x18 = x5 * x9;
     const iiwa14_real x19 = IIWA14_K(0.36) + IIWA14_K(0.42) * x3;
-    iiwa14_real x20, x21;
+    iiwa14_real x20 = IIWA14_K(0.0);
+    iiwa14_real x21 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x20, &x21);
     const iiwa14_real x22 = x11 * x21 + x20 * x6;
     const iiwa14_real x23 = -x12;
@@ -412,7 +430,8 @@ void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 11
     const iiwa14_real x31 = x21 * x3;
     const iiwa14_real x32 = x17 * x20;
     const iiwa14_real x33 = x31 + x32;
-    iiwa14_real x34, x35;
+    iiwa14_real x34 = IIWA14_K(0.0);
+    iiwa14_real x35 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x34, &x35);
     const iiwa14_real x36 = x22 * x35 + x23 * x34;
     const iiwa14_real x37 = x23 * x35 - x22 * x34;
@@ -424,7 +443,8 @@ void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 11
     const iiwa14_real x43 = -x33;
     const iiwa14_real x44 = x35 * x5 * x9 - x30 * x34;
     const iiwa14_real x45 = x19 + IIWA14_K(0.4) * (x31 + x32);
-    iiwa14_real x46, x47;
+    iiwa14_real x46 = IIWA14_K(0.0);
+    iiwa14_real x47 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x46, &x47);
     const iiwa14_real x48 = x25 * x46 + x36 * x47;
     const iiwa14_real x49 = x25 * x47;
@@ -438,7 +458,8 @@ void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 11
     const iiwa14_real x57 = x43 * x47;
     const iiwa14_real x58 = x42 * x46;
     const iiwa14_real x59 = x58 - x57;
-    iiwa14_real x60, x61;
+    iiwa14_real x60 = IIWA14_K(0.0);
+    iiwa14_real x61 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x60, &x61);
     F[0] = x0;
     F[1] = IIWA14_K(0.0);
@@ -559,25 +580,31 @@ void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 11
  */
 void iiwa14_jacobian0(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
 {
-    iiwa14_real x0, x5;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x5 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x0, &x5);
-    iiwa14_real x1, x7;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x7);
     const iiwa14_real x2 = x0 * x1;
-    iiwa14_real x3, x12;
+    iiwa14_real x3 = IIWA14_K(0.0);
+    iiwa14_real x12 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x3, &x12);
-    iiwa14_real x4, x8;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x8 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x4, &x8);
     const iiwa14_real x6 = x4 * x5;
     const iiwa14_real x9 = x0 * x8;
     const iiwa14_real x10 = x6 + x7 * x9;
     const iiwa14_real x11 = x10 * x3;
     const iiwa14_real x13 = x12 * x2;
-    iiwa14_real x17, x14;
+    iiwa14_real x17 = IIWA14_K(0.0);
+    iiwa14_real x14 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x17, &x14);
     const iiwa14_real x15 = x11 - x13;
     const iiwa14_real x16 = x14 * x15;
-    iiwa14_real x18, x21;
+    iiwa14_real x18 = IIWA14_K(0.0);
+    iiwa14_real x21 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x18, &x21);
     const iiwa14_real x19 = x0 * x4;
     const iiwa14_real x20 = x19 * x7 - x5 * x8;
@@ -665,22 +692,28 @@ void iiwa14_jacobian0(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
  */
 void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
 {
-    iiwa14_real x0, x14;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x14 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x0, &x14);
-    iiwa14_real x6, x1;
+    iiwa14_real x6 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x6, &x1);
-    iiwa14_real x2, x8;
+    iiwa14_real x2 = IIWA14_K(0.0);
+    iiwa14_real x8 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x2, &x8);
-    iiwa14_real x3, x10;
+    iiwa14_real x3 = IIWA14_K(0.0);
+    iiwa14_real x10 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x3, &x10);
     const iiwa14_real x4 = x2 * x3;
     const iiwa14_real x5 = x1 * x4;
-    iiwa14_real x9, x7;
+    iiwa14_real x9 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x9, &x7);
     const iiwa14_real x11 = IIWA14_K(0.4) + IIWA14_K(0.126) * x10;
     const iiwa14_real x12 = IIWA14_K(0.126) * x3 * x7 * x8 - x11 * x9;
     const iiwa14_real x13 = IIWA14_K(0.126) * x5 + x12 * x6;
-    iiwa14_real x15, x19;
+    iiwa14_real x15 = IIWA14_K(0.0);
+    iiwa14_real x19 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x15, &x19);
     const iiwa14_real x16 = x3 * x8 * x9;
     const iiwa14_real x17 = IIWA14_K(0.126) * x16 + x11 * x7;
@@ -689,7 +722,8 @@ void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
     const iiwa14_real x21 = x1 * x12 - IIWA14_K(0.126) * x20;
     const iiwa14_real x22 = x19 * x21 - x15 * x18;
     const iiwa14_real x23 = x14 * x22 - x0 * x13;
-    iiwa14_real x24, x26;
+    iiwa14_real x24 = IIWA14_K(0.0);
+    iiwa14_real x26 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x24, &x26);
     const iiwa14_real x25 = x24 * x8;
     const iiwa14_real x27 = x2 * x26;
@@ -774,24 +808,30 @@ void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
  */
 void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6])
 {
-    iiwa14_real x6, x0;
+    iiwa14_real x6 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x6, &x0);
-    iiwa14_real x1, x9;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x9 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x9);
     const iiwa14_real x2 = x0 * x1;
-    iiwa14_real x5, x3;
+    iiwa14_real x5 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x5, &x3);
     const iiwa14_real x4 = x2 * x3;
-    iiwa14_real x7, x10;
+    iiwa14_real x7 = IIWA14_K(0.0);
+    iiwa14_real x10 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x7, &x10);
     const iiwa14_real x8 = x6 * x7;
     const iiwa14_real x11 = x0 * x10 * x9 - x8;
     const iiwa14_real x12 = x11 * x5;
-    iiwa14_real x16, x13;
+    iiwa14_real x16 = IIWA14_K(0.0);
+    iiwa14_real x13 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x16, &x13);
     const iiwa14_real x14 = x12 - x4;
     const iiwa14_real x15 = x13 * x14;
-    iiwa14_real x17, x21;
+    iiwa14_real x17 = IIWA14_K(0.0);
+    iiwa14_real x21 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x17, &x21);
     const iiwa14_real x18 = x10 * x6;
     const iiwa14_real x19 = x0 * x7;
@@ -815,7 +855,8 @@ void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6])
     const iiwa14_real x38 = -x35 - x37;
     const iiwa14_real x39 = x5 * x9 - x3 * x36;
     const iiwa14_real x40 = x21 * x39 + x1 * x17 * x7;
-    iiwa14_real x41, x43;
+    iiwa14_real x41 = IIWA14_K(0.0);
+    iiwa14_real x43 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x41, &x43);
     const iiwa14_real x42 = x21 * x31 - x17 * x32;
     const iiwa14_real x44 = x13 * x33 + x16 * x29;
@@ -824,7 +865,8 @@ void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6])
     const iiwa14_real x47 = x13 * x23 + x14 * x16;
     const iiwa14_real x48 = x41 * x46 + x43 * x47;
     const iiwa14_real x49 = IIWA14_ATAN2(x45, x48);
-    iiwa14_real x51, x50;
+    iiwa14_real x51 = IIWA14_K(0.0);
+    iiwa14_real x50 = IIWA14_K(0.0);
     IIWA14_SINCOS(x49, &x51, &x50);
     x[0] = IIWA14_K(0.126) * (x24 - x15) + IIWA14_K(0.42) * x2 - IIWA14_K(0.4) * x14;
     x[1] = IIWA14_K(0.126) * (x34 - x30) + IIWA14_K(0.42) * x25 - IIWA14_K(0.4) * x29;
@@ -845,19 +887,25 @@ int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRI
         }
         return IIWA14_E_INVALID_ARGUMENT;
     }
-    iiwa14_real x0, x19;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x19 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x0, &x19);
-    iiwa14_real x9, x1;
+    iiwa14_real x9 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x9, &x1);
-    iiwa14_real x5, x2;
+    iiwa14_real x5 = IIWA14_K(0.0);
+    iiwa14_real x2 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x5, &x2);
-    iiwa14_real x6, x3;
+    iiwa14_real x6 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x6, &x3);
-    iiwa14_real x11, x4;
+    iiwa14_real x11 = IIWA14_K(0.0);
+    iiwa14_real x4 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x11, &x4);
     const iiwa14_real x7 = x5 * x6;
     const iiwa14_real x8 = x4 * x7 - x2 * x3;
-    iiwa14_real x10, x13;
+    iiwa14_real x10 = IIWA14_K(0.0);
+    iiwa14_real x13 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x10, &x13);
     const iiwa14_real x12 = x11 * x5;
     const iiwa14_real x14 = x2 * x6;
@@ -865,7 +913,8 @@ int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRI
     const iiwa14_real x16 = x14 + x15 * x4;
     const iiwa14_real x17 = x10 * x12 + x13 * x16;
     const iiwa14_real x18 = -x1 * x8 - x9 * x17;
-    iiwa14_real x20, x24;
+    iiwa14_real x20 = IIWA14_K(0.0);
+    iiwa14_real x24 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x20, &x24);
     const iiwa14_real x21 = x12 * x13;
     const iiwa14_real x22 = x10 * x16;
@@ -990,25 +1039,31 @@ int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], ii
         }
         return IIWA14_E_INVALID_ARGUMENT;
     }
-    iiwa14_real x0, x5;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x5 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x0, &x5);
-    iiwa14_real x1, x7;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x7);
     const iiwa14_real x2 = x0 * x1;
-    iiwa14_real x3, x12;
+    iiwa14_real x3 = IIWA14_K(0.0);
+    iiwa14_real x12 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x3, &x12);
-    iiwa14_real x4, x8;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x8 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x4, &x8);
     const iiwa14_real x6 = x4 * x5;
     const iiwa14_real x9 = x0 * x8;
     const iiwa14_real x10 = x6 + x7 * x9;
     const iiwa14_real x11 = x10 * x3;
     const iiwa14_real x13 = x12 * x2;
-    iiwa14_real x17, x14;
+    iiwa14_real x17 = IIWA14_K(0.0);
+    iiwa14_real x14 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x17, &x14);
     const iiwa14_real x15 = x11 - x13;
     const iiwa14_real x16 = x14 * x15;
-    iiwa14_real x18, x21;
+    iiwa14_real x18 = IIWA14_K(0.0);
+    iiwa14_real x21 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x18, &x21);
     const iiwa14_real x19 = x0 * x4;
     const iiwa14_real x20 = x19 * x7 - x5 * x8;
@@ -1353,25 +1408,31 @@ int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping
         }
         return IIWA14_E_INVALID_ARGUMENT;
     }
-    iiwa14_real x0, x5;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x5 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x0, &x5);
-    iiwa14_real x1, x7;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x7);
     const iiwa14_real x2 = x0 * x1;
-    iiwa14_real x3, x12;
+    iiwa14_real x3 = IIWA14_K(0.0);
+    iiwa14_real x12 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x3, &x12);
-    iiwa14_real x4, x8;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x8 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x4, &x8);
     const iiwa14_real x6 = x4 * x5;
     const iiwa14_real x9 = x0 * x8;
     const iiwa14_real x10 = x6 + x7 * x9;
     const iiwa14_real x11 = x10 * x3;
     const iiwa14_real x13 = x12 * x2;
-    iiwa14_real x17, x14;
+    iiwa14_real x17 = IIWA14_K(0.0);
+    iiwa14_real x14 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x17, &x14);
     const iiwa14_real x15 = x11 - x13;
     const iiwa14_real x16 = x14 * x15;
-    iiwa14_real x18, x21;
+    iiwa14_real x18 = IIWA14_K(0.0);
+    iiwa14_real x21 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x18, &x21);
     const iiwa14_real x19 = x0 * x4;
     const iiwa14_real x20 = x19 * x7 - x5 * x8;
@@ -1738,23 +1799,29 @@ int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping
  */
 void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT 1])
 {
-    iiwa14_real x24, x0;
+    iiwa14_real x24 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x24, &x0);
     const iiwa14_real x1 = x0 * x0;
-    iiwa14_real x7, x2;
+    iiwa14_real x7 = IIWA14_K(0.0);
+    iiwa14_real x2 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x7, &x2);
-    iiwa14_real x5, x3;
+    iiwa14_real x5 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x5, &x3);
     const iiwa14_real x4 = x2 * x3;
-    iiwa14_real x15, x6;
+    iiwa14_real x15 = IIWA14_K(0.0);
+    iiwa14_real x6 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x15, &x6);
     const iiwa14_real x8 = x6 * x7;
     const iiwa14_real x9 = x5 * x8;
-    iiwa14_real x13, x10;
+    iiwa14_real x13 = IIWA14_K(0.0);
+    iiwa14_real x10 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x13, &x10);
     const iiwa14_real x11 = x4 + x9;
     const iiwa14_real x12 = -x10 * x11;
-    iiwa14_real x14, x17;
+    iiwa14_real x14 = IIWA14_K(0.0);
+    iiwa14_real x17 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x14, &x17);
     const iiwa14_real x16 = x15 * x7;
     const iiwa14_real x18 = x2 * x5 - x3 * x8;
@@ -2119,18 +2186,22 @@ void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT
  */
 void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49])
 {
-    iiwa14_real x1, x0;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x0);
-    iiwa14_real x2, x8;
+    iiwa14_real x2 = IIWA14_K(0.0);
+    iiwa14_real x8 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x2, &x8);
     const iiwa14_real x3 = x1 * x2;
     const iiwa14_real x4 = IIWA14_K(0.42) * x2;
     const iiwa14_real x5 = x1 * x4;
-    iiwa14_real x7, x6;
+    iiwa14_real x7 = IIWA14_K(0.0);
+    iiwa14_real x6 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x7, &x6);
     const iiwa14_real x9 = x1 * x8;
     const iiwa14_real x10 = x0 * x6 + x7 * x9;
-    iiwa14_real x11, x12;
+    iiwa14_real x11 = IIWA14_K(0.0);
+    iiwa14_real x12 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x11, &x12);
     const iiwa14_real x13 = x0 * x7 - x6 * x9;
     const iiwa14_real x14 = x11 * x3 + x12 * x13;
@@ -2142,7 +2213,8 @@ void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49
     const iiwa14_real x20 = x12 * x17 - x11 * x19;
     const iiwa14_real x21 = -IIWA14_K(0.07278) * x20;
     const iiwa14_real x22 = -x11 * x17 - x12 * x19;
-    iiwa14_real x24, x23;
+    iiwa14_real x24 = IIWA14_K(0.0);
+    iiwa14_real x23 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x24, &x23);
     const iiwa14_real x25 = x10 * x23 + x14 * x24;
     const iiwa14_real x26 = IIWA14_K(0.001) * x25;
@@ -2290,17 +2362,20 @@ void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49
  */
 void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147])
 {
-    iiwa14_real x1, x0;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x0);
     const iiwa14_real x2 = IIWA14_K(0.031196) * x1;
-    iiwa14_real x3, x5;
+    iiwa14_real x3 = IIWA14_K(0.0);
+    iiwa14_real x5 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x3, &x5);
     const iiwa14_real x4 = x0 * x3;
     const iiwa14_real x6 = x5 * x5;
     const iiwa14_real x7 = x1 * x6;
     const iiwa14_real x8 = x3 * x3;
     const iiwa14_real x9 = x1 * x8;
-    iiwa14_real x13, x10;
+    iiwa14_real x13 = IIWA14_K(0.0);
+    iiwa14_real x10 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x13, &x10);
     const iiwa14_real x11 = x1 * x10;
     const iiwa14_real x12 = x11 * x8;
@@ -2322,7 +2397,8 @@ void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147
     const iiwa14_real x29 = -IIWA14_K(0.007973) * x28;
     const iiwa14_real x30 = x29 - x1 * x24;
     const iiwa14_real x31 = x10 * x30;
-    iiwa14_real x32, x33;
+    iiwa14_real x32 = IIWA14_K(0.0);
+    iiwa14_real x33 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x32, &x33);
     const iiwa14_real x34 = x25 * x5;
     const iiwa14_real x35 = x26 + x34;
@@ -2371,7 +2447,8 @@ void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147
     const iiwa14_real x78 = x33 * x77 - x32 * x72;
     const iiwa14_real x79 = -IIWA14_K(0.07278) * x78;
     const iiwa14_real x80 = -x32 * x77 - x33 * x72;
-    iiwa14_real x82, x81;
+    iiwa14_real x82 = IIWA14_K(0.0);
+    iiwa14_real x81 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x82, &x81);
     const iiwa14_real x83 = x36 * x82 - x16 * x81;
     const iiwa14_real x84 = IIWA14_K(0.001) * x83;
@@ -2397,7 +2474,8 @@ void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147
     const iiwa14_real x104 = IIWA14_K(2.0) * (x60 - x33 * x5);
     const iiwa14_real x105 = -x104 * x56;
     const iiwa14_real x106 = x16 * x82 + x36 * x81;
-    iiwa14_real x107, x108;
+    iiwa14_real x107 = IIWA14_K(0.0);
+    iiwa14_real x108 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x107, &x108);
     const iiwa14_real x109 = x107 * x61 + x108 * x88;
     const iiwa14_real x110 = IIWA14_K(0.001) * x107;
@@ -3067,10 +3145,12 @@ void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147
  */
 void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 49])
 {
-    iiwa14_real x1, x0;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x0);
     const iiwa14_real x2 = -IIWA14_K(0.0157353) * x0 - IIWA14_K(8.001e-05) * x1;
-    iiwa14_real x8, x3;
+    iiwa14_real x8 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x8, &x3);
     const iiwa14_real x4 = x1 * x3;
     const iiwa14_real x5 = x0 * x4;
@@ -3078,7 +3158,8 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
     const iiwa14_real x7 = x1 * x1;
     const iiwa14_real x9 = x3 * x8;
     const iiwa14_real x10 = IIWA14_K(0.024796) * x9;
-    iiwa14_real x12, x11;
+    iiwa14_real x12 = IIWA14_K(0.0);
+    iiwa14_real x11 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x12, &x11);
     const iiwa14_real x13 = x0 * x12 - x11 * x4;
     const iiwa14_real x14 = x1 * x8;
@@ -3086,7 +3167,8 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
     const iiwa14_real x16 = x15 + x12 * x4;
     const iiwa14_real x17 = -IIWA14_K(0.74792241) * x14 - IIWA14_K(0.007973) * x16;
     const iiwa14_real x18 = x13 * x14;
-    iiwa14_real x19, x20;
+    iiwa14_real x19 = IIWA14_K(0.0);
+    iiwa14_real x20 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x19, &x20);
     const iiwa14_real x21 = x13 * x20 + x14 * x19;
     const iiwa14_real x22 = -IIWA14_K(0.01025325) * x16 - IIWA14_K(7.35e-06) * x21;
@@ -3100,14 +3182,16 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
     const iiwa14_real x30 = -x19 * x28 - x20 * x25;
     const iiwa14_real x31 = x1 * x20 * x8 - x13 * x19;
     const iiwa14_real x32 = IIWA14_K(0.007543753) * x21 - IIWA14_K(4.8825e-05) * x16 - IIWA14_K(7.35e-06) * x31;
-    iiwa14_real x34, x33;
+    iiwa14_real x34 = IIWA14_K(0.0);
+    iiwa14_real x33 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x34, &x33);
     const iiwa14_real x35 = x21 * x33 - x16 * x34;
     const iiwa14_real x36 = x16 * x33 + x21 * x34;
     const iiwa14_real x37 = IIWA14_K(0.016841848) * x31 - IIWA14_K(4.32e-07) * x36;
     const iiwa14_real x38 = x35 * (IIWA14_K(0.013441848) * x31 - x37);
     const iiwa14_real x39 = x31 * x31;
-    iiwa14_real x40, x41;
+    iiwa14_real x40 = IIWA14_K(0.0);
+    iiwa14_real x41 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x40, &x41);
     const iiwa14_real x42 = x31 * x40 + x35 * x41;
     const iiwa14_real x43 = IIWA14_K(0.001) * x36;
@@ -3361,14 +3445,16 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
  */
 void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real C[IIWA14_RESTRICT 49])
 {
-    iiwa14_real x0, x3;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x0, &x3);
     const iiwa14_real x1 = x0 * qd[1];
     const iiwa14_real x2 = IIWA14_K(0.031196) * x1;
     const iiwa14_real x4 = -IIWA14_K(0.000112395) * x3;
     const iiwa14_real x5 = x3 * qd[0];
     const iiwa14_real x6 = x5 + qd[2];
-    iiwa14_real x16, x7;
+    iiwa14_real x16 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x16, &x7);
     const iiwa14_real x8 = x0 * x7;
     const iiwa14_real x9 = x6 * x8;
@@ -3399,7 +3485,8 @@ void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
     const iiwa14_real x35 = IIWA14_K(0.84) * x16 * x3 * qd[1] - x34 * x8;
     const iiwa14_real x36 = -IIWA14_K(0.014) * x35;
     const iiwa14_real x37 = IIWA14_K(2.2125207965) * qd[1] - IIWA14_K(0.0157353) * x5 - x13 * qd[0];
-    iiwa14_real x39, x38;
+    iiwa14_real x39 = IIWA14_K(0.0);
+    iiwa14_real x38 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x39, &x38);
     const iiwa14_real x40 = x3 * x39 - x38 * x8;
     const iiwa14_real x41 = qd[3] - x28;
@@ -3418,7 +3505,8 @@ void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
     const iiwa14_real x54 = x52 - x53;
     const iiwa14_real x55 = -IIWA14_K(0.007973) * x54;
     const iiwa14_real x56 = x55 + IIWA14_K(0.74792241) * x41;
-    iiwa14_real x57, x58;
+    iiwa14_real x57 = IIWA14_K(0.0);
+    iiwa14_real x58 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x57, &x58);
     const iiwa14_real x59 = x32 * x57 + x40 * x58;
     const iiwa14_real x60 = -IIWA14_K(0.01025325) * x50 - IIWA14_K(7.35e-06) * x59;
@@ -3456,7 +3544,8 @@ void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
     const iiwa14_real x92 = x58 * x91 - x57 * x85;
     const iiwa14_real x93 = -IIWA14_K(0.07278) * x92;
     const iiwa14_real x94 = -x57 * x91 - x58 * x85;
-    iiwa14_real x97, x95;
+    iiwa14_real x97 = IIWA14_K(0.0);
+    iiwa14_real x95 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x97, &x95);
     const iiwa14_real x96 = qd[5] - x75;
     const iiwa14_real x98 = x95 * x59 - x97 * x50;
@@ -3479,7 +3568,8 @@ void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
     const iiwa14_real x115 = IIWA14_K(2.0) * (x73 + x74);
     const iiwa14_real x116 = x115 - IIWA14_K(2.0) * qd[5];
     const iiwa14_real x117 = -x116 * x64;
-    iiwa14_real x118, x119;
+    iiwa14_real x118 = IIWA14_K(0.0);
+    iiwa14_real x119 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x118, &x119);
     const iiwa14_real x120 = x98 * x119 + x118 * x64;
     const iiwa14_real x121 = x108 + qd[6];
@@ -3923,13 +4013,17 @@ void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
  */
 void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7])
 {
-    iiwa14_real x1, x0;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x0);
-    iiwa14_real x5, x2;
+    iiwa14_real x5 = IIWA14_K(0.0);
+    iiwa14_real x2 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x5, &x2);
-    iiwa14_real x9, x3;
+    iiwa14_real x9 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x9, &x3);
-    iiwa14_real x4, x8;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x8 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x4, &x8);
     const iiwa14_real x6 = -IIWA14_K(9.81) * x1;
     const iiwa14_real x7 = x5 * x6;
@@ -3938,7 +4032,8 @@ void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7])
     const iiwa14_real x12 = x11 * x3 - x10 * x9;
     const iiwa14_real x13 = x12 * x8 - x4 * x7;
     const iiwa14_real x14 = -x12 * x4 - x7 * x8;
-    iiwa14_real x15, x19;
+    iiwa14_real x15 = IIWA14_K(0.0);
+    iiwa14_real x19 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x15, &x19);
     const iiwa14_real x16 = -IIWA14_K(0.12228) * x14;
     const iiwa14_real x17 = IIWA14_K(0.07278) * x13 - IIWA14_K(0.00035) * x14 - x15 * x16;
@@ -3964,18 +4059,24 @@ void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7])
  */
 void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real tau[IIWA14_RESTRICT 7])
 {
-    iiwa14_real x0, x1;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x0, &x1);
     const iiwa14_real x2 = qd[1] * qd[1];
-    iiwa14_real x4, x3;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x4, &x3);
-    iiwa14_real x6, x5;
+    iiwa14_real x6 = IIWA14_K(0.0);
+    iiwa14_real x5 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x6, &x5);
-    iiwa14_real x8, x7;
+    iiwa14_real x8 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x8, &x7);
-    iiwa14_real x10, x9;
+    iiwa14_real x10 = IIWA14_K(0.0);
+    iiwa14_real x9 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x10, &x9);
-    iiwa14_real x12, x11;
+    iiwa14_real x12 = IIWA14_K(0.0);
+    iiwa14_real x11 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x12, &x11);
     const iiwa14_real x13 = -x0 * qd[0];
     const iiwa14_real x14 = x13 * qd[1];
@@ -4160,17 +4261,22 @@ int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], con
         }
         return IIWA14_E_INVALID_ARGUMENT;
     }
-    iiwa14_real x0, x1;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x0, &x1);
-    iiwa14_real x4, x3;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x4, &x3);
     const iiwa14_real x5 = IIWA14_K(0.42) * x4;
     const iiwa14_real x6 = IIWA14_K(0.42) * x3;
-    iiwa14_real x8, x7;
+    iiwa14_real x8 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x8, &x7);
-    iiwa14_real x10, x9;
+    iiwa14_real x10 = IIWA14_K(0.0);
+    iiwa14_real x9 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x10, &x9);
-    iiwa14_real x12, x11;
+    iiwa14_real x12 = IIWA14_K(0.0);
+    iiwa14_real x11 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x12, &x11);
     const iiwa14_real x15 = x4 * x0;
     const iiwa14_real x16 = x5 * x0;
@@ -4379,7 +4485,8 @@ int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], con
         return IIWA14_E_NOT_POSITIVE_DEFINITE;
     }
     const iiwa14_real x2 = qd[1] * qd[1];
-    iiwa14_real x14, x13;
+    iiwa14_real x14 = IIWA14_K(0.0);
+    iiwa14_real x13 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x14, &x13);
     const iiwa14_real x110 = -x0 * qd[0];
     const iiwa14_real x111 = x110 * qd[1];
@@ -4574,7 +4681,8 @@ int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], con
  */
 void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real K[IIWA14_RESTRICT 1])
 {
-    iiwa14_real x0, x1;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x0, &x1);
     const iiwa14_real x2 = qd[0] * IIWA14_SIN(q[1]);
     const iiwa14_real x3 = x1 * x2;
@@ -4583,7 +4691,8 @@ void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa
     const iiwa14_real x6 = IIWA14_K(0.42) * x0 * qd[1];
     const iiwa14_real x7 = IIWA14_K(0.42) * x3;
     const iiwa14_real x8 = x7 - x6;
-    iiwa14_real x9, x12;
+    iiwa14_real x9 = IIWA14_K(0.0);
+    iiwa14_real x12 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x9, &x12);
     const iiwa14_real x10 = x5 + qd[2];
     const iiwa14_real x11 = x10 * x9;
@@ -4599,10 +4708,12 @@ void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa
     const iiwa14_real x22 = qd[3] - x17;
     const iiwa14_real x23 = x10 * x12 - x4 * x9;
     const iiwa14_real x24 = x12 * x18;
-    iiwa14_real x25, x27;
+    iiwa14_real x25 = IIWA14_K(0.0);
+    iiwa14_real x27 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x25, &x27);
     const iiwa14_real x26 = x23 + qd[4];
-    iiwa14_real x28, x29;
+    iiwa14_real x28 = IIWA14_K(0.0);
+    iiwa14_real x29 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x28, &x29);
     const iiwa14_real x30 = x14 * x29 - x22 * x28;
     const iiwa14_real x31 = x27 * x30;
@@ -4611,7 +4722,8 @@ void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa
     const iiwa14_real x34 = x22 * x29;
     const iiwa14_real x35 = x14 * x28;
     const iiwa14_real x36 = x34 + x35;
-    iiwa14_real x37, x39;
+    iiwa14_real x37 = IIWA14_K(0.0);
+    iiwa14_real x39 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x37, &x39);
     const iiwa14_real x38 = qd[5] - x36;
     const iiwa14_real x40 = x32 * x39 + x37 * x38;
@@ -4636,13 +4748,16 @@ void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa
  */
 void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRICT 1])
 {
-    iiwa14_real x0, x1;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x0, &x1);
     const iiwa14_real x2 = x0 * IIWA14_SIN(q[2]);
-    iiwa14_real x8, x3;
+    iiwa14_real x8 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x8, &x3);
     const iiwa14_real x4 = x1 * x3;
-    iiwa14_real x5, x7;
+    iiwa14_real x5 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x5, &x7);
     const iiwa14_real x6 = x2 * x5;
     const iiwa14_real x9 = x0 * IIWA14_COS(q[2]);
@@ -4657,16 +4772,19 @@ void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRI
  */
 void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real A[IIWA14_RESTRICT 49])
 {
-    iiwa14_real x1, x0;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x0);
-    iiwa14_real x4, x2;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x2 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x4, &x2);
     const iiwa14_real x3 = x1 * x2;
     const iiwa14_real x5 = x1 * x4;
     const iiwa14_real x6 = IIWA14_K(0.42) * x3;
     const iiwa14_real x7 = IIWA14_K(0.42) * x4;
     const iiwa14_real x8 = x1 * x7;
-    iiwa14_real x14, x9;
+    iiwa14_real x14 = IIWA14_K(0.0);
+    iiwa14_real x9 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x14, &x9);
     const iiwa14_real x10 = x2 * params[45];
     const iiwa14_real x11 = IIWA14_K(0.42) * x1;
@@ -4674,7 +4792,8 @@ void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[9
     const iiwa14_real x13 = x12 * x7;
     const iiwa14_real x15 = x0 * x9 + x14 * x3;
     const iiwa14_real x16 = x3 * x9 - x0 * x14;
-    iiwa14_real x17, x18;
+    iiwa14_real x17 = IIWA14_K(0.0);
+    iiwa14_real x18 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x17, &x18);
     const iiwa14_real x19 = x17 * x5 - x16 * x18;
     const iiwa14_real x20 = x19 * params[53];
@@ -4687,14 +4806,16 @@ void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[9
     const iiwa14_real x27 = x17 * x24 + x18 * x26;
     const iiwa14_real x28 = x18 * x24 - x17 * x26;
     const iiwa14_real x29 = x28 * params[60];
-    iiwa14_real x31, x30;
+    iiwa14_real x31 = IIWA14_K(0.0);
+    iiwa14_real x30 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x31, &x30);
     const iiwa14_real x32 = x19 * x30;
     const iiwa14_real x33 = x32 - x15 * x31;
     const iiwa14_real x34 = x15 * x30 + x19 * x31;
     const iiwa14_real x35 = x14 * x8;
     const iiwa14_real x36 = x28 * x30 + x31 * x35;
-    iiwa14_real x37, x38;
+    iiwa14_real x37 = IIWA14_K(0.0);
+    iiwa14_real x38 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x37, &x38);
     const iiwa14_real x39 = x33 * x38 - x22 * x37;
     const iiwa14_real x40 = x22 * x38 + x33 * x37;
@@ -4947,7 +5068,8 @@ void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[9
  */
 void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real params[91], iiwa14_real C[IIWA14_RESTRICT 49])
 {
-    iiwa14_real x1, x0;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x0);
     const iiwa14_real x2 = x1 * qd[1];
     const iiwa14_real x3 = x2 * params[29];
@@ -4956,7 +5078,8 @@ void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7
     const iiwa14_real x6 = x1 * params[14];
     const iiwa14_real x7 = x0 * params[17] - x6;
     const iiwa14_real x8 = x1 * qd[0];
-    iiwa14_real x9, x12;
+    iiwa14_real x9 = IIWA14_K(0.0);
+    iiwa14_real x12 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x9, &x12);
     const iiwa14_real x10 = x9 * qd[1];
     const iiwa14_real x11 = x0 * x10;
@@ -4998,7 +5121,8 @@ void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7
     const iiwa14_real x48 = -x32 * params[31] - x37 * params[28];
     const iiwa14_real x49 = -x47 - x48;
     const iiwa14_real x50 = x28 * x49;
-    iiwa14_real x52, x51;
+    iiwa14_real x52 = IIWA14_K(0.0);
+    iiwa14_real x51 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x52, &x51);
     const iiwa14_real x53 = x1 * x1;
     const iiwa14_real x54 = IIWA14_K(0.84) * qd[0];
@@ -5023,7 +5147,8 @@ void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7
     const iiwa14_real x73 = x71 - x72;
     const iiwa14_real x74 = x68 * params[39] + x73 * params[41] - x70;
     const iiwa14_real x75 = x64 * params[42] - x68 * params[40] - x73 * params[43];
-    iiwa14_real x76, x78;
+    iiwa14_real x76 = IIWA14_K(0.0);
+    iiwa14_real x78 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x76, &x78);
     const iiwa14_real x77 = -x15 * x76;
     const iiwa14_real x79 = x1 * x78 * x9 - x62 * x76;
@@ -5064,7 +5189,8 @@ void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7
     const iiwa14_real x114 = x113 * x78 - x110 * x76;
     const iiwa14_real x115 = x114 * params[60];
     const iiwa14_real x116 = x110 * x78 + x113 * x76;
-    iiwa14_real x119, x117;
+    iiwa14_real x119 = IIWA14_K(0.0);
+    iiwa14_real x117 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x119, &x117);
     const iiwa14_real x118 = qd[5] - x92;
     const iiwa14_real x120 = x117 * x85 - x119 * x60;
@@ -5086,7 +5212,8 @@ void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7
     const iiwa14_real x136 = -x135 * params[67];
     const iiwa14_real x137 = x118 * params[66] + x131 * params[65] - x136;
     const iiwa14_real x138 = x118 * params[68] + x131 * params[66] + x135 * params[69];
-    iiwa14_real x139, x141;
+    iiwa14_real x139 = IIWA14_K(0.0);
+    iiwa14_real x141 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x139, &x141);
     const iiwa14_real x140 = x118 * x139;
     const iiwa14_real x142 = x131 * x141;
@@ -5881,26 +6008,32 @@ void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7
  */
 void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real G[IIWA14_RESTRICT 7])
 {
-    iiwa14_real x1, x0;
+    iiwa14_real x1 = IIWA14_K(0.0);
+    iiwa14_real x0 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x1, &x0);
-    iiwa14_real x5, x2;
+    iiwa14_real x5 = IIWA14_K(0.0);
+    iiwa14_real x2 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x5, &x2);
     const iiwa14_real x3 = -IIWA14_K(9.81) * x1;
     const iiwa14_real x4 = x2 * x3;
     const iiwa14_real x6 = x3 * x5;
-    iiwa14_real x8, x7;
+    iiwa14_real x8 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x8, &x7);
     const iiwa14_real x9 = -IIWA14_K(9.81) * x0;
     const iiwa14_real x10 = x4 * x7 - x8 * x9;
-    iiwa14_real x11, x12;
+    iiwa14_real x11 = IIWA14_K(0.0);
+    iiwa14_real x12 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x11, &x12);
     const iiwa14_real x13 = x10 * x12 - x11 * x6;
     const iiwa14_real x14 = -x10 * x11 - x12 * x6;
-    iiwa14_real x16, x15;
+    iiwa14_real x16 = IIWA14_K(0.0);
+    iiwa14_real x15 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x16, &x15);
     const iiwa14_real x17 = -x4 * x8 - x7 * x9;
     const iiwa14_real x18 = x13 * x15 - x16 * x17;
-    iiwa14_real x20, x19;
+    iiwa14_real x20 = IIWA14_K(0.0);
+    iiwa14_real x19 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x20, &x19);
     const iiwa14_real x21 = x14 * x19 - x18 * x20;
     const iiwa14_real x22 = x14 * x20 + x18 * x19;
@@ -5950,18 +6083,24 @@ void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], 
  */
 void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], const iiwa14_real params[91], iiwa14_real tau[IIWA14_RESTRICT 7])
 {
-    iiwa14_real x0, x1;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x0, &x1);
     const iiwa14_real x2 = qd[1] * qd[1];
-    iiwa14_real x4, x3;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x4, &x3);
-    iiwa14_real x6, x5;
+    iiwa14_real x6 = IIWA14_K(0.0);
+    iiwa14_real x5 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x6, &x5);
-    iiwa14_real x8, x7;
+    iiwa14_real x8 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x8, &x7);
-    iiwa14_real x10, x9;
+    iiwa14_real x10 = IIWA14_K(0.0);
+    iiwa14_real x9 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x10, &x9);
-    iiwa14_real x12, x11;
+    iiwa14_real x12 = IIWA14_K(0.0);
+    iiwa14_real x11 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x12, &x11);
     const iiwa14_real x13 = -x0 * qd[0];
     const iiwa14_real x14 = x13 * qd[1];
@@ -6206,19 +6345,25 @@ int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7
         }
         return IIWA14_E_INVALID_ARGUMENT;
     }
-    iiwa14_real x0, x1;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x0, &x1);
-    iiwa14_real x4, x3;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x4, &x3);
     const iiwa14_real x5 = IIWA14_K(0.42) * x4;
     const iiwa14_real x6 = IIWA14_K(0.42) * x3;
-    iiwa14_real x8, x7;
+    iiwa14_real x8 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x8, &x7);
-    iiwa14_real x10, x9;
+    iiwa14_real x10 = IIWA14_K(0.0);
+    iiwa14_real x9 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x10, &x9);
-    iiwa14_real x12, x11;
+    iiwa14_real x12 = IIWA14_K(0.0);
+    iiwa14_real x11 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x12, &x11);
-    iiwa14_real x14, x13;
+    iiwa14_real x14 = IIWA14_K(0.0);
+    iiwa14_real x13 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x14, &x13);
     const iiwa14_real x15 = x3 * x0;
     const iiwa14_real x16 = x4 * x0;
@@ -6797,7 +6942,8 @@ int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7
  */
 void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Y[IIWA14_RESTRICT 637])
 {
-    iiwa14_real x0, x1;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x0, &x1);
     const iiwa14_real x2 = x1 * qd[0];
     const iiwa14_real x3 = x2 * qd[1];
@@ -6813,7 +6959,8 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
     const iiwa14_real x13 = x12 * qd[1];
     const iiwa14_real x14 = x7 * x1 * x1;
     const iiwa14_real x15 = x13 - x11;
-    iiwa14_real x17, x16;
+    iiwa14_real x17 = IIWA14_K(0.0);
+    iiwa14_real x16 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x17, &x16);
     const iiwa14_real x18 = x12 * x17 + x16 * qd[1];
     const iiwa14_real x19 = x12 * x16 - x17 * qd[1];
@@ -6860,7 +7007,8 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
     const iiwa14_real x60 = x27 + x28;
     const iiwa14_real x61 = x30 - x20;
     const iiwa14_real x62 = x49 * x58;
-    iiwa14_real x65, x63;
+    iiwa14_real x65 = IIWA14_K(0.0);
+    iiwa14_real x63 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x65, &x63);
     const iiwa14_real x64 = x18 - qd[3];
     const iiwa14_real x66 = x22 * x65 - x19 * x63;
@@ -6919,7 +7067,8 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
     const iiwa14_real x119 = x63 * (x91 - x67) - x65 * (x73 - x86);
     const iiwa14_real x120 = x63 * (x75 - x81) - x65 * (-x94 - x112);
     const iiwa14_real x121 = x115 * x63 - x114;
-    iiwa14_real x122, x123;
+    iiwa14_real x122 = IIWA14_K(0.0);
+    iiwa14_real x123 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x122, &x123);
     const iiwa14_real x124 = x122 * x64 + x123 * x66;
     const iiwa14_real x125 = x122 * x66 - x123 * x64;
@@ -7025,7 +7174,8 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
     const iiwa14_real x225 = -IIWA14_K(0.4) * x205;
     const iiwa14_real x226 = x225 + IIWA14_K(0.4) * x224;
     const iiwa14_real x227 = x185 * x65 + x63 * (x224 - x205);
-    iiwa14_real x230, x228;
+    iiwa14_real x230 = IIWA14_K(0.0);
+    iiwa14_real x228 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x230, &x228);
     const iiwa14_real x229 = x125 - qd[5];
     const iiwa14_real x231 = x124 * x228 - x128 * x230;
@@ -7154,7 +7304,8 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
     const iiwa14_real x354 = x123 * x349;
     const iiwa14_real x355 = x225 + IIWA14_K(0.4) * x354;
     const iiwa14_real x356 = x63 * (x354 - x205) - x65 * (x228 * x301 - x322);
-    iiwa14_real x357, x358;
+    iiwa14_real x357 = IIWA14_K(0.0);
+    iiwa14_real x358 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x357, &x358);
     const iiwa14_real x359 = x231 * x358 - x229 * x357;
     const iiwa14_real x360 = -x229 * x358 - x231 * x357;
@@ -7971,7 +8122,8 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
  */
 void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Yb[IIWA14_RESTRICT 434])
 {
-    iiwa14_real x0, x1;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x0, &x1);
     const iiwa14_real x2 = x1 * qd[0];
     const iiwa14_real x3 = x2 * qd[1];
@@ -7985,7 +8137,8 @@ void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], cons
     const iiwa14_real x11 = x0 * qd[0];
     const iiwa14_real x12 = x11 * qd[1];
     const iiwa14_real x13 = x6 * x1 * x1;
-    iiwa14_real x15, x14;
+    iiwa14_real x15 = IIWA14_K(0.0);
+    iiwa14_real x14 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x15, &x14);
     const iiwa14_real x16 = x11 * x15 + x14 * qd[1];
     const iiwa14_real x17 = x11 * x14 - x15 * qd[1];
@@ -8027,7 +8180,8 @@ void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], cons
     const iiwa14_real x53 = x24 + x25;
     const iiwa14_real x54 = IIWA14_K(0.42) * x14;
     const iiwa14_real x55 = x27 - x18;
-    iiwa14_real x58, x56;
+    iiwa14_real x58 = IIWA14_K(0.0);
+    iiwa14_real x56 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x58, &x56);
     const iiwa14_real x57 = x16 - qd[3];
     const iiwa14_real x59 = x19 * x58 - x17 * x56;
@@ -8075,7 +8229,8 @@ void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], cons
     const iiwa14_real x101 = x56 * (-x100 - x87) - x58 * (x68 + x73);
     const iiwa14_real x102 = x52 * x56 - x48 * x58;
     const iiwa14_real x103 = x56 * (x68 - x73) - x58 * (-x100 - x86);
-    iiwa14_real x104, x105;
+    iiwa14_real x104 = IIWA14_K(0.0);
+    iiwa14_real x105 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x104, &x105);
     const iiwa14_real x106 = x104 * x57 + x105 * x59;
     const iiwa14_real x107 = x104 * x59 - x105 * x57;
@@ -8153,7 +8308,8 @@ void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], cons
     const iiwa14_real x179 = IIWA14_K(0.4) * (x105 * x173 - x178) - x104 * x159;
     const iiwa14_real x180 = x56 * (x105 * x173 - x178) - x131 * x58;
     const iiwa14_real x181 = x175 * x56 - x170 * x58;
-    iiwa14_real x184, x182;
+    iiwa14_real x184 = IIWA14_K(0.0);
+    iiwa14_real x182 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x184, &x182);
     const iiwa14_real x183 = x107 - qd[5];
     const iiwa14_real x185 = x106 * x182 - x109 * x184;
@@ -8246,7 +8402,8 @@ void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], cons
     const iiwa14_real x272 = x56 * (x271 - x270) - x58 * (-x182 * x263 - x184 * x264);
     const iiwa14_real x273 = IIWA14_K(0.4) * (x271 - x270) + x104 * x241 + x105 * x260;
     const iiwa14_real x274 = x242 * x58 + x267 * x56;
-    iiwa14_real x275, x276;
+    iiwa14_real x275 = IIWA14_K(0.0);
+    iiwa14_real x276 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x275, &x276);
     const iiwa14_real x277 = x185 * x276 - x183 * x275;
     const iiwa14_real x278 = -x183 * x276 - x185 * x275;
@@ -8972,22 +9129,29 @@ void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91])
  */
 void iiwa14_model(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real T[IIWA14_RESTRICT 16], iiwa14_real J[IIWA14_RESTRICT 42], iiwa14_real A[IIWA14_RESTRICT 49], iiwa14_real h[IIWA14_RESTRICT 7], iiwa14_real G[IIWA14_RESTRICT 7])
 {
-    iiwa14_real x0, x1;
+    iiwa14_real x0 = IIWA14_K(0.0);
+    iiwa14_real x1 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[1], &x0, &x1);
     const iiwa14_real x2 = qd[1] * qd[1];
-    iiwa14_real x4, x3;
+    iiwa14_real x4 = IIWA14_K(0.0);
+    iiwa14_real x3 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[2], &x4, &x3);
     const iiwa14_real x5 = IIWA14_K(0.42) * x4;
     const iiwa14_real x6 = IIWA14_K(0.42) * x3;
-    iiwa14_real x8, x7;
+    iiwa14_real x8 = IIWA14_K(0.0);
+    iiwa14_real x7 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[3], &x8, &x7);
-    iiwa14_real x10, x9;
+    iiwa14_real x10 = IIWA14_K(0.0);
+    iiwa14_real x9 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[4], &x10, &x9);
-    iiwa14_real x12, x11;
+    iiwa14_real x12 = IIWA14_K(0.0);
+    iiwa14_real x11 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[5], &x12, &x11);
-    iiwa14_real x14, x13;
+    iiwa14_real x14 = IIWA14_K(0.0);
+    iiwa14_real x13 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[6], &x14, &x13);
-    iiwa14_real x15, x17;
+    iiwa14_real x15 = IIWA14_K(0.0);
+    iiwa14_real x17 = IIWA14_K(0.0);
     IIWA14_SINCOS(q[0], &x15, &x17);
     const iiwa14_real x16 = x3 * x15;
     const iiwa14_real x18 = x4 * x17;

@@ -52,20 +52,26 @@ static int panda_all_finite(const panda_real *x, int n)
  */
 void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16])
 {
-    panda_real x0, x21;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x21 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x0, &x21);
-    panda_real x10, x1;
+    panda_real x10 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x10, &x1);
-    panda_real x2, x7;
+    panda_real x2 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x2, &x7);
-    panda_real x6, x3;
+    panda_real x6 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x6, &x3);
     const panda_real x4 = x2 * x3;
-    panda_real x12, x5;
+    panda_real x12 = PANDA_K(0.0);
+    panda_real x5 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x12, &x5);
     const panda_real x8 = x6 * x7;
     const panda_real x9 = -x4 - x5 * x8;
-    panda_real x11, x15;
+    panda_real x11 = PANDA_K(0.0);
+    panda_real x15 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x11, &x15);
     const panda_real x13 = x12 * x7;
     const panda_real x14 = x11 * x13;
@@ -74,7 +80,8 @@ void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16])
     const panda_real x18 = x15 * x17;
     const panda_real x19 = x14 + x18;
     const panda_real x20 = x10 * x19 - x1 * x9;
-    panda_real x22, x26;
+    panda_real x22 = PANDA_K(0.0);
+    panda_real x26 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x22, &x26);
     const panda_real x23 = x11 * x17;
     const panda_real x24 = x12 * x15 * x7 - x23;
@@ -137,26 +144,32 @@ void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16])
  */
 void panda_link_transforms(const panda_real q[7], panda_real T[PANDA_RESTRICT 112], panda_real Tinv[PANDA_RESTRICT 112])
 {
-    panda_real x1, x0;
+    panda_real x1 = PANDA_K(0.0);
+    panda_real x0 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x1, &x0);
     const panda_real x2 = -x1;
     const panda_real x3 = PANDA_COS(q[1]);
     const panda_real x4 = -PANDA_SIN(q[1]);
     const panda_real x5 = -x3;
-    panda_real x7, x6;
+    panda_real x7 = PANDA_K(0.0);
+    panda_real x6 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x7, &x6);
     const panda_real x8 = -x7;
-    panda_real x10, x9;
+    panda_real x10 = PANDA_K(0.0);
+    panda_real x9 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x10, &x9);
     const panda_real x11 = -x10;
-    panda_real x13, x12;
+    panda_real x13 = PANDA_K(0.0);
+    panda_real x12 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x13, &x12);
     const panda_real x14 = -x13;
     const panda_real x15 = -x12;
-    panda_real x17, x16;
+    panda_real x17 = PANDA_K(0.0);
+    panda_real x16 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x17, &x16);
     const panda_real x18 = -x17;
-    panda_real x20, x19;
+    panda_real x20 = PANDA_K(0.0);
+    panda_real x19 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x20, &x19);
     const panda_real x21 = -x20;
     T[0] = x0;
@@ -390,15 +403,18 @@ void panda_link_transforms(const panda_real q[7], panda_real T[PANDA_RESTRICT 11
  */
 void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112])
 {
-    panda_real x1, x0;
+    panda_real x1 = PANDA_K(0.0);
+    panda_real x0 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x1, &x0);
-    panda_real x4, x2;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x2 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x4, &x2);
     const panda_real x3 = x0 * x2;
     const panda_real x5 = x0 * x4;
     const panda_real x6 = x1 * x2;
     const panda_real x7 = x1 * x4;
-    panda_real x8, x10;
+    panda_real x8 = PANDA_K(0.0);
+    panda_real x10 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x8, &x10);
     const panda_real x9 = x1 * x8;
     const panda_real x11 = x0 * x10 * x2 - x9;
@@ -412,7 +428,8 @@ void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112])
     const panda_real x19 = x10 * x4;
     const panda_real x20 = x4 * x8;
     const panda_real x21 = PANDA_K(0.333) + PANDA_K(0.316) * x2;
-    panda_real x22, x24;
+    panda_real x22 = PANDA_K(0.0);
+    panda_real x24 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x22, &x24);
     const panda_real x23 = x22 * x5;
     const panda_real x25 = x11 * x24;
@@ -433,7 +450,8 @@ void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112])
     const panda_real x40 = x19 * x22;
     const panda_real x41 = x39 + x40;
     const panda_real x42 = x21 - PANDA_K(0.0825) * x19;
-    panda_real x43, x44;
+    panda_real x43 = PANDA_K(0.0);
+    panda_real x44 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x43, &x44);
     const panda_real x45 = x26 * x44 - x12 * x43;
     const panda_real x46 = x12 * x44 + x26 * x43;
@@ -447,7 +465,8 @@ void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112])
     const panda_real x54 = x20 * x43 + x38 * x44;
     const panda_real x55 = x38 * x43 - x44 * x4 * x8;
     const panda_real x56 = x42 + PANDA_K(0.384) * x41 - PANDA_K(0.0825) * x38;
-    panda_real x57, x59;
+    panda_real x57 = PANDA_K(0.0);
+    panda_real x59 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x57, &x59);
     const panda_real x58 = x28 * x57;
     const panda_real x60 = x45 * x59;
@@ -461,7 +480,8 @@ void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112])
     const panda_real x68 = x54 * x59;
     const panda_real x69 = x67 + x68;
     const panda_real x70 = x54 * x57 - x41 * x59;
-    panda_real x71, x72;
+    panda_real x71 = PANDA_K(0.0);
+    panda_real x72 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x71, &x72);
     F[0] = x0;
     F[1] = -x1;
@@ -582,29 +602,35 @@ void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112])
  */
 void panda_jacobian0(const panda_real q[7], panda_real J[PANDA_RESTRICT 42])
 {
-    panda_real x0, x7;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x0, &x7);
-    panda_real x3, x1;
+    panda_real x3 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x3, &x1);
     const panda_real x2 = x0 * x1;
-    panda_real x4, x6;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x6 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x4, &x6);
     const panda_real x5 = x3 * x4;
     const panda_real x8 = x3 * x7;
     const panda_real x9 = x6 * x8;
-    panda_real x13, x10;
+    panda_real x13 = PANDA_K(0.0);
+    panda_real x10 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x13, &x10);
     const panda_real x11 = x2 + x9;
     const panda_real x12 = x10 * x11;
     const panda_real x14 = x13 * x5;
     const panda_real x15 = x11 * x13;
-    panda_real x16, x19;
+    panda_real x16 = PANDA_K(0.0);
+    panda_real x19 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x16, &x19);
     const panda_real x17 = x0 * x3;
     const panda_real x18 = x17 * x6 - x1 * x7;
     const panda_real x20 = x12 + x14;
     const panda_real x21 = x19 * x20 - x16 * x18;
-    panda_real x25, x22;
+    panda_real x25 = PANDA_K(0.0);
+    panda_real x22 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x25, &x22);
     const panda_real x23 = PANDA_K(0.088) * x22;
     const panda_real x24 = x10 * x3 * x4 - x15;
@@ -704,20 +730,26 @@ void panda_jacobian0(const panda_real q[7], panda_real J[PANDA_RESTRICT 42])
  */
 void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42])
 {
-    panda_real x20, x0;
+    panda_real x20 = PANDA_K(0.0);
+    panda_real x0 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x20, &x0);
-    panda_real x10, x1;
+    panda_real x10 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x10, &x1);
-    panda_real x2, x7;
+    panda_real x2 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x2, &x7);
-    panda_real x6, x3;
+    panda_real x6 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x6, &x3);
     const panda_real x4 = x2 * x3;
-    panda_real x12, x5;
+    panda_real x12 = PANDA_K(0.0);
+    panda_real x5 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x12, &x5);
     const panda_real x8 = x6 * x7;
     const panda_real x9 = x5 * x8 - x4;
-    panda_real x11, x14;
+    panda_real x11 = PANDA_K(0.0);
+    panda_real x14 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x11, &x14);
     const panda_real x13 = x12 * x7;
     const panda_real x15 = x2 * x6;
@@ -725,7 +757,8 @@ void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42])
     const panda_real x17 = x15 + x16 * x5;
     const panda_real x18 = x14 * x17 - x11 * x13;
     const panda_real x19 = x1 * x9 + x10 * x18;
-    panda_real x21, x23;
+    panda_real x21 = PANDA_K(0.0);
+    panda_real x23 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x21, &x23);
     const panda_real x22 = x11 * x17 + x13 * x14;
     const panda_real x24 = x1 * x18 - x10 * x9;
@@ -813,26 +846,32 @@ void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42])
  */
 void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6])
 {
-    panda_real x0, x3;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x0, &x3);
-    panda_real x1, x10;
+    panda_real x1 = PANDA_K(0.0);
+    panda_real x10 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x1, &x10);
     const panda_real x2 = x0 * x1;
-    panda_real x4, x9;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x9 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x4, &x9);
     const panda_real x5 = x3 * x4;
-    panda_real x6, x8;
+    panda_real x6 = PANDA_K(0.0);
+    panda_real x8 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x6, &x8);
     const panda_real x7 = x5 * x6;
     const panda_real x11 = x10 * x3 * x9 - x2;
     const panda_real x12 = x11 * x6;
     const panda_real x13 = x11 * x8;
-    panda_real x14, x17;
+    panda_real x14 = PANDA_K(0.0);
+    panda_real x17 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x14, &x17);
     const panda_real x15 = x3 * x4 * x8 - x12;
     const panda_real x16 = x14 * x15;
     const panda_real x18 = x15 * x17;
-    panda_real x19, x23;
+    panda_real x19 = PANDA_K(0.0);
+    panda_real x23 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x19, &x23);
     const panda_real x20 = x0 * x10;
     const panda_real x21 = x1 * x3;
@@ -865,7 +904,8 @@ void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6])
     const panda_real x49 = x6 * x9 - x42 * x8;
     const panda_real x50 = x19 * x48 + x23 * x49;
     const panda_real x51 = x17 * x50;
-    panda_real x52, x54;
+    panda_real x52 = PANDA_K(0.0);
+    panda_real x54 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x52, &x54);
     const panda_real x53 = x19 * x38 - x23 * x37;
     const panda_real x55 = x35 + x41;
@@ -874,7 +914,8 @@ void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6])
     const panda_real x58 = x16 + x27;
     const panda_real x59 = x52 * x57 + x54 * x58;
     const panda_real x60 = PANDA_ATAN2(x56, x59);
-    panda_real x62, x61;
+    panda_real x62 = PANDA_K(0.0);
+    panda_real x61 = PANDA_K(0.0);
     PANDA_SINCOS(x60, &x62, &x61);
     x[0] = PANDA_K(0.107) * (x26 - x18) + PANDA_K(0.0825) * (x11 - x24) + PANDA_K(0.088) * x58 + x5 * (PANDA_K(0.316) + PANDA_K(0.384) * x8) - PANDA_K(0.384) * x12;
     x[1] = PANDA_K(0.107) * (x40 - x36) + PANDA_K(0.0825) * (x31 - x38) + PANDA_K(0.088) * x55 + x28 * (PANDA_K(0.316) + PANDA_K(0.384) * x8) - PANDA_K(0.384) * x32;
@@ -895,19 +936,25 @@ int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 4
         }
         return PANDA_E_INVALID_ARGUMENT;
     }
-    panda_real x0, x22;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x22 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x0, &x22);
-    panda_real x9, x1;
+    panda_real x9 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x9, &x1);
-    panda_real x5, x2;
+    panda_real x5 = PANDA_K(0.0);
+    panda_real x2 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x5, &x2);
-    panda_real x6, x3;
+    panda_real x6 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x6, &x3);
-    panda_real x11, x4;
+    panda_real x11 = PANDA_K(0.0);
+    panda_real x4 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x11, &x4);
     const panda_real x7 = x5 * x6;
     const panda_real x8 = x4 * x7 - x2 * x3;
-    panda_real x10, x14;
+    panda_real x10 = PANDA_K(0.0);
+    panda_real x14 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x10, &x14);
     const panda_real x12 = x11 * x5;
     const panda_real x13 = x10 * x12;
@@ -918,7 +965,8 @@ int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 4
     const panda_real x19 = x14 * x18;
     const panda_real x20 = x13 + x19;
     const panda_real x21 = x1 * x8 + x9 * x20;
-    panda_real x23, x27;
+    panda_real x23 = PANDA_K(0.0);
+    panda_real x27 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x23, &x27);
     const panda_real x24 = x10 * x18;
     const panda_real x25 = x11 * x14 * x5 - x24;
@@ -1058,29 +1106,35 @@ int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda
         }
         return PANDA_E_INVALID_ARGUMENT;
     }
-    panda_real x0, x7;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x0, &x7);
-    panda_real x3, x1;
+    panda_real x3 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x3, &x1);
     const panda_real x2 = x0 * x1;
-    panda_real x4, x6;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x6 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x4, &x6);
     const panda_real x5 = x3 * x4;
     const panda_real x8 = x3 * x7;
     const panda_real x9 = x6 * x8;
-    panda_real x13, x10;
+    panda_real x13 = PANDA_K(0.0);
+    panda_real x10 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x13, &x10);
     const panda_real x11 = x2 + x9;
     const panda_real x12 = x10 * x11;
     const panda_real x14 = x13 * x5;
     const panda_real x15 = x11 * x13;
-    panda_real x16, x19;
+    panda_real x16 = PANDA_K(0.0);
+    panda_real x19 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x16, &x19);
     const panda_real x17 = x0 * x3;
     const panda_real x18 = x17 * x6 - x1 * x7;
     const panda_real x20 = x12 + x14;
     const panda_real x21 = x19 * x20 - x16 * x18;
-    panda_real x25, x22;
+    panda_real x25 = PANDA_K(0.0);
+    panda_real x22 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x25, &x22);
     const panda_real x23 = PANDA_K(0.088) * x22;
     const panda_real x24 = x10 * x3 * x4 - x15;
@@ -1441,29 +1495,35 @@ int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1]
         }
         return PANDA_E_INVALID_ARGUMENT;
     }
-    panda_real x0, x7;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x0, &x7);
-    panda_real x3, x1;
+    panda_real x3 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x3, &x1);
     const panda_real x2 = x0 * x1;
-    panda_real x4, x6;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x6 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x4, &x6);
     const panda_real x5 = x3 * x4;
     const panda_real x8 = x3 * x7;
     const panda_real x9 = x6 * x8;
-    panda_real x13, x10;
+    panda_real x13 = PANDA_K(0.0);
+    panda_real x10 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x13, &x10);
     const panda_real x11 = x2 + x9;
     const panda_real x12 = x10 * x11;
     const panda_real x14 = x13 * x5;
     const panda_real x15 = x11 * x13;
-    panda_real x16, x19;
+    panda_real x16 = PANDA_K(0.0);
+    panda_real x19 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x16, &x19);
     const panda_real x17 = x0 * x3;
     const panda_real x18 = x17 * x6 - x1 * x7;
     const panda_real x20 = x12 + x14;
     const panda_real x21 = x19 * x20 - x16 * x18;
-    panda_real x25, x22;
+    panda_real x25 = PANDA_K(0.0);
+    panda_real x22 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x25, &x22);
     const panda_real x23 = PANDA_K(0.088) * x22;
     const panda_real x24 = x10 * x3 * x4 - x15;
@@ -1846,25 +1906,31 @@ int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1]
  */
 void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1])
 {
-    panda_real x32, x0;
+    panda_real x32 = PANDA_K(0.0);
+    panda_real x0 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x32, &x0);
     const panda_real x1 = x0 * x0;
-    panda_real x4, x2;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x2 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x4, &x2);
-    panda_real x12, x3;
+    panda_real x12 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x12, &x3);
     const panda_real x5 = x3 * x4;
-    panda_real x6, x7;
+    panda_real x6 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x6, &x7);
     const panda_real x8 = x5 * x7;
     const panda_real x9 = x2 * x7;
     const panda_real x10 = x5 * x6;
-    panda_real x11, x14;
+    panda_real x11 = PANDA_K(0.0);
+    panda_real x14 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x11, &x14);
     const panda_real x13 = x12 * x4;
     const panda_real x15 = x2 * x6 - x8;
     const panda_real x16 = x11 * x13 + x14 * x15;
-    panda_real x20, x17;
+    panda_real x20 = PANDA_K(0.0);
+    panda_real x17 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x20, &x17);
     const panda_real x18 = PANDA_K(0.088) * x17;
     const panda_real x19 = x10 + x9;
@@ -2248,31 +2314,37 @@ void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1])
  */
 void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49])
 {
-    panda_real x1, x0;
+    panda_real x1 = PANDA_K(0.0);
+    panda_real x0 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x1, &x0);
-    panda_real x2, x4;
+    panda_real x2 = PANDA_K(0.0);
+    panda_real x4 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x2, &x4);
     const panda_real x3 = x1 * x2;
     const panda_real x5 = x1 * x4;
     const panda_real x6 = PANDA_K(0.316) * x5;
     const panda_real x7 = PANDA_K(0.316) * x2;
     const panda_real x8 = x1 * x7;
-    panda_real x9, x10;
+    panda_real x9 = PANDA_K(0.0);
+    panda_real x10 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x9, &x10);
     const panda_real x11 = x0 * x9 - x10 * x5;
     const panda_real x12 = PANDA_K(1.720683553603) * x11;
     const panda_real x13 = x0 * x10;
     const panda_real x14 = x13 + x5 * x9;
     const panda_real x15 = PANDA_K(0.49008027465) * x14;
-    panda_real x19, x16;
+    panda_real x19 = PANDA_K(0.0);
+    panda_real x16 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x19, &x16);
-    panda_real x17, x18;
+    panda_real x17 = PANDA_K(0.0);
+    panda_real x18 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x17, &x18);
     const panda_real x20 = x11 * x16 + x19 * x3;
     const panda_real x21 = x14 * x17 + x18 * x20;
     const panda_real x22 = x17 * x20;
     const panda_real x23 = x22 - x14 * x18;
-    panda_real x26, x24;
+    panda_real x26 = PANDA_K(0.0);
+    panda_real x24 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x26, &x24);
     const panda_real x25 = PANDA_K(0.007735484874) * x23;
     const panda_real x27 = PANDA_K(0.003127439544) * x23;
@@ -2528,10 +2600,12 @@ void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49])
  */
 void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147])
 {
-    panda_real x1, x0;
+    panda_real x1 = PANDA_K(0.0);
+    panda_real x0 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x1, &x0);
     const panda_real x2 = PANDA_K(0.12445520614822143) * x1;
-    panda_real x5, x3;
+    panda_real x5 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x5, &x3);
     const panda_real x4 = -PANDA_K(0.005487648106562256) * x0;
     const panda_real x6 = x0 * x5;
@@ -2544,7 +2618,8 @@ void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147])
     const panda_real x13 = -PANDA_K(0.000121912420950744) * x9;
     const panda_real x14 = x1 * x3;
     const panda_real x15 = -PANDA_K(0.01159586409516604) * x14;
-    panda_real x18, x16;
+    panda_real x18 = PANDA_K(0.0);
+    panda_real x16 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x18, &x16);
     const panda_real x17 = x0 * x16;
     const panda_real x19 = x1 * x18;
@@ -2562,7 +2637,8 @@ void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147])
     const panda_real x31 = x27 * x3;
     const panda_real x32 = x31 - x28;
     const panda_real x33 = PANDA_K(0.49008027465) * (x32 + x23 * x28 - x3 * x30);
-    panda_real x36, x34;
+    panda_real x36 = PANDA_K(0.0);
+    panda_real x34 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x36, &x34);
     const panda_real x35 = -PANDA_K(2.0) * x18 * x21 * x5;
     const panda_real x37 = x3 * x36;
@@ -2579,7 +2655,8 @@ void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147])
     const panda_real x48 = -x30 * x36;
     const panda_real x49 = x48 - x1 * x34 * x5;
     const panda_real x50 = -x44 * x46 - x47 * x49;
-    panda_real x51, x53;
+    panda_real x51 = PANDA_K(0.0);
+    panda_real x53 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x51, &x53);
     const panda_real x52 = x21 * x51;
     const panda_real x54 = x44 * x53;
@@ -2602,7 +2679,8 @@ void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147])
     const panda_real x71 = x47 * x51;
     const panda_real x72 = x70 + x71;
     const panda_real x73 = x53 * x64 - x51 * x62;
-    panda_real x77, x74;
+    panda_real x77 = PANDA_K(0.0);
+    panda_real x74 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x77, &x74);
     const panda_real x75 = PANDA_K(2.0) * (x70 + x71);
     const panda_real x76 = x68 * x75;
@@ -4041,12 +4119,15 @@ void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147])
  */
 void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49])
 {
-    panda_real x1, x0;
+    panda_real x1 = PANDA_K(0.0);
+    panda_real x0 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x1, &x0);
     const panda_real x2 = -PANDA_K(0.01026110182100817) * x1 - PANDA_K(0.0007689361029464) * x0;
-    panda_real x3, x13;
+    panda_real x3 = PANDA_K(0.0);
+    panda_real x13 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x3, &x13);
-    panda_real x4, x9;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x9 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x4, &x9);
     const panda_real x5 = x1 * x4;
     const panda_real x6 = PANDA_K(0.316) * x0;
@@ -4060,16 +4141,19 @@ void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49])
     const panda_real x16 = PANDA_K(0.00164448757736927) * x5 + PANDA_K(0.13876407268546084) * x15;
     const panda_real x17 = x0 * x13 + x14 * x3;
     const panda_real x18 = PANDA_K(0.0039053550262761) * x15 - PANDA_K(0.632524057252814) * x5 - PANDA_K(0.00164448757736927) * x17;
-    panda_real x21, x19;
+    panda_real x21 = PANDA_K(0.0);
+    panda_real x19 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x21, &x19);
     const panda_real x20 = x17 * x17;
     const panda_real x22 = x15 * x19 + x21 * x5;
     const panda_real x23 = x15 * x21 - x1 * x19 * x4;
-    panda_real x24, x25;
+    panda_real x24 = PANDA_K(0.0);
+    panda_real x25 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x24, &x25);
     const panda_real x26 = x17 * x24 + x22 * x25;
     const panda_real x27 = x22 * x24 - x17 * x25;
-    panda_real x30, x28;
+    panda_real x30 = PANDA_K(0.0);
+    panda_real x28 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x30, &x28);
     const panda_real x29 = x27 * x27;
     const panda_real x31 = x23 * x30 + x26 * x28;
@@ -4554,9 +4638,11 @@ void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49])
  */
 void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_real C[PANDA_RESTRICT 49])
 {
-    panda_real x0, x2;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x2 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x0, &x2);
-    panda_real x3, x1;
+    panda_real x3 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x3, &x1);
     const panda_real x4 = x2 * x3;
     const panda_real x5 = x1 * qd[0];
@@ -4590,7 +4676,8 @@ void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_
     const panda_real x33 = x13 * x2;
     const panda_real x34 = x33 - x24;
     const panda_real x35 = -x32 * x34;
-    panda_real x36, x38;
+    panda_real x36 = PANDA_K(0.0);
+    panda_real x38 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x36, &x38);
     const panda_real x37 = qd[3] - x15;
     const panda_real x39 = x1 * x36 - x4 * x38;
@@ -4616,7 +4703,8 @@ void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_
     const panda_real x59 = x57 - x58;
     const panda_real x60 = PANDA_K(0.0039053550262761) * x39 - PANDA_K(0.632524057252814) * x16 - PANDA_K(0.00164448757736927) * x43;
     const panda_real x61 = PANDA_K(0.0039053550262761) * x53 + PANDA_K(0.632524057252814) * x37 - PANDA_K(0.00164448757736927) * x59;
-    panda_real x66, x62;
+    panda_real x66 = PANDA_K(0.0);
+    panda_real x62 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x66, &x62);
     const panda_real x63 = PANDA_K(2.0) * (x57 - x58);
     const panda_real x64 = x63 + PANDA_K(2.0) * qd[4];
@@ -4630,7 +4718,8 @@ void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_
     const panda_real x73 = x37 * x62;
     const panda_real x74 = x53 * x66;
     const panda_real x75 = x73 + x74;
-    panda_real x76, x79;
+    panda_real x76 = PANDA_K(0.0);
+    panda_real x79 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x76, &x79);
     const panda_real x77 = x59 + qd[4];
     const panda_real x78 = x76 * x77;
@@ -4650,7 +4739,8 @@ void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_
     const panda_real x93 = x72 * x76;
     const panda_real x94 = x93 - x92;
     const panda_real x95 = x79 * x88 - x48 * x76 - x91 * qd[5];
-    panda_real x100, x96;
+    panda_real x100 = PANDA_K(0.0);
+    panda_real x96 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x100, &x96);
     const panda_real x97 = PANDA_K(2.0) * (x93 - x92);
     const panda_real x98 = x97 + PANDA_K(2.0) * qd[6];
@@ -5503,24 +5593,30 @@ void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_
  */
 void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7])
 {
-    panda_real x2, x0;
+    panda_real x2 = PANDA_K(0.0);
+    panda_real x0 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x2, &x0);
-    panda_real x1, x5;
+    panda_real x1 = PANDA_K(0.0);
+    panda_real x5 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x1, &x5);
     const panda_real x3 = -PANDA_K(9.81) * x2;
     const panda_real x4 = x1 * x3;
     const panda_real x6 = x3 * x5;
-    panda_real x10, x7;
+    panda_real x10 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x10, &x7);
-    panda_real x9, x8;
+    panda_real x9 = PANDA_K(0.0);
+    panda_real x8 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x9, &x8);
     const panda_real x11 = -PANDA_K(9.81) * x0;
     const panda_real x12 = x6 * x7 - x10 * x11;
     const panda_real x13 = x12 * x9 + x4 * x8;
     const panda_real x14 = x12 * x8 - x4 * x9;
-    panda_real x15, x17;
+    panda_real x15 = PANDA_K(0.0);
+    panda_real x17 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x15, &x17);
-    panda_real x16, x21;
+    panda_real x16 = PANDA_K(0.0);
+    panda_real x21 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x16, &x21);
     const panda_real x18 = -x10 * x6 - x11 * x7;
     const panda_real x19 = x14 * x15 - x17 * x18;
@@ -5554,18 +5650,24 @@ void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7])
  */
 void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real tau[PANDA_RESTRICT 7])
 {
-    panda_real x0, x1;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x0, &x1);
     const panda_real x2 = qd[1] * qd[1];
-    panda_real x4, x3;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x4, &x3);
-    panda_real x6, x5;
+    panda_real x6 = PANDA_K(0.0);
+    panda_real x5 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x6, &x5);
-    panda_real x8, x7;
+    panda_real x8 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x8, &x7);
-    panda_real x10, x9;
+    panda_real x10 = PANDA_K(0.0);
+    panda_real x9 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x10, &x9);
-    panda_real x12, x11;
+    panda_real x12 = PANDA_K(0.0);
+    panda_real x11 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x12, &x11);
     const panda_real x13 = -x0 * qd[0];
     const panda_real x14 = x13 * qd[1];
@@ -5799,19 +5901,25 @@ int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const 
         }
         return PANDA_E_INVALID_ARGUMENT;
     }
-    panda_real x0, x1;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x0, &x1);
-    panda_real x4, x3;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x4, &x3);
     const panda_real x5 = PANDA_K(0.316) * x4;
     const panda_real x6 = PANDA_K(0.316) * x3;
-    panda_real x8, x7;
+    panda_real x8 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x8, &x7);
-    panda_real x10, x9;
+    panda_real x10 = PANDA_K(0.0);
+    panda_real x9 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x10, &x9);
-    panda_real x12, x11;
+    panda_real x12 = PANDA_K(0.0);
+    panda_real x11 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x12, &x11);
-    panda_real x14, x13;
+    panda_real x14 = PANDA_K(0.0);
+    panda_real x13 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x14, &x13);
     const panda_real x15 = x4 * x0;
     const panda_real x16 = x3 * x0;
@@ -6375,7 +6483,8 @@ void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_r
 {
     const panda_real x0 = qd[0] * PANDA_SIN(q[1]);
     const panda_real x1 = qd[0] * PANDA_COS(q[1]);
-    panda_real x4, x2;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x2 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x4, &x2);
     const panda_real x3 = x2 * qd[1];
     const panda_real x5 = x0 * x4;
@@ -6386,7 +6495,8 @@ void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_r
     const panda_real x10 = x3 + x5;
     const panda_real x11 = x4 * qd[1] - x7;
     const panda_real x12 = x8 + PANDA_K(0.0825) * x9;
-    panda_real x14, x13;
+    panda_real x14 = PANDA_K(0.0);
+    panda_real x13 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x14, &x13);
     const panda_real x15 = x11 * x14;
     const panda_real x16 = x13 * x9 - x15;
@@ -6396,7 +6506,8 @@ void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_r
     const panda_real x20 = qd[3] - x10;
     const panda_real x21 = x13 * x6 - x14 * x18;
     const panda_real x22 = x18 + x19 - PANDA_K(0.0825) * qd[3];
-    panda_real x25, x23;
+    panda_real x25 = PANDA_K(0.0);
+    panda_real x23 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x25, &x23);
     const panda_real x24 = x20 * x23;
     const panda_real x26 = x17 * x25;
@@ -6408,7 +6519,8 @@ void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_r
     const panda_real x32 = x23 * x31 + x25 * x30;
     const panda_real x33 = x23 * x30 - x25 * x31;
     const panda_real x34 = x27 + qd[5];
-    panda_real x35, x36;
+    panda_real x35 = PANDA_K(0.0);
+    panda_real x36 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x35, &x36);
     const panda_real x37 = x28 * x36 + x29 * x35;
     const panda_real x38 = x29 * x36;
@@ -6419,7 +6531,8 @@ void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_r
     const panda_real x43 = x41 - x42;
     const panda_real x44 = x22 * x35 + x33 * x36;
     const panda_real x45 = x40 + qd[6];
-    panda_real x46, x47;
+    panda_real x46 = PANDA_K(0.0);
+    panda_real x47 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x46, &x47);
     const panda_real x48 = x34 * x46 + x37 * x47;
     const panda_real x49 = x34 * x47 - x37 * x46;
@@ -6435,20 +6548,24 @@ void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_r
  */
 void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1])
 {
-    panda_real x0, x1;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x0, &x1);
     const panda_real x2 = x0 * PANDA_SIN(q[2]);
     const panda_real x3 = x0 * PANDA_COS(q[2]);
-    panda_real x4, x5;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x5 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x4, &x5);
     const panda_real x6 = x1 * x5;
-    panda_real x7, x9;
+    panda_real x7 = PANDA_K(0.0);
+    panda_real x9 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x7, &x9);
     const panda_real x8 = x2 * x7;
     const panda_real x10 = x2 * x9;
     const panda_real x11 = x3 * x4;
     const panda_real x12 = x3 * x5;
-    panda_real x13, x16;
+    panda_real x13 = PANDA_K(0.0);
+    panda_real x16 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x13, &x16);
     const panda_real x14 = x11 + x6;
     const panda_real x15 = x13 * x14;
@@ -6457,7 +6574,8 @@ void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1
     const panda_real x19 = x17 * x9;
     const panda_real x20 = x19 + x8;
     const panda_real x21 = x16 * x20;
-    panda_real x22, x24;
+    panda_real x22 = PANDA_K(0.0);
+    panda_real x24 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x22, &x24);
     const panda_real x23 = x18 - x10;
     const panda_real x25 = x15 + x21;
@@ -6469,9 +6587,11 @@ void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1
  */
 void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91], panda_real A[PANDA_RESTRICT 49])
 {
-    panda_real x1, x0;
+    panda_real x1 = PANDA_K(0.0);
+    panda_real x0 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x1, &x0);
-    panda_real x2, x4;
+    panda_real x2 = PANDA_K(0.0);
+    panda_real x4 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x2, &x4);
     const panda_real x3 = x1 * x2;
     const panda_real x5 = x1 * x4;
@@ -6481,17 +6601,20 @@ void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91],
     const panda_real x9 = PANDA_K(0.0825) * x0;
     const panda_real x10 = -x6 - x9;
     const panda_real x11 = x10 * params[48];
-    panda_real x12, x13;
+    panda_real x12 = PANDA_K(0.0);
+    panda_real x13 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x12, &x13);
     const panda_real x14 = x13 * x5 - x0 * x12;
     const panda_real x15 = -x14 * params[46];
     const panda_real x16 = x0 * x13;
     const panda_real x17 = x16 + x12 * x5;
     const panda_real x18 = -x17 * params[45];
-    panda_real x20, x19;
+    panda_real x20 = PANDA_K(0.0);
+    panda_real x19 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x20, &x19);
     const panda_real x21 = x20 * x3 - x14 * x19;
-    panda_real x22, x23;
+    panda_real x22 = PANDA_K(0.0);
+    panda_real x23 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x22, &x23);
     const panda_real x24 = x17 * x22 + x21 * x23;
     const panda_real x25 = x21 * x22;
@@ -6503,7 +6626,8 @@ void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91],
     const panda_real x31 = PANDA_K(0.384) * x4;
     const panda_real x32 = x10 + x1 * (x30 - x13 * x31) + PANDA_K(0.0825) * x16 + PANDA_K(0.384) * x0 * x12;
     const panda_real x33 = x19 * x32 + x20 * x28;
-    panda_real x34, x35;
+    panda_real x34 = PANDA_K(0.0);
+    panda_real x35 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x34, &x35);
     const panda_real x36 = -x14 * x20;
     const panda_real x37 = x36 - x1 * x2 * x19;
@@ -6801,9 +6925,11 @@ void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91],
  */
 void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], const panda_real params[91], panda_real C[PANDA_RESTRICT 49])
 {
-    panda_real x0, x2;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x2 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x0, &x2);
-    panda_real x3, x1;
+    panda_real x3 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x3, &x1);
     const panda_real x4 = x2 * x3;
     const panda_real x5 = x1 * qd[0];
@@ -6836,7 +6962,8 @@ void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], 
     const panda_real x32 = x31 - x24;
     const panda_real x33 = x2 * params[27];
     const panda_real x34 = x1 * params[30] + x29 * params[29] - x3 * x33;
-    panda_real x35, x38;
+    panda_real x35 = PANDA_K(0.0);
+    panda_real x38 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x35, &x38);
     const panda_real x36 = x3 * qd[1];
     const panda_real x37 = x35 * x36;
@@ -6876,7 +7003,8 @@ void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], 
     const panda_real x72 = PANDA_K(0.0825) * (x25 + x27);
     const panda_real x73 = -x69 - x72 - PANDA_K(0.0825) * (x71 + x1 * x32);
     const panda_real x74 = x38 * x73 - x68;
-    panda_real x79, x75;
+    panda_real x79 = PANDA_K(0.0);
+    panda_real x75 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x79, &x75);
     const panda_real x76 = PANDA_K(2.0) * (x51 - x52);
     const panda_real x77 = x76 + PANDA_K(2.0) * qd[4];
@@ -6896,7 +7024,8 @@ void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], 
     const panda_real x92 = x40 * x75;
     const panda_real x93 = x53 + qd[4];
     const panda_real x94 = -x93 * x85 - x39 * x89;
-    panda_real x95, x96;
+    panda_real x95 = PANDA_K(0.0);
+    panda_real x96 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x95, &x96);
     const panda_real x97 = x95 * x39 + x96 * x80;
     const panda_real x98 = x93 * x95;
@@ -6931,7 +7060,8 @@ void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], 
     const panda_real x127 = x35 * x73 + x38 * x67;
     const panda_real x128 = x127 + PANDA_K(0.0825) * (x122 - x126) + PANDA_K(0.384) * (x123 + x124 + x28);
     const panda_real x129 = x121 * x75 + x128 * x79;
-    panda_real x130, x133;
+    panda_real x130 = PANDA_K(0.0);
+    panda_real x133 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x130, &x133);
     const panda_real x131 = x105 + PANDA_K(2.0) * qd[6];
     const panda_real x132 = x102 * x131;
@@ -7865,22 +7995,28 @@ void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], 
  */
 void panda_gravity_param(const panda_real q[7], const panda_real params[91], panda_real G[PANDA_RESTRICT 7])
 {
-    panda_real x1, x0;
+    panda_real x1 = PANDA_K(0.0);
+    panda_real x0 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x1, &x0);
     const panda_real x2 = PANDA_K(9.81) * x1;
-    panda_real x3, x5;
+    panda_real x3 = PANDA_K(0.0);
+    panda_real x5 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x3, &x5);
     const panda_real x4 = x2 * x3;
     const panda_real x6 = x2 * x5;
-    panda_real x8, x7;
+    panda_real x8 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x8, &x7);
-    panda_real x9, x10;
+    panda_real x9 = PANDA_K(0.0);
+    panda_real x10 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x9, &x10);
     const panda_real x11 = PANDA_K(9.81) * x0 * x9 - x10 * x6;
     const panda_real x12 = x11 * x8 - x4 * x7;
-    panda_real x13, x14;
+    panda_real x13 = PANDA_K(0.0);
+    panda_real x14 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x13, &x14);
-    panda_real x15, x18;
+    panda_real x15 = PANDA_K(0.0);
+    panda_real x18 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x15, &x18);
     const panda_real x16 = PANDA_K(9.81) * x0;
     const panda_real x17 = x10 * x16 + x6 * x9;
@@ -7942,18 +8078,24 @@ void panda_gravity_param(const panda_real q[7], const panda_real params[91], pan
  */
 void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], const panda_real params[91], panda_real tau[PANDA_RESTRICT 7])
 {
-    panda_real x0, x1;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x0, &x1);
     const panda_real x2 = qd[1] * qd[1];
-    panda_real x4, x3;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x4, &x3);
-    panda_real x6, x5;
+    panda_real x6 = PANDA_K(0.0);
+    panda_real x5 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x6, &x5);
-    panda_real x8, x7;
+    panda_real x8 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x8, &x7);
-    panda_real x10, x9;
+    panda_real x10 = PANDA_K(0.0);
+    panda_real x9 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x10, &x9);
-    panda_real x12, x11;
+    panda_real x12 = PANDA_K(0.0);
+    panda_real x11 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x12, &x11);
     const panda_real x13 = -x0 * qd[0];
     const panda_real x14 = x13 * qd[1];
@@ -8202,19 +8344,25 @@ int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], 
         }
         return PANDA_E_INVALID_ARGUMENT;
     }
-    panda_real x0, x1;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x0, &x1);
-    panda_real x4, x3;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x4, &x3);
     const panda_real x5 = PANDA_K(0.316) * x4;
     const panda_real x6 = PANDA_K(0.316) * x3;
-    panda_real x8, x7;
+    panda_real x8 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x8, &x7);
-    panda_real x10, x9;
+    panda_real x10 = PANDA_K(0.0);
+    panda_real x9 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x10, &x9);
-    panda_real x12, x11;
+    panda_real x12 = PANDA_K(0.0);
+    panda_real x11 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x12, &x11);
-    panda_real x14, x13;
+    panda_real x14 = PANDA_K(0.0);
+    panda_real x13 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x14, &x13);
     const panda_real x15 = x4 * x0;
     const panda_real x16 = x3 * x0;
@@ -8841,7 +8989,8 @@ int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], 
  */
 void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Y[PANDA_RESTRICT 637])
 {
-    panda_real x0, x1;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x0, &x1);
     const panda_real x2 = x1 * qd[0];
     const panda_real x3 = x2 * qd[1];
@@ -8857,7 +9006,8 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
     const panda_real x13 = x10 * x0 * x0;
     const panda_real x14 = x9 - x7;
     const panda_real x15 = x10 * x1 * x1;
-    panda_real x17, x16;
+    panda_real x17 = PANDA_K(0.0);
+    panda_real x16 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x17, &x16);
     const panda_real x18 = x16 * qd[1] + x17 * x8;
     const panda_real x19 = x17 * qd[1] - x16 * x8;
@@ -8904,7 +9054,8 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
     const panda_real x60 = -x27 - x37;
     const panda_real x61 = PANDA_K(0.316) * x16;
     const panda_real x62 = x17 * x59;
-    panda_real x65, x63;
+    panda_real x65 = PANDA_K(0.0);
+    panda_real x63 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x65, &x63);
     const panda_real x64 = qd[3] - x18;
     const panda_real x66 = x19 * x63 + x22 * x65;
@@ -8991,7 +9142,8 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
     const panda_real x147 = PANDA_K(0.0825) * (x46 - x17 * x48) + PANDA_K(0.00680625) * (x20 + x7 + qdd[2] - x0 * qd[0] * qd[1]);
     const panda_real x148 = x139 + x140 * x65;
     const panda_real x149 = x133 * x140 - PANDA_K(0.0825) * x145;
-    panda_real x150, x151;
+    panda_real x150 = PANDA_K(0.0);
+    panda_real x151 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x150, &x151);
     const panda_real x152 = x151 * x66 - x150 * x64;
     const panda_real x153 = x150 * x66 + x151 * x64;
@@ -9114,7 +9266,8 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
     const panda_real x270 = PANDA_K(0.384) * x266;
     const panda_real x271 = x270 + PANDA_K(0.0825) * x140 + PANDA_K(0.00680625) * x94 - PANDA_K(0.03168) * x131 - PANDA_K(0.384) * x256;
     const panda_real x272 = x133 * x213 - x271 - x123 * x267;
-    panda_real x275, x273;
+    panda_real x275 = PANDA_K(0.0);
+    panda_real x273 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x275, &x273);
     const panda_real x274 = x153 + qd[5];
     const panda_real x276 = x152 * x273 + x156 * x275;
@@ -9271,7 +9424,8 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
     const panda_real x427 = PANDA_K(0.0825) * x420;
     const panda_real x428 = PANDA_K(0.384) * x422;
     const panda_real x429 = x426 + x427 + x428 - x270 - x123 * x423 - x133 * x421;
-    panda_real x430, x431;
+    panda_real x430 = PANDA_K(0.0);
+    panda_real x431 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x430, &x431);
     const panda_real x432 = x274 * x430 + x276 * x431;
     const panda_real x433 = x274 * x431 - x276 * x430;
@@ -10125,7 +10279,8 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
  */
 void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Yb[PANDA_RESTRICT 434])
 {
-    panda_real x0, x1;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x0, &x1);
     const panda_real x2 = x1 * qd[0];
     const panda_real x3 = x2 * qd[1];
@@ -10139,7 +10294,8 @@ void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const p
     const panda_real x11 = qd[1] * qd[1];
     const panda_real x12 = x9 * x0 * x0;
     const panda_real x13 = x9 * x1 * x1;
-    panda_real x15, x14;
+    panda_real x15 = PANDA_K(0.0);
+    panda_real x14 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x15, &x14);
     const panda_real x16 = x14 * qd[1] + x15 * x7;
     const panda_real x17 = x15 * qd[1] - x14 * x7;
@@ -10183,7 +10339,8 @@ void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const p
     const panda_real x55 = x53 + x54;
     const panda_real x56 = -x24 - x34;
     const panda_real x57 = PANDA_K(0.316) * x14;
-    panda_real x60, x58;
+    panda_real x60 = PANDA_K(0.0);
+    panda_real x58 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x60, &x58);
     const panda_real x59 = qd[3] - x16;
     const panda_real x61 = x17 * x58 + x19 * x60;
@@ -10252,7 +10409,8 @@ void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const p
     const panda_real x124 = x114 * x58;
     const panda_real x125 = x117 * x60;
     const panda_real x126 = x124 + x125 + x94 * x113 - x121 * x123;
-    panda_real x127, x128;
+    panda_real x127 = PANDA_K(0.0);
+    panda_real x128 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x127, &x128);
     const panda_real x129 = x128 * x61 - x127 * x59;
     const panda_real x130 = x127 * x61 + x128 * x59;
@@ -10339,7 +10497,8 @@ void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const p
     const panda_real x211 = PANDA_K(0.0825) * x148 + PANDA_K(0.384) * x209 - x127 * x183;
     const panda_real x212 = x211 - x113 * x209 - x123 * x148;
     const panda_real x213 = x202 * x58 - x205 * x60;
-    panda_real x216, x214;
+    panda_real x216 = PANDA_K(0.0);
+    panda_real x214 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x216, &x214);
     const panda_real x215 = x130 + qd[5];
     const panda_real x217 = x129 * x214 + x132 * x216;
@@ -10448,7 +10607,8 @@ void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const p
     const panda_real x320 = x310 * x58 - x306 * x60;
     const panda_real x321 = PANDA_K(0.0825) * x315 + PANDA_K(0.384) * x318 + x128 * x309 + x127 * x188 * x214;
     const panda_real x322 = x321 - x113 * x318 - x123 * x315;
-    panda_real x323, x324;
+    panda_real x323 = PANDA_K(0.0);
+    panda_real x324 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x323, &x324);
     const panda_real x325 = x215 * x323 + x217 * x324;
     const panda_real x326 = x215 * x324 - x217 * x323;
@@ -11197,22 +11357,29 @@ void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91])
  */
 void panda_model(const panda_real q[7], const panda_real qd[7], panda_real T[PANDA_RESTRICT 16], panda_real J[PANDA_RESTRICT 42], panda_real A[PANDA_RESTRICT 49], panda_real h[PANDA_RESTRICT 7], panda_real G[PANDA_RESTRICT 7])
 {
-    panda_real x0, x1;
+    panda_real x0 = PANDA_K(0.0);
+    panda_real x1 = PANDA_K(0.0);
     PANDA_SINCOS(q[1], &x0, &x1);
     const panda_real x2 = qd[1] * qd[1];
-    panda_real x4, x3;
+    panda_real x4 = PANDA_K(0.0);
+    panda_real x3 = PANDA_K(0.0);
     PANDA_SINCOS(q[2], &x4, &x3);
     const panda_real x5 = PANDA_K(0.316) * x4;
     const panda_real x6 = PANDA_K(0.316) * x3;
-    panda_real x8, x7;
+    panda_real x8 = PANDA_K(0.0);
+    panda_real x7 = PANDA_K(0.0);
     PANDA_SINCOS(q[3], &x8, &x7);
-    panda_real x10, x9;
+    panda_real x10 = PANDA_K(0.0);
+    panda_real x9 = PANDA_K(0.0);
     PANDA_SINCOS(q[4], &x10, &x9);
-    panda_real x12, x11;
+    panda_real x12 = PANDA_K(0.0);
+    panda_real x11 = PANDA_K(0.0);
     PANDA_SINCOS(q[5], &x12, &x11);
-    panda_real x14, x13;
+    panda_real x14 = PANDA_K(0.0);
+    panda_real x13 = PANDA_K(0.0);
     PANDA_SINCOS(q[6], &x14, &x13);
-    panda_real x15, x17;
+    panda_real x15 = PANDA_K(0.0);
+    panda_real x17 = PANDA_K(0.0);
     PANDA_SINCOS(q[0], &x15, &x17);
     const panda_real x16 = x3 * x15;
     const panda_real x18 = x4 * x17;

@@ -52,19 +52,24 @@ static int puma560_all_finite(const puma560_real *x, int n)
  */
 void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
 {
-    puma560_real x0, x10;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x10 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x0, &x10);
-    puma560_real x1, x7;
+    puma560_real x1 = PUMA560_K(0.0);
+    puma560_real x7 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[0], &x1, &x7);
-    puma560_real x6, x2;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x2 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x6, &x2);
     const puma560_real x3 = x1 * x2;
     const puma560_real x4 = q[1] + q[2];
-    puma560_real x12, x5;
+    puma560_real x12 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(x4, &x12, &x5);
     const puma560_real x8 = x6 * x7;
     const puma560_real x9 = -x3 - x5 * x8;
-    puma560_real x11, x14;
+    puma560_real x11 = PUMA560_K(0.0);
+    puma560_real x14 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x11, &x14);
     const puma560_real x13 = x12 * x7;
     const puma560_real x15 = x1 * x6;
@@ -101,22 +106,28 @@ void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
  */
 void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 96], puma560_real Tinv[PUMA560_RESTRICT 96])
 {
-    puma560_real x1, x0;
+    puma560_real x1 = PUMA560_K(0.0);
+    puma560_real x0 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[0], &x1, &x0);
     const puma560_real x2 = -x0;
-    puma560_real x4, x3;
+    puma560_real x4 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x4, &x3);
     const puma560_real x5 = -x4;
-    puma560_real x7, x6;
+    puma560_real x7 = PUMA560_K(0.0);
+    puma560_real x6 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x7, &x6);
     const puma560_real x8 = -x7;
-    puma560_real x10, x9;
+    puma560_real x10 = PUMA560_K(0.0);
+    puma560_real x9 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x10, &x9);
     const puma560_real x11 = -x9;
-    puma560_real x13, x12;
+    puma560_real x13 = PUMA560_K(0.0);
+    puma560_real x12 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x13, &x12);
     const puma560_real x14 = -x13;
-    puma560_real x16, x15;
+    puma560_real x16 = PUMA560_K(0.0);
+    puma560_real x15 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x16, &x15);
     const puma560_real x17 = -x16;
     T[0] = x0;
@@ -318,17 +329,20 @@ void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RES
  */
 void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRICT 96])
 {
-    puma560_real x1, x0;
+    puma560_real x1 = PUMA560_K(0.0);
+    puma560_real x0 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[0], &x1, &x0);
     const puma560_real x2 = -x0;
-    puma560_real x5, x3;
+    puma560_real x5 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x5, &x3);
     const puma560_real x4 = x0 * x3;
     const puma560_real x6 = PUMA560_K(0.4318) * x4;
     const puma560_real x7 = x1 * x3;
     const puma560_real x8 = PUMA560_K(0.4318) * x7;
     const puma560_real x9 = PUMA560_K(0.4318) * x5;
-    puma560_real x10, x11;
+    puma560_real x10 = PUMA560_K(0.0);
+    puma560_real x11 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x10, &x11);
     const puma560_real x12 = x11 * x3 - x10 * x5;
     const puma560_real x13 = x0 * x12;
@@ -342,7 +356,8 @@ void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRIC
     const puma560_real x21 = x1 * x17;
     const puma560_real x22 = x8 + PUMA560_K(0.0203) * x20 - PUMA560_K(0.15005) * x0;
     const puma560_real x23 = x9 + PUMA560_K(0.0203) * (x14 + x15);
-    puma560_real x24, x25;
+    puma560_real x24 = PUMA560_K(0.0);
+    puma560_real x25 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x24, &x25);
     const puma560_real x26 = x13 * x25 - x1 * x24;
     const puma560_real x27 = x1 * x25 + x13 * x24;
@@ -353,7 +368,8 @@ void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRIC
     const puma560_real x32 = x16 * x25;
     const puma560_real x33 = x16 * x24;
     const puma560_real x34 = x23 + PUMA560_K(0.4318) * x11 * x3 - x10 * x9;
-    puma560_real x35, x36;
+    puma560_real x35 = PUMA560_K(0.0);
+    puma560_real x36 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x35, &x36);
     const puma560_real x37 = x18 * x35 + x26 * x36;
     const puma560_real x38 = -x27;
@@ -363,7 +379,8 @@ void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRIC
     const puma560_real x42 = x21 * x36 - x29 * x35;
     const puma560_real x43 = x12 * x35 + x32 * x36;
     const puma560_real x44 = x12 * x36 - x32 * x35;
-    puma560_real x45, x46;
+    puma560_real x45 = PUMA560_K(0.0);
+    puma560_real x46 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x45, &x46);
     F[0] = x0;
     F[1] = PUMA560_K(0.0);
@@ -468,11 +485,13 @@ void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRIC
  */
 void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36])
 {
-    puma560_real x0, x2;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x2 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[0], &x0, &x2);
     const puma560_real x1 = PUMA560_K(0.4318) * PUMA560_COS(q[1]);
     const puma560_real x3 = q[1] + q[2];
-    puma560_real x4, x6;
+    puma560_real x4 = PUMA560_K(0.0);
+    puma560_real x6 = PUMA560_K(0.0);
     PUMA560_SINCOS(x3, &x4, &x6);
     const puma560_real x5 = x0 * x4;
     const puma560_real x7 = PUMA560_K(0.0203) * x6;
@@ -483,11 +502,13 @@ void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
     const puma560_real x12 = x2 * x4;
     const puma560_real x13 = PUMA560_K(0.15005) * x0 + x2 * x7 - PUMA560_K(0.4318) * x12;
     const puma560_real x14 = x13 + x1 * x2;
-    puma560_real x17, x15;
+    puma560_real x17 = PUMA560_K(0.0);
+    puma560_real x15 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x17, &x15);
     const puma560_real x16 = x0 * x15;
     const puma560_real x18 = x17 * x2;
-    puma560_real x20, x19;
+    puma560_real x20 = PUMA560_K(0.0);
+    puma560_real x19 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x20, &x19);
     const puma560_real x21 = x0 * x17;
     const puma560_real x22 = -x2;
@@ -534,23 +555,29 @@ void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  */
 void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[0], &x0, &x1);
-    puma560_real x2, x6;
+    puma560_real x2 = PUMA560_K(0.0);
+    puma560_real x6 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x2, &x6);
-    puma560_real x3, x4;
+    puma560_real x3 = PUMA560_K(0.0);
+    puma560_real x4 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x3, &x4);
     const puma560_real x5 = PUMA560_K(0.0203) * x3 + PUMA560_K(0.4318) * x4;
     const puma560_real x7 = PUMA560_K(0.4318) * x3;
     const puma560_real x8 = PUMA560_K(0.4318) + PUMA560_K(0.0203) * x4 - x7;
     const puma560_real x9 = x6 * x8 - x2 * x5;
     const puma560_real x10 = PUMA560_K(0.15005) * x0 + x1 * x9;
-    puma560_real x11, x16;
+    puma560_real x11 = PUMA560_K(0.0);
+    puma560_real x16 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x11, &x16);
-    puma560_real x15, x12;
+    puma560_real x15 = PUMA560_K(0.0);
+    puma560_real x12 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x15, &x12);
     const puma560_real x13 = x11 * x12;
-    puma560_real x19, x14;
+    puma560_real x19 = PUMA560_K(0.0);
+    puma560_real x14 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x19, &x14);
     const puma560_real x17 = x15 * x16;
     const puma560_real x18 = x13 + x14 * x17;
@@ -620,20 +647,25 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[0], &x0, &x1);
     const puma560_real x2 = q[1] + q[2];
-    puma560_real x3, x4;
+    puma560_real x3 = PUMA560_K(0.0);
+    puma560_real x4 = PUMA560_K(0.0);
     PUMA560_SINCOS(x2, &x3, &x4);
     const puma560_real x5 = PUMA560_K(0.4318) * (PUMA560_COS(q[1]) - x3) + PUMA560_K(0.0203) * x4;
-    puma560_real x8, x6;
+    puma560_real x8 = PUMA560_K(0.0);
+    puma560_real x6 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x8, &x6);
     const puma560_real x7 = x1 * x3;
-    puma560_real x9, x11;
+    puma560_real x9 = PUMA560_K(0.0);
+    puma560_real x11 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x9, &x11);
     const puma560_real x10 = x0 * x9;
     const puma560_real x12 = x1 * x11 * x4 - x10;
-    puma560_real x13, x15;
+    puma560_real x13 = PUMA560_K(0.0);
+    puma560_real x15 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x13, &x15);
     const puma560_real x14 = x1 * x11 - x10 * x4;
     const puma560_real x16 = x0 * x3;
@@ -646,7 +678,8 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
     const puma560_real x23 = x12 * x6 - x7 * x8;
     const puma560_real x24 = x13 * x22 + x15 * x23;
     const puma560_real x25 = PUMA560_ATAN2(x21, x24);
-    puma560_real x26, x27;
+    puma560_real x26 = PUMA560_K(0.0);
+    puma560_real x27 = PUMA560_K(0.0);
     PUMA560_SINCOS(x25, &x26, &x27);
     x[0] = PUMA560_K(0.15005) * x0 + x1 * x5;
     x[1] = x0 * x5 - PUMA560_K(0.15005) * x1;
@@ -667,18 +700,23 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
         }
         return PUMA560_E_INVALID_ARGUMENT;
     }
-    puma560_real x0, x9;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x9 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x0, &x9);
-    puma560_real x5, x1;
+    puma560_real x5 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[0], &x5, &x1);
-    puma560_real x6, x2;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x2 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x6, &x2);
     const puma560_real x3 = q[1] + q[2];
-    puma560_real x10, x4;
+    puma560_real x10 = PUMA560_K(0.0);
+    puma560_real x4 = PUMA560_K(0.0);
     PUMA560_SINCOS(x3, &x10, &x4);
     const puma560_real x7 = x5 * x6;
     const puma560_real x8 = x4 * x7 - x1 * x2;
-    puma560_real x11, x13;
+    puma560_real x11 = PUMA560_K(0.0);
+    puma560_real x13 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x11, &x13);
     const puma560_real x12 = x10 * x11;
     const puma560_real x14 = x1 * x6;
@@ -782,7 +820,8 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
     const puma560_real x2 = PUMA560_SQRT(((x1) > PUMA560_K(0.0) ? (x1) : (PUMA560_K(0.0))));
     const puma560_real x3 = PUMA560_ATAN2(PUMA560_K(0.15005), x2);
     const puma560_real x4 = x0 + x3;
-    puma560_real x6, x5;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(x4, &x6, &x5);
     const puma560_real x7 = x5 * T[3] + x6 * T[7];
     const puma560_real x8 = x7 * x7;
@@ -831,9 +870,11 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
     const puma560_real x51 = ((x15) > PUMA560_K(0.0) ? (((x46) > PUMA560_K(0.0) ? (x47) : (((x49 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (PUMA560_K(4.7593668967327725) + x43) : (((x50 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (x43 - PUMA560_K(7.8070037176264)) : (x47))))))) : (PUMA560_K(0.0)));
     const puma560_real x52 = x6 * T[2] - x5 * T[6];
     const puma560_real x53 = x52 * x52;
-    puma560_real x57, x54;
+    puma560_real x57 = PUMA560_K(0.0);
+    puma560_real x54 = PUMA560_K(0.0);
     PUMA560_SINCOS(x47, &x57, &x54);
-    puma560_real x55, x58;
+    puma560_real x55 = PUMA560_K(0.0);
+    puma560_real x58 = PUMA560_K(0.0);
     PUMA560_SINCOS(x34, &x55, &x58);
     const puma560_real x56 = x54 * x55;
     const puma560_real x59 = x57 * x58;
@@ -907,9 +948,11 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
     const puma560_real x127 = (((PUMA560_K(8.686357713720014) + x123) * (-x122 - x48)) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0)));
     const puma560_real x128 = (((PUMA560_K(8.592401881023848) + x124) * (x123 - PUMA560_K(3.8800129006391586))) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0)));
     const puma560_real x129 = ((x15) > PUMA560_K(0.0) ? (((x125) > PUMA560_K(0.0) ? (x126) : (((x127 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (PUMA560_K(4.7593668967327725) + x122) : (((x128 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (x122 - PUMA560_K(7.8070037176264)) : (x126))))))) : (PUMA560_K(0.0)));
-    puma560_real x133, x130;
+    puma560_real x133 = PUMA560_K(0.0);
+    puma560_real x130 = PUMA560_K(0.0);
     PUMA560_SINCOS(x126, &x133, &x130);
-    puma560_real x131, x134;
+    puma560_real x131 = PUMA560_K(0.0);
+    puma560_real x134 = PUMA560_K(0.0);
     PUMA560_SINCOS(x116, &x131, &x134);
     const puma560_real x132 = x130 * x131;
     const puma560_real x135 = x133 * x134;
@@ -959,7 +1002,8 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
     const puma560_real x179 = (((x95 - x176) * (x98 + x176)) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0)));
     const puma560_real x180 = PUMA560_ATAN2(PUMA560_K(0.15005), -x2);
     const puma560_real x181 = x0 + x180;
-    puma560_real x183, x182;
+    puma560_real x183 = PUMA560_K(0.0);
+    puma560_real x182 = PUMA560_K(0.0);
     PUMA560_SINCOS(x181, &x183, &x182);
     const puma560_real x184 = x182 * T[3] + x183 * T[7];
     const puma560_real x185 = x184 * x184;
@@ -997,9 +1041,11 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
     const puma560_real x217 = ((x188) > PUMA560_K(0.0) ? (((x213) > PUMA560_K(0.0) ? (x214) : (((x215 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (PUMA560_K(4.7593668967327725) + x210) : (((x216 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (x210 - PUMA560_K(7.8070037176264)) : (x214))))))) : (PUMA560_K(0.0)));
     const puma560_real x218 = x183 * T[2] - x182 * T[6];
     const puma560_real x219 = x218 * x218;
-    puma560_real x223, x220;
+    puma560_real x223 = PUMA560_K(0.0);
+    puma560_real x220 = PUMA560_K(0.0);
     PUMA560_SINCOS(x214, &x223, &x220);
-    puma560_real x221, x224;
+    puma560_real x221 = PUMA560_K(0.0);
+    puma560_real x224 = PUMA560_K(0.0);
     PUMA560_SINCOS(x202, &x221, &x224);
     const puma560_real x222 = x220 * x221;
     const puma560_real x225 = x223 * x224;
@@ -1064,9 +1110,11 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
     const puma560_real x284 = (((PUMA560_K(8.686357713720014) + x280) * (-x279 - x48)) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0)));
     const puma560_real x285 = (((PUMA560_K(8.592401881023848) + x281) * (x280 - PUMA560_K(3.8800129006391586))) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0)));
     const puma560_real x286 = ((x188) > PUMA560_K(0.0) ? (((x282) > PUMA560_K(0.0) ? (x283) : (((x284 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (PUMA560_K(4.7593668967327725) + x279) : (((x285 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (x279 - PUMA560_K(7.8070037176264)) : (x283))))))) : (PUMA560_K(0.0)));
-    puma560_real x290, x287;
+    puma560_real x290 = PUMA560_K(0.0);
+    puma560_real x287 = PUMA560_K(0.0);
     PUMA560_SINCOS(x283, &x290, &x287);
-    puma560_real x288, x291;
+    puma560_real x288 = PUMA560_K(0.0);
+    puma560_real x291 = PUMA560_K(0.0);
     PUMA560_SINCOS(x273, &x288, &x291);
     const puma560_real x289 = x287 * x288;
     const puma560_real x292 = x290 * x291;
@@ -1208,7 +1256,8 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
     const puma560_real x2 = PUMA560_SQRT(((x1) > PUMA560_K(0.0) ? (x1) : (PUMA560_K(0.0))));
     const puma560_real x3 = PUMA560_ATAN2(PUMA560_K(0.15005), x2);
     const puma560_real x4 = x0 + x3;
-    puma560_real x6, x5;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(x4, &x6, &x5);
     const puma560_real x7 = x5 * T[3] + x6 * T[7];
     const puma560_real x8 = x7 * x7;
@@ -1257,9 +1306,11 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
     const puma560_real x51 = ((x15) > PUMA560_K(0.0) ? (((x46) > PUMA560_K(0.0) ? (x47) : (((x49 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (PUMA560_K(4.7593668967327725) + x43) : (((x50 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (x43 - PUMA560_K(7.8070037176264)) : (x47))))))) : (PUMA560_K(0.0)));
     const puma560_real x52 = x6 * T[2] - x5 * T[6];
     const puma560_real x53 = x52 * x52;
-    puma560_real x57, x54;
+    puma560_real x57 = PUMA560_K(0.0);
+    puma560_real x54 = PUMA560_K(0.0);
     PUMA560_SINCOS(x47, &x57, &x54);
-    puma560_real x55, x58;
+    puma560_real x55 = PUMA560_K(0.0);
+    puma560_real x58 = PUMA560_K(0.0);
     PUMA560_SINCOS(x34, &x55, &x58);
     const puma560_real x56 = x54 * x55;
     const puma560_real x59 = x57 * x58;
@@ -1337,9 +1388,11 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
     const puma560_real x131 = (((PUMA560_K(8.686357713720014) + x127) * (-x126 - x48)) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0)));
     const puma560_real x132 = (((PUMA560_K(8.592401881023848) + x128) * (x127 - PUMA560_K(3.8800129006391586))) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0)));
     const puma560_real x133 = ((x15) > PUMA560_K(0.0) ? (((x129) > PUMA560_K(0.0) ? (x130) : (((x131 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (PUMA560_K(4.7593668967327725) + x126) : (((x132 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (x126 - PUMA560_K(7.8070037176264)) : (x130))))))) : (PUMA560_K(0.0)));
-    puma560_real x137, x134;
+    puma560_real x137 = PUMA560_K(0.0);
+    puma560_real x134 = PUMA560_K(0.0);
     PUMA560_SINCOS(x130, &x137, &x134);
-    puma560_real x135, x138;
+    puma560_real x135 = PUMA560_K(0.0);
+    puma560_real x138 = PUMA560_K(0.0);
     PUMA560_SINCOS(x120, &x135, &x138);
     const puma560_real x136 = x134 * x135;
     const puma560_real x139 = x137 * x138;
@@ -1391,7 +1444,8 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
     const puma560_real x185 = (((x95 - x182) * (x98 + x182)) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0)));
     const puma560_real x186 = PUMA560_ATAN2(PUMA560_K(0.15005), -x2);
     const puma560_real x187 = x0 + x186;
-    puma560_real x189, x188;
+    puma560_real x189 = PUMA560_K(0.0);
+    puma560_real x188 = PUMA560_K(0.0);
     PUMA560_SINCOS(x187, &x189, &x188);
     const puma560_real x190 = x188 * T[3] + x189 * T[7];
     const puma560_real x191 = x190 * x190;
@@ -1429,9 +1483,11 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
     const puma560_real x223 = ((x194) > PUMA560_K(0.0) ? (((x219) > PUMA560_K(0.0) ? (x220) : (((x221 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (PUMA560_K(4.7593668967327725) + x216) : (((x222 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (x216 - PUMA560_K(7.8070037176264)) : (x220))))))) : (PUMA560_K(0.0)));
     const puma560_real x224 = x189 * T[2] - x188 * T[6];
     const puma560_real x225 = x224 * x224;
-    puma560_real x229, x226;
+    puma560_real x229 = PUMA560_K(0.0);
+    puma560_real x226 = PUMA560_K(0.0);
     PUMA560_SINCOS(x220, &x229, &x226);
-    puma560_real x227, x230;
+    puma560_real x227 = PUMA560_K(0.0);
+    puma560_real x230 = PUMA560_K(0.0);
     PUMA560_SINCOS(x208, &x227, &x230);
     const puma560_real x228 = x226 * x227;
     const puma560_real x231 = x229 * x230;
@@ -1499,9 +1555,11 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
     const puma560_real x293 = (((PUMA560_K(8.686357713720014) + x289) * (-x288 - x48)) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0)));
     const puma560_real x294 = (((PUMA560_K(8.592401881023848) + x290) * (x289 - PUMA560_K(3.8800129006391586))) > PUMA560_K(0.0) ? (PUMA560_K(1.0)) : (PUMA560_K(0.0)));
     const puma560_real x295 = ((x194) > PUMA560_K(0.0) ? (((x291) > PUMA560_K(0.0) ? (x292) : (((x293 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (PUMA560_K(4.7593668967327725) + x288) : (((x294 - PUMA560_K(0.5)) > PUMA560_K(0.0) ? (x288 - PUMA560_K(7.8070037176264)) : (x292))))))) : (PUMA560_K(0.0)));
-    puma560_real x299, x296;
+    puma560_real x299 = PUMA560_K(0.0);
+    puma560_real x296 = PUMA560_K(0.0);
     PUMA560_SINCOS(x292, &x299, &x296);
-    puma560_real x297, x300;
+    puma560_real x297 = PUMA560_K(0.0);
+    puma560_real x300 = PUMA560_K(0.0);
     PUMA560_SINCOS(x282, &x297, &x300);
     const puma560_real x298 = x296 * x297;
     const puma560_real x301 = x299 * x300;
@@ -1811,9 +1869,11 @@ int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_
         }
         return PUMA560_E_INVALID_ARGUMENT;
     }
-    puma560_real x4, x1;
+    puma560_real x4 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x4, &x1);
-    puma560_real x5, x7;
+    puma560_real x5 = PUMA560_K(0.0);
+    puma560_real x7 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x5, &x7);
     const puma560_real x6 = x4 * x5;
     const puma560_real x8 = x1 * x7 - x6;
@@ -1844,7 +1904,8 @@ int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_
         }
         return PUMA560_E_WRIST_SINGULAR;
     }
-    puma560_real x0, x3;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[0], &x0, &x3);
     const puma560_real x2 = PUMA560_K(0.4318) * x1;
     const puma560_real x9 = PUMA560_K(0.0203) * x8;
@@ -1854,7 +1915,8 @@ int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_
     const puma560_real x19 = -x12 * x3;
     const puma560_real x20 = PUMA560_K(0.4318) * x19 + PUMA560_K(0.15005) * x0 + x3 * x9;
     const puma560_real x21 = x20 + x2 * x3;
-    puma560_real x24, x22;
+    puma560_real x24 = PUMA560_K(0.0);
+    puma560_real x22 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x24, &x22);
     const puma560_real x23 = x0 * x22;
     const puma560_real x25 = x24 * x3;
@@ -1970,10 +2032,12 @@ int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_
  */
 void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_RESTRICT 1])
 {
-    puma560_real x2, x0;
+    puma560_real x2 = PUMA560_K(0.0);
+    puma560_real x0 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x2, &x0);
     const puma560_real x1 = PUMA560_K(0.18645124) * x0;
-    puma560_real x3, x4;
+    puma560_real x3 = PUMA560_K(0.0);
+    puma560_real x4 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x3, &x4);
     const puma560_real x5 = PUMA560_K(0.4318) * x2;
     const puma560_real x6 = PUMA560_K(0.0203) * x2;
@@ -1987,9 +2051,11 @@ void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_REST
  */
 void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560_RESTRICT 3])
 {
-    puma560_real x1, x0;
+    puma560_real x1 = PUMA560_K(0.0);
+    puma560_real x0 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x1, &x0);
-    puma560_real x2, x4;
+    puma560_real x2 = PUMA560_K(0.0);
+    puma560_real x4 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x2, &x4);
     const puma560_real x3 = PUMA560_K(0.0203) * x2;
     const puma560_real x5 = PUMA560_K(0.4318) * x1;
@@ -2005,16 +2071,20 @@ void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560
  */
 void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRICT 36])
 {
-    puma560_real x7, x0;
+    puma560_real x7 = PUMA560_K(0.0);
+    puma560_real x0 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x7, &x0);
     const puma560_real x1 = -PUMA560_K(0.002487168) * x0;
-    puma560_real x12, x2;
+    puma560_real x12 = PUMA560_K(0.0);
+    puma560_real x2 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x12, &x2);
     const puma560_real x3 = q[1] + q[2];
-    puma560_real x14, x4;
+    puma560_real x14 = PUMA560_K(0.0);
+    puma560_real x4 = PUMA560_K(0.0);
     PUMA560_SINCOS(x3, &x14, &x4);
     const puma560_real x5 = x4 * x4;
-    puma560_real x6, x8;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x8 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x6, &x8);
     const puma560_real x9 = x8 * x8;
     const puma560_real x10 = PUMA560_K(0.00020216) * x0 * x0;
@@ -2044,7 +2114,8 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
     const puma560_real x36 = PUMA560_K(0.001243584) * x0;
     const puma560_real x37 = PUMA560_K(0.000432144) * x33 + x28 * (PUMA560_K(0.00064216) + x36) + x6 * (-PUMA560_K(5.8464e-05) * x29 - x2 * x36) - x26 * x8;
     const puma560_real x38 = PUMA560_K(4e-05) * (x0 * x4 - x34);
-    puma560_real x40, x39;
+    puma560_real x40 = PUMA560_K(0.0);
+    puma560_real x39 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x40, &x39);
     const puma560_real x41 = x1 + x18 - x10 - x22;
     const puma560_real x42 = x36 * x40;
@@ -2099,19 +2170,23 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
  */
 void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90])
 {
-    puma560_real x0, x7;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x7 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x7);
-    puma560_real x1, x5;
+    puma560_real x1 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x1, &x5);
     const puma560_real x2 = PUMA560_K(0.8636) * x0;
-    puma560_real x3, x14;
+    puma560_real x3 = PUMA560_K(0.0);
+    puma560_real x14 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x3, &x14);
     const puma560_real x4 = x0 * x1;
     const puma560_real x6 = x0 * x5;
     const puma560_real x8 = x1 * x7;
     const puma560_real x9 = PUMA560_K(0.8636) * (x5 * x7 - x4) + PUMA560_K(0.0406) * (x6 + x8);
     const puma560_real x10 = x2 + x9;
-    puma560_real x23, x11;
+    puma560_real x23 = PUMA560_K(0.0);
+    puma560_real x11 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x23, &x11);
     const puma560_real x12 = PUMA560_K(0.00288) * x11;
     const puma560_real x13 = x6 + x8;
@@ -2125,7 +2200,8 @@ void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT
     const puma560_real x22 = PUMA560_K(0.00064216) * x3;
     const puma560_real x24 = x23 * x23;
     const puma560_real x25 = x13 * x24;
-    puma560_real x27, x26;
+    puma560_real x27 = PUMA560_K(0.0);
+    puma560_real x26 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x27, &x26);
     const puma560_real x28 = x14 * x23;
     const puma560_real x29 = x27 * x28 - x11 * x26;
@@ -2454,10 +2530,12 @@ void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT
  */
 void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTRICT 36])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
     const puma560_real x2 = -PUMA560_K(0.6903913435) * x0 - PUMA560_K(0.023751) * x1;
-    puma560_real x5, x3;
+    puma560_real x5 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x5, &x3);
     const puma560_real x4 = x0 * x3;
     const puma560_real x6 = x1 * x5;
@@ -2466,10 +2544,12 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
     const puma560_real x9 = x0 * x5;
     const puma560_real x10 = x1 * x3 - x9;
     const puma560_real x11 = x10 * x7;
-    puma560_real x12, x16;
+    puma560_real x12 = PUMA560_K(0.0);
+    puma560_real x16 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x12, &x16);
     const puma560_real x13 = x12 * x12;
-    puma560_real x14, x15;
+    puma560_real x14 = PUMA560_K(0.0);
+    puma560_real x15 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x14, &x15);
     const puma560_real x17 = x16 * x7;
     const puma560_real x18 = x10 * x14 + x15 * x17;
@@ -2500,7 +2580,8 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
     const puma560_real x43 = PUMA560_K(0.4318) * x3;
     const puma560_real x44 = PUMA560_K(0.4318) * (x10 * x7 + x0 * x1 * x5) - PUMA560_K(0.0203) * x26 - x32 * x43;
     const puma560_real x45 = PUMA560_K(0.00288) * x12;
-    puma560_real x46, x47;
+    puma560_real x46 = PUMA560_K(0.0);
+    puma560_real x47 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x46, &x47);
     const puma560_real x48 = PUMA560_K(4e-05) * x22;
     const puma560_real x49 = x48 * (x18 * x47 - x39 * x46);
@@ -2626,14 +2707,16 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
  */
 void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], puma560_real C[PUMA560_RESTRICT 36])
 {
-    puma560_real x1, x0;
+    puma560_real x1 = PUMA560_K(0.0);
+    puma560_real x0 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x1, &x0);
     const puma560_real x2 = PUMA560_K(2.0) * qd[1];
     const puma560_real x3 = -PUMA560_K(0.6903913435) * x1;
     const puma560_real x4 = -PUMA560_K(0.023751) * x0;
     const puma560_real x5 = qd[0] * (x3 + x4);
     const puma560_real x6 = PUMA560_K(1.748114002) * qd[1] + qd[0] * (x3 + x4);
-    puma560_real x7, x9;
+    puma560_real x7 = PUMA560_K(0.0);
+    puma560_real x9 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x7, &x9);
     const puma560_real x8 = x1 * x7;
     const puma560_real x10 = x0 * x9 - x8;
@@ -2648,14 +2731,16 @@ void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], 
     const puma560_real x19 = x0 * x9 * qd[0] - x18;
     const puma560_real x20 = x17 * x19;
     const puma560_real x21 = PUMA560_K(2.0) * (x12 + x14);
-    puma560_real x25, x22;
+    puma560_real x25 = PUMA560_K(0.0);
+    puma560_real x22 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x25, &x22);
     const puma560_real x23 = qd[1] + qd[2];
     const puma560_real x24 = x22 * x23;
     const puma560_real x26 = x15 * x25;
     const puma560_real x27 = PUMA560_K(2.0) * (x24 + x26 + qd[4]);
     const puma560_real x28 = x17 * x25;
-    puma560_real x29, x30;
+    puma560_real x29 = PUMA560_K(0.0);
+    puma560_real x30 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x29, &x30);
     const puma560_real x31 = x17 * x22;
     const puma560_real x32 = x10 * x29 + x30 * x31;
@@ -2726,7 +2811,8 @@ void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], 
     const puma560_real x97 = x96 + x28 * (x94 - x95) - PUMA560_K(0.0004) * x93;
     const puma560_real x98 = x97 * x30;
     const puma560_real x99 = PUMA560_K(0.00064216) * x46;
-    puma560_real x100, x101;
+    puma560_real x100 = PUMA560_K(0.0);
+    puma560_real x101 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x100, &x101);
     const puma560_real x102 = x101 * x32 - x100 * x28;
     const puma560_real x103 = x46 + qd[5];
@@ -2973,7 +3059,8 @@ void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], 
 void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6])
 {
     const puma560_real x0 = q[1] + q[2];
-    puma560_real x1, x2;
+    puma560_real x1 = PUMA560_K(0.0);
+    puma560_real x2 = PUMA560_K(0.0);
     PUMA560_SINCOS(x0, &x1, &x2);
     const puma560_real x3 = PUMA560_K(0.0282528) * x1;
     const puma560_real x4 = x3 * PUMA560_COS(q[4]);
@@ -2994,16 +3081,21 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
  */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
     const puma560_real x2 = qd[1] * qd[1];
-    puma560_real x4, x3;
+    puma560_real x4 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x4, &x3);
-    puma560_real x6, x5;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x6, &x5);
-    puma560_real x8, x7;
+    puma560_real x8 = PUMA560_K(0.0);
+    puma560_real x7 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x8, &x7);
-    puma560_real x10, x9;
+    puma560_real x10 = PUMA560_K(0.0);
+    puma560_real x9 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x10, &x9);
     const puma560_real x11 = x0 * qd[0];
     const puma560_real x12 = x11 * qd[1];
@@ -3153,17 +3245,22 @@ int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], 
         }
         return PUMA560_E_INVALID_ARGUMENT;
     }
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
-    puma560_real x4, x3;
+    puma560_real x4 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x4, &x3);
-    puma560_real x6, x5;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x6, &x5);
-    puma560_real x8, x7;
+    puma560_real x8 = PUMA560_K(0.0);
+    puma560_real x7 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x8, &x7);
     const puma560_real x11 = -PUMA560_K(0.002487168) * x7;
     const puma560_real x12 = q[1] + q[2];
-    puma560_real x19, x13;
+    puma560_real x19 = PUMA560_K(0.0);
+    puma560_real x13 = PUMA560_K(0.0);
     PUMA560_SINCOS(x12, &x19, &x13);
     const puma560_real x14 = x13 * x13;
     const puma560_real x15 = x5 * x5;
@@ -3283,7 +3380,8 @@ int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], 
         return PUMA560_E_NOT_POSITIVE_DEFINITE;
     }
     const puma560_real x2 = qd[1] * qd[1];
-    puma560_real x10, x9;
+    puma560_real x10 = PUMA560_K(0.0);
+    puma560_real x9 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x10, &x9);
     const puma560_real x45 = x0 * qd[0];
     const puma560_real x46 = x45 * qd[1];
@@ -3451,7 +3549,8 @@ void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], p
     const puma560_real x2 = qd[0] * PUMA560_SIN(q[1]);
     const puma560_real x3 = PUMA560_COS(q[1]);
     const puma560_real x4 = x3 * qd[0];
-    puma560_real x7, x5;
+    puma560_real x7 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x7, &x5);
     const puma560_real x6 = x2 * x5;
     const puma560_real x8 = x4 * x7;
@@ -3462,7 +3561,8 @@ void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], p
     const puma560_real x13 = x11 + qd[3] - x12;
     const puma560_real x14 = qd[1] + qd[2];
     const puma560_real x15 = x3 * x5 * qd[0] - x12;
-    puma560_real x16, x17;
+    puma560_real x16 = PUMA560_K(0.0);
+    puma560_real x17 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x16, &x17);
     const puma560_real x18 = x17 * x9 - x14 * x16;
     const puma560_real x19 = x14 * x17 + x16 * x9;
@@ -3472,11 +3572,13 @@ void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], p
     const puma560_real x23 = -x22 - PUMA560_K(0.15005) * x2;
     const puma560_real x24 = x23 * x5 - x21;
     const puma560_real x25 = PUMA560_K(0.15005) * x11 + x23 * x7;
-    puma560_real x26, x27;
+    puma560_real x26 = PUMA560_K(0.0);
+    puma560_real x27 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x26, &x27);
     const puma560_real x28 = x13 * x26 + x18 * x27;
     const puma560_real x29 = x18 * x26;
-    puma560_real x30, x31;
+    puma560_real x30 = PUMA560_K(0.0);
+    puma560_real x31 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x30, &x31);
     const puma560_real x32 = x28 * x31 - x20 * x30;
     const puma560_real x33 = -x20 * x31 - x28 * x30;
@@ -3500,9 +3602,11 @@ void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], p
  */
 void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RESTRICT 1])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
-    puma560_real x2, x4;
+    puma560_real x2 = PUMA560_K(0.0);
+    puma560_real x4 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x2, &x4);
     const puma560_real x3 = x0 * x2;
     const puma560_real x5 = x0 * x4;
@@ -3515,26 +3619,31 @@ void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RE
  */
 void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
     const puma560_real x2 = params[14] - PUMA560_K(0.4318) * params[20];
-    puma560_real x5, x3;
+    puma560_real x5 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x5, &x3);
     const puma560_real x4 = x0 * x3;
     const puma560_real x6 = x1 * x5;
     const puma560_real x7 = -PUMA560_K(0.15005) * (x4 + x6);
     const puma560_real x8 = x7 * params[48];
     const puma560_real x9 = x4 + x6;
-    puma560_real x10, x12;
+    puma560_real x10 = PUMA560_K(0.0);
+    puma560_real x12 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x10, &x12);
     const puma560_real x11 = x10 * x9;
     const puma560_real x13 = x12 * x9;
-    puma560_real x15, x14;
+    puma560_real x15 = PUMA560_K(0.0);
+    puma560_real x14 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x15, &x14);
     const puma560_real x16 = x0 * x5;
     const puma560_real x17 = x16 - x1 * x3;
     const puma560_real x18 = x13 * x14 - x15 * x17;
-    puma560_real x20, x19;
+    puma560_real x20 = PUMA560_K(0.0);
+    puma560_real x19 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x20, &x19);
     const puma560_real x21 = x11 * x19 + x18 * x20;
     const puma560_real x22 = x18 * x19 - x11 * x20;
@@ -3725,7 +3834,8 @@ void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real param
  */
 void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36])
 {
-    puma560_real x1, x0;
+    puma560_real x1 = PUMA560_K(0.0);
+    puma560_real x0 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x1, &x0);
     const puma560_real x2 = params[14] - PUMA560_K(0.4318) * params[20];
     const puma560_real x3 = x1 * x2;
@@ -3739,7 +3849,8 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
     const puma560_real x11 = x10 + x3;
     const puma560_real x12 = x8 + params[18];
     const puma560_real x13 = x12 * qd[1] + qd[0] * (x4 + x6);
-    puma560_real x14, x17;
+    puma560_real x14 = PUMA560_K(0.0);
+    puma560_real x17 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x14, &x17);
     const puma560_real x15 = x0 * x0;
     const puma560_real x16 = PUMA560_K(0.8636) * x15 * qd[0];
@@ -3767,7 +3878,8 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
     const puma560_real x39 = x31 * qd[2];
     const puma560_real x40 = qd[1] + qd[2];
     const puma560_real x41 = x31 * x40;
-    puma560_real x42, x44;
+    puma560_real x42 = PUMA560_K(0.0);
+    puma560_real x44 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x42, &x44);
     const puma560_real x43 = x40 * x42;
     const puma560_real x45 = PUMA560_K(2.0) * (x32 * x44 - x43);
@@ -3793,7 +3905,8 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
     const puma560_real x65 = x42 * qd[3];
     const puma560_real x66 = x24 * x65 - x44 * x59;
     const puma560_real x67 = params[47] * (-x64 - x66 - x31 * x62);
-    puma560_real x72, x68;
+    puma560_real x72 = PUMA560_K(0.0);
+    puma560_real x68 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x72, &x68);
     const puma560_real x69 = x50 + PUMA560_K(2.0) * qd[4];
     const puma560_real x70 = x24 * x42;
@@ -3813,7 +3926,8 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
     const puma560_real x85 = x24 * qd[2];
     const puma560_real x86 = x83 + x84 + x85;
     const puma560_real x87 = x78 * qd[4] - x66 * x68 - x72 * x86;
-    puma560_real x88, x89;
+    puma560_real x88 = PUMA560_K(0.0);
+    puma560_real x89 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x88, &x89);
     const puma560_real x90 = x73 * x89 - x70 * x88;
     const puma560_real x91 = x82 * x88;
@@ -4377,17 +4491,21 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
  */
 void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78], puma560_real G[PUMA560_RESTRICT 6])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
     const puma560_real x2 = PUMA560_K(9.81) * params[21];
-    puma560_real x3, x5;
+    puma560_real x3 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x3, &x5);
     const puma560_real x4 = PUMA560_K(9.81) * x3;
     const puma560_real x6 = PUMA560_K(9.81) * x1 * x5 - x0 * x4;
     const puma560_real x7 = x6 * params[48];
-    puma560_real x9, x8;
+    puma560_real x9 = PUMA560_K(0.0);
+    puma560_real x8 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x9, &x8);
-    puma560_real x19, x10;
+    puma560_real x19 = PUMA560_K(0.0);
+    puma560_real x10 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x19, &x10);
     const puma560_real x11 = x1 * x4 + PUMA560_K(9.81) * x0 * x5;
     const puma560_real x12 = x10 * x11;
@@ -4395,7 +4513,8 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
     const puma560_real x14 = x13 * (params[61] + params[74]);
     const puma560_real x15 = x14 * x8;
     const puma560_real x16 = x12 * x8 + x6 * x9;
-    puma560_real x18, x17;
+    puma560_real x18 = PUMA560_K(0.0);
+    puma560_real x17 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x18, &x17);
     const puma560_real x20 = x11 * x19;
     const puma560_real x21 = x16 * x17 - x18 * x20;
@@ -4438,16 +4557,21 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
  */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
     const puma560_real x2 = qd[1] * qd[1];
-    puma560_real x4, x3;
+    puma560_real x4 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x4, &x3);
-    puma560_real x6, x5;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x6, &x5);
-    puma560_real x8, x7;
+    puma560_real x8 = PUMA560_K(0.0);
+    puma560_real x7 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x8, &x7);
-    puma560_real x10, x9;
+    puma560_real x10 = PUMA560_K(0.0);
+    puma560_real x9 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x10, &x9);
     const puma560_real x11 = params[19] + PUMA560_K(0.4318) * params[22];
     const puma560_real x12 = params[14] - PUMA560_K(0.4318) * params[20];
@@ -4668,15 +4792,20 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
         }
         return PUMA560_E_INVALID_ARGUMENT;
     }
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
-    puma560_real x4, x3;
+    puma560_real x4 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x4, &x3);
-    puma560_real x6, x5;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x6, &x5);
-    puma560_real x8, x7;
+    puma560_real x8 = PUMA560_K(0.0);
+    puma560_real x7 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x8, &x7);
-    puma560_real x10, x9;
+    puma560_real x10 = PUMA560_K(0.0);
+    puma560_real x9 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x10, &x9);
     const puma560_real x12 = params[14] - PUMA560_K(0.4318) * params[20];
     const puma560_real x13 = params[15] - PUMA560_K(0.4318) * params[21];
@@ -5139,7 +5268,8 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
  */
 void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
     const puma560_real x2 = qd[0] * qd[1];
     const puma560_real x3 = x1 * x2;
@@ -5166,7 +5296,8 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
     const puma560_real x24 = PUMA560_K(9.81) * x0;
     const puma560_real x25 = x24 + PUMA560_K(0.4318) * x12;
     const puma560_real x26 = PUMA560_K(0.37290248) * x8;
-    puma560_real x31, x27;
+    puma560_real x31 = PUMA560_K(0.0);
+    puma560_real x27 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x31, &x27);
     const puma560_real x28 = qd[1] + qd[2];
     const puma560_real x29 = x0 * qd[0];
@@ -5245,7 +5376,8 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
     const puma560_real x103 = -x88 - PUMA560_K(0.0203) * x62;
     const puma560_real x104 = x83 + PUMA560_K(0.0203) * x64;
     const puma560_real x105 = PUMA560_K(0.00876554) * x15 + PUMA560_K(0.003046015) * (x12 + x14) - PUMA560_K(0.01753108) * x8 - PUMA560_K(0.00041209) * x54 - x101 * x34;
-    puma560_real x106, x107;
+    puma560_real x106 = PUMA560_K(0.0);
+    puma560_real x107 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x106, &x107);
     const puma560_real x108 = x106 * x28 - x107 * x34;
     const puma560_real x109 = x106 * x34 + x107 * x28;
@@ -5331,7 +5463,8 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
     const puma560_real x189 = x188 + PUMA560_K(0.0203) * x170;
     const puma560_real x190 = PUMA560_K(0.4318) * x187;
     const puma560_real x191 = x190 + PUMA560_K(0.4318) * x170;
-    puma560_real x194, x192;
+    puma560_real x194 = PUMA560_K(0.0);
+    puma560_real x192 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x194, &x192);
     const puma560_real x193 = x109 + qd[4];
     const puma560_real x195 = x112 * x194 - x108 * x192;
@@ -5442,7 +5575,8 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
     const puma560_real x300 = x107 * x297;
     const puma560_real x301 = x300 - x184;
     const puma560_real x302 = x190 + PUMA560_K(0.4318) * x298;
-    puma560_real x303, x304;
+    puma560_real x303 = PUMA560_K(0.0);
+    puma560_real x304 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x303, &x304);
     const puma560_real x305 = x195 * x304 - x193 * x303;
     const puma560_real x306 = -x193 * x304 - x195 * x303;
@@ -6102,7 +6236,8 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
  */
 void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Yb[PUMA560_RESTRICT 312])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
     const puma560_real x2 = x1 * qd[0];
     const puma560_real x3 = x2 * qd[1];
@@ -6120,7 +6255,8 @@ void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], c
     const puma560_real x15 = PUMA560_K(0.4318) * x14;
     const puma560_real x16 = PUMA560_K(0.8636) * x8;
     const puma560_real x17 = x16 - x15;
-    puma560_real x21, x18;
+    puma560_real x21 = PUMA560_K(0.0);
+    puma560_real x18 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x21, &x18);
     const puma560_real x19 = qd[1] + qd[2];
     const puma560_real x20 = x18 * x7;
@@ -6173,7 +6309,8 @@ void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], c
     const puma560_real x68 = PUMA560_K(0.0203) * x43;
     const puma560_real x69 = PUMA560_K(0.0203) * (x21 * x5 + x23 * qd[2]) - x60 - x68 - x19 * x67;
     const puma560_real x70 = PUMA560_K(0.4318) * (x33 + x39);
-    puma560_real x71, x72;
+    puma560_real x71 = PUMA560_K(0.0);
+    puma560_real x72 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x71, &x72);
     const puma560_real x73 = x19 * x71 - x23 * x72;
     const puma560_real x74 = x19 * x72 + x23 * x71;
@@ -6244,7 +6381,8 @@ void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], c
     const puma560_real x139 = -x135 - x138;
     const puma560_real x140 = x126 * x72 - x128 * x71;
     const puma560_real x141 = x140 + PUMA560_K(0.04701250578971746) * x138;
-    puma560_real x144, x142;
+    puma560_real x144 = PUMA560_K(0.0);
+    puma560_real x142 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x144, &x142);
     const puma560_real x143 = x74 + qd[4];
     const puma560_real x145 = x144 * x76 - x142 * x73;
@@ -6323,7 +6461,8 @@ void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], c
     const puma560_real x218 = x118 * x144 + x140 * x142;
     const puma560_real x219 = PUMA560_K(0.4318) * (x214 + x215);
     const puma560_real x220 = x142 * x197 * x72 - x219 - x218 * x71;
-    puma560_real x221, x222;
+    puma560_real x221 = PUMA560_K(0.0);
+    puma560_real x222 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x221, &x222);
     const puma560_real x223 = x145 * x222 - x143 * x221;
     const puma560_real x224 = -x143 * x222 - x145 * x221;
@@ -6917,22 +7056,29 @@ void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78])
  */
 void puma560_model(const puma560_real q[6], const puma560_real qd[6], puma560_real T[PUMA560_RESTRICT 16], puma560_real J[PUMA560_RESTRICT 36], puma560_real A[PUMA560_RESTRICT 36], puma560_real h[PUMA560_RESTRICT 6], puma560_real G[PUMA560_RESTRICT 6])
 {
-    puma560_real x0, x1;
+    puma560_real x0 = PUMA560_K(0.0);
+    puma560_real x1 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[1], &x0, &x1);
     const puma560_real x2 = qd[1] * qd[1];
-    puma560_real x4, x3;
+    puma560_real x4 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[2], &x4, &x3);
-    puma560_real x6, x5;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x5 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[3], &x6, &x5);
-    puma560_real x8, x7;
+    puma560_real x8 = PUMA560_K(0.0);
+    puma560_real x7 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[4], &x8, &x7);
-    puma560_real x10, x9;
+    puma560_real x10 = PUMA560_K(0.0);
+    puma560_real x9 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[5], &x10, &x9);
-    puma560_real x11, x15;
+    puma560_real x11 = PUMA560_K(0.0);
+    puma560_real x15 = PUMA560_K(0.0);
     PUMA560_SINCOS(q[0], &x11, &x15);
     const puma560_real x12 = x5 * x11;
     const puma560_real x13 = q[1] + q[2];
-    puma560_real x18, x14;
+    puma560_real x18 = PUMA560_K(0.0);
+    puma560_real x14 = PUMA560_K(0.0);
     PUMA560_SINCOS(x13, &x18, &x14);
     const puma560_real x16 = x6 * x15;
     const puma560_real x17 = x12 + x14 * x16;

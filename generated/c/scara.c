@@ -52,10 +52,12 @@ static int scara_all_finite(const scara_real *x, int n)
  */
 void scara_fk(const scara_real q[4], scara_real T[SCARA_RESTRICT 16])
 {
-    scara_real x0, x3;
+    scara_real x0 = SCARA_K(0.0);
+    scara_real x3 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x0, &x3);
     const scara_real x1 = q[0] + q[1];
-    scara_real x2, x4;
+    scara_real x2 = SCARA_K(0.0);
+    scara_real x4 = SCARA_K(0.0);
     SCARA_SINCOS(x1, &x2, &x4);
     const scara_real x5 = x0 * x2 + x3 * x4;
     const scara_real x6 = x2 * x3 - x0 * x4;
@@ -82,13 +84,16 @@ void scara_fk(const scara_real q[4], scara_real T[SCARA_RESTRICT 16])
  */
 void scara_link_transforms(const scara_real q[4], scara_real T[SCARA_RESTRICT 64], scara_real Tinv[SCARA_RESTRICT 64])
 {
-    scara_real x1, x0;
+    scara_real x1 = SCARA_K(0.0);
+    scara_real x0 = SCARA_K(0.0);
     SCARA_SINCOS(q[0], &x1, &x0);
     const scara_real x2 = -x1;
-    scara_real x4, x3;
+    scara_real x4 = SCARA_K(0.0);
+    scara_real x3 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x4, &x3);
     const scara_real x5 = -x3;
-    scara_real x7, x6;
+    scara_real x7 = SCARA_K(0.0);
+    scara_real x6 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x7, &x6);
     const scara_real x8 = -x7;
     T[0] = x0;
@@ -226,18 +231,21 @@ void scara_link_transforms(const scara_real q[4], scara_real T[SCARA_RESTRICT 64
  */
 void scara_link_frames(const scara_real q[4], scara_real F[SCARA_RESTRICT 64])
 {
-    scara_real x1, x0;
+    scara_real x1 = SCARA_K(0.0);
+    scara_real x0 = SCARA_K(0.0);
     SCARA_SINCOS(q[0], &x1, &x0);
     const scara_real x2 = SCARA_K(0.325) * x0;
     const scara_real x3 = SCARA_K(0.325) * x1;
     const scara_real x4 = q[0] + q[1];
-    scara_real x6, x5;
+    scara_real x6 = SCARA_K(0.0);
+    scara_real x5 = SCARA_K(0.0);
     SCARA_SINCOS(x4, &x6, &x5);
     const scara_real x7 = x2 + SCARA_K(0.275) * x5;
     const scara_real x8 = -x5;
     const scara_real x9 = x3 + SCARA_K(0.275) * x6;
     const scara_real x10 = SCARA_K(0.387) - q[2];
-    scara_real x11, x12;
+    scara_real x11 = SCARA_K(0.0);
+    scara_real x12 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x11, &x12);
     const scara_real x13 = x11 * x6 + x12 * x5;
     const scara_real x14 = x12 * x6 - x11 * x5;
@@ -347,11 +355,13 @@ void scara_jacobian0(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 {
     const scara_real x0 = q[0] + q[1];
-    scara_real x1, x6;
+    scara_real x1 = SCARA_K(0.0);
+    scara_real x6 = SCARA_K(0.0);
     SCARA_SINCOS(x0, &x1, &x6);
     const scara_real x2 = SCARA_K(0.275) * x1;
     const scara_real x3 = -x2 - SCARA_K(0.325) * SCARA_SIN(q[0]);
-    scara_real x4, x5;
+    scara_real x4 = SCARA_K(0.0);
+    scara_real x5 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x4, &x5);
     const scara_real x7 = x1 * x4 + x5 * x6;
     const scara_real x8 = SCARA_K(0.275) * x6;
@@ -390,9 +400,11 @@ void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 void scara_fk_pose(const scara_real q[4], scara_real x[SCARA_RESTRICT 6])
 {
     const scara_real x0 = q[0] + q[1];
-    scara_real x2, x1;
+    scara_real x2 = SCARA_K(0.0);
+    scara_real x1 = SCARA_K(0.0);
     SCARA_SINCOS(x0, &x2, &x1);
-    scara_real x3, x4;
+    scara_real x3 = SCARA_K(0.0);
+    scara_real x4 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x3, &x4);
     const scara_real x5 = x1 * x4 + x2 * x3;
     const scara_real x6 = x2 * x4 - x1 * x3;
@@ -418,10 +430,12 @@ int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 2
         }
         return SCARA_E_INVALID_ARGUMENT;
     }
-    scara_real x0, x3;
+    scara_real x0 = SCARA_K(0.0);
+    scara_real x3 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x0, &x3);
     const scara_real x1 = q[0] + q[1];
-    scara_real x2, x4;
+    scara_real x2 = SCARA_K(0.0);
+    scara_real x4 = SCARA_K(0.0);
     SCARA_SINCOS(x1, &x2, &x4);
     const scara_real x7 = x0 * x2 + x3 * x4;
     const scara_real x8 = x2 * x3 - x0 * x4;
@@ -592,7 +606,8 @@ void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4])
  */
 void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real tau[SCARA_RESTRICT 4])
 {
-    scara_real x0, x2;
+    scara_real x0 = SCARA_K(0.0);
+    scara_real x2 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x0, &x2);
     const scara_real x1 = qd[0] * qd[0];
     const scara_real x3 = SCARA_K(0.325) * x2;
@@ -718,10 +733,12 @@ void scara_kinetic_energy(const scara_real q[4], const scara_real qd[4], scara_r
 {
     const scara_real x0 = qd[0] * qd[0];
     const scara_real x1 = qd[0] + qd[1];
-    scara_real x3, x2;
+    scara_real x3 = SCARA_K(0.0);
+    scara_real x2 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x3, &x2);
     const scara_real x4 = SCARA_K(0.1584375) * x0;
-    scara_real x5, x8;
+    scara_real x5 = SCARA_K(0.0);
+    scara_real x8 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x5, &x8);
     const scara_real x6 = SCARA_K(0.325) * qd[0];
     const scara_real x7 = x3 * x6;
@@ -746,7 +763,8 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16])
 {
     const scara_real x0 = SCARA_K(0.325) * SCARA_SIN(q[1]);
-    scara_real x2, x1;
+    scara_real x2 = SCARA_K(0.0);
+    scara_real x1 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x2, &x1);
     const scara_real x3 = SCARA_K(0.325) * SCARA_COS(q[1]);
     const scara_real x4 = -SCARA_K(0.275) - x3;
@@ -789,12 +807,14 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
  */
 void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], const scara_real params[52], scara_real C[SCARA_RESTRICT 16])
 {
-    scara_real x0, x7;
+    scara_real x0 = SCARA_K(0.0);
+    scara_real x7 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x0, &x7);
     const scara_real x1 = SCARA_K(2.0) * (qd[0] + qd[1]);
     const scara_real x2 = x1 - SCARA_K(2.0) * qd[3];
     const scara_real x3 = x2 * params[45];
-    scara_real x4, x8;
+    scara_real x4 = SCARA_K(0.0);
+    scara_real x8 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x4, &x8);
     const scara_real x5 = SCARA_K(0.65) * qd[0];
     const scara_real x6 = x4 * x5;
@@ -869,9 +889,11 @@ void scara_gravity_param(const scara_real q[4], const scara_real params[52], sca
 void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], const scara_real params[52], scara_real tau[SCARA_RESTRICT 4])
 {
     const scara_real x0 = qd[0] * qd[0];
-    scara_real x2, x1;
+    scara_real x2 = SCARA_K(0.0);
+    scara_real x1 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x2, &x1);
-    scara_real x4, x3;
+    scara_real x4 = SCARA_K(0.0);
+    scara_real x3 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x4, &x3);
     const scara_real x5 = params[19] + SCARA_K(0.275) * params[22];
     const scara_real x6 = -SCARA_K(0.325) * x0;
@@ -927,11 +949,13 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
         }
         return SCARA_E_INVALID_ARGUMENT;
     }
-    scara_real x3, x1;
+    scara_real x3 = SCARA_K(0.0);
+    scara_real x1 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x3, &x1);
     const scara_real x2 = SCARA_K(0.325) * x1;
     const scara_real x4 = SCARA_K(0.325) * x3;
-    scara_real x5, x6;
+    scara_real x5 = SCARA_K(0.0);
+    scara_real x6 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x5, &x6);
     const scara_real x7 = params[19] + SCARA_K(0.275) * params[22];
     const scara_real x8 = -SCARA_K(0.275) - x2;
@@ -1059,7 +1083,8 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     const scara_real x0 = qdd[0] + qdd[1];
     const scara_real x1 = qd[0] + qd[1];
     const scara_real x2 = x1 * x1;
-    scara_real x3, x5;
+    scara_real x3 = SCARA_K(0.0);
+    scara_real x5 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x3, &x5);
     const scara_real x4 = SCARA_K(0.325) * x3;
     const scara_real x6 = SCARA_K(0.325) * x5;
@@ -1077,7 +1102,8 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     const scara_real x18 = x17 + x16 * x6 - x15 * x4;
     const scara_real x19 = x1 * x1;
     const scara_real x20 = x0 - qdd[3];
-    scara_real x23, x21;
+    scara_real x23 = SCARA_K(0.0);
+    scara_real x21 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x23, &x21);
     const scara_real x22 = -x20 * x21;
     const scara_real x24 = qd[3] - x1;
@@ -1312,7 +1338,8 @@ void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const s
     const scara_real x0 = qdd[0] + qdd[1];
     const scara_real x1 = qd[0] + qd[1];
     const scara_real x2 = x1 * x1;
-    scara_real x3, x5;
+    scara_real x3 = SCARA_K(0.0);
+    scara_real x5 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x3, &x5);
     const scara_real x4 = SCARA_K(0.325) * x3;
     const scara_real x6 = SCARA_K(0.325) * x5;
@@ -1325,7 +1352,8 @@ void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const s
     const scara_real x13 = x8 + SCARA_K(0.275) * x0;
     const scara_real x14 = SCARA_K(0.075625) * x0 + SCARA_K(0.089375) * (x3 * x7 + x5 * qdd[0]);
     const scara_real x15 = x0 - qdd[3];
-    scara_real x18, x16;
+    scara_real x18 = SCARA_K(0.0);
+    scara_real x16 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x18, &x16);
     const scara_real x17 = -x15 * x16;
     const scara_real x19 = qd[3] - x1;
@@ -1506,12 +1534,15 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52])
 void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4])
 {
     const scara_real x0 = -qd[0] * qd[0];
-    scara_real x2, x1;
+    scara_real x2 = SCARA_K(0.0);
+    scara_real x1 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x2, &x1);
-    scara_real x3, x4;
+    scara_real x3 = SCARA_K(0.0);
+    scara_real x4 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x3, &x4);
     const scara_real x5 = q[0] + q[1];
-    scara_real x6, x7;
+    scara_real x6 = SCARA_K(0.0);
+    scara_real x7 = SCARA_K(0.0);
     SCARA_SINCOS(x5, &x6, &x7);
     const scara_real x8 = x6 * x3 + x7 * x4;
     const scara_real x9 = x6 * x4 - x7 * x3;

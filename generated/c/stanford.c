@@ -52,17 +52,22 @@ static int stanford_all_finite(const stanford_real *x, int n)
  */
 void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16])
 {
-    stanford_real x0, x8;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x0, &x8);
-    stanford_real x1, x4;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x4 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[0], &x1, &x4);
-    stanford_real x2, x6;
+    stanford_real x2 = STANFORD_K(0.0);
+    stanford_real x6 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x2, &x6);
     const stanford_real x3 = x1 * x2;
-    stanford_real x10, x5;
+    stanford_real x10 = STANFORD_K(0.0);
+    stanford_real x5 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x10, &x5);
     const stanford_real x7 = x4 * x5 * x6 - x3;
-    stanford_real x9, x12;
+    stanford_real x9 = STANFORD_K(0.0);
+    stanford_real x12 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x9, &x12);
     const stanford_real x11 = x10 * x4;
     const stanford_real x13 = x1 * x6;
@@ -104,20 +109,23 @@ void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16]
  */
 void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 96], stanford_real Tinv[STANFORD_RESTRICT 96])
 {
-    stanford_real x1, x0;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x0 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[0], &x1, &x0);
     const stanford_real x2 = -x1;
     const stanford_real x3 = STANFORD_COS(q[1]);
     const stanford_real x4 = -STANFORD_SIN(q[1]);
     const stanford_real x5 = -x3;
     const stanford_real x6 = -q[2];
-    stanford_real x8, x7;
+    stanford_real x8 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x8, &x7);
     const stanford_real x9 = -x8;
     const stanford_real x10 = STANFORD_COS(q[4]);
     const stanford_real x11 = -STANFORD_SIN(q[4]);
     const stanford_real x12 = -x10;
-    stanford_real x14, x13;
+    stanford_real x14 = STANFORD_K(0.0);
+    stanford_real x13 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x14, &x13);
     const stanford_real x15 = -x14;
     T[0] = x0;
@@ -319,10 +327,12 @@ void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD
  */
 void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RESTRICT 96])
 {
-    stanford_real x1, x0;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x0 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[0], &x1, &x0);
     const stanford_real x2 = -x1;
-    stanford_real x5, x3;
+    stanford_real x5 = STANFORD_K(0.0);
+    stanford_real x3 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x5, &x3);
     const stanford_real x4 = x0 * x3;
     const stanford_real x6 = x0 * x5;
@@ -334,7 +344,8 @@ void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RES
     const stanford_real x12 = x7 + x6 * q[2];
     const stanford_real x13 = x10 + x9 * q[2];
     const stanford_real x14 = STANFORD_K(0.412) + x3 * q[2];
-    stanford_real x16, x15;
+    stanford_real x16 = STANFORD_K(0.0);
+    stanford_real x15 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x16, &x15);
     const stanford_real x17 = x1 * x15 + x16 * x4;
     const stanford_real x18 = x0 * x15 * x3 - x1 * x16;
@@ -343,7 +354,8 @@ void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RES
     const stanford_real x21 = x16 * x5;
     const stanford_real x22 = x15 * x5;
     const stanford_real x23 = -x22;
-    stanford_real x24, x25;
+    stanford_real x24 = STANFORD_K(0.0);
+    stanford_real x25 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x24, &x25);
     const stanford_real x26 = x17 * x25 - x24 * x6;
     const stanford_real x27 = x25 * x6;
@@ -357,7 +369,8 @@ void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RES
     const stanford_real x35 = x25 * x3;
     const stanford_real x36 = x21 * x24;
     const stanford_real x37 = x36 - x35;
-    stanford_real x38, x39;
+    stanford_real x38 = STANFORD_K(0.0);
+    stanford_real x39 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x38, &x39);
     F[0] = x0;
     F[1] = x2;
@@ -462,15 +475,19 @@ void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RES
  */
 void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36])
 {
-    stanford_real x1, x0;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x0 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[0], &x1, &x0);
-    stanford_real x2, x8;
+    stanford_real x2 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x2, &x8);
     const stanford_real x3 = x1 * x2;
-    stanford_real x6, x4;
+    stanford_real x6 = STANFORD_K(0.0);
+    stanford_real x4 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x6, &x4);
     const stanford_real x5 = x3 * x4;
-    stanford_real x9, x7;
+    stanford_real x9 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x9, &x7);
     const stanford_real x10 = x1 * x9;
     const stanford_real x11 = x6 * (x10 * x8 - x0 * x7);
@@ -533,20 +550,25 @@ void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  */
 void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36])
 {
-    stanford_real x0, x5;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x5 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[0], &x0, &x5);
-    stanford_real x1, x9;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x9 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x1, &x9);
-    stanford_real x6, x2;
+    stanford_real x6 = STANFORD_K(0.0);
+    stanford_real x2 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x6, &x2);
     const stanford_real x3 = x1 * x2;
     const stanford_real x4 = STANFORD_K(0.154) - STANFORD_K(0.263) * x3;
-    stanford_real x8, x7;
+    stanford_real x8 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x8, &x7);
     const stanford_real x10 = -q[2] - STANFORD_K(0.263) * x9;
     const stanford_real x11 = STANFORD_K(0.263) * x1 * x6 * x7 - x10 * x8;
     const stanford_real x12 = x11 * x5 - x0 * x4;
-    stanford_real x13, x15;
+    stanford_real x13 = STANFORD_K(0.0);
+    stanford_real x15 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x13, &x15);
     const stanford_real x14 = x13 * x6;
     const stanford_real x16 = x14 - x15 * x2 * x9;
@@ -611,14 +633,18 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6])
 {
-    stanford_real x0, x2;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x2 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[0], &x0, &x2);
-    stanford_real x1, x8;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x1, &x8);
-    stanford_real x5, x3;
+    stanford_real x5 = STANFORD_K(0.0);
+    stanford_real x3 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x5, &x3);
     const stanford_real x4 = q[2] + STANFORD_K(0.263) * x3;
-    stanford_real x9, x6;
+    stanford_real x9 = STANFORD_K(0.0);
+    stanford_real x6 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x9, &x6);
     const stanford_real x7 = x0 * x6;
     const stanford_real x10 = x2 * x9;
@@ -629,7 +655,8 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
     const stanford_real x15 = x14 * x5;
     const stanford_real x16 = x1 * x9;
     const stanford_real x17 = x1 * x2;
-    stanford_real x18, x20;
+    stanford_real x18 = STANFORD_K(0.0);
+    stanford_real x20 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x18, &x20);
     const stanford_real x19 = x10 + x7 * x8;
     const stanford_real x21 = x0 * x1;
@@ -639,7 +666,8 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
     const stanford_real x25 = x11 * x3 - x17 * x5;
     const stanford_real x26 = x18 * x24 + x20 * x25;
     const stanford_real x27 = STANFORD_ATAN2(x23, x26);
-    stanford_real x28, x29;
+    stanford_real x28 = STANFORD_K(0.0);
+    stanford_real x29 = STANFORD_K(0.0);
     STANFORD_SINCOS(x27, &x28, &x29);
     x[0] = STANFORD_K(0.263) * x12 + x1 * x2 * x4 - STANFORD_K(0.154) * x0;
     x[1] = STANFORD_K(0.154) * x2 + STANFORD_K(0.263) * x15 + x0 * x1 * x4;
@@ -660,17 +688,22 @@ int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFOR
         }
         return STANFORD_E_INVALID_ARGUMENT;
     }
-    stanford_real x0, x8;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x0, &x8);
-    stanford_real x1, x4;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x4 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[0], &x1, &x4);
-    stanford_real x2, x6;
+    stanford_real x2 = STANFORD_K(0.0);
+    stanford_real x6 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x2, &x6);
     const stanford_real x3 = x1 * x2;
-    stanford_real x10, x5;
+    stanford_real x10 = STANFORD_K(0.0);
+    stanford_real x5 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x10, &x5);
     const stanford_real x7 = x4 * x5 * x6 - x3;
-    stanford_real x9, x12;
+    stanford_real x9 = STANFORD_K(0.0);
+    stanford_real x12 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x9, &x12);
     const stanford_real x11 = x10 * x4;
     const stanford_real x13 = x1 * x6;
@@ -789,7 +822,8 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
     const stanford_real x16 = STANFORD_IK_LIMIT_TOL - STANFORD_K(0.3048);
     const stanford_real x17 = STANFORD_K(1.27) + STANFORD_IK_LIMIT_TOL;
     const stanford_real x18 = -x2 - STANFORD_ATAN2(STANFORD_K(0.154), x4);
-    stanford_real x20, x19;
+    stanford_real x20 = STANFORD_K(0.0);
+    stanford_real x19 = STANFORD_K(0.0);
     STANFORD_SINCOS(x18, &x20, &x19);
     const stanford_real x21 = (((x8 + x18) * (x8 - x18)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5);
     const stanford_real x22 = (((x9 + x18) * (-x10 - x18)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
@@ -814,7 +848,8 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
     const stanford_real x41 = (((x9 + x39) * (-x10 - x39)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x42 = (((x9 - x39) * (x11 + x39)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x43 = ((x35) > STANFORD_K(0.0) ? (((x40) > STANFORD_K(0.0) ? (x39) : (((x41 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x39) : (((x42 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x39 - STANFORD_K(6.283185307179586)) : (x39))))))) : (STANFORD_K(0.0)));
-    stanford_real x44, x45;
+    stanford_real x44 = STANFORD_K(0.0);
+    stanford_real x45 = STANFORD_K(0.0);
     STANFORD_SINCOS(x39, &x44, &x45);
     const stanford_real x46 = x45 * (x26 + x27) - x44 * T[10];
     const stanford_real x47 = x25 + x46 * x46;
@@ -861,7 +896,8 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
     const stanford_real x88 = (((x9 + x86) * (-x10 - x86)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x89 = (((x9 - x86) * (x11 + x86)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x90 = ((x35) > STANFORD_K(0.0) ? (((x87) > STANFORD_K(0.0) ? (x86) : (((x88 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x86) : (((x89 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x86 - STANFORD_K(6.283185307179586)) : (x86))))))) : (STANFORD_K(0.0)));
-    stanford_real x91, x92;
+    stanford_real x91 = STANFORD_K(0.0);
+    stanford_real x92 = STANFORD_K(0.0);
     STANFORD_SINCOS(x86, &x91, &x92);
     const stanford_real x93 = x92 * (x26 + x27) - x91 * T[10];
     const stanford_real x94 = x25 + x93 * x93;
@@ -901,7 +937,8 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
     const stanford_real x128 = ((x35) > STANFORD_K(0.0) ? (((x126 * ((x97 + x98 + x99) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x103 + x104 + x105) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x111 + x112 + x113) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x127) : ((-STANFORD_K(4.0))))) : ((-STANFORD_K(3.0))));
     const stanford_real x129 = ((x35) > STANFORD_K(0.0) ? (((x126 * ((x115 + x116 + x117) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x119 + x120 + x121) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x123 + x124 + x125) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x127) : ((-STANFORD_K(4.0))))) : ((-STANFORD_K(3.0))));
     const stanford_real x130 = -x2 - STANFORD_ATAN2(STANFORD_K(0.154), -x4);
-    stanford_real x132, x131;
+    stanford_real x132 = STANFORD_K(0.0);
+    stanford_real x131 = STANFORD_K(0.0);
     STANFORD_SINCOS(x130, &x132, &x131);
     const stanford_real x133 = (((x8 + x130) * (x8 - x130)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5);
     const stanford_real x134 = (((x9 + x130) * (-x10 - x130)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
@@ -926,7 +963,8 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
     const stanford_real x153 = (((x9 + x151) * (-x10 - x151)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x154 = (((x9 - x151) * (x11 + x151)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x155 = ((x147) > STANFORD_K(0.0) ? (((x152) > STANFORD_K(0.0) ? (x151) : (((x153 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x151) : (((x154 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x151 - STANFORD_K(6.283185307179586)) : (x151))))))) : (STANFORD_K(0.0)));
-    stanford_real x156, x157;
+    stanford_real x156 = STANFORD_K(0.0);
+    stanford_real x157 = STANFORD_K(0.0);
     STANFORD_SINCOS(x151, &x156, &x157);
     const stanford_real x158 = x157 * (x138 + x139) - x156 * T[10];
     const stanford_real x159 = x137 + x158 * x158;
@@ -973,7 +1011,8 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
     const stanford_real x200 = (((x9 + x198) * (-x10 - x198)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x201 = (((x9 - x198) * (x11 + x198)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x202 = ((x147) > STANFORD_K(0.0) ? (((x199) > STANFORD_K(0.0) ? (x198) : (((x200 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x198) : (((x201 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x198 - STANFORD_K(6.283185307179586)) : (x198))))))) : (STANFORD_K(0.0)));
-    stanford_real x203, x204;
+    stanford_real x203 = STANFORD_K(0.0);
+    stanford_real x204 = STANFORD_K(0.0);
     STANFORD_SINCOS(x198, &x203, &x204);
     const stanford_real x205 = x204 * (x138 + x139) - x203 * T[10];
     const stanford_real x206 = x137 + x205 * x205;
@@ -1102,7 +1141,8 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     const stanford_real x16 = STANFORD_IK_LIMIT_TOL - STANFORD_K(0.3048);
     const stanford_real x17 = STANFORD_K(1.27) + STANFORD_IK_LIMIT_TOL;
     const stanford_real x18 = -x2 - STANFORD_ATAN2(STANFORD_K(0.154), x4);
-    stanford_real x20, x19;
+    stanford_real x20 = STANFORD_K(0.0);
+    stanford_real x19 = STANFORD_K(0.0);
     STANFORD_SINCOS(x18, &x20, &x19);
     const stanford_real x21 = (((x8 + x18) * (x8 - x18)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5);
     const stanford_real x22 = (((x9 + x18) * (-x10 - x18)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
@@ -1127,7 +1167,8 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     const stanford_real x41 = (((x9 + x39) * (-x10 - x39)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x42 = (((x9 - x39) * (x11 + x39)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x43 = ((x35) > STANFORD_K(0.0) ? (((x40) > STANFORD_K(0.0) ? (x39) : (((x41 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x39) : (((x42 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x39 - STANFORD_K(6.283185307179586)) : (x39))))))) : (STANFORD_K(0.0)));
-    stanford_real x44, x45;
+    stanford_real x44 = STANFORD_K(0.0);
+    stanford_real x45 = STANFORD_K(0.0);
     STANFORD_SINCOS(x39, &x44, &x45);
     const stanford_real x46 = x45 * (x26 + x27) - x44 * T[10];
     const stanford_real x47 = x25 + x46 * x46;
@@ -1172,7 +1213,8 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     const stanford_real x86 = (((x9 + x84) * (-x10 - x84)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x87 = (((x9 - x84) * (x11 + x84)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x88 = ((x35) > STANFORD_K(0.0) ? (((x85) > STANFORD_K(0.0) ? (x84) : (((x86 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x84) : (((x87 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x84 - STANFORD_K(6.283185307179586)) : (x84))))))) : (STANFORD_K(0.0)));
-    stanford_real x89, x90;
+    stanford_real x89 = STANFORD_K(0.0);
+    stanford_real x90 = STANFORD_K(0.0);
     STANFORD_SINCOS(x84, &x89, &x90);
     const stanford_real x91 = x90 * (x26 + x27) - x89 * T[10];
     const stanford_real x92 = x25 + x91 * x91;
@@ -1210,7 +1252,8 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     const stanford_real x124 = (((x122 + x9) * (-x122 - x10)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x125 = (((x122 + x11) * (x9 - x122)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x126 = -x2 - STANFORD_ATAN2(STANFORD_K(0.154), -x4);
-    stanford_real x128, x127;
+    stanford_real x128 = STANFORD_K(0.0);
+    stanford_real x127 = STANFORD_K(0.0);
     STANFORD_SINCOS(x126, &x128, &x127);
     const stanford_real x129 = (((x8 + x126) * (x8 - x126)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5);
     const stanford_real x130 = (((x9 + x126) * (-x10 - x126)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
@@ -1235,7 +1278,8 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     const stanford_real x149 = (((x9 + x147) * (-x10 - x147)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x150 = (((x9 - x147) * (x11 + x147)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x151 = ((x143) > STANFORD_K(0.0) ? (((x148) > STANFORD_K(0.0) ? (x147) : (((x149 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x147) : (((x150 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x147 - STANFORD_K(6.283185307179586)) : (x147))))))) : (STANFORD_K(0.0)));
-    stanford_real x152, x153;
+    stanford_real x152 = STANFORD_K(0.0);
+    stanford_real x153 = STANFORD_K(0.0);
     STANFORD_SINCOS(x147, &x152, &x153);
     const stanford_real x154 = x153 * (x134 + x135) - x152 * T[10];
     const stanford_real x155 = x133 + x154 * x154;
@@ -1280,7 +1324,8 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     const stanford_real x194 = (((x9 + x192) * (-x10 - x192)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x195 = (((x9 - x192) * (x11 + x192)) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     const stanford_real x196 = ((x143) > STANFORD_K(0.0) ? (((x193) > STANFORD_K(0.0) ? (x192) : (((x194 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x192) : (((x195 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x192 - STANFORD_K(6.283185307179586)) : (x192))))))) : (STANFORD_K(0.0)));
-    stanford_real x197, x198;
+    stanford_real x197 = STANFORD_K(0.0);
+    stanford_real x198 = STANFORD_K(0.0);
     STANFORD_SINCOS(x192, &x197, &x198);
     const stanford_real x199 = x198 * (x134 + x135) - x197 * T[10];
     const stanford_real x200 = x133 + x199 * x199;
@@ -1521,15 +1566,19 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
         }
         return STANFORD_E_INVALID_ARGUMENT;
     }
-    stanford_real x1, x0;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x0 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[0], &x1, &x0);
-    stanford_real x2, x8;
+    stanford_real x2 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x2, &x8);
     const stanford_real x3 = x1 * x2;
-    stanford_real x6, x4;
+    stanford_real x6 = STANFORD_K(0.0);
+    stanford_real x4 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x6, &x4);
     const stanford_real x5 = x3 * x4;
-    stanford_real x9, x7;
+    stanford_real x9 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x9, &x7);
     const stanford_real x10 = x1 * x9;
     const stanford_real x11 = x6 * (x10 * x8 - x0 * x7);
@@ -2153,15 +2202,19 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
  */
 void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_RESTRICT 1])
 {
-    stanford_real x1, x0;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x0 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[0], &x1, &x0);
-    stanford_real x2, x8;
+    stanford_real x2 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x2, &x8);
     const stanford_real x3 = x1 * x2;
-    stanford_real x6, x4;
+    stanford_real x6 = STANFORD_K(0.0);
+    stanford_real x4 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x6, &x4);
     const stanford_real x5 = x3 * x4;
-    stanford_real x9, x7;
+    stanford_real x9 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x9, &x7);
     const stanford_real x10 = x1 * x9;
     const stanford_real x11 = x6 * (x10 * x8 - x0 * x7);
@@ -2402,15 +2455,18 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
  */
 void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36])
 {
-    stanford_real x11, x0;
+    stanford_real x11 = STANFORD_K(0.0);
+    stanford_real x0 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x11, &x0);
     const stanford_real x1 = x0 * x0;
     const stanford_real x2 = STANFORD_K(0.055268111683) * x1;
-    stanford_real x3, x4;
+    stanford_real x3 = STANFORD_K(0.0);
+    stanford_real x4 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x3, &x4);
     const stanford_real x5 = x4 * x4;
     const stanford_real x6 = STANFORD_K(0.051647614327) * x5;
-    stanford_real x16, x7;
+    stanford_real x16 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x16, &x7);
     const stanford_real x8 = x7 * x7;
     const stanford_real x9 = STANFORD_K(6.47) * q[2] * q[2] - STANFORD_K(0.5499822) * q[2];
@@ -2492,13 +2548,16 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
  */
 void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_RESTRICT 90])
 {
-    stanford_real x0, x7;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x0, &x7);
-    stanford_real x2, x1;
+    stanford_real x2 = STANFORD_K(0.0);
+    stanford_real x1 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x2, &x1);
     const stanford_real x3 = x0 * x2;
     const stanford_real x4 = x1 * x3;
-    stanford_real x6, x5;
+    stanford_real x6 = STANFORD_K(0.0);
+    stanford_real x5 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x6, &x5);
     const stanford_real x8 = x6 * x7;
     const stanford_real x9 = x3 * x5;
@@ -2540,7 +2599,8 @@ void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_REST
     const stanford_real x45 = x44 + x1 * x40 + STANFORD_K(0.055568111683) * (x38 + x42) - x10 * x37 - STANFORD_K(1.06974e-07) * x14;
     const stanford_real x46 = STANFORD_K(0.2841486) * q[2];
     const stanford_real x47 = x39 * x6;
-    stanford_real x49, x48;
+    stanford_real x49 = STANFORD_K(0.0);
+    stanford_real x48 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x49, &x48);
     const stanford_real x50 = x18 * x49 + x2 * x48;
     const stanford_real x51 = STANFORD_K(0.0003) * x48;
@@ -2731,12 +2791,15 @@ void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_REST
  */
 void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_RESTRICT 36])
 {
-    stanford_real x0, x2;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x2 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x0, &x2);
     const stanford_real x1 = x0 * x0;
-    stanford_real x8, x3;
+    stanford_real x8 = STANFORD_K(0.0);
+    stanford_real x3 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x8, &x3);
-    stanford_real x4, x6;
+    stanford_real x4 = STANFORD_K(0.0);
+    stanford_real x6 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x4, &x6);
     const stanford_real x5 = STANFORD_K(0.1420743) * x4;
     const stanford_real x7 = x2 * x6;
@@ -2770,7 +2833,8 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
     const stanford_real x36 = STANFORD_K(1.06974e-07) * (x0 * x4 * x8 - x7) - STANFORD_K(0.052968111683) * x34;
     const stanford_real x37 = -x12 * x36 - x34 * x35;
     const stanford_real x38 = STANFORD_K(0.0218794422) * x8;
-    stanford_real x39, x40;
+    stanford_real x39 = STANFORD_K(0.0);
+    stanford_real x40 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x39, &x40);
     const stanford_real x41 = -STANFORD_K(0.0003) * x10;
     const stanford_real x42 = x41 * (x12 * x40 - x34 * x39);
@@ -2854,13 +2918,15 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
  */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36])
 {
-    stanford_real x0, x5;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x5 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x0, &x5);
     const stanford_real x1 = qd[0] * x0 * x0;
     const stanford_real x2 = -STANFORD_K(0.2749911) * x1;
     const stanford_real x3 = STANFORD_K(2.0) * q[2];
     const stanford_real x4 = STANFORD_K(6.47) * x1;
-    stanford_real x6, x7;
+    stanford_real x6 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x6, &x7);
     const stanford_real x8 = x0 * qd[0];
     const stanford_real x9 = x7 * x8;
@@ -2875,7 +2941,8 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
     const stanford_real x18 = STANFORD_K(2.0) * x14;
     const stanford_real x19 = STANFORD_K(2.0) * x9;
     const stanford_real x20 = x18 + STANFORD_K(2.0) * qd[4] - x19;
-    stanford_real x21, x23;
+    stanford_real x21 = STANFORD_K(0.0);
+    stanford_real x23 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x21, &x23);
     const stanford_real x22 = x21 * x5;
     const stanford_real x24 = x0 * x6;
@@ -2934,7 +3001,8 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
     const stanford_real x77 = x25 * (STANFORD_K(0.055568111683) * x53 - x76) + x35 * x74 - x73 - x13 * x71 - STANFORD_K(1.06974e-07) * x42;
     const stanford_real x78 = x23 * x77;
     const stanford_real x79 = STANFORD_K(1.06974e-07) * x20;
-    stanford_real x80, x81;
+    stanford_real x80 = STANFORD_K(0.0);
+    stanford_real x81 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x80, &x81);
     const stanford_real x82 = x25 * x81 - x13 * x80;
     const stanford_real x83 = x39 + qd[5];
@@ -3114,11 +3182,13 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
  */
 void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRICT 6])
 {
-    stanford_real x0, x3;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x3 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x0, &x3);
     const stanford_real x1 = STANFORD_K(1.393748883) * x0;
     const stanford_real x2 = x1 * STANFORD_COS(q[4]);
-    stanford_real x5, x4;
+    stanford_real x5 = STANFORD_K(0.0);
+    stanford_real x4 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x5, &x4);
     const stanford_real x6 = STANFORD_SIN(q[4]);
     const stanford_real x7 = STANFORD_K(1.393748883) * x3 * x6;
@@ -3136,17 +3206,21 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6])
 {
     const stanford_real x0 = qd[0] * qd[0];
-    stanford_real x1, x2;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x2 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x1, &x2);
     const stanford_real x3 = x1 * qdd[0];
     const stanford_real x4 = x2 * qdd[0];
     const stanford_real x5 = qd[1] * qd[1];
     const stanford_real x6 = STANFORD_K(2.0) * qd[2];
-    stanford_real x7, x8;
+    stanford_real x7 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x7, &x8);
-    stanford_real x10, x9;
+    stanford_real x10 = STANFORD_K(0.0);
+    stanford_real x9 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x10, &x9);
-    stanford_real x12, x11;
+    stanford_real x12 = STANFORD_K(0.0);
+    stanford_real x11 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x12, &x11);
     const stanford_real x13 = -x1 * qd[0];
     const stanford_real x14 = x13 * qd[1];
@@ -3275,11 +3349,14 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
         }
         return STANFORD_E_INVALID_ARGUMENT;
     }
-    stanford_real x1, x2;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x2 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x1, &x2);
-    stanford_real x5, x6;
+    stanford_real x5 = STANFORD_K(0.0);
+    stanford_real x6 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x5, &x6);
-    stanford_real x8, x7;
+    stanford_real x8 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x8, &x7);
     const stanford_real x11 = x7 * x7;
     const stanford_real x12 = STANFORD_K(0.055268111683) * x11;
@@ -3402,7 +3479,8 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
     const stanford_real x0 = qd[0] * qd[0];
     const stanford_real x3 = qd[1] * qd[1];
     const stanford_real x4 = STANFORD_K(2.0) * qd[2];
-    stanford_real x10, x9;
+    stanford_real x10 = STANFORD_K(0.0);
+    stanford_real x9 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x10, &x9);
     const stanford_real x42 = -x1 * qd[0];
     const stanford_real x43 = x42 * qd[1];
@@ -3547,14 +3625,16 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
 void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6], stanford_real K[STANFORD_RESTRICT 1])
 {
     const stanford_real x0 = qd[0] * qd[0];
-    stanford_real x1, x3;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x3 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x1, &x3);
     const stanford_real x2 = x0 * x1 * x1;
     const stanford_real x4 = x1 * qd[0];
     const stanford_real x5 = qd[2] - STANFORD_K(0.154) * x4;
     const stanford_real x6 = x3 * qd[0];
     const stanford_real x7 = q[2] * qd[1] - STANFORD_K(0.154) * x6;
-    stanford_real x9, x8;
+    stanford_real x9 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x9, &x8);
     const stanford_real x10 = x4 * x9;
     const stanford_real x11 = -x10 - x8 * qd[1];
@@ -3563,7 +3643,8 @@ void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6]
     const stanford_real x14 = x7 * x9 - x13 * q[2];
     const stanford_real x15 = x6 + qd[3];
     const stanford_real x16 = x9 * qd[1];
-    stanford_real x17, x19;
+    stanford_real x17 = STANFORD_K(0.0);
+    stanford_real x19 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x17, &x19);
     const stanford_real x18 = x15 * x17;
     const stanford_real x20 = x11 * x19 - x18;
@@ -3573,7 +3654,8 @@ void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6]
     const stanford_real x24 = x14 * x17 + x19 * x5;
     const stanford_real x25 = x17 * x5;
     const stanford_real x26 = x14 * x19 - x25;
-    stanford_real x27, x29;
+    stanford_real x27 = STANFORD_K(0.0);
+    stanford_real x29 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x27, &x29);
     const stanford_real x28 = x16 + qd[4] - x13;
     const stanford_real x30 = x20 * x29 + x27 * x28;
@@ -3591,7 +3673,8 @@ void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6]
  */
 void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFORD_RESTRICT 1])
 {
-    stanford_real x1, x0;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x0 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x1, &x0);
     U[0] = STANFORD_K(83.9305757925) + x0 * (STANFORD_K(63.4707) * q[2] + STANFORD_K(1.393748883) * STANFORD_COS(q[4]) - STANFORD_K(2.697662691)) + x1 * (-STANFORD_K(0.029259306) * STANFORD_COS(q[3]) - STANFORD_K(1.393748883) * STANFORD_SIN(q[3]) * STANFORD_SIN(q[4]));
 }
@@ -3601,15 +3684,18 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
  */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36])
 {
-    stanford_real x0, x9;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x9 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x0, &x9);
     const stanford_real x1 = x0 * params[21];
     const stanford_real x2 = STANFORD_K(0.154) * x0;
-    stanford_real x3, x5;
+    stanford_real x3 = STANFORD_K(0.0);
+    stanford_real x5 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x3, &x5);
     const stanford_real x4 = x0 * x3;
     const stanford_real x6 = x0 * x5;
-    stanford_real x8, x7;
+    stanford_real x8 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x8, &x7);
     const stanford_real x10 = x8 * x9;
     const stanford_real x11 = x10 + x4 * x7;
@@ -3617,7 +3703,8 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
     const stanford_real x13 = x5 * q[2];
     const stanford_real x14 = -x0 * x13 - x12 * x3;
     const stanford_real x15 = x14 * x8 - x2 * x7;
-    stanford_real x17, x16;
+    stanford_real x17 = STANFORD_K(0.0);
+    stanford_real x16 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x17, &x16);
     const stanford_real x18 = x16 * x6 - x11 * x17;
     const stanford_real x19 = -x11 * x16 - x17 * x6;
@@ -3764,7 +3851,8 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
  */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36])
 {
-    stanford_real x0, x4;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x4 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x0, &x4);
     const stanford_real x1 = x0 * x0;
     const stanford_real x2 = STANFORD_K(2.0) * qd[0];
@@ -3774,7 +3862,8 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
     const stanford_real x7 = x0 * x6;
     const stanford_real x8 = x0 * params[33];
     const stanford_real x9 = x3 * q[2];
-    stanford_real x12, x10;
+    stanford_real x12 = STANFORD_K(0.0);
+    stanford_real x10 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x12, &x10);
     const stanford_real x11 = x10 * qd[1];
     const stanford_real x13 = x0 * qd[0];
@@ -3803,7 +3892,8 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
     const stanford_real x36 = x10 * qd[3];
     const stanford_real x37 = x0 * x36 + x17 * x4;
     const stanford_real x38 = x33 * x4 - x35 - x37;
-    stanford_real x40, x39;
+    stanford_real x40 = STANFORD_K(0.0);
+    stanford_real x39 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x40, &x39);
     const stanford_real x41 = x6 * q[2];
     const stanford_real x42 = STANFORD_K(2.0) * qd[2];
@@ -3834,7 +3924,8 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
     const stanford_real x67 = -x37 * x39;
     const stanford_real x68 = x65 + x66 + x67;
     const stanford_real x69 = STANFORD_K(0.263) * (x0 * x10 * x47 - x52) - x46;
-    stanford_real x70, x71;
+    stanford_real x70 = STANFORD_K(0.0);
+    stanford_real x71 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x70, &x71);
     const stanford_real x72 = x49 * x71 - x22 * x70;
     const stanford_real x73 = x62 * x70;
@@ -4323,19 +4414,23 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
  */
 void stanford_gravity_param(const stanford_real q[6], const stanford_real params[78], stanford_real G[STANFORD_RESTRICT 6])
 {
-    stanford_real x0, x1;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x1 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x0, &x1);
     const stanford_real x2 = -STANFORD_K(9.81) * x1;
-    stanford_real x4, x3;
+    stanford_real x4 = STANFORD_K(0.0);
+    stanford_real x3 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x4, &x3);
-    stanford_real x5, x13;
+    stanford_real x5 = STANFORD_K(0.0);
+    stanford_real x13 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x5, &x13);
     const stanford_real x6 = -STANFORD_K(9.81) * x0;
     const stanford_real x7 = x5 * x6;
     const stanford_real x8 = x4 * x7 - x2 * x3;
     const stanford_real x9 = x8 * (-params[61] - params[74]);
     const stanford_real x10 = x2 * x4 + x3 * x7;
-    stanford_real x12, x11;
+    stanford_real x12 = STANFORD_K(0.0);
+    stanford_real x11 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x12, &x11);
     const stanford_real x14 = x13 * x6;
     const stanford_real x15 = x10 * x11 + x12 * x14;
@@ -4374,17 +4469,21 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6])
 {
     const stanford_real x0 = qd[0] * qd[0];
-    stanford_real x1, x2;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x2 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x1, &x2);
     const stanford_real x3 = x1 * qdd[0];
     const stanford_real x4 = x2 * qdd[0];
     const stanford_real x5 = qd[1] * qd[1];
     const stanford_real x6 = STANFORD_K(2.0) * qd[2];
-    stanford_real x7, x8;
+    stanford_real x7 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x7, &x8);
-    stanford_real x10, x9;
+    stanford_real x10 = STANFORD_K(0.0);
+    stanford_real x9 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x10, &x9);
-    stanford_real x12, x11;
+    stanford_real x12 = STANFORD_K(0.0);
+    stanford_real x11 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x12, &x11);
     const stanford_real x13 = -STANFORD_K(0.154) * x0;
     const stanford_real x14 = -x1 * qd[0];
@@ -4587,13 +4686,17 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
         }
         return STANFORD_E_INVALID_ARGUMENT;
     }
-    stanford_real x1, x2;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x2 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x1, &x2);
-    stanford_real x5, x6;
+    stanford_real x5 = STANFORD_K(0.0);
+    stanford_real x6 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x5, &x6);
-    stanford_real x8, x7;
+    stanford_real x8 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x8, &x7);
-    stanford_real x10, x9;
+    stanford_real x10 = STANFORD_K(0.0);
+    stanford_real x9 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x10, &x9);
     const stanford_real x11 = x1 * params[21];
     const stanford_real x12 = STANFORD_K(0.154) * x1;
@@ -5002,7 +5105,8 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
  */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468])
 {
-    stanford_real x0, x1;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x1 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x0, &x1);
     const stanford_real x2 = x1 * qd[0];
     const stanford_real x3 = x2 * qd[1];
@@ -5050,7 +5154,8 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     const stanford_real x45 = x28 - x9 * x42 - x12 * q[2];
     const stanford_real x46 = x0 * q[2];
     const stanford_real x47 = -x33 * x44;
-    stanford_real x48, x49;
+    stanford_real x48 = STANFORD_K(0.0);
+    stanford_real x49 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x48, &x49);
     const stanford_real x50 = x9 * x49;
     const stanford_real x51 = x48 * qd[1] - x50;
@@ -5096,7 +5201,8 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     const stanford_real x91 = -x49 * x78;
     const stanford_real x92 = x90 + x91;
     const stanford_real x93 = -x48 * x78;
-    stanford_real x96, x94;
+    stanford_real x96 = STANFORD_K(0.0);
+    stanford_real x94 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x96, &x94);
     const stanford_real x95 = x51 + qd[4];
     const stanford_real x97 = x94 * x52 - x96 * x55;
@@ -5164,7 +5270,8 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     const stanford_real x159 = x157 - x94 * x144;
     const stanford_real x160 = x151 + x96 * x144;
     const stanford_real x161 = x91 + x160 * x48;
-    stanford_real x162, x163;
+    stanford_real x162 = STANFORD_K(0.0);
+    stanford_real x163 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x162, &x163);
     const stanford_real x164 = x95 * x162 + x97 * x163;
     const stanford_real x165 = x95 * x163 - x97 * x162;
@@ -5755,7 +5862,8 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
  */
 void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Yb[STANFORD_RESTRICT 294])
 {
-    stanford_real x0, x1;
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x1 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x0, &x1);
     const stanford_real x2 = x1 * qd[0];
     const stanford_real x3 = x2 * qd[1];
@@ -5790,7 +5898,8 @@ void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6]
     const stanford_real x32 = x31 + qdd[2] - x26 * q[2] - STANFORD_K(0.154) * x0 * qdd[0];
     const stanford_real x33 = x0 * q[2];
     const stanford_real x34 = x22 - x10 * q[2] - STANFORD_K(2.0) * x8 * qd[2];
-    stanford_real x35, x36;
+    stanford_real x35 = STANFORD_K(0.0);
+    stanford_real x36 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x35, &x36);
     const stanford_real x37 = x36 * x8;
     const stanford_real x38 = x35 * qd[1] - x37;
@@ -5827,7 +5936,8 @@ void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6]
     const stanford_real x69 = x34 * x36 - x30 * x35;
     const stanford_real x70 = -x45 - x55;
     const stanford_real x71 = x35 * x63 + x36 * x70;
-    stanford_real x74, x72;
+    stanford_real x74 = STANFORD_K(0.0);
+    stanford_real x72 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x74, &x72);
     const stanford_real x73 = x38 + qd[4];
     const stanford_real x75 = x39 * x72 - x41 * x74;
@@ -5881,7 +5991,8 @@ void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6]
     const stanford_real x123 = x122 * x35 + x36 * x87;
     const stanford_real x124 = -x64 * x72;
     const stanford_real x125 = x69 * x72 - x32 * x74;
-    stanford_real x126, x127;
+    stanford_real x126 = STANFORD_K(0.0);
+    stanford_real x127 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x126, &x127);
     const stanford_real x128 = x126 * x73 + x127 * x75;
     const stanford_real x129 = x127 * x73 - x126 * x75;
@@ -6403,16 +6514,21 @@ void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78])
 void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanford_real T[STANFORD_RESTRICT 16], stanford_real J[STANFORD_RESTRICT 36], stanford_real A[STANFORD_RESTRICT 36], stanford_real h[STANFORD_RESTRICT 6], stanford_real G[STANFORD_RESTRICT 6])
 {
     const stanford_real x0 = qd[0] * qd[0];
-    stanford_real x1, x2;
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x2 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[1], &x1, &x2);
     const stanford_real x3 = qd[1] * qd[1];
-    stanford_real x4, x5;
+    stanford_real x4 = STANFORD_K(0.0);
+    stanford_real x5 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[3], &x4, &x5);
-    stanford_real x7, x6;
+    stanford_real x7 = STANFORD_K(0.0);
+    stanford_real x6 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x7, &x6);
-    stanford_real x9, x8;
+    stanford_real x9 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x9, &x8);
-    stanford_real x10, x12;
+    stanford_real x10 = STANFORD_K(0.0);
+    stanford_real x12 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[0], &x10, &x12);
     const stanford_real x11 = x4 * x10;
     const stanford_real x13 = x5 * x2 * x12 - x11;

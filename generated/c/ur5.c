@@ -52,16 +52,20 @@ static int ur5_all_finite(const ur5_real *x, int n)
  */
 void ur5_fk(const ur5_real q[6], ur5_real T[UR5_RESTRICT 16])
 {
-    ur5_real x0, x6;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x6 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x0, &x6);
     const ur5_real x1 = q[1] + q[2];
     const ur5_real x2 = x1 + q[3];
-    ur5_real x3, x10;
+    ur5_real x3 = UR5_K(0.0);
+    ur5_real x10 = UR5_K(0.0);
     UR5_SINCOS(x2, &x3, &x10);
-    ur5_real x7, x4;
+    ur5_real x7 = UR5_K(0.0);
+    ur5_real x4 = UR5_K(0.0);
     UR5_SINCOS(q[0], &x7, &x4);
     const ur5_real x5 = x3 * x4;
-    ur5_real x8, x11;
+    ur5_real x8 = UR5_K(0.0);
+    ur5_real x11 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x8, &x11);
     const ur5_real x9 = x7 * x8;
     const ur5_real x12 = x11 * x4;
@@ -97,22 +101,28 @@ void ur5_fk(const ur5_real q[6], ur5_real T[UR5_RESTRICT 16])
  */
 void ur5_link_transforms(const ur5_real q[6], ur5_real T[UR5_RESTRICT 96], ur5_real Tinv[UR5_RESTRICT 96])
 {
-    ur5_real x1, x0;
+    ur5_real x1 = UR5_K(0.0);
+    ur5_real x0 = UR5_K(0.0);
     UR5_SINCOS(q[0], &x1, &x0);
     const ur5_real x2 = -x0;
-    ur5_real x4, x3;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x4, &x3);
     const ur5_real x5 = -x4;
-    ur5_real x7, x6;
+    ur5_real x7 = UR5_K(0.0);
+    ur5_real x6 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x7, &x6);
     const ur5_real x8 = -x7;
-    ur5_real x10, x9;
+    ur5_real x10 = UR5_K(0.0);
+    ur5_real x9 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x10, &x9);
     const ur5_real x11 = -x9;
-    ur5_real x13, x12;
+    ur5_real x13 = UR5_K(0.0);
+    ur5_real x12 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x13, &x12);
     const ur5_real x14 = -x13;
-    ur5_real x16, x15;
+    ur5_real x16 = UR5_K(0.0);
+    ur5_real x15 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x16, &x15);
     const ur5_real x17 = -x16;
     T[0] = x0;
@@ -314,10 +324,12 @@ void ur5_link_transforms(const ur5_real q[6], ur5_real T[UR5_RESTRICT 96], ur5_r
  */
 void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96])
 {
-    ur5_real x1, x0;
+    ur5_real x1 = UR5_K(0.0);
+    ur5_real x0 = UR5_K(0.0);
     UR5_SINCOS(q[0], &x1, &x0);
     const ur5_real x2 = -x0;
-    ur5_real x5, x3;
+    ur5_real x5 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x5, &x3);
     const ur5_real x4 = x0 * x3;
     const ur5_real x6 = UR5_K(0.425) * x4;
@@ -326,7 +338,8 @@ void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96])
     const ur5_real x9 = UR5_K(0.425) * x8;
     const ur5_real x10 = UR5_K(0.425) * x5 - UR5_K(0.089159);
     const ur5_real x11 = q[1] + q[2];
-    ur5_real x14, x12;
+    ur5_real x14 = UR5_K(0.0);
+    ur5_real x12 = UR5_K(0.0);
     UR5_SINCOS(x11, &x14, &x12);
     const ur5_real x13 = x0 * x12;
     const ur5_real x15 = UR5_K(0.39225) * x13;
@@ -336,14 +349,16 @@ void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96])
     const ur5_real x19 = x10 + UR5_K(0.39225) * x14;
     const ur5_real x20 = -x19;
     const ur5_real x21 = x11 + q[3];
-    ur5_real x24, x22;
+    ur5_real x24 = UR5_K(0.0);
+    ur5_real x22 = UR5_K(0.0);
     UR5_SINCOS(x21, &x24, &x22);
     const ur5_real x23 = x0 * x22;
     const ur5_real x25 = x0 * x24;
     const ur5_real x26 = x1 * x22;
     const ur5_real x27 = x1 * x24;
     const ur5_real x28 = x18 + UR5_K(0.10915) * x0;
-    ur5_real x29, x30;
+    ur5_real x29 = UR5_K(0.0);
+    ur5_real x30 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x29, &x30);
     const ur5_real x31 = x1 * x29 + x23 * x30;
     const ur5_real x32 = x1 * x30;
@@ -359,7 +374,8 @@ void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96])
     const ur5_real x42 = x24 * x29;
     const ur5_real x43 = -x42;
     const ur5_real x44 = x19 + UR5_K(0.09465) * x22;
-    ur5_real x45, x46;
+    ur5_real x45 = UR5_K(0.0);
+    ur5_real x46 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x45, &x46);
     F[0] = x0;
     F[1] = UR5_K(0.0);
@@ -464,16 +480,19 @@ void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96])
  */
 void ur5_jacobian0(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36])
 {
-    ur5_real x0, x4;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x4 = UR5_K(0.0);
     UR5_SINCOS(q[0], &x0, &x4);
     const ur5_real x1 = UR5_K(0.425) * UR5_COS(q[1]);
     const ur5_real x2 = q[1] + q[2];
     const ur5_real x3 = UR5_K(0.39225) * UR5_COS(x2);
     const ur5_real x5 = x2 + q[3];
-    ur5_real x6, x10;
+    ur5_real x6 = UR5_K(0.0);
+    ur5_real x10 = UR5_K(0.0);
     UR5_SINCOS(x5, &x6, &x10);
     const ur5_real x7 = x0 * x6;
-    ur5_real x11, x8;
+    ur5_real x11 = UR5_K(0.0);
+    ur5_real x8 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x11, &x8);
     const ur5_real x9 = x4 * x8;
     const ur5_real x12 = x10 * x11;
@@ -548,16 +567,21 @@ void ur5_jacobian0(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36])
  */
 void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36])
 {
-    ur5_real x3, x0;
+    ur5_real x3 = UR5_K(0.0);
+    ur5_real x0 = UR5_K(0.0);
     UR5_SINCOS(q[0], &x3, &x0);
-    ur5_real x8, x1;
+    ur5_real x8 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x8, &x1);
     const ur5_real x2 = -UR5_K(0.10915) - UR5_K(0.0823) * x1;
-    ur5_real x4, x16;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x16 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x4, &x16);
-    ur5_real x12, x5;
+    ur5_real x12 = UR5_K(0.0);
+    ur5_real x5 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x12, &x5);
-    ur5_real x7, x6;
+    ur5_real x7 = UR5_K(0.0);
+    ur5_real x6 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x7, &x6);
     const ur5_real x9 = UR5_K(0.0823) * x8;
     const ur5_real x10 = UR5_K(0.09465) * x6 + x7 * x9;
@@ -569,7 +593,8 @@ void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36])
     const ur5_real x18 = -UR5_K(0.425) - x17;
     const ur5_real x19 = x16 * x18 - x15 * x4;
     const ur5_real x20 = -x0 * x2 - x19 * x3;
-    ur5_real x23, x21;
+    ur5_real x23 = UR5_K(0.0);
+    ur5_real x21 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x23, &x21);
     const ur5_real x22 = x21 * x8;
     const ur5_real x24 = x23 * x6;
@@ -647,20 +672,24 @@ void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36])
  */
 void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6])
 {
-    ur5_real x0, x3;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[0], &x0, &x3);
-    ur5_real x8, x1;
+    ur5_real x8 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x8, &x1);
     const ur5_real x2 = UR5_K(0.10915) + UR5_K(0.0823) * x1;
     const ur5_real x4 = q[1] + q[2];
     const ur5_real x5 = x4 + q[3];
-    ur5_real x6, x7;
+    ur5_real x6 = UR5_K(0.0);
+    ur5_real x7 = UR5_K(0.0);
     UR5_SINCOS(x5, &x6, &x7);
     const ur5_real x9 = UR5_K(0.0823) * x8;
     const ur5_real x10 = UR5_K(0.09465) * x6 - UR5_K(0.39225) * UR5_COS(x4) - UR5_K(0.425) * UR5_COS(q[1]) - x7 * x9;
     const ur5_real x11 = x0 * x1;
     const ur5_real x12 = x3 * x8;
-    ur5_real x13, x15;
+    ur5_real x13 = UR5_K(0.0);
+    ur5_real x15 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x13, &x15);
     const ur5_real x14 = x13 * x6;
     const ur5_real x16 = x11 * x7 - x12;
@@ -670,7 +699,8 @@ void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6])
     const ur5_real x20 = x18 + x19 * x7;
     const ur5_real x21 = x15 * x20 - x14 * x3;
     const ur5_real x22 = UR5_ATAN2(x17, x21);
-    ur5_real x23, x24;
+    ur5_real x23 = UR5_K(0.0);
+    ur5_real x24 = UR5_K(0.0);
     UR5_SINCOS(x22, &x23, &x24);
     const ur5_real x25 = x15 * x6;
     x[0] = x0 * x2 + x10 * x3;
@@ -692,16 +722,20 @@ int ur5_fk_pose_jacobian(const ur5_real q[6], ur5_real Ja[UR5_RESTRICT 36])
         }
         return UR5_E_INVALID_ARGUMENT;
     }
-    ur5_real x7, x0;
+    ur5_real x7 = UR5_K(0.0);
+    ur5_real x0 = UR5_K(0.0);
     UR5_SINCOS(q[0], &x7, &x0);
-    ur5_real x1, x6;
+    ur5_real x1 = UR5_K(0.0);
+    ur5_real x6 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x1, &x6);
     const ur5_real x2 = q[1] + q[2];
     const ur5_real x3 = x2 + q[3];
-    ur5_real x4, x10;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x10 = UR5_K(0.0);
     UR5_SINCOS(x3, &x4, &x10);
     const ur5_real x5 = x1 * x4;
-    ur5_real x8, x11;
+    ur5_real x8 = UR5_K(0.0);
+    ur5_real x11 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x8, &x11);
     const ur5_real x9 = x7 * x8;
     const ur5_real x12 = x0 * x11;
@@ -808,16 +842,20 @@ int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36])
         }
         return UR5_E_INVALID_ARGUMENT;
     }
-    ur5_real x0, x8;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x8 = UR5_K(0.0);
     UR5_SINCOS(q[0], &x0, &x8);
-    ur5_real x3, x1;
+    ur5_real x3 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x3, &x1);
     const ur5_real x2 = UR5_K(0.425) * x1;
-    ur5_real x4, x5;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x5 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x4, &x5);
     const ur5_real x6 = x1 * x5 - x3 * x4;
     const ur5_real x7 = UR5_K(0.39225) * x6;
-    ur5_real x13, x9;
+    ur5_real x13 = UR5_K(0.0);
+    ur5_real x9 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x13, &x9);
     const ur5_real x10 = x3 * x5;
     const ur5_real x11 = x1 * x4;
@@ -825,7 +863,8 @@ int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36])
     const ur5_real x14 = x12 * x9 + x13 * x6;
     const ur5_real x15 = -x14;
     const ur5_real x16 = x0 * x15;
-    ur5_real x19, x17;
+    ur5_real x19 = UR5_K(0.0);
+    ur5_real x17 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x19, &x17);
     const ur5_real x18 = x17 * x8;
     const ur5_real x20 = x6 * x9;
@@ -1463,16 +1502,20 @@ int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36])
  */
 void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1])
 {
-    ur5_real x0, x8;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x8 = UR5_K(0.0);
     UR5_SINCOS(q[0], &x0, &x8);
-    ur5_real x3, x1;
+    ur5_real x3 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x3, &x1);
     const ur5_real x2 = UR5_K(0.425) * x1;
-    ur5_real x4, x5;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x5 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x4, &x5);
     const ur5_real x6 = x1 * x5 - x3 * x4;
     const ur5_real x7 = UR5_K(0.39225) * x6;
-    ur5_real x13, x9;
+    ur5_real x13 = UR5_K(0.0);
+    ur5_real x9 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x13, &x9);
     const ur5_real x10 = x3 * x5;
     const ur5_real x11 = x1 * x4;
@@ -1480,7 +1523,8 @@ void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1])
     const ur5_real x14 = x12 * x9 + x13 * x6;
     const ur5_real x15 = -x14;
     const ur5_real x16 = x0 * x15;
-    ur5_real x19, x17;
+    ur5_real x19 = UR5_K(0.0);
+    ur5_real x17 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x19, &x17);
     const ur5_real x18 = x17 * x8;
     const ur5_real x20 = x6 * x9;
@@ -1735,16 +1779,20 @@ void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1])
  */
 void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36])
 {
-    ur5_real x9, x0;
+    ur5_real x9 = UR5_K(0.0);
+    ur5_real x0 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x9, &x0);
-    ur5_real x12, x1;
+    ur5_real x12 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x12, &x1);
     const ur5_real x2 = UR5_K(0.0015110828546732334) * x0 * x0;
     const ur5_real x3 = q[1] + q[2];
-    ur5_real x14, x4;
+    ur5_real x14 = UR5_K(0.0);
+    ur5_real x4 = UR5_K(0.0);
     UR5_SINCOS(x3, &x14, &x4);
     const ur5_real x5 = x3 + q[3];
-    ur5_real x6, x7;
+    ur5_real x6 = UR5_K(0.0);
+    ur5_real x7 = UR5_K(0.0);
     UR5_SINCOS(x5, &x6, &x7);
     const ur5_real x8 = x7 * x7;
     const ur5_real x10 = x1 * x9;
@@ -1757,9 +1805,11 @@ void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36])
     const ur5_real x19 = x18 + x12 * (UR5_K(0.349300285625) + x13);
     const ur5_real x20 = x7 * (-UR5_K(0.003837400042173233) - UR5_K(0.003838243803185) * x0) + x9 * (UR5_K(0.003292500193635) * x6 - UR5_K(0.013793413942275) * x4) - UR5_K(0.0149450629075) * x10;
     const ur5_real x21 = -UR5_K(0.0001321171875) * x11;
-    ur5_real x26, x22;
+    ur5_real x26 = UR5_K(0.0);
+    ur5_real x22 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x26, &x22);
-    ur5_real x23, x25;
+    ur5_real x23 = UR5_K(0.0);
+    ur5_real x25 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x23, &x25);
     const ur5_real x24 = x22 * x23;
     const ur5_real x27 = x25 * x26;
@@ -1817,11 +1867,14 @@ void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36])
  */
 void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90])
 {
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
-    ur5_real x6, x2;
+    ur5_real x6 = UR5_K(0.0);
+    ur5_real x2 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x6, &x2);
-    ur5_real x12, x3;
+    ur5_real x12 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x12, &x3);
     const ur5_real x4 = UR5_K(0.85) * x0;
     const ur5_real x5 = x0 * x2;
@@ -1833,7 +1886,8 @@ void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90])
     const ur5_real x13 = x5 + x7;
     const ur5_real x14 = -x12 * x13;
     const ur5_real x15 = x11 + x14;
-    ur5_real x20, x16;
+    ur5_real x20 = UR5_K(0.0);
+    ur5_real x16 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x20, &x16);
     const ur5_real x17 = x15 * x16;
     const ur5_real x18 = x12 * x13;
@@ -1842,7 +1896,8 @@ void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90])
     const ur5_real x22 = x21 + x13 * x3;
     const ur5_real x23 = UR5_K(3.5853228e-05) * x20 * x22;
     const ur5_real x24 = -x23 - UR5_K(0.003837400042173233) * x19;
-    ur5_real x26, x25;
+    ur5_real x26 = UR5_K(0.0);
+    ur5_real x25 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x26, &x25);
     const ur5_real x27 = x16 * x22;
     const ur5_real x28 = UR5_K(0.0001321171875) * (x19 * x25 - x26 * x27);
@@ -2115,21 +2170,25 @@ void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90])
  */
 void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36])
 {
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
     const ur5_real x2 = x0 * x1;
-    ur5_real x4, x3;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x4, &x3);
     const ur5_real x5 = x0 * x3 + x1 * x4;
     const ur5_real x6 = x0 * x4;
     const ur5_real x7 = x1 * x3 - x6;
-    ur5_real x9, x8;
+    ur5_real x9 = UR5_K(0.0);
+    ur5_real x8 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x9, &x8);
     const ur5_real x10 = x5 * x8 + x7 * x9;
     const ur5_real x11 = x10 * x10;
     const ur5_real x12 = x7 * x8;
     const ur5_real x13 = x12 - x5 * x9;
-    ur5_real x14, x18;
+    ur5_real x14 = UR5_K(0.0);
+    ur5_real x18 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x14, &x18);
     const ur5_real x15 = x10 * x14;
     const ur5_real x16 = UR5_K(0.150887345) * x11 - UR5_K(0.0351648539) * x13 * x15;
@@ -2151,7 +2210,8 @@ void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36])
     const ur5_real x33 = x10 * x18;
     const ur5_real x34 = -x13 * x33;
     const ur5_real x35 = UR5_K(3.5853228e-05) * x34;
-    ur5_real x37, x36;
+    ur5_real x37 = UR5_K(0.0);
+    ur5_real x36 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x37, &x36);
     const ur5_real x38 = UR5_K(0.0001321171875) * x15;
     const ur5_real x39 = x38 * (x13 * x37 + x33 * x36);
@@ -2277,13 +2337,15 @@ void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36])
  */
 void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[UR5_RESTRICT 36])
 {
-    ur5_real x2, x0;
+    ur5_real x2 = UR5_K(0.0);
+    ur5_real x0 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x2, &x0);
     const ur5_real x1 = -UR5_K(1.3929342791666666) * x0;
     const ur5_real x3 = UR5_K(0.349300285625) * qd[0];
     const ur5_real x4 = x2 * x3;
     const ur5_real x5 = x4 + UR5_K(1.4080416791666666) * qd[1];
-    ur5_real x8, x6;
+    ur5_real x8 = UR5_K(0.0);
+    ur5_real x6 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x8, &x6);
     const ur5_real x7 = x2 * x6;
     const ur5_real x9 = x0 * x8;
@@ -2303,7 +2365,8 @@ void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[U
     const ur5_real x23 = x21 + x22;
     const ur5_real x24 = UR5_K(0.12652256366625) * x23;
     const ur5_real x25 = x24 + UR5_K(0.571974137259375) * x20;
-    ur5_real x28, x26;
+    ur5_real x28 = UR5_K(0.0);
+    ur5_real x26 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x28, &x26);
     const ur5_real x27 = x23 * x26;
     const ur5_real x29 = x13 * x28;
@@ -2311,7 +2374,8 @@ void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[U
     const ur5_real x31 = x10 * x26 + x17 * x28;
     const ur5_real x32 = -UR5_K(0.150887345) * x31;
     const ur5_real x33 = x17 * x26 - x10 * x28;
-    ur5_real x36, x34;
+    ur5_real x36 = UR5_K(0.0);
+    ur5_real x34 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x36, &x34);
     const ur5_real x35 = x20 + qd[3];
     const ur5_real x37 = x27 + x29;
@@ -2363,7 +2427,8 @@ void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[U
     const ur5_real x83 = UR5_K(0.0016432000421732333) * x69;
     const ur5_real x84 = x43 * x83;
     const ur5_real x85 = UR5_K(0.003837400042173233) * x70;
-    ur5_real x87, x86;
+    ur5_real x87 = UR5_K(0.0);
+    ur5_real x86 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x87, &x86);
     const ur5_real x88 = x39 + qd[5];
     const ur5_real x89 = UR5_K(0.0001321171875) * x88;
@@ -2624,16 +2689,21 @@ void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6])
  */
 void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real tau[UR5_RESTRICT 6])
 {
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
     const ur5_real x2 = qd[1] * qd[1];
-    ur5_real x4, x3;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x4, &x3);
-    ur5_real x6, x5;
+    ur5_real x6 = UR5_K(0.0);
+    ur5_real x5 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x6, &x5);
-    ur5_real x8, x7;
+    ur5_real x8 = UR5_K(0.0);
+    ur5_real x7 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x8, &x7);
-    ur5_real x10, x9;
+    ur5_real x10 = UR5_K(0.0);
+    ur5_real x9 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x10, &x9);
     const ur5_real x11 = x0 * qd[0];
     const ur5_real x12 = x11 * qd[1];
@@ -2794,20 +2864,26 @@ int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_re
         }
         return UR5_E_INVALID_ARGUMENT;
     }
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
-    ur5_real x4, x3;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x4, &x3);
-    ur5_real x6, x5;
+    ur5_real x6 = UR5_K(0.0);
+    ur5_real x5 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x6, &x5);
-    ur5_real x8, x7;
+    ur5_real x8 = UR5_K(0.0);
+    ur5_real x7 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x8, &x7);
     const ur5_real x11 = UR5_K(0.0015110828546732334) * x7 * x7;
     const ur5_real x12 = q[1] + q[2];
-    ur5_real x22, x13;
+    ur5_real x22 = UR5_K(0.0);
+    ur5_real x13 = UR5_K(0.0);
     UR5_SINCOS(x12, &x22, &x13);
     const ur5_real x14 = x12 + q[3];
-    ur5_real x15, x16;
+    ur5_real x15 = UR5_K(0.0);
+    ur5_real x16 = UR5_K(0.0);
     UR5_SINCOS(x14, &x15, &x16);
     const ur5_real x17 = x16 * x16;
     const ur5_real x18 = x1 * x8;
@@ -2914,7 +2990,8 @@ int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_re
         return UR5_E_NOT_POSITIVE_DEFINITE;
     }
     const ur5_real x2 = qd[1] * qd[1];
-    ur5_real x10, x9;
+    ur5_real x10 = UR5_K(0.0);
+    ur5_real x9 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x10, &x9);
     const ur5_real x37 = x0 * qd[0];
     const ur5_real x38 = x37 * qd[1];
@@ -3091,7 +3168,8 @@ void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR
     const ur5_real x1 = UR5_COS(q[1]);
     const ur5_real x2 = x0 * x1 * x1;
     const ur5_real x3 = qd[0] * UR5_SIN(q[1]);
-    ur5_real x4, x6;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x6 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x4, &x6);
     const ur5_real x5 = x3 * x4;
     const ur5_real x7 = x1 * x6 * qd[0] - x5;
@@ -3105,12 +3183,14 @@ void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR
     const ur5_real x15 = x13 + x14;
     const ur5_real x16 = x10 * x6;
     const ur5_real x17 = UR5_K(0.180625) * qd[1] * qd[1];
-    ur5_real x20, x18;
+    ur5_real x20 = UR5_K(0.0);
+    ur5_real x18 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x20, &x18);
     const ur5_real x19 = x15 * x18;
     const ur5_real x21 = x20 * x7;
     const ur5_real x22 = x19 + x21;
-    ur5_real x23, x26;
+    ur5_real x23 = UR5_K(0.0);
+    ur5_real x26 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x23, &x26);
     const ur5_real x24 = x12 + qd[3];
     const ur5_real x25 = x23 * x24;
@@ -3125,7 +3205,8 @@ void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR
     const ur5_real x35 = UR5_K(0.10915) * x7 - x11;
     const ur5_real x36 = -x16 - UR5_K(0.10915) * x15 - UR5_K(0.39225) * x12;
     const ur5_real x37 = x20 * x35 - x18 * x36;
-    ur5_real x38, x40;
+    ur5_real x38 = UR5_K(0.0);
+    ur5_real x40 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x38, &x40);
     const ur5_real x39 = qd[4] - x31;
     const ur5_real x41 = x28 * x40 - x38 * x39;
@@ -3150,13 +3231,16 @@ void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR
  */
 void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1])
 {
-    ur5_real x0, x4;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x4 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x4);
-    ur5_real x3, x1;
+    ur5_real x3 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x3, &x1);
     const ur5_real x2 = x0 * x1;
     const ur5_real x5 = x3 * x4;
-    ur5_real x6, x8;
+    ur5_real x6 = UR5_K(0.0);
+    ur5_real x8 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x6, &x8);
     const ur5_real x7 = x2 + x5;
     const ur5_real x9 = x1 * x4 - x0 * x3;
@@ -3168,10 +3252,12 @@ void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1])
  */
 void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_real A[UR5_RESTRICT 36])
 {
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
     const ur5_real x2 = params[14] + UR5_K(0.425) * params[20];
-    ur5_real x6, x3;
+    ur5_real x6 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x6, &x3);
     const ur5_real x4 = UR5_K(0.425) * x1;
     const ur5_real x5 = x0 * x3;
@@ -3180,19 +3266,22 @@ void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_r
     const ur5_real x9 = params[27] + UR5_K(0.39225) * params[33];
     const ur5_real x10 = x0 * x6;
     const ur5_real x11 = x10 - x1 * x3;
-    ur5_real x14, x12;
+    ur5_real x14 = UR5_K(0.0);
+    ur5_real x12 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x14, &x12);
     const ur5_real x13 = x12 * x8;
     const ur5_real x15 = -x11 * x14;
     const ur5_real x16 = x13 + x15;
-    ur5_real x17, x19;
+    ur5_real x17 = UR5_K(0.0);
+    ur5_real x19 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x17, &x19);
     const ur5_real x18 = x16 * x17;
     const ur5_real x20 = x16 * x19;
     const ur5_real x21 = UR5_K(0.10915) * (x1 * x3 - x10);
     const ur5_real x22 = -UR5_K(0.10915) * (x5 + x7);
     const ur5_real x23 = x14 * x21 - x12 * x22;
-    ur5_real x24, x25;
+    ur5_real x24 = UR5_K(0.0);
+    ur5_real x25 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x24, &x25);
     const ur5_real x26 = -x11 * x12;
     const ur5_real x27 = x26 - x14 * x8;
@@ -3371,7 +3460,8 @@ void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_r
  */
 void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real params[78], ur5_real C[UR5_RESTRICT 36])
 {
-    ur5_real x1, x0;
+    ur5_real x1 = UR5_K(0.0);
+    ur5_real x0 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x1, &x0);
     const ur5_real x2 = params[14] + UR5_K(0.425) * params[20];
     const ur5_real x3 = x1 * x2;
@@ -3385,7 +3475,8 @@ void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const 
     const ur5_real x11 = x10 + x3;
     const ur5_real x12 = x8 + params[18];
     const ur5_real x13 = x12 * qd[1] + qd[0] * (x4 + x6);
-    ur5_real x18, x14;
+    ur5_real x18 = UR5_K(0.0);
+    ur5_real x14 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x18, &x14);
     const ur5_real x15 = x1 * qd[1];
     const ur5_real x16 = UR5_K(0.85) * x15;
@@ -3420,7 +3511,8 @@ void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const 
     const ur5_real x46 = x31 * qd[0];
     const ur5_real x47 = x45 + x46;
     const ur5_real x48 = x36 * x44 + x41 * params[30] + x42 * x47;
-    ur5_real x50, x49;
+    ur5_real x50 = UR5_K(0.0);
+    ur5_real x49 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x50, &x49);
     const ur5_real x51 = x25 * x50 + x33 * x49;
     const ur5_real x52 = x41 * x49;
@@ -3440,7 +3532,8 @@ void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const 
     const ur5_real x66 = -x35 * x50;
     const ur5_real x67 = x56 * qd[3];
     const ur5_real x68 = x65 + x66 + x67;
-    ur5_real x72, x69;
+    ur5_real x72 = UR5_K(0.0);
+    ur5_real x69 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x72, &x69);
     const ur5_real x70 = x64 * x69;
     const ur5_real x71 = UR5_K(2.0) * x70;
@@ -3475,7 +3568,8 @@ void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const 
     const ur5_real x101 = x100 * x51;
     const ur5_real x102 = x101 - x68 * x69;
     const ur5_real x103 = x91 + UR5_K(0.09465) * x63;
-    ur5_real x104, x107;
+    ur5_real x104 = UR5_K(0.0);
+    ur5_real x107 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x104, &x107);
     const ur5_real x105 = x75 + UR5_K(2.0) * qd[5];
     const ur5_real x106 = -x105 * x51 * x72;
@@ -4031,21 +4125,26 @@ void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const 
  */
 void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real G[UR5_RESTRICT 6])
 {
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
     const ur5_real x2 = -UR5_K(9.81) * params[21];
-    ur5_real x4, x3;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x4, &x3);
     const ur5_real x5 = -UR5_K(9.81) * x4;
     const ur5_real x6 = -UR5_K(9.81) * x3;
     const ur5_real x7 = x0 * x5 - x1 * x6;
-    ur5_real x9, x8;
+    ur5_real x9 = UR5_K(0.0);
+    ur5_real x8 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x9, &x8);
     const ur5_real x10 = -x0 * x6 - x1 * x5;
     const ur5_real x11 = x7 * x8 - x10 * x9;
-    ur5_real x12, x13;
+    ur5_real x12 = UR5_K(0.0);
+    ur5_real x13 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x12, &x13);
-    ur5_real x25, x14;
+    ur5_real x25 = UR5_K(0.0);
+    ur5_real x14 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x25, &x14);
     const ur5_real x15 = x10 * x8 + x7 * x9;
     const ur5_real x16 = x14 * x15;
@@ -4095,16 +4194,21 @@ void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real 
  */
 void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], const ur5_real params[78], ur5_real tau[UR5_RESTRICT 6])
 {
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
     const ur5_real x2 = qd[1] * qd[1];
-    ur5_real x4, x3;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x4, &x3);
-    ur5_real x6, x5;
+    ur5_real x6 = UR5_K(0.0);
+    ur5_real x5 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x6, &x5);
-    ur5_real x8, x7;
+    ur5_real x8 = UR5_K(0.0);
+    ur5_real x7 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x8, &x7);
-    ur5_real x10, x9;
+    ur5_real x10 = UR5_K(0.0);
+    ur5_real x9 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x10, &x9);
     const ur5_real x11 = params[19] - UR5_K(0.425) * params[22];
     const ur5_real x12 = params[14] + UR5_K(0.425) * params[20];
@@ -4332,15 +4436,20 @@ int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const 
         }
         return UR5_E_INVALID_ARGUMENT;
     }
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
-    ur5_real x4, x3;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x4, &x3);
-    ur5_real x6, x5;
+    ur5_real x6 = UR5_K(0.0);
+    ur5_real x5 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x6, &x5);
-    ur5_real x8, x7;
+    ur5_real x8 = UR5_K(0.0);
+    ur5_real x7 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x8, &x7);
-    ur5_real x10, x9;
+    ur5_real x10 = UR5_K(0.0);
+    ur5_real x9 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x10, &x9);
     const ur5_real x12 = params[14] + UR5_K(0.425) * params[20];
     const ur5_real x13 = params[15] + UR5_K(0.425) * params[21];
@@ -4805,7 +4914,8 @@ int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const 
  */
 void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Y[UR5_RESTRICT 468])
 {
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
     const ur5_real x2 = qd[0] * qd[1];
     const ur5_real x3 = x1 * x2;
@@ -4829,7 +4939,8 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
     const ur5_real x21 = UR5_K(9.81) * x0;
     const ur5_real x22 = x21 + UR5_K(0.425) * x11;
     const ur5_real x23 = UR5_K(0.36125) * x8 - UR5_K(0.180625) * x1 * qdd[0];
-    ur5_real x28, x24;
+    ur5_real x28 = UR5_K(0.0);
+    ur5_real x24 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x28, &x24);
     const ur5_real x25 = qd[1] + qd[2];
     const ur5_real x26 = x0 * qd[0];
@@ -4891,7 +5002,8 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
     const ur5_real x83 = UR5_K(0.9229411764705883) * x23 + UR5_K(0.1538600625) * x45;
     const ur5_real x84 = -x83 - x31 * x81;
     const ur5_real x85 = UR5_K(1.0834926704907584) * x83 + UR5_K(0.16670625) * x32;
-    ur5_real x88, x86;
+    ur5_real x88 = UR5_K(0.0);
+    ur5_real x86 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x88, &x86);
     const ur5_real x87 = x25 + qd[3];
     const ur5_real x89 = x31 * x86 + x37 * x88;
@@ -4973,7 +5085,8 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
     const ur5_real x165 = -UR5_K(0.10915) * (x149 + x164);
     const ur5_real x166 = -x152 * x88;
     const ur5_real x167 = UR5_K(0.10915) * (x148 * x86 - x166) - UR5_K(0.0428140875) * (x48 + x55) - UR5_K(0.9229411764705883) * x85;
-    ur5_real x168, x169;
+    ur5_real x168 = UR5_K(0.0);
+    ur5_real x169 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x168, &x169);
     const ur5_real x170 = x168 * x87 + x169 * x89;
     const ur5_real x171 = x168 * x89;
@@ -5085,7 +5198,8 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
     const ur5_real x277 = x235 * x88;
     const ur5_real x278 = x271 * x86;
     const ur5_real x279 = UR5_K(0.10915) * (x278 - x277) + x275 * (x88 - UR5_K(4.144215530903328));
-    ur5_real x282, x280;
+    ur5_real x282 = UR5_K(0.0);
+    ur5_real x280 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x282, &x280);
     const ur5_real x281 = qd[5] - x172;
     const ur5_real x283 = x170 * x280 - x175 * x282;
@@ -5750,7 +5864,8 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
  */
 void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Yb[UR5_RESTRICT 312])
 {
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
     const ur5_real x2 = x1 * qd[0];
     const ur5_real x3 = x2 * qd[1];
@@ -5767,7 +5882,8 @@ void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_rea
     const ur5_real x14 = x9 * x1 * x1;
     const ur5_real x15 = x1 * qdd[0];
     const ur5_real x16 = UR5_K(0.85) * x8 - UR5_K(0.425) * x15;
-    ur5_real x20, x17;
+    ur5_real x20 = UR5_K(0.0);
+    ur5_real x17 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x20, &x17);
     const ur5_real x18 = qd[1] + qd[2];
     const ur5_real x19 = x17 * x7;
@@ -5808,7 +5924,8 @@ void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_rea
     const ur5_real x55 = UR5_K(0.39225) * (x19 + x21);
     const ur5_real x56 = x16 + UR5_K(0.39225) * (x35 + x36 - x51);
     const ur5_real x57 = -x56 - x18 * x55;
-    ur5_real x59, x58;
+    ur5_real x59 = UR5_K(0.0);
+    ur5_real x58 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x59, &x58);
     const ur5_real x60 = x22 * x58 + x29 * x59;
     const ur5_real x61 = x18 + qd[3];
@@ -5864,7 +5981,8 @@ void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_rea
     const ur5_real x111 = x102 * x58 - UR5_K(0.10915) * (x108 + x110);
     const ur5_real x112 = x107 * x59;
     const ur5_real x113 = x103 + UR5_K(0.10915) * (x109 * x58 - x112) - UR5_K(0.39225) * (x70 + x91);
-    ur5_real x114, x115;
+    ur5_real x114 = UR5_K(0.0);
+    ur5_real x115 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x114, &x115);
     const ur5_real x116 = x114 * x61 + x115 * x60;
     const ur5_real x117 = x114 * x60;
@@ -5955,7 +6073,8 @@ void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_rea
     const ur5_real x202 = -x142 * x59;
     const ur5_real x203 = x195 * x58;
     const ur5_real x204 = UR5_K(0.10915) * (x203 - x202) + UR5_K(0.39225) * (x198 + x199) + x197 * x58 + x200 * x59;
-    ur5_real x207, x205;
+    ur5_real x207 = UR5_K(0.0);
+    ur5_real x205 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x207, &x205);
     const ur5_real x206 = qd[5] - x118;
     const ur5_real x208 = x116 * x205 - x120 * x207;
@@ -6551,24 +6670,31 @@ void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78])
  */
 void ur5_model(const ur5_real q[6], const ur5_real qd[6], ur5_real T[UR5_RESTRICT 16], ur5_real J[UR5_RESTRICT 36], ur5_real A[UR5_RESTRICT 36], ur5_real h[UR5_RESTRICT 6], ur5_real G[UR5_RESTRICT 6])
 {
-    ur5_real x0, x1;
+    ur5_real x0 = UR5_K(0.0);
+    ur5_real x1 = UR5_K(0.0);
     UR5_SINCOS(q[1], &x0, &x1);
     const ur5_real x2 = qd[1] * qd[1];
-    ur5_real x4, x3;
+    ur5_real x4 = UR5_K(0.0);
+    ur5_real x3 = UR5_K(0.0);
     UR5_SINCOS(q[2], &x4, &x3);
     const ur5_real x5 = UR5_K(0.425) * x3;
     const ur5_real x6 = UR5_K(0.425) * x4;
-    ur5_real x8, x7;
+    ur5_real x8 = UR5_K(0.0);
+    ur5_real x7 = UR5_K(0.0);
     UR5_SINCOS(q[3], &x8, &x7);
-    ur5_real x10, x9;
+    ur5_real x10 = UR5_K(0.0);
+    ur5_real x9 = UR5_K(0.0);
     UR5_SINCOS(q[4], &x10, &x9);
-    ur5_real x12, x11;
+    ur5_real x12 = UR5_K(0.0);
+    ur5_real x11 = UR5_K(0.0);
     UR5_SINCOS(q[5], &x12, &x11);
-    ur5_real x18, x13;
+    ur5_real x18 = UR5_K(0.0);
+    ur5_real x13 = UR5_K(0.0);
     UR5_SINCOS(q[0], &x18, &x13);
     const ur5_real x14 = q[1] + q[2];
     const ur5_real x15 = x14 + q[3];
-    ur5_real x16, x20;
+    ur5_real x16 = UR5_K(0.0);
+    ur5_real x20 = UR5_K(0.0);
     UR5_SINCOS(x15, &x16, &x20);
     const ur5_real x17 = x13 * x16;
     const ur5_real x19 = x10 * x18;
@@ -6579,7 +6705,8 @@ void ur5_model(const ur5_real q[6], const ur5_real qd[6], ur5_real T[UR5_RESTRIC
     const ur5_real x25 = x20 * x24;
     const ur5_real x26 = x23 - x25;
     const ur5_real x27 = UR5_K(0.425) * x1;
-    ur5_real x46, x28;
+    ur5_real x46 = UR5_K(0.0);
+    ur5_real x28 = UR5_K(0.0);
     UR5_SINCOS(x14, &x46, &x28);
     const ur5_real x29 = UR5_K(0.39225) * x28;
     const ur5_real x30 = UR5_K(0.0823) * (x23 - x25);
