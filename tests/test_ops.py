@@ -10,7 +10,7 @@ import pytest
 
 from tests.conftest import GENERATED
 
-_FUNCTION = re.compile(r"^(?:void|int) (\w+)\(.*?\)\n\{\n(.*?)^\}", re.S | re.M)
+_FUNCTION = re.compile(r"^(?:void|int) (\w+)\([^\n]*\)\n\{\n(.*?)^\}", re.S | re.M)
 _LITERAL = re.compile(r"\b[A-Z0-9_]+_K\([^)]*\)")
 _CALL = re.compile(r"\b[A-Z0-9_]+_(SIN|COS|ATAN2|SQRT)\(")
 _SINCOS = re.compile(r"^[A-Z0-9_]+_SINCOS\((.*), &\w+, &\w+\);$")
