@@ -579,9 +579,9 @@ _BAKED_DYNAMICS = (
 )
 _PARAMETRIC_DYNAMICS = (
     *("mass_matrix_param", "coriolis_matrix_param", "gravity_param"),
-    *("inverse_dynamics_param", "forward_dynamics_param", "regressor"),
-    *("base_regressor", "base_parameters", "nominal_parameters"),
+    *("inverse_dynamics_param", "forward_dynamics_param"),
 )
+_IDENTIFICATION = ("regressor", "base_regressor", "base_parameters", "nominal_parameters")
 STAGES = (
     Stage(
         "kinematics",
@@ -601,9 +601,9 @@ STAGES = (
     ),
     Stage(
         "dynamics",
-        (*_BAKED_DYNAMICS, *_PARAMETRIC_DYNAMICS),
+        (*_BAKED_DYNAMICS, *_PARAMETRIC_DYNAMICS, *_IDENTIFICATION),
         _dynamic_functions,
-        parts=(_BAKED_DYNAMICS, _PARAMETRIC_DYNAMICS),
+        parts=(_BAKED_DYNAMICS, _PARAMETRIC_DYNAMICS, _IDENTIFICATION),
     ),
     Stage(
         "control cycle",

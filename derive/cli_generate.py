@@ -255,7 +255,7 @@ def run(args: argparse.Namespace) -> int:
         except ValueError as exc:
             return _fail(str(exc))
     try:
-        check_manifest(args.out)  # before the derivation, not after it
+        previous = check_manifest(args.out)  # before the derivation, not after it
     except OutputError as exc:
         return _fail(f"{args.out}/{exc}")
     Stopwatch.listener = progress.optimised
@@ -273,9 +273,13 @@ def run(args: argparse.Namespace) -> int:
             control = only is None or set(CONTROL_NEEDS) <= made
             if not control:
                 remove += [f"c/{robot.name}_control.h", f"c/{robot.name}_control.c"]
-            progress.stage(f"measuring stack use with {stack_usage.COMPILER} ...")
-            c_only = render(derived, targets=("c",))
-            stack = stack_usage.measure(_c_files(c_only, robot, control), robot.prefix)
+            c_only = _c_files(render(derived, targets=("c",)), robot, control)
+            stack = stack_usage.recorded(previous.get(robot.name), c_only, robot.name)
+            if stack is None:
+                progress.stage(f"measuring stack use with {stack_usage.COMPILER} ...")
+                stack = stack_usage.measure(c_only, robot.prefix)
+            else:
+                progress.detail("stack use: the C is unchanged, the recorded figures kept")
             if stack is None:
                 print(
                     f"dhgen: warning: {stack_usage.COMPILER} could not compile {robot.name}'s "
@@ -290,7 +294,7 @@ def run(args: argparse.Namespace) -> int:
                 manifest[robot.name]["only"] = sorted(made)
             end = time.perf_counter()
             progress.detail(f"stack use and rendering: {end - derived_at:.2f} s")
-            split = (derived_at - start - optimising, optimising, end - derived_at)
+            split = (derived_at - start, optimising, end - derived_at)
             report.append((derived, end - start, split))
     finally:
         Stopwatch.listener = None
@@ -342,12 +346,13 @@ def display_path(path: Path) -> str:
 
 
 def format_table(derived: Derived, seconds: float, split: tuple[float, float, float]) -> str:
-    """One row per function: op counts by kind, temporaries, and the baseline where known."""
+    """One row per function: op counts by kind, temporaries, and the baseline where known;
+    `split`: wall seconds of the derivation, CPU seconds of its CSE, wall seconds after."""
     header = f"{'function':<22}" + "".join(f"{k:>6}" for k in (*OP_KINDS, "total")) + "  temps"
     lines = [
-        f"{derived.robot.name} ({derived.source}): generated in {seconds:.2f} s (symbolic "
-        f"derivation {split[0]:.2f} s, CSE and op counting {split[1]:.2f} s, rendering "
-        f"{split[2]:.2f} s)",
+        f"{derived.robot.name} ({derived.source}): generated in {seconds:.2f} s (derivation "
+        f"{split[0]:.2f} s on {parallel.workers()} processes, whose CSE and op counting took "
+        f"{split[1]:.2f} s of CPU; stack use and rendering {split[2]:.2f} s)",
         header,
     ]
     for f in derived.functions:

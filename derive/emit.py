@@ -305,6 +305,7 @@ def manifest_entry(
             if f"{name}_{step}" in sizes
         },
         "stack_measured_with": None if stack is None else stack.measured_with,
+        "stack_source_sha256": None if stack is None else stack.source_sha256,
     }
 
 
@@ -347,9 +348,10 @@ class OutputError(Exception):
     """The output folder holds something dhgen will not overwrite blindly."""
 
 
-def check_manifest(out_dir: Path) -> None:
-    """OutputError now if out_dir's manifest could not be merged into later."""
-    _read_manifest(out_dir / "manifest.json")
+def check_manifest(out_dir: Path) -> dict[str, Any]:
+    """out_dir's manifest (empty when there is none); OutputError now if it could not be
+    merged into later."""
+    return _read_manifest(out_dir / "manifest.json")
 
 
 def _read_manifest(path: Path) -> dict[str, Any]:

@@ -11,6 +11,7 @@ and, in <robot>_control.c, one model function.
 
 from __future__ import annotations
 
+import hashlib
 import shutil
 import subprocess
 import tempfile
@@ -30,6 +31,7 @@ class StackUsage:
 
     measured_with: str  # e.g. "gcc 12.2.0 -O2, x86_64-linux-gnu"
     bytes: dict[str, dict[str, int]]  # {"puma560_fk": {"double": 16, "float": 16}, ...}
+    source_sha256: str = ""  # of the compiler, its flags and the C compiled (see source_key)
 
     def describe(self, function: str) -> str:
         """One sentence for a function's comment, or "" when it was not measured."""
@@ -75,17 +77,51 @@ def _compile(folder: Path, source: str, prefix: str, real: str) -> dict[str, tup
     return parse_su(obj.with_suffix(".su").read_text("utf-8"))
 
 
+def source_key(files: dict[str, str], tool: str) -> str:
+    """What the figures depend on: the compiler and its flags, and every C file compiled."""
+    digest = hashlib.sha256("\0".join((tool, *FLAGS, *REALS)).encode())
+    for path in sorted(p for p in files if _compiled(p)):
+        digest.update(f"\0{path}\0".encode() + files[path].encode())
+    return digest.hexdigest()
+
+
+def _compiled(path: str) -> bool:
+    return path.startswith("c/") and path.endswith((".c", ".h"))
+
+
+def recorded(entry: object, files: dict[str, str], robot: str) -> StackUsage | None:
+    """The figures of a robot's previous manifest entry when they were measured, with the
+    compiler here, on exactly these C files (a regeneration that changed nothing need not
+    compile again); None otherwise."""
+    tool = _tool_version()
+    if tool is None or not isinstance(entry, dict):
+        return None
+    if entry.get("stack_measured_with") != tool:
+        return None
+    if entry.get("stack_source_sha256") != source_key(files, tool):
+        return None
+    usage: dict[str, dict[str, int]] = {}
+    sections = [*entry.get("functions", {}).items(), *entry.get("controller_steps", {}).items()]
+    for function, record in sections:
+        sizes = record.get("stack_bytes") if isinstance(record, dict) else None
+        if not isinstance(sizes, dict) or set(sizes) != set(REALS):
+            return None
+        usage[f"{robot}_{function}"] = {real: int(sizes[real]) for real in REALS}
+    return StackUsage(tool, usage, source_key(files, tool))
+
+
 def measure(files: dict[str, str], prefix: str) -> StackUsage | None:
     """Compile the C sources among `files` ({relative path: text}) in double and float and
     read each function's frame size; None when the compiler is missing or fails."""
     tool = _tool_version()
     if tool is None:
         return None
+    key = source_key(files, tool)
     with tempfile.TemporaryDirectory(prefix="dhgen-stack-") as tmp:
         folder = Path(tmp)
         sources = []
         for path, text in files.items():
-            if path.startswith("c/") and path.endswith((".c", ".h")):
+            if _compiled(path):
                 (folder / Path(path).name).write_text(text, "utf-8")
                 if path.endswith(".c"):
                     sources.append(Path(path).name)
@@ -99,4 +135,5 @@ def measure(files: dict[str, str], prefix: str) -> StackUsage | None:
     for (_, real), found in zip(jobs, results, strict=True):
         for function, (size, _) in found.items():
             usage.setdefault(function, {})[real] = size
-    return StackUsage(tool, {f: usage[f] for f in sorted(usage) if len(usage[f]) == len(REALS)})
+    sizes = {f: usage[f] for f in sorted(usage) if len(usage[f]) == len(REALS)}
+    return StackUsage(tool, sizes, key)

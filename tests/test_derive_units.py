@@ -48,3 +48,27 @@ def test_ldlt_solve_named_steps_solve_a_numeric_system() -> None:
     x = np.array([values[s] for s in solve.x])
     np.testing.assert_allclose(A @ x, b, atol=1e-12)
     assert all(values[d] > 0 for d in solve.pivots)
+
+
+def test_recorded_stack_figures_are_reused_only_for_the_same_c() -> None:
+    """A regeneration keeps the manifest's stack figures only when the compiler and every C
+    file compiled are the same as when they were measured."""
+    from derive import stack_usage
+    from tests.conftest import require
+
+    require("gcc")
+    files = {"c/arm.c": "void arm_f(double *x) { x[0] = 1.0; }\n", "c/arm.h": ""}
+    stack = stack_usage.measure(files, "ARM")
+    assert stack is not None and "arm_f" in stack.bytes
+    entry = {
+        "stack_measured_with": stack.measured_with,
+        "stack_source_sha256": stack.source_sha256,
+        "functions": {"f": {"stack_bytes": stack.bytes["arm_f"]}},
+        "controller_steps": {},
+    }
+    kept = stack_usage.recorded(entry, files, "arm")
+    assert kept is not None and kept.bytes == {"arm_f": stack.bytes["arm_f"]}
+    edited = {**files, "c/arm.c": "void arm_f(double *x) { x[0] = 2.0; }\n"}
+    assert stack_usage.recorded(entry, edited, "arm") is None
+    assert stack_usage.recorded({**entry, "stack_measured_with": "cc 1"}, files, "arm") is None
+    assert stack_usage.recorded({**entry, "functions": {"f": {}}}, files, "arm") is None
