@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 Results = dict[str, Any]
@@ -157,27 +158,34 @@ def scaling_table(results: Results) -> list[str]:
     if not sc:
         return []
     functions = sc["functions"]
+    points = sc["points"]
+    added = [None] + [
+        b["ops"]["inverse_dynamics"] - a["ops"]["inverse_dynamics"]
+        for a, b in itertools.pairwise(points)
+    ]
     rows = [
         [
             str(p["n"]),
             p["joints"],
             *(str(p["ops"][f]) for f in functions),
-            number(p["ops"]["inverse_dynamics"] / p["n"]),
+            "-" if more is None else str(more),
             number(p["wall_s"], " s"),
             number(p["peak_rss_mib"], " MiB"),
         ]
-        for p in sc["points"]
+        for p, more in zip(points, added, strict=True)
     ]
-    header = ["n", "joints", *functions, "ID ops / n", "generation", "peak RSS"]
+    header = ["n", "joints", *functions, "ID ops added", "generation", "peak RSS"]
     fit = sc["inverse_dynamics_fit"]
     return [
         f"## Scaling: random serial chains (seed {sc['seed']}, `--only {','.join(functions)}`)",
         "",
         *_table(header, rows),
         "",
-        f"inverse_dynamics ops ~ {fit['slope_ops_per_joint']:.1f} n + {fit['intercept']:.0f}; "
-        f"largest relative residual from that line {fit['max_relative_residual']:.1%}, "
-        f"quadratic coefficient of a parabola fit {fit['quadratic_coefficient']:.2f}.",
+        f"Each added joint costs inverse_dynamics at most {fit['max_added']:.0f} ops: bounded, "
+        "as Newton-Euler's work per link is, so the count grows linearly in n (the first links "
+        f"of this chain are cheaper, mean {fit['mean_added_first_half']:.0f} ops over the first "
+        f"half of the rows against {fit['mean_added_second_half']:.0f} over the second, as "
+        "their axes are parallel or at right angles); mass_matrix grows with its n² entries.",
         "",
     ]
 

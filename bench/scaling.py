@@ -1,7 +1,8 @@
 """Scaling with the number of joints: random serial chains of n = 2..12 joints (mixed
 revolute and prismatic, random DH constants and inertias, fixed seed), each generated with
 a few functions; op counts and generation time against n, and how far the inverse
-dynamics' op count is from a straight line in n (it must grow linearly)."""
+dynamics' op count is from a straight line in n (it must grow linearly). The chains are
+nested (chain n is the first n links of chain 12), so that only n changes from row to row."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -33,10 +35,12 @@ class Point:
     peak_rss_mib: float
 
 
-def random_chain(n: int, rng: np.random.Generator) -> dict[str, object]:
-    """A robot file (as data) of n joints: twists from {0, +-90 deg} or random, lengths up to
-    0.4 m, box-shaped links (so the inertia satisfies the triangle inequality)."""
-    links = []
+def random_links(n: int, rng: np.random.Generator) -> list[dict[str, Any]]:
+    """n random links: twists from {0, +-90 deg} or random, lengths up to 0.4 m, box-shaped
+    bodies (so each inertia satisfies the triangle inequality), the first joint revolute.
+    (Twists all random make every product of the chain dense: a 10-joint chain then took
+    over ten minutes to generate.)"""
+    links: list[dict[str, Any]] = []
     for i in range(n):
         prismatic = i > 0 and rng.random() < PRISMATIC_SHARE
         twist = rng.choice(["0", "pi/2", "-pi/2", f"{rng.uniform(-3, 3):.3f}"])
@@ -61,6 +65,12 @@ def random_chain(n: int, rng: np.random.Generator) -> dict[str, object]:
                 "motor_inertia": round(float(rng.uniform(0.0, 0.5)), 3),
             }
         )
+    return links
+
+
+def random_chain(links: list[dict[str, Any]]) -> dict[str, Any]:
+    """A robot file (as data) of these links."""
+    n = len(links)
     return {
         "name": f"chain{n}",
         "description": f"random {n}-joint serial chain (bench/scaling.py, seed {SEED})",
@@ -72,11 +82,12 @@ def random_chain(n: int, rng: np.random.Generator) -> dict[str, object]:
 
 def run(repo: Path, sizes: tuple[int, ...] = SIZES) -> list[Point]:
     """Generate each chain with FUNCTIONS into a temporary folder; op counts and timing."""
-    rng = np.random.default_rng(SEED)
+    # nested chains: each is the longest one's first n links, so that n alone changes
+    links = random_links(max(sizes), np.random.default_rng(SEED))
     points = []
     with tempfile.TemporaryDirectory(prefix="dhgen-bench-scaling-") as tmp:
         for n in sizes:
-            chain = random_chain(n, rng)
+            chain = random_chain(links[:n])
             robot_file = Path(tmp) / f"chain{n}.yaml"
             robot_file.write_text(yaml.safe_dump(chain, sort_keys=False), encoding="utf-8")
             out = Path(tmp) / f"out{n}"
@@ -85,23 +96,25 @@ def run(repo: Path, sizes: tuple[int, ...] = SIZES) -> list[Point]:
             ops = {name: f["ops"]["total"] for name, f in entry["functions"].items()}
             joints = "".join(
                 "P" if link["joint"] == "prismatic" else "R" for link in chain["links"]
-            )  # type: ignore[union-attr]
+            )
             points.append(Point(n, joints, ops, generation.wall_s, generation.peak_rss_mib))
     return points
 
 
 def linearity(points: list[Point], function: str = "inverse_dynamics") -> dict[str, float]:
-    """Least-squares line ops = a n + b and the largest relative residual from it."""
+    """How the op count grows with n: the ops each added joint costs (bounded for a linear
+    algorithm, growing for a quadratic one) and a least-squares line through all points."""
     n = np.array([p.n for p in points], dtype=float)
     ops = np.array([p.ops[function] for p in points], dtype=float)
+    added = np.diff(ops)
     slope, intercept = np.polyfit(n, ops, 1)
-    residual = np.abs(ops - (slope * n + intercept)) / ops
-    quadratic = np.polyfit(n, ops, 2)[0] if len(n) > 2 else 0.0
+    half = len(added) // 2
     return {
         "slope_ops_per_joint": float(slope),
         "intercept": float(intercept),
-        "max_relative_residual": float(residual.max()),
-        "quadratic_coefficient": float(quadratic),
+        "max_added": float(added.max()) if added.size else 0.0,
+        "mean_added_first_half": float(added[:half].mean()) if half else 0.0,
+        "mean_added_second_half": float(added[half:].mean()) if added.size else 0.0,
     }
 
 

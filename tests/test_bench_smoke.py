@@ -127,16 +127,14 @@ def test_scaling_chain_generates_and_fits() -> None:
     assert [p.n for p in points] == [2, 3]
     assert all(set(p.ops) == set(scaling.FUNCTIONS) for p in points)
     assert all(p.ops["inverse_dynamics"] > 0 and p.wall_s > 0 for p in points)
-    line = [
-        scaling.Point(n, "R" * n, {"inverse_dynamics": 40 * n + 7}, 1.0, 1.0) for n in (2, 5, 9)
-    ]
+    sizes = (2, 3, 4, 5, 6)
+    line = [scaling.Point(n, "R" * n, {"inverse_dynamics": 40 * n + 7}, 1.0, 1.0) for n in sizes]
     fit = scaling.linearity(line)
     assert fit["slope_ops_per_joint"] == pytest.approx(40)
-    assert fit["max_relative_residual"] < 1e-9
-    curved = [
-        scaling.Point(n, "R" * n, {"inverse_dynamics": 5 * n * n}, 1.0, 1.0) for n in (2, 5, 9)
-    ]
-    assert scaling.linearity(curved)["quadratic_coefficient"] == pytest.approx(5)
+    assert fit["max_added"] == fit["mean_added_first_half"] == fit["mean_added_second_half"] == 40
+    curved = [scaling.Point(n, "R" * n, {"inverse_dynamics": 5 * n * n}, 1.0, 1.0) for n in sizes]
+    grows = scaling.linearity(curved)
+    assert grows["mean_added_second_half"] > grows["mean_added_first_half"]
     table = report.scaling_table(
         {
             "scaling": {
@@ -148,6 +146,7 @@ def test_scaling_chain_generates_and_fits() -> None:
         }
     )
     assert table[0].startswith("## Scaling") and len(table) == 2 + 2 + len(points) + 3
+    assert "Each added joint costs inverse_dynamics at most" in table[-2]
 
 
 def test_control_cycle_table_sums_the_separate_calls() -> None:
