@@ -34,7 +34,7 @@ DESCRIPTION = """\
 Derive the kinematic and dynamic models of each robot file symbolically, optimise them and
 write dependency-free C99 (DIR/c/), CasADi and numpy modules (DIR/python/) and merge their
 entries into DIR/manifest.json (other robots' entries and files are kept). Nothing is
-written when any robot file is invalid. The PUMA 560 takes about 25 s.
+written when any robot file is invalid. The PUMA 560 takes about 17 s.
 """
 
 EPILOG = """\
