@@ -381,18 +381,24 @@ def _pruned_inverse_dynamics(
 
 
 def _forward_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
-    """LDL^T of A, by Newton-Euler or explicit, with the bias by substituted Newton-Euler
-    (which beat the explicit G and the plain recursion on every robot of robots/)."""
+    """LDL^T of A, by Newton-Euler or explicit, with the bias by Newton-Euler on sympy trees
+    or substituted (the substituted bias wins for the PUMA, the UR5 and the Panda, the other
+    for the Stanford arm, the iiwa and the SCARA)."""
     n = len(m.frames)
     zero = [sp.Integer(0)] * n
     joint = dyn.joint_terms(m.frames, qd.symbols, zero)
     A_ne = _ne_mass_matrix(m)
-    rigid = _rigid_torques(m, qd.symbols, zero)
-    bias = rigid["newton-euler, substituted"]
-    forms = {"newton-euler": (A_ne, bias)}
+    masses = {"newton-euler": A_ne}
     explicit = _explicit_mass_matrix(m, q, A_ne)
     if explicit is not None:
-        forms["explicit A"] = (explicit, bias)
+        masses["explicit A"] = explicit
+    biases = {
+        "" if name == "newton-euler" else ", substituted bias": bias
+        for name, bias in _rigid_torques(m, qd.symbols, zero).items()
+    }
+    forms = {
+        name + suffix: (A, bias) for name, A in masses.items() for suffix, bias in biases.items()
+    }
     return [
         _forward_dynamics_spec(A, _sum(bias, joint), definitions, q, qd, tau, form)
         for form, (A, (bias, definitions)) in forms.items()

@@ -249,8 +249,8 @@ void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], co
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 677 mul, 516 add, 7 div, 12 trig, 0 sqrt (1212 total), 351 temporaries.
- * Stack frame: 736 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 677 mul, 511 add, 7 div, 12 trig, 0 sqrt (1207 total), 304 temporaries.
+ * Stack frame: 848 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 

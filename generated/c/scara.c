@@ -621,7 +621,7 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
     tau[3] = -x5 - SCARA_K(7.8125e-05) * (qdd[0] + qdd[1]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau. Cost: 55 mul, 37 add, 4 div, 2 trig, 0 sqrt (98 total), 57 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 32 add, 4 div, 2 trig, 0 sqrt (92 total), 43 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4])
@@ -632,91 +632,77 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
         }
         return SCARA_E_INVALID_ARGUMENT;
     }
-    const scara_real x1 = SCARA_COS(q[1]);
-    const scara_real x20 = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x1;
-    const scara_real x21 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x1;
-    const scara_real x22 = SCARA_K(0.152928125);
-    const scara_real x23 = SCARA_K(0.0);
-    const scara_real x24 = SCARA_K(0.0);
-    const scara_real x25 = SCARA_K(1.0);
-    const scara_real x26 = (-SCARA_K(7.8125e-05));
-    const scara_real x27 = (-SCARA_K(7.8125e-05));
-    const scara_real x28 = SCARA_K(0.0);
-    const scara_real x29 = SCARA_K(7.8125e-05);
-    const scara_real x34 = x20;
-    const scara_real x35 = SCARA_K(1.0) / x34;
-    const scara_real x36 = x21 * x35;
-    const scara_real x37 = x34 * x36;
-    const scara_real x38 = x23 * x35;
-    const scara_real x39 = x26 * x35;
-    const scara_real x40 = x22 - x34 * x36 * x36;
-    const scara_real x41 = SCARA_K(1.0) / x40;
-    const scara_real x42 = x41 * (x24 - x37 * x38);
-    const scara_real x43 = x41 * (x27 - x37 * x39);
-    const scara_real x44 = x25 - x34 * x38 * x38 - x40 * x42 * x42;
-    const scara_real x45 = SCARA_K(1.0) / x44;
-    const scara_real x46 = x45 * (x28 - x34 * x38 * x39 - x40 * x42 * x43);
-    const scara_real x47 = x29 - x34 * x39 * x39 - x40 * x43 * x43 - x44 * x46 * x46;
-    if (!(x34 >= SCARA_PD_TOL)) {
+    const scara_real x0 = SCARA_COS(q[1]);
+    const scara_real x5 = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x0;
+    const scara_real x6 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x0;
+    const scara_real x7 = SCARA_K(0.152928125);
+    const scara_real x8 = SCARA_K(0.0);
+    const scara_real x9 = SCARA_K(0.0);
+    const scara_real x10 = SCARA_K(1.0);
+    const scara_real x11 = (-SCARA_K(7.8125e-05));
+    const scara_real x12 = (-SCARA_K(7.8125e-05));
+    const scara_real x13 = SCARA_K(0.0);
+    const scara_real x14 = SCARA_K(7.8125e-05);
+    const scara_real x20 = x5;
+    const scara_real x21 = SCARA_K(1.0) / x20;
+    const scara_real x22 = x6 * x21;
+    const scara_real x23 = x20 * x22;
+    const scara_real x24 = x8 * x21;
+    const scara_real x25 = x11 * x21;
+    const scara_real x26 = x7 - x20 * x22 * x22;
+    const scara_real x27 = SCARA_K(1.0) / x26;
+    const scara_real x28 = x27 * (x9 - x23 * x24);
+    const scara_real x29 = x27 * (x12 - x23 * x25);
+    const scara_real x30 = x10 - x20 * x24 * x24 - x26 * x28 * x28;
+    const scara_real x31 = SCARA_K(1.0) / x30;
+    const scara_real x32 = x31 * (x13 - x20 * x24 * x25 - x26 * x28 * x29);
+    const scara_real x33 = x14 - x20 * x25 * x25 - x26 * x29 * x29 - x30 * x32 * x32;
+    if (!(x20 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x40 >= SCARA_PD_TOL)) {
+    if (!(x26 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x44 >= SCARA_PD_TOL)) {
+    if (!(x30 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x47 >= SCARA_PD_TOL)) {
+    if (!(x33 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    const scara_real x0 = -qd[0] * qd[0];
+    const scara_real x1 = qd[0] * qd[0];
     const scara_real x2 = SCARA_SIN(q[1]);
-    const scara_real x3 = x0;
-    const scara_real x4 = SCARA_K(0.325) * x3;
-    const scara_real x5 = qd[0] + qd[1];
-    const scara_real x6 = -x5 * x5;
-    const scara_real x7 = x1 * x4;
-    const scara_real x8 = -x4 * x2;
-    const scara_real x9 = x6;
-    const scara_real x10 = x7 + SCARA_K(0.275) * x9;
-    const scara_real x11 = SCARA_K(0.4125) * x9;
-    const scara_real x12 = SCARA_K(0.4125) * x8;
-    const scara_real x13 = x10;
-    const scara_real x14 = -x8;
-    const scara_real x15 = x1 * x14;
-    const scara_real x16 = (-SCARA_K(9.81));
-    const scara_real x17 = x11 + x13;
-    const scara_real x18 = x12 - SCARA_K(0.275) * x14;
-    const scara_real x19 = x18 + SCARA_K(0.325) * (x2 * x17 - x15);
-    const scara_real x30 = tau[0] - x19;
-    const scara_real x31 = tau[1] - x18;
-    const scara_real x32 = tau[2] - x16;
-    const scara_real x33 = tau[3];
-    const scara_real x48 = SCARA_K(1.0) / x47;
-    const scara_real x49 = x30;
-    const scara_real x50 = x31 - x36 * x49;
-    const scara_real x51 = x32 - x38 * x49 - x42 * x50;
-    const scara_real x52 = x33 - x39 * x49 - x43 * x50 - x46 * x51;
-    const scara_real x53 = x48 * x52;
-    const scara_real x54 = x45 * x51 - x46 * x53;
-    const scara_real x55 = x41 * x50 - x42 * x54 - x43 * x53;
-    const scara_real x56 = x35 * x49 - x36 * x55 - x38 * x54 - x39 * x53;
-    qdd[0] = x56;
-    qdd[1] = x55;
-    qdd[2] = x54;
-    qdd[3] = x53;
+    const scara_real x3 = x1 * x2;
+    const scara_real x4 = SCARA_K(0.2234375) * x3;
+    const scara_real x15 = qd[0] + qd[1];
+    const scara_real x16 = tau[0] - x4 - SCARA_K(0.105625) * x0 * x3 - SCARA_K(0.325) * x2 * (-SCARA_K(0.6875) * x15 * x15 - SCARA_K(0.325) * x0 * x1);
+    const scara_real x17 = tau[1] - x4;
+    const scara_real x18 = SCARA_K(9.81) + tau[2];
+    const scara_real x19 = tau[3];
+    const scara_real x34 = SCARA_K(1.0) / x33;
+    const scara_real x35 = x16;
+    const scara_real x36 = x17 - x22 * x35;
+    const scara_real x37 = x18 - x24 * x35 - x28 * x36;
+    const scara_real x38 = x19 - x25 * x35 - x29 * x36 - x32 * x37;
+    const scara_real x39 = x34 * x38;
+    const scara_real x40 = x31 * x37 - x32 * x39;
+    const scara_real x41 = x27 * x36 - x28 * x40 - x29 * x39;
+    const scara_real x42 = x21 * x35 - x22 * x41 - x24 * x40 - x25 * x39;
+    qdd[0] = x42;
+    qdd[1] = x41;
+    qdd[2] = x40;
+    qdd[3] = x39;
     if (!(scara_all_finite(qdd, 4))) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);

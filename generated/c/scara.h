@@ -204,7 +204,7 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 55 mul, 37 add, 4 div, 2 trig, 0 sqrt (98 total), 57 temporaries.
+ * Cost: 54 mul, 32 add, 4 div, 2 trig, 0 sqrt (92 total), 43 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4]);

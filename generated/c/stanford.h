@@ -292,8 +292,8 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 323 mul, 245 add, 6 div, 8 trig, 0 sqrt (582 total), 215 temporaries.
- * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 328 mul, 238 add, 6 div, 8 trig, 0 sqrt (580 total), 168 temporaries.
+ * Stack frame: 576 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
 

@@ -680,78 +680,64 @@ inverse_dynamics = _inverse_dynamics()
 
 
 def _forward_dynamics() -> ca.Function:
-    """Forward dynamics: joint accelerations for q, qd, tau. 98 operations."""
+    """Forward dynamics: joint accelerations for q, qd, tau. 92 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     tau = ca.SX.sym("tau", 4)
-    x1 = ca.cos(q[1])
-    x20 = 0.7541364583333333 + 0.446875 * x1
-    x21 = 0.152928125 + 0.2234375 * x1
-    x22 = 0.152928125
-    x23 = 0.0
-    x24 = 0.0
-    x25 = 1.0
-    x26 = (-7.8125e-05)
-    x27 = (-7.8125e-05)
-    x28 = 0.0
-    x29 = 7.8125e-05
-    x34 = x20
-    x35 = 1.0 / x34
-    x36 = x21 * x35
-    x37 = x34 * x36
-    x38 = x23 * x35
-    x39 = x26 * x35
-    x40 = x22 - x34 * x36 * x36
-    x41 = 1.0 / x40
-    x42 = x41 * (x24 - x37 * x38)
-    x43 = x41 * (x27 - x37 * x39)
-    x44 = x25 - x34 * x38 * x38 - x40 * x42 * x42
-    x45 = 1.0 / x44
-    x46 = x45 * (x28 - x34 * x38 * x39 - x40 * x42 * x43)
-    x47 = x29 - x34 * x39 * x39 - x40 * x43 * x43 - x44 * x46 * x46
-    x0 = -qd[0] * qd[0]
+    x0 = ca.cos(q[1])
+    x5 = 0.7541364583333333 + 0.446875 * x0
+    x6 = 0.152928125 + 0.2234375 * x0
+    x7 = 0.152928125
+    x8 = 0.0
+    x9 = 0.0
+    x10 = 1.0
+    x11 = (-7.8125e-05)
+    x12 = (-7.8125e-05)
+    x13 = 0.0
+    x14 = 7.8125e-05
+    x20 = x5
+    x21 = 1.0 / x20
+    x22 = x6 * x21
+    x23 = x20 * x22
+    x24 = x8 * x21
+    x25 = x11 * x21
+    x26 = x7 - x20 * x22 * x22
+    x27 = 1.0 / x26
+    x28 = x27 * (x9 - x23 * x24)
+    x29 = x27 * (x12 - x23 * x25)
+    x30 = x10 - x20 * x24 * x24 - x26 * x28 * x28
+    x31 = 1.0 / x30
+    x32 = x31 * (x13 - x20 * x24 * x25 - x26 * x28 * x29)
+    x33 = x14 - x20 * x25 * x25 - x26 * x29 * x29 - x30 * x32 * x32
+    x1 = qd[0] * qd[0]
     x2 = ca.sin(q[1])
-    x3 = x0
-    x4 = 0.325 * x3
-    x5 = qd[0] + qd[1]
-    x6 = -x5 * x5
-    x7 = x1 * x4
-    x8 = -x4 * x2
-    x9 = x6
-    x10 = x7 + 0.275 * x9
-    x11 = 0.4125 * x9
-    x12 = 0.4125 * x8
-    x13 = x10
-    x14 = -x8
-    x15 = x1 * x14
-    x16 = (-9.81)
-    x17 = x11 + x13
-    x18 = x12 - 0.275 * x14
-    x19 = x18 + 0.325 * (x2 * x17 - x15)
-    x30 = tau[0] - x19
-    x31 = tau[1] - x18
-    x32 = tau[2] - x16
-    x33 = tau[3]
-    x48 = 1.0 / x47
-    x49 = x30
-    x50 = x31 - x36 * x49
-    x51 = x32 - x38 * x49 - x42 * x50
-    x52 = x33 - x39 * x49 - x43 * x50 - x46 * x51
-    x53 = x48 * x52
-    x54 = x45 * x51 - x46 * x53
-    x55 = x41 * x50 - x42 * x54 - x43 * x53
-    x56 = x35 * x49 - x36 * x55 - x38 * x54 - x39 * x53
+    x3 = x1 * x2
+    x4 = 0.2234375 * x3
+    x15 = qd[0] + qd[1]
+    x16 = tau[0] - x4 - 0.105625 * x0 * x3 - 0.325 * x2 * (-0.6875 * x15 * x15 - 0.325 * x0 * x1)
+    x17 = tau[1] - x4
+    x18 = 9.81 + tau[2]
+    x19 = tau[3]
+    x34 = 1.0 / x33
+    x35 = x16
+    x36 = x17 - x22 * x35
+    x37 = x18 - x24 * x35 - x28 * x36
+    x38 = x19 - x25 * x35 - x29 * x36 - x32 * x37
+    x39 = x34 * x38
+    x40 = x31 * x37 - x32 * x39
+    x41 = x27 * x36 - x28 * x40 - x29 * x39
+    x42 = x21 * x35 - x22 * x41 - x24 * x40 - x25 * x39
     qdd = ca.SX.zeros(4, 1)
-    qdd[0, 0] = x56
-    qdd[1, 0] = x55
-    qdd[2, 0] = x54
-    qdd[3, 0] = x53
+    qdd[0, 0] = x42
+    qdd[1, 0] = x41
+    qdd[2, 0] = x40
+    qdd[3, 0] = x39
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x47 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = ca.if_else(x44 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = ca.if_else(x40 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = ca.if_else(x34 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x33 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x30 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x26 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x20 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     ok = status == 0
     qdd = ca.if_else(ok, qdd, ca.SX.zeros(4, 1))
     return ca.Function(
