@@ -24,6 +24,11 @@ def joint_input(robot: Robot) -> Arg:
     return Arg("q", (robot.n,), matrix_symbols("q", robot.n), "joint positions (rad or m)")
 
 
+def velocity_input(robot: Robot) -> Arg:
+    """The joint velocities qd."""
+    return Arg("qd", (robot.n,), matrix_symbols("qd", robot.n), "joint velocities (rad/s or m/s)")
+
+
 def flat(matrix: sp.Matrix) -> tuple[sp.Expr, ...]:
     """Row-major entries of a matrix."""
     return tuple(matrix[i, j] for i in range(matrix.rows) for j in range(matrix.cols))

@@ -193,9 +193,8 @@ def _derive(
         optimising += result.optimising
     for stage in STAGES:
         if stage.uses and (names is None or names & set(stage.functions)):
-            result = parallel.run(
-                [parallel.Job(stage.name, functools.partial(stage.build, robot, functions, names))]
-            )[0]
+            build = functools.partial(stage.build, robot, functions, names)
+            result = parallel.timed(parallel.Job(stage.name, build))
             progress.detail(
                 f"{stage.name}: {_count(len(result.functions))} in {result.seconds:.2f} s"
             )

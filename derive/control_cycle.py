@@ -11,10 +11,10 @@ import sympy as sp
 
 from derive import dynamics as dyn
 from derive import dynamics_catalogue as dc
-from derive.catalogue import joint_input
+from derive.catalogue import joint_input, velocity_input
 from derive.optimize import OptimizedFunction, optimize
 from derive.robot import Robot
-from derive.spec import Arg, FunctionSpec, Output, matrix_symbols
+from derive.spec import FunctionSpec, Output
 
 # the functions whose chosen forms the model reuses, and the output each contributes
 PARTS = (("fk", "T"), ("jacobian0", "J"), ("mass_matrix", "A"), ("gravity", "G"))
@@ -28,7 +28,7 @@ def model_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[Opt
         return []
     n = robot.n
     q = joint_input(robot)
-    qd = Arg("qd", (n,), matrix_symbols("qd", n), "joint velocities (rad/s or m/s)")
+    qd = velocity_input(robot)
     # the grouped model of the dynamics stage: same placeholders, checked below
     model = dc._baked_model(robot, q, grouped=True)
     constants = dict(model.constants)

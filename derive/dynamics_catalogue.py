@@ -15,7 +15,7 @@ from derive import base_parameters as bp
 from derive import dynamics as dyn
 from derive import pruning
 from derive import trig_expansion as trig
-from derive.catalogue import flat, joint_input
+from derive.catalogue import flat, joint_input, velocity_input
 from derive.optimize import OptimizedFunction, optimize
 from derive.pruning import PruningRequest
 from derive.robot import Robot
@@ -102,7 +102,7 @@ def dynamic_functions(
 
     n = robot.n
     q = joint_input(robot)
-    qd = Arg("qd", (n,), matrix_symbols("qd", n), "joint velocities (rad/s or m/s)")
+    qd = velocity_input(robot)
     qdd = Arg("qdd", (n,), matrix_symbols("qdd", n), "joint accelerations (rad/s^2 or m/s^2)")
     tau = Arg("tau", (n,), matrix_symbols("tau", n), "joint torques or forces (N m or N)")
     result: list[OptimizedFunction] = []
@@ -165,17 +165,26 @@ def _explicit_mass_matrix(m: _Model, q: Arg, A: Matrix) -> Matrix | None:
 
 
 def _reduced_matrix(m: _Model, q: Arg, A: Matrix) -> Matrix | None:
-    polynomials = trig.chain_polynomials(m.frames, q.symbols)
-    constants = dict(m.constants)
     n = A.rows
     upper: dict[tuple[int, int], sp.Expr] = {}
     for i in range(n):
         for j in range(i, n):
-            entry = polynomials.simplest(sp.expand(A[i, j].xreplace(constants)))
+            entry = _explicit_entry(m, q, A[i, j])
             if entry is None:
                 return None
             upper[i, j] = entry
     return Matrix(n, n, lambda i, j: upper[min(i, j), max(i, j)])
+
+
+def _polynomials(m: _Model, q: Arg) -> trig.TrigPolynomials:
+    """The chain's trigonometric polynomials, made once per model."""
+    return m.once("trig polynomials", lambda: trig.chain_polynomials(m.frames, q.symbols))
+
+
+def _explicit_entry(m: _Model, q: Arg, expr: sp.Expr) -> sp.Expr | None:
+    """expr with the numbers bound, as a reduced trigonometric polynomial of the joint
+    angles; None when it is not a polynomial of the chain's angles."""
+    return _polynomials(m, q).simplest(sp.expand(expr.xreplace(dict(m.constants))))
 
 
 def _mass_matrix(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
@@ -247,9 +256,8 @@ def _explicit_gravity(m: _Model, q: Arg) -> list[sp.Expr] | None:
         return None
 
     def build() -> list[sp.Expr]:
-        polynomials = trig.chain_polynomials(m.frames, q.symbols)
         U = dyn.potential_energy(m.frames, m.gravity).xreplace(dict(m.constants))
-        return trig.gradient(U, q.symbols, polynomials)
+        return trig.gradient(U, q.symbols, _polynomials(m, q))
 
     return m.once("explicit G", build)
 
@@ -321,13 +329,11 @@ def _pruned_inverse_dynamics(
     if A is None or G is None or any(limit is None for limit in limits):
         return None
     n = robot.n
-    polynomials = trig.chain_polynomials(m.frames, q.symbols)
     constants = dict(m.constants)
 
     def explicit(expr: sp.Expr) -> sp.Expr:
-        expanded = sp.expand(expr.xreplace(constants))
-        reduced = polynomials.simplest(expanded) if expanded != 0 else sp.Integer(0)
-        return expanded if reduced is None else reduced
+        reduced = _explicit_entry(m, q, expr)
+        return sp.expand(expr.xreplace(constants)) if reduced is None else reduced
 
     B = dyn.armstrong_b(m.frames, qd.symbols)
     C = dyn.armstrong_c(m.frames)

@@ -214,27 +214,24 @@ def _statements(
     """The C statements of temporaries: ("value", (name,), text), or ("sincos", (s, c),
     angle) where one temporary is the sine and another the cosine of the same angle, at
     the first of the two (the angle is defined before either), for the SINCOS hook."""
-    first: dict[tuple[str, Node], int] = {}
+    where: dict[tuple[str, Node], int] = {}
     for index, a in enumerate(temps):
         if isinstance(a.node, Call) and a.node.fn in ("sin", "cos"):
-            first.setdefault((a.node.fn, a.node.args[0]), index)
-    partner: dict[int, int] = {}
-    for (fn, angle), index in first.items():
-        other = first.get(("cos", angle)) if fn == "sin" else None
-        if other is not None:
-            partner[min(index, other)] = index  # the sine's position
-            partner[max(index, other)] = -1
+            where.setdefault((a.node.fn, a.node.args[0]), index)
+    pairs: dict[int, tuple[str, str, Node]] = {}  # at the first of the two: s, c, angle
+    later: set[int] = set()
+    for (fn, angle), sine in where.items():
+        cosine = where.get(("cos", angle)) if fn == "sin" else None
+        if cosine is not None:
+            pairs[min(sine, cosine)] = (temps[sine].name, temps[cosine].name, angle)
+            later.add(max(sine, cosine))
     statements: list[tuple[str, tuple[str, ...], str]] = []
     for index, a in enumerate(temps):
-        where = partner.get(index)
-        if where is None:
+        if index in pairs:
+            s, c, angle = pairs[index]
+            statements.append(("sincos", (s, c), printer.print(angle)))
+        elif index not in later:
             statements.append(("value", (a.name,), printer.print(a.node)))
-        elif where >= 0:
-            sine = temps[where]
-            assert isinstance(sine.node, Call)
-            cosine = temps[first[("cos", sine.node.args[0])]]
-            text = printer.print(sine.node.args[0])
-            statements.append(("sincos", (sine.name, cosine.name), text))
     return statements
 
 

@@ -50,7 +50,7 @@ def run(jobs: Sequence[Job]) -> list[Done]:
     jobs given start first, so list the longest first), or here when that is 1."""
     count = min(workers(), len(jobs))
     if count <= 1 or "fork" not in multiprocessing.get_all_start_methods():
-        return [_run(job) for job in jobs]
+        return [timed(job) for job in jobs]
     _PENDING[:] = jobs
     try:
         context = multiprocessing.get_context("fork")
@@ -65,10 +65,11 @@ _PENDING: list[Job] = []
 
 
 def _run_pending(index: int) -> Done:
-    return _run(_PENDING[index])
+    return timed(_PENDING[index])
 
 
-def _run(job: Job) -> Done:
+def timed(job: Job) -> Done:
+    """The job run here, with its wall time and CSE time."""
     start = time.perf_counter()
     before = Stopwatch.seconds
     functions = job.build()

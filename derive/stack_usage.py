@@ -11,6 +11,7 @@ and, in <robot>_control.c, one model function.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import shutil
 import subprocess
@@ -54,6 +55,7 @@ def parse_su(text: str) -> dict[str, tuple[int, str]]:
     return usage
 
 
+@functools.cache
 def _tool_version() -> str | None:
     """The compiler's version and target triple, or None when it cannot be run."""
     if shutil.which(COMPILER) is None:
@@ -96,9 +98,8 @@ def recorded(entry: object, files: dict[str, str], robot: str) -> StackUsage | N
     tool = _tool_version()
     if tool is None or not isinstance(entry, dict):
         return None
-    if entry.get("stack_measured_with") != tool:
-        return None
-    if entry.get("stack_source_sha256") != source_key(files, tool):
+    key = source_key(files, tool)
+    if entry.get("stack_measured_with") != tool or entry.get("stack_source_sha256") != key:
         return None
     usage: dict[str, dict[str, int]] = {}
     sections = [*entry.get("functions", {}).items(), *entry.get("controller_steps", {}).items()]
@@ -107,7 +108,7 @@ def recorded(entry: object, files: dict[str, str], robot: str) -> StackUsage | N
         if not isinstance(sizes, dict) or set(sizes) != set(REALS):
             return None
         usage[f"{robot}_{function}"] = {real: int(sizes[real]) for real in REALS}
-    return StackUsage(tool, usage, source_key(files, tool))
+    return StackUsage(tool, usage, key)
 
 
 def measure(files: dict[str, str], prefix: str) -> StackUsage | None:
