@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 ROBOTS := $(sort $(wildcard robots/*.yaml))
 
-.PHONY: all generate test verify lint format clean system-deps experiments bench view
+.PHONY: all generate generate-all test verify lint format clean system-deps experiments bench view
 
 all: generate
 
@@ -28,8 +28,12 @@ ROBOT ?= puma560
 view: $(STAMP) node_modules/.installed
 	$(PY) -m hmi $(ROBOT)
 
-## generate: derive and emit C, CasADi and numpy code for every robot in robots/
+## generate: derive and emit C, CasADi and numpy code for ROBOT (default puma560: the main
+## job) into generated/, keeping the other robots' files; generate-all: every robot in robots/
 generate: $(STAMP)
+	$(PY) -m derive robots/$(ROBOT).yaml --out generated
+
+generate-all: $(STAMP)
 	$(PY) -m derive $(ROBOTS) --out generated
 
 ## test: lint, unit tests, compile-and-run tests, the verification harness and the drift check

@@ -21,6 +21,7 @@ import mpmath
 import numpy as np
 import sympy as sp
 from sympy import Matrix
+from sympy.simplify.cse_main import tree_cse
 
 from derive.node_count import memoised_node_count
 
@@ -82,7 +83,10 @@ def _sampled(
     """Y stacked at random states (fixed seed), to 50 digits."""
     names = [symbol for symbol, _ in constants]
     with memoised_node_count():
-        function = sp.lambdify([*inputs, *names], Y, modules="mpmath", cse=True)
+        # (use_imps=False: no implemented functions to look for, a walk of every tree path)
+        function = sp.lambdify(
+            [*inputs, *names], Y, modules="mpmath", cse=_shared_subtrees, use_imps=False
+        )
     values = [mpmath.mpf(sp.N(value, DIGITS + 5)) for _, value in constants]
     rng = np.random.default_rng(20260101)
     samples = -(-Y.cols // Y.rows) + EXTRA_SAMPLES
@@ -92,6 +96,13 @@ def _sampled(
         block = function(*state, *values)
         rows += [[block[i, j] for j in range(Y.cols)] for i in range(Y.rows)]
     return mpmath.matrix(rows)
+
+
+def _shared_subtrees(Y: Matrix) -> tuple[list[tuple[sp.Symbol, sp.Expr]], Matrix]:
+    """Y's repeated subtrees named (sympy's tree_cse without its search for common sums and
+    products): enough for a fast numeric evaluation, in half the time of a full cse."""
+    replacements, reduced = tree_cse(list(Y), sp.numbered_symbols("_y"), {}, "none", ())
+    return replacements, Matrix(Y.rows, Y.cols, reduced)
 
 
 def _independent(W: np.ndarray) -> list[int]:

@@ -217,15 +217,20 @@ def _plain_chain(robot: Robot, q: Sequence[sp.Symbol]) -> _PlainChain:
 
 
 def _baseline_ops(q: Arg) -> Callable[[str, tuple[tuple[sp.Expr, ...], ...]], dict[str, int]]:
+    """The op counter of the baselines: each function's is counted once, not once per form."""
+    counted: dict[str, dict[str, int]] = {}
+
     def ops_of(name: str, outputs: tuple[tuple[sp.Expr, ...], ...]) -> dict[str, int]:
-        spec = FunctionSpec(
-            name,
-            "",
-            (),
-            (q,),
-            tuple(Output(f"o{i}", (len(o),), o, "") for i, o in enumerate(outputs)),
-        )
-        return optimize(spec).ops
+        if name not in counted:
+            spec = FunctionSpec(
+                name,
+                "",
+                (),
+                (q,),
+                tuple(Output(f"o{i}", (len(o),), o, "") for i, o in enumerate(outputs)),
+            )
+            counted[name] = optimize(spec).ops
+        return counted[name]
 
     return ops_of
 
@@ -577,8 +582,9 @@ class Stage:
     parts: tuple[tuple[str, ...], ...] = ()
 
 
+_VELOCITY_MATRICES = ("coriolis_b", "centrifugal_c", "coriolis_matrix")
 _BAKED_DYNAMICS = (
-    *("mass_matrix", "coriolis_b", "centrifugal_c", "coriolis_matrix", "gravity"),
+    *("mass_matrix", *_VELOCITY_MATRICES, "gravity"),
     *("inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy"),
     "inverse_dynamics_pruned",
 )
@@ -608,7 +614,14 @@ STAGES = (
         "dynamics",
         (*_BAKED_DYNAMICS, *_PARAMETRIC_DYNAMICS, *_IDENTIFICATION),
         _dynamic_functions,
-        parts=(_BAKED_DYNAMICS, _PARAMETRIC_DYNAMICS, _IDENTIFICATION),
+        # the velocity matrices apart from the other baked functions: five jobs of one to
+        # four seconds each for the PUMA, which two processes share more evenly than four
+        parts=(
+            tuple(f for f in _BAKED_DYNAMICS if f not in _VELOCITY_MATRICES),
+            _VELOCITY_MATRICES,
+            _PARAMETRIC_DYNAMICS,
+            _IDENTIFICATION,
+        ),
     ),
     Stage(
         "control cycle",

@@ -10,11 +10,12 @@ import time
 from pathlib import Path
 
 from derive import parallel, stack_usage
-from derive.catalogue import FUNCTION_NAMES, STAGES, skipped
+from derive.catalogue import FUNCTION_NAMES, STAGES, Stage, skipped
 from derive.dynamics_catalogue import EXPLICIT_JOINTS
 from derive.emit import (
     Derived,
     OutputError,
+    Printed,
     check_manifest,
     manifest_entry,
     render,
@@ -191,6 +192,9 @@ def _derive(
         )
         functions += result.functions
         optimising += result.optimising
+    # a split stage's functions in its catalogue order, whichever part derived them (the C
+    # lists them in this order); the other stages' in the order they were made
+    functions.sort(key=functools.partial(_made_order, {f: s for s in STAGES for f in s.functions}))
     for stage in STAGES:
         if stage.uses and (names is None or names & set(stage.functions)):
             build = functools.partial(stage.build, robot, functions, names)
@@ -208,6 +212,12 @@ def _derive(
         why = f" ({notes[0]})" if notes else ""
         raise ValueError(f"--only: {robot.name} has no function {name!r}{why}")
     return [f for f in functions if f.spec.name in only], optimising
+
+
+def _made_order(stage_of: dict[str, Stage], function: OptimizedFunction) -> tuple[int, int]:
+    stage = stage_of[function.spec.name]
+    split = stage.functions.index(function.spec.name) if stage.parts else 0
+    return STAGES.index(stage), split
 
 
 def _count(functions: int) -> str:
@@ -272,7 +282,8 @@ def run(args: argparse.Namespace) -> int:
             control = only is None or set(CONTROL_NEEDS) <= made
             if not control:
                 remove += [f"c/{robot.name}_control.h", f"c/{robot.name}_control.c"]
-            c_only = _c_files(render(derived, targets=("c",)), robot, control)
+            printed: Printed = {}
+            c_only = _c_files(render(derived, targets=("c",), printed=printed), robot, control)
             stack = stack_usage.recorded(previous.get(robot.name), c_only, robot.name)
             if stack is None:
                 progress.stage(f"measuring stack use with {stack_usage.COMPILER} ...")
@@ -285,7 +296,7 @@ def run(args: argparse.Namespace) -> int:
                     "C: stack use not measured, not stated in comments and manifest",
                     file=sys.stderr,
                 )
-            rendered = _c_files(render(derived, stack), robot, control)
+            rendered = _c_files(render(derived, stack, printed=printed), robot, control)
             _set_precision(rendered, robot, args.precision)
             files.update(rendered)
             manifest[robot.name] = manifest_entry(derived, robot.source_sha256, stack)

@@ -288,14 +288,16 @@ def _rigid_torques(
 ) -> dict[str, tuple[list[sp.Expr], tuple[tuple[sp.Symbol, sp.Expr], ...]]]:
     """Newton-Euler torques, gravity in the recursion, in two exact forms, each as (torques,
     the named definitions they use): on sympy trees, and with on-the-fly substitution
-    (dynamics.Namer). (The explicit G added to the recursion without gravity lost to both
-    on every robot of robots/.)"""
+    (dynamics.Namer). With symbolic parameters only the substituted form: it won for
+    inverse_dynamics_param and forward_dynamics_param on every robot of robots/ (by 4 to 91
+    ops), and the other took a second of the PUMA's generation. (The explicit G added to the
+    recursion without gravity lost to both on every robot of robots/.)"""
     name = dyn.Namer("_ne")
     substituted = dyn.newton_euler(m.frames, qd, qdd, m.gravity, name=name)
-    return {
-        "newton-euler": (dyn.newton_euler(m.frames, qd, qdd, m.gravity), ()),
-        "newton-euler, substituted": (substituted, tuple(name.definitions)),
-    }
+    forms = {"newton-euler, substituted": (substituted, tuple(name.definitions))}
+    if m.params is None:
+        forms = {"newton-euler": (dyn.newton_euler(m.frames, qd, qdd, m.gravity), ()), **forms}
+    return forms
 
 
 def _inverse_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:

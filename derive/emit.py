@@ -85,19 +85,34 @@ def _environment() -> jinja2.Environment:
     )
 
 
+# each function's printed code per target, {(target, function): context}: kept by the caller
+# across the renderings of one robot (before and after the stack measurement)
+Printed = dict[tuple[str, str], dict[str, Any]]
+
+
 def render(
-    derived: Derived, stack: StackUsage | None = None, targets: tuple[str, ...] | None = None
+    derived: Derived,
+    stack: StackUsage | None = None,
+    targets: tuple[str, ...] | None = None,
+    printed: Printed | None = None,
 ) -> dict[str, str]:
     """All files of one robot for every target (or the named `targets` only), as {relative
     path: text}; `stack`, measured on a first rendering of the C, puts each function's stack
-    use in its comments."""
+    use in its comments; `printed` keeps the printed code for the next rendering."""
     env = _environment()
     files: dict[str, str] = {}
     for target in TARGETS:
         if targets is not None and target.name not in targets:
             continue
         printer = target.printer(derived.robot)
-        context = _context(derived, printer, stack)
+        known = {} if printed is None else printed
+        contexts = {}
+        for f in derived.functions:
+            key = (target.name, f.spec.name)
+            if key not in known:
+                known[key] = _function_context(f, printer)
+            contexts[f.spec.name] = known[key]
+        context = _context(derived, contexts, stack)
         for template, output in target.files:
             files[output.format(name=derived.robot.name)] = env.get_template(template).render(
                 **context
@@ -105,7 +120,9 @@ def render(
     return files
 
 
-def _context(derived: Derived, printer: Printer, stack: StackUsage | None) -> dict[str, Any]:
+def _context(
+    derived: Derived, functions: dict[str, dict[str, Any]], stack: StackUsage | None
+) -> dict[str, Any]:
     robot = derived.robot
 
     def stack_note(function: str) -> str:
@@ -128,8 +145,7 @@ def _context(derived: Derived, printer: Printer, stack: StackUsage | None) -> di
         "status_codes": [(k, v, doc) for k, (v, doc) in STATUS_CODES.items() if k in used_status],
         "tolerances": [(k, *TOLERANCES[k]) for k in sorted(used_tols)],
         "functions": [
-            {**_function_context(f, printer), "stack": stack_note(f.spec.name)}
-            for f in derived.functions
+            {**functions[f.spec.name], "stack": stack_note(f.spec.name)} for f in derived.functions
         ],
         "control_stack": {step: stack_note(step) for step in CONTROL_STEPS},
         "lower": [_literal(link.limits[0]) for link in robot.links],
@@ -151,6 +167,10 @@ def _torque_limits(robot: Robot) -> list[str] | None:
 
 def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str, Any]:
     spec = function.spec
+    guard_names = [a.name for a in function.guard_temps]
+    guard_texts = [printer.print(a.node) for a in function.guard_temps]
+    names = [a.name for a in function.temps]
+    texts = [printer.print(a.node) for a in function.temps]
     outputs = []
     for out, nodes in function.outputs:
         entries = [
@@ -182,9 +202,9 @@ def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str
             for a in spec.inputs
         ],
         "outputs": outputs,
-        "guard_temps": [(a.name, printer.print(a.node)) for a in function.guard_temps],
-        "c_guard_temps": _statements(function.guard_temps, printer),
-        "c_temps": _statements(function.temps, printer),
+        "guard_temps": list(zip(guard_names, guard_texts, strict=True)),
+        "c_guard_temps": _statements(function.guard_temps, guard_texts, printer),
+        "c_temps": _statements(function.temps, texts, printer),
         "guards": [
             {
                 "expr": printer.print(node),
@@ -194,7 +214,7 @@ def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str
             }
             for node, g in function.guards
         ],
-        "temps": [(a.name, printer.print(a.node)) for a in function.temps],
+        "temps": list(zip(names, texts, strict=True)),
         "ops": function.ops,
         "n_temps": function.n_temps,
         "returns_status": spec.returns_status,
@@ -209,11 +229,12 @@ def _function_context(function: OptimizedFunction, printer: Printer) -> dict[str
 
 
 def _statements(
-    temps: Sequence[Assignment], printer: Printer
+    temps: Sequence[Assignment], texts: Sequence[str], printer: Printer
 ) -> list[tuple[str, tuple[str, ...], str]]:
-    """The C statements of temporaries: ("value", (name,), text), or ("sincos", (s, c),
-    angle) where one temporary is the sine and another the cosine of the same angle, at
-    the first of the two (the angle is defined before either), for the SINCOS hook."""
+    """The C statements of temporaries (`texts`: their printed values): ("value", (name,),
+    text), or ("sincos", (s, c), angle) where one temporary is the sine and another the
+    cosine of the same angle, at the first of the two (the angle is defined before either),
+    for the SINCOS hook."""
     where: dict[tuple[str, Node], int] = {}
     for index, a in enumerate(temps):
         if isinstance(a.node, Call) and a.node.fn in ("sin", "cos"):
@@ -231,7 +252,7 @@ def _statements(
             s, c, angle = pairs[index]
             statements.append(("sincos", (s, c), printer.print(angle)))
         elif index not in later:
-            statements.append(("value", (a.name,), printer.print(a.node)))
+            statements.append(("value", (a.name,), texts[index]))
     return statements
 
 

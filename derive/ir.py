@@ -153,7 +153,7 @@ def lower(expr: sp.Expr, refs: Mapping[sp.Symbol, Ref]) -> Node:
         return Macro(expr.name)
     if expr.is_Symbol:
         return refs[expr]
-    if not expr.free_symbols:
+    if expr.is_number:  # (not free_symbols, which walks the whole tree at every level)
         return Num(float(expr))
     if expr.is_Add:
         return _lower_add(expr, refs)

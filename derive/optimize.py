@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -61,7 +61,8 @@ def optimize(spec: FunctionSpec) -> OptimizedFunction:
     """CSE over guards and all outputs together, then lower every expression to the IR.
 
     Variants, the cheapest kept: numeric parameters bound before or after CSE (when the spec
-    has placeholders), and negated temporaries kept or folded into their uses."""
+    has placeholders), and the CSE'd program as it is or with negated temporaries folded into
+    their uses and sums factored."""
     start = time.perf_counter()
     try:
         result = _optimize(spec)
@@ -73,10 +74,7 @@ def optimize(spec: FunctionSpec) -> OptimizedFunction:
 
 
 def _optimize(spec: FunctionSpec) -> OptimizedFunction:
-    """CSE over guards and all outputs together, then lower every expression to the IR.
-
-    Variants, the cheapest kept: numeric parameters bound before or after CSE (when the spec
-    has placeholders), and negated temporaries kept or folded into their uses."""
+    """optimize without the timing."""
     defined = [sym for sym, _ in spec.definitions]
     if len(set(defined)) != len(defined):
         raise ValueError(f"{spec.name}: a named definition is given twice")
@@ -92,7 +90,7 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
         bind = Binder(constants) if late else None
         temps, reduced = _cse(exprs, defined, bind)
         candidates.append(_lowered(spec, temps, reduced))
-        candidates.append(_lowered(spec, *_inline_negations(temps, reduced)))
+        # (the negations inlined without factoring never beat both of these on robots/)
         candidates.append(_lowered(spec, *_factored(*_inline_negations(temps, reduced))))
         if spec.prefactor:
             # sums factored before CSE, on sin and cos too (c1 a + c1 b = c1 (a + b), with
@@ -174,12 +172,12 @@ def _lowered(
     for arg in spec.inputs:
         for index, sym in enumerate(arg.symbols):
             refs[sym] = Ref(arg.name, index)
-    program_symbols = {s for _, e in temps for s in e.free_symbols} | {
-        s for e in reduced for s in e.free_symbols
-    }
+    program = [e for _, e in temps] + list(reduced)
+    free = [e.free_symbols for e in program]  # once each: sympy walks the tree every time
+    program_symbols = set().union(*free)
     macros = frozenset(s.name for s in program_symbols if isinstance(s, Tolerance))
     n_guards = len(spec.guards)
-    needed = _closure(reduced[:n_guards], temps)
+    needed = _closure(reduced[:n_guards], temps, free[: len(temps)])
     lowered = [(names[sym], lower(expr, refs)) for sym, expr in temps]
     guard_temps = tuple(
         Assignment(n, node)
@@ -202,11 +200,9 @@ def _lowered(
     for node in [a.node for a in guard_temps + body_temps] + nodes:
         count_ops(node, counts)
     counts["total"] = sum(counts[k] for k in OP_KINDS)
-    program = [e for _, e in temps] + list(reduced)
     used = {
         refs[s].name
-        for e in program
-        for s in e.free_symbols
+        for s in program_symbols
         if not isinstance(s, Tolerance) and refs[s].index is not None
     }
     returned = nodes[offset] if spec.returns is not None else None
@@ -351,16 +347,21 @@ def _collect(expr: sp.Expr, trig: bool = False) -> sp.Expr:
     )
 
 
-def _closure(exprs: list[sp.Expr], temps: list[tuple[sp.Symbol, sp.Expr]]) -> set[sp.Symbol]:
-    """Temporaries that `exprs` depend on, directly or through other temporaries."""
-    definitions = dict(temps)
+def _closure(
+    exprs: list[sp.Expr],
+    temps: list[tuple[sp.Symbol, sp.Expr]],
+    free: Sequence[set[sp.Basic]] | None = None,
+) -> set[sp.Symbol]:
+    """Temporaries that `exprs` depend on, directly or through other temporaries (`free`:
+    the temporaries' free symbols, when already known)."""
+    uses = dict(zip((t for t, _ in temps), free or [e.free_symbols for _, e in temps], strict=True))
     needed: set[sp.Symbol] = set()
-    stack = [s for e in exprs for s in e.free_symbols if s in definitions]
+    stack = [s for e in exprs for s in e.free_symbols if s in uses]
     while stack:
         sym = stack.pop()
         if sym not in needed:
             needed.add(sym)
-            stack.extend(s for s in definitions[sym].free_symbols if s in definitions)
+            stack.extend(s for s in uses[sym] if s in uses)
     return needed
 
 

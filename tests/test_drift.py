@@ -45,7 +45,7 @@ def test_regeneration_reproduces_generated(robot_file: Path, tmp_path: Path) -> 
     env = {**os.environ, "PYTHONHASHSEED": "12345"}  # a different seed must not matter
     subprocess.run(command, cwd=ROOT, check=True, env=env)
     committed, fresh = _tree(GENERATED), _tree(out)
-    assert sorted(committed) == sorted(fresh), "files differ: run `make generate` and commit"
+    assert sorted(committed) == sorted(fresh), "files differ: run `make generate-all` and commit"
     diffs = []
     for name, data in committed.items():
         if data != fresh[name]:
@@ -58,7 +58,7 @@ def test_regeneration_reproduces_generated(robot_file: Path, tmp_path: Path) -> 
                 n=2,
             )
     assert not diffs, (
-        f"generated/ is stale ({_what_changed()}; run `make generate` and commit):\n"
+        f"generated/ is stale ({_what_changed()}; run `make generate-all` and commit):\n"
         + "\n".join(diffs[:80])
     )
 

@@ -4619,7 +4619,7 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
     const stanford_real x191 = x186 + x139 + x182 * q[2];
     const stanford_real x192 = x140 - x187;
     const stanford_real x193 = x141 + x183 * q[2] - x185;
-    const stanford_real x194 = x136 + STANFORD_K(0.154) * (x1 * x190 - x189) - x1 * x191 - x2 * x192;
+    const stanford_real x194 = x136 + x1 * (STANFORD_K(0.154) * x190 - x191) - x2 * x192 - STANFORD_K(0.154) * x189;
     tau[0] = x194 + params[10] * qdd[0] + params[11] * qd[0] + params[12] * STANFORD_SIGN(qd[0]);
     tau[1] = x193 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * STANFORD_SIGN(qd[1]);
     tau[2] = x184 + params[36] * qdd[2] + params[37] * qd[2] + params[38] * STANFORD_SIGN(qd[2]);

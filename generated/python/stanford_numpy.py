@@ -4597,7 +4597,7 @@ def inverse_dynamics_param(q, qd, qdd, params):
     x191 = x186 + x139 + x182 * q[..., 2]
     x192 = x140 - x187
     x193 = x141 + x183 * q[..., 2] - x185
-    x194 = x136 + 0.154 * (x1 * x190 - x189) - x1 * x191 - x2 * x192
+    x194 = x136 + x1 * (0.154 * x190 - x191) - x2 * x192 - 0.154 * x189
     tau = np.zeros(batch + (6,))
     tau[(..., 0, )] = x194 + params[..., 10] * qdd[..., 0] + params[..., 11] * qd[..., 0] + params[..., 12] * np.sign(qd[..., 0])
     tau[(..., 1, )] = x193 + params[..., 23] * qdd[..., 1] + params[..., 24] * qd[..., 1] + params[..., 25] * np.sign(qd[..., 1])
