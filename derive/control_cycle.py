@@ -38,7 +38,7 @@ def model_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[Opt
                 raise AssertionError(f"model: {name} binds {symbol} to another value")
     namer = dyn.Namer("_nh")
     zero = [sp.Integer(0)] * n
-    rigid = dyn.newton_euler(model.frames, qd.symbols, zero, None, name=namer)
+    rigid = dyn.newton_euler(model.frames, qd.symbols, zero, None, name=namer, products=True)
     friction = dyn.joint_terms(model.frames, qd.symbols, zero)
     h = tuple(r + f for r, f in zip(rigid, friction, strict=True))
     outputs = [_output(chosen[name], output) for name, output in PARTS[:3]]

@@ -269,17 +269,49 @@ def u_matrix(w: Matrix, u: Matrix, wd: Matrix) -> Matrix:
     )
 
 
-def link_wrench(body: LinkParameters, motion: LinkMotion) -> tuple[Matrix, Matrix]:
+def link_wrench(
+    body: LinkParameters, motion: LinkMotion, products: bool = False
+) -> tuple[Matrix, Matrix]:
     """Force and moment about the frame origin that accelerate one body:
-    F = m vd + wd x ms + w x (u x ms), N = J wd + w x (J u) + ms x vd."""
+    F = m vd + wd x ms + w x (u x ms), N = J wd + w x (J u) + ms x vd; with `products` (and
+    u = w) w x (J w) on the products w_i w_j (gyroscopic)."""
     mul = kin.matmul
     F = kin.scaled(body.m, motion.vd) + mul(motion.U, body.ms)
-    N = (
-        mul(body.J, motion.wd)
-        + kin.cross(motion.w, mul(body.J, motion.u))
-        + kin.cross(body.ms, motion.vd)
-    )
+    if products and motion.u is motion.w:
+        spin = gyroscopic(body.J, motion.w)
+    else:
+        spin = kin.cross(motion.w, mul(body.J, motion.u))
+    N = mul(body.J, motion.wd) + spin + kin.cross(body.ms, motion.vd)
     return F, N
+
+
+def gyroscopic(J: Matrix, w: Matrix) -> Matrix:
+    """w x (J w) as a quadratic form in the products w_i w_j, which U = skew(wd) + skew(w)^2
+    already holds: (w x J w)_a = sum_j J_cj w_b w_j - J_bj w_c w_j for (a, b, c) cyclic, the
+    terms of w_i w_j and w_j w_i merged (their coefficients, sums of J's entries, become
+    single numbers once bound). Fewer ops than J w and a cross product for the torques of
+    every robot of robots/ (the PUMA's inverse dynamics 377 -> 358); mixed for the velocity
+    matrices and the regressor, derived by differentiation or with unit parameters, which
+    keep the cross product."""
+    rows: list[dict[tuple[int, int], sp.Expr]] = [{}, {}, {}]
+    for a in range(3):
+        b, c = (a + 1) % 3, (a + 2) % 3
+        for j in range(3):
+            for i, coefficient in ((b, J[c, j]), (c, -J[b, j])):
+                key = (min(i, j), max(i, j))
+                rows[a][key] = rows[a].get(key, sp.Integer(0)) + coefficient
+    return Matrix(
+        [
+            sp.Add(
+                *(
+                    k * w[i] * w[j]
+                    for (i, j), k in row.items()
+                    if k != 0 and w[i] != 0 and w[j] != 0
+                )
+            )
+            for row in rows
+        ]
+    )
 
 
 def backward_pass(
@@ -318,12 +350,13 @@ def newton_euler(
     gravity: Matrix | None,
     qd_second: Sequence[sp.Expr] | None = None,
     name: Namer | None = None,
+    products: bool = False,
 ) -> list[sp.Expr]:
     """Joint torques of the rigid bodies (no motor inertia, no friction) by recursive
     Newton-Euler in joint frames; `qd_second` as in motion_pass. With `name`, every
-    intermediate vector is substituted on the fly (Namer)."""
+    intermediate vector is substituted on the fly (Namer); `products` as in link_wrench."""
     motions = motion_pass(frames, qd, qdd, gravity, qd_second, name)
-    wrenches = [link_wrench(f.body, m) for f, m in zip(frames, motions, strict=True)]
+    wrenches = [link_wrench(f.body, m, products) for f, m in zip(frames, motions, strict=True)]
     if name is not None:
         wrenches = [(name.vector(F), name.vector(N)) for F, N in wrenches]
     return backward_pass(frames, wrenches, name)

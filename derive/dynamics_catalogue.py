@@ -288,15 +288,17 @@ def _rigid_torques(
 ) -> dict[str, tuple[list[sp.Expr], tuple[tuple[sp.Symbol, sp.Expr], ...]]]:
     """Newton-Euler torques, gravity in the recursion, in two exact forms, each as (torques,
     the named definitions they use): on sympy trees, and with on-the-fly substitution
-    (dynamics.Namer). With symbolic parameters only the substituted form: it won for
+    (dynamics.Namer), the gyroscopic moments on the products w_i w_j (dynamics.gyroscopic).
+    With symbolic parameters only the substituted form: it won for
     inverse_dynamics_param and forward_dynamics_param on every robot of robots/ (by 4 to 91
     ops), and the other took a second of the PUMA's generation. (The explicit G added to the
     recursion without gravity lost to both on every robot of robots/.)"""
     name = dyn.Namer("_ne")
-    substituted = dyn.newton_euler(m.frames, qd, qdd, m.gravity, name=name)
+    substituted = dyn.newton_euler(m.frames, qd, qdd, m.gravity, name=name, products=True)
     forms = {"newton-euler, substituted": (substituted, tuple(name.definitions))}
     if m.params is None:
-        forms = {"newton-euler": (dyn.newton_euler(m.frames, qd, qdd, m.gravity), ()), **forms}
+        plain = dyn.newton_euler(m.frames, qd, qdd, m.gravity, products=True)
+        forms = {"newton-euler": (plain, ()), **forms}
     return forms
 
 

@@ -233,8 +233,8 @@ void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 245 mul, 213 add, 0 div, 12 trig, 0 sqrt (470 total), 176 temporaries.
- * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 225 mul, 213 add, 0 div, 12 trig, 0 sqrt (450 total), 178 temporaries.
+ * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -249,8 +249,8 @@ void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], co
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 677 mul, 511 add, 7 div, 12 trig, 0 sqrt (1207 total), 304 temporaries.
- * Stack frame: 848 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 660 mul, 516 add, 7 div, 12 trig, 0 sqrt (1195 total), 352 temporaries.
+ * Stack frame: 736 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -312,8 +312,8 @@ void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], 
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 423 mul, 394 add, 0 div, 12 trig, 0 sqrt (829 total), 236 temporaries.
- * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 375 mul, 440 add, 0 div, 12 trig, 0 sqrt (827 total), 219 temporaries.
+ * Stack frame: 928 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], const iiwa14_real params[91], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -329,8 +329,8 @@ void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1258 mul, 1048 add, 7 div, 12 trig, 0 sqrt (2325 total), 528 temporaries.
- * Stack frame: 1504 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1211 mul, 1090 add, 7 div, 12 trig, 0 sqrt (2320 total), 515 temporaries.
+ * Stack frame: 1488 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real params[91], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -446,8 +446,8 @@ void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91]);
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 646 mul, 499 add, 0 div, 14 trig, 0 sqrt (1159 total), 329 temporaries.
- * Stack frame: 1136 B (double), 608 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 629 mul, 499 add, 0 div, 14 trig, 0 sqrt (1142 total), 330 temporaries.
+ * Stack frame: 1152 B (double), 608 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_model(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real T[IIWA14_RESTRICT 16], iiwa14_real J[IIWA14_RESTRICT 42], iiwa14_real A[IIWA14_RESTRICT 49], iiwa14_real h[IIWA14_RESTRICT 7], iiwa14_real G[IIWA14_RESTRICT 7]);
 

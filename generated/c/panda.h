@@ -233,8 +233,8 @@ void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 361 mul, 316 add, 0 div, 12 trig, 0 sqrt (689 total), 225 temporaries.
- * Stack frame: 784 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 315 mul, 317 add, 0 div, 12 trig, 0 sqrt (644 total), 224 temporaries.
+ * Stack frame: 832 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real tau[PANDA_RESTRICT 7]);
 
@@ -249,8 +249,8 @@ void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1094 mul, 878 add, 7 div, 12 trig, 0 sqrt (1991 total), 511 temporaries.
- * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1053 mul, 883 add, 7 div, 12 trig, 0 sqrt (1955 total), 508 temporaries.
+ * Stack frame: 960 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -312,7 +312,7 @@ void panda_gravity_param(const panda_real q[7], const panda_real params[91], pan
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 435 mul, 405 add, 0 div, 12 trig, 0 sqrt (852 total), 240 temporaries.
+ * Cost: 382 mul, 441 add, 0 div, 12 trig, 0 sqrt (835 total), 223 temporaries.
  * Stack frame: 928 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], const panda_real params[91], panda_real tau[PANDA_RESTRICT 7]);
@@ -329,8 +329,8 @@ void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7],
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1312 mul, 1123 add, 7 div, 12 trig, 0 sqrt (2454 total), 576 temporaries.
- * Stack frame: 1504 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1262 mul, 1159 add, 7 div, 12 trig, 0 sqrt (2440 total), 563 temporaries.
+ * Stack frame: 1520 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real params[91], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -446,7 +446,7 @@ void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91]);
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 1091 mul, 880 add, 0 div, 14 trig, 0 sqrt (1985 total), 511 temporaries.
+ * Cost: 1050 mul, 885 add, 0 div, 14 trig, 0 sqrt (1949 total), 508 temporaries.
  * Stack frame: 1616 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_model(const panda_real q[7], const panda_real qd[7], panda_real T[PANDA_RESTRICT 16], panda_real J[PANDA_RESTRICT 42], panda_real A[PANDA_RESTRICT 49], panda_real h[PANDA_RESTRICT 7], panda_real G[PANDA_RESTRICT 7]);

@@ -291,8 +291,8 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 199 mul, 168 add, 0 div, 10 trig, 0 sqrt (377 total), 140 temporaries.
- * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 184 mul, 164 add, 0 div, 10 trig, 0 sqrt (358 total), 137 temporaries.
+ * Stack frame: 576 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -307,8 +307,8 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 379 mul, 296 add, 6 div, 12 trig, 0 sqrt (693 total), 237 temporaries.
- * Stack frame: 592 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 366 mul, 293 add, 6 div, 12 trig, 0 sqrt (677 total), 233 temporaries.
+ * Stack frame: 576 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -370,8 +370,8 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 371 mul, 349 add, 0 div, 10 trig, 0 sqrt (730 total), 211 temporaries.
- * Stack frame: 832 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 329 mul, 385 add, 0 div, 10 trig, 0 sqrt (724 total), 196 temporaries.
+ * Stack frame: 848 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -387,8 +387,8 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 856 mul, 742 add, 6 div, 10 trig, 0 sqrt (1614 total), 415 temporaries.
- * Stack frame: 1264 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 818 mul, 773 add, 6 div, 10 trig, 0 sqrt (1607 total), 403 temporaries.
+ * Stack frame: 1280 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -494,8 +494,8 @@ void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 336 mul, 270 add, 0 div, 14 trig, 0 sqrt (620 total), 200 temporaries.
- * Stack frame: 720 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 323 mul, 267 add, 0 div, 14 trig, 0 sqrt (604 total), 196 temporaries.
+ * Stack frame: 704 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_model(const puma560_real q[6], const puma560_real qd[6], puma560_real T[PUMA560_RESTRICT 16], puma560_real J[PUMA560_RESTRICT 36], puma560_real A[PUMA560_RESTRICT 36], puma560_real h[PUMA560_RESTRICT 6], puma560_real G[PUMA560_RESTRICT 6]);
 

@@ -276,8 +276,8 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 149 mul, 126 add, 0 div, 8 trig, 0 sqrt (283 total), 121 temporaries.
- * Stack frame: 352 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 143 mul, 123 add, 0 div, 8 trig, 0 sqrt (274 total), 121 temporaries.
+ * Stack frame: 320 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -292,8 +292,8 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 328 mul, 238 add, 6 div, 8 trig, 0 sqrt (580 total), 168 temporaries.
- * Stack frame: 576 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 319 mul, 231 add, 6 div, 8 trig, 0 sqrt (564 total), 161 temporaries.
+ * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -355,8 +355,8 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 343 mul, 324 add, 0 div, 8 trig, 0 sqrt (675 total), 195 temporaries.
- * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 301 mul, 356 add, 0 div, 8 trig, 0 sqrt (665 total), 180 temporaries.
+ * Stack frame: 736 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -372,8 +372,8 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 783 mul, 672 add, 6 div, 8 trig, 0 sqrt (1469 total), 359 temporaries.
- * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 740 mul, 697 add, 6 div, 8 trig, 0 sqrt (1451 total), 346 temporaries.
+ * Stack frame: 1200 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -476,8 +476,8 @@ void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 289 mul, 219 add, 0 div, 10 trig, 0 sqrt (518 total), 182 temporaries.
- * Stack frame: 704 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 283 mul, 217 add, 0 div, 10 trig, 0 sqrt (510 total), 182 temporaries.
+ * Stack frame: 704 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanford_real T[STANFORD_RESTRICT 16], stanford_real J[STANFORD_RESTRICT 36], stanford_real A[STANFORD_RESTRICT 36], stanford_real h[STANFORD_RESTRICT 6], stanford_real G[STANFORD_RESTRICT 6]);
 

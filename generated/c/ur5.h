@@ -212,8 +212,8 @@ void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6]);
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 187 mul, 157 add, 0 div, 10 trig, 0 sqrt (354 total), 151 temporaries.
- * Stack frame: 432 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 176 mul, 155 add, 0 div, 10 trig, 0 sqrt (341 total), 150 temporaries.
+ * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real tau[UR5_RESTRICT 6]);
 
@@ -228,7 +228,7 @@ void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_r
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 345 mul, 261 add, 6 div, 14 trig, 0 sqrt (626 total), 237 temporaries.
+ * Cost: 339 mul, 262 add, 6 div, 14 trig, 0 sqrt (621 total), 234 temporaries.
  * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6]);
@@ -291,7 +291,7 @@ void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real 
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 374 mul, 350 add, 0 div, 10 trig, 0 sqrt (734 total), 218 temporaries.
+ * Cost: 332 mul, 386 add, 0 div, 10 trig, 0 sqrt (728 total), 206 temporaries.
  * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], const ur5_real params[78], ur5_real tau[UR5_RESTRICT 6]);
@@ -308,8 +308,8 @@ void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 828 mul, 735 add, 6 div, 10 trig, 0 sqrt (1579 total), 417 temporaries.
- * Stack frame: 1328 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 791 mul, 767 add, 6 div, 10 trig, 0 sqrt (1574 total), 410 temporaries.
+ * Stack frame: 1312 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real params[78], ur5_real qdd[UR5_RESTRICT 6]);
 
@@ -415,7 +415,7 @@ void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 308 mul, 251 add, 0 div, 16 trig, 0 sqrt (575 total), 207 temporaries.
+ * Cost: 302 mul, 252 add, 0 div, 16 trig, 0 sqrt (570 total), 204 temporaries.
  * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_model(const ur5_real q[6], const ur5_real qd[6], ur5_real T[UR5_RESTRICT 16], ur5_real J[UR5_RESTRICT 36], ur5_real A[UR5_RESTRICT 36], ur5_real h[UR5_RESTRICT 6], ur5_real G[UR5_RESTRICT 6]);
