@@ -202,9 +202,26 @@ def grouped_frames(
             prev.viscous,
             prev.coulomb,
         )
-    return [
+    grouped = [
         dataclasses.replace(frame, body=body) for frame, body in zip(frames, bodies, strict=True)
     ]
+    return _last_link_unturned(grouped, zero_angles)
+
+
+def _last_link_unturned(
+    frames: list[JointFrame], zero_angles: Sequence[sp.Expr]
+) -> list[JointFrame]:
+    """The last link's frame at q_n = zero_angles[n] when, grouped, it keeps only its axial
+    inertia ZZ (and motor and friction terms): a body symmetric about its own axis z_n
+    presents the same wrench, in the frame before it, at every q_n, and its torque is the z
+    component, so the torques do not change and sin, cos of q_n drop out (the PUMA's link 6)."""
+    last = frames[-1]
+    b = last.body
+    symmetric = [b.J[0, 0], b.J[0, 1], b.J[0, 2], b.J[1, 1], b.J[1, 2], b.ms[0], b.ms[1], b.m]
+    if not last.revolute or any(v != 0 for v in symmetric) or b.ms[2] != 0:
+        return frames
+    at_zero = {symbol: zero_angles[-1] for symbol in last.R.free_symbols}
+    return [*frames[:-1], dataclasses.replace(last, R=last.R.xreplace(at_zero))]
 
 
 @dataclass(frozen=True)
@@ -287,31 +304,25 @@ def link_wrench(
 
 def gyroscopic(J: Matrix, w: Matrix) -> Matrix:
     """w x (J w) as a quadratic form in the products w_i w_j, which U = skew(wd) + skew(w)^2
-    already holds: (w x J w)_a = sum_j J_cj w_b w_j - J_bj w_c w_j for (a, b, c) cyclic, the
-    terms of w_i w_j and w_j w_i merged (their coefficients, sums of J's entries, become
-    single numbers once bound). Fewer ops than J w and a cross product for the torques of
-    every robot of robots/ (the PUMA's inverse dynamics 377 -> 358); mixed for the velocity
-    matrices and the regressor, derived by differentiation or with unit parameters, which
-    keep the cross product."""
-    rows: list[dict[tuple[int, int], sp.Expr]] = [{}, {}, {}]
+    already holds: for (a, b, c) cyclic and J symmetric,
+        (w x J w)_a = (J_cc - J_bb) w_b w_c + J_bc (w_b^2 - w_c^2) + J_ac w_a w_b - J_ab w_a w_c,
+    whose coefficients become single numbers once bound. Fewer ops than J w and a cross
+    product for the torques of every robot of robots/ (the PUMA's inverse dynamics 377 ->
+    358); mixed for the velocity matrices and the regressor, derived by differentiation or
+    with unit parameters, which keep the cross product."""
+    rows = []
     for a in range(3):
         b, c = (a + 1) % 3, (a + 2) % 3
-        for j in range(3):
-            for i, coefficient in ((b, J[c, j]), (c, -J[b, j])):
-                key = (min(i, j), max(i, j))
-                rows[a][key] = rows[a].get(key, sp.Integer(0)) + coefficient
-    return Matrix(
-        [
-            sp.Add(
-                *(
-                    k * w[i] * w[j]
-                    for (i, j), k in row.items()
-                    if k != 0 and w[i] != 0 and w[j] != 0
-                )
-            )
-            for row in rows
+        terms = [
+            (J[c, c] - J[b, b], w[b], w[c]),
+            (J[a, c], w[a], w[b]),
+            (-J[a, b], w[a], w[c]),
         ]
-    )
+        row = [k * x * y for k, x, y in terms if k != 0 and x != 0 and y != 0]
+        if J[b, c] != 0 and (w[b] != 0 or w[c] != 0):
+            row.append(J[b, c] * (w[b] ** 2 - w[c] ** 2))
+        rows.append(sp.Add(*row))
+    return Matrix(rows)
 
 
 def backward_pass(

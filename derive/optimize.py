@@ -166,7 +166,8 @@ def _lowered(
 ) -> OptimizedFunction:
     """Lower a CSE'd program to the IR, split off the guards' temporaries, count the ops."""
     live = _closure(reduced, replacements)  # binding numbers can cancel terms: drop dead temps
-    temps, reduced = _hoist_power_bases([t for t in replacements if t[0] in live], reduced)
+    merged = _merge_single_use_sums([t for t in replacements if t[0] in live], reduced)
+    temps, reduced = _hoist_power_bases(*merged)
     names = {sym: f"{TEMP_PREFIX}{i}" for i, (sym, _) in enumerate(temps)}
     refs: dict[sp.Symbol, Ref] = {sym: Ref(name) for sym, name in names.items()}
     for arg in spec.inputs:
@@ -363,6 +364,36 @@ def _closure(
             needed.add(sym)
             stack.extend(s for s in uses[sym] if s in uses)
     return needed
+
+
+def _merge_single_use_sums(
+    temps: list[tuple[sp.Symbol, sp.Expr]], exprs: list[sp.Expr]
+) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]]:
+    """Write a sum that is used once, as a term of another sum, into that sum: the adds are
+    the same, and terms of one symbol in both then merge (3.15 qdd0 + ... + 1.14 qdd0 of
+    the PUMA's first torque, the link's inertia and the motor's)."""
+    defined = {sym for sym, _ in temps}
+    uses: dict[sp.Basic, int] = {}
+    as_term: set[sp.Basic] = set()
+    for expr in [e for _, e in temps] + exprs:
+        for node in sp.preorder_traversal(expr):
+            if node in defined:
+                uses[node] = uses.get(node, 0) + 1
+        if expr.is_Add:
+            as_term.update(a for a in expr.args if a in defined)
+    sums = dict(temps)
+    inline = {s for s in as_term if uses.get(s) == 1 and sums[s].is_Add}
+    if not inline:
+        return temps, exprs
+    written: dict[sp.Symbol, sp.Expr] = {}
+    kept = []
+    for sym, expr in temps:
+        expr = expr.xreplace(written)
+        if sym in inline:
+            written[sym] = expr
+        else:
+            kept.append((sym, expr))
+    return kept, [e.xreplace(written) for e in exprs]
 
 
 def _hoist_power_bases(

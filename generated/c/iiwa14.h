@@ -146,7 +146,7 @@ int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRI
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 543 mul, 411 add, 6 div, 12 trig, 0 sqrt (972 total), 265 temporaries.
+ * Cost: 543 mul, 411 add, 6 div, 12 trig, 0 sqrt (972 total), 260 temporaries.
  * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real Jdls[IIWA14_RESTRICT 42]);
@@ -164,7 +164,7 @@ int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], ii
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 706 mul, 566 add, 6 div, 12 trig, 0 sqrt (1290 total), 286 temporaries.
+ * Cost: 706 mul, 566 add, 6 div, 12 trig, 0 sqrt (1290 total), 281 temporaries.
  * Stack frame: 720 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real N[IIWA14_RESTRICT 49]);
@@ -193,8 +193,8 @@ void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
- * Cost: 1519 mul, 1204 add, 0 div, 12 trig, 0 sqrt (2735 total), 623 temporaries.
- * Stack frame: 1936 B (double), 944 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1429 mul, 1142 add, 0 div, 10 trig, 0 sqrt (2581 total), 584 temporaries.
+ * Stack frame: 1840 B (double), 928 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147]);
 
@@ -202,8 +202,8 @@ void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[7] joint positions (rad or m)
  * Out: C[49] 7x7 row-major
- * Cost: 575 mul, 400 add, 0 div, 12 trig, 0 sqrt (987 total), 238 temporaries.
- * Stack frame: 720 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 528 mul, 382 add, 0 div, 10 trig, 0 sqrt (920 total), 219 temporaries.
+ * Stack frame: 720 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -212,8 +212,8 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: C[49] 7x7 row-major
- * Cost: 1152 mul, 1002 add, 0 div, 12 trig, 0 sqrt (2166 total), 506 temporaries.
- * Stack frame: 1664 B (double), 928 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1098 mul, 954 add, 0 div, 10 trig, 0 sqrt (2062 total), 470 temporaries.
+ * Stack frame: 1632 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -233,8 +233,8 @@ void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 225 mul, 213 add, 0 div, 12 trig, 0 sqrt (450 total), 178 temporaries.
- * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 217 mul, 206 add, 0 div, 10 trig, 0 sqrt (433 total), 155 temporaries.
+ * Stack frame: 576 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -249,8 +249,8 @@ void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], co
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 660 mul, 516 add, 7 div, 12 trig, 0 sqrt (1195 total), 352 temporaries.
- * Stack frame: 736 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 652 mul, 508 add, 7 div, 10 trig, 0 sqrt (1177 total), 319 temporaries.
+ * Stack frame: 752 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -312,8 +312,8 @@ void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], 
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 375 mul, 440 add, 0 div, 12 trig, 0 sqrt (827 total), 219 temporaries.
- * Stack frame: 928 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 371 mul, 440 add, 0 div, 12 trig, 0 sqrt (823 total), 189 temporaries.
+ * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], const iiwa14_real params[91], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -329,8 +329,8 @@ void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1211 mul, 1090 add, 7 div, 12 trig, 0 sqrt (2320 total), 515 temporaries.
- * Stack frame: 1488 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1213 mul, 1090 add, 7 div, 12 trig, 0 sqrt (2322 total), 475 temporaries.
+ * Stack frame: 1504 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real params[91], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -446,8 +446,8 @@ void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91]);
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 629 mul, 499 add, 0 div, 14 trig, 0 sqrt (1142 total), 330 temporaries.
- * Stack frame: 1152 B (double), 608 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 621 mul, 491 add, 0 div, 14 trig, 0 sqrt (1126 total), 309 temporaries.
+ * Stack frame: 1120 B (double), 608 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_model(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real T[IIWA14_RESTRICT 16], iiwa14_real J[IIWA14_RESTRICT 42], iiwa14_real A[IIWA14_RESTRICT 49], iiwa14_real h[IIWA14_RESTRICT 7], iiwa14_real G[IIWA14_RESTRICT 7]);
 

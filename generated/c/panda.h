@@ -146,7 +146,7 @@ int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 4
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 561 mul, 420 add, 6 div, 12 trig, 0 sqrt (999 total), 285 temporaries.
+ * Cost: 561 mul, 420 add, 6 div, 12 trig, 0 sqrt (999 total), 280 temporaries.
  * Stack frame: 496 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda_real Jdls[PANDA_RESTRICT 42]);
@@ -164,7 +164,7 @@ int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 724 mul, 579 add, 6 div, 12 trig, 0 sqrt (1321 total), 306 temporaries.
+ * Cost: 724 mul, 579 add, 6 div, 12 trig, 0 sqrt (1321 total), 301 temporaries.
  * Stack frame: 720 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1], panda_real N[PANDA_RESTRICT 49]);
@@ -193,7 +193,7 @@ void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
- * Cost: 3062 mul, 2661 add, 0 div, 12 trig, 0 sqrt (5735 total), 1359 temporaries.
+ * Cost: 3062 mul, 2660 add, 0 div, 12 trig, 0 sqrt (5734 total), 1358 temporaries.
  * Stack frame: 2752 B (double), 1648 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
@@ -233,7 +233,7 @@ void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 315 mul, 317 add, 0 div, 12 trig, 0 sqrt (644 total), 224 temporaries.
+ * Cost: 315 mul, 317 add, 0 div, 12 trig, 0 sqrt (644 total), 198 temporaries.
  * Stack frame: 832 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real tau[PANDA_RESTRICT 7]);
@@ -249,7 +249,7 @@ void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1053 mul, 883 add, 7 div, 12 trig, 0 sqrt (1955 total), 508 temporaries.
+ * Cost: 1049 mul, 883 add, 7 div, 12 trig, 0 sqrt (1951 total), 475 temporaries.
  * Stack frame: 960 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7]);
@@ -312,8 +312,8 @@ void panda_gravity_param(const panda_real q[7], const panda_real params[91], pan
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 382 mul, 441 add, 0 div, 12 trig, 0 sqrt (835 total), 223 temporaries.
- * Stack frame: 928 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 382 mul, 441 add, 0 div, 12 trig, 0 sqrt (835 total), 195 temporaries.
+ * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], const panda_real params[91], panda_real tau[PANDA_RESTRICT 7]);
 
@@ -329,8 +329,8 @@ void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7],
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1262 mul, 1159 add, 7 div, 12 trig, 0 sqrt (2440 total), 563 temporaries.
- * Stack frame: 1520 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1260 mul, 1159 add, 7 div, 12 trig, 0 sqrt (2438 total), 525 temporaries.
+ * Stack frame: 1504 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real params[91], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -446,8 +446,8 @@ void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91]);
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 1050 mul, 885 add, 0 div, 14 trig, 0 sqrt (1949 total), 508 temporaries.
- * Stack frame: 1616 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1046 mul, 885 add, 0 div, 14 trig, 0 sqrt (1945 total), 486 temporaries.
+ * Stack frame: 1632 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_model(const panda_real q[7], const panda_real qd[7], panda_real T[PANDA_RESTRICT 16], panda_real J[PANDA_RESTRICT 42], panda_real A[PANDA_RESTRICT 49], panda_real h[PANDA_RESTRICT 7], panda_real G[PANDA_RESTRICT 7]);
 

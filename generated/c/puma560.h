@@ -251,8 +251,8 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 460 mul, 329 add, 0 div, 10 trig, 0 sqrt (799 total), 258 temporaries.
- * Stack frame: 1120 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 394 mul, 290 add, 0 div, 8 trig, 0 sqrt (692 total), 216 temporaries.
+ * Stack frame: 1008 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90]);
 
@@ -260,8 +260,8 @@ void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
- * Cost: 264 mul, 184 add, 0 div, 10 trig, 0 sqrt (458 total), 129 temporaries.
- * Stack frame: 528 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 233 mul, 168 add, 0 div, 8 trig, 0 sqrt (409 total), 115 temporaries.
+ * Stack frame: 480 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -270,8 +270,8 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 544 mul, 436 add, 0 div, 10 trig, 0 sqrt (990 total), 303 temporaries.
- * Stack frame: 1008 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 503 mul, 405 add, 0 div, 8 trig, 0 sqrt (916 total), 284 temporaries.
+ * Stack frame: 992 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -291,8 +291,8 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 184 mul, 164 add, 0 div, 10 trig, 0 sqrt (358 total), 137 temporaries.
- * Stack frame: 576 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 175 mul, 159 add, 0 div, 8 trig, 0 sqrt (342 total), 118 temporaries.
+ * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -307,7 +307,7 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 366 mul, 293 add, 6 div, 12 trig, 0 sqrt (677 total), 233 temporaries.
+ * Cost: 358 mul, 289 add, 6 div, 10 trig, 0 sqrt (663 total), 209 temporaries.
  * Stack frame: 576 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
@@ -370,8 +370,8 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 329 mul, 385 add, 0 div, 10 trig, 0 sqrt (724 total), 196 temporaries.
- * Stack frame: 848 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 327 mul, 385 add, 0 div, 10 trig, 0 sqrt (722 total), 172 temporaries.
+ * Stack frame: 864 B (double), 480 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -387,8 +387,8 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 818 mul, 773 add, 6 div, 10 trig, 0 sqrt (1607 total), 403 temporaries.
- * Stack frame: 1280 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 816 mul, 773 add, 6 div, 10 trig, 0 sqrt (1605 total), 371 temporaries.
+ * Stack frame: 1264 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -494,8 +494,8 @@ void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 323 mul, 267 add, 0 div, 14 trig, 0 sqrt (604 total), 196 temporaries.
- * Stack frame: 704 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 315 mul, 263 add, 0 div, 14 trig, 0 sqrt (592 total), 182 temporaries.
+ * Stack frame: 672 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_model(const puma560_real q[6], const puma560_real qd[6], puma560_real T[PUMA560_RESTRICT 16], puma560_real J[PUMA560_RESTRICT 36], puma560_real A[PUMA560_RESTRICT 36], puma560_real h[PUMA560_RESTRICT 6], puma560_real G[PUMA560_RESTRICT 6]);
 

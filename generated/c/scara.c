@@ -621,7 +621,7 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
     tau[3] = -x5 - SCARA_K(7.8125e-05) * (qdd[0] + qdd[1]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 32 add, 4 div, 2 trig, 0 sqrt (92 total), 43 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 32 add, 4 div, 2 trig, 0 sqrt (92 total), 41 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4])
@@ -643,39 +643,39 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
     const scara_real x12 = (-SCARA_K(7.8125e-05));
     const scara_real x13 = SCARA_K(0.0);
     const scara_real x14 = SCARA_K(7.8125e-05);
-    const scara_real x20 = x5;
-    const scara_real x21 = SCARA_K(1.0) / x20;
-    const scara_real x22 = x6 * x21;
-    const scara_real x23 = x20 * x22;
-    const scara_real x24 = x8 * x21;
-    const scara_real x25 = x11 * x21;
-    const scara_real x26 = x7 - x20 * x22 * x22;
-    const scara_real x27 = SCARA_K(1.0) / x26;
-    const scara_real x28 = x27 * (x9 - x23 * x24);
-    const scara_real x29 = x27 * (x12 - x23 * x25);
-    const scara_real x30 = x10 - x20 * x24 * x24 - x26 * x28 * x28;
-    const scara_real x31 = SCARA_K(1.0) / x30;
-    const scara_real x32 = x31 * (x13 - x20 * x24 * x25 - x26 * x28 * x29);
-    const scara_real x33 = x14 - x20 * x25 * x25 - x26 * x29 * x29 - x30 * x32 * x32;
-    if (!(x20 >= SCARA_PD_TOL)) {
+    const scara_real x18 = x5;
+    const scara_real x19 = SCARA_K(1.0) / x18;
+    const scara_real x20 = x6 * x19;
+    const scara_real x21 = x18 * x20;
+    const scara_real x22 = x8 * x19;
+    const scara_real x23 = x11 * x19;
+    const scara_real x24 = x7 - x18 * x20 * x20;
+    const scara_real x25 = SCARA_K(1.0) / x24;
+    const scara_real x26 = x25 * (x9 - x21 * x22);
+    const scara_real x27 = x25 * (x12 - x21 * x23);
+    const scara_real x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26;
+    const scara_real x29 = SCARA_K(1.0) / x28;
+    const scara_real x30 = x29 * (x13 - x18 * x22 * x23 - x24 * x26 * x27);
+    const scara_real x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30;
+    if (!(x18 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x26 >= SCARA_PD_TOL)) {
+    if (!(x24 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x30 >= SCARA_PD_TOL)) {
+    if (!(x28 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x33 >= SCARA_PD_TOL)) {
+    if (!(x31 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
@@ -687,22 +687,20 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
     const scara_real x4 = SCARA_K(0.2234375) * x3;
     const scara_real x15 = qd[0] + qd[1];
     const scara_real x16 = tau[0] - x4 - SCARA_K(0.105625) * x0 * x3 - SCARA_K(0.325) * x2 * (-SCARA_K(0.6875) * x15 * x15 - SCARA_K(0.325) * x0 * x1);
-    const scara_real x17 = tau[1] - x4;
-    const scara_real x18 = SCARA_K(9.81) + tau[2];
-    const scara_real x19 = tau[3];
-    const scara_real x34 = SCARA_K(1.0) / x33;
-    const scara_real x35 = x16;
-    const scara_real x36 = x17 - x22 * x35;
-    const scara_real x37 = x18 - x24 * x35 - x28 * x36;
-    const scara_real x38 = x19 - x25 * x35 - x29 * x36 - x32 * x37;
-    const scara_real x39 = x34 * x38;
-    const scara_real x40 = x31 * x37 - x32 * x39;
-    const scara_real x41 = x27 * x36 - x28 * x40 - x29 * x39;
-    const scara_real x42 = x21 * x35 - x22 * x41 - x24 * x40 - x25 * x39;
-    qdd[0] = x42;
-    qdd[1] = x41;
-    qdd[2] = x40;
-    qdd[3] = x39;
+    const scara_real x17 = tau[3];
+    const scara_real x32 = SCARA_K(1.0) / x31;
+    const scara_real x33 = x16;
+    const scara_real x34 = tau[1] - x4 - x20 * x33;
+    const scara_real x35 = SCARA_K(9.81) + tau[2] - x22 * x33 - x26 * x34;
+    const scara_real x36 = x17 - x23 * x33 - x27 * x34 - x30 * x35;
+    const scara_real x37 = x32 * x36;
+    const scara_real x38 = x29 * x35 - x30 * x37;
+    const scara_real x39 = x25 * x34 - x26 * x38 - x27 * x37;
+    const scara_real x40 = x19 * x33 - x20 * x39 - x22 * x38 - x23 * x37;
+    qdd[0] = x40;
+    qdd[1] = x39;
+    qdd[2] = x38;
+    qdd[3] = x37;
     if (!(scara_all_finite(qdd, 4))) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
@@ -869,8 +867,8 @@ void scara_gravity_param(const scara_real q[4], const scara_real params[52], sca
     G[3] = SCARA_K(0.0);
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 71 mul, 61 add, 0 div, 4 trig, 0 sqrt (136 total), 42 temporaries.
- * Stack frame: 144 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 71 mul, 61 add, 0 div, 4 trig, 0 sqrt (136 total), 33 temporaries.
+ * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], const scara_real params[52], scara_real tau[SCARA_RESTRICT 4])
 {
@@ -897,35 +895,26 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
     const scara_real x18 = x3 * x12 + x4 * x13;
     const scara_real x19 = x3 * x13 - x4 * x12;
     const scara_real x20 = qdd[0] * (params[5] + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9]);
-    const scara_real x21 = x9 * params[20] + x10 * params[22] - x5 * x8;
-    const scara_real x22 = x5 * x9 + x8 * params[20] + x11 * params[22];
-    const scara_real x23 = x5 * x11 + x9 * (params[18] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22]) + x10 * params[20];
-    const scara_real x24 = x9 * params[33] + x12 * params[35] - x8 * params[32];
-    const scara_real x25 = x13 * params[35] - x8 * params[33] - x9 * params[32];
-    const scara_real x26 = x14 * params[35];
-    const scara_real x27 = x13 * params[32] - x9 * params[31] - x12 * params[33];
-    const scara_real x28 = x18 * params[48] - x16 * params[45] - x17 * params[46];
-    const scara_real x29 = x17 * params[45] + x19 * params[48] - x16 * params[46];
-    const scara_real x30 = x14 * params[48];
-    const scara_real x31 = x17 * params[44] + x19 * params[45] - x18 * params[46];
-    const scara_real x32 = x24 + x3 * x28 - x4 * x29;
-    const scara_real x33 = x25 + x3 * x29 + x4 * x28;
-    const scara_real x34 = x26 + x30;
-    const scara_real x35 = x27 + x31;
-    const scara_real x36 = x21 + x32;
-    const scara_real x37 = x2 * x36;
-    const scara_real x38 = x22 - x33;
-    const scara_real x39 = x1 * x38;
-    const scara_real x40 = x23 - x35 - SCARA_K(0.275) * x33;
-    const scara_real x41 = x20 + x40 + SCARA_K(0.325) * (x37 + x39);
-    tau[0] = x41 + params[10] * qdd[0] + params[11] * qd[0] + params[12] * SCARA_SIGN(qd[0]);
-    tau[1] = x40 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * SCARA_SIGN(qd[1]);
-    tau[2] = x34 + params[36] * qdd[2] + params[37] * qd[2] + params[38] * SCARA_SIGN(qd[2]);
-    tau[3] = x31 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * SCARA_SIGN(qd[3]);
+    const scara_real x21 = x14 * params[35];
+    const scara_real x22 = x18 * params[48] - x16 * params[45] - x17 * params[46];
+    const scara_real x23 = x17 * params[45] + x19 * params[48] - x16 * params[46];
+    const scara_real x24 = x14 * params[48];
+    const scara_real x25 = x17 * params[44] + x19 * params[45] - x18 * params[46];
+    const scara_real x26 = x3 * x23 + x4 * x22 + x13 * params[35] - x8 * params[33] - x9 * params[32];
+    const scara_real x27 = x25 + x13 * params[32] - x9 * params[31] - x12 * params[33];
+    const scara_real x28 = x3 * x22 + x9 * params[20] + x9 * params[33] + x10 * params[22] + x12 * params[35] - x5 * x8 - x8 * params[32] - x4 * x23;
+    const scara_real x29 = x2 * x28;
+    const scara_real x30 = x5 * x9 + x8 * params[20] + x11 * params[22] - x26;
+    const scara_real x31 = x1 * x30;
+    const scara_real x32 = x5 * x11 + x9 * (params[18] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22]) + x10 * params[20] - x27 - SCARA_K(0.275) * x26;
+    tau[0] = x20 + x32 + params[10] * qdd[0] + params[11] * qd[0] + params[12] * SCARA_SIGN(qd[0]) + SCARA_K(0.325) * (x29 + x31);
+    tau[1] = x32 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * SCARA_SIGN(qd[1]);
+    tau[2] = x21 + x24 + params[36] * qdd[2] + params[37] * qd[2] + params[38] * SCARA_SIGN(qd[2]);
+    tau[3] = x25 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * SCARA_SIGN(qd[3]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 125 mul, 119 add, 4 div, 4 trig, 0 sqrt (252 total), 87 temporaries.
- * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 125 mul, 117 add, 4 div, 4 trig, 0 sqrt (250 total), 74 temporaries.
+ * Stack frame: 256 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4])
 {
@@ -958,47 +947,44 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
     const scara_real x19 = SCARA_K(0.275) * x5;
     const scara_real x20 = SCARA_K(0.275) * x6;
     const scara_real x21 = params[44] + x20 * params[45] - x19 * params[46];
-    const scara_real x52 = x18 + params[10] + params[5] + x2 * (x7 + params[32] + x2 * params[22] - x13 - x14 - x15) + x4 * (params[20] + params[33] + x10 * x6 + x4 * (params[22] + params[35]) - x12 * x5) + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9];
-    const scara_real x53 = x18;
-    const scara_real x54 = x17 + x21 + params[23] + SCARA_K(0.55) * params[32] + SCARA_K(0.075625) * params[35] - x19 * (params[46] - x19 * params[48]) - x20 * (-params[45] - x20 * params[48]);
-    const scara_real x55 = SCARA_K(0.0);
-    const scara_real x56 = SCARA_K(0.0);
-    const scara_real x57 = params[35] + params[36] + params[48];
-    const scara_real x58 = SCARA_K(0.0);
-    const scara_real x59 = params[44] + params[49];
-    const scara_real x64 = x52;
-    const scara_real x65 = SCARA_K(1.0) / x64;
-    const scara_real x66 = x53 * x65;
-    const scara_real x67 = x64 * x66;
-    const scara_real x68 = x55 * x65;
-    const scara_real x69 = -x16 * x65;
-    const scara_real x70 = x54 - x64 * x66 * x66;
-    const scara_real x71 = SCARA_K(1.0) / x70;
-    const scara_real x72 = x71 * (x56 - x67 * x68);
-    const scara_real x73 = x71 * (-x21 - x67 * x69);
-    const scara_real x74 = x57 - x64 * x68 * x68 - x70 * x72 * x72;
-    const scara_real x75 = SCARA_K(1.0) / x74;
-    const scara_real x76 = x75 * (x58 - x64 * x68 * x69 - x70 * x72 * x73);
-    const scara_real x77 = x59 - x64 * x69 * x69 - x70 * x73 * x73 - x74 * x76 * x76;
+    const scara_real x45 = x18 + params[10] + params[5] + x2 * (x7 + params[32] + x2 * params[22] - x13 - x14 - x15) + x4 * (params[20] + params[33] + x10 * x6 + x4 * (params[22] + params[35]) - x12 * x5) + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9];
+    const scara_real x46 = x18;
+    const scara_real x47 = SCARA_K(0.0);
+    const scara_real x48 = SCARA_K(0.0);
+    const scara_real x49 = SCARA_K(0.0);
+    const scara_real x51 = x45;
+    const scara_real x52 = SCARA_K(1.0) / x51;
+    const scara_real x53 = x46 * x52;
+    const scara_real x54 = x51 * x53;
+    const scara_real x55 = x47 * x52;
+    const scara_real x56 = -x16 * x52;
+    const scara_real x57 = x17 + x21 + params[23] + SCARA_K(0.55) * params[32] + SCARA_K(0.075625) * params[35] - x19 * (params[46] - x19 * params[48]) - x20 * (-params[45] - x20 * params[48]) - x51 * x53 * x53;
+    const scara_real x58 = SCARA_K(1.0) / x57;
+    const scara_real x59 = x58 * (x48 - x54 * x55);
+    const scara_real x60 = x58 * (-x21 - x54 * x56);
+    const scara_real x61 = params[35] + params[36] + params[48] - x51 * x55 * x55 - x57 * x59 * x59;
+    const scara_real x62 = SCARA_K(1.0) / x61;
+    const scara_real x63 = x62 * (x49 - x51 * x55 * x56 - x57 * x59 * x60);
+    const scara_real x64 = params[44] + params[49] - x51 * x56 * x56 - x57 * x60 * x60 - x61 * x63 * x63;
+    if (!(x51 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x57 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x61 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
     if (!(x64 >= SCARA_PD_TOL)) {
-        for (int i = 0; i < 4; ++i) {
-            qdd[i] = SCARA_K(0.0);
-        }
-        return SCARA_E_NOT_POSITIVE_DEFINITE;
-    }
-    if (!(x70 >= SCARA_PD_TOL)) {
-        for (int i = 0; i < 4; ++i) {
-            qdd[i] = SCARA_K(0.0);
-        }
-        return SCARA_E_NOT_POSITIVE_DEFINITE;
-    }
-    if (!(x74 >= SCARA_PD_TOL)) {
-        for (int i = 0; i < 4; ++i) {
-            qdd[i] = SCARA_K(0.0);
-        }
-        return SCARA_E_NOT_POSITIVE_DEFINITE;
-    }
-    if (!(x77 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
@@ -1014,44 +1000,34 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
     const scara_real x28 = x27 * x27;
     const scara_real x29 = x6 * x26 - x5 * x25;
     const scara_real x30 = -x5 * x26 - x6 * x25;
-    const scara_real x31 = x24 * params[22] - x7 * x23;
-    const scara_real x32 = x23 * params[20] + x25 * params[22];
-    const scara_real x33 = x7 * x25 + x24 * params[20];
-    const scara_real x34 = x26 * params[35] - x23 * params[32];
-    const scara_real x35 = -x23 * params[33] - x25 * params[35];
-    const scara_real x36 = -SCARA_K(9.81) * params[35];
-    const scara_real x37 = -x25 * params[32] - x26 * params[33];
-    const scara_real x38 = x29 * params[48] - x28 * params[45];
-    const scara_real x39 = x30 * params[48] - x28 * params[46];
-    const scara_real x40 = -SCARA_K(9.81) * params[48];
-    const scara_real x41 = x30 * params[45] - x29 * params[46];
-    const scara_real x42 = x34 + x6 * x38 - x5 * x39;
-    const scara_real x43 = x35 + x5 * x38 + x6 * x39;
-    const scara_real x44 = x36 + x40;
-    const scara_real x45 = x37 + x41;
-    const scara_real x46 = x31 + x42;
-    const scara_real x47 = x3 * x46;
-    const scara_real x48 = x32 - x43;
-    const scara_real x49 = x1 * x48;
-    const scara_real x50 = x33 - x45 - SCARA_K(0.275) * x43;
-    const scara_real x51 = x50 + SCARA_K(0.325) * (x47 + x49);
-    const scara_real x60 = tau[0] - x51 - params[11] * qd[0] - params[12] * SCARA_SIGN(qd[0]);
-    const scara_real x61 = tau[1] - x50 - params[24] * qd[1] - params[25] * SCARA_SIGN(qd[1]);
-    const scara_real x62 = tau[2] - x44 - params[37] * qd[2] - params[38] * SCARA_SIGN(qd[2]);
-    const scara_real x63 = tau[3] - x41 - params[50] * qd[3] - params[51] * SCARA_SIGN(qd[3]);
-    const scara_real x78 = SCARA_K(1.0) / x77;
-    const scara_real x79 = x60;
-    const scara_real x80 = x61 - x66 * x79;
-    const scara_real x81 = x62 - x68 * x79 - x72 * x80;
-    const scara_real x82 = x63 - x69 * x79 - x73 * x80 - x76 * x81;
-    const scara_real x83 = x78 * x82;
-    const scara_real x84 = x75 * x81 - x76 * x83;
-    const scara_real x85 = x71 * x80 - x72 * x84 - x73 * x83;
-    const scara_real x86 = x65 * x79 - x66 * x85 - x68 * x84 - x69 * x83;
-    qdd[0] = x86;
-    qdd[1] = x85;
-    qdd[2] = x84;
-    qdd[3] = x83;
+    const scara_real x31 = -SCARA_K(9.81) * params[35];
+    const scara_real x32 = x29 * params[48] - x28 * params[45];
+    const scara_real x33 = x30 * params[48] - x28 * params[46];
+    const scara_real x34 = -SCARA_K(9.81) * params[48];
+    const scara_real x35 = x30 * params[45] - x29 * params[46];
+    const scara_real x36 = x5 * x32 + x6 * x33 - x23 * params[33] - x25 * params[35];
+    const scara_real x37 = x31 + x34;
+    const scara_real x38 = x35 - x25 * params[32] - x26 * params[33];
+    const scara_real x39 = x6 * x32 + x24 * params[22] + x26 * params[35] - x7 * x23 - x23 * params[32] - x5 * x33;
+    const scara_real x40 = x3 * x39;
+    const scara_real x41 = x23 * params[20] + x25 * params[22] - x36;
+    const scara_real x42 = x1 * x41;
+    const scara_real x43 = x7 * x25 + x24 * params[20] - x38 - SCARA_K(0.275) * x36;
+    const scara_real x44 = x43 + SCARA_K(0.325) * (x40 + x42);
+    const scara_real x50 = tau[0] - x44 - params[11] * qd[0] - params[12] * SCARA_SIGN(qd[0]);
+    const scara_real x65 = SCARA_K(1.0) / x64;
+    const scara_real x66 = x50;
+    const scara_real x67 = tau[1] - x43 - x53 * x66 - params[24] * qd[1] - params[25] * SCARA_SIGN(qd[1]);
+    const scara_real x68 = tau[2] - x37 - x55 * x66 - x59 * x67 - params[37] * qd[2] - params[38] * SCARA_SIGN(qd[2]);
+    const scara_real x69 = tau[3] - x35 - x56 * x66 - x60 * x67 - x63 * x68 - params[50] * qd[3] - params[51] * SCARA_SIGN(qd[3]);
+    const scara_real x70 = x65 * x69;
+    const scara_real x71 = x62 * x68 - x63 * x70;
+    const scara_real x72 = x58 * x67 - x59 * x71 - x60 * x70;
+    const scara_real x73 = x52 * x66 - x53 * x72 - x55 * x71 - x56 * x70;
+    qdd[0] = x73;
+    qdd[1] = x72;
+    qdd[2] = x71;
+    qdd[3] = x70;
     if (!(scara_all_finite(qdd, 4))) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
@@ -1524,17 +1500,17 @@ void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCA
     scara_real x1 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x2, &x1);
     scara_real x3 = SCARA_K(0.0);
-    scara_real x4 = SCARA_K(0.0);
-    SCARA_SINCOS(q[3], &x3, &x4);
-    const scara_real x5 = q[0] + q[1];
     scara_real x6 = SCARA_K(0.0);
+    SCARA_SINCOS(q[3], &x3, &x6);
+    const scara_real x4 = q[0] + q[1];
+    scara_real x5 = SCARA_K(0.0);
     scara_real x7 = SCARA_K(0.0);
-    SCARA_SINCOS(x5, &x6, &x7);
-    const scara_real x8 = x6 * x3 + x7 * x4;
-    const scara_real x9 = x6 * x4 - x7 * x3;
+    SCARA_SINCOS(x4, &x5, &x7);
+    const scara_real x8 = x6 * x7 + x3 * x5;
+    const scara_real x9 = x6 * x5 - x7 * x3;
     const scara_real x10 = SCARA_K(0.275) * x7;
     const scara_real x11 = x10 + SCARA_K(0.325) * SCARA_COS(q[0]);
-    const scara_real x12 = SCARA_K(0.275) * x6;
+    const scara_real x12 = SCARA_K(0.275) * x5;
     const scara_real x13 = x12 + SCARA_K(0.325) * SCARA_SIN(q[0]);
     const scara_real x14 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x1;
     const scara_real x15 = x0;

@@ -144,8 +144,8 @@ int ur5_fk_pose_jacobian(const ur5_real q[6], ur5_real Ja[UR5_RESTRICT 36]);
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 335 mul, 296 add, 6 div, 10 trig, 0 sqrt (647 total), 604 temporaries.
- * Stack frame: 480 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 335 mul, 296 add, 6 div, 10 trig, 0 sqrt (647 total), 537 temporaries.
+ * Stack frame: 464 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36]);
 
@@ -172,8 +172,8 @@ void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36]);
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 328 mul, 262 add, 0 div, 10 trig, 0 sqrt (600 total), 201 temporaries.
- * Stack frame: 608 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 304 mul, 256 add, 0 div, 8 trig, 0 sqrt (568 total), 189 temporaries.
+ * Stack frame: 592 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90]);
 
@@ -181,8 +181,8 @@ void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90]);
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
- * Cost: 224 mul, 167 add, 0 div, 10 trig, 0 sqrt (401 total), 119 temporaries.
- * Stack frame: 544 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 208 mul, 159 add, 0 div, 8 trig, 0 sqrt (375 total), 107 temporaries.
+ * Stack frame: 480 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36]);
 
@@ -191,8 +191,8 @@ void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 522 mul, 430 add, 0 div, 10 trig, 0 sqrt (962 total), 286 temporaries.
- * Stack frame: 928 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 491 mul, 412 add, 0 div, 8 trig, 0 sqrt (911 total), 275 temporaries.
+ * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[UR5_RESTRICT 36]);
 
@@ -212,8 +212,8 @@ void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6]);
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 176 mul, 155 add, 0 div, 10 trig, 0 sqrt (341 total), 150 temporaries.
- * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 168 mul, 150 add, 0 div, 8 trig, 0 sqrt (326 total), 134 temporaries.
+ * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real tau[UR5_RESTRICT 6]);
 
@@ -228,7 +228,7 @@ void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_r
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 339 mul, 262 add, 6 div, 14 trig, 0 sqrt (621 total), 234 temporaries.
+ * Cost: 331 mul, 257 add, 6 div, 12 trig, 0 sqrt (606 total), 212 temporaries.
  * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6]);
@@ -291,7 +291,7 @@ void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real 
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 332 mul, 386 add, 0 div, 10 trig, 0 sqrt (728 total), 206 temporaries.
+ * Cost: 330 mul, 386 add, 0 div, 10 trig, 0 sqrt (726 total), 182 temporaries.
  * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], const ur5_real params[78], ur5_real tau[UR5_RESTRICT 6]);
@@ -308,7 +308,7 @@ void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 791 mul, 767 add, 6 div, 10 trig, 0 sqrt (1574 total), 410 temporaries.
+ * Cost: 791 mul, 767 add, 6 div, 10 trig, 0 sqrt (1574 total), 378 temporaries.
  * Stack frame: 1312 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real params[78], ur5_real qdd[UR5_RESTRICT 6]);
@@ -415,7 +415,7 @@ void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 302 mul, 252 add, 0 div, 16 trig, 0 sqrt (570 total), 204 temporaries.
+ * Cost: 294 mul, 246 add, 0 div, 16 trig, 0 sqrt (556 total), 190 temporaries.
  * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_model(const ur5_real q[6], const ur5_real qd[6], ur5_real T[UR5_RESTRICT 16], ur5_real J[UR5_RESTRICT 36], ur5_real A[UR5_RESTRICT 36], ur5_real h[UR5_RESTRICT 6], ur5_real G[UR5_RESTRICT 6]);

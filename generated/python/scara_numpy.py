@@ -674,52 +674,50 @@ def forward_dynamics(q, qd, tau):
         x12 = (-7.8125e-05)
         x13 = 0.0
         x14 = 7.8125e-05
-        x20 = x5
-        x21 = 1.0 / x20
-        x22 = x6 * x21
-        x23 = x20 * x22
-        x24 = x8 * x21
-        x25 = x11 * x21
-        x26 = x7 - x20 * x22 * x22
-        x27 = 1.0 / x26
-        x28 = x27 * (x9 - x23 * x24)
-        x29 = x27 * (x12 - x23 * x25)
-        x30 = x10 - x20 * x24 * x24 - x26 * x28 * x28
-        x31 = 1.0 / x30
-        x32 = x31 * (x13 - x20 * x24 * x25 - x26 * x28 * x29)
-        x33 = x14 - x20 * x25 * x25 - x26 * x29 * x29 - x30 * x32 * x32
+        x18 = x5
+        x19 = 1.0 / x18
+        x20 = x6 * x19
+        x21 = x18 * x20
+        x22 = x8 * x19
+        x23 = x11 * x19
+        x24 = x7 - x18 * x20 * x20
+        x25 = 1.0 / x24
+        x26 = x25 * (x9 - x21 * x22)
+        x27 = x25 * (x12 - x21 * x23)
+        x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26
+        x29 = 1.0 / x28
+        x30 = x29 * (x13 - x18 * x22 * x23 - x24 * x26 * x27)
+        x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30
         x1 = qd[..., 0] * qd[..., 0]
         x2 = np.sin(q[..., 1])
         x3 = x1 * x2
         x4 = 0.2234375 * x3
         x15 = qd[..., 0] + qd[..., 1]
         x16 = tau[..., 0] - x4 - 0.105625 * x0 * x3 - 0.325 * x2 * (-0.6875 * x15 * x15 - 0.325 * x0 * x1)
-        x17 = tau[..., 1] - x4
-        x18 = 9.81 + tau[..., 2]
-        x19 = tau[..., 3]
-        x34 = 1.0 / x33
-        x35 = x16
-        x36 = x17 - x22 * x35
-        x37 = x18 - x24 * x35 - x28 * x36
-        x38 = x19 - x25 * x35 - x29 * x36 - x32 * x37
-        x39 = x34 * x38
-        x40 = x31 * x37 - x32 * x39
-        x41 = x27 * x36 - x28 * x40 - x29 * x39
-        x42 = x21 * x35 - x22 * x41 - x24 * x40 - x25 * x39
+        x17 = tau[..., 3]
+        x32 = 1.0 / x31
+        x33 = x16
+        x34 = tau[..., 1] - x4 - x20 * x33
+        x35 = 9.81 + tau[..., 2] - x22 * x33 - x26 * x34
+        x36 = x17 - x23 * x33 - x27 * x34 - x30 * x35
+        x37 = x32 * x36
+        x38 = x29 * x35 - x30 * x37
+        x39 = x25 * x34 - x26 * x38 - x27 * x37
+        x40 = x19 * x33 - x20 * x39 - x22 * x38 - x23 * x37
         qdd = np.zeros(batch + (4,))
-        qdd[(..., 0, )] = x42
-        qdd[(..., 1, )] = x41
-        qdd[(..., 2, )] = x40
-        qdd[(..., 3, )] = x39
+        qdd[(..., 0, )] = x40
+        qdd[(..., 1, )] = x39
+        qdd[(..., 2, )] = x38
+        qdd[(..., 3, )] = x37
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1) & np.isfinite(tau).all(-1), batch)
     results_finite = np.isfinite(qdd.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x33 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x30 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x26 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x20 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x31 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x28 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x18 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -941,32 +939,23 @@ def inverse_dynamics_param(q, qd, qdd, params):
     x18 = x3 * x12 + x4 * x13
     x19 = x3 * x13 - x4 * x12
     x20 = qdd[..., 0] * (params[..., 5] + 0.65 * params[..., 6] + 0.105625 * params[..., 9])
-    x21 = x9 * params[..., 20] + x10 * params[..., 22] - x5 * x8
-    x22 = x5 * x9 + x8 * params[..., 20] + x11 * params[..., 22]
-    x23 = x5 * x11 + x9 * (params[..., 18] + 0.55 * params[..., 19] + 0.075625 * params[..., 22]) + x10 * params[..., 20]
-    x24 = x9 * params[..., 33] + x12 * params[..., 35] - x8 * params[..., 32]
-    x25 = x13 * params[..., 35] - x8 * params[..., 33] - x9 * params[..., 32]
-    x26 = x14 * params[..., 35]
-    x27 = x13 * params[..., 32] - x9 * params[..., 31] - x12 * params[..., 33]
-    x28 = x18 * params[..., 48] - x16 * params[..., 45] - x17 * params[..., 46]
-    x29 = x17 * params[..., 45] + x19 * params[..., 48] - x16 * params[..., 46]
-    x30 = x14 * params[..., 48]
-    x31 = x17 * params[..., 44] + x19 * params[..., 45] - x18 * params[..., 46]
-    x32 = x24 + x3 * x28 - x4 * x29
-    x33 = x25 + x3 * x29 + x4 * x28
-    x34 = x26 + x30
-    x35 = x27 + x31
-    x36 = x21 + x32
-    x37 = x2 * x36
-    x38 = x22 - x33
-    x39 = x1 * x38
-    x40 = x23 - x35 - 0.275 * x33
-    x41 = x20 + x40 + 0.325 * (x37 + x39)
+    x21 = x14 * params[..., 35]
+    x22 = x18 * params[..., 48] - x16 * params[..., 45] - x17 * params[..., 46]
+    x23 = x17 * params[..., 45] + x19 * params[..., 48] - x16 * params[..., 46]
+    x24 = x14 * params[..., 48]
+    x25 = x17 * params[..., 44] + x19 * params[..., 45] - x18 * params[..., 46]
+    x26 = x3 * x23 + x4 * x22 + x13 * params[..., 35] - x8 * params[..., 33] - x9 * params[..., 32]
+    x27 = x25 + x13 * params[..., 32] - x9 * params[..., 31] - x12 * params[..., 33]
+    x28 = x3 * x22 + x9 * params[..., 20] + x9 * params[..., 33] + x10 * params[..., 22] + x12 * params[..., 35] - x5 * x8 - x8 * params[..., 32] - x4 * x23
+    x29 = x2 * x28
+    x30 = x5 * x9 + x8 * params[..., 20] + x11 * params[..., 22] - x26
+    x31 = x1 * x30
+    x32 = x5 * x11 + x9 * (params[..., 18] + 0.55 * params[..., 19] + 0.075625 * params[..., 22]) + x10 * params[..., 20] - x27 - 0.275 * x26
     tau = np.zeros(batch + (4,))
-    tau[(..., 0, )] = x41 + params[..., 10] * qdd[..., 0] + params[..., 11] * qd[..., 0] + params[..., 12] * np.sign(qd[..., 0])
-    tau[(..., 1, )] = x40 + params[..., 23] * qdd[..., 1] + params[..., 24] * qd[..., 1] + params[..., 25] * np.sign(qd[..., 1])
-    tau[(..., 2, )] = x34 + params[..., 36] * qdd[..., 2] + params[..., 37] * qd[..., 2] + params[..., 38] * np.sign(qd[..., 2])
-    tau[(..., 3, )] = x31 + params[..., 49] * qdd[..., 3] + params[..., 50] * qd[..., 3] + params[..., 51] * np.sign(qd[..., 3])
+    tau[(..., 0, )] = x20 + x32 + params[..., 10] * qdd[..., 0] + params[..., 11] * qd[..., 0] + params[..., 12] * np.sign(qd[..., 0]) + 0.325 * (x29 + x31)
+    tau[(..., 1, )] = x32 + params[..., 23] * qdd[..., 1] + params[..., 24] * qd[..., 1] + params[..., 25] * np.sign(qd[..., 1])
+    tau[(..., 2, )] = x21 + x24 + params[..., 36] * qdd[..., 2] + params[..., 37] * qd[..., 2] + params[..., 38] * np.sign(qd[..., 2])
+    tau[(..., 3, )] = x25 + params[..., 49] * qdd[..., 3] + params[..., 50] * qd[..., 3] + params[..., 51] * np.sign(qd[..., 3])
     return tau
 
 
@@ -1004,28 +993,25 @@ def forward_dynamics_param(q, qd, tau, params):
         x19 = 0.275 * x5
         x20 = 0.275 * x6
         x21 = params[..., 44] + x20 * params[..., 45] - x19 * params[..., 46]
-        x52 = x18 + params[..., 10] + params[..., 5] + x2 * (x7 + params[..., 32] + x2 * params[..., 22] - x13 - x14 - x15) + x4 * (params[..., 20] + params[..., 33] + x10 * x6 + x4 * (params[..., 22] + params[..., 35]) - x12 * x5) + 0.65 * params[..., 6] + 0.105625 * params[..., 9]
-        x53 = x18
-        x54 = x17 + x21 + params[..., 23] + 0.55 * params[..., 32] + 0.075625 * params[..., 35] - x19 * (params[..., 46] - x19 * params[..., 48]) - x20 * (-params[..., 45] - x20 * params[..., 48])
-        x55 = 0.0
-        x56 = 0.0
-        x57 = params[..., 35] + params[..., 36] + params[..., 48]
-        x58 = 0.0
-        x59 = params[..., 44] + params[..., 49]
-        x64 = x52
-        x65 = 1.0 / x64
-        x66 = x53 * x65
-        x67 = x64 * x66
-        x68 = x55 * x65
-        x69 = -x16 * x65
-        x70 = x54 - x64 * x66 * x66
-        x71 = 1.0 / x70
-        x72 = x71 * (x56 - x67 * x68)
-        x73 = x71 * (-x21 - x67 * x69)
-        x74 = x57 - x64 * x68 * x68 - x70 * x72 * x72
-        x75 = 1.0 / x74
-        x76 = x75 * (x58 - x64 * x68 * x69 - x70 * x72 * x73)
-        x77 = x59 - x64 * x69 * x69 - x70 * x73 * x73 - x74 * x76 * x76
+        x45 = x18 + params[..., 10] + params[..., 5] + x2 * (x7 + params[..., 32] + x2 * params[..., 22] - x13 - x14 - x15) + x4 * (params[..., 20] + params[..., 33] + x10 * x6 + x4 * (params[..., 22] + params[..., 35]) - x12 * x5) + 0.65 * params[..., 6] + 0.105625 * params[..., 9]
+        x46 = x18
+        x47 = 0.0
+        x48 = 0.0
+        x49 = 0.0
+        x51 = x45
+        x52 = 1.0 / x51
+        x53 = x46 * x52
+        x54 = x51 * x53
+        x55 = x47 * x52
+        x56 = -x16 * x52
+        x57 = x17 + x21 + params[..., 23] + 0.55 * params[..., 32] + 0.075625 * params[..., 35] - x19 * (params[..., 46] - x19 * params[..., 48]) - x20 * (-params[..., 45] - x20 * params[..., 48]) - x51 * x53 * x53
+        x58 = 1.0 / x57
+        x59 = x58 * (x48 - x54 * x55)
+        x60 = x58 * (-x21 - x54 * x56)
+        x61 = params[..., 35] + params[..., 36] + params[..., 48] - x51 * x55 * x55 - x57 * x59 * x59
+        x62 = 1.0 / x61
+        x63 = x62 * (x49 - x51 * x55 * x56 - x57 * x59 * x60)
+        x64 = params[..., 44] + params[..., 49] - x51 * x56 * x56 - x57 * x60 * x60 - x61 * x63 * x63
         x0 = qd[..., 0] * qd[..., 0]
         x22 = qd[..., 0] + qd[..., 1]
         x23 = x22 * x22
@@ -1036,54 +1022,44 @@ def forward_dynamics_param(q, qd, tau, params):
         x28 = x27 * x27
         x29 = x6 * x26 - x5 * x25
         x30 = -x5 * x26 - x6 * x25
-        x31 = x24 * params[..., 22] - x7 * x23
-        x32 = x23 * params[..., 20] + x25 * params[..., 22]
-        x33 = x7 * x25 + x24 * params[..., 20]
-        x34 = x26 * params[..., 35] - x23 * params[..., 32]
-        x35 = -x23 * params[..., 33] - x25 * params[..., 35]
-        x36 = -9.81 * params[..., 35]
-        x37 = -x25 * params[..., 32] - x26 * params[..., 33]
-        x38 = x29 * params[..., 48] - x28 * params[..., 45]
-        x39 = x30 * params[..., 48] - x28 * params[..., 46]
-        x40 = -9.81 * params[..., 48]
-        x41 = x30 * params[..., 45] - x29 * params[..., 46]
-        x42 = x34 + x6 * x38 - x5 * x39
-        x43 = x35 + x5 * x38 + x6 * x39
-        x44 = x36 + x40
-        x45 = x37 + x41
-        x46 = x31 + x42
-        x47 = x3 * x46
-        x48 = x32 - x43
-        x49 = x1 * x48
-        x50 = x33 - x45 - 0.275 * x43
-        x51 = x50 + 0.325 * (x47 + x49)
-        x60 = tau[..., 0] - x51 - params[..., 11] * qd[..., 0] - params[..., 12] * np.sign(qd[..., 0])
-        x61 = tau[..., 1] - x50 - params[..., 24] * qd[..., 1] - params[..., 25] * np.sign(qd[..., 1])
-        x62 = tau[..., 2] - x44 - params[..., 37] * qd[..., 2] - params[..., 38] * np.sign(qd[..., 2])
-        x63 = tau[..., 3] - x41 - params[..., 50] * qd[..., 3] - params[..., 51] * np.sign(qd[..., 3])
-        x78 = 1.0 / x77
-        x79 = x60
-        x80 = x61 - x66 * x79
-        x81 = x62 - x68 * x79 - x72 * x80
-        x82 = x63 - x69 * x79 - x73 * x80 - x76 * x81
-        x83 = x78 * x82
-        x84 = x75 * x81 - x76 * x83
-        x85 = x71 * x80 - x72 * x84 - x73 * x83
-        x86 = x65 * x79 - x66 * x85 - x68 * x84 - x69 * x83
+        x31 = -9.81 * params[..., 35]
+        x32 = x29 * params[..., 48] - x28 * params[..., 45]
+        x33 = x30 * params[..., 48] - x28 * params[..., 46]
+        x34 = -9.81 * params[..., 48]
+        x35 = x30 * params[..., 45] - x29 * params[..., 46]
+        x36 = x5 * x32 + x6 * x33 - x23 * params[..., 33] - x25 * params[..., 35]
+        x37 = x31 + x34
+        x38 = x35 - x25 * params[..., 32] - x26 * params[..., 33]
+        x39 = x6 * x32 + x24 * params[..., 22] + x26 * params[..., 35] - x7 * x23 - x23 * params[..., 32] - x5 * x33
+        x40 = x3 * x39
+        x41 = x23 * params[..., 20] + x25 * params[..., 22] - x36
+        x42 = x1 * x41
+        x43 = x7 * x25 + x24 * params[..., 20] - x38 - 0.275 * x36
+        x44 = x43 + 0.325 * (x40 + x42)
+        x50 = tau[..., 0] - x44 - params[..., 11] * qd[..., 0] - params[..., 12] * np.sign(qd[..., 0])
+        x65 = 1.0 / x64
+        x66 = x50
+        x67 = tau[..., 1] - x43 - x53 * x66 - params[..., 24] * qd[..., 1] - params[..., 25] * np.sign(qd[..., 1])
+        x68 = tau[..., 2] - x37 - x55 * x66 - x59 * x67 - params[..., 37] * qd[..., 2] - params[..., 38] * np.sign(qd[..., 2])
+        x69 = tau[..., 3] - x35 - x56 * x66 - x60 * x67 - x63 * x68 - params[..., 50] * qd[..., 3] - params[..., 51] * np.sign(qd[..., 3])
+        x70 = x65 * x69
+        x71 = x62 * x68 - x63 * x70
+        x72 = x58 * x67 - x59 * x71 - x60 * x70
+        x73 = x52 * x66 - x53 * x72 - x55 * x71 - x56 * x70
         qdd = np.zeros(batch + (4,))
-        qdd[(..., 0, )] = x86
-        qdd[(..., 1, )] = x85
-        qdd[(..., 2, )] = x84
-        qdd[(..., 3, )] = x83
+        qdd[(..., 0, )] = x73
+        qdd[(..., 1, )] = x72
+        qdd[(..., 2, )] = x71
+        qdd[(..., 3, )] = x70
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1) & np.isfinite(tau).all(-1) & np.isfinite(params).all(-1), batch)
     results_finite = np.isfinite(qdd.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x77 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x74 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x70 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x64 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x61 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x57 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x51 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -1601,15 +1577,15 @@ def model(q, qd):
     x1 = np.cos(q[..., 1])
     x2 = np.sin(q[..., 1])
     x3 = np.sin(q[..., 3])
-    x4 = np.cos(q[..., 3])
-    x5 = q[..., 0] + q[..., 1]
-    x6 = np.sin(x5)
-    x7 = np.cos(x5)
-    x8 = x6 * x3 + x7 * x4
-    x9 = x6 * x4 - x7 * x3
+    x4 = q[..., 0] + q[..., 1]
+    x5 = np.sin(x4)
+    x6 = np.cos(q[..., 3])
+    x7 = np.cos(x4)
+    x8 = x6 * x7 + x3 * x5
+    x9 = x6 * x5 - x7 * x3
     x10 = 0.275 * x7
     x11 = x10 + 0.325 * np.cos(q[..., 0])
-    x12 = 0.275 * x6
+    x12 = 0.275 * x5
     x13 = x12 + 0.325 * np.sin(q[..., 0])
     x14 = 0.152928125 + 0.2234375 * x1
     x15 = x0
