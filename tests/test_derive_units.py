@@ -72,3 +72,44 @@ def test_recorded_stack_figures_are_reused_only_for_the_same_c() -> None:
     assert stack_usage.recorded(entry, edited, "arm") is None
     assert stack_usage.recorded({**entry, "stack_measured_with": "cc 1"}, files, "arm") is None
     assert stack_usage.recorded({**entry, "functions": {"f": {}}}, files, "arm") is None
+
+
+def test_gyroscopic_moment_is_the_cross_product() -> None:
+    """w x (J w) on the products w_i w_j equals the cross product, for a full symmetric J
+    and for zero entries in J and w (the terms that vanish must be dropped, not mangled)."""
+    j = sp.symbols("j0:6")
+    J = sp.Matrix([[j[0], j[1], j[2]], [j[1], j[3], j[4]], [j[2], j[4], j[5]]])
+    w = sp.Matrix(sp.symbols("w0:3"))
+    for J_case, w_case in ((J, w), (J.subs(j[4], 0), w.subs(w[0], 0)), (sp.diag(*j[:3]), w)):
+        difference = dyn.gyroscopic(J_case, w_case) - w_case.cross(J_case * w_case)
+        assert difference.applyfunc(sp.expand) == sp.zeros(3, 1)
+
+
+def test_grouped_puma_frames_keep_the_torques_without_the_last_angle() -> None:
+    """Regrouped parameters and the last link's frame at q6 = 0 (its only inertia is axial)
+    give the Newton-Euler torques of the robot file's parameters, and q6 is gone."""
+    from derive.robot import load_robot
+
+    robot = load_robot("robots/puma560.yaml")
+    q, qd, qdd = (sp.symbols(f"{name}0:6") for name in ("q", "qd", "qdd"))
+    full = dyn.joint_frames(robot, q, dyn.nominal_parameters(robot))
+    grouped = dyn.grouped_frames(full, [-link.theta for link in robot.links])
+    assert q[5] not in grouped[-1].R.free_symbols and q[5] in full[-1].R.free_symbols
+    gravity = sp.Matrix(robot.gravity)
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        state = dict(zip((*q, *qd, *qdd), rng.uniform(-2, 2, 18).tolist(), strict=True))
+        exact, regrouped = (
+            [float(t.xreplace(state)) for t in dyn.newton_euler(frames, qd, qdd, gravity)]
+            for frames in (full, grouped)
+        )
+        np.testing.assert_allclose(regrouped, exact, rtol=0, atol=1e-12)
+
+
+def test_sums_used_once_merge_into_their_user() -> None:
+    from derive.optimize import _merge_single_use_sums
+
+    t, u, x, y = sp.symbols("t u x y")
+    temps = [(t, 3 * x + y), (u, x * y)]
+    kept, exprs = _merge_single_use_sums(temps, [t + 2 * x, u * x + u])
+    assert kept == [(u, x * y)] and exprs == [5 * x + y, u * x + u]
