@@ -614,11 +614,12 @@ STAGES = (
         "dynamics",
         (*_BAKED_DYNAMICS, *_PARAMETRIC_DYNAMICS, *_IDENTIFICATION),
         _dynamic_functions,
-        # the velocity matrices apart from the other baked functions: five jobs of one to
-        # four seconds each for the PUMA, which two processes share more evenly than four
+        # each velocity matrix apart from the other baked functions: jobs of one to four
+        # seconds each for the PUMA and of at most six for the Panda (whose velocity matrices
+        # took eleven together), which two processes share more evenly than a few long ones
         parts=(
             tuple(f for f in _BAKED_DYNAMICS if f not in _VELOCITY_MATRICES),
-            _VELOCITY_MATRICES,
+            *((f,) for f in _VELOCITY_MATRICES),
             _PARAMETRIC_DYNAMICS,
             _IDENTIFICATION,
         ),
