@@ -35,7 +35,8 @@ DESCRIPTION = """\
 Derive the kinematic and dynamic models of each robot file symbolically, optimise them and
 write dependency-free C99 (DIR/c/), CasADi and numpy modules (DIR/python/) and merge their
 entries into DIR/manifest.json (other robots' entries and files are kept). Nothing is
-written when any robot file is invalid. The PUMA 560 takes about 17 s.
+written when any robot file is invalid. The PUMA 560 takes 12 to 15 s (15 to 16 s into an
+empty folder, where gcc measures the stack use).
 """
 
 EPILOG = """\
@@ -167,21 +168,34 @@ def _derive(
         else only | {u for s in STAGES if only & set(s.functions) for u in s.uses}
     )
     jobs: list[tuple[int, parallel.Job]] = []  # (start rank, job) in stage order
+    job_parts: dict[str, tuple[str, ...]] = {}  # the functions each job can make
     for rank, stage in enumerate(s for s in STAGES if not s.uses):
         for part in stage.parts or (stage.functions,):
             wanted = frozenset(part) if names is None else names & set(part)
             if wanted:
                 label = stage.name if not stage.parts else f"{stage.name} ({part[0]}, ...)"
                 build = functools.partial(stage.build, robot, (), wanted)
-                # the split dynamics are the longest jobs: they start first
                 jobs.append((0 if stage.parts else 1 + rank, parallel.Job(label, build)))
+                job_parts[label] = part
     processes = parallel.workers()
     progress.stage(
         f"deriving {', '.join(job.name for _, job in jobs)} on {processes} process"
         + ("es" if processes != 1 else "")
     )
-    order = sorted(range(len(jobs)), key=lambda k: jobs[k][0])
-    done = dict(zip(order, parallel.run([jobs[k][1] for k in order]), strict=True))
+    # the stages built on others (the control-cycle model) start as soon as those are done
+    followers = [
+        parallel.Follower(
+            frozenset(job.name for _, job in jobs if set(job_parts[job.name]) & set(stage.uses)),
+            functools.partial(_follower_job, stage, robot, names),
+        )
+        for stage in STAGES
+        if stage.uses and (names is None or names & set(stage.functions))
+    ]
+    # the jobs the followers need start first, then the split dynamics (the longest jobs)
+    needed = set().union(*(f.needs for f in followers))
+    order = sorted(range(len(jobs)), key=lambda k: (jobs[k][1].name not in needed, jobs[k][0]))
+    results = parallel.run([jobs[k][1] for k in order], followers)
+    done = dict(zip(order, results[: len(jobs)], strict=True))
     functions: list[OptimizedFunction] = []
     optimising = 0.0
     for index in range(len(jobs)):
@@ -195,15 +209,10 @@ def _derive(
     # a split stage's functions in its catalogue order, whichever part derived them (the C
     # lists them in this order); the other stages' in the order they were made
     functions.sort(key=functools.partial(_made_order, {f: s for s in STAGES for f in s.functions}))
-    for stage in STAGES:
-        if stage.uses and (names is None or names & set(stage.functions)):
-            build = functools.partial(stage.build, robot, functions, names)
-            result = parallel.timed(parallel.Job(stage.name, build))
-            progress.detail(
-                f"{stage.name}: {_count(len(result.functions))} in {result.seconds:.2f} s"
-            )
-            functions += result.functions
-            optimising += result.optimising
+    for result in results[len(jobs) :]:
+        progress.detail(f"{result.name}: {_count(len(result.functions))} in {result.seconds:.2f} s")
+        functions += result.functions
+        optimising += result.optimising
     if only is None:
         return functions, optimising
     made_names = {f.spec.name for f in functions}
@@ -212,6 +221,15 @@ def _derive(
         why = f" ({notes[0]})" if notes else ""
         raise ValueError(f"--only: {robot.name} has no function {name!r}{why}")
     return [f for f in functions if f.spec.name in only], optimising
+
+
+def _follower_job(
+    stage: Stage, robot: Robot, names: frozenset[str] | None, done: list[parallel.Done]
+) -> parallel.Job:
+    """The job of a stage built on others, given their results: only the functions it uses
+    go to its worker process."""
+    used = [f for d in done for f in d.functions if f.spec.name in stage.uses]
+    return parallel.Job(stage.name, functools.partial(stage.build, robot, used, names))
 
 
 def _made_order(stage_of: dict[str, Stage], function: OptimizedFunction) -> tuple[int, int]:

@@ -83,20 +83,24 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
     if spec.returns is not None:
         exact += list(spec.returns.exprs)
     constants = dict(spec.constants)
-    candidates = []
+    programs = []
     for late in (False, True) if constants else (False,):
         early = Binder({} if late else constants)
         exprs = [early(e) for e in exact]
         bind = Binder(constants) if late else None
         temps, reduced = _cse(exprs, defined, bind)
-        candidates.append(_lowered(spec, temps, reduced))
-        # (the negations inlined without factoring never beat both of these on robots/)
-        candidates.append(_lowered(spec, *_factored(*_inline_negations(temps, reduced))))
-        if spec.prefactor:
-            # sums factored before CSE, on sin and cos too (c1 a + c1 b = c1 (a + b), with
-            # a + b then shared by the rows that repeat it: the tool position of fk)
-            pre = [_collect(e, trig=True) for e in exprs]
-            candidates.append(_lowered(spec, *_inline_negations(*_cse(pre, defined, bind))))
+        programs.append((_lowered(spec, temps, reduced), exprs, bind, temps, reduced))
+    # the binding whose plain program is cheaper gets the rewrites (trying them on both cost a
+    # sixth of the generation time and won 4 ops over the 6 robots of robots/)
+    plain, exprs, bind, temps, reduced = min(programs, key=lambda p: p[0].ops["total"])
+    candidates = [plain]
+    # (the negations inlined without factoring never beat both of these on robots/)
+    candidates.append(_lowered(spec, *_factored(*_inline_negations(temps, reduced))))
+    if spec.prefactor:
+        # sums factored before CSE, on sin and cos too (c1 a + c1 b = c1 (a + b), with
+        # a + b then shared by the rows that repeat it: the tool position of fk)
+        pre = [_collect(e, trig=True) for e in exprs]
+        candidates.append(_lowered(spec, *_inline_negations(*_cse(pre, defined, bind))))
     return min(candidates, key=lambda f: f.ops["total"])
 
 

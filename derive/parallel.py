@@ -8,7 +8,7 @@ import multiprocessing
 import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 
 from derive.optimize import OptimizedFunction, Stopwatch
@@ -45,17 +45,43 @@ def workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1
 
 
-def run(jobs: Sequence[Job]) -> list[Done]:
-    """Every job's result, in order; the jobs run on workers() forked processes (the first
-    jobs given start first, so list the longest first), or here when that is 1."""
+@dataclass(frozen=True)
+class Follower:
+    """A job made from the results of the jobs it needs (by name), started as soon as they
+    are done; its build must pickle (a module-level function and picklable arguments)."""
+
+    needs: frozenset[str]
+    make: Callable[[list[Done]], Job]
+
+
+def run(jobs: Sequence[Job], followers: Sequence[Follower] = ()) -> list[Done]:
+    """Every job's result, then every follower's, in order; the jobs run on workers() forked
+    processes (the first jobs given start first, so list the longest first), or here when
+    that is 1."""
     count = min(workers(), len(jobs))
     if count <= 1 or "fork" not in multiprocessing.get_all_start_methods():
-        return [timed(job) for job in jobs]
+        done = [timed(job) for job in jobs]
+        return done + [timed(f.make([d for d in done if d.name in f.needs])) for f in followers]
     _PENDING[:] = jobs
     try:
         context = multiprocessing.get_context("fork")
         with ProcessPoolExecutor(max_workers=count, mp_context=context) as pool:
-            return list(pool.map(_run_pending, range(len(jobs))))
+            futures = {pool.submit(_run_pending, i): i for i in range(len(jobs))}
+            results: dict[int, Done] = {}
+            waiting = dict(enumerate(followers, start=len(jobs)))
+            while futures:
+                finished, _ = wait(futures, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    results[futures.pop(future)] = future.result()
+                names = {d.name for d in results.values()}
+                for index, follower in list(waiting.items()):
+                    if follower.needs <= names:
+                        needed = [d for _, d in sorted(results.items()) if d.name in follower.needs]
+                        futures[pool.submit(timed, follower.make(needed))] = index
+                        del waiting[index]
+            if waiting:
+                raise ValueError("a follower needs a job that is not run")
+            return [results[i] for i in sorted(results)]
     finally:
         _PENDING.clear()
 

@@ -3407,53 +3407,62 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
     return STANFORD_OK;
 }
 
-/* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 110 mul, 71 add, 0 div, 8 trig, 0 sqrt (189 total), 37 temporaries.
- * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 116 mul, 66 add, 0 div, 8 trig, 0 sqrt (190 total), 46 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6], stanford_real K[STANFORD_RESTRICT 1])
 {
-    const stanford_real x0 = qd[0] * qd[0];
-    stanford_real x1 = STANFORD_K(0.0);
+    const stanford_real x0 = STANFORD_K(0.5) * qd[1] * qd[1];
+    const stanford_real x1 = qd[0] * qd[0];
+    const stanford_real x2 = STANFORD_K(0.5) * x1;
     stanford_real x3 = STANFORD_K(0.0);
-    STANFORD_SINCOS(q[1], &x1, &x3);
-    const stanford_real x2 = x0 * x1 * x1;
-    const stanford_real x4 = x1 * qd[0];
-    const stanford_real x5 = qd[2] - STANFORD_K(0.154) * x4;
-    const stanford_real x6 = x3 * qd[0];
-    const stanford_real x7 = q[2] * qd[1] - STANFORD_K(0.154) * x6;
-    stanford_real x9 = STANFORD_K(0.0);
-    stanford_real x8 = STANFORD_K(0.0);
-    STANFORD_SINCOS(q[3], &x9, &x8);
-    const stanford_real x10 = x4 * x9;
-    const stanford_real x11 = -x10 - x8 * qd[1];
-    const stanford_real x12 = x10 * q[2] + x7 * x8;
-    const stanford_real x13 = x4 * x8;
-    const stanford_real x14 = x7 * x9 - x13 * q[2];
-    const stanford_real x15 = x6 + qd[3];
-    const stanford_real x16 = x9 * qd[1];
-    stanford_real x17 = STANFORD_K(0.0);
-    stanford_real x19 = STANFORD_K(0.0);
-    STANFORD_SINCOS(q[4], &x17, &x19);
-    const stanford_real x18 = x15 * x17;
-    const stanford_real x20 = x11 * x19 - x18;
-    const stanford_real x21 = x15 * x19;
-    const stanford_real x22 = x11 * x17;
-    const stanford_real x23 = x21 + x22;
-    const stanford_real x24 = x14 * x17 + x19 * x5;
-    const stanford_real x25 = x17 * x5;
-    const stanford_real x26 = x14 * x19 - x25;
-    stanford_real x27 = STANFORD_K(0.0);
-    stanford_real x29 = STANFORD_K(0.0);
-    STANFORD_SINCOS(q[5], &x27, &x29);
-    const stanford_real x28 = x16 + qd[4] - x13;
-    const stanford_real x30 = x20 * x29 + x27 * x28;
-    const stanford_real x31 = x28 * x29 - x20 * x27;
-    const stanford_real x32 = x12 - STANFORD_K(0.263) * x20;
-    const stanford_real x33 = x26 + STANFORD_K(0.263) * x28;
-    const stanford_real x34 = x27 * x32 + x29 * x33;
-    const stanford_real x35 = x29 * x32 - x27 * x33;
-    const stanford_real x36 = x23 + qd[5];
-    K[0] = STANFORD_K(0.01) * qd[5] * qd[5] + STANFORD_K(0.00015) * x36 * x36 + STANFORD_K(2.125) * x7 * x7 + STANFORD_K(0.54) * x14 * x14 + STANFORD_K(0.255) * (x34 * x34 + x35 * x35) + STANFORD_K(0.053) * qd[3] * qd[3] + STANFORD_K(0.57) * x24 * x24 + STANFORD_K(0.315) * x26 * x26 + STANFORD_K(0.0485) * qd[4] * qd[4] + STANFORD_K(0.855) * x12 * x12 + STANFORD_K(0.391) * qd[2] * qd[2] + STANFORD_K(2.665) * x5 * x5 + STANFORD_K(0.00100061452) * x11 * x11 + STANFORD_K(0.0015100914975) * x20 * x20 + STANFORD_K(0.006561580358) * (x30 * x30 + x31 * x31) + STANFORD_K(2.3693323094125) * qd[1] * qd[1] + x0 * (STANFORD_K(0.604005671661125) + STANFORD_K(0.104554832858) * x3 * x3) + x11 * (STANFORD_K(0.0009936) * x12 - STANFORD_K(0.0005832) * x5) + x14 * (STANFORD_K(0.0009936) * (x13 - x16) + STANFORD_K(0.0005832) * x15) + x2 * (STANFORD_K(1.3693871422705) + STANFORD_K(2.125) * q[2] * q[2] - STANFORD_K(0.2739975) * q[2]) + x20 * (STANFORD_K(0.0035658) * x24 - STANFORD_K(1.89e-05) * x12) + x26 * (STANFORD_K(1.89e-05) * (qd[4] + x9 * qd[1] - x13) - STANFORD_K(0.0035658) * x23) + STANFORD_K(0.5) * (x15 * (STANFORD_K(5.36544e-07) * (x13 - x16) + STANFORD_K(0.001000314928) * x15) + x28 * (STANFORD_K(0.000400000567) * (qd[4] + x9 * qd[1] - x13) - STANFORD_K(1.06974e-07) * x23) + (x9 * qd[1] - x13) * (STANFORD_K(0.001000914112) * (x9 * qd[1] - x13) - STANFORD_K(5.36544e-07) * x15) - x23 * (STANFORD_K(1.06974e-07) * (qd[4] + x9 * qd[1] - x13) - STANFORD_K(2.0182428e-05) * x23)) + STANFORD_K(0.0079254) * (x31 * x34 - x30 * x35) - STANFORD_K(0.2739975) * x7 * qd[1];
+    stanford_real x7 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[1], &x3, &x7);
+    const stanford_real x4 = x3 * x3;
+    const stanford_real x5 = x1 * x4;
+    const stanford_real x6 = (-STANFORD_K(0.0081320316));
+    const stanford_real x8 = x7 * x7;
+    const stanford_real x9 = STANFORD_K(0.5) * x5;
+    const stanford_real x10 = x2 * x8;
+    const stanford_real x11 = x7 * qd[0];
+    const stanford_real x12 = q[2] * qd[1] - STANFORD_K(0.154) * x11;
+    stanford_real x14 = STANFORD_K(0.0);
+    stanford_real x13 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[3], &x14, &x13);
+    const stanford_real x15 = x3 * qd[0];
+    const stanford_real x16 = x14 * x15;
+    const stanford_real x17 = -x16 - x13 * qd[1];
+    const stanford_real x18 = STANFORD_K(0.023716) * x1;
+    const stanford_real x19 = qd[2] - STANFORD_K(0.154) * x15;
+    const stanford_real x20 = x11 + qd[3];
+    const stanford_real x21 = x13 * x15;
+    const stanford_real x22 = x14 * qd[1] - x21;
+    stanford_real x23 = STANFORD_K(0.0);
+    stanford_real x25 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[4], &x23, &x25);
+    const stanford_real x24 = x20 * x23;
+    const stanford_real x26 = x17 * x25 - x24;
+    const stanford_real x27 = x17 * x23 + x20 * x25;
+    const stanford_real x28 = x19 * x19;
+    const stanford_real x29 = x12 * x13 + x16 * q[2];
+    const stanford_real x30 = x12 * x14 - x21 * q[2];
+    stanford_real x31 = STANFORD_K(0.0);
+    stanford_real x34 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[5], &x31, &x34);
+    const stanford_real x32 = x14 * qd[1];
+    const stanford_real x33 = x32 + qd[4] - x21;
+    const stanford_real x35 = x26 * x34 + x31 * x33;
+    const stanford_real x36 = x33 * x34 - x26 * x31;
+    const stanford_real x37 = x29 * x29;
+    const stanford_real x38 = x19 * x25 + x23 * x30;
+    const stanford_real x39 = x19 * x23;
+    const stanford_real x40 = x25 * x30 - x39;
+    const stanford_real x41 = x29 - STANFORD_K(0.263) * x26;
+    const stanford_real x42 = x40 + STANFORD_K(0.263) * x33;
+    const stanford_real x43 = x31 * x41 + x34 * x42;
+    const stanford_real x44 = x34 * x41 - x31 * x42;
+    const stanford_real x45 = x27 + qd[5];
+    K[0] = STANFORD_K(0.01) * qd[5] * qd[5] + STANFORD_K(0.00015) * x45 * x45 + STANFORD_K(2.125) * x12 * x12 + STANFORD_K(0.54) * x30 * x30 + STANFORD_K(0.255) * (x43 * x43 + x44 * x44) + STANFORD_K(0.053) * qd[3] * qd[3] + STANFORD_K(0.57) * x38 * x38 + STANFORD_K(0.315) * x40 * x40 + STANFORD_K(0.0485) * qd[4] * qd[4] + STANFORD_K(0.855) * x37 + STANFORD_K(0.391) * qd[2] * qd[2] + STANFORD_K(2.665) * x28 + STANFORD_K(0.00100061452) * x17 * x17 + STANFORD_K(0.0015100914975) * x26 * x26 + STANFORD_K(0.006561580358) * (x35 * x35 + x36 * x36) + STANFORD_K(0.106556568916) * x10 + STANFORD_K(4.738664618825) * x0 + STANFORD_K(2.636221187741) * x9 + STANFORD_K(1.20801134332225) * x2 + x17 * (STANFORD_K(0.0009936) * x29 - STANFORD_K(0.0005832) * x19) + x18 * (STANFORD_K(2.505) * (x4 + x8)) + x26 * (STANFORD_K(0.0035658) * x38 - STANFORD_K(1.89e-05) * x29) + x30 * (STANFORD_K(0.0005832) * x20 - STANFORD_K(0.0009936) * x22) + x40 * (STANFORD_K(1.89e-05) * x33 - STANFORD_K(0.0035658) * x27) + x5 * (x6 + STANFORD_K(2.125) * q[2] * q[2] - STANFORD_K(0.2739975) * q[2]) + x1 * x6 * x8 + STANFORD_K(0.5) * (x20 * (STANFORD_K(0.001000314928) * x20 - STANFORD_K(5.36544e-07) * x22) + x22 * (STANFORD_K(0.001000914112) * x22 - STANFORD_K(5.36544e-07) * x20) + x33 * (STANFORD_K(0.000400000567) * x33 - STANFORD_K(1.06974e-07) * x27) - x27 * (STANFORD_K(1.06974e-07) * x33 - STANFORD_K(2.0182428e-05) * x27)) + STANFORD_K(0.0079254) * (x36 * x43 - x35 * x44) - STANFORD_K(0.2739975) * x12 * qd[1];
 }
 
 /* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 7 mul, 6 add, 0 div, 6 trig, 0 sqrt (19 total), 2 temporaries.

@@ -302,8 +302,8 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
- * Cost: 110 mul, 71 add, 0 div, 8 trig, 0 sqrt (189 total), 37 temporaries.
- * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 116 mul, 66 add, 0 div, 8 trig, 0 sqrt (190 total), 46 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6], stanford_real K[STANFORD_RESTRICT 1]);
 

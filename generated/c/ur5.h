@@ -228,7 +228,7 @@ void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_r
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 331 mul, 257 add, 6 div, 12 trig, 0 sqrt (606 total), 212 temporaries.
+ * Cost: 331 mul, 258 add, 6 div, 12 trig, 0 sqrt (607 total), 214 temporaries.
  * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6]);
@@ -415,7 +415,7 @@ void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 294 mul, 246 add, 0 div, 16 trig, 0 sqrt (556 total), 190 temporaries.
+ * Cost: 294 mul, 247 add, 0 div, 16 trig, 0 sqrt (557 total), 192 temporaries.
  * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_model(const ur5_real q[6], const ur5_real qd[6], ur5_real T[UR5_RESTRICT 16], ur5_real J[UR5_RESTRICT 36], ur5_real A[UR5_RESTRICT 36], ur5_real h[UR5_RESTRICT 6], ur5_real G[UR5_RESTRICT 6]);
