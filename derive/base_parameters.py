@@ -28,6 +28,7 @@ from derive.node_count import memoised_node_count
 DIGITS = 50
 EXTRA_SAMPLES = 4  # states beyond the minimum that gives as many rows as columns
 INDEPENDENT = 1e-9  # double: relative Gram-Schmidt residual above this is a base column
+NEGLIGIBLE = 1e-30  # relative to the largest column: a column this small is a zero one
 SNAP = mpmath.mpf("1e-30")  # relative: a coefficient this close to a small rational is it
 MAX_DENOMINATOR = 10**12
 
@@ -55,7 +56,8 @@ def base_parameters(
         W64 = np.array(W.tolist(), dtype=float)
         columns = _independent(W64)
         # the dependent columns that are not zero (a parameter that never acts has none)
-        dependent = [j for j in range(W.cols) if j not in columns and W64[:, j].any()]
+        acting = _acting(W64)
+        dependent = [j for j in range(W.cols) if j not in columns and acting[j]]
         rows = _independent(W64[:, columns].T)
         A = mpmath.matrix([[W[i, j] for j in columns] for i in rows])
         coefficients: list[dict[int, sp.Expr]] = [{j: sp.Integer(1)} for j in columns]
@@ -105,14 +107,22 @@ def _shared_subtrees(Y: Matrix) -> tuple[list[tuple[sp.Symbol, sp.Expr]], Matrix
     return replacements, Matrix(Y.rows, Y.cols, reduced)
 
 
+def _acting(W: np.ndarray) -> np.ndarray:
+    """Whether each column of W is more than rounding: a column whose entries are zero
+    written as a tree that does not cancel symbolically evaluates to ~1e-50 at 50 digits."""
+    norms = np.linalg.norm(W, axis=0)
+    return np.asarray(norms > NEGLIGIBLE * max(float(norms.max(initial=0.0)), 1.0))
+
+
 def _independent(W: np.ndarray) -> list[int]:
     """Columns of W independent of the earlier ones (modified Gram-Schmidt, twice)."""
     columns: list[int] = []
     basis: list[np.ndarray] = []
+    acting = _acting(W)
     for j in range(W.shape[1]):
         v = W[:, j].copy()
         size = float(np.linalg.norm(v))
-        if size == 0.0:
+        if not acting[j]:
             continue
         for _ in range(2):
             for u in basis:

@@ -113,3 +113,13 @@ def test_sums_used_once_merge_into_their_user() -> None:
     temps = [(t, 3 * x + y), (u, x * y)]
     kept, exprs = _merge_single_use_sums(temps, [t + 2 * x, u * x + u])
     assert kept == [(u, x * y)] and exprs == [5 * x + y, u * x + u]
+
+
+def test_a_column_of_rounding_noise_is_not_a_base_column() -> None:
+    """A regressor column that is zero but evaluates to ~1e-50 (a tree that does not cancel
+    symbolically) is neither independent nor dependent (the oddball robot has one)."""
+    from derive import base_parameters as bp
+
+    W = np.array([[1.0, 2e-50, 2.0], [0.0, -1e-50, 1.0], [3.0, 0.0, 0.5]])
+    assert bp._independent(W) == [0, 2]
+    assert bp._acting(W).tolist() == [True, False, True]
