@@ -164,7 +164,8 @@ def grouped_frames(
     and an inertia diag(YY, YY, 0) about it, leaves the same wrenches on links 1..j-1 and no
     torque about axis j (its angular momentum and moment of gravity about z_j are zero), so
     it is moved onto link j-1 (at q_j = zero_angles[j]; dropped at the fixed base for j = 1).
-    Link j keeps XX - YY, XY, XZ, YZ, ZZ, MX, MY. Energies are not invariant (U shifts by a
+    Link j keeps XX - YY, XY, XZ, YZ, ZZ, MX, MY; a last link left with ZZ alone is then
+    taken at q_n = 0 (_last_link_unturned). Energies are not invariant (U shifts by a
     constant): only joint-space torques may use the grouped frames."""
     bodies = [frame.body for frame in frames]
     for j in reversed(range(len(frames))):
@@ -217,8 +218,8 @@ def _last_link_unturned(
     component, so the torques do not change and sin, cos of q_n drop out (the PUMA's link 6)."""
     last = frames[-1]
     b = last.body
-    symmetric = [b.J[0, 0], b.J[0, 1], b.J[0, 2], b.J[1, 1], b.J[1, 2], b.ms[0], b.ms[1], b.m]
-    if not last.revolute or any(v != 0 for v in symmetric) or b.ms[2] != 0:
+    off_axis = [b.J[0, 0], b.J[0, 1], b.J[0, 2], b.J[1, 1], b.J[1, 2], *b.ms, b.m]
+    if not last.revolute or any(v != 0 for v in off_axis):
         return frames
     at_zero = {symbol: zero_angles[-1] for symbol in last.R.free_symbols}
     return [*frames[:-1], dataclasses.replace(last, R=last.R.xreplace(at_zero))]

@@ -392,8 +392,8 @@ def _pruned_inverse_dynamics(
 
 def _forward_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
     """LDL^T of A, by Newton-Euler or explicit, with the bias by Newton-Euler on sympy trees
-    or substituted (the substituted bias wins for the PUMA, the UR5 and the Panda, the other
-    for the Stanford arm, the iiwa and the SCARA)."""
+    or substituted (the substituted bias wins for the PUMA, the UR5, the Panda and the iiwa,
+    the other for the Stanford arm and the SCARA)."""
     n = len(m.frames)
     zero = [sp.Integer(0)] * n
     joint = dyn.joint_terms(m.frames, qd.symbols, zero)

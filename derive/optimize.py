@@ -91,7 +91,7 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
         temps, reduced = _cse(exprs, defined, bind)
         programs.append((_lowered(spec, temps, reduced), exprs, bind, temps, reduced))
     # the binding whose plain program is cheaper gets the rewrites (trying them on both cost a
-    # sixth of the generation time and won 4 ops over the 6 robots of robots/)
+    # sixth of the CSE work and won 3 ops over the 6 robots of robots/)
     plain, exprs, bind, temps, reduced = min(programs, key=lambda p: p[0].ops["total"])
     candidates = [plain]
     # (the negations inlined without factoring never beat both of these on robots/)
