@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -11,6 +12,8 @@ import sympy as sp
 
 from derive.ir import OP_KINDS, Node, Ref, Tolerance, count_ops, lower
 from derive.node_count import memoised_node_count
+from derive.shared_pairs import shared_pairs
+from derive.signs import chosen_signs
 from derive.spec import FunctionSpec, Guard, Output
 
 TEMP_PREFIX = "x"
@@ -101,7 +104,47 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
         # a + b then shared by the rows that repeat it: the tool position of fk)
         pre = [_collect(e, trig=True) for e in exprs]
         candidates.append(_lowered(spec, *_inline_negations(*_cse(pre, defined, bind))))
-    return min(candidates, key=lambda f: f.ops["total"])
+    return _with_chosen_signs(min(candidates, key=lambda f: f.ops["total"]))
+
+
+def _with_chosen_signs(fn: OptimizedFunction) -> OptimizedFunction:
+    """`fn` with its temporaries negated where that saves negations (derive.signs)."""
+    nodes: dict[tuple[str, int, int], Node] = {}
+    defines = {}
+    for kind, assignments in (("guard_temp", fn.guard_temps), ("temp", fn.temps)):
+        for i, a in enumerate(assignments):
+            nodes[kind, i, 0] = a.node
+            defines[a.name] = (kind, i, 0)
+    for i, (node, _) in enumerate(fn.guards):
+        nodes["guard", i, 0] = node
+    for k, (_, exprs) in enumerate(fn.outputs):
+        for i, node in enumerate(exprs):
+            nodes["output", k, i] = node
+    if fn.returned is not None:
+        nodes["returned", 0, 0] = fn.returned
+    chosen = chosen_signs(nodes, defines)
+    if chosen == nodes:
+        return fn
+    guard_temps, temps = (
+        tuple(Assignment(a.name, chosen[kind, i, 0]) for i, a in enumerate(assignments))
+        for kind, assignments in (("guard_temp", fn.guard_temps), ("temp", fn.temps))
+    )
+    counts = dict.fromkeys(OP_KINDS, 0)
+    for node in chosen.values():
+        count_ops(node, counts)
+    counts["total"] = sum(counts[k] for k in OP_KINDS)
+    return dataclasses.replace(
+        fn,
+        guard_temps=guard_temps,
+        temps=temps,
+        guards=tuple((chosen["guard", i, 0], g) for i, (_, g) in enumerate(fn.guards)),
+        outputs=tuple(
+            (out, tuple(chosen["output", k, i] for i in range(len(exprs))))
+            for k, (out, exprs) in enumerate(fn.outputs)
+        ),
+        ops=counts,
+        returned=chosen.get(("returned", 0, 0)),
+    )
 
 
 def _in_dependency_order(temps: list[tuple[sp.Symbol, sp.Expr]]) -> list[tuple[sp.Symbol, sp.Expr]]:
@@ -171,7 +214,7 @@ def _lowered(
     """Lower a CSE'd program to the IR, split off the guards' temporaries, count the ops."""
     live = _closure(reduced, replacements)  # binding numbers can cancel terms: drop dead temps
     merged = _merge_single_use_sums([t for t in replacements if t[0] in live], reduced)
-    temps, reduced = _hoist_power_bases(*merged)
+    temps, reduced = _hoist_power_bases(*shared_pairs(*merged))
     names = {sym: f"{TEMP_PREFIX}{i}" for i, (sym, _) in enumerate(temps)}
     refs: dict[sp.Symbol, Ref] = {sym: Ref(name) for sym, name in names.items()}
     for arg in spec.inputs:
@@ -373,20 +416,26 @@ def _closure(
 def _merge_single_use_sums(
     temps: list[tuple[sp.Symbol, sp.Expr]], exprs: list[sp.Expr]
 ) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]]:
-    """Write a sum that is used once, as a term of another sum, into that sum: the adds are
-    the same, and terms of one symbol in both then merge (3.15 qdd0 + ... + 1.14 qdd0 of
-    the PUMA's first torque, the link's inertia and the motor's)."""
+    """Write a sum or product that is used once, as a term of another sum, into that sum
+    (a product also when the term scales it by a number): the ops are the same, and terms of
+    one symbol then merge (3.15 qdd0 + ... + 1.14 qdd0 of the PUMA's first torque, the link's
+    inertia and the motor's)."""
     defined = {sym for sym, _ in temps}
     uses: dict[sp.Basic, int] = {}
     as_term: set[sp.Basic] = set()
+    as_scaled_term: set[sp.Basic] = set()
     for expr in [e for _, e in temps] + exprs:
         for node in sp.preorder_traversal(expr):
             if node in defined:
                 uses[node] = uses.get(node, 0) + 1
         if expr.is_Add:
-            as_term.update(a for a in expr.args if a in defined)
+            for a in expr.args:
+                coeff, rest = a.as_coeff_Mul()
+                if rest in defined:
+                    (as_term if coeff == 1 else as_scaled_term).add(rest)
     sums = dict(temps)
-    inline = {s for s in as_term if uses.get(s) == 1 and sums[s].is_Add}
+    inline = {s for s in as_term if uses.get(s) == 1 and (sums[s].is_Add or sums[s].is_Mul)}
+    inline |= {s for s in as_scaled_term if uses.get(s) == 1 and sums[s].is_Mul}
     if not inline:
         return temps, exprs
     written: dict[sp.Symbol, sp.Expr] = {}

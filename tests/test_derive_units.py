@@ -113,6 +113,72 @@ def test_sums_used_once_merge_into_their_user() -> None:
     temps = [(t, 3 * x + y), (u, x * y)]
     kept, exprs = _merge_single_use_sums(temps, [t + 2 * x, u * x + u])
     assert kept == [(u, x * y)] and exprs == [5 * x + y, u * x + u]
+    # a product used once, as a term scaled by a number: the inertia terms of one q̈ merge
+    kept, exprs = _merge_single_use_sums([(t, 3 * x)], [2 * t + y + x / 2])
+    assert kept == [] and exprs == [sp.Rational(13, 2) * x + y]
+
+
+def _evaluate(program: dict[str, object], node: object, inputs: dict[str, float]) -> float:
+    """An IR node's value, temporaries from `program` (name -> node), inputs by name."""
+    from derive import ir
+
+    match node:
+        case ir.Num(value):
+            return value
+        case ir.Ref(name, None):
+            return _evaluate(program, program[name], inputs)
+        case ir.Ref(name, index):
+            return inputs[f"{name}{index}"]
+        case ir.Neg(arg):
+            return -_evaluate(program, arg, inputs)
+        case ir.Sum(terms):
+            return sum(s * _evaluate(program, t, inputs) for s, t in terms)
+        case ir.Prod(factors):
+            return float(np.prod([_evaluate(program, f, inputs) for f in factors]))
+    raise TypeError(node)
+
+
+def test_signs_chosen_to_save_negations_keep_every_value() -> None:
+    """t = -(a a) and u = t - b = -(a a + b) cost two negations; holding a a and a a + b
+    instead, the sums that use them absorb the signs (the PUMA's U diagonal)."""
+    from derive import ir
+    from derive.signs import chosen_signs
+
+    a, b, c = (ir.Ref(v, 0) for v in "abc")
+    t, u = ir.Ref("t"), ir.Ref("u")
+    program = {
+        "t": ir.Neg(ir.Prod((a, a))),
+        "u": ir.Sum(((1, t), (-1, b))),
+        "v": ir.Sum(((1, c), (1, ir.Prod((ir.Num(2.0), u))))),
+        "w": ir.Sum(((1, t), (-1, c))),
+    }
+    nodes = {name: node for name, node in program.items()}
+    outputs = {"out0": ir.Ref("v"), "out1": ir.Prod((ir.Ref("w"), u))}
+    chosen = chosen_signs({**nodes, **outputs}, {name: name for name in program})
+
+    def ops(nodes: dict[str, object]) -> int:
+        counts = dict.fromkeys(ir.OP_KINDS, 0)
+        for node in nodes.values():
+            ir.count_ops(node, counts)  # type: ignore[arg-type]
+        return sum(counts.values())
+
+    assert ops(chosen) < ops({**nodes, **outputs})
+    assert not any(isinstance(chosen[n], ir.Neg) for n in ("t", "u", "out0", "out1"))
+    inputs = {"a0": 1.7, "b0": -0.3, "c0": 2.9}
+    for out in outputs:
+        assert _evaluate(chosen, chosen[out], inputs) == _evaluate(program, outputs[out], inputs)
+
+
+def test_pairs_shared_up_to_a_factor_are_computed_once() -> None:
+    from derive.shared_pairs import shared_pairs
+
+    a, b, c, d, e, s, t = sp.symbols("a b c d e s t")
+    temps = [(s, 2 * a - 2 * b + c), (t, a - b + d)]
+    out, exprs = shared_pairs(temps, [sp.Rational(1, 2) * b - sp.Rational(1, 2) * a + e, c + d])
+    (pair, value), *rest = out
+    assert value == a - b
+    assert rest == [(s, 2 * pair + c), (t, pair + d)]
+    assert exprs == [e - pair / 2, c + d]
 
 
 def test_a_column_of_rounding_noise_is_not_a_base_column() -> None:
