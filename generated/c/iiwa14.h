@@ -67,7 +67,7 @@ extern "C" {
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[7] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
- * Cost: 71 mul, 40 add, 0 div, 14 trig, 0 sqrt (125 total), 51 temporaries.
+ * Cost: 71 mul, 36 add, 0 div, 14 trig, 0 sqrt (121 total), 48 temporaries.
  * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_fk(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 16]);
@@ -86,7 +86,7 @@ void iiwa14_link_transforms(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRIC
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[7] joint positions (rad or m)
  * Out: F[112] 7 4x4 row-major frames
- * Cost: 77 mul, 50 add, 0 div, 14 trig, 0 sqrt (141 total), 62 temporaries.
+ * Cost: 77 mul, 46 add, 0 div, 14 trig, 0 sqrt (137 total), 66 temporaries.
  * Stack frame: 400 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 112]);
@@ -96,8 +96,8 @@ void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 11
  * both in the world frame: [v; w] = J qd.
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
- * Cost: 89 mul, 55 add, 0 div, 12 trig, 0 sqrt (156 total), 57 temporaries.
- * Stack frame: 208 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 89 mul, 47 add, 0 div, 12 trig, 0 sqrt (148 total), 54 temporaries.
+ * Stack frame: 224 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobian0(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42]);
 
@@ -105,8 +105,8 @@ void iiwa14_jacobian0(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
  * Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
- * Cost: 121 mul, 66 add, 0 div, 14 trig, 0 sqrt (201 total), 60 temporaries.
- * Stack frame: 368 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 121 mul, 59 add, 0 div, 14 trig, 0 sqrt (194 total), 60 temporaries.
+ * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42]);
 
@@ -115,8 +115,8 @@ void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[7] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 75 mul, 43 add, 0 div, 19 trig, 0 sqrt (137 total), 52 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 75 mul, 40 add, 0 div, 19 trig, 0 sqrt (134 total), 46 temporaries.
+ * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6]);
 
@@ -129,8 +129,8 @@ void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6]);
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 145 mul, 81 add, 2 div, 14 trig, 1 sqrt (243 total), 77 temporaries.
- * Stack frame: 416 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 145 mul, 74 add, 2 div, 14 trig, 1 sqrt (236 total), 74 temporaries.
+ * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRICT 42]);
 
@@ -146,7 +146,7 @@ int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRI
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 543 mul, 411 add, 6 div, 12 trig, 0 sqrt (972 total), 260 temporaries.
+ * Cost: 543 mul, 402 add, 6 div, 12 trig, 0 sqrt (963 total), 257 temporaries.
  * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real Jdls[IIWA14_RESTRICT 42]);
@@ -164,8 +164,8 @@ int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], ii
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 706 mul, 566 add, 6 div, 12 trig, 0 sqrt (1290 total), 281 temporaries.
- * Stack frame: 720 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 706 mul, 540 add, 6 div, 12 trig, 0 sqrt (1264 total), 278 temporaries.
+ * Stack frame: 704 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real N[IIWA14_RESTRICT 49]);
 
@@ -174,8 +174,8 @@ int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping
  * is below SINGULAR_TOL.
  * In:  q[7] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for an arm of revolute joints)
- * Cost: 301 mul, 237 add, 5 div, 12 trig, 1 sqrt (556 total), 373 temporaries.
- * Stack frame: 384 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 299 mul, 227 add, 5 div, 12 trig, 1 sqrt (544 total), 368 temporaries.
+ * Stack frame: 368 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT 1]);
 
@@ -183,8 +183,8 @@ void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
- * Cost: 277 mul, 213 add, 0 div, 10 trig, 0 sqrt (500 total), 115 temporaries.
- * Stack frame: 368 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 277 mul, 185 add, 0 div, 10 trig, 0 sqrt (472 total), 118 temporaries.
+ * Stack frame: 368 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49]);
 
@@ -193,8 +193,8 @@ void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
- * Cost: 1429 mul, 1142 add, 0 div, 10 trig, 0 sqrt (2581 total), 584 temporaries.
- * Stack frame: 1840 B (double), 928 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1420 mul, 981 add, 0 div, 10 trig, 0 sqrt (2411 total), 614 temporaries.
+ * Stack frame: 1488 B (double), 752 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147]);
 
@@ -202,8 +202,8 @@ void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[7] joint positions (rad or m)
  * Out: C[49] 7x7 row-major
- * Cost: 528 mul, 382 add, 0 div, 10 trig, 0 sqrt (920 total), 219 temporaries.
- * Stack frame: 720 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 528 mul, 328 add, 0 div, 10 trig, 0 sqrt (866 total), 228 temporaries.
+ * Stack frame: 496 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -212,8 +212,8 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: C[49] 7x7 row-major
- * Cost: 1098 mul, 954 add, 0 div, 10 trig, 0 sqrt (2062 total), 470 temporaries.
- * Stack frame: 1632 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1075 mul, 781 add, 0 div, 10 trig, 0 sqrt (1866 total), 600 temporaries.
+ * Stack frame: 1248 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -221,7 +221,7 @@ void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
  * The torques that hold the arm still against gravity.
  * In:  q[7] joint positions (rad or m)
  * Out: G[7] joint torques (N m or N)
- * Cost: 43 mul, 29 add, 0 div, 10 trig, 0 sqrt (82 total), 27 temporaries.
+ * Cost: 43 mul, 23 add, 0 div, 10 trig, 0 sqrt (76 total), 27 temporaries.
  * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7]);
@@ -233,7 +233,7 @@ void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 217 mul, 206 add, 0 div, 10 trig, 0 sqrt (433 total), 155 temporaries.
+ * Cost: 217 mul, 181 add, 0 div, 10 trig, 0 sqrt (408 total), 142 temporaries.
  * Stack frame: 576 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real tau[IIWA14_RESTRICT 7]);
@@ -249,7 +249,7 @@ void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], co
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 652 mul, 508 add, 7 div, 10 trig, 0 sqrt (1177 total), 319 temporaries.
+ * Cost: 652 mul, 453 add, 7 div, 10 trig, 0 sqrt (1122 total), 310 temporaries.
  * Stack frame: 752 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7]);
@@ -259,7 +259,7 @@ int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], con
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
- * Cost: 149 mul, 96 add, 0 div, 12 trig, 0 sqrt (257 total), 54 temporaries.
+ * Cost: 147 mul, 90 add, 0 div, 12 trig, 0 sqrt (249 total), 48 temporaries.
  * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real K[IIWA14_RESTRICT 1]);
@@ -278,8 +278,8 @@ void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRI
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
- * Cost: 685 mul, 574 add, 0 div, 12 trig, 0 sqrt (1271 total), 234 temporaries.
- * Stack frame: 784 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 684 mul, 534 add, 0 div, 12 trig, 0 sqrt (1230 total), 245 temporaries.
+ * Stack frame: 768 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real A[IIWA14_RESTRICT 49]);
 
@@ -289,8 +289,8 @@ void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[9
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[49] 7x7 row-major
- * Cost: 2064 mul, 2081 add, 0 div, 12 trig, 0 sqrt (4157 total), 878 temporaries.
- * Stack frame: 2784 B (double), 1536 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 2048 mul, 1657 add, 0 div, 12 trig, 0 sqrt (3717 total), 1173 temporaries.
+ * Stack frame: 2176 B (double), 1120 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real params[91], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -299,7 +299,7 @@ void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[7] joint torques (N m or N)
- * Cost: 112 mul, 92 add, 0 div, 12 trig, 0 sqrt (216 total), 55 temporaries.
+ * Cost: 115 mul, 77 add, 0 div, 12 trig, 0 sqrt (204 total), 59 temporaries.
  * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real G[IIWA14_RESTRICT 7]);
@@ -312,8 +312,8 @@ void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], 
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 371 mul, 440 add, 0 div, 12 trig, 0 sqrt (823 total), 189 temporaries.
- * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 371 mul, 401 add, 0 div, 12 trig, 0 sqrt (784 total), 187 temporaries.
+ * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], const iiwa14_real params[91], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -329,8 +329,8 @@ void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1213 mul, 1090 add, 7 div, 12 trig, 0 sqrt (2322 total), 475 temporaries.
- * Stack frame: 1504 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1212 mul, 1015 add, 7 div, 12 trig, 0 sqrt (2246 total), 485 temporaries.
+ * Stack frame: 1536 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real params[91], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -340,8 +340,8 @@ int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[637] 7x91 row-major
- * Cost: 1012 mul, 809 add, 0 div, 12 trig, 0 sqrt (1833 total), 530 temporaries.
- * Stack frame: 2720 B (double), 1488 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1007 mul, 664 add, 0 div, 12 trig, 0 sqrt (1683 total), 533 temporaries.
+ * Stack frame: 2544 B (double), 1328 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Y[IIWA14_RESTRICT 637]);
 
@@ -352,8 +352,8 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[434] 7x62 row-major
- * Cost: 745 mul, 586 add, 0 div, 12 trig, 0 sqrt (1343 total), 390 temporaries.
- * Stack frame: 1952 B (double), 1088 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 744 mul, 491 add, 0 div, 12 trig, 0 sqrt (1247 total), 383 temporaries.
+ * Stack frame: 1968 B (double), 1024 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Yb[IIWA14_RESTRICT 434]);
 
@@ -423,7 +423,7 @@ void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], cons
  * beta[61] = Fc7
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[62] base parameters
- * Cost: 9 mul, 45 add, 0 div, 0 trig, 0 sqrt (54 total), 3 temporaries.
+ * Cost: 9 mul, 37 add, 0 div, 0 trig, 0 sqrt (46 total), 7 temporaries.
  * Stack frame: 136 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_base_parameters(const iiwa14_real params[91], iiwa14_real beta[IIWA14_RESTRICT 62]);
@@ -446,8 +446,8 @@ void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91]);
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 621 mul, 491 add, 0 div, 14 trig, 0 sqrt (1126 total), 309 temporaries.
- * Stack frame: 1120 B (double), 608 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 619 mul, 422 add, 0 div, 14 trig, 0 sqrt (1055 total), 302 temporaries.
+ * Stack frame: 1120 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_model(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real T[IIWA14_RESTRICT 16], iiwa14_real J[IIWA14_RESTRICT 42], iiwa14_real A[IIWA14_RESTRICT 49], iiwa14_real h[IIWA14_RESTRICT 7], iiwa14_real G[IIWA14_RESTRICT 7]);
 

@@ -67,7 +67,7 @@ extern "C" {
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[7] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
- * Cost: 80 mul, 50 add, 0 div, 14 trig, 0 sqrt (144 total), 62 temporaries.
+ * Cost: 80 mul, 46 add, 0 div, 14 trig, 0 sqrt (140 total), 74 temporaries.
  * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16]);
@@ -86,8 +86,8 @@ void panda_link_transforms(const panda_real q[7], panda_real T[PANDA_RESTRICT 11
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[7] joint positions (rad or m)
  * Out: F[112] 7 4x4 row-major frames
- * Cost: 92 mul, 67 add, 0 div, 14 trig, 0 sqrt (173 total), 73 temporaries.
- * Stack frame: 432 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 92 mul, 65 add, 0 div, 14 trig, 0 sqrt (171 total), 62 temporaries.
+ * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112]);
 
@@ -96,8 +96,8 @@ void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112]);
  * both in the world frame: [v; w] = J qd.
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
- * Cost: 107 mul, 64 add, 0 div, 12 trig, 0 sqrt (183 total), 73 temporaries.
- * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 107 mul, 60 add, 0 div, 12 trig, 0 sqrt (179 total), 69 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_jacobian0(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
 
@@ -105,7 +105,7 @@ void panda_jacobian0(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
  * Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
- * Cost: 119 mul, 71 add, 0 div, 14 trig, 0 sqrt (204 total), 60 temporaries.
+ * Cost: 119 mul, 64 add, 0 div, 14 trig, 0 sqrt (197 total), 60 temporaries.
  * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
@@ -115,8 +115,8 @@ void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[7] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 86 mul, 54 add, 0 div, 19 trig, 0 sqrt (159 total), 63 temporaries.
- * Stack frame: 368 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 86 mul, 52 add, 0 div, 19 trig, 0 sqrt (157 total), 52 temporaries.
+ * Stack frame: 384 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
 
@@ -129,7 +129,7 @@ void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 158 mul, 89 add, 2 div, 14 trig, 1 sqrt (264 total), 95 temporaries.
+ * Cost: 158 mul, 85 add, 2 div, 14 trig, 1 sqrt (260 total), 90 temporaries.
  * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 42]);
@@ -146,8 +146,8 @@ int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 4
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 561 mul, 420 add, 6 div, 12 trig, 0 sqrt (999 total), 280 temporaries.
- * Stack frame: 496 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 561 mul, 415 add, 6 div, 12 trig, 0 sqrt (994 total), 276 temporaries.
+ * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda_real Jdls[PANDA_RESTRICT 42]);
 
@@ -164,7 +164,7 @@ int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 724 mul, 579 add, 6 div, 12 trig, 0 sqrt (1321 total), 301 temporaries.
+ * Cost: 724 mul, 554 add, 6 div, 12 trig, 0 sqrt (1296 total), 297 temporaries.
  * Stack frame: 720 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1], panda_real N[PANDA_RESTRICT 49]);
@@ -174,8 +174,8 @@ int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1]
  * is below SINGULAR_TOL.
  * In:  q[7] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for an arm of revolute joints)
- * Cost: 319 mul, 248 add, 5 div, 12 trig, 1 sqrt (585 total), 394 temporaries.
- * Stack frame: 384 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 315 mul, 241 add, 5 div, 12 trig, 1 sqrt (574 total), 383 temporaries.
+ * Stack frame: 400 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1]);
 
@@ -183,8 +183,8 @@ void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1])
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
- * Cost: 576 mul, 472 add, 0 div, 12 trig, 0 sqrt (1060 total), 224 temporaries.
- * Stack frame: 608 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 576 mul, 429 add, 0 div, 12 trig, 0 sqrt (1017 total), 235 temporaries.
+ * Stack frame: 592 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
 
@@ -193,8 +193,8 @@ void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
- * Cost: 3062 mul, 2660 add, 0 div, 12 trig, 0 sqrt (5734 total), 1358 temporaries.
- * Stack frame: 2752 B (double), 1648 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 3014 mul, 2244 add, 0 div, 12 trig, 0 sqrt (5270 total), 1469 temporaries.
+ * Stack frame: 2304 B (double), 1200 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
 
@@ -202,8 +202,8 @@ void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[7] joint positions (rad or m)
  * Out: C[49] 7x7 row-major
- * Cost: 1066 mul, 829 add, 0 div, 12 trig, 0 sqrt (1907 total), 457 temporaries.
- * Stack frame: 800 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1047 mul, 707 add, 0 div, 12 trig, 0 sqrt (1766 total), 510 temporaries.
+ * Stack frame: 656 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49]);
 
@@ -212,8 +212,8 @@ void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49])
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: C[49] 7x7 row-major
- * Cost: 1911 mul, 1855 add, 0 div, 12 trig, 0 sqrt (3778 total), 893 temporaries.
- * Stack frame: 2544 B (double), 1344 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1863 mul, 1435 add, 0 div, 12 trig, 0 sqrt (3310 total), 1097 temporaries.
+ * Stack frame: 1696 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_real C[PANDA_RESTRICT 49]);
 
@@ -221,7 +221,7 @@ void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_
  * The torques that hold the arm still against gravity.
  * In:  q[7] joint positions (rad or m)
  * Out: G[7] joint torques (N m or N)
- * Cost: 64 mul, 46 add, 0 div, 12 trig, 0 sqrt (122 total), 37 temporaries.
+ * Cost: 64 mul, 38 add, 0 div, 12 trig, 0 sqrt (114 total), 37 temporaries.
  * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7]);
@@ -233,7 +233,7 @@ void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 315 mul, 317 add, 0 div, 12 trig, 0 sqrt (644 total), 198 temporaries.
+ * Cost: 315 mul, 293 add, 0 div, 12 trig, 0 sqrt (620 total), 193 temporaries.
  * Stack frame: 832 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real tau[PANDA_RESTRICT 7]);
@@ -249,8 +249,8 @@ void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1049 mul, 883 add, 7 div, 12 trig, 0 sqrt (1951 total), 475 temporaries.
- * Stack frame: 960 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1049 mul, 815 add, 7 div, 12 trig, 0 sqrt (1883 total), 482 temporaries.
+ * Stack frame: 976 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -259,7 +259,7 @@ int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const 
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
- * Cost: 185 mul, 135 add, 0 div, 12 trig, 0 sqrt (332 total), 54 temporaries.
+ * Cost: 184 mul, 127 add, 0 div, 12 trig, 0 sqrt (323 total), 49 temporaries.
  * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_real K[PANDA_RESTRICT 1]);
@@ -268,7 +268,7 @@ void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_r
  * U = -g^T sum m_i p_com,i in the world frame; G = dU/dq.
  * In:  q[7] joint positions (rad or m)
  * Out: U[1] potential energy (J)
- * Cost: 27 mul, 20 add, 0 div, 12 trig, 0 sqrt (59 total), 26 temporaries.
+ * Cost: 27 mul, 20 add, 0 div, 12 trig, 0 sqrt (59 total), 17 temporaries.
  * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1]);
@@ -278,7 +278,7 @@ void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
- * Cost: 727 mul, 627 add, 0 div, 12 trig, 0 sqrt (1366 total), 276 temporaries.
+ * Cost: 725 mul, 571 add, 0 div, 12 trig, 0 sqrt (1308 total), 294 temporaries.
  * Stack frame: 688 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91], panda_real A[PANDA_RESTRICT 49]);
@@ -289,8 +289,8 @@ void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91],
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[49] 7x7 row-major
- * Cost: 2144 mul, 2253 add, 0 div, 12 trig, 0 sqrt (4409 total), 1008 temporaries.
- * Stack frame: 3008 B (double), 1552 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 2087 mul, 1742 add, 0 div, 12 trig, 0 sqrt (3841 total), 1232 temporaries.
+ * Stack frame: 2224 B (double), 1152 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], const panda_real params[91], panda_real C[PANDA_RESTRICT 49]);
 
@@ -299,8 +299,8 @@ void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], 
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[7] joint torques (N m or N)
- * Cost: 123 mul, 94 add, 0 div, 12 trig, 0 sqrt (229 total), 63 temporaries.
- * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 123 mul, 83 add, 0 div, 12 trig, 0 sqrt (218 total), 69 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_gravity_param(const panda_real q[7], const panda_real params[91], panda_real G[PANDA_RESTRICT 7]);
 
@@ -312,7 +312,7 @@ void panda_gravity_param(const panda_real q[7], const panda_real params[91], pan
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 382 mul, 441 add, 0 div, 12 trig, 0 sqrt (835 total), 195 temporaries.
+ * Cost: 382 mul, 413 add, 0 div, 12 trig, 0 sqrt (807 total), 190 temporaries.
  * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], const panda_real params[91], panda_real tau[PANDA_RESTRICT 7]);
@@ -329,8 +329,8 @@ void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7],
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1260 mul, 1159 add, 7 div, 12 trig, 0 sqrt (2438 total), 525 temporaries.
- * Stack frame: 1504 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1260 mul, 1075 add, 7 div, 12 trig, 0 sqrt (2354 total), 547 temporaries.
+ * Stack frame: 1536 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real params[91], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -340,8 +340,8 @@ int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], 
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[637] 7x91 row-major
- * Cost: 1090 mul, 903 add, 0 div, 12 trig, 0 sqrt (2005 total), 640 temporaries.
- * Stack frame: 2704 B (double), 1456 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1074 mul, 741 add, 0 div, 12 trig, 0 sqrt (1827 total), 630 temporaries.
+ * Stack frame: 2512 B (double), 1456 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Y[PANDA_RESTRICT 637]);
 
@@ -352,8 +352,8 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[434] 7x62 row-major
- * Cost: 771 mul, 633 add, 0 div, 12 trig, 0 sqrt (1416 total), 458 temporaries.
- * Stack frame: 2064 B (double), 1120 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 763 mul, 514 add, 0 div, 12 trig, 0 sqrt (1289 total), 434 temporaries.
+ * Stack frame: 1968 B (double), 1104 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Yb[PANDA_RESTRICT 434]);
 
@@ -423,7 +423,7 @@ void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const p
  * beta[61] = Fc7
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[62] base parameters
- * Cost: 19 mul, 52 add, 0 div, 0 trig, 0 sqrt (71 total), 6 temporaries.
+ * Cost: 18 mul, 49 add, 0 div, 0 trig, 0 sqrt (67 total), 10 temporaries.
  * Stack frame: 136 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_base_parameters(const panda_real params[91], panda_real beta[PANDA_RESTRICT 62]);
@@ -446,8 +446,8 @@ void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91]);
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 1046 mul, 885 add, 0 div, 14 trig, 0 sqrt (1945 total), 486 temporaries.
- * Stack frame: 1632 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1046 mul, 808 add, 0 div, 14 trig, 0 sqrt (1868 total), 489 temporaries.
+ * Stack frame: 1600 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_model(const panda_real q[7], const panda_real qd[7], panda_real T[PANDA_RESTRICT 16], panda_real J[PANDA_RESTRICT 42], panda_real A[PANDA_RESTRICT 49], panda_real h[PANDA_RESTRICT 7], panda_real G[PANDA_RESTRICT 7]);
 

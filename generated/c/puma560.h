@@ -101,7 +101,7 @@ extern "C" {
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
- * Cost: 45 mul, 27 add, 0 div, 12 trig, 0 sqrt (84 total), 26 temporaries.
+ * Cost: 45 mul, 26 add, 0 div, 12 trig, 0 sqrt (83 total), 26 temporaries.
  * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16]);
@@ -120,8 +120,8 @@ void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RES
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
- * Cost: 59 mul, 37 add, 0 div, 12 trig, 0 sqrt (108 total), 47 temporaries.
- * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 57 mul, 37 add, 0 div, 12 trig, 0 sqrt (106 total), 45 temporaries.
+ * Stack frame: 368 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRICT 96]);
 
@@ -130,8 +130,8 @@ void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRIC
  * both in the world frame: [v; w] = J qd.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 40 mul, 27 add, 0 div, 10 trig, 0 sqrt (77 total), 23 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 40 mul, 22 add, 0 div, 10 trig, 0 sqrt (72 total), 23 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36]);
 
@@ -139,8 +139,8 @@ void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 80 mul, 47 add, 0 div, 12 trig, 0 sqrt (139 total), 43 temporaries.
- * Stack frame: 224 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 80 mul, 44 add, 0 div, 12 trig, 0 sqrt (136 total), 43 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36]);
 
@@ -149,7 +149,7 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 47 mul, 27 add, 0 div, 17 trig, 0 sqrt (91 total), 28 temporaries.
+ * Cost: 47 mul, 24 add, 0 div, 17 trig, 0 sqrt (88 total), 28 temporaries.
  * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]);
@@ -163,8 +163,8 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 80 mul, 45 add, 2 div, 12 trig, 1 sqrt (140 total), 45 temporaries.
- * Stack frame: 384 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 80 mul, 38 add, 2 div, 12 trig, 1 sqrt (133 total), 46 temporaries.
+ * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
 
@@ -180,8 +180,8 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and PUMA560_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 272 mul, 752 add, 0 div, 65 trig, 7 sqrt (1096 total), 355 temporaries.
- * Stack frame: 1296 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 272 mul, 736 add, 0 div, 65 trig, 7 sqrt (1080 total), 357 temporaries.
+ * Stack frame: 1232 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], int status[PUMA560_RESTRICT 8]);
 
@@ -196,8 +196,8 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 382 mul, 968 add, 0 div, 65 trig, 7 sqrt (1422 total), 581 temporaries.
- * Stack frame: 1344 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 382 mul, 952 add, 0 div, 65 trig, 7 sqrt (1406 total), 583 temporaries.
+ * Stack frame: 1280 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], puma560_real q[PUMA560_RESTRICT 6]);
 
@@ -213,8 +213,8 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 144 mul, 83 add, 2 div, 10 trig, 0 sqrt (239 total), 91 temporaries.
- * Stack frame: 400 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 144 mul, 73 add, 2 div, 10 trig, 0 sqrt (229 total), 89 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36]);
 
@@ -241,8 +241,8 @@ void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
- * Cost: 85 mul, 82 add, 0 div, 10 trig, 0 sqrt (177 total), 51 temporaries.
- * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 85 mul, 69 add, 0 div, 10 trig, 0 sqrt (164 total), 51 temporaries.
+ * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRICT 36]);
 
@@ -251,8 +251,8 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 394 mul, 290 add, 0 div, 8 trig, 0 sqrt (692 total), 216 temporaries.
- * Stack frame: 1008 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 393 mul, 258 add, 0 div, 8 trig, 0 sqrt (659 total), 232 temporaries.
+ * Stack frame: 912 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90]);
 
@@ -260,8 +260,8 @@ void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
- * Cost: 233 mul, 168 add, 0 div, 8 trig, 0 sqrt (409 total), 115 temporaries.
- * Stack frame: 480 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 233 mul, 147 add, 0 div, 8 trig, 0 sqrt (388 total), 114 temporaries.
+ * Stack frame: 464 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -270,8 +270,8 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 503 mul, 405 add, 0 div, 8 trig, 0 sqrt (916 total), 284 temporaries.
- * Stack frame: 992 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 497 mul, 339 add, 0 div, 8 trig, 0 sqrt (844 total), 310 temporaries.
+ * Stack frame: 880 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -279,7 +279,7 @@ void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], 
  * The torques that hold the arm still against gravity.
  * In:  q[6] joint positions (rad or m)
  * Out: G[6] joint torques (N m or N)
- * Cost: 12 mul, 9 add, 0 div, 8 trig, 0 sqrt (29 total), 9 temporaries.
+ * Cost: 12 mul, 8 add, 0 div, 8 trig, 0 sqrt (28 total), 9 temporaries.
  * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]);
@@ -291,8 +291,8 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 175 mul, 159 add, 0 div, 8 trig, 0 sqrt (342 total), 118 temporaries.
- * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 174 mul, 142 add, 0 div, 8 trig, 0 sqrt (324 total), 112 temporaries.
+ * Stack frame: 480 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -307,8 +307,8 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 358 mul, 289 add, 6 div, 10 trig, 0 sqrt (663 total), 209 temporaries.
- * Stack frame: 576 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 357 mul, 260 add, 6 div, 10 trig, 0 sqrt (633 total), 203 temporaries.
+ * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -317,8 +317,8 @@ int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], 
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
- * Cost: 123 mul, 80 add, 0 div, 10 trig, 0 sqrt (213 total), 46 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 122 mul, 74 add, 0 div, 10 trig, 0 sqrt (206 total), 44 temporaries.
+ * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], puma560_real K[PUMA560_RESTRICT 1]);
 
@@ -336,8 +336,8 @@ void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RE
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 395 mul, 356 add, 0 div, 10 trig, 0 sqrt (761 total), 167 temporaries.
- * Stack frame: 560 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 391 mul, 330 add, 0 div, 10 trig, 0 sqrt (731 total), 174 temporaries.
+ * Stack frame: 544 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36]);
 
@@ -347,8 +347,8 @@ void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real param
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1182 mul, 1174 add, 0 div, 10 trig, 0 sqrt (2366 total), 609 temporaries.
- * Stack frame: 2000 B (double), 1040 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1166 mul, 954 add, 0 div, 10 trig, 0 sqrt (2130 total), 706 temporaries.
+ * Stack frame: 1664 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -357,8 +357,8 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
- * Cost: 100 mul, 73 add, 0 div, 10 trig, 0 sqrt (183 total), 48 temporaries.
- * Stack frame: 288 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 99 mul, 66 add, 0 div, 10 trig, 0 sqrt (175 total), 53 temporaries.
+ * Stack frame: 256 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78], puma560_real G[PUMA560_RESTRICT 6]);
 
@@ -370,8 +370,8 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 327 mul, 385 add, 0 div, 10 trig, 0 sqrt (722 total), 172 temporaries.
- * Stack frame: 864 B (double), 480 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 327 mul, 356 add, 0 div, 10 trig, 0 sqrt (693 total), 172 temporaries.
+ * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -387,8 +387,8 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 816 mul, 773 add, 6 div, 10 trig, 0 sqrt (1605 total), 371 temporaries.
- * Stack frame: 1264 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 811 mul, 721 add, 6 div, 10 trig, 0 sqrt (1548 total), 381 temporaries.
+ * Stack frame: 1344 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -398,8 +398,8 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 891 mul, 743 add, 0 div, 10 trig, 0 sqrt (1644 total), 488 temporaries.
- * Stack frame: 2400 B (double), 1248 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 875 mul, 623 add, 0 div, 10 trig, 0 sqrt (1508 total), 486 temporaries.
+ * Stack frame: 2416 B (double), 1184 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468]);
 
@@ -410,8 +410,8 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
- * Cost: 633 mul, 519 add, 0 div, 10 trig, 0 sqrt (1162 total), 346 temporaries.
- * Stack frame: 1728 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 626 mul, 427 add, 0 div, 10 trig, 0 sqrt (1063 total), 340 temporaries.
+ * Stack frame: 1744 B (double), 880 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Yb[PUMA560_RESTRICT 312]);
 
@@ -471,7 +471,7 @@ void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], c
  * beta[51] = Fc6
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[52] base parameters
- * Cost: 14 mul, 43 add, 0 div, 0 trig, 0 sqrt (57 total), 6 temporaries.
+ * Cost: 14 mul, 41 add, 0 div, 0 trig, 0 sqrt (55 total), 8 temporaries.
  * Stack frame: 104 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_base_parameters(const puma560_real params[78], puma560_real beta[PUMA560_RESTRICT 52]);
@@ -494,8 +494,8 @@ void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 315 mul, 263 add, 0 div, 14 trig, 0 sqrt (592 total), 182 temporaries.
- * Stack frame: 672 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 313 mul, 229 add, 0 div, 14 trig, 0 sqrt (556 total), 177 temporaries.
+ * Stack frame: 672 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_model(const puma560_real q[6], const puma560_real qd[6], puma560_real T[PUMA560_RESTRICT 16], puma560_real J[PUMA560_RESTRICT 36], puma560_real A[PUMA560_RESTRICT 36], puma560_real h[PUMA560_RESTRICT 6], puma560_real G[PUMA560_RESTRICT 6]);
 

@@ -315,16 +315,16 @@ void scara_link_frames(const scara_real q[4], scara_real F[SCARA_RESTRICT 64])
     F[63] = SCARA_K(1.0);
 }
 
-/* geometric Jacobian in the world (base) frame, 0Jn. Cost: 4 mul, 5 add, 0 div, 4 trig, 0 sqrt (13 total), 3 temporaries.
+/* geometric Jacobian in the world (base) frame, 0Jn. Cost: 4 mul, 4 add, 0 div, 4 trig, 0 sqrt (12 total), 3 temporaries.
  * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobian0(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 {
     const scara_real x0 = q[0] + q[1];
-    const scara_real x1 = SCARA_K(0.275) * SCARA_SIN(x0);
+    const scara_real x1 = -SCARA_K(0.275) * SCARA_SIN(x0);
     const scara_real x2 = SCARA_K(0.275) * SCARA_COS(x0);
-    J[0] = -x1 - SCARA_K(0.325) * SCARA_SIN(q[0]);
-    J[1] = -x1;
+    J[0] = x1 - SCARA_K(0.325) * SCARA_SIN(q[0]);
+    J[1] = x1;
     J[2] = SCARA_K(0.0);
     J[3] = SCARA_K(0.0);
     J[4] = x2 + SCARA_K(0.325) * SCARA_COS(q[0]);
@@ -349,7 +349,7 @@ void scara_jacobian0(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
     J[23] = (-SCARA_K(1.0));
 }
 
-/* geometric Jacobian in the tool frame, nJn. Cost: 17 mul, 11 add, 0 div, 6 trig, 0 sqrt (34 total), 12 temporaries.
+/* geometric Jacobian in the tool frame, nJn. Cost: 17 mul, 10 add, 0 div, 6 trig, 0 sqrt (33 total), 12 temporaries.
  * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
@@ -359,7 +359,7 @@ void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
     scara_real x6 = SCARA_K(0.0);
     SCARA_SINCOS(x0, &x1, &x6);
     const scara_real x2 = SCARA_K(0.275) * x1;
-    const scara_real x3 = -x2 - SCARA_K(0.325) * SCARA_SIN(q[0]);
+    const scara_real x3 = x2 + SCARA_K(0.325) * SCARA_SIN(q[0]);
     scara_real x4 = SCARA_K(0.0);
     scara_real x5 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x4, &x5);
@@ -368,11 +368,11 @@ void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
     const scara_real x9 = x8 + SCARA_K(0.325) * SCARA_COS(q[0]);
     const scara_real x10 = x1 * x5 - x4 * x6;
     const scara_real x11 = -x7;
-    J[0] = x10 * x9 + x3 * x7;
+    J[0] = x10 * x9 - x3 * x7;
     J[1] = SCARA_K(0.275) * x10 * x6 - x2 * x7;
     J[2] = SCARA_K(0.0);
     J[3] = SCARA_K(0.0);
-    J[4] = x10 * x3 + x11 * x9;
+    J[4] = x11 * x9 - x10 * x3;
     J[5] = x11 * x8 - x10 * x2;
     J[6] = SCARA_K(0.0);
     J[7] = SCARA_K(0.0);
@@ -414,12 +414,12 @@ void scara_fk_pose(const scara_real q[4], scara_real x[SCARA_RESTRICT 6])
     x[0] = SCARA_K(0.275) * x1 + SCARA_K(0.325) * SCARA_COS(q[0]);
     x[1] = SCARA_K(0.275) * x2 + SCARA_K(0.325) * SCARA_SIN(q[0]);
     x[2] = SCARA_K(0.387) - q[2];
-    x[3] = SCARA_ATAN2(SCARA_K(0.0), -x9 - x5 * x8);
+    x[3] = SCARA_ATAN2(SCARA_K(0.0), -(x9 + x5 * x8));
     x[4] = SCARA_ATAN2(SCARA_K(0.0), x9 + x5 * x8);
     x[5] = x7;
 }
 
-/* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 10 mul, 8 add, 0 div, 6 trig, 0 sqrt (24 total), 9 temporaries.
+/* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 10 mul, 7 add, 0 div, 6 trig, 0 sqrt (23 total), 9 temporaries.
  * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 24])
@@ -445,10 +445,10 @@ int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 2
         }
         return SCARA_E_SINGULAR;
     }
-    const scara_real x5 = SCARA_K(0.275) * x2;
+    const scara_real x5 = -SCARA_K(0.275) * x2;
     const scara_real x6 = SCARA_K(0.275) * x4;
-    Ja[0] = -x5 - SCARA_K(0.325) * SCARA_SIN(q[0]);
-    Ja[1] = -x5;
+    Ja[0] = x5 - SCARA_K(0.325) * SCARA_SIN(q[0]);
+    Ja[1] = x5;
     Ja[2] = SCARA_K(0.0);
     Ja[3] = SCARA_K(0.0);
     Ja[4] = x6 + SCARA_K(0.325) * SCARA_COS(q[0]);
@@ -561,7 +561,7 @@ void scara_centrifugal_c(const scara_real q[4], scara_real C[SCARA_RESTRICT 16])
     C[15] = SCARA_K(0.0);
 }
 
-/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 10 mul, 6 add, 0 div, 2 trig, 0 sqrt (18 total), 5 temporaries.
+/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 10 mul, 5 add, 0 div, 2 trig, 0 sqrt (17 total), 5 temporaries.
  * Stack frame: 48 B (double), 48 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_matrix(const scara_real q[4], const scara_real qd[4], scara_real C[SCARA_RESTRICT 16])
@@ -571,7 +571,7 @@ void scara_coriolis_matrix(const scara_real q[4], const scara_real qd[4], scara_
     const scara_real x2 = qd[0] * SCARA_COS(q[1]);
     const scara_real x3 = SCARA_K(1.375) * (qd[0] + qd[1]);
     const scara_real x4 = SCARA_K(0.1625) * x0;
-    C[0] = x1 + x4 * (-x3 - SCARA_K(0.65) * x2) + SCARA_K(0.105625) * x0 * x2;
+    C[0] = x1 + SCARA_K(0.105625) * x0 * x2 - x4 * (x3 + SCARA_K(0.65) * x2);
     C[1] = -x3 * x4;
     C[2] = SCARA_K(0.0);
     C[3] = SCARA_K(0.0);
@@ -601,7 +601,7 @@ void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4])
     G[3] = SCARA_K(0.0);
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 21 mul, 18 add, 0 div, 2 trig, 0 sqrt (41 total), 8 temporaries.
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 21 mul, 16 add, 0 div, 2 trig, 0 sqrt (39 total), 8 temporaries.
  * Stack frame: 48 B (double), 48 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real tau[SCARA_RESTRICT 4])
@@ -612,16 +612,16 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
     const scara_real x1 = qd[0] * qd[0];
     const scara_real x3 = SCARA_K(0.325) * x2;
     const scara_real x4 = SCARA_K(0.325) * x0;
-    const scara_real x5 = -SCARA_K(7.8125e-05) * qdd[3];
-    const scara_real x6 = x5 + SCARA_K(0.152928125) * qdd[1] + SCARA_K(0.2234375) * (x0 * x1 + x2 * qdd[0]);
+    const scara_real x5 = SCARA_K(7.8125e-05) * qdd[3];
+    const scara_real x6 = SCARA_K(0.152928125) * qdd[1] + SCARA_K(0.2234375) * (x0 * x1 + x2 * qdd[0]) - x5;
     const scara_real x7 = qd[0] + qd[1];
     tau[0] = x6 + x3 * (SCARA_K(0.6875) * (qdd[0] + qdd[1]) + x1 * x4 + x3 * qdd[0]) + x4 * (SCARA_K(0.325) * x0 * qdd[0] - SCARA_K(0.6875) * x7 * x7 - x1 * x3) + SCARA_K(0.6485114583333333) * qdd[0];
     tau[1] = x6 + SCARA_K(0.152928125) * qdd[0];
     tau[2] = qdd[2] - SCARA_K(9.81);
-    tau[3] = -x5 - SCARA_K(7.8125e-05) * (qdd[0] + qdd[1]);
+    tau[3] = x5 - SCARA_K(7.8125e-05) * (qdd[0] + qdd[1]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 32 add, 4 div, 2 trig, 0 sqrt (92 total), 41 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 41 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4])
@@ -686,7 +686,7 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
     const scara_real x3 = x1 * x2;
     const scara_real x4 = SCARA_K(0.2234375) * x3;
     const scara_real x15 = qd[0] + qd[1];
-    const scara_real x16 = tau[0] - x4 - SCARA_K(0.105625) * x0 * x3 - SCARA_K(0.325) * x2 * (-SCARA_K(0.6875) * x15 * x15 - SCARA_K(0.325) * x0 * x1);
+    const scara_real x16 = tau[0] + SCARA_K(0.325) * x2 * (SCARA_K(0.6875) * x15 * x15 + SCARA_K(0.325) * x0 * x1) - x4 - SCARA_K(0.105625) * x0 * x3;
     const scara_real x17 = tau[3];
     const scara_real x32 = SCARA_K(1.0) / x31;
     const scara_real x33 = x16;
@@ -710,7 +710,7 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
     return SCARA_OK;
 }
 
-/* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 25 mul, 14 add, 0 div, 4 trig, 0 sqrt (43 total), 13 temporaries.
+/* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 25 mul, 13 add, 0 div, 4 trig, 0 sqrt (42 total), 13 temporaries.
  * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_kinetic_energy(const scara_real q[4], const scara_real qd[4], scara_real K[SCARA_RESTRICT 1])
@@ -726,9 +726,9 @@ void scara_kinetic_energy(const scara_real q[4], const scara_real qd[4], scara_r
     SCARA_SINCOS(q[3], &x5, &x8);
     const scara_real x6 = SCARA_K(0.325) * qd[0];
     const scara_real x7 = x3 * x6;
-    const scara_real x9 = -SCARA_K(0.275) * x1 - x2 * x6;
-    const scara_real x10 = x5 * x9 + x7 * x8;
-    const scara_real x11 = x8 * x9 - x5 * x7;
+    const scara_real x9 = SCARA_K(0.275) * x1 + x2 * x6;
+    const scara_real x10 = x7 * x8 - x5 * x9;
+    const scara_real x11 = x8 * x9 + x5 * x7;
     const scara_real x12 = qd[3] - x1;
     K[0] = SCARA_K(0.5) * (x10 * x10 + x11 * x11 + qd[2] * qd[2]) + SCARA_K(3.90625e-05) * x12 * x12 + SCARA_K(0.0386125) * x1 * x1 + SCARA_K(0.08935416666666667) * x0 + x4 * (x2 * x2 + x3 * x3) + SCARA_K(0.1340625) * x1 * x2 * qd[0];
 }
@@ -741,7 +741,7 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
     U[0] = SCARA_K(35.88498) - SCARA_K(9.81) * q[2];
 }
 
-/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 40 mul, 53 add, 0 div, 4 trig, 0 sqrt (97 total), 21 temporaries.
+/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 40 mul, 50 add, 0 div, 4 trig, 0 sqrt (94 total), 21 temporaries.
  * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16])
@@ -751,29 +751,29 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
     scara_real x1 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x2, &x1);
     const scara_real x3 = SCARA_K(0.325) * SCARA_COS(q[1]);
-    const scara_real x4 = -SCARA_K(0.275) - x3;
-    const scara_real x5 = x0 * x1 + x2 * x4;
+    const scara_real x4 = SCARA_K(0.275) + x3;
+    const scara_real x5 = x0 * x1 - x2 * x4;
     const scara_real x6 = params[46] + x5 * params[48];
-    const scara_real x7 = x1 * x4 - x0 * x2;
-    const scara_real x8 = x7 * params[48] - params[45];
+    const scara_real x7 = x1 * x4 + x0 * x2;
+    const scara_real x8 = x7 * params[48] + params[45];
     const scara_real x9 = x4 * params[35];
     const scara_real x10 = x2 * x6;
     const scara_real x11 = x1 * x8;
     const scara_real x12 = params[19] + SCARA_K(0.275) * params[22];
-    const scara_real x13 = params[44] + x5 * params[46] - x7 * params[45];
+    const scara_real x13 = params[44] + x5 * params[46] + x7 * params[45];
     const scara_real x14 = params[18] + params[31] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22];
-    const scara_real x15 = x13 + x14 + x0 * params[20] + x0 * params[33] + x12 * x3 + SCARA_K(0.275) * (params[32] - x10 - x11 - x9) - x4 * params[32];
+    const scara_real x15 = x13 + x14 + x0 * params[20] + x0 * params[33] + x12 * x3 + SCARA_K(0.275) * (params[32] + x11 + x9 - x10) + x4 * params[32];
     const scara_real x16 = -x13;
     const scara_real x17 = SCARA_K(0.275) * x2;
     const scara_real x18 = SCARA_K(0.275) * x1;
-    const scara_real x19 = params[44] + x18 * params[45] - x17 * params[46];
-    const scara_real x20 = -x19;
-    A[0] = x15 + params[10] + params[5] + x0 * (params[20] + params[33] + x0 * params[22] + x0 * params[35] + x1 * x6 - x2 * x8) + x3 * (x12 + params[32] + x3 * params[22] - x10 - x11 - x9) + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9];
+    const scara_real x19 = x17 * params[46] - params[44] - x18 * params[45];
+    const scara_real x20 = x19;
+    A[0] = x15 + params[10] + params[5] + x0 * (params[20] + params[33] + x0 * params[22] + x0 * params[35] + x1 * x6 + x2 * x8) + x3 * (x12 + params[32] + x3 * params[22] + x11 + x9 - x10) + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9];
     A[1] = x15;
     A[2] = SCARA_K(0.0);
     A[3] = x16;
     A[4] = x15;
-    A[5] = x14 + x19 + params[23] + SCARA_K(0.55) * params[32] + SCARA_K(0.075625) * params[35] - x17 * (params[46] - x17 * params[48]) - x18 * (-params[45] - x18 * params[48]);
+    A[5] = x14 + params[23] + SCARA_K(0.55) * params[32] + SCARA_K(0.075625) * params[35] + x18 * (params[45] + x18 * params[48]) - x19 - x17 * (params[46] - x17 * params[48]);
     A[6] = SCARA_K(0.0);
     A[7] = x20;
     A[8] = SCARA_K(0.0);
@@ -786,71 +786,73 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
     A[15] = params[44] + params[49];
 }
 
-/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 71 mul, 58 add, 0 div, 4 trig, 0 sqrt (133 total), 44 temporaries.
- * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 71 mul, 48 add, 0 div, 4 trig, 0 sqrt (123 total), 46 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], const scara_real params[52], scara_real C[SCARA_RESTRICT 16])
 {
     scara_real x0 = SCARA_K(0.0);
-    scara_real x7 = SCARA_K(0.0);
-    SCARA_SINCOS(q[3], &x0, &x7);
-    const scara_real x1 = SCARA_K(2.0) * (qd[0] + qd[1]);
-    const scara_real x2 = x1 - SCARA_K(2.0) * qd[3];
-    const scara_real x3 = x2 * params[45];
-    scara_real x4 = SCARA_K(0.0);
     scara_real x8 = SCARA_K(0.0);
-    SCARA_SINCOS(q[1], &x4, &x8);
-    const scara_real x5 = SCARA_K(0.65) * qd[0];
-    const scara_real x6 = x4 * x5;
-    const scara_real x9 = x5 * x8;
-    const scara_real x10 = SCARA_K(0.55) * (qd[0] + qd[1]);
-    const scara_real x11 = -x10 - x9;
-    const scara_real x12 = x11 * x7 - x0 * x6;
-    const scara_real x13 = x12 * params[48] - x3;
-    const scara_real x14 = x0 * x13;
-    const scara_real x15 = x2 * params[46];
-    const scara_real x16 = -x0 * x11 - x6 * x7;
-    const scara_real x17 = x16 * params[48] - x15;
-    const scara_real x18 = x17 * x7;
-    const scara_real x19 = x1 * params[33];
-    const scara_real x20 = x19 + x1 * params[20];
-    const scara_real x21 = SCARA_K(0.1625) * x8;
-    const scara_real x22 = params[19] + SCARA_K(0.275) * params[22];
-    const scara_real x23 = x1 * (x22 + params[32]);
-    const scara_real x24 = SCARA_K(0.1625) * x4;
-    const scara_real x25 = SCARA_K(0.325) * qd[0];
-    const scara_real x26 = x25 * x4;
-    const scara_real x27 = SCARA_K(0.1375) * x19;
-    const scara_real x28 = SCARA_K(0.5) * params[33];
-    const scara_real x29 = SCARA_K(0.5) * params[46];
-    const scara_real x30 = x12 * x29;
-    const scara_real x31 = SCARA_K(0.5) * params[45];
-    const scara_real x32 = x16 * x31;
-    const scara_real x33 = x27 + x30 + x11 * x28 + x26 * (x22 + params[32]) + SCARA_K(0.089375) * x4 * params[35] * qd[0] - x32 - x25 * x8 * params[20] - SCARA_K(0.1375) * (x14 + x18);
-    const scara_real x34 = -x3 - x10 * x7 * params[48];
-    const scara_real x35 = x0 * x34;
-    const scara_real x36 = x0 * x10 * params[48] - x15;
-    const scara_real x37 = x36 * x7;
-    const scara_real x38 = x10 * (-x0 * x31 - x29 * x7);
-    const scara_real x39 = x27 + x38 - x10 * x28 - SCARA_K(0.1375) * (x35 + x37);
-    const scara_real x40 = -x0 * x2 * params[45];
-    const scara_real x41 = -x2 * x7;
-    const scara_real x42 = x41 * params[46];
-    const scara_real x43 = SCARA_K(0.1375) * (x40 + x42);
-    C[0] = x33 + x21 * (x20 + x6 * (params[22] + params[35]) - x14 - x18) + x24 * (x11 * params[35] + x13 * x7 - x23 - x0 * x17 - x9 * params[22]);
-    C[1] = x39 + x21 * (x20 - x35 - x37) + x24 * (x34 * x7 - x23 - x0 * x36 - x10 * params[35]);
+    SCARA_SINCOS(q[3], &x0, &x8);
+    const scara_real x1 = qd[0] + qd[1];
+    const scara_real x2 = SCARA_K(2.0) * x1;
+    const scara_real x3 = SCARA_K(2.0) * qd[3] - x2;
+    const scara_real x4 = x3 * params[45];
+    scara_real x5 = SCARA_K(0.0);
+    scara_real x9 = SCARA_K(0.0);
+    SCARA_SINCOS(q[1], &x5, &x9);
+    const scara_real x6 = SCARA_K(0.65) * qd[0];
+    const scara_real x7 = x5 * x6;
+    const scara_real x10 = x6 * x9;
+    const scara_real x11 = SCARA_K(0.55) * x1;
+    const scara_real x12 = x10 + x11;
+    const scara_real x13 = x12 * x8 + x0 * x7;
+    const scara_real x14 = x4 - x13 * params[48];
+    const scara_real x15 = x0 * x14;
+    const scara_real x16 = x3 * params[46];
+    const scara_real x17 = x0 * x12 - x7 * x8;
+    const scara_real x18 = x17 * params[48] + x16;
+    const scara_real x19 = x18 * x8;
+    const scara_real x20 = x2 * params[33];
+    const scara_real x21 = x20 + x2 * params[20];
+    const scara_real x22 = SCARA_K(0.1625) * x9;
+    const scara_real x23 = params[19] + SCARA_K(0.275) * params[22];
+    const scara_real x24 = x2 * (x23 + params[32]);
+    const scara_real x25 = SCARA_K(0.1625) * x5;
+    const scara_real x26 = SCARA_K(0.325) * qd[0];
+    const scara_real x27 = x26 * x5;
+    const scara_real x28 = SCARA_K(0.1375) * x20;
+    const scara_real x29 = SCARA_K(0.5) * params[33];
+    const scara_real x30 = SCARA_K(0.5) * params[46];
+    const scara_real x31 = x13 * x30;
+    const scara_real x32 = SCARA_K(0.5) * params[45];
+    const scara_real x33 = x17 * x32;
+    const scara_real x34 = x31 + x33;
+    const scara_real x35 = x28 + x27 * (x23 + params[32]) + SCARA_K(0.089375) * x5 * params[35] * qd[0] - x34 - x12 * x29 - x26 * x9 * params[20] - SCARA_K(0.1375) * (x15 + x19);
+    const scara_real x36 = x4 - x11 * x8 * params[48];
+    const scara_real x37 = x0 * x36;
+    const scara_real x38 = x16 + x0 * x11 * params[48];
+    const scara_real x39 = x38 * x8;
+    const scara_real x40 = x11 * (x0 * x32 + x30 * x8);
+    const scara_real x41 = x28 - x40 - x11 * x29 - SCARA_K(0.1375) * (x37 + x39);
+    const scara_real x42 = x0 * x3 * params[45];
+    const scara_real x43 = x3 * x8;
+    const scara_real x44 = x43 * params[46];
+    const scara_real x45 = SCARA_K(0.1375) * (x42 + x44);
+    C[0] = x35 + x22 * (x21 + x7 * (params[22] + params[35]) - x15 - x19) + x25 * (x14 * x8 - x12 * params[35] - x24 - x0 * x18 - x10 * params[22]);
+    C[1] = x41 + x22 * (x21 - x37 - x39) + x25 * (x36 * x8 - x11 * params[35] - x24 - x0 * x38);
     C[2] = SCARA_K(0.0);
-    C[3] = x43 + x21 * (x40 + x42) + x24 * (-x41 * params[45] - x0 * x2 * params[46]);
-    C[4] = x33;
-    C[5] = x39;
+    C[3] = x45 + x22 * (x42 + x44) - x25 * (x43 * params[45] - x0 * x3 * params[46]);
+    C[4] = x35;
+    C[5] = x41;
     C[6] = SCARA_K(0.0);
-    C[7] = x43;
+    C[7] = x45;
     C[8] = SCARA_K(0.0);
     C[9] = SCARA_K(0.0);
     C[10] = SCARA_K(0.0);
     C[11] = SCARA_K(0.0);
-    C[12] = x32 - x30;
-    C[13] = -x38;
+    C[12] = x34;
+    C[13] = x40;
     C[14] = SCARA_K(0.0);
     C[15] = SCARA_K(0.0);
 }
@@ -867,8 +869,8 @@ void scara_gravity_param(const scara_real q[4], const scara_real params[52], sca
     G[3] = SCARA_K(0.0);
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 71 mul, 61 add, 0 div, 4 trig, 0 sqrt (136 total), 33 temporaries.
- * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 71 mul, 59 add, 0 div, 4 trig, 0 sqrt (134 total), 28 temporaries.
+ * Stack frame: 160 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], const scara_real params[52], scara_real tau[SCARA_RESTRICT 4])
 {
@@ -880,41 +882,36 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
     scara_real x3 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x4, &x3);
     const scara_real x5 = params[19] + SCARA_K(0.275) * params[22];
-    const scara_real x6 = -SCARA_K(0.325) * x0;
+    const scara_real x6 = SCARA_K(0.325) * x0;
     const scara_real x7 = qd[0] + qd[1];
     const scara_real x8 = x7 * x7;
     const scara_real x9 = qdd[0] + qdd[1];
-    const scara_real x10 = x1 * x6 + SCARA_K(0.325) * x2 * qdd[0];
-    const scara_real x11 = SCARA_K(0.325) * x1 * qdd[0] - x6 * x2;
+    const scara_real x10 = SCARA_K(0.325) * x2 * qdd[0] - x1 * x6;
+    const scara_real x11 = SCARA_K(0.325) * x1 * qdd[0] + x6 * x2;
     const scara_real x12 = x10 - SCARA_K(0.275) * x8;
-    const scara_real x13 = -x11 - SCARA_K(0.275) * x9;
+    const scara_real x13 = x11 + SCARA_K(0.275) * x9;
     const scara_real x14 = qdd[2] - SCARA_K(9.81);
     const scara_real x15 = qd[3] - x7;
     const scara_real x16 = x15 * x15;
     const scara_real x17 = qdd[3] - x9;
-    const scara_real x18 = x3 * x12 + x4 * x13;
-    const scara_real x19 = x3 * x13 - x4 * x12;
-    const scara_real x20 = qdd[0] * (params[5] + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9]);
-    const scara_real x21 = x14 * params[35];
-    const scara_real x22 = x18 * params[48] - x16 * params[45] - x17 * params[46];
-    const scara_real x23 = x17 * params[45] + x19 * params[48] - x16 * params[46];
-    const scara_real x24 = x14 * params[48];
-    const scara_real x25 = x17 * params[44] + x19 * params[45] - x18 * params[46];
-    const scara_real x26 = x3 * x23 + x4 * x22 + x13 * params[35] - x8 * params[33] - x9 * params[32];
-    const scara_real x27 = x25 + x13 * params[32] - x9 * params[31] - x12 * params[33];
-    const scara_real x28 = x3 * x22 + x9 * params[20] + x9 * params[33] + x10 * params[22] + x12 * params[35] - x5 * x8 - x8 * params[32] - x4 * x23;
-    const scara_real x29 = x2 * x28;
-    const scara_real x30 = x5 * x9 + x8 * params[20] + x11 * params[22] - x26;
-    const scara_real x31 = x1 * x30;
-    const scara_real x32 = x5 * x11 + x9 * (params[18] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22]) + x10 * params[20] - x27 - SCARA_K(0.275) * x26;
-    tau[0] = x20 + x32 + params[10] * qdd[0] + params[11] * qd[0] + params[12] * SCARA_SIGN(qd[0]) + SCARA_K(0.325) * (x29 + x31);
-    tau[1] = x32 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * SCARA_SIGN(qd[1]);
-    tau[2] = x21 + x24 + params[36] * qdd[2] + params[37] * qd[2] + params[38] * SCARA_SIGN(qd[2]);
-    tau[3] = x25 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * SCARA_SIGN(qd[3]);
+    const scara_real x18 = x3 * x12 - x4 * x13;
+    const scara_real x19 = x3 * x13 + x4 * x12;
+    const scara_real x20 = x18 * params[48] - x16 * params[45] - x17 * params[46];
+    const scara_real x21 = x17 * params[45] - x19 * params[48] - x16 * params[46];
+    const scara_real x22 = x17 * params[44] - x19 * params[45] - x18 * params[46];
+    const scara_real x23 = x3 * x21 + x4 * x20 - x13 * params[35] - x8 * params[33] - x9 * params[32];
+    const scara_real x24 = x22 - x13 * params[32] - x9 * params[31] - x12 * params[33];
+    const scara_real x25 = x3 * x20 + x9 * params[20] + x9 * params[33] + x10 * params[22] + x12 * params[35] - x5 * x8 - x8 * params[32] - x4 * x21;
+    const scara_real x26 = x5 * x9 + x8 * params[20] + x11 * params[22] - x23;
+    const scara_real x27 = x5 * x11 + x9 * (params[18] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22]) + x10 * params[20] - x24 - SCARA_K(0.275) * x23;
+    tau[0] = x27 + params[10] * qdd[0] + params[11] * qd[0] + params[12] * SCARA_SIGN(qd[0]) + qdd[0] * (params[5] + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9]) + SCARA_K(0.325) * (x1 * x26 + x2 * x25);
+    tau[1] = x27 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * SCARA_SIGN(qd[1]);
+    tau[2] = x14 * params[35] + x14 * params[48] + params[36] * qdd[2] + params[37] * qd[2] + params[38] * SCARA_SIGN(qd[2]);
+    tau[3] = x22 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * SCARA_SIGN(qd[3]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 125 mul, 117 add, 4 div, 4 trig, 0 sqrt (250 total), 74 temporaries.
- * Stack frame: 256 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 124 mul, 109 add, 4 div, 4 trig, 0 sqrt (241 total), 71 temporaries.
+ * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4])
 {
@@ -927,13 +924,13 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
     scara_real x3 = SCARA_K(0.0);
     scara_real x1 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x3, &x1);
-    const scara_real x2 = SCARA_K(0.325) * x1;
+    const scara_real x2 = -SCARA_K(0.325) * x1;
     const scara_real x4 = SCARA_K(0.325) * x3;
     scara_real x5 = SCARA_K(0.0);
     scara_real x6 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x5, &x6);
     const scara_real x7 = params[19] + SCARA_K(0.275) * params[22];
-    const scara_real x8 = -SCARA_K(0.275) - x2;
+    const scara_real x8 = x2 - SCARA_K(0.275);
     const scara_real x9 = x8 * x5 + x4 * x6;
     const scara_real x10 = params[46] + x9 * params[48];
     const scara_real x11 = x8 * x6 - x4 * x5;
@@ -941,38 +938,45 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
     const scara_real x13 = x8 * params[35];
     const scara_real x14 = x10 * x5;
     const scara_real x15 = x12 * x6;
-    const scara_real x16 = params[44] + x9 * params[46] - x11 * params[45];
+    const scara_real x16 = x11 * params[45] - params[44] - x9 * params[46];
     const scara_real x17 = params[18] + params[31] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22];
-    const scara_real x18 = x16 + x17 + x7 * x2 + x4 * (params[20] + params[33]) + params[32] * (SCARA_K(0.275) - x8) - SCARA_K(0.275) * (x13 + x14 + x15);
+    const scara_real x18 = x17 + x4 * (params[20] + params[33]) + params[32] * (SCARA_K(0.275) - x8) - x16 - x7 * x2 - SCARA_K(0.275) * (x13 + x14 + x15);
     const scara_real x19 = SCARA_K(0.275) * x5;
     const scara_real x20 = SCARA_K(0.275) * x6;
     const scara_real x21 = params[44] + x20 * params[45] - x19 * params[46];
-    const scara_real x45 = x18 + params[10] + params[5] + x2 * (x7 + params[32] + x2 * params[22] - x13 - x14 - x15) + x4 * (params[20] + params[33] + x10 * x6 + x4 * (params[22] + params[35]) - x12 * x5) + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9];
-    const scara_real x46 = x18;
-    const scara_real x47 = SCARA_K(0.0);
-    const scara_real x48 = SCARA_K(0.0);
-    const scara_real x49 = SCARA_K(0.0);
-    const scara_real x51 = x45;
-    const scara_real x52 = SCARA_K(1.0) / x51;
-    const scara_real x53 = x46 * x52;
-    const scara_real x54 = x51 * x53;
-    const scara_real x55 = x47 * x52;
-    const scara_real x56 = -x16 * x52;
-    const scara_real x57 = x17 + x21 + params[23] + SCARA_K(0.55) * params[32] + SCARA_K(0.075625) * params[35] - x19 * (params[46] - x19 * params[48]) - x20 * (-params[45] - x20 * params[48]) - x51 * x53 * x53;
-    const scara_real x58 = SCARA_K(1.0) / x57;
-    const scara_real x59 = x58 * (x48 - x54 * x55);
-    const scara_real x60 = x58 * (-x21 - x54 * x56);
-    const scara_real x61 = params[35] + params[36] + params[48] - x51 * x55 * x55 - x57 * x59 * x59;
-    const scara_real x62 = SCARA_K(1.0) / x61;
-    const scara_real x63 = x62 * (x49 - x51 * x55 * x56 - x57 * x59 * x60);
-    const scara_real x64 = params[44] + params[49] - x51 * x56 * x56 - x57 * x60 * x60 - x61 * x63 * x63;
-    if (!(x51 >= SCARA_PD_TOL)) {
+    const scara_real x35 = params[35] + params[48];
+    const scara_real x42 = x18 + params[10] + params[5] + x4 * (params[20] + params[33] + x10 * x6 + x4 * (params[22] + params[35]) - x12 * x5) + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9] - x2 * (x7 + params[32] - x2 * params[22] - x13 - x14 - x15);
+    const scara_real x43 = x18;
+    const scara_real x44 = SCARA_K(0.0);
+    const scara_real x45 = SCARA_K(0.0);
+    const scara_real x46 = SCARA_K(0.0);
+    const scara_real x48 = x42;
+    const scara_real x49 = SCARA_K(1.0) / x48;
+    const scara_real x50 = x43 * x49;
+    const scara_real x51 = x48 * x50;
+    const scara_real x52 = x44 * x49;
+    const scara_real x53 = x16 * x49;
+    const scara_real x54 = x17 + x21 + params[23] + SCARA_K(0.55) * params[32] + SCARA_K(0.075625) * params[35] + x20 * (params[45] + x20 * params[48]) - x19 * (params[46] - x19 * params[48]) - x48 * x50 * x50;
+    const scara_real x55 = SCARA_K(1.0) / x54;
+    const scara_real x56 = x55 * (x45 - x51 * x52);
+    const scara_real x57 = x55 * (x21 + x51 * x53);
+    const scara_real x58 = x35 + params[36] - x48 * x52 * x52 - x54 * x56 * x56;
+    const scara_real x59 = SCARA_K(1.0) / x58;
+    const scara_real x60 = x59 * (x46 + x54 * x56 * x57 - x48 * x52 * x53);
+    const scara_real x61 = params[44] + params[49] - x48 * x53 * x53 - x54 * x57 * x57 - x58 * x60 * x60;
+    if (!(x48 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x57 >= SCARA_PD_TOL)) {
+    if (!(x54 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x58 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
@@ -984,50 +988,40 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x64 >= SCARA_PD_TOL)) {
-        for (int i = 0; i < 4; ++i) {
-            qdd[i] = SCARA_K(0.0);
-        }
-        return SCARA_E_NOT_POSITIVE_DEFINITE;
-    }
     const scara_real x0 = qd[0] * qd[0];
     const scara_real x22 = qd[0] + qd[1];
     const scara_real x23 = x22 * x22;
-    const scara_real x24 = -x0 * x2;
+    const scara_real x24 = x0 * x2;
     const scara_real x25 = x0 * x4;
-    const scara_real x26 = x24 - SCARA_K(0.275) * x23;
+    const scara_real x26 = SCARA_K(0.275) * x23 - x24;
     const scara_real x27 = qd[3] - x22;
     const scara_real x28 = x27 * x27;
-    const scara_real x29 = x6 * x26 - x5 * x25;
-    const scara_real x30 = -x5 * x26 - x6 * x25;
-    const scara_real x31 = -SCARA_K(9.81) * params[35];
-    const scara_real x32 = x29 * params[48] - x28 * params[45];
-    const scara_real x33 = x30 * params[48] - x28 * params[46];
-    const scara_real x34 = -SCARA_K(9.81) * params[48];
-    const scara_real x35 = x30 * params[45] - x29 * params[46];
-    const scara_real x36 = x5 * x32 + x6 * x33 - x23 * params[33] - x25 * params[35];
-    const scara_real x37 = x31 + x34;
-    const scara_real x38 = x35 - x25 * params[32] - x26 * params[33];
-    const scara_real x39 = x6 * x32 + x24 * params[22] + x26 * params[35] - x7 * x23 - x23 * params[32] - x5 * x33;
-    const scara_real x40 = x3 * x39;
-    const scara_real x41 = x23 * params[20] + x25 * params[22] - x36;
-    const scara_real x42 = x1 * x41;
-    const scara_real x43 = x7 * x25 + x24 * params[20] - x38 - SCARA_K(0.275) * x36;
-    const scara_real x44 = x43 + SCARA_K(0.325) * (x40 + x42);
-    const scara_real x50 = tau[0] - x44 - params[11] * qd[0] - params[12] * SCARA_SIGN(qd[0]);
-    const scara_real x65 = SCARA_K(1.0) / x64;
-    const scara_real x66 = x50;
-    const scara_real x67 = tau[1] - x43 - x53 * x66 - params[24] * qd[1] - params[25] * SCARA_SIGN(qd[1]);
-    const scara_real x68 = tau[2] - x37 - x55 * x66 - x59 * x67 - params[37] * qd[2] - params[38] * SCARA_SIGN(qd[2]);
-    const scara_real x69 = tau[3] - x35 - x56 * x66 - x60 * x67 - x63 * x68 - params[50] * qd[3] - params[51] * SCARA_SIGN(qd[3]);
-    const scara_real x70 = x65 * x69;
-    const scara_real x71 = x62 * x68 - x63 * x70;
-    const scara_real x72 = x58 * x67 - x59 * x71 - x60 * x70;
-    const scara_real x73 = x52 * x66 - x53 * x72 - x55 * x71 - x56 * x70;
-    qdd[0] = x73;
-    qdd[1] = x72;
-    qdd[2] = x71;
-    qdd[3] = x70;
+    const scara_real x29 = x6 * x26 + x5 * x25;
+    const scara_real x30 = x5 * x26 - x6 * x25;
+    const scara_real x31 = x29 * params[48] + x28 * params[45];
+    const scara_real x32 = x30 * params[48] - x28 * params[46];
+    const scara_real x33 = x30 * params[45] + x29 * params[46];
+    const scara_real x34 = x6 * x32 - x5 * x31 - x23 * params[33] - x25 * params[35];
+    const scara_real x36 = SCARA_K(9.81) * x35;
+    const scara_real x37 = x33 + x26 * params[33] - x25 * params[32];
+    const scara_real x38 = x24 * params[22] - x6 * x31 - x26 * params[35] - x7 * x23 - x23 * params[32] - x5 * x32;
+    const scara_real x39 = x23 * params[20] + x25 * params[22] - x34;
+    const scara_real x40 = x7 * x25 + x24 * params[20] - x37 - SCARA_K(0.275) * x34;
+    const scara_real x41 = x40 + SCARA_K(0.325) * (x1 * x39 + x3 * x38);
+    const scara_real x47 = tau[0] - x41 - params[11] * qd[0] - params[12] * SCARA_SIGN(qd[0]);
+    const scara_real x62 = SCARA_K(1.0) / x61;
+    const scara_real x63 = x47;
+    const scara_real x64 = tau[1] - x40 - x50 * x63 - params[24] * qd[1] - params[25] * SCARA_SIGN(qd[1]);
+    const scara_real x65 = tau[2] + x36 - x52 * x63 - x56 * x64 - params[37] * qd[2] - params[38] * SCARA_SIGN(qd[2]);
+    const scara_real x66 = tau[3] + x57 * x64 - x33 - x53 * x63 - x60 * x65 - params[50] * qd[3] - params[51] * SCARA_SIGN(qd[3]);
+    const scara_real x67 = x62 * x66;
+    const scara_real x68 = x59 * x65 - x60 * x67;
+    const scara_real x69 = x55 * x64 + x57 * x67 - x56 * x68;
+    const scara_real x70 = x49 * x63 - x50 * x69 - x52 * x68 - x53 * x67;
+    qdd[0] = x70;
+    qdd[1] = x69;
+    qdd[2] = x68;
+    qdd[3] = x67;
     if (!(scara_all_finite(qdd, 4))) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
@@ -1037,8 +1031,8 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
     return SCARA_OK;
 }
 
-/* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 53 mul, 53 add, 0 div, 4 trig, 0 sqrt (110 total), 38 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 53 mul, 44 add, 0 div, 4 trig, 0 sqrt (101 total), 39 temporaries.
+ * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real Y[SCARA_RESTRICT 208])
 {
@@ -1057,8 +1051,8 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     const scara_real x11 = x6 * x7;
     const scara_real x12 = x4 * (x0 + qdd[0]) - x11;
     const scara_real x13 = SCARA_K(0.275) * x2;
-    const scara_real x14 = x11 - SCARA_K(0.325) * x3 * qdd[0];
-    const scara_real x15 = x13 + x14;
+    const scara_real x14 = SCARA_K(0.325) * x3 * qdd[0] - x11;
+    const scara_real x15 = x13 - x14;
     const scara_real x16 = x8 + SCARA_K(0.275) * x0;
     const scara_real x17 = SCARA_K(0.075625) * x0 + SCARA_K(0.089375) * (x3 * x7 + x5 * qdd[0]);
     const scara_real x18 = x17 + x16 * x6 - x15 * x4;
@@ -1067,21 +1061,22 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     scara_real x23 = SCARA_K(0.0);
     scara_real x21 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x23, &x21);
-    const scara_real x22 = -x20 * x21;
+    const scara_real x22 = x20 * x21;
     const scara_real x24 = qd[3] - x1;
     const scara_real x25 = x24 * x24;
     const scara_real x26 = x23 * x25;
     const scara_real x27 = x21 * x25;
-    const scara_real x28 = x16 * x21 - x15 * x23;
-    const scara_real x29 = x28 + SCARA_K(0.275) * (x26 - x22);
+    const scara_real x28 = x15 * x23 - x16 * x21;
+    const scara_real x29 = SCARA_K(0.275) * (x26 + x22) - x28;
     const scara_real x30 = x20 * x23;
-    const scara_real x31 = -x15 * x21 - x16 * x23;
-    const scara_real x32 = x31 + SCARA_K(0.275) * (x27 - x30);
+    const scara_real x31 = x15 * x21 + x16 * x23;
+    const scara_real x32 = SCARA_K(0.275) * (x27 - x30) - x31;
     const scara_real x33 = x23 * x31;
     const scara_real x34 = SCARA_K(0.275) * x33;
-    const scara_real x35 = -x21 * x28;
+    const scara_real x35 = x21 * x28;
     const scara_real x36 = SCARA_K(0.275) * x35;
     const scara_real x37 = qdd[2] - SCARA_K(9.81);
+    const scara_real x38 = x34 - x36;
     Y[0] = SCARA_K(0.0);
     Y[1] = SCARA_K(0.0);
     Y[2] = SCARA_K(0.0);
@@ -1127,10 +1122,10 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     Y[42] = SCARA_K(0.0);
     Y[43] = SCARA_K(0.0);
     Y[44] = x20;
-    Y[45] = x29 + x4 * (x20 * x23 - x27) + x6 * (x26 - x22);
+    Y[45] = x29 + x4 * (x20 * x23 - x27) + x6 * (x26 + x22);
     Y[46] = x32 + x4 * (x26 + x20 * x21) + x6 * (x27 - x30);
     Y[47] = SCARA_K(0.0);
-    Y[48] = x4 * (x21 * x31 + x23 * x28) + x6 * (-x33 - x35) - x34 - x36;
+    Y[48] = x6 * (x33 - x35) + x38 - x4 * (x21 * x31 + x23 * x28);
     Y[49] = SCARA_K(0.0);
     Y[50] = SCARA_K(0.0);
     Y[51] = SCARA_K(0.0);
@@ -1154,7 +1149,7 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     Y[69] = SCARA_K(0.0);
     Y[70] = x0;
     Y[71] = x9;
-    Y[72] = -x14;
+    Y[72] = x14;
     Y[73] = SCARA_K(0.0);
     Y[74] = x17;
     Y[75] = qdd[1];
@@ -1182,7 +1177,7 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     Y[97] = x29;
     Y[98] = x32;
     Y[99] = SCARA_K(0.0);
-    Y[100] = -x34 - x36;
+    Y[100] = x38;
     Y[101] = SCARA_K(0.0);
     Y[102] = SCARA_K(0.0);
     Y[103] = SCARA_K(0.0);
@@ -1283,8 +1278,8 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     Y[198] = SCARA_K(0.0);
     Y[199] = SCARA_K(0.0);
     Y[200] = -x20;
-    Y[201] = -x28;
-    Y[202] = -x31;
+    Y[201] = x28;
+    Y[202] = x31;
     Y[203] = SCARA_K(0.0);
     Y[204] = SCARA_K(0.0);
     Y[205] = qdd[3];
@@ -1292,8 +1287,8 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     Y[207] = SCARA_SIGN(qd[3]);
 }
 
-/* regressor of the 19 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 39 mul, 39 add, 0 div, 4 trig, 0 sqrt (82 total), 28 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* regressor of the 19 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 39 mul, 34 add, 0 div, 4 trig, 0 sqrt (77 total), 28 temporaries.
+ * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real Yb[SCARA_RESTRICT 76])
 {
@@ -1309,24 +1304,24 @@ void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const s
     const scara_real x8 = x4 * x7 + x6 * qdd[0];
     const scara_real x9 = x8 + SCARA_K(0.55) * x0;
     const scara_real x10 = x6 * x7;
-    const scara_real x11 = x10 - SCARA_K(0.325) * x3 * qdd[0];
-    const scara_real x12 = -x11 - SCARA_K(0.275) * x2;
+    const scara_real x11 = SCARA_K(0.325) * x3 * qdd[0] - x10;
+    const scara_real x12 = SCARA_K(0.275) * x2 - x11;
     const scara_real x13 = x8 + SCARA_K(0.275) * x0;
     const scara_real x14 = SCARA_K(0.075625) * x0 + SCARA_K(0.089375) * (x3 * x7 + x5 * qdd[0]);
     const scara_real x15 = x0 - qdd[3];
     scara_real x18 = SCARA_K(0.0);
     scara_real x16 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x18, &x16);
-    const scara_real x17 = -x15 * x16;
+    const scara_real x17 = x15 * x16;
     const scara_real x19 = qd[3] - x1;
     const scara_real x20 = x19 * x19;
     const scara_real x21 = x18 * x20;
     const scara_real x22 = x16 * x20;
-    const scara_real x23 = x12 * x18 + x13 * x16;
-    const scara_real x24 = x23 + SCARA_K(0.275) * (x21 - x17);
+    const scara_real x23 = x12 * x18 - x13 * x16;
+    const scara_real x24 = SCARA_K(0.275) * (x21 + x17) - x23;
     const scara_real x25 = x15 * x18;
-    const scara_real x26 = x12 * x16 - x13 * x18;
-    const scara_real x27 = x26 + SCARA_K(0.275) * (x22 - x25);
+    const scara_real x26 = x12 * x16 + x13 * x18;
+    const scara_real x27 = SCARA_K(0.275) * (x22 - x25) - x26;
     Yb[0] = qdd[0];
     Yb[1] = qd[0];
     Yb[2] = SCARA_SIGN(qd[0]);
@@ -1336,12 +1331,12 @@ void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const s
     Yb[6] = SCARA_K(0.0);
     Yb[7] = SCARA_K(0.0);
     Yb[8] = SCARA_K(0.0);
-    Yb[9] = x14 + x12 * x4 + x13 * x6;
+    Yb[9] = x14 + x13 * x6 - x12 * x4;
     Yb[10] = SCARA_K(0.0);
     Yb[11] = SCARA_K(0.0);
     Yb[12] = SCARA_K(0.0);
     Yb[13] = x15;
-    Yb[14] = x24 + x4 * (x15 * x18 - x22) + x6 * (x21 - x17);
+    Yb[14] = x24 + x4 * (x15 * x18 - x22) + x6 * (x21 + x17);
     Yb[15] = x27 + x4 * (x21 + x15 * x16) + x6 * (x22 - x25);
     Yb[16] = SCARA_K(0.0);
     Yb[17] = SCARA_K(0.0);
@@ -1351,7 +1346,7 @@ void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const s
     Yb[21] = SCARA_K(0.0);
     Yb[22] = x0;
     Yb[23] = x9;
-    Yb[24] = -x11;
+    Yb[24] = x11;
     Yb[25] = qdd[1];
     Yb[26] = qd[1];
     Yb[27] = SCARA_SIGN(qd[1]);
@@ -1398,8 +1393,8 @@ void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const s
     Yb[68] = SCARA_K(0.0);
     Yb[69] = SCARA_K(0.0);
     Yb[70] = -x15;
-    Yb[71] = -x23;
-    Yb[72] = -x26;
+    Yb[71] = x23;
+    Yb[72] = x26;
     Yb[73] = qdd[3];
     Yb[74] = qd[3];
     Yb[75] = SCARA_SIGN(qd[3]);
@@ -1490,12 +1485,12 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52])
     params[51] = SCARA_K(0.0);
 }
 
-/* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 22 mul, 21 add, 0 div, 8 trig, 0 sqrt (51 total), 31 temporaries.
+/* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 27 temporaries.
  * Stack frame: 192 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4])
 {
-    const scara_real x0 = -qd[0] * qd[0];
+    const scara_real x0 = qd[0] * qd[0];
     scara_real x2 = SCARA_K(0.0);
     scara_real x1 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x2, &x1);
@@ -1516,19 +1511,15 @@ void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCA
     const scara_real x15 = x0;
     const scara_real x16 = SCARA_K(0.325) * x15;
     const scara_real x17 = qd[0] + qd[1];
-    const scara_real x18 = -x17 * x17;
-    const scara_real x19 = x1 * x16;
-    const scara_real x20 = -x16 * x2;
-    const scara_real x21 = x18;
-    const scara_real x22 = x19 + SCARA_K(0.275) * x21;
-    const scara_real x23 = SCARA_K(0.4125) * x21;
-    const scara_real x24 = SCARA_K(0.4125) * x20;
-    const scara_real x25 = x22;
-    const scara_real x26 = -x20;
-    const scara_real x27 = x1 * x26;
-    const scara_real x28 = x23 + x25;
-    const scara_real x29 = x24 - SCARA_K(0.275) * x26;
-    const scara_real x30 = x29 + SCARA_K(0.325) * (x2 * x28 - x27);
+    const scara_real x18 = x17 * x17;
+    const scara_real x19 = x16 * x2;
+    const scara_real x20 = x18;
+    const scara_real x21 = SCARA_K(0.275) * x20 + x1 * x16;
+    const scara_real x22 = x21;
+    const scara_real x23 = x22 + SCARA_K(0.4125) * x20;
+    const scara_real x24 = SCARA_K(0.6875) * x19;
+    const scara_real x25 = x1 * x19 - x2 * x23;
+    const scara_real x26 = x24 + SCARA_K(0.325) * x25;
     T[0] = x8;
     T[1] = x9;
     T[2] = SCARA_K(0.0);
@@ -1585,8 +1576,8 @@ void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCA
     A[13] = (-SCARA_K(7.8125e-05));
     A[14] = SCARA_K(0.0);
     A[15] = SCARA_K(7.8125e-05);
-    h[0] = x30;
-    h[1] = x29;
+    h[0] = x26;
+    h[1] = x24;
     h[2] = SCARA_K(0.0);
     h[3] = SCARA_K(0.0);
     G[0] = SCARA_K(0.0);

@@ -96,7 +96,7 @@ void scara_link_frames(const scara_real q[4], scara_real F[SCARA_RESTRICT 64]);
  * both in the world frame: [v; w] = J qd.
  * In:  q[4] joint positions (rad or m)
  * Out: J[24] 6x4 row-major
- * Cost: 4 mul, 5 add, 0 div, 4 trig, 0 sqrt (13 total), 3 temporaries.
+ * Cost: 4 mul, 4 add, 0 div, 4 trig, 0 sqrt (12 total), 3 temporaries.
  * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobian0(const scara_real q[4], scara_real J[SCARA_RESTRICT 24]);
@@ -105,7 +105,7 @@ void scara_jacobian0(const scara_real q[4], scara_real J[SCARA_RESTRICT 24]);
  * Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.
  * In:  q[4] joint positions (rad or m)
  * Out: J[24] 6x4 row-major
- * Cost: 17 mul, 11 add, 0 div, 6 trig, 0 sqrt (34 total), 12 temporaries.
+ * Cost: 17 mul, 10 add, 0 div, 6 trig, 0 sqrt (33 total), 12 temporaries.
  * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24]);
@@ -129,7 +129,7 @@ void scara_fk_pose(const scara_real q[4], scara_real x[SCARA_RESTRICT 6]);
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 10 mul, 8 add, 0 div, 6 trig, 0 sqrt (24 total), 9 temporaries.
+ * Cost: 10 mul, 7 add, 0 div, 6 trig, 0 sqrt (23 total), 9 temporaries.
  * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 24]);
@@ -167,7 +167,7 @@ void scara_centrifugal_c(const scara_real q[4], scara_real C[SCARA_RESTRICT 16])
  * In:  q[4] joint positions (rad or m)
  * In:  qd[4] joint velocities (rad/s or m/s)
  * Out: C[16] 4x4 row-major
- * Cost: 10 mul, 6 add, 0 div, 2 trig, 0 sqrt (18 total), 5 temporaries.
+ * Cost: 10 mul, 5 add, 0 div, 2 trig, 0 sqrt (17 total), 5 temporaries.
  * Stack frame: 48 B (double), 48 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_matrix(const scara_real q[4], const scara_real qd[4], scara_real C[SCARA_RESTRICT 16]);
@@ -188,7 +188,7 @@ void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4]);
  * In:  qd[4] joint velocities (rad/s or m/s)
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[4] joint torques (N m or N)
- * Cost: 21 mul, 18 add, 0 div, 2 trig, 0 sqrt (41 total), 8 temporaries.
+ * Cost: 21 mul, 16 add, 0 div, 2 trig, 0 sqrt (39 total), 8 temporaries.
  * Stack frame: 48 B (double), 48 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real tau[SCARA_RESTRICT 4]);
@@ -204,7 +204,7 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 54 mul, 32 add, 4 div, 2 trig, 0 sqrt (92 total), 41 temporaries.
+ * Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 41 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4]);
@@ -214,7 +214,7 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
  * In:  q[4] joint positions (rad or m)
  * In:  qd[4] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
- * Cost: 25 mul, 14 add, 0 div, 4 trig, 0 sqrt (43 total), 13 temporaries.
+ * Cost: 25 mul, 13 add, 0 div, 4 trig, 0 sqrt (42 total), 13 temporaries.
  * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_kinetic_energy(const scara_real q[4], const scara_real qd[4], scara_real K[SCARA_RESTRICT 1]);
@@ -233,7 +233,7 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
  * In:  q[4] joint positions (rad or m)
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[16] 4x4 row-major
- * Cost: 40 mul, 53 add, 0 div, 4 trig, 0 sqrt (97 total), 21 temporaries.
+ * Cost: 40 mul, 50 add, 0 div, 4 trig, 0 sqrt (94 total), 21 temporaries.
  * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16]);
@@ -244,8 +244,8 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
  * In:  qd[4] joint velocities (rad/s or m/s)
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[16] 4x4 row-major
- * Cost: 71 mul, 58 add, 0 div, 4 trig, 0 sqrt (133 total), 44 temporaries.
- * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 71 mul, 48 add, 0 div, 4 trig, 0 sqrt (123 total), 46 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], const scara_real params[52], scara_real C[SCARA_RESTRICT 16]);
 
@@ -267,8 +267,8 @@ void scara_gravity_param(const scara_real q[4], const scara_real params[52], sca
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[4] joint torques (N m or N)
- * Cost: 71 mul, 61 add, 0 div, 4 trig, 0 sqrt (136 total), 33 temporaries.
- * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 71 mul, 59 add, 0 div, 4 trig, 0 sqrt (134 total), 28 temporaries.
+ * Stack frame: 160 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], const scara_real params[52], scara_real tau[SCARA_RESTRICT 4]);
 
@@ -284,8 +284,8 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 125 mul, 117 add, 4 div, 4 trig, 0 sqrt (250 total), 74 temporaries.
- * Stack frame: 256 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 124 mul, 109 add, 4 div, 4 trig, 0 sqrt (241 total), 71 temporaries.
+ * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4]);
 
@@ -295,8 +295,8 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
  * In:  qd[4] joint velocities (rad/s or m/s)
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[208] 4x52 row-major
- * Cost: 53 mul, 53 add, 0 div, 4 trig, 0 sqrt (110 total), 38 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 53 mul, 44 add, 0 div, 4 trig, 0 sqrt (101 total), 39 temporaries.
+ * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real Y[SCARA_RESTRICT 208]);
 
@@ -307,8 +307,8 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
  * In:  qd[4] joint velocities (rad/s or m/s)
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[76] 4x19 row-major
- * Cost: 39 mul, 39 add, 0 div, 4 trig, 0 sqrt (82 total), 28 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 39 mul, 34 add, 0 div, 4 trig, 0 sqrt (77 total), 28 temporaries.
+ * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real Yb[SCARA_RESTRICT 76]);
 
@@ -358,7 +358,7 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52]);
  * Out: A[16] 4x4 row-major
  * Out: h[4] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[4] joint torques (N m or N)
- * Cost: 22 mul, 21 add, 0 div, 8 trig, 0 sqrt (51 total), 31 temporaries.
+ * Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 27 temporaries.
  * Stack frame: 192 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4]);

@@ -98,7 +98,7 @@ extern "C" {
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
- * Cost: 46 mul, 27 add, 0 div, 10 trig, 0 sqrt (83 total), 29 temporaries.
+ * Cost: 45 mul, 23 add, 0 div, 10 trig, 0 sqrt (78 total), 32 temporaries.
  * Stack frame: 160 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16]);
@@ -117,8 +117,8 @@ void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
- * Cost: 47 mul, 39 add, 0 div, 10 trig, 0 sqrt (96 total), 40 temporaries.
- * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 47 mul, 34 add, 0 div, 10 trig, 0 sqrt (91 total), 43 temporaries.
+ * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RESTRICT 96]);
 
@@ -127,7 +127,7 @@ void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RES
  * both in the world frame: [v; w] = J qd.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 48 mul, 28 add, 0 div, 8 trig, 0 sqrt (84 total), 28 temporaries.
+ * Cost: 48 mul, 24 add, 0 div, 8 trig, 0 sqrt (80 total), 30 temporaries.
  * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36]);
@@ -136,7 +136,7 @@ void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 76 mul, 41 add, 0 div, 10 trig, 0 sqrt (127 total), 35 temporaries.
+ * Cost: 76 mul, 34 add, 0 div, 10 trig, 0 sqrt (120 total), 35 temporaries.
  * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36]);
@@ -146,7 +146,7 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 51 mul, 25 add, 0 div, 15 trig, 0 sqrt (91 total), 30 temporaries.
+ * Cost: 51 mul, 24 add, 0 div, 15 trig, 0 sqrt (90 total), 30 temporaries.
  * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6]);
@@ -160,7 +160,7 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 90 mul, 47 add, 2 div, 10 trig, 1 sqrt (150 total), 45 temporaries.
+ * Cost: 90 mul, 41 add, 2 div, 10 trig, 1 sqrt (144 total), 47 temporaries.
  * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFORD_RESTRICT 36]);
@@ -177,8 +177,8 @@ int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFOR
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and STANFORD_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 223 mul, 595 add, 0 div, 51 trig, 7 sqrt (876 total), 242 temporaries.
- * Stack frame: 1072 B (double), 576 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 223 mul, 592 add, 0 div, 51 trig, 7 sqrt (873 total), 242 temporaries.
+ * Stack frame: 1072 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48], int status[STANFORD_RESTRICT 8]);
 
@@ -193,7 +193,7 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 277 mul, 698 add, 0 div, 51 trig, 7 sqrt (1033 total), 411 temporaries.
+ * Cost: 277 mul, 695 add, 0 div, 51 trig, 7 sqrt (1030 total), 411 temporaries.
  * Stack frame: 1104 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6]);
@@ -208,8 +208,8 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 330 mul, 273 add, 6 div, 8 trig, 0 sqrt (617 total), 514 temporaries.
- * Stack frame: 464 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 330 mul, 265 add, 6 div, 8 trig, 0 sqrt (609 total), 512 temporaries.
+ * Stack frame: 736 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36]);
 
@@ -217,7 +217,7 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
  * J reduced to triangular form with partial pivoting; zero where a pivot is singular.
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
- * Cost: 124 mul, 95 add, 5 div, 8 trig, 0 sqrt (232 total), 241 temporaries.
+ * Cost: 124 mul, 90 add, 5 div, 8 trig, 0 sqrt (227 total), 243 temporaries.
  * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_RESTRICT 1]);
@@ -226,8 +226,8 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
- * Cost: 77 mul, 68 add, 0 div, 6 trig, 0 sqrt (151 total), 47 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 77 mul, 61 add, 0 div, 6 trig, 0 sqrt (144 total), 49 temporaries.
+ * Stack frame: 256 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -236,8 +236,8 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 273 mul, 188 add, 0 div, 6 trig, 0 sqrt (467 total), 118 temporaries.
- * Stack frame: 480 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 273 mul, 173 add, 0 div, 6 trig, 0 sqrt (452 total), 121 temporaries.
+ * Stack frame: 512 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_RESTRICT 90]);
 
@@ -245,8 +245,8 @@ void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_REST
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
- * Cost: 165 mul, 109 add, 0 div, 6 trig, 0 sqrt (280 total), 69 temporaries.
- * Stack frame: 368 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 165 mul, 95 add, 0 div, 6 trig, 0 sqrt (266 total), 69 temporaries.
+ * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -255,8 +255,8 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 436 mul, 348 add, 0 div, 6 trig, 0 sqrt (790 total), 200 temporaries.
- * Stack frame: 992 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 434 mul, 292 add, 0 div, 6 trig, 0 sqrt (732 total), 223 temporaries.
+ * Stack frame: 912 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -276,8 +276,8 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 132 mul, 115 add, 0 div, 6 trig, 0 sqrt (253 total), 100 temporaries.
- * Stack frame: 368 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 131 mul, 98 add, 0 div, 6 trig, 0 sqrt (235 total), 88 temporaries.
+ * Stack frame: 352 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -292,8 +292,8 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 311 mul, 227 add, 6 div, 6 trig, 0 sqrt (550 total), 148 temporaries.
- * Stack frame: 480 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 307 mul, 210 add, 6 div, 6 trig, 0 sqrt (529 total), 179 temporaries.
+ * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -302,8 +302,8 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
- * Cost: 116 mul, 66 add, 0 div, 8 trig, 0 sqrt (190 total), 46 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 113 mul, 64 add, 0 div, 8 trig, 0 sqrt (185 total), 41 temporaries.
+ * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6], stanford_real K[STANFORD_RESTRICT 1]);
 
@@ -311,7 +311,7 @@ void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6]
  * U = -g^T sum m_i p_com,i in the world frame; G = dU/dq.
  * In:  q[6] joint positions (rad or m)
  * Out: U[1] potential energy (J)
- * Cost: 7 mul, 6 add, 0 div, 6 trig, 0 sqrt (19 total), 2 temporaries.
+ * Cost: 7 mul, 5 add, 0 div, 6 trig, 0 sqrt (18 total), 2 temporaries.
  * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFORD_RESTRICT 1]);
@@ -321,8 +321,8 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 346 mul, 298 add, 0 div, 8 trig, 0 sqrt (652 total), 120 temporaries.
- * Stack frame: 432 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 346 mul, 280 add, 0 div, 8 trig, 0 sqrt (634 total), 115 temporaries.
+ * Stack frame: 432 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -332,8 +332,8 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1153 mul, 1110 add, 0 div, 8 trig, 0 sqrt (2271 total), 516 temporaries.
- * Stack frame: 2112 B (double), 1104 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1145 mul, 917 add, 0 div, 8 trig, 0 sqrt (2070 total), 579 temporaries.
+ * Stack frame: 1712 B (double), 960 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -342,8 +342,8 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
- * Cost: 78 mul, 63 add, 0 div, 8 trig, 0 sqrt (149 total), 37 temporaries.
- * Stack frame: 176 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 78 mul, 57 add, 0 div, 8 trig, 0 sqrt (143 total), 39 temporaries.
+ * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_gravity_param(const stanford_real q[6], const stanford_real params[78], stanford_real G[STANFORD_RESTRICT 6]);
 
@@ -355,8 +355,8 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 298 mul, 353 add, 0 div, 8 trig, 0 sqrt (659 total), 155 temporaries.
- * Stack frame: 720 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 298 mul, 329 add, 0 div, 8 trig, 0 sqrt (635 total), 155 temporaries.
+ * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -372,8 +372,8 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 739 mul, 694 add, 6 div, 8 trig, 0 sqrt (1447 total), 313 temporaries.
- * Stack frame: 1200 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 739 mul, 654 add, 6 div, 8 trig, 0 sqrt (1407 total), 316 temporaries.
+ * Stack frame: 1216 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -383,8 +383,8 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 518 mul, 441 add, 0 div, 8 trig, 0 sqrt (967 total), 278 temporaries.
- * Stack frame: 1648 B (double), 896 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 516 mul, 357 add, 0 div, 8 trig, 0 sqrt (881 total), 268 temporaries.
+ * Stack frame: 1712 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468]);
 
@@ -395,8 +395,8 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[294] 6x49 row-major
- * Cost: 395 mul, 330 add, 0 div, 8 trig, 0 sqrt (733 total), 204 temporaries.
- * Stack frame: 1376 B (double), 736 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 395 mul, 262 add, 0 div, 8 trig, 0 sqrt (665 total), 194 temporaries.
+ * Stack frame: 1360 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Yb[STANFORD_RESTRICT 294]);
 
@@ -453,7 +453,7 @@ void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6]
  * beta[48] = Fc6
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[49] base parameters
- * Cost: 5 mul, 31 add, 0 div, 0 trig, 0 sqrt (36 total), 1 temporaries.
+ * Cost: 5 mul, 30 add, 0 div, 0 trig, 0 sqrt (35 total), 2 temporaries.
  * Stack frame: 40 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_base_parameters(const stanford_real params[78], stanford_real beta[STANFORD_RESTRICT 49]);
@@ -476,8 +476,8 @@ void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 273 mul, 211 add, 0 div, 10 trig, 0 sqrt (494 total), 167 temporaries.
- * Stack frame: 720 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 272 mul, 181 add, 0 div, 10 trig, 0 sqrt (463 total), 160 temporaries.
+ * Stack frame: 640 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanford_real T[STANFORD_RESTRICT 16], stanford_real J[STANFORD_RESTRICT 36], stanford_real A[STANFORD_RESTRICT 36], stanford_real h[STANFORD_RESTRICT 6], stanford_real G[STANFORD_RESTRICT 6]);
 

@@ -68,7 +68,7 @@ extern "C" {
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 38 mul, 26 add, 0 div, 12 trig, 0 sqrt (76 total), 22 temporaries.
- * Stack frame: 160 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_fk(const ur5_real q[6], ur5_real T[UR5_RESTRICT 16]);
 
@@ -86,7 +86,7 @@ void ur5_link_transforms(const ur5_real q[6], ur5_real T[UR5_RESTRICT 96], ur5_r
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
- * Cost: 50 mul, 51 add, 0 div, 12 trig, 0 sqrt (113 total), 47 temporaries.
+ * Cost: 50 mul, 41 add, 0 div, 12 trig, 0 sqrt (103 total), 49 temporaries.
  * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96]);
@@ -96,7 +96,7 @@ void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96]);
  * both in the world frame: [v; w] = J qd.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 52 mul, 42 add, 0 div, 10 trig, 0 sqrt (104 total), 41 temporaries.
+ * Cost: 52 mul, 28 add, 0 div, 10 trig, 0 sqrt (90 total), 43 temporaries.
  * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_jacobian0(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
@@ -105,8 +105,8 @@ void ur5_jacobian0(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
  * Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 100 mul, 62 add, 0 div, 12 trig, 0 sqrt (174 total), 56 temporaries.
- * Stack frame: 288 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 100 mul, 53 add, 0 div, 12 trig, 0 sqrt (165 total), 56 temporaries.
+ * Stack frame: 304 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
 
@@ -115,7 +115,7 @@ void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 40 mul, 28 add, 0 div, 17 trig, 0 sqrt (85 total), 26 temporaries.
+ * Cost: 40 mul, 25 add, 0 div, 17 trig, 0 sqrt (82 total), 26 temporaries.
  * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6]);
@@ -129,7 +129,7 @@ void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6]);
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 83 mul, 56 add, 2 div, 12 trig, 1 sqrt (154 total), 54 temporaries.
+ * Cost: 83 mul, 42 add, 2 div, 12 trig, 1 sqrt (140 total), 56 temporaries.
  * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_fk_pose_jacobian(const ur5_real q[6], ur5_real Ja[UR5_RESTRICT 36]);
@@ -144,8 +144,8 @@ int ur5_fk_pose_jacobian(const ur5_real q[6], ur5_real Ja[UR5_RESTRICT 36]);
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 335 mul, 296 add, 6 div, 10 trig, 0 sqrt (647 total), 537 temporaries.
- * Stack frame: 464 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 333 mul, 268 add, 6 div, 10 trig, 0 sqrt (617 total), 537 temporaries.
+ * Stack frame: 720 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36]);
 
@@ -153,8 +153,8 @@ int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36]);
  * J reduced to triangular form with partial pivoting; zero where a pivot is singular.
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
- * Cost: 129 mul, 118 add, 5 div, 10 trig, 0 sqrt (262 total), 264 temporaries.
- * Stack frame: 208 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 127 mul, 93 add, 5 div, 10 trig, 0 sqrt (235 total), 268 temporaries.
+ * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1]);
 
@@ -162,7 +162,7 @@ void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1]);
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
- * Cost: 60 mul, 55 add, 0 div, 12 trig, 0 sqrt (127 total), 39 temporaries.
+ * Cost: 60 mul, 47 add, 0 div, 12 trig, 0 sqrt (119 total), 40 temporaries.
  * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36]);
@@ -172,8 +172,8 @@ void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36]);
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 304 mul, 256 add, 0 div, 8 trig, 0 sqrt (568 total), 189 temporaries.
- * Stack frame: 592 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 303 mul, 221 add, 0 div, 8 trig, 0 sqrt (532 total), 201 temporaries.
+ * Stack frame: 560 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90]);
 
@@ -181,8 +181,8 @@ void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90]);
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
- * Cost: 208 mul, 159 add, 0 div, 8 trig, 0 sqrt (375 total), 107 temporaries.
- * Stack frame: 480 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 207 mul, 145 add, 0 div, 8 trig, 0 sqrt (360 total), 111 temporaries.
+ * Stack frame: 544 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36]);
 
@@ -191,8 +191,8 @@ void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 491 mul, 412 add, 0 div, 8 trig, 0 sqrt (911 total), 275 temporaries.
- * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 487 mul, 348 add, 0 div, 8 trig, 0 sqrt (843 total), 299 temporaries.
+ * Stack frame: 848 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[UR5_RESTRICT 36]);
 
@@ -200,7 +200,7 @@ void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[U
  * The torques that hold the arm still against gravity.
  * In:  q[6] joint positions (rad or m)
  * Out: G[6] joint torques (N m or N)
- * Cost: 7 mul, 9 add, 0 div, 6 trig, 0 sqrt (22 total), 5 temporaries.
+ * Cost: 7 mul, 6 add, 0 div, 6 trig, 0 sqrt (19 total), 5 temporaries.
  * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6]);
@@ -212,8 +212,8 @@ void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6]);
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 168 mul, 150 add, 0 div, 8 trig, 0 sqrt (326 total), 134 temporaries.
- * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 169 mul, 134 add, 0 div, 8 trig, 0 sqrt (311 total), 124 temporaries.
+ * Stack frame: 416 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real tau[UR5_RESTRICT 6]);
 
@@ -228,7 +228,7 @@ void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_r
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 331 mul, 258 add, 6 div, 12 trig, 0 sqrt (607 total), 214 temporaries.
+ * Cost: 331 mul, 230 add, 6 div, 12 trig, 0 sqrt (579 total), 203 temporaries.
  * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6]);
@@ -238,7 +238,7 @@ int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_re
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
- * Cost: 127 mul, 81 add, 0 div, 10 trig, 0 sqrt (218 total), 55 temporaries.
+ * Cost: 127 mul, 75 add, 0 div, 10 trig, 0 sqrt (212 total), 45 temporaries.
  * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR5_RESTRICT 1]);
@@ -247,7 +247,7 @@ void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR
  * U = -g^T sum m_i p_com,i in the world frame; G = dU/dq.
  * In:  q[6] joint positions (rad or m)
  * Out: U[1] potential energy (J)
- * Cost: 13 mul, 8 add, 0 div, 7 trig, 0 sqrt (28 total), 10 temporaries.
+ * Cost: 13 mul, 8 add, 0 div, 7 trig, 0 sqrt (28 total), 11 temporaries.
  * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1]);
@@ -257,8 +257,8 @@ void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1]);
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 369 mul, 355 add, 0 div, 10 trig, 0 sqrt (734 total), 160 temporaries.
- * Stack frame: 480 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 365 mul, 318 add, 0 div, 10 trig, 0 sqrt (693 total), 169 temporaries.
+ * Stack frame: 512 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_real A[UR5_RESTRICT 36]);
 
@@ -268,8 +268,8 @@ void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_r
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1177 mul, 1190 add, 0 div, 10 trig, 0 sqrt (2377 total), 617 temporaries.
- * Stack frame: 2304 B (double), 1216 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1156 mul, 996 add, 0 div, 10 trig, 0 sqrt (2162 total), 693 temporaries.
+ * Stack frame: 2016 B (double), 1040 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real params[78], ur5_real C[UR5_RESTRICT 36]);
 
@@ -278,7 +278,7 @@ void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const 
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
- * Cost: 95 mul, 78 add, 0 div, 10 trig, 0 sqrt (183 total), 51 temporaries.
+ * Cost: 94 mul, 66 add, 0 div, 10 trig, 0 sqrt (170 total), 57 temporaries.
  * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real G[UR5_RESTRICT 6]);
@@ -291,8 +291,8 @@ void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real 
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 330 mul, 386 add, 0 div, 10 trig, 0 sqrt (726 total), 182 temporaries.
- * Stack frame: 912 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 330 mul, 361 add, 0 div, 10 trig, 0 sqrt (701 total), 180 temporaries.
+ * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], const ur5_real params[78], ur5_real tau[UR5_RESTRICT 6]);
 
@@ -308,8 +308,8 @@ void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 791 mul, 767 add, 6 div, 10 trig, 0 sqrt (1574 total), 378 temporaries.
- * Stack frame: 1312 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 787 mul, 706 add, 6 div, 10 trig, 0 sqrt (1509 total), 386 temporaries.
+ * Stack frame: 1360 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real params[78], ur5_real qdd[UR5_RESTRICT 6]);
 
@@ -319,8 +319,8 @@ int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 870 mul, 754 add, 0 div, 10 trig, 0 sqrt (1634 total), 470 temporaries.
- * Stack frame: 2336 B (double), 1168 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 856 mul, 613 add, 0 div, 10 trig, 0 sqrt (1479 total), 479 temporaries.
+ * Stack frame: 2416 B (double), 1152 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Y[UR5_RESTRICT 468]);
 
@@ -331,8 +331,8 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
- * Cost: 612 mul, 516 add, 0 div, 10 trig, 0 sqrt (1138 total), 333 temporaries.
- * Stack frame: 1664 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 607 mul, 428 add, 0 div, 10 trig, 0 sqrt (1045 total), 333 temporaries.
+ * Stack frame: 1712 B (double), 864 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Yb[UR5_RESTRICT 312]);
 
@@ -392,7 +392,7 @@ void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_rea
  * beta[51] = Fc6
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[52] base parameters
- * Cost: 19 mul, 55 add, 0 div, 0 trig, 0 sqrt (74 total), 5 temporaries.
+ * Cost: 18 mul, 43 add, 0 div, 0 trig, 0 sqrt (61 total), 9 temporaries.
  * Stack frame: 104 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_base_parameters(const ur5_real params[78], ur5_real beta[UR5_RESTRICT 52]);
@@ -415,8 +415,8 @@ void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 294 mul, 247 add, 0 div, 16 trig, 0 sqrt (557 total), 192 temporaries.
- * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 294 mul, 206 add, 0 div, 16 trig, 0 sqrt (516 total), 186 temporaries.
+ * Stack frame: 720 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_model(const ur5_real q[6], const ur5_real qd[6], ur5_real T[UR5_RESTRICT 16], ur5_real J[UR5_RESTRICT 36], ur5_real A[UR5_RESTRICT 36], ur5_real h[UR5_RESTRICT 6], ur5_real G[UR5_RESTRICT 6]);
 

@@ -303,14 +303,14 @@ link_frames = _link_frames()
 
 
 def _jacobian0() -> ca.Function:
-    """Geometric jacobian in the world (base) frame, 0jn. 13 operations."""
+    """Geometric jacobian in the world (base) frame, 0jn. 12 operations."""
     q = ca.SX.sym("q", 4)
     x0 = q[0] + q[1]
-    x1 = 0.275 * ca.sin(x0)
+    x1 = -0.275 * ca.sin(x0)
     x2 = 0.275 * ca.cos(x0)
     J = ca.SX.zeros(6, 4)
-    J[0, 0] = -x1 - 0.325 * ca.sin(q[0])
-    J[0, 1] = -x1
+    J[0, 0] = x1 - 0.325 * ca.sin(q[0])
+    J[0, 1] = x1
     J[0, 2] = 0.0
     J[0, 3] = 0.0
     J[1, 0] = x2 + 0.325 * ca.cos(q[0])
@@ -346,12 +346,12 @@ jacobian0 = _jacobian0()
 
 
 def _jacobianN() -> ca.Function:
-    """Geometric jacobian in the tool frame, njn. 34 operations."""
+    """Geometric jacobian in the tool frame, njn. 33 operations."""
     q = ca.SX.sym("q", 4)
     x0 = q[0] + q[1]
     x1 = ca.sin(x0)
     x2 = 0.275 * x1
-    x3 = -x2 - 0.325 * ca.sin(q[0])
+    x3 = x2 + 0.325 * ca.sin(q[0])
     x4 = ca.sin(q[3])
     x5 = ca.cos(q[3])
     x6 = ca.cos(x0)
@@ -361,11 +361,11 @@ def _jacobianN() -> ca.Function:
     x10 = x1 * x5 - x4 * x6
     x11 = -x7
     J = ca.SX.zeros(6, 4)
-    J[0, 0] = x10 * x9 + x3 * x7
+    J[0, 0] = x10 * x9 - x3 * x7
     J[0, 1] = 0.275 * x10 * x6 - x2 * x7
     J[0, 2] = 0.0
     J[0, 3] = 0.0
-    J[1, 0] = x10 * x3 + x11 * x9
+    J[1, 0] = x11 * x9 - x10 * x3
     J[1, 1] = x11 * x8 - x10 * x2
     J[1, 2] = 0.0
     J[1, 3] = 0.0
@@ -414,7 +414,7 @@ def _fk_pose() -> ca.Function:
     x[0, 0] = 0.275 * x1 + 0.325 * ca.cos(q[0])
     x[1, 0] = 0.275 * x2 + 0.325 * ca.sin(q[0])
     x[2, 0] = 0.387 - q[2]
-    x[3, 0] = ca.atan2(0.0, -x9 - x5 * x8)
+    x[3, 0] = ca.atan2(0.0, -(x9 + x5 * x8))
     x[4, 0] = ca.atan2(0.0, x9 + x5 * x8)
     x[5, 0] = x7
     return ca.Function(
@@ -430,7 +430,7 @@ fk_pose = _fk_pose()
 
 
 def _fk_pose_jacobian() -> ca.Function:
-    """Analytic jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). 24 operations."""
+    """Analytic jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). 23 operations."""
     q = ca.SX.sym("q", 4)
     x0 = ca.sin(q[3])
     x1 = q[0] + q[1]
@@ -439,11 +439,11 @@ def _fk_pose_jacobian() -> ca.Function:
     x4 = ca.cos(x1)
     x7 = x0 * x2 + x3 * x4
     x8 = x2 * x3 - x0 * x4
-    x5 = 0.275 * x2
+    x5 = -0.275 * x2
     x6 = 0.275 * x4
     Ja = ca.SX.zeros(6, 4)
-    Ja[0, 0] = -x5 - 0.325 * ca.sin(q[0])
-    Ja[0, 1] = -x5
+    Ja[0, 0] = x5 - 0.325 * ca.sin(q[0])
+    Ja[0, 1] = x5
     Ja[0, 2] = 0.0
     Ja[0, 3] = 0.0
     Ja[1, 0] = x6 + 0.325 * ca.cos(q[0])
@@ -592,7 +592,7 @@ centrifugal_c = _centrifugal_c()
 
 
 def _coriolis_matrix() -> ca.Function:
-    """Christoffel matrix c(q, qd): c qd is the coriolis/centrifugal torque. 18 operations."""
+    """Christoffel matrix c(q, qd): c qd is the coriolis/centrifugal torque. 17 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     x0 = ca.sin(q[1])
@@ -601,7 +601,7 @@ def _coriolis_matrix() -> ca.Function:
     x3 = 1.375 * (qd[0] + qd[1])
     x4 = 0.1625 * x0
     C = ca.SX.zeros(4, 4)
-    C[0, 0] = x1 + x4 * (-x3 - 0.65 * x2) + 0.105625 * x0 * x2
+    C[0, 0] = x1 + 0.105625 * x0 * x2 - x4 * (x3 + 0.65 * x2)
     C[0, 1] = -x3 * x4
     C[0, 2] = 0.0
     C[0, 3] = 0.0
@@ -650,7 +650,7 @@ gravity = _gravity()
 
 
 def _inverse_dynamics() -> ca.Function:
-    """Inverse dynamics: joint torques for q, qd, qdd (recursive newton-euler). 41 operations."""
+    """Inverse dynamics: joint torques for q, qd, qdd (recursive newton-euler). 39 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     qdd = ca.SX.sym("qdd", 4)
@@ -659,14 +659,14 @@ def _inverse_dynamics() -> ca.Function:
     x2 = ca.cos(q[1])
     x3 = 0.325 * x2
     x4 = 0.325 * x0
-    x5 = -7.8125e-05 * qdd[3]
-    x6 = x5 + 0.152928125 * qdd[1] + 0.2234375 * (x0 * x1 + x2 * qdd[0])
+    x5 = 7.8125e-05 * qdd[3]
+    x6 = 0.152928125 * qdd[1] + 0.2234375 * (x0 * x1 + x2 * qdd[0]) - x5
     x7 = qd[0] + qd[1]
     tau = ca.SX.zeros(4, 1)
     tau[0, 0] = x6 + x3 * (0.6875 * (qdd[0] + qdd[1]) + x1 * x4 + x3 * qdd[0]) + x4 * (0.325 * x0 * qdd[0] - 0.6875 * x7 * x7 - x1 * x3) + 0.6485114583333333 * qdd[0]
     tau[1, 0] = x6 + 0.152928125 * qdd[0]
     tau[2, 0] = qdd[2] - 9.81
-    tau[3, 0] = -x5 - 7.8125e-05 * (qdd[0] + qdd[1])
+    tau[3, 0] = x5 - 7.8125e-05 * (qdd[0] + qdd[1])
     return ca.Function(
         "inverse_dynamics",
         [q, qd, qdd],
@@ -680,7 +680,7 @@ inverse_dynamics = _inverse_dynamics()
 
 
 def _forward_dynamics() -> ca.Function:
-    """Forward dynamics: joint accelerations for q, qd, tau. 92 operations."""
+    """Forward dynamics: joint accelerations for q, qd, tau. 91 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     tau = ca.SX.sym("tau", 4)
@@ -714,7 +714,7 @@ def _forward_dynamics() -> ca.Function:
     x3 = x1 * x2
     x4 = 0.2234375 * x3
     x15 = qd[0] + qd[1]
-    x16 = tau[0] - x4 - 0.105625 * x0 * x3 - 0.325 * x2 * (-0.6875 * x15 * x15 - 0.325 * x0 * x1)
+    x16 = tau[0] + 0.325 * x2 * (0.6875 * x15 * x15 + 0.325 * x0 * x1) - x4 - 0.105625 * x0 * x3
     x17 = tau[3]
     x32 = 1.0 / x31
     x33 = x16
@@ -751,7 +751,7 @@ forward_dynamics = _forward_dynamics()
 
 
 def _kinetic_energy() -> ca.Function:
-    """Kinetic energy 1/2 qd^t a qd (links and rotors). 43 operations."""
+    """Kinetic energy 1/2 qd^t a qd (links and rotors). 42 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     x0 = qd[0] * qd[0]
@@ -763,9 +763,9 @@ def _kinetic_energy() -> ca.Function:
     x6 = 0.325 * qd[0]
     x7 = x3 * x6
     x8 = ca.cos(q[3])
-    x9 = -0.275 * x1 - x2 * x6
-    x10 = x5 * x9 + x7 * x8
-    x11 = x8 * x9 - x5 * x7
+    x9 = 0.275 * x1 + x2 * x6
+    x10 = x7 * x8 - x5 * x9
+    x11 = x8 * x9 + x5 * x7
     x12 = qd[3] - x1
     K = ca.SX.zeros(1, 1)
     K[0, 0] = 0.5 * (x10 * x10 + x11 * x11 + qd[2] * qd[2]) + 3.90625e-05 * x12 * x12 + 0.0386125 * x1 * x1 + 0.08935416666666667 * x0 + x4 * (x2 * x2 + x3 * x3) + 0.1340625 * x1 * x2 * qd[0]
@@ -799,37 +799,37 @@ potential_energy = _potential_energy()
 
 
 def _mass_matrix_param() -> ca.Function:
-    """Joint-space inertia matrix a(q), motor inertias on the diagonal (parameters as an input). 97 operations."""
+    """Joint-space inertia matrix a(q), motor inertias on the diagonal (parameters as an input). 94 operations."""
     q = ca.SX.sym("q", 4)
     params = ca.SX.sym("params", 52)
     x0 = 0.325 * ca.sin(q[1])
     x1 = ca.cos(q[3])
     x2 = ca.sin(q[3])
     x3 = 0.325 * ca.cos(q[1])
-    x4 = -0.275 - x3
-    x5 = x0 * x1 + x2 * x4
+    x4 = 0.275 + x3
+    x5 = x0 * x1 - x2 * x4
     x6 = params[46] + x5 * params[48]
-    x7 = x1 * x4 - x0 * x2
-    x8 = x7 * params[48] - params[45]
+    x7 = x1 * x4 + x0 * x2
+    x8 = x7 * params[48] + params[45]
     x9 = x4 * params[35]
     x10 = x2 * x6
     x11 = x1 * x8
     x12 = params[19] + 0.275 * params[22]
-    x13 = params[44] + x5 * params[46] - x7 * params[45]
+    x13 = params[44] + x5 * params[46] + x7 * params[45]
     x14 = params[18] + params[31] + 0.55 * params[19] + 0.075625 * params[22]
-    x15 = x13 + x14 + x0 * params[20] + x0 * params[33] + x12 * x3 + 0.275 * (params[32] - x10 - x11 - x9) - x4 * params[32]
+    x15 = x13 + x14 + x0 * params[20] + x0 * params[33] + x12 * x3 + 0.275 * (params[32] + x11 + x9 - x10) + x4 * params[32]
     x16 = -x13
     x17 = 0.275 * x2
     x18 = 0.275 * x1
-    x19 = params[44] + x18 * params[45] - x17 * params[46]
-    x20 = -x19
+    x19 = x17 * params[46] - params[44] - x18 * params[45]
+    x20 = x19
     A = ca.SX.zeros(4, 4)
-    A[0, 0] = x15 + params[10] + params[5] + x0 * (params[20] + params[33] + x0 * params[22] + x0 * params[35] + x1 * x6 - x2 * x8) + x3 * (x12 + params[32] + x3 * params[22] - x10 - x11 - x9) + 0.65 * params[6] + 0.105625 * params[9]
+    A[0, 0] = x15 + params[10] + params[5] + x0 * (params[20] + params[33] + x0 * params[22] + x0 * params[35] + x1 * x6 + x2 * x8) + x3 * (x12 + params[32] + x3 * params[22] + x11 + x9 - x10) + 0.65 * params[6] + 0.105625 * params[9]
     A[0, 1] = x15
     A[0, 2] = 0.0
     A[0, 3] = x16
     A[1, 0] = x15
-    A[1, 1] = x14 + x19 + params[23] + 0.55 * params[32] + 0.075625 * params[35] - x17 * (params[46] - x17 * params[48]) - x18 * (-params[45] - x18 * params[48])
+    A[1, 1] = x14 + params[23] + 0.55 * params[32] + 0.075625 * params[35] + x18 * (params[45] + x18 * params[48]) - x19 - x17 * (params[46] - x17 * params[48])
     A[1, 2] = 0.0
     A[1, 3] = x20
     A[2, 0] = 0.0
@@ -853,69 +853,71 @@ mass_matrix_param = _mass_matrix_param()
 
 
 def _coriolis_matrix_param() -> ca.Function:
-    """Christoffel matrix c(q, qd): c qd is the coriolis/centrifugal torque (parameters as an input). 133 operations."""
+    """Christoffel matrix c(q, qd): c qd is the coriolis/centrifugal torque (parameters as an input). 123 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     params = ca.SX.sym("params", 52)
     x0 = ca.sin(q[3])
-    x1 = 2.0 * (qd[0] + qd[1])
-    x2 = x1 - 2.0 * qd[3]
-    x3 = x2 * params[45]
-    x4 = ca.sin(q[1])
-    x5 = 0.65 * qd[0]
-    x6 = x4 * x5
-    x7 = ca.cos(q[3])
-    x8 = ca.cos(q[1])
-    x9 = x5 * x8
-    x10 = 0.55 * (qd[0] + qd[1])
-    x11 = -x10 - x9
-    x12 = x11 * x7 - x0 * x6
-    x13 = x12 * params[48] - x3
-    x14 = x0 * x13
-    x15 = x2 * params[46]
-    x16 = -x0 * x11 - x6 * x7
-    x17 = x16 * params[48] - x15
-    x18 = x17 * x7
-    x19 = x1 * params[33]
-    x20 = x19 + x1 * params[20]
-    x21 = 0.1625 * x8
-    x22 = params[19] + 0.275 * params[22]
-    x23 = x1 * (x22 + params[32])
-    x24 = 0.1625 * x4
-    x25 = 0.325 * qd[0]
-    x26 = x25 * x4
-    x27 = 0.1375 * x19
-    x28 = 0.5 * params[33]
-    x29 = 0.5 * params[46]
-    x30 = x12 * x29
-    x31 = 0.5 * params[45]
-    x32 = x16 * x31
-    x33 = x27 + x30 + x11 * x28 + x26 * (x22 + params[32]) + 0.089375 * x4 * params[35] * qd[0] - x32 - x25 * x8 * params[20] - 0.1375 * (x14 + x18)
-    x34 = -x3 - x10 * x7 * params[48]
-    x35 = x0 * x34
-    x36 = x0 * x10 * params[48] - x15
-    x37 = x36 * x7
-    x38 = x10 * (-x0 * x31 - x29 * x7)
-    x39 = x27 + x38 - x10 * x28 - 0.1375 * (x35 + x37)
-    x40 = -x0 * x2 * params[45]
-    x41 = -x2 * x7
-    x42 = x41 * params[46]
-    x43 = 0.1375 * (x40 + x42)
+    x1 = qd[0] + qd[1]
+    x2 = 2.0 * x1
+    x3 = 2.0 * qd[3] - x2
+    x4 = x3 * params[45]
+    x5 = ca.sin(q[1])
+    x6 = 0.65 * qd[0]
+    x7 = x5 * x6
+    x8 = ca.cos(q[3])
+    x9 = ca.cos(q[1])
+    x10 = x6 * x9
+    x11 = 0.55 * x1
+    x12 = x10 + x11
+    x13 = x12 * x8 + x0 * x7
+    x14 = x4 - x13 * params[48]
+    x15 = x0 * x14
+    x16 = x3 * params[46]
+    x17 = x0 * x12 - x7 * x8
+    x18 = x17 * params[48] + x16
+    x19 = x18 * x8
+    x20 = x2 * params[33]
+    x21 = x20 + x2 * params[20]
+    x22 = 0.1625 * x9
+    x23 = params[19] + 0.275 * params[22]
+    x24 = x2 * (x23 + params[32])
+    x25 = 0.1625 * x5
+    x26 = 0.325 * qd[0]
+    x27 = x26 * x5
+    x28 = 0.1375 * x20
+    x29 = 0.5 * params[33]
+    x30 = 0.5 * params[46]
+    x31 = x13 * x30
+    x32 = 0.5 * params[45]
+    x33 = x17 * x32
+    x34 = x31 + x33
+    x35 = x28 + x27 * (x23 + params[32]) + 0.089375 * x5 * params[35] * qd[0] - x34 - x12 * x29 - x26 * x9 * params[20] - 0.1375 * (x15 + x19)
+    x36 = x4 - x11 * x8 * params[48]
+    x37 = x0 * x36
+    x38 = x16 + x0 * x11 * params[48]
+    x39 = x38 * x8
+    x40 = x11 * (x0 * x32 + x30 * x8)
+    x41 = x28 - x40 - x11 * x29 - 0.1375 * (x37 + x39)
+    x42 = x0 * x3 * params[45]
+    x43 = x3 * x8
+    x44 = x43 * params[46]
+    x45 = 0.1375 * (x42 + x44)
     C = ca.SX.zeros(4, 4)
-    C[0, 0] = x33 + x21 * (x20 + x6 * (params[22] + params[35]) - x14 - x18) + x24 * (x11 * params[35] + x13 * x7 - x23 - x0 * x17 - x9 * params[22])
-    C[0, 1] = x39 + x21 * (x20 - x35 - x37) + x24 * (x34 * x7 - x23 - x0 * x36 - x10 * params[35])
+    C[0, 0] = x35 + x22 * (x21 + x7 * (params[22] + params[35]) - x15 - x19) + x25 * (x14 * x8 - x12 * params[35] - x24 - x0 * x18 - x10 * params[22])
+    C[0, 1] = x41 + x22 * (x21 - x37 - x39) + x25 * (x36 * x8 - x11 * params[35] - x24 - x0 * x38)
     C[0, 2] = 0.0
-    C[0, 3] = x43 + x21 * (x40 + x42) + x24 * (-x41 * params[45] - x0 * x2 * params[46])
-    C[1, 0] = x33
-    C[1, 1] = x39
+    C[0, 3] = x45 + x22 * (x42 + x44) - x25 * (x43 * params[45] - x0 * x3 * params[46])
+    C[1, 0] = x35
+    C[1, 1] = x41
     C[1, 2] = 0.0
-    C[1, 3] = x43
+    C[1, 3] = x45
     C[2, 0] = 0.0
     C[2, 1] = 0.0
     C[2, 2] = 0.0
     C[2, 3] = 0.0
-    C[3, 0] = x32 - x30
-    C[3, 1] = -x38
+    C[3, 0] = x34
+    C[3, 1] = x40
     C[3, 2] = 0.0
     C[3, 3] = 0.0
     return ca.Function(
@@ -952,7 +954,7 @@ gravity_param = _gravity_param()
 
 
 def _inverse_dynamics_param() -> ca.Function:
-    """Inverse dynamics: joint torques for q, qd, qdd (recursive newton-euler) (parameters as an input). 136 operations."""
+    """Inverse dynamics: joint torques for q, qd, qdd (recursive newton-euler) (parameters as an input). 134 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     qdd = ca.SX.sym("qdd", 4)
@@ -963,38 +965,33 @@ def _inverse_dynamics_param() -> ca.Function:
     x3 = ca.cos(q[3])
     x4 = ca.sin(q[3])
     x5 = params[19] + 0.275 * params[22]
-    x6 = -0.325 * x0
+    x6 = 0.325 * x0
     x7 = qd[0] + qd[1]
     x8 = x7 * x7
     x9 = qdd[0] + qdd[1]
-    x10 = x1 * x6 + 0.325 * x2 * qdd[0]
-    x11 = 0.325 * x1 * qdd[0] - x6 * x2
+    x10 = 0.325 * x2 * qdd[0] - x1 * x6
+    x11 = 0.325 * x1 * qdd[0] + x6 * x2
     x12 = x10 - 0.275 * x8
-    x13 = -x11 - 0.275 * x9
+    x13 = x11 + 0.275 * x9
     x14 = qdd[2] - 9.81
     x15 = qd[3] - x7
     x16 = x15 * x15
     x17 = qdd[3] - x9
-    x18 = x3 * x12 + x4 * x13
-    x19 = x3 * x13 - x4 * x12
-    x20 = qdd[0] * (params[5] + 0.65 * params[6] + 0.105625 * params[9])
-    x21 = x14 * params[35]
-    x22 = x18 * params[48] - x16 * params[45] - x17 * params[46]
-    x23 = x17 * params[45] + x19 * params[48] - x16 * params[46]
-    x24 = x14 * params[48]
-    x25 = x17 * params[44] + x19 * params[45] - x18 * params[46]
-    x26 = x3 * x23 + x4 * x22 + x13 * params[35] - x8 * params[33] - x9 * params[32]
-    x27 = x25 + x13 * params[32] - x9 * params[31] - x12 * params[33]
-    x28 = x3 * x22 + x9 * params[20] + x9 * params[33] + x10 * params[22] + x12 * params[35] - x5 * x8 - x8 * params[32] - x4 * x23
-    x29 = x2 * x28
-    x30 = x5 * x9 + x8 * params[20] + x11 * params[22] - x26
-    x31 = x1 * x30
-    x32 = x5 * x11 + x9 * (params[18] + 0.55 * params[19] + 0.075625 * params[22]) + x10 * params[20] - x27 - 0.275 * x26
+    x18 = x3 * x12 - x4 * x13
+    x19 = x3 * x13 + x4 * x12
+    x20 = x18 * params[48] - x16 * params[45] - x17 * params[46]
+    x21 = x17 * params[45] - x19 * params[48] - x16 * params[46]
+    x22 = x17 * params[44] - x19 * params[45] - x18 * params[46]
+    x23 = x3 * x21 + x4 * x20 - x13 * params[35] - x8 * params[33] - x9 * params[32]
+    x24 = x22 - x13 * params[32] - x9 * params[31] - x12 * params[33]
+    x25 = x3 * x20 + x9 * params[20] + x9 * params[33] + x10 * params[22] + x12 * params[35] - x5 * x8 - x8 * params[32] - x4 * x21
+    x26 = x5 * x9 + x8 * params[20] + x11 * params[22] - x23
+    x27 = x5 * x11 + x9 * (params[18] + 0.55 * params[19] + 0.075625 * params[22]) + x10 * params[20] - x24 - 0.275 * x23
     tau = ca.SX.zeros(4, 1)
-    tau[0, 0] = x20 + x32 + params[10] * qdd[0] + params[11] * qd[0] + params[12] * ca.sign(qd[0]) + 0.325 * (x29 + x31)
-    tau[1, 0] = x32 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * ca.sign(qd[1])
-    tau[2, 0] = x21 + x24 + params[36] * qdd[2] + params[37] * qd[2] + params[38] * ca.sign(qd[2])
-    tau[3, 0] = x25 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * ca.sign(qd[3])
+    tau[0, 0] = x27 + params[10] * qdd[0] + params[11] * qd[0] + params[12] * ca.sign(qd[0]) + qdd[0] * (params[5] + 0.65 * params[6] + 0.105625 * params[9]) + 0.325 * (x1 * x26 + x2 * x25)
+    tau[1, 0] = x27 + params[23] * qdd[1] + params[24] * qd[1] + params[25] * ca.sign(qd[1])
+    tau[2, 0] = x14 * params[35] + x14 * params[48] + params[36] * qdd[2] + params[37] * qd[2] + params[38] * ca.sign(qd[2])
+    tau[3, 0] = x22 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * ca.sign(qd[3])
     return ca.Function(
         "inverse_dynamics_param",
         [q, qd, qdd, params],
@@ -1008,19 +1005,19 @@ inverse_dynamics_param = _inverse_dynamics_param()
 
 
 def _forward_dynamics_param() -> ca.Function:
-    """Forward dynamics: joint accelerations for q, qd, tau (parameters as an input). 250 operations."""
+    """Forward dynamics: joint accelerations for q, qd, tau (parameters as an input). 241 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     tau = ca.SX.sym("tau", 4)
     params = ca.SX.sym("params", 52)
     x1 = ca.cos(q[1])
-    x2 = 0.325 * x1
+    x2 = -0.325 * x1
     x3 = ca.sin(q[1])
     x4 = 0.325 * x3
     x5 = ca.sin(q[3])
     x6 = ca.cos(q[3])
     x7 = params[19] + 0.275 * params[22]
-    x8 = -0.275 - x2
+    x8 = x2 - 0.275
     x9 = x8 * x5 + x4 * x6
     x10 = params[46] + x9 * params[48]
     x11 = x8 * x6 - x4 * x5
@@ -1028,76 +1025,73 @@ def _forward_dynamics_param() -> ca.Function:
     x13 = x8 * params[35]
     x14 = x10 * x5
     x15 = x12 * x6
-    x16 = params[44] + x9 * params[46] - x11 * params[45]
+    x16 = x11 * params[45] - params[44] - x9 * params[46]
     x17 = params[18] + params[31] + 0.55 * params[19] + 0.075625 * params[22]
-    x18 = x16 + x17 + x7 * x2 + x4 * (params[20] + params[33]) + params[32] * (0.275 - x8) - 0.275 * (x13 + x14 + x15)
+    x18 = x17 + x4 * (params[20] + params[33]) + params[32] * (0.275 - x8) - x16 - x7 * x2 - 0.275 * (x13 + x14 + x15)
     x19 = 0.275 * x5
     x20 = 0.275 * x6
     x21 = params[44] + x20 * params[45] - x19 * params[46]
-    x45 = x18 + params[10] + params[5] + x2 * (x7 + params[32] + x2 * params[22] - x13 - x14 - x15) + x4 * (params[20] + params[33] + x10 * x6 + x4 * (params[22] + params[35]) - x12 * x5) + 0.65 * params[6] + 0.105625 * params[9]
-    x46 = x18
-    x47 = 0.0
-    x48 = 0.0
-    x49 = 0.0
-    x51 = x45
-    x52 = 1.0 / x51
-    x53 = x46 * x52
-    x54 = x51 * x53
-    x55 = x47 * x52
-    x56 = -x16 * x52
-    x57 = x17 + x21 + params[23] + 0.55 * params[32] + 0.075625 * params[35] - x19 * (params[46] - x19 * params[48]) - x20 * (-params[45] - x20 * params[48]) - x51 * x53 * x53
-    x58 = 1.0 / x57
-    x59 = x58 * (x48 - x54 * x55)
-    x60 = x58 * (-x21 - x54 * x56)
-    x61 = params[35] + params[36] + params[48] - x51 * x55 * x55 - x57 * x59 * x59
-    x62 = 1.0 / x61
-    x63 = x62 * (x49 - x51 * x55 * x56 - x57 * x59 * x60)
-    x64 = params[44] + params[49] - x51 * x56 * x56 - x57 * x60 * x60 - x61 * x63 * x63
+    x35 = params[35] + params[48]
+    x42 = x18 + params[10] + params[5] + x4 * (params[20] + params[33] + x10 * x6 + x4 * (params[22] + params[35]) - x12 * x5) + 0.65 * params[6] + 0.105625 * params[9] - x2 * (x7 + params[32] - x2 * params[22] - x13 - x14 - x15)
+    x43 = x18
+    x44 = 0.0
+    x45 = 0.0
+    x46 = 0.0
+    x48 = x42
+    x49 = 1.0 / x48
+    x50 = x43 * x49
+    x51 = x48 * x50
+    x52 = x44 * x49
+    x53 = x16 * x49
+    x54 = x17 + x21 + params[23] + 0.55 * params[32] + 0.075625 * params[35] + x20 * (params[45] + x20 * params[48]) - x19 * (params[46] - x19 * params[48]) - x48 * x50 * x50
+    x55 = 1.0 / x54
+    x56 = x55 * (x45 - x51 * x52)
+    x57 = x55 * (x21 + x51 * x53)
+    x58 = x35 + params[36] - x48 * x52 * x52 - x54 * x56 * x56
+    x59 = 1.0 / x58
+    x60 = x59 * (x46 + x54 * x56 * x57 - x48 * x52 * x53)
+    x61 = params[44] + params[49] - x48 * x53 * x53 - x54 * x57 * x57 - x58 * x60 * x60
     x0 = qd[0] * qd[0]
     x22 = qd[0] + qd[1]
     x23 = x22 * x22
-    x24 = -x0 * x2
+    x24 = x0 * x2
     x25 = x0 * x4
-    x26 = x24 - 0.275 * x23
+    x26 = 0.275 * x23 - x24
     x27 = qd[3] - x22
     x28 = x27 * x27
-    x29 = x6 * x26 - x5 * x25
-    x30 = -x5 * x26 - x6 * x25
-    x31 = -9.81 * params[35]
-    x32 = x29 * params[48] - x28 * params[45]
-    x33 = x30 * params[48] - x28 * params[46]
-    x34 = -9.81 * params[48]
-    x35 = x30 * params[45] - x29 * params[46]
-    x36 = x5 * x32 + x6 * x33 - x23 * params[33] - x25 * params[35]
-    x37 = x31 + x34
-    x38 = x35 - x25 * params[32] - x26 * params[33]
-    x39 = x6 * x32 + x24 * params[22] + x26 * params[35] - x7 * x23 - x23 * params[32] - x5 * x33
-    x40 = x3 * x39
-    x41 = x23 * params[20] + x25 * params[22] - x36
-    x42 = x1 * x41
-    x43 = x7 * x25 + x24 * params[20] - x38 - 0.275 * x36
-    x44 = x43 + 0.325 * (x40 + x42)
-    x50 = tau[0] - x44 - params[11] * qd[0] - params[12] * ca.sign(qd[0])
-    x65 = 1.0 / x64
-    x66 = x50
-    x67 = tau[1] - x43 - x53 * x66 - params[24] * qd[1] - params[25] * ca.sign(qd[1])
-    x68 = tau[2] - x37 - x55 * x66 - x59 * x67 - params[37] * qd[2] - params[38] * ca.sign(qd[2])
-    x69 = tau[3] - x35 - x56 * x66 - x60 * x67 - x63 * x68 - params[50] * qd[3] - params[51] * ca.sign(qd[3])
-    x70 = x65 * x69
-    x71 = x62 * x68 - x63 * x70
-    x72 = x58 * x67 - x59 * x71 - x60 * x70
-    x73 = x52 * x66 - x53 * x72 - x55 * x71 - x56 * x70
+    x29 = x6 * x26 + x5 * x25
+    x30 = x5 * x26 - x6 * x25
+    x31 = x29 * params[48] + x28 * params[45]
+    x32 = x30 * params[48] - x28 * params[46]
+    x33 = x30 * params[45] + x29 * params[46]
+    x34 = x6 * x32 - x5 * x31 - x23 * params[33] - x25 * params[35]
+    x36 = 9.81 * x35
+    x37 = x33 + x26 * params[33] - x25 * params[32]
+    x38 = x24 * params[22] - x6 * x31 - x26 * params[35] - x7 * x23 - x23 * params[32] - x5 * x32
+    x39 = x23 * params[20] + x25 * params[22] - x34
+    x40 = x7 * x25 + x24 * params[20] - x37 - 0.275 * x34
+    x41 = x40 + 0.325 * (x1 * x39 + x3 * x38)
+    x47 = tau[0] - x41 - params[11] * qd[0] - params[12] * ca.sign(qd[0])
+    x62 = 1.0 / x61
+    x63 = x47
+    x64 = tau[1] - x40 - x50 * x63 - params[24] * qd[1] - params[25] * ca.sign(qd[1])
+    x65 = tau[2] + x36 - x52 * x63 - x56 * x64 - params[37] * qd[2] - params[38] * ca.sign(qd[2])
+    x66 = tau[3] + x57 * x64 - x33 - x53 * x63 - x60 * x65 - params[50] * qd[3] - params[51] * ca.sign(qd[3])
+    x67 = x62 * x66
+    x68 = x59 * x65 - x60 * x67
+    x69 = x55 * x64 + x57 * x67 - x56 * x68
+    x70 = x49 * x63 - x50 * x69 - x52 * x68 - x53 * x67
     qdd = ca.SX.zeros(4, 1)
-    qdd[0, 0] = x73
-    qdd[1, 0] = x72
-    qdd[2, 0] = x71
-    qdd[3, 0] = x70
+    qdd[0, 0] = x70
+    qdd[1, 0] = x69
+    qdd[2, 0] = x68
+    qdd[3, 0] = x67
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x64 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x61 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = ca.if_else(x57 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = ca.if_else(x51 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x58 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x54 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x48 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     ok = status == 0
     qdd = ca.if_else(ok, qdd, ca.SX.zeros(4, 1))
     return ca.Function(
@@ -1113,7 +1107,7 @@ forward_dynamics_param = _forward_dynamics_param()
 
 
 def _regressor() -> ca.Function:
-    """Regressor y(q, qd, qdd) of the standard parameters: tau = y params. 110 operations."""
+    """Regressor y(q, qd, qdd) of the standard parameters: tau = y params. 101 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     qdd = ca.SX.sym("qdd", 4)
@@ -1131,30 +1125,31 @@ def _regressor() -> ca.Function:
     x11 = x6 * x7
     x12 = x4 * (x0 + qdd[0]) - x11
     x13 = 0.275 * x2
-    x14 = x11 - 0.325 * x3 * qdd[0]
-    x15 = x13 + x14
+    x14 = 0.325 * x3 * qdd[0] - x11
+    x15 = x13 - x14
     x16 = x8 + 0.275 * x0
     x17 = 0.075625 * x0 + 0.089375 * (x3 * x7 + x5 * qdd[0])
     x18 = x17 + x16 * x6 - x15 * x4
     x19 = x1 * x1
     x20 = x0 - qdd[3]
     x21 = ca.cos(q[3])
-    x22 = -x20 * x21
+    x22 = x20 * x21
     x23 = ca.sin(q[3])
     x24 = qd[3] - x1
     x25 = x24 * x24
     x26 = x23 * x25
     x27 = x21 * x25
-    x28 = x16 * x21 - x15 * x23
-    x29 = x28 + 0.275 * (x26 - x22)
+    x28 = x15 * x23 - x16 * x21
+    x29 = 0.275 * (x26 + x22) - x28
     x30 = x20 * x23
-    x31 = -x15 * x21 - x16 * x23
-    x32 = x31 + 0.275 * (x27 - x30)
+    x31 = x15 * x21 + x16 * x23
+    x32 = 0.275 * (x27 - x30) - x31
     x33 = x23 * x31
     x34 = 0.275 * x33
-    x35 = -x21 * x28
+    x35 = x21 * x28
     x36 = 0.275 * x35
     x37 = qdd[2] - 9.81
+    x38 = x34 - x36
     Y = ca.SX.zeros(4, 52)
     Y[0, 0] = 0.0
     Y[0, 1] = 0.0
@@ -1201,10 +1196,10 @@ def _regressor() -> ca.Function:
     Y[0, 42] = 0.0
     Y[0, 43] = 0.0
     Y[0, 44] = x20
-    Y[0, 45] = x29 + x4 * (x20 * x23 - x27) + x6 * (x26 - x22)
+    Y[0, 45] = x29 + x4 * (x20 * x23 - x27) + x6 * (x26 + x22)
     Y[0, 46] = x32 + x4 * (x26 + x20 * x21) + x6 * (x27 - x30)
     Y[0, 47] = 0.0
-    Y[0, 48] = x4 * (x21 * x31 + x23 * x28) + x6 * (-x33 - x35) - x34 - x36
+    Y[0, 48] = x6 * (x33 - x35) + x38 - x4 * (x21 * x31 + x23 * x28)
     Y[0, 49] = 0.0
     Y[0, 50] = 0.0
     Y[0, 51] = 0.0
@@ -1228,7 +1223,7 @@ def _regressor() -> ca.Function:
     Y[1, 17] = 0.0
     Y[1, 18] = x0
     Y[1, 19] = x9
-    Y[1, 20] = -x14
+    Y[1, 20] = x14
     Y[1, 21] = 0.0
     Y[1, 22] = x17
     Y[1, 23] = qdd[1]
@@ -1256,7 +1251,7 @@ def _regressor() -> ca.Function:
     Y[1, 45] = x29
     Y[1, 46] = x32
     Y[1, 47] = 0.0
-    Y[1, 48] = -x34 - x36
+    Y[1, 48] = x38
     Y[1, 49] = 0.0
     Y[1, 50] = 0.0
     Y[1, 51] = 0.0
@@ -1357,8 +1352,8 @@ def _regressor() -> ca.Function:
     Y[3, 42] = 0.0
     Y[3, 43] = 0.0
     Y[3, 44] = -x20
-    Y[3, 45] = -x28
-    Y[3, 46] = -x31
+    Y[3, 45] = x28
+    Y[3, 46] = x31
     Y[3, 47] = 0.0
     Y[3, 48] = 0.0
     Y[3, 49] = qdd[3]
@@ -1377,7 +1372,7 @@ regressor = _regressor()
 
 
 def _base_regressor() -> ca.Function:
-    """Regressor of the 19 base parameters: tau = yb(q, qd, qdd) beta. 82 operations."""
+    """Regressor of the 19 base parameters: tau = yb(q, qd, qdd) beta. 77 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     qdd = ca.SX.sym("qdd", 4)
@@ -1392,23 +1387,23 @@ def _base_regressor() -> ca.Function:
     x8 = x4 * x7 + x6 * qdd[0]
     x9 = x8 + 0.55 * x0
     x10 = x6 * x7
-    x11 = x10 - 0.325 * x3 * qdd[0]
-    x12 = -x11 - 0.275 * x2
+    x11 = 0.325 * x3 * qdd[0] - x10
+    x12 = 0.275 * x2 - x11
     x13 = x8 + 0.275 * x0
     x14 = 0.075625 * x0 + 0.089375 * (x3 * x7 + x5 * qdd[0])
     x15 = x0 - qdd[3]
     x16 = ca.cos(q[3])
-    x17 = -x15 * x16
+    x17 = x15 * x16
     x18 = ca.sin(q[3])
     x19 = qd[3] - x1
     x20 = x19 * x19
     x21 = x18 * x20
     x22 = x16 * x20
-    x23 = x12 * x18 + x13 * x16
-    x24 = x23 + 0.275 * (x21 - x17)
+    x23 = x12 * x18 - x13 * x16
+    x24 = 0.275 * (x21 + x17) - x23
     x25 = x15 * x18
-    x26 = x12 * x16 - x13 * x18
-    x27 = x26 + 0.275 * (x22 - x25)
+    x26 = x12 * x16 + x13 * x18
+    x27 = 0.275 * (x22 - x25) - x26
     Yb = ca.SX.zeros(4, 19)
     Yb[0, 0] = qdd[0]
     Yb[0, 1] = qd[0]
@@ -1419,12 +1414,12 @@ def _base_regressor() -> ca.Function:
     Yb[0, 6] = 0.0
     Yb[0, 7] = 0.0
     Yb[0, 8] = 0.0
-    Yb[0, 9] = x14 + x12 * x4 + x13 * x6
+    Yb[0, 9] = x14 + x13 * x6 - x12 * x4
     Yb[0, 10] = 0.0
     Yb[0, 11] = 0.0
     Yb[0, 12] = 0.0
     Yb[0, 13] = x15
-    Yb[0, 14] = x24 + x4 * (x15 * x18 - x22) + x6 * (x21 - x17)
+    Yb[0, 14] = x24 + x4 * (x15 * x18 - x22) + x6 * (x21 + x17)
     Yb[0, 15] = x27 + x4 * (x21 + x15 * x16) + x6 * (x22 - x25)
     Yb[0, 16] = 0.0
     Yb[0, 17] = 0.0
@@ -1434,7 +1429,7 @@ def _base_regressor() -> ca.Function:
     Yb[1, 2] = 0.0
     Yb[1, 3] = x0
     Yb[1, 4] = x9
-    Yb[1, 5] = -x11
+    Yb[1, 5] = x11
     Yb[1, 6] = qdd[1]
     Yb[1, 7] = qd[1]
     Yb[1, 8] = ca.sign(qd[1])
@@ -1481,8 +1476,8 @@ def _base_regressor() -> ca.Function:
     Yb[3, 11] = 0.0
     Yb[3, 12] = 0.0
     Yb[3, 13] = -x15
-    Yb[3, 14] = -x23
-    Yb[3, 15] = -x26
+    Yb[3, 14] = x23
+    Yb[3, 15] = x26
     Yb[3, 16] = qdd[3]
     Yb[3, 17] = qd[3]
     Yb[3, 18] = ca.sign(qd[3])
@@ -1601,10 +1596,10 @@ nominal_parameters = _nominal_parameters()
 
 
 def _model() -> ca.Function:
-    """One control cycle's model: tool pose, jacobian0, a, velocity terms h and g. 51 operations."""
+    """One control cycle's model: tool pose, jacobian0, a, velocity terms h and g. 45 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
-    x0 = -qd[0] * qd[0]
+    x0 = qd[0] * qd[0]
     x1 = ca.cos(q[1])
     x2 = ca.sin(q[1])
     x3 = ca.sin(q[3])
@@ -1622,19 +1617,15 @@ def _model() -> ca.Function:
     x15 = x0
     x16 = 0.325 * x15
     x17 = qd[0] + qd[1]
-    x18 = -x17 * x17
-    x19 = x1 * x16
-    x20 = -x16 * x2
-    x21 = x18
-    x22 = x19 + 0.275 * x21
-    x23 = 0.4125 * x21
-    x24 = 0.4125 * x20
-    x25 = x22
-    x26 = -x20
-    x27 = x1 * x26
-    x28 = x23 + x25
-    x29 = x24 - 0.275 * x26
-    x30 = x29 + 0.325 * (x2 * x28 - x27)
+    x18 = x17 * x17
+    x19 = x16 * x2
+    x20 = x18
+    x21 = 0.275 * x20 + x1 * x16
+    x22 = x21
+    x23 = x22 + 0.4125 * x20
+    x24 = 0.6875 * x19
+    x25 = x1 * x19 - x2 * x23
+    x26 = x24 + 0.325 * x25
     T = ca.SX.zeros(4, 4)
     T[0, 0] = x8
     T[0, 1] = x9
@@ -1695,8 +1686,8 @@ def _model() -> ca.Function:
     A[3, 2] = 0.0
     A[3, 3] = 7.8125e-05
     h = ca.SX.zeros(4, 1)
-    h[0, 0] = x30
-    h[1, 0] = x29
+    h[0, 0] = x26
+    h[1, 0] = x24
     h[2, 0] = 0.0
     h[3, 0] = 0.0
     G = ca.SX.zeros(4, 1)
