@@ -212,7 +212,9 @@ def _lowered(
     reduced: list[sp.Expr],
 ) -> OptimizedFunction:
     """Lower a CSE'd program to the IR, split off the guards' temporaries, count the ops."""
-    live = _closure(reduced, replacements)  # binding numbers can cancel terms: drop dead temps
+    free_of = _FreeSymbols()  # sympy walks the tree at every call; most temps stay the same
+    # binding numbers can cancel terms: drop dead temps
+    live = _closure(reduced, replacements, [free_of(e) for _, e in replacements], free_of)
     merged = _merge_single_use_sums([t for t in replacements if t[0] in live], reduced)
     temps, reduced = _hoist_power_bases(*shared_pairs(*merged))
     names = {sym: f"{TEMP_PREFIX}{i}" for i, (sym, _) in enumerate(temps)}
@@ -221,11 +223,11 @@ def _lowered(
         for index, sym in enumerate(arg.symbols):
             refs[sym] = Ref(arg.name, index)
     program = [e for _, e in temps] + list(reduced)
-    free = [e.free_symbols for e in program]  # once each: sympy walks the tree every time
+    free = [free_of(e) for e in program]
     program_symbols = set().union(*free)
     macros = frozenset(s.name for s in program_symbols if isinstance(s, Tolerance))
     n_guards = len(spec.guards)
-    needed = _closure(reduced[:n_guards], temps, free[: len(temps)])
+    needed = _closure(reduced[:n_guards], temps, free[: len(temps)], free_of)
     lowered = [(names[sym], lower(expr, refs)) for sym, expr in temps]
     guard_temps = tuple(
         Assignment(n, node)
@@ -395,16 +397,31 @@ def _collect(expr: sp.Expr, trig: bool = False) -> sp.Expr:
     )
 
 
+class _FreeSymbols:
+    """expr.free_symbols, remembered per expression."""
+
+    def __init__(self) -> None:
+        self.known: dict[sp.Expr, set[sp.Basic]] = {}
+
+    def __call__(self, expr: sp.Expr) -> set[sp.Basic]:
+        found = self.known.get(expr)
+        if found is None:
+            found = self.known[expr] = expr.free_symbols
+        return found
+
+
 def _closure(
     exprs: list[sp.Expr],
     temps: list[tuple[sp.Symbol, sp.Expr]],
     free: Sequence[set[sp.Basic]] | None = None,
+    free_of: Callable[[sp.Expr], set[sp.Basic]] | None = None,
 ) -> set[sp.Symbol]:
     """Temporaries that `exprs` depend on, directly or through other temporaries (`free`:
-    the temporaries' free symbols, when already known)."""
-    uses = dict(zip((t for t, _ in temps), free or [e.free_symbols for _, e in temps], strict=True))
+    the temporaries' free symbols, when already known; `free_of` to find the others)."""
+    of = free_of or (lambda e: e.free_symbols)
+    uses = dict(zip((t for t, _ in temps), free or [of(e) for _, e in temps], strict=True))
     needed: set[sp.Symbol] = set()
-    stack = [s for e in exprs for s in e.free_symbols if s in uses]
+    stack = [s for e in exprs for s in of(e) if s in uses]
     while stack:
         sym = stack.pop()
         if sym not in needed:
@@ -425,9 +442,13 @@ def _merge_single_use_sums(
     as_term: set[sp.Basic] = set()
     as_scaled_term: set[sp.Basic] = set()
     for expr in [e for _, e in temps] + exprs:
-        for node in sp.preorder_traversal(expr):
+        stack = [expr]  # (every occurrence in the tree, as printed; faster than preorder_traversal)
+        while stack:
+            node = stack.pop()
             if node in defined:
                 uses[node] = uses.get(node, 0) + 1
+            else:
+                stack.extend(node.args)
         if expr.is_Add:
             for a in expr.args:
                 coeff, rest = a.as_coeff_Mul()

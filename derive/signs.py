@@ -106,23 +106,31 @@ def normalise(node: Node) -> Node:
     terms only becomes the negation of a positive sum, so that its sign too can move on."""
     match node:
         case Neg(arg):
-            rebuilt: Node = Neg(normalise(arg))
+            inner = normalise(arg)
+            rebuilt: Node = node if inner is arg else Neg(inner)
         case Sum(terms):
-            rebuilt = Sum(tuple((s, normalise(t)) for s, t in terms))
+            new_terms = tuple((s, normalise(t)) for s, t in terms)
+            same = all(n is t for (_, n), (_, t) in zip(new_terms, terms, strict=True))
+            rebuilt = node if same else Sum(new_terms)
         case Prod(factors):
-            rebuilt = Prod(tuple(normalise(f) for f in factors))
+            new_factors = tuple(normalise(f) for f in factors)
+            same = all(n is f for n, f in zip(new_factors, factors, strict=True))
+            rebuilt = node if same else Prod(new_factors)
         case Div(num, den):
-            rebuilt = Div(normalise(num), normalise(den))
+            new_num, new_den = normalise(num), normalise(den)
+            rebuilt = node if new_num is num and new_den is den else Div(new_num, new_den)
         case Call(fn, args):
-            return Call(fn, tuple(normalise(a) for a in args))
+            new_args = tuple(normalise(a) for a in args)
+            same = all(n is a for n, a in zip(new_args, args, strict=True))
+            return node if same else Call(fn, new_args)
         case _:
             return node
-    result = _shallow(rebuilt)
-    return node if result == node else result
+    return _shallow(rebuilt)
 
 
 def _shallow(node: Node) -> Node:
-    """normalise of a node whose children are normalised already."""
+    """normalise of a node whose children are normalised already (the node itself when it
+    is normalised, so that unchanged subtrees stay shared)."""
     match node:
         case Neg(Neg(inner)):
             return inner
@@ -137,11 +145,18 @@ def _shallow(node: Node) -> Node:
             negative = [t for t in signed if t[0] < 0]
             if not positive:
                 return Neg(Sum(tuple((1, term) for _, term in negative)))
-            return Sum(tuple(positive + negative))
+            ordered = positive + negative
+            if all(a[0] == b[0] and a[1] is b[1] for a, b in zip(ordered, terms, strict=True)):
+                return node
+            return Sum(tuple(ordered))
         case Prod(factors):
+            if not any(isinstance(f, Neg) for f in factors):
+                return node
             stripped, odd = _strip(factors)
             return Neg(Prod(stripped)) if odd else Prod(stripped)
         case Div(num, den):
+            if not isinstance(num, Neg) and not isinstance(den, Neg):
+                return node
             (num, den), odd = _strip((num, den))
             return Neg(Div(num, den)) if odd else Div(num, den)
     return node
