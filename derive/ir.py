@@ -120,31 +120,46 @@ _SYMPY_CALLS = {
 
 def count_ops(node: Node, counts: dict[str, int]) -> None:
     """Add the operations of `node` (as printed) to `counts`."""
+    kind, number = own_ops(node)
+    if kind is not None:
+        counts[kind] += number
+    for operand in operands(node):
+        count_ops(operand, counts)
+
+
+def own_ops(node: Node) -> tuple[str | None, int]:
+    """The kind and number of the operations `node` itself prints, its operands apart."""
     match node:
-        case Num() | Ref() | Macro():
-            pass
-        case Neg(arg):
-            counts["add"] += 1
-            count_ops(arg, counts)
+        case Neg():
+            return "add", 1
         case Sum(terms):
-            counts["add"] += len(terms) - 1 + (1 if terms[0][0] < 0 else 0)
-            for _, term in terms:
-                count_ops(term, counts)
+            return "add", len(terms) - 1 + (1 if terms[0][0] < 0 else 0)
         case Prod(factors):
-            counts["mul"] += len(factors) - 1
-            for factor in factors:
-                count_ops(factor, counts)
-        case Div(num, den):
-            counts["div"] += 1
-            count_ops(num, counts)
-            count_ops(den, counts)
-        case Call(fn, args):
+            return "mul", len(factors) - 1
+        case Div():
+            return "div", 1
+        case Call(fn):
             if fn in _TRIG:
-                counts["trig"] += 1
-            elif fn == "sqrt":
-                counts["sqrt"] += 1
-            for arg in args:
-                count_ops(arg, counts)
+                return "trig", 1
+            if fn == "sqrt":
+                return "sqrt", 1
+    return None, 0
+
+
+def operands(node: Node) -> tuple[Node, ...]:
+    """The nodes `node` applies its operation to."""
+    match node:
+        case Neg(arg):
+            return (arg,)
+        case Sum(terms):
+            return tuple(term for _, term in terms)
+        case Prod(factors):
+            return factors
+        case Div(num, den):
+            return (num, den)
+        case Call(_, args):
+            return args
+    return ()
 
 
 def lower(expr: sp.Expr, refs: Mapping[sp.Symbol, Ref]) -> Node:

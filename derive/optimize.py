@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -129,10 +129,6 @@ def _with_chosen_signs(fn: OptimizedFunction) -> OptimizedFunction:
         tuple(Assignment(a.name, chosen[kind, i, 0]) for i, a in enumerate(assignments))
         for kind, assignments in (("guard_temp", fn.guard_temps), ("temp", fn.temps))
     )
-    counts = dict.fromkeys(OP_KINDS, 0)
-    for node in chosen.values():
-        count_ops(node, counts)
-    counts["total"] = sum(counts[k] for k in OP_KINDS)
     return dataclasses.replace(
         fn,
         guard_temps=guard_temps,
@@ -142,9 +138,18 @@ def _with_chosen_signs(fn: OptimizedFunction) -> OptimizedFunction:
             (out, tuple(chosen["output", k, i] for i in range(len(exprs))))
             for k, (out, exprs) in enumerate(fn.outputs)
         ),
-        ops=counts,
+        ops=_counted(chosen.values()),
         returned=chosen.get(("returned", 0, 0)),
     )
+
+
+def _counted(nodes: Iterable[Node]) -> dict[str, int]:
+    """The ops of a program's nodes by kind, and their total."""
+    counts = dict.fromkeys(OP_KINDS, 0)
+    for node in nodes:
+        count_ops(node, counts)
+    counts["total"] = sum(counts[k] for k in OP_KINDS)
+    return counts
 
 
 def _in_dependency_order(temps: list[tuple[sp.Symbol, sp.Expr]]) -> list[tuple[sp.Symbol, sp.Expr]]:
@@ -214,7 +219,7 @@ def _lowered(
     """Lower a CSE'd program to the IR, split off the guards' temporaries, count the ops."""
     free_of = _FreeSymbols()  # sympy walks the tree at every call; most temps stay the same
     # binding numbers can cancel terms: drop dead temps
-    live = _closure(reduced, replacements, [free_of(e) for _, e in replacements], free_of)
+    live = _closure(reduced, replacements, free_of)
     merged = _merge_single_use_sums([t for t in replacements if t[0] in live], reduced)
     temps, reduced = _hoist_power_bases(*shared_pairs(*merged))
     names = {sym: f"{TEMP_PREFIX}{i}" for i, (sym, _) in enumerate(temps)}
@@ -223,11 +228,10 @@ def _lowered(
         for index, sym in enumerate(arg.symbols):
             refs[sym] = Ref(arg.name, index)
     program = [e for _, e in temps] + list(reduced)
-    free = [free_of(e) for e in program]
-    program_symbols = set().union(*free)
+    program_symbols = set().union(*(free_of(e) for e in program))
     macros = frozenset(s.name for s in program_symbols if isinstance(s, Tolerance))
     n_guards = len(spec.guards)
-    needed = _closure(reduced[:n_guards], temps, free[: len(temps)], free_of)
+    needed = _closure(reduced[:n_guards], temps, free_of)
     lowered = [(names[sym], lower(expr, refs)) for sym, expr in temps]
     guard_temps = tuple(
         Assignment(n, node)
@@ -246,10 +250,7 @@ def _lowered(
     for out in spec.outputs:
         outputs.append((out, tuple(nodes[offset : offset + len(out.exprs)])))
         offset += len(out.exprs)
-    counts = dict.fromkeys(OP_KINDS, 0)
-    for node in [a.node for a in guard_temps + body_temps] + nodes:
-        count_ops(node, counts)
-    counts["total"] = sum(counts[k] for k in OP_KINDS)
+    counts = _counted([a.node for a in guard_temps + body_temps] + nodes)
     used = {
         refs[s].name
         for s in program_symbols
@@ -413,15 +414,13 @@ class _FreeSymbols:
 def _closure(
     exprs: list[sp.Expr],
     temps: list[tuple[sp.Symbol, sp.Expr]],
-    free: Sequence[set[sp.Basic]] | None = None,
-    free_of: Callable[[sp.Expr], set[sp.Basic]] | None = None,
+    free_of: Callable[[sp.Expr], set[sp.Basic]] = lambda e: e.free_symbols,
 ) -> set[sp.Symbol]:
-    """Temporaries that `exprs` depend on, directly or through other temporaries (`free`:
-    the temporaries' free symbols, when already known; `free_of` to find the others)."""
-    of = free_of or (lambda e: e.free_symbols)
-    uses = dict(zip((t for t, _ in temps), free or [of(e) for _, e in temps], strict=True))
+    """Temporaries that `exprs` depend on, directly or through other temporaries (`free_of`:
+    an expression's free symbols, e.g. a _FreeSymbols that remembers them)."""
+    uses = {t: free_of(e) for t, e in temps}
     needed: set[sp.Symbol] = set()
-    stack = [s for e in exprs for s in of(e) if s in uses]
+    stack = [s for e in exprs for s in free_of(e) if s in uses]
     while stack:
         sym = stack.pop()
         if sym not in needed:

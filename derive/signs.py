@@ -9,7 +9,7 @@ from collections import ChainMap
 from collections.abc import Hashable, Mapping
 from typing import TypeVar
 
-from derive.ir import Call, Div, Neg, Node, Prod, Ref, Sum
+from derive.ir import Call, Div, Neg, Node, Prod, Ref, Sum, operands, own_ops
 
 PASSES = 3  # sweeps over the candidates (a program settles after two)
 DEPTH = 3  # how far a flip may pass its sign on through uses that it left negated
@@ -55,7 +55,7 @@ def chosen_signs(nodes: dict[K, Node], defines: dict[str, K]) -> dict[K, Node]:
 
     for _ in range(PASSES):
         improved = False
-        for name in _near_negations(nodes, defines):
+        for name in _near_negations(nodes, defines, owner):
             trial: ChainMap[K, Node] = ChainMap({}, nodes)
             if flip(trial, name, DEPTH) < 0:
                 nodes.update(trial.maps[0])
@@ -65,12 +65,13 @@ def chosen_signs(nodes: dict[K, Node], defines: dict[str, K]) -> dict[K, Node]:
     return nodes
 
 
-def _near_negations(nodes: Mapping[K, Node], defines: dict[str, K]) -> list[str]:
+def _near_negations(
+    nodes: Mapping[K, Node], defines: dict[str, K], owner: Mapping[K, str]
+) -> list[str]:
     """The temporaries whose flip can remove a negation: those defined as one, and those
     used by a node that is a negation or by a negated argument of a call (the only places a
     normalised program pays for signs); a flip elsewhere can only add negations. A
     temporary that is a libm call keeps its sign (the C printer pairs sin and cos)."""
-    owner = {key: name for name, key in defines.items()}
     near: set[str] = set()
     for key, node in nodes.items():
         if isinstance(node, Neg) and key in owner:
@@ -85,18 +86,10 @@ def _negations(node: Node) -> list[Node]:
     found: list[Node] = [node] if isinstance(node, Neg) else []
     stack = [node]
     while stack:
-        match stack.pop():
-            case Neg(arg):
-                stack.append(arg)
-            case Sum(terms):
-                stack.extend(t for _, t in terms)
-            case Prod(factors):
-                stack.extend(factors)
-            case Div(num, den):
-                stack += [num, den]
-            case Call(_, args):
-                found += [a for a in args if isinstance(a, Neg)]
-                stack.extend(args)
+        current = stack.pop()
+        if isinstance(current, Call):
+            found += [a for a in current.args if isinstance(a, Neg)]
+        stack.extend(operands(current))
     return found
 
 
@@ -222,19 +215,10 @@ def _temporaries(
         hit = memo.get(id(node))
         if hit is not None and hit[0] is node:
             return hit[1]
-    match node:
-        case Ref(n, None):
-            found = frozenset((n,))
-        case Neg(arg):
-            found = _temporaries(arg, memo)
-        case Sum(terms):
-            found = _NONE.union(*(_temporaries(t, memo) for _, t in terms))
-        case Prod(factors) | Call(_, factors):
-            found = _NONE.union(*(_temporaries(f, memo) for f in factors))
-        case Div(num, den):
-            found = _temporaries(num, memo) | _temporaries(den, memo)
-        case _:
-            found = _NONE
+    if isinstance(node, Ref):
+        found = frozenset((node.name,)) if node.index is None else _NONE
+    else:
+        found = _NONE.union(*(_temporaries(operand, memo) for operand in operands(node)))
     if memo is not None:
         memo[id(node)] = (node, found)
     return found
@@ -251,18 +235,6 @@ class _Costs:
         hit = self.memo.get(id(node))
         if hit is not None and hit[0] is node:
             return hit[1]
-        match node:
-            case Neg(arg):
-                total = 1 + self(arg)
-            case Sum(terms):
-                total = len(terms) - 1 + (terms[0][0] < 0) + sum(self(t) for _, t in terms)
-            case Prod(factors):
-                total = len(factors) - 1 + sum(self(f) for f in factors)
-            case Div(num, den):
-                total = 1 + self(num) + self(den)
-            case Call(fn, args):
-                total = (fn in ("sin", "cos", "atan2", "sqrt")) + sum(self(a) for a in args)
-            case _:
-                total = 0
+        total = own_ops(node)[1] + sum(self(operand) for operand in operands(node))
         self.memo[id(node)] = (node, total)
         return total
