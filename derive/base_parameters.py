@@ -85,9 +85,10 @@ def _sampled(
     """Y stacked at random states (fixed seed), to 50 digits."""
     names = [symbol for symbol, _ in constants]
     with memoised_node_count():
-        # (use_imps=False: no implemented functions to look for, a walk of every tree path)
+        # use_imps=False: no implemented functions to look for; Y inside a tuple: lambdify
+        # would otherwise collect Y.atoms(Symbol), a walk of every tree path (all are arguments)
         function = sp.lambdify(
-            [*inputs, *names], Y, modules="mpmath", cse=_shared_subtrees, use_imps=False
+            [*inputs, *names], (Y,), modules="mpmath", cse=_shared_subtrees, use_imps=False
         )
     values = [mpmath.mpf(sp.N(value, DIGITS + 5)) for _, value in constants]
     rng = np.random.default_rng(20260101)
@@ -95,16 +96,19 @@ def _sampled(
     rows = []
     for _ in range(samples):
         state = [mpmath.mpf(float(x)) for x in rng.uniform(-2.0, 2.0, len(inputs))]
-        block = function(*state, *values)
+        (block,) = function(*state, *values)
         rows += [[block[i, j] for j in range(Y.cols)] for i in range(Y.rows)]
     return mpmath.matrix(rows)
 
 
-def _shared_subtrees(Y: Matrix) -> tuple[list[tuple[sp.Symbol, sp.Expr]], Matrix]:
+def _shared_subtrees(
+    wrapped: tuple[Matrix],
+) -> tuple[list[tuple[sp.Symbol, sp.Expr]], tuple[Matrix]]:
     """Y's repeated subtrees named (sympy's tree_cse without its search for common sums and
     products): enough for a fast numeric evaluation, in half the time of a full cse."""
+    (Y,) = wrapped
     replacements, reduced = tree_cse(list(Y), sp.numbered_symbols("_y"), {}, "none", ())
-    return replacements, Matrix(Y.rows, Y.cols, reduced)
+    return replacements, (Matrix(Y.rows, Y.cols, reduced),)
 
 
 def _acting(W: np.ndarray) -> np.ndarray:

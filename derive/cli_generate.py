@@ -169,13 +169,14 @@ def _derive(
     )
     jobs: list[tuple[int, parallel.Job]] = []  # (start rank, job) in stage order
     job_parts: dict[str, tuple[str, ...]] = {}  # the functions each job can make
-    for rank, stage in enumerate(s for s in STAGES if not s.uses):
+    for stage in (s for s in STAGES if not s.uses):
         for part in stage.parts or (stage.functions,):
             wanted = frozenset(part) if names is None else names & set(part)
             if wanted:
                 label = stage.name if not stage.parts else f"{stage.name} ({part[0]}, ...)"
                 build = functools.partial(stage.build, robot, (), wanted)
-                jobs.append((0 if stage.parts else 1 + rank, parallel.Job(label, build)))
+                rank = _LONGEST_FIRST.index(part[0]) if part[0] in _LONGEST_FIRST else 0
+                jobs.append((rank, parallel.Job(label, build)))
                 job_parts[label] = part
     processes = parallel.workers()
     progress.stage(
@@ -191,7 +192,7 @@ def _derive(
         for stage in STAGES
         if stage.uses and (names is None or names & set(stage.functions))
     ]
-    # the jobs the followers need start first, then the split dynamics (the longest jobs)
+    # the jobs the followers need start first, then the others longest first
     needed = set().union(*(f.needs for f in followers))
     order = sorted(range(len(jobs)), key=lambda k: (jobs[k][1].name not in needed, jobs[k][0]))
     results = parallel.run([jobs[k][1] for k in order], followers)
@@ -221,6 +222,15 @@ def _derive(
         why = f" ({notes[0]})" if notes else ""
         raise ValueError(f"--only: {robot.name} has no function {name!r}{why}")
     return [f for f in functions if f.spec.name in only], optimising
+
+
+# the jobs not needed by a follower, by the first function they make, longest first for the
+# PUMA (3.4 s for the identification down to 0.4 s for centrifugal_c); the Panda's
+# coriolis_b (5.8 s) is longer, but the others fill the second process meanwhile
+_LONGEST_FIRST = (
+    *("regressor", "mass_matrix_param", "ik"),
+    *("coriolis_b", "coriolis_matrix", "centrifugal_c"),
+)
 
 
 def _follower_job(

@@ -8,7 +8,7 @@ import multiprocessing
 import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 
 from derive.optimize import OptimizedFunction, Stopwatch
@@ -56,8 +56,8 @@ class Follower:
 
 def run(jobs: Sequence[Job], followers: Sequence[Follower] = ()) -> list[Done]:
     """Every job's result, then every follower's, in order; the jobs run on workers() forked
-    processes (the first jobs given start first, so list the longest first), or here when
-    that is 1."""
+    processes, one job per free process: a follower whose needs are done first, else the
+    next job in the order given (list the longest first). Here when workers() is 1."""
     count = min(workers(), len(jobs))
     if count <= 1 or "fork" not in multiprocessing.get_all_start_methods():
         done = [timed(job) for job in jobs]
@@ -66,24 +66,42 @@ def run(jobs: Sequence[Job], followers: Sequence[Follower] = ()) -> list[Done]:
     try:
         context = multiprocessing.get_context("fork")
         with ProcessPoolExecutor(max_workers=count, mp_context=context) as pool:
-            futures = {pool.submit(_run_pending, i): i for i in range(len(jobs))}
-            results: dict[int, Done] = {}
-            waiting = dict(enumerate(followers, start=len(jobs)))
-            while futures:
-                finished, _ = wait(futures, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    results[futures.pop(future)] = future.result()
-                names = {d.name for d in results.values()}
-                for index, follower in list(waiting.items()):
-                    if follower.needs <= names:
-                        needed = [d for _, d in sorted(results.items()) if d.name in follower.needs]
-                        futures[pool.submit(timed, follower.make(needed))] = index
-                        del waiting[index]
-            if waiting:
-                raise ValueError("a follower needs a job that is not run")
-            return [results[i] for i in sorted(results)]
+            return _scheduled(pool, len(jobs), followers, count)
     finally:
         _PENDING.clear()
+
+
+def _scheduled(
+    pool: ProcessPoolExecutor, jobs: int, followers: Sequence[Follower], count: int
+) -> list[Done]:
+    """run's results from `pool`, with one job more submitted than processes (so that a free
+    process never waits for this loop) and no more: the pool runs its queue in order, so a
+    follower queued behind every job would start last."""
+    queue = list(range(jobs))
+    waiting = dict(enumerate(followers, start=jobs))
+    ready: list[tuple[int, Job]] = []  # followers whose needs are done
+    futures: dict[Future[Done], int] = {}
+    results: dict[int, Done] = {}
+    while queue or ready or futures:
+        while len(futures) <= count and (ready or queue):
+            if ready:
+                index, job = ready.pop(0)
+                futures[pool.submit(timed, job)] = index
+            else:
+                index = queue.pop(0)
+                futures[pool.submit(_run_pending, index)] = index
+        finished, _ = wait(futures, return_when=FIRST_COMPLETED)
+        for future in finished:
+            results[futures.pop(future)] = future.result()
+        names = {d.name for d in results.values()}
+        for index, follower in list(waiting.items()):
+            if follower.needs <= names:
+                needed = [d for _, d in sorted(results.items()) if d.name in follower.needs]
+                ready.append((index, follower.make(needed)))
+                del waiting[index]
+    if waiting:
+        raise ValueError("a follower needs a job that is not run")
+    return [results[i] for i in sorted(results)]
 
 
 # the jobs of the current run, inherited by the forked workers (closures do not pickle)
