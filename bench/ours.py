@@ -10,8 +10,8 @@ from types import ModuleType
 import numpy as np
 
 from bench import c_glue, callgrind, driver, numpy_timing, samples
-from bench.build import DRIVER_C, Target
-from bench.config import FLAG_SETS, Settings
+from bench.build import DRIVER_C, O2, Target
+from bench.config import FLAG_SETS, REPO, Settings
 from bench.manifest import Function, load_module
 
 
@@ -25,6 +25,7 @@ class RobotWork:
     named: dict[str, np.ndarray]
     work_dir: Path
     binaries: dict[str, Path] = field(default_factory=dict)  # flag slug -> driver
+    hooked: Path | None = None  # the -O2 driver with POLY_SINCOS on the SINCOS hook
 
     @property
     def pool_dir(self) -> Path:
@@ -60,6 +61,23 @@ def targets(work: RobotWork, generated: Path) -> list[tuple[str, Target]]:
     ]
 
 
+# a libm-free sine and cosine for the SINCOS hook (docs/firmware.md), measured beside libm's
+POLY_SINCOS = REPO / "examples" / "c" / "poly_sincos.c"
+
+
+def hooked_target(work: RobotWork, generated: Path) -> Target:
+    """Our -O2 C with -D<ROBOT>_SINCOS=poly_sincos and examples/c/poly_sincos.c."""
+    c_dir = generated / "c"
+    sources = (work.work_dir / "glue_ours.c", c_dir / f"{work.robot}.c", DRIVER_C, POLY_SINCOS)
+    return Target(
+        f"ours-{work.robot}-O2-poly-sincos",
+        sources,
+        O2,
+        include_dirs=(c_dir, POLY_SINCOS.parent),
+        defines=(f"{work.robot.upper()}_SINCOS=poly_sincos",),
+    )
+
+
 def time_c(work: RobotWork, settings: Settings) -> dict[str, dict[str, driver.Timing]]:
     """flag slug -> function -> timing of our C."""
     return {
@@ -75,6 +93,15 @@ def count_c(work: RobotWork, settings: Settings) -> dict[str, float]:
     slug = FLAG_SETS[0][0]
     return callgrind.instructions_per_call(
         work.binaries[slug], "-", work.pool_dir, work.names, settings.callgrind
+    )
+
+
+def count_hooked(work: RobotWork, settings: Settings) -> dict[str, float]:
+    """Instructions per call of the -O2 C with poly_sincos on the hook, when it was built."""
+    if work.hooked is None:
+        return {}
+    return callgrind.instructions_per_call(
+        work.hooked, "-", work.pool_dir, work.names, settings.callgrind
     )
 
 

@@ -120,6 +120,9 @@ class Run:
             for robot, work in self.works.items():
                 for slug, target in ours.targets(work, self.generated):
                     jobs.append((robot, slug, pool.submit(build, target, self.build_dir)))
+            if self.compared is not None:
+                hooked = ours.hooked_target(self.works[self.compared], self.generated)
+                jobs.append(("hooked", self.compared, pool.submit(build, hooked, self.build_dir)))
             if self._casadi_target is not None:
                 future = pool.submit(build, self._casadi_target, self.build_dir)
                 jobs.append(("casadi", "O2", future))
@@ -145,6 +148,8 @@ class Run:
         elif owner == "casadi":
             if self.casadi is not None:
                 self.casadi.binary = binary
+        elif owner == "hooked":
+            self.works[slug].hooked = binary
         else:
             self.works[owner].binaries[slug] = binary
 
@@ -176,6 +181,8 @@ class Run:
         }
         if self.compared is not None:
             entry = robots[self.compared]
+            for name, count in counts.get("poly-sincos", {}).items():
+                entry["functions"][name]["instructions_poly_sincos"] = count
             self._add_casadi(entry, casadi_agree, casadi_times, counts.get("casadi", {}))
             self._add_pinocchio(entry, pin_agree, pin_times, counts.get("pinocchio", {}))
         return {
@@ -207,7 +214,8 @@ class Run:
         return pin, cas
 
     def _counts(self, agreed: list[str]) -> dict[str, dict[str, float]]:
-        """Instructions per call ('ours:<robot>', 'casadi', 'pinocchio'), two runs at a time."""
+        """Instructions per call ('ours:<robot>', 'poly-sincos' for the compared robot with
+        examples/c/poly_sincos.c on the hook, 'casadi', 'pinocchio'), two runs at a time."""
         if self.args.no_callgrind:
             return {}
         _log("counting instructions under callgrind")
@@ -216,6 +224,7 @@ class Run:
             jobs[f"ours:{robot}"] = functools.partial(ours.count_c, work, self.settings)
         if self.compared is not None:
             work = self.works[self.compared]
+            jobs["poly-sincos"] = functools.partial(ours.count_hooked, work, self.settings)
             casadi = self.casadi
             if casadi is not None and casadi.binary is not None:
                 jobs["casadi"] = lambda: compare.count_casadi(casadi, work.names, self.settings)
@@ -316,6 +325,9 @@ class Run:
                 "ratio_ns": {s: _ratio(v, ours_f["c_ns"].get(s)) for s, v in ns.items()},
                 "instructions": counts.get(name),
                 "ratio_instructions": _ratio(counts.get(name), ours_f["instructions"]),
+                "ratio_instructions_poly_sincos": _ratio(
+                    counts.get(name), ours_f.get("instructions_poly_sincos")
+                ),
             }
         entry["pinocchio"] = {"version": self.pinocchio.installation.version, "rows": rows}
 

@@ -86,6 +86,30 @@ def pinocchio_table(robot: str, entry: Results) -> list[str]:
     return [title, "", *_table(header, rows), ""]
 
 
+def hook_table(robot: str, entry: Results) -> list[str]:
+    """Instructions per call with examples/c/poly_sincos.c on the SINCOS hook next to the
+    default libm build, and Pinocchio's ratios to both (where it computes the same)."""
+    functions = {n: f for n, f in entry["functions"].items() if "instructions_poly_sincos" in f}
+    if not functions:
+        return []
+    pin_rows = (entry.get("pinocchio") or {}).get("rows", {})
+    header = ["function", "ours instr (libm)", "ours instr (poly_sincos)", "saved"]
+    header += ["Pinocchio instr", "÷ ours (libm)", "÷ ours (poly_sincos)"]
+    rows = []
+    for name, f in functions.items():
+        libm, poly = f.get("instructions"), f["instructions_poly_sincos"]
+        row = [name, number(libm), number(poly), ratio(_over(libm, poly))]
+        p = pin_rows.get(name)
+        if p and p["agrees"]:
+            row += [number(p.get("instructions")), ratio(p.get("ratio_instructions"))]
+            row.append(ratio(p.get("ratio_instructions_poly_sincos")))
+        else:
+            row += ["-", "-", "-"]
+        rows.append(row)
+    title = f"### {robot} with examples/c/poly_sincos.c on the SINCOS hook (-O2, callgrind)"
+    return [title, "", *_table(header, rows), ""]
+
+
 # the separate calls that give what model gives: inverse_dynamics(q, qd, 0) is h + G
 SEPARATE_CALLS = ("fk", "jacobian0", "mass_matrix", "gravity", "inverse_dynamics")
 
@@ -236,6 +260,7 @@ def markdown(results: Results) -> str:
     for robot, entry in results["robots"].items():
         lines += robot_table(robot, entry)
         lines += pinocchio_table(robot, entry)
+        lines += hook_table(robot, entry)
         lines += control_cycle_table(robot, entry)
         lines += [f"- {note}" for note in entry.get("notes", [])]
         if entry.get("notes"):

@@ -69,6 +69,9 @@ def test_ops_and_figures_are_well_formed(
         assert set(figures["c_ns"]) == set(entry["flag_labels"]) == {"O2", "O3-native"}
         assert all(_positive(v) for v in figures["c_ns"].values()), figures
         assert _positive(figures["instructions"]), figures
+        # examples/c/poly_sincos.c on the SINCOS hook: both functions take sines and cosines
+        poly = figures["instructions_poly_sincos"]
+        assert _positive(poly) and poly < figures["instructions"], figures
         assert _positive(figures["numpy_single_us"]), figures
         assert _positive(figures["numpy_batch_ns_per_sample"]), figures
         casadi = figures["casadi"]
@@ -84,6 +87,7 @@ def test_tables_printed_and_written(bench_run: tuple[str, dict[str, Any], Path])
     stdout, results, out = bench_run
     text = (out / "bench.md").read_text(encoding="utf-8")
     assert "## puma560" in stdout and "## puma560" in text
+    assert "### puma560 with examples/c/poly_sincos.c on the SINCOS hook" in text
     for name in FUNCTIONS:
         ops = results["robots"]["puma560"]["functions"][name]["ops"]["total"]
         row = next(line for line in text.splitlines() if line.startswith(f"| {name} |"))
