@@ -23,6 +23,7 @@ from derive.stack_usage import parse_su
 
 ROOT = Path(__file__).resolve().parent.parent
 FIRMWARE = ROOT / "firmware" / "cortex-m4"
+POLY_SINCOS = ROOT / "examples" / "c" / "poly_sincos.c"  # the hook's libm-free routine
 GCC = "arm-none-eabi-gcc"
 NM = "arm-none-eabi-nm"
 QEMU = "qemu-system-arm"
@@ -153,9 +154,15 @@ class Comparison:
 
 
 def run_check(
-    generated: Path, robot: str, manifest: dict[str, Any], count: int = 20, seed: int = 5
+    generated: Path,
+    robot: str,
+    manifest: dict[str, Any],
+    count: int = 20,
+    seed: int = 5,
+    poly_sincos: bool = False,
 ) -> Comparison:
-    """Build the check program for the M4F (-O2, float), run it in QEMU, compare."""
+    """Build the check program for the M4F (-O2, float), run it in QEMU, compare; with
+    `poly_sincos`, every sine and cosine from examples/c/poly_sincos.c on the SINCOS hook."""
     module = load_module(generated / "python" / f"{robot}_numpy.py")
     inputs = _inputs(module, count, seed)
     with tempfile.TemporaryDirectory(prefix="dhgen-m4-run-") as tmp:
@@ -163,11 +170,17 @@ def run_check(
         (folder / "check.c").write_text(check_program(robot, manifest, inputs))
         elf = folder / "check.elf"
         c_dir = generated / "c"
+        hook = (
+            (f"-D{robot.upper()}_SINCOS=poly_sincosf", "-I", str(POLY_SINCOS.parent))
+            if poly_sincos
+            else ()
+        )
         subprocess.run(
             [
-                *(GCC, *TARGET, *STRICT, "-O2", f"-D{robot.upper()}_REAL=float"),
+                *(GCC, *TARGET, *STRICT, "-O2", f"-D{robot.upper()}_REAL=float", *hook),
                 *("-I", str(c_dir), "-T", str(FIRMWARE / "an386.ld"), "--specs=rdimon.specs"),
                 *(str(FIRMWARE / "startup.c"), str(folder / "check.c"), str(c_dir / f"{robot}.c")),
+                *((str(POLY_SINCOS),) if poly_sincos else ()),
                 *("-lm", "-o", str(elf)),
             ],
             check=True,
@@ -210,6 +223,7 @@ def results(generated: Path, robot: str, functions: dict[str, Any]) -> dict[str,
     library's flash, and the QEMU check's worst error per output."""
     builds = {opt: footprint(generated / "c", robot, opt) for opt in ("-O2", "-Os")}
     check = run_check(generated, robot, functions)
+    hooked = run_check(generated, robot, functions, poly_sincos=True)
     return {
         "robot": robot,
         "compiler": builds["-O2"].flags.rsplit(" ", 1)[0],
@@ -225,4 +239,25 @@ def results(generated: Path, robot: str, functions: dict[str, Any]) -> dict[str,
         },
         "total_flash": {opt: b.total_flash for opt, b in builds.items()},
         "qemu": {"passed": check.passed, "samples": check.samples, "errors": check.errors},
+        "qemu_poly_sincos": {"passed": hooked.passed, "errors": hooked.errors},
+        "poly_sincosf_flash": routine_flash(),
     }
+
+
+def routine_flash() -> int:
+    """Flash bytes of poly_sincosf (-O2), which the hooked build adds and libm's sinf and
+    cosf may then leave out."""
+    with tempfile.TemporaryDirectory(prefix="dhgen-m4-poly-") as tmp:
+        obj = Path(tmp) / "poly_sincos.o"
+        flags = [*TARGET, *STRICT, "-O2", "-ffunction-sections"]
+        subprocess.run(
+            [GCC, *flags, "-c", str(POLY_SINCOS), "-o", str(obj)], check=True, capture_output=True
+        )
+        sizes = subprocess.run(
+            [NM, "-S", str(obj)], check=True, capture_output=True, text=True
+        ).stdout
+    return sum(
+        int(p.split()[1], 16)
+        for p in sizes.splitlines()
+        if len(p.split()) == 4 and p.split()[3] == "poly_sincosf"
+    )

@@ -227,7 +227,7 @@ def cortex_m4_table(results: Results) -> list[str]:
     total = m4["total_flash"]
     worst = max(m4["qemu"]["errors"].values())
     verdict = "passed" if m4["qemu"]["passed"] else "FAILED"
-    return [
+    lines = [
         f"## {m4['robot']} on a Cortex-M4F (float, bytes; {m4['compiler']})",
         "",
         *_table(header, rows),
@@ -235,8 +235,15 @@ def cortex_m4_table(results: Results) -> list[str]:
         f"Whole library: {total['-O2']} B of flash at -O2, {total['-Os']} B at -Os. QEMU "
         f"(mps2-an386) check {verdict}: {m4['qemu']['samples']} inputs, worst error "
         f"{worst:.1e} against the host's double results.",
-        "",
     ]
+    hooked = m4.get("qemu_poly_sincos")
+    if hooked:
+        lines.append(
+            f"With examples/c/poly_sincos.c on the SINCOS hook ({m4['poly_sincosf_flash']} B "
+            f"for poly_sincosf): {'passed' if hooked['passed'] else 'FAILED'}, worst error "
+            f"{max(hooked['errors'].values()):.1e}."
+        )
+    return [*lines, ""]
 
 
 def machine_lines(results: Results) -> list[str]:

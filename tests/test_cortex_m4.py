@@ -6,14 +6,22 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
+
 from bench import cortex_m4 as m4
 from tests.conftest import GENERATED, require
 
 
-def test_check_program_under_qemu_matches_the_host(manifest: dict[str, Any]) -> None:
+@pytest.mark.parametrize("poly_sincos", [False, True], ids=["libm", "poly_sincos"])
+def test_check_program_under_qemu_matches_the_host(
+    manifest: dict[str, Any], poly_sincos: bool
+) -> None:
+    """With libm's sinf and cosf, and with examples/c/poly_sincos.c on the SINCOS hook: the
+    same float tolerances."""
     for tool in (m4.GCC, m4.NM, m4.QEMU):
         require(tool)
-    result = m4.run_check(GENERATED, "puma560", manifest["puma560"]["functions"])
+    functions = manifest["puma560"]["functions"]
+    result = m4.run_check(GENERATED, "puma560", functions, poly_sincos=poly_sincos)
     assert len(result.errors) >= len(m4.CHECKED)
     bad = {k: v for k, v in result.errors.items() if v > result.tolerances[k]}
     assert not bad, bad
