@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import functools
+import gc
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 from derive import parallel, stack_usage
@@ -268,6 +271,20 @@ def _set_precision(files: dict[str, str], robot: Robot, precision: str) -> None:
     files[header] = files[header].replace(line, f"#define {robot.prefix}_REAL {precision}\n")
 
 
+@contextlib.contextmanager
+def _rare_collections() -> Iterator[None]:
+    """Python's cyclic garbage collector run every 50,000 net allocations instead of 700 (and
+    its older generations less often) while deriving: sympy makes millions of short-lived
+    objects and few cycles, and the default scans took a tenth of the PUMA's generation
+    (8.7-9.0 -> 8.1-8.3 s here, 9 MB more at peak; the Panda 18.2 -> 15.9 s, 6 MB more)."""
+    previous = gc.get_threshold()
+    gc.set_threshold(50_000, 20, 100)
+    try:
+        yield
+    finally:
+        gc.set_threshold(*previous)
+
+
 def run(args: argparse.Namespace) -> int:
     """Generate every robot given; exit status 2 on bad input, nothing written then."""
     try:
@@ -297,43 +314,44 @@ def run(args: argparse.Namespace) -> int:
         return _fail(f"{args.out}/{exc}")
     Stopwatch.listener = progress.optimised
     try:
-        for path, robot in robots:
-            progress.robot = robot.name
-            start = time.perf_counter()
-            try:
-                functions, optimising = _derive(robot, only, progress)
-            except ValueError as exc:
-                return _fail(str(exc))
-            derived = Derived(robot, display_path(path), tuple(functions))
-            derived_at = time.perf_counter()
-            made = {f.spec.name for f in functions}
-            control = only is None or set(CONTROL_NEEDS) <= made
-            if not control:
-                remove += [f"c/{robot.name}_control.h", f"c/{robot.name}_control.c"]
-            printed: Printed = {}
-            c_only = _c_files(render(derived, targets=("c",), printed=printed), robot, control)
-            stack = stack_usage.recorded(previous.get(robot.name), c_only, robot.name)
-            if stack is None:
-                progress.stage(f"measuring stack use with {stack_usage.COMPILER} ...")
-                stack = stack_usage.measure(c_only, robot.prefix)
-            else:
-                progress.detail("stack use: the C is unchanged, the recorded figures kept")
-            if stack is None:
-                print(
-                    f"dhgen: warning: {stack_usage.COMPILER} could not compile {robot.name}'s "
-                    "C: stack use not measured, not stated in comments and manifest",
-                    file=sys.stderr,
-                )
-            rendered = _c_files(render(derived, stack, printed=printed), robot, control)
-            _set_precision(rendered, robot, args.precision)
-            files.update(rendered)
-            manifest[robot.name] = manifest_entry(derived, robot.source_sha256, stack)
-            if only is not None:
-                manifest[robot.name]["only"] = sorted(made)
-            end = time.perf_counter()
-            progress.detail(f"stack use and rendering: {end - derived_at:.2f} s")
-            split = (derived_at - start, optimising, end - derived_at)
-            report.append((derived, end - start, split))
+        with _rare_collections():
+            for path, robot in robots:
+                progress.robot = robot.name
+                start = time.perf_counter()
+                try:
+                    functions, optimising = _derive(robot, only, progress)
+                except ValueError as exc:
+                    return _fail(str(exc))
+                derived = Derived(robot, display_path(path), tuple(functions))
+                derived_at = time.perf_counter()
+                made = {f.spec.name for f in functions}
+                control = only is None or set(CONTROL_NEEDS) <= made
+                if not control:
+                    remove += [f"c/{robot.name}_control.h", f"c/{robot.name}_control.c"]
+                printed: Printed = {}
+                c_only = _c_files(render(derived, targets=("c",), printed=printed), robot, control)
+                stack = stack_usage.recorded(previous.get(robot.name), c_only, robot.name)
+                if stack is None:
+                    progress.stage(f"measuring stack use with {stack_usage.COMPILER} ...")
+                    stack = stack_usage.measure(c_only, robot.prefix)
+                else:
+                    progress.detail("stack use: the C is unchanged, the recorded figures kept")
+                if stack is None:
+                    print(
+                        f"dhgen: warning: {stack_usage.COMPILER} could not compile {robot.name}'s "
+                        "C: stack use not measured, not stated in comments and manifest",
+                        file=sys.stderr,
+                    )
+                rendered = _c_files(render(derived, stack, printed=printed), robot, control)
+                _set_precision(rendered, robot, args.precision)
+                files.update(rendered)
+                manifest[robot.name] = manifest_entry(derived, robot.source_sha256, stack)
+                if only is not None:
+                    manifest[robot.name]["only"] = sorted(made)
+                end = time.perf_counter()
+                progress.detail(f"stack use and rendering: {end - derived_at:.2f} s")
+                split = (derived_at - start, optimising, end - derived_at)
+                report.append((derived, end - start, split))
     finally:
         Stopwatch.listener = None
     try:
