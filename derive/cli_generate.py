@@ -38,7 +38,7 @@ DESCRIPTION = """\
 Derive the kinematic and dynamic models of each robot file symbolically, optimise them and
 write dependency-free C99 (DIR/c/), CasADi and numpy modules (DIR/python/) and merge their
 entries into DIR/manifest.json (other robots' entries and files are kept). Nothing is
-written when any robot file is invalid. The PUMA 560 takes 9 to 12 s on 2 cores (12 to 16 s
+written when any robot file is invalid. The PUMA 560 takes 8 to 11 s on 2 cores (12 to 15 s
 into an empty folder, where gcc measures the stack use).
 """
 
