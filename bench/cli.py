@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from bench import callgrind, cortex_m4, manifest, report, scaling, snapshot
+from bench import callgrind, cortex_m4, cortex_m4_timing, manifest, report, scaling, snapshot
 from bench.build import BuildError
 from bench.config import FULL, QUICK, REPO, Settings
 from bench.pipeline import Run
@@ -104,6 +104,9 @@ def main(argv: list[str] | None = None) -> int:
     if cortex_m4.available() and not args.no_cortex_m4:
         functions = manifest_json(args.generated)[args.compare]["functions"]
         results["cortex_m4"] = cortex_m4.results(args.generated, args.compare, functions)
+        results["cortex_m4"]["instructions"] = cortex_m4_timing.results(
+            args.generated, args.compare, functions
+        )
     elif not args.no_cortex_m4:
         results["notes"].append(
             "arm-none-eabi-gcc or qemu-system-arm not found: no Cortex-M4F figures"

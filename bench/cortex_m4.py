@@ -32,7 +32,7 @@ STRICT = ("-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-Wconversion
 # what the check program runs: the model functions a controller calls (inputs from their names)
 CHECKED = (
     *("fk", "jacobian0", "fk_pose", "mass_matrix", "gravity", "coriolis_matrix"),
-    *("inverse_dynamics", "forward_dynamics", "regressor", "base_regressor"),
+    *("inverse_dynamics", "forward_dynamics", "regressor", "base_regressor", "model"),
 )
 # float against the double host values, relative to max(1, max |expected|) per output: 24-bit
 # rounding through a few hundred operations (the harness's float tolerance is 1e-5; the
@@ -87,7 +87,7 @@ def footprint(c_dir: Path, robot: str, optimisation: str) -> Footprint:
     return Footprint(described, flash, stack, total)
 
 
-def _inputs(module: Any, count: int, seed: int) -> dict[str, np.ndarray]:
+def check_inputs(module: Any, count: int, seed: int) -> dict[str, np.ndarray]:
     """In-limit q, moderate qd, qdd; tau from the model (so forward dynamics is regular)."""
     rng = np.random.default_rng(seed)
     n = module.NQ
@@ -98,7 +98,7 @@ def _inputs(module: Any, count: int, seed: int) -> dict[str, np.ndarray]:
     return {"q": q, "qd": qd, "qdd": qdd, "tau": tau.astype(np.float32)}
 
 
-def _c_array(name: str, values: np.ndarray) -> str:
+def c_array(name: str, values: np.ndarray) -> str:
     rows = ",\n".join("    {" + ", ".join(f"{float(v):.9g}f" for v in row) + "}" for row in values)
     return f"static const float {name}[{values.shape[0]}][{values.shape[1]}] = {{\n{rows}\n}};"
 
@@ -110,7 +110,7 @@ def check_program(robot: str, manifest: dict[str, Any], inputs: dict[str, np.nda
         "/* written by bench/cortex_m4.py: the generated functions on fixed inputs */",
         "#include <stdio.h>",
         f'#include "{robot}.h"',
-        *(_c_array(name.upper(), values) for name, values in inputs.items()),
+        *(c_array(name.upper(), values) for name, values in inputs.items()),
         "static void print(const char *name, int k, const float *x, int n)",
         "{",
         '    printf("%s %d", name, k);',
@@ -153,6 +153,50 @@ class Comparison:
         return all(self.errors[k] <= self.tolerances[k] for k in self.errors)
 
 
+def run_program(
+    source: str,
+    generated: Path,
+    robot: str,
+    poly_sincos: bool = False,
+    qemu_options: tuple[str, ...] = (),
+) -> str:
+    """Build a program with the float library for the M4F (-O2; with `poly_sincos`, every
+    sine and cosine from examples/c/poly_sincos.c on the SINCOS hook), run it in QEMU and
+    return what it printed, which must end with a line "done"."""
+    with tempfile.TemporaryDirectory(prefix="dhgen-m4-run-") as tmp:
+        folder = Path(tmp)
+        (folder / "program.c").write_text(source)
+        elf = folder / "program.elf"
+        c_dir = generated / "c"
+        hook = (
+            (f"-D{robot.upper()}_SINCOS=poly_sincosf", "-I", str(POLY_SINCOS.parent))
+            if poly_sincos
+            else ()
+        )
+        subprocess.run(
+            [
+                *(GCC, *TARGET, *STRICT, "-O2", f"-D{robot.upper()}_REAL=float", *hook),
+                *("-I", str(c_dir), "-T", str(FIRMWARE / "an386.ld"), "--specs=rdimon.specs"),
+                *(str(FIRMWARE / "startup.c"), str(folder / "program.c")),
+                str(c_dir / f"{robot}.c"),
+                *((str(POLY_SINCOS),) if poly_sincos else ()),
+                *("-lm", "-o", str(elf)),
+            ],
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+        run = subprocess.run(
+            [QEMU, *QEMU_MACHINE, *qemu_options, "-kernel", str(elf)],
+            capture_output=True,
+            text=True,
+            timeout=QEMU_SECONDS,
+        )
+    if "done" not in run.stdout.splitlines():
+        raise RuntimeError(f"the M4F program did not finish:\n{run.stdout[-2000:]}{run.stderr}")
+    return run.stdout
+
+
 def run_check(
     generated: Path,
     robot: str,
@@ -164,41 +208,10 @@ def run_check(
     """Build the check program for the M4F (-O2, float), run it in QEMU, compare; with
     `poly_sincos`, every sine and cosine from examples/c/poly_sincos.c on the SINCOS hook."""
     module = load_module(generated / "python" / f"{robot}_numpy.py")
-    inputs = _inputs(module, count, seed)
-    with tempfile.TemporaryDirectory(prefix="dhgen-m4-run-") as tmp:
-        folder = Path(tmp)
-        (folder / "check.c").write_text(check_program(robot, manifest, inputs))
-        elf = folder / "check.elf"
-        c_dir = generated / "c"
-        hook = (
-            (f"-D{robot.upper()}_SINCOS=poly_sincosf", "-I", str(POLY_SINCOS.parent))
-            if poly_sincos
-            else ()
-        )
-        subprocess.run(
-            [
-                *(GCC, *TARGET, *STRICT, "-O2", f"-D{robot.upper()}_REAL=float", *hook),
-                *("-I", str(c_dir), "-T", str(FIRMWARE / "an386.ld"), "--specs=rdimon.specs"),
-                *(str(FIRMWARE / "startup.c"), str(folder / "check.c"), str(c_dir / f"{robot}.c")),
-                *((str(POLY_SINCOS),) if poly_sincos else ()),
-                *("-lm", "-o", str(elf)),
-            ],
-            check=True,
-            capture_output=True,
-            text=True,
-        )
-        run = subprocess.run(
-            [QEMU, *QEMU_MACHINE, "-kernel", str(elf)],
-            capture_output=True,
-            text=True,
-            timeout=QEMU_SECONDS,
-        )
-    if "done" not in run.stdout.splitlines():
-        raise RuntimeError(
-            f"the M4F check program did not finish:\n{run.stdout[-2000:]}{run.stderr}"
-        )
+    inputs = check_inputs(module, count, seed)
+    stdout = run_program(check_program(robot, manifest, inputs), generated, robot, poly_sincos)
     printed: dict[str, list[np.ndarray]] = {}
-    for line in run.stdout.splitlines():
+    for line in stdout.splitlines():
         parts = line.split()
         if len(parts) > 2:
             printed.setdefault(parts[0], []).append(np.array(parts[2:], dtype=float))

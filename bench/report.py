@@ -219,11 +219,16 @@ def cortex_m4_table(results: Results) -> list[str]:
     m4 = results.get("cortex_m4")
     if not m4:
         return []
+    counted = m4.get("instructions", {})
+    libm, poly = counted.get("libm", {}), counted.get("poly_sincos", {})
     rows = [
-        [name] + [number(f[opt][key]) for opt in ("-O2", "-Os") for key in ("flash", "stack")]
+        [name]
+        + [number(f[opt][key]) for opt in ("-O2", "-Os") for key in ("flash", "stack")]
+        + [number(libm.get(name)), number(poly.get(name))]
         for name, f in m4["functions"].items()
     ]
     header = ["function", "flash -O2", "stack -O2", "flash -Os", "stack -Os"]
+    header += ["instr -O2 (QEMU)", "instr -O2, poly_sincos"]
     total = m4["total_flash"]
     worst = max(m4["qemu"]["errors"].values())
     verdict = "passed" if m4["qemu"]["passed"] else "FAILED"
@@ -242,6 +247,12 @@ def cortex_m4_table(results: Results) -> list[str]:
             f"With examples/c/poly_sincos.c on the SINCOS hook ({m4['poly_sincosf_flash']} B "
             f"for poly_sincosf): {'passed' if hooked['passed'] else 'FAILED'}, worst error "
             f"{max(hooked['errors'].values()):.1e}."
+        )
+    if libm:
+        lines.append(
+            "Instructions per call: QEMU -icount (one per virtual nanosecond) read through "
+            "SysTick and calibrated by a loop of known length, for the functions of the check "
+            "program; a proxy for cycles."
         )
     return [*lines, ""]
 

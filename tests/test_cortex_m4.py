@@ -9,6 +9,7 @@ from typing import Any
 import pytest
 
 from bench import cortex_m4 as m4
+from bench import cortex_m4_timing as timing
 from tests.conftest import GENERATED, require
 
 
@@ -36,3 +37,16 @@ def test_every_function_has_flash_and_stack_figures(manifest: dict[str, Any]) ->
             assert figures.flash.get(f"puma560_{name}", 0) > 0
             assert 0 <= figures.stack[f"puma560_{name}"] <= 8192
         assert figures.total_flash >= sum(figures.flash.values())
+
+
+def test_instructions_per_call_under_qemu_icount(manifest: dict[str, Any]) -> None:
+    """Every function of the check program has a count (QEMU -icount through SysTick, the
+    calibration loop giving 40 instructions a tick); each computes sines and cosines, and
+    poly_sincosf on the hook, one range reduction per pair, takes fewer than newlib's sinf
+    and cosf. Deterministic: -icount ties the virtual clock to the instructions executed."""
+    for tool in (m4.GCC, m4.QEMU):
+        require(tool)
+    counts = timing.results(GENERATED, "puma560", manifest["puma560"]["functions"])
+    assert set(counts["libm"]) == set(counts["poly_sincos"]) == set(m4.CHECKED)
+    for name in m4.CHECKED:
+        assert 0 < counts["poly_sincos"][name] < counts["libm"][name], name
