@@ -9,6 +9,8 @@ from bench.build import O2, O3_NATIVE, Flags
 from bench.callgrind import Lengths
 
 REPO = Path(__file__).resolve().parent.parent
+# a libm-free sine and cosine for the SINCOS hook (docs/firmware.md), measured beside libm's
+POLY_SINCOS = REPO / "examples" / "c" / "poly_sincos.c"
 
 # the optimisation settings timed for our C (and Pinocchio); the first is also counted
 FLAG_SETS: tuple[tuple[str, Flags], ...] = (("O2", O2), ("O3-native", O3_NATIVE))

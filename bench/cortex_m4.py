@@ -18,12 +18,12 @@ from typing import Any
 
 import numpy as np
 
+from bench.config import POLY_SINCOS
 from bench.manifest import load_module
 from derive.stack_usage import parse_su
 
 ROOT = Path(__file__).resolve().parent.parent
 FIRMWARE = ROOT / "firmware" / "cortex-m4"
-POLY_SINCOS = ROOT / "examples" / "c" / "poly_sincos.c"  # the hook's libm-free routine
 GCC = "arm-none-eabi-gcc"
 NM = "arm-none-eabi-nm"
 QEMU = "qemu-system-arm"
@@ -39,6 +39,7 @@ CHECKED = (
 # regressors sum 13 n products, forward dynamics divides by A's pivots)
 TOLERANCE = {"forward_dynamics": 1e-4, "regressor": 1e-4, "base_regressor": 1e-4}
 DEFAULT_TOLERANCE = 1e-5
+CHECK_SAMPLES, CHECK_SEED = 20, 5  # the input rows of the check and timing programs
 QEMU_SECONDS = 60
 QEMU_MACHINE = ("-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial", "none")
 QEMU_MACHINE += ("-semihosting-config", "enable=on,target=native")
@@ -71,20 +72,26 @@ def footprint(c_dir: Path, robot: str, optimisation: str) -> Footprint:
             capture_output=True,
             text=True,
         )
-        sizes = subprocess.run(
-            [NM, "--size-sort", "-S", str(obj)], check=True, capture_output=True, text=True
-        ).stdout
+        sizes = _symbol_sizes(obj)
         flash: dict[str, int] = {}
-        for line in sizes.splitlines():
-            parts = line.split()
-            if len(parts) == 4 and parts[2] in "tTrR" and parts[3].startswith(f"{robot}_"):
-                flash[parts[3]] = flash.get(parts[3], 0) + int(parts[1], 16)
-        total = sum(int(p.split()[1], 16) for p in sizes.splitlines() if len(p.split()) == 4)
+        for kind, name, size in sizes:
+            if kind in "tTrR" and name.startswith(f"{robot}_"):
+                flash[name] = flash.get(name, 0) + size
+        total = sum(size for _, _, size in sizes)
         stack = {
             name: size for name, (size, _) in parse_su(obj.with_suffix(".su").read_text()).items()
         }
     described = f"arm-none-eabi-gcc {' '.join(TARGET[:3])} {optimisation}"
     return Footprint(described, flash, stack, total)
+
+
+def _symbol_sizes(obj: Path) -> list[tuple[str, str, int]]:
+    """(nm type, name, bytes) of every sized symbol of an object file."""
+    listing = subprocess.run(
+        [NM, "--size-sort", "-S", str(obj)], check=True, capture_output=True, text=True
+    ).stdout
+    rows = [line.split() for line in listing.splitlines()]
+    return [(r[2], r[3], int(r[1], 16)) for r in rows if len(r) == 4]
 
 
 def check_inputs(module: Any, count: int, seed: int) -> dict[str, np.ndarray]:
@@ -101,6 +108,17 @@ def check_inputs(module: Any, count: int, seed: int) -> dict[str, np.ndarray]:
 def c_array(name: str, values: np.ndarray) -> str:
     rows = ",\n".join("    {" + ", ".join(f"{float(v):.9g}f" for v in row) + "}" for row in values)
     return f"static const float {name}[{values.shape[0]}][{values.shape[1]}] = {{\n{rows}\n}};"
+
+
+def call(
+    robot: str, function: str, signature: dict[str, Any], row: str
+) -> tuple[list[tuple[str, int]], str]:
+    """The output arrays (name, size) of one call of `function` on input row `row` of the
+    arrays c_array wrote, and the call statement (a returned status is discarded)."""
+    outputs = [(f"{function}_{o['name']}", int(np.prod(o["shape"]))) for o in signature["outputs"]]
+    args = [f"{arg['name'].upper()}[{row}]" for arg in signature["inputs"]]
+    text = f"{robot}_{function}({', '.join([*args, *(name for name, _ in outputs)])})"
+    return outputs, f"(void){text};" if signature["returns_status"] else f"{text};"
 
 
 def check_program(robot: str, manifest: dict[str, Any], inputs: dict[str, np.ndarray]) -> str:
@@ -122,20 +140,10 @@ def check_program(robot: str, manifest: dict[str, Any], inputs: dict[str, np.nda
         f"    for (int k = 0; k < {count}; ++k) {{",
     ]
     for function in CHECKED:
-        signature = manifest[function]
-        args = [f"{arg['name'].upper()}[k]" for arg in signature["inputs"]]
-        for out in signature["outputs"]:
-            size = int(np.prod(out["shape"]))
-            lines.append(f"        float {function}_{out['name']}[{size}];")
-            args.append(f"{function}_{out['name']}")
-        call = f"{robot}_{function}({', '.join(args)})"
-        lines.append(
-            f"        (void){call};" if signature["returns_status"] else f"        {call};"
-        )
-        for out in signature["outputs"]:
-            size = int(np.prod(out["shape"]))
-            name = f"{function}_{out['name']}"
-            lines.append(f'        print("{name}", k, {name}, {size});')
+        outputs, statement = call(robot, function, manifest[function], "k")
+        lines += [f"        float {name}[{size}];" for name, size in outputs]
+        lines.append(f"        {statement}")
+        lines += [f'        print("{name}", k, {name}, {size});' for name, size in outputs]
     lines += ["    }", '    printf("done\\n");', "    return 0;", "}", ""]
     return "\n".join(lines)
 
@@ -201,8 +209,8 @@ def run_check(
     generated: Path,
     robot: str,
     manifest: dict[str, Any],
-    count: int = 20,
-    seed: int = 5,
+    count: int = CHECK_SAMPLES,
+    seed: int = CHECK_SEED,
     poly_sincos: bool = False,
 ) -> Comparison:
     """Build the check program for the M4F (-O2, float), run it in QEMU, compare; with
@@ -266,11 +274,4 @@ def routine_flash() -> int:
         subprocess.run(
             [GCC, *flags, "-c", str(POLY_SINCOS), "-o", str(obj)], check=True, capture_output=True
         )
-        sizes = subprocess.run(
-            [NM, "-S", str(obj)], check=True, capture_output=True, text=True
-        ).stdout
-    return sum(
-        int(p.split()[1], 16)
-        for p in sizes.splitlines()
-        if len(p.split()) == 4 and p.split()[3] == "poly_sincosf"
-    )
+        return sum(size for _, name, size in _symbol_sizes(obj) if name == "poly_sincosf")

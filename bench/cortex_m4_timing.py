@@ -9,7 +9,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from bench.cortex_m4 import CHECKED, c_array, check_inputs, run_program
+from bench.cortex_m4 import (
+    CHECK_SAMPLES,
+    CHECK_SEED,
+    CHECKED,
+    c_array,
+    call,
+    check_inputs,
+    run_program,
+)
 from bench.manifest import load_module
 
 ICOUNT = ("-icount", "shift=0")
@@ -45,16 +53,8 @@ def timing_program(robot: str, manifest: dict[str, Any], inputs: dict[str, Any])
         f'    printf("calibration {2 * CALIBRATION} %lu\\n", since(start));',
     ]
     for function in CHECKED:
-        signature = manifest[function]
-        for out in signature["outputs"]:
-            size = 1
-            for extent in out["shape"]:
-                size *= int(extent)
-            lines.append(f"    static float {function}_{out['name']}[{size}];")
-        args = [f"{arg['name'].upper()}[k % {count}]" for arg in signature["inputs"]]
-        args += [f"{function}_{out['name']}" for out in signature["outputs"]]
-        call = f"{robot}_{function}({', '.join(args)})"
-        statement = f"(void){call};" if signature["returns_status"] else f"{call};"
+        outputs, statement = call(robot, function, manifest[function], f"k % {count}")
+        lines += [f"    static float {name}[{size}];" for name, size in outputs]
         for calls in CALLS:
             lines += [
                 "    start = SYST_CVR;",
@@ -73,7 +73,7 @@ def instructions_per_call(
     """CHECKED function -> instructions per call on the M4F (QEMU -icount), the loop's own
     few instructions included (as in callgrind's figures on the host)."""
     module = load_module(generated / "python" / f"{robot}_numpy.py")
-    program = timing_program(robot, manifest, check_inputs(module, 20, 5))
+    program = timing_program(robot, manifest, check_inputs(module, CHECK_SAMPLES, CHECK_SEED))
     stdout = run_program(program, generated, robot, poly_sincos, ICOUNT)
     ticks: dict[str, dict[int, int]] = {}
     per_tick = 0.0

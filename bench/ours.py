@@ -11,7 +11,7 @@ import numpy as np
 
 from bench import c_glue, callgrind, driver, numpy_timing, samples
 from bench.build import DRIVER_C, O2, Target
-from bench.config import FLAG_SETS, REPO, Settings
+from bench.config import FLAG_SETS, POLY_SINCOS, Settings
 from bench.manifest import Function, load_module
 
 
@@ -59,10 +59,6 @@ def targets(work: RobotWork, generated: Path) -> list[tuple[str, Target]]:
         (slug, Target(f"ours-{work.robot}-{slug}", sources, flags, include_dirs=(c_dir,)))
         for slug, flags in FLAG_SETS
     ]
-
-
-# a libm-free sine and cosine for the SINCOS hook (docs/firmware.md), measured beside libm's
-POLY_SINCOS = REPO / "examples" / "c" / "poly_sincos.c"
 
 
 def hooked_target(work: RobotWork, generated: Path) -> Target:

@@ -15,6 +15,8 @@ ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 ROBOT_FILES = sorted((ROOT / "robots").glob("*.yaml"))
 STRICT_C_FLAGS = list(backends.STRICT_C_FLAGS)
+# AddressSanitizer and UndefinedBehaviorSanitizer, the first finding fatal
+SANITIZE = ("-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all")
 
 
 @pytest.fixture(scope="session")

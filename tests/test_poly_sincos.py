@@ -10,10 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.conftest import GENERATED, ROOT, STRICT_C_FLAGS, compilers, require
+from tests.conftest import GENERATED, ROOT, SANITIZE, STRICT_C_FLAGS, compilers, require
 
 EXAMPLE = ROOT / "examples" / "c"
-SANITIZERS = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all"]
 
 
 def _build_and_run(cc: str, sources: list[Path], flags: list[str], binary: Path) -> str:
@@ -46,7 +45,7 @@ def test_poly_sincos_is_within_units_in_the_last_place_of_libm(cc: str, tmp_path
     require(cc)
     program = ROOT / "tests" / "data" / "poly_sincos_accuracy.c"
     out = _build_and_run(
-        cc, [program, EXAMPLE / "poly_sincos.c"], SANITIZERS, tmp_path / "accuracy"
+        cc, [program, EXAMPLE / "poly_sincos.c"], list(SANITIZE), tmp_path / "accuracy"
     )
     lines = out.splitlines()
     worst, worst_float = map(float, lines[0].split()[1:])
@@ -86,7 +85,7 @@ def test_the_puma_through_the_hook_matches_the_default_build(
     hooked = _build_and_run(
         "gcc",
         [program, puma, EXAMPLE / "poly_sincos.c"],
-        [real_flag, f"-DPUMA560_SINCOS={routine}", *SANITIZERS],
+        [real_flag, f"-DPUMA560_SINCOS={routine}", *SANITIZE],
         tmp_path / "hooked",
     )
     a = np.array(default.split(), dtype=float)

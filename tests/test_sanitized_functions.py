@@ -38,13 +38,12 @@ import numpy as np
 import pytest
 
 from fuzz import fuzzlib
-from tests.conftest import GENERATED, STRICT_C_FLAGS, compilers, require
+from tests.conftest import GENERATED, SANITIZE, STRICT_C_FLAGS, compilers, require
 
 C_DIR = GENERATED / "c"
 REALS = ("double", "float")
 SANE_SAMPLES = 300
 CONTROL_SANE = 200
-SANITIZE = ("-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all")
 # -O0: compiles the 6000-line files in ~1.5 s (vs ~7 s at -O1) with every check in place.
 OPT = ("-O0", "-g", "-fno-omit-frame-pointer")
 SANITIZER_ENV = {
