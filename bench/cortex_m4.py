@@ -20,7 +20,7 @@ import numpy as np
 
 from bench.config import POLY_SINCOS
 from bench.manifest import load_module
-from derive.stack_usage import parse_su
+from derive.targets.c.stack_usage import parse_su
 
 ROOT = Path(__file__).resolve().parent.parent
 FIRMWARE = ROOT / "firmware" / "cortex-m4"

@@ -11,7 +11,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 
-from derive.optimize import OptimizedFunction, Stopwatch
+from derive.optimise.cse import OptimizedFunction, Stopwatch
 
 JOBS_VARIABLE = "DHGEN_JOBS"  # worker processes; 1 derives in this process
 

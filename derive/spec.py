@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import sympy as sp
+
+if TYPE_CHECKING:
+    from derive.model.robot import Robot
+    from derive.optimise.cse import OptimizedFunction
 
 
 @dataclass(frozen=True)
@@ -91,3 +96,54 @@ def size(shape: tuple[int, ...]) -> int:
 def matrix_symbols(name: str, count: int) -> tuple[sp.Symbol, ...]:
     """Real symbols name_0 .. name_{count-1} for the entries of an input array."""
     return tuple(sp.Symbol(f"{name}_{i}", real=True) for i in range(count))
+
+
+def joint_input(robot: Robot) -> Arg:
+    """The joint vector q (rad for revolute joints, m for prismatic ones)."""
+    return Arg("q", (robot.n,), matrix_symbols("q", robot.n), "joint positions (rad or m)")
+
+
+def velocity_input(robot: Robot) -> Arg:
+    """The joint velocities qd."""
+    return Arg("qd", (robot.n,), matrix_symbols("qd", robot.n), "joint velocities (rad/s or m/s)")
+
+
+def flat(matrix: sp.Matrix) -> tuple[sp.Expr, ...]:
+    """Row-major entries of a matrix."""
+    return tuple(matrix[i, j] for i in range(matrix.rows) for j in range(matrix.cols))
+
+
+@dataclass(frozen=True)
+class Declared:
+    """A generated function as the registry knows it before deriving: its name and the
+    verify module (verify/<check>.py) whose checks compare it with the numeric reference."""
+
+    name: str
+    check: str
+
+
+# (robot, the functions of the groups it uses, the functions wanted or None for all) -> the
+# group's functions (at least the wanted ones it can make for this robot)
+GroupBuilder = Callable[
+    ["Robot", Sequence["OptimizedFunction"], frozenset[str] | None], list["OptimizedFunction"]
+]
+
+
+@dataclass(frozen=True)
+class Group:
+    """Functions derived together in one job (they share their chains or models): the
+    stage they belong to, what they are, how they are built and what they build on."""
+
+    name: str
+    stage: str
+    functions: tuple[Declared, ...]
+    build: GroupBuilder
+    # functions of other groups it builds on: it starts when the groups making them are done
+    uses: tuple[str, ...] = ()
+    # start order among groups without `uses`: the longer derivations first, so that the
+    # short ones fill the other processes at the end
+    start: int = 0
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.functions)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
-from derive.stack_usage import parse_su  # the generator's own reader of .su files
+from derive.targets.c.stack_usage import parse_su  # the generator's own reader of .su files
 from verify.backends import STRICT_C_FLAGS  # the project's warning flags
 
 CORTEX_M4_FLAGS = (

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from derive.catalogue import FUNCTION_NAMES
-from derive.robot import load_robot
+from derive.functions import FUNCTION_NAMES
+from derive.model.robot import load_robot
 from tests.conftest import ROOT, require
 
 CONTROL = {"c/tiny_control.h", "c/tiny_control.c"}
@@ -357,7 +357,7 @@ def test_verify_unknown_robot_and_missing_folder(work: Path, full: Path) -> None
 
 
 def test_view_still_dispatches(capsys: pytest.CaptureFixture[str]) -> None:
-    from derive.cli import main
+    from derive.cli.main import main
 
     assert main(["view", "no_such_robot"]) == 2
     assert "no_such_robot" in capsys.readouterr().err

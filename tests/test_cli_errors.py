@@ -270,7 +270,7 @@ def test_corrupt_manifest_in_out_is_an_error_and_nothing_is_written(tmp_path: Pa
 
 def test_dhgen_view_dispatches_to_the_hmi(capsys: pytest.CaptureFixture[str]) -> None:
     """`dhgen view ROBOT` is the HMI's command line: an unknown robot is refused with exit 2."""
-    from derive.cli import main
+    from derive.cli.main import main
 
     assert main(["view", "no_such_robot"]) == 2
     assert "no_such_robot" in capsys.readouterr().err

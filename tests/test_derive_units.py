@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from derive import dynamics as dyn
-from derive.dag import Derivative, Substitution
-from derive.optimize import Binder
+from derive.dynamics import newton_euler as dyn
+from derive.optimise.cse import Binder
+from derive.optimise.dag import Derivative, Substitution
 
 
 def test_dag_derivative_matches_sympy() -> None:
@@ -53,7 +53,7 @@ def test_ldlt_solve_named_steps_solve_a_numeric_system() -> None:
 def test_recorded_stack_figures_are_reused_only_for_the_same_c() -> None:
     """A regeneration keeps the manifest's stack figures only when the compiler and every C
     file compiled are the same as when they were measured."""
-    from derive import stack_usage
+    from derive.targets.c import stack_usage as stack_usage
     from tests.conftest import require
 
     require("gcc")
@@ -88,7 +88,7 @@ def test_gyroscopic_moment_is_the_cross_product() -> None:
 def test_grouped_puma_frames_keep_the_torques_without_the_last_angle() -> None:
     """Regrouped parameters and the last link's frame at q6 = 0 (its only inertia is axial)
     give the Newton-Euler torques of the robot file's parameters, and q6 is gone."""
-    from derive.robot import load_robot
+    from derive.model.robot import load_robot
 
     robot = load_robot("robots/puma560.yaml")
     q, qd, qdd = (sp.symbols(f"{name}0:6") for name in ("q", "qd", "qdd"))
@@ -107,7 +107,7 @@ def test_grouped_puma_frames_keep_the_torques_without_the_last_angle() -> None:
 
 
 def test_sums_used_once_merge_into_their_user() -> None:
-    from derive.optimize import _merge_single_use_sums
+    from derive.optimise.cse import _merge_single_use_sums
 
     t, u, x, y = sp.symbols("t u x y")
     temps = [(t, 3 * x + y), (u, x * y)]
@@ -120,7 +120,7 @@ def test_sums_used_once_merge_into_their_user() -> None:
 
 def _evaluate(program: dict[str, object], node: object, inputs: dict[str, float]) -> float:
     """An IR node's value, temporaries from `program` (name -> node), inputs by name."""
-    from derive import ir
+    from derive.optimise import ir as ir
 
     match node:
         case ir.Num(value):
@@ -141,8 +141,8 @@ def _evaluate(program: dict[str, object], node: object, inputs: dict[str, float]
 def test_signs_chosen_to_save_negations_keep_every_value() -> None:
     """t = -(a a) and u = t - b = -(a a + b) cost two negations; holding a a and a a + b
     instead, the sums that use them absorb the signs (the PUMA's U diagonal)."""
-    from derive import ir
-    from derive.signs import chosen_signs
+    from derive.optimise import ir as ir
+    from derive.optimise.signs import chosen_signs
 
     a, b, c = (ir.Ref(v, 0) for v in "abc")
     t, u = ir.Ref("t"), ir.Ref("u")
@@ -170,7 +170,7 @@ def test_signs_chosen_to_save_negations_keep_every_value() -> None:
 
 
 def test_pairs_shared_up_to_a_factor_are_computed_once() -> None:
-    from derive.shared_pairs import shared_pairs
+    from derive.optimise.shared_pairs import shared_pairs
 
     a, b, c, d, e, s, t = sp.symbols("a b c d e s t")
     temps = [(s, 2 * a - 2 * b + c), (t, a - b + d)]
@@ -184,7 +184,7 @@ def test_pairs_shared_up_to_a_factor_are_computed_once() -> None:
 def test_a_column_of_rounding_noise_is_not_a_base_column() -> None:
     """A regressor column that is zero but evaluates to ~1e-50 (a tree that does not cancel
     symbolically) is neither independent nor dependent (the oddball robot has one)."""
-    from derive import base_parameters as bp
+    from derive.dynamics import base_parameters as bp
 
     W = np.array([[1.0, 2e-50, 2.0], [0.0, -1e-50, 1.0], [3.0, 0.0, 0.5]])
     assert bp._independent(W) == [0, 2]

@@ -1,4 +1,6 @@
-"""Drift check: regenerating every robot must reproduce generated/ byte for byte."""
+"""Drift check: regenerating every robot must reproduce generated/ byte for byte. It compares
+what the generator produces, not a hash of its sources: an edit to a comment in derive/ that
+leaves the output alone passes."""
 
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ from typing import Any
 
 import pytest
 
-from derive import __version__, emit
+from derive import __version__
 from tests.conftest import GENERATED, ROBOT_FILES, ROOT
 
 
@@ -71,8 +73,8 @@ def test_every_robot_file_is_generated(manifest: dict[str, Any]) -> None:
 
 
 def _what_changed() -> str:
-    """Which source the committed output no longer matches: a robot file, the generator
-    (derive/ and templates/), the dhgen version, or none of them (non-deterministic output)."""
+    """Which source the committed output no longer matches: a robot file, the dhgen version,
+    or neither (then the generator's output changed, or it is not reproducible)."""
     manifest = json.loads((GENERATED / "manifest.json").read_text(encoding="utf-8"))
     reasons = []
     for robot, entry in sorted(manifest.items()):
@@ -81,13 +83,14 @@ def _what_changed() -> str:
             reasons.append(f"{entry['source']} is gone")
         elif hashlib.sha256(source.read_bytes()).hexdigest() != entry["sha256"]:
             reasons.append(f"{entry['source']} changed")
-        if entry.get("generator_sha256") != emit.generator_sha256():
-            reasons.append(f"derive/ or templates/ changed since {robot} was generated")
         if entry.get("dhgen_version") != __version__:
             reasons.append(
                 f"dhgen {entry.get('dhgen_version')} made {robot}, this is {__version__}"
             )
-    return "; ".join(dict.fromkeys(reasons)) or "same sources, different output: not reproducible"
+    return "; ".join(dict.fromkeys(reasons)) or (
+        "same robot files and version: the generator's output changed (derive/), or it is not "
+        "reproducible"
+    )
 
 
 def test_what_changed_names_a_changed_robot_file(
@@ -104,9 +107,8 @@ def test_what_changed_names_a_changed_robot_file(
     manifest["puma560"]["sha256"] = hashlib.sha256(
         (ROOT / "robots/puma560.yaml").read_bytes()
     ).hexdigest()
-    manifest["puma560"]["generator_sha256"] = "1" * 64
     (fake / "manifest.json").write_text(json.dumps(manifest), encoding="utf-8")
-    assert "derive/ or templates/ changed since puma560" in _what_changed()
+    assert "the generator's output changed" in _what_changed()
 
 
 def test_generated_files_name_their_source_and_its_hash() -> None:

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from derive.errors import ExpressionError
-from derive.expr_parser import MAX_LENGTH, exact_from_yaml, parse_expression
+from derive.model.expr_parser import MAX_LENGTH, exact_from_yaml, parse_expression
 
 pi = sp.pi
 

@@ -201,7 +201,7 @@ def test_identify_puma_example_reports_within_one_percent() -> None:
 
 def test_numeric_base_parameters_equal_the_generated_exact_ones(base: ident.BaseParameters) -> None:
     """Two methods, one answer: the double-precision rank method of sim/identification.py and
-    the generated base_parameters (exact, derive/base_parameters.py) keep the same columns
+    the generated base_parameters (exact, derive/dynamics/base_parameters.py) keep the same columns
     and give the same beta for the nominal and for arbitrary standard parameters."""
     params = puma.nominal_parameters()
     assert base.rank == puma.base_parameters(params).shape[-1]

@@ -88,9 +88,9 @@ def test_puma_beats_the_plain_chain_product(manifest: dict[str, Any]) -> None:
         )  # sin+cos once per joint used
 
 
-def test_readme_op_table_matches_the_manifest(manifest: dict[str, Any]) -> None:
-    """The README's PUMA 560 table is copied from the manifest; keep it current."""
-    readme = (GENERATED.parent / "README.md").read_text()
+def test_performance_op_table_matches_the_manifest(manifest: dict[str, Any]) -> None:
+    """docs/performance.md's PUMA 560 op table is copied from the manifest; keep it current."""
+    readme = (GENERATED.parent / "docs" / "performance.md").read_text()
     functions = manifest["puma560"]["functions"]
     for name, info in functions.items():
         ops = info["ops"]
@@ -98,4 +98,4 @@ def test_readme_op_table_matches_the_manifest(manifest: dict[str, Any]) -> None:
             f"| {name} | {ops['mul']} | {ops['add']} | {ops['div']} | {ops['trig']} | "
             f"{ops['sqrt']} | {ops['total']} |"
         )
-        assert row in readme, f"README op table is stale for {name}: expected {row}"
+        assert row in readme, f"docs/performance.md op table is stale for {name}: expected {row}"

@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
-from derive.pruning import prune
-from derive.robot import load_robot
+from derive.dynamics.pruning import prune
+from derive.model.robot import load_robot
 from tests.conftest import ROOT
 from verify import pruning_checks
 from verify.backends import NumpyBackend

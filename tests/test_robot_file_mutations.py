@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from derive.errors import RobotFileError
-from derive.robot import load_robot, parse_robot
+from derive.model.robot import load_robot, parse_robot
 from tests.conftest import ROOT
 
 PUMA = ROOT / "robots" / "puma560.yaml"

@@ -14,7 +14,7 @@ import sympy as sp
 import yaml
 
 from derive.errors import RobotFileError
-from derive.robot import MAX_FILE_BYTES, MAX_LINKS, load_robot
+from derive.model.robot import MAX_FILE_BYTES, MAX_LINKS, load_robot
 
 ROOT = Path(__file__).resolve().parent.parent
 PUMA = ROOT / "robots" / "puma560.yaml"

@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from generated.python import puma560_numpy as puma
 from sim.controllers import (
     ControllerState,
     Gains,
@@ -37,8 +36,13 @@ from sim.references import (
     track_branch,
     workspace_report,
 )
-from sim.robot import PUMA_TAU_MAX, joint_limits, max_reach
+from sim.robot import load_robot, max_reach
 from tests.conftest import ROOT
+
+PUMA = load_robot("puma560")  # the default robot of sim's functions
+puma = PUMA.module
+assert PUMA.tau_max is not None
+PUMA_TAU_MAX: np.ndarray = PUMA.tau_max
 
 
 def _oscillator(q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -218,7 +222,7 @@ def test_cubic_has_zero_end_velocities_and_consistent_derivatives() -> None:
 
 
 def test_step_reference_reports_the_joints_that_leave_their_limits() -> None:
-    lower, upper = joint_limits()
+    lower, upper = PUMA.lower, PUMA.upper
     report = limit_report(np.full(6, 2.0), lower, upper)
     assert [line.split(":")[0] for line in report] == ["joint 3", "joint 5"]
     t = np.linspace(0.0, 10.0, 101)
@@ -242,7 +246,7 @@ def test_thesis_cartesian_references_as_printed_are_detected() -> None:
     positions = thesis_exponential(t)[0]
     ok = reachable(positions)
     assert not ok[0] and ok[20] and not ok[t > 0.56].any()
-    report = " ".join(workspace_report("exp", t, positions))
+    report = " ".join(workspace_report("exp", t, positions, reach=max_reach()))
     leaves = re.search(
         rf"beyond the {max_reach():.3f} m reach from the shoulder from t = (\S+) s", report
     )

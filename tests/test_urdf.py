@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from derive.errors import RobotFileError
-from derive.robot import load_robot
-from derive.urdf import load_urdf, urdf_to_yaml
+from derive.model.robot import load_robot
+from derive.model.urdf import load_urdf, urdf_to_yaml
 from tests.conftest import GENERATED, ROOT
 from verify import reference as ref
 from verify import reference_dynamics as rd

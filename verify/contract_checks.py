@@ -1,8 +1,9 @@
-"""The status contract on bad arguments (DESIGN.md, generated code conventions): a function
-that reports a status returns E_INVALID_ARGUMENT, with zero outputs, when any argument entry
-is NaN or infinite, and E_OVERFLOW, with zero outputs, when finite arguments too large for
-the real type make a result non-finite. The CasADi functions are symbolic graphs for
-optimisation and carry no such checks, so only the C and numpy backends are held to it."""
+"""The status contract on bad arguments (docs/architecture.md, the generated code's
+conventions): a function that reports a status returns E_INVALID_ARGUMENT, with zero
+outputs, when any argument entry is NaN or infinite, and E_OVERFLOW, with zero outputs, when
+finite arguments too large for the real type make a result non-finite. The CasADi functions
+are symbolic graphs for optimisation and carry no such checks, so only the C and numpy
+backends are held to it."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """A URDF read directly into the numeric reference (verify.reference with general joints),
-independently of derive/urdf.py's conversion to DH: each link frame is the parent's times the
+independently of derive/model/urdf.py's conversion to DH: each link frame is the parent's times the
 joint's <origin> times the motion about/along its <axis>; fixed joints fold their child's
 inertial into the moving link before them; fk ends at the chain's last link."""
 
@@ -13,7 +13,7 @@ import numpy as np
 
 from verify.robot_data import JointPlacements, NumericRobot, rpy_matrix
 
-GRAVITY = np.array([0.0, 0.0, -9.81])  # derive/urdf.py's default: a URDF names none
+GRAVITY = np.array([0.0, 0.0, -9.81])  # derive/model/urdf.py's default: a URDF names none
 
 
 def _floats(element: ET.Element | None, attr: str, default: str) -> np.ndarray:

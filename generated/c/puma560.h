@@ -170,9 +170,9 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
 
 /* puma560_ik: inverse geometric model: every closed-form solution for a tool pose.
  * Branch k = 4 s + 2 e + w: s shoulder, e elbow (for a polar arm the prismatic root), w wrist;
- * a 0 bit takes the + square root (see derive/ik.py). status[k]: 0 valid, 1 valid at the wrist
- * singularity (q4 = 0, q6 takes the rest), -3 unreachable (q zero), -4 outside the joint
- * limits (q still returned).
+ * a 0 bit takes the + square root (derive/inverse/closed_form_ik.py). status[k]: 0 valid,
+ * 1 valid at the wrist singularity (q4 = 0, q6 takes the rest), -3 unreachable (q zero),
+ * -4 outside the joint limits (q still returned).
  * Angles are brought into the joint limits by +-2 pi where possible.
  * In:  T[16] tool pose in the world frame, 4x4 row-major
  * Out: q[48] 8 solutions of 6 joints, row k = branch k
@@ -405,7 +405,7 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
 
 /* puma560_base_regressor: regressor of the 52 base parameters: tau = Yb(q, qd, qdd) beta.
  * The columns of regressor that are independent of the columns before them (exact
- * numerical rank method, derive/base_parameters.py): YY1 Fv1 Fc1 XX2 XY2 XZ2 YZ2 ZZ2 MX2 MY2 Fv2 Fc2 XX3 XY3 XZ3 YY3 YZ3 MX3 MZ3 Im3 Fv3 Fc3 XX4 XY4 XZ4 YY4 YZ4 MX4 MZ4 Im4 Fv4 Fc4 XX5 XY5 XZ5 YY5 YZ5 MX5 MZ5 Im5 Fv5 Fc5 XX6 XY6 XZ6 YZ6 ZZ6 MX6 MY6 Im6 Fv6 Fc6
+ * numerical rank method, derive/dynamics/base_parameters.py): YY1 Fv1 Fc1 XX2 XY2 XZ2 YZ2 ZZ2 MX2 MY2 Fv2 Fc2 XX3 XY3 XZ3 YY3 YZ3 MX3 MZ3 Im3 Fv3 Fc3 XX4 XY4 XZ4 YY4 YZ4 MX4 MZ4 Im4 Fv4 Fc4 XX5 XY5 XZ5 YY5 YZ5 MX5 MZ5 Im5 Fv5 Fc5 XX6 XY6 XZ6 YZ6 ZZ6 MX6 MY6 Im6 Fv6 Fc6
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)

@@ -302,7 +302,7 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
 
 /* scara_base_regressor: regressor of the 19 base parameters: tau = Yb(q, qd, qdd) beta.
  * The columns of regressor that are independent of the columns before them (exact
- * numerical rank method, derive/base_parameters.py): ZZ1 Fv1 Fc1 ZZ2 MX2 MY2 Im2 Fv2 Fc2 M3 Im3 Fv3 Fc3 ZZ4 MX4 MY4 Im4 Fv4 Fc4
+ * numerical rank method, derive/dynamics/base_parameters.py): ZZ1 Fv1 Fc1 ZZ2 MX2 MY2 Im2 Fv2 Fc2 M3 Im3 Fv3 Fc3 ZZ4 MX4 MY4 Im4 Fv4 Fc4
  * In:  q[4] joint positions (rad or m)
  * In:  qd[4] joint velocities (rad/s or m/s)
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)

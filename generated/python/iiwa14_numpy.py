@@ -8148,7 +8148,7 @@ def base_regressor(q, qd, qdd):
     """Regressor of the 62 base parameters: tau = yb(q, qd, qdd) beta.
 
     The columns of regressor that are independent of the columns before them (exact
-    numerical rank method, derive/base_parameters.py): YY1 Fv1 Fc1 XX2 XY2 XZ2 YY2 YZ2 MX2 MZ2 Fv2 Fc2 XX3 XY3 XZ3 YY3 YZ3 MX3 MZ3 Im3 Fv3 Fc3 XX4 XY4 XZ4 YY4 YZ4 MX4 MZ4 Im4 Fv4 Fc4 XX5 XY5 XZ5 YY5 YZ5 MX5 MZ5 Im5 Fv5 Fc5 XX6 XY6 XZ6 YY6 YZ6 MX6 MZ6 Im6 Fv6 Fc6 XX7 XY7 XZ7 YZ7 ZZ7 MX7 MY7 Im7 Fv7 Fc7
+    numerical rank method, derive/dynamics/base_parameters.py): YY1 Fv1 Fc1 XX2 XY2 XZ2 YY2 YZ2 MX2 MZ2 Fv2 Fc2 XX3 XY3 XZ3 YY3 YZ3 MX3 MZ3 Im3 Fv3 Fc3 XX4 XY4 XZ4 YY4 YZ4 MX4 MZ4 Im4 Fv4 Fc4 XX5 XY5 XZ5 YY5 YZ5 MX5 MZ5 Im5 Fv5 Fc5 XX6 XY6 XZ6 YY6 YZ6 MX6 MZ6 Im6 Fv6 Fc6 XX7 XY7 XZ7 YZ7 ZZ7 MX7 MY7 Im7 Fv7 Fc7
     Returns Yb of shape batch + (7, 62): 7x62 row-major.
     """
     q = _batch("q", q, 7)

@@ -10530,7 +10530,7 @@ def base_regressor(q, qd, qdd):
     """Regressor of the 62 base parameters: tau = yb(q, qd, qdd) beta.
 
     The columns of regressor that are independent of the columns before them (exact
-    numerical rank method, derive/base_parameters.py): ZZ1 Fv1 Fc1 XX2 XY2 XZ2 YZ2 ZZ2 MX2 MY2 Fv2 Fc2 XX3 XY3 XZ3 YZ3 ZZ3 MX3 MY3 Im3 Fv3 Fc3 XX4 XY4 XZ4 YZ4 ZZ4 MX4 MY4 Im4 Fv4 Fc4 XX5 XY5 XZ5 YZ5 ZZ5 MX5 MY5 Im5 Fv5 Fc5 XX6 XY6 XZ6 YZ6 ZZ6 MX6 MY6 Im6 Fv6 Fc6 XX7 XY7 XZ7 YZ7 ZZ7 MX7 MY7 Im7 Fv7 Fc7
+    numerical rank method, derive/dynamics/base_parameters.py): ZZ1 Fv1 Fc1 XX2 XY2 XZ2 YZ2 ZZ2 MX2 MY2 Fv2 Fc2 XX3 XY3 XZ3 YZ3 ZZ3 MX3 MY3 Im3 Fv3 Fc3 XX4 XY4 XZ4 YZ4 ZZ4 MX4 MY4 Im4 Fv4 Fc4 XX5 XY5 XZ5 YZ5 ZZ5 MX5 MY5 Im5 Fv5 Fc5 XX6 XY6 XZ6 YZ6 ZZ6 MX6 MY6 Im6 Fv6 Fc6 XX7 XY7 XZ7 YZ7 ZZ7 MX7 MY7 Im7 Fv7 Fc7
     Returns Yb of shape batch + (7, 62): 7x62 row-major.
     """
     q = _batch("q", q, 7)

@@ -780,9 +780,9 @@ def ik(T):
     """Inverse geometric model: every closed-form solution for a tool pose.
 
     Branch k = 4 s + 2 e + w: s shoulder, e elbow (for a polar arm the prismatic root), w wrist;
-    a 0 bit takes the + square root (see derive/ik.py). status[k]: 0 valid, 1 valid at the wrist
-    singularity (q4 = 0, q6 takes the rest), -3 unreachable (q zero), -4 outside the joint
-    limits (q still returned).
+    a 0 bit takes the + square root (derive/inverse/closed_form_ik.py). status[k]: 0 valid,
+    1 valid at the wrist singularity (q4 = 0, q6 takes the rest), -3 unreachable (q zero),
+    -4 outside the joint limits (q still returned).
     Angles are brought into the joint limits by +-2 pi where possible.
     Returns q of shape batch + (8, 6): 8 solutions of 6 joints, row k = branch k.
     Returns status of shape batch + (8,): per branch.
@@ -6094,7 +6094,7 @@ def base_regressor(q, qd, qdd):
     """Regressor of the 52 base parameters: tau = yb(q, qd, qdd) beta.
 
     The columns of regressor that are independent of the columns before them (exact
-    numerical rank method, derive/base_parameters.py): YY1 Fv1 Fc1 XX2 XY2 XZ2 YZ2 ZZ2 MX2 MY2 Fv2 Fc2 XX3 XY3 XZ3 YY3 YZ3 MX3 MZ3 Im3 Fv3 Fc3 XX4 XY4 XZ4 YY4 YZ4 MX4 MZ4 Im4 Fv4 Fc4 XX5 XY5 XZ5 YY5 YZ5 MX5 MZ5 Im5 Fv5 Fc5 XX6 XY6 XZ6 YZ6 ZZ6 MX6 MY6 Im6 Fv6 Fc6
+    numerical rank method, derive/dynamics/base_parameters.py): YY1 Fv1 Fc1 XX2 XY2 XZ2 YZ2 ZZ2 MX2 MY2 Fv2 Fc2 XX3 XY3 XZ3 YY3 YZ3 MX3 MZ3 Im3 Fv3 Fc3 XX4 XY4 XZ4 YY4 YZ4 MX4 MZ4 Im4 Fv4 Fc4 XX5 XY5 XZ5 YY5 YZ5 MX5 MZ5 Im5 Fv5 Fc5 XX6 XY6 XZ6 YZ6 ZZ6 MX6 MY6 Im6 Fv6 Fc6
     Returns Yb of shape batch + (6, 52): 6x52 row-major.
     """
     q = _batch("q", q, 6)

@@ -1326,7 +1326,7 @@ def base_regressor(q, qd, qdd):
     """Regressor of the 19 base parameters: tau = yb(q, qd, qdd) beta.
 
     The columns of regressor that are independent of the columns before them (exact
-    numerical rank method, derive/base_parameters.py): ZZ1 Fv1 Fc1 ZZ2 MX2 MY2 Im2 Fv2 Fc2 M3 Im3 Fv3 Fc3 ZZ4 MX4 MY4 Im4 Fv4 Fc4
+    numerical rank method, derive/dynamics/base_parameters.py): ZZ1 Fv1 Fc1 ZZ2 MX2 MY2 Im2 Fv2 Fc2 M3 Im3 Fv3 Fc3 ZZ4 MX4 MY4 Im4 Fv4 Fc4
     Returns Yb of shape batch + (4, 19): 4x19 row-major.
     """
     q = _batch("q", q, 4)

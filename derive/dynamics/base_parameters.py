@@ -1,0 +1,163 @@
+"""Base inertial parameters: the identifiable combinations of the standard parameters, by a
+numerical rank method (Gautier 1991) made exact. The regressor Y is evaluated at random states
+(50 digits); a column is a base column when it is independent of the base columns before it
+(Gram-Schmidt in column order, in double: dependent columns leave residuals ~1e-14 of their
+norm, independent ones ~1e-3 or more); each other column is a combination Y_d = Y_B k_d, so
+tau = Y_B beta with beta = params_B + K params_D.
+
+K is solved at 50 digits from a square, well-conditioned choice of rows. Its entries are
+polynomials in the DH lengths, rationals here: each is taken as the rational of denominator at
+most 1e12 within 1e-30 of its value (else its 30-digit decimal: an irrational twist), and
+Y_D = Y_B K is then checked on every sampled row to 1e-30.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+
+import mpmath
+import numpy as np
+import sympy as sp
+from sympy import Matrix
+from sympy.simplify.cse_main import tree_cse
+
+from derive.optimise.node_count import memoised_node_count
+
+DIGITS = 50
+EXTRA_SAMPLES = 4  # states beyond the minimum that gives as many rows as columns
+INDEPENDENT = 1e-9  # double: relative Gram-Schmidt residual above this is a base column
+NEGLIGIBLE = 1e-30  # relative to the largest column: a column this small is a zero one
+SNAP = mpmath.mpf("1e-30")  # relative: a coefficient this close to a small rational is it
+MAX_DENOMINATOR = 10**12
+
+
+@dataclass(frozen=True)
+class BaseParameters:
+    """The base columns of Y (in order) and beta_k = sum_j coefficients[k][j] params_j."""
+
+    columns: tuple[int, ...]
+    coefficients: tuple[dict[int, sp.Expr], ...]
+
+    def beta(self, params: Sequence[sp.Expr]) -> list[sp.Expr]:
+        return [
+            sum((c * params[j] for j, c in row.items()), sp.Integer(0)) for row in self.coefficients
+        ]
+
+
+def base_parameters(
+    Y: Matrix, inputs: Sequence[sp.Symbol], constants: Sequence[tuple[sp.Symbol, sp.Expr]]
+) -> BaseParameters:
+    """The base parameters of the regressor Y over `inputs` (the q, qd, qdd symbols); the
+    placeholder `constants` take their exact values."""
+    with mpmath.workdps(DIGITS):
+        W = _sampled(Y, inputs, constants)
+        W64 = np.array(W.tolist(), dtype=float)
+        columns = _independent(W64)
+        # the dependent columns that are not zero (a parameter that never acts has none)
+        acting = _acting(W64)
+        dependent = [j for j in range(W.cols) if j not in columns and acting[j]]
+        rows = _independent(W64[:, columns].T)
+        A = mpmath.matrix([[W[i, j] for j in columns] for i in rows])
+        coefficients: list[dict[int, sp.Expr]] = [{j: sp.Integer(1)} for j in columns]
+        if dependent:
+            factors, pivots = mpmath.mp.LU_decomp(A.copy())  # once for every column
+            K = [
+                mpmath.mp.U_solve(
+                    factors,
+                    mpmath.mp.L_solve(factors, mpmath.matrix([W[i, d] for i in rows]), pivots),
+                )
+                for d in dependent
+            ]
+            exact = [[_exact(K[d][b]) for d in range(len(dependent))] for b in range(len(columns))]
+            _check(W, columns, dependent, exact)
+            for b, row in enumerate(exact):
+                for d, value in enumerate(row):
+                    if value != 0:
+                        coefficients[b][dependent[d]] = value
+    return BaseParameters(tuple(columns), tuple(coefficients))
+
+
+def _sampled(
+    Y: Matrix, inputs: Sequence[sp.Symbol], constants: Sequence[tuple[sp.Symbol, sp.Expr]]
+) -> mpmath.matrix:
+    """Y stacked at random states (fixed seed), to 50 digits."""
+    names = [symbol for symbol, _ in constants]
+    with memoised_node_count():
+        # use_imps=False: no implemented functions to look for; Y inside a tuple: lambdify
+        # would otherwise collect Y.atoms(Symbol), a walk of every tree path (all are arguments)
+        function = sp.lambdify(
+            [*inputs, *names], (Y,), modules="mpmath", cse=_shared_subtrees, use_imps=False
+        )
+    values = [mpmath.mpf(sp.N(value, DIGITS + 5)) for _, value in constants]
+    rng = np.random.default_rng(20260101)
+    samples = -(-Y.cols // Y.rows) + EXTRA_SAMPLES
+    rows = []
+    for _ in range(samples):
+        state = [mpmath.mpf(float(x)) for x in rng.uniform(-2.0, 2.0, len(inputs))]
+        (block,) = function(*state, *values)
+        rows += [[block[i, j] for j in range(Y.cols)] for i in range(Y.rows)]
+    return mpmath.matrix(rows)
+
+
+def _shared_subtrees(
+    wrapped: tuple[Matrix],
+) -> tuple[list[tuple[sp.Symbol, sp.Expr]], tuple[Matrix]]:
+    """Y's repeated subtrees named (sympy's tree_cse without its search for common sums and
+    products): enough for a fast numeric evaluation, in half the time of a full cse."""
+    (Y,) = wrapped
+    replacements, reduced = tree_cse(list(Y), sp.numbered_symbols("_y"), {}, "none", ())
+    return replacements, (Matrix(Y.rows, Y.cols, reduced),)
+
+
+def _acting(W: np.ndarray) -> np.ndarray:
+    """Whether each column of W is more than rounding: a column whose entries are zero
+    written as a tree that does not cancel symbolically evaluates to ~1e-50 at 50 digits."""
+    norms = np.linalg.norm(W, axis=0)
+    return np.asarray(norms > NEGLIGIBLE * max(float(norms.max(initial=0.0)), 1.0))
+
+
+def _independent(W: np.ndarray) -> list[int]:
+    """Columns of W independent of the earlier ones (modified Gram-Schmidt, twice)."""
+    columns: list[int] = []
+    basis: list[np.ndarray] = []
+    acting = _acting(W)
+    for j in range(W.shape[1]):
+        v = W[:, j].copy()
+        size = float(np.linalg.norm(v))
+        if not acting[j]:
+            continue
+        for _ in range(2):
+            for u in basis:
+                v -= u * (u @ v)
+        residual = float(np.linalg.norm(v))
+        if residual > INDEPENDENT * size:
+            columns.append(j)
+            basis.append(v / residual)
+    return columns
+
+
+def _exact(value: mpmath.mpf) -> sp.Expr:
+    """The rational a coefficient is (see the module docstring), or its 30-digit decimal."""
+    if abs(value) < SNAP:
+        return sp.Integer(0)
+    text = mpmath.nstr(value, 45, min_fixed=-60, max_fixed=60)
+    fraction = Fraction(text).limit_denominator(MAX_DENOMINATOR)
+    close = mpmath.mpf(fraction.numerator) / fraction.denominator - value
+    if abs(close) < SNAP * max(1, abs(value)):
+        return sp.Rational(fraction.numerator, fraction.denominator)
+    return sp.Rational(mpmath.nstr(value, 30, min_fixed=-60, max_fixed=60))
+
+
+def _check(
+    W: mpmath.matrix, columns: list[int], dependent: list[int], K: list[list[sp.Expr]]
+) -> None:
+    """Y_D = Y_B K on every sampled row, to 1e-30 of the row's size."""
+    Kf = [[mpmath.mpf(sp.N(k, DIGITS)) for k in row] for row in K]
+    for i in range(W.rows):
+        scale = max(1, max(abs(W[i, j]) for j in range(W.cols)))
+        for d, j in enumerate(dependent):
+            combined = sum(W[i, c] * Kf[b][d] for b, c in enumerate(columns))
+            if abs(W[i, j] - combined) > SNAP * scale * 1e5:
+                raise ArithmeticError(f"base parameters: column {j} is not the found combination")

@@ -1,0 +1,600 @@
+"""Symbolic rigid-body dynamics of a serial chain by the recursive Newton-Euler algorithm in
+joint frames (Luh-Walker-Paul; Khalil-Kleinfinger's form with first moments and inertias
+about the frame origins), evaluated on sympy trees so that CSE keeps the recursion's sharing.
+
+Every DH convention is first rewritten as a chain of joint frames: joint frame i is where
+joint i acts about (revolute) or along (prismatic) its own z axis; the fixed factors between
+two joints, and the offset from a joint frame to the DH link frame that carries the body,
+are exact constant transforms. The model:
+    tau = A(q) qdd + h(q, qd) + G(q) + Im qdd + Fv qd + Fc sign(qd)
+with h(q, qd) = C(q, qd) qd quadratic in qd, so the Armstrong-form B and C matrices and the
+Christoffel matrix all follow from derivatives of h with respect to qd alone (no d/dq).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import sympy as sp
+from sympy import Matrix
+
+from derive.kinematics import chain as kin
+from derive.model.robot import Robot
+from derive.optimise.dag import Derivative, Substitution
+
+Z = Matrix([0, 0, 1])
+PARAMETERS_PER_LINK = 13
+PARAMETER_NAMES = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M", "Im", "Fv", "Fc")
+
+
+@dataclass(frozen=True)
+class LinkParameters:
+    """Standard inertial parameters of one link in its DH link frame: inertia J about the
+    frame origin (not the COM, so that the model is linear in them), first moment ms = m*c,
+    mass, and the joint's motor inertia and friction coefficients."""
+
+    J: Matrix
+    ms: Matrix
+    m: sp.Expr
+    motor_inertia: sp.Expr
+    viscous: sp.Expr
+    coulomb: sp.Expr
+
+    def as_vector(self) -> list[sp.Expr]:
+        """(XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M, Im, Fv, Fc): PARAMETER_NAMES order."""
+        J = self.J
+        return [
+            J[0, 0],
+            J[0, 1],
+            J[0, 2],
+            J[1, 1],
+            J[1, 2],
+            J[2, 2],
+            *self.ms,
+            self.m,
+            self.motor_inertia,
+            self.viscous,
+            self.coulomb,
+        ]
+
+    @staticmethod
+    def from_vector(values: Sequence[sp.Expr]) -> LinkParameters:
+        xx, xy, xz, yy, yz, zz, mx, my, mz, m, im, fv, fc = values
+        J = Matrix([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        return LinkParameters(J, Matrix([mx, my, mz]), m, im, fv, fc)
+
+
+def nominal_parameters(robot: Robot) -> list[LinkParameters]:
+    """The robot file's data as standard parameters: J_o = I_c + m (|c|^2 1 - c c^T)."""
+    result = []
+    for link in robot.links:
+        xx, yy, zz, xy, xz, yz = link.inertia
+        Ic = Matrix([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        c = Matrix(link.com)
+        J = Ic + link.mass * ((c.T * c)[0, 0] * sp.eye(3) - c * c.T)
+        result.append(
+            LinkParameters(
+                J, link.mass * c, link.mass, link.motor_inertia, link.viscous, link.coulomb
+            )
+        )
+    return result
+
+
+def symbolic_parameters(n: int) -> tuple[tuple[sp.Symbol, ...], list[LinkParameters]]:
+    """Symbols p_0 .. p_{13n-1} for the parametric model, PARAMETER_NAMES order per link."""
+    symbols = tuple(sp.Symbol(f"p_{k}", real=True) for k in range(PARAMETERS_PER_LINK * n))
+    links = [
+        LinkParameters.from_vector(symbols[PARAMETERS_PER_LINK * i : PARAMETERS_PER_LINK * (i + 1)])
+        for i in range(n)
+    ]
+    return symbols, links
+
+
+@dataclass(frozen=True)
+class JointFrame:
+    """Joint frame i relative to joint frame i-1 (R, p), and link i's parameters in it."""
+
+    R: Matrix
+    p: Matrix
+    revolute: bool
+    body: LinkParameters
+    offset: tuple[Matrix, Matrix]  # joint frame -> DH link frame (R, p), where the file's data live
+
+
+def joint_frames(
+    robot: Robot, q: Sequence[sp.Symbol], params: Sequence[LinkParameters]
+) -> list[JointFrame]:
+    """Rewrite the DH chain (either convention, base included) as joint frames, and move each
+    link's parameters from its DH frame into its joint frame."""
+    fixed: list[kin.ElementaryOp] = kin.placement_ops(robot.base)
+    frames = []
+    for ops, body in zip(kin.link_ops(robot, q), params, strict=True):
+        motion = [
+            i for i, op in enumerate(ops) if op.kind in ("rz", "tz") and i in _motion_slots(robot)
+        ]
+        before, joint, after = (
+            ops[: motion[0]],
+            ops[motion[0] : motion[-1] + 1],
+            ops[motion[-1] + 1 :],
+        )
+        R, p = kin.product_of([*fixed, *before, *joint])
+        R_offset, p_offset = kin.product_of(after)
+        revolute = any(op.joint is not None and op.kind == "rz" for op in joint)
+        offset = (R_offset, p_offset)
+        frames.append(JointFrame(R, p, revolute, _move_parameters(body, *offset), offset))
+        fixed = list(after)
+    return frames
+
+
+def _motion_slots(robot: Robot) -> tuple[int, int]:
+    """Positions of Rz(theta) Tz(d) in a link's factors (kinematics.link_ops order)."""
+    return (0, 1) if robot.convention == "standard" else (2, 3)
+
+
+def _move_parameters(body: LinkParameters, R: Matrix, p: Matrix) -> LinkParameters:
+    """Parameters of a body given in frame b, expressed in frame a where a_T_b = (R, p):
+    ms_a = m p + R ms_b; J_a = R J_b R^T + m (|p|^2 1 - p p^T) + 2 (p.R ms_b) 1 - p (R ms_b)^T
+    - (R ms_b) p^T (parallel-axis theorem about a moved origin; linear in the parameters)."""
+    if sp.eye(3) == R and p == sp.zeros(3, 1):
+        return body
+    mul = kin.matmul
+    ms = mul(R, body.ms)
+    pp = mul(p.T, p)[0, 0]
+    pms = mul(p.T, ms)[0, 0]
+    J = (
+        mul(mul(R, body.J), R.T)
+        + kin.scaled(body.m, pp * sp.eye(3) - mul(p, p.T))
+        + 2 * pms * sp.eye(3)
+        - mul(p, ms.T)
+        - mul(ms, p.T)
+    )
+    return LinkParameters(
+        J, kin.scaled(body.m, p) + ms, body.m, body.motor_inertia, body.viscous, body.coulomb
+    )
+
+
+def grouped_frames(
+    frames: Sequence[JointFrame], zero_angles: Sequence[sp.Expr]
+) -> list[JointFrame]:
+    """The same joint torques from fewer nonzero parameters (grouping into base parameters,
+    Khalil and Kleinfinger 1986, done on numbers): for a revolute joint j, the part of link
+    j's parameters that its own rotation cannot move, mass M, first moment MZ along the axis
+    and an inertia diag(YY, YY, 0) about it, leaves the same wrenches on links 1..j-1 and no
+    torque about axis j (its angular momentum and moment of gravity about z_j are zero), so
+    it is moved onto link j-1 (at q_j = zero_angles[j]; dropped at the fixed base for j = 1).
+    Link j keeps XX - YY, XY, XZ, YZ, ZZ, MX, MY; a last link left with ZZ alone is then
+    taken at q_n = 0 (_last_link_unturned). Energies are not invariant (U shifts by a
+    constant): only joint-space torques may use the grouped frames."""
+    bodies = [frame.body for frame in frames]
+    for j in reversed(range(len(frames))):
+        if not frames[j].revolute:
+            continue
+        b = bodies[j]
+        yy = b.J[1, 1]
+        axis_part = LinkParameters(
+            sp.diag(yy, yy, 0),
+            Matrix([0, 0, b.ms[2]]),
+            b.m,
+            sp.Integer(0),
+            sp.Integer(0),
+            sp.Integer(0),
+        )
+        bodies[j] = LinkParameters(
+            b.J - axis_part.J,
+            b.ms - axis_part.ms,
+            sp.Integer(0),
+            b.motor_inertia,
+            b.viscous,
+            b.coulomb,
+        )
+        if j == 0:
+            continue
+        at_zero = {symbol: zero_angles[j] for symbol in frames[j].R.free_symbols}
+        R0, p0 = frames[j].R.xreplace(at_zero), frames[j].p.xreplace(at_zero)
+        moved = _move_parameters(axis_part, R0, p0)
+        prev = bodies[j - 1]
+        bodies[j - 1] = LinkParameters(
+            prev.J + moved.J,
+            prev.ms + moved.ms,
+            prev.m + moved.m,
+            prev.motor_inertia,
+            prev.viscous,
+            prev.coulomb,
+        )
+    grouped = [
+        dataclasses.replace(frame, body=body) for frame, body in zip(frames, bodies, strict=True)
+    ]
+    return _last_link_unturned(grouped, zero_angles)
+
+
+def _last_link_unturned(
+    frames: list[JointFrame], zero_angles: Sequence[sp.Expr]
+) -> list[JointFrame]:
+    """The last link's frame at q_n = zero_angles[n] when, grouped, it keeps only its axial
+    inertia ZZ (and motor and friction terms): a body symmetric about its own axis z_n
+    presents the same wrench, in the frame before it, at every q_n, and its torque is the z
+    component, so the torques do not change and sin, cos of q_n drop out (the PUMA's link 6)."""
+    last = frames[-1]
+    b = last.body
+    off_axis = [b.J[0, 0], b.J[0, 1], b.J[0, 2], b.J[1, 1], b.J[1, 2], *b.ms, b.m]
+    if not last.revolute or any(v != 0 for v in off_axis):
+        return frames
+    at_zero = {symbol: zero_angles[-1] for symbol in last.R.free_symbols}
+    return [*frames[:-1], dataclasses.replace(last, R=last.R.xreplace(at_zero))]
+
+
+@dataclass(frozen=True)
+class LinkMotion:
+    """Velocities and accelerations of a joint frame, in that frame: w from qd, u from the
+    second velocity vector (u = w for the ordinary model), wd and vd of the frame origin."""
+
+    w: Matrix
+    u: Matrix
+    wd: Matrix
+    vd: Matrix
+    U: Matrix  # u_matrix(w, u, wd), shared by the next link's vd and this link's force
+
+
+def motion_pass(
+    frames: Sequence[JointFrame],
+    qd: Sequence[sp.Expr],
+    qdd: Sequence[sp.Expr],
+    gravity: Matrix | None,
+    qd_second: Sequence[sp.Expr] | None = None,
+    name: Namer | None = None,
+) -> list[LinkMotion]:
+    """Forward recursion of Newton-Euler (Khalil 9.4): gravity enters as the base
+    acceleration -g. With `qd_second` every product of two velocities takes its first factor
+    from qd and its second from qd_second: the bilinear form H(u, v) with h(qd) = H(qd, qd)."""
+    second = qd if qd_second is None else qd_second
+    keep = name.vector if name is not None else _unchanged
+    w = sp.zeros(3, 1)
+    u = sp.zeros(3, 1)
+    wd = sp.zeros(3, 1)
+    vd = -gravity if gravity is not None else sp.zeros(3, 1)
+    motions: list[LinkMotion] = []
+    for i, frame in enumerate(frames):
+        Rt = frame.R.T
+        w_prev = keep(kin.matmul(Rt, w))
+        u_prev = w_prev if qd_second is None else keep(kin.matmul(Rt, u))
+        U = motions[-1].U if motions else sp.zeros(3, 3)
+        vd = kin.matmul(Rt, vd + kin.matmul(U, frame.p))
+        wd = kin.matmul(Rt, wd)
+        if frame.revolute:
+            w = w_prev + qd[i] * Z
+            u = w if qd_second is None else u_prev + second[i] * Z
+            wd = wd + qdd[i] * Z + kin.cross(w_prev, second[i] * Z)
+        else:
+            w, u = w_prev, u_prev
+            vd = vd + qdd[i] * Z + 2 * kin.cross(w_prev, second[i] * Z)
+        w, wd, vd = keep(w), keep(wd), keep(vd)
+        u = w if qd_second is None else keep(u)
+        motions.append(LinkMotion(w, u, wd, vd, keep(u_matrix(w, u, wd))))
+    return motions
+
+
+def u_matrix(w: Matrix, u: Matrix, wd: Matrix) -> Matrix:
+    """Khalil's U = skew(wd) + skew(w) skew(u): U x = wd x x + w x (u x x), its entries
+    (products w_i u_j) shared by the velocity propagation and the link force."""
+    return Matrix(
+        [
+            [-(w[1] * u[1] + w[2] * u[2]), w[1] * u[0] - wd[2], w[2] * u[0] + wd[1]],
+            [w[0] * u[1] + wd[2], -(w[0] * u[0] + w[2] * u[2]), w[2] * u[1] - wd[0]],
+            [w[0] * u[2] - wd[1], w[1] * u[2] + wd[0], -(w[0] * u[0] + w[1] * u[1])],
+        ]
+    )
+
+
+def link_wrench(
+    body: LinkParameters, motion: LinkMotion, products: bool = False
+) -> tuple[Matrix, Matrix]:
+    """Force and moment about the frame origin that accelerate one body:
+    F = m vd + wd x ms + w x (u x ms), N = J wd + w x (J u) + ms x vd; with `products` (and
+    u = w) w x (J w) on the products w_i w_j (gyroscopic)."""
+    mul = kin.matmul
+    F = kin.scaled(body.m, motion.vd) + mul(motion.U, body.ms)
+    if products and motion.u is motion.w:
+        spin = gyroscopic(body.J, motion.w)
+    else:
+        spin = kin.cross(motion.w, mul(body.J, motion.u))
+    N = mul(body.J, motion.wd) + spin + kin.cross(body.ms, motion.vd)
+    return F, N
+
+
+def gyroscopic(J: Matrix, w: Matrix) -> Matrix:
+    """w x (J w) as a quadratic form in the products w_i w_j, which U = skew(wd) + skew(w)^2
+    already holds: for (a, b, c) cyclic and J symmetric,
+        (w x J w)_a = (J_cc - J_bb) w_b w_c + J_bc (w_b^2 - w_c^2) + J_ac w_a w_b - J_ab w_a w_c,
+    whose coefficients become single numbers once bound. Fewer ops than J w and a cross
+    product for the torques of every robot of robots/ (the PUMA's inverse dynamics 377 ->
+    358); mixed for the velocity matrices and the regressor, derived by differentiation or
+    with unit parameters, which keep the cross product."""
+    rows = []
+    for a in range(3):
+        b, c = (a + 1) % 3, (a + 2) % 3
+        terms = [
+            (J[c, c] - J[b, b], w[b], w[c]),
+            (J[a, c], w[a], w[b]),
+            (-J[a, b], w[a], w[c]),
+        ]
+        row = [k * x * y for k, x, y in terms if k != 0 and x != 0 and y != 0]
+        if J[b, c] != 0 and (w[b] != 0 or w[c] != 0):
+            row.append(J[b, c] * (w[b] ** 2 - w[c] ** 2))
+        rows.append(sp.Add(*row))
+    return Matrix(rows)
+
+
+def backward_pass(
+    frames: Sequence[JointFrame],
+    wrenches: Sequence[tuple[Matrix, Matrix] | None],
+    name: Namer | None = None,
+) -> list[sp.Expr]:
+    """Backward recursion: f_i = F_i + R_i+1 f_i+1, n_i = N_i + R_i+1 n_i+1 + p_i+1 x
+    (R_i+1 f_i+1); the joint torque is the z component of n_i (revolute) or f_i (prismatic).
+    A missing wrench (None) is zero, so one link's wrench alone costs only its own path."""
+    keep = name.vector if name is not None else _unchanged
+    n = len(frames)
+    tau: list[sp.Expr] = [sp.Integer(0)] * n
+    f: Matrix | None = None
+    m: Matrix | None = None
+    for i in reversed(range(n)):
+        if f is not None and m is not None:
+            nxt = frames[i + 1]
+            Rf = kin.matmul(nxt.R, f)
+            m = kin.matmul(nxt.R, m) + kin.cross(nxt.p, Rf)
+            f = Rf
+        wrench = wrenches[i]
+        if wrench is not None:
+            f = wrench[0] if f is None else f + wrench[0]
+            m = wrench[1] if m is None else m + wrench[1]
+        if f is not None and m is not None:
+            f, m = keep(f), keep(m)
+            tau[i] = m[2] if frames[i].revolute else f[2]
+    return tau
+
+
+def newton_euler(
+    frames: Sequence[JointFrame],
+    qd: Sequence[sp.Expr],
+    qdd: Sequence[sp.Expr],
+    gravity: Matrix | None,
+    qd_second: Sequence[sp.Expr] | None = None,
+    name: Namer | None = None,
+    products: bool = False,
+) -> list[sp.Expr]:
+    """Joint torques of the rigid bodies (no motor inertia, no friction) by recursive
+    Newton-Euler in joint frames; `qd_second` as in motion_pass. With `name`, every
+    intermediate vector is substituted on the fly (Namer); `products` as in link_wrench."""
+    motions = motion_pass(frames, qd, qdd, gravity, qd_second, name)
+    wrenches = [link_wrench(f.body, m, products) for f, m in zip(frames, motions, strict=True)]
+    if name is not None:
+        wrenches = [(name.vector(F), name.vector(N)) for F, N in wrenches]
+    return backward_pass(frames, wrenches, name)
+
+
+class Namer:
+    """Khalil and Kleinfinger's on-the-fly substitution (Khalil and Dombre, Modeling,
+    Identification and Control of Robots, 9.5.3): each intermediate of the recursion that is
+    more than a symbol, a number or a number times a symbol becomes a named definition, so
+    the expressions never grow and the op count is the sum of the recursion's steps."""
+
+    def __init__(self, prefix: str) -> None:
+        self.prefix = prefix
+        self.definitions: list[tuple[sp.Symbol, sp.Expr]] = []
+
+    def __call__(self, expr: sp.Expr) -> sp.Expr:
+        if expr.is_Atom or (
+            expr.is_Mul and len(expr.args) == 2 and expr.args[0].is_Number and expr.args[1].is_Atom
+        ):
+            return expr
+        symbol = sp.Symbol(f"{self.prefix}{len(self.definitions)}")
+        self.definitions.append((symbol, expr))
+        return symbol
+
+    def vector(self, v: Matrix) -> Matrix:
+        """Each entry of a vector or matrix named."""
+        return v.applyfunc(self)
+
+
+def _unchanged(v: Matrix) -> Matrix:
+    return v
+
+
+def regressor(
+    frames: Sequence[JointFrame], qd: Sequence[sp.Expr], qdd: Sequence[sp.Expr], gravity: Matrix
+) -> Matrix:
+    """Y(q, qd, qdd) with tau = Y params (PARAMETER_NAMES order per link, in the DH link
+    frames): column (i, k) is the torque of link i's wrench with parameter k set to 1 and
+    the others to 0 (moved into the joint frame like the real parameters), plus the
+    motor and friction columns on joint i alone. Exact, since tau is linear in params."""
+    n = len(frames)
+    motions = motion_pass(frames, qd, qdd, gravity)
+    Y = sp.zeros(n, PARAMETERS_PER_LINK * n)
+    for i in range(n):
+        for k in range(10):
+            unit = [sp.Integer(1 if j == k else 0) for j in range(PARAMETERS_PER_LINK)]
+            body = _move_parameters(LinkParameters.from_vector(unit), *frames[i].offset)
+            wrench = link_wrench(body, motions[i])
+            column = backward_pass(frames, [wrench if j == i else None for j in range(n)])
+            for j in range(n):
+                Y[j, PARAMETERS_PER_LINK * i + k] = column[j]
+        Y[i, PARAMETERS_PER_LINK * i + 10] = qdd[i]
+        Y[i, PARAMETERS_PER_LINK * i + 11] = qd[i]
+        Y[i, PARAMETERS_PER_LINK * i + 12] = sp.sign(qd[i])
+    return Y
+
+
+def joint_terms(
+    frames: Sequence[JointFrame], qd: Sequence[sp.Expr], qdd: Sequence[sp.Expr]
+) -> list[sp.Expr]:
+    """Motor inertia and friction torques: Im qdd + Fv qd + Fc sign(qd), sign(0) = 0."""
+    return [
+        f.body.motor_inertia * a + f.body.viscous * v + f.body.coulomb * sp.sign(v)
+        for f, v, a in zip(frames, qd, qdd, strict=True)
+    ]
+
+
+def mass_matrix(frames: Sequence[JointFrame]) -> Matrix:
+    """A(q) column by column: Newton-Euler with qd = 0, qdd = e_j, no gravity, plus Im."""
+    n = len(frames)
+    zero = [sp.Integer(0)] * n
+    A = sp.zeros(n, n)
+    for j in range(n):
+        unit = [sp.Integer(1 if k == j else 0) for k in range(n)]
+        column = newton_euler(frames, zero, unit, None)
+        for i in range(j, n):
+            A[i, j] = A[j, i] = column[i]
+        A[j, j] += frames[j].body.motor_inertia
+    return A
+
+
+def velocity_terms(frames: Sequence[JointFrame], qd: Sequence[sp.Symbol]) -> list[sp.Expr]:
+    """h(q, qd) = C(q, qd) qd: Newton-Euler with qdd = 0 and no gravity."""
+    return newton_euler(frames, qd, [sp.Integer(0)] * len(frames), None)
+
+
+def armstrong_c(frames: Sequence[JointFrame]) -> Matrix:
+    """C (n x n) of the Armstrong form h = B [qd_j qd_k] + C [qd_j^2] (thesis eq. 4.6,
+    c_ij = Gamma_i,jj): h is quadratic in qd, so column j is h(qd = e_j), Newton-Euler with a
+    unit velocity (numeric, so zeros fold)."""
+    n = len(frames)
+    zero = [sp.Integer(0)] * n
+    C = sp.zeros(n, n)
+    for j in range(n):
+        column = newton_euler(
+            frames, [sp.Integer(1 if k == j else 0) for k in range(n)], zero, None
+        )
+        for i in range(n):
+            C[i, j] = column[i]
+    return C
+
+
+def armstrong_b(frames: Sequence[JointFrame], qd: Sequence[sp.Symbol]) -> Matrix:
+    """B (n x n(n-1)/2, pairs j<k lexicographic) of the Armstrong form (b_i,jk =
+    2 Gamma_i,jk = d2h_i/dqd_j dqd_k): (dh_i/dqd_j)(qd = e_k), the derivative being linear
+    in qd. (The bilinear Newton-Euler form gives the same numbers with twice the ops.)"""
+    n = len(frames)
+    h = velocity_terms(frames, qd)
+    pairs = [(j, k) for j in range(n) for k in range(j + 1, n)]
+    B = sp.zeros(n, len(pairs))
+    derivatives = [Derivative(v) for v in qd]
+    units = [
+        Substitution({v: sp.Integer(1 if m == k else 0) for m, v in enumerate(qd)})
+        for k in range(n)
+    ]
+    for i in range(n):
+        for col, (j, k) in enumerate(pairs):
+            B[i, col] = units[k](derivatives[j](h[i]))
+    return B
+
+
+def christoffel_matrix(frames: Sequence[JointFrame], qd: Sequence[sp.Symbol]) -> Matrix:
+    """C(q, qd) with C qd = h and Adot - 2C skew-symmetric: C_kj = sum_i c_ijk qd_i with the
+    Christoffel symbols c_ijk = 1/2 d2h_k/dqd_i dqd_j, i.e. C = 1/2 dh/dqd (h quadratic)."""
+    h = velocity_terms(frames, qd)
+    n = len(qd)
+    derivatives = [Derivative(v) for v in qd]
+    return Matrix(n, n, lambda k, j: derivatives[j](h[k]) / 2)
+
+
+def kinetic_energy(frames: Sequence[JointFrame], qd: Sequence[sp.Symbol]) -> sp.Expr:
+    """Sum of 1/2 m v_o^2 + v_o . (w x ms) + 1/2 w^T J w over links (v_o the joint-frame
+    origin's velocity), plus 1/2 Im qd^2 for the rotors."""
+    w = sp.zeros(3, 1)
+    v = sp.zeros(3, 1)
+    energy = sp.Integer(0)
+    for i, frame in enumerate(frames):
+        Rt = frame.R.T
+        v = kin.matmul(Rt, v + kin.cross(w, frame.p))
+        w = kin.matmul(Rt, w)
+        if frame.revolute:
+            w = w + qd[i] * Z
+        else:
+            v = v + qd[i] * Z
+        b = frame.body
+        energy += (
+            b.m * (v.T * v)[0, 0] / 2
+            + (v.T * kin.cross(w, b.ms))[0, 0]
+            + (w.T * b.J * w)[0, 0] / 2
+            + b.motor_inertia * qd[i] ** 2 / 2
+        )
+    return energy
+
+
+def potential_energy(frames: Sequence[JointFrame], gravity: Matrix) -> sp.Expr:
+    """U = -g^T sum (m p_o + R ms) over links, positions and rotations in the world frame."""
+    R: Matrix = sp.eye(3)
+    p: Matrix = sp.zeros(3, 1)
+    energy = sp.Integer(0)
+    for frame in frames:
+        p = p + kin.matmul(R, frame.p)
+        R = kin.matmul(R, frame.R)
+        energy -= kin.matmul(gravity.T, kin.scaled(frame.body.m, p) + kin.matmul(R, frame.body.ms))[
+            0, 0
+        ]
+    return energy
+
+
+@dataclass(frozen=True)
+class Solve:
+    """x = A^-1 b as named steps: `definitions` in order, the solution symbols and the
+    pivots (all positive exactly when A is positive definite)."""
+
+    definitions: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    x: tuple[sp.Symbol, ...]
+    pivots: tuple[sp.Symbol, ...]
+
+
+def ldlt_solve(A: Matrix, b: Sequence[sp.Expr], prefix: str = "_ldl") -> Solve:
+    """An unrolled LDL^T factorisation and solve (no square roots), every intermediate named:
+    D_j = A_jj - sum_k L_jk^2 D_k, L_ij = (A_ij - sum_k L_ik L_jk D_k) / D_j, then
+    L y = b, x = L^-T (y / D). Named steps keep the expressions linear in size."""
+    definitions, (x,), pivots = ldlt_solve_columns(A, [b], prefix)
+    return Solve(definitions, x, pivots)
+
+
+def ldlt_solve_columns(
+    A: Matrix, columns: Sequence[Sequence[sp.Expr]], prefix: str
+) -> tuple[
+    tuple[tuple[sp.Symbol, sp.Expr], ...], tuple[tuple[sp.Symbol, ...], ...], tuple[sp.Symbol, ...]
+]:
+    """As ldlt_solve, for several right-hand sides sharing one factorisation: the named
+    steps, one solution per column, and the pivots D_j. Only A's lower triangle is read."""
+    n = A.rows
+    steps: list[tuple[sp.Symbol, sp.Expr]] = []
+
+    def name(label: str, value: sp.Expr) -> sp.Symbol:
+        symbol = sp.Symbol(f"{prefix}_{label}")
+        steps.append((symbol, value))
+        return symbol
+
+    a = [[name(f"A{i}_{j}", A[i, j]) if j <= i else None for j in range(n)] for i in range(n)]
+    tags = [""] if len(columns) == 1 else [f"c{c}" for c in range(len(columns))]
+    rhs = [
+        [name(f"b{i}{tag}", b[i]) for i in range(n)] for b, tag in zip(columns, tags, strict=True)
+    ]
+    L: dict[tuple[int, int], sp.Symbol] = {}
+    D: list[sp.Symbol] = []
+    inverse: list[sp.Symbol] = []
+    for j in range(n):
+        D.append(
+            name(f"D{j}", a[j][j] - sum((L[j, k] ** 2 * D[k] for k in range(j)), sp.Integer(0)))
+        )
+        inverse.append(name(f"invD{j}", 1 / D[j]))
+        for i in range(j + 1, n):
+            dot = sum((L[i, k] * L[j, k] * D[k] for k in range(j)), sp.Integer(0))
+            L[i, j] = name(f"L{i}_{j}", (a[i][j] - dot) * inverse[j])
+    solutions = []
+    for b, tag in zip(rhs, tags, strict=True):
+        y: list[sp.Symbol] = []
+        for i in range(n):
+            below = sum((L[i, k] * y[k] for k in range(i)), sp.Integer(0))
+            y.append(name(f"y{i}{tag}", b[i] - below))
+        x: list[sp.Symbol] = [sp.Symbol("unset")] * n
+        for i in reversed(range(n)):
+            rest = sum((L[k, i] * x[k] for k in range(i + 1, n)), sp.Integer(0))
+            x[i] = name(f"x{i}{tag}", y[i] * inverse[i] - rest)
+        solutions.append(tuple(x))
+    return tuple(steps), tuple(solutions), tuple(D)

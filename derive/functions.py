@@ -1,0 +1,33 @@
+"""The registry of generated functions: every group of functions derived together, the
+stage it belongs to and, per function, the verify module that checks it. The pipeline, the
+CLI's --only, the manifest order and the harness' coverage test all read this one table.
+
+Adding a function: its builder and its `Declared` line in its group's module, a check in
+the verify module it names, a line in docs/functions.md."""
+
+from __future__ import annotations
+
+from derive.dynamics import control_cycle
+from derive.dynamics import functions as dynamics
+from derive.inverse import functions as inverse
+from derive.kinematics import functions as kinematics
+from derive.model.robot import Robot
+from derive.spec import Declared, Group
+
+GROUPS: tuple[Group, ...] = (kinematics.GROUP, inverse.GROUP, *dynamics.GROUPS, control_cycle.GROUP)
+# the stages in the order the generated files list their functions
+STAGES: tuple[str, ...] = tuple(dict.fromkeys(g.stage for g in GROUPS))
+# every function, by stage, in the order the generated files list them
+FUNCTIONS: tuple[Declared, ...] = (
+    *kinematics.GROUP.functions,
+    *inverse.GROUP.functions,
+    *dynamics.FUNCTIONS,
+    *control_cycle.GROUP.functions,
+)
+FUNCTION_NAMES: tuple[str, ...] = tuple(f.name for f in FUNCTIONS)
+GROUP_OF: dict[str, Group] = {name: g for g in GROUPS for name in g.names}
+
+
+def skipped(robot: Robot) -> list[str]:
+    """Functions not generated for this robot, with the reason (printed, not an error)."""
+    return inverse.skipped(robot)

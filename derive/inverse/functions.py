@@ -1,0 +1,359 @@
+"""The inverse models of a robot as function specs: closed-form ik and ik_nearest
+(inverse/closed_form_ik.py), the Jacobian inverse of a spherical-wrist arm
+(inverse/spherical_wrist.py) or by pivoted elimination (inverse/gauss_jordan.py), and the
+damped least-squares inverse of a redundant arm (inverse/damped_least_squares.py)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import sympy as sp
+
+from derive.inverse import closed_form_ik as ikm
+from derive.inverse import damped_least_squares as red
+from derive.inverse import gauss_jordan as piv
+from derive.inverse import spherical_wrist as inv
+from derive.kinematics import chain as kin
+from derive.model.robot import Robot
+from derive.optimise.cse import OptimizedFunction, optimize
+from derive.optimise.ir import Select
+from derive.spec import (
+    Arg,
+    Declared,
+    FunctionSpec,
+    Group,
+    Guard,
+    Output,
+    flat,
+    joint_input,
+    matrix_symbols,
+)
+from derive.status import STATUS_CODES
+
+
+def skipped(robot: Robot) -> list[str]:
+    """Functions not generated for this robot, with the reason (printed, not an error)."""
+    if robot.n > 6:
+        return [
+            f"ik, ik_nearest, jacobian_inverse, singularity_factors skipped: a {robot.n}-joint "
+            "arm is redundant (no closed-form IK, no square Jacobian); jacobian_dls and "
+            "nullspace_projector give its differential IK"
+        ]
+    notes = []
+    ik_reason = ikm.ik_reason(robot)
+    if ik_reason is not None:
+        notes.append(f"ik, ik_nearest skipped: the closed form needs {ik_reason}")
+    reason = inv.decoupled_reason(robot)
+    if reason is not None and robot.n == 6:
+        notes.append(
+            "singularity_factors skipped and jacobian_inverse by pivoted elimination: the "
+            f"closed form needs {reason}"
+        )
+    elif reason is not None:
+        notes.append(
+            "jacobian_inverse, manipulability, singularity_factors skipped: they need 6 joints"
+        )
+    return notes
+
+
+def inverse_functions(robot: Robot) -> list[OptimizedFunction]:
+    """jacobian_inverse, manipulability and singularity_factors of a spherical-wrist arm;
+    jacobian_inverse by pivoted elimination and manipulability for other 6-joint arms."""
+    ik = ik_functions(robot) if ikm.ik_reason(robot) is None else []
+    if robot.n > 6:
+        return ik + redundant_functions(robot)
+    if inv.decoupled_reason(robot) is not None:
+        return ik + (pivoted_inverse_functions(robot) if robot.n == 6 else [])
+    q = joint_input(robot)
+    d = inv.decoupled_jacobian(robot, q.symbols)
+    Jinv, steps = inv.jacobian_inverse(d)
+    n = robot.n
+    guards = (
+        Guard(
+            d.shoulder**2,
+            "E_SHOULDER_SINGULAR",
+            "SINGULAR_TOL",
+            "the shoulder factor (distance of the wrist centre from axis 1, m) is below tolerance",
+        ),
+        Guard(
+            d.elbow**2,
+            "E_ELBOW_SINGULAR",
+            "SINGULAR_TOL",
+            "the elbow factor (a3-d4 lever times sin of the elbow angle, m) is below tolerance",
+        ),
+        Guard(
+            d.wrist**2,
+            "E_WRIST_SINGULAR",
+            "SINGULAR_TOL",
+            "the wrist factor (sin q5) is below tolerance",
+        ),
+    )
+    inverse = FunctionSpec(
+        "jacobian_inverse",
+        "closed-form inverse of the geometric Jacobian jacobian0 (spherical wrist)",
+        (
+            "J_W = [A 0; B C] at the wrist centre, J^-1 = J_W^-1 [I [r]x; 0 I] (thesis 3.2);",
+            "det J = det A det C with det A = -sin(alpha1) a2 shoulder elbow, det C = wrist.",
+            "Fails (zero output) when a factor squared is below SINGULAR_TOL (|factor| < 1e-6).",
+        ),
+        (q,),
+        (Output("Jinv", (n, 6), flat(Jinv), f"{n}x6 row-major: qd = Jinv [v; w]"),),
+        guards=guards,
+        definitions=steps,
+    )
+    manipulability = FunctionSpec(
+        "manipulability",
+        "Yoshikawa manipulability sqrt(det(J J^T)) = |det J| = |det A det C|",
+        ("Zero exactly at the shoulder, elbow and wrist singularities.",),
+        (q,),
+        (Output("w", (1,), (sp.Abs(d.det_A * d.wrist),), "manipulability (m^2)"),),
+    )
+    factors = FunctionSpec(
+        "singularity_factors",
+        "the three factors of det J: shoulder, elbow, wrist",
+        (
+            "f[0] shoulder (m): distance of the wrist centre from axis 1 in the arm plane;",
+            "f[1] elbow (m): zero with the arm stretched or folded; f[2] wrist: det C = +-sin(q5).",
+        ),
+        (q,),
+        (Output("f", (3,), (d.shoulder, d.elbow, d.wrist), "shoulder, elbow, wrist factors"),),
+    )
+    return [*ik, optimize(inverse), optimize(manipulability), optimize(factors)]
+
+
+def pivoted_inverse_functions(robot: Robot) -> list[OptimizedFunction]:
+    """jacobian_inverse and manipulability of a 6-joint arm without the block structure:
+    Gauss-Jordan elimination with partial pivoting unrolled (derive/inverse/gauss_jordan.py)."""
+    q = joint_input(robot)
+    J = kin.jacobian_world(kin.walk_chain(robot, q.symbols, merge_parallel=True))
+    status_ok, status_singular = STATUS_CODES["OK"][0], STATUS_CODES["E_SINGULAR"][0]
+
+    def solved(invert: bool) -> tuple[piv.Elimination, tuple[tuple[sp.Symbol, sp.Expr], ...]]:
+        named = inv.NamedSteps([])
+        elimination = piv.eliminate(named.matrix("J", J), named, "", invert)
+        return elimination, tuple(named.steps)
+
+    elimination, steps = solved(invert=True)
+    assert elimination.inverse is not None
+    regular = elimination.regular - sp.Rational(1, 2)
+    inverse = FunctionSpec(
+        "jacobian_inverse",
+        "inverse of the geometric Jacobian jacobian0 by elimination with partial pivoting",
+        (
+            "Gauss-Jordan on [J | I], unrolled: each column's pivot is the entry of largest",
+            "magnitude below the diagonal (a fixed sequence of conditional row swaps, no loops).",
+            "Fails with E_SINGULAR and zero output when a pivot squared is below SINGULAR_TOL.",
+        ),
+        (q,),
+        (
+            Output(
+                "Jinv",
+                (6, 6),
+                tuple(Select(regular, e, 0) for e in flat(elimination.inverse)),
+                "6x6 row-major: qd = Jinv [v; w]",
+            ),
+        ),
+        returns=Output(
+            "status", (1,), (Select(regular, status_ok, status_singular),), "OK or E_SINGULAR"
+        ),
+        codes=("E_SINGULAR",),
+        definitions=steps,
+    )
+    triangular, steps = solved(invert=False)
+    manipulability = FunctionSpec(
+        "manipulability",
+        "Yoshikawa manipulability sqrt(det(J J^T)) = |det J|, the product of the pivots",
+        ("J reduced to triangular form with partial pivoting; zero where a pivot is singular.",),
+        (q,),
+        (
+            Output(
+                "w",
+                (1,),
+                (triangular.regular * sp.Abs(sp.Mul(*triangular.pivots)),),
+                "manipulability (m^3 for a 6R arm)",
+            ),
+        ),
+        definitions=steps,
+    )
+    return [optimize(inverse), optimize(manipulability)]
+
+
+def redundant_functions(robot: Robot) -> list[OptimizedFunction]:
+    """jacobian_dls, nullspace_projector and manipulability of an arm with more than 6 joints
+    (derive/inverse/damped_least_squares.py), from the world-frame Jacobian jacobian0."""
+    q = joint_input(robot)
+    n = robot.n
+    damping = Arg(
+        "damping",
+        (1,),
+        matrix_symbols("damping", 1),
+        "damping factor lambda (0: the pseudo-inverse)",
+    )
+    J = kin.jacobian_world(kin.walk_chain(robot, q.symbols, merge_parallel=True))
+    dls = red.damped_inverse(J, damping.symbols[0])
+    guards = tuple(
+        Guard(
+            d,
+            "E_SINGULAR",
+            "SINGULAR_TOL",
+            "a pivot of the LDL^T factorisation of J J^T + lambda^2 I is below tolerance",
+        )
+        for d in dls.pivots
+    )
+    method = (
+        "J+ = J^T (J J^T + lambda^2 I)^-1 by an unrolled LDL^T of the 6x6 matrix (no allocation);",
+        "fails with E_SINGULAR and zero output when a pivot is below SINGULAR_TOL, which can",
+        "happen only with lambda^2 below it, at a singular configuration.",
+    )
+    inverse = FunctionSpec(
+        "jacobian_dls",
+        "damped least-squares inverse of the geometric Jacobian jacobian0 (redundant arm)",
+        (*method, "qd = Jdls [v; w] is the joint rate of least norm (damped) for the twist."),
+        (q, damping),
+        (Output("Jdls", (n, 6), flat(dls.pseudo_inverse), f"{n}x6 row-major: qd = Jdls [v; w]"),),
+        guards=guards,
+        definitions=dls.definitions,
+    )
+    projector = FunctionSpec(
+        "nullspace_projector",
+        "null-space projector N = I - Jdls J0 of the geometric Jacobian (redundant arm)",
+        (
+            *method,
+            "qd = Jdls [v; w] + N z adds no tool motion for any z when lambda = 0; with lambda > 0",
+            "the leak is J N z = lambda^2 (J J^T + lambda^2 I)^-1 J z.",
+        ),
+        (q, damping),
+        (Output("N", (n, n), flat(dls.projector), f"{n}x{n} row-major, symmetric"),),
+        guards=guards,
+        definitions=dls.definitions,
+    )
+    named = inv.NamedSteps([])
+    gram = named.matrix("JJt", J * J.T)
+    triangular = piv.eliminate(gram, named, "", invert=False)
+    manipulability = FunctionSpec(
+        "manipulability",
+        "Yoshikawa manipulability sqrt(det(J J^T)), from the pivots of J J^T",
+        (
+            "J J^T reduced to triangular form with partial pivoting; zero where a pivot squared",
+            "is below SINGULAR_TOL.",
+        ),
+        (q,),
+        (
+            Output(
+                "w",
+                (1,),
+                (triangular.regular * sp.sqrt(sp.Abs(sp.Mul(*triangular.pivots))),),
+                "manipulability (m^3 for an arm of revolute joints)",
+            ),
+        ),
+        definitions=tuple(named.steps),
+    )
+    return [optimize(inverse), optimize(projector), optimize(manipulability)]
+
+
+IK_BRANCH_DOC = (
+    "Branch k = 4 s + 2 e + w: s shoulder, e elbow (for a polar arm the prismatic root), w wrist;",
+    "a 0 bit takes the + square root (derive/inverse/closed_form_ik.py). status[k]: 0 valid,",
+    "1 valid at the wrist singularity (q4 = 0, q6 takes the rest), -3 unreachable (q zero),",
+    "-4 outside the joint limits (q still returned).",
+)
+
+
+def ik_functions(robot: Robot) -> list[OptimizedFunction]:
+    """ik (every closed-form branch) and ik_nearest (the closest valid one to q_ref)."""
+    n = robot.n
+    T = Arg("T", (4, 4), matrix_symbols("T", 16), "tool pose in the world frame, 4x4 row-major")
+    arm_steps = inv.NamedSteps([])
+    branches = ikm.ik_branches(robot, T.symbols, name=arm_steps.scalar)
+    valid = [ikm.positive(b.status + sp.Rational(1, 2)) for b in branches]
+    ik = FunctionSpec(
+        "ik",
+        "inverse geometric model: every closed-form solution for a tool pose",
+        (*IK_BRANCH_DOC, "Angles are brought into the joint limits by +-2 pi where possible."),
+        (T,),
+        (
+            Output(
+                "q",
+                (ikm.BRANCHES, n),
+                tuple(v for b in branches for v in b.q),
+                f"{ikm.BRANCHES} solutions of {n} joints, row k = branch k",
+            ),
+            Output(
+                "status", (ikm.BRANCHES,), tuple(b.status for b in branches), "per branch", "int"
+            ),
+        ),
+        returns=Output(
+            "count", (1,), (sp.Add(*valid),), "the number of valid solutions (status >= 0)"
+        ),
+        codes=("IK_WRIST_SINGULAR", "E_UNREACHABLE", "E_JOINT_LIMIT"),
+        definitions=tuple(arm_steps.steps),
+    )
+    q_ref = Arg("q_ref", (n,), matrix_symbols("qr", n), "reference joint positions")
+    steps = inv.NamedSteps([])
+    branches = ikm.ik_branches(robot, T.symbols, q_ref.symbols[3], steps.scalar)
+    valid = [ikm.positive(b.status + sp.Rational(1, 2)) for b in branches]
+    big = sp.Integer(10) ** 30
+    best_q: list[sp.Expr] = [sp.Integer(0)] * n
+    best_d: sp.Expr = big
+    for k, (b, ok) in enumerate(zip(branches, valid, strict=True)):
+        q_k = [steps.scalar(f"s{k}_{j}", v) for j, v in enumerate(b.q)]
+        ok = steps.scalar(f"ok{k}", ok)
+        # only a joint whose range exceeds 2 pi can have a second turn inside its limits
+        q_near = [
+            steps.scalar(f"n{k}_{j}", ikm.nearest_turn(v, r, link.limits))
+            if link.joint == "revolute" and link.limits[1] - link.limits[0] > 2 * sp.pi
+            else v
+            for j, (v, r, link) in enumerate(zip(q_k, q_ref.symbols, robot.links, strict=True))
+        ]
+        distance = sp.Add(*[(v - r) ** 2 for v, r in zip(q_near, q_ref.symbols, strict=True)])
+        d = steps.scalar(f"d{k}", Select(ok - sp.Rational(1, 2), distance, big))
+        better = steps.scalar(f"better{k}", best_d - d)
+        best_q = [
+            steps.scalar(f"q{k}_{j}", Select(better, v, old))
+            for j, (v, old) in enumerate(zip(q_near, best_q, strict=True))
+        ]
+        best_d = steps.scalar(f"best{k}", Select(better, d, best_d))
+    found = ikm.positive(big / 2 - best_d)
+    nearest = FunctionSpec(
+        "ik_nearest",
+        "the valid in-limit ik solution closest to q_ref (sum of squared joint differences)",
+        (
+            "Each joint takes the turn (value +- 2 pi) inside its limits that is closest to q_ref;",
+            "at the wrist singularity q4 stays at q_ref's q4 and q6 takes the rest.",
+            "Returns OK, or E_NO_SOLUTION (-8, q zero) when no branch is valid.",
+        ),
+        (T, q_ref),
+        (Output("q", (n,), tuple(found * v for v in best_q), "the nearest solution"),),
+        returns=Output(
+            "status",
+            (1,),
+            (Select(found - sp.Rational(1, 2), 0, STATUS_CODES["E_NO_SOLUTION"][0]),),
+            "OK or E_NO_SOLUTION",
+        ),
+        codes=("E_NO_SOLUTION",),
+        definitions=tuple(steps.steps),
+    )
+    return [optimize(ik), optimize(nearest)]
+
+
+def _build(
+    robot: Robot, made: Sequence[OptimizedFunction], wanted: frozenset[str] | None
+) -> list[OptimizedFunction]:
+    return inverse_functions(robot)
+
+
+GROUP = Group(
+    "inverse models",
+    "inverse models",
+    (
+        Declared("ik", "ik_checks"),
+        Declared("ik_nearest", "ik_checks"),
+        Declared("jacobian_inverse", "inverse_checks"),
+        Declared("manipulability", "inverse_checks"),
+        Declared("singularity_factors", "inverse_checks"),
+        Declared("jacobian_dls", "redundancy_checks"),
+        Declared("nullspace_projector", "redundancy_checks"),
+    ),
+    _build,
+    start=2,
+)

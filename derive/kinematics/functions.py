@@ -1,0 +1,226 @@
+"""The kinematic functions of a robot as function specs, each in its cheapest exact form."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import sympy as sp
+
+from derive.kinematics import chain as kin
+from derive.model.robot import Robot
+from derive.optimise.cse import OptimizedFunction, cheapest, optimize
+from derive.spec import Arg, Declared, FunctionSpec, Group, Guard, Output, flat, joint_input
+
+
+def kinematic_functions(
+    robot: Robot, wanted: frozenset[str] | None = None
+) -> list[OptimizedFunction]:
+    """fk, link_transforms, link_frames, jacobian0, jacobianN, fk_pose, fk_pose_jacobian (those
+    in `wanted` when it is given).
+
+    Each is derived in several exact forms and the cheapest after CSE is kept (its `form` is
+    recorded in the manifest): "merged" walks the chain with rotations about parallel axes
+    combined (cos/sin of q2+q3 from those of q2 and q3), "summed" likewise but with cos and
+    sin of the summed angle itself, "walked" applies each elementary factor in turn,
+    "plain" multiplies full 4x4 DH matrices (the baseline), "backward" computes the tool-frame
+    Jacobian from the tool back to the base.
+    """
+    q = joint_input(robot)
+    n = robot.n
+    plain = _plain_chain(robot, q.symbols)
+    chains = {
+        "merged": kin.walk_chain(robot, q.symbols, merge_parallel=True),
+        "summed": kin.walk_chain(robot, q.symbols, merge_parallel=True, direct_sums=True),
+        "walked": kin.walk_chain(robot, q.symbols, merge_parallel=False),
+        "plain": plain.chain,
+    }
+    sources = tuple(chains)
+    ops_of = _baseline_ops(q)
+
+    def fk(merge: str) -> FunctionSpec:
+        R, p = chains[merge].tool
+        return FunctionSpec(
+            "fk",
+            "forward kinematics: pose of the tool in the world frame",
+            ("T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.",),
+            (q,),
+            (Output("T", (4, 4), flat(kin.homogeneous(R, p)), "tool pose, 4x4 row-major"),),
+            baseline_ops=ops_of("fk", (flat(plain.tool_T),)),
+        )
+
+    def link_frames(merge: str) -> FunctionSpec:
+        exprs = sum((flat(kin.homogeneous(R, p)) for R, p in chains[merge].frames), ())
+        return FunctionSpec(
+            "link_frames",
+            "every link frame in the world frame",
+            ("F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).",),
+            (q,),
+            (Output("F", (n, 4, 4), exprs, f"{n} 4x4 row-major frames"),),
+        )
+
+    def jacobian0(merge: str) -> FunctionSpec:
+        J = kin.jacobian_world(chains[merge])
+        return FunctionSpec(
+            "jacobian0",
+            "geometric Jacobian in the world (base) frame, 0Jn",
+            (
+                "Rows [v; w]: v the linear velocity of the tool origin, w the angular velocity,",
+                "both in the world frame: [v; w] = J qd.",
+            ),
+            (q,),
+            (Output("J", (6, n), flat(J), f"6x{n} row-major"),),
+            baseline_ops=ops_of("jacobian0", (flat(kin.jacobian_world(plain.chain)),)),
+        )
+
+    def jacobian_n(variant: str) -> FunctionSpec:
+        if variant == "backward":
+            J = kin.jacobian_tool_backward(robot, q.symbols)
+        else:
+            J = kin.jacobian_tool_rotated(chains[variant])
+        return FunctionSpec(
+            "jacobianN",
+            "geometric Jacobian in the tool frame, nJn",
+            ("Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.",),
+            (q,),
+            (Output("J", (6, n), flat(J), f"6x{n} row-major"),),
+        )
+
+    def fk_pose(merge: str) -> FunctionSpec:
+        R, p = chains[merge].tool
+        return FunctionSpec(
+            "fk_pose",
+            "tool position and roll-pitch-yaw angles",
+            (
+                "x = (x, y, z, roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll),",
+                "pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.",
+            ),
+            (q,),
+            (Output("x", (6,), (*p, *kin.rpy_angles(R)), "position (m) then angles (rad)"),),
+        )
+
+    def fk_pose_jacobian(merge: str) -> FunctionSpec:
+        chain = chains[merge]
+        R = chain.tool[0]
+        Ja = kin.analytic_jacobian(R, kin.jacobian_world(chain))
+        guard = Guard(
+            kin.rpy_cos_pitch_squared(R),
+            "E_SINGULAR",
+            "SINGULAR_TOL",
+            "cos(pitch)^2 below tolerance: roll-pitch-yaw singularity (pitch = +-pi/2)",
+        )
+        return FunctionSpec(
+            "fk_pose_jacobian",
+            "analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4)",
+            (
+                "Rows as in fk_pose. Singular where cos(pitch) = 0: the status is then",
+                "E_SINGULAR and Ja is zero.",
+            ),
+            (q,),
+            (Output("Ja", (6, n), flat(Ja), f"6x{n} row-major"),),
+            guards=(guard,),
+        )
+
+    def link_transforms(_: str) -> FunctionSpec:
+        T: tuple[sp.Expr, ...] = ()
+        Tinv: tuple[sp.Expr, ...] = ()
+        for i in range(n):
+            T += flat(kin.homogeneous(*kin.link_transform(robot, q.symbols, i)))
+            Tinv += flat(kin.homogeneous(*kin.link_transform_inverse(robot, q.symbols, i)))
+        return FunctionSpec(
+            "link_transforms",
+            "the elementary DH transforms T(i-1,i) and their inverses",
+            (f"T[16*i ..] is T(i,i+1) of the {robot.convention} DH convention; Tinv its inverse.",),
+            (q,),
+            (
+                Output("T", (n, 4, 4), T, f"{n} 4x4 row-major transforms"),
+                Output("Tinv", (n, 4, 4), Tinv, f"{n} 4x4 row-major inverses"),
+            ),
+        )
+
+    builders = {
+        "fk": (fk, sources),
+        "link_transforms": (link_transforms, ("elementary",)),
+        "link_frames": (link_frames, sources),
+        "jacobian0": (jacobian0, sources),
+        "jacobianN": (jacobian_n, (*sources, "backward")),
+        "fk_pose": (fk_pose, sources),
+        "fk_pose_jacobian": (fk_pose_jacobian, sources),
+    }
+    return [
+        cheapest(build, variants)
+        for name, (build, variants) in builders.items()
+        if wanted is None or name in wanted
+    ]
+
+
+class _PlainChain:
+    """The plain chain product with full 4x4 DH matrices: the baseline for op counts."""
+
+    def __init__(self, tool_T: sp.Matrix, chain: kin.Chain) -> None:
+        self.tool_T = tool_T
+        self.chain = chain
+
+
+def _plain_chain(robot: Robot, q: Sequence[sp.Symbol]) -> _PlainChain:
+    def matrix_of(ops: list[kin.ElementaryOp]) -> sp.Matrix:
+        M = sp.eye(4)
+        for op in ops:
+            E = sp.eye(4)
+            if op.kind in ("tx", "ty", "tz"):
+                E[{"tx": 0, "ty": 1, "tz": 2}[op.kind], 3] = op.value
+            else:
+                E[:3, :3] = kin.rotation(op.kind, sp.cos(op.value), sp.sin(op.value))
+            M = M * E
+        return M
+
+    T = matrix_of(kin.placement_ops(robot.base))
+    frames, axes = [], []
+    for ops in kin.link_ops(robot, q):
+        before = T
+        T = T * matrix_of(ops)
+        frame = before if robot.convention == "standard" else T
+        revolute = any(op.joint is not None and op.kind == "rz" for op in ops)
+        axes.append(kin.Axis(frame[:3, 2], frame[:3, 3], revolute))
+        frames.append((T[:3, :3], T[:3, 3]))
+    tool = T * matrix_of(kin.placement_ops(robot.tool))
+    chain = kin.Chain(tuple(frames), (tool[:3, :3], tool[:3, 3]), tuple(axes))
+    return _PlainChain(tool, chain)
+
+
+def _baseline_ops(q: Arg) -> Callable[[str, tuple[tuple[sp.Expr, ...], ...]], dict[str, int]]:
+    """The op counter of the baselines: each function's is counted once, not once per form."""
+    counted: dict[str, dict[str, int]] = {}
+
+    def ops_of(name: str, outputs: tuple[tuple[sp.Expr, ...], ...]) -> dict[str, int]:
+        if name not in counted:
+            spec = FunctionSpec(
+                name,
+                "",
+                (),
+                (q,),
+                tuple(Output(f"o{i}", (len(o),), o, "") for i, o in enumerate(outputs)),
+            )
+            counted[name] = optimize(spec).ops
+        return counted[name]
+
+    return ops_of
+
+
+def _build(
+    robot: Robot, made: Sequence[OptimizedFunction], wanted: frozenset[str] | None
+) -> list[OptimizedFunction]:
+    return kinematic_functions(robot, wanted)
+
+
+GROUP = Group(
+    "kinematics",
+    "kinematics",
+    tuple(
+        Declared(name, "checks")
+        for name in (
+            *("fk", "link_transforms", "link_frames", "jacobian0", "jacobianN", "fk_pose"),
+            "fk_pose_jacobian",
+        )
+    ),
+    _build,
+)

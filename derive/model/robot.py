@@ -1,0 +1,407 @@
+"""Robot files: safe YAML loading and validation into a frozen `Robot` with exact numbers.
+
+Every error names the file, the field path (e.g. `links[2].alpha`) and what was expected.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import keyword
+import re
+from collections.abc import Hashable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import sympy as sp
+import yaml
+
+from derive.errors import ExpressionError, RobotFileError
+from derive.model.expr_parser import exact_from_yaml, parse_expression
+
+MAX_FILE_BYTES = 1 << 20
+MAX_LINKS = 32
+Convention = Literal["standard", "modified"]
+JointType = Literal["revolute", "prismatic"]
+
+_C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,31}", re.ASCII)
+_C_KEYWORDS = frozenset(
+    [
+        "auto",
+        "break",
+        "case",
+        "char",
+        "const",
+        "continue",
+        "default",
+        "do",
+        "double",
+        "else",
+        "enum",
+        "extern",
+        "float",
+        "for",
+        "goto",
+        "if",
+        "inline",
+        "int",
+        "long",
+        "register",
+        "restrict",
+        "return",
+        "short",
+        "signed",
+        "sizeof",
+        "static",
+        "struct",
+        "switch",
+        "typedef",
+        "union",
+        "unsigned",
+        "void",
+        "volatile",
+        "while",
+        "_Bool",
+        "_Complex",
+        "_Imaginary",
+    ]
+)
+_TOP_KEYS = {
+    "name": True,
+    "convention": True,
+    "gravity": True,
+    "links": True,
+    "base": False,
+    "tool": False,
+    "description": False,
+    "source": False,
+}
+_LINK_KEYS = {
+    "joint": True,
+    "a": True,
+    "alpha": True,
+    "d": True,
+    "theta": True,
+    "limits": True,
+    "mass": True,
+    "com": True,
+    "inertia": True,
+    "motor_inertia": True,
+    "viscous": False,
+    "coulomb": False,
+    "torque_limit": False,
+    "unphysical_inertia": False,
+}
+_TRANSFORM_KEYS = {"xyz": False, "rpy": False}
+
+
+@dataclass(frozen=True)
+class PruningRequest:
+    """What to prune to: the fraction of each joint's torque limit that the dropped terms may
+    reach, and the workspace's speed and acceleration bounds (rad/s, rad/s^2 or m/s, m/s^2)."""
+
+    fraction: float
+    velocity: float
+    acceleration: float
+
+
+@dataclass(frozen=True)
+class Placement:
+    """A fixed transform: translation `xyz` (m), then rotation Rz(yaw) Ry(pitch) Rx(roll)."""
+
+    xyz: tuple[sp.Expr, sp.Expr, sp.Expr]
+    rpy: tuple[sp.Expr, sp.Expr, sp.Expr]
+
+    @property
+    def is_identity(self) -> bool:
+        return all(v == 0 for v in self.xyz + self.rpy)
+
+
+IDENTITY = Placement((sp.Integer(0),) * 3, (sp.Integer(0),) * 3)
+
+
+@dataclass(frozen=True)
+class Link:
+    """One DH row plus the link's inertial data (COM and inertia in the link frame)."""
+
+    joint: JointType
+    a: sp.Expr
+    alpha: sp.Expr
+    d: sp.Expr
+    theta: sp.Expr
+    limits: tuple[sp.Expr, sp.Expr]
+    mass: sp.Expr
+    com: tuple[sp.Expr, sp.Expr, sp.Expr]
+    inertia: tuple[sp.Expr, sp.Expr, sp.Expr, sp.Expr, sp.Expr, sp.Expr]
+    motor_inertia: sp.Expr
+    viscous: sp.Expr
+    coulomb: sp.Expr
+    torque_limit: sp.Expr | None = None  # actuator limit, N m (N for prismatic); None: none given
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A validated serial robot; numbers are exact sympy values."""
+
+    name: str
+    convention: Convention
+    gravity: tuple[sp.Expr, sp.Expr, sp.Expr]
+    links: tuple[Link, ...]
+    base: Placement
+    tool: Placement
+    description: str
+    source_path: str
+    source_sha256: str
+    # `dhgen generate --prune`: also generate inverse_dynamics_pruned (not a robot-file field)
+    pruning: PruningRequest | None = None
+
+    @property
+    def n(self) -> int:
+        return len(self.links)
+
+    @property
+    def prefix(self) -> str:
+        return self.name.upper()
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate keys instead of silently keeping the last one."""
+
+
+def _construct_unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode) -> dict[Any, Any]:
+    mapping: dict[Any, Any] = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node)
+        if not isinstance(key, Hashable):
+            raise yaml.constructor.ConstructorError(
+                None, None, "a list or mapping used as a key", key_node.start_mark
+            )
+        if key in mapping:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark
+            )
+        mapping[key] = loader.construct_object(value_node)
+    return mapping
+
+
+_UniqueKeyLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+    _construct_unique_mapping,
+)
+
+
+def read_bounded(path: str | Path) -> bytes:
+    """A robot description's bytes: a readable file of at most MAX_FILE_BYTES."""
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise RobotFileError(str(path), "(file)", "a readable file", exc.strerror) from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise RobotFileError(str(path), "(file)", f"at most {MAX_FILE_BYTES} bytes", len(raw))
+    return raw
+
+
+def load_robot(path: str | Path) -> Robot:
+    """Read and validate a robot file; raise RobotFileError naming file, field and expectation."""
+    path_text = str(path)
+    raw = read_bounded(path)
+    try:
+        text = raw.decode("utf-8")
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
+    except UnicodeDecodeError:
+        raise RobotFileError(path_text, "(file)", "UTF-8 text") from None
+    except RecursionError:
+        raise RobotFileError(path_text, "(yaml)", "YAML nested less deeply", "too deep") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark is not None else "(yaml)"
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise RobotFileError(path_text, where, "valid YAML", problem) from None
+    return parse_robot(data, path_text, hashlib.sha256(raw).hexdigest())
+
+
+def parse_robot(data: object, path: str, sha256: str = "") -> Robot:
+    """Validate already-loaded YAML data (a mapping) into a Robot."""
+    fields = _Fields(path)
+    top = fields.mapping(data, "", _TOP_KEYS)
+    name = top["name"]
+    if not isinstance(name, str) or not _C_IDENTIFIER.fullmatch(name) or name in _C_KEYWORDS:
+        fields.fail("name", "a C identifier of at most 32 characters (letters, digits, _)", name)
+    if keyword.iskeyword(name):
+        fields.fail("name", "a name that is not a Python keyword", name)
+    convention = top["convention"]
+    if convention not in ("standard", "modified"):
+        fields.fail("convention", "'standard' or 'modified'", convention)
+    links_data = top["links"]
+    if not isinstance(links_data, list) or not 1 <= len(links_data) <= MAX_LINKS:
+        fields.fail("links", f"a list of 1 to {MAX_LINKS} links", _type_name(links_data))
+    links = tuple(fields.link(item, f"links[{i}]") for i, item in enumerate(links_data))
+    description = top.get("description", "")
+    if not isinstance(description, str):
+        fields.fail("description", "a string", description)
+    if "source" in top and not isinstance(top["source"], str):
+        fields.fail("source", "a string (citation of the data)", top["source"])
+    return Robot(
+        name=name,
+        convention=convention,
+        gravity=fields.vector(top["gravity"], "gravity", 3, "length"),
+        links=links,
+        base=fields.placement(top.get("base"), "base"),
+        tool=fields.placement(top.get("tool"), "tool"),
+        description=description,
+        source_path=path,
+        source_sha256=sha256,
+    )
+
+
+def _type_name(value: object) -> str:
+    return "nothing" if value is None else f"a {type(value).__name__}"
+
+
+class _Fields:
+    """Field-by-field validation with errors that carry the file and the field path."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def fail(self, field: str, expected: str, got: object = None) -> Any:
+        raise RobotFileError(self.path, field or "(top level)", expected, got)
+
+    def mapping(self, data: object, field: str, keys: dict[str, bool]) -> dict[str, Any]:
+        if not isinstance(data, dict):
+            self.fail(field, "a mapping", _type_name(data))
+        assert isinstance(data, dict)
+        for key in data:
+            if key not in keys:
+                allowed = ", ".join(keys)
+                self.fail(
+                    _join(field, _key_text(key)), f"a known key (one of: {allowed})", "unknown key"
+                )
+        for key, required in keys.items():
+            if required and key not in data:
+                self.fail(_join(field, key), "this required field", "nothing")
+        return data
+
+    def scalar(self, value: object, field: str, kind: str) -> sp.Expr:
+        """An exact number; `kind` is 'angle', 'length' or 'number' (degrees only for angles)."""
+        what = {
+            "angle": "an angle (radians, or an expression such as 'pi/2' or '-90deg')",
+            "length": "a number (metres or SI units; expressions such as '0.1/2' allowed)",
+            "number": "a number",
+        }[kind]
+        if isinstance(value, bool) or value is None:
+            self.fail(field, what, _type_name(value))
+        try:
+            if isinstance(value, str) and kind != "angle" and parse_expression(value).uses_degrees:
+                self.fail(field, what + " without 'deg'", value)
+            result = exact_from_yaml(value)
+        except ExpressionError as exc:
+            self.fail(field, f"{what} ({exc})", value)
+        return result
+
+    def nonnegative(self, value: object, field: str) -> sp.Expr:
+        result = self.scalar(value, field, "number")
+        if result < 0:
+            self.fail(field, "a number >= 0", value)
+        return result
+
+    def positive(self, value: object, field: str) -> sp.Expr:
+        result = self.scalar(value, field, "number")
+        if not result > 0:
+            self.fail(field, "a number > 0", value)
+        return result
+
+    def vector(self, value: object, field: str, size: int, kind: str) -> tuple[sp.Expr, ...]:
+        if not isinstance(value, list) or len(value) != size:
+            self.fail(field, f"a list of {size} numbers", value)
+        assert isinstance(value, list)
+        return tuple(self.scalar(v, f"{field}[{i}]", kind) for i, v in enumerate(value))
+
+    def placement(self, value: object, field: str) -> Placement:
+        if value is None:
+            return IDENTITY
+        data = self.mapping(value, field, _TRANSFORM_KEYS)
+        zero = [0, 0, 0]
+        xyz = self.vector(data.get("xyz", zero), f"{field}.xyz", 3, "length")
+        rpy = self.vector(data.get("rpy", zero), f"{field}.rpy", 3, "angle")
+        return Placement(xyz, rpy)
+
+    def link(self, value: object, field: str) -> Link:
+        data = self.mapping(value, field, _LINK_KEYS)
+        joint = data["joint"]
+        if joint not in ("revolute", "prismatic"):
+            self.fail(f"{field}.joint", "'revolute' or 'prismatic'", joint)
+        limit_kind = "angle" if joint == "revolute" else "length"
+        limits = self.vector(data["limits"], f"{field}.limits", 2, limit_kind)
+        if not limits[0] < limits[1]:
+            self.fail(f"{field}.limits", "[lower, upper] with lower < upper", data["limits"])
+        inertia = self.vector(data["inertia"], f"{field}.inertia", 6, "number")
+        self._check_inertia(inertia, f"{field}.inertia")
+        reason = data.get("unphysical_inertia")
+        if reason is not None and not (isinstance(reason, str) and reason.strip()):
+            self.fail(
+                f"{field}.unphysical_inertia",
+                "a non-empty string: why published inertia data that no rigid body has is kept",
+                reason,
+            )
+        if reason is None:
+            self._check_triangle_inequality(inertia, f"{field}.inertia")
+        return Link(
+            joint=joint,
+            a=self.scalar(data["a"], f"{field}.a", "length"),
+            alpha=self.scalar(data["alpha"], f"{field}.alpha", "angle"),
+            d=self.scalar(data["d"], f"{field}.d", "length"),
+            theta=self.scalar(data["theta"], f"{field}.theta", "angle"),
+            limits=(limits[0], limits[1]),
+            mass=self.nonnegative(data["mass"], f"{field}.mass"),
+            com=self.vector(data["com"], f"{field}.com", 3, "length"),
+            inertia=inertia,
+            motor_inertia=self.nonnegative(data["motor_inertia"], f"{field}.motor_inertia"),
+            viscous=self.nonnegative(data.get("viscous", 0), f"{field}.viscous"),
+            coulomb=self.nonnegative(data.get("coulomb", 0), f"{field}.coulomb"),
+            torque_limit=self.positive(data["torque_limit"], f"{field}.torque_limit")
+            if "torque_limit" in data
+            else None,
+        )
+
+    def _check_inertia(self, inertia: tuple[sp.Expr, ...], field: str) -> None:
+        xx, yy, zz, xy, xz, yz = inertia
+        matrix = sp.Matrix([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        # Sylvester's criterion for positive semi-definiteness: all principal minors >= 0.
+        minors = [xx, yy, zz, xx * yy - xy**2, xx * zz - xz**2, yy * zz - yz**2, matrix.det()]
+        if any(m < 0 for m in minors):
+            self.fail(
+                field, "a positive semi-definite inertia [xx, yy, zz, xy, xz, yz]", list(inertia)
+            )
+
+    def _check_triangle_inequality(self, inertia: tuple[sp.Expr, ...], field: str) -> None:
+        """Every principal moment of a rigid body is at most the sum of the other two
+        (I_zz = sum m (x^2 + y^2) <= I_xx + I_yy = sum m (x^2 + y^2 + 2 z^2), and cyclically)."""
+        scale = max(abs(v) for v in inertia)
+        if scale == 0:
+            return
+        # scaled exactly first, so that no magnitude overflows a float
+        xx, yy, zz, xy, xz, yz = (float(v / scale) for v in inertia)
+        moments = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+        slack = 1e-9 * float(np.abs(moments).max())  # equality (a lamina or a rod) is physical
+        if moments[2] > moments[0] + moments[1] + slack:
+            principal = ", ".join(f"{m * float(scale):.6g}" for m in moments)
+            self.fail(
+                field,
+                "principal moments each at most the sum of the other two (the triangle "
+                f"inequality of rigid bodies; principal moments here {principal}), or the link "
+                "key unphysical_inertia: <why the published data is kept>",
+                list(inertia),
+            )
+
+
+def _key_text(key: object) -> str:
+    """A key as shown in a field path: plain when it is an identifier, else its repr (so a
+    newline in a key cannot split the one-line error)."""
+    text = str(key)
+    return text if re.fullmatch(r"\w+", text, re.ASCII) else repr(key)
+
+
+def _join(field: str, key: str) -> str:
+    return f"{field}.{key}" if field else key

@@ -1,0 +1,592 @@
+"""URDF import: a serial chain of revolute, continuous and prismatic joints (fixed joints merged
+into their parent body) converted to an equivalent modified-DH robot (Craig), so that every
+generated function and the verification harness apply unchanged. The joint variables are the
+URDF's (same zero, same sign), fk runs from the root link to the last link of the chain.
+
+The conversion runs in 50-digit arithmetic: each DH frame's z is a joint axis, its x the common
+normal to the next axis (Craig, Introduction to Robotics, 3.4); the COMs and inertias are moved
+from the URDF link frames into the DH frames. Results within 1e-25 of a short decimal or of a
+multiple of 15 degrees are written exactly, and input rpy angles within 1e-12 rad of a multiple
+of 15 degrees are taken as that multiple (URDF writers print pi/2 as 1.5707963267949).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+from xml.parsers import expat
+
+import mpmath
+import yaml
+
+from derive.errors import RobotFileError
+from derive.model.robot import Robot, parse_robot, read_bounded
+
+DIGITS = 50
+SNAP_INPUT_ANGLE = mpmath.mpf("1e-12")  # rad: an rpy this close to k*15deg is taken as it
+SNAP_RESULT = mpmath.mpf("1e-25")  # relative: a result this close to a short decimal is it
+PARALLEL = mpmath.mpf("1e-20")  # |z_k x z_k+1| below this: parallel axes
+MOVING = {"revolute", "continuous", "prismatic"}
+DEFAULT_GRAVITY = ("0", "0", "-9.81")
+
+Matrix = Any  # mpmath.matrix (untyped)
+
+
+@dataclass
+class Element:
+    """An XML element with the line it starts on (for error messages)."""
+
+    tag: str
+    attrs: dict[str, str]
+    line: int
+    children: list[Element] = field(default_factory=list)
+
+    def all(self, tag: str) -> Iterator[Element]:
+        return (child for child in self.children if child.tag == tag)
+
+    def first(self, tag: str) -> Element | None:
+        return next(self.all(tag), None)
+
+    @property
+    def where(self) -> str:
+        name = self.attrs.get("name")
+        return f"line {self.line} <{self.tag}" + (f' name="{name}">' if name else ">")
+
+
+def parse_xml(path: str, raw: bytes) -> Element:
+    """The element tree of an XML document; DOCTYPE (and so entity expansion) is refused."""
+    parser = expat.ParserCreate()
+    stack: list[Element] = []
+    roots: list[Element] = []
+
+    def start(tag: str, attrs: dict[str, str]) -> None:
+        element = Element(tag, attrs, parser.CurrentLineNumber)
+        (stack[-1].children if stack else roots).append(element)
+        stack.append(element)
+
+    def doctype(*_: object) -> None:
+        raise RobotFileError(path, f"line {parser.CurrentLineNumber}", "no DOCTYPE", "DOCTYPE")
+
+    parser.StartElementHandler = start
+    parser.EndElementHandler = lambda _: stack.pop()
+    parser.StartDoctypeDeclHandler = doctype
+    try:
+        parser.Parse(raw, True)
+    except expat.ExpatError as exc:
+        raise RobotFileError(path, f"line {exc.lineno}", "well-formed XML", str(exc)) from None
+    if not roots or roots[0].tag != "robot":
+        raise RobotFileError(
+            path, "(top level)", "a <robot> element", roots[0].tag if roots else None
+        )
+    return roots[0]
+
+
+@dataclass
+class Body:
+    """Mass, COM and inertia about the COM, in one frame (the moving link frame)."""
+
+    mass: Any
+    com: Matrix  # 3x1
+    inertia: Matrix  # 3x3
+
+    @staticmethod
+    def empty() -> Body:
+        return Body(mpmath.mpf(0), mpmath.zeros(3, 1), mpmath.zeros(3, 3))
+
+    def plus(self, other: Body) -> Body:
+        """The union of two bodies (parallel-axis theorem about the common COM)."""
+        mass = self.mass + other.mass
+        if mass == 0:
+            return Body.empty()
+        com = (self.com * self.mass + other.com * other.mass) / mass
+        inertia = self.inertia + other.inertia
+        for body in (self, other):
+            r = body.com - com
+            inertia += body.mass * ((r.T * r)[0] * mpmath.eye(3) - r * r.T)
+        return Body(mass, com, inertia)
+
+    def moved(self, T: Matrix) -> Body:
+        """The body expressed in the frame F, given T = F^-1 * (its current frame)."""
+        R = _rotation(T)
+        return Body(self.mass, R * self.com + _translation(T), R * self.inertia * R.T)
+
+
+@dataclass
+class Joint:
+    """A moving joint: placement in the previous moving frame at q = 0, unit axis, limits."""
+
+    element: Element
+    kind: str
+    placement: Matrix
+    axis: Matrix
+    limits: tuple[str, str]
+    damping: Any
+    friction: Any
+    effort: Any | None
+    body: Body = field(default_factory=Body.empty)
+    body_element: Element | None = None
+    unphysical: str | None = None  # the reason given to keep an unphysical inertia
+
+
+class _Reader:
+    """Field-by-field reading of URDF elements with errors naming element and line."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def fail(self, element: Element, what: str, expected: str, got: object = None) -> Any:
+        field_name = element.where + (f" {what}" if what else "")
+        raise RobotFileError(self.path, field_name, expected, got)
+
+    def numbers(self, element: Element, attr: str, count: int, default: str | None) -> list[Any]:
+        text = element.attrs.get(attr, default)
+        if text is None:
+            self.fail(element, attr, f"{count} numbers", None)
+        assert text is not None
+        parts = text.split()
+        try:
+            values = [mpmath.mpf(part) for part in parts]
+        except (ValueError, TypeError):
+            values = []
+        if len(parts) != count or len(values) != count or not all(map(mpmath.isfinite, values)):
+            self.fail(element, attr, f"{count} finite numbers", text)
+        return values
+
+    def number(self, element: Element, attr: str, default: str | None = None) -> Any:
+        return self.numbers(element, attr, 1, default)[0]
+
+    def origin(self, parent: Element) -> Matrix:
+        """The <origin xyz rpy> of an element as a 4x4 transform (identity if absent)."""
+        origin = parent.first("origin")
+        if origin is None:
+            return mpmath.eye(4)
+        xyz = self.numbers(origin, "xyz", 3, "0 0 0")
+        rpy = [_snap_input_angle(v) for v in self.numbers(origin, "rpy", 3, "0 0 0")]
+        T = mpmath.eye(4)
+        T[:3, :3] = _rpy_matrix(*rpy)
+        for i in range(3):
+            T[i, 3] = xyz[i]
+        return T
+
+    def body(self, link: Element) -> Body:
+        """The link's <inertial> in the link frame, or an empty body."""
+        inertial = link.first("inertial")
+        if inertial is None:
+            return Body.empty()
+        mass_element = inertial.first("mass")
+        if mass_element is None:
+            self.fail(inertial, "<mass>", "a <mass value=...> element")
+        assert mass_element is not None
+        mass = self.number(mass_element, "value")
+        if mass < 0:
+            self.fail(mass_element, "value", "a mass >= 0 (kg)", mass_element.attrs["value"])
+        inertia_element = inertial.first("inertia")
+        names = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+        if inertia_element is None:
+            values = [mpmath.mpf(0)] * 6
+        else:
+            values = [self.number(inertia_element, name, "0") for name in names]
+        xx, yy, zz, xy, xz, yz = values
+        about_com = mpmath.matrix([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        frame = self.origin(inertial)
+        return Body(mass, mpmath.zeros(3, 1), about_com).moved(frame)
+
+    def unphysical(self, link: Element) -> str | None:
+        """The reason of a <dhgen unphysical_inertia="..."/> child (the robot file's opt-out
+        of the triangle-inequality check; other URDF readers ignore unknown elements)."""
+        marker = link.first("dhgen")
+        if marker is None:
+            return None
+        reason = marker.attrs.get("unphysical_inertia", "")
+        if not reason.strip() or set(marker.attrs) != {"unphysical_inertia"}:
+            self.fail(marker, "unphysical_inertia", "one non-empty reason attribute", marker.attrs)
+        return reason
+
+    def joint(self, element: Element, kind: str, placement: Matrix) -> Joint:
+        axis_element = element.first("axis")
+        axis = mpmath.matrix(
+            self.numbers(axis_element, "xyz", 3, "1 0 0") if axis_element else [1, 0, 0]
+        )
+        norm = mpmath.norm(axis)
+        if norm < mpmath.mpf("1e-9"):
+            self.fail(axis_element or element, "<axis xyz>", "a non-zero axis", "0 0 0")
+        axis = mpmath.matrix([_snap_zero(v / norm) for v in axis])
+        limit = element.first("limit")
+        if kind == "continuous":
+            limits = ("-pi", "pi")
+        elif limit is None or "lower" not in limit.attrs or "upper" not in limit.attrs:
+            limits = self.fail(element, "<limit>", "lower and upper limits for a " + kind, None)
+        else:
+            lower, upper = self.number(limit, "lower"), self.number(limit, "upper")
+            if not lower < upper:
+                self.fail(limit, "lower/upper", "lower < upper", f"{lower} {upper}")
+            limits = (_exact_length(lower), _exact_length(upper))
+        effort = None
+        if limit is not None and "effort" in limit.attrs:
+            effort = self.number(limit, "effort")
+            effort = effort if effort > 0 else None
+        dynamics = element.first("dynamics")
+        damping = self.number(dynamics, "damping", "0") if dynamics else mpmath.mpf(0)
+        friction = self.number(dynamics, "friction", "0") if dynamics else mpmath.mpf(0)
+        for value, name in ((damping, "damping"), (friction, "friction")):
+            if value < 0:
+                self.fail(dynamics or element, name, "a value >= 0", value)
+        return Joint(element, kind, placement, axis, limits, damping, friction, effort)
+
+
+@dataclass(frozen=True)
+class Chain:
+    """The moving joints from the root, each with its body, and the last link's placement in
+    the last moving frame."""
+
+    name: str
+    joints: list[Joint]
+    leaf: Matrix
+    root: Element
+
+
+def read_chain(path: str, robot: Element) -> Chain:
+    """The serial chain of a URDF: from the root link through every joint to the leaf."""
+    reader = _Reader(path)
+    links = {}
+    for link in robot.all("link"):
+        name = link.attrs.get("name")
+        if not name:
+            reader.fail(link, "name", "a link name", None)
+        if name in links:
+            reader.fail(link, "name", "a unique link name", name)
+        links[name] = link
+    children: dict[str, list[Element]] = {}
+    child_of: set[str] = set()
+    for joint in robot.all("joint"):
+        kind = joint.attrs.get("type")
+        if kind not in MOVING | {"fixed"}:
+            reader.fail(joint, "type", "revolute, continuous, prismatic or fixed", kind)
+        for end in ("parent", "child"):
+            element = joint.first(end)
+            if element is None or element.attrs.get("link") not in links:
+                reader.fail(
+                    joint, f"<{end} link>", "the name of a <link>", element and element.attrs
+                )
+        parent, child = joint.first("parent"), joint.first("child")
+        assert parent is not None and child is not None
+        if child.attrs["link"] in child_of:
+            reader.fail(joint, "<child link>", "a link that no other joint moves", child.attrs)
+        child_of.add(child.attrs["link"])
+        children.setdefault(parent.attrs["link"], []).append(joint)
+    roots = [name for name in links if name not in child_of]
+    if len(roots) != 1:
+        reader.fail(robot, "", "exactly one root link (a tree)", roots)
+    joints: list[Joint] = []
+    offset = mpmath.eye(4)  # current URDF link in the current moving frame
+    current = roots[0]
+    body = Body.empty()
+    seen = {current}
+    while current in children:
+        if len(children[current]) > 1:
+            names = [j.attrs.get("name") for j in children[current]]
+            reader.fail(links[current], "", "a serial chain (one child joint per link)", names)
+        element = children[current][0]
+        child = element.first("child")
+        assert child is not None
+        current = child.attrs["link"]
+        if current in seen:
+            reader.fail(element, "<child link>", "no loop", current)
+        seen.add(current)
+        placement = offset * reader.origin(element)
+        kind = element.attrs["type"]
+        if kind == "fixed":
+            offset = placement
+            body = body.plus(reader.body(links[current]).moved(offset))
+            if joints:
+                joints[-1].body = body
+            continue
+        joints.append(reader.joint(element, kind, placement))
+        joints[-1].body_element = links[current]
+        joints[-1].unphysical = reader.unphysical(links[current])
+        offset = mpmath.eye(4)
+        body = reader.body(links[current])
+        joints[-1].body = body
+    if not joints:
+        reader.fail(robot, "", "at least one revolute, continuous or prismatic joint", None)
+    name = robot.attrs.get("name", "")
+    return Chain(name, joints, offset, robot)
+
+
+def robot_data(path: str, chain: Chain) -> dict[str, Any]:
+    """The robot-file mapping (derive/model/robot.py's format, modified DH) of a URDF chain."""
+    n = len(chain.joints)
+    # world frames of the joints at q = 0, and their axis lines (point o, direction z)
+    W = []
+    frame = mpmath.eye(4)
+    for joint in chain.joints:
+        frame = frame * joint.placement
+        W.append(frame)
+    o = [_translation(T) for T in W]
+    z = [_rotation(T) * j.axis for T, j in zip(W, chain.joints, strict=True)]
+    leaf = W[-1] * chain.leaf
+    # frame 0: the root frame when axis 1 lies along its z axis, else frame 1 at q = 0
+    root_z = mpmath.matrix([0, 0, 1])
+    on_root_z = _norm(_cross(root_z, z[0])) < PARALLEL and _norm(_cross(root_z, o[0])) < PARALLEL
+    arrival = mpmath.zeros(3, 1) if on_root_z else o[0]
+    x_prev = mpmath.matrix([1, 0, 0]) if on_root_z else None
+    z_prev = root_z if on_root_z else z[0]
+    origin_prev = mpmath.zeros(3, 1) if on_root_z else o[0]
+    base = mpmath.eye(4)
+    frames: list[Matrix] = []
+    rows: list[dict[str, Any]] = []
+    for k in range(n):
+        # departure point on axis k and x_k: the common normal to axis k+1 (or, for the last
+        # axis, none: x_n = x_{n-1} and the frame at the arrival point)
+        if k + 1 < n:
+            departure, x_k, next_arrival = _common_normal(arrival, z[k], o[k + 1], z[k + 1])
+        else:
+            departure, x_k, next_arrival = arrival, None, None
+        if x_k is None:
+            x_k = x_prev if x_prev is not None else _perpendicular(z[k])
+        elif k + 1 < n and _norm(next_arrival - departure) < PARALLEL and x_prev is not None:
+            # intersecting axes leave the normal's sign free: alternate the twists' signs, as
+            # textbook tables do (a PUMA's wrist -90, 90, -90), which the closed-form IK expects
+            twist, next_twist = _angle(z_prev, z[k], x_prev), _angle(z[k], z[k + 1], x_k)
+            if twist * next_twist > 0:
+                x_k = -x_k
+        if x_prev is None:  # frame 0 = frame 1 at q = 0, moved back to joint 1's origin
+            x_prev = x_k
+            base = _frame(arrival, x_k, z[k])
+            origin_prev = arrival
+        alpha = _angle(z_prev, z[k], x_prev)
+        a = _dot(arrival - origin_prev, x_prev)
+        theta = _angle(x_prev, x_k, z[k])
+        d = _dot(departure - arrival, z[k])
+        frames.append(_frame(departure, x_k, z[k]))
+        rows.append({"alpha": alpha, "a": a, "theta": theta, "d": d})
+        x_prev, z_prev, origin_prev = x_k, z[k], departure
+        if next_arrival is not None:
+            arrival = next_arrival
+    links = []
+    for k, joint in enumerate(chain.joints):
+        inverse = _inverse(frames[k])
+        body = joint.body.moved(inverse * W[k])
+        row = rows[k]
+        link: dict[str, Any] = {
+            "joint": "prismatic" if joint.kind == "prismatic" else "revolute",
+            "alpha": _exact_angle(row["alpha"]),
+            "a": _exact_length(row["a"]),
+            "d": _exact_length(row["d"]),
+            "theta": _exact_angle(row["theta"]),
+            "limits": list(joint.limits),
+            "mass": _exact_length(body.mass),
+            "com": [_exact_length(body.com[i]) for i in range(3)],
+            "inertia": [
+                _exact_length(body.inertia[i, j])
+                for i, j in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+            ],
+            "motor_inertia": 0,
+        }
+        if joint.damping:
+            link["viscous"] = _exact_length(joint.damping)
+        if joint.friction:
+            link["coulomb"] = _exact_length(joint.friction)
+        if joint.effort is not None:
+            link["torque_limit"] = _exact_length(joint.effort)
+        if joint.unphysical is not None:
+            link["unphysical_inertia"] = joint.unphysical
+        links.append(link)
+    data: dict[str, Any] = {
+        "name": chain.name,
+        "description": f"imported from {Path(path).name}",
+        "source": f"URDF {Path(path).name}, converted to modified DH by derive/model/urdf.py",
+        "convention": "modified",
+        "gravity": list(DEFAULT_GRAVITY),
+        "links": links,
+    }
+    for key, T in (("base", base), ("tool", _inverse(frames[-1]) * leaf)):
+        placement = _placement(T)
+        if placement is not None:
+            data[key] = placement
+    return data
+
+
+def _converted(path: str | Path) -> tuple[Chain, dict[str, Any], Robot]:
+    """The URDF's chain, its robot-file mapping and the validated robot; errors name the
+    element and its line."""
+    path_text = str(path)
+    raw = read_bounded(path)
+    with mpmath.workdps(DIGITS):
+        chain = read_chain(path_text, parse_xml(path_text, raw))
+        data = robot_data(path_text, chain)
+    try:
+        return chain, data, parse_robot(data, path_text, hashlib.sha256(raw).hexdigest())
+    except RobotFileError as exc:
+        raise _located(exc, chain) from None
+
+
+def load_urdf(path: str | Path) -> Robot:
+    """Read a URDF and validate the converted robot; errors name the element and its line."""
+    return _converted(path)[2]
+
+
+def urdf_to_yaml(path: str | Path) -> str:
+    """The robot file (YAML text) equivalent to a URDF, for `dhgen import`."""
+    data = _converted(path)[1]
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
+
+
+def _located(exc: RobotFileError, chain: Chain) -> RobotFileError:
+    """A converted robot's validation error, pointed at the URDF element it came from."""
+    field_name = exc.field
+    if field_name.startswith("links["):
+        index = int(field_name[6 : field_name.index("]")])
+        joint = chain.joints[index]
+        element = joint.body_element if ".inertia" in field_name or ".mass" in field_name else None
+        where = (element or joint.element).where
+        field_name = f"{where} ({field_name} of the converted DH table)"
+    elif field_name == "name":
+        field_name = f"{chain.root.where} name"
+    return RobotFileError(exc.path, field_name, exc.expected, exc.got)
+
+
+# ---- 50-digit geometry -------------------------------------------------------------------
+
+
+def _rotation(T: Matrix) -> Matrix:
+    return T[:3, :3]
+
+
+def _translation(T: Matrix) -> Matrix:
+    return mpmath.matrix([T[0, 3], T[1, 3], T[2, 3]])
+
+
+def _inverse(T: Matrix) -> Matrix:
+    R = _rotation(T)
+    out = mpmath.eye(4)
+    out[:3, :3] = R.T
+    p = -(R.T * _translation(T))
+    for i in range(3):
+        out[i, 3] = p[i]
+    return out
+
+
+def _frame(origin: Matrix, x: Matrix, z: Matrix) -> Matrix:
+    y = _cross(z, x)
+    T = mpmath.eye(4)
+    for i in range(3):
+        T[i, 0], T[i, 1], T[i, 2], T[i, 3] = x[i], y[i], z[i], origin[i]
+    return T
+
+
+def _dot(u: Matrix, v: Matrix) -> Any:
+    return sum(u[i] * v[i] for i in range(3))
+
+
+def _cross(u: Matrix, v: Matrix) -> Matrix:
+    return mpmath.matrix(
+        [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+    )
+
+
+def _norm(u: Matrix) -> Any:
+    return mpmath.sqrt(_dot(u, u))
+
+
+def _angle(u: Matrix, v: Matrix, about: Matrix) -> Any:
+    """The angle that turns unit u into unit v about the unit axis (both perpendicular to it)."""
+    return mpmath.atan2(_dot(_cross(u, v), about), _dot(u, v))
+
+
+def _perpendicular(z: Matrix) -> Matrix:
+    """A unit vector perpendicular to z (x of the world projected, else y)."""
+    for e in (mpmath.matrix([1, 0, 0]), mpmath.matrix([0, 1, 0])):
+        v = e - z * _dot(e, z)
+        if _norm(v) > mpmath.mpf("0.1"):
+            return v / _norm(v)
+    raise AssertionError("unreachable: x or y is far from any unit z")
+
+
+def _common_normal(
+    arrival: Matrix, z: Matrix, o_next: Matrix, z_next: Matrix
+) -> tuple[Matrix, Matrix | None, Matrix]:
+    """Departure point on axis (arrival, z), the unit normal x (None when the axes coincide),
+    and the arrival point on the next axis. Parallel axes: the normal through `arrival`."""
+    c = _cross(z, z_next)
+    w0 = arrival - o_next
+    if _norm(c) < PARALLEL:
+        t = mpmath.mpf(0)
+        s = _dot(w0, z_next)
+    else:
+        # closest points arrival + t z and o_next + s z_next (unit directions)
+        b = _dot(z, z_next)
+        d, e = _dot(z, w0), _dot(z_next, w0)
+        t = (b * e - d) / (1 - b * b)
+        s = (e - b * d) / (1 - b * b)
+    departure = arrival + z * t
+    next_arrival = o_next + z_next * s
+    w = next_arrival - departure
+    if _norm(w) > PARALLEL:
+        return departure, w / _norm(w), next_arrival
+    if _norm(c) >= PARALLEL:
+        return departure, c / _norm(c), next_arrival
+    return departure, None, next_arrival
+
+
+def _rpy_matrix(roll: Any, pitch: Any, yaw: Any) -> Matrix:
+    """Rz(yaw) Ry(pitch) Rx(roll), the URDF convention."""
+    cr, sr = mpmath.cos(roll), mpmath.sin(roll)
+    cp, sp_ = mpmath.cos(pitch), mpmath.sin(pitch)
+    cy, sy = mpmath.cos(yaw), mpmath.sin(yaw)
+    return mpmath.matrix(
+        [
+            [cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr],
+            [sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr],
+            [-sp_, cp * sr, cp * cr],
+        ]
+    )
+
+
+def _placement(T: Matrix) -> dict[str, list[str]] | None:
+    """A robot file placement {xyz, rpy} for T, or None for the identity."""
+    R = _rotation(T)
+    pitch = mpmath.atan2(-R[2, 0], mpmath.sqrt(R[0, 0] ** 2 + R[1, 0] ** 2))
+    if mpmath.cos(pitch) > PARALLEL:
+        roll, yaw = mpmath.atan2(R[2, 1], R[2, 2]), mpmath.atan2(R[1, 0], R[0, 0])
+    else:  # gimbal lock: roll 0
+        roll, yaw = mpmath.mpf(0), mpmath.atan2(-R[0, 1], R[1, 1])
+    xyz = [_exact_length(T[i, 3]) for i in range(3)]
+    rpy = [_exact_angle(v) for v in (roll, pitch, yaw)]
+    if all(v == "0" for v in xyz + rpy):
+        return None
+    return {"xyz": xyz, "rpy": rpy}
+
+
+def _snap_zero(value: Any) -> Any:
+    return mpmath.mpf(0) if abs(value) < SNAP_INPUT_ANGLE else value
+
+
+def _snap_input_angle(value: Any) -> Any:
+    k = mpmath.nint(value / (mpmath.pi / 12))
+    return k * mpmath.pi / 12 if abs(value - k * mpmath.pi / 12) < SNAP_INPUT_ANGLE else value
+
+
+def _exact_angle(value: Any) -> str:
+    """A multiple of 15 degrees as an exact expression, else the 25-digit decimal."""
+    k = int(mpmath.nint(value / (mpmath.pi / 12)))
+    if abs(value - k * mpmath.pi / 12) < SNAP_RESULT:
+        if k == 0:
+            return "0"
+        return f"{k * 15}deg"
+    return _exact_length(value)
+
+
+def _exact_length(value: Any) -> str:
+    """The shortest decimal within SNAP_RESULT (relative) of value, else 25 digits."""
+    value = mpmath.mpf(value)
+    if abs(value) < SNAP_RESULT:
+        return "0"
+    for digits in range(1, 26):
+        text = mpmath.nstr(value, digits, min_fixed=-30, max_fixed=30)
+        if abs(mpmath.mpf(text) - value) <= SNAP_RESULT * max(1, abs(value)):
+            return text.rstrip("0").rstrip(".") if "." in text else text
+    return mpmath.nstr(value, 25, min_fixed=-30, max_fixed=30)
