@@ -38,8 +38,8 @@ class Point:
 def random_links(n: int, rng: np.random.Generator) -> list[dict[str, Any]]:
     """n random links: twists from {0, +-90 deg} or random, lengths up to 0.4 m, box-shaped
     bodies (so each inertia satisfies the triangle inequality), the first joint revolute.
-    (Twists all random make every product of the chain dense: a 10-joint chain then took
-    over ten minutes to generate.)"""
+    (Twists all random make every product of the chain dense, and the generation of a
+    10-joint chain runs away.)"""
     links: list[dict[str, Any]] = []
     for i in range(n):
         prismatic = i > 0 and rng.random() < PRISMATIC_SHARE

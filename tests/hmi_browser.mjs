@@ -46,9 +46,14 @@ try {
       message_class: document.getElementById("jog-message").className,
     };
   });
+  // n animation frames of the page: the scene has drawn its latest state (no wall-clock wait)
+  const frames = (n) => page.evaluate((count) => new Promise((done) => {
+    const step = (left) => (left === 0 ? done() : requestAnimationFrame(() => step(left - 1)));
+    step(count);
+  }), n);
   const shot = async (name) => {
     report.times[name] = (Date.now() - T0) / 1000;
-    await page.waitForTimeout(150);
+    await frames(2);
     await page.screenshot({ path: join(outDir, `${name}.png`) });
     await page.locator("#scene").screenshot({ path: join(outDir, `${name}_scene.png`) });
   };
@@ -142,7 +147,7 @@ try {
     first: await page.evaluate(() => ({ q: window.hmi.lastRunData.q[0], q_des: window.hmi.lastRunData.q_des[0] })),
     notes: await page.textContent("#sim-notes"),
   };
-  await page.waitForTimeout(400);
+  await frames(20); // playback advances once per frame: 20 frames after stop, nothing more shown
   report.steps.stop.shown_later = await page.evaluate(() => window.hmi.lastRun.shown);
 
   // the workspace cloud

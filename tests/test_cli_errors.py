@@ -187,7 +187,7 @@ def _files(folder: Path) -> set[str]:
 
 
 def test_good_run_into_empty_folder(tmp_path: Path) -> None:
-    """A whole robot (the SCARA: 2 s to generate) written into an empty folder."""
+    """A whole robot (the SCARA, quick to generate) written into an empty folder."""
     out = tmp_path / "out"
     out.mkdir()
     result = run_dhgen(SCARA, "--out", out)

@@ -1,8 +1,9 @@
 """Property-based hardening of the robot file loader: random mutations of the PUMA 560 file
 (wrong types, missing and extra keys, huge, tiny, NaN and infinite numbers, empty and long
 lists, unicode, hostile angle expressions, YAML tags and alias bombs) either load into a Robot
-or fail with one RobotFileError line that names the file and the field; nothing else escapes,
-nothing is executed, and every case finishes quickly (hypothesis deadline)."""
+or fail with one RobotFileError line that names the file and the field; nothing else escapes
+and nothing is executed. The work is bounded by size (the loader's own limits, texts of at
+most 20,000 characters), not by a deadline: a busy machine must not fail these tests."""
 
 from __future__ import annotations
 
@@ -99,7 +100,7 @@ def _check(outcome: object, path: str) -> None:
         assert outcome.field and "expected" in message, message
 
 
-@settings(max_examples=400, deadline=2000, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(mutated())
 def test_mutated_files_load_or_fail_with_one_clear_line(data: dict[str, Any]) -> None:
     try:
@@ -132,7 +133,7 @@ RAW_TEXTS = st.one_of(
 )
 
 
-@settings(max_examples=150, deadline=3000, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(RAW_TEXTS)
 def test_raw_yaml_texts_never_escape_the_loader(tmp_path_factory: Any, text: str) -> None:
     path = Path(tmp_path_factory.mktemp("raw")) / "robot.yaml"

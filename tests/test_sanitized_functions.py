@@ -44,7 +44,7 @@ C_DIR = GENERATED / "c"
 REALS = ("double", "float")
 SANE_SAMPLES = 300
 CONTROL_SANE = 200
-# -O0: compiles the 6000-line files in ~1.5 s (vs ~7 s at -O1) with every check in place.
+# -O0: compiles the 6000-line files several times faster than -O1, with every check in place.
 OPT = ("-O0", "-g", "-fno-omit-frame-pointer")
 SANITIZER_ENV = {
     "ASAN_OPTIONS": "detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=1",
@@ -314,7 +314,7 @@ def write_driver(robot: str, real: str, directory: Path) -> tuple[Path, Path]:
 
 # Both compilers for the two reference robots (a closed-form and a pivoted-elimination arm),
 # gcc for the others: their code comes from the same templates, and clang's -O0 sanitizer
-# builds of the 7-joint arms' large sources cost a minute of the suite.
+# builds of the 7-joint arms' large sources are slow.
 CLANG_ROBOTS = ("puma560", "stanford")
 CASES = [
     (robot, real, cc)

@@ -12,8 +12,7 @@ DHGEN_CPPCHECK_BUDGET seconds, default 10; 0 = unlimited). A function over it is
 by cppcheck: it is printed and warned about (never silently), remembered by name in the pytest
 cache so that later runs do not spend the budget on it again (until the budget is raised or
 `pytest --cache-clear`), and still covered by clang-tidy below and by the sanitizer and fuzz
-tests. Unlimited, those pass too (measured in double: puma560 ik 126 s, ik_nearest 354 s;
-stanford ik 44 s, ik_nearest 120 s, jacobian_inverse 223 s). Results are cached by the
+tests. Unlimited, those pass too, in minutes each. Results are cached by the
 analysed text, the flags and the cppcheck version. float is analysed for the functions that
 finished in double (the float text differs only in literal suffixes and libm names, so a
 function too slow in double is as slow in float). The controller files are analysed whole.
@@ -134,8 +133,8 @@ def robots() -> list[str]:
 # inverses, a modified-DH arm with a prismatic joint and pivoted elimination): every robot's
 # code comes from the same templates and printers, clang-tidy and the strict builds cover
 # every robot, and the drift test re-measures every robot's stack figures (generation measures
-# them and its output must match generated/ byte for byte). cppcheck alone took 400 s on all
-# six shipped robots.
+# them and its output must match generated/ byte for byte). cppcheck on all six shipped
+# robots would take a large share of the suite's time.
 REFERENCE_ROBOTS = ("puma560", "stanford")
 
 

@@ -154,8 +154,7 @@ def _sum(a: list[sp.Expr], b: list[sp.Expr]) -> list[sp.Expr]:
 
 
 # Beyond 6 joints the explicit A (and the forward dynamics built on it) lose to Newton-Euler
-# by a factor of 6 (Panda: 6074 against 1060 ops for A, 7420 against 2031 for forward
-# dynamics) and took 12 s of the Panda's 75 s generation: not tried.
+# by a factor of about 6 in ops on the 7-joint arms and cost much generation time: not tried.
 EXPLICIT_JOINTS = 6
 
 
@@ -299,8 +298,8 @@ def _rigid_torques(
     the named definitions they use): on sympy trees, and with on-the-fly substitution
     (dynamics.Namer), the gyroscopic moments on the products w_i w_j (dynamics.gyroscopic).
     With symbolic parameters only the substituted form: it won for
-    inverse_dynamics_param and forward_dynamics_param on every robot of robots/ (by 4 to 91
-    ops), and the other took a second of the PUMA's generation. (The explicit G added to the
+    inverse_dynamics_param and forward_dynamics_param on every robot of robots/, and the
+    other only cost generation time. (The explicit G added to the
     recursion without gravity lost to both on every robot of robots/.)"""
     name = dyn.Namer("_ne")
     substituted = dyn.newton_euler(m.frames, qd, qdd, m.gravity, name=name, products=True)
