@@ -4,7 +4,7 @@ import os
 
 # sympy memoises its constructors and sort keys in LRU caches of 1000 entries by default; the
 # Newton-Euler trees overflow them, and 100000 entries make the derivation faster (same
-# expressions; docs/performance.md). Read when sympy is first imported, so set before any derive module is.
+# expressions). Read when sympy is first imported, so set before any derive module is.
 os.environ.setdefault("SYMPY_CACHE_SIZE", "100000")
 
 __version__ = "0.1.0"
