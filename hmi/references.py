@@ -3,7 +3,8 @@ the ellipse, sampled at the 1 kHz control instants over the run's duration.
 
 The PUMA 560 gets the thesis' own (sim/references.py): the step of every joint by 2 rad clamped
 5° inside the limits, the cubic to that target, and the thesis ellipse shifted into the
-workspace with the tool's z along +x, tracked by ik_nearest. Any other robot gets the same
+workspace with the tool's z along +x, tracked by ik_nearest. Home and the margins kept from the
+limits are sim's (sim.references.home, limit_margins). Any other robot gets the same
 constructions about a home configuration inside its limits: the step and the cubic from home
 (2 rad, or half the travel of a prismatic joint, clamped inside the limits), and the thesis
 ellipse's shape centred on the tool position of a well-conditioned in-limit configuration,
@@ -28,7 +29,6 @@ from hmi.robots import RobotModel
 
 CONTROL_PERIOD = 1e-3  # s
 KINDS = {"step": "thesis step", "cubic": "cubic trajectory", "ellipse": "ellipse"}
-PRISMATIC_MARGIN = 0.05  # fraction of a prismatic joint's travel kept from each limit
 MAX_JUMP = 0.05  # rad (or m) between consecutive IK samples: more is a branch jump
 ELLIPSE_CENTRE = np.array([0.2, 0.1, -0.07])  # centre of the thesis ellipse's shape (m)
 CANDIDATES = 64  # random configurations tried as the centre of a generic ellipse
@@ -51,14 +51,12 @@ class Reference:
 
 def margins(model: RobotModel) -> np.ndarray:
     """Per joint, the distance kept from the limits: 5° or 5% of a prismatic joint's travel."""
-    travel = model.upper - model.lower
-    return np.where(model.prismatic, PRISMATIC_MARGIN * travel, thesis.LIMIT_MARGIN)
+    return thesis.margins(model)
 
 
 def home(model: RobotModel) -> np.ndarray:
     """Zero clamped inside the limits (the PUMA's home is zero)."""
-    m = margins(model)
-    return np.clip(np.zeros(model.nq), model.lower + m, model.upper - m)
+    return thesis.home(model)
 
 
 def ready(model: RobotModel) -> np.ndarray:
@@ -159,12 +157,12 @@ def approach(model: RobotModel, path: Reference, start: np.ndarray) -> Reference
 def _ellipse_path(model: RobotModel, duration: float) -> Reference:
     """The ellipse as joints over [0, duration], starting on its first sample (cached)."""
     t = samples(duration)
-    return _puma_ellipse(t) if model.name == "puma560" else _ellipse(model, t)
+    return _thesis_ellipse(model, t) if model.name == thesis.THESIS_ROBOT else _ellipse(model, t)
 
 
-def _puma_ellipse(t: np.ndarray) -> Reference:
+def _thesis_ellipse(model: RobotModel, t: np.ndarray) -> Reference:
     """The thesis ellipse shifted into the PUMA's workspace (sim/references.py)."""
-    q, qd, qdd, notes = thesis.puma_ellipse(t)
+    q, qd, qdd, notes = thesis.thesis_ellipse(model, t)
     offset = thesis.CARTESIAN_OFFSET.tolist()
     title = f"thesis ellipse shifted by {offset} m, tool z along +x, one turn per 10 s"
     return Reference(title, t, q, qd, qdd, notes)

@@ -3,20 +3,17 @@ generated forward dynamics, in chunks the page can stop between.
 
 References (sampled at the 1 kHz control instants, hmi.references) and gains follow
 sim/experiments.py: PID-type gains on diag A(q_des(0)), computed torque on unit inertia, torques
-saturated at the robot file's torque_limit when it gives one. The controllers are sim's
-update order (sim.controllers' pid_terms, saturate, matvec) written against the robot's own
-module (sim.controllers hard-codes the PUMA). The integration is sim.integrator.simulate's for
-one run: its RK4 step, a zero-order hold over each 1 ms control period, limit crossings only
-observed, a stop at the first non-zero forward_dynamics status or non-finite state. It runs on
-unbatched (n,) arrays: the generated functions are elementwise, so the numbers are the same as
-a batch of one, and a call on (n,) costs about a third of one on (1, n).
+saturated at the robot file's torque_limit when it gives one. The controllers and the
+integration are sim's, on the robot's own generated module (hmi.thesis): sim.controllers' steps,
+and sim.integrator.simulate for a batch of one, its RK4 step, a zero-order hold over each 1 ms
+control period, limit crossings only observed, a stop at the first non-zero forward_dynamics
+status or non-finite state.
 A chunk [start, end] restarts from the state the previous chunk returned, so a run in chunks
 gives the same samples as one run.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,12 +24,9 @@ from hmi.references import Reference, reference
 from hmi.robots import RobotModel
 
 CONTROL_PERIOD = 1e-3  # s, 1 kHz as in the thesis experiments (RK4 step = control period)
-CONTROLLERS = {"pid": "PID", "pid_gravity": "PID + gravity", "computed_torque": "computed torque"}
+CONTROLLERS = thesis.CONTROLLERS
 MAX_DURATION = 20.0  # s
 OUTPUT_EVERY = 10  # samples: the page gets 100 Hz
-
-Control = Callable[[int, np.ndarray, np.ndarray], np.ndarray]
-"""(k, q, qd) -> tau: one controller update at control instant k of the chunk."""
 
 
 @dataclass(frozen=True)
@@ -44,23 +38,9 @@ class RunState:
     integral: np.ndarray
 
 
-@dataclass(frozen=True)
-class Trajectory:
-    """One integrated run: samples at the control instants, NaN after a stop."""
-
-    q: np.ndarray  # (K + 1, n)
-    qd: np.ndarray  # (K + 1, n)
-    tau: np.ndarray  # (K + 1, n), applied from t_k on
-    first_crossing: np.ndarray  # (n,) s from the chunk's start, NaN if never outside the limits
-    stop_reason: str | None
-
-
 def gains_for(model: RobotModel, controller: str, ref: Reference) -> thesis.Gains:
-    """The thesis gain rules (sim/experiments.py gains_for) with the robot's torque limit."""
-    if controller == "computed_torque":
-        return thesis.computed_torque_gains(model.nq, model.torque_limit)
-    mass = np.asarray(model.module.mass_matrix(ref.q[0]))
-    return thesis.pid_gains(np.diag(mass), model.torque_limit)
+    """The thesis gain rules (sim.controllers.design_gains) at the reference's start."""
+    return thesis.gains_for(model, controller, ref.q[0])
 
 
 class Controller:
@@ -78,7 +58,7 @@ class Controller:
         k0: int,
         integral: np.ndarray,
     ) -> None:
-        self.mod = model.module
+        self.model = model
         self.controller = controller
         self.gains = gains
         self.ref = ref
@@ -87,70 +67,20 @@ class Controller:
         self.before_last = integral
 
     def __call__(self, k: int, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """The torque at chunk sample k (run sample k0 + k), in sim.controllers' order."""
+        """The torque at chunk sample k (run sample k0 + k), by sim's controller step."""
         ref, i = self.ref, self.k0 + k
         self.before_last = self.integral
-        u, self.integral = thesis.pid_terms(
-            self.gains, self.integral, q, qd, ref.q[i], ref.qd[i], CONTROL_PERIOD
+        tau, self.integral = thesis.controller_step(
+            self.model,
+            self.controller,
+            self.gains,
+            self.integral,
+            q,
+            qd,
+            (ref.q[i], ref.qd[i], ref.qdd[i]),
+            CONTROL_PERIOD,
         )
-        tau_max = self.gains.tau_max
-        if self.controller == "pid":
-            return thesis.saturate(u, tau_max)
-        if self.controller == "pid_gravity":
-            return thesis.saturate(u + np.asarray(self.mod.gravity(q)), tau_max)
-        n = np.asarray(self.mod.inverse_dynamics(q, qd, np.zeros_like(qd)))
-        a = np.asarray(self.mod.mass_matrix(q))
-        return thesis.saturate(thesis.matvec(a, ref.qdd[i] + u) + n, tau_max)
-
-
-def integrate(
-    dynamics: thesis.Dynamics,
-    control: Control,
-    q0: np.ndarray,
-    qd0: np.ndarray,
-    updates: int,
-    lower: np.ndarray,
-    upper: np.ndarray,
-) -> Trajectory:
-    """sim.integrator.simulate for one run of `updates` control periods (module doc)."""
-    n = len(q0)
-    rec_q = np.full((updates + 1, n), np.nan)
-    rec_qd = np.full_like(rec_q, np.nan)
-    rec_tau = np.full_like(rec_q, np.nan)
-    first = np.full(n, np.nan)
-    q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
-    _observe_limits(q, lower, upper, 0.0, first)
-    h = CONTROL_PERIOD
-    for k in range(updates + 1):
-        rec_q[k], rec_qd[k] = q, qd
-        tau = np.asarray(control(k, q, qd), dtype=float)
-        rec_tau[k] = tau
-        if k == updates:
-            break
-        time = k * h + h
-        q_new, qd_new, status = thesis.rk4_step(dynamics, q, qd, tau, h)
-        code = int(status)
-        if code != 0 or not (np.isfinite(q_new).all() and np.isfinite(qd_new).all()):
-            reason = (
-                f"forward_dynamics status {code} ({thesis.STATUS_NAMES.get(code, '?')})"
-                if code != 0
-                else "non-finite state"
-            )
-            return Trajectory(
-                rec_q, rec_qd, rec_tau, first, f"{reason} in the step ending at t = {time:.4f} s"
-            )
-        q, qd = q_new, qd_new
-        _observe_limits(q, lower, upper, time, first)
-    return Trajectory(rec_q, rec_qd, rec_tau, first, None)
-
-
-def _observe_limits(
-    q: np.ndarray, lower: np.ndarray, upper: np.ndarray, time: float, first: np.ndarray
-) -> None:
-    """Record (in place) the first time each joint is outside its limits."""
-    outside = (q < lower) | (q > upper)
-    if outside.any():
-        first[outside & np.isnan(first)] = time
+        return tau
 
 
 def initial_state(model: RobotModel, ref: Reference) -> RunState:
@@ -178,15 +108,7 @@ def run_chunk(
     control = Controller(
         model, controller, gains_for(model, controller, ref), ref, k0, state0.integral
     )
-    result = integrate(
-        model.module.forward_dynamics,
-        control,
-        state0.q,
-        state0.qd,
-        k1 - k0,
-        model.lower,
-        model.upper,
-    )
+    result = thesis.simulate(model, control, state0.q, state0.qd, k1 - k0, CONTROL_PERIOD)
     q = result.q
     index = np.arange(0, k1 - k0 + 1, OUTPUT_EVERY)
     if index[-1] != k1 - k0:

@@ -1,30 +1,35 @@
-"""Typed access to the thesis simulation code of sim/ (controllers, RK4 step, references).
+"""Typed access to the simulation code of sim/ (robot, gain rules, controllers, integrator,
+references) for the HMI's robots.
 
-sim/ and the generated numpy modules it imports carry no type annotations (pyproject.toml
-tells mypy not to follow into them); every piece the HMI uses is re-exported here with its
-types. No other hmi module imports sim.
+sim/ and the generated numpy modules it uses carry no type annotations (pyproject.toml tells
+mypy not to follow into them); every piece the HMI uses is re-exported here with its types.
+sim finds a robot's generated module by name (sim.robot.load_robot), the name of the HMI's
+RobotModel, so both work on the same module. No other hmi module imports sim.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Protocol
+from dataclasses import dataclass
+from typing import Any, Protocol
 
 import numpy as np
 
+from hmi.robots import RobotModel
 from sim import controllers as _controllers
 from sim import integrator as _integrator
 from sim import references as _references
-
-Dynamics = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
-"""(q, qd, tau) -> (qdd, status), as the generated forward_dynamics."""
+from sim import robot as _robot
 
 STEP_TIME = float(_references.STEP_TIME)  # s, thesis reference 1
 STEP_HEIGHT = float(_references.STEP_HEIGHT)  # rad, thesis reference 1
-LIMIT_MARGIN = float(_references.LIMIT_MARGIN)  # rad kept from each limit by the step target
 MAX_SWEEPS = int(_references.MAX_SWEEPS)  # batched branch-tracking sweeps
 CARTESIAN_OFFSET = np.asarray(_references.CARTESIAN_OFFSET, dtype=float)  # m
-STATUS_NAMES: dict[int, str] = {int(k): str(v) for k, v in _integrator.STATUS_NAMES.items()}
+THESIS_ROBOT = str(_robot.DEFAULT_ROBOT)  # the PUMA 560, the robot of the thesis' references
+CONTROLLERS: dict[str, str] = {str(k): str(v) for k, v in _controllers.CONTROLLERS.items()}
+
+Control = Callable[[int, np.ndarray, np.ndarray], np.ndarray]
+"""(k, q, qd) -> tau for (n,) arrays: one controller update at control instant k of the run."""
 
 
 class Gains(Protocol):
@@ -42,50 +47,98 @@ class Gains(Protocol):
     def tau_max(self) -> np.ndarray | None: ...
 
 
-def pid_gains(a_diag: np.ndarray, tau_max: np.ndarray | None) -> Gains:
-    """The thesis PID rule on the mass-matrix diagonal (sim.controllers.pid_gains)."""
-    gains: Gains = _controllers.pid_gains(a_diag, tau_max=tau_max)
+@dataclass(frozen=True)
+class Trajectory:
+    """One integrated run (sim.integrator.simulate, batch of one): NaN after a stop."""
+
+    q: np.ndarray  # (K + 1, n) at the control instants
+    qd: np.ndarray  # (K + 1, n)
+    tau: np.ndarray  # (K + 1, n), applied from t_k on
+    first_crossing: np.ndarray  # (n,) s from the run's start, NaN if never outside the limits
+    stop_reason: str | None
+
+
+def sim_robot(model: RobotModel) -> Any:
+    """sim's SimRobot of the same name (the same generated module, limits and joint types)."""
+    return _robot.load_robot(model.name)
+
+
+def margins(model: RobotModel) -> np.ndarray:
+    """Per joint, the distance kept from the limits: 5° or 5% of a prismatic joint's travel."""
+    return np.asarray(_references.limit_margins(sim_robot(model)), dtype=float)
+
+
+def home(model: RobotModel) -> np.ndarray:
+    """The thesis' start: zero clamped inside the limits (sim.references.home)."""
+    return np.asarray(_references.home(sim_robot(model)), dtype=float)
+
+
+def gains_for(model: RobotModel, controller: str, q_start: np.ndarray) -> Gains:
+    """The thesis gain rules (sim.controllers.design_gains) with the robot's torque limit."""
+    gains: Gains = _controllers.design_gains(controller, q_start, sim_robot(model))
     return gains
 
 
-def computed_torque_gains(n: int, tau_max: np.ndarray | None) -> Gains:
-    """The PID rule on unit inertia, for computed torque (sim.controllers)."""
-    gains: Gains = _controllers.computed_torque_gains(n=n, tau_max=tau_max)
-    return gains
-
-
-def pid_terms(
+def controller_step(
+    model: RobotModel,
+    controller: str,
     gains: Gains,
     integral: np.ndarray,
     q: np.ndarray,
     qd: np.ndarray,
-    q_des: np.ndarray,
-    qd_des: np.ndarray,
+    ref: tuple[np.ndarray, np.ndarray, np.ndarray],
     dt: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """u = Kp e + Kd de + Ki clamp(integral + e dt) and the new integral (sim.controllers)."""
-    u, state = _controllers.pid_terms(
-        gains, _controllers.ControllerState(integral), q, qd, q_des, qd_des, dt
+    """tau and the new integral of one update of sim's controller on ref = (q, qd, qdd)_des."""
+    tau, state = _controllers.controller_step(
+        controller,
+        gains,
+        _controllers.ControllerState(integral),
+        q,
+        qd,
+        *ref,
+        dt,
+        sim_robot(model),
     )
-    return np.asarray(u), np.asarray(state.integral)
+    return np.asarray(tau), np.asarray(state.integral)
 
 
-def saturate(x: np.ndarray, tau_max: np.ndarray | None) -> np.ndarray:
-    """Each torque clamped to [-tau_max, tau_max] (identity for None)."""
-    return np.asarray(_controllers.saturate(x, tau_max))
+def simulate(
+    model: RobotModel,
+    control: Control,
+    q0: np.ndarray,
+    qd0: np.ndarray,
+    updates: int,
+    period: float,
+) -> Trajectory:
+    """sim.integrator.simulate of one run over `updates` control periods (RK4 step = period).
 
+    The plant and the controller are evaluated on (n,) arrays (sim.integrator.unbatched): the
+    generated functions give the same numbers as on the batch of one, with less overhead."""
+    robot = sim_robot(model)
+    config = _integrator.SimConfig(duration=updates * period, step=period, control_period=period)
 
-def matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """A v in sim's fixed summation order."""
-    return np.asarray(_controllers.matvec(a, v))
+    def batched(k: int, _t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        return np.asarray(control(k, q[0], qd[0]))[None]
 
-
-def rk4_step(
-    dynamics: Dynamics, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, h: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One RK4 step of (q, qd) with tau held and its status (sim.integrator.rk4_step)."""
-    q_new, qd_new, status = _integrator.rk4_step(dynamics, q, qd, tau, h)
-    return q_new, qd_new, status
+    result = _integrator.simulate(
+        np.asarray(q0, dtype=float)[None],
+        np.asarray(qd0, dtype=float)[None],
+        batched,
+        config,
+        robot.lower,
+        robot.upper,
+        dynamics=_integrator.unbatched(robot.module.forward_dynamics),
+        robot=robot,
+    )
+    reason = result.stop_reason[0]
+    return Trajectory(
+        np.asarray(result.q[:, 0]),
+        np.asarray(result.qd[:, 0]),
+        np.asarray(result.tau[:, 0]),
+        np.asarray(result.first_crossing[0]),
+        None if reason is None else str(reason),
+    )
 
 
 def cubic(
@@ -102,9 +155,12 @@ def ellipse(t: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(p), np.asarray(v)
 
 
-def puma_ellipse(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
-    """q, qd, qdd and notes of sim's shifted thesis ellipse for the PUMA 560, from home."""
+def thesis_ellipse(
+    model: RobotModel, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """q, qd, qdd and notes of sim's shifted thesis ellipse from home, for the thesis' robot."""
+    robot = sim_robot(model)
     ref = _references.cartesian_reference(
-        "ellipse", "thesis ellipse", t, _references.shifted_ellipse, np.zeros(6)
+        "ellipse", "thesis ellipse", t, _references.shifted_ellipse, _references.home(robot), robot
     )
     return np.asarray(ref.q), np.asarray(ref.qd), np.asarray(ref.qdd), [str(n) for n in ref.notes]

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from sim.experiments import HEADER, run, table_rows
+from sim.robot import DEFAULT_ROBOT, available_robots, load_robot
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -13,8 +14,15 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m sim", description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("results/experiments"), help="folder")
     parser.add_argument("--quick", action="store_true", help="3 s runs, smaller workspace cloud")
+    parser.add_argument(
+        "--robot",
+        choices=available_robots(),
+        default=DEFAULT_ROBOT,
+        help="generated robot to simulate (default %(default)s; the thesis' Cartesian "
+        "references only for it)",
+    )
     args = parser.parse_args(argv)
-    outcome = run(args.out, quick=args.quick)
+    outcome = run(args.out, quick=args.quick, robot=load_robot(args.robot))
     cells = [HEADER, *table_rows(outcome.rows)]
     widths = [max(len(row[i]) for row in cells) for i in range(len(HEADER) - 2)]
     for row in cells:

@@ -1,7 +1,7 @@
 """Base inertial parameters and least-squares identification on the generated regressor.
 
 The generated `regressor(q, qd, qdd)` is linear in the 13 standard parameters per link
-(README, "parametric model"): tau = Y(q, qd, qdd) @ p. Not every parameter can be seen in the
+(docs/identification.md): tau = Y(q, qd, qdd) @ p. Not every parameter can be seen in the
 torques: some columns of Y are identically zero (XX1 of a first joint about a fixed vertical
 axis) and others are linear combinations of the rest (the mass of a link acts like inertia of
 the link before it, the motor inertia Im1 like ZZ1). Only r independent combinations, the base

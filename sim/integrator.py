@@ -10,7 +10,11 @@ control_period / step sub-steps (an integer, checked). Samples are recorded at t
 instants. Joint limits are only observed: the first time each joint is outside its limits after
 an RK4 step is recorded, nothing is clamped and the run goes on. A batch element whose forward
 dynamics returns a non-zero status or whose state stops being finite is stopped and frozen (its
-later samples are NaN) with the reason recorded; the other elements go on.
+later samples are NaN) with the reason recorded; the other elements go on, and the run ends
+early once every element has stopped.
+
+The plant is a robot's (sim.robot.SimRobot, the PUMA 560 unless given) or any dynamics function;
+`unbatched` adapts a generated function for a batch of one (the HMI's single runs).
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from generated.python import puma560_numpy as puma
+from sim.robot import SimRobot, resolve
 
 Dynamics = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 """(q, qd, tau) -> (qdd, status); status 0 is OK, as the generated forward_dynamics."""
@@ -28,7 +32,19 @@ Dynamics = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.n
 Control = Callable[[int, float, np.ndarray, np.ndarray], np.ndarray]
 """(k, t_k, q, qd) -> tau of shape (B, n): one controller update at control instant k."""
 
-STATUS_NAMES = {code: name for name, code in puma.STATUS.items()}
+
+def unbatched(dynamics: Dynamics) -> Dynamics:
+    """dynamics for a batch of one, evaluated on the row without its batch axis.
+
+    The generated functions are elementwise, so the numbers are those of the (1, n) call, while
+    on (n,) arrays they do scalar arithmetic, which numpy does with less overhead per operation.
+    """
+
+    def one(q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        qdd, status = dynamics(q[0], qd[0], tau[0])
+        return np.asarray(qdd)[None], np.asarray(status).reshape(1)
+
+    return one
 
 
 @dataclass(frozen=True)
@@ -92,9 +108,15 @@ def simulate(
     config: SimConfig = SimConfig(),
     lower: np.ndarray | None = None,
     upper: np.ndarray | None = None,
-    dynamics: Dynamics = puma.forward_dynamics,
+    dynamics: Dynamics | None = None,
+    robot: SimRobot | None = None,
 ) -> SimResult:
-    """Simulate B experiments from (q0, qd0) of shape (B, n) under control (see module doc)."""
+    """Simulate B experiments from (q0, qd0) of shape (B, n) under control (see module doc).
+
+    The plant is `dynamics`, by default the robot's forward_dynamics; the robot (default the
+    PUMA 560) also names the status codes. Limits are observed only where given (lower, upper).
+    """
+    plant = resolve(robot).module.forward_dynamics if dynamics is None else dynamics
     q = np.array(q0, dtype=float, ndmin=2)
     qd = np.array(qd0, dtype=float, ndmin=2)
     batch, n = q.shape
@@ -119,12 +141,12 @@ def simulate(
             break
         for i in range(substeps):
             time = float(t[k]) + (i + 1) * h
-            q_new, qd_new, status = rk4_step(dynamics, q, qd, tau, h)
+            q_new, qd_new, status = rk4_step(plant, q, qd, tau, h)
             finite = np.isfinite(q_new).all(-1) & np.isfinite(qd_new).all(-1)
             for b in np.flatnonzero(active & ((status != 0) | ~finite)):
                 code = int(status[b])
                 reasons[b] = (
-                    f"forward_dynamics status {code} ({STATUS_NAMES.get(code, '?')})"
+                    f"forward_dynamics status {code} ({resolve(robot).status_name(code)})"
                     if code != 0
                     else "non-finite state"
                 ) + f" in the step ending at t = {time:.4f} s"
@@ -133,6 +155,8 @@ def simulate(
             q = np.where(active[:, None], q_new, q)
             qd = np.where(active[:, None], qd_new, qd)
             _observe_limits(q, lo, hi, time, active, first, worst)
+        if not active.any():
+            break
     return SimResult(t, rec_q, rec_qd, rec_tau, first, worst, stop_time, reasons)
 
 
