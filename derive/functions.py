@@ -2,7 +2,7 @@
 stage it belongs to and, per function, the verify module that checks it. The pipeline, the
 CLI's --only, the manifest order and the harness' coverage test all read this one table.
 
-Adding a function: its builder and its `Declared` line in its group's module, a check in
+Adding a function: its builder and its entry in its group's table (one module), a check in
 the verify module it names, a line in docs/functions.md."""
 
 from __future__ import annotations

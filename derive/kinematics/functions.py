@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 
 import sympy as sp
@@ -25,132 +26,151 @@ def kinematic_functions(
     "plain" multiplies full 4x4 DH matrices (the baseline), "backward" computes the tool-frame
     Jacobian from the tool back to the base.
     """
-    q = joint_input(robot)
-    n = robot.n
-    plain = _plain_chain(robot, q.symbols)
-    chains = {
-        "merged": kin.walk_chain(robot, q.symbols, merge_parallel=True),
-        "summed": kin.walk_chain(robot, q.symbols, merge_parallel=True, direct_sums=True),
-        "walked": kin.walk_chain(robot, q.symbols, merge_parallel=False),
-        "plain": plain.chain,
-    }
-    sources = tuple(chains)
-    ops_of = _baseline_ops(q)
-
-    def fk(merge: str) -> FunctionSpec:
-        R, p = chains[merge].tool
-        return FunctionSpec(
-            "fk",
-            "forward kinematics: pose of the tool in the world frame",
-            ("T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.",),
-            (q,),
-            (Output("T", (4, 4), flat(kin.homogeneous(R, p)), "tool pose, 4x4 row-major"),),
-            baseline_ops=ops_of("fk", (flat(plain.tool_T),)),
-        )
-
-    def link_frames(merge: str) -> FunctionSpec:
-        exprs = sum((flat(kin.homogeneous(R, p)) for R, p in chains[merge].frames), ())
-        return FunctionSpec(
-            "link_frames",
-            "every link frame in the world frame",
-            ("F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).",),
-            (q,),
-            (Output("F", (n, 4, 4), exprs, f"{n} 4x4 row-major frames"),),
-        )
-
-    def jacobian0(merge: str) -> FunctionSpec:
-        J = kin.jacobian_world(chains[merge])
-        return FunctionSpec(
-            "jacobian0",
-            "geometric Jacobian in the world (base) frame, 0Jn",
-            (
-                "Rows [v; w]: v the linear velocity of the tool origin, w the angular velocity,",
-                "both in the world frame: [v; w] = J qd.",
-            ),
-            (q,),
-            (Output("J", (6, n), flat(J), f"6x{n} row-major"),),
-            baseline_ops=ops_of("jacobian0", (flat(kin.jacobian_world(plain.chain)),)),
-        )
-
-    def jacobian_n(variant: str) -> FunctionSpec:
-        if variant == "backward":
-            J = kin.jacobian_tool_backward(robot, q.symbols)
-        else:
-            J = kin.jacobian_tool_rotated(chains[variant])
-        return FunctionSpec(
-            "jacobianN",
-            "geometric Jacobian in the tool frame, nJn",
-            ("Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.",),
-            (q,),
-            (Output("J", (6, n), flat(J), f"6x{n} row-major"),),
-        )
-
-    def fk_pose(merge: str) -> FunctionSpec:
-        R, p = chains[merge].tool
-        return FunctionSpec(
-            "fk_pose",
-            "tool position and roll-pitch-yaw angles",
-            (
-                "x = (x, y, z, roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll),",
-                "pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.",
-            ),
-            (q,),
-            (Output("x", (6,), (*p, *kin.rpy_angles(R)), "position (m) then angles (rad)"),),
-        )
-
-    def fk_pose_jacobian(merge: str) -> FunctionSpec:
-        chain = chains[merge]
-        R = chain.tool[0]
-        Ja = kin.analytic_jacobian(R, kin.jacobian_world(chain))
-        guard = Guard(
-            kin.rpy_cos_pitch_squared(R),
-            "E_SINGULAR",
-            "SINGULAR_TOL",
-            "cos(pitch)^2 below tolerance: roll-pitch-yaw singularity (pitch = +-pi/2)",
-        )
-        return FunctionSpec(
-            "fk_pose_jacobian",
-            "analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4)",
-            (
-                "Rows as in fk_pose. Singular where cos(pitch) = 0: the status is then",
-                "E_SINGULAR and Ja is zero.",
-            ),
-            (q,),
-            (Output("Ja", (6, n), flat(Ja), f"6x{n} row-major"),),
-            guards=(guard,),
-        )
-
-    def link_transforms(_: str) -> FunctionSpec:
-        T: tuple[sp.Expr, ...] = ()
-        Tinv: tuple[sp.Expr, ...] = ()
-        for i in range(n):
-            T += flat(kin.homogeneous(*kin.link_transform(robot, q.symbols, i)))
-            Tinv += flat(kin.homogeneous(*kin.link_transform_inverse(robot, q.symbols, i)))
-        return FunctionSpec(
-            "link_transforms",
-            "the elementary DH transforms T(i-1,i) and their inverses",
-            (f"T[16*i ..] is T(i,i+1) of the {robot.convention} DH convention; Tinv its inverse.",),
-            (q,),
-            (
-                Output("T", (n, 4, 4), T, f"{n} 4x4 row-major transforms"),
-                Output("Tinv", (n, 4, 4), Tinv, f"{n} 4x4 row-major inverses"),
-            ),
-        )
-
-    builders = {
-        "fk": (fk, sources),
-        "link_transforms": (link_transforms, ("elementary",)),
-        "link_frames": (link_frames, sources),
-        "jacobian0": (jacobian0, sources),
-        "jacobianN": (jacobian_n, (*sources, "backward")),
-        "fk_pose": (fk_pose, sources),
-        "fk_pose_jacobian": (fk_pose_jacobian, sources),
-    }
+    k = _Kinematics(robot)
     return [
-        cheapest(build, variants)
-        for name, (build, variants) in builders.items()
+        cheapest(functools.partial(build, k), variants)
+        for name, (build, variants) in _BUILDERS.items()
         if wanted is None or name in wanted
     ]
+
+
+class _Kinematics:
+    """The chains every kinematic form walks, derived once per robot, and the baselines' op
+    counter."""
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.q = joint_input(robot)
+        self.n = robot.n
+        self.plain = _plain_chain(robot, self.q.symbols)
+        self.chains = {
+            "merged": kin.walk_chain(robot, self.q.symbols, merge_parallel=True),
+            "summed": kin.walk_chain(robot, self.q.symbols, merge_parallel=True, direct_sums=True),
+            "walked": kin.walk_chain(robot, self.q.symbols, merge_parallel=False),
+            "plain": self.plain.chain,
+        }
+        self.ops_of = _baseline_ops(self.q)
+
+
+def _fk(k: _Kinematics, merge: str) -> FunctionSpec:
+    R, p = k.chains[merge].tool
+    return FunctionSpec(
+        "fk",
+        "forward kinematics: pose of the tool in the world frame",
+        ("T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.",),
+        (k.q,),
+        (Output("T", (4, 4), flat(kin.homogeneous(R, p)), "tool pose, 4x4 row-major"),),
+        baseline_ops=k.ops_of("fk", (flat(k.plain.tool_T),)),
+    )
+
+
+def _link_frames(k: _Kinematics, merge: str) -> FunctionSpec:
+    exprs = sum((flat(kin.homogeneous(R, p)) for R, p in k.chains[merge].frames), ())
+    return FunctionSpec(
+        "link_frames",
+        "every link frame in the world frame",
+        ("F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).",),
+        (k.q,),
+        (Output("F", (k.n, 4, 4), exprs, f"{k.n} 4x4 row-major frames"),),
+    )
+
+
+def _jacobian0(k: _Kinematics, merge: str) -> FunctionSpec:
+    J = kin.jacobian_world(k.chains[merge])
+    return FunctionSpec(
+        "jacobian0",
+        "geometric Jacobian in the world (base) frame, 0Jn",
+        (
+            "Rows [v; w]: v the linear velocity of the tool origin, w the angular velocity,",
+            "both in the world frame: [v; w] = J qd.",
+        ),
+        (k.q,),
+        (Output("J", (6, k.n), flat(J), f"6x{k.n} row-major"),),
+        baseline_ops=k.ops_of("jacobian0", (flat(kin.jacobian_world(k.plain.chain)),)),
+    )
+
+
+def _jacobian_n(k: _Kinematics, variant: str) -> FunctionSpec:
+    if variant == "backward":
+        J = kin.jacobian_tool_backward(k.robot, k.q.symbols)
+    else:
+        J = kin.jacobian_tool_rotated(k.chains[variant])
+    return FunctionSpec(
+        "jacobianN",
+        "geometric Jacobian in the tool frame, nJn",
+        ("Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.",),
+        (k.q,),
+        (Output("J", (6, k.n), flat(J), f"6x{k.n} row-major"),),
+    )
+
+
+def _fk_pose(k: _Kinematics, merge: str) -> FunctionSpec:
+    R, p = k.chains[merge].tool
+    return FunctionSpec(
+        "fk_pose",
+        "tool position and roll-pitch-yaw angles",
+        (
+            "x = (x, y, z, roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll),",
+            "pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.",
+        ),
+        (k.q,),
+        (Output("x", (6,), (*p, *kin.rpy_angles(R)), "position (m) then angles (rad)"),),
+    )
+
+
+def _fk_pose_jacobian(k: _Kinematics, merge: str) -> FunctionSpec:
+    chain = k.chains[merge]
+    R = chain.tool[0]
+    Ja = kin.analytic_jacobian(R, kin.jacobian_world(chain))
+    guard = Guard(
+        kin.rpy_cos_pitch_squared(R),
+        "E_SINGULAR",
+        "SINGULAR_TOL",
+        "cos(pitch)^2 below tolerance: roll-pitch-yaw singularity (pitch = +-pi/2)",
+    )
+    return FunctionSpec(
+        "fk_pose_jacobian",
+        "analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4)",
+        (
+            "Rows as in fk_pose. Singular where cos(pitch) = 0: the status is then",
+            "E_SINGULAR and Ja is zero.",
+        ),
+        (k.q,),
+        (Output("Ja", (6, k.n), flat(Ja), f"6x{k.n} row-major"),),
+        guards=(guard,),
+    )
+
+
+def _link_transforms(k: _Kinematics, _: str) -> FunctionSpec:
+    T: tuple[sp.Expr, ...] = ()
+    Tinv: tuple[sp.Expr, ...] = ()
+    for i in range(k.n):
+        T += flat(kin.homogeneous(*kin.link_transform(k.robot, k.q.symbols, i)))
+        Tinv += flat(kin.homogeneous(*kin.link_transform_inverse(k.robot, k.q.symbols, i)))
+    return FunctionSpec(
+        "link_transforms",
+        "the elementary DH transforms T(i-1,i) and their inverses",
+        (f"T[16*i ..] is T(i,i+1) of the {k.robot.convention} DH convention; Tinv its inverse.",),
+        (k.q,),
+        (
+            Output("T", (k.n, 4, 4), T, f"{k.n} 4x4 row-major transforms"),
+            Output("Tinv", (k.n, 4, 4), Tinv, f"{k.n} 4x4 row-major inverses"),
+        ),
+    )
+
+
+# each function's builder and the forms it is tried in (the chains of _Kinematics, and for
+# jacobianN also the backward recursion)
+_SOURCES = ("merged", "summed", "walked", "plain")
+_BUILDERS: dict[str, tuple[Callable[[_Kinematics, str], FunctionSpec], tuple[str, ...]]] = {
+    "fk": (_fk, _SOURCES),
+    "link_transforms": (_link_transforms, ("elementary",)),
+    "link_frames": (_link_frames, _SOURCES),
+    "jacobian0": (_jacobian0, _SOURCES),
+    "jacobianN": (_jacobian_n, (*_SOURCES, "backward")),
+    "fk_pose": (_fk_pose, _SOURCES),
+    "fk_pose_jacobian": (_fk_pose_jacobian, _SOURCES),
+}
 
 
 class _PlainChain:
@@ -215,12 +235,6 @@ def _build(
 GROUP = Group(
     "kinematics",
     "kinematics",
-    tuple(
-        Declared(name, "checks")
-        for name in (
-            *("fk", "link_transforms", "link_frames", "jacobian0", "jacobianN", "fk_pose"),
-            "fk_pose_jacobian",
-        )
-    ),
+    tuple(Declared(name, "checks") for name in _BUILDERS),
     _build,
 )
