@@ -187,5 +187,19 @@ def test_a_column_of_rounding_noise_is_not_a_base_column() -> None:
     from derive.dynamics import base_parameters as bp
 
     W = np.array([[1.0, 2e-50, 2.0], [0.0, -1e-50, 1.0], [3.0, 0.0, 0.5]])
-    assert bp._independent(W) == [0, 2]
+    assert bp._independent(W)[0] == [0, 2]
     assert bp._acting(W).tolist() == [True, False, True]
+
+
+def test_a_column_independent_by_less_than_double_sees_is_a_base_column() -> None:
+    """sin q + 5e-12 sin 2q beside sin q and cos q: dependent to double's Gram-Schmidt
+    (residual 5e-12 < 1e-9) but not at 50 digits. The exact check makes it a base column;
+    it used to raise "column 2 is not the found combination"."""
+    from derive.dynamics import base_parameters as bp
+
+    q = sp.Symbol("q")
+    tiny = sp.Rational(5, 10**12)
+    Y = sp.Matrix([[sp.sin(q), sp.cos(q), sp.sin(q) + tiny * sp.sin(2 * q), 2 * sp.cos(q)]])
+    found = bp.base_parameters(Y, [q], [])
+    assert found.columns == (0, 1, 2)
+    assert found.coefficients[1] == {1: 1, 3: 2}  # column 3 is exactly twice column 1

@@ -9,6 +9,11 @@ K is solved at 50 digits from a square, well-conditioned choice of rows. Its ent
 polynomials in the DH lengths, rationals here: each is taken as the rational of denominator at
 most 1e12 within 1e-30 of its value (else its 30-digit decimal: an irrational twist), and
 Y_D = Y_B K is then checked on every sampled row to 1e-30.
+
+The double-precision screen only proposes; the 50-digit check decides. A column that is
+independent by less than the screen can see (a twist written as 1.57079632679, 5e-12 from
+pi/2, makes columns that are dependent to 1e-12 but not to 1e-30) fails the check and becomes
+a base column, and the columns after it are chosen again.
 """
 
 from __future__ import annotations
@@ -54,29 +59,52 @@ def base_parameters(
     with mpmath.workdps(DIGITS):
         W = _sampled(Y, inputs, constants)
         W64 = np.array(W.tolist(), dtype=float)
-        columns = _independent(W64)
         # the dependent columns that are not zero (a parameter that never acts has none)
         acting = _acting(W64)
-        dependent = [j for j in range(W.cols) if j not in columns and acting[j]]
-        rows = _independent(W64[:, columns].T)
-        A = mpmath.matrix([[W[i, j] for j in columns] for i in rows])
+        forced: set[int] = set()  # base columns that only the 50-digit check could tell
+        while True:
+            columns, basis = _independent(W64, forced)
+            dependent = [j for j in range(W.cols) if j not in columns and acting[j]]
+            exact = _combinations(W, W64, columns, basis, dependent)
+            failing = _failing(W, columns, dependent, exact)
+            if failing is None:
+                break
+            if failing in forced:  # cannot happen: a forced column is a base column
+                raise ArithmeticError(f"base parameters: column {failing} stays dependent")
+            forced.add(failing)
         coefficients: list[dict[int, sp.Expr]] = [{j: sp.Integer(1)} for j in columns]
-        if dependent:
-            factors, pivots = mpmath.mp.LU_decomp(A.copy())  # once for every column
-            K = [
-                mpmath.mp.U_solve(
-                    factors,
-                    mpmath.mp.L_solve(factors, mpmath.matrix([W[i, d] for i in rows]), pivots),
-                )
-                for d in dependent
-            ]
-            exact = [[_exact(K[d][b]) for d in range(len(dependent))] for b in range(len(columns))]
-            _check(W, columns, dependent, exact)
-            for b, row in enumerate(exact):
-                for d, value in enumerate(row):
-                    if value != 0:
-                        coefficients[b][dependent[d]] = value
+        for b, row in enumerate(exact):
+            for d, value in enumerate(row):
+                if value != 0:
+                    coefficients[b][dependent[d]] = value
     return BaseParameters(tuple(columns), tuple(coefficients))
+
+
+def _combinations(
+    W: mpmath.matrix,
+    W64: np.ndarray,
+    columns: list[int],
+    basis: list[np.ndarray],
+    dependent: list[int],
+) -> list[list[sp.Expr]]:
+    """K[b][d], exact: dependent column d as a combination of the base columns, solved at 50
+    digits on a square choice of rows (independent rows of the base columns, or of their
+    orthonormal basis when those are too close to dependent for double to choose)."""
+    if not dependent:
+        return [[] for _ in columns]
+    rows = _independent(W64[:, columns].T)[0]
+    if len(rows) < len(columns):
+        rows = _independent(np.array(basis).T)[0]
+    A = mpmath.matrix([[W[i, j] for j in columns] for i in rows])
+    factors, pivots = mpmath.mp.LU_decomp(A.copy())  # once for every column
+    K = [
+        mpmath.mp.U_solve(
+            factors,
+            mpmath.mp.L_solve(factors, mpmath.matrix([W[i, d] for i in rows]), pivots),
+        )
+        for d in dependent
+    ]
+    return [[_exact(K[d][b]) for d in range(len(dependent))] for b in range(len(columns))]
 
 
 def _sampled(
@@ -118,8 +146,11 @@ def _acting(W: np.ndarray) -> np.ndarray:
     return np.asarray(norms > NEGLIGIBLE * max(float(norms.max(initial=0.0)), 1.0))
 
 
-def _independent(W: np.ndarray) -> list[int]:
-    """Columns of W independent of the earlier ones (modified Gram-Schmidt, twice)."""
+def _independent(
+    W: np.ndarray, forced: set[int] | frozenset[int] = frozenset()
+) -> tuple[list[int], list[np.ndarray]]:
+    """Columns of W independent of the earlier ones (modified Gram-Schmidt, twice), the
+    `forced` ones whatever their residual, and the orthonormal basis they span."""
     columns: list[int] = []
     basis: list[np.ndarray] = []
     acting = _acting(W)
@@ -132,10 +163,10 @@ def _independent(W: np.ndarray) -> list[int]:
             for u in basis:
                 v -= u * (u @ v)
         residual = float(np.linalg.norm(v))
-        if residual > INDEPENDENT * size:
+        if residual > INDEPENDENT * size or (j in forced and residual > 0):
             columns.append(j)
             basis.append(v / residual)
-    return columns
+    return columns, basis
 
 
 def _exact(value: mpmath.mpf) -> sp.Expr:
@@ -150,14 +181,16 @@ def _exact(value: mpmath.mpf) -> sp.Expr:
     return sp.Rational(mpmath.nstr(value, 30, min_fixed=-60, max_fixed=60))
 
 
-def _check(
+def _failing(
     W: mpmath.matrix, columns: list[int], dependent: list[int], K: list[list[sp.Expr]]
-) -> None:
-    """Y_D = Y_B K on every sampled row, to 1e-30 of the row's size."""
+) -> int | None:
+    """The first dependent column for which Y_D = Y_B K fails on a sampled row (to 1e-25 of
+    the row's size), or None when every one holds."""
     Kf = [[mpmath.mpf(sp.N(k, DIGITS)) for k in row] for row in K]
-    for i in range(W.rows):
-        scale = max(1, max(abs(W[i, j]) for j in range(W.cols)))
-        for d, j in enumerate(dependent):
+    scales = [max(1, max(abs(W[i, c]) for c in range(W.cols))) for i in range(W.rows)]
+    for d, j in enumerate(dependent):
+        for i, scale in enumerate(scales):
             combined = sum(W[i, c] * Kf[b][d] for b, c in enumerate(columns))
             if abs(W[i, j] - combined) > SNAP * scale * 1e5:
-                raise ArithmeticError(f"base parameters: column {j} is not the found combination")
+                return j
+    return None
