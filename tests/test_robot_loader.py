@@ -287,6 +287,27 @@ def test_long_values_are_shortened_in_the_message(tmp_path: Path) -> None:
     assert len(str(error)) < len(str(tmp_path)) + 200
 
 
+def test_a_list_of_names_is_given_in_full(tmp_path: Path) -> None:
+    """A message names what it is about in full (it used to cut a URDF's child joints at 60
+    characters); other long values stay shortened."""
+    names = ["panda_hand_tcp_joint", "panda_finger_joint1", "panda_finger_joint2"]
+    error = RobotFileError("panda.urdf", "<link panda_hand>", "one child joint", names)
+    assert str(error).endswith(f"got {names!r}")
+
+
+def test_an_inertia_psd_to_rounding_is_accepted_as_written(tmp_path: Path) -> None:
+    """Exported files carry eigenvalues such as -1e-33 beside 0.35: accepted, kept exactly;
+    -1e-9 relative is a body that cannot exist."""
+    data = _puma_data()
+    data["links"][3]["inertia"] = [0.35, 0.35, -1e-33, 0, 0, 0]
+    robot = load_robot(_write(tmp_path, data))
+    assert robot.links[3].inertia[2] == sp.Rational(-1, 10**33)
+    data["links"][3]["inertia"] = [0.35, 0.35, 0, 1e-17, 0, 0]
+    load_robot(_write(tmp_path, data))
+    data["links"][3]["inertia"] = [0.35, 0.35, -0.35e-9, 0, 0, 0]
+    _expect_error(_write(tmp_path, data), "links[3].inertia", "positive semi-definite")
+
+
 def test_optional_fields_may_be_given(tmp_path: Path) -> None:
     data = _puma_data()
     data["links"][0]["viscous"] = "1/2"

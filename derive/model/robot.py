@@ -165,6 +165,11 @@ class Robot:
         return self.name.upper()
 
 
+# an inertia's smallest eigenvalue may be this much below zero, relative to its largest entry:
+# rounding in exported files (double precision leaves ~1e-16), not a body that cannot exist
+PSD_ROUNDING = 1e-12
+
+
 class _UniqueKeyLoader(yaml.SafeLoader):
     """SafeLoader that rejects duplicate keys instead of silently keeping the last one."""
 
@@ -366,11 +371,18 @@ class _Fields:
         )
 
     def _check_inertia(self, inertia: tuple[sp.Expr, ...], field: str) -> None:
+        """Positive semi-definite, to rounding: exported files carry eigenvalues such as -1e-33
+        beside 0.35, which are accepted (and kept as written)."""
         xx, yy, zz, xy, xz, yz = inertia
         matrix = sp.Matrix([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
         # Sylvester's criterion for positive semi-definiteness: all principal minors >= 0.
         minors = [xx, yy, zz, xx * yy - xy**2, xx * zz - xz**2, yy * zz - yz**2, matrix.det()]
-        if any(m < 0 for m in minors):
+        if all(m >= 0 for m in minors):
+            return
+        scale = max(abs(v) for v in inertia)
+        # scaled exactly first, so that no magnitude overflows a float
+        scaled = np.array([[float(v / scale) for v in row] for row in matrix.tolist()])
+        if np.linalg.eigvalsh(scaled)[0] < -PSD_ROUNDING:
             self.fail(
                 field, "a positive semi-definite inertia [xx, yy, zz, xy, xz, yz]", list(inertia)
             )
