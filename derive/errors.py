@@ -25,7 +25,7 @@ def _short_repr(value: object, limit: int = 60) -> str:
     """The value as found; a long one shortened, except a list of names (joints, links),
     which the message is about and names in full."""
     text = repr(value)
-    names = isinstance(value, list | tuple) and len(value) <= 100
-    if names and all(isinstance(v, str) and v.isprintable() and len(v) <= 100 for v in value):
-        return text
+    if isinstance(value, list | tuple) and len(value) <= 100:
+        names = all(isinstance(v, str) and v.isprintable() and len(v) <= 100 for v in value)
+        return text if names or len(text) <= limit else text[: limit - 3] + "..."
     return text if len(text) <= limit else text[: limit - 3] + "..."
