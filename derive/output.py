@@ -46,7 +46,7 @@ def manifest_entry(
             entry["stack_bytes"] = sizes[f"{name}_{spec.name}"]
         functions[spec.name] = entry
     robot = derived.robot
-    return {
+    record: dict[str, Any] = {
         "source": derived.source,
         "sha256": source_bytes_sha256,
         "dhgen_version": __version__,
@@ -62,6 +62,10 @@ def manifest_entry(
         "stack_measured_with": None if stack is None else stack.measured_with,
         "stack_source_sha256": None if stack is None else stack.source_sha256,
     }
+    if robot.urdf is not None:
+        # what verify needs to read the same chain from the URDF
+        record["urdf"] = {"tip": robot.urdf.tip, "frozen": dict(robot.urdf.frozen)}
+    return record
 
 
 def write_outputs(

@@ -32,7 +32,11 @@ def run(
 ) -> list[checks.Row]:
     """All checks of one robot on every backend."""
     source = entry["source"]
-    robot = read_urdf(source) if source.lower().endswith(".urdf") else read_robot(source)
+    if source.lower().endswith(".urdf"):
+        chain = entry.get("urdf") or {}
+        robot = read_urdf(source, chain.get("tip"), chain.get("frozen"))
+    else:
+        robot = read_robot(source)
     manifest = entry["functions"]
     q_random = samples.random_configurations(robot, count)
     edges = samples.edge_configurations(robot)

@@ -1,7 +1,8 @@
 """A URDF read directly into the numeric reference (verify.reference with general joints),
-independently of derive/model/urdf.py's conversion to DH: each link frame is the parent's times the
-joint's <origin> times the motion about/along its <axis>; fixed joints fold their child's
-inertial into the moving link before them; fk ends at the chain's last link."""
+independently of derive/model/urdf.py's conversion to DH: each link frame is the parent's
+times the joint's <origin> times the motion about/along its <axis>; fixed joints fold their
+child's inertial into the moving link before them, as do the subtrees off the chain (their
+moving joints at the frozen values the manifest records); fk ends at the chain's tip."""
 
 from __future__ import annotations
 
@@ -55,24 +56,70 @@ def _body(link: ET.Element, T: np.ndarray) -> tuple[float, np.ndarray, np.ndarra
     return mass, mass * c, about_origin
 
 
-def read_urdf(path: str | Path) -> NumericRobot:
-    """The chain from the root link (assumed valid: the generator has validated it)."""
+def _motion(joint: ET.Element, value: float) -> np.ndarray:
+    """A joint's motion by `value` about or along its unit axis (Rodrigues)."""
+    T = np.eye(4)
+    if joint.get("type") == "fixed":
+        return T
+    axis = _floats(joint.find("axis"), "xyz", "1 0 0")
+    axis = axis / np.linalg.norm(axis)
+    if joint.get("type") == "prismatic":
+        T[:3, 3] = axis * value
+        return T
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    T[:3, :3] = np.eye(3) + math.sin(value) * K + (1 - math.cos(value)) * K @ K
+    return T
+
+
+def read_urdf(
+    path: str | Path, tip: str | None = None, frozen: dict[str, float] | None = None
+) -> NumericRobot:
+    """The chain from the root link to `tip` (default: the one chain, without branches),
+    the joints off it at their `frozen` values (assumed valid: the generator has validated
+    the file and recorded both)."""
     root = ET.parse(path).getroot()
-    links = {link.get("name"): link for link in root.iter("link")}
-    joints = {j.find("parent").get("link"): j for j in root.iter("joint")}  # type: ignore[union-attr]
-    children = {j.find("child").get("link") for j in root.iter("joint")}  # type: ignore[union-attr]
-    current = next(name for name in links if name not in children)
+    links = {link.get("name"): link for link in root.findall("link")}
+    by_child = {j.find("child").get("link"): j for j in root.findall("joint")}  # type: ignore[union-attr]
+    below: dict[str | None, list[ET.Element]] = {}
+    for j in root.findall("joint"):
+        below.setdefault(j.find("parent").get("link"), []).append(j)  # type: ignore[union-attr]
+    start = next(name for name in links if name not in by_child)
+    if tip is None:  # a serial chain: follow the one child joint of each link
+        tip = start
+        while tip in below:
+            (only,) = below[tip]
+            tip = only.find("child").get("link")  # type: ignore[union-attr]
+    path_joints: list[ET.Element] = []
+    link_name: str | None = tip
+    while link_name != start:
+        joint = by_child[link_name]
+        path_joints.insert(0, joint)
+        link_name = joint.find("parent").get("link")  # type: ignore[union-attr]
+    on_path = {id(j) for j in path_joints}
+    values = frozen or {}
+
+    def lumped(name: str | None, T: np.ndarray) -> list[object]:
+        """The link's body and its subtrees off the chain, in the frame where it is at T."""
+        total: list[object] = list(_body(links[name], T))
+        for joint in below.get(name, []):
+            if id(joint) not in on_path:
+                child_T = (
+                    T @ _origin(joint) @ _motion(joint, values.get(joint.get("name", ""), 0.0))
+                )
+                part = lumped(joint.find("child").get("link"), child_T)  # type: ignore[union-attr]
+                total = [a + b for a, b in zip(total, part, strict=True)]  # type: ignore[operator]
+        return total
+
     origins, axes, kinds, lower, upper, viscous, coulomb = [], [], [], [], [], [], []
     bodies: list[list[object]] = []  # per moving link: mass, m c, inertia about the origin
     offset = np.eye(4)
-    while current in joints:
-        joint = joints[current]
+    for joint in path_joints:
         current = joint.find("child").get("link")  # type: ignore[union-attr]
         placement = offset @ _origin(joint)
         if joint.get("type") == "fixed":
             offset = placement
             if bodies:
-                for k, part in enumerate(_body(links[current], offset)):
+                for k, part in enumerate(lumped(current, offset)):
                     bodies[-1][k] = bodies[-1][k] + part  # type: ignore[operator]
             continue
         axis = _floats(joint.find("axis"), "xyz", "1 0 0")
@@ -86,7 +133,7 @@ def read_urdf(path: str | Path) -> NumericRobot:
         upper.append(math.pi if continuous else float(limit.get("upper")))  # type: ignore[union-attr, arg-type]
         viscous.append(float(dynamics.get("damping", "0")) if dynamics is not None else 0.0)
         coulomb.append(float(dynamics.get("friction", "0")) if dynamics is not None else 0.0)
-        bodies.append(list(_body(links[current], np.eye(4))))
+        bodies.append(lumped(current, np.eye(4)))
         offset = np.eye(4)
     mass = np.array([float(b[0]) for b in bodies])  # type: ignore[arg-type]
     first = np.array([b[1] for b in bodies])

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import sys
 from pathlib import Path
 
@@ -12,7 +13,7 @@ from derive import parallel, pipeline
 from derive.dynamics.functions import EXPLICIT_JOINTS
 from derive.errors import RobotFileError
 from derive.functions import FUNCTION_NAMES, skipped
-from derive.model import load_robot_file
+from derive.model import is_urdf, load_robot_file
 from derive.model.robot import PruningRequest, Robot
 from derive.optimise.cse import OptimizedFunction, Stopwatch
 from derive.optimise.ir import OP_KINDS
@@ -90,6 +91,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=5.0,
         help="the workspace's |qdd| bound for --prune, rad/s^2 or m/s^2 (default: 5)",
     )
+    add_urdf_arguments(parser)
     loudness = parser.add_mutually_exclusive_group()
     loudness.add_argument(
         "-q", "--quiet", action="store_true", help="print only errors and warnings"
@@ -101,6 +103,39 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="print progress to stderr: each stage and each optimised function with its op "
         "count and time",
     )
+
+
+def add_urdf_arguments(parser: argparse.ArgumentParser) -> None:
+    """--tip and --freeze: which chain of a URDF tree to model (generate and import)."""
+    parser.add_argument(
+        "--tip",
+        metavar="LINK",
+        help="for a URDF: the link its chain ends at (fk's frame). Default: the end of the "
+        "chain with the most moving joints; a tree with several (a gripper's fingers) needs it",
+    )
+    parser.add_argument(
+        "--freeze",
+        metavar="JOINT=VALUE,...",
+        help="for a URDF: the values (rad or m) of moving joints off the chain, whose bodies "
+        "are lumped into the link they hang from (default 0; a mimic joint follows its master)",
+    )
+
+
+def urdf_options(args: argparse.Namespace) -> tuple[str | None, dict[str, float]]:
+    """--tip and the --freeze values; ValueError naming the option on a bad one."""
+    freeze: dict[str, float] = {}
+    for item in (args.freeze or "").split(","):
+        if not item.strip():
+            continue
+        name, sep, text = item.partition("=")
+        try:
+            value = float(text)
+        except ValueError:
+            value = float("nan")
+        if not sep or not name.strip() or not math.isfinite(value):
+            raise ValueError(f"--freeze: expected JOINT=VALUE with a finite number, got {item!r}")
+        freeze[name.strip()] = value
+    return args.tip, freeze
 
 
 class Progress(pipeline.Progress):
@@ -151,7 +186,13 @@ def run(args: argparse.Namespace) -> int:
         return _fail(str(exc))
     progress = Progress(args.quiet, args.verbose)
     try:
-        robots = [(path, load_robot_file(path)) for path in args.robots]
+        tip, freeze = urdf_options(args)
+    except ValueError as exc:
+        return _fail(str(exc))
+    if (tip is not None or freeze) and not any(is_urdf(path) for path in args.robots):
+        return _fail("--tip, --freeze: they choose a URDF's chain, and no URDF is given")
+    try:
+        robots = [(path, load_robot_file(path, tip, freeze)) for path in args.robots]
     except RobotFileError as exc:
         return _fail(str(exc))
     names = [robot.name for _, robot in robots]
@@ -193,6 +234,13 @@ def run(args: argparse.Namespace) -> int:
             print(format_table(derived, result.seconds[derived.robot.name]))
             for note in skipped(derived.robot):
                 print(f"{derived.robot.name}: {note}\n")
+            selection = derived.robot.urdf
+            if selection is not None and selection.frozen:
+                values = ", ".join(f"{name} = {value:g}" for name, value in selection.frozen)
+                print(
+                    f"{derived.robot.name}: the URDF's chain to {selection.tip}; the joints off "
+                    f"it frozen (their bodies lumped): {values}\n"
+                )
     return 0
 
 

@@ -177,7 +177,8 @@ def _find(spec: str, folder: Path) -> tuple[Robot, dict[str, Any] | None]:
                 f"{spec}: its robot file {source} (from {folder / 'manifest.json'}) is not "
                 "found; run from the folder it was generated in, or give the file's path"
             )
-        return load_robot_file(source), entry
+        urdf = entry.get("urdf") or {}
+        return load_robot_file(source, urdf.get("tip"), urdf.get("frozen")), entry
     if as_path.is_file() or as_path.suffix in (".yaml", ".yml", ".urdf"):
         robot = load_robot_file(as_path)
         return robot, manifest.get(robot.name)

@@ -165,8 +165,9 @@ def _verify_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 IMPORT_DESCRIPTION = """\
-Read a URDF (a serial chain of revolute, continuous and prismatic joints; fixed joints are
-merged into the link before them) and write the equivalent robot file in modified DH, with
+Read a URDF (a tree of revolute, continuous, prismatic and fixed joints; its chain to --tip,
+fixed joints merged into the link before them, the subtrees off the chain lumped with their
+joints frozen) and write the equivalent robot file in modified DH, with
 the URDF's joint variables, limits, inertias, damping and friction. `dhgen generate` also
 reads a .urdf directly; the robot file is for editing (gravity, motor inertias) and review."""
 
@@ -176,12 +177,17 @@ def _import_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "-o", "--output", type=Path, metavar="FILE", help="write here (default: standard output)"
     )
+    cli_generate.add_urdf_arguments(parser)
 
 
 def import_urdf(args: argparse.Namespace) -> int:
     """The robot file of a URDF, to stdout or (atomically) to --output."""
     try:
-        text = urdf_to_yaml(args.urdf)
+        tip, freeze = cli_generate.urdf_options(args)
+        text = urdf_to_yaml(args.urdf, tip, freeze)
+    except ValueError as exc:
+        print(f"dhgen import: error: {exc}", file=sys.stderr)
+        return 2
     except RobotFileError as exc:
         print(f"dhgen import: error: {exc}", file=sys.stderr)
         return 2

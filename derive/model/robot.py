@@ -107,6 +107,14 @@ class PruningRequest:
 
 
 @dataclass(frozen=True)
+class URDFSelection:
+    """How a URDF tree became this chain: the tip link and the frozen joints' values."""
+
+    tip: str
+    frozen: tuple[tuple[str, float], ...] = ()
+
+
+@dataclass(frozen=True)
 class Placement:
     """A fixed transform: translation `xyz` (m), then rotation Rz(yaw) Ry(pitch) Rx(roll)."""
 
@@ -155,6 +163,8 @@ class Robot:
     source_sha256: str
     # `dhgen generate --prune`: also generate inverse_dynamics_pruned (not a robot-file field)
     pruning: PruningRequest | None = None
+    # a URDF's chain: its tip and the joints off it frozen (None for a robot file)
+    urdf: URDFSelection | None = None
 
     @property
     def n(self) -> int:

@@ -1,7 +1,9 @@
-"""URDF import: a serial chain of revolute, continuous and prismatic joints (fixed joints merged
-into their parent body) converted to an equivalent modified-DH robot (Craig), so that every
-generated function and the verification harness apply unchanged. The joint variables are the
-URDF's (same zero, same sign), fk runs from the root link to the last link of the chain.
+"""URDF import: the chain of a URDF tree from its root link to a tip link (fixed joints merged
+into their parent body; the subtrees off the chain lumped into the link they hang from, their
+moving joints frozen, a mimic joint following its master) converted to an equivalent
+modified-DH robot (Craig), so that every generated function and the verification harness
+apply unchanged. The joint variables are the URDF's (same zero, same sign); fk runs from the
+root link to the tip.
 
 The conversion runs in 50-digit arithmetic: each DH frame's z is a joint axis, its x the common
 normal to the next axis (Craig, Introduction to Robotics, 3.4); the COMs and inertias are moved
@@ -12,8 +14,9 @@ of 15 degrees are taken as that multiple (URDF writers print pi/2 as 1.570796326
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,7 +26,7 @@ import mpmath
 import yaml
 
 from derive.errors import RobotFileError
-from derive.model.robot import Robot, parse_robot, read_bounded
+from derive.model.robot import Robot, URDFSelection, parse_robot, read_bounded
 
 DIGITS = 50
 SNAP_INPUT_ANGLE = mpmath.mpf("1e-12")  # rad: an rpy this close to k*15deg is taken as it
@@ -246,74 +249,230 @@ class Chain:
     joints: list[Joint]
     leaf: Matrix
     root: Element
+    tip: str = ""  # the link the chain ends at (fk's frame, with the tool placement)
+    frozen: tuple[tuple[str, Any], ...] = ()  # the moving joints off the chain and their values
 
 
-def read_chain(path: str, robot: Element) -> Chain:
-    """The serial chain of a URDF: from the root link through every joint to the leaf."""
+def read_chain(
+    path: str, robot: Element, tip: str | None = None, freeze: Mapping[str, Any] | None = None
+) -> Chain:
+    """The chain of a URDF tree from the root link to `tip` (default: see _default_tip); the
+    subtrees off it are lumped into the link they hang from, their moving joints frozen at
+    `freeze`'s values (default 0; a mimic joint follows its master)."""
     reader = _Reader(path)
-    links = {}
-    for link in robot.all("link"):
-        name = link.attrs.get("name")
-        if not name:
-            reader.fail(link, "name", "a link name", None)
-        if name in links:
-            reader.fail(link, "name", "a unique link name", name)
-        links[name] = link
-    children: dict[str, list[Element]] = {}
-    child_of: set[str] = set()
-    for joint in robot.all("joint"):
-        kind = joint.attrs.get("type")
-        if kind not in MOVING | {"fixed"}:
-            reader.fail(joint, "type", "revolute, continuous, prismatic or fixed", kind)
-        for end in ("parent", "child"):
-            element = joint.first(end)
-            if element is None or element.attrs.get("link") not in links:
-                reader.fail(
-                    joint, f"<{end} link>", "the name of a <link>", element and element.attrs
-                )
-        parent, child = joint.first("parent"), joint.first("child")
-        assert parent is not None and child is not None
-        if child.attrs["link"] in child_of:
-            reader.fail(joint, "<child link>", "a link that no other joint moves", child.attrs)
-        child_of.add(child.attrs["link"])
-        children.setdefault(parent.attrs["link"], []).append(joint)
-    roots = [name for name in links if name not in child_of]
-    if len(roots) != 1:
-        reader.fail(robot, "", "exactly one root link (a tree)", roots)
+    tree = _Tree(reader, robot)
+    if tip is None:
+        tip = tree.default_tip()
+    elif tip not in tree.links:
+        reader.fail(robot, "--tip", "the name of a <link>", tip)
+    on_path = tree.path_to(tip)
+    frozen = tree.frozen_values(on_path, freeze or {})
     joints: list[Joint] = []
     offset = mpmath.eye(4)  # current URDF link in the current moving frame
-    current = roots[0]
-    body = Body.empty()
-    seen = {current}
-    while current in children:
-        if len(children[current]) > 1:
-            names = [j.attrs.get("name") for j in children[current]]
-            reader.fail(links[current], "", "a serial chain (one child joint per link)", names)
-        element = children[current][0]
+    current = tree.root
+    body = tree.lumped(current, on_path, frozen)
+    for element in on_path:
         child = element.first("child")
         assert child is not None
         current = child.attrs["link"]
-        if current in seen:
-            reader.fail(element, "<child link>", "no loop", current)
-        seen.add(current)
         placement = offset * reader.origin(element)
         kind = element.attrs["type"]
         if kind == "fixed":
             offset = placement
-            body = body.plus(reader.body(links[current]).moved(offset))
+            body = body.plus(tree.lumped(current, on_path, frozen).moved(offset))
             if joints:
                 joints[-1].body = body
             continue
         joints.append(reader.joint(element, kind, placement))
-        joints[-1].body_element = links[current]
-        joints[-1].unphysical = reader.unphysical(links[current])
+        joints[-1].body_element = tree.links[current]
+        joints[-1].unphysical = reader.unphysical(tree.links[current])
         offset = mpmath.eye(4)
-        body = reader.body(links[current])
+        body = tree.lumped(current, on_path, frozen)
         joints[-1].body = body
     if not joints:
         reader.fail(robot, "", "at least one revolute, continuous or prismatic joint", None)
     name = robot.attrs.get("name", "")
-    return Chain(name, joints, offset, robot)
+    return Chain(name, joints, offset, robot, tip, tuple(sorted(frozen.items())))
+
+
+class _Tree:
+    """The links and joints of a URDF as a tree (one root, each link moved by one joint)."""
+
+    def __init__(self, reader: _Reader, robot: Element) -> None:
+        self.reader = reader
+        self.robot = robot
+        self.links: dict[str, Element] = {}
+        for link in robot.all("link"):
+            name = link.attrs.get("name", "")
+            if not name:
+                reader.fail(link, "name", "a link name", None)
+            if name in self.links:
+                reader.fail(link, "name", "a unique link name", name)
+            self.links[name] = link
+        self.children: dict[str, list[Element]] = {}
+        self.parent_joint: dict[str, Element] = {}
+        self.joints: dict[str, Element] = {}
+        for joint in robot.all("joint"):
+            kind = joint.attrs.get("type")
+            if kind not in MOVING | {"fixed"}:
+                reader.fail(joint, "type", "revolute, continuous, prismatic or fixed", kind)
+            for end in ("parent", "child"):
+                element = joint.first(end)
+                if element is None or element.attrs.get("link") not in self.links:
+                    reader.fail(
+                        joint, f"<{end} link>", "the name of a <link>", element and element.attrs
+                    )
+            parent, child = joint.first("parent"), joint.first("child")
+            assert parent is not None and child is not None
+            if child.attrs["link"] in self.parent_joint:
+                reader.fail(joint, "<child link>", "a link that no other joint moves", child.attrs)
+            self.parent_joint[child.attrs["link"]] = joint
+            self.children.setdefault(parent.attrs["link"], []).append(joint)
+            self.joints[joint.attrs.get("name", "")] = joint
+        roots = [name for name in self.links if name not in self.parent_joint]
+        if len(roots) != 1:
+            reader.fail(robot, "", "exactly one root link (a tree)", roots)
+        self.root = roots[0]
+
+    def path_to(self, tip: str) -> list[Element]:
+        """The joints from the root to `tip`, in order."""
+        path: list[Element] = []
+        current = tip
+        while current != self.root:
+            joint = self.parent_joint.get(current)
+            if joint is None or len(path) > len(self.links):
+                self.reader.fail(self.robot, "", "a tree without loops", current)
+            assert joint is not None
+            path.append(joint)
+            parent = joint.first("parent")
+            assert parent is not None
+            current = parent.attrs["link"]
+        return path[::-1]
+
+    def default_tip(self) -> str:
+        """The end of the chain with the most moving joints: the leaf link when one leaf ends
+        it, the last moving joint's link when several fixed leaves hang after it (tool0 and
+        ee_link of a UR arm); several such chains (a gripper's fingers) must be chosen."""
+        leaves = [name for name in self.links if name not in self.children]
+        chains = {}
+        for leaf in leaves:
+            moving = [j for j in self.path_to(leaf) if j.attrs["type"] in MOVING]
+            chains[leaf] = (len(moving), moving[-1] if moving else None)
+        most = max(count for count, _ in chains.values())
+        ends = [leaf for leaf, (count, _) in chains.items() if count == most]
+        last = {id(chains[leaf][1]): chains[leaf][1] for leaf in ends}
+        if len(last) > 1:
+            self.reader.fail(
+                self.robot,
+                "",
+                f"one chain with the most moving joints ({most}); several end at "
+                f"{', '.join(ends)}: choose one with --tip LINK (the joints off it are frozen, "
+                "--freeze JOINT=VALUE)",
+                None,
+            )
+        if len(ends) == 1:
+            return ends[0]
+        (joint,) = last.values()
+        assert joint is not None
+        child = joint.first("child")
+        assert child is not None
+        return child.attrs["link"]
+
+    def frozen_values(self, on_path: list[Element], freeze: Mapping[str, Any]) -> dict[str, Any]:
+        """The value of every moving joint off the chain: `freeze`'s, else its mimic's, else 0;
+        each within its limits."""
+        on = {id(j) for j in on_path}
+        off = {
+            name: j
+            for name, j in self.joints.items()
+            if j.attrs["type"] in MOVING and id(j) not in on
+        }
+        for name in freeze:
+            if name not in off:
+                where = "on the chain" if name in self.joints else "not a joint of the file"
+                self.reader.fail(
+                    self.robot, "--freeze", "a moving joint off the chain", f"{name}: {where}"
+                )
+        values: dict[str, Any] = {}
+
+        def value(name: str, depth: int = 0) -> Any:
+            if name in values:
+                return values[name]
+            joint = off[name]
+            mimic = joint.first("mimic")
+            if name in freeze:
+                result = mpmath.mpf(freeze[name])
+            elif mimic is not None and depth < len(self.joints):
+                master = mimic.attrs.get("joint", "")
+                if master not in off:
+                    self.reader.fail(
+                        mimic, "joint", "a moving joint off the chain (it is frozen too)", master
+                    )
+                multiplier = self.reader.number(mimic, "multiplier", "1")
+                result = multiplier * value(master, depth + 1) + self.reader.number(
+                    mimic, "offset", "0"
+                )
+            else:
+                result = mpmath.mpf(0)
+            kind = joint.attrs["type"]
+            limit = joint.first("limit")
+            if kind != "continuous" and limit is not None and "lower" in limit.attrs:
+                lower, upper = (
+                    self.reader.number(limit, "lower"),
+                    self.reader.number(limit, "upper"),
+                )
+                if not lower <= result <= upper:
+                    self.reader.fail(
+                        joint,
+                        "frozen value",
+                        f"a value within its limits [{lower}, {upper}] (--freeze {name}=VALUE)",
+                        float(result),
+                    )
+            values[name] = result
+            return result
+
+        for name in off:
+            value(name)
+        return values
+
+    def lumped(self, link: str, on_path: list[Element], frozen: Mapping[str, Any]) -> Body:
+        """The link's body and every subtree off the chain hanging from it, in its frame."""
+        on = {id(j) for j in on_path}
+        body = self.reader.body(self.links[link])
+        for joint in self.children.get(link, []):
+            if id(joint) in on:
+                continue
+            child = joint.first("child")
+            assert child is not None
+            T = self.reader.origin(joint) * self._motion(joint, frozen)
+            body = body.plus(self.lumped(child.attrs["link"], on_path, frozen).moved(T))
+        return body
+
+    def _motion(self, joint: Element, frozen: Mapping[str, Any]) -> Matrix:
+        """The frozen joint's motion about or along its axis (identity for a fixed one)."""
+        kind = joint.attrs["type"]
+        if kind == "fixed":
+            return mpmath.eye(4)
+        axis_element = joint.first("axis")
+        axis = mpmath.matrix(
+            self.reader.numbers(axis_element, "xyz", 3, "1 0 0") if axis_element else [1, 0, 0]
+        )
+        axis = axis / mpmath.norm(axis)
+        value = frozen[joint.attrs.get("name", "")]
+        T = mpmath.eye(4)
+        if kind == "prismatic":
+            for i in range(3):
+                T[i, 3] = axis[i] * value
+        else:
+            T[:3, :3] = _axis_rotation(axis, value)
+        return T
+
+
+def _axis_rotation(axis: Matrix, angle: Any) -> Matrix:
+    """Rodrigues' rotation by `angle` about the unit `axis`."""
+    x, y, z = axis[0], axis[1], axis[2]
+    K = mpmath.matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+    return mpmath.eye(3) + mpmath.sin(angle) * K + (1 - mpmath.cos(angle)) * (K * K)
 
 
 def robot_data(path: str, chain: Chain) -> dict[str, Any]:
@@ -410,28 +569,36 @@ def robot_data(path: str, chain: Chain) -> dict[str, Any]:
     return data
 
 
-def _converted(path: str | Path) -> tuple[Chain, dict[str, Any], Robot]:
-    """The URDF's chain, its robot-file mapping and the validated robot; errors name the
-    element and its line."""
+def _converted(
+    path: str | Path, tip: str | None = None, freeze: Mapping[str, float] | None = None
+) -> tuple[Chain, dict[str, Any], Robot]:
+    """The URDF's chain (to `tip`, the joints off it frozen at `freeze`), its robot-file
+    mapping and the validated robot; errors name the element and its line."""
     path_text = str(path)
     raw = read_bounded(path)
     with mpmath.workdps(DIGITS):
-        chain = read_chain(path_text, parse_xml(path_text, raw))
+        chain = read_chain(path_text, parse_xml(path_text, raw), tip, freeze)
         data = robot_data(path_text, chain)
     try:
-        return chain, data, parse_robot(data, path_text, hashlib.sha256(raw).hexdigest())
+        robot = parse_robot(data, path_text, hashlib.sha256(raw).hexdigest())
     except RobotFileError as exc:
         raise _located(exc, chain) from None
+    selection = URDFSelection(chain.tip, tuple((k, float(v)) for k, v in chain.frozen))
+    return chain, data, dataclasses.replace(robot, urdf=selection)
 
 
-def load_urdf(path: str | Path) -> Robot:
+def load_urdf(
+    path: str | Path, tip: str | None = None, freeze: Mapping[str, float] | None = None
+) -> Robot:
     """Read a URDF and validate the converted robot; errors name the element and its line."""
-    return _converted(path)[2]
+    return _converted(path, tip, freeze)[2]
 
 
-def urdf_to_yaml(path: str | Path) -> str:
+def urdf_to_yaml(
+    path: str | Path, tip: str | None = None, freeze: Mapping[str, float] | None = None
+) -> str:
     """The robot file (YAML text) equivalent to a URDF, for `dhgen import`."""
-    data = _converted(path)[1]
+    data = _converted(path, tip, freeze)[1]
     return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
 
 

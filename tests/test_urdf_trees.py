@@ -1,0 +1,221 @@
+"""URDF trees: the chain to a tip link is modelled, the subtrees off it (fixed frames, a
+camera, gripper fingers) lumped into the link they hang from with their moving joints frozen
+(--freeze, default 0; a mimic joint follows its master). The converted DH model is checked
+against verify's own reading of the same tree (verify/urdf_data.py, written apart), and on
+real arms from the example-robot-data package as their vendors ship them."""
+
+from __future__ import annotations
+
+import sysconfig
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from derive.errors import RobotFileError
+from derive.model.urdf import load_urdf, urdf_to_yaml
+from verify import reference as ref
+from verify import reference_dynamics as rd
+from verify.robot_data import read_robot
+from verify.urdf_data import read_urdf
+
+AGREEMENT = 1e-12  # relative to the largest entry: both models are exact, rounded in double
+
+
+def _inertial(mass: float, x: float = 0.0) -> str:
+    return (
+        f'<inertial><origin xyz="{x} 0.01 0.02"/><mass value="{mass}"/>'
+        '<inertia ixx="0.02" iyy="0.03" izz="0.04" ixy="0.001"/></inertial>'
+    )
+
+
+def _joint(name: str, kind: str, parent: str, child: str, xyz: str, extra: str = "") -> str:
+    limit = '<limit lower="-2" upper="2"/>' if kind == "revolute" else ""
+    limit = '<limit lower="0" upper="0.04"/>' if kind == "prismatic" else limit
+    return (
+        f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+        f'<origin xyz="{xyz}" rpy="0 0.3 0"/><axis xyz="0 1 0"/>{limit}{extra}</joint>'
+    )
+
+
+# a two-joint arm with a camera beside its base, a flange, a hand with two fingers (the
+# second a mimic of the first) and a tool-centre frame
+GRIPPER_ARM = "\n".join(
+    [
+        '<?xml version="1.0"?>',
+        '<robot name="gripper_arm">',
+        *(
+            f'<link name="{n}">{_inertial(m, x)}</link>'
+            for n, m, x in (
+                ("base", 5, 0),
+                ("camera", 0.3, 0.05),
+                ("l1", 2, 0.1),
+                ("l2", 1.5, 0.2),
+                ("flange", 0.2, 0),
+                ("hand", 0.6, 0.01),
+                ("left", 0.1, 0.0),
+                ("right", 0.1, 0.0),
+            )
+        ),
+        '<link name="tcp"/>',
+        _joint("camera_joint", "fixed", "base", "camera", "0.1 0 0.2"),
+        _joint("j1", "revolute", "base", "l1", "0 0 0.3"),
+        _joint("j2", "revolute", "l1", "l2", "0.4 0 0"),
+        _joint("flange_joint", "fixed", "l2", "flange", "0.3 0 0"),
+        _joint("hand_joint", "fixed", "flange", "hand", "0 0 0.05"),
+        _joint("finger1", "prismatic", "hand", "left", "0 0.02 0.05"),
+        _joint(
+            "finger2",
+            "prismatic",
+            "hand",
+            "right",
+            "0 -0.02 0.05",
+            '<mimic joint="finger1" multiplier="-1" offset="0.04"/>',
+        ),
+        _joint("tcp_joint", "fixed", "hand", "tcp", "0 0 0.1"),
+        "</robot>",
+    ]
+)
+
+
+@pytest.fixture
+def gripper_arm(tmp_path: Path) -> Path:
+    path = tmp_path / "gripper_arm.urdf"
+    path.write_text(GRIPPER_ARM + "\n")
+    return path
+
+
+def _close(actual: np.ndarray, expected: np.ndarray) -> None:
+    scale = max(1.0, float(np.abs(expected).max()))
+    assert float(np.abs(actual - expected).max()) <= AGREEMENT * scale
+
+
+def _agree(path: Path, tip: str | None, freeze: dict[str, float], tmp_path: Path) -> None:
+    """The converted DH model (as `dhgen import` writes it) equals verify's reading of the
+    tree: fk, the Jacobian, A and G at random configurations."""
+    robot = load_urdf(path, tip, freeze)
+    dh_file = tmp_path / f"{robot.name}.yaml"
+    dh_file.write_text(urdf_to_yaml(path, tip, freeze))
+    assert robot.urdf is not None
+    dh = read_robot(dh_file)
+    direct = read_urdf(path, robot.urdf.tip, dict(robot.urdf.frozen))
+    q = np.random.default_rng(3).uniform(dh.lower, dh.upper, (50, dh.n))
+    _close(ref.fk(dh, q), ref.fk(direct, q))
+    _close(ref.jacobian0(dh, q), ref.jacobian0(direct, q))
+    _close(rd.mass_matrix(dh, q), rd.mass_matrix(direct, q))
+    _close(rd.gravity_torque(dh, q), rd.gravity_torque(direct, q))
+
+
+def test_several_longest_chains_need_a_tip(gripper_arm: Path) -> None:
+    with pytest.raises(RobotFileError) as error:
+        load_urdf(gripper_arm)
+    message = str(error.value)
+    assert "several end at left, right" in message and "--tip LINK" in message, message
+    assert "\n" not in message
+
+
+def test_the_chain_to_the_tip_lumps_and_freezes_the_rest(gripper_arm: Path, tmp_path: Path) -> None:
+    robot = load_urdf(gripper_arm, "tcp")
+    assert robot.n == 2 and robot.urdf is not None
+    assert robot.urdf.tip == "tcp"
+    # finger2 = -1 * finger1 + 0.04: closed and open are the ends of its range
+    assert robot.urdf.frozen == (("finger1", 0.0), ("finger2", 0.04))
+    # every body after the first joint ends up in link 2, except l1's own
+    assert float(robot.links[1].mass) == pytest.approx(1.5 + 0.2 + 0.6 + 0.1 + 0.1, abs=1e-15)
+    assert float(robot.links[0].mass) == pytest.approx(2.0, abs=1e-15)
+    _agree(gripper_arm, "tcp", {}, tmp_path)
+    _agree(gripper_arm, "tcp", {"finger1": 0.03}, tmp_path)
+    assert load_urdf(gripper_arm, "tcp", {"finger1": 0.03}).urdf.frozen == (  # type: ignore[union-attr]
+        ("finger1", 0.03),
+        ("finger2", pytest.approx(0.01)),
+    )
+
+
+@pytest.mark.parametrize(
+    ("tip", "freeze", "expected"),
+    [
+        ("nowhere", {}, "the name of a <link>"),
+        ("tcp", {"j2": 0.1}, "a moving joint off the chain"),
+        ("tcp", {"wrist": 0.1}, "a moving joint off the chain"),
+        ("tcp", {"finger1": 0.05}, "within its limits"),
+    ],
+)
+def test_bad_selections_are_one_clear_line(
+    gripper_arm: Path, tip: str, freeze: dict[str, float], expected: str
+) -> None:
+    with pytest.raises(RobotFileError) as error:
+        load_urdf(gripper_arm, tip, freeze)
+    assert expected in str(error.value) and "\n" not in str(error.value), str(error.value)
+
+
+def test_fixed_leaves_after_the_last_joint_end_the_chain_there(tmp_path: Path) -> None:
+    """A UR arm's tool0 and ee_link both hang from wrist_3_link: fk ends at that moving link
+    and no --tip is needed. Here the fingers and the tcp are fixed leaves after j2: the
+    chain ends at l2, and their bodies are lumped into it."""
+    text = GRIPPER_ARM.replace(
+        _joint("finger1", "prismatic", "hand", "left", "0 0.02 0.05"),
+        _joint("finger1", "fixed", "hand", "left", "0 0.02 0.05"),
+    ).replace('<mimic joint="finger1" multiplier="-1" offset="0.04"/>', "")
+    text = text.replace('type="prismatic"', 'type="fixed"')
+    path = tmp_path / "fixed_hand.urdf"
+    path.write_text(text)
+    robot = load_urdf(path)
+    assert robot.n == 2 and robot.urdf is not None
+    assert robot.urdf.tip == "l2" and robot.urdf.frozen == ()
+    assert float(robot.links[1].mass) == pytest.approx(1.5 + 0.2 + 0.6 + 0.1 + 0.1, abs=1e-15)
+    _agree(path, None, {}, tmp_path)
+
+
+def _example_robot_data(relative: str) -> Path:
+    """A URDF as the example-robot-data package (PyPI) installs it."""
+    share = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data"
+    path = share / "robots" / relative
+    if not path.exists():
+        pytest.fail(f"{path}: install the test extra (pip install -e '.[dev]')")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("relative", "tip", "joints"),
+    [
+        ("ur_description/urdf/ur5_robot.urdf", None, 6),
+        ("ur_description/urdf/ur5_gripper.urdf", None, 6),
+        ("panda_description/urdf/panda.urdf", "panda_hand_tcp", 7),
+        ("xarm_description/urdf/xarm7.urdf", None, 7),
+    ],
+)
+def test_real_arms_load_as_shipped(
+    relative: str, tip: str | None, joints: int, tmp_path: Path
+) -> None:
+    path = _example_robot_data(relative)
+    robot = load_urdf(path, tip)
+    assert robot.n == joints
+    data = yaml.safe_load(urdf_to_yaml(path, tip))
+    assert len(data["links"]) == joints
+    _agree(path, tip, {}, tmp_path)
+
+
+@pytest.mark.parametrize(
+    ("arguments", "expected"),
+    [
+        (["robots/scara.yaml", "--tip", "tcp"], "no URDF is given"),
+        (["{urdf}", "--tip", "tcp", "--freeze", "finger1"], "expected JOINT=VALUE"),
+        (["{urdf}", "--tip", "tcp", "--freeze", "finger1=nan"], "a finite number"),
+        (["{urdf}"], "choose one with --tip LINK"),
+    ],
+)
+def test_generate_refuses_bad_selections_in_one_line(
+    gripper_arm: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    arguments: list[str],
+    expected: str,
+) -> None:
+    from derive.cli.main import main
+
+    argv = ["generate", *(a.format(urdf=gripper_arm) for a in arguments), "--out", str(tmp_path)]
+    assert main(argv) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and expected in error, error
+    assert not (tmp_path / "manifest.json").exists()
