@@ -92,6 +92,22 @@ def generate(
     is unchanged. ValueError names a function or target that cannot be made."""
     progress = progress or Progress()
     only = None if functions is None else _known(functions)
+    empty = _without_inertia(robot)
+    required = only is not None  # the functions asked for must all be made
+    if empty and only is None:
+        none = len(empty) == robot.n
+        progress.warning(
+            f"{robot.name}: no inertial data (mass, inertia or motor inertia) for "
+            f"{'any link' if none else 'links'}: {', '.join(empty)}"
+            + (
+                "; the dynamics are left out (name them with --only to generate them anyway)"
+                if none
+                else "; their bodies are zero"
+            )
+        )
+        if none:
+            only = frozenset(f for f in FUNCTION_NAMES if GROUP_OF[f].stage != "dynamics")
+            only -= {"model"}
     if targets is not None and not set(targets) <= set(TARGET_NAMES):
         bad = sorted(set(targets) - set(TARGET_NAMES))
         raise ValueError(f"unknown target {bad[0]!r}; valid targets: {', '.join(TARGET_NAMES)}")
@@ -99,7 +115,7 @@ def generate(
         raise ValueError(f"precision: expected double or float, got {precision!r}")
     start = time.perf_counter()
     with _rare_collections():
-        made, optimising = derive_functions(robot, only, progress)
+        made, optimising = derive_functions(robot, only, progress, required)
     derived = Derived(robot, source or robot.source_path, tuple(made))
     derived_at = time.perf_counter()
     printed: Printed = {}
@@ -139,6 +155,17 @@ def generate(
     )
 
 
+def _without_inertia(robot: Robot) -> list[str]:
+    """The links that carry no mass, inertia or motor inertia (a URDF's links without
+    <inertial>), by their URDF names when the robot came from one."""
+    names = robot.urdf.bodies if robot.urdf is not None and robot.urdf.bodies else ()
+    return [
+        names[i] if i < len(names) and names[i] else f"links[{i}]"
+        for i, link in enumerate(robot.links)
+        if link.mass == 0 and link.motor_inertia == 0 and all(v == 0 for v in link.inertia)
+    ]
+
+
 def _known(names: Iterable[str]) -> frozenset[str]:
     wanted = frozenset(names)
     unknown = sorted(wanted - set(FUNCTION_NAMES))
@@ -149,13 +176,16 @@ def _known(names: Iterable[str]) -> frozenset[str]:
 
 
 def derive_functions(
-    robot: Robot, only: frozenset[str] | None = None, progress: Progress | None = None
+    robot: Robot,
+    only: frozenset[str] | None = None,
+    progress: Progress | None = None,
+    required: bool = True,
 ) -> tuple[list[OptimizedFunction], float]:
     """The robot's functions (those in `only` when given) in the order the generated files
     list them, and the CPU seconds their CSE and op counting took. The groups are
     independent and run side by side (derive.parallel); a group built on others (the
     control-cycle model) starts as soon as those are done. ValueError when a function of
-    `only` is not made for this robot, with the reason."""
+    `only` is not made for this robot, with the reason (unless not `required`)."""
     progress = progress or Progress()
     names = (
         None if only is None else only | {u for g in GROUPS if only & set(g.names) for u in g.uses}
@@ -200,7 +230,7 @@ def derive_functions(
     if only is None:
         return made, optimising
     made_names = {f.spec.name for f in made}
-    for name in sorted(only - made_names):
+    for name in sorted(only - made_names) if required else ():
         notes = [note for note in skipped(robot) if name in note.split(" skipped")[0]]
         why = f" ({notes[0]})" if notes else ""
         raise ValueError(f"{robot.name} has no function {name!r}{why}")

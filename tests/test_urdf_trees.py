@@ -6,6 +6,7 @@ real arms from the example-robot-data package as their vendors ship them."""
 
 from __future__ import annotations
 
+import re
 import sysconfig
 from pathlib import Path
 
@@ -219,3 +220,24 @@ def test_generate_refuses_bad_selections_in_one_line(
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and expected in error, error
     assert not (tmp_path / "manifest.json").exists()
+
+
+def test_a_urdf_without_inertials_gets_kinematics_and_a_warning(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Every dynamics function would be 0 and forward dynamics always fail: left out, with a
+    warning that names the links; --only still makes them."""
+    from derive import pipeline
+
+    text = re.sub(r"<inertial>.*?</inertial>", "", GRIPPER_ARM)
+    assert "<inertial>" not in text
+    path = tmp_path / "bare.urdf"
+    path.write_text(text)
+    robot = load_urdf(path, "tcp")
+    made = pipeline.generate(robot, targets=["numpy"])
+    warning = capsys.readouterr().err
+    assert "no inertial data" in warning and "any link: l1, l2" in warning, warning
+    functions = made.manifest[robot.name]["functions"]
+    assert "fk" in functions and "mass_matrix" not in functions and "model" not in functions
+    forced = pipeline.generate(robot, ["gravity"], targets=["numpy"])
+    assert list(forced.manifest[robot.name]["functions"]) == ["gravity"]

@@ -112,6 +112,7 @@ class URDFSelection:
 
     tip: str
     frozen: tuple[tuple[str, float], ...] = ()
+    bodies: tuple[str, ...] = ()  # the URDF link whose body each DH link carries
 
 
 @dataclass(frozen=True)

@@ -583,7 +583,10 @@ def _converted(
         robot = parse_robot(data, path_text, hashlib.sha256(raw).hexdigest())
     except RobotFileError as exc:
         raise _located(exc, chain) from None
-    selection = URDFSelection(chain.tip, tuple((k, float(v)) for k, v in chain.frozen))
+    bodies = tuple(
+        j.body_element.attrs.get("name", "") if j.body_element else "" for j in chain.joints
+    )
+    selection = URDFSelection(chain.tip, tuple((k, float(v)) for k, v in chain.frozen), bodies)
     return chain, data, dataclasses.replace(robot, urdf=selection)
 
 
