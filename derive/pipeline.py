@@ -94,7 +94,9 @@ def generate(
     only = None if functions is None else _known(functions)
     empty = _without_inertia(robot)
     required = only is not None  # the functions asked for must all be made
-    if empty and only is None:
+    # a robot file's `mass: 0` is deliberate (a massless link); a URDF's missing <inertial>
+    # may not be, so its links are named even when others carry bodies
+    if empty and only is None and (len(empty) == robot.n or robot.urdf is not None):
         none = len(empty) == robot.n
         progress.warning(
             f"{robot.name}: no inertial data (mass, inertia or motor inertia) for "

@@ -241,3 +241,43 @@ def test_a_urdf_without_inertials_gets_kinematics_and_a_warning(
     assert "fk" in functions and "mass_matrix" not in functions and "model" not in functions
     forced = pipeline.generate(robot, ["gravity"], targets=["numpy"])
     assert list(forced.manifest[robot.name]["functions"]) == ["gravity"]
+
+
+def test_a_urdf_link_without_inertial_is_named(
+    gripper_arm: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Among links with bodies, one whose <inertial> is missing is named (a robot file's
+    explicit `mass: 0` is not: the SCARA's massless link generates without a warning)."""
+    from derive import pipeline
+
+    path = tmp_path / "no_l1.urdf"
+    path.write_text(
+        GRIPPER_ARM.replace(f'<link name="l1">{_inertial(2, 0.1)}</link>', '<link name="l1"/>')
+    )
+    robot = load_urdf(path, "tcp")
+    pipeline.generate(robot, ["fk"], targets=["numpy"])
+    assert capsys.readouterr().err == ""  # --only: the user chose the functions
+    with pytest.raises(ValueError, match="stop here"):
+        progress = _Stop()
+        pipeline.generate(robot, targets=["numpy"], progress=progress)
+    assert progress.warnings == [
+        "gripper_arm: no inertial data (mass, inertia or motor inertia) for links: l1; their "
+        "bodies are zero"
+    ]
+
+
+class _Stop:
+    """A progress listener that records warnings and stops the generation at its first
+    stage (the warning comes before any derivation)."""
+
+    def __init__(self) -> None:
+        self.warnings: list[str] = []
+
+    def warning(self, text: str) -> None:
+        self.warnings.append(text)
+
+    def stage(self, text: str) -> None:
+        raise ValueError("stop here")
+
+    def detail(self, text: str) -> None:
+        pass
