@@ -409,7 +409,8 @@ class _Fields:
         moments = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
         slack = 1e-9 * float(np.abs(moments).max())  # equality (a lamina or a rod) is physical
         if moments[2] > moments[0] + moments[1] + slack:
-            principal = ", ".join(f"{m * float(scale):.6g}" for m in moments)
+            # the scale exactly, so that a huge one times a zero moment is not inf * 0
+            principal = ", ".join(f"{float(sp.Float(m) * scale):.6g}" for m in moments)
             self.fail(
                 field,
                 "principal moments each at most the sum of the other two (the triangle "
