@@ -34,10 +34,8 @@ examples:
 """
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "robot", metavar="ROBOT", help="a robot name in DIR/manifest.json or a robot file path"
-    )
+def add_generated_argument(parser: argparse.ArgumentParser) -> None:
+    """--generated DIR, the output folder that info and verify read."""
     parser.add_argument(
         "--generated",
         type=Path,
@@ -45,6 +43,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="the folder `dhgen generate` wrote (default: generated)",
     )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "robot", metavar="ROBOT", help="a robot name in DIR/manifest.json or a robot file path"
+    )
+    add_generated_argument(parser)
 
 
 class InfoError(Exception):

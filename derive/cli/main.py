@@ -155,13 +155,7 @@ def _verify_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="configurations for the finite-difference checks (default: 300)",
     )
-    parser.add_argument(
-        "--generated",
-        type=Path,
-        default=Path("generated"),
-        metavar="DIR",
-        help="the folder `dhgen generate` wrote (default: generated)",
-    )
+    cli_info.add_generated_argument(parser)
 
 
 IMPORT_DESCRIPTION = """\
