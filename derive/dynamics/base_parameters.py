@@ -51,13 +51,19 @@ class BaseParameters:
         ]
 
 
+Definitions = Sequence[tuple[sp.Symbol, sp.Expr]]
+
+
 def base_parameters(
-    Y: Matrix, inputs: Sequence[sp.Symbol], constants: Sequence[tuple[sp.Symbol, sp.Expr]]
+    Y: Matrix,
+    inputs: Sequence[sp.Symbol],
+    constants: Sequence[tuple[sp.Symbol, sp.Expr]],
+    definitions: Definitions = (),
 ) -> BaseParameters:
     """The base parameters of the regressor Y over `inputs` (the q, qd, qdd symbols); the
-    placeholder `constants` take their exact values."""
+    placeholder `constants` take their exact values; Y may use the named `definitions`."""
     with mpmath.workdps(DIGITS):
-        W = _sampled(Y, inputs, constants)
+        W = _sampled(Y, inputs, constants, definitions)
         W64 = np.array(W.tolist(), dtype=float)
         # the dependent columns that are not zero (a parameter that never acts has none)
         acting = _acting(W64)
@@ -108,15 +114,23 @@ def _combinations(
 
 
 def _sampled(
-    Y: Matrix, inputs: Sequence[sp.Symbol], constants: Sequence[tuple[sp.Symbol, sp.Expr]]
+    Y: Matrix,
+    inputs: Sequence[sp.Symbol],
+    constants: Sequence[tuple[sp.Symbol, sp.Expr]],
+    definitions: Definitions = (),
 ) -> mpmath.matrix:
     """Y stacked at random states (fixed seed), to 50 digits."""
     names = [symbol for symbol, _ in constants]
+
+    def shared(wrapped: tuple[Matrix]) -> tuple[list[tuple[sp.Symbol, sp.Expr]], tuple[Matrix]]:
+        replacements, reduced = _shared_subtrees(wrapped)
+        return [*definitions, *replacements], reduced
+
     with memoised_node_count():
         # use_imps=False: no implemented functions to look for; Y inside a tuple: lambdify
         # would otherwise collect Y.atoms(Symbol), a walk of every tree path (all are arguments)
         function = sp.lambdify(
-            [*inputs, *names], (Y,), modules="mpmath", cse=_shared_subtrees, use_imps=False
+            [*inputs, *names], (Y,), modules="mpmath", cse=shared, use_imps=False
         )
     values = [mpmath.mpf(sp.N(value, DIGITS + 5)) for _, value in constants]
     rng = np.random.default_rng(20260101)

@@ -12,11 +12,13 @@ import sympy as sp
 from sympy import Matrix
 
 from derive.dynamics import base_parameters as bp
+from derive.dynamics import elementary as el
 from derive.dynamics import newton_euler as dyn
 from derive.dynamics import pruning as pruning
 from derive.dynamics import trig_expansion as trig
 from derive.model.robot import PruningRequest, Robot
 from derive.optimise.cse import OptimizedFunction, optimize
+from derive.optimise.node_count import tree_size
 from derive.spec import (
     Arg,
     Declared,
@@ -156,6 +158,33 @@ def _sum(a: list[sp.Expr], b: list[sp.Expr]) -> list[sp.Expr]:
 # Beyond 6 joints the explicit A (and the forward dynamics built on it) lose to Newton-Euler
 # by a factor of about 6 in ops on the 7-joint arms and cost much generation time: not tried.
 EXPLICIT_JOINTS = 6
+# The expression-size budget: the forms on sympy trees (the recursion written out, sharing
+# left to CSE) are tried only when their outputs written out as trees have at most
+# TREE_BUDGET nodes, and the expansions into trigonometric polynomials only below
+# EXPLICIT_BUDGET. CSE's work grows with that size, which explodes on general twists (each
+# number times a sum is distributed); the substituted forms, whose size grows as the
+# recursion's steps, are always there.
+TREE_BUDGET = 5_000_000
+EXPLICIT_BUDGET = 20_000
+
+Definitions = tuple[tuple[sp.Symbol, sp.Expr], ...]
+
+
+def affordable(exprs: Sequence[sp.Expr], budget: int = TREE_BUDGET) -> bool:
+    """Whether a form on sympy trees is within the expression-size budget."""
+    return tree_size(exprs, budget) <= budget
+
+
+def _composite_mass_matrix(m: _Model) -> tuple[Matrix, Definitions]:
+    """A by composite rigid bodies, substituted on the fly (derive/dynamics/elementary.py):
+    O(n^2) ops on every geometry; shared by mass_matrix and forward_dynamics."""
+
+    def build() -> tuple[Matrix, Definitions]:
+        name = dyn.Namer("_crb")
+        A = el.composite_mass_matrix(m.frames, name)
+        return A, tuple(name.definitions)
+
+    return m.once("composite A", build)
 
 
 def _ne_mass_matrix(m: _Model) -> Matrix:
@@ -168,6 +197,8 @@ def _explicit_mass_matrix(m: _Model, q: Arg, A: Matrix) -> Matrix | None:
     parameters only), or None when an entry is not a polynomial of the chain's angles or
     the arm has more than EXPLICIT_JOINTS joints."""
     if m.params is not None or len(m.frames) > EXPLICIT_JOINTS:
+        return None
+    if not affordable(flat(A), EXPLICIT_BUDGET):
         return None
     return m.once("explicit A", lambda: _reduced_matrix(m, q, A))
 
@@ -195,17 +226,28 @@ def _explicit_entry(m: _Model, q: Arg, expr: sp.Expr) -> sp.Expr | None:
     return _polynomials(m, q).simplest(sp.expand(expr.xreplace(dict(m.constants))))
 
 
-def _mass_matrix(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
-    """Newton-Euler columns (unit accelerations), and the explicit polynomial form."""
+def _mass_matrices(m: _Model, q: Arg) -> dict[str, tuple[Matrix, Definitions]]:
+    """The exact forms of A, each with the named definitions it uses: composite rigid
+    bodies (always), Newton-Euler columns with unit accelerations on sympy trees and the
+    explicit polynomial form (each within its budget)."""
+    forms = {"composite rigid bodies": _composite_mass_matrix(m)}
     A = _ne_mass_matrix(m)
-    forms = {"newton-euler": A}
-    explicit = _explicit_mass_matrix(m, q, A)
-    if explicit is not None:
-        forms["explicit"] = explicit
-    return [_mass_matrix_spec(A, q, form) for form, A in forms.items()]
+    if affordable(flat(A)):
+        forms["newton-euler"] = (A, ())
+        explicit = _explicit_mass_matrix(m, q, A)
+        if explicit is not None:
+            forms["explicit"] = (explicit, ())
+    return forms
 
 
-def _mass_matrix_spec(A: Matrix, q: Arg, form: str) -> FunctionSpec:
+def _mass_matrix(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
+    return [
+        _mass_matrix_spec(A, q, form, definitions)
+        for form, (A, definitions) in _mass_matrices(m, q).items()
+    ]
+
+
+def _mass_matrix_spec(A: Matrix, q: Arg, form: str, definitions: Definitions = ()) -> FunctionSpec:
     n = A.rows
     return FunctionSpec(
         "mass_matrix",
@@ -213,12 +255,34 @@ def _mass_matrix_spec(A: Matrix, q: Arg, form: str) -> FunctionSpec:
         ("Symmetric positive definite; full matrix written (both triangles).",),
         (q,),
         (Output("A", (n, n), flat(A), f"{n}x{n} row-major"),),
+        definitions=definitions,
         form=form,
     )
 
 
-def _coriolis_b(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
-    B = dyn.armstrong_b(m.frames, qd.symbols)
+def _velocity_forms(
+    m: _Model, qd: Arg, plain: Callable[[], Matrix], substituted: Callable[[dyn.Namer], Matrix]
+) -> dict[str, tuple[Matrix, Definitions]]:
+    """A velocity matrix substituted on the fly (always) and on sympy trees (within the
+    budget, judged on h, from which the tree form is derived)."""
+    name = dyn.Namer("_nv")
+    forms = {"newton-euler, substituted": (substituted(name), tuple(name.definitions))}
+    if affordable(dyn.velocity_terms(m.frames, qd.symbols)):
+        forms = {"": (plain(), ()), **forms}
+    return forms
+
+
+def _coriolis_b(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
+    forms = _velocity_forms(
+        m,
+        qd,
+        lambda: dyn.armstrong_b(m.frames, qd.symbols),
+        lambda name: dyn.armstrong_b_substituted(m.frames, name),
+    )
+    return [_coriolis_b_spec(B, q, form, definitions) for form, (B, definitions) in forms.items()]
+
+
+def _coriolis_b_spec(B: Matrix, q: Arg, form: str, definitions: Definitions) -> FunctionSpec:
     n = B.rows
     return FunctionSpec(
         "coriolis_b",
@@ -229,11 +293,21 @@ def _coriolis_b(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
         ),
         (q,),
         (Output("B", (n, B.cols), flat(B), f"{n}x{B.cols} row-major"),),
+        definitions=definitions,
+        form=form,
     )
 
 
-def _centrifugal_c(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
-    C = dyn.armstrong_c(m.frames)
+def _centrifugal_c(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
+    forms = _velocity_forms(
+        m, qd, lambda: dyn.armstrong_c(m.frames), lambda name: dyn.armstrong_c(m.frames, name)
+    )
+    return [
+        _centrifugal_c_spec(C, q, form, definitions) for form, (C, definitions) in forms.items()
+    ]
+
+
+def _centrifugal_c_spec(C: Matrix, q: Arg, form: str, definitions: Definitions) -> FunctionSpec:
     n = C.rows
     return FunctionSpec(
         "centrifugal_c",
@@ -241,11 +315,27 @@ def _centrifugal_c(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSp
         ("Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.",),
         (q,),
         (Output("C", (n, n), flat(C), f"{n}x{n} row-major"),),
+        definitions=definitions,
+        form=form,
     )
 
 
-def _coriolis_matrix(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> FunctionSpec:
-    C = dyn.christoffel_matrix(m.frames, qd.symbols)
+def _coriolis_matrix(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
+    forms = _velocity_forms(
+        m,
+        qd,
+        lambda: dyn.christoffel_matrix(m.frames, qd.symbols),
+        lambda name: dyn.christoffel_matrix_substituted(m.frames, qd.symbols, name),
+    )
+    return [
+        _coriolis_matrix_spec(C, q, qd, form, definitions)
+        for form, (C, definitions) in forms.items()
+    ]
+
+
+def _coriolis_matrix_spec(
+    C: Matrix, q: Arg, qd: Arg, form: str, definitions: Definitions
+) -> FunctionSpec:
     n = C.rows
     return FunctionSpec(
         "coriolis_matrix",
@@ -253,6 +343,8 @@ def _coriolis_matrix(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> Function
         ("Built from Christoffel symbols of the first kind, so Adot - 2C is skew-symmetric.",),
         (q, qd),
         (Output("C", (n, n), flat(C), f"{n}x{n} row-major"),),
+        definitions=definitions,
+        form=form,
     )
 
 
@@ -263,9 +355,11 @@ def _explicit_gravity(m: _Model, q: Arg) -> list[sp.Expr] | None:
     if m.params is not None or len(m.frames) > EXPLICIT_JOINTS:
         return None
 
-    def build() -> list[sp.Expr]:
-        U = dyn.potential_energy(m.frames, m.gravity).xreplace(dict(m.constants))
-        return trig.gradient(U, q.symbols, _polynomials(m, q))
+    def build() -> list[sp.Expr] | None:
+        U = dyn.potential_energy(m.frames, m.gravity)
+        if not affordable([U], EXPLICIT_BUDGET):
+            return None
+        return trig.gradient(U.xreplace(dict(m.constants)), q.symbols, _polynomials(m, q))
 
     return m.once("explicit G", build)
 
@@ -274,10 +368,18 @@ def _gravity(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpe
     """Two exact forms, the cheaper kept: Newton-Euler with zero velocities, and the explicit
     gradient of the potential energy."""
     zero = [sp.Integer(0)] * len(m.frames)
-    forms = {"newton-euler": dyn.newton_euler(m.frames, zero, zero, m.gravity)}
-    explicit = _explicit_gravity(m, q)
-    if explicit is not None:
-        forms["energy gradient"] = explicit
+    name = dyn.Namer("_ne")
+    substituted = dyn.newton_euler(m.frames, zero, zero, m.gravity, name=name)
+    forms: dict[str, tuple[list[sp.Expr], Definitions]] = {
+        "newton-euler, substituted": (substituted, tuple(name.definitions))
+    }
+    plain = dyn.newton_euler(m.frames, zero, zero, m.gravity)
+    if affordable(plain):
+        forms["newton-euler"] = (plain, ())
+        if affordable(plain, EXPLICIT_BUDGET):
+            explicit = _explicit_gravity(m, q)
+            if explicit is not None:
+                forms["energy gradient"] = (explicit, ())
     return [
         FunctionSpec(
             "gravity",
@@ -285,9 +387,10 @@ def _gravity(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpe
             ("The torques that hold the arm still against gravity.",),
             (q,),
             (Output("G", (len(G),), tuple(G), "joint torques (N m or N)"),),
+            definitions=definitions,
             form=form,
         )
-        for form, G in forms.items()
+        for form, (G, definitions) in forms.items()
     ]
 
 
@@ -306,7 +409,8 @@ def _rigid_torques(
     forms = {"newton-euler, substituted": (substituted, tuple(name.definitions))}
     if m.params is None:
         plain = dyn.newton_euler(m.frames, qd, qdd, m.gravity, products=True)
-        forms = {"newton-euler": (plain, ()), **forms}
+        if affordable(plain):
+            forms = {"newton-euler": (plain, ()), **forms}
     return forms
 
 
@@ -405,11 +509,9 @@ def _forward_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[Fu
     n = len(m.frames)
     zero = [sp.Integer(0)] * n
     joint = dyn.joint_terms(m.frames, qd.symbols, zero)
-    A_ne = _ne_mass_matrix(m)
-    masses = {"newton-euler": A_ne}
-    explicit = _explicit_mass_matrix(m, q, A_ne)
-    if explicit is not None:
-        masses["explicit A"] = explicit
+    masses = {
+        "explicit A" if name == "explicit" else name: A for name, A in _mass_matrices(m, q).items()
+    }
     biases = {
         "" if name == "newton-euler" else ", substituted bias": bias
         for name, bias in _rigid_torques(m, qd.symbols, zero).items()
@@ -418,8 +520,8 @@ def _forward_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[Fu
         name + suffix: (A, bias) for name, A in masses.items() for suffix, bias in biases.items()
     }
     return [
-        _forward_dynamics_spec(A, _sum(bias, joint), definitions, q, qd, tau, form)
-        for form, (A, (bias, definitions)) in forms.items()
+        _forward_dynamics_spec(A, _sum(bias, joint), A_defs + definitions, q, qd, tau, form)
+        for form, ((A, A_defs), (bias, definitions)) in forms.items()
     ]
 
 
@@ -501,9 +603,14 @@ def _regressors(robot: Robot, q: Arg, qd: Arg, qdd: Arg) -> list[FunctionSpec]:
     base_parameters (the standard parameters' map to the base ones: tau = Yb beta)."""
     model = _parametric_model(robot, q)
     assert model.params is not None
+    definitions: Definitions = ()
     Y = dyn.regressor(model.frames, qd.symbols, qdd.symbols, model.gravity)
+    if not affordable(flat(Y)):
+        name = dyn.Namer("_ry")
+        Y = dyn.regressor(model.frames, qd.symbols, qdd.symbols, model.gravity, name=name)
+        definitions = tuple(name.definitions)
     inputs = [*q.symbols, *qd.symbols, *qdd.symbols]
-    base = bp.base_parameters(Y, inputs, model.constants)
+    base = bp.base_parameters(Y, inputs, model.constants, definitions)
     names = [
         f"{dyn.PARAMETER_NAMES[j % dyn.PARAMETERS_PER_LINK]}{j // dyn.PARAMETERS_PER_LINK + 1}"
         for j in range(Y.cols)
@@ -517,6 +624,7 @@ def _regressors(robot: Robot, q: Arg, qd: Arg, qdd: Arg) -> list[FunctionSpec]:
         (q, qd, qdd),
         (Output("Y", (Y.rows, Y.cols), flat(Y), f"{Y.rows}x{Y.cols} row-major"),),
         constants=model.constants,
+        definitions=definitions,
     )
     reduced = FunctionSpec(
         "base_regressor",
@@ -529,6 +637,7 @@ def _regressors(robot: Robot, q: Arg, qd: Arg, qdd: Arg) -> list[FunctionSpec]:
         (q, qd, qdd),
         (Output("Yb", (Yb.rows, Yb.cols), flat(Yb), f"{Yb.rows}x{Yb.cols} row-major"),),
         constants=model.constants,
+        definitions=definitions,
     )
     combinations = tuple(
         f"beta[{k}] = " + " ".join(_term(c, names[j]) for j, c in row.items()).lstrip("+ ")

@@ -101,6 +101,9 @@ class JointFrame:
     revolute: bool
     body: LinkParameters
     offset: tuple[Matrix, Matrix]  # joint frame -> DH link frame (R, p), where the file's data live
+    # the elementary factors whose product is (R, p), in order: the recursions of
+    # derive/dynamics/elementary.py move vectors and bodies through them one at a time
+    ops: tuple[kin.ElementaryOp, ...] = ()
 
 
 def joint_frames(
@@ -123,7 +126,16 @@ def joint_frames(
         R_offset, p_offset = kin.product_of(after)
         revolute = any(op.joint is not None and op.kind == "rz" for op in joint)
         offset = (R_offset, p_offset)
-        frames.append(JointFrame(R, p, revolute, _move_parameters(body, *offset), offset))
+        frames.append(
+            JointFrame(
+                R,
+                p,
+                revolute,
+                move_parameters(body, *offset),
+                offset,
+                (*fixed, *before, *joint),
+            )
+        )
         fixed = list(after)
     return frames
 
@@ -133,7 +145,7 @@ def _motion_slots(robot: Robot) -> tuple[int, int]:
     return (0, 1) if robot.convention == "standard" else (2, 3)
 
 
-def _move_parameters(body: LinkParameters, R: Matrix, p: Matrix) -> LinkParameters:
+def move_parameters(body: LinkParameters, R: Matrix, p: Matrix) -> LinkParameters:
     """Parameters of a body given in frame b, expressed in frame a where a_T_b = (R, p):
     ms_a = m p + R ms_b; J_a = R J_b R^T + m (|p|^2 1 - p p^T) + 2 (p.R ms_b) 1 - p (R ms_b)^T
     - (R ms_b) p^T (parallel-axis theorem about a moved origin; linear in the parameters)."""
@@ -193,7 +205,7 @@ def grouped_frames(
             continue
         at_zero = {symbol: zero_angles[j] for symbol in frames[j].R.free_symbols}
         R0, p0 = frames[j].R.xreplace(at_zero), frames[j].p.xreplace(at_zero)
-        moved = _move_parameters(axis_part, R0, p0)
+        moved = move_parameters(axis_part, R0, p0)
         prev = bodies[j - 1]
         bodies[j - 1] = LinkParameters(
             prev.J + moved.J,
@@ -222,7 +234,8 @@ def _last_link_unturned(
     if not last.revolute or any(v != 0 for v in off_axis):
         return frames
     at_zero = {symbol: zero_angles[-1] for symbol in last.R.free_symbols}
-    return [*frames[:-1], dataclasses.replace(last, R=last.R.xreplace(at_zero))]
+    ops = tuple(dataclasses.replace(op, value=op.value.xreplace(at_zero)) for op in last.ops)
+    return [*frames[:-1], dataclasses.replace(last, R=last.R.xreplace(at_zero), ops=ops)]
 
 
 @dataclass(frozen=True)
@@ -403,21 +416,30 @@ def _unchanged(v: Matrix) -> Matrix:
 
 
 def regressor(
-    frames: Sequence[JointFrame], qd: Sequence[sp.Expr], qdd: Sequence[sp.Expr], gravity: Matrix
+    frames: Sequence[JointFrame],
+    qd: Sequence[sp.Expr],
+    qdd: Sequence[sp.Expr],
+    gravity: Matrix,
+    name: Namer | None = None,
 ) -> Matrix:
     """Y(q, qd, qdd) with tau = Y params (PARAMETER_NAMES order per link, in the DH link
     frames): column (i, k) is the torque of link i's wrench with parameter k set to 1 and
     the others to 0 (moved into the joint frame like the real parameters), plus the
-    motor and friction columns on joint i alone. Exact, since tau is linear in params."""
+    motor and friction columns on joint i alone. Exact, since tau is linear in params.
+    With `name`, substituted on the fly (Namer)."""
     n = len(frames)
-    motions = motion_pass(frames, qd, qdd, gravity)
+    keep = name.vector if name is not None else _unchanged
+    motions = motion_pass(frames, qd, qdd, gravity, name=name)
     Y = sp.zeros(n, PARAMETERS_PER_LINK * n)
     for i in range(n):
         for k in range(10):
             unit = [sp.Integer(1 if j == k else 0) for j in range(PARAMETERS_PER_LINK)]
-            body = _move_parameters(LinkParameters.from_vector(unit), *frames[i].offset)
-            wrench = link_wrench(body, motions[i])
-            column = backward_pass(frames, [wrench if j == i else None for j in range(n)])
+            body = move_parameters(LinkParameters.from_vector(unit), *frames[i].offset)
+            F, N = link_wrench(body, motions[i])
+            wrench = (keep(F), keep(N))
+            column = backward_pass(
+                frames, [wrench if j == i else None for j in range(n)], name=name
+            )
             for j in range(n):
                 Y[j, PARAMETERS_PER_LINK * i + k] = column[j]
         Y[i, PARAMETERS_PER_LINK * i + 10] = qdd[i]
@@ -455,19 +477,52 @@ def velocity_terms(frames: Sequence[JointFrame], qd: Sequence[sp.Symbol]) -> lis
     return newton_euler(frames, qd, [sp.Integer(0)] * len(frames), None)
 
 
-def armstrong_c(frames: Sequence[JointFrame]) -> Matrix:
+def _unit(n: int, *ones: int) -> list[sp.Expr]:
+    return [sp.Integer(1 if k in ones else 0) for k in range(n)]
+
+
+def armstrong_c(frames: Sequence[JointFrame], name: Namer | None = None) -> Matrix:
     """C (n x n) of the Armstrong form h = B [qd_j qd_k] + C [qd_j^2] (thesis eq. 4.6,
     c_ij = Gamma_i,jj): h is quadratic in qd, so column j is h(qd = e_j), Newton-Euler with a
-    unit velocity (numeric, so zeros fold)."""
+    unit velocity (numeric, so zeros fold); substituted on the fly with `name`."""
     n = len(frames)
     zero = [sp.Integer(0)] * n
     C = sp.zeros(n, n)
     for j in range(n):
-        column = newton_euler(
-            frames, [sp.Integer(1 if k == j else 0) for k in range(n)], zero, None
-        )
+        column = newton_euler(frames, _unit(n, j), zero, None, name=name)
         for i in range(n):
             C[i, j] = column[i]
+    return C
+
+
+def armstrong_b_substituted(frames: Sequence[JointFrame], name: Namer) -> Matrix:
+    """B of armstrong_b from unit velocities, substituted on the fly: h quadratic gives
+    b_i,jk = 2 Gamma_i,jk = h_i(e_j + e_k) - h_i(e_j) - h_i(e_k)."""
+    n = len(frames)
+    zero = [sp.Integer(0)] * n
+    single = [newton_euler(frames, _unit(n, j), zero, None, name=name) for j in range(n)]
+    pairs = [(j, k) for j in range(n) for k in range(j + 1, n)]
+    B = sp.zeros(n, len(pairs))
+    for col, (j, k) in enumerate(pairs):
+        both = newton_euler(frames, _unit(n, j, k), zero, None, name=name)
+        for i in range(n):
+            B[i, col] = both[i] - single[j][i] - single[k][i]
+    return B
+
+
+def christoffel_matrix_substituted(
+    frames: Sequence[JointFrame], qd: Sequence[sp.Symbol], name: Namer
+) -> Matrix:
+    """christoffel_matrix by the bilinear Newton-Euler form H (h(qd) = H(qd, qd)),
+    substituted on the fly: column j of C = 1/2 dh/dqd is (H(e_j, qd) + H(qd, e_j)) / 2."""
+    n = len(frames)
+    zero = [sp.Integer(0)] * n
+    C = sp.zeros(n, n)
+    for j in range(n):
+        left = newton_euler(frames, _unit(n, j), zero, None, qd_second=qd, name=name)
+        right = newton_euler(frames, qd, zero, None, qd_second=_unit(n, j), name=name)
+        for k in range(n):
+            C[k, j] = (left[k] + right[k]) / 2
     return C
 
 

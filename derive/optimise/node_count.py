@@ -6,7 +6,7 @@ count is the same number, so the order, and the generated code, do not change.""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 
 import sympy as sp
@@ -31,3 +31,24 @@ def memoised_node_count() -> Iterator[None]:
         yield
     finally:
         sorting._node_count = original
+
+
+def tree_size(exprs: Iterable[sp.Basic], limit: int | None = None) -> int:
+    """Nodes of the expressions written out as trees (shared subtrees counted at every use):
+    the work of CSE and of sympy's canonical ordering grows with it, not with the DAG. Each
+    distinct subexpression is visited once; with `limit`, stops once the count passes it."""
+    memo: dict[sp.Basic, int] = {}
+
+    def size(expr: sp.Basic) -> int:
+        cached = memo.get(expr)
+        if cached is None:
+            cached = 1 + sum(map(size, expr.args))
+            memo[expr] = cached
+        return cached
+
+    total = 0
+    for expr in exprs:
+        total += size(sp.sympify(expr))
+        if limit is not None and total > limit:
+            break
+    return total

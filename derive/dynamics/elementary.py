@@ -1,0 +1,151 @@
+"""Recursions that move wrenches and bodies through a joint frame's elementary factors (one
+axis rotation or translation at a time) rather than through its full (R, p): a rotation
+about one axis touches two components, a translation along one axis two terms of the
+moment, so a general twist costs a few ops where a dense 3x3 product costs dozens. With
+on-the-fly substitution (newton_euler.Namer) the cost grows as the recursion's steps:
+O(n^2) for the mass matrix by composite rigid bodies (Featherstone, Rigid Body Dynamics
+Algorithms, 6.2; Khalil and Dombre 9.6, composite links)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import sympy as sp
+from sympy import Matrix
+
+from derive.dynamics.newton_euler import JointFrame, LinkParameters, Namer, move_parameters
+from derive.kinematics.chain import ElementaryOp
+
+_PLANE = {"rx": (1, 2, 0), "ry": (2, 0, 1), "rz": (0, 1, 2)}  # (a, b, axis): a' = c a - s b
+_AXIS = {"tx": 0, "ty": 1, "tz": 2}
+
+Vector = list[sp.Expr]
+
+
+class _Trig:
+    """cos, sin of each rotation's angle and the products the symmetric rotation uses
+    (s^2, c s), each made once per angle."""
+
+    def __init__(self, name: Callable[[sp.Expr], sp.Expr]) -> None:
+        self.name = name
+        self.cache: dict[sp.Expr, tuple[sp.Expr, ...]] = {}
+
+    def __call__(self, angle: sp.Expr) -> tuple[sp.Expr, ...]:
+        if angle not in self.cache:
+            c, s = sp.cos(angle), sp.sin(angle)
+            if angle.free_symbols:
+                ss, cs = self.name(s * s), self.name(c * s)
+            else:
+                ss, cs = s * s, c * s
+            self.cache[angle] = (c, s, ss, cs)
+        return self.cache[angle]
+
+
+def rotated(op: ElementaryOp, trig: _Trig, v: Vector) -> Vector:
+    """R v for the rotation `op` (the vector of the frame after it, in the frame before)."""
+    a, b, _ = _PLANE[op.kind]
+    c, s = trig(op.value)[:2]
+    out = list(v)
+    out[a] = c * v[a] - s * v[b]
+    out[b] = s * v[a] + c * v[b]
+    return out
+
+
+def _axis_cross(k: int, t: sp.Expr, f: Vector) -> Vector:
+    """(t e_k) x f."""
+    out: Vector = [sp.Integer(0)] * 3
+    i, j = (k + 1) % 3, (k + 2) % 3
+    out[i] = -t * f[j]
+    out[j] = t * f[i]
+    return out
+
+
+def wrench_before(
+    ops: Sequence[ElementaryOp], trig: _Trig, f: Vector, m: Vector, name: Namer
+) -> tuple[Vector, Vector]:
+    """A wrench (force f, moment m about the origin) of the frame after `ops`, in the frame
+    before them: through each factor from the last to the first, named after every rotation
+    by a joint angle."""
+    for op in reversed(ops):
+        if op.kind in _AXIS:
+            m = [x + y for x, y in zip(m, _axis_cross(_AXIS[op.kind], op.value, f), strict=True)]
+        else:
+            f, m = rotated(op, trig, f), rotated(op, trig, m)
+        if op.value.free_symbols:
+            f, m = [name(x) for x in f], [name(x) for x in m]
+    return [name(x) for x in f], [name(x) for x in m]
+
+
+def _rotated_body(op: ElementaryOp, trig: _Trig, body: LinkParameters) -> LinkParameters:
+    """R J R^T and R ms for a rotation about one axis: with D = J_aa - J_bb,
+    J'_aa = J_aa - s^2 D - 2 c s J_ab, J'_bb = J_aa + J_bb - J'_aa,
+    J'_ab = c s D + (1 - 2 s^2) J_ab, J'_ak = c J_ak - s J_bk, J'_bk = s J_ak + c J_bk."""
+    a, b, k = _PLANE[op.kind]
+    c, s, ss, cs = trig(op.value)
+    J = body.J
+    D = J[a, a] - J[b, b]
+    out = Matrix(J)
+    out[a, a] = J[a, a] - ss * D - 2 * cs * J[a, b]
+    out[b, b] = J[a, a] + J[b, b] - out[a, a]
+    out[a, b] = out[b, a] = cs * D + (1 - 2 * ss) * J[a, b]
+    out[a, k] = out[k, a] = c * J[a, k] - s * J[b, k]
+    out[b, k] = out[k, b] = s * J[a, k] + c * J[b, k]
+    ms = Matrix(rotated(op, trig, list(body.ms)))
+    return LinkParameters(out, ms, body.m, body.motor_inertia, body.viscous, body.coulomb)
+
+
+def _named_body(body: LinkParameters, name: Namer) -> LinkParameters:
+    return LinkParameters(
+        name.vector(body.J),
+        name.vector(body.ms),
+        body.m,
+        body.motor_inertia,
+        body.viscous,
+        body.coulomb,
+    )
+
+
+def body_before(
+    ops: Sequence[ElementaryOp], trig: _Trig, body: LinkParameters, name: Namer
+) -> LinkParameters:
+    """A body's parameters given in the frame after `ops`, in the frame before them."""
+    for op in reversed(ops):
+        if op.kind in _AXIS:
+            t = Matrix([0, 0, 0])
+            t[_AXIS[op.kind]] = op.value
+            body = move_parameters(body, sp.eye(3), t)
+        else:
+            body = _rotated_body(op, trig, body)
+        if op.value.free_symbols:
+            body = _named_body(body, name)
+    return _named_body(body, name)
+
+
+def _plus(a: LinkParameters, b: LinkParameters) -> LinkParameters:
+    return LinkParameters(a.J + b.J, a.ms + b.ms, a.m + b.m, a.motor_inertia, a.viscous, a.coulomb)
+
+
+def composite_mass_matrix(frames: Sequence[JointFrame], name: Namer) -> Matrix:
+    """A(q) by composite rigid bodies: the composite of links j..n in joint frame j, the
+    wrench of its unit acceleration about axis j, carried down the chain: A_ij is its
+    component about (revolute) or along (prismatic) axis i, plus Im_j on the diagonal."""
+    n = len(frames)
+    trig = _Trig(name)
+    composite: list[LinkParameters] = [frames[-1].body] * n
+    for i in reversed(range(n - 1)):
+        moved = body_before(frames[i + 1].ops, trig, composite[i + 1], name)
+        composite[i] = _named_body(_plus(frames[i].body, moved), name)
+    A = sp.zeros(n, n)
+    zero = sp.Integer(0)
+    for j in range(n):
+        c = composite[j]
+        if frames[j].revolute:  # unit angular acceleration about z: F = z x ms, N = J z
+            f: Vector = [-c.ms[1], c.ms[0], zero]
+            m: Vector = list(c.J[:, 2])
+        else:  # unit linear acceleration along z: F = m z, N = ms x z
+            f, m = [zero, zero, c.m], [c.ms[1], -c.ms[0], zero]
+        A[j, j] = (m[2] if frames[j].revolute else f[2]) + frames[j].body.motor_inertia
+        for i in reversed(range(j)):
+            f, m = wrench_before(frames[i + 1].ops, trig, f, m, name)
+            A[i, j] = A[j, i] = m[2] if frames[i].revolute else f[2]
+    return A
