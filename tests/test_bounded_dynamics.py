@@ -89,7 +89,7 @@ def test_composite_mass_matrix_is_the_reference_one(
     for _ in range(3):
         qv = rng.uniform(-2, 2, n)
         got = _evaluate(
-            flat(A), tuple(name.definitions), model.constants, dict(zip(q.symbols, qv))
+            flat(A), tuple(name.definitions), model.constants, dict(zip(q.symbols, qv, strict=True))
         ).reshape(n, n)
         want = rd.mass_matrix(reference, qv)
         assert np.abs(got - want).max() <= AGREEMENT * np.abs(want).max()
@@ -107,7 +107,7 @@ def test_substituted_velocity_matrices_and_regressor_match_the_tree_forms(
     qdd = sp.symbols(f"qdd:{n}")
     model = dc.baked_model(robot, q)
     rng = np.random.default_rng(5)
-    values = dict(zip([*q.symbols, *qd, *qdd], rng.uniform(-2, 2, 3 * n)))
+    values = dict(zip([*q.symbols, *qd, *qdd], rng.uniform(-2, 2, 3 * n), strict=True))
     pairs = [
         (dyn.armstrong_c(model.frames), lambda name: dyn.armstrong_c(model.frames, name)),
         (
