@@ -263,13 +263,13 @@ def _mass_matrix_spec(A: Matrix, q: Arg, form: str, definitions: Definitions = (
 def _velocity_forms(
     m: _Model, qd: Arg, plain: Callable[[], Matrix], substituted: Callable[[dyn.Namer], Matrix]
 ) -> dict[str, tuple[Matrix, Definitions]]:
-    """A velocity matrix substituted on the fly (always) and on sympy trees (within the
-    budget, judged on h, from which the tree form is derived)."""
-    name = dyn.Namer("_nv")
-    forms = {"newton-euler, substituted": (substituted(name), tuple(name.definitions))}
+    """A velocity matrix on sympy trees when within the budget (judged on h, from which it
+    is derived), else substituted on the fly: the tree forms won on every robot of robots/,
+    and the substituted ones, O(n^3) Newton-Euler passes for B, cost generation time."""
     if affordable(dyn.velocity_terms(m.frames, qd.symbols)):
-        forms = {"": (plain(), ()), **forms}
-    return forms
+        return {"": (plain(), ())}
+    name = dyn.Namer("_nv")
+    return {"newton-euler, substituted": (substituted(name), tuple(name.definitions))}
 
 
 def _coriolis_b(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
