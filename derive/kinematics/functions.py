@@ -28,7 +28,7 @@ def kinematic_functions(
     """
     k = _Kinematics(robot)
     return [
-        cheapest(functools.partial(build, k), variants)
+        cheapest(functools.partial(build, k), tuple(v for v in variants if v not in k.repeated))
         for name, (build, variants) in _BUILDERS.items()
         if wanted is None or name in wanted
     ]
@@ -49,6 +49,12 @@ class _Kinematics:
             "walked": kin.walk_chain(robot, self.q.symbols, merge_parallel=False),
             "plain": self.plain.chain,
         }
+        # a chain with the same expressions as an earlier one (merged, summed and walked
+        # coincide when no two consecutive axes are parallel) would only repeat its CSE
+        chains = list(self.chains.items())
+        self.repeated = frozenset(
+            name for i, (name, chain) in enumerate(chains) if any(chain == c for _, c in chains[:i])
+        )
         self.ops_of = _baseline_ops(self.q)
 
 
