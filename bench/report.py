@@ -200,16 +200,21 @@ def scaling_table(results: Results) -> list[str]:
     ]
     header = ["n", "joints", *functions, "ID ops added", "generation", "peak RSS"]
     fit = sc["inverse_dynamics_fit"]
+    orders = sc.get("growth_orders", {})
+    order_rows = [[name, f"{k:.2f}"] for name, k in orders.items()]
     return [
-        f"## Scaling: random serial chains (seed {sc['seed']}, `--only {','.join(functions)}`)",
+        f"## Scaling: fully general serial chains (seed {sc['seed']}, "
+        f"`--only {','.join(functions)}`)",
         "",
         *_table(header, rows),
         "",
-        f"Each added joint costs inverse_dynamics at most {fit['max_added']:.0f} ops: bounded, "
-        "as Newton-Euler's work per link is, so the count grows linearly in n (the first links "
-        f"of this chain are cheaper, mean {fit['mean_added_first_half']:.0f} ops over the first "
-        f"half of the rows against {fit['mean_added_second_half']:.0f} over the second, as "
-        "their axes are parallel or at right angles); mass_matrix grows with its n² entries.",
+        f"Each added joint costs inverse_dynamics at most {fit['max_added']:.0f} ops "
+        f"(mean {fit['mean_added_first_half']:.0f} over the first half of the rows, "
+        f"{fit['mean_added_second_half']:.0f} over the second): bounded, as Newton-Euler's "
+        "work per link is, so its count grows linearly in n; mass_matrix grows with its n² "
+        "entries. Growth order k of ops ~ n^k (log-log least squares, n >= 4):",
+        "",
+        *(_table(["function", "k"], order_rows) if order_rows else []),
         "",
     ]
 

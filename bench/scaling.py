@@ -1,6 +1,7 @@
-"""Scaling with the number of joints: random serial chains of n = 2..12 joints (mixed
-revolute and prismatic, random DH constants and inertias, fixed seed), each generated with
-a few functions; op counts and generation time against n, and how far the inverse
+"""Scaling with the number of joints as users meet it: fully general serial chains of
+n = 2..12 joints (every twist and offset non-special, prismatic joints mixed in, random
+inertias, fixed seed), each generated with the main functions; op counts and generation
+time against n, the growth order of each fitted on a log-log scale, and how far the inverse
 dynamics' op count is from a straight line in n (it must grow linearly). The chains are
 nested (chain n is the first n links of chain 12), so that only n changes from row to row."""
 
@@ -19,7 +20,14 @@ import yaml
 from bench.generation import measure
 
 SIZES = tuple(range(2, 13))
-FUNCTIONS = ("fk", "jacobian0", "mass_matrix", "gravity", "inverse_dynamics")
+FUNCTIONS = (
+    "fk",
+    "jacobian0",
+    "gravity",
+    "mass_matrix",
+    "inverse_dynamics",
+    "forward_dynamics",
+)
 SEED = 20261215
 PRISMATIC_SHARE = 0.25
 
@@ -36,14 +44,13 @@ class Point:
 
 
 def random_links(n: int, rng: np.random.Generator) -> list[dict[str, Any]]:
-    """n random links: twists from {0, +-90 deg} or random, lengths up to 0.4 m, box-shaped
-    bodies (so each inertia satisfies the triangle inequality), the first joint revolute.
-    (Twists all random make every product of the chain dense, and the generation of a
-    10-joint chain runs away.)"""
+    """n random links: every twist a random angle (radians, 3 decimals), every length and
+    offset nonzero (0.02 to 0.4 m), the prismatic joints' theta random too, box-shaped
+    bodies (so each inertia satisfies the triangle inequality), the first joint revolute."""
     links: list[dict[str, Any]] = []
     for i in range(n):
         prismatic = i > 0 and rng.random() < PRISMATIC_SHARE
-        twist = rng.choice(["0", "pi/2", "-pi/2", f"{rng.uniform(-3, 3):.3f}"])
+        twist = round(float(rng.uniform(-3, 3)), 3)
         mass = round(float(rng.uniform(0.5, 5.0)), 3)
         sides = rng.uniform(0.05, 0.4, 3)
         xx, yy, zz = (
@@ -54,10 +61,10 @@ def random_links(n: int, rng: np.random.Generator) -> list[dict[str, Any]]:
         links.append(
             {
                 "joint": "prismatic" if prismatic else "revolute",
-                "alpha": str(twist),
-                "a": round(float(rng.uniform(0.0, 0.4)), 3),
-                "d": 0 if prismatic else round(float(rng.uniform(0.0, 0.4)), 3),
-                "theta": 0,
+                "alpha": twist,
+                "a": round(float(rng.uniform(0.02, 0.4)), 3),
+                "d": 0 if prismatic else round(float(rng.uniform(0.02, 0.4)), 3),
+                "theta": round(float(rng.uniform(-3, 3)), 3) if prismatic else 0,
                 "limits": [0, 0.5] if prismatic else ["-170deg", "170deg"],
                 "mass": mass,
                 "com": [round(float(c), 3) for c in rng.uniform(-0.2, 0.2, 3)],
@@ -118,6 +125,20 @@ def linearity(points: list[Point], function: str = "inverse_dynamics") -> dict[s
     }
 
 
+def growth_orders(points: list[Point]) -> dict[str, float]:
+    """The exponent k of ops ~ n^k for each function, and of the generation time, fitted by
+    least squares on log-log over the chains of 4 joints and more (the smaller ones are
+    dominated by the zeros of the first links)."""
+    large = [p for p in points if p.n >= 4] or points
+    n = np.log([p.n for p in large])
+    orders = {
+        function: float(np.polyfit(n, np.log([max(p.ops[function], 1) for p in large]), 1)[0])
+        for function in FUNCTIONS
+    }
+    orders["generation time"] = float(np.polyfit(n, np.log([p.wall_s for p in large]), 1)[0])
+    return orders
+
+
 def results(repo: Path) -> dict[str, object]:
     """The scaling figures as a JSON-ready dict."""
     start = time.perf_counter()
@@ -127,5 +148,6 @@ def results(repo: Path) -> dict[str, object]:
         "functions": list(FUNCTIONS),
         "points": [p.__dict__ for p in points],
         "inverse_dynamics_fit": linearity(points),
+        "growth_orders": growth_orders(points),
         "wall_s": time.perf_counter() - start,
     }
