@@ -212,10 +212,10 @@ def scaling_table(results: Results) -> list[str]:
         f"(mean {fit['mean_added_first_half']:.0f} over the first half of the rows, "
         f"{fit['mean_added_second_half']:.0f} over the second): bounded, as Newton-Euler's "
         "work per link is, so its count grows linearly in n; mass_matrix grows with its n² "
-        "entries. Growth order k of ops ~ n^k (log-log least squares, n >= 4):",
+        "entries."
+        + (" Growth order k of ops ~ n^k (log-log least squares, n >= 4):" if order_rows else ""),
         "",
-        *(_table(["function", "k"], order_rows) if order_rows else []),
-        "",
+        *([*_table(["function", "k"], order_rows), ""] if order_rows else []),
     ]
 
 

@@ -139,6 +139,15 @@ def test_scaling_chain_generates_and_fits() -> None:
     curved = [scaling.Point(n, "R" * n, {"inverse_dynamics": 5 * n * n}, 1.0, 1.0) for n in sizes]
     grows = scaling.linearity(curved)
     assert grows["mean_added_second_half"] > grows["mean_added_first_half"]
+    squares = [
+        scaling.Point(n, "R" * n, {f: 3 * n * n for f in scaling.FUNCTIONS}, 0.5 * n, 1.0)
+        for n in sizes
+    ]
+    orders = scaling.growth_orders(squares)
+    assert orders == {
+        **dict.fromkeys(scaling.FUNCTIONS, pytest.approx(2)),
+        "generation time": pytest.approx(1),
+    }
     table = report.scaling_table(
         {
             "scaling": {
