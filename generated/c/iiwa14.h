@@ -183,8 +183,8 @@ void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
- * Cost: 277 mul, 185 add, 0 div, 10 trig, 0 sqrt (472 total), 118 temporaries.
- * Stack frame: 368 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 121 mul, 96 add, 0 div, 10 trig, 0 sqrt (227 total), 157 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49]);
 
@@ -221,8 +221,8 @@ void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
  * The torques that hold the arm still against gravity.
  * In:  q[7] joint positions (rad or m)
  * Out: G[7] joint torques (N m or N)
- * Cost: 43 mul, 23 add, 0 div, 10 trig, 0 sqrt (76 total), 27 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 42 mul, 22 add, 0 div, 10 trig, 0 sqrt (74 total), 31 temporaries.
+ * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7]);
 
@@ -249,8 +249,8 @@ void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], co
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 652 mul, 453 add, 7 div, 10 trig, 0 sqrt (1122 total), 310 temporaries.
- * Stack frame: 752 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 498 mul, 361 add, 7 div, 10 trig, 0 sqrt (876 total), 340 temporaries.
+ * Stack frame: 768 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -278,8 +278,8 @@ void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRI
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
- * Cost: 684 mul, 534 add, 0 div, 12 trig, 0 sqrt (1230 total), 245 temporaries.
- * Stack frame: 768 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 170 mul, 170 add, 0 div, 12 trig, 0 sqrt (352 total), 220 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real A[IIWA14_RESTRICT 49]);
 
@@ -299,8 +299,8 @@ void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[7] joint torques (N m or N)
- * Cost: 115 mul, 77 add, 0 div, 12 trig, 0 sqrt (204 total), 59 temporaries.
- * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 114 mul, 76 add, 0 div, 12 trig, 0 sqrt (202 total), 65 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real G[IIWA14_RESTRICT 7]);
 
@@ -329,8 +329,8 @@ void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1212 mul, 1015 add, 7 div, 12 trig, 0 sqrt (2246 total), 485 temporaries.
- * Stack frame: 1536 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 699 mul, 643 add, 7 div, 12 trig, 0 sqrt (1361 total), 449 temporaries.
+ * Stack frame: 1568 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real params[91], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -446,8 +446,8 @@ void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91]);
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 619 mul, 422 add, 0 div, 14 trig, 0 sqrt (1055 total), 302 temporaries.
- * Stack frame: 1120 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 482 mul, 339 add, 0 div, 14 trig, 0 sqrt (835 total), 366 temporaries.
+ * Stack frame: 1008 B (double), 544 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_model(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real T[IIWA14_RESTRICT 16], iiwa14_real J[IIWA14_RESTRICT 42], iiwa14_real A[IIWA14_RESTRICT 49], iiwa14_real h[IIWA14_RESTRICT 7], iiwa14_real G[IIWA14_RESTRICT 7]);
 

@@ -183,8 +183,8 @@ void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1])
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
- * Cost: 576 mul, 429 add, 0 div, 12 trig, 0 sqrt (1017 total), 235 temporaries.
- * Stack frame: 592 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 183 mul, 161 add, 0 div, 12 trig, 0 sqrt (356 total), 233 temporaries.
+ * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
 
@@ -221,8 +221,8 @@ void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_
  * The torques that hold the arm still against gravity.
  * In:  q[7] joint positions (rad or m)
  * Out: G[7] joint torques (N m or N)
- * Cost: 64 mul, 38 add, 0 div, 12 trig, 0 sqrt (114 total), 37 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 64 mul, 38 add, 0 div, 12 trig, 0 sqrt (114 total), 42 temporaries.
+ * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7]);
 
@@ -249,8 +249,8 @@ void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1049 mul, 815 add, 7 div, 12 trig, 0 sqrt (1883 total), 482 temporaries.
- * Stack frame: 976 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 657 mul, 542 add, 7 div, 12 trig, 0 sqrt (1218 total), 472 temporaries.
+ * Stack frame: 992 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -278,8 +278,8 @@ void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
- * Cost: 725 mul, 571 add, 0 div, 12 trig, 0 sqrt (1308 total), 294 temporaries.
- * Stack frame: 688 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 195 mul, 193 add, 0 div, 12 trig, 0 sqrt (400 total), 242 temporaries.
+ * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91], panda_real A[PANDA_RESTRICT 49]);
 
@@ -299,8 +299,8 @@ void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], 
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[7] joint torques (N m or N)
- * Cost: 123 mul, 83 add, 0 div, 12 trig, 0 sqrt (218 total), 69 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 120 mul, 82 add, 0 div, 12 trig, 0 sqrt (214 total), 65 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_gravity_param(const panda_real q[7], const panda_real params[91], panda_real G[PANDA_RESTRICT 7]);
 
@@ -329,8 +329,8 @@ void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7],
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1260 mul, 1075 add, 7 div, 12 trig, 0 sqrt (2354 total), 547 temporaries.
- * Stack frame: 1536 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 730 mul, 683 add, 7 div, 12 trig, 0 sqrt (1432 total), 482 temporaries.
+ * Stack frame: 1552 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real params[91], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -446,8 +446,8 @@ void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91]);
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 1046 mul, 808 add, 0 div, 14 trig, 0 sqrt (1868 total), 489 temporaries.
- * Stack frame: 1600 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 674 mul, 542 add, 0 div, 14 trig, 0 sqrt (1230 total), 477 temporaries.
+ * Stack frame: 1280 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_model(const panda_real q[7], const panda_real qd[7], panda_real T[PANDA_RESTRICT 16], panda_real J[PANDA_RESTRICT 42], panda_real A[PANDA_RESTRICT 49], panda_real h[PANDA_RESTRICT 7], panda_real G[PANDA_RESTRICT 7]);
 

@@ -336,8 +336,8 @@ void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RE
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 391 mul, 330 add, 0 div, 10 trig, 0 sqrt (731 total), 174 temporaries.
- * Stack frame: 544 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 163 mul, 163 add, 0 div, 10 trig, 0 sqrt (336 total), 196 temporaries.
+ * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36]);
 
@@ -357,8 +357,8 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
- * Cost: 99 mul, 66 add, 0 div, 10 trig, 0 sqrt (175 total), 53 temporaries.
- * Stack frame: 256 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 97 mul, 65 add, 0 div, 10 trig, 0 sqrt (172 total), 56 temporaries.
+ * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78], puma560_real G[PUMA560_RESTRICT 6]);
 
@@ -387,8 +387,8 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 811 mul, 721 add, 6 div, 10 trig, 0 sqrt (1548 total), 381 temporaries.
- * Stack frame: 1344 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 586 mul, 551 add, 6 div, 10 trig, 0 sqrt (1153 total), 401 temporaries.
+ * Stack frame: 1344 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
 

@@ -589,15 +589,16 @@ void scara_coriolis_matrix(const scara_real q[4], const scara_real qd[4], scara_
     C[15] = SCARA_K(0.0);
 }
 
-/* gravity torques G(q) = dU/dq. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
+/* gravity torques G(q) = dU/dq. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 1 temporaries.
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4])
 {
     (void)q;
+    const scara_real x0 = (-SCARA_K(9.81));
     G[0] = SCARA_K(0.0);
     G[1] = SCARA_K(0.0);
-    G[2] = (-SCARA_K(9.81));
+    G[2] = x0;
     G[3] = SCARA_K(0.0);
 }
 
@@ -741,47 +742,52 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
     U[0] = SCARA_K(35.88498) - SCARA_K(9.81) * q[2];
 }
 
-/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 40 mul, 50 add, 0 div, 4 trig, 0 sqrt (94 total), 21 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 25 temporaries.
+ * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16])
 {
-    const scara_real x0 = SCARA_K(0.325) * SCARA_SIN(q[1]);
-    scara_real x2 = SCARA_K(0.0);
+    scara_real x0 = SCARA_K(0.0);
     scara_real x1 = SCARA_K(0.0);
-    SCARA_SINCOS(q[3], &x2, &x1);
-    const scara_real x3 = SCARA_K(0.325) * SCARA_COS(q[1]);
-    const scara_real x4 = SCARA_K(0.275) + x3;
-    const scara_real x5 = x0 * x1 - x2 * x4;
-    const scara_real x6 = params[46] + x5 * params[48];
-    const scara_real x7 = x1 * x4 + x0 * x2;
-    const scara_real x8 = x7 * params[48] + params[45];
-    const scara_real x9 = x4 * params[35];
-    const scara_real x10 = x2 * x6;
-    const scara_real x11 = x1 * x8;
-    const scara_real x12 = params[19] + SCARA_K(0.275) * params[22];
-    const scara_real x13 = params[44] + x5 * params[46] + x7 * params[45];
-    const scara_real x14 = params[18] + params[31] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22];
-    const scara_real x15 = x13 + x14 + x0 * params[20] + x0 * params[33] + x12 * x3 + SCARA_K(0.275) * (params[32] + x11 + x9 - x10) + x4 * params[32];
-    const scara_real x16 = -x13;
-    const scara_real x17 = SCARA_K(0.275) * x2;
-    const scara_real x18 = SCARA_K(0.275) * x1;
-    const scara_real x19 = x17 * params[46] - params[44] - x18 * params[45];
-    const scara_real x20 = x19;
-    A[0] = x15 + params[10] + params[5] + x0 * (params[20] + params[33] + x0 * params[22] + x0 * params[35] + x1 * x6 + x2 * x8) + x3 * (x12 + params[32] + x3 * params[22] + x11 + x9 - x10) + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9];
-    A[1] = x15;
+    SCARA_SINCOS(q[3], &x0, &x1);
+    const scara_real x2 = x1 * params[45] - x0 * params[46];
+    const scara_real x3 = x0 * params[45] + x1 * params[46];
+    scara_real x4 = SCARA_K(0.0);
+    scara_real x5 = SCARA_K(0.0);
+    SCARA_SINCOS(q[1], &x4, &x5);
+    const scara_real x6 = x2;
+    const scara_real x7 = x3;
+    const scara_real x8 = x6 + params[32];
+    const scara_real x9 = x7 + params[33];
+    const scara_real x10 = params[35] + params[48];
+    const scara_real x11 = x10 + params[22];
+    const scara_real x12 = x8 + params[19];
+    const scara_real x13 = params[18] + params[31] + params[44] + SCARA_K(0.55) * x12 + SCARA_K(0.075625) * x11;
+    const scara_real x14 = x12 + SCARA_K(0.275) * x11;
+    const scara_real x15 = x9 + params[20];
+    const scara_real x16 = x14 * x5 + x15 * x4;
+    const scara_real x17 = x16;
+    const scara_real x18 = x16;
+    const scara_real x19 = x13 + SCARA_K(0.325) * x18;
+    const scara_real x20 = x3;
+    const scara_real x21 = x2;
+    const scara_real x22 = -(params[44] + SCARA_K(0.275) * x21);
+    const scara_real x23 = x20 * x4 + x21 * x5;
+    const scara_real x24 = x22 - SCARA_K(0.325) * x23;
+    A[0] = x13 + params[10] + params[5] + SCARA_K(0.65) * (x17 + params[6]) + SCARA_K(0.105625) * (x11 + params[9]);
+    A[1] = x19;
     A[2] = SCARA_K(0.0);
-    A[3] = x16;
-    A[4] = x15;
-    A[5] = x14 + params[23] + SCARA_K(0.55) * params[32] + SCARA_K(0.075625) * params[35] + x18 * (params[45] + x18 * params[48]) - x19 - x17 * (params[46] - x17 * params[48]);
+    A[3] = x24;
+    A[4] = x19;
+    A[5] = x13 + params[23];
     A[6] = SCARA_K(0.0);
-    A[7] = x20;
+    A[7] = x22;
     A[8] = SCARA_K(0.0);
     A[9] = SCARA_K(0.0);
-    A[10] = params[35] + params[36] + params[48];
+    A[10] = x10 + params[36];
     A[11] = SCARA_K(0.0);
-    A[12] = x16;
-    A[13] = x20;
+    A[12] = x24;
+    A[13] = x22;
     A[14] = SCARA_K(0.0);
     A[15] = params[44] + params[49];
 }
@@ -857,15 +863,16 @@ void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], 
     C[15] = SCARA_K(0.0);
 }
 
-/* gravity torques G(q) = dU/dq (parameters as an input). Cost: 1 mul, 2 add, 0 div, 0 trig, 0 sqrt (3 total), 0 temporaries.
+/* gravity torques G(q) = dU/dq (parameters as an input). Cost: 1 mul, 2 add, 0 div, 0 trig, 0 sqrt (3 total), 1 temporaries.
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_gravity_param(const scara_real q[4], const scara_real params[52], scara_real G[SCARA_RESTRICT 4])
 {
     (void)q;
+    const scara_real x0 = -SCARA_K(9.81) * (params[35] + params[48]);
     G[0] = SCARA_K(0.0);
     G[1] = SCARA_K(0.0);
-    G[2] = -SCARA_K(9.81) * (params[35] + params[48]);
+    G[2] = x0;
     G[3] = SCARA_K(0.0);
 }
 
@@ -910,7 +917,7 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
     tau[3] = x22 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * SCARA_SIGN(qd[3]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 124 mul, 109 add, 4 div, 4 trig, 0 sqrt (241 total), 71 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 77 temporaries.
  * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4])
@@ -921,107 +928,113 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
         }
         return SCARA_E_INVALID_ARGUMENT;
     }
-    scara_real x3 = SCARA_K(0.0);
+    scara_real x0 = SCARA_K(0.0);
     scara_real x1 = SCARA_K(0.0);
-    SCARA_SINCOS(q[1], &x3, &x1);
-    const scara_real x2 = -SCARA_K(0.325) * x1;
-    const scara_real x4 = SCARA_K(0.325) * x3;
-    scara_real x5 = SCARA_K(0.0);
-    scara_real x6 = SCARA_K(0.0);
-    SCARA_SINCOS(q[3], &x5, &x6);
-    const scara_real x7 = params[19] + SCARA_K(0.275) * params[22];
-    const scara_real x8 = x2 - SCARA_K(0.275);
-    const scara_real x9 = x8 * x5 + x4 * x6;
-    const scara_real x10 = params[46] + x9 * params[48];
-    const scara_real x11 = x8 * x6 - x4 * x5;
-    const scara_real x12 = x11 * params[48] - params[45];
-    const scara_real x13 = x8 * params[35];
-    const scara_real x14 = x10 * x5;
-    const scara_real x15 = x12 * x6;
-    const scara_real x16 = x11 * params[45] - params[44] - x9 * params[46];
-    const scara_real x17 = params[18] + params[31] + SCARA_K(0.55) * params[19] + SCARA_K(0.075625) * params[22];
-    const scara_real x18 = x17 + x4 * (params[20] + params[33]) + params[32] * (SCARA_K(0.275) - x8) - x16 - x7 * x2 - SCARA_K(0.275) * (x13 + x14 + x15);
-    const scara_real x19 = SCARA_K(0.275) * x5;
-    const scara_real x20 = SCARA_K(0.275) * x6;
-    const scara_real x21 = params[44] + x20 * params[45] - x19 * params[46];
-    const scara_real x35 = params[35] + params[48];
-    const scara_real x42 = x18 + params[10] + params[5] + x4 * (params[20] + params[33] + x10 * x6 + x4 * (params[22] + params[35]) - x12 * x5) + SCARA_K(0.65) * params[6] + SCARA_K(0.105625) * params[9] - x2 * (x7 + params[32] - x2 * params[22] - x13 - x14 - x15);
-    const scara_real x43 = x18;
-    const scara_real x44 = SCARA_K(0.0);
-    const scara_real x45 = SCARA_K(0.0);
-    const scara_real x46 = SCARA_K(0.0);
-    const scara_real x48 = x42;
-    const scara_real x49 = SCARA_K(1.0) / x48;
-    const scara_real x50 = x43 * x49;
-    const scara_real x51 = x48 * x50;
-    const scara_real x52 = x44 * x49;
-    const scara_real x53 = x16 * x49;
-    const scara_real x54 = x17 + x21 + params[23] + SCARA_K(0.55) * params[32] + SCARA_K(0.075625) * params[35] + x20 * (params[45] + x20 * params[48]) - x19 * (params[46] - x19 * params[48]) - x48 * x50 * x50;
+    SCARA_SINCOS(q[3], &x0, &x1);
+    const scara_real x2 = x0 * params[46] - x1 * params[45];
+    const scara_real x3 = x0 * params[45] + x1 * params[46];
+    const scara_real x4 = params[35] + params[48];
+    const scara_real x5 = x4;
+    const scara_real x6 = params[19] + SCARA_K(0.275) * params[22];
+    scara_real x7 = SCARA_K(0.0);
+    scara_real x8 = SCARA_K(0.0);
+    SCARA_SINCOS(q[1], &x7, &x8);
+    const scara_real x10 = x2;
+    const scara_real x11 = x3;
+    const scara_real x12 = params[32] - x10;
+    const scara_real x13 = x11 + params[33];
+    const scara_real x14 = x5 + params[22];
+    const scara_real x15 = params[18] + params[31] + params[44] + SCARA_K(0.55) * (x12 + params[19]) + SCARA_K(0.075625) * x14;
+    const scara_real x16 = x12 + x6 + SCARA_K(0.275) * x5;
+    const scara_real x17 = x13 + params[20];
+    const scara_real x18 = x16 * x8 + x17 * x7;
+    const scara_real x19 = x18;
+    const scara_real x20 = x18;
+    const scara_real x21 = x15 + SCARA_K(0.325) * x20;
+    const scara_real x22 = x2;
+    const scara_real x23 = SCARA_K(0.275) * x22 - params[44];
+    const scara_real x24 = x22 * x8 - x7 * x3;
+    const scara_real x25 = x23 + SCARA_K(0.325) * x24;
+    const scara_real x46 = x15 + params[10] + params[5] + SCARA_K(0.65) * (x19 + params[6]) + SCARA_K(0.105625) * (x14 + params[9]);
+    const scara_real x47 = x21;
+    const scara_real x48 = SCARA_K(0.0);
+    const scara_real x49 = SCARA_K(0.0);
+    const scara_real x50 = x25;
+    const scara_real x51 = x23;
+    const scara_real x52 = SCARA_K(0.0);
+    const scara_real x54 = x46;
     const scara_real x55 = SCARA_K(1.0) / x54;
-    const scara_real x56 = x55 * (x45 - x51 * x52);
-    const scara_real x57 = x55 * (x21 + x51 * x53);
-    const scara_real x58 = x35 + params[36] - x48 * x52 * x52 - x54 * x56 * x56;
-    const scara_real x59 = SCARA_K(1.0) / x58;
-    const scara_real x60 = x59 * (x46 + x54 * x56 * x57 - x48 * x52 * x53);
-    const scara_real x61 = params[44] + params[49] - x48 * x53 * x53 - x54 * x57 * x57 - x58 * x60 * x60;
-    if (!(x48 >= SCARA_PD_TOL)) {
-        for (int i = 0; i < 4; ++i) {
-            qdd[i] = SCARA_K(0.0);
-        }
-        return SCARA_E_NOT_POSITIVE_DEFINITE;
-    }
+    const scara_real x56 = x47 * x55;
+    const scara_real x57 = x54 * x56;
+    const scara_real x58 = x48 * x55;
+    const scara_real x59 = x50 * x55;
+    const scara_real x60 = x15 + params[23] - x54 * x56 * x56;
+    const scara_real x61 = SCARA_K(1.0) / x60;
+    const scara_real x62 = x61 * (x49 - x57 * x58);
+    const scara_real x63 = x61 * (x51 - x57 * x59);
+    const scara_real x64 = x5 + params[36] - x54 * x58 * x58 - x60 * x62 * x62;
+    const scara_real x65 = SCARA_K(1.0) / x64;
+    const scara_real x66 = x65 * (x52 - x54 * x58 * x59 - x60 * x62 * x63);
+    const scara_real x67 = params[44] + params[49] - x54 * x59 * x59 - x60 * x63 * x63 - x64 * x66 * x66;
     if (!(x54 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x58 >= SCARA_PD_TOL)) {
+    if (!(x60 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x61 >= SCARA_PD_TOL)) {
+    if (!(x64 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
         return SCARA_E_NOT_POSITIVE_DEFINITE;
     }
-    const scara_real x0 = qd[0] * qd[0];
-    const scara_real x22 = qd[0] + qd[1];
-    const scara_real x23 = x22 * x22;
-    const scara_real x24 = x0 * x2;
-    const scara_real x25 = x0 * x4;
-    const scara_real x26 = SCARA_K(0.275) * x23 - x24;
-    const scara_real x27 = qd[3] - x22;
+    if (!(x67 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    const scara_real x9 = qd[0] * qd[0];
+    const scara_real x26 = SCARA_K(0.325) * x9;
+    const scara_real x27 = qd[0] + qd[1];
     const scara_real x28 = x27 * x27;
-    const scara_real x29 = x6 * x26 + x5 * x25;
-    const scara_real x30 = x5 * x26 - x6 * x25;
-    const scara_real x31 = x29 * params[48] + x28 * params[45];
-    const scara_real x32 = x30 * params[48] - x28 * params[46];
-    const scara_real x33 = x30 * params[45] + x29 * params[46];
-    const scara_real x34 = x6 * x32 - x5 * x31 - x23 * params[33] - x25 * params[35];
-    const scara_real x36 = SCARA_K(9.81) * x35;
-    const scara_real x37 = x33 + x26 * params[33] - x25 * params[32];
-    const scara_real x38 = x24 * params[22] - x6 * x31 - x26 * params[35] - x7 * x23 - x23 * params[32] - x5 * x32;
-    const scara_real x39 = x23 * params[20] + x25 * params[22] - x34;
-    const scara_real x40 = x7 * x25 + x24 * params[20] - x37 - SCARA_K(0.275) * x34;
-    const scara_real x41 = x40 + SCARA_K(0.325) * (x1 * x39 + x3 * x38);
-    const scara_real x47 = tau[0] - x41 - params[11] * qd[0] - params[12] * SCARA_SIGN(qd[0]);
-    const scara_real x62 = SCARA_K(1.0) / x61;
-    const scara_real x63 = x47;
-    const scara_real x64 = tau[1] - x40 - x50 * x63 - params[24] * qd[1] - params[25] * SCARA_SIGN(qd[1]);
-    const scara_real x65 = tau[2] + x36 - x52 * x63 - x56 * x64 - params[37] * qd[2] - params[38] * SCARA_SIGN(qd[2]);
-    const scara_real x66 = tau[3] + x57 * x64 - x33 - x53 * x63 - x60 * x65 - params[50] * qd[3] - params[51] * SCARA_SIGN(qd[3]);
-    const scara_real x67 = x62 * x66;
-    const scara_real x68 = x59 * x65 - x60 * x67;
-    const scara_real x69 = x55 * x64 + x57 * x67 - x56 * x68;
-    const scara_real x70 = x49 * x63 - x50 * x69 - x52 * x68 - x53 * x67;
-    qdd[0] = x70;
-    qdd[1] = x69;
-    qdd[2] = x68;
-    qdd[3] = x67;
+    const scara_real x29 = x8 * x26;
+    const scara_real x30 = x7 * x26;
+    const scara_real x31 = x29 + SCARA_K(0.275) * x28;
+    const scara_real x32 = qd[3] - x27;
+    const scara_real x33 = x32 * x32;
+    const scara_real x34 = x1 * x31 + x0 * x30;
+    const scara_real x35 = x0 * x31 - x1 * x30;
+    const scara_real x36 = x34 * params[48] + x33 * params[45];
+    const scara_real x37 = x35 * params[48] - x33 * params[46];
+    const scara_real x38 = x35 * params[45] + x34 * params[46];
+    const scara_real x39 = x1 * x37 - x0 * x36 - x28 * params[33] - x30 * params[35];
+    const scara_real x40 = SCARA_K(9.81) * x4;
+    const scara_real x41 = x38 + x31 * params[33] - x30 * params[32];
+    const scara_real x42 = x1 * x36 + x31 * params[35] + x29 * params[22] + x0 * x37 + x6 * x28 + x28 * params[32];
+    const scara_real x43 = x28 * params[20] + x30 * params[22] - x39;
+    const scara_real x44 = x6 * x30 - x29 * params[20] - x41 - SCARA_K(0.275) * x39;
+    const scara_real x45 = x44 + SCARA_K(0.325) * (x8 * x43 - x7 * x42);
+    const scara_real x53 = tau[0] - x45 - params[11] * qd[0] - params[12] * SCARA_SIGN(qd[0]);
+    const scara_real x68 = SCARA_K(1.0) / x67;
+    const scara_real x69 = x53;
+    const scara_real x70 = tau[1] - x44 - x56 * x69 - params[24] * qd[1] - params[25] * SCARA_SIGN(qd[1]);
+    const scara_real x71 = tau[2] + x40 - x58 * x69 - x62 * x70 - params[37] * qd[2] - params[38] * SCARA_SIGN(qd[2]);
+    const scara_real x72 = tau[3] - x38 - x59 * x69 - x63 * x70 - x66 * x71 - params[50] * qd[3] - params[51] * SCARA_SIGN(qd[3]);
+    const scara_real x73 = x68 * x72;
+    const scara_real x74 = x65 * x71 - x66 * x73;
+    const scara_real x75 = x61 * x70 - x62 * x74 - x63 * x73;
+    const scara_real x76 = x55 * x69 - x56 * x75 - x58 * x74 - x59 * x73;
+    qdd[0] = x76;
+    qdd[1] = x75;
+    qdd[2] = x74;
+    qdd[3] = x73;
     if (!(scara_all_finite(qdd, 4))) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
@@ -1485,15 +1498,15 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52])
     params[51] = SCARA_K(0.0);
 }
 
-/* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 27 temporaries.
+/* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 28 temporaries.
  * Stack frame: 192 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4])
 {
-    const scara_real x0 = qd[0] * qd[0];
-    scara_real x2 = SCARA_K(0.0);
     scara_real x1 = SCARA_K(0.0);
-    SCARA_SINCOS(q[1], &x2, &x1);
+    scara_real x0 = SCARA_K(0.0);
+    SCARA_SINCOS(q[1], &x1, &x0);
+    const scara_real x2 = qd[0] * qd[0];
     scara_real x3 = SCARA_K(0.0);
     scara_real x6 = SCARA_K(0.0);
     SCARA_SINCOS(q[3], &x3, &x6);
@@ -1507,19 +1520,20 @@ void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCA
     const scara_real x11 = x10 + SCARA_K(0.325) * SCARA_COS(q[0]);
     const scara_real x12 = SCARA_K(0.275) * x5;
     const scara_real x13 = x12 + SCARA_K(0.325) * SCARA_SIN(q[0]);
-    const scara_real x14 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x1;
-    const scara_real x15 = x0;
-    const scara_real x16 = SCARA_K(0.325) * x15;
-    const scara_real x17 = qd[0] + qd[1];
-    const scara_real x18 = x17 * x17;
-    const scara_real x19 = x16 * x2;
-    const scara_real x20 = x18;
-    const scara_real x21 = SCARA_K(0.275) * x20 + x1 * x16;
-    const scara_real x22 = x21;
-    const scara_real x23 = x22 + SCARA_K(0.4125) * x20;
-    const scara_real x24 = SCARA_K(0.6875) * x19;
-    const scara_real x25 = x1 * x19 - x2 * x23;
-    const scara_real x26 = x24 + SCARA_K(0.325) * x25;
+    const scara_real x14 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x0;
+    const scara_real x15 = (-SCARA_K(9.81));
+    const scara_real x16 = x2;
+    const scara_real x17 = SCARA_K(0.325) * x16;
+    const scara_real x18 = qd[0] + qd[1];
+    const scara_real x19 = x18 * x18;
+    const scara_real x20 = x1 * x17;
+    const scara_real x21 = x19;
+    const scara_real x22 = SCARA_K(0.275) * x21 + x0 * x17;
+    const scara_real x23 = x22;
+    const scara_real x24 = x23 + SCARA_K(0.4125) * x21;
+    const scara_real x25 = SCARA_K(0.6875) * x20;
+    const scara_real x26 = x0 * x20 - x1 * x24;
+    const scara_real x27 = x25 + SCARA_K(0.325) * x26;
     T[0] = x8;
     T[1] = x9;
     T[2] = SCARA_K(0.0);
@@ -1560,7 +1574,7 @@ void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCA
     J[21] = SCARA_K(1.0);
     J[22] = SCARA_K(0.0);
     J[23] = (-SCARA_K(1.0));
-    A[0] = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x1;
+    A[0] = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x0;
     A[1] = x14;
     A[2] = SCARA_K(0.0);
     A[3] = (-SCARA_K(7.8125e-05));
@@ -1576,12 +1590,12 @@ void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCA
     A[13] = (-SCARA_K(7.8125e-05));
     A[14] = SCARA_K(0.0);
     A[15] = SCARA_K(7.8125e-05);
-    h[0] = x26;
-    h[1] = x24;
+    h[0] = x27;
+    h[1] = x25;
     h[2] = SCARA_K(0.0);
     h[3] = SCARA_K(0.0);
     G[0] = SCARA_K(0.0);
     G[1] = SCARA_K(0.0);
-    G[2] = (-SCARA_K(9.81));
+    G[2] = x15;
     G[3] = SCARA_K(0.0);
 }

@@ -176,7 +176,7 @@ void scara_coriolis_matrix(const scara_real q[4], const scara_real qd[4], scara_
  * The torques that hold the arm still against gravity.
  * In:  q[4] joint positions (rad or m)
  * Out: G[4] joint torques (N m or N)
- * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
+ * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 1 temporaries.
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4]);
@@ -233,8 +233,8 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
  * In:  q[4] joint positions (rad or m)
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[16] 4x4 row-major
- * Cost: 40 mul, 50 add, 0 div, 4 trig, 0 sqrt (94 total), 21 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 25 temporaries.
+ * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16]);
 
@@ -254,7 +254,7 @@ void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], 
  * In:  q[4] joint positions (rad or m)
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[4] joint torques (N m or N)
- * Cost: 1 mul, 2 add, 0 div, 0 trig, 0 sqrt (3 total), 0 temporaries.
+ * Cost: 1 mul, 2 add, 0 div, 0 trig, 0 sqrt (3 total), 1 temporaries.
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_gravity_param(const scara_real q[4], const scara_real params[52], scara_real G[SCARA_RESTRICT 4]);
@@ -284,7 +284,7 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 124 mul, 109 add, 4 div, 4 trig, 0 sqrt (241 total), 71 temporaries.
+ * Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 77 temporaries.
  * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4]);
@@ -358,7 +358,7 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52]);
  * Out: A[16] 4x4 row-major
  * Out: h[4] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[4] joint torques (N m or N)
- * Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 27 temporaries.
+ * Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 28 temporaries.
  * Stack frame: 192 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4]);

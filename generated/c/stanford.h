@@ -226,8 +226,8 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
- * Cost: 77 mul, 61 add, 0 div, 6 trig, 0 sqrt (144 total), 49 temporaries.
- * Stack frame: 256 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 65 mul, 52 add, 0 div, 6 trig, 0 sqrt (123 total), 88 temporaries.
+ * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -292,8 +292,8 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 307 mul, 210 add, 6 div, 6 trig, 0 sqrt (529 total), 179 temporaries.
- * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 293 mul, 197 add, 6 div, 6 trig, 0 sqrt (502 total), 181 temporaries.
+ * Stack frame: 464 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -321,8 +321,8 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 346 mul, 280 add, 0 div, 8 trig, 0 sqrt (634 total), 115 temporaries.
- * Stack frame: 432 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 110 mul, 128 add, 0 div, 8 trig, 0 sqrt (246 total), 162 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -372,8 +372,8 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 739 mul, 654 add, 6 div, 8 trig, 0 sqrt (1407 total), 316 temporaries.
- * Stack frame: 1216 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 503 mul, 487 add, 6 div, 8 trig, 0 sqrt (1004 total), 333 temporaries.
+ * Stack frame: 1216 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -476,8 +476,8 @@ void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 272 mul, 181 add, 0 div, 10 trig, 0 sqrt (463 total), 160 temporaries.
- * Stack frame: 640 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 263 mul, 173 add, 0 div, 10 trig, 0 sqrt (446 total), 208 temporaries.
+ * Stack frame: 592 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanford_real T[STANFORD_RESTRICT 16], stanford_real J[STANFORD_RESTRICT 36], stanford_real A[STANFORD_RESTRICT 36], stanford_real h[STANFORD_RESTRICT 6], stanford_real G[STANFORD_RESTRICT 6]);
 

@@ -257,8 +257,8 @@ void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1]);
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 365 mul, 318 add, 0 div, 10 trig, 0 sqrt (693 total), 169 temporaries.
- * Stack frame: 512 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 164 mul, 162 add, 0 div, 10 trig, 0 sqrt (336 total), 199 temporaries.
+ * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_real A[UR5_RESTRICT 36]);
 
@@ -278,8 +278,8 @@ void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const 
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
- * Cost: 94 mul, 66 add, 0 div, 10 trig, 0 sqrt (170 total), 57 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 94 mul, 63 add, 0 div, 10 trig, 0 sqrt (167 total), 63 temporaries.
+ * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real G[UR5_RESTRICT 6]);
 
@@ -308,7 +308,7 @@ void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 787 mul, 706 add, 6 div, 10 trig, 0 sqrt (1509 total), 386 temporaries.
+ * Cost: 588 mul, 551 add, 6 div, 10 trig, 0 sqrt (1155 total), 419 temporaries.
  * Stack frame: 1360 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real params[78], ur5_real qdd[UR5_RESTRICT 6]);
