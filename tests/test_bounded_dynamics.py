@@ -11,12 +11,14 @@ import numpy as np
 import pytest
 import sympy as sp
 import yaml
+from sympy.simplify.cse_main import tree_cse
 
 from derive.dynamics import elementary as el
 from derive.dynamics import functions as dc
 from derive.dynamics import newton_euler as dyn
 from derive.model import load_robot_file
-from derive.optimise.node_count import tree_size
+from derive.optimise.node_count import TREE_BUDGET, affordable, tree_size
+from derive.optimise.substitution import Namer
 from derive.spec import flat, joint_input
 from verify import reference_dynamics as rd
 from verify.robot_data import read_robot
@@ -63,12 +65,16 @@ def _evaluate(
     constants: tuple[tuple[sp.Symbol, sp.Expr], ...],
     values: dict[sp.Symbol, float],
 ) -> np.ndarray:
-    """Numbers of expressions that use named definitions (evaluated in order)."""
-    env: dict[sp.Symbol, sp.Expr] = {s: sp.Float(v) for s, v in values.items()}
-    env.update({s: sp.Float(sp.N(v)) for s, v in constants})
-    for symbol, expr in definitions:
-        env[symbol] = sp.Float(sp.N(sp.sympify(expr).xreplace(env)))
-    return np.array([float(sp.N(sp.sympify(e).xreplace(env))) for e in exprs])
+    """Numbers of expressions that use named definitions (evaluated in order), in double."""
+    names = [*values, *(s for s, _ in constants)]
+
+    def shared(wrapped: list[sp.Expr]) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]]:
+        replacements, reduced = tree_cse(list(wrapped), sp.numbered_symbols("_e"), {}, "none", ())
+        return [*definitions, *replacements], reduced
+
+    function = sp.lambdify(names, list(exprs), modules="math", cse=shared)
+    numbers = [*values.values(), *(float(sp.N(v)) for _, v in constants)]
+    return np.array(function(*numbers), dtype=float)
 
 
 @pytest.mark.parametrize(
@@ -82,7 +88,7 @@ def test_composite_mass_matrix_is_the_reference_one(
     robot, reference = load_robot_file(path), read_robot(path)
     q = joint_input(robot)
     model = dc.baked_model(robot, q, grouped=grouped)
-    name = dyn.Namer("_t")
+    name = Namer("_t")
     A = el.composite_mass_matrix(model.frames, name)
     rng = np.random.default_rng(3)
     n = robot.n
@@ -124,7 +130,7 @@ def test_substituted_velocity_matrices_and_regressor_match_the_tree_forms(
         ),
     ]
     for tree, substituted in pairs:
-        name = dyn.Namer("_t")
+        name = Namer("_t")
         fallback = substituted(name)
         want = _evaluate(flat(tree), (), model.constants, values)
         got = _evaluate(flat(fallback), tuple(name.definitions), model.constants, values)
@@ -142,10 +148,33 @@ def test_the_budget_leaves_exploding_tree_forms_out(tmp_path: Path) -> None:
     zero = [sp.Integer(0)] * n
     qd, qdd = sp.symbols(f"qd:{n}"), sp.symbols(f"qdd:{n}")
     tau = dyn.newton_euler(model.frames, qd, qdd, model.gravity, products=True)
-    assert tree_size(tau) > 10 * dc.TREE_BUDGET
-    assert not dc.affordable(tau)
+    assert tree_size(tau) > 10 * TREE_BUDGET
+    assert not affordable(tau)
     forms = dc._rigid_torques(model, qd, qdd)
-    assert list(forms) == ["newton-euler, substituted"]
+    assert list(forms) == ["newton-euler, substituted", "newton-euler, elementary factors"]
     assert list(dc._mass_matrices(model, q)) == ["composite rigid bodies"]
     G = dyn.newton_euler(model.frames, zero, zero, model.gravity)
-    assert dc.affordable(G)  # gravity's tree stays small enough to be tried
+    assert affordable(G)  # gravity's tree stays small enough to be tried
+
+
+@pytest.mark.parametrize(("convention", "joints"), [("standard", "RPRR"), ("modified", "RRPR")])
+def test_newton_euler_through_elementary_factors_is_the_reference_one(
+    tmp_path: Path, convention: str, joints: str
+) -> None:
+    """Rigid-body torques (no motor inertia, no friction) against verify's RNEA, grouped."""
+    path = _general_chain(tmp_path, convention, joints)
+    robot, reference = load_robot_file(path), read_robot(path)
+    q = joint_input(robot)
+    n = robot.n
+    qd, qdd = sp.symbols(f"qd:{n}"), sp.symbols(f"qdd:{n}")
+    model = dc.baked_model(robot, q, grouped=True)
+    name = Namer("_t")
+    tau = el.newton_euler_elementary(model.frames, qd, qdd, model.gravity, name)
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        qv, qdv, qddv = (rng.uniform(-2, 2, n) for _ in range(3))
+        values = dict(zip([*q.symbols, *qd, *qdd], [*qv, *qdv, *qddv], strict=True))
+        got = _evaluate(tau, tuple(name.definitions), model.constants, values)
+        motors = np.array([float(link.motor_inertia) for link in robot.links]) * qddv
+        want = rd.rnea(reference, qv, qdv, qddv, friction=False) - motors
+        assert np.abs(got - want).max() <= AGREEMENT * np.abs(want).max()

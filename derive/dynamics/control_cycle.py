@@ -13,6 +13,7 @@ from derive.dynamics import functions as dc
 from derive.dynamics import newton_euler as dyn
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, optimize
+from derive.optimise.substitution import Namer
 from derive.spec import Declared, FunctionSpec, Group, Output, joint_input, velocity_input
 
 # the functions whose chosen forms the model reuses, and the output each contributes
@@ -35,7 +36,7 @@ def model_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[Opt
         for symbol, value in chosen[name].constants:
             if constants.setdefault(symbol, value) != value:
                 raise AssertionError(f"model: {name} binds {symbol} to another value")
-    namer = dyn.Namer("_nh")
+    namer = Namer("_nh")
     zero = [sp.Integer(0)] * n
     rigid = dyn.newton_euler(model.frames, qd.symbols, zero, None, name=namer, products=True)
     friction = dyn.joint_terms(model.frames, qd.symbols, zero)
@@ -45,7 +46,13 @@ def model_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[Opt
         Output("h", (n,), h, "velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)")
     )
     outputs.append(_output(chosen["gravity"], "G"))
-    definitions = tuple(d for name, _ in PARTS for d in chosen[name].definitions)
+    # fk and jacobian0 of the substituted chain share its named entries: each defined once
+    shared: dict[sp.Symbol, sp.Expr] = {}
+    for name, _ in PARTS:
+        for symbol, value in chosen[name].definitions:
+            if shared.setdefault(symbol, value) != value:
+                raise AssertionError(f"model: {name} defines {symbol} otherwise")
+    definitions = tuple(shared.items())
     spec = FunctionSpec(
         "model",
         "one control cycle's model: tool pose, jacobian0, A, velocity terms h and G",

@@ -13,8 +13,16 @@ from collections.abc import Callable, Sequence
 import sympy as sp
 from sympy import Matrix
 
-from derive.dynamics.newton_euler import JointFrame, LinkParameters, Namer, move_parameters
+from derive.dynamics.newton_euler import (
+    JointFrame,
+    LinkMotion,
+    LinkParameters,
+    link_wrench,
+    move_parameters,
+    u_matrix,
+)
 from derive.kinematics.chain import ElementaryOp
+from derive.optimise.substitution import Namer
 
 _PLANE = {"rx": (1, 2, 0), "ry": (2, 0, 1), "rz": (0, 1, 2)}  # (a, b, axis): a' = c a - s b
 _AXIS = {"tx": 0, "ty": 1, "tz": 2}
@@ -149,3 +157,87 @@ def composite_mass_matrix(frames: Sequence[JointFrame], name: Namer) -> Matrix:
             f, m = wrench_before(frames[i + 1].ops, trig, f, m, name)
             A[i, j] = A[j, i] = m[2] if frames[i].revolute else f[2]
     return A
+
+
+def _inverse_rotated(op: ElementaryOp, trig: _Trig, v: Vector) -> Vector:
+    """R^T v for the rotation `op` (a vector of the frame before it, in the frame after)."""
+    a, b, _ = _PLANE[op.kind]
+    c, s = trig(op.value)[:2]
+    out = list(v)
+    out[a] = c * v[a] + s * v[b]
+    out[b] = c * v[b] - s * v[a]
+    return out
+
+
+def _translated_acceleration(k: int, t: sp.Expr, w: Vector, wd: Vector, vd: Vector) -> Vector:
+    """The acceleration of the point t e_k of a body with angular velocity w and acceleration
+    wd whose origin accelerates at vd: vd + wd x t e_k + w x (w x t e_k)
+    = vd + t (wd x e_k + w w_k - e_k |w|^2)."""
+    i, j = (k + 1) % 3, (k + 2) % 3
+    out = list(vd)
+    out[k] = vd[k] - t * (w[i] * w[i] + w[j] * w[j])
+    out[i] = vd[i] + t * (w[k] * w[i] + wd[j])
+    out[j] = vd[j] + t * (w[k] * w[j] - wd[i])
+    return out
+
+
+def newton_euler_elementary(
+    frames: Sequence[JointFrame],
+    qd: Sequence[sp.Expr],
+    qdd: Sequence[sp.Expr],
+    gravity: Matrix | None,
+    name: Namer,
+) -> list[sp.Expr]:
+    """Joint torques of the rigid bodies by Newton-Euler with every motion and wrench moved
+    through the joint frames' elementary factors one at a time (the translations along one
+    axis each, where newton_euler uses the full offset p), substituted on the fly."""
+    trig = _Trig(name)
+    zero = sp.Integer(0)
+    w: Vector = [zero] * 3
+    wd: Vector = [zero] * 3
+    vd: Vector = [-g for g in gravity] if gravity is not None else [zero] * 3
+    motions = []
+    for i, frame in enumerate(frames):
+        for op in frame.ops:
+            if op.kind in _AXIS:
+                vd = _translated_acceleration(_AXIS[op.kind], op.value, w, wd, vd)
+            else:
+                w, wd, vd = (_inverse_rotated(op, trig, v) for v in (w, wd, vd))
+            w, wd, vd = ([name(x) for x in v] for v in (w, wd, vd))
+        if frame.revolute:
+            wd = [name(wd[0] + w[1] * qd[i]), name(wd[1] - w[0] * qd[i]), name(wd[2] + qdd[i])]
+            w = [w[0], w[1], name(w[2] + qd[i])]
+        else:
+            vd = [
+                name(vd[0] + 2 * w[1] * qd[i]),
+                name(vd[1] - 2 * w[0] * qd[i]),
+                name(vd[2] + qdd[i]),
+            ]
+        W, Wd = Matrix(w), Matrix(wd)
+        motions.append(LinkMotion(W, W, Wd, Matrix(vd), name.vector(u_matrix(W, W, Wd))))
+    wrenches = [link_wrench(f.body, m, products=True) for f, m in zip(frames, motions, strict=True)]
+    named = [(name.vector(F), name.vector(N)) for F, N in wrenches]
+    return _backward_elementary(frames, named, trig, name)
+
+
+def _backward_elementary(
+    frames: Sequence[JointFrame],
+    wrenches: Sequence[tuple[Matrix, Matrix]],
+    trig: _Trig,
+    name: Namer,
+) -> list[sp.Expr]:
+    """The backward recursion of newton_euler, each wrench moved through the factors."""
+    n = len(frames)
+    tau: list[sp.Expr] = [sp.Integer(0)] * n
+    f: Vector | None = None
+    m: Vector | None = None
+    for i in reversed(range(n)):
+        F, N = wrenches[i]
+        if f is None or m is None:
+            f, m = list(F), list(N)
+        else:
+            f, m = wrench_before(frames[i + 1].ops, trig, f, m, name)
+            f = [name(x + y) for x, y in zip(f, F, strict=True)]
+            m = [name(x + y) for x, y in zip(m, N, strict=True)]
+        tau[i] = m[2] if frames[i].revolute else f[2]
+    return tau

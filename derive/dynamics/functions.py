@@ -18,7 +18,8 @@ from derive.dynamics import pruning as pruning
 from derive.dynamics import trig_expansion as trig
 from derive.model.robot import PruningRequest, Robot
 from derive.optimise.cse import OptimizedFunction, optimize
-from derive.optimise.node_count import tree_size
+from derive.optimise.node_count import affordable
+from derive.optimise.substitution import Namer
 from derive.spec import (
     Arg,
     Declared,
@@ -139,7 +140,9 @@ def dynamic_functions(
                 )
                 for spec in (built if isinstance(built, list) else [built])
             ]
-            result.append(min(candidates, key=lambda f: f.ops["total"]))
+            best = min(candidates, key=lambda f: f.ops["total"])
+            chosen.derived[f"form of {name}"] = best.spec.form  # read by _forward_dynamics
+            result.append(best)
     if robot.pruning is not None and want("inverse_dynamics_pruned"):
         spec = _pruned_inverse_dynamics(robot, grouped, q, qd, qdd, robot.pruning)
         if spec is not None:
@@ -158,21 +161,11 @@ def _sum(a: list[sp.Expr], b: list[sp.Expr]) -> list[sp.Expr]:
 # Beyond 6 joints the explicit A (and the forward dynamics built on it) lose to Newton-Euler
 # by a factor of about 6 in ops on the 7-joint arms and cost much generation time: not tried.
 EXPLICIT_JOINTS = 6
-# The expression-size budget: the forms on sympy trees (the recursion written out, sharing
-# left to CSE) are tried only when their outputs written out as trees have at most
-# TREE_BUDGET nodes, and the expansions into trigonometric polynomials only below
-# EXPLICIT_BUDGET. CSE's work grows with that size, which explodes on general twists (each
-# number times a sum is distributed); the substituted forms, whose size grows as the
-# recursion's steps, are always there.
-TREE_BUDGET = 5_000_000
+# The expansions into trigonometric polynomials are tried only when the trees they expand
+# have at most this many nodes (node_count.TREE_BUDGET bounds the other tree forms).
 EXPLICIT_BUDGET = 20_000
 
 Definitions = tuple[tuple[sp.Symbol, sp.Expr], ...]
-
-
-def affordable(exprs: Sequence[sp.Expr], budget: int = TREE_BUDGET) -> bool:
-    """Whether a form on sympy trees is within the expression-size budget."""
-    return tree_size(exprs, budget) <= budget
 
 
 def _composite_mass_matrix(m: _Model) -> tuple[Matrix, Definitions]:
@@ -180,7 +173,7 @@ def _composite_mass_matrix(m: _Model) -> tuple[Matrix, Definitions]:
     O(n^2) ops on every geometry; shared by mass_matrix and forward_dynamics."""
 
     def build() -> tuple[Matrix, Definitions]:
-        name = dyn.Namer("_crb")
+        name = Namer("_crb")
         A = el.composite_mass_matrix(m.frames, name)
         return A, tuple(name.definitions)
 
@@ -261,14 +254,14 @@ def _mass_matrix_spec(A: Matrix, q: Arg, form: str, definitions: Definitions = (
 
 
 def _velocity_forms(
-    m: _Model, qd: Arg, plain: Callable[[], Matrix], substituted: Callable[[dyn.Namer], Matrix]
+    m: _Model, qd: Arg, plain: Callable[[], Matrix], substituted: Callable[[Namer], Matrix]
 ) -> dict[str, tuple[Matrix, Definitions]]:
     """A velocity matrix on sympy trees when within the budget (judged on h, from which it
     is derived), else substituted on the fly: the tree forms won on every robot of robots/,
     and the substituted ones, O(n^3) Newton-Euler passes for B, cost generation time."""
     if affordable(dyn.velocity_terms(m.frames, qd.symbols)):
         return {"": (plain(), ())}
-    name = dyn.Namer("_nv")
+    name = Namer("_nv")
     return {"newton-euler, substituted": (substituted(name), tuple(name.definitions))}
 
 
@@ -368,7 +361,7 @@ def _gravity(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpe
     """Two exact forms, the cheaper kept: Newton-Euler with zero velocities, and the explicit
     gradient of the potential energy."""
     zero = [sp.Integer(0)] * len(m.frames)
-    name = dyn.Namer("_ne")
+    name = Namer("_ne")
     substituted = dyn.newton_euler(m.frames, zero, zero, m.gravity, name=name)
     forms: dict[str, tuple[list[sp.Expr], Definitions]] = {
         "newton-euler, substituted": (substituted, tuple(name.definitions))
@@ -404,9 +397,12 @@ def _rigid_torques(
     inverse_dynamics_param and forward_dynamics_param on every robot of robots/, and the
     other only cost generation time. (The explicit G added to the
     recursion without gravity lost to both on every robot of robots/.)"""
-    name = dyn.Namer("_ne")
+    name = Namer("_ne")
     substituted = dyn.newton_euler(m.frames, qd, qdd, m.gravity, name=name, products=True)
     forms = {"newton-euler, substituted": (substituted, tuple(name.definitions))}
+    name = Namer("_nf")
+    factored = el.newton_euler_elementary(m.frames, qd, qdd, m.gravity, name)
+    forms["newton-euler, elementary factors"] = (factored, tuple(name.definitions))
     if m.params is None:
         plain = dyn.newton_euler(m.frames, qd, qdd, m.gravity, products=True)
         if affordable(plain):
@@ -509,12 +505,15 @@ def _forward_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[Fu
     n = len(m.frames)
     zero = [sp.Integer(0)] * n
     joint = dyn.joint_terms(m.frames, qd.symbols, zero)
+    # the form mass_matrix chose, when it was derived first on this model: pairing the other
+    # forms of A with every bias only multiplied the candidates
     masses = {
-        "explicit A" if name == "explicit" else name: A for name, A in _mass_matrices(m, q).items()
+        "explicit A" if name == "explicit" else name: A
+        for name, A in _mass_matrices(m, q).items()
+        if m.derived.get("form of mass_matrix", name) == name
     }
     biases = {
-        "" if name == "newton-euler" else ", substituted bias": bias
-        for name, bias in _rigid_torques(m, qd.symbols, zero).items()
+        _BIAS_SUFFIX[name]: bias for name, bias in _rigid_torques(m, qd.symbols, zero).items()
     }
     forms = {
         name + suffix: (A, bias) for name, A in masses.items() for suffix, bias in biases.items()
@@ -523,6 +522,13 @@ def _forward_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[Fu
         _forward_dynamics_spec(A, _sum(bias, joint), A_defs + definitions, q, qd, tau, form)
         for form, ((A, A_defs), (bias, definitions)) in forms.items()
     ]
+
+
+_BIAS_SUFFIX = {
+    "newton-euler": "",
+    "newton-euler, substituted": ", substituted bias",
+    "newton-euler, elementary factors": ", elementary-factor bias",
+}
 
 
 def _forward_dynamics_spec(
@@ -606,7 +612,7 @@ def _regressors(robot: Robot, q: Arg, qd: Arg, qdd: Arg) -> list[FunctionSpec]:
     definitions: Definitions = ()
     Y = dyn.regressor(model.frames, qd.symbols, qdd.symbols, model.gravity)
     if not affordable(flat(Y)):
-        name = dyn.Namer("_ry")
+        name = Namer("_ry")
         Y = dyn.regressor(model.frames, qd.symbols, qdd.symbols, model.gravity, name=name)
         definitions = tuple(name.definitions)
     inputs = [*q.symbols, *qd.symbols, *qdd.symbols]

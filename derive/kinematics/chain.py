@@ -7,7 +7,7 @@ that CSE recovers the nested chain structure; DH constants are exact (cos(pi/2) 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import sympy as sp
@@ -107,9 +107,15 @@ class _ForwardWalker:
     R03 = R01 Rz(q2+q3) with cos/sin(q2+q3) computed once from those of q2 and q3.
     """
 
-    def __init__(self, merge_parallel: bool, direct_sums: bool = False) -> None:
+    def __init__(
+        self,
+        merge_parallel: bool,
+        direct_sums: bool = False,
+        name: Callable[[sp.Expr], sp.Expr] | None = None,
+    ) -> None:
         self.merge = merge_parallel
         self.direct = direct_sums
+        self.name = name
         self.anchor: Matrix = sp.eye(3)
         self.pending: list[sp.Expr] = []
         self.p: Matrix = sp.zeros(3, 1)
@@ -129,6 +135,8 @@ class _ForwardWalker:
             if op.value != 0:
                 column = self.anchor[:, 2] if op.kind == "tz" else self.R[:, _UNIT[op.kind]]
                 self.p = self.p + column * op.value
+                if self.name is not None:
+                    self.p = self.p.applyfunc(self.name)
         elif op.kind == "rz" and self.merge:
             if op.value != 0:
                 self.pending.append(op.value)
@@ -136,16 +144,24 @@ class _ForwardWalker:
         elif op.value != 0:
             current = self.R
             self.anchor = current * rotation(op.kind, sp.cos(op.value), sp.sin(op.value))
+            if self.name is not None:
+                self.anchor = self.anchor.applyfunc(self.name)
             self.pending = []
             self._cache = None
 
 
 def walk_chain(
-    robot: Robot, q: Sequence[sp.Symbol], merge_parallel: bool = True, direct_sums: bool = False
+    robot: Robot,
+    q: Sequence[sp.Symbol],
+    merge_parallel: bool = True,
+    direct_sums: bool = False,
+    name: Callable[[sp.Expr], sp.Expr] | None = None,
 ) -> Chain:
     """World frames of every link and of the tool, and every joint axis, for joint symbols q;
-    with `direct_sums`, merged rotations take cos and sin of the summed angle itself."""
-    walker = _ForwardWalker(merge_parallel, direct_sums)
+    with `direct_sums`, merged rotations take cos and sin of the summed angle itself; with
+    `name` (without merging), every entry of R and p named after each factor (on-the-fly
+    substitution: sizes grow as the chain, not exponentially on general twists)."""
+    walker = _ForwardWalker(merge_parallel, direct_sums, name)
     for op in placement_ops(robot.base):
         walker.apply(op)
     frames = []

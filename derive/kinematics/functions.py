@@ -10,6 +10,8 @@ import sympy as sp
 from derive.kinematics import chain as kin
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, cheapest, optimize
+from derive.optimise.node_count import affordable
+from derive.optimise.substitution import Namer
 from derive.spec import Arg, Declared, FunctionSpec, Group, Guard, Output, flat, joint_input
 
 
@@ -28,7 +30,7 @@ def kinematic_functions(
     """
     k = _Kinematics(robot)
     return [
-        cheapest(functools.partial(build, k), tuple(v for v in variants if v not in k.repeated))
+        cheapest(functools.partial(build, k), tuple(v for v in variants if v not in k.skipped))
         for name, (build, variants) in _BUILDERS.items()
         if wanted is None or name in wanted
     ]
@@ -49,13 +51,40 @@ class _Kinematics:
             "walked": kin.walk_chain(robot, self.q.symbols, merge_parallel=False),
             "plain": self.plain.chain,
         }
-        # a chain with the same expressions as an earlier one (merged, summed and walked
-        # coincide when no two consecutive axes are parallel) would only repeat its CSE
-        chains = list(self.chains.items())
-        self.repeated = frozenset(
-            name for i, (name, chain) in enumerate(chains) if any(chain == c for _, c in chains[:i])
+        self.namer = Namer("_kc")
+        self.chains["substituted"] = kin.walk_chain(
+            robot, self.q.symbols, merge_parallel=False, name=self.namer
         )
-        self.ops_of = _baseline_ops(self.q)
+        # not tried: a chain with the same expressions as an earlier one (merged, summed and
+        # walked coincide when no two consecutive axes are parallel), which would only repeat
+        # its CSE, and a chain on sympy trees over the expression-size budget
+        chains = list(self.chains.items())
+        over = {
+            name
+            for name, chain in chains
+            if name != "substituted" and not affordable(_chain_entries(chain), TREE_BUDGET)
+        }
+        if "plain" in over:
+            over.add("backward")  # the tool-frame recursion on trees grows alike
+        repeated = {
+            name for i, (name, chain) in enumerate(chains) if any(chain == c for _, c in chains[:i])
+        }
+        self.skipped = frozenset(over | repeated)
+        self.ops_of = _baseline_ops(self.q, "plain" not in over)
+
+    def definitions(self, variant: str) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
+        """The named entries a variant's expressions use (the substituted chain's)."""
+        return tuple(self.namer.definitions) if variant == "substituted" else ()
+
+
+# The chains on sympy trees are tried only when their frames, written out as trees, have at
+# most this many nodes: textbook tables stay far below, general twists far above, where the
+# substituted chain wins and the trees' CSE only costs time.
+TREE_BUDGET = 50_000
+
+
+def _chain_entries(chain: kin.Chain) -> list[sp.Expr]:
+    return [e for R, p in (*chain.frames, chain.tool) for e in (*R, *p)]
 
 
 def _fk(k: _Kinematics, merge: str) -> FunctionSpec:
@@ -66,6 +95,7 @@ def _fk(k: _Kinematics, merge: str) -> FunctionSpec:
         ("T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.",),
         (k.q,),
         (Output("T", (4, 4), flat(kin.homogeneous(R, p)), "tool pose, 4x4 row-major"),),
+        definitions=k.definitions(merge),
         baseline_ops=k.ops_of("fk", (flat(k.plain.tool_T),)),
     )
 
@@ -78,6 +108,7 @@ def _link_frames(k: _Kinematics, merge: str) -> FunctionSpec:
         ("F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).",),
         (k.q,),
         (Output("F", (k.n, 4, 4), exprs, f"{k.n} 4x4 row-major frames"),),
+        definitions=k.definitions(merge),
     )
 
 
@@ -92,6 +123,7 @@ def _jacobian0(k: _Kinematics, merge: str) -> FunctionSpec:
         ),
         (k.q,),
         (Output("J", (6, k.n), flat(J), f"6x{k.n} row-major"),),
+        definitions=k.definitions(merge),
         baseline_ops=k.ops_of("jacobian0", (flat(kin.jacobian_world(k.plain.chain)),)),
     )
 
@@ -107,6 +139,7 @@ def _jacobian_n(k: _Kinematics, variant: str) -> FunctionSpec:
         ("Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.",),
         (k.q,),
         (Output("J", (6, k.n), flat(J), f"6x{k.n} row-major"),),
+        definitions=k.definitions(variant),
     )
 
 
@@ -121,6 +154,7 @@ def _fk_pose(k: _Kinematics, merge: str) -> FunctionSpec:
         ),
         (k.q,),
         (Output("x", (6,), (*p, *kin.rpy_angles(R)), "position (m) then angles (rad)"),),
+        definitions=k.definitions(merge),
     )
 
 
@@ -144,6 +178,7 @@ def _fk_pose_jacobian(k: _Kinematics, merge: str) -> FunctionSpec:
         (k.q,),
         (Output("Ja", (6, k.n), flat(Ja), f"6x{k.n} row-major"),),
         guards=(guard,),
+        definitions=k.definitions(merge),
     )
 
 
@@ -167,7 +202,7 @@ def _link_transforms(k: _Kinematics, _: str) -> FunctionSpec:
 
 # each function's builder and the forms it is tried in (the chains of _Kinematics, and for
 # jacobianN also the backward recursion)
-_SOURCES = ("merged", "summed", "walked", "plain")
+_SOURCES = ("merged", "summed", "walked", "plain", "substituted")
 _BUILDERS: dict[str, tuple[Callable[[_Kinematics, str], FunctionSpec], tuple[str, ...]]] = {
     "fk": (_fk, _SOURCES),
     "link_transforms": (_link_transforms, ("elementary",)),
@@ -213,11 +248,16 @@ def _plain_chain(robot: Robot, q: Sequence[sp.Symbol]) -> _PlainChain:
     return _PlainChain(tool, chain)
 
 
-def _baseline_ops(q: Arg) -> Callable[[str, tuple[tuple[sp.Expr, ...], ...]], dict[str, int]]:
-    """The op counter of the baselines: each function's is counted once, not once per form."""
+def _baseline_ops(
+    q: Arg, enabled: bool
+) -> Callable[[str, tuple[tuple[sp.Expr, ...], ...]], dict[str, int] | None]:
+    """The op counter of the baselines: each function's is counted once, not once per form;
+    none when the plain chain is over the expression-size budget."""
     counted: dict[str, dict[str, int]] = {}
 
-    def ops_of(name: str, outputs: tuple[tuple[sp.Expr, ...], ...]) -> dict[str, int]:
+    def ops_of(name: str, outputs: tuple[tuple[sp.Expr, ...], ...]) -> dict[str, int] | None:
+        if not enabled:
+            return None
         if name not in counted:
             spec = FunctionSpec(
                 name,

@@ -52,3 +52,15 @@ def tree_size(exprs: Iterable[sp.Basic], limit: int | None = None) -> int:
         if limit is not None and total > limit:
             break
     return total
+
+
+# The expression-size budget: a form on sympy trees is tried only when its outputs, written
+# out as trees, have at most this many nodes (CSE's work grows with that size, which explodes
+# on general twists, where every number times a sum is distributed); the substituted forms,
+# whose size grows as the recursion's steps, are always there.
+TREE_BUDGET = 5_000_000
+
+
+def affordable(exprs: Iterable[sp.Basic], budget: int = TREE_BUDGET) -> bool:
+    """Whether a form on sympy trees is within the expression-size budget."""
+    return tree_size(exprs, budget) <= budget
