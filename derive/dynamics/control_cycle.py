@@ -11,6 +11,7 @@ import sympy as sp
 
 from derive.dynamics import functions as dc
 from derive.dynamics import newton_euler as dyn
+from derive.kinematics.functions import kinematic_spec
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, optimize
 from derive.optimise.substitution import Namer
@@ -26,6 +27,22 @@ def model_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[Opt
     chosen = {f.spec.name: f.spec for f in made}
     if any(name not in chosen for name, _ in PARTS):
         return []
+    # fk and jacobian0 each in its own cheapest form, and both in either form: the pair from
+    # one chain shares its entries (the substituted chain with a tree form shares nothing)
+    candidates = [chosen]
+    for form in dict.fromkeys(chosen[name].form for name in ("fk", "jacobian0")):
+        if chosen["fk"].form != chosen["jacobian0"].form:
+            pair = {name: kinematic_spec(robot, name, form) for name in ("fk", "jacobian0")}
+            candidates.append({**chosen, **pair})
+    return [min((optimize(_model_spec(robot, c)) for c in candidates), key=_total)]
+
+
+def _total(f: OptimizedFunction) -> int:
+    return f.ops["total"]
+
+
+def _model_spec(robot: Robot, chosen: dict[str, FunctionSpec]) -> FunctionSpec:
+    """The model of these parts (fk, jacobian0, mass_matrix, gravity specs)."""
     n = robot.n
     q = joint_input(robot)
     qd = velocity_input(robot)
@@ -66,7 +83,7 @@ def model_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[Opt
         constants=tuple(constants.items()),
         definitions=definitions + tuple(namer.definitions),
     )
-    return [optimize(spec)]
+    return spec
 
 
 def _output(spec: FunctionSpec, name: str) -> Output:

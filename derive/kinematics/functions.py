@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Callable, Sequence
 
@@ -34,6 +35,13 @@ def kinematic_functions(
         for name, (build, variants) in _BUILDERS.items()
         if wanted is None or name in wanted
     ]
+
+
+def kinematic_spec(robot: Robot, name: str, variant: str) -> FunctionSpec:
+    """One kinematic function in one form, as `cheapest` optimises it (the control cycle's
+    model pairs fk and jacobian0 of one chain)."""
+    build = _BUILDERS[name][0]
+    return dataclasses.replace(build(_Kinematics(robot), variant), form=variant, prefactor=True)
 
 
 class _Kinematics:
