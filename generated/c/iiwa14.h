@@ -86,8 +86,8 @@ void iiwa14_link_transforms(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRIC
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[7] joint positions (rad or m)
  * Out: F[112] 7 4x4 row-major frames
- * Cost: 77 mul, 46 add, 0 div, 14 trig, 0 sqrt (137 total), 66 temporaries.
- * Stack frame: 400 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 71 mul, 44 add, 0 div, 14 trig, 0 sqrt (129 total), 68 temporaries.
+ * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 112]);
 
@@ -115,8 +115,8 @@ void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[7] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 75 mul, 40 add, 0 div, 19 trig, 0 sqrt (134 total), 46 temporaries.
- * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 75 mul, 39 add, 0 div, 19 trig, 0 sqrt (133 total), 55 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6]);
 

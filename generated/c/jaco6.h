@@ -86,8 +86,8 @@ void jaco6_link_transforms(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 96
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
- * Cost: 121 mul, 78 add, 0 div, 12 trig, 0 sqrt (211 total), 73 temporaries.
- * Stack frame: 480 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 90 mul, 53 add, 0 div, 12 trig, 0 sqrt (155 total), 69 temporaries.
+ * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_link_frames(const jaco6_real q[6], jaco6_real F[JACO6_RESTRICT 96]);
 
@@ -96,8 +96,8 @@ void jaco6_link_frames(const jaco6_real q[6], jaco6_real F[JACO6_RESTRICT 96]);
  * both in the world frame: [v; w] = J qd.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 110 mul, 69 add, 0 div, 10 trig, 0 sqrt (189 total), 71 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 90 mul, 63 add, 0 div, 10 trig, 0 sqrt (163 total), 66 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_jacobian0(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
 
@@ -115,8 +115,8 @@ void jaco6_jacobianN(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 93 mul, 55 add, 0 div, 17 trig, 0 sqrt (165 total), 53 temporaries.
- * Stack frame: 368 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 92 mul, 49 add, 0 div, 17 trig, 0 sqrt (158 total), 62 temporaries.
+ * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6]);
 
@@ -129,8 +129,8 @@ void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6]);
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 172 mul, 100 add, 2 div, 12 trig, 1 sqrt (287 total), 92 temporaries.
- * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 141 mul, 83 add, 2 div, 12 trig, 1 sqrt (239 total), 87 temporaries.
+ * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_fk_pose_jacobian(const jaco6_real q[6], jaco6_real Ja[JACO6_RESTRICT 36]);
 
@@ -212,8 +212,8 @@ void jaco6_gravity(const jaco6_real q[6], jaco6_real G[JACO6_RESTRICT 6]);
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 266 mul, 232 add, 0 div, 10 trig, 0 sqrt (508 total), 170 temporaries.
- * Stack frame: 608 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 262 mul, 227 add, 0 div, 10 trig, 0 sqrt (499 total), 157 temporaries.
+ * Stack frame: 576 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_inverse_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real tau[JACO6_RESTRICT 6]);
 
@@ -228,8 +228,8 @@ void jaco6_inverse_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 525 mul, 410 add, 6 div, 10 trig, 0 sqrt (951 total), 400 temporaries.
- * Stack frame: 736 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 523 mul, 405 add, 6 div, 10 trig, 0 sqrt (944 total), 392 temporaries.
+ * Stack frame: 704 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6]);
 
@@ -291,8 +291,8 @@ void jaco6_gravity_param(const jaco6_real q[6], const jaco6_real params[78], jac
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 421 mul, 419 add, 0 div, 10 trig, 0 sqrt (850 total), 211 temporaries.
- * Stack frame: 1040 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 416 mul, 405 add, 0 div, 10 trig, 0 sqrt (831 total), 199 temporaries.
+ * Stack frame: 1024 B (double), 544 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_inverse_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], const jaco6_real params[78], jaco6_real tau[JACO6_RESTRICT 6]);
 
@@ -308,8 +308,8 @@ void jaco6_inverse_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6],
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 726 mul, 642 add, 6 div, 10 trig, 0 sqrt (1384 total), 485 temporaries.
- * Stack frame: 1424 B (double), 752 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 724 mul, 630 add, 6 div, 10 trig, 0 sqrt (1370 total), 482 temporaries.
+ * Stack frame: 1408 B (double), 736 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real params[78], jaco6_real qdd[JACO6_RESTRICT 6]);
 
@@ -415,8 +415,8 @@ void jaco6_nominal_parameters(jaco6_real params[JACO6_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 572 mul, 446 add, 0 div, 12 trig, 0 sqrt (1030 total), 417 temporaries.
- * Stack frame: 1008 B (double), 544 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 555 mul, 437 add, 0 div, 12 trig, 0 sqrt (1004 total), 418 temporaries.
+ * Stack frame: 1024 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_model(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real T[JACO6_RESTRICT 16], jaco6_real J[JACO6_RESTRICT 36], jaco6_real A[JACO6_RESTRICT 36], jaco6_real h[JACO6_RESTRICT 6], jaco6_real G[JACO6_RESTRICT 6]);
 

@@ -67,8 +67,8 @@ extern "C" {
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[7] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
- * Cost: 80 mul, 46 add, 0 div, 14 trig, 0 sqrt (140 total), 74 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 77 mul, 46 add, 0 div, 14 trig, 0 sqrt (137 total), 53 temporaries.
+ * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16]);
 
@@ -86,8 +86,8 @@ void panda_link_transforms(const panda_real q[7], panda_real T[PANDA_RESTRICT 11
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[7] joint positions (rad or m)
  * Out: F[112] 7 4x4 row-major frames
- * Cost: 92 mul, 65 add, 0 div, 14 trig, 0 sqrt (171 total), 62 temporaries.
- * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 77 mul, 55 add, 0 div, 14 trig, 0 sqrt (146 total), 65 temporaries.
+ * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112]);
 
@@ -115,8 +115,8 @@ void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[7] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 86 mul, 52 add, 0 div, 19 trig, 0 sqrt (157 total), 52 temporaries.
- * Stack frame: 384 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 81 mul, 46 add, 0 div, 19 trig, 0 sqrt (146 total), 55 temporaries.
+ * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
 

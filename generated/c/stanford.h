@@ -117,8 +117,8 @@ void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
- * Cost: 47 mul, 34 add, 0 div, 10 trig, 0 sqrt (91 total), 43 temporaries.
- * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 46 mul, 32 add, 0 div, 10 trig, 0 sqrt (88 total), 48 temporaries.
+ * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RESTRICT 96]);
 
@@ -146,7 +146,7 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 51 mul, 24 add, 0 div, 15 trig, 0 sqrt (90 total), 30 temporaries.
+ * Cost: 50 mul, 24 add, 0 div, 15 trig, 0 sqrt (89 total), 42 temporaries.
  * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6]);
