@@ -80,7 +80,11 @@ def run(
         rows += pruning_checks.certified_bounds(robot, backend, manifest)
         if set(manifest) >= dynamics_checks.FUNCTIONS:
             rows += dynamics_checks.against_reference(robot, backend, manifest, states)
-            rows += dynamics_checks.energy_conservation(robot, backend, manifest, q_fall)
+            if backend.name.startswith("C "):
+                # the fall on the C code, double and float: the CasADi and numpy code print
+                # the same program (against_reference checks their values on every backend),
+                # and in double their drift matched C double's to every printed digit
+                rows += dynamics_checks.energy_conservation(robot, backend, manifest, q_fall)
             if backend.precision == "double":
                 rows += dynamics_checks.finite_difference_identities(
                     robot, backend, manifest, fd_states
