@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import pytest
 import sympy as sp
 from hypothesis import given, settings
@@ -230,7 +232,9 @@ _finite_floats = st.floats(allow_nan=False, allow_infinity=False)
 def test_floats_round_trip_exactly(x: float) -> None:
     value = exact_from_yaml(x)
     assert isinstance(value, sp.Rational)
-    assert float(value) == x
+    # converted with correct rounding: sympy's float() of a Rational rounds twice for
+    # subnormals (282660604309847e-323 came back one ulp off)
+    assert float(Fraction(int(value.p), int(value.q))) == x
     # The decimal written in the file is what is kept, not the binary approximation.
     assert value == sp.Rational(repr(x))
 
