@@ -221,12 +221,12 @@ def _explicit_entry(m: _Model, q: Arg, expr: sp.Expr) -> sp.Expr | None:
 
 def _mass_matrices(m: _Model, q: Arg) -> dict[str, tuple[Matrix, Definitions]]:
     """The exact forms of A, each with the named definitions it uses: composite rigid
-    bodies (always), Newton-Euler columns with unit accelerations on sympy trees and the
-    explicit polynomial form (each within its budget)."""
+    bodies (always) and the explicit polynomial form (within its budget), expanded from the
+    Newton-Euler columns with unit accelerations on sympy trees. (Those columns as a form of
+    their own lost to composite rigid bodies on every robot of robots/ and the URDF arms.)"""
     forms = {"composite rigid bodies": _composite_mass_matrix(m)}
     A = _ne_mass_matrix(m)
     if affordable(flat(A)):
-        forms["newton-euler"] = (A, ())
         explicit = _explicit_mass_matrix(m, q, A)
         if explicit is not None:
             forms["explicit"] = (explicit, ())
