@@ -18,7 +18,7 @@ from derive.dynamics import pruning as pruning
 from derive.dynamics import trig_expansion as trig
 from derive.model.robot import PruningRequest, Robot
 from derive.optimise.cse import OptimizedFunction, optimize
-from derive.optimise.node_count import affordable
+from derive.optimise.node_count import TREE_BUDGET, affordable, inlined_size
 from derive.optimise.substitution import Namer
 from derive.spec import (
     Arg,
@@ -225,6 +225,8 @@ def _mass_matrices(m: _Model, q: Arg) -> dict[str, tuple[Matrix, Definitions]]:
     Newton-Euler columns with unit accelerations on sympy trees. (Those columns as a form of
     their own lost to composite rigid bodies on every robot of robots/ and the URDF arms.)"""
     forms = {"composite rigid bodies": _composite_mass_matrix(m)}
+    if m.params is not None or len(m.frames) > EXPLICIT_JOINTS:
+        return forms
     A = _ne_mass_matrix(m)
     if affordable(flat(A)):
         explicit = _explicit_mass_matrix(m, q, A)
@@ -259,7 +261,12 @@ def _velocity_forms(
     """A velocity matrix on sympy trees when within the budget (judged on h, from which it
     is derived), else substituted on the fly: the tree forms won on every robot of robots/,
     and the substituted ones, O(n^3) Newton-Euler passes for B, cost generation time."""
-    if affordable(dyn.velocity_terms(m.frames, qd.symbols)):
+    gauge = Namer("_nv")
+    zero = [sp.Integer(0)] * len(m.frames)
+    h = dyn.newton_euler(m.frames, qd.symbols, zero, None, name=gauge)
+    if _trees_affordable(h, tuple(gauge.definitions)) and affordable(
+        dyn.velocity_terms(m.frames, qd.symbols)
+    ):
         return {"": (plain(), ())}
     name = Namer("_nv")
     return {"newton-euler, substituted": (substituted(name), tuple(name.definitions))}
@@ -366,8 +373,12 @@ def _gravity(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpe
     forms: dict[str, tuple[list[sp.Expr], Definitions]] = {
         "newton-euler, substituted": (substituted, tuple(name.definitions))
     }
-    plain = dyn.newton_euler(m.frames, zero, zero, m.gravity)
-    if affordable(plain):
+    plain = (
+        dyn.newton_euler(m.frames, zero, zero, m.gravity)
+        if _trees_affordable(substituted, tuple(name.definitions))
+        else None
+    )
+    if plain is not None and affordable(plain):
         forms["newton-euler"] = (plain, ())
         if affordable(plain, EXPLICIT_BUDGET):
             explicit = _explicit_gravity(m, q)
@@ -403,11 +414,18 @@ def _rigid_torques(
     name = Namer("_nf")
     factored = el.newton_euler_elementary(m.frames, qd, qdd, m.gravity, name)
     forms["newton-euler, elementary factors"] = (factored, tuple(name.definitions))
-    if m.params is None:
+    if m.params is None and _trees_affordable(substituted, forms["newton-euler, substituted"][1]):
         plain = dyn.newton_euler(m.frames, qd, qdd, m.gravity, products=True)
         if affordable(plain):
             forms = {"newton-euler": (plain, ()), **forms}
     return forms
+
+
+def _trees_affordable(exprs: Sequence[sp.Expr], definitions: Definitions) -> bool:
+    """Whether the tree form of a substituted recursion may be within the budget: its size
+    with the definitions written back, known without building the trees (building them alone
+    runs away on general twists; sympy's distribution makes the real trees larger still)."""
+    return inlined_size(exprs, definitions) <= TREE_BUDGET
 
 
 def _inverse_dynamics(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpec]:
@@ -609,12 +627,13 @@ def _regressors(robot: Robot, q: Arg, qd: Arg, qdd: Arg) -> list[FunctionSpec]:
     base_parameters (the standard parameters' map to the base ones: tau = Yb beta)."""
     model = _parametric_model(robot, q)
     assert model.params is not None
-    definitions: Definitions = ()
-    Y = dyn.regressor(model.frames, qd.symbols, qdd.symbols, model.gravity)
-    if not affordable(flat(Y)):
-        name = Namer("_ry")
-        Y = dyn.regressor(model.frames, qd.symbols, qdd.symbols, model.gravity, name=name)
-        definitions = tuple(name.definitions)
+    name = Namer("_ry")
+    Y = dyn.regressor(model.frames, qd.symbols, qdd.symbols, model.gravity, name=name)
+    definitions: Definitions = tuple(name.definitions)
+    if _trees_affordable(flat(Y), definitions):
+        tree = dyn.regressor(model.frames, qd.symbols, qdd.symbols, model.gravity)
+        if affordable(flat(tree)):
+            Y, definitions = tree, ()
     inputs = [*q.symbols, *qd.symbols, *qdd.symbols]
     base = bp.base_parameters(Y, inputs, model.constants, definitions)
     names = [

@@ -11,7 +11,7 @@ import sympy as sp
 from derive.kinematics import chain as kin
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, cheapest, optimize
-from derive.optimise.node_count import affordable
+from derive.optimise.node_count import affordable, inlined_size
 from derive.optimise.substitution import Namer
 from derive.spec import Arg, Declared, FunctionSpec, Group, Guard, Output, flat, joint_input
 
@@ -52,25 +52,32 @@ class _Kinematics:
         self.robot = robot
         self.q = joint_input(robot)
         self.n = robot.n
-        self.plain = _plain_chain(robot, self.q.symbols)
-        self.chains = {
-            "merged": kin.walk_chain(robot, self.q.symbols, merge_parallel=True),
-            "summed": kin.walk_chain(robot, self.q.symbols, merge_parallel=True, direct_sums=True),
-            "walked": kin.walk_chain(robot, self.q.symbols, merge_parallel=False),
-            "plain": self.plain.chain,
-        }
         self.namer = Namer("_kc")
-        self.chains["substituted"] = kin.walk_chain(
-            robot, self.q.symbols, merge_parallel=False, name=self.namer
-        )
+        substituted = kin.walk_chain(robot, self.q.symbols, merge_parallel=False, name=self.namer)
+        # the chains on trees only where they may be within the budget: their size known from
+        # the substituted chain's (building them alone runs away on long general chains)
+        trees = inlined_size(_chain_entries(substituted), self.namer.definitions) <= TREE_BUDGET
+        self.plain = _plain_chain(robot, self.q.symbols) if trees else None
+        self.chains = {}
+        if self.plain is not None:
+            self.chains = {
+                "merged": kin.walk_chain(robot, self.q.symbols, merge_parallel=True),
+                "summed": kin.walk_chain(
+                    robot, self.q.symbols, merge_parallel=True, direct_sums=True
+                ),
+                "walked": kin.walk_chain(robot, self.q.symbols, merge_parallel=False),
+                "plain": self.plain.chain,
+            }
+        self.chains["substituted"] = substituted
         # not tried: a chain with the same expressions as an earlier one (merged, summed and
         # walked coincide when no two consecutive axes are parallel), which would only repeat
         # its CSE, and a chain on sympy trees over the expression-size budget
         chains = list(self.chains.items())
         over = {
             name
-            for name, chain in chains
-            if name != "substituted" and not affordable(_chain_entries(chain), TREE_BUDGET)
+            for name in ("merged", "summed", "walked", "plain")
+            if name not in self.chains
+            or not affordable(_chain_entries(self.chains[name]), TREE_BUDGET)
         }
         if "plain" in over:
             over.add("backward")  # the tool-frame recursion on trees grows alike
@@ -104,7 +111,7 @@ def _fk(k: _Kinematics, merge: str) -> FunctionSpec:
         (k.q,),
         (Output("T", (4, 4), flat(kin.homogeneous(R, p)), "tool pose, 4x4 row-major"),),
         definitions=k.definitions(merge),
-        baseline_ops=k.ops_of("fk", (flat(k.plain.tool_T),)),
+        baseline_ops=k.ops_of("fk", (flat(k.plain.tool_T),)) if k.plain else None,
     )
 
 
@@ -132,7 +139,9 @@ def _jacobian0(k: _Kinematics, merge: str) -> FunctionSpec:
         (k.q,),
         (Output("J", (6, k.n), flat(J), f"6x{k.n} row-major"),),
         definitions=k.definitions(merge),
-        baseline_ops=k.ops_of("jacobian0", (flat(kin.jacobian_world(k.plain.chain)),)),
+        baseline_ops=(
+            k.ops_of("jacobian0", (flat(kin.jacobian_world(k.plain.chain)),)) if k.plain else None
+        ),
     )
 
 

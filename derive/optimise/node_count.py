@@ -64,3 +64,24 @@ TREE_BUDGET = 5_000_000
 def affordable(exprs: Iterable[sp.Basic], budget: int = TREE_BUDGET) -> bool:
     """Whether a form on sympy trees is within the expression-size budget."""
     return tree_size(exprs, budget) <= budget
+
+
+def inlined_size(
+    exprs: Iterable[sp.Basic], definitions: Iterable[tuple[sp.Symbol, sp.Basic]]
+) -> int:
+    """tree_size of the expressions with every named definition written back in place: the
+    size of the same recursion on sympy trees, known from its substituted form without
+    building the trees (whose construction alone explodes with them)."""
+    sizes: dict[sp.Basic, int] = {}
+    memo: dict[sp.Basic, int] = {}
+
+    def size(expr: sp.Basic) -> int:
+        cached = memo.get(expr)
+        if cached is None:
+            cached = sizes.get(expr, 1) if not expr.args else 1 + sum(map(size, expr.args))
+            memo[expr] = cached
+        return cached
+
+    for symbol, expr in definitions:
+        sizes[symbol] = size(sp.sympify(expr))
+    return sum(size(sp.sympify(e)) for e in exprs)
