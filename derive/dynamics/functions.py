@@ -401,13 +401,14 @@ def _gravity(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpe
 def _rigid_torques(
     m: _Model, qd: Sequence[sp.Expr], qdd: Sequence[sp.Expr]
 ) -> dict[str, tuple[list[sp.Expr], tuple[tuple[sp.Symbol, sp.Expr], ...]]]:
-    """Newton-Euler torques, gravity in the recursion, in two exact forms, each as (torques,
-    the named definitions they use): on sympy trees, and with on-the-fly substitution
-    (dynamics.Namer), the gyroscopic moments on the products w_i w_j (dynamics.gyroscopic).
-    With symbolic parameters only the substituted form: it won for
+    """Newton-Euler torques, gravity in the recursion, in exact forms, each as (torques, the
+    named definitions they use): substituted on the fly (Namer) with the gyroscopic moments on
+    the products w_i w_j (dynamics.gyroscopic), the same through the joint frames' elementary
+    factors (elementary.newton_euler_elementary), and on sympy trees within the budget.
+    With symbolic parameters no tree form: the substituted ones won for
     inverse_dynamics_param and forward_dynamics_param on every robot of robots/, and the
-    other only cost generation time. (The explicit G added to the
-    recursion without gravity lost to both on every robot of robots/.)"""
+    tree only cost generation time. (The explicit G added to the recursion without gravity
+    lost to all on every robot of robots/.)"""
     name = Namer("_ne")
     substituted = dyn.newton_euler(m.frames, qd, qdd, m.gravity, name=name, products=True)
     forms = {"newton-euler, substituted": (substituted, tuple(name.definitions))}
