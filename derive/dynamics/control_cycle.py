@@ -11,7 +11,7 @@ import sympy as sp
 
 from derive.dynamics import functions as dc
 from derive.dynamics import newton_euler as dyn
-from derive.kinematics.functions import kinematic_spec
+from derive.kinematics.functions import kinematic_specs
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, optimize
 from derive.optimise.substitution import Namer
@@ -32,7 +32,7 @@ def model_functions(robot: Robot, made: Sequence[OptimizedFunction]) -> list[Opt
     candidates = [chosen]
     for form in dict.fromkeys(chosen[name].form for name in ("fk", "jacobian0")):
         if chosen["fk"].form != chosen["jacobian0"].form:
-            pair = {name: kinematic_spec(robot, name, form) for name in ("fk", "jacobian0")}
+            pair = kinematic_specs(robot, ("fk", "jacobian0"), form)
             candidates.append({**chosen, **pair})
     return [min((optimize(_model_spec(robot, c)) for c in candidates), key=_total)]
 

@@ -49,10 +49,13 @@ class _Trig:
         return self.cache[angle]
 
 
-def rotated(op: ElementaryOp, trig: _Trig, v: Vector) -> Vector:
-    """R v for the rotation `op` (the vector of the frame after it, in the frame before)."""
+def rotated(op: ElementaryOp, trig: _Trig, v: Vector, inverse: bool = False) -> Vector:
+    """R v for the rotation `op` (the vector of the frame after it, in the frame before);
+    R^T v with `inverse` (a vector of the frame before it, in the frame after)."""
     a, b, _ = _PLANE[op.kind]
     c, s = trig(op.value)[:2]
+    if inverse:
+        s = -s
     out = list(v)
     out[a] = c * v[a] - s * v[b]
     out[b] = s * v[a] + c * v[b]
@@ -159,16 +162,6 @@ def composite_mass_matrix(frames: Sequence[JointFrame], name: Namer) -> Matrix:
     return A
 
 
-def _inverse_rotated(op: ElementaryOp, trig: _Trig, v: Vector) -> Vector:
-    """R^T v for the rotation `op` (a vector of the frame before it, in the frame after)."""
-    a, b, _ = _PLANE[op.kind]
-    c, s = trig(op.value)[:2]
-    out = list(v)
-    out[a] = c * v[a] + s * v[b]
-    out[b] = c * v[b] - s * v[a]
-    return out
-
-
 def _translated_acceleration(k: int, t: sp.Expr, w: Vector, wd: Vector, vd: Vector) -> Vector:
     """The acceleration of the point t e_k of a body with angular velocity w and acceleration
     wd whose origin accelerates at vd: vd + wd x t e_k + w x (w x t e_k)
@@ -202,7 +195,7 @@ def newton_euler_elementary(
             if op.kind in _AXIS:
                 vd = _translated_acceleration(_AXIS[op.kind], op.value, w, wd, vd)
             else:
-                w, wd, vd = (_inverse_rotated(op, trig, v) for v in (w, wd, vd))
+                w, wd, vd = (rotated(op, trig, v, inverse=True) for v in (w, wd, vd))
             w, wd, vd = ([name(x) for x in v] for v in (w, wd, vd))
         if frame.revolute:
             wd = [name(wd[0] + w[1] * qd[i]), name(wd[1] - w[0] * qd[i]), name(wd[2] + qdd[i])]

@@ -37,11 +37,14 @@ def kinematic_functions(
     ]
 
 
-def kinematic_spec(robot: Robot, name: str, variant: str) -> FunctionSpec:
-    """One kinematic function in one form, as `cheapest` optimises it (the control cycle's
-    model pairs fk and jacobian0 of one chain)."""
-    build = _BUILDERS[name][0]
-    return dataclasses.replace(build(_Kinematics(robot), variant), form=variant, prefactor=True)
+def kinematic_specs(robot: Robot, names: Sequence[str], variant: str) -> dict[str, FunctionSpec]:
+    """Kinematic functions in one form, as `cheapest` optimises them (the control cycle's
+    model pairs fk and jacobian0 of one chain); the chains are walked once for all."""
+    k = _Kinematics(robot)
+    return {
+        name: dataclasses.replace(_BUILDERS[name][0](k, variant), form=variant, prefactor=True)
+        for name in names
+    }
 
 
 class _Kinematics:
