@@ -255,7 +255,7 @@ def test_stages_name_every_function_of_the_puma(manifest: dict[str, object]) -> 
     every one for some shipped robot."""
     puma = manifest["puma560"]
     assert isinstance(puma, dict)
-    redundant = {"jacobian_dls", "nullspace_projector"}
+    redundant = {"jacobian_dls", "nullspace_projector", "arm_angle"}
     on_request = {"inverse_dynamics_pruned"}  # dhgen generate --prune (tests/test_pruning.py)
     assert sorted(set(FUNCTION_NAMES) - redundant - on_request) == sorted(puma["functions"])
     assert len(set(FUNCTION_NAMES)) == len(FUNCTION_NAMES)

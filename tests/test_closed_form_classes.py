@@ -1,4 +1,5 @@
-"""Which closed-form IK each robot gets (derive/inverse: spherical wrist, UR class, SCARA),
+"""Which closed-form IK each robot gets (derive/inverse: spherical wrist, UR class, SCARA,
+S-R-S 7-joint arm in the arm angle),
 the SCARA's refusal of a pose it cannot reach by tilting, and the UR class on the vendor's
 URDF as shipped (the harness checks the robots of robots/: FK(IK(T)) = T on every branch,
 the original q among them, no solution beyond them)."""
@@ -23,7 +24,7 @@ MANIFEST = json.loads((GENERATED / "manifest.json").read_text("utf-8"))
 
 
 def test_each_robot_of_robots_has_a_closed_form_or_says_why() -> None:
-    expected = {"puma560": 3, "stanford": 3, "ur5": 5, "scara": None}
+    expected = {"puma560": 3, "stanford": 3, "ur5": 5, "scara": None, "iiwa14": 4}
     for name, entry in MANIFEST.items():
         robot = load_robot(ROOT / entry["source"])
         reason = ikm.ik_reason(robot)
@@ -34,6 +35,32 @@ def test_each_robot_of_robots_has_a_closed_form_or_says_why() -> None:
         else:
             assert "ik" not in entry["functions"]
             assert robot.n != 6 or "UR-class arm where" in str(reason), (name, reason)
+            assert robot.n != 7 or "S-R-S 7-joint arm" in str(reason), (name, reason)
+
+
+def test_the_panda_is_told_which_condition_fails() -> None:
+    reason = ikm.ik_reason(load_robot(ROOT / "robots" / "panda.yaml"))
+    assert reason == "an S-R-S 7-joint arm (in the arm angle) where a1..a6 = 0"
+
+
+def test_arm_angle_ik_keeps_the_elbow_turning_with_psi() -> None:
+    """ik(T, psi) of the iiwa14 over a sweep of psi: every valid branch reproduces T, and
+    arm_angle of each returned configuration is psi again (the parameter means the same
+    going in and coming out)."""
+    from generated.python import iiwa14_numpy as iiwa
+
+    q = np.array([[0.4, 0.7, -0.3, -1.2, 0.5, 0.9, -0.2]])
+    T = iiwa.fk(q)
+    psi = np.linspace(-3.0, 3.0, 25)[:, None]
+    solutions, status, ranges, count = iiwa.ik(np.repeat(T, len(psi), axis=0), psi)
+    valid = status == 0
+    assert valid.any(axis=1).all() and (count == valid.sum(axis=1)).all()
+    for k in range(8):
+        rows = valid[:, k]
+        assert np.allclose(iiwa.fk(solutions[rows, k]), T, atol=1e-10)
+        assert np.allclose(iiwa.arm_angle(solutions[rows, k])[:, 0], psi[rows, 0], atol=1e-9)
+        inside = (ranges[rows, k, 0] <= psi[rows, 0]) & (psi[rows, 0] <= ranges[rows, k, 1])
+        assert inside.all()
 
 
 def test_jaco6_is_told_which_condition_fails() -> None:

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from verify import (
+    arm_angle_checks,
     checks,
     contract_checks,
     dynamics_checks,
@@ -72,6 +73,8 @@ def run(
         rows += ik_checks.check_ik(robot, backend, manifest, count)
         rows += ik_checks.wrist_singular(robot, backend, manifest)
         rows += ik_checks.solution_count(robot, backend, manifest, count)
+        rows += arm_angle_checks.check_arm_angle_ik(robot, backend, manifest, count)
+        rows += arm_angle_checks.solution_family(robot, backend, manifest, count)
         rows += contract_checks.check_arguments(backend, manifest)
         if "ik_solve" in entry.get("solvers", {}) and backend.name != "CasADi":
             # C and numpy: the template-written solver is a loop, with no CasADi form

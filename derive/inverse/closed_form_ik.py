@@ -26,10 +26,11 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy import Matrix
 
+from derive.inverse.arm_angle_ik import arm_angle_reason
 from derive.inverse.parallel_axes_ik import ur_reason, ur_solutions
 from derive.inverse.scara_ik import scara_reason, scara_solutions
-from derive.inverse.selections import LIMIT_TOL, REACH_TOL, WRIST_TOL, clamp_sqrt, positive
-from derive.inverse.spherical_wrist import decoupled_reason
+from derive.inverse.selections import LIMIT_TOL, REACH_TOL, clamp_sqrt, positive, zyz_angles
+from derive.inverse.spherical_wrist import NamedSteps, decoupled_reason
 from derive.kinematics import chain as kin
 from derive.model.robot import Link, Robot
 from derive.optimise.ir import Atan2, Finite, Select
@@ -192,6 +193,9 @@ def _planar_geometry(robot: Robot) -> _Planar | str:
 
 def ik_reason(robot: Robot) -> str | None:
     """Why no closed-form IK is generated for this robot, or None."""
+    if robot.n == 7:
+        srs = arm_angle_reason(as_standard(robot))
+        return None if srs is None else f"an S-R-S 7-joint arm (in the arm angle) where {srs}"
     anthropomorphic = decoupled_reason(robot)
     if anthropomorphic is None:
         return None
@@ -231,7 +235,9 @@ def as_standard(robot: Robot) -> Robot:
 
 
 def _solver(robot: Robot) -> str:
-    """Which closed form: "spherical" (decoupled wrist), "ur" or "scara"."""
+    """Which closed form: "spherical" (decoupled wrist), "ur", "scara" or "arm_angle"."""
+    if robot.n == 7:
+        return "arm_angle"
     if decoupled_reason(robot) is None or planar_reason(robot) is None:
         return "spherical"
     return "ur" if ur_reason(as_standard(robot)) is None else "scara"
@@ -239,9 +245,28 @@ def _solver(robot: Robot) -> str:
 
 def free_joint(robot: Robot) -> int | None:
     """The joint whose value is given at the wrist singularity: q6 for the UR class (axes
-    2-4 and 6 parallel there), q4 for a spherical wrist (axes 4 and 6 aligned), none for a
-    SCARA (it has no such singularity)."""
-    return {"spherical": 3, "ur": 5, "scara": None}[_solver(robot)]
+    2-4 and 6 parallel there), q4 for a spherical wrist (axes 4 and 6 aligned), q5 for an
+    S-R-S 7-joint arm (axes 5 and 7 aligned), none for a SCARA (it has no such
+    singularity)."""
+    return {"spherical": 3, "ur": 5, "scara": None, "arm_angle": 4}[_solver(robot)]
+
+
+def target_pose(robot: Robot, T: Sequence[sp.Symbol]) -> tuple[Matrix, Matrix, sp.Expr]:
+    """R and p of the last DH frame in frame 0 for the world tool pose T (4x4 row-major
+    symbols): T06 = base^-1 T tool^-1, in the frame of as_standard's chain for the solvers
+    written in standard DH; and a 0/1 flag for T being finite."""
+    Tw = Matrix(4, 4, list(T))
+    Rb, pb = _inverse_placement(kin.placement_ops(robot.base))
+    Rt, pt = _inverse_placement(kin.placement_ops(robot.tool))
+    R = Rb * Tw[:3, :3] * Rt
+    p = Rb * (Tw[:3, :3] * pt + Tw[:3, 3]) + pb
+    finite = Finite(sp.Add(*T))  # NaN or inf anywhere makes this 0
+    if _solver(robot) != "spherical" and robot.convention == "modified":
+        # as_standard's base: undo the first link's Tx(a'_1) Rx(alpha'_1)
+        first = robot.links[0]
+        Rx = kin.rotation("rx", sp.cos(first.alpha), -sp.sin(first.alpha))
+        R, p = Rx * R, Rx * (p - Matrix([first.a, 0, 0]))
+    return R, p, finite
 
 
 def ik_branches(
@@ -253,19 +278,8 @@ def ik_branches(
     """Every branch (8; a SCARA's 2) for the world tool pose T (4x4 row-major symbols); at
     the wrist singularity the free joint (free_joint: q4, or q6 for the UR class) takes the
     value q_singular (ik: 0; ik_nearest: the reference's)."""
-    Tw = Matrix(4, 4, list(T))
-    Rb, pb = _inverse_placement(kin.placement_ops(robot.base))
-    Rt, pt = _inverse_placement(kin.placement_ops(robot.tool))
-    # T06 = base^-1 T tool^-1
-    R = Rb * Tw[:3, :3] * Rt
-    p = Rb * (Tw[:3, :3] * pt + Tw[:3, 3]) + pb
-    finite = Finite(sp.Add(*T))  # NaN or inf anywhere makes this 0
+    R, p, finite = target_pose(robot, T)
     solver = _solver(robot)
-    if solver in ("ur", "scara") and robot.convention == "modified":
-        # as_standard's base: undo the first link's Tx(a'_1) Rx(alpha'_1)
-        first = robot.links[0]
-        Rx = kin.rotation("rx", sp.cos(first.alpha), -sp.sin(first.alpha))
-        R, p = Rx * R, Rx * (p - Matrix([first.a, 0, 0]))
     standard = as_standard(robot)
     if solver == "ur":
         solutions = ur_solutions(standard, R, p, q_singular, name)
@@ -273,7 +287,7 @@ def ik_branches(
         solutions = scara_solutions(standard, R, p)
     else:
         solutions = _decoupled_solutions(robot, R, p, q_singular, name)
-    return [_branch(robot, q, finite * reach, singular) for q, reach, singular in solutions]
+    return [branch(robot, q, finite * reach, singular) for q, reach, singular in solutions]
 
 
 def _decoupled_solutions(
@@ -299,7 +313,7 @@ def _decoupled_solutions(
     return solutions
 
 
-def _branch(robot: Robot, q: Sequence[sp.Expr], reach: sp.Expr, singular: sp.Expr) -> Branch:
+def branch(robot: Robot, q: Sequence[sp.Expr], reach: sp.Expr, singular: sp.Expr) -> Branch:
     """One branch: q brought into the limits (zero when out of reach) and its status."""
     wrapped = [_into_limits(value, link) for value, link in zip(q, robot.links, strict=True)]
     values = [Select(reach - HALF, v, sp.Integer(0)) for v, _ in wrapped]
@@ -410,22 +424,10 @@ def _wrist(
     else:
         M = kin.rotation("rx", sp.cos(links[3].alpha), -sp.sin(links[3].alpha)) * R03.T * R06
         sigma = sp.sign(links[4].alpha)
-    sb2 = M[0, 2] ** 2 + M[1, 2] ** 2
-    regular = positive(sb2 - WRIST_TOL)
-    sb = w_sign * sp.sqrt(sb2)
-    b = Atan2(sb, M[2, 2])
-    a_regular = Atan2(w_sign * M[1, 2], w_sign * M[0, 2])
-    c_regular = Atan2(w_sign * M[2, 1], -w_sign * M[2, 0])
-    # singular: q4 = q4_singular; M = Rz(a + c) if cos b > 0, Rz(a - c) Ry(pi) if < 0
-    a_singular = links[3].theta + q4_singular
-    c_singular = Select(
-        M[2, 2], Atan2(M[1, 0], M[0, 0]) - a_singular, a_singular - Atan2(-M[1, 0], -M[0, 0])
-    )
-    theta4 = Select(regular - HALF, a_regular, a_singular)
-    theta6 = Select(regular - HALF, c_regular, c_singular)
-    theta5 = -sigma * b
+    angles = zyz_angles(M, w_sign, links[3].theta + q4_singular)
+    theta4, theta5, theta6 = angles.a, -sigma * angles.b, angles.c
     q = [theta4 - links[3].theta, theta5 - links[4].theta, theta6 - links[5].theta]
-    return q, 1 - regular
+    return q, 1 - angles.regular
 
 
 def _into_limits(value: sp.Expr, link: Link) -> tuple[sp.Expr, sp.Expr]:
@@ -464,3 +466,33 @@ def nearest_turn(value: sp.Expr, reference: sp.Expr, limits: tuple[sp.Expr, sp.E
         best = Select(closer - sp.Rational(1, 2), candidate, best)
         best_distance = Select(closer - sp.Rational(1, 2), distance, best_distance)
     return best
+
+
+def nearest_branch(
+    robot: Robot, branches: Sequence[Branch], q_ref: Sequence[sp.Symbol], steps: NamedSteps
+) -> tuple[list[sp.Expr], sp.Expr]:
+    """The valid branch closest to q_ref (sum of squared joint differences, each joint on
+    its turn closest to q_ref), and a 0/1 flag for one being valid."""
+    valid = [positive(b.status + sp.Rational(1, 2)) for b in branches]
+    big = sp.Integer(10) ** 30
+    best_q: list[sp.Expr] = [sp.Integer(0)] * robot.n
+    best_d: sp.Expr = big
+    for k, (b, ok) in enumerate(zip(branches, valid, strict=True)):
+        q_k = [steps.scalar(f"s{k}_{j}", v) for j, v in enumerate(b.q)]
+        ok = steps.scalar(f"ok{k}", ok)
+        # only a joint whose range exceeds 2 pi can have a second turn inside its limits
+        q_near = [
+            steps.scalar(f"n{k}_{j}", nearest_turn(v, r, link.limits))
+            if link.joint == "revolute" and link.limits[1] - link.limits[0] > 2 * sp.pi
+            else v
+            for j, (v, r, link) in enumerate(zip(q_k, q_ref, robot.links, strict=True))
+        ]
+        distance = sp.Add(*[(v - r) ** 2 for v, r in zip(q_near, q_ref, strict=True)])
+        d = steps.scalar(f"d{k}", Select(ok - sp.Rational(1, 2), distance, big))
+        better = steps.scalar(f"better{k}", best_d - d)
+        best_q = [
+            steps.scalar(f"q{k}_{j}", Select(better, v, old))
+            for j, (v, old) in enumerate(zip(q_near, best_q, strict=True))
+        ]
+        best_d = steps.scalar(f"best{k}", Select(better, d, best_d))
+    return best_q, positive(big / 2 - best_d)

@@ -13,6 +13,7 @@ from derive.inverse import closed_form_ik as ikm
 from derive.inverse import damped_least_squares as red
 from derive.inverse import gauss_jordan as piv
 from derive.inverse import spherical_wrist as inv
+from derive.inverse.arm_angle_functions import arm_angle_functions
 from derive.inverse.selections import positive
 from derive.kinematics import chain as kin
 from derive.model.robot import Robot
@@ -34,14 +35,19 @@ from derive.status import STATUS_CODES
 
 def skipped(robot: Robot) -> list[str]:
     """Functions not generated for this robot, with the reason (printed, not an error)."""
-    if robot.n > 6:
-        return [
-            f"ik, ik_nearest, jacobian_inverse, singularity_factors skipped: a {robot.n}-joint "
-            "arm is redundant (no closed-form IK, no square Jacobian); jacobian_dls and "
-            "nullspace_projector give its differential IK"
-        ]
     notes = []
     ik_reason = ikm.ik_reason(robot)
+    if robot.n > 6:
+        if robot.n > 7:
+            ik_reason = f"at most 7 joints (this arm has {robot.n})"
+        if ik_reason is not None:
+            notes.append(f"ik, ik_nearest, arm_angle skipped: the closed form needs {ik_reason}")
+        return [
+            *notes,
+            f"jacobian_inverse, singularity_factors skipped: a {robot.n}-joint arm is "
+            "redundant (no square Jacobian); jacobian_dls and nullspace_projector give its "
+            "differential IK",
+        ]
     if ik_reason is not None:
         notes.append(f"ik, ik_nearest skipped: the closed form needs {ik_reason}")
     reason = inv.decoupled_reason(robot)
@@ -60,7 +66,9 @@ def skipped(robot: Robot) -> list[str]:
 def inverse_functions(robot: Robot) -> list[OptimizedFunction]:
     """jacobian_inverse, manipulability and singularity_factors of a spherical-wrist arm;
     jacobian_inverse by pivoted elimination and manipulability for other 6-joint arms."""
-    ik = ik_functions(robot) if ikm.ik_reason(robot) is None else []
+    ik: list[OptimizedFunction] = []
+    if ikm.ik_reason(robot) is None:
+        ik = arm_angle_functions(robot) if robot.n == 7 else ik_functions(robot)
     if robot.n > 6:
         return ik + redundant_functions(robot)
     if inv.decoupled_reason(robot) is not None:
@@ -311,29 +319,7 @@ def ik_functions(robot: Robot) -> list[OptimizedFunction]:
     steps = inv.NamedSteps([])
     given = q_ref.symbols[free] if free is not None else sp.Integer(0)
     branches = ikm.ik_branches(robot, T.symbols, given, steps.scalar)
-    valid = [positive(b.status + sp.Rational(1, 2)) for b in branches]
-    big = sp.Integer(10) ** 30
-    best_q: list[sp.Expr] = [sp.Integer(0)] * n
-    best_d: sp.Expr = big
-    for k, (b, ok) in enumerate(zip(branches, valid, strict=True)):
-        q_k = [steps.scalar(f"s{k}_{j}", v) for j, v in enumerate(b.q)]
-        ok = steps.scalar(f"ok{k}", ok)
-        # only a joint whose range exceeds 2 pi can have a second turn inside its limits
-        q_near = [
-            steps.scalar(f"n{k}_{j}", ikm.nearest_turn(v, r, link.limits))
-            if link.joint == "revolute" and link.limits[1] - link.limits[0] > 2 * sp.pi
-            else v
-            for j, (v, r, link) in enumerate(zip(q_k, q_ref.symbols, robot.links, strict=True))
-        ]
-        distance = sp.Add(*[(v - r) ** 2 for v, r in zip(q_near, q_ref.symbols, strict=True)])
-        d = steps.scalar(f"d{k}", Select(ok - sp.Rational(1, 2), distance, big))
-        better = steps.scalar(f"better{k}", best_d - d)
-        best_q = [
-            steps.scalar(f"q{k}_{j}", Select(better, v, old))
-            for j, (v, old) in enumerate(zip(q_near, best_q, strict=True))
-        ]
-        best_d = steps.scalar(f"best{k}", Select(better, d, best_d))
-    found = positive(big / 2 - best_d)
+    best_q, found = ikm.nearest_branch(robot, branches, q_ref.symbols, steps)
     nearest = FunctionSpec(
         "ik_nearest",
         "the valid in-limit ik solution closest to q_ref (sum of squared joint differences)",
@@ -371,6 +357,7 @@ GROUP = Group(
     (
         Declared("ik", "ik_checks"),
         Declared("ik_nearest", "ik_checks"),
+        Declared("arm_angle", "ik_checks"),
         Declared("jacobian_inverse", "inverse_checks"),
         Declared("manipulability", "inverse_checks"),
         Declared("singularity_factors", "inverse_checks"),

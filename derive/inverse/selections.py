@@ -5,9 +5,12 @@ precision-dependent tolerances they compare with (derive.status.TOLERANCES)."""
 
 from __future__ import annotations
 
-import sympy as sp
+from dataclasses import dataclass
 
-from derive.optimise.ir import Select, Tolerance
+import sympy as sp
+from sympy import Matrix
+
+from derive.optimise.ir import Atan2, Select, Tolerance
 
 REACH_TOL = Tolerance("IK_REACH_TOL")  # clamp sqrt arguments above -tol (m^2, and unitless)
 WRIST_TOL = Tolerance("IK_WRIST_TOL")  # sin^2 of the middle wrist angle below this: singular
@@ -22,3 +25,30 @@ def positive(x: sp.Expr) -> sp.Expr:
 def clamp_sqrt(x: sp.Expr) -> sp.Expr:
     """sqrt(max(x, 0)): the caller has checked x > -REACH_TOL."""
     return sp.sqrt(Select(x, x, sp.Integer(0)))
+
+
+@dataclass(frozen=True)
+class ZyzAngles:
+    """M = Rz(a) Ry(b) Rz(c), and a 0/1 flag for sin b away from 0 (regular)."""
+
+    a: sp.Expr
+    b: sp.Expr
+    c: sp.Expr
+    regular: sp.Expr
+
+
+def zyz_angles(M: Matrix, sign: int, a_singular: sp.Expr) -> ZyzAngles:
+    """The ZYZ angles of M with sin b of the given sign. At the singularity (sin^2 b below
+    WRIST_TOL) a is given and c takes the rest: M = Rz(a + c) if cos b > 0, Rz(a - c) Ry(pi)
+    if < 0."""
+    sb2 = M[0, 2] ** 2 + M[1, 2] ** 2
+    regular = positive(sb2 - WRIST_TOL)
+    b = Atan2(sign * sp.sqrt(sb2), M[2, 2])
+    a_regular = Atan2(sign * M[1, 2], sign * M[0, 2])
+    c_regular = Atan2(sign * M[2, 1], -sign * M[2, 0])
+    c_singular = Select(
+        M[2, 2], Atan2(M[1, 0], M[0, 0]) - a_singular, a_singular - Atan2(-M[1, 0], -M[0, 0])
+    )
+    a = Select(regular - sp.Rational(1, 2), a_regular, a_singular)
+    c = Select(regular - sp.Rational(1, 2), c_regular, c_singular)
+    return ZyzAngles(a, b, c, regular)

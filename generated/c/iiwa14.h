@@ -42,10 +42,40 @@ extern "C" {
 #define IIWA14_OK (0) /* success */
 #define IIWA14_E_SINGULAR (-1) /* the configuration is singular (a determinant or norm below tolerance) */
 #define IIWA14_E_NOT_POSITIVE_DEFINITE (-2) /* the mass matrix is not positive definite (bad parameters) */
+#define IIWA14_IK_WRIST_SINGULAR (1) /* ik branch valid at the wrist singularity (q4 given, q6 the rest) */
+#define IIWA14_E_UNREACHABLE (-3) /* ik branch: the pose is out of reach */
 #define IIWA14_E_JOINT_LIMIT (-4) /* ik branch: the solution is outside the joint limits (still returned) */
+#define IIWA14_E_NO_SOLUTION (-8) /* ik_nearest: no valid solution within the joint limits */
 #define IIWA14_E_INVALID_ARGUMENT (-9) /* a NaN or infinite argument (or, to a controller, a gain < 0) */
 #define IIWA14_E_OVERFLOW (-10) /* a result is not finite: an argument is too large for the real type */
 #define IIWA14_E_NOT_CONVERGED (-11) /* ik_solve: the iteration budget ran out (the best q is returned) */
+
+/* ik: slack at the joint limits (rad or m); override by defining it before including this file. */
+#ifndef IIWA14_IK_LIMIT_TOL
+#if IIWA14_REAL_IS_FLOAT
+#define IIWA14_IK_LIMIT_TOL 1e-4f
+#else
+#define IIWA14_IK_LIMIT_TOL 1e-9
+#endif
+#endif
+
+/* ik: square-root arguments above -tol are clamped to 0; override by defining it before including this file. */
+#ifndef IIWA14_IK_REACH_TOL
+#if IIWA14_REAL_IS_FLOAT
+#define IIWA14_IK_REACH_TOL 1e-5f
+#else
+#define IIWA14_IK_REACH_TOL 1e-9
+#endif
+#endif
+
+/* ik: sin^2 of the middle wrist angle below this is singular; override by defining it before including this file. */
+#ifndef IIWA14_IK_WRIST_TOL
+#if IIWA14_REAL_IS_FLOAT
+#define IIWA14_IK_WRIST_TOL 1e-8f
+#else
+#define IIWA14_IK_WRIST_TOL 1e-12
+#endif
+#endif
 
 /* smallest LDL^T pivot of the mass matrix accepted (kg m^2); override by defining it before including this file. */
 #ifndef IIWA14_PD_TOL
@@ -135,6 +165,57 @@ void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6]);
  * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRICT 42]);
+
+/* iiwa14_ik: inverse geometric model of an S-R-S 7-joint arm: every closed-form solution for a tool pose at the arm angle psi.
+ * psi = 0 is the elbow of the same arm with q3 = 0 (in the vertical plane through the
+ * shoulder S and the wrist centre W); psi > 0 turns it about S->W (right-hand rule).
+ * Branch k = 4 s + 2 e + w: s shoulder, e elbow, w wrist; a 0 bit takes the + root
+ * (derive/inverse/arm_angle_ik.py). status[k]: 0 valid, 1 valid at a shoulder or wrist
+ * singularity (q1 or q5 = 0, q3 or q7 takes the rest), -3 unreachable (q zero), -4
+ * outside the joint limits (q still returned).
+ * psi_range[k] = [lo, hi] about psi over which branch k stays within every joint limit
+ * (lo = hi = psi for a branch not valid at psi). Angles are brought into the joint
+ * limits by +-2 pi where possible.
+ * In:  T[16] tool pose in the world frame, 4x4 row-major
+ * In:  psi[1] arm angle (rad)
+ * Out: q[56] 8 solutions of 7 joints, row k = branch k
+ * Out: status[8] per branch
+ * Out: psi_range[16] per branch: the arm angles lo <= psi <= hi that keep it within the limits
+ * Returns count: the number of valid solutions (status >= 0).
+ * A NaN or infinite argument gives a count of 0 and IIWA14_E_INVALID_ARGUMENT in every
+ * status, with the real outputs zero.
+ * Cost: 1527 mul, 2323 add, 74 div, 114 trig, 80 sqrt (4118 total), 2496 temporaries.
+ * Stack frame: 2416 B (double), 1328 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[IIWA14_RESTRICT 56], int status[IIWA14_RESTRICT 8], iiwa14_real psi_range[IIWA14_RESTRICT 16]);
+
+/* iiwa14_ik_nearest: the valid in-limit ik solution closest to q_ref, at q_ref's arm angle.
+ * psi is the arm angle of q_ref's elbow about the pose's shoulder-wrist line (for
+ * each elbow root); of the 8 branches there the closest (sum of squared joint
+ * differences) is returned. At a shoulder or wrist singularity q1 or q5 stays at
+ * q_ref's. Returns OK, or E_NO_SOLUTION (-8, q zero) when no branch is valid.
+ * In:  T[16] tool pose in the world frame, 4x4 row-major
+ * In:  q_ref[7] reference joint positions
+ * Out: q[7] the nearest solution
+ * Returns status: OK or E_NO_SOLUTION.
+ * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1792 mul, 2291 add, 72 div, 242 trig, 60 sqrt (4457 total), 1247 temporaries.
+ * Stack frame: 2096 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int iiwa14_ik_nearest(const iiwa14_real T[16], const iiwa14_real q_ref[7], iiwa14_real q[IIWA14_RESTRICT 7]);
+
+/* iiwa14_arm_angle: the arm angle psi of a configuration: ik(fk(q), arm_angle(q)) contains q.
+ * The elbow's rotation about the shoulder-wrist line from the elbow of the same arm
+ * with q3 = 0 (ik's psi). Undefined (0) with the wrist centre on axis 1 or the arm
+ * stretched.
+ * In:  q[7] joint positions (rad or m)
+ * Out: psi[1] arm angle (rad)
+ * Cost: 57 mul, 30 add, 2 div, 12 trig, 2 sqrt (103 total), 38 temporaries.
+ * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void iiwa14_arm_angle(const iiwa14_real q[7], iiwa14_real psi[IIWA14_RESTRICT 1]);
 
 /* iiwa14_jacobian_dls: damped least-squares inverse of the geometric Jacobian jacobian0 (redundant arm).
  * J+ = J^T (J J^T + lambda^2 I)^-1 by an unrolled LDL^T of the 6x6 matrix (no allocation);
