@@ -72,7 +72,7 @@ def test_demo_runs_clean_under_sanitizers(cc: str, real: str, demo: str, tmp_pat
         cc,
         *STRICT_C_FLAGS,
         "-g",
-        "-O1",
+        "-O0",  # as tests/test_sanitized_functions.py: far faster to build, every check kept
         "-fsanitize=address,undefined",
         "-fno-sanitize-recover=all",
         "-fno-omit-frame-pointer",

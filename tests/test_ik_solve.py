@@ -127,7 +127,7 @@ def test_under_sanitizers(robot: str, real: str, tmp_path: Path) -> None:
         "gcc",
         *STRICT_C_FLAGS,
         "-Wno-conversion",  # the driver's own int arithmetic, not the generated code's
-        "-O1",
+        "-O0",  # compiles the large <robot>.c ten times faster than -O1, every check in place
         "-g",
         "-fsanitize=address,undefined",
         "-fno-sanitize-recover=all",

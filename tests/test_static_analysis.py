@@ -55,6 +55,7 @@ C_DIR = GENERATED / "c"
 REALS = ("double", "float")
 BUDGET = float(os.environ.get("DHGEN_CPPCHECK_BUDGET", "10"))
 WORKERS = max(2, os.cpu_count() or 2)
+SLOW_UNITS = Path(__file__).parent / "data" / "cppcheck_slow.txt"
 
 CPPCHECK_FLAGS = (
     "--enable=warning,style,performance,portability",
@@ -236,6 +237,12 @@ def test_cppcheck(tmp_path: Path, pytestconfig: pytest.Config) -> None:
     results: dict[str, Any] = cache.get("dhgen/cppcheck/results", {}) if cache else {}
     used: dict[str, Any] = {}
     slow: dict[str, float] = cache.get("dhgen/cppcheck/slow", {}) if cache else {}
+    if BUDGET > 0:
+        # the units known to exceed the budget (a clean clone has no pytest cache): each
+        # would spend the whole budget of CPU to time out again
+        for line in SLOW_UNITS.read_text("utf-8").splitlines():
+            if line.strip() and not line.startswith("#"):
+                slow.setdefault(f"{line.strip()}:double", BUDGET)
     findings: list[str] = []
     not_analysed: list[str] = []
     timings: list[tuple[float, str]] = []

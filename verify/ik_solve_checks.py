@@ -1,8 +1,8 @@
 """The numerical inverse kinematics (<robot>_ik_solve.c, and ik_solve of the numpy module)
 against the reference fk: the solve rate over reachable poses (the fk of random in-limit q)
-from a seed 0.5 rad away on every joint and from the home pose, each solution's pose and
-limits checked by the reference, and its statuses on poses out of reach and on invalid
-targets."""
+from a seed 0.5 rad away on every joint (and, for the benchmark, from the home pose), each
+solution's pose and limits checked by the reference, and its statuses on poses out of reach
+and on invalid targets."""
 
 from __future__ import annotations
 
@@ -21,13 +21,14 @@ FAILURES = {-1: "E_SINGULAR", -4: "E_JOINT_LIMIT", -11: "E_NOT_CONVERGED"}
 SEED_OFFSET = 0.5  # rad, on every revolute joint, with a random sign
 STROKE_OFFSET = 0.25  # of the stroke, on every prismatic joint
 REQUIRED_RATE = 0.999
-# The rates are measured on this many poses whatever the harness's sample count: 99.9% is a
-# statement about 10,000 poses (on 600, one unlucky pose is 0.17%), and they take about a
-# second per robot and precision.
-RATE_POSES = 10_000
+# The rate is measured on 5 poses per harness sample, 10,000 at the default 2,000 samples
+# (99.9% is a statement about 10,000 poses; the tests' shorter runs check it on fewer). The
+# rate from the home pose is the benchmark's (bench/ik_solve.py): a failed solve spends the
+# whole budget, which made it the harness's slowest check.
+POSES_PER_SAMPLE = 5
 # The numpy module runs the same algorithm batched, in double: its rates on 10,000 poses equal
 # C double's pose for pose (puma560, scara, panda), at 2 to 10 s a robot, so it gets fewer.
-NUMPY_RATE_POSES = 2_000
+NUMPY_POSES_PER_SAMPLE = 1
 # A solution counts when the reference fk of q matches T to this, position (m) and rotation
 # angle (rad). ik_solve stops at 1e-10 (double) and 2e-5 (float) by its own fk; the generated
 # fk agrees with the reference to about 1e-13 in double, and within 1e-6 m in float
@@ -105,28 +106,23 @@ def solve_rate(
 def check_ik_solve(
     backend: Backend, signature: Signature, robot: NumericRobot, count: int, seed: int = 11
 ) -> list[Row]:
-    """Rows for the harness: the solve rates (from an offset seed, required REQUIRED_RATE;
-    from home, reported), poses out of reach (a failure status, q finite and within the
+    """Rows for the harness: the solve rate from an offset seed (required REQUIRED_RATE),
+    poses out of reach (a failure status, q finite and within the
     limits) and invalid targets (E_INVALID_ARGUMENT, q zero)."""
     rng = np.random.default_rng(seed)
-    poses = NUMPY_RATE_POSES if backend.name == "numpy" else RATE_POSES
-    q_true = random_configurations(robot, max(count, poses), seed=seed)
-    rows = []
-    for label, seeds, required in (
-        ("seed 0.5 rad away", offset_seeds(robot, q_true, rng), REQUIRED_RATE),
-        ("seed at home", home_seeds(robot, len(q_true)), 0.0),
-    ):
-        rate = solve_rate(backend, signature, robot, q_true, seeds)
-        rows.append(
-            Row(
-                "ik_solve",
-                backend.name,
-                f"solve rate, {label} (unsolved share)",
-                1.0 - rate.rate,
-                1.0 - required,
-                f"{rate.solved}/{rate.count}; the rest {rate.statuses or 'none'}",
-            )
+    per_sample = NUMPY_POSES_PER_SAMPLE if backend.name == "numpy" else POSES_PER_SAMPLE
+    q_true = random_configurations(robot, per_sample * count, seed=seed)
+    rate = solve_rate(backend, signature, robot, q_true, offset_seeds(robot, q_true, rng))
+    rows = [
+        Row(
+            "ik_solve",
+            backend.name,
+            "solve rate, seed 0.5 rad away (unsolved share)",
+            1.0 - rate.rate,
+            1.0 - REQUIRED_RATE,
+            f"{rate.solved}/{rate.count}; the rest {rate.statuses or 'none'}",
         )
+    ]
     rows.append(_out_of_reach(backend, signature, robot, q_true[: min(count, 100)]))
     rows.append(_invalid_targets(backend, signature, robot))
     return rows
