@@ -47,10 +47,10 @@ class RobotModel:
 
     @property
     def has_ik(self) -> bool:
-        """True when the generated module has the closed-form ik(T) and ik_nearest. An
-        S-R-S 7-joint arm's ik takes an arm angle too (arm_angle marks it), which the page
-        has no control for: it is jogged joint by joint."""
-        return {"ik", "ik_nearest"} <= self.functions and "arm_angle" not in self.functions
+        """True when the generated module has the closed-form ik(T) and ik_nearest. A
+        7-joint arm's ik takes an arm angle or q7 too, which the page has no control for:
+        it is jogged joint by joint."""
+        return {"ik", "ik_nearest"} <= self.functions and len(self.lower) <= 6
 
     def status_name(self, code: int) -> str:
         """The STATUS name of a generated status code, e.g. -3 -> 'E_UNREACHABLE'."""

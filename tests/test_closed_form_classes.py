@@ -24,7 +24,7 @@ MANIFEST = json.loads((GENERATED / "manifest.json").read_text("utf-8"))
 
 
 def test_each_robot_of_robots_has_a_closed_form_or_says_why() -> None:
-    expected = {"puma560": 3, "stanford": 3, "ur5": 5, "scara": None, "iiwa14": 4}
+    expected = {"puma560": 3, "stanford": 3, "ur5": 5, "scara": None, "iiwa14": 4, "panda": None}
     for name, entry in MANIFEST.items():
         robot = load_robot(ROOT / entry["source"])
         reason = ikm.ik_reason(robot)
@@ -38,9 +38,23 @@ def test_each_robot_of_robots_has_a_closed_form_or_says_why() -> None:
             assert robot.n != 7 or "S-R-S 7-joint arm" in str(reason), (name, reason)
 
 
-def test_the_panda_is_told_which_condition_fails() -> None:
-    reason = ikm.ik_reason(load_robot(ROOT / "robots" / "panda.yaml"))
-    assert reason == "an S-R-S 7-joint arm (in the arm angle) where a1..a6 = 0"
+def test_the_panda_takes_q7_as_its_free_parameter() -> None:
+    """The Panda is not S-R-S (its elbow is offset) but gets ik(T, q7), and every branch at
+    a sweep of q7 values reproduces T."""
+    from generated.python import panda_numpy as panda
+
+    panda_robot = load_robot(ROOT / "robots" / "panda.yaml")
+    assert ikm.ik_reason(panda_robot) is None
+    assert MANIFEST["panda"]["functions"]["ik"]["free_parameter"] == 6
+    q = np.array([[0.4, 0.7, -0.3, -1.2, 0.5, 1.9, -0.2]])
+    q7 = np.linspace(-0.4, 0.1, 11)[:, None]  # reachable about the original q7 = -0.2
+    solutions, status, count = panda.ik(np.repeat(panda.fk(q), len(q7), axis=0), q7)
+    reachable = status != -3
+    assert (count == (status >= 0).sum(axis=1)).all() and reachable.any(axis=1).all()
+    for k in range(8):
+        rows = reachable[:, k]
+        assert np.allclose(panda.fk(solutions[rows, k]), panda.fk(q), atol=1e-10)
+        assert np.allclose(solutions[rows, k, 6], q7[rows, 0])
 
 
 def test_arm_angle_ik_keeps_the_elbow_turning_with_psi() -> None:

@@ -16,6 +16,7 @@ from verify import (
     checks,
     contract_checks,
     dynamics_checks,
+    free_joint_checks,
     ik_checks,
     ik_solve_checks,
     inverse_checks,
@@ -75,6 +76,8 @@ def run(
         rows += ik_checks.solution_count(robot, backend, manifest, count)
         rows += arm_angle_checks.check_arm_angle_ik(robot, backend, manifest, count)
         rows += arm_angle_checks.solution_family(robot, backend, manifest, count)
+        rows += free_joint_checks.check_free_joint_ik(robot, backend, manifest, count)
+        rows += free_joint_checks.solution_count(robot, backend, manifest, count)
         rows += contract_checks.check_arguments(backend, manifest)
         if "ik_solve" in entry.get("solvers", {}) and backend.name != "CasADi":
             # C and numpy: the template-written solver is a loop, with no CasADi form

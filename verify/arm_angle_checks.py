@@ -37,16 +37,19 @@ def is_arm_angle(manifest: dict[str, Signature]) -> bool:
     return "ik" in manifest and bool(manifest["ik"].get("arm_angle"))
 
 
-def _ik(
-    backend: Backend, manifest: dict[str, Signature], T: np.ndarray, psi: np.ndarray
+def call_ik(
+    backend: Backend, manifest: dict[str, Signature], T: np.ndarray, value: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """q, status, psi_range and count of ik at arm angles psi (one per pose)."""
-    result = backend.call("ik", manifest["ik"], {"T": T, "psi": psi.reshape(-1, 1)})
+    """q, status, psi_range (zeros when ik has none) and count of ik with its parameter (the
+    arm angle psi, or q_free) at value, one per pose."""
+    parameter = manifest["ik"]["inputs"][1]["name"]
+    result = backend.call("ik", manifest["ik"], {"T": T, parameter: value.reshape(-1, 1)})
     out = result.outputs
-    return out["q"], out["status"], out["psi_range"], out["count"]
+    ranges = out.get("psi_range", np.zeros((len(T), out["q"].shape[1], 2)))
+    return out["q"], out["status"], ranges, out["count"]
 
 
-def _pose_error(robot: NumericRobot, Q: np.ndarray, T: np.ndarray, use: np.ndarray) -> float:
+def pose_error(robot: NumericRobot, Q: np.ndarray, T: np.ndarray, use: np.ndarray) -> float:
     worst = 0.0
     for k in range(Q.shape[1]):
         error = np.abs(ref.fk(robot, Q[:, k]).reshape(len(T), 16) - T).max(axis=1)
@@ -77,7 +80,7 @@ def check_arm_angle_ik(
     q, T = ik_checks.poses(robot, count_poses)
     where = f"{count_poses} poses"
     psi = backend.call("arm_angle", manifest["arm_angle"], {"q": q}).outputs["psi"][:, 0]
-    Q, status, ranges, count = _ik(backend, manifest, T, psi)
+    Q, status, ranges, count = call_ik(backend, manifest, T, psi)
     reachable, valid = status != -3, status >= 0
     distance = np.abs(ik_checks._wrap(Q - q[:, None, :])).max(axis=2)
     found = (distance < TOL_MATCH[precision]).any(axis=1)
@@ -92,7 +95,7 @@ def check_arm_angle_ik(
             "ik",
             name,
             "FK(IK(T, psi)) = T, reachable",
-            _pose_error(robot, Q, T, reachable),
+            pose_error(robot, Q, T, reachable),
             TOL_POSE[precision],
             where,
         ),
@@ -121,7 +124,7 @@ def check_arm_angle_ik(
         ),
         *_meaning(robot, backend, manifest, T[:2000], psi[:2000]),
         *_ranges(robot, backend, manifest, T[:2000], ranges[:2000], valid[:2000]),
-        *_rejected(backend, manifest, T[:500]),
+        *rejected_rows(backend, manifest, T[:500]),
         *_singular(robot, backend, manifest),
         Row(
             "ik",
@@ -145,10 +148,10 @@ def _meaning(
     """psi = 0 has a branch with q3 = 0; the branches at psi + TURN have their elbows turned
     by TURN about S->W from those at psi (the reference frames of both)."""
     name, precision = backend.name, backend.precision
-    Q0, status0, _, _ = _ik(backend, manifest, T, np.zeros(len(T)))
+    Q0, status0, _, _ = call_ik(backend, manifest, T, np.zeros(len(T)))
     q3 = np.where(status0 != -3, np.abs(ik_checks._wrap(Q0[:, :, 2])), np.inf).min(axis=1)
-    Qa, sa, _, _ = _ik(backend, manifest, T, psi)
-    Qb, sb, _, _ = _ik(backend, manifest, T, psi + TURN)
+    Qa, sa, _, _ = call_ik(backend, manifest, T, psi)
+    Qb, sb, _, _ = call_ik(backend, manifest, T, psi + TURN)
     worst = 0.0
     for k in range(8):
         use = (sa[:, k] != -3) & (sb[:, k] != -3)
@@ -195,11 +198,13 @@ def _ranges(
     end_margins = []
     for k in range(8):
         for fraction in np.linspace(0.01, 0.99, RANGE_POINTS):
-            Qk, sk, _, _ = _ik(backend, manifest, T, lo[:, k] + fraction * (hi[:, k] - lo[:, k]))
+            Qk, sk, _, _ = call_ik(
+                backend, manifest, T, lo[:, k] + fraction * (hi[:, k] - lo[:, k])
+            )
             inside = (Qk[:, k] >= robot.lower - 1e-9) & (Qk[:, k] <= robot.upper + 1e-9)
             outside += int((valid[:, k] & ((sk[:, k] < 0) | ~inside.all(axis=1))).sum())
         for end in (lo[:, k], hi[:, k]):
-            Qe, _, _, _ = _ik(backend, manifest, T, end)
+            Qe, _, _, _ = call_ik(backend, manifest, T, end)
             margin = np.minimum(Qe[:, k] - robot.lower, robot.upper - Qe[:, k]).min(axis=1)
             use = valid[:, k] & ~whole[:, k]
             end_margins.append(np.abs(margin[use]))
@@ -226,11 +231,11 @@ def _ranges(
     ]
 
 
-def _rejected(backend: Backend, manifest: dict[str, Signature], T: np.ndarray) -> list[Row]:
+def rejected_rows(backend: Backend, manifest: dict[str, Signature], T: np.ndarray) -> list[Row]:
     """Out of reach: no branch valid; NaN/inf entries: every status -9 (C, numpy)."""
     bad_T = ik_checks.unreachable_poses(T)
     far = len(bad_T) - 4
-    _, status, _, count = _ik(backend, manifest, bad_T, np.zeros(len(bad_T)))
+    _, status, _, count = call_ik(backend, manifest, bad_T, np.zeros(len(bad_T)))
     missed = ik_checks._bad_pose_missed(backend, status[far:]) | (count[far:] != 0)
     return [
         Row(
@@ -265,7 +270,7 @@ def _singular(
         q[:, joint] = -robot.theta[joint]
         T = ref.fk(robot, q).reshape(count, 16)
         psi = backend.call("arm_angle", manifest["arm_angle"], {"q": q}).outputs["psi"][:, 0]
-        Q, status, _, _ = _ik(backend, manifest, T, psi)
+        Q, status, _, _ = call_ik(backend, manifest, T, psi)
         # the original's branches: q at the singularity is q with q_free moved and its
         # partner joint (two further on) taking the rest, so compare the other joints
         others = [j for j in range(robot.n) if j not in (free, free + 2)]
@@ -290,7 +295,7 @@ def _singular(
                 "ik",
                 name,
                 f"q{joint + 1} = 0: FK(IK(T)) = T, finite",
-                _pose_error(robot, Q, T, status != -3) if np.isfinite(Q).all() else np.inf,
+                pose_error(robot, Q, T, status != -3) if np.isfinite(Q).all() else np.inf,
                 TOL_POSE[precision],
                 where,
             ),
@@ -322,7 +327,7 @@ def solution_family(
             continue
         q = np.array(numeric)
         psi = backend.call("arm_angle", manifest["arm_angle"], {"q": q}).outputs["psi"][:, 0]
-        Q, status, _, _ = _ik(backend, manifest, np.tile(T[i], (len(q), 1)), psi)
+        Q, status, _, _ = call_ik(backend, manifest, np.tile(T[i], (len(q), 1)), psi)
         distance = np.abs(ik_checks._wrap(Q - q[:, None, :])).max(axis=2)
         hit = ((distance < 1e-6) & (status != -3)).any(axis=1)
         missed += int((~hit).sum())

@@ -44,6 +44,11 @@ def unreachable_poses(T: np.ndarray) -> np.ndarray:
     return np.vstack([far.reshape(-1, 16), bad])
 
 
+def takes_parameter(manifest: dict[str, Signature]) -> bool:
+    """Whether ik takes a parameter besides T (a 7-joint arm's arm angle or q_free)."""
+    return len(manifest["ik"]["inputs"]) > 1
+
+
 def free_joint(manifest: dict[str, Signature]) -> int | None:
     """The joint ik takes as given at the wrist singularity (q4 of a spherical wrist, q6 of
     the UR class, None for a SCARA, which has none), from the manifest."""
@@ -54,8 +59,8 @@ def free_joint(manifest: dict[str, Signature]) -> int | None:
 def check_ik(
     robot: NumericRobot, backend: Backend, manifest: dict[str, Signature], samples: int
 ) -> list[Row]:
-    if "ik" not in manifest or manifest["ik"].get("arm_angle"):
-        return []  # an S-R-S arm's ik takes an arm angle: verify/arm_angle_checks.py
+    if "ik" not in manifest or takes_parameter(manifest):
+        return []  # a 7-joint arm's: verify/arm_angle_checks.py, free_joint_checks.py
     count_poses = POSES_PER_SAMPLE * samples
     precision = backend.precision
     q, T = poses(robot, count_poses)
@@ -169,7 +174,7 @@ def wrist_singular(
     ik_nearest keeps q_ref's value of the free joint (q4, or q6 for the UR class) and so
     returns the original q."""
     free = free_joint(manifest) if "ik" in manifest else None
-    if free is None or manifest["ik"].get("arm_angle"):
+    if free is None or takes_parameter(manifest):
         return []
     rng = np.random.default_rng(21)
     q = robot.lower + (robot.upper - robot.lower) * rng.random((count, robot.n))
@@ -259,7 +264,7 @@ def solution_count(
     robot: NumericRobot, backend: Backend, manifest: dict[str, Signature], samples: int
 ) -> list[Row]:
     """The closed form's reachable branches (status != -3) against the numerical search."""
-    if "ik" not in manifest or manifest["ik"].get("arm_angle") or backend.precision != "double":
+    if "ik" not in manifest or takes_parameter(manifest) or backend.precision != "double":
         return []
     search_poses = max(1, round(SEARCH_PER_SAMPLE * samples))
     _, T = poses(robot, search_poses, seed=13)

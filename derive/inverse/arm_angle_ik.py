@@ -37,6 +37,7 @@ from derive.inverse.selections import (
     WRIST_TOL,
     clamp_sqrt,
     positive,
+    sinusoid_roots,
     zyz_angles,
 )
 from derive.kinematics import chain as kin
@@ -307,16 +308,10 @@ def _sinusoid_roots(
     """The roots psi_r of alpha sin psi_r + beta cos psi_r + gamma = 0: psi_r = phi0 -+ A,
     cos phi0 = beta / r, sin phi0 = alpha / r, cos A = -gamma / r (r^2 = alpha^2 + beta^2),
     with sin and cos written out (no trigonometric call) and the offset from psi."""
-    r2 = alpha**2 + beta**2
-    inverse = 1 / sp.sqrt(Select(r2, r2, sp.Integer(1)))
-    K = -gamma * inverse
-    exists = positive(r2 - REACH_TOL) * positive(1 - K**2)
-    sa = clamp_sqrt(1 - K**2)
-    s0, c0 = alpha * inverse, beta * inverse
+    solved = sinusoid_roots(alpha, beta, gamma)
+    exists = positive(solved.r2 - REACH_TOL) * positive(solved.argument)
     roots = []
-    for side in (1, -1):
-        s_r = s0 * K - side * c0 * sa
-        c_r = c0 * K + side * s0 * sa
+    for s_r, c_r in solved.roots:
         # offset psi_r - psi in (-pi, pi], then (0, 2 pi]
         offset = Atan2(s_r * cp - c_r * sp_, c_r * cp + s_r * sp_)
         roots.append(_Root(Select(offset, offset, offset + TWO_PI), exists, s_r, c_r))

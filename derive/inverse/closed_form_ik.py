@@ -27,6 +27,7 @@ import sympy as sp
 from sympy import Matrix
 
 from derive.inverse.arm_angle_ik import arm_angle_reason
+from derive.inverse.free_joint_ik import free_joint_reason
 from derive.inverse.parallel_axes_ik import ur_reason, ur_solutions
 from derive.inverse.scara_ik import scara_reason, scara_solutions
 from derive.inverse.selections import LIMIT_TOL, REACH_TOL, clamp_sqrt, positive, zyz_angles
@@ -195,7 +196,13 @@ def ik_reason(robot: Robot) -> str | None:
     """Why no closed-form IK is generated for this robot, or None."""
     if robot.n == 7:
         srs = arm_angle_reason(as_standard(robot))
-        return None if srs is None else f"an S-R-S 7-joint arm (in the arm angle) where {srs}"
+        free = free_joint_reason(as_standard(robot))
+        if srs is None or free is None:
+            return None
+        return (
+            f"an S-R-S 7-joint arm (in the arm angle) where {srs}, or a 7-joint arm with q7 "
+            f"given where {free}"
+        )
     anthropomorphic = decoupled_reason(robot)
     if anthropomorphic is None:
         return None
@@ -235,9 +242,10 @@ def as_standard(robot: Robot) -> Robot:
 
 
 def _solver(robot: Robot) -> str:
-    """Which closed form: "spherical" (decoupled wrist), "ur", "scara" or "arm_angle"."""
+    """Which closed form: "spherical" (decoupled wrist), "ur", "scara", "arm_angle" or
+    "free_joint" (7 joints, q7 given)."""
     if robot.n == 7:
-        return "arm_angle"
+        return "arm_angle" if arm_angle_reason(as_standard(robot)) is None else "free_joint"
     if decoupled_reason(robot) is None or planar_reason(robot) is None:
         return "spherical"
     return "ur" if ur_reason(as_standard(robot)) is None else "scara"
@@ -248,7 +256,9 @@ def free_joint(robot: Robot) -> int | None:
     2-4 and 6 parallel there), q4 for a spherical wrist (axes 4 and 6 aligned), q5 for an
     S-R-S 7-joint arm (axes 5 and 7 aligned), none for a SCARA (it has no such
     singularity)."""
-    return {"spherical": 3, "ur": 5, "scara": None, "arm_angle": 4}[_solver(robot)]
+    return {"spherical": 3, "ur": 5, "scara": None, "arm_angle": 4, "free_joint": None}[
+        _solver(robot)
+    ]
 
 
 def target_pose(robot: Robot, T: Sequence[sp.Symbol]) -> tuple[Matrix, Matrix, sp.Expr]:

@@ -13,8 +13,9 @@ from derive.inverse import closed_form_ik as ikm
 from derive.inverse import damped_least_squares as red
 from derive.inverse import gauss_jordan as piv
 from derive.inverse import spherical_wrist as inv
-from derive.inverse.arm_angle_functions import arm_angle_functions
+from derive.inverse.arm_angle_ik import arm_angle_reason
 from derive.inverse.selections import positive
+from derive.inverse.seven_joint_functions import arm_angle_functions, free_joint_functions
 from derive.kinematics import chain as kin
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, optimize
@@ -68,7 +69,12 @@ def inverse_functions(robot: Robot) -> list[OptimizedFunction]:
     jacobian_inverse by pivoted elimination and manipulability for other 6-joint arms."""
     ik: list[OptimizedFunction] = []
     if ikm.ik_reason(robot) is None:
-        ik = arm_angle_functions(robot) if robot.n == 7 else ik_functions(robot)
+        if robot.n < 7:
+            ik = ik_functions(robot)
+        elif arm_angle_reason(ikm.as_standard(robot)) is None:
+            ik = arm_angle_functions(robot)
+        else:
+            ik = free_joint_functions(robot)
     if robot.n > 6:
         return ik + redundant_functions(robot)
     if inv.decoupled_reason(robot) is not None:
@@ -357,7 +363,7 @@ GROUP = Group(
     (
         Declared("ik", "ik_checks"),
         Declared("ik_nearest", "ik_checks"),
-        Declared("arm_angle", "ik_checks"),
+        Declared("arm_angle", "arm_angle_checks"),
         Declared("jacobian_inverse", "inverse_checks"),
         Declared("manipulability", "inverse_checks"),
         Declared("singularity_factors", "inverse_checks"),

@@ -52,3 +52,28 @@ def zyz_angles(M: Matrix, sign: int, a_singular: sp.Expr) -> ZyzAngles:
     a = Select(regular - sp.Rational(1, 2), a_regular, a_singular)
     c = Select(regular - sp.Rational(1, 2), c_regular, c_singular)
     return ZyzAngles(a, b, c, regular)
+
+
+@dataclass(frozen=True)
+class SinusoidRoots:
+    """The roots x of alpha sin x + beta cos x + gamma = 0 as (sin x, cos x) pairs, with the
+    square-root argument 1 - K^2 (K = -gamma / r; below 0: no real root) and r^2 = alpha^2 +
+    beta^2 (0: the equation does not depend on x)."""
+
+    roots: tuple[tuple[sp.Expr, sp.Expr], tuple[sp.Expr, sp.Expr]]
+    argument: sp.Expr
+    r2: sp.Expr
+
+
+def sinusoid_roots(alpha: sp.Expr, beta: sp.Expr, gamma: sp.Expr) -> SinusoidRoots:
+    """x = phi0 -+ A with cos phi0 = beta / r, sin phi0 = alpha / r and cos A = K, written
+    out as sines and cosines (no trigonometric call; the root is clamped at K = +-1)."""
+    r2 = alpha**2 + beta**2
+    inverse = 1 / sp.sqrt(Select(r2, r2, sp.Integer(1)))
+    K = -gamma * inverse
+    argument = 1 - K**2
+    sa = clamp_sqrt(argument)
+    s0, c0 = alpha * inverse, beta * inverse
+    first = (s0 * K - c0 * sa, c0 * K + s0 * sa)
+    second = (s0 * K + c0 * sa, c0 * K - s0 * sa)
+    return SinusoidRoots((first, second), argument, r2)

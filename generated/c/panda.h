@@ -42,10 +42,40 @@ extern "C" {
 #define PANDA_OK (0) /* success */
 #define PANDA_E_SINGULAR (-1) /* the configuration is singular (a determinant or norm below tolerance) */
 #define PANDA_E_NOT_POSITIVE_DEFINITE (-2) /* the mass matrix is not positive definite (bad parameters) */
+#define PANDA_IK_WRIST_SINGULAR (1) /* ik branch valid at the wrist singularity (q4 given, q6 the rest) */
+#define PANDA_E_UNREACHABLE (-3) /* ik branch: the pose is out of reach */
 #define PANDA_E_JOINT_LIMIT (-4) /* ik branch: the solution is outside the joint limits (still returned) */
+#define PANDA_E_NO_SOLUTION (-8) /* ik_nearest: no valid solution within the joint limits */
 #define PANDA_E_INVALID_ARGUMENT (-9) /* a NaN or infinite argument (or, to a controller, a gain < 0) */
 #define PANDA_E_OVERFLOW (-10) /* a result is not finite: an argument is too large for the real type */
 #define PANDA_E_NOT_CONVERGED (-11) /* ik_solve: the iteration budget ran out (the best q is returned) */
+
+/* ik: slack at the joint limits (rad or m); override by defining it before including this file. */
+#ifndef PANDA_IK_LIMIT_TOL
+#if PANDA_REAL_IS_FLOAT
+#define PANDA_IK_LIMIT_TOL 1e-4f
+#else
+#define PANDA_IK_LIMIT_TOL 1e-9
+#endif
+#endif
+
+/* ik: square-root arguments above -tol are clamped to 0; override by defining it before including this file. */
+#ifndef PANDA_IK_REACH_TOL
+#if PANDA_REAL_IS_FLOAT
+#define PANDA_IK_REACH_TOL 1e-5f
+#else
+#define PANDA_IK_REACH_TOL 1e-9
+#endif
+#endif
+
+/* ik: sin^2 of the middle wrist angle below this is singular; override by defining it before including this file. */
+#ifndef PANDA_IK_WRIST_TOL
+#if PANDA_REAL_IS_FLOAT
+#define PANDA_IK_WRIST_TOL 1e-8f
+#else
+#define PANDA_IK_WRIST_TOL 1e-12
+#endif
+#endif
 
 /* smallest LDL^T pivot of the mass matrix accepted (kg m^2); override by defining it before including this file. */
 #ifndef PANDA_PD_TOL
@@ -135,6 +165,42 @@ void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
  * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 42]);
+
+/* panda_ik: inverse geometric model of a 7-joint arm with q7 given: every closed-form solution for a tool pose.
+ * q7 = q_free (the free parameter, as IKFast treats redundant arms); then q4
+ * from the shoulder-to-wrist distance, the shoulder's turn about that line from the
+ * twist between axes 5 and 6, the shoulder's ZYZ set, and q5, q6.
+ * Branch k = 4 s + 2 e + f: s shoulder, e elbow, f the turn's root; a 0 bit takes
+ * the first root (derive/inverse/free_joint_ik.py). status[k]: 0 valid, 1 valid at the
+ * shoulder singularity (q2 = 0: q1 = 0, q3 takes the rest), -3 unreachable (q zero),
+ * -4 outside the joint limits (q still returned).
+ * In:  T[16] tool pose in the world frame, 4x4 row-major
+ * In:  q_free[1] the given value of q7
+ * Out: q[56] 8 solutions of 7 joints, row k = branch k
+ * Out: status[8] per branch
+ * Returns count: the number of valid solutions (status >= 0).
+ * A NaN or infinite argument gives a count of 0 and PANDA_E_INVALID_ARGUMENT in every
+ * status, with the real outputs zero.
+ * Cost: 660 mul, 913 add, 12 div, 44 trig, 15 sqrt (1644 total), 478 temporaries.
+ * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PANDA_RESTRICT 56], int status[PANDA_RESTRICT 8]);
+
+/* panda_ik_nearest: the valid in-limit ik solution closest to q_ref, with q7 at q_ref's.
+ * ik(T, q_ref[6]) and the closest valid branch (sum of squared joint
+ * differences); at the shoulder singularity q1 stays at q_ref's. Returns OK, or
+ * E_NO_SOLUTION (-8, q zero) when no branch is valid.
+ * In:  T[16] tool pose in the world frame, 4x4 row-major
+ * In:  q_ref[7] reference joint positions
+ * Out: q[7] the nearest solution
+ * Returns status: OK or E_NO_SOLUTION.
+ * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 723 mul, 1032 add, 12 div, 44 trig, 15 sqrt (1826 total), 671 temporaries.
+ * Stack frame: 1232 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int panda_ik_nearest(const panda_real T[16], const panda_real q_ref[7], panda_real q[PANDA_RESTRICT 7]);
 
 /* panda_jacobian_dls: damped least-squares inverse of the geometric Jacobian jacobian0 (redundant arm).
  * J+ = J^T (J J^T + lambda^2 I)^-1 by an unrolled LDL^T of the 6x6 matrix (no allocation);

@@ -1,6 +1,8 @@
-"""The closed-form IK of an S-R-S 7-joint arm (inverse/arm_angle_ik.py) as function specs:
+"""The closed-form IK of 7-joint arms as function specs. An S-R-S arm (inverse/arm_angle_ik.py):
 ik at a given arm angle with each branch's arm-angle range, ik_nearest at q_ref's arm angle,
-and arm_angle(q), the arm angle of a configuration (what a controller holds constant)."""
+and arm_angle(q), the arm angle of a configuration (what a controller holds constant). An arm
+with joint 7 as the free parameter (inverse/free_joint_ik.py): ik(T, q_free) and ik_nearest
+at q_ref's q7."""
 
 from __future__ import annotations
 
@@ -8,6 +10,7 @@ import sympy as sp
 
 from derive.inverse import closed_form_ik as ikm
 from derive.inverse.arm_angle_ik import ArmAnglePose, arm_angle_of
+from derive.inverse.free_joint_ik import FREE, free_joint_solutions
 from derive.inverse.selections import positive
 from derive.inverse.spherical_wrist import NamedSteps
 from derive.model.robot import Robot
@@ -170,3 +173,79 @@ def _arm_angle(robot: Robot) -> OptimizedFunction:
         definitions=tuple(steps.steps),
     )
     return optimize(spec)
+
+
+FREE_RECORD = (("wrist_free_joint", None), ("shoulder_free_joint", 0), ("free_parameter", FREE))
+
+
+def free_joint_functions(robot: Robot) -> list[OptimizedFunction]:
+    """ik(T, q_free) and ik_nearest(T, q_ref) of an arm with q7 as the free parameter."""
+    n = robot.n
+    T = _pose_input()
+    q_free = Arg("q_free", (1,), matrix_symbols("qf", 1), f"the given value of q{FREE + 1}")
+    steps = NamedSteps([])
+    R, p, finite = ikm.target_pose(robot, T.symbols)
+    standard = ikm.as_standard(robot)
+    solutions = free_joint_solutions(standard, R, p, q_free.symbols[0], sp.Integer(0), steps.scalar)
+    branches = [ikm.branch(robot, q, finite * reach, sing) for q, reach, sing in solutions]
+    valid = [positive(b.status + HALF) for b in branches]
+    ik = FunctionSpec(
+        "ik",
+        f"inverse geometric model of a 7-joint arm with q{FREE + 1} given: every closed-form "
+        "solution for a tool pose",
+        (
+            f"q{FREE + 1} = q_free (the free parameter, as IKFast treats redundant arms); then q4",
+            "from the shoulder-to-wrist distance, the shoulder's turn about that line from the",
+            "twist between axes 5 and 6, the shoulder's ZYZ set, and q5, q6.",
+            "Branch k = 4 s + 2 e + f: s shoulder, e elbow, f the turn's root; a 0 bit takes",
+            "the first root (derive/inverse/free_joint_ik.py). status[k]: 0 valid, 1 valid at the",
+            "shoulder singularity (q2 = 0: q1 = 0, q3 takes the rest), -3 unreachable (q zero),",
+            "-4 outside the joint limits (q still returned).",
+        ),
+        (T, q_free),
+        (
+            Output(
+                "q",
+                (len(branches), n),
+                tuple(v for b in branches for v in b.q),
+                f"{len(branches)} solutions of {n} joints, row k = branch k",
+            ),
+            Output(
+                "status", (len(branches),), tuple(b.status for b in branches), "per branch", "int"
+            ),
+        ),
+        returns=Output(
+            "count", (1,), (sp.Add(*valid),), "the number of valid solutions (status >= 0)"
+        ),
+        codes=("IK_WRIST_SINGULAR", "E_UNREACHABLE", "E_JOINT_LIMIT"),
+        definitions=tuple(steps.steps),
+        record=FREE_RECORD,
+    )
+    q_ref = Arg("q_ref", (n,), matrix_symbols("qr", n), "reference joint positions")
+    steps = NamedSteps([])
+    R, p, finite = ikm.target_pose(robot, T.symbols)
+    qr = q_ref.symbols
+    solutions = free_joint_solutions(standard, R, p, qr[FREE], qr[0], steps.scalar)
+    branches = [ikm.branch(robot, q, finite * reach, sing) for q, reach, sing in solutions]
+    best_q, found = ikm.nearest_branch(robot, branches, qr, steps)
+    nearest = FunctionSpec(
+        "ik_nearest",
+        f"the valid in-limit ik solution closest to q_ref, with q{FREE + 1} at q_ref's",
+        (
+            f"ik(T, q_ref[{FREE}]) and the closest valid branch (sum of squared joint",
+            "differences); at the shoulder singularity q1 stays at q_ref's. Returns OK, or",
+            "E_NO_SOLUTION (-8, q zero) when no branch is valid.",
+        ),
+        (T, q_ref),
+        (Output("q", (n,), tuple(found * v for v in best_q), "the nearest solution"),),
+        returns=Output(
+            "status",
+            (1,),
+            (Select(found - HALF, 0, STATUS_CODES["E_NO_SOLUTION"][0]),),
+            "OK or E_NO_SOLUTION",
+        ),
+        codes=("E_NO_SOLUTION",),
+        definitions=tuple(steps.steps),
+        record=FREE_RECORD,
+    )
+    return [optimize(ik), optimize(nearest)]

@@ -1,0 +1,218 @@
+"""Checks of the closed-form IK of a 7-joint arm with q7 given (ik(T, q_free), ik_nearest):
+FK(IK(T, q7)) = T on every reachable branch, the original q among the branches at its own
+q7, ik_nearest returning it, the shoulder singularity, poses out of reach and NaN, and a
+multi-start Newton search over joints 1-6 (q7 held) on the reference that finds no solution
+the closed form misses."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from verify import ik_checks
+from verify import reference as ref
+from verify.arm_angle_checks import call_ik, pose_error, rejected_rows
+from verify.backends import Backend, Signature
+from verify.checks import Row
+from verify.robot_data import NumericRobot
+
+TOL_POSE = ik_checks.TOL_POSE
+TOL_MATCH = ik_checks.TOL_MATCH
+LEAST_BRANCHES = 4  # both elbow roots, each with at least one root of the shoulder's turn
+# The share of poses allowed to miss q: none in double. In float, where the shoulder's turn
+# has a double root (the twist equation touches its value) the square-root argument's
+# rounding decides whether the root exists, and near q2 = 0 the split between q1 and q3
+# loses digits as 1 / sin q2: measured 2 of 2,000 random poses and 1 of 200 at q2 = 0.
+MISS_SHARE = {"double": 0.0, "float": 0.01}
+
+
+def free_joint(manifest: dict[str, Signature]) -> int | None:
+    """The joint ik takes as a given parameter (q_free), from the manifest, or None."""
+    if "ik" not in manifest or manifest["ik"].get("free_parameter") is None:
+        return None
+    return int(manifest["ik"]["free_parameter"])
+
+
+def check_free_joint_ik(
+    robot: NumericRobot, backend: Backend, manifest: dict[str, Signature], samples: int
+) -> list[Row]:
+    free = free_joint(manifest)
+    if free is None:
+        return []
+    name, precision = backend.name, backend.precision
+    count_poses = ik_checks.POSES_PER_SAMPLE * samples
+    q, T = ik_checks.poses(robot, count_poses)
+    where = f"{count_poses} poses"
+    Q, status, _, count = call_ik(backend, manifest, T, q[:, free])
+    reachable, valid = status != -3, status >= 0
+    distance = np.abs(ik_checks._wrap(Q - q[:, None, :])).max(axis=2)
+    found = (distance < TOL_MATCH[precision]).any(axis=1)
+    nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
+    nearest_error = np.where(
+        nearest.outputs["status"] == 0, np.abs(nearest.outputs["q"] - q).max(axis=1), np.inf
+    )
+    few = float(np.mean(reachable.sum(axis=1) < LEAST_BRANCHES))
+    return [
+        Row(
+            "ik",
+            name,
+            f"FK(IK(T, q{free + 1})) = T, reachable",
+            pose_error(robot, Q, T, reachable),
+            TOL_POSE[precision],
+            where,
+        ),
+        Row(
+            "ik",
+            name,
+            f"{LEAST_BRANCHES} reachable branches in 99% of poses",
+            float(few > 0.01),
+            0.0,
+            f"{1 - few:.1%} of {count_poses}",
+        ),
+        Row(
+            "ik",
+            name,
+            "count = number of status >= 0",
+            float(np.abs(count - valid.sum(axis=1)).max()),
+            0.0,
+            where,
+        ),
+        Row(
+            "ik",
+            name,
+            "original q among the branches (share missed)",
+            float(np.mean(~found)),
+            MISS_SHARE[precision],
+            f"{int((~found).sum())} of {where}",
+        ),
+        _share_row("ik_nearest", name, "returns the original q", nearest_error, precision, where),
+        Row("ik", name, "no NaN or inf in any output", float((~np.isfinite(Q)).sum()), 0.0, where),
+        *rejected_rows(backend, manifest, T[:500]),
+        *_shoulder_singular(robot, backend, manifest, free),
+    ]
+
+
+def _shoulder_singular(
+    robot: NumericRobot,
+    backend: Backend,
+    manifest: dict[str, Signature],
+    free: int,
+    count: int = 200,
+) -> list[Row]:
+    """q2 = 0 (axes 1 and 3 aligned): the original's branch flagged 1 with FK(IK) = T, and
+    ik_nearest keeps q_ref's q1 and so returns q."""
+    name, precision = backend.name, backend.precision
+    rng = np.random.default_rng(41)
+    q = robot.lower + (robot.upper - robot.lower) * rng.random((count, robot.n))
+    q[:, 1] = -robot.theta[1]
+    T = ref.fk(robot, q).reshape(count, 16)
+    Q, status, _, _ = call_ik(backend, manifest, T, q[:, free])
+    others = [j for j in range(robot.n) if j not in (0, 2)]  # q1 given, q3 takes the rest
+    original = np.abs(ik_checks._wrap(Q[:, :, others] - q[:, None, others])).max(axis=2)
+    near = original < TOL_MATCH[precision]
+    flagged = np.where(near, (status == 1) | (status == -4), False).any(axis=1)
+    nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
+    error = np.where(
+        nearest.outputs["status"] == 0, np.abs(nearest.outputs["q"] - q).max(axis=1), np.inf
+    )
+    where = f"{count} poses with q2 = 0"
+    pose = np.zeros(count)
+    for k in range(Q.shape[1]):
+        mismatch = np.abs(ref.fk(robot, Q[:, k]).reshape(count, 16) - T).max(axis=1)
+        pose = np.maximum(pose, np.where(status[:, k] != -3, mismatch, 0.0))
+    pose[~np.isfinite(Q).all(axis=(1, 2))] = np.inf
+    return [
+        Row(
+            "ik",
+            name,
+            "q2 = 0: its branch status 1 (share missed)",
+            float(np.mean(~flagged)),
+            MISS_SHARE[precision],
+            f"{int((~flagged).sum())} of {where}",
+        ),
+        _share_row("ik", name, "q2 = 0: FK(IK(T)) = T, finite", pose, precision, where, TOL_POSE),
+        _share_row("ik_nearest", name, "q2 = 0: keeps q1, = q", error, precision, where),
+    ]
+
+
+def _share_row(
+    function: str,
+    backend: str,
+    check: str,
+    errors: np.ndarray,
+    precision: str,
+    where: str,
+    tolerance: dict[str, float] = TOL_MATCH,
+) -> Row:
+    """A row on the share of poses whose error exceeds the tolerance (MISS_SHARE allowed),
+    with the worst error of the others."""
+    over = errors > tolerance[precision]
+    kept = errors[~over]
+    worst = float(kept.max()) if len(kept) else 0.0
+    return Row(
+        function,
+        backend,
+        f"{check} (share over {tolerance[precision]:.0e})",
+        float(np.mean(over)),
+        MISS_SHARE[precision],
+        f"{int(over.sum())} of {where}, the rest within {worst:.1e}",
+    )
+
+
+def held_solutions(
+    robot: NumericRobot, T: np.ndarray, free: int, value: float, starts: int, seed: int = 9
+) -> list[np.ndarray]:
+    """Distinct solutions (mod 2 pi, limits ignored) of fk(q) = T with q[free] = value, by
+    damped Newton over the other joints on the reference kinematics from random starts."""
+    rng = np.random.default_rng(seed)
+    target = T.reshape(4, 4)
+    q = rng.uniform(-np.pi, np.pi, (starts, robot.n))
+    q[:, free] = value
+    moving = [j for j in range(robot.n) if j != free]
+    for _ in range(60):
+        F = ref.fk(robot, q)
+        e_p = target[:3, 3] - F[:, :3, 3]
+        e_r = 0.5 * sum(np.cross(F[:, :3, i], target[:3, i]) for i in range(3))
+        e = np.concatenate([e_p, e_r], axis=1)
+        J = ref.jacobian0(robot, q)[:, :, moving]
+        JT = np.swapaxes(J, 1, 2)
+        rhs = np.einsum("nij,nj->ni", JT, e)[..., None]
+        step = np.linalg.solve(JT @ J + 1e-9 * np.eye(len(moving)), rhs)[..., 0]
+        q[:, moving] += step
+    F = ref.fk(robot, q)
+    converged = np.abs(F.reshape(starts, 16) - T).max(axis=1) < 1e-9
+    distinct: list[np.ndarray] = []
+    for candidate in q[converged]:
+        if all(np.abs(ik_checks._wrap(candidate - d)).max() > 1e-5 for d in distinct):
+            distinct.append(candidate)
+    return distinct
+
+
+def solution_count(
+    robot: NumericRobot, backend: Backend, manifest: dict[str, Signature], samples: int
+) -> list[Row]:
+    """The closed form's reachable branches against the numerical search with q7 held."""
+    free = free_joint(manifest)
+    if free is None or backend.precision != "double":
+        return []
+    search_poses = max(1, round(ik_checks.SEARCH_PER_SAMPLE * samples))
+    q_true, T = ik_checks.poses(robot, search_poses, seed=13)
+    Q, status, _, _ = call_ik(backend, manifest, T, q_true[:, free])
+    mismatches = total = 0
+    for i in range(search_poses):
+        closed = Q[i][status[i] != -3]
+        numeric = held_solutions(robot, T[i], free, q_true[i, free], ik_checks.SEARCH_STARTS)
+        total += len(numeric)
+        missing = [
+            d for d in numeric if all(np.abs(ik_checks._wrap(d - b)).max() > 1e-5 for b in closed)
+        ]
+        mismatches += int(len(missing) > 0)
+    return [
+        Row(
+            "ik",
+            backend.name,
+            "no solution beyond the closed form's",
+            float(mismatches),
+            0.0,
+            f"{search_poses} poses x {ik_checks.SEARCH_STARTS} Newton starts ({total} found)",
+        ),
+    ]
