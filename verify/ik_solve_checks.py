@@ -113,13 +113,15 @@ def check_ik_solve(
     per_sample = NUMPY_POSES_PER_SAMPLE if backend.name == "numpy" else POSES_PER_SAMPLE
     q_true = random_configurations(robot, per_sample * count, seed=seed)
     rate = solve_rate(backend, signature, robot, q_true, offset_seeds(robot, q_true, rng))
+    # below 1,000 poses a share of 0.1% is less than one pose: one miss is allowed there
+    allowed = max(1.0 - REQUIRED_RATE, 1.0 / len(q_true))
     rows = [
         Row(
             "ik_solve",
             backend.name,
             "solve rate, seed 0.5 rad away (unsolved share)",
             1.0 - rate.rate,
-            1.0 - REQUIRED_RATE,
+            allowed,
             f"{rate.solved}/{rate.count}; the rest {rate.statuses or 'none'}",
         )
     ]

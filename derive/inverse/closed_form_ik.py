@@ -20,6 +20,7 @@ reference's q4 in ik_nearest) and q6 takes the rest.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -109,6 +110,7 @@ def _wrist_reason(robot: Robot) -> str | None:
     return None
 
 
+@functools.lru_cache(maxsize=64)  # pure in the robot, and slow (trigsimp)
 def planar_reason(robot: Robot) -> str | None:
     """Why the geometric solver does not apply, or None: joints R R (R or P), axis 1 the z
     axis of frame 0, axis 2 perpendicular to it, joint 3 moving the wrist centre in the plane
@@ -154,6 +156,7 @@ def _unit_y(z: Matrix) -> int:
     return int(z[1]) if z[0] == 0 and z[2] == 0 and abs(z[1]) == 1 else 0
 
 
+@functools.lru_cache(maxsize=64)  # pure in the robot, and slow (trigsimp)
 def _planar_geometry(robot: Robot) -> _Planar | str:
     q = _dummy_q()
     at_zero = [-robot.links[0].theta, *q[1:]]  # theta1 = 0
@@ -192,6 +195,7 @@ def _planar_geometry(robot: Robot) -> _Planar | str:
     return geometry
 
 
+@functools.lru_cache(maxsize=64)  # pure in the robot, and slow (trigsimp)
 def ik_reason(robot: Robot) -> str | None:
     """Why no closed-form IK is generated for this robot, or None."""
     if robot.n == 7:
@@ -241,6 +245,7 @@ def as_standard(robot: Robot) -> Robot:
     return dataclasses.replace(robot, convention="standard", links=shifted)
 
 
+@functools.lru_cache(maxsize=64)  # pure in the robot, and slow (trigsimp)
 def _solver(robot: Robot) -> str:
     """Which closed form: "spherical" (decoupled wrist), "ur", "scara", "arm_angle" or
     "free_joint" (7 joints, q7 given)."""
