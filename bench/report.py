@@ -219,6 +219,16 @@ def scaling_table(results: Results) -> list[str]:
     ]
 
 
+# TRAC-IK's published solve rates and mean times (traclabs/trac_ik README.md, "IK success and
+# average speed as of TRAC-IK tag v1.5.1"): robot -> (their chain, solve rate %, mean ms)
+TRAC_IK_PUBLISHED = {
+    "ur5": ("UR5", 99.17, 0.37),
+    "panda": ("Franka Emika Panda", 99.88, 0.37),
+    "iiwa14": ("KUKA LBR iiwa 14 R820", 99.92, 0.28),
+    "jaco6": ("Jaco2", 99.92, 0.35),
+}
+
+
 def ik_solve_table(results: Results) -> list[str]:
     """ik_solve's solve rates, instructions and time per solve, and ikpy's beside them."""
     ik = results.get("ik_solve")
@@ -250,7 +260,11 @@ def ik_solve_table(results: Results) -> list[str]:
         "ikpy solved (0.5 rad)",
         "ikpy time per solve",
         "ikpy / ours",
+        "TRAC-IK published: solved, mean time",
     ]
+    for row in rows:
+        published = TRAC_IK_PUBLISHED.get(row[0])
+        row.append(f"{published[1]:.2f}%, {published[2]} ms ({published[0]})" if published else "-")
     first = next(iter(ik.values()))
     return [
         f"## ik_solve: {first['poses']} reachable poses per robot (C double, -O2)",
@@ -259,7 +273,10 @@ def ik_solve_table(results: Results) -> list[str]:
         "",
         "Solved: status OK, within the joint limits, and the reference fk of q is the target to "
         "1e-9 m and rad (ikpy: to 1e-6, as its least-squares stopping rule allows). "
-        "Instructions under callgrind over the first poses, seeded 0.5 rad away.",
+        "Instructions under callgrind over the first poses, seeded 0.5 rad away. TRAC-IK: the "
+        "figures its README publishes for v1.5.1 (10,000 random reachable configurations, "
+        "seeded midway between the joint limits, 1e-5 tolerance, 5 ms timeout, on its "
+        "authors' machine), for the same arm or its nearest kin; not measured here.",
         "",
     ]
 
