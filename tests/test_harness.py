@@ -44,22 +44,37 @@ def _corrupt_copy(tmp_path: Path, relative: str, old: str, new: str) -> Path:
 
 
 @pytest.mark.parametrize(
-    ("relative", "old", "new", "backend"),
+    ("relative", "old", "new", "backend", "option"),
     [
-        ("c/puma560.c", "PUMA560_K(0.4318)", "PUMA560_K(0.4319)", "C double"),
-        ("python/puma560_numpy.py", "np.sin(q[..., 1])", "np.sin(q[..., 2])", "numpy"),
-        ("python/puma560_casadi.py", "0.15005", "0.15006", "CasADi"),
+        ("c/puma560.c", "PUMA560_K(0.4318)", "PUMA560_K(0.4319)", "C double", "c-double"),
+        ("python/puma560_numpy.py", "np.sin(q[..., 1])", "np.sin(q[..., 2])", "numpy", "numpy"),
+        ("python/puma560_casadi.py", "0.15005", "0.15006", "CasADi", "casadi"),
     ],
 )
 def test_harness_catches_a_wrong_model(
-    tmp_path: Path, relative: str, old: str, new: str, backend: str
+    tmp_path: Path, relative: str, old: str, new: str, backend: str, option: str
 ) -> None:
+    """Each backend's harness run (--backends: that one alone) fails on a corrupted copy."""
     copy = _corrupt_copy(tmp_path, relative, old, new)
     result = run_verify(
-        "puma560", "--generated", str(copy), "--samples", "100", "--fd-samples", "30"
+        "puma560",
+        "--generated",
+        str(copy),
+        "--samples",
+        "100",
+        "--fd-samples",
+        "30",
+        "--backends",
+        option,
     )
     assert result.returncode == 1
     assert re.search(rf"{backend}\s.*FAIL", result.stdout), result.stdout[-3000:]
+
+
+def test_unknown_backend_is_an_error() -> None:
+    result = run_verify("puma560", "--backends", "fortran")
+    assert result.returncode == 2
+    assert "--backends: unknown fortran; expected some of c-double" in result.stderr
 
 
 def test_unknown_robot_is_an_error() -> None:

@@ -29,11 +29,33 @@ from verify.backends import Backend, CasadiBackend, CBackend, NumpyBackend
 from verify.robot_data import read_robot
 from verify.urdf_data import read_urdf
 
+BACKENDS = ("c-double", "c-float", "casadi", "numpy")
+
+
+def make_backends(robot_name: str, generated: Path, names: tuple[str, ...]) -> list[Backend]:
+    """The backends named (BACKENDS), in that order; the C ones compile the robot's code."""
+    made: list[Backend] = []
+    for name in BACKENDS:
+        if name not in names:
+            continue
+        if name.startswith("c-"):
+            made.append(CBackend(robot_name, generated / "c", name[2:]))
+        elif name == "casadi":
+            made.append(CasadiBackend(robot_name, generated / "python"))
+        else:
+            made.append(NumpyBackend(robot_name, generated / "python"))
+    return made
+
 
 def run(
-    robot_name: str, generated: Path, entry: dict[str, Any], count: int, fd_count: int
+    robot_name: str,
+    generated: Path,
+    entry: dict[str, Any],
+    count: int,
+    fd_count: int,
+    backend_names: tuple[str, ...] = BACKENDS,
 ) -> list[checks.Row]:
-    """All checks of one robot on every backend."""
+    """All checks of one robot on every backend (or those named)."""
     source = entry["source"]
     if source.lower().endswith(".urdf"):
         chain = entry.get("urdf") or {}
@@ -48,12 +70,7 @@ def run(
     stretched = np.vstack([np.zeros((1, robot.n)), edge_q])  # zero even outside the limits
     labels = [f"sample {i}" for i in range(count)] + list(edges)
     singular = samples.rpy_singular_configurations(robot, 8)
-    backends: list[Backend] = [
-        CBackend(robot_name, generated / "c", "double"),
-        CBackend(robot_name, generated / "c", "float"),
-        CasadiBackend(robot_name, generated / "python"),
-        NumpyBackend(robot_name, generated / "python"),
-    ]
+    backends = make_backends(robot_name, generated, backend_names)
     states = dynamics_checks.dynamic_states(robot, count)
     fd_states = {k: v[:fd_count] for k, v in states.items()}
     q_fall = edges["zero"] + np.where(robot.prismatic, 0.0, 0.1)
@@ -143,7 +160,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--generated", type=Path, default=Path("generated"))
     parser.add_argument("--samples", type=int, default=2000, help="random configurations per robot")
     parser.add_argument("--fd-samples", type=int, default=300, help="configurations for FD checks")
+    parser.add_argument(
+        "--backends",
+        default=",".join(BACKENDS),
+        help=f"comma-separated, of {', '.join(BACKENDS)} (default: all)",
+    )
     args = parser.parse_args(argv)
+    backend_names = tuple(b.strip() for b in args.backends.split(",") if b.strip())
+    unknown = sorted(set(backend_names) - set(BACKENDS))
+    if unknown or not backend_names:
+        print(
+            f"verify: error: --backends: unknown {', '.join(unknown) or '(none given)'}; "
+            f"expected some of {', '.join(BACKENDS)}",
+            file=sys.stderr,
+        )
+        return 2
     manifest = json.loads((args.generated / "manifest.json").read_text(encoding="utf-8"))
     names = args.robots or sorted(manifest)
     failed = 0
@@ -155,7 +186,9 @@ def main(argv: list[str] | None = None) -> int:
             )
             return 2
         start = time.perf_counter()
-        rows = run(name, args.generated, manifest[name], args.samples, args.fd_samples)
+        rows = run(
+            name, args.generated, manifest[name], args.samples, args.fd_samples, backend_names
+        )
         print(format_rows(name, rows, args.samples))
         print(float_accuracy(rows))
         bad = [r for r in rows if not r.passed]

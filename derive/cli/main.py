@@ -155,6 +155,12 @@ def _verify_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="configurations for the finite-difference checks (default: 300)",
     )
+    parser.add_argument(
+        "--backends",
+        default="c-double,c-float,casadi,numpy",
+        metavar="LIST",
+        help="comma-separated backends to check: c-double, c-float, casadi, numpy (default: all)",
+    )
     cli_info.add_generated_argument(parser)
 
 
@@ -207,7 +213,8 @@ def verify(args: argparse.Namespace) -> int:
     from verify.__main__ import main as harness
 
     argv = [*args.robots, "--generated", str(args.generated), "--samples", str(args.samples)]
-    return harness([*argv, "--fd-samples", str(min(args.fd_samples, args.samples))])
+    fd = str(min(args.fd_samples, args.samples))
+    return harness([*argv, "--fd-samples", fd, "--backends", args.backends])
 
 
 def view(argv: list[str]) -> int:
