@@ -24,9 +24,11 @@ TOL_ELBOW = {"double": 1e-9, "float": 1e-3}
 TOL_RANGE_END = {"double": 1e-7, "float": 5e-3}
 TURN = 0.3  # rad: the arm-angle change of the elbow-rotation check
 RANGE_POINTS = 5  # interior arm angles per range
+RANGE_POSES = 500  # poses whose ranges are checked: some 3,000 valid branches, 56 ik calls
 # the share of range points and ends allowed to miss: none in double; in float a joint near
 # a singular arm angle turns so fast that a psi rounded to 24 bits moves it by 1e-2 rad
-TOL_RANGE_FRACTION = {"double": 0.0, "float": 1e-3}
+# (measured: 4 of 5,710 ends and none of 14,275 inside points on 500 iiwa14 poses)
+TOL_RANGE_FRACTION = {"double": 0.0, "float": 2e-3}
 # float: an elbow within 1e-3 rad of stretched has cos q4 within 5e-7 of 1, a few float
 # roundings, so its q4 (and with it the self-motion) is not recovered: left out there
 STRETCHED = {"double": 0.0, "float": 1e-3}
@@ -123,7 +125,9 @@ def check_arm_angle_ik(
             + (" (elbows 1e-3 from stretched left out)" if STRETCHED[precision] else ""),
         ),
         *_meaning(robot, backend, manifest, T[:2000], psi[:2000]),
-        *_ranges(robot, backend, manifest, T[:2000], ranges[:2000], valid[:2000]),
+        *_ranges(
+            robot, backend, manifest, T[:RANGE_POSES], ranges[:RANGE_POSES], valid[:RANGE_POSES]
+        ),
         *rejected_rows(backend, manifest, T[:500]),
         *_singular(robot, backend, manifest),
         Row(

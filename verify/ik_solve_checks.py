@@ -114,7 +114,8 @@ def check_ik_solve(
     q_true = random_configurations(robot, per_sample * count, seed=seed)
     rate = solve_rate(backend, signature, robot, q_true, offset_seeds(robot, q_true, rng))
     # below 1,000 poses a share of 0.1% is less than one pose: one miss is allowed there
-    allowed = max(1.0 - REQUIRED_RATE, 1.0 / len(q_true))
+    # (1.5 poses' share, so that the rounding of 1 - 599/600 does not exceed it)
+    allowed = max(1.0 - REQUIRED_RATE, 1.5 / len(q_true))
     rows = [
         Row(
             "ik_solve",
