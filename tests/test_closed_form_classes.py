@@ -124,3 +124,25 @@ def test_the_vendors_ur5_urdf_gets_the_closed_form(tmp_path: Path) -> None:
         assert error[reachable].max() < 1e-10
     nearest, found = module.ik_nearest(T, q)
     assert (found == 0).all() and np.abs(nearest - q).max() < 1e-8
+
+
+def test_the_vendors_panda_urdf_gets_q7_as_its_free_parameter(tmp_path: Path) -> None:
+    """example-robot-data's panda.urdf to panda_hand_tcp as shipped (its DH after import
+    has pi offsets on four joints): the q7 closed form, and the harness on it (numpy and C
+    double), the shoulder singularity included."""
+    share = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data"
+    urdf = share / "robots" / "panda_description" / "urdf" / "panda.urdf"
+    assert urdf.exists(), f"{urdf}: install the test extra (pip install -e '.[dev]')"
+    out = tmp_path / "gen"
+    command = [sys.executable, "-m", "derive", "generate", str(urdf), "--out", str(out), "-q"]
+    command += ["--tip", "panda_hand_tcp", "--only", "fk,ik,ik_nearest"]
+    done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    entry = json.loads((out / "manifest.json").read_text("utf-8"))["panda"]
+    assert entry["functions"]["ik"]["free_parameter"] == 6
+    verify = [sys.executable, "-m", "verify", "--generated", str(out), "--samples", "200"]
+    checked = subprocess.run(
+        [*verify, "--backends", "c-double,numpy"], cwd=ROOT, capture_output=True, text=True
+    )
+    assert checked.returncode == 0, checked.stdout[-3000:] + checked.stderr
+    assert "q2 = 0: keeps q1, = q" in checked.stdout

@@ -271,7 +271,7 @@ def _singular(
     for joint, free in ((1, 0), (5, 4)):
         rng = np.random.default_rng(31 + joint)
         q = robot.lower + (robot.upper - robot.lower) * rng.random((count, robot.n))
-        q[:, joint] = -robot.theta[joint]
+        q[:, joint] = ik_checks.aligned(robot, q, joint)  # the axes beside it aligned
         T = ref.fk(robot, q).reshape(count, 16)
         psi = backend.call("arm_angle", manifest["arm_angle"], {"q": q}).outputs["psi"][:, 0]
         Q, status, _, _ = call_ik(backend, manifest, T, psi)

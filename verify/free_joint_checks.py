@@ -103,7 +103,7 @@ def _shoulder_singular(
     name, precision = backend.name, backend.precision
     rng = np.random.default_rng(41)
     q = robot.lower + (robot.upper - robot.lower) * rng.random((count, robot.n))
-    q[:, 1] = -robot.theta[1]
+    q[:, 1] = ik_checks.aligned(robot, q, 1)  # axes 1 and 3 aligned
     T = ref.fk(robot, q).reshape(count, 16)
     Q, status, _, _ = call_ik(backend, manifest, T, q[:, free])
     others = [j for j in range(robot.n) if j not in (0, 2)]  # q1 given, q3 takes the rest

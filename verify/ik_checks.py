@@ -292,12 +292,18 @@ def solution_count(
 
 
 def _aligned_wrist(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
-    """q5 that aligns axes 4 and 6 of a spherical wrist given as a URDF (no DH theta5): their
-    dot product is cos(q5 + phi), phi read off at q5 = 0 and q5 = pi/2."""
+    """q5 that aligns axes 4 and 6 of a spherical wrist given as a URDF (no DH theta5)."""
+    return aligned(robot, q, 4)
+
+
+def aligned(robot: NumericRobot, q: np.ndarray, joint: int) -> np.ndarray:
+    """The value of `joint` that aligns the axes on either side of it (joint - 1 and
+    joint + 1): their dot product is cos(q + phi), phi read off at q = 0 and q = pi/2. For a
+    DH robot this is -theta; a URDF's chain has no DH offsets to read it from."""
     dots = []
-    for q5 in (0.0, np.pi / 2):
+    for value in (0.0, np.pi / 2):
         trial = q.copy()
-        trial[:, 4] = q5
+        trial[:, joint] = value
         axes, _ = ref.joint_axes(robot, ref.frames(robot, trial))
-        dots.append(np.einsum("ni,ni->n", axes[:, 3], axes[:, 5]))
+        dots.append(np.einsum("ni,ni->n", axes[:, joint - 1], axes[:, joint + 1]))
     return -np.arctan2(-dots[1], dots[0])

@@ -39,16 +39,19 @@ class ZyzAngles:
 
 def zyz_angles(M: Matrix, sign: int, a_singular: sp.Expr) -> ZyzAngles:
     """The ZYZ angles of M with sin b of the given sign. At the singularity (sin^2 b below
-    WRIST_TOL) a is given and c takes the rest: M = Rz(a + c) if cos b > 0, Rz(a - c) Ry(pi)
-    if < 0."""
+    WRIST_TOL) a is given and c takes the rest, in (-pi, pi]: M = Rz(a + c) if cos b > 0,
+    Rz(a - c) Ry(pi) if < 0."""
     sb2 = M[0, 2] ** 2 + M[1, 2] ** 2
     regular = positive(sb2 - WRIST_TOL)
     b = Atan2(sign * sp.sqrt(sb2), M[2, 2])
     a_regular = Atan2(sign * M[1, 2], sign * M[0, 2])
     c_regular = Atan2(sign * M[2, 1], -sign * M[2, 0])
-    c_singular = Select(
-        M[2, 2], Atan2(M[1, 0], M[0, 0]) - a_singular, a_singular - Atan2(-M[1, 0], -M[0, 0])
-    )
+    # c = atan2(M10, M00) - a (cos b > 0) or a - atan2(-M10, -M00) (cos b < 0), each as one
+    # atan2 of the turned components so that c stays in (-pi, pi] whatever a is
+    ca, sa = sp.cos(a_singular), sp.sin(a_singular)
+    across = M[1, 0] * ca - M[0, 0] * sa
+    along = M[0, 0] * ca + M[1, 0] * sa
+    c_singular = Select(M[2, 2], Atan2(across, along), Atan2(across, -along))
     a = Select(regular - sp.Rational(1, 2), a_regular, a_singular)
     c = Select(regular - sp.Rational(1, 2), c_regular, c_singular)
     return ZyzAngles(a, b, c, regular)

@@ -184,7 +184,7 @@ int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRI
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and IIWA14_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 1527 mul, 2323 add, 74 div, 114 trig, 80 sqrt (4118 total), 2496 temporaries.
+ * Cost: 1527 mul, 2315 add, 74 div, 114 trig, 80 sqrt (4110 total), 2496 temporaries.
  * Stack frame: 2416 B (double), 1328 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[IIWA14_RESTRICT 56], int status[IIWA14_RESTRICT 8], iiwa14_real psi_range[IIWA14_RESTRICT 16]);
@@ -201,8 +201,8 @@ int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[I
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1792 mul, 2291 add, 72 div, 242 trig, 60 sqrt (4457 total), 1247 temporaries.
- * Stack frame: 2096 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1936 mul, 2255 add, 72 div, 244 trig, 60 sqrt (4567 total), 1321 temporaries.
+ * Stack frame: 2128 B (double), 1088 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_ik_nearest(const iiwa14_real T[16], const iiwa14_real q_ref[7], iiwa14_real q[IIWA14_RESTRICT 7]);
 

@@ -181,7 +181,7 @@ int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 4
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and PANDA_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 660 mul, 913 add, 12 div, 44 trig, 15 sqrt (1644 total), 478 temporaries.
+ * Cost: 660 mul, 905 add, 12 div, 44 trig, 15 sqrt (1636 total), 478 temporaries.
  * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PANDA_RESTRICT 56], int status[PANDA_RESTRICT 8]);
@@ -197,8 +197,8 @@ int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PA
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 723 mul, 1032 add, 12 div, 44 trig, 15 sqrt (1826 total), 671 temporaries.
- * Stack frame: 1232 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 739 mul, 1028 add, 12 div, 46 trig, 15 sqrt (1840 total), 681 temporaries.
+ * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_ik_nearest(const panda_real T[16], const panda_real q_ref[7], panda_real q[PANDA_RESTRICT 7]);
 

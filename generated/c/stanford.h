@@ -179,7 +179,7 @@ int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFOR
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and STANFORD_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 223 mul, 592 add, 0 div, 51 trig, 7 sqrt (873 total), 242 temporaries.
+ * Cost: 223 mul, 584 add, 0 div, 51 trig, 7 sqrt (865 total), 242 temporaries.
  * Stack frame: 1072 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48], int status[STANFORD_RESTRICT 8]);
@@ -195,8 +195,8 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 277 mul, 695 add, 0 div, 51 trig, 7 sqrt (1030 total), 411 temporaries.
- * Stack frame: 1104 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 289 mul, 691 add, 0 div, 53 trig, 7 sqrt (1040 total), 425 temporaries.
+ * Stack frame: 1136 B (double), 576 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6]);
 
