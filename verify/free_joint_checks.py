@@ -151,35 +151,6 @@ def _share_row(
     )
 
 
-def held_solutions(
-    robot: NumericRobot, T: np.ndarray, free: int, value: float, starts: int, seed: int = 9
-) -> list[np.ndarray]:
-    """Distinct solutions (mod 2 pi, limits ignored) of fk(q) = T with q[free] = value, by
-    damped Newton over the other joints on the reference kinematics from random starts."""
-    rng = np.random.default_rng(seed)
-    target = T.reshape(4, 4)
-    q = rng.uniform(-np.pi, np.pi, (starts, robot.n))
-    q[:, free] = value
-    moving = [j for j in range(robot.n) if j != free]
-    for _ in range(60):
-        F = ref.fk(robot, q)
-        e_p = target[:3, 3] - F[:, :3, 3]
-        e_r = 0.5 * sum(np.cross(F[:, :3, i], target[:3, i]) for i in range(3))
-        e = np.concatenate([e_p, e_r], axis=1)
-        J = ref.jacobian0(robot, q)[:, :, moving]
-        JT = np.swapaxes(J, 1, 2)
-        rhs = np.einsum("nij,nj->ni", JT, e)[..., None]
-        step = np.linalg.solve(JT @ J + 1e-9 * np.eye(len(moving)), rhs)[..., 0]
-        q[:, moving] += step
-    F = ref.fk(robot, q)
-    converged = np.abs(F.reshape(starts, 16) - T).max(axis=1) < 1e-9
-    distinct: list[np.ndarray] = []
-    for candidate in q[converged]:
-        if all(np.abs(ik_checks._wrap(candidate - d)).max() > 1e-5 for d in distinct):
-            distinct.append(candidate)
-    return distinct
-
-
 def solution_count(
     robot: NumericRobot, backend: Backend, manifest: dict[str, Signature], samples: int
 ) -> list[Row]:
@@ -193,7 +164,9 @@ def solution_count(
     mismatches = total = 0
     for i in range(search_poses):
         closed = Q[i][status[i] != -3]
-        numeric = held_solutions(robot, T[i], free, q_true[i, free], ik_checks.SEARCH_STARTS)
+        numeric = ik_checks.numerical_solutions(
+            robot, T[i], ik_checks.SEARCH_STARTS, held=(free, q_true[i, free]), damping=1e-9
+        )
         total += len(numeric)
         missing = [
             d for d in numeric if all(np.abs(ik_checks._wrap(d - b)).max() > 1e-5 for b in closed)

@@ -234,23 +234,33 @@ def wrist_singular(
 
 
 def numerical_solutions(
-    robot: NumericRobot, T: np.ndarray, starts: int, seed: int = 9
+    robot: NumericRobot,
+    T: np.ndarray,
+    starts: int,
+    seed: int = 9,
+    held: tuple[int, float] | None = None,
+    damping: float = 1e-6,
 ) -> list[np.ndarray]:
     """Distinct joint solutions (mod 2 pi, limits ignored) of fk(q) = T by damped Newton on the
-    reference kinematics from many random starts: an independent count of the IK branches."""
+    reference kinematics from many random starts: an independent count of the IK branches.
+    held = (joint, value) keeps that joint at value and moves the others."""
     rng = np.random.default_rng(seed)
     target = T.reshape(4, 4)
     q = rng.uniform(-np.pi, np.pi, (starts, robot.n))
+    moving = list(range(robot.n))
+    if held is not None:
+        q[:, held[0]] = held[1]
+        moving.remove(held[0])
     for _ in range(60):
         F = ref.fk(robot, q)
         e_p = target[:3, 3] - F[:, :3, 3]
         e_r = 0.5 * sum(np.cross(F[:, :3, i], target[:3, i]) for i in range(3))
         e = np.concatenate([e_p, e_r], axis=1)
-        J = ref.jacobian0(robot, q)
+        J = ref.jacobian0(robot, q)[:, :, moving]
         JT = np.swapaxes(J, 1, 2)
         rhs = np.einsum("nij,nj->ni", JT, e)[..., None]
-        step = np.linalg.solve(JT @ J + 1e-6 * np.eye(robot.n), rhs)[..., 0]
-        q = q + step
+        step = np.linalg.solve(JT @ J + damping * np.eye(len(moving)), rhs)[..., 0]
+        q[:, moving] += step
     F = ref.fk(robot, q)
     converged = np.abs(F.reshape(starts, 16) - T).max(axis=1) < 1e-9
     distinct: list[np.ndarray] = []
