@@ -23,6 +23,7 @@ import dataclasses
 import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import sympy as sp
 from sympy import Matrix
@@ -36,6 +37,7 @@ from derive.inverse.spherical_wrist import NamedSteps, decoupled_reason
 from derive.kinematics import chain as kin
 from derive.model.robot import Link, Robot
 from derive.optimise.ir import Atan2, Finite, Select
+from derive.spec import Arg, FunctionSpec, Output
 from derive.status import STATUS_CODES
 
 BRANCHES = 8
@@ -511,3 +513,33 @@ def nearest_branch(
         ]
         best_d = steps.scalar(f"best{k}", Select(better, d, best_d))
     return best_q, positive(big / 2 - best_d)
+
+
+def nearest_spec(
+    summary: str,
+    details: tuple[str, ...],
+    inputs: tuple[Arg, Arg],
+    best_q: Sequence[sp.Expr],
+    found: sp.Expr,
+    steps: NamedSteps,
+    record: tuple[tuple[str, Any], ...],
+) -> FunctionSpec:
+    """The ik_nearest spec of every closed form: q (zero when none is found) and the status
+    OK or E_NO_SOLUTION, from nearest_branch's result."""
+    n = len(best_q)
+    return FunctionSpec(
+        "ik_nearest",
+        summary,
+        details,
+        inputs,
+        (Output("q", (n,), tuple(found * v for v in best_q), "the nearest solution"),),
+        returns=Output(
+            "status",
+            (1,),
+            (Select(found - sp.Rational(1, 2), 0, STATUS_CODES["E_NO_SOLUTION"][0]),),
+            "OK or E_NO_SOLUTION",
+        ),
+        codes=("E_NO_SOLUTION",),
+        definitions=tuple(steps.steps),
+        record=record,
+    )

@@ -326,8 +326,7 @@ def ik_functions(robot: Robot) -> list[OptimizedFunction]:
     given = q_ref.symbols[free] if free is not None else sp.Integer(0)
     branches = ikm.ik_branches(robot, T.symbols, given, steps.scalar)
     best_q, found = ikm.nearest_branch(robot, branches, q_ref.symbols, steps)
-    nearest = FunctionSpec(
-        "ik_nearest",
+    nearest = ikm.nearest_spec(
         "the valid in-limit ik solution closest to q_ref (sum of squared joint differences)",
         (
             "Each joint takes the turn (value +- 2 pi) inside its limits that is closest to q_ref;",
@@ -337,16 +336,10 @@ def ik_functions(robot: Robot) -> list[OptimizedFunction]:
             "Returns OK, or E_NO_SOLUTION (-8, q zero) when no branch is valid.",
         ),
         (T, q_ref),
-        (Output("q", (n,), tuple(found * v for v in best_q), "the nearest solution"),),
-        returns=Output(
-            "status",
-            (1,),
-            (Select(found - sp.Rational(1, 2), 0, STATUS_CODES["E_NO_SOLUTION"][0]),),
-            "OK or E_NO_SOLUTION",
-        ),
-        codes=("E_NO_SOLUTION",),
-        definitions=tuple(steps.steps),
-        record=record,
+        best_q,
+        found,
+        steps,
+        record,
     )
     return [optimize(ik), optimize(nearest)]
 

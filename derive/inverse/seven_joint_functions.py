@@ -17,7 +17,6 @@ from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, optimize
 from derive.optimise.ir import Select
 from derive.spec import Arg, FunctionSpec, Output, joint_input, matrix_symbols
-from derive.status import STATUS_CODES
 
 HALF = sp.Rational(1, 2)
 # ik_nearest: Gauss-Newton steps from q_ref's elbow angle towards the branch's arm angle
@@ -116,8 +115,7 @@ def _nearest(robot: Robot) -> OptimizedFunction:
         solutions.append(pose.branch(k, _closest_arm_angle(pose, k, start, qr, steps), given))
     branches = [ikm.branch(robot, q, finite * reach, sing) for q, reach, sing in solutions]
     best_q, found = ikm.nearest_branch(robot, branches, qr, steps)
-    spec = FunctionSpec(
-        "ik_nearest",
+    spec = ikm.nearest_spec(
         "the valid in-limit ik solution closest to q_ref, at q_ref's arm angle",
         (
             "psi is the arm angle of q_ref's elbow about the pose's shoulder-wrist line (for",
@@ -126,16 +124,10 @@ def _nearest(robot: Robot) -> OptimizedFunction:
             "q_ref's. Returns OK, or E_NO_SOLUTION (-8, q zero) when no branch is valid.",
         ),
         (T, q_ref),
-        (Output("q", (n,), tuple(found * v for v in best_q), "the nearest solution"),),
-        returns=Output(
-            "status",
-            (1,),
-            (Select(found - HALF, 0, STATUS_CODES["E_NO_SOLUTION"][0]),),
-            "OK or E_NO_SOLUTION",
-        ),
-        codes=("E_NO_SOLUTION",),
-        definitions=tuple(steps.steps),
-        record=RECORD,
+        best_q,
+        found,
+        steps,
+        RECORD,
     )
     return optimize(spec)
 
@@ -228,8 +220,7 @@ def free_joint_functions(robot: Robot) -> list[OptimizedFunction]:
     solutions = free_joint_solutions(standard, R, p, qr[FREE], qr[0], steps.scalar)
     branches = [ikm.branch(robot, q, finite * reach, sing) for q, reach, sing in solutions]
     best_q, found = ikm.nearest_branch(robot, branches, qr, steps)
-    nearest = FunctionSpec(
-        "ik_nearest",
+    nearest = ikm.nearest_spec(
         f"the valid in-limit ik solution closest to q_ref, with q{FREE + 1} at q_ref's",
         (
             f"ik(T, q_ref[{FREE}]) and the closest valid branch (sum of squared joint",
@@ -237,15 +228,9 @@ def free_joint_functions(robot: Robot) -> list[OptimizedFunction]:
             "E_NO_SOLUTION (-8, q zero) when no branch is valid.",
         ),
         (T, q_ref),
-        (Output("q", (n,), tuple(found * v for v in best_q), "the nearest solution"),),
-        returns=Output(
-            "status",
-            (1,),
-            (Select(found - HALF, 0, STATUS_CODES["E_NO_SOLUTION"][0]),),
-            "OK or E_NO_SOLUTION",
-        ),
-        codes=("E_NO_SOLUTION",),
-        definitions=tuple(steps.steps),
-        record=FREE_RECORD,
+        best_q,
+        found,
+        steps,
+        FREE_RECORD,
     )
     return [optimize(ik), optimize(nearest)]
