@@ -59,6 +59,13 @@ def _general_chain(tmp_path: Path, convention: str, joints: str) -> Path:
     return path
 
 
+def _constant_values(constants: tuple[tuple[sp.Symbol, sp.Expr], ...]) -> list[float]:
+    """The bound constants in double, shared subtrees evaluated once (the grouped parameters
+    are DAGs of exact numbers whose trees sympy's N would walk in full, for minutes)."""
+    function = sp.lambdify([], [v for _, v in constants], modules="math", cse=True)
+    return [float(v) for v in function()]
+
+
 def _evaluate(
     exprs: list[sp.Expr],
     definitions: tuple[tuple[sp.Symbol, sp.Expr], ...],
@@ -73,7 +80,7 @@ def _evaluate(
         return [*definitions, *replacements], reduced
 
     function = sp.lambdify(names, list(exprs), modules="math", cse=shared)
-    numbers = [*values.values(), *(float(sp.N(v)) for _, v in constants)]
+    numbers = [*values.values(), *_constant_values(constants)]
     return np.array(function(*numbers), dtype=float)
 
 

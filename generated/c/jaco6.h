@@ -175,7 +175,7 @@ void jaco6_mass_matrix(const jaco6_real q[6], jaco6_real A[JACO6_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
  * Cost: 1515 mul, 1174 add, 0 div, 10 trig, 0 sqrt (2699 total), 742 temporaries.
- * Stack frame: 2000 B (double), 1040 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2000 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_coriolis_b(const jaco6_real q[6], jaco6_real B[JACO6_RESTRICT 90]);
 

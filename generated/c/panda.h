@@ -262,7 +262,7 @@ void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
  * Cost: 2885 mul, 2131 add, 0 div, 12 trig, 0 sqrt (5028 total), 1385 temporaries.
- * Stack frame: 2256 B (double), 1312 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 2272 B (double), 1312 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
 

@@ -239,7 +239,7 @@ void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
  * Cost: 303 mul, 221 add, 0 div, 8 trig, 0 sqrt (532 total), 201 temporaries.
- * Stack frame: 560 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Stack frame: 576 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90]);
 
