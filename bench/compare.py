@@ -14,7 +14,7 @@ from bench.build import DRIVER_C, O2, Target
 from bench.config import FLAG_SETS, Settings
 from bench.manifest import Function, load_module
 from bench.ours import RobotWork
-from bench.pinocchio_bench import ALGORITHMS, Agreement, Installation, agreement
+from bench.pinocchio_bench import ALGORITHMS, ALL_OUTPUTS, Agreement, Installation, agreement
 from bench.pinocchio_bench import target as pinocchio_target
 from verify.robot_data import read_robot
 
@@ -123,9 +123,9 @@ def check_pinocchio(work: RobotWork, pw: PinocchioWork, settings: Settings) -> d
 
 
 def _compared_size(function: Function) -> int:
-    """Entries compared: every output of the model (Pinocchio writes each of them), the
-    main output of the other functions."""
-    outputs = function.outputs if function.name == "model" else function.outputs[:1]
+    """Entries compared: every output of the functions of ALL_OUTPUTS, the main output of the
+    others."""
+    outputs = function.outputs if function.name in ALL_OUTPUTS else function.outputs[:1]
     return sum(output.size for output in outputs)
 
 

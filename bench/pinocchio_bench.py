@@ -24,7 +24,12 @@ ALGORITHMS = {
     "gravity": "computeGeneralizedGravity",
     "forward_dynamics": "aba",
     "model": "computeAllTerms + updateFramePlacement + getFrameJacobian",
+    "mass_matrix_inverse": "computeMinverse",
+    "inverse_dynamics_derivatives": "computeRNEADerivatives",
+    "forward_dynamics_derivatives": "computeABADerivatives",
 }
+# compared on every output (Pinocchio writes each of them); the others on their main output
+ALL_OUTPUTS = ("model", "inverse_dynamics_derivatives", "forward_dynamics_derivatives")
 # the compile definitions of the pinocchio_headers CMake target of the wheel
 DEFINES = (
     "BOOST_MPL_LIMIT_LIST_SIZE=30",

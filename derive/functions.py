@@ -7,14 +7,20 @@ the verify module it names, a line in docs/functions.md."""
 
 from __future__ import annotations
 
-from derive.dynamics import control_cycle
+from derive.dynamics import control_cycle, derivative_functions
 from derive.dynamics import functions as dynamics
 from derive.inverse import functions as inverse
 from derive.kinematics import functions as kinematics
 from derive.model.robot import Robot
 from derive.spec import Declared, Group
 
-GROUPS: tuple[Group, ...] = (kinematics.GROUP, inverse.GROUP, *dynamics.GROUPS, control_cycle.GROUP)
+GROUPS: tuple[Group, ...] = (
+    kinematics.GROUP,
+    inverse.GROUP,
+    *dynamics.GROUPS,
+    *derivative_functions.GROUPS,
+    control_cycle.GROUP,
+)
 # the stages in the order the generated files list their functions
 STAGES: tuple[str, ...] = tuple(dict.fromkeys(g.stage for g in GROUPS))
 # every function, by stage, in the order the generated files list them
@@ -22,6 +28,7 @@ FUNCTIONS: tuple[Declared, ...] = (
     *kinematics.GROUP.functions,
     *inverse.GROUP.functions,
     *dynamics.FUNCTIONS,
+    *(f for g in derivative_functions.GROUPS for f in g.functions),
     *control_cycle.GROUP.functions,
 )
 FUNCTION_NAMES: tuple[str, ...] = tuple(f.name for f in FUNCTIONS)

@@ -6,8 +6,10 @@ import numpy as np
 import sympy as sp
 
 from derive.dynamics import newton_euler as dyn
+from derive.dynamics.program_derivatives import program_jacobian
 from derive.optimise.cse import Binder
 from derive.optimise.dag import Derivative, Substitution
+from derive.optimise.substitution import Namer
 
 
 def test_dag_derivative_matches_sympy() -> None:
@@ -21,6 +23,41 @@ def test_dag_derivative_matches_sympy() -> None:
             )
             == 0
         )
+
+
+def test_program_jacobian_is_the_derivative_of_the_written_back_program() -> None:
+    """Forward-mode differentiation through named steps equals sympy's diff of the outputs
+    with every step written back (a chain of definitions that reads earlier ones)."""
+    q0, q1, v = sp.symbols("q0 q1 v")
+    s0, s1, s2 = sp.symbols("s0 s1 s2")
+    definitions = ((s0, sp.sin(q0) * v), (s1, s0 * sp.cos(q1) + q1**2), (s2, s1 * s0 - v))
+    outputs = [s2 + q0, s1 * sp.sign(v)]
+    name = Namer("_d")
+    J = program_jacobian(outputs, definitions, [q0, q1, v], name)
+    written = [o.subs(s2, definitions[2][1]).subs(s1, definitions[1][1]) for o in outputs]
+    written = [w.subs(s0, definitions[0][1]) for w in written]
+    back = {sym: expr for sym, expr in reversed(name.definitions)}
+    for i, out in enumerate(written):
+        for j, var in enumerate((q0, q1, v)):
+            got = J[i][j]
+            for _ in range(len(back) + 3):  # write back the derivative steps and the program
+                got = got.subs(back).subs(s2, definitions[2][1]).subs(s1, definitions[1][1])
+                got = got.subs(s0, definitions[0][1])
+            want = sp.diff(out, var).subs(sp.Derivative(sp.sign(v), v), 0)
+            assert sp.simplify(got - want) == 0, (i, var)
+
+
+def test_ldlt_inverse_named_steps_invert_a_numeric_matrix() -> None:
+    rng = np.random.default_rng(4)
+    M = rng.normal(size=(5, 5))
+    A_num = M @ M.T + 5 * np.eye(5)
+    solve = dyn.ldlt_inverse(sp.Matrix(A_num.tolist()), "_t")
+    values: dict[sp.Symbol, float] = {}
+    for symbol, expr in solve.definitions:
+        values[symbol] = float(expr.xreplace(values))
+    inverse = np.array([float(sp.sympify(x).xreplace(values)) for x in solve.x]).reshape(5, 5)
+    assert np.abs(inverse @ A_num - np.eye(5)).max() < 1e-12
+    assert all(values[d] > 0 for d in solve.pivots)
 
 
 def test_dag_substitution_folds_zeros() -> None:

@@ -15,6 +15,7 @@ from verify import (
     arm_angle_checks,
     checks,
     contract_checks,
+    derivative_checks,
     dynamics_checks,
     free_joint_checks,
     ik_checks,
@@ -114,6 +115,7 @@ def run(
             )
         rows += model_checks.against_reference(robot, backend, manifest, states)
         rows += pruning_checks.certified_bounds(robot, backend, manifest)
+        rows += derivative_checks.check_derivatives(robot, backend, manifest, fd_states)
         if set(manifest) >= dynamics_checks.FUNCTIONS:
             rows += dynamics_checks.against_reference(robot, backend, manifest, states)
             if backend.name.startswith("C "):

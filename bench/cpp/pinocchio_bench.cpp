@@ -13,18 +13,23 @@
 //   forward_dynamics aba(q, qd, tau)
 //   model            computeAllTerms(q, qd) + updateFramePlacement + getFrameJacobian (tool):
 //                    T, J, M, nle - g and g, the outputs of dhgen's model (one control cycle)
+//   mass_matrix_inverse          computeMinverse(q)                  -> Minv (symmetrised)
+//   inverse_dynamics_derivatives computeRNEADerivatives(q, qd, qdd)  -> dtau_dq, dtau_dv
+//   forward_dynamics_derivatives computeABADerivatives(q, qd, tau)   -> ddq, ddq_dq, ddq_dv, Minv
 #include "bench_driver.h"
 
 #include <fstream>
 #include <memory>
 #include <string>
 
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/compute-all-terms.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody/joint.hpp>
 
@@ -156,6 +161,31 @@ void model(const double *s)
                                 g_jacobian);
 }
 
+void mass_matrix_inverse(const double *s)
+{
+    pinocchio::computeMinverse(*g_model, *g_data, VectorMap(s, g_nq));
+}
+
+void inverse_dynamics_derivatives(const double *s)
+{
+    pinocchio::computeRNEADerivatives(*g_model, *g_data, VectorMap(s, g_nq),
+                                      VectorMap(s + g_nq, g_nq), VectorMap(s + 2 * g_nq, g_nq));
+}
+
+void forward_dynamics_derivatives(const double *s)
+{
+    pinocchio::computeABADerivatives(*g_model, *g_data, VectorMap(s, g_nq),
+                                     VectorMap(s + g_nq, g_nq), VectorMap(s + 2 * g_nq, g_nq));
+}
+
+// Pinocchio fills only the upper triangle of Minv
+Eigen::MatrixXd symmetric_minv()
+{
+    Eigen::MatrixXd M = g_data->Minv;
+    M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
+    return M;
+}
+
 // One timed loop: the algorithm over the pool, one output entry summed so it stays live.
 template <void (*Algorithm)(const double *), typename Pick>
 double loop(const double *pool, long n_pool, long iters, long stride, Pick pick)
@@ -213,6 +243,49 @@ double bench_loop_forward_dynamics(const double *pool, long n_pool, long iters)
 double bench_loop_model(const double *pool, long n_pool, long iters)
 {
     return loop<model>(pool, n_pool, iters, 2 * g_nq, [] { return g_data->nle[0]; });
+}
+
+double bench_loop_mass_matrix_inverse(const double *pool, long n_pool, long iters)
+{
+    return loop<mass_matrix_inverse>(pool, n_pool, iters, g_nq,
+                                     [] { return g_data->Minv(0, 0); });
+}
+
+double bench_loop_inverse_dynamics_derivatives(const double *pool, long n_pool, long iters)
+{
+    return loop<inverse_dynamics_derivatives>(pool, n_pool, iters, 3 * g_nq,
+                                              [] { return g_data->dtau_dq(0, 0); });
+}
+
+double bench_loop_forward_dynamics_derivatives(const double *pool, long n_pool, long iters)
+{
+    return loop<forward_dynamics_derivatives>(pool, n_pool, iters, 3 * g_nq,
+                                              [] { return g_data->ddq_dq(0, 0); });
+}
+
+static void call_mass_matrix_inverse(const double *s, double *out)
+{
+    mass_matrix_inverse(s);
+    copy_row_major(symmetric_minv(), out);
+}
+
+static void call_inverse_dynamics_derivatives(const double *s, double *out)
+{
+    inverse_dynamics_derivatives(s);
+    copy_row_major(g_data->dtau_dq, out);
+    copy_row_major(g_data->dtau_dv, out + g_nq * g_nq);
+}
+
+static void call_forward_dynamics_derivatives(const double *s, double *out)
+{
+    forward_dynamics_derivatives(s);
+    copy_row_major(g_data->ddq, out);
+    out += g_nq;
+    copy_row_major(g_data->ddq_dq, out);
+    out += g_nq * g_nq;
+    copy_row_major(g_data->ddq_dv, out);
+    out += g_nq * g_nq;
+    copy_row_major(symmetric_minv(), out);
 }
 
 static void call_fk(const double *s, double *out)
@@ -280,6 +353,12 @@ const bench_entry bench_entries[] = {
      call_forward_dynamics},
     {"model", 2 * BENCH_NQ, 16 + 6 * BENCH_NQ + BENCH_NQ * BENCH_NQ + 2 * BENCH_NQ,
      bench_loop_model, call_model},
+    {"mass_matrix_inverse", BENCH_NQ, BENCH_NQ * BENCH_NQ, bench_loop_mass_matrix_inverse,
+     call_mass_matrix_inverse},
+    {"inverse_dynamics_derivatives", 3 * BENCH_NQ, 2 * BENCH_NQ * BENCH_NQ,
+     bench_loop_inverse_dynamics_derivatives, call_inverse_dynamics_derivatives},
+    {"forward_dynamics_derivatives", 3 * BENCH_NQ, BENCH_NQ + 3 * BENCH_NQ * BENCH_NQ,
+     bench_loop_forward_dynamics_derivatives, call_forward_dynamics_derivatives},
 };
-const long bench_entry_count = 7;
+const long bench_entry_count = 10;
 }

@@ -676,7 +676,7 @@ class Solve:
     pivots (all positive exactly when A is positive definite)."""
 
     definitions: tuple[tuple[sp.Symbol, sp.Expr], ...]
-    x: tuple[sp.Symbol, ...]
+    x: tuple[sp.Expr, ...]
     pivots: tuple[sp.Symbol, ...]
 
 
@@ -731,3 +731,37 @@ def ldlt_solve_columns(
             x[i] = name(f"x{i}{tag}", y[i] * inverse[i] - rest)
         solutions.append(tuple(x))
     return tuple(steps), tuple(solutions), tuple(D)
+
+
+def ldlt_inverse(A: Matrix, prefix: str = "_inv") -> Solve:
+    """A^-1 of a symmetric A by an unrolled LDL^T (no square roots), every step named: the
+    unit lower triangular X = L^-1 (X_ij = -sum_{k=j}^{i-1} L_ik X_kj), then
+    (A^-1)_ij = sum_{k >= max(i, j)} X_ki X_kj / D_k. `x` holds the inverse row-major; only
+    A's lower triangle is read, and the pivots D_j are positive exactly when A is definite."""
+    n = A.rows
+    steps, _, pivots = ldlt_solve_columns(A, [], prefix)
+    L = {(i, j): sp.Symbol(f"{prefix}_L{i}_{j}") for i in range(n) for j in range(i)}
+    inverse_pivot = [sp.Symbol(f"{prefix}_invD{j}") for j in range(n)]
+    named = list(steps)
+
+    def name(label: str, value: sp.Expr) -> sp.Expr:
+        if value.is_Atom:
+            return value
+        symbol = sp.Symbol(f"{prefix}_{label}")
+        named.append((symbol, value))
+        return symbol
+
+    one = sp.Integer(1)
+    X: dict[tuple[int, int], sp.Expr] = {}
+    for j in range(n):
+        X[j, j] = one
+        for i in range(j + 1, n):
+            X[i, j] = name(
+                f"X{i}_{j}", -sum((L[i, k] * X[k, j] for k in range(j, i)), sp.Integer(0))
+            )
+    inverse = [[sp.Integer(0)] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(i, n):
+            entry = sum((X[k, i] * X[k, j] * inverse_pivot[k] for k in range(j, n)), sp.Integer(0))
+            inverse[i][j] = inverse[j][i] = name(f"M{i}_{j}", entry)
+    return Solve(tuple(named), tuple(e for row in inverse for e in row), pivots)

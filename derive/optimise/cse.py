@@ -10,7 +10,7 @@ from typing import ClassVar
 
 import sympy as sp
 
-from derive.optimise.ir import OP_KINDS, Node, Ref, Tolerance, count_ops, lower
+from derive.optimise.ir import OP_KINDS, Node, Ref, Tolerance, count_ops, lower, renamed
 from derive.optimise.node_count import memoised_node_count
 from derive.optimise.shared_pairs import shared_pairs
 from derive.optimise.signs import chosen_signs
@@ -104,7 +104,49 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
         # a + b then shared by the rows that repeat it: the tool position of fk)
         pre = [_collect(e, trig=True) for e in exprs]
         candidates.append(_lowered(spec, *_inline_negations(*_cse(pre, defined, bind))))
-    return _with_chosen_signs(min(candidates, key=lambda f: f.ops["total"]))
+    return _without_repeated_temps(
+        _with_chosen_signs(min(candidates, key=lambda f: f.ops["total"]))
+    )
+
+
+def _without_repeated_temps(fn: OptimizedFunction) -> OptimizedFunction:
+    """`fn` with every temporary that computes what an earlier one does replaced by it: the
+    rewrites after CSE (hoisted powers, shared pairs, chosen signs) can make two temporaries
+    equal, e.g. a product of a symbol by a parameter that two definitions both named."""
+    first: dict[Node, str] = {}
+    names: dict[str, str] = {}
+
+    def kept(assignments: tuple[Assignment, ...]) -> tuple[Assignment, ...]:
+        result = []
+        for a in assignments:
+            node = renamed(a.node, names)
+            earlier = first.get(node)
+            if earlier is not None:
+                names[a.name] = earlier
+                continue
+            first[node] = a.name
+            result.append(Assignment(a.name, node))
+        return tuple(result)
+
+    guard_temps, temps = kept(fn.guard_temps), kept(fn.temps)
+    if not names:
+        return fn
+    guards = tuple((renamed(node, names), g) for node, g in fn.guards)
+    outputs = tuple(
+        (out, tuple(renamed(node, names) for node in nodes)) for out, nodes in fn.outputs
+    )
+    returned = None if fn.returned is None else renamed(fn.returned, names)
+    nodes = [a.node for a in guard_temps + temps] + [n for n, _ in guards]
+    nodes += [n for _, ns in outputs for n in ns] + ([] if returned is None else [returned])
+    return dataclasses.replace(
+        fn,
+        guard_temps=guard_temps,
+        temps=temps,
+        guards=guards,
+        outputs=outputs,
+        ops=_counted(nodes),
+        returned=returned,
+    )
 
 
 def _with_chosen_signs(fn: OptimizedFunction) -> OptimizedFunction:

@@ -162,6 +162,24 @@ def operands(node: Node) -> tuple[Node, ...]:
     return ()
 
 
+def renamed(node: Node, names: Mapping[str, str]) -> Node:
+    """`node` with the temporaries named in `names` read under their new names."""
+    match node:
+        case Ref(name, None) if name in names:
+            return Ref(names[name])
+        case Neg(arg):
+            return Neg(renamed(arg, names))
+        case Sum(terms):
+            return Sum(tuple((sign, renamed(term, names)) for sign, term in terms))
+        case Prod(factors):
+            return Prod(tuple(renamed(f, names) for f in factors))
+        case Div(num, den):
+            return Div(renamed(num, names), renamed(den, names))
+        case Call(fn, args):
+            return Call(fn, tuple(renamed(a, names) for a in args))
+    return node
+
+
 def lower(expr: sp.Expr, refs: Mapping[sp.Symbol, Ref]) -> Node:
     """Translate a sympy expression (after CSE) into the IR; `refs` names every free symbol."""
     if isinstance(expr, Tolerance):

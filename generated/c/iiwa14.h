@@ -184,8 +184,8 @@ int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRI
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and IIWA14_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 1527 mul, 2315 add, 74 div, 114 trig, 80 sqrt (4110 total), 2496 temporaries.
- * Stack frame: 2416 B (double), 1328 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1409 mul, 2000 add, 42 div, 114 trig, 48 sqrt (3613 total), 1899 temporaries.
+ * Stack frame: 2416 B (double), 1312 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[IIWA14_RESTRICT 56], int status[IIWA14_RESTRICT 8], iiwa14_real psi_range[IIWA14_RESTRICT 16]);
 
@@ -201,8 +201,8 @@ int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[I
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1936 mul, 2255 add, 72 div, 244 trig, 60 sqrt (4567 total), 1321 temporaries.
- * Stack frame: 2128 B (double), 1088 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1918 mul, 2235 add, 72 div, 244 trig, 59 sqrt (4528 total), 1290 temporaries.
+ * Stack frame: 2144 B (double), 1104 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_ik_nearest(const iiwa14_real T[16], const iiwa14_real q_ref[7], iiwa14_real q[IIWA14_RESTRICT 7]);
 
@@ -229,7 +229,7 @@ void iiwa14_arm_angle(const iiwa14_real q[7], iiwa14_real psi[IIWA14_RESTRICT 1]
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 543 mul, 402 add, 6 div, 12 trig, 0 sqrt (963 total), 257 temporaries.
+ * Cost: 543 mul, 402 add, 6 div, 12 trig, 0 sqrt (963 total), 254 temporaries.
  * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real Jdls[IIWA14_RESTRICT 42]);
@@ -247,7 +247,7 @@ int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], ii
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 706 mul, 540 add, 6 div, 12 trig, 0 sqrt (1264 total), 278 temporaries.
+ * Cost: 706 mul, 540 add, 6 div, 12 trig, 0 sqrt (1264 total), 275 temporaries.
  * Stack frame: 704 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real N[IIWA14_RESTRICT 49]);
@@ -257,7 +257,7 @@ int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping
  * is below SINGULAR_TOL.
  * In:  q[7] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for an arm of revolute joints)
- * Cost: 299 mul, 227 add, 5 div, 12 trig, 1 sqrt (544 total), 368 temporaries.
+ * Cost: 299 mul, 227 add, 5 div, 12 trig, 1 sqrt (544 total), 353 temporaries.
  * Stack frame: 368 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT 1]);
@@ -266,7 +266,7 @@ void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
- * Cost: 121 mul, 96 add, 0 div, 10 trig, 0 sqrt (227 total), 157 temporaries.
+ * Cost: 121 mul, 96 add, 0 div, 10 trig, 0 sqrt (227 total), 146 temporaries.
  * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49]);
@@ -295,7 +295,7 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: C[49] 7x7 row-major
- * Cost: 1075 mul, 781 add, 0 div, 10 trig, 0 sqrt (1866 total), 600 temporaries.
+ * Cost: 1074 mul, 781 add, 0 div, 10 trig, 0 sqrt (1865 total), 599 temporaries.
  * Stack frame: 1248 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real C[IIWA14_RESTRICT 49]);
@@ -332,7 +332,7 @@ void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], co
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 491 mul, 360 add, 7 div, 10 trig, 0 sqrt (868 total), 346 temporaries.
+ * Cost: 491 mul, 360 add, 7 div, 10 trig, 0 sqrt (868 total), 336 temporaries.
  * Stack frame: 768 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7]);
@@ -361,7 +361,7 @@ void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRI
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
- * Cost: 170 mul, 170 add, 0 div, 12 trig, 0 sqrt (352 total), 220 temporaries.
+ * Cost: 170 mul, 170 add, 0 div, 12 trig, 0 sqrt (352 total), 205 temporaries.
  * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real A[IIWA14_RESTRICT 49]);
@@ -372,7 +372,7 @@ void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[9
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[49] 7x7 row-major
- * Cost: 2048 mul, 1657 add, 0 div, 12 trig, 0 sqrt (3717 total), 1173 temporaries.
+ * Cost: 2048 mul, 1657 add, 0 div, 12 trig, 0 sqrt (3717 total), 1172 temporaries.
  * Stack frame: 2176 B (double), 1120 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real params[91], iiwa14_real C[IIWA14_RESTRICT 49]);
@@ -412,7 +412,7 @@ void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 692 mul, 638 add, 7 div, 12 trig, 0 sqrt (1349 total), 452 temporaries.
+ * Cost: 692 mul, 638 add, 7 div, 12 trig, 0 sqrt (1349 total), 439 temporaries.
  * Stack frame: 1568 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real params[91], iiwa14_real qdd[IIWA14_RESTRICT 7]);
@@ -423,7 +423,7 @@ int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[637] 7x91 row-major
- * Cost: 1007 mul, 664 add, 0 div, 12 trig, 0 sqrt (1683 total), 533 temporaries.
+ * Cost: 1005 mul, 664 add, 0 div, 12 trig, 0 sqrt (1681 total), 526 temporaries.
  * Stack frame: 2544 B (double), 1328 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Y[IIWA14_RESTRICT 637]);
@@ -435,7 +435,7 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[434] 7x62 row-major
- * Cost: 744 mul, 491 add, 0 div, 12 trig, 0 sqrt (1247 total), 383 temporaries.
+ * Cost: 742 mul, 491 add, 0 div, 12 trig, 0 sqrt (1245 total), 380 temporaries.
  * Stack frame: 1968 B (double), 1024 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Yb[IIWA14_RESTRICT 434]);
@@ -519,6 +519,53 @@ void iiwa14_base_parameters(const iiwa14_real params[91], iiwa14_real beta[IIWA1
  */
 void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91]);
 
+/* iiwa14_mass_matrix_inverse: inverse of the joint-space inertia matrix, A(q)^-1.
+ * By an unrolled LDL^T of A (no square roots): A^-1 = L^-T D^-1 L^-1, both
+ * triangles written. The forward dynamics' sensitivity to tau (d qdd/d tau).
+ * In:  q[7] joint positions (rad or m)
+ * Out: Ainv[49] 7x7 row-major, symmetric
+ * Returns IIWA14_OK, or IIWA14_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 367 mul, 239 add, 7 div, 10 trig, 0 sqrt (623 total), 251 temporaries.
+ * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int iiwa14_mass_matrix_inverse(const iiwa14_real q[7], iiwa14_real Ainv[IIWA14_RESTRICT 49]);
+
+/* iiwa14_inverse_dynamics_derivatives: partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd.
+ * Of tau = inverse_dynamics(q, qd, qdd); d tau/d qdd is A (mass_matrix). Coulomb
+ * friction's sign(qd) counts as constant (its derivative is 0 wherever defined).
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
+ * Out: dtau_dq[49] 7x7 row-major, [i*n+j] = d tau_i/d q_j
+ * Out: dtau_dqd[49] 7x7 row-major, [i*n+j] = d tau_i/d qd_j
+ * Cost: 1733 mul, 1310 add, 0 div, 10 trig, 0 sqrt (3053 total), 1041 temporaries.
+ * Stack frame: 1344 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void iiwa14_inverse_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real dtau_dq[IIWA14_RESTRICT 49], iiwa14_real dtau_dqd[IIWA14_RESTRICT 49]);
+
+/* iiwa14_forward_dynamics_derivatives: forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau).
+ * qdd = forward_dynamics(q, qd, tau); d qdd/d q = -A^-1 d tau/d q and d qdd/d qd =
+ * -A^-1 d tau/d qd, the torque derivatives taken at that qdd (Carpentier and
+ * Mansard 2018). Same status as forward_dynamics; on failure every output is zero.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * In:  tau[7] joint torques or forces (N m or N)
+ * Out: qdd[7] joint accelerations
+ * Out: dqdd_dq[49] 7x7 row-major, d qdd_i/d q_j
+ * Out: dqdd_dqd[49] 7x7 row-major, d qdd_i/d qd_j
+ * Out: Ainv[49] 7x7 row-major: A^-1 = d qdd/d tau
+ * Returns IIWA14_OK, or IIWA14_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 2846 mul, 2204 add, 7 div, 10 trig, 0 sqrt (5067 total), 1389 temporaries.
+ * Stack frame: 1520 B (double), 896 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7], iiwa14_real dqdd_dq[IIWA14_RESTRICT 49], iiwa14_real dqdd_dqd[IIWA14_RESTRICT 49], iiwa14_real Ainv[IIWA14_RESTRICT 49]);
+
 /* iiwa14_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
  * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
@@ -529,7 +576,7 @@ void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91]);
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 482 mul, 339 add, 0 div, 14 trig, 0 sqrt (835 total), 366 temporaries.
+ * Cost: 482 mul, 339 add, 0 div, 14 trig, 0 sqrt (835 total), 355 temporaries.
  * Stack frame: 1008 B (double), 544 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_model(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real T[IIWA14_RESTRICT 16], iiwa14_real J[IIWA14_RESTRICT 42], iiwa14_real A[IIWA14_RESTRICT 49], iiwa14_real h[IIWA14_RESTRICT 7], iiwa14_real G[IIWA14_RESTRICT 7]);

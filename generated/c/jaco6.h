@@ -117,7 +117,7 @@ void jaco6_jacobianN(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 92 mul, 49 add, 0 div, 17 trig, 0 sqrt (158 total), 62 temporaries.
+ * Cost: 92 mul, 49 add, 0 div, 17 trig, 0 sqrt (158 total), 61 temporaries.
  * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6]);
@@ -131,7 +131,7 @@ void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6]);
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 141 mul, 83 add, 2 div, 12 trig, 1 sqrt (239 total), 87 temporaries.
+ * Cost: 140 mul, 83 add, 2 div, 12 trig, 1 sqrt (238 total), 86 temporaries.
  * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_fk_pose_jacobian(const jaco6_real q[6], jaco6_real Ja[JACO6_RESTRICT 36]);
@@ -146,7 +146,7 @@ int jaco6_fk_pose_jacobian(const jaco6_real q[6], jaco6_real Ja[JACO6_RESTRICT 3
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 385 mul, 309 add, 6 div, 10 trig, 0 sqrt (710 total), 549 temporaries.
+ * Cost: 385 mul, 309 add, 6 div, 10 trig, 0 sqrt (710 total), 547 temporaries.
  * Stack frame: 752 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_jacobian_inverse(const jaco6_real q[6], jaco6_real Jinv[JACO6_RESTRICT 36]);
@@ -164,7 +164,7 @@ void jaco6_manipulability(const jaco6_real q[6], jaco6_real w[JACO6_RESTRICT 1])
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
- * Cost: 153 mul, 126 add, 0 div, 10 trig, 0 sqrt (289 total), 179 temporaries.
+ * Cost: 153 mul, 126 add, 0 div, 10 trig, 0 sqrt (289 total), 168 temporaries.
  * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_mass_matrix(const jaco6_real q[6], jaco6_real A[JACO6_RESTRICT 36]);
@@ -174,7 +174,7 @@ void jaco6_mass_matrix(const jaco6_real q[6], jaco6_real A[JACO6_RESTRICT 36]);
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 1515 mul, 1174 add, 0 div, 10 trig, 0 sqrt (2699 total), 742 temporaries.
+ * Cost: 1488 mul, 1169 add, 0 div, 10 trig, 0 sqrt (2667 total), 705 temporaries.
  * Stack frame: 2000 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_coriolis_b(const jaco6_real q[6], jaco6_real B[JACO6_RESTRICT 90]);
@@ -183,7 +183,7 @@ void jaco6_coriolis_b(const jaco6_real q[6], jaco6_real B[JACO6_RESTRICT 90]);
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
- * Cost: 667 mul, 452 add, 0 div, 10 trig, 0 sqrt (1129 total), 291 temporaries.
+ * Cost: 660 mul, 448 add, 0 div, 10 trig, 0 sqrt (1118 total), 282 temporaries.
  * Stack frame: 720 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_centrifugal_c(const jaco6_real q[6], jaco6_real C[JACO6_RESTRICT 36]);
@@ -193,7 +193,7 @@ void jaco6_centrifugal_c(const jaco6_real q[6], jaco6_real C[JACO6_RESTRICT 36])
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 1241 mul, 947 add, 0 div, 10 trig, 0 sqrt (2198 total), 578 temporaries.
+ * Cost: 1232 mul, 945 add, 0 div, 10 trig, 0 sqrt (2187 total), 566 temporaries.
  * Stack frame: 1872 B (double), 976 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_coriolis_matrix(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real C[JACO6_RESTRICT 36]);
@@ -230,7 +230,7 @@ void jaco6_inverse_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 510 mul, 394 add, 6 div, 10 trig, 0 sqrt (920 total), 387 temporaries.
+ * Cost: 510 mul, 394 add, 6 div, 10 trig, 0 sqrt (920 total), 376 temporaries.
  * Stack frame: 736 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6]);
@@ -259,7 +259,7 @@ void jaco6_potential_energy(const jaco6_real q[6], jaco6_real U[JACO6_RESTRICT 1
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 234 mul, 205 add, 0 div, 10 trig, 0 sqrt (449 total), 232 temporaries.
+ * Cost: 234 mul, 205 add, 0 div, 10 trig, 0 sqrt (449 total), 220 temporaries.
  * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_mass_matrix_param(const jaco6_real q[6], const jaco6_real params[78], jaco6_real A[JACO6_RESTRICT 36]);
@@ -270,7 +270,7 @@ void jaco6_mass_matrix_param(const jaco6_real q[6], const jaco6_real params[78],
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 2103 mul, 1756 add, 0 div, 10 trig, 0 sqrt (3869 total), 971 temporaries.
+ * Cost: 2079 mul, 1755 add, 0 div, 10 trig, 0 sqrt (3844 total), 942 temporaries.
  * Stack frame: 2864 B (double), 1504 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_coriolis_matrix_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real params[78], jaco6_real C[JACO6_RESTRICT 36]);
@@ -310,7 +310,7 @@ void jaco6_inverse_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6],
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 712 mul, 622 add, 6 div, 10 trig, 0 sqrt (1350 total), 476 temporaries.
+ * Cost: 712 mul, 622 add, 6 div, 10 trig, 0 sqrt (1350 total), 464 temporaries.
  * Stack frame: 1408 B (double), 752 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real params[78], jaco6_real qdd[JACO6_RESTRICT 6]);
@@ -321,7 +321,7 @@ int jaco6_forward_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 1530 mul, 1148 add, 0 div, 10 trig, 0 sqrt (2688 total), 748 temporaries.
+ * Cost: 1525 mul, 1148 add, 0 div, 10 trig, 0 sqrt (2683 total), 740 temporaries.
  * Stack frame: 2704 B (double), 1344 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real Y[JACO6_RESTRICT 468]);
@@ -333,7 +333,7 @@ void jaco6_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
- * Cost: 1111 mul, 821 add, 0 div, 10 trig, 0 sqrt (1942 total), 565 temporaries.
+ * Cost: 1109 mul, 821 add, 0 div, 10 trig, 0 sqrt (1940 total), 562 temporaries.
  * Stack frame: 2096 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_base_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real Yb[JACO6_RESTRICT 312]);
@@ -407,6 +407,53 @@ void jaco6_base_parameters(const jaco6_real params[78], jaco6_real beta[JACO6_RE
  */
 void jaco6_nominal_parameters(jaco6_real params[JACO6_RESTRICT 78]);
 
+/* jaco6_mass_matrix_inverse: inverse of the joint-space inertia matrix, A(q)^-1.
+ * By an unrolled LDL^T of A (no square roots): A^-1 = L^-T D^-1 L^-1, both
+ * triangles written. The forward dynamics' sensitivity to tau (d qdd/d tau).
+ * In:  q[6] joint positions (rad or m)
+ * Out: Ainv[36] 6x6 row-major, symmetric
+ * Returns JACO6_OK, or JACO6_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 313 mul, 217 add, 6 div, 10 trig, 0 sqrt (546 total), 261 temporaries.
+ * Stack frame: 240 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int jaco6_mass_matrix_inverse(const jaco6_real q[6], jaco6_real Ainv[JACO6_RESTRICT 36]);
+
+/* jaco6_inverse_dynamics_derivatives: partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd.
+ * Of tau = inverse_dynamics(q, qd, qdd); d tau/d qdd is A (mass_matrix). Coulomb
+ * friction's sign(qd) counts as constant (its derivative is 0 wherever defined).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
+ * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
+ * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
+ * Cost: 1977 mul, 1495 add, 0 div, 10 trig, 0 sqrt (3482 total), 1038 temporaries.
+ * Stack frame: 1600 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void jaco6_inverse_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real dtau_dq[JACO6_RESTRICT 36], jaco6_real dtau_dqd[JACO6_RESTRICT 36]);
+
+/* jaco6_forward_dynamics_derivatives: forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau).
+ * qdd = forward_dynamics(q, qd, tau); d qdd/d q = -A^-1 d tau/d q and d qdd/d qd =
+ * -A^-1 d tau/d qd, the torque derivatives taken at that qdd (Carpentier and
+ * Mansard 2018). Same status as forward_dynamics; on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces (N m or N)
+ * Out: qdd[6] joint accelerations
+ * Out: dqdd_dq[36] 6x6 row-major, d qdd_i/d q_j
+ * Out: dqdd_dqd[36] 6x6 row-major, d qdd_i/d qd_j
+ * Out: Ainv[36] 6x6 row-major: A^-1 = d qdd/d tau
+ * Returns JACO6_OK, or JACO6_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 2874 mul, 2217 add, 6 div, 10 trig, 0 sqrt (5107 total), 1393 temporaries.
+ * Stack frame: 1584 B (double), 848 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6], jaco6_real dqdd_dq[JACO6_RESTRICT 36], jaco6_real dqdd_dqd[JACO6_RESTRICT 36], jaco6_real Ainv[JACO6_RESTRICT 36]);
+
 /* jaco6_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
  * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
@@ -417,7 +464,7 @@ void jaco6_nominal_parameters(jaco6_real params[JACO6_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 550 mul, 430 add, 0 div, 14 trig, 0 sqrt (994 total), 419 temporaries.
+ * Cost: 550 mul, 430 add, 0 div, 14 trig, 0 sqrt (994 total), 408 temporaries.
  * Stack frame: 1040 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_model(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real T[JACO6_RESTRICT 16], jaco6_real J[JACO6_RESTRICT 36], jaco6_real A[JACO6_RESTRICT 36], jaco6_real h[JACO6_RESTRICT 6], jaco6_real G[JACO6_RESTRICT 6]);

@@ -181,7 +181,7 @@ int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 4
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and PANDA_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 660 mul, 905 add, 12 div, 44 trig, 15 sqrt (1636 total), 478 temporaries.
+ * Cost: 659 mul, 905 add, 12 div, 44 trig, 15 sqrt (1635 total), 476 temporaries.
  * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PANDA_RESTRICT 56], int status[PANDA_RESTRICT 8]);
@@ -197,7 +197,7 @@ int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PA
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 739 mul, 1028 add, 12 div, 46 trig, 15 sqrt (1840 total), 681 temporaries.
+ * Cost: 738 mul, 1008 add, 12 div, 46 trig, 15 sqrt (1819 total), 639 temporaries.
  * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_ik_nearest(const panda_real T[16], const panda_real q_ref[7], panda_real q[PANDA_RESTRICT 7]);
@@ -214,7 +214,7 @@ int panda_ik_nearest(const panda_real T[16], const panda_real q_ref[7], panda_re
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 561 mul, 415 add, 6 div, 12 trig, 0 sqrt (994 total), 276 temporaries.
+ * Cost: 561 mul, 415 add, 6 div, 12 trig, 0 sqrt (994 total), 273 temporaries.
  * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda_real Jdls[PANDA_RESTRICT 42]);
@@ -232,7 +232,7 @@ int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 724 mul, 554 add, 6 div, 12 trig, 0 sqrt (1296 total), 297 temporaries.
+ * Cost: 724 mul, 554 add, 6 div, 12 trig, 0 sqrt (1296 total), 294 temporaries.
  * Stack frame: 720 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1], panda_real N[PANDA_RESTRICT 49]);
@@ -242,7 +242,7 @@ int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1]
  * is below SINGULAR_TOL.
  * In:  q[7] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for an arm of revolute joints)
- * Cost: 315 mul, 241 add, 5 div, 12 trig, 1 sqrt (574 total), 383 temporaries.
+ * Cost: 315 mul, 241 add, 5 div, 12 trig, 1 sqrt (574 total), 368 temporaries.
  * Stack frame: 400 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1]);
@@ -251,7 +251,7 @@ void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1])
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
- * Cost: 181 mul, 158 add, 0 div, 12 trig, 0 sqrt (351 total), 233 temporaries.
+ * Cost: 181 mul, 158 add, 0 div, 12 trig, 0 sqrt (351 total), 216 temporaries.
  * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
@@ -261,7 +261,7 @@ void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
- * Cost: 2885 mul, 2131 add, 0 div, 12 trig, 0 sqrt (5028 total), 1385 temporaries.
+ * Cost: 2880 mul, 2131 add, 0 div, 12 trig, 0 sqrt (5023 total), 1374 temporaries.
  * Stack frame: 2272 B (double), 1312 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
@@ -280,7 +280,7 @@ void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49])
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: C[49] 7x7 row-major
- * Cost: 1810 mul, 1390 add, 0 div, 12 trig, 0 sqrt (3212 total), 1026 temporaries.
+ * Cost: 1806 mul, 1390 add, 0 div, 12 trig, 0 sqrt (3208 total), 1022 temporaries.
  * Stack frame: 1648 B (double), 848 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_real C[PANDA_RESTRICT 49]);
@@ -317,7 +317,7 @@ void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 648 mul, 537 add, 7 div, 12 trig, 0 sqrt (1204 total), 476 temporaries.
+ * Cost: 648 mul, 537 add, 7 div, 12 trig, 0 sqrt (1204 total), 462 temporaries.
  * Stack frame: 976 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7]);
@@ -346,7 +346,7 @@ void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
- * Cost: 195 mul, 193 add, 0 div, 12 trig, 0 sqrt (400 total), 242 temporaries.
+ * Cost: 195 mul, 193 add, 0 div, 12 trig, 0 sqrt (400 total), 225 temporaries.
  * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91], panda_real A[PANDA_RESTRICT 49]);
@@ -357,7 +357,7 @@ void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91],
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[49] 7x7 row-major
- * Cost: 2087 mul, 1742 add, 0 div, 12 trig, 0 sqrt (3841 total), 1232 temporaries.
+ * Cost: 2083 mul, 1742 add, 0 div, 12 trig, 0 sqrt (3837 total), 1225 temporaries.
  * Stack frame: 2224 B (double), 1152 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], const panda_real params[91], panda_real C[PANDA_RESTRICT 49]);
@@ -397,7 +397,7 @@ void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7],
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 728 mul, 682 add, 7 div, 12 trig, 0 sqrt (1429 total), 489 temporaries.
+ * Cost: 728 mul, 682 add, 7 div, 12 trig, 0 sqrt (1429 total), 475 temporaries.
  * Stack frame: 1552 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real params[91], panda_real qdd[PANDA_RESTRICT 7]);
@@ -408,7 +408,7 @@ int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], 
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[637] 7x91 row-major
- * Cost: 1074 mul, 741 add, 0 div, 12 trig, 0 sqrt (1827 total), 630 temporaries.
+ * Cost: 1073 mul, 741 add, 0 div, 12 trig, 0 sqrt (1826 total), 628 temporaries.
  * Stack frame: 2512 B (double), 1456 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Y[PANDA_RESTRICT 637]);
@@ -504,6 +504,53 @@ void panda_base_parameters(const panda_real params[91], panda_real beta[PANDA_RE
  */
 void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91]);
 
+/* panda_mass_matrix_inverse: inverse of the joint-space inertia matrix, A(q)^-1.
+ * By an unrolled LDL^T of A (no square roots): A^-1 = L^-T D^-1 L^-1, both
+ * triangles written. The forward dynamics' sensitivity to tau (d qdd/d tau).
+ * In:  q[7] joint positions (rad or m)
+ * Out: Ainv[49] 7x7 row-major, symmetric
+ * Returns PANDA_OK, or PANDA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 427 mul, 303 add, 7 div, 12 trig, 0 sqrt (749 total), 328 temporaries.
+ * Stack frame: 400 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int panda_mass_matrix_inverse(const panda_real q[7], panda_real Ainv[PANDA_RESTRICT 49]);
+
+/* panda_inverse_dynamics_derivatives: partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd.
+ * Of tau = inverse_dynamics(q, qd, qdd); d tau/d qdd is A (mass_matrix). Coulomb
+ * friction's sign(qd) counts as constant (its derivative is 0 wherever defined).
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
+ * Out: dtau_dq[49] 7x7 row-major, [i*n+j] = d tau_i/d q_j
+ * Out: dtau_dqd[49] 7x7 row-major, [i*n+j] = d tau_i/d qd_j
+ * Cost: 2862 mul, 2496 add, 0 div, 12 trig, 0 sqrt (5370 total), 1697 temporaries.
+ * Stack frame: 1856 B (double), 960 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real dtau_dq[PANDA_RESTRICT 49], panda_real dtau_dqd[PANDA_RESTRICT 49]);
+
+/* panda_forward_dynamics_derivatives: forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau).
+ * qdd = forward_dynamics(q, qd, tau); d qdd/d q = -A^-1 d tau/d q and d qdd/d qd =
+ * -A^-1 d tau/d qd, the torque derivatives taken at that qdd (Carpentier and
+ * Mansard 2018). Same status as forward_dynamics; on failure every output is zero.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * In:  tau[7] joint torques or forces (N m or N)
+ * Out: qdd[7] joint accelerations
+ * Out: dqdd_dq[49] 7x7 row-major, d qdd_i/d q_j
+ * Out: dqdd_dqd[49] 7x7 row-major, d qdd_i/d qd_j
+ * Out: Ainv[49] 7x7 row-major: A^-1 = d qdd/d tau
+ * Returns PANDA_OK, or PANDA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 4180 mul, 3599 add, 7 div, 12 trig, 0 sqrt (7798 total), 2151 temporaries.
+ * Stack frame: 2064 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7], panda_real dqdd_dq[PANDA_RESTRICT 49], panda_real dqdd_dqd[PANDA_RESTRICT 49], panda_real Ainv[PANDA_RESTRICT 49]);
+
 /* panda_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
  * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
@@ -514,7 +561,7 @@ void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91]);
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 663 mul, 532 add, 0 div, 16 trig, 0 sqrt (1211 total), 473 temporaries.
+ * Cost: 663 mul, 532 add, 0 div, 16 trig, 0 sqrt (1211 total), 460 temporaries.
  * Stack frame: 1296 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_model(const panda_real q[7], const panda_real qd[7], panda_real T[PANDA_RESTRICT 16], panda_real J[PANDA_RESTRICT 42], panda_real A[PANDA_RESTRICT 49], panda_real h[PANDA_RESTRICT 7], panda_real G[PANDA_RESTRICT 7]);

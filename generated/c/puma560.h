@@ -182,7 +182,7 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and PUMA560_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 272 mul, 728 add, 0 div, 65 trig, 7 sqrt (1072 total), 357 temporaries.
+ * Cost: 272 mul, 728 add, 0 div, 65 trig, 7 sqrt (1072 total), 355 temporaries.
  * Stack frame: 1232 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], int status[PUMA560_RESTRICT 8]);
@@ -198,7 +198,7 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 394 mul, 948 add, 0 div, 67 trig, 7 sqrt (1416 total), 597 temporaries.
+ * Cost: 394 mul, 934 add, 0 div, 67 trig, 7 sqrt (1402 total), 567 temporaries.
  * Stack frame: 1296 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], puma560_real q[PUMA560_RESTRICT 6]);
@@ -215,7 +215,7 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 144 mul, 73 add, 2 div, 10 trig, 0 sqrt (229 total), 89 temporaries.
+ * Cost: 138 mul, 70 add, 2 div, 10 trig, 0 sqrt (220 total), 85 temporaries.
  * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36]);
@@ -243,7 +243,7 @@ void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
- * Cost: 85 mul, 69 add, 0 div, 10 trig, 0 sqrt (164 total), 51 temporaries.
+ * Cost: 84 mul, 69 add, 0 div, 10 trig, 0 sqrt (163 total), 50 temporaries.
  * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRICT 36]);
@@ -309,7 +309,7 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 357 mul, 260 add, 6 div, 10 trig, 0 sqrt (633 total), 203 temporaries.
+ * Cost: 356 mul, 260 add, 6 div, 10 trig, 0 sqrt (632 total), 199 temporaries.
  * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
@@ -338,7 +338,7 @@ void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RE
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 163 mul, 163 add, 0 div, 10 trig, 0 sqrt (336 total), 196 temporaries.
+ * Cost: 163 mul, 163 add, 0 div, 10 trig, 0 sqrt (336 total), 182 temporaries.
  * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36]);
@@ -349,7 +349,7 @@ void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real param
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1166 mul, 954 add, 0 div, 10 trig, 0 sqrt (2130 total), 706 temporaries.
+ * Cost: 1163 mul, 954 add, 0 div, 10 trig, 0 sqrt (2127 total), 702 temporaries.
  * Stack frame: 1664 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36]);
@@ -389,7 +389,7 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 586 mul, 549 add, 6 div, 10 trig, 0 sqrt (1151 total), 411 temporaries.
+ * Cost: 586 mul, 549 add, 6 div, 10 trig, 0 sqrt (1151 total), 399 temporaries.
  * Stack frame: 1360 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
@@ -400,7 +400,7 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 875 mul, 623 add, 0 div, 10 trig, 0 sqrt (1508 total), 486 temporaries.
+ * Cost: 869 mul, 623 add, 0 div, 10 trig, 0 sqrt (1502 total), 476 temporaries.
  * Stack frame: 2416 B (double), 1184 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468]);
@@ -412,7 +412,7 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
- * Cost: 626 mul, 427 add, 0 div, 10 trig, 0 sqrt (1063 total), 340 temporaries.
+ * Cost: 621 mul, 427 add, 0 div, 10 trig, 0 sqrt (1058 total), 334 temporaries.
  * Stack frame: 1744 B (double), 880 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Yb[PUMA560_RESTRICT 312]);
@@ -486,6 +486,53 @@ void puma560_base_parameters(const puma560_real params[78], puma560_real beta[PU
  */
 void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
 
+/* puma560_mass_matrix_inverse: inverse of the joint-space inertia matrix, A(q)^-1.
+ * By an unrolled LDL^T of A (no square roots): A^-1 = L^-T D^-1 L^-1, both
+ * triangles written. The forward dynamics' sensitivity to tau (d qdd/d tau).
+ * In:  q[6] joint positions (rad or m)
+ * Out: Ainv[36] 6x6 row-major, symmetric
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 242 mul, 162 add, 6 div, 10 trig, 0 sqrt (420 total), 128 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int puma560_mass_matrix_inverse(const puma560_real q[6], puma560_real Ainv[PUMA560_RESTRICT 36]);
+
+/* puma560_inverse_dynamics_derivatives: partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd.
+ * Of tau = inverse_dynamics(q, qd, qdd); d tau/d qdd is A (mass_matrix). Coulomb
+ * friction's sign(qd) counts as constant (its derivative is 0 wherever defined).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
+ * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
+ * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
+ * Cost: 1038 mul, 731 add, 0 div, 8 trig, 0 sqrt (1777 total), 650 temporaries.
+ * Stack frame: 1152 B (double), 624 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void puma560_inverse_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real dtau_dq[PUMA560_RESTRICT 36], puma560_real dtau_dqd[PUMA560_RESTRICT 36]);
+
+/* puma560_forward_dynamics_derivatives: forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau).
+ * qdd = forward_dynamics(q, qd, tau); d qdd/d q = -A^-1 d tau/d q and d qdd/d qd =
+ * -A^-1 d tau/d qd, the torque derivatives taken at that qdd (Carpentier and
+ * Mansard 2018). Same status as forward_dynamics; on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces (N m or N)
+ * Out: qdd[6] joint accelerations
+ * Out: dqdd_dq[36] 6x6 row-major, d qdd_i/d q_j
+ * Out: dqdd_dqd[36] 6x6 row-major, d qdd_i/d qd_j
+ * Out: Ainv[36] 6x6 row-major: A^-1 = d qdd/d tau
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1754 mul, 1322 add, 6 div, 10 trig, 0 sqrt (3092 total), 862 temporaries.
+ * Stack frame: 1328 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6], puma560_real dqdd_dq[PUMA560_RESTRICT 36], puma560_real dqdd_dqd[PUMA560_RESTRICT 36], puma560_real Ainv[PUMA560_RESTRICT 36]);
+
 /* puma560_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
  * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
@@ -496,7 +543,7 @@ void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 313 mul, 229 add, 0 div, 14 trig, 0 sqrt (556 total), 177 temporaries.
+ * Cost: 312 mul, 229 add, 0 div, 14 trig, 0 sqrt (555 total), 176 temporaries.
  * Stack frame: 672 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_model(const puma560_real q[6], const puma560_real qd[6], puma560_real T[PUMA560_RESTRICT 16], puma560_real J[PUMA560_RESTRICT 36], puma560_real A[PUMA560_RESTRICT 36], puma560_real h[PUMA560_RESTRICT 6], puma560_real G[PUMA560_RESTRICT 6]);

@@ -480,7 +480,7 @@ int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 2
     return SCARA_OK;
 }
 
-/* inverse geometric model: every closed-form solution for a tool pose. Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 70 temporaries.
+/* inverse geometric model: every closed-form solution for a tool pose. Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 68 temporaries.
  * Stack frame: 304 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[SCARA_RESTRICT 2])
@@ -509,12 +509,11 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
     scara_real x12 = SCARA_ATAN2(x10, x11);
     scara_real x13 = x7 - x12;
     scara_real x14 = x13;
-    scara_real x15 = x13;
-    scara_real x16 = (((x6 - x14) * (x15 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
+    scara_real x16 = (((x6 - x14) * (x14 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
     scara_real x17 = SCARA_IK_LIMIT_TOL - SCARA_K(5.410520681182422);
     scara_real x18 = SCARA_K(7.155849933176751) + SCARA_IK_LIMIT_TOL;
-    scara_real x19 = (((x17 - x14) * (x15 + x18)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x20 = (((x18 - x14) * (x15 + x17)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x19 = (((x17 - x14) * (x14 + x18)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x20 = (((x18 - x14) * (x14 + x17)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x21 = SCARA_K(6.283185307179586) - x7;
     scara_real x22 = x12 + x21;
     scara_real x23 = SCARA_ATAN2(x9, x3);
@@ -528,7 +527,7 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
     scara_real x31 = (((x23 + x30) * (x26 - x23)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x32 = ((x5) > SCARA_K(0.0) ? (SCARA_K(0.387) - T[11]) : (SCARA_K(0.0)));
     scara_real x33 = SCARA_ATAN2(T[4], T[0]);
-    scara_real x34 = x15 - x33;
+    scara_real x34 = x14 - x33;
     scara_real x35 = x29 + x34;
     scara_real x36 = x33 - x23;
     scara_real x37 = x22 + x36;
@@ -541,17 +540,16 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
     scara_real x44 = SCARA_ATAN2(-x10, x11);
     scara_real x45 = x7 - x44;
     scara_real x46 = x45;
-    scara_real x47 = x45;
-    scara_real x48 = (((x6 - x46) * (x47 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
-    scara_real x49 = (((x17 - x46) * (x18 + x47)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x50 = (((x17 + x47) * (x18 - x46)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x48 = (((x6 - x46) * (x46 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
+    scara_real x49 = (((x17 - x46) * (x18 + x46)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x50 = (((x17 + x46) * (x18 - x46)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x51 = x21 + x44;
     scara_real x52 = SCARA_ATAN2(-x9, x3);
     scara_real x53 = (((x24 + x52) * (x24 - x52)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
     scara_real x54 = ((-(x26 + x52) * (x27 + x52)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x55 = SCARA_K(6.283185307179586) + x52;
     scara_real x56 = (((x26 - x52) * (x30 + x52)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x57 = x47 - x33;
+    scara_real x57 = x46 - x33;
     scara_real x58 = x55 + x57;
     scara_real x59 = x33 - x52;
     scara_real x60 = x51 + x59;
@@ -564,11 +562,11 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
     scara_real x67 = (((T[11] + SCARA_IK_LIMIT_TOL - SCARA_K(0.177)) * (SCARA_K(0.387) + SCARA_IK_LIMIT_TOL - T[11])) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x68 = ((x5) > SCARA_K(0.0) ? (((x67 * ((x16 + x19 + x20) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) * ((x25 + x28 + x31) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) * ((x38 + x42 + x43) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(0.0)) : ((-SCARA_K(4.0))))) : ((-SCARA_K(3.0))));
     scara_real x69 = ((x5) > SCARA_K(0.0) ? (((x67 * ((x48 + x49 + x50) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) * ((x53 + x54 + x56) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) * ((x61 + x65 + x66) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(0.0)) : ((-SCARA_K(4.0))))) : ((-SCARA_K(3.0))));
-    q[0] = ((x5) > SCARA_K(0.0) ? (((x16) > SCARA_K(0.0) ? (x15) : (((x19 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x15) : (((x20 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x22) : (x15))))))) : (SCARA_K(0.0)));
+    q[0] = ((x5) > SCARA_K(0.0) ? (((x16) > SCARA_K(0.0) ? (x14) : (((x19 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x14) : (((x20 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x22) : (x14))))))) : (SCARA_K(0.0)));
     q[1] = ((x5) > SCARA_K(0.0) ? (((x25) > SCARA_K(0.0) ? (x23) : (((x28 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x29) : (((x31 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x23 - SCARA_K(6.283185307179586)) : (x23))))))) : (SCARA_K(0.0)));
     q[2] = x32;
     q[3] = ((x5) > SCARA_K(0.0) ? (((x38) > SCARA_K(0.0) ? (x39) : (((x42 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x35) : (((x43 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x37) : (x39))))))) : (SCARA_K(0.0)));
-    q[4] = ((x5) > SCARA_K(0.0) ? (((x48) > SCARA_K(0.0) ? (x47) : (((x49 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x47) : (((x50 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x51) : (x47))))))) : (SCARA_K(0.0)));
+    q[4] = ((x5) > SCARA_K(0.0) ? (((x48) > SCARA_K(0.0) ? (x46) : (((x49 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x46) : (((x50 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x51) : (x46))))))) : (SCARA_K(0.0)));
     q[5] = ((x5) > SCARA_K(0.0) ? (((x53) > SCARA_K(0.0) ? (x52) : (((x54 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x55) : (((x56 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x52 - SCARA_K(6.283185307179586)) : (x52))))))) : (SCARA_K(0.0)));
     q[6] = x32;
     q[7] = ((x5) > SCARA_K(0.0) ? (((x61) > SCARA_K(0.0) ? (x62) : (((x65 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x58) : (((x66 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x60) : (x62))))))) : (SCARA_K(0.0)));
@@ -578,7 +576,7 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
     return returned;
 }
 
-/* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 59 mul, 185 add, 0 div, 6 trig, 1 sqrt (251 total), 117 temporaries.
+/* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 59 mul, 184 add, 0 div, 6 trig, 1 sqrt (250 total), 113 temporaries.
  * Stack frame: 384 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_real q[SCARA_RESTRICT 4])
@@ -604,12 +602,11 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x12 = SCARA_ATAN2(x10, x11);
     scara_real x13 = x7 - x12;
     scara_real x14 = x13;
-    scara_real x15 = x13;
-    scara_real x16 = (((x6 - x14) * (x15 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
+    scara_real x16 = (((x6 - x14) * (x14 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
     scara_real x17 = SCARA_IK_LIMIT_TOL - SCARA_K(5.410520681182422);
     scara_real x18 = SCARA_K(7.155849933176751) + SCARA_IK_LIMIT_TOL;
-    scara_real x19 = (((x17 - x14) * (x15 + x18)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x20 = (((x18 - x14) * (x15 + x17)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x19 = (((x17 - x14) * (x14 + x18)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x20 = (((x18 - x14) * (x14 + x17)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x21 = SCARA_K(6.283185307179586) - x7;
     scara_real x22 = x12 + x21;
     scara_real x23 = SCARA_ATAN2(x9, x3);
@@ -623,7 +620,7 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x31 = (((x23 + x30) * (x26 - x23)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x32 = ((x5) > SCARA_K(0.0) ? (SCARA_K(0.387) - T[11]) : (SCARA_K(0.0)));
     scara_real x33 = SCARA_ATAN2(T[4], T[0]);
-    scara_real x34 = x15 - x33;
+    scara_real x34 = x14 - x33;
     scara_real x35 = x29 + x34;
     scara_real x36 = x33 - x23;
     scara_real x37 = x22 + x36;
@@ -638,17 +635,16 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x46 = SCARA_ATAN2(-x10, x11);
     scara_real x47 = x7 - x46;
     scara_real x48 = x47;
-    scara_real x49 = x47;
-    scara_real x50 = (((x6 - x48) * (x6 + x49)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
-    scara_real x51 = (((x17 - x48) * (x18 + x49)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x52 = (((x17 + x49) * (x18 - x48)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x50 = (((x6 - x48) * (x6 + x48)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
+    scara_real x51 = (((x17 - x48) * (x18 + x48)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x52 = (((x17 + x48) * (x18 - x48)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x53 = x21 + x46;
     scara_real x54 = SCARA_ATAN2(-x9, x3);
     scara_real x55 = (((x24 + x54) * (x24 - x54)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
     scara_real x56 = ((-(x26 + x54) * (x27 + x54)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x57 = SCARA_K(6.283185307179586) + x54;
     scara_real x58 = (((x26 - x54) * (x30 + x54)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x59 = x49 - x33;
+    scara_real x59 = x48 - x33;
     scara_real x60 = x57 + x59;
     scara_real x61 = x33 - x54;
     scara_real x62 = x53 + x61;
@@ -657,7 +653,7 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x65 = x54 + x59;
     scara_real x66 = (((x40 + x65) * (SCARA_IK_LIMIT_TOL - x64)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x67 = (((x40 - x64) * (x65 + SCARA_IK_LIMIT_TOL)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x68 = ((x5) > SCARA_K(0.0) ? (((x16) > SCARA_K(0.0) ? (x15) : (((x19 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x15) : (((x20 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x22) : (x15))))))) : (SCARA_K(0.0)));
+    scara_real x68 = ((x5) > SCARA_K(0.0) ? (((x16) > SCARA_K(0.0) ? (x14) : (((x19 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x14) : (((x20 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x22) : (x14))))))) : (SCARA_K(0.0)));
     scara_real x69 = ((x5) > SCARA_K(0.0) ? (((x25) > SCARA_K(0.0) ? (x23) : (((x28 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x29) : (((x31 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x23 - SCARA_K(6.283185307179586)) : (x23))))))) : (SCARA_K(0.0)));
     scara_real x70 = x32;
     scara_real x71 = ((x5) > SCARA_K(0.0) ? (((x38) > SCARA_K(0.0) ? (x39) : (((x42 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x35) : (((x43 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x37) : (x39))))))) : (SCARA_K(0.0)));
@@ -681,9 +677,8 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x89 = ((x86) > SCARA_K(0.0) ? (x70) : (SCARA_K(0.0)));
     scara_real x90 = ((x86) > SCARA_K(0.0) ? (x80) : (SCARA_K(0.0)));
     scara_real x91 = ((x86) > SCARA_K(0.0) ? (x85) : (SCARA_K(1e+30)));
-    scara_real x92 = ((x5) > SCARA_K(0.0) ? (((x50) > SCARA_K(0.0) ? (x49) : (((x51 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x49) : (((x52 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x53) : (x49))))))) : (SCARA_K(0.0)));
+    scara_real x92 = ((x5) > SCARA_K(0.0) ? (((x50) > SCARA_K(0.0) ? (x48) : (((x51 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x48) : (((x52 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x53) : (x48))))))) : (SCARA_K(0.0)));
     scara_real x93 = ((x5) > SCARA_K(0.0) ? (((x55) > SCARA_K(0.0) ? (x54) : (((x56 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x57) : (((x58 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x54 - SCARA_K(6.283185307179586)) : (x54))))))) : (SCARA_K(0.0)));
-    scara_real x94 = x32;
     scara_real x95 = ((x5) > SCARA_K(0.0) ? (((x63) > SCARA_K(0.0) ? (x64) : (((x66 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x60) : (((x67 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x62) : (x64))))))) : (SCARA_K(0.0)));
     scara_real x96 = x95 + SCARA_IK_LIMIT_TOL;
     scara_real x97 = x95 - q_ref[3];
@@ -697,12 +692,11 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x105 = x104 - q_ref[3];
     scara_real x106 = x92 - q_ref[0];
     scara_real x107 = x93 - q_ref[1];
-    scara_real x108 = x94 - q_ref[2];
-    scara_real x109 = ((x102 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x107 * x107 + x108 * x108 + x105 * x105 + x106 * x106) : (SCARA_K(1e+30)));
+    scara_real x109 = ((x102 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x107 * x107 + x84 * x84 + x105 * x105 + x106 * x106) : (SCARA_K(1e+30)));
     scara_real x110 = x91 - x109;
     scara_real x111 = ((x110) > SCARA_K(0.0) ? (x92) : (x87));
     scara_real x112 = ((x110) > SCARA_K(0.0) ? (x93) : (x88));
-    scara_real x113 = ((x110) > SCARA_K(0.0) ? (x94) : (x89));
+    scara_real x113 = ((x110) > SCARA_K(0.0) ? (x70) : (x89));
     scara_real x114 = ((x110) > SCARA_K(0.0) ? (x104) : (x90));
     scara_real x115 = ((x110) > SCARA_K(0.0) ? (x109) : (x91));
     scara_real x116 = ((SCARA_K(5e+29) - x115) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
@@ -865,7 +859,7 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
     tau[3] = x10;
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 41 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 38 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4])
@@ -881,11 +875,8 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
     scara_real x6 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x0;
     scara_real x7 = SCARA_K(0.152928125);
     scara_real x8 = SCARA_K(0.0);
-    scara_real x9 = SCARA_K(0.0);
     scara_real x10 = SCARA_K(1.0);
     scara_real x11 = (-SCARA_K(7.8125e-05));
-    scara_real x12 = (-SCARA_K(7.8125e-05));
-    scara_real x13 = SCARA_K(0.0);
     scara_real x14 = SCARA_K(7.8125e-05);
     scara_real x18 = x5;
     scara_real x19 = SCARA_K(1.0) / x18;
@@ -895,11 +886,11 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
     scara_real x23 = x11 * x19;
     scara_real x24 = x7 - x18 * x20 * x20;
     scara_real x25 = SCARA_K(1.0) / x24;
-    scara_real x26 = x25 * (x9 - x21 * x22);
-    scara_real x27 = x25 * (x12 - x21 * x23);
+    scara_real x26 = x25 * (x8 - x21 * x22);
+    scara_real x27 = x25 * (x11 - x21 * x23);
     scara_real x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26;
     scara_real x29 = SCARA_K(1.0) / x28;
-    scara_real x30 = x29 * (x13 - x18 * x22 * x23 - x24 * x26 * x27);
+    scara_real x30 = x29 * (x8 - x18 * x22 * x23 - x24 * x26 * x27);
     scara_real x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30;
     if (!(x18 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
@@ -985,7 +976,7 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
     U[0] = SCARA_K(35.88498) - SCARA_K(9.81) * q[2];
 }
 
-/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 25 temporaries.
+/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 22 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16])
@@ -1010,12 +1001,9 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
     scara_real x15 = x9 + params[20];
     scara_real x16 = x14 * x5 + x15 * x4;
     scara_real x17 = x16;
-    scara_real x18 = x16;
-    scara_real x19 = x13 + SCARA_K(0.325) * x18;
-    scara_real x20 = x3;
-    scara_real x21 = x2;
-    scara_real x22 = -(params[44] + SCARA_K(0.275) * x21);
-    scara_real x23 = x20 * x4 + x21 * x5;
+    scara_real x19 = x13 + SCARA_K(0.325) * x17;
+    scara_real x22 = -(params[44] + SCARA_K(0.275) * x6);
+    scara_real x23 = x7 * x4 + x6 * x5;
     scara_real x24 = x22 - SCARA_K(0.325) * x23;
     A[0] = x13 + params[10] + params[5] + SCARA_K(0.65) * (x17 + params[6]) + SCARA_K(0.105625) * (x11 + params[9]);
     A[1] = x19;
@@ -1160,7 +1148,7 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
     tau[3] = x22 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * SCARA_SIGN(qd[3]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 77 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 73 temporaries.
  * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4])
@@ -1192,19 +1180,15 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
     scara_real x17 = x13 + params[20];
     scara_real x18 = x16 * x8 + x17 * x7;
     scara_real x19 = x18;
-    scara_real x20 = x18;
-    scara_real x21 = x15 + SCARA_K(0.325) * x20;
-    scara_real x22 = x2;
-    scara_real x23 = SCARA_K(0.275) * x22 - params[44];
-    scara_real x24 = x22 * x8 - x7 * x3;
+    scara_real x21 = x15 + SCARA_K(0.325) * x19;
+    scara_real x23 = SCARA_K(0.275) * x10 - params[44];
+    scara_real x24 = x10 * x8 - x7 * x3;
     scara_real x25 = x23 + SCARA_K(0.325) * x24;
     scara_real x46 = x15 + params[10] + params[5] + SCARA_K(0.65) * (x19 + params[6]) + SCARA_K(0.105625) * (x14 + params[9]);
     scara_real x47 = x21;
     scara_real x48 = SCARA_K(0.0);
-    scara_real x49 = SCARA_K(0.0);
     scara_real x50 = x25;
     scara_real x51 = x23;
-    scara_real x52 = SCARA_K(0.0);
     scara_real x54 = x46;
     scara_real x55 = SCARA_K(1.0) / x54;
     scara_real x56 = x47 * x55;
@@ -1213,11 +1197,11 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
     scara_real x59 = x50 * x55;
     scara_real x60 = x15 + params[23] - x54 * x56 * x56;
     scara_real x61 = SCARA_K(1.0) / x60;
-    scara_real x62 = x61 * (x49 - x57 * x58);
+    scara_real x62 = x61 * (x48 - x57 * x58);
     scara_real x63 = x61 * (x51 - x57 * x59);
     scara_real x64 = x5 + params[36] - x54 * x58 * x58 - x60 * x62 * x62;
     scara_real x65 = SCARA_K(1.0) / x64;
-    scara_real x66 = x65 * (x52 - x54 * x58 * x59 - x60 * x62 * x63);
+    scara_real x66 = x65 * (x48 - x54 * x58 * x59 - x60 * x62 * x63);
     scara_real x67 = params[44] + params[49] - x54 * x59 * x59 - x60 * x63 * x63 - x64 * x66 * x66;
     if (!(x54 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
@@ -1287,7 +1271,7 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
     return SCARA_OK;
 }
 
-/* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 53 mul, 44 add, 0 div, 4 trig, 0 sqrt (101 total), 39 temporaries.
+/* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 52 mul, 44 add, 0 div, 4 trig, 0 sqrt (100 total), 38 temporaries.
  * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real Y[SCARA_RESTRICT 208])
@@ -1312,7 +1296,6 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     scara_real x16 = x8 + SCARA_K(0.275) * x0;
     scara_real x17 = SCARA_K(0.075625) * x0 + SCARA_K(0.089375) * (x3 * x7 + x5 * qdd[0]);
     scara_real x18 = x17 + x16 * x6 - x15 * x4;
-    scara_real x19 = x1 * x1;
     scara_real x20 = x0 - qdd[3];
     scara_real x23 = SCARA_K(0.0);
     scara_real x21 = SCARA_K(0.0);
@@ -1365,8 +1348,8 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     Y[29] = SCARA_K(0.0);
     Y[30] = SCARA_K(0.0);
     Y[31] = x0;
-    Y[32] = x10 - x19 * x4;
-    Y[33] = x12 + x19 * (SCARA_K(0.275) + x6) - x13;
+    Y[32] = x10 - x2 * x4;
+    Y[33] = x12 + x2 * (SCARA_K(0.275) + x6) - x13;
     Y[34] = SCARA_K(0.0);
     Y[35] = x18;
     Y[36] = SCARA_K(0.0);
@@ -1418,7 +1401,7 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
     Y[82] = SCARA_K(0.0);
     Y[83] = x0;
     Y[84] = x9;
-    Y[85] = SCARA_K(0.275) * x19 - x15;
+    Y[85] = SCARA_K(0.275) * x2 - x15;
     Y[86] = SCARA_K(0.0);
     Y[87] = x17;
     Y[88] = SCARA_K(0.0);
@@ -1739,6 +1722,368 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52])
     params[49] = SCARA_K(0.0);
     params[50] = SCARA_K(0.0);
     params[51] = SCARA_K(0.0);
+}
+
+/* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 53 mul, 28 add, 4 div, 1 trig, 0 sqrt (86 total), 38 temporaries.
+ * Stack frame: 48 B (double), 32 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int scara_mass_matrix_inverse(const scara_real q[4], scara_real Ainv[SCARA_RESTRICT 16])
+{
+    if (!(scara_all_finite(q, 4))) {
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_INVALID_ARGUMENT;
+    }
+    scara_real x0 = SCARA_COS(q[1]);
+    scara_real x1 = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x0;
+    scara_real x2 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x0;
+    scara_real x3 = SCARA_K(0.152928125);
+    scara_real x4 = SCARA_K(0.0);
+    scara_real x6 = SCARA_K(1.0);
+    scara_real x7 = (-SCARA_K(7.8125e-05));
+    scara_real x10 = SCARA_K(7.8125e-05);
+    scara_real x11 = x1;
+    scara_real x12 = SCARA_K(1.0) / x11;
+    scara_real x13 = x2 * x12;
+    scara_real x14 = x11 * x13;
+    scara_real x15 = x4 * x12;
+    scara_real x16 = x7 * x12;
+    scara_real x17 = x3 - x11 * x13 * x13;
+    scara_real x18 = SCARA_K(1.0) / x17;
+    scara_real x19 = x18 * (x4 - x14 * x15);
+    scara_real x20 = x18 * (x7 - x14 * x16);
+    scara_real x21 = x6 - x11 * x15 * x15 - x17 * x19 * x19;
+    scara_real x22 = SCARA_K(1.0) / x21;
+    scara_real x23 = x22 * (x4 - x11 * x15 * x16 - x17 * x19 * x20);
+    scara_real x24 = x10 - x11 * x16 * x16 - x17 * x20 * x20 - x21 * x23 * x23;
+    if (!(x11 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x17 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x21 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x24 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    scara_real x25 = SCARA_K(1.0) / x24;
+    scara_real x26 = x13 * x19 - x15;
+    scara_real x27 = x26 * x22;
+    scara_real x28 = x13 * x20 - x16 - x23 * x26;
+    scara_real x29 = x28 * x25;
+    scara_real x30 = x19 * x23 - x20;
+    scara_real x31 = x30 * x25;
+    scara_real x32 = x12 + x18 * x13 * x13 + x22 * x26 * x26 + x25 * x28 * x28;
+    scara_real x33 = x29 * x30 - x27 * x19 - x13 * x18;
+    scara_real x34 = x27 - x29 * x23;
+    scara_real x35 = x29;
+    scara_real x36 = x18 + x22 * x19 * x19 + x25 * x30 * x30;
+    scara_real x37 = -(x31 * x23 + x19 * x22);
+    scara_real x38 = x31;
+    scara_real x39 = x22 + x25 * x23 * x23;
+    scara_real x40 = -x23 * x25;
+    Ainv[0] = x32;
+    Ainv[1] = x33;
+    Ainv[2] = x34;
+    Ainv[3] = x35;
+    Ainv[4] = x33;
+    Ainv[5] = x36;
+    Ainv[6] = x37;
+    Ainv[7] = x38;
+    Ainv[8] = x34;
+    Ainv[9] = x37;
+    Ainv[10] = x39;
+    Ainv[11] = x40;
+    Ainv[12] = x35;
+    Ainv[13] = x38;
+    Ainv[14] = x40;
+    Ainv[15] = x25;
+    if (!(scara_all_finite(Ainv, 16))) {
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_OVERFLOW;
+    }
+    return SCARA_OK;
+}
+
+/* partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd. Cost: 20 mul, 10 add, 0 div, 2 trig, 0 sqrt (32 total), 10 temporaries.
+ * Stack frame: 64 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void scara_inverse_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real dtau_dq[SCARA_RESTRICT 16], scara_real dtau_dqd[SCARA_RESTRICT 16])
+{
+    scara_real x0 = SCARA_K(0.0);
+    scara_real x2 = SCARA_K(0.0);
+    SCARA_SINCOS(q[1], &x0, &x2);
+    scara_real x1 = qd[0] * qd[0];
+    scara_real x3 = SCARA_K(0.325) * x2;
+    scara_real x4 = SCARA_K(0.325) * x0;
+    scara_real x5 = SCARA_K(0.2234375) * (x1 * x2 - x0 * qdd[0]);
+    scara_real x6 = SCARA_K(0.446875) * x0 * qd[0];
+    scara_real x7 = x2 * qd[0];
+    scara_real x8 = SCARA_K(1.375) * (qd[0] + qd[1]);
+    scara_real x9 = qd[0] + qd[1];
+    dtau_dq[0] = SCARA_K(0.0);
+    dtau_dq[1] = x5 - x4 * (SCARA_K(0.6875) * (qdd[0] + qdd[1])) - SCARA_K(0.6875) * x3 * x9 * x9;
+    dtau_dq[2] = SCARA_K(0.0);
+    dtau_dq[3] = SCARA_K(0.0);
+    dtau_dq[4] = SCARA_K(0.0);
+    dtau_dq[5] = x5;
+    dtau_dq[6] = SCARA_K(0.0);
+    dtau_dq[7] = SCARA_K(0.0);
+    dtau_dq[8] = SCARA_K(0.0);
+    dtau_dq[9] = SCARA_K(0.0);
+    dtau_dq[10] = SCARA_K(0.0);
+    dtau_dq[11] = SCARA_K(0.0);
+    dtau_dq[12] = SCARA_K(0.0);
+    dtau_dq[13] = SCARA_K(0.0);
+    dtau_dq[14] = SCARA_K(0.0);
+    dtau_dq[15] = SCARA_K(0.0);
+    dtau_dqd[0] = x6 + SCARA_K(0.21125) * x0 * x7 - x4 * (x8 + SCARA_K(0.65) * x7);
+    dtau_dqd[1] = -x8 * x4;
+    dtau_dqd[2] = SCARA_K(0.0);
+    dtau_dqd[3] = SCARA_K(0.0);
+    dtau_dqd[4] = x6;
+    dtau_dqd[5] = SCARA_K(0.0);
+    dtau_dqd[6] = SCARA_K(0.0);
+    dtau_dqd[7] = SCARA_K(0.0);
+    dtau_dqd[8] = SCARA_K(0.0);
+    dtau_dqd[9] = SCARA_K(0.0);
+    dtau_dqd[10] = SCARA_K(0.0);
+    dtau_dqd[11] = SCARA_K(0.0);
+    dtau_dqd[12] = SCARA_K(0.0);
+    dtau_dqd[13] = SCARA_K(0.0);
+    dtau_dqd[14] = SCARA_K(0.0);
+    dtau_dqd[15] = SCARA_K(0.0);
+}
+
+/* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 115 mul, 71 add, 4 div, 2 trig, 0 sqrt (192 total), 64 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4], scara_real dqdd_dq[SCARA_RESTRICT 16], scara_real dqdd_dqd[SCARA_RESTRICT 16], scara_real Ainv[SCARA_RESTRICT 16])
+{
+    if (!(scara_all_finite(q, 4) && scara_all_finite(qd, 4) && scara_all_finite(tau, 4))) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dq[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dqd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_INVALID_ARGUMENT;
+    }
+    scara_real x0 = SCARA_COS(q[1]);
+    scara_real x1 = SCARA_K(0.2234375) * x0;
+    scara_real x14 = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x0;
+    scara_real x15 = SCARA_K(0.152928125) + x1;
+    scara_real x16 = SCARA_K(0.152928125);
+    scara_real x17 = SCARA_K(0.0);
+    scara_real x19 = SCARA_K(1.0);
+    scara_real x20 = (-SCARA_K(7.8125e-05));
+    scara_real x23 = SCARA_K(7.8125e-05);
+    scara_real x24 = x14;
+    scara_real x25 = SCARA_K(1.0) / x24;
+    scara_real x26 = x15 * x25;
+    scara_real x27 = x24 * x26;
+    scara_real x28 = x17 * x25;
+    scara_real x29 = x20 * x25;
+    scara_real x30 = x16 - x24 * x26 * x26;
+    scara_real x31 = SCARA_K(1.0) / x30;
+    scara_real x32 = x31 * (x17 - x27 * x28);
+    scara_real x33 = x31 * (x20 - x27 * x29);
+    scara_real x34 = x19 - x24 * x28 * x28 - x30 * x32 * x32;
+    scara_real x35 = SCARA_K(1.0) / x34;
+    scara_real x36 = x35 * (x17 - x30 * x32 * x33 - x24 * x28 * x29);
+    scara_real x37 = x23 - x24 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36;
+    if (!(x24 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dq[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dqd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x30 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dq[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dqd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x34 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dq[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dqd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x37 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dq[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dqd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    scara_real x2 = qd[0] * qd[0];
+    scara_real x3 = SCARA_SIN(q[1]);
+    scara_real x4 = SCARA_K(0.2234375) * x3;
+    scara_real x5 = x2 * x4;
+    scara_real x6 = SCARA_K(0.325) * x0;
+    scara_real x7 = x6 * x2;
+    scara_real x8 = qd[0] + qd[1];
+    scara_real x9 = x7 + SCARA_K(0.6875) * x8 * x8;
+    scara_real x10 = SCARA_K(0.325) * x3;
+    scara_real x11 = SCARA_K(0.446875) * x3 * qd[0];
+    scara_real x12 = x0 * qd[0];
+    scara_real x13 = SCARA_K(1.375) * (qd[0] + qd[1]);
+    scara_real x38 = SCARA_K(1.0) / x37;
+    scara_real x39 = x28 - x26 * x32;
+    scara_real x40 = x39 * x35;
+    scara_real x41 = x26 * x33 + x36 * x39 - x29;
+    scara_real x42 = x41 * x38;
+    scara_real x43 = x33 - x32 * x36;
+    scara_real x44 = x43 * x38;
+    scara_real x45 = x25 + x31 * x26 * x26 + x35 * x39 * x39 + x38 * x41 * x41;
+    scara_real x46 = x42 * x43 + x26 * x31 - x40 * x32;
+    scara_real x47 = x40 + x42 * x36;
+    scara_real x48 = x42;
+    scara_real x49 = x31 + x35 * x32 * x32 + x38 * x43 * x43;
+    scara_real x50 = x44 * x36 - x32 * x35;
+    scara_real x51 = x44;
+    scara_real x52 = x35 + x38 * x36 * x36;
+    scara_real x53 = -x36 * x38;
+    scara_real x54 = tau[0] + x9 * x10 - x5 - SCARA_K(0.105625) * x0 * x2 * x3;
+    scara_real x55 = tau[1] - x5;
+    scara_real x56 = SCARA_K(9.81) + tau[2];
+    scara_real x57 = x54 * x45 + x48 * tau[3] - x55 * x46 - x56 * x47;
+    scara_real x58 = x1 * x2 - x4 * x57;
+    scara_real x59 = x55 * x49 + x56 * x50 - x54 * x46 - x51 * tau[3];
+    scara_real x60 = x55 * x50 + x56 * x52 + x53 * tau[3] - x54 * x47;
+    scara_real x61 = x54 * x48 + x56 * x53 + x38 * tau[3] - x55 * x51;
+    scara_real x62 = x58 + x6 * (x7 - x9) - x10 * (SCARA_K(0.6875) * (x57 + x59));
+    scara_real x63 = x58;
+    scara_real x64 = x11 + SCARA_K(0.21125) * x12 * x3 - x10 * (x13 + SCARA_K(0.65) * x12);
+    scara_real x65 = x10 * x13;
+    scara_real x66 = x11;
+    qdd[0] = x57;
+    qdd[1] = x59;
+    qdd[2] = x60;
+    qdd[3] = x61;
+    dqdd_dq[0] = SCARA_K(0.0);
+    dqdd_dq[1] = x63 * x46 - x62 * x45;
+    dqdd_dq[2] = SCARA_K(0.0);
+    dqdd_dq[3] = SCARA_K(0.0);
+    dqdd_dq[4] = SCARA_K(0.0);
+    dqdd_dq[5] = x62 * x46 - x63 * x49;
+    dqdd_dq[6] = SCARA_K(0.0);
+    dqdd_dq[7] = SCARA_K(0.0);
+    dqdd_dq[8] = SCARA_K(0.0);
+    dqdd_dq[9] = x62 * x47 - x63 * x50;
+    dqdd_dq[10] = SCARA_K(0.0);
+    dqdd_dq[11] = SCARA_K(0.0);
+    dqdd_dq[12] = SCARA_K(0.0);
+    dqdd_dq[13] = x63 * x51 - x62 * x48;
+    dqdd_dq[14] = SCARA_K(0.0);
+    dqdd_dq[15] = SCARA_K(0.0);
+    dqdd_dqd[0] = x66 * x46 - x64 * x45;
+    dqdd_dqd[1] = x65 * x45;
+    dqdd_dqd[2] = SCARA_K(0.0);
+    dqdd_dqd[3] = SCARA_K(0.0);
+    dqdd_dqd[4] = x64 * x46 - x66 * x49;
+    dqdd_dqd[5] = -x65 * x46;
+    dqdd_dqd[6] = SCARA_K(0.0);
+    dqdd_dqd[7] = SCARA_K(0.0);
+    dqdd_dqd[8] = x64 * x47 - x66 * x50;
+    dqdd_dqd[9] = -x65 * x47;
+    dqdd_dqd[10] = SCARA_K(0.0);
+    dqdd_dqd[11] = SCARA_K(0.0);
+    dqdd_dqd[12] = x66 * x51 - x64 * x48;
+    dqdd_dqd[13] = x65 * x48;
+    dqdd_dqd[14] = SCARA_K(0.0);
+    dqdd_dqd[15] = SCARA_K(0.0);
+    Ainv[0] = x45;
+    Ainv[1] = -x46;
+    Ainv[2] = -x47;
+    Ainv[3] = x48;
+    Ainv[4] = -x46;
+    Ainv[5] = x49;
+    Ainv[6] = x50;
+    Ainv[7] = -x51;
+    Ainv[8] = -x47;
+    Ainv[9] = x50;
+    Ainv[10] = x52;
+    Ainv[11] = x53;
+    Ainv[12] = x48;
+    Ainv[13] = -x51;
+    Ainv[14] = x53;
+    Ainv[15] = x38;
+    if (!(scara_all_finite(qdd, 4) && scara_all_finite(dqdd_dq, 16) && scara_all_finite(dqdd_dqd, 16) && scara_all_finite(Ainv, 16))) {
+        for (int i = 0; i < 4; ++i) {
+            qdd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dq[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            dqdd_dqd[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 16; ++i) {
+            Ainv[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_OVERFLOW;
+    }
+    return SCARA_OK;
 }
 
 /* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 28 temporaries.

@@ -168,7 +168,7 @@ int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 2
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and SCARA_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 70 temporaries.
+ * Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 68 temporaries.
  * Stack frame: 304 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[SCARA_RESTRICT 2]);
@@ -184,7 +184,7 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 59 mul, 185 add, 0 div, 6 trig, 1 sqrt (251 total), 117 temporaries.
+ * Cost: 59 mul, 184 add, 0 div, 6 trig, 1 sqrt (250 total), 113 temporaries.
  * Stack frame: 384 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_real q[SCARA_RESTRICT 4]);
@@ -259,7 +259,7 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 41 temporaries.
+ * Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 38 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4]);
@@ -288,7 +288,7 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
  * In:  q[4] joint positions (rad or m)
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[16] 4x4 row-major
- * Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 25 temporaries.
+ * Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 22 temporaries.
  * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16]);
@@ -339,7 +339,7 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 77 temporaries.
+ * Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 73 temporaries.
  * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4]);
@@ -350,7 +350,7 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
  * In:  qd[4] joint velocities (rad/s or m/s)
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[208] 4x52 row-major
- * Cost: 53 mul, 44 add, 0 div, 4 trig, 0 sqrt (101 total), 39 temporaries.
+ * Cost: 52 mul, 44 add, 0 div, 4 trig, 0 sqrt (100 total), 38 temporaries.
  * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real Y[SCARA_RESTRICT 208]);
@@ -402,6 +402,53 @@ void scara_base_parameters(const scara_real params[52], scara_real beta[SCARA_RE
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52]);
+
+/* scara_mass_matrix_inverse: inverse of the joint-space inertia matrix, A(q)^-1.
+ * By an unrolled LDL^T of A (no square roots): A^-1 = L^-T D^-1 L^-1, both
+ * triangles written. The forward dynamics' sensitivity to tau (d qdd/d tau).
+ * In:  q[4] joint positions (rad or m)
+ * Out: Ainv[16] 4x4 row-major, symmetric
+ * Returns SCARA_OK, or SCARA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 53 mul, 28 add, 4 div, 1 trig, 0 sqrt (86 total), 38 temporaries.
+ * Stack frame: 48 B (double), 32 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int scara_mass_matrix_inverse(const scara_real q[4], scara_real Ainv[SCARA_RESTRICT 16]);
+
+/* scara_inverse_dynamics_derivatives: partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd.
+ * Of tau = inverse_dynamics(q, qd, qdd); d tau/d qdd is A (mass_matrix). Coulomb
+ * friction's sign(qd) counts as constant (its derivative is 0 wherever defined).
+ * In:  q[4] joint positions (rad or m)
+ * In:  qd[4] joint velocities (rad/s or m/s)
+ * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
+ * Out: dtau_dq[16] 4x4 row-major, [i*n+j] = d tau_i/d q_j
+ * Out: dtau_dqd[16] 4x4 row-major, [i*n+j] = d tau_i/d qd_j
+ * Cost: 20 mul, 10 add, 0 div, 2 trig, 0 sqrt (32 total), 10 temporaries.
+ * Stack frame: 64 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void scara_inverse_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real dtau_dq[SCARA_RESTRICT 16], scara_real dtau_dqd[SCARA_RESTRICT 16]);
+
+/* scara_forward_dynamics_derivatives: forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau).
+ * qdd = forward_dynamics(q, qd, tau); d qdd/d q = -A^-1 d tau/d q and d qdd/d qd =
+ * -A^-1 d tau/d qd, the torque derivatives taken at that qdd (Carpentier and
+ * Mansard 2018). Same status as forward_dynamics; on failure every output is zero.
+ * In:  q[4] joint positions (rad or m)
+ * In:  qd[4] joint velocities (rad/s or m/s)
+ * In:  tau[4] joint torques or forces (N m or N)
+ * Out: qdd[4] joint accelerations
+ * Out: dqdd_dq[16] 4x4 row-major, d qdd_i/d q_j
+ * Out: dqdd_dqd[16] 4x4 row-major, d qdd_i/d qd_j
+ * Out: Ainv[16] 4x4 row-major: A^-1 = d qdd/d tau
+ * Returns SCARA_OK, or SCARA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 115 mul, 71 add, 4 div, 2 trig, 0 sqrt (192 total), 64 temporaries.
+ * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4], scara_real dqdd_dq[SCARA_RESTRICT 16], scara_real dqdd_dqd[SCARA_RESTRICT 16], scara_real Ainv[SCARA_RESTRICT 16]);
 
 /* scara_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is

@@ -641,7 +641,7 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
     J[35] = STANFORD_K(1.0);
 }
 
-/* tool position and roll-pitch-yaw angles. Cost: 50 mul, 24 add, 0 div, 15 trig, 0 sqrt (89 total), 42 temporaries.
+/* tool position and roll-pitch-yaw angles. Cost: 50 mul, 24 add, 0 div, 15 trig, 0 sqrt (89 total), 41 temporaries.
  * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6])
@@ -662,12 +662,11 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
     stanford_real x9 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x8, &x9);
     stanford_real x10 = x1;
-    stanford_real x11 = x1;
     stanford_real x12 = x0;
     stanford_real x13 = x2 * x12;
     stanford_real x14 = x3 * x12;
-    stanford_real x15 = x2 * x11;
-    stanford_real x16 = x3 * x11;
+    stanford_real x15 = x2 * x10;
+    stanford_real x16 = x3 * x10;
     stanford_real x17 = x3;
     stanford_real x18 = x2;
     stanford_real x19 = x5 * x13 + x4 * x10;
@@ -1138,7 +1137,7 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
     return returned;
 }
 
-/* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 289 mul, 691 add, 0 div, 53 trig, 7 sqrt (1040 total), 425 temporaries.
+/* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 289 mul, 677 add, 0 div, 53 trig, 7 sqrt (1026 total), 397 temporaries.
  * Stack frame: 1136 B (double), 576 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6])
@@ -1426,68 +1425,54 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     stanford_real x267 = ((x262) > STANFORD_K(0.0) ? (x252) : (STANFORD_K(0.0)));
     stanford_real x268 = ((x262) > STANFORD_K(0.0) ? (x253) : (STANFORD_K(0.0)));
     stanford_real x269 = ((x262) > STANFORD_K(0.0) ? (x261) : (STANFORD_K(1e+30)));
-    stanford_real x270 = x40;
-    stanford_real x271 = x47;
-    stanford_real x272 = x42;
     stanford_real x273 = ((x39) > STANFORD_K(0.0) ? (((x78) > STANFORD_K(0.0) ? (x77) : (((x79 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x77) : (((x80 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x77 - STANFORD_K(6.283185307179586)) : (x77))))))) : (STANFORD_K(0.0)));
     stanford_real x274 = ((x39) > STANFORD_K(0.0) ? (((x82) > STANFORD_K(0.0) ? (x81) : (((x83 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x81) : (((x84 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x81 - STANFORD_K(6.283185307179586)) : (x81))))))) : (STANFORD_K(0.0)));
     stanford_real x275 = ((x39) > STANFORD_K(0.0) ? (((x86) > STANFORD_K(0.0) ? (x85) : (((x87 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x85) : (((x88 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x85 - STANFORD_K(6.283185307179586)) : (x85))))))) : (STANFORD_K(0.0)));
     stanford_real x276 = ((STANFORD_K(0.5) + ((x39) > STANFORD_K(0.0) ? (((x75 * ((x84 + x82 + x83) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x86 + x87 + x88) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x78 + x79 + x80) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x76) : ((-STANFORD_K(4.0))))) : ((-STANFORD_K(3.0))))) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
-    stanford_real x277 = x270 - q_ref[0];
-    stanford_real x278 = x271 - q_ref[1];
-    stanford_real x279 = x272 - q_ref[2];
     stanford_real x280 = x273 - q_ref[3];
     stanford_real x281 = x274 - q_ref[4];
     stanford_real x282 = x275 - q_ref[5];
-    stanford_real x283 = ((x276 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x281 * x281 + x282 * x282 + x277 * x277 + x278 * x278 + x279 * x279 + x280 * x280) : (STANFORD_K(1e+30)));
+    stanford_real x283 = ((x276 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x281 * x281 + x282 * x282 + x255 * x255 + x256 * x256 + x257 * x257 + x280 * x280) : (STANFORD_K(1e+30)));
     stanford_real x284 = x269 - x283;
-    stanford_real x285 = ((x284) > STANFORD_K(0.0) ? (x270) : (x263));
-    stanford_real x286 = ((x284) > STANFORD_K(0.0) ? (x271) : (x264));
-    stanford_real x287 = ((x284) > STANFORD_K(0.0) ? (x272) : (x265));
+    stanford_real x285 = ((x284) > STANFORD_K(0.0) ? (x248) : (x263));
+    stanford_real x286 = ((x284) > STANFORD_K(0.0) ? (x249) : (x264));
+    stanford_real x287 = ((x284) > STANFORD_K(0.0) ? (x250) : (x265));
     stanford_real x288 = ((x284) > STANFORD_K(0.0) ? (x273) : (x266));
     stanford_real x289 = ((x284) > STANFORD_K(0.0) ? (x274) : (x267));
     stanford_real x290 = ((x284) > STANFORD_K(0.0) ? (x275) : (x268));
     stanford_real x291 = ((x284) > STANFORD_K(0.0) ? (x283) : (x269));
-    stanford_real x292 = x40;
     stanford_real x293 = x94;
     stanford_real x294 = x89;
     stanford_real x295 = ((x39) > STANFORD_K(0.0) ? (((x101) > STANFORD_K(0.0) ? (x100) : (((x102 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x100) : (((x103 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x100 - STANFORD_K(6.283185307179586)) : (x100))))))) : (STANFORD_K(0.0)));
     stanford_real x296 = ((x39) > STANFORD_K(0.0) ? (((x107) > STANFORD_K(0.0) ? (x106) : (((x108 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x106) : (((x109 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x106 - STANFORD_K(6.283185307179586)) : (x106))))))) : (STANFORD_K(0.0)));
     stanford_real x297 = ((x39) > STANFORD_K(0.0) ? (((x117) > STANFORD_K(0.0) ? (x116) : (((x118 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x116) : (((x119 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x116 - STANFORD_K(6.283185307179586)) : (x116))))))) : (STANFORD_K(0.0)));
     stanford_real x298 = ((STANFORD_K(0.5) + ((x39) > STANFORD_K(0.0) ? (((x120 * ((x101 + x102 + x103) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x107 + x108 + x109) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x117 + x118 + x119) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x121) : ((-STANFORD_K(4.0))))) : ((-STANFORD_K(3.0))))) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
-    stanford_real x299 = x292 - q_ref[0];
     stanford_real x300 = x293 - q_ref[1];
     stanford_real x301 = x294 - q_ref[2];
     stanford_real x302 = x295 - q_ref[3];
     stanford_real x303 = x296 - q_ref[4];
     stanford_real x304 = x297 - q_ref[5];
-    stanford_real x305 = ((x298 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x299 * x299 + x300 * x300 + x301 * x301 + x302 * x302 + x303 * x303 + x304 * x304) : (STANFORD_K(1e+30)));
+    stanford_real x305 = ((x298 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x255 * x255 + x300 * x300 + x301 * x301 + x302 * x302 + x303 * x303 + x304 * x304) : (STANFORD_K(1e+30)));
     stanford_real x306 = x291 - x305;
-    stanford_real x307 = ((x306) > STANFORD_K(0.0) ? (x292) : (x285));
+    stanford_real x307 = ((x306) > STANFORD_K(0.0) ? (x248) : (x285));
     stanford_real x308 = ((x306) > STANFORD_K(0.0) ? (x293) : (x286));
     stanford_real x309 = ((x306) > STANFORD_K(0.0) ? (x294) : (x287));
     stanford_real x310 = ((x306) > STANFORD_K(0.0) ? (x295) : (x288));
     stanford_real x311 = ((x306) > STANFORD_K(0.0) ? (x296) : (x289));
     stanford_real x312 = ((x306) > STANFORD_K(0.0) ? (x297) : (x290));
     stanford_real x313 = ((x306) > STANFORD_K(0.0) ? (x305) : (x291));
-    stanford_real x314 = x40;
-    stanford_real x315 = x94;
-    stanford_real x316 = x89;
     stanford_real x317 = ((x39) > STANFORD_K(0.0) ? (((x123) > STANFORD_K(0.0) ? (x122) : (((x124 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x122) : (((x125 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x122 - STANFORD_K(6.283185307179586)) : (x122))))))) : (STANFORD_K(0.0)));
     stanford_real x318 = ((x39) > STANFORD_K(0.0) ? (((x127) > STANFORD_K(0.0) ? (x126) : (((x128 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x126) : (((x129 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x126 - STANFORD_K(6.283185307179586)) : (x126))))))) : (STANFORD_K(0.0)));
     stanford_real x319 = ((x39) > STANFORD_K(0.0) ? (((x131) > STANFORD_K(0.0) ? (x130) : (((x132 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x130) : (((x133 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x130 - STANFORD_K(6.283185307179586)) : (x130))))))) : (STANFORD_K(0.0)));
     stanford_real x320 = ((STANFORD_K(0.5) + ((x39) > STANFORD_K(0.0) ? (((x120 * ((x123 + x124 + x125) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x127 + x128 + x129) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x131 + x132 + x133) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x121) : ((-STANFORD_K(4.0))))) : ((-STANFORD_K(3.0))))) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
-    stanford_real x321 = x314 - q_ref[0];
-    stanford_real x322 = x315 - q_ref[1];
-    stanford_real x323 = x316 - q_ref[2];
     stanford_real x324 = x317 - q_ref[3];
     stanford_real x325 = x318 - q_ref[4];
     stanford_real x326 = x319 - q_ref[5];
-    stanford_real x327 = ((x320 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x321 * x321 + x322 * x322 + x323 * x323 + x324 * x324 + x325 * x325 + x326 * x326) : (STANFORD_K(1e+30)));
+    stanford_real x327 = ((x320 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x255 * x255 + x300 * x300 + x301 * x301 + x324 * x324 + x325 * x325 + x326 * x326) : (STANFORD_K(1e+30)));
     stanford_real x328 = x313 - x327;
-    stanford_real x329 = ((x328) > STANFORD_K(0.0) ? (x314) : (x307));
-    stanford_real x330 = ((x328) > STANFORD_K(0.0) ? (x315) : (x308));
-    stanford_real x331 = ((x328) > STANFORD_K(0.0) ? (x316) : (x309));
+    stanford_real x329 = ((x328) > STANFORD_K(0.0) ? (x248) : (x307));
+    stanford_real x330 = ((x328) > STANFORD_K(0.0) ? (x293) : (x308));
+    stanford_real x331 = ((x328) > STANFORD_K(0.0) ? (x294) : (x309));
     stanford_real x332 = ((x328) > STANFORD_K(0.0) ? (x317) : (x310));
     stanford_real x333 = ((x328) > STANFORD_K(0.0) ? (x318) : (x311));
     stanford_real x334 = ((x328) > STANFORD_K(0.0) ? (x319) : (x312));
@@ -1514,68 +1499,54 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     stanford_real x355 = ((x350) > STANFORD_K(0.0) ? (x340) : (x333));
     stanford_real x356 = ((x350) > STANFORD_K(0.0) ? (x341) : (x334));
     stanford_real x357 = ((x350) > STANFORD_K(0.0) ? (x349) : (x335));
-    stanford_real x358 = x154;
-    stanford_real x359 = x161;
-    stanford_real x360 = x156;
     stanford_real x361 = ((x153) > STANFORD_K(0.0) ? (((x192) > STANFORD_K(0.0) ? (x191) : (((x193 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x191) : (((x194 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x191 - STANFORD_K(6.283185307179586)) : (x191))))))) : (STANFORD_K(0.0)));
     stanford_real x362 = ((x153) > STANFORD_K(0.0) ? (((x196) > STANFORD_K(0.0) ? (x195) : (((x197 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x195) : (((x198 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x195 - STANFORD_K(6.283185307179586)) : (x195))))))) : (STANFORD_K(0.0)));
     stanford_real x363 = ((x153) > STANFORD_K(0.0) ? (((x200) > STANFORD_K(0.0) ? (x199) : (((x201 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x199) : (((x202 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x199 - STANFORD_K(6.283185307179586)) : (x199))))))) : (STANFORD_K(0.0)));
     stanford_real x364 = ((STANFORD_K(0.5) + ((x153) > STANFORD_K(0.0) ? (((x189 * ((x192 + x193 + x194) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x196 + x197 + x198) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x200 + x201 + x202) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x190) : ((-STANFORD_K(4.0))))) : ((-STANFORD_K(3.0))))) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
-    stanford_real x365 = x358 - q_ref[0];
-    stanford_real x366 = x359 - q_ref[1];
-    stanford_real x367 = x360 - q_ref[2];
     stanford_real x368 = x361 - q_ref[3];
     stanford_real x369 = x362 - q_ref[4];
     stanford_real x370 = x363 - q_ref[5];
-    stanford_real x371 = ((x364 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x365 * x365 + x366 * x366 + x367 * x367 + x368 * x368 + x369 * x369 + x370 * x370) : (STANFORD_K(1e+30)));
+    stanford_real x371 = ((x364 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x343 * x343 + x344 * x344 + x345 * x345 + x368 * x368 + x369 * x369 + x370 * x370) : (STANFORD_K(1e+30)));
     stanford_real x372 = x357 - x371;
-    stanford_real x373 = ((x372) > STANFORD_K(0.0) ? (x358) : (x351));
-    stanford_real x374 = ((x372) > STANFORD_K(0.0) ? (x359) : (x352));
-    stanford_real x375 = ((x372) > STANFORD_K(0.0) ? (x360) : (x353));
+    stanford_real x373 = ((x372) > STANFORD_K(0.0) ? (x336) : (x351));
+    stanford_real x374 = ((x372) > STANFORD_K(0.0) ? (x337) : (x352));
+    stanford_real x375 = ((x372) > STANFORD_K(0.0) ? (x338) : (x353));
     stanford_real x376 = ((x372) > STANFORD_K(0.0) ? (x361) : (x354));
     stanford_real x377 = ((x372) > STANFORD_K(0.0) ? (x362) : (x355));
     stanford_real x378 = ((x372) > STANFORD_K(0.0) ? (x363) : (x356));
     stanford_real x379 = ((x372) > STANFORD_K(0.0) ? (x371) : (x357));
-    stanford_real x380 = x154;
     stanford_real x381 = x208;
     stanford_real x382 = x203;
     stanford_real x383 = ((x153) > STANFORD_K(0.0) ? (((x215) > STANFORD_K(0.0) ? (x214) : (((x216 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x214) : (((x217 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x214 - STANFORD_K(6.283185307179586)) : (x214))))))) : (STANFORD_K(0.0)));
     stanford_real x384 = ((x153) > STANFORD_K(0.0) ? (((x221) > STANFORD_K(0.0) ? (x220) : (((x222 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x220) : (((x223 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x220 - STANFORD_K(6.283185307179586)) : (x220))))))) : (STANFORD_K(0.0)));
     stanford_real x385 = ((x153) > STANFORD_K(0.0) ? (((x231) > STANFORD_K(0.0) ? (x230) : (((x232 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x230) : (((x233 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x230 - STANFORD_K(6.283185307179586)) : (x230))))))) : (STANFORD_K(0.0)));
     stanford_real x386 = ((STANFORD_K(0.5) + ((x153) > STANFORD_K(0.0) ? (((x234 * ((x215 + x216 + x217) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x221 + x222 + x223) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x231 + x232 + x233) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x235) : ((-STANFORD_K(4.0))))) : ((-STANFORD_K(3.0))))) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
-    stanford_real x387 = x380 - q_ref[0];
     stanford_real x388 = x381 - q_ref[1];
     stanford_real x389 = x382 - q_ref[2];
     stanford_real x390 = x383 - q_ref[3];
     stanford_real x391 = x384 - q_ref[4];
     stanford_real x392 = x385 - q_ref[5];
-    stanford_real x393 = ((x386 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x387 * x387 + x388 * x388 + x389 * x389 + x390 * x390 + x391 * x391 + x392 * x392) : (STANFORD_K(1e+30)));
+    stanford_real x393 = ((x386 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x343 * x343 + x388 * x388 + x389 * x389 + x390 * x390 + x391 * x391 + x392 * x392) : (STANFORD_K(1e+30)));
     stanford_real x394 = x379 - x393;
-    stanford_real x395 = ((x394) > STANFORD_K(0.0) ? (x380) : (x373));
+    stanford_real x395 = ((x394) > STANFORD_K(0.0) ? (x336) : (x373));
     stanford_real x396 = ((x394) > STANFORD_K(0.0) ? (x381) : (x374));
     stanford_real x397 = ((x394) > STANFORD_K(0.0) ? (x382) : (x375));
     stanford_real x398 = ((x394) > STANFORD_K(0.0) ? (x383) : (x376));
     stanford_real x399 = ((x394) > STANFORD_K(0.0) ? (x384) : (x377));
     stanford_real x400 = ((x394) > STANFORD_K(0.0) ? (x385) : (x378));
     stanford_real x401 = ((x394) > STANFORD_K(0.0) ? (x393) : (x379));
-    stanford_real x402 = x154;
-    stanford_real x403 = x208;
-    stanford_real x404 = x203;
     stanford_real x405 = ((x153) > STANFORD_K(0.0) ? (((x237) > STANFORD_K(0.0) ? (x236) : (((x238 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x236) : (((x239 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x236 - STANFORD_K(6.283185307179586)) : (x236))))))) : (STANFORD_K(0.0)));
     stanford_real x406 = ((x153) > STANFORD_K(0.0) ? (((x241) > STANFORD_K(0.0) ? (x240) : (((x242 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x240) : (((x243 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x240 - STANFORD_K(6.283185307179586)) : (x240))))))) : (STANFORD_K(0.0)));
     stanford_real x407 = ((x153) > STANFORD_K(0.0) ? (((x245) > STANFORD_K(0.0) ? (x244) : (((x246 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (STANFORD_K(6.283185307179586) + x244) : (((x247 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x244 - STANFORD_K(6.283185307179586)) : (x244))))))) : (STANFORD_K(0.0)));
     stanford_real x408 = ((STANFORD_K(0.5) + ((x153) > STANFORD_K(0.0) ? (((x234 * ((x237 + x238 + x239) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x241 + x242 + x243) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) * ((x245 + x246 + x247) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0))) - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x235) : ((-STANFORD_K(4.0))))) : ((-STANFORD_K(3.0))))) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
-    stanford_real x409 = x402 - q_ref[0];
-    stanford_real x410 = x403 - q_ref[1];
-    stanford_real x411 = x404 - q_ref[2];
     stanford_real x412 = x405 - q_ref[3];
     stanford_real x413 = x406 - q_ref[4];
     stanford_real x414 = x407 - q_ref[5];
-    stanford_real x415 = ((x408 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x409 * x409 + x410 * x410 + x411 * x411 + x412 * x412 + x413 * x413 + x414 * x414) : (STANFORD_K(1e+30)));
+    stanford_real x415 = ((x408 - STANFORD_K(0.5)) > STANFORD_K(0.0) ? (x343 * x343 + x388 * x388 + x389 * x389 + x412 * x412 + x413 * x413 + x414 * x414) : (STANFORD_K(1e+30)));
     stanford_real x416 = x401 - x415;
-    stanford_real x417 = ((x416) > STANFORD_K(0.0) ? (x402) : (x395));
-    stanford_real x418 = ((x416) > STANFORD_K(0.0) ? (x403) : (x396));
-    stanford_real x419 = ((x416) > STANFORD_K(0.0) ? (x404) : (x397));
+    stanford_real x417 = ((x416) > STANFORD_K(0.0) ? (x336) : (x395));
+    stanford_real x418 = ((x416) > STANFORD_K(0.0) ? (x381) : (x396));
+    stanford_real x419 = ((x416) > STANFORD_K(0.0) ? (x382) : (x397));
     stanford_real x420 = ((x416) > STANFORD_K(0.0) ? (x405) : (x398));
     stanford_real x421 = ((x416) > STANFORD_K(0.0) ? (x406) : (x399));
     stanford_real x422 = ((x416) > STANFORD_K(0.0) ? (x407) : (x400));
@@ -1597,7 +1568,7 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
     return returned;
 }
 
-/* inverse of the geometric Jacobian jacobian0 by elimination with partial pivoting. Cost: 330 mul, 265 add, 6 div, 8 trig, 0 sqrt (609 total), 512 temporaries.
+/* inverse of the geometric Jacobian jacobian0 by elimination with partial pivoting. Cost: 330 mul, 265 add, 6 div, 8 trig, 0 sqrt (609 total), 507 temporaries.
  * Stack frame: 736 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36])
@@ -1664,15 +1635,12 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
     stanford_real x49 = x13 * x31 - x22 * x29;
     stanford_real x50 = x13 * x32 - x25 * x29;
     stanford_real x51 = -x1;
-    stanford_real x52 = x18;
     stanford_real x53 = x31;
     stanford_real x54 = x32;
     stanford_real x55 = x0;
-    stanford_real x56 = x3;
     stanford_real x57 = x22;
     stanford_real x58 = x25;
     stanford_real x59 = STANFORD_K(1.0);
-    stanford_real x60 = x8;
     stanford_real x61 = x23;
     stanford_real x62 = x24;
     stanford_real x63 = STANFORD_FABS(x40) - STANFORD_FABS(x34);
@@ -1692,8 +1660,6 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
     stanford_real x77 = ((x63) > STANFORD_K(0.0) ? (x39) : (x45));
     stanford_real x78 = x64;
     stanford_real x79 = x65;
-    stanford_real x80 = x65;
-    stanford_real x81 = x64;
     stanford_real x82 = STANFORD_FABS(x59) - STANFORD_FABS(x66);
     stanford_real x83 = ((x82) > STANFORD_K(0.0) ? (x59) : (x66));
     stanford_real x84 = ((x82) > STANFORD_K(0.0) ? (x66) : (x59));
@@ -1701,16 +1667,16 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
     stanford_real x86 = ((x82) > STANFORD_K(0.0) ? (x68) : (STANFORD_K(0.0)));
     stanford_real x87 = ((x82) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : (x70));
     stanford_real x88 = ((x82) > STANFORD_K(0.0) ? (x70) : (STANFORD_K(0.0)));
-    stanford_real x89 = ((x82) > STANFORD_K(0.0) ? (x60) : (x72));
-    stanford_real x90 = ((x82) > STANFORD_K(0.0) ? (x72) : (x60));
+    stanford_real x89 = ((x82) > STANFORD_K(0.0) ? (x47) : (x72));
+    stanford_real x90 = ((x82) > STANFORD_K(0.0) ? (x72) : (x47));
     stanford_real x91 = ((x82) > STANFORD_K(0.0) ? (x61) : (x74));
     stanford_real x92 = ((x82) > STANFORD_K(0.0) ? (x74) : (x61));
     stanford_real x93 = ((x82) > STANFORD_K(0.0) ? (x62) : (x76));
     stanford_real x94 = ((x82) > STANFORD_K(0.0) ? (x76) : (x62));
     stanford_real x95 = ((x82) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : (x78));
     stanford_real x96 = ((x82) > STANFORD_K(0.0) ? (x78) : (STANFORD_K(0.0)));
-    stanford_real x97 = ((x82) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : (x80));
-    stanford_real x98 = ((x82) > STANFORD_K(0.0) ? (x80) : (STANFORD_K(0.0)));
+    stanford_real x97 = ((x82) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : (x79));
+    stanford_real x98 = ((x82) > STANFORD_K(0.0) ? (x79) : (STANFORD_K(0.0)));
     stanford_real x99 = ((x82) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
     stanford_real x100 = ((x82) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : (STANFORD_K(1.0)));
     stanford_real x101 = ((x83 * x83 - x33) > STANFORD_K(0.0) ? (STANFORD_K(1.0)) : (STANFORD_K(0.0)));
@@ -1729,7 +1695,7 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
     stanford_real x114 = x75 + x67 * x106;
     stanford_real x115 = x77 + x67 * x107;
     stanford_real x116 = x79 + x67 * x108;
-    stanford_real x117 = x81 + x67 * x109;
+    stanford_real x117 = x78 + x67 * x109;
     stanford_real x118 = x67 * x110;
     stanford_real x119 = x86 + x84 * x103;
     stanford_real x120 = x88 + x84 * x104;
@@ -1763,8 +1729,8 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
     stanford_real x148 = ((x146) > STANFORD_K(0.0) ? (x128) : (x51));
     stanford_real x149 = ((x146) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : (x130));
     stanford_real x150 = ((x146) > STANFORD_K(0.0) ? (x130) : (STANFORD_K(0.0)));
-    stanford_real x151 = ((x146) > STANFORD_K(0.0) ? (x52) : (x132));
-    stanford_real x152 = ((x146) > STANFORD_K(0.0) ? (x132) : (x52));
+    stanford_real x151 = ((x146) > STANFORD_K(0.0) ? (x36) : (x132));
+    stanford_real x152 = ((x146) > STANFORD_K(0.0) ? (x132) : (x36));
     stanford_real x153 = ((x146) > STANFORD_K(0.0) ? (x53) : (x134));
     stanford_real x154 = ((x146) > STANFORD_K(0.0) ? (x134) : (x53));
     stanford_real x155 = ((x146) > STANFORD_K(0.0) ? (x54) : (x136));
@@ -1784,8 +1750,8 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
     stanford_real x169 = ((x167) > STANFORD_K(0.0) ? (x147) : (x55));
     stanford_real x170 = ((x167) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : (x149));
     stanford_real x171 = ((x167) > STANFORD_K(0.0) ? (x149) : (STANFORD_K(0.0)));
-    stanford_real x172 = ((x167) > STANFORD_K(0.0) ? (x56) : (x151));
-    stanford_real x173 = ((x167) > STANFORD_K(0.0) ? (x151) : (x56));
+    stanford_real x172 = ((x167) > STANFORD_K(0.0) ? (x42) : (x151));
+    stanford_real x173 = ((x167) > STANFORD_K(0.0) ? (x151) : (x42));
     stanford_real x174 = ((x167) > STANFORD_K(0.0) ? (x57) : (x153));
     stanford_real x175 = ((x167) > STANFORD_K(0.0) ? (x153) : (x57));
     stanford_real x176 = ((x167) > STANFORD_K(0.0) ? (x58) : (x155));
@@ -2170,7 +2136,7 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
     return returned;
 }
 
-/* Yoshikawa manipulability sqrt(det(J J^T)) = |det J|, the product of the pivots. Cost: 124 mul, 90 add, 5 div, 8 trig, 0 sqrt (227 total), 243 temporaries.
+/* Yoshikawa manipulability sqrt(det(J J^T)) = |det J|, the product of the pivots. Cost: 124 mul, 90 add, 5 div, 8 trig, 0 sqrt (227 total), 240 temporaries.
  * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_RESTRICT 1])
@@ -2231,15 +2197,12 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
     stanford_real x49 = x13 * x31 - x22 * x29;
     stanford_real x50 = x13 * x32 - x25 * x29;
     stanford_real x51 = -x1;
-    stanford_real x52 = x18;
     stanford_real x53 = x31;
     stanford_real x54 = x32;
     stanford_real x55 = x0;
-    stanford_real x56 = x3;
     stanford_real x57 = x22;
     stanford_real x58 = x25;
     stanford_real x59 = STANFORD_K(1.0);
-    stanford_real x60 = x8;
     stanford_real x61 = x23;
     stanford_real x62 = x24;
     stanford_real x63 = STANFORD_FABS(x40) - STANFORD_FABS(x34);
@@ -2262,8 +2225,8 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
     stanford_real x80 = ((x76) > STANFORD_K(0.0) ? (x66) : (STANFORD_K(0.0)));
     stanford_real x81 = ((x76) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : (x68));
     stanford_real x82 = ((x76) > STANFORD_K(0.0) ? (x68) : (STANFORD_K(0.0)));
-    stanford_real x83 = ((x76) > STANFORD_K(0.0) ? (x60) : (x70));
-    stanford_real x84 = ((x76) > STANFORD_K(0.0) ? (x70) : (x60));
+    stanford_real x83 = ((x76) > STANFORD_K(0.0) ? (x47) : (x70));
+    stanford_real x84 = ((x76) > STANFORD_K(0.0) ? (x70) : (x47));
     stanford_real x85 = ((x76) > STANFORD_K(0.0) ? (x61) : (x72));
     stanford_real x86 = ((x76) > STANFORD_K(0.0) ? (x72) : (x61));
     stanford_real x87 = ((x76) > STANFORD_K(0.0) ? (x62) : (x74));
@@ -2298,8 +2261,8 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
     stanford_real x116 = ((x114) > STANFORD_K(0.0) ? (x104) : (x51));
     stanford_real x117 = ((x114) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : (x106));
     stanford_real x118 = ((x114) > STANFORD_K(0.0) ? (x106) : (STANFORD_K(0.0)));
-    stanford_real x119 = ((x114) > STANFORD_K(0.0) ? (x52) : (x108));
-    stanford_real x120 = ((x114) > STANFORD_K(0.0) ? (x108) : (x52));
+    stanford_real x119 = ((x114) > STANFORD_K(0.0) ? (x36) : (x108));
+    stanford_real x120 = ((x114) > STANFORD_K(0.0) ? (x108) : (x36));
     stanford_real x121 = ((x114) > STANFORD_K(0.0) ? (x53) : (x110));
     stanford_real x122 = ((x114) > STANFORD_K(0.0) ? (x110) : (x53));
     stanford_real x123 = ((x114) > STANFORD_K(0.0) ? (x54) : (x112));
@@ -2309,8 +2272,8 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
     stanford_real x127 = ((x125) > STANFORD_K(0.0) ? (x115) : (x55));
     stanford_real x128 = ((x125) > STANFORD_K(0.0) ? (STANFORD_K(0.0)) : (x117));
     stanford_real x129 = ((x125) > STANFORD_K(0.0) ? (x117) : (STANFORD_K(0.0)));
-    stanford_real x130 = ((x125) > STANFORD_K(0.0) ? (x56) : (x119));
-    stanford_real x131 = ((x125) > STANFORD_K(0.0) ? (x119) : (x56));
+    stanford_real x130 = ((x125) > STANFORD_K(0.0) ? (x42) : (x119));
+    stanford_real x131 = ((x125) > STANFORD_K(0.0) ? (x119) : (x42));
     stanford_real x132 = ((x125) > STANFORD_K(0.0) ? (x57) : (x121));
     stanford_real x133 = ((x125) > STANFORD_K(0.0) ? (x121) : (x57));
     stanford_real x134 = ((x125) > STANFORD_K(0.0) ? (x58) : (x123));
@@ -2425,7 +2388,7 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
     w[0] = x242 * STANFORD_FABS(x240 * x77 * x137 * x188 * x218 * x233);
 }
 
-/* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 65 mul, 51 add, 0 div, 6 trig, 0 sqrt (122 total), 87 temporaries.
+/* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 63 mul, 49 add, 0 div, 6 trig, 0 sqrt (118 total), 77 temporaries.
  * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36])
@@ -2488,28 +2451,18 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
     stanford_real x52 = -x51;
     stanford_real x53 = x8 * x36;
     stanford_real x54 = -x53;
-    stanford_real x55 = x20;
-    stanford_real x56 = x19;
-    stanford_real x57 = STANFORD_K(0.154) * x56 - x26;
-    stanford_real x58 = x24;
-    stanford_real x59 = x25;
-    stanford_real x60 = x58 + x56 * q[2];
-    stanford_real x61 = x60;
-    stanford_real x62 = x55 * q[2] - x59;
-    stanford_real x63 = x62 * x8 + x9 * x57;
+    stanford_real x57 = STANFORD_K(0.154) * x34 - x26;
+    stanford_real x63 = x38 * x8 + x9 * x57;
     stanford_real x64 = -x63;
     stanford_real x65 = x5;
-    stanford_real x66 = x4;
-    stanford_real x67 = -x66;
-    stanford_real x68 = x2;
-    stanford_real x69 = x3;
-    stanford_real x70 = -x69;
+    stanford_real x67 = -x18;
+    stanford_real x70 = -x15;
     stanford_real x71 = x65 * x7;
     stanford_real x72 = x65 * x6;
-    stanford_real x73 = x69 + STANFORD_K(0.154) * x72;
-    stanford_real x74 = x68 * x7 + STANFORD_K(0.052968111683) * x6 + x72 * q[2];
+    stanford_real x73 = x15 + STANFORD_K(0.154) * x72;
+    stanford_real x74 = x17 * x7 + STANFORD_K(0.052968111683) * x6 + x72 * q[2];
     stanford_real x75 = x74;
-    stanford_real x76 = STANFORD_K(0.052968111683) * x7 + x71 * q[2] - x68 * x6 - STANFORD_K(0.154) * x66;
+    stanford_real x76 = STANFORD_K(0.052968111683) * x7 + x71 * q[2] - x17 * x6 - STANFORD_K(0.154) * x18;
     stanford_real x77 = x8 * x76 + x9 * x73;
     stanford_real x78 = -x77;
     stanford_real x79 = STANFORD_K(0.0003) * x0;
@@ -2529,7 +2482,7 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
     A[6] = x52;
     A[7] = STANFORD_K(4.739665532937) + x21 + x42 - x29;
     A[8] = x40;
-    A[9] = x61;
+    A[9] = x43;
     A[10] = x75;
     A[11] = x83;
     A[12] = x54;
@@ -2539,7 +2492,7 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
     A[16] = x67;
     A[17] = STANFORD_K(0.0);
     A[18] = x64;
-    A[19] = x61;
+    A[19] = x43;
     A[20] = STANFORD_K(0.0);
     A[21] = STANFORD_K(0.106) + x26;
     A[22] = x70;
@@ -2894,7 +2847,7 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
     C[35] = STANFORD_K(0.0);
 }
 
-/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 427 mul, 287 add, 0 div, 6 trig, 0 sqrt (720 total), 222 temporaries.
+/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 425 mul, 287 add, 0 div, 6 trig, 0 sqrt (718 total), 220 temporaries.
  * Stack frame: 928 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36])
@@ -3084,7 +3037,6 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
     stanford_real x179 = STANFORD_K(0.1420743) * (x138 + x178) - STANFORD_K(0.0029826) * x54;
     stanford_real x180 = STANFORD_K(0.1420743) * (x33 * x22 * x22 - x176 * x24);
     stanford_real x181 = x179 * x7 + x180 * x6;
-    stanford_real x182 = STANFORD_K(5.36544e-07) * x31;
     stanford_real x183 = STANFORD_K(0.0003) * x138;
     stanford_real x184 = x183 + x24 * x79 - x144 - STANFORD_K(0.055568111683) * x178;
     stanford_real x185 = x22 * x57;
@@ -3113,8 +3065,7 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
     stanford_real x208 = x207 * x24;
     stanford_real x209 = x85 - x158 - STANFORD_K(0.052968111683) * x43 - x83;
     stanford_real x210 = x209 * x22;
-    stanford_real x211 = STANFORD_K(1.06974e-07) * x38;
-    stanford_real x212 = x94 - x211;
+    stanford_real x212 = x94 - x94;
     stanford_real x213 = x209 * x24 - x207 * x22;
     stanford_real x214 = STANFORD_K(0.5) * x84;
     stanford_real x215 = STANFORD_K(0.5) * x7;
@@ -3127,7 +3078,7 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
     C[0] = STANFORD_K(0.077) * x0 * (x3 * x4 - x49 - x36 - STANFORD_K(2.0) * x2 - STANFORD_K(0.0029826) * x17) - x110 * (x107 * x7 + x109 * x6 - STANFORD_K(5.077331065874) * x71 - STANFORD_K(0.2749911) * x72 - q[2] * (x6 * x60 - x5 * x90 - STANFORD_K(6.47) * x72 - x61 * x7)) - x62 * x63 - x88 * (x64 + x74 + x82 + x87 + STANFORD_K(0.016) * x58 + x5 * x67 - x25 * x68 - x13 * x69 - STANFORD_K(5.36544e-07) * (x46 + x66));
     C[1] = STANFORD_K(0.077) * x0 * (STANFORD_K(2.0) * x112 - x90 - x122 - x118 - STANFORD_K(0.0029826) * x114) - x110 * (x166 * x7 + x167 * x6 + q[2] * (x130 * x7 + x126 * x6 + STANFORD_K(2.0) * x51 - x53) - x150 - STANFORD_K(2.546665532937) * x11) - x131 * x63 - x88 * (x136 + x137 + x146 + x149 + STANFORD_K(5.36544e-07) * x120 + STANFORD_K(0.016) * x8 + x132 - x134 - STANFORD_K(0.001020497356) * x128);
     C[2] = x110 * (STANFORD_K(0.1420743) * x24 * x56 * x6 - x8 * (STANFORD_K(0.5499822) - STANFORD_K(6.47) * x3) - x171 * x7) - STANFORD_K(0.99638) * x71 - x88 * (x169 - x170);
-    C[3] = -(STANFORD_K(0.077) * x0 * (x177 + x172 + x169) + x110 * (x202 * x7 + x203 * x6 - q[2] * (x179 * x6 - x180 * x7)) + x181 * x63 + x88 * (x184 * x22 + x188 * x24 + x67 - x182));
+    C[3] = -(STANFORD_K(0.077) * x0 * (x177 + x172 + x169) + x110 * (x202 * x7 + x203 * x6 - q[2] * (x179 * x6 - x180 * x7)) + x181 * x63 + x88 * (x184 * x22 + x188 * x24 + x67 - x67));
     C[4] = STANFORD_K(0.0109397211) * x0 * x21 * x24 - x110 * (x212 * x7 + x213 * x6 - q[2] * (x204 * x7 + x205 * x6)) - x206 * x63 - x88 * (x208 + x210);
     C[5] = x214 * x23 - x110 * (STANFORD_K(0.0003) * x24 * x57 * x6 - x7 * x96);
     C[6] = x0 * (STANFORD_K(0.2749911) * x11 * q[2] - x150) + STANFORD_K(0.5) * (x107 * x6 + x62 * q[2]) - x109 * x215;
@@ -3145,14 +3096,14 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
     C[18] = STANFORD_K(2.68272e-07) * (x46 - x31 * x5) + x0 * (STANFORD_K(0.000510248678) * (x10 * x6 + x31 * x7)) + STANFORD_K(5.36544e-07) * x110 * x65 - STANFORD_K(0.5) * (x64 + x74 + x82 + x87);
     C[19] = STANFORD_K(0.000510248678) * x10 * x7 - STANFORD_K(2.68272e-07) * x120 - STANFORD_K(0.5) * (x136 + x137 + x146 + x149 + x132 - x134);
     C[20] = STANFORD_K(0.5) * x170 - x218;
-    C[21] = STANFORD_K(0.5) * (x182 - x67 - x184 * x22 - x188 * x24);
+    C[21] = STANFORD_K(0.5) * (x67 - x67 - x184 * x22 - x188 * x24);
     C[22] = -STANFORD_K(0.5) * (x208 + x210);
     C[23] = -x214 * x22;
     C[24] = STANFORD_K(5.3487e-08) * x105 - STANFORD_K(0.0264840558415) * x46 - STANFORD_K(0.5) * x106 - x13 * x219;
     C[25] = x119 * x220 - STANFORD_K(0.5) * x165 - STANFORD_K(1.06974e-07) * x138 * x215;
     C[26] = STANFORD_K(0.5) * x171;
     C[27] = STANFORD_K(0.5) * x201;
-    C[28] = x219 - STANFORD_K(0.5) * x211;
+    C[28] = x219 - STANFORD_K(0.5) * x94;
     C[29] = -x220;
     C[30] = STANFORD_K(0.5) * x77;
     C[31] = STANFORD_K(0.5) * x142;
@@ -3185,7 +3136,7 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
     G[5] = STANFORD_K(0.0);
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 128 mul, 95 add, 0 div, 6 trig, 0 sqrt (229 total), 87 temporaries.
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 128 mul, 95 add, 0 div, 6 trig, 0 sqrt (229 total), 85 temporaries.
  * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6])
@@ -3222,8 +3173,6 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
     stanford_real x26 = STANFORD_K(0.154) * x0 - x25 * q[2] - x6 * x11;
     stanford_real x27 = x6 * qd[1] + x23 * q[2] - STANFORD_K(9.81) * x1 - STANFORD_K(0.154) * x4;
     stanford_real x28 = qdd[2] - x24 * q[2] - x22;
-    stanford_real x29 = x20;
-    stanford_real x30 = x14;
     stanford_real x31 = x7 * x11 + x8 * qd[1];
     stanford_real x32 = x31 * x31;
     stanford_real x33 = x7 * qd[1] - x8 * x11;
@@ -3274,9 +3223,9 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
     stanford_real x78 = STANFORD_K(5.36544e-07) * (x37 - x34) + STANFORD_K(0.0029826) * x28 + STANFORD_K(0.001020497356) * x47 + x9 * x73 - x10 * x74;
     stanford_real x79 = x75 - STANFORD_K(5.36544e-07) * x43;
     stanford_real x80 = STANFORD_K(0.001020497356) * x44 - STANFORD_K(5.36544e-07) * x45 - STANFORD_K(0.0029826) * x41 - x9 * x74 - x10 * x73;
-    stanford_real x81 = STANFORD_K(6.47) * x26 + x8 * x76 + STANFORD_K(0.2749911) * x29 + x7 * x77;
+    stanford_real x81 = STANFORD_K(6.47) * x26 + x8 * x76 + STANFORD_K(0.2749911) * x25 + x7 * x77;
     stanford_real x82 = STANFORD_K(6.47) * x27 + x7 * x76 - x8 * x77 - STANFORD_K(0.2749911) * x18;
-    stanford_real x83 = STANFORD_K(6.47) * x28 + STANFORD_K(0.0029826) * x47 + STANFORD_K(0.2749911) * x30 - x9 * x71 - x10 * x70;
+    stanford_real x83 = STANFORD_K(6.47) * x28 + STANFORD_K(0.0029826) * x47 + STANFORD_K(0.2749911) * x24 - x9 * x71 - x10 * x70;
     stanford_real x84 = STANFORD_K(0.2749911) * x27 + x8 * x78 - x7 * x79;
     stanford_real x85 = x7 * x78 + x8 * x79 + x81 * q[2] - STANFORD_K(2.530665532937) * x19 - STANFORD_K(2.546665532937) * x16 - STANFORD_K(0.2749911) * x26;
     stanford_real x86 = STANFORD_K(0.016) * x12 - x80;
@@ -3288,7 +3237,7 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
     tau[5] = x72 + STANFORD_K(0.02) * qdd[5];
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau. Cost: 290 mul, 193 add, 6 div, 6 trig, 0 sqrt (495 total), 179 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau. Cost: 289 mul, 192 add, 6 div, 6 trig, 0 sqrt (493 total), 171 temporaries.
  * Stack frame: 464 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6])
@@ -3359,20 +3308,14 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
     stanford_real x102 = x14;
     stanford_real x103 = x99;
     stanford_real x104 = x11 * x89;
-    stanford_real x105 = x71;
-    stanford_real x106 = STANFORD_K(0.154) * x105 - x79;
-    stanford_real x107 = x77;
-    stanford_real x108 = x78;
-    stanford_real x109 = x107 - x105 * q[2];
-    stanford_real x110 = x108 + x72 * q[2];
+    stanford_real x106 = STANFORD_K(0.154) * x87 - x79;
+    stanford_real x110 = x86 + x72 * q[2];
     stanford_real x111 = x13 * x106 - x110 * x11;
-    stanford_real x112 = x3;
-    stanford_real x113 = x4;
     stanford_real x114 = x8 * x6;
     stanford_real x115 = x7 * x6;
-    stanford_real x116 = x113 + STANFORD_K(0.154) * x115;
-    stanford_real x117 = x112 * x8 + STANFORD_K(0.052968111683) * x7 + x115 * q[2];
-    stanford_real x118 = STANFORD_K(0.052968111683) * x8 + x114 * q[2] - STANFORD_K(0.154) * x5 - x112 * x7;
+    stanford_real x116 = x68 + STANFORD_K(0.154) * x115;
+    stanford_real x117 = x70 * x8 + STANFORD_K(0.052968111683) * x7 + x115 * q[2];
+    stanford_real x118 = STANFORD_K(0.052968111683) * x8 + x114 * q[2] - STANFORD_K(0.154) * x5 - x70 * x7;
     stanford_real x119 = x11 * x118 + x13 * x116;
     stanford_real x120 = STANFORD_K(0.0003) * x0;
     stanford_real x121 = STANFORD_K(0.0003) * x1;
@@ -3384,8 +3327,6 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
     stanford_real x127 = STANFORD_K(0.0);
     stanford_real x128 = x5;
     stanford_real x129 = STANFORD_K(0.149968111683);
-    stanford_real x130 = STANFORD_K(0.0);
-    stanford_real x131 = STANFORD_K(0.0);
     stanford_real x132 = STANFORD_K(0.0203);
     stanford_real x134 = x125;
     stanford_real x135 = STANFORD_K(1.0) / x134;
@@ -3401,7 +3342,7 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
     stanford_real x145 = STANFORD_K(1.0) / x144;
     stanford_real x146 = x145 * (x90 + x137 * x138);
     stanford_real x147 = x144 * x146;
-    stanford_real x148 = x145 * (x109 + x137 * x140);
+    stanford_real x148 = x145 * (x88 + x137 * x140);
     stanford_real x149 = x144 * x148;
     stanford_real x150 = x145 * (x117 - x137 * x142);
     stanford_real x151 = x145 * (x122 - x137 * x143);
@@ -3410,14 +3351,14 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
     stanford_real x154 = x153 * (x127 - x147 * x148 - x139 * x140);
     stanford_real x155 = x152 * x154;
     stanford_real x156 = x153 * (x128 + x139 * x142 - x147 * x150);
-    stanford_real x157 = x153 * (x130 + x139 * x143 - x147 * x151);
+    stanford_real x157 = x153 * (x127 + x139 * x143 - x147 * x151);
     stanford_real x158 = STANFORD_K(0.106) + x79 - x134 * x140 * x140 - x144 * x148 * x148 - x152 * x154 * x154;
     stanford_real x159 = STANFORD_K(1.0) / x158;
-    stanford_real x160 = x159 * (x113 + x141 * x142 - x149 * x150 - x155 * x156);
+    stanford_real x160 = x159 * (x68 + x141 * x142 - x149 * x150 - x155 * x156);
     stanford_real x161 = x159 * (x155 * x157 + x149 * x151 - x141 * x143 - x121);
     stanford_real x162 = x129 - x134 * x142 * x142 - x144 * x150 * x150 - x152 * x156 * x156 - x158 * x160 * x160;
     stanford_real x163 = STANFORD_K(1.0) / x162;
-    stanford_real x164 = x163 * (x131 + x152 * x156 * x157 + x134 * x142 * x143 + x144 * x150 * x151 - x158 * x160 * x161);
+    stanford_real x164 = x163 * (x127 + x152 * x156 * x157 + x134 * x142 * x143 + x144 * x150 * x151 - x158 * x160 * x161);
     stanford_real x165 = x132 - x134 * x143 * x143 - x144 * x151 * x151 - x152 * x157 * x157 - x158 * x161 * x161 - x162 * x164 * x164;
     if (!(x134 >= STANFORD_PD_TOL)) {
         for (int i = 0; i < 6; ++i) {
@@ -3596,7 +3537,7 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
     U[0] = STANFORD_K(83.9305757925) + x0 * (STANFORD_K(63.4707) * q[2] + STANFORD_K(1.393748883) * STANFORD_COS(q[4]) - STANFORD_K(2.697662691)) - x1 * (STANFORD_K(0.029259306) * STANFORD_COS(q[3]) + STANFORD_K(1.393748883) * STANFORD_SIN(q[3]) * STANFORD_SIN(q[4]));
 }
 
-/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 110 mul, 128 add, 0 div, 8 trig, 0 sqrt (246 total), 162 temporaries.
+/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 110 mul, 128 add, 0 div, 8 trig, 0 sqrt (246 total), 150 temporaries.
  * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36])
@@ -3725,46 +3666,34 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
     stanford_real x117 = STANFORD_K(0.154) * x116 - x89;
     stanford_real x118 = x18 * x117;
     stanford_real x119 = -x118;
-    stanford_real x120 = x72;
-    stanford_real x121 = x71;
-    stanford_real x122 = STANFORD_K(0.154) * x121 - x68;
-    stanford_real x123 = x66;
-    stanford_real x124 = x67;
-    stanford_real x125 = x121 * q[2] - x123;
+    stanford_real x122 = STANFORD_K(0.154) * x83 - x68;
+    stanford_real x125 = x83 * q[2] - x79;
     stanford_real x126 = x125;
-    stanford_real x127 = x124 - x120 * q[2];
+    stanford_real x127 = x81 - x84 * q[2];
     stanford_real x128 = x127 * x18 + x19 * x122;
     stanford_real x129 = -x128;
-    stanford_real x130 = x47;
-    stanford_real x131 = x46;
-    stanford_real x132 = -x131;
-    stanford_real x133 = x41;
-    stanford_real x134 = x42;
-    stanford_real x135 = -x134;
-    stanford_real x136 = x130 * x13;
-    stanford_real x137 = x130 * x12;
-    stanford_real x138 = x134 - STANFORD_K(0.154) * x137;
-    stanford_real x139 = x43 * x12 - x133 * x13 - x137 * q[2];
+    stanford_real x132 = -x58;
+    stanford_real x135 = -x56;
+    stanford_real x136 = x59 * x13;
+    stanford_real x137 = x59 * x12;
+    stanford_real x138 = x56 - STANFORD_K(0.154) * x137;
+    stanford_real x139 = x43 * x12 - x54 * x13 - x137 * q[2];
     stanford_real x140 = x139;
-    stanford_real x141 = x133 * x12 + x43 * x13 - x136 * q[2] - STANFORD_K(0.154) * x131;
+    stanford_real x141 = x54 * x12 + x43 * x13 - x136 * q[2] - STANFORD_K(0.154) * x58;
     stanford_real x142 = x18 * x141 + x19 * x138;
     stanford_real x143 = -x142;
-    stanford_real x144 = x9;
-    stanford_real x145 = x8;
-    stanford_real x146 = x6;
-    stanford_real x147 = x7;
-    stanford_real x148 = x144 * x11;
-    stanford_real x149 = x144 * x10;
+    stanford_real x148 = x32 * x11;
+    stanford_real x149 = x32 * x10;
     stanford_real x150 = x149;
-    stanford_real x151 = x146 * x11 + x10 * params[70];
-    stanford_real x152 = x11 * params[70] - x146 * x10;
+    stanford_real x151 = x27 * x11 + x10 * params[70];
+    stanford_real x152 = x11 * params[70] - x27 * x10;
     stanford_real x153 = x152;
-    stanford_real x154 = x148 * x13 + x145 * x12;
-    stanford_real x155 = x145 * x13 - x148 * x12;
+    stanford_real x154 = x148 * x13 + x31 * x12;
+    stanford_real x155 = x31 * x13 - x148 * x12;
     stanford_real x156 = STANFORD_K(0.154) * x155 - x152;
-    stanford_real x157 = x147 * x12 + x155 * q[2] - x151 * x13;
+    stanford_real x157 = x29 * x12 + x155 * q[2] - x151 * x13;
     stanford_real x158 = x157;
-    stanford_real x159 = x147 * x13 + x151 * x12 + STANFORD_K(0.154) * x149 - x154 * q[2];
+    stanford_real x159 = x29 * x13 + x151 * x12 + STANFORD_K(0.154) * x149 - x154 * q[2];
     stanford_real x160 = x18 * x159 + x19 * x156;
     stanford_real x161 = -x160;
     A[0] = x102 + params[10] + params[5] + x112 * x103 + STANFORD_K(0.308) * x111 + STANFORD_K(0.023716) * (x16 + params[22]) + STANFORD_K(2.0) * x101 * x113;
@@ -3796,16 +3725,16 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
     A[26] = x132;
     A[27] = x135;
     A[28] = x43 + params[62];
-    A[29] = x147;
+    A[29] = x29;
     A[30] = x161;
     A[31] = x158;
     A[32] = x150;
     A[33] = x153;
-    A[34] = x147;
+    A[34] = x29;
     A[35] = params[70] + params[75];
 }
 
-/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 1145 mul, 917 add, 0 div, 8 trig, 0 sqrt (2070 total), 579 temporaries.
+/* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 1142 mul, 917 add, 0 div, 8 trig, 0 sqrt (2067 total), 576 temporaries.
  * Stack frame: 1712 B (double), 960 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36])
@@ -4251,7 +4180,6 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
     stanford_real x434 = x37 * x429 + x414 * x38 - x109 * params[45];
     stanford_real x435 = x10 * x433 + x12 * x434;
     stanford_real x436 = x24 * params[43];
-    stanford_real x437 = x24 * params[43];
     stanford_real x438 = x422 * params[70];
     stanford_real x439 = x330 + x38 * params[52];
     stanford_real x440 = x37 * params[56] + x38 * params[54];
@@ -4354,10 +4282,9 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
     stanford_real x537 = x536 * x65 + x57 * (params[52] + params[57]) + x53 * params[53] - x186 - x535 * x64 - STANFORD_K(2.0) * x185 - STANFORD_K(0.263) * x506;
     stanford_real x538 = x38 * x537;
     stanford_real x539 = x53 * params[56];
-    stanford_real x540 = x53 * params[56];
     stanford_real x541 = x536 * x64;
     stanford_real x542 = x535 * x65;
-    stanford_real x543 = x540 - x539;
+    stanford_real x543 = x539 - x539;
     stanford_real x544 = x541 + x542;
     stanford_real x545 = x543 + x544;
     stanford_real x546 = x545 - STANFORD_K(0.263) * x501;
@@ -4370,8 +4297,7 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
     stanford_real x553 = x37 * x548 + x38 * x550;
     stanford_real x554 = x10 * x552 + x12 * x553;
     stanford_real x555 = x78 * params[69];
-    stanford_real x556 = x78 * params[69];
-    stanford_real x557 = x555 - x556;
+    stanford_real x557 = x555 - x555;
     stanford_real x558 = x557;
     stanford_real x559 = x37 * x558;
     stanford_real x560 = x169 + STANFORD_K(2.0) * x171 - x78 * (params[68] + params[70]);
@@ -4396,7 +4322,7 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
     C[0] = STANFORD_K(0.077) * x0 * (x105 + x84 + x3 * (params[34] - params[20]) + x6 * x8 + x7 * params[19] + x9 * (params[35] + params[48]) + x23 * params[47] + x30 * params[45] - x36 * params[46]) - x118 * (STANFORD_K(2.0) * x0 * x4 * params[20] * qd[0] - x117 - x106 * params[19]) - x194 * (x120 + x132 + x135 + x183 + x193 + x0 * (x130 - x131) + x94 * params[45] + x108 * params[32] + x119 * params[19] + x35 * params[41] + x42 * params[33] + x61 * (params[16] + params[31]) + qd[1] * (x123 + x4 * params[30] - x125 - x121) + x142 + x136 * x24 - x147 * x22 - x13 * (x127 + x129) - x29 * params[43]) - x227 * (x10 * x223 + x12 * x226 + x4 * (x131 + x129 * qd[0] - x130) + x42 * params[34] + q[2] * (x10 * x116 + x224 * x61 + x42 * params[35] + params[32] * (STANFORD_K(2.0) * x1 * qd[0] - x106 - x3) - x12 * x115 - STANFORD_K(2.0) * x4 * params[34] * qd[1]) + qd[1] * (x198 + x0 * params[14] + x196) + x127 * x5 - x41 * (params[13] + params[29]) - x119 * params[20] - x61 * params[30]);
     C[1] = STANFORD_K(0.077) * x0 * (x262 + x285 + x230 * q[2] + x231 * params[48] + STANFORD_K(2.0) * x229 + x240 * params[47] - x228 * params[20] - x234 * params[46] - x237 * params[45]) - x118 * (x293 - x228 * params[19]) - x194 * (x296 + x299 + x301 + x303 + x304 + x329 + x337 + x13 * (params[16] + params[18] + params[26] + params[31]) + x247 * params[43] + x250 * params[41] + x6 * (params[30] - params[14]) + STANFORD_K(2.0) * (x294 - x295) + x24 * x302 - x297 - x298 - x286 * params[45] - x39 * params[33] - x40 * params[32]) - x227 * (x339 + x10 * x363 + x12 * x365 + q[2] * (x364 + x10 * x292 + STANFORD_K(2.0) * (params[32] * qd[1] - x107) - x12 * x291 - x39 * params[35]) + STANFORD_K(2.0) * (x0 * params[14] * qd[0] - x338 - params[17] * qd[1]) + x340 - x5 * (params[13] + params[18] + params[26] + params[29]) - x2 * x197);
     C[2] = STANFORD_K(0.077) * x0 * (x378 - x368) - x118 * x384 - x194 * (x385 + x388 * x37 + x391 * x38 - x364 - x16 * params[45] - x228 * params[32]) - x227 * (x10 * x397 + x12 * x398 - x392 * params[34] - q[2] * (x12 * x382 + x392 * params[35] - x10 * x383));
-    C[3] = STANFORD_K(0.077) * x0 * (x429 * x38 + x399 - x414 * x37 - x385) - x118 * x435 - x194 * (x37 * x461 + x38 * x468 + x437 - x436) - x227 * (x10 * x486 + x12 * x487 - q[2] * (x12 * x433 - x10 * x434));
+    C[3] = STANFORD_K(0.077) * x0 * (x429 * x38 + x399 - x414 * x37 - x385) - x118 * x435 - x194 * (x37 * x461 + x38 * x468 + x436 - x436) - x227 * (x10 * x486 + x12 * x487 - q[2] * (x12 * x433 - x10 * x434));
     C[4] = STANFORD_K(0.077) * x0 * (x494 - x503) - x118 * x509 - x194 * (x532 + x538) - x227 * (x10 * x546 + x12 * x547 - q[2] * (x12 * x507 + x10 * x508));
     C[5] = STANFORD_K(0.077) * x0 * (x549 - x551) - x118 * x554 - x194 * (x563 - x559) - x227 * (x10 * x567 + x12 * x568 - q[2] * (x12 * x552 - x10 * x553));
     C[6] = x194 * (params[15] * qd[1] + x4 * params[30] * qd[0] - x294 - x297 - x298 - x5 * params[14]) + x223 * x574 + x227 * (x339 + qd[0] * (x195 - x197) + x340 - x338 - params[17] * qd[1]) + x569 * (params[17] + params[28]) + x571 * params[33] + x572 * (x123 - x125) + x573 * (x198 + x196) - x117 * x575 - x226 * x576 - x0 * x5 * params[34] * q[2];
@@ -4414,7 +4340,7 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
     C[18] = STANFORD_K(0.5) * (x0 * x10 * x147 + x29 * params[43] - x136 * x24 - x142 - x120 - x132 - x135 - x183 - x193 - x94 * params[45] - x35 * params[41]);
     C[19] = STANFORD_K(0.5) * (x286 * params[45] - x24 * x302 - x296 - x299 - x301 - x303 - x304 - x329 - x337 - x247 * params[43] - x250 * params[41]);
     C[20] = STANFORD_K(0.5) * (x16 * params[45] - x388 * x37 - x391 * x38) - x578;
-    C[21] = STANFORD_K(0.5) * (x436 - x437 - x37 * x461 - x38 * x468);
+    C[21] = STANFORD_K(0.5) * (x436 - x436 - x37 * x461 - x38 * x468);
     C[22] = -STANFORD_K(0.5) * (x532 + x538);
     C[23] = -STANFORD_K(0.5) * (x563 - x559);
     C[24] = STANFORD_K(0.5) * x222 - STANFORD_K(0.1315) * x103;
@@ -4487,7 +4413,7 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
     G[5] = x30;
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 298 mul, 329 add, 0 div, 8 trig, 0 sqrt (635 total), 155 temporaries.
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 298 mul, 329 add, 0 div, 8 trig, 0 sqrt (635 total), 151 temporaries.
  * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6])
@@ -4544,10 +4470,6 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
     stanford_real x45 = x6 * qd[1] + x38 * q[2] - x35;
     stanford_real x46 = x36 + x41 * q[2] - qdd[2];
     stanford_real x47 = x26;
-    stanford_real x48 = x31;
-    stanford_real x49 = x22;
-    stanford_real x50 = x30;
-    stanford_real x51 = x17;
     stanford_real x52 = x7 * x14 + x8 * qd[1];
     stanford_real x53 = x52 * x52;
     stanford_real x54 = x7 * qd[1] - x8 * x14;
@@ -4642,9 +4564,9 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
     stanford_real x143 = x60 * (params[44] - params[42]) + x9 * x138 + x61 * params[39] + params[40] * (x62 + x59) + params[41] * (x63 - x56) + params[43] * (x55 - x58) - x46 * params[46] - x10 * x139 - x65 * params[47];
     stanford_real x144 = x140 + x62 * params[42] + x64 * params[47] + params[40] * (x60 + x61) + params[41] * (x58 - x53) + params[43] * (x63 + x56) + x46 * params[45] - x59 * (params[39] - params[44]);
     stanford_real x145 = x63 * params[44] + x65 * params[45] + params[41] * (x61 - x60) + params[43] * (x62 - x59) - params[40] * (x55 - x53) - x56 * (params[42] - params[39]) - x9 * x139 - x10 * x138 - x64 * params[46];
-    stanford_real x146 = x8 * x141 + x44 * params[35] + x34 * params[33] - x47 * params[32] - x48 * params[34] - x7 * x142;
-    stanford_real x147 = x7 * x141 + x8 * x142 + x45 * params[35] + x24 * params[34] - x49 * params[33] - x33 * params[32];
-    stanford_real x148 = x50 * params[32] + x73 * params[46] - x74 * params[47] - x51 * params[34] - x46 * params[35] - x46 * params[48] - x72 * params[45] - x25 * params[33] - x9 * x136 - x10 * x135;
+    stanford_real x146 = x8 * x141 + x44 * params[35] + x34 * params[33] - x47 * params[32] - x43 * params[34] - x7 * x142;
+    stanford_real x147 = x7 * x141 + x8 * x142 + x45 * params[35] + x24 * params[34] - x37 * params[33] - x33 * params[32];
+    stanford_real x148 = x42 * params[32] + x73 * params[46] - x74 * params[47] - x41 * params[34] - x46 * params[35] - x46 * params[48] - x72 * params[45] - x25 * params[33] - x9 * x136 - x10 * x135;
     stanford_real x149 = x8 * x143 + x28 * params[30] + params[27] * (x20 - x29) - x46 * params[33] - x23 * (params[31] - params[29]) - params[28] * (x32 - x15) - x7 * x144 - x45 * params[34] - params[26] * qdd[1];
     stanford_real x150 = x145 + x45 * params[32] + x15 * (params[29] - params[26]) - params[30] * (x29 + x20) - params[28] * (qdd[1] - x23) - x18 * params[27] - x44 * params[33] - x32 * params[31];
     stanford_real x151 = x147 + x39 * params[21] - x37 * params[19] - x35 * params[22] - x38 * params[20];
@@ -4659,7 +4581,7 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
     tau[5] = x133 + params[75] * qdd[5] + params[76] * qd[5] + params[77] * STANFORD_SIGN(qd[5]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 503 mul, 487 add, 6 div, 8 trig, 0 sqrt (1004 total), 333 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 503 mul, 487 add, 6 div, 8 trig, 0 sqrt (1004 total), 319 temporaries.
  * Stack frame: 1216 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6])
@@ -4788,38 +4710,29 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
     stanford_real x114 = x14;
     stanford_real x115 = STANFORD_K(0.154) * x114 - x89;
     stanford_real x116 = x15 * x115;
-    stanford_real x117 = x71;
-    stanford_real x118 = STANFORD_K(0.154) * x117 - x68;
-    stanford_real x119 = x66;
-    stanford_real x120 = x67;
-    stanford_real x121 = x119 - x117 * q[2];
-    stanford_real x122 = x120 - x72 * q[2];
+    stanford_real x118 = STANFORD_K(0.154) * x83 - x68;
+    stanford_real x121 = x79 - x83 * q[2];
+    stanford_real x122 = x81 - x72 * q[2];
     stanford_real x123 = x122 * x15 + x16 * x118;
-    stanford_real x124 = x46;
-    stanford_real x125 = x41;
-    stanford_real x126 = x42;
     stanford_real x127 = x47 * x13;
     stanford_real x128 = x47 * x12;
-    stanford_real x129 = x126 + STANFORD_K(0.154) * x128;
-    stanford_real x130 = x125 * x13 - x128 * q[2] - x43 * x12;
-    stanford_real x131 = x125 * x12 + x127 * q[2] + x43 * x13 - STANFORD_K(0.154) * x124;
+    stanford_real x129 = x56 + STANFORD_K(0.154) * x128;
+    stanford_real x130 = x54 * x13 - x128 * q[2] - x43 * x12;
+    stanford_real x131 = x54 * x12 + x127 * q[2] + x43 * x13 - STANFORD_K(0.154) * x58;
     stanford_real x132 = x15 * x131 + x16 * x129;
-    stanford_real x133 = x8;
-    stanford_real x134 = x6;
-    stanford_real x135 = x7;
     stanford_real x136 = x9 * x11;
     stanford_real x137 = x9 * x10;
-    stanford_real x138 = x134 * x11 + x10 * params[70];
-    stanford_real x139 = x134 * x10 - x11 * params[70];
-    stanford_real x140 = x136 * x13 + x133 * x12;
-    stanford_real x141 = x133 * x13 - x136 * x12;
+    stanford_real x138 = x27 * x11 + x10 * params[70];
+    stanford_real x139 = x27 * x10 - x11 * params[70];
+    stanford_real x140 = x136 * x13 + x31 * x12;
+    stanford_real x141 = x31 * x13 - x136 * x12;
     stanford_real x142 = x139 + STANFORD_K(0.154) * x141;
-    stanford_real x143 = x138 * x13 - x135 * x12 - x141 * q[2];
-    stanford_real x144 = x135 * x13 + x138 * x12 + STANFORD_K(0.154) * x137 - x140 * q[2];
+    stanford_real x143 = x138 * x13 - x29 * x12 - x141 * q[2];
+    stanford_real x144 = x29 * x13 + x138 * x12 + STANFORD_K(0.154) * x137 - x140 * q[2];
     stanford_real x145 = x15 * x144 + x16 * x142;
     stanford_real x284 = x101 + params[10] + params[5] + x111 * x102 + STANFORD_K(0.308) * x110 + STANFORD_K(0.023716) * (x14 + params[22]) + STANFORD_K(2.0) * x100 * x112;
     stanford_real x285 = STANFORD_K(0.0);
-    stanford_real x286 = x135;
+    stanford_real x286 = x29;
     stanford_real x288 = x284;
     stanford_real x289 = STANFORD_K(1.0) / x288;
     stanford_real x290 = x113 * x289;
@@ -4842,11 +4755,11 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
     stanford_real x307 = STANFORD_K(1.0) / x306;
     stanford_real x308 = x307 * (x285 - x301 * x302 - x293 * x294);
     stanford_real x309 = x306 * x308;
-    stanford_real x310 = x307 * (x124 + x293 * x296 + x301 * x304);
+    stanford_real x310 = x307 * (x58 + x293 * x296 + x301 * x304);
     stanford_real x311 = x307 * (x293 * x297 + x301 * x305 - x137);
     stanford_real x312 = x68 + params[49] - x288 * x294 * x294 - x298 * x302 * x302 - x306 * x308 * x308;
     stanford_real x313 = STANFORD_K(1.0) / x312;
-    stanford_real x314 = x313 * (x126 + x295 * x296 + x303 * x304 - x309 * x310);
+    stanford_real x314 = x313 * (x56 + x295 * x296 + x303 * x304 - x309 * x310);
     stanford_real x315 = x313 * (x139 + x295 * x297 + x303 * x305 - x309 * x311);
     stanford_real x316 = x43 + params[62] - x288 * x296 * x296 - x298 * x304 * x304 - x306 * x310 * x310 - x312 * x314 * x314;
     stanford_real x317 = STANFORD_K(1.0) / x316;
@@ -4908,13 +4821,12 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
     stanford_real x160 = x153;
     stanford_real x161 = x160 - x153;
     stanford_real x162 = x160 + x153;
-    stanford_real x163 = STANFORD_K(0.0);
     stanford_real x164 = x148;
     stanford_real x165 = x164 + x148;
     stanford_real x166 = STANFORD_K(9.81) * x15;
     stanford_real x167 = STANFORD_K(9.81) * x16;
     stanford_real x168 = x155;
-    stanford_real x169 = x163;
+    stanford_real x169 = x285;
     stanford_real x170 = x156;
     stanford_real x171 = x150;
     stanford_real x172 = x161;
@@ -4923,10 +4835,6 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
     stanford_real x175 = x19 * qd[1] - x166 - x170 * q[2];
     stanford_real x176 = x171 * q[2] - x167;
     stanford_real x177 = x157;
-    stanford_real x178 = x162;
-    stanford_real x179 = x155;
-    stanford_real x180 = x161;
-    stanford_real x181 = x150;
     stanford_real x182 = x12 * x147 + x13 * qd[1];
     stanford_real x183 = x182 * x182;
     stanford_real x184 = x12 * qd[1] - x13 * x147;
@@ -5018,9 +4926,9 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
     stanford_real x270 = x11 * x265 + x190 * (params[44] - params[42]) + x191 * params[39] + params[40] * (x192 + x189) + params[43] * (x185 - x188) - x176 * params[46] - params[41] * (x186 + x148) - x10 * x266 - x194 * params[47];
     stanford_real x271 = x267 + x192 * params[42] + x193 * params[47] + params[40] * (x190 + x191) + params[41] * (x188 - x183) + x176 * params[45] - x189 * (params[39] - params[44]) - params[43] * (x148 - x186);
     stanford_real x272 = x194 * params[45] + params[41] * (x191 - x190) + params[43] * (x192 - x189) - params[40] * (x185 - x183) - x186 * (params[42] - params[39]) - x148 * params[44] - x10 * x265 - x11 * x266 - x193 * params[46];
-    stanford_real x273 = x13 * x268 + x174 * params[35] + x165 * params[33] - x177 * params[32] - x178 * params[34] - x12 * x269;
-    stanford_real x274 = x12 * x268 + x13 * x269 + x175 * params[35] - x179 * params[33] - x156 * params[34] - x163 * params[32];
-    stanford_real x275 = x180 * params[32] + x202 * params[46] - x203 * params[47] - x156 * params[33] - x181 * params[34] - x176 * params[35] - x176 * params[48] - x201 * params[45] - x10 * x262 - x11 * x263;
+    stanford_real x273 = x13 * x268 + x174 * params[35] + x165 * params[33] - x177 * params[32] - x173 * params[34] - x12 * x269;
+    stanford_real x274 = x12 * x268 + x13 * x269 + x175 * params[35] - x168 * params[33] - x156 * params[34] - x285 * params[32];
+    stanford_real x275 = x172 * params[32] + x202 * params[46] - x203 * params[47] - x156 * params[33] - x171 * params[34] - x176 * params[35] - x176 * params[48] - x201 * params[45] - x10 * x262 - x11 * x263;
     stanford_real x276 = x159 * params[30] + x13 * x270 + params[27] * (x153 - x160) - x156 * (params[31] - params[29]) - x176 * params[33] - x12 * x271 - x175 * params[34];
     stanford_real x277 = x272 + x175 * params[32] + x156 * params[28] - params[30] * (x160 + x153) - x148 * (params[26] + params[31] - params[29]) - x151 * params[27] - x174 * params[33];
     stanford_real x278 = x274 + x169 * params[21] + x170 * params[20] - x168 * params[19] - x166 * params[22];
@@ -5058,7 +4966,7 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
     return STANFORD_OK;
 }
 
-/* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 516 mul, 357 add, 0 div, 8 trig, 0 sqrt (881 total), 268 temporaries.
+/* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 514 mul, 357 add, 0 div, 8 trig, 0 sqrt (879 total), 264 temporaries.
  * Stack frame: 1712 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468])
@@ -5157,7 +5065,6 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     stanford_real x89 = x46 * x82;
     stanford_real x90 = x47 * x77;
     stanford_real x91 = x90 - x89;
-    stanford_real x92 = x46 * x77;
     stanford_real x95 = STANFORD_K(0.0);
     stanford_real x93 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[4], &x95, &x93);
@@ -5222,9 +5129,7 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     stanford_real x153 = x95 * x145;
     stanford_real x154 = x93 * x139 - x153;
     stanford_real x155 = x154;
-    stanford_real x156 = x154;
-    stanford_real x157 = x147;
-    stanford_real x158 = x90 - x157 * x46;
+    stanford_real x158 = x90 - x148 * x46;
     stanford_real x159 = STANFORD_K(0.0);
     stanford_real x160 = STANFORD_K(0.0);
     STANFORD_SINCOS(q[5], &x159, &x160);
@@ -5332,7 +5237,6 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     stanford_real x262 = x26 - x19;
     stanford_real x263 = x46 * x53;
     stanford_real x264 = x47 * x59;
-    stanford_real x265 = x47 * x77;
     stanford_real x266 = x102 * x46;
     stanford_real x267 = x93 * x47;
     Y[0] = STANFORD_K(0.0);
@@ -5383,7 +5287,7 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     Y[45] = x0 * (x42 * x47 + q[2] * (x46 * x71 + x47 * x79) - STANFORD_K(0.154) * x66) + x78 - x30 * x81;
     Y[46] = x0 * (q[2] * (x46 * x83 + x47 * x76) - STANFORD_K(0.154) * x60 - x42 * x46) + x1 * x82 - x30 * x84;
     Y[47] = x0 * (STANFORD_K(0.154) * x85 + x88 + x87 - q[2] * (x46 * x67 + x47 * x74)) - x30 * x86;
-    Y[48] = x44 * (x92 + x87) - x45 - x91 * x30;
+    Y[48] = x44 * (x88 + x87) - x45 - x91 * x30;
     Y[49] = STANFORD_K(0.0);
     Y[50] = STANFORD_K(0.0);
     Y[51] = STANFORD_K(0.0);
@@ -5394,9 +5298,9 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     Y[56] = x1 * x130 - x0 * (x131 * x47 - x132 * x46);
     Y[57] = x1 * x133 - x0 * (x117 * x47 + x134 * x46);
     Y[58] = x0 * (q[2] * (x109 * x46 + x137 * x47) - STANFORD_K(0.154) * x136 - x139 * x47 - x88 * x95) + x93 * x78 - x138 * x30;
-    Y[59] = x0 * (STANFORD_K(0.154) * x142 - q[2] * (x107 * x46 + x143 * x47) - x145 * x47 - x92 * x93) - x1 * x140 - x144 * x30;
+    Y[59] = x0 * (STANFORD_K(0.154) * x142 - q[2] * (x107 * x46 + x143 * x47) - x145 * x47 - x88 * x93) - x1 * x140 - x144 * x30;
     Y[60] = x0 * (x155 * x46 - q[2] * (x150 * x46 + x151 * x47) - STANFORD_K(0.154) * x149) + x1 * x148 - x152 * x30;
-    Y[61] = x156 * x33 + x44 * (x157 * x47 + x46 * x77) - x158 * x30;
+    Y[61] = x155 * x33 + x44 * (x148 * x47 + x46 * x77) - x158 * x30;
     Y[62] = STANFORD_K(0.0);
     Y[63] = STANFORD_K(0.0);
     Y[64] = STANFORD_K(0.0);
@@ -5460,7 +5364,7 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     Y[122] = x263 - x264;
     Y[123] = x81 * q[2] - x42 * x46;
     Y[124] = x84 * q[2] - x42 * x47;
-    Y[125] = x86 * q[2] + x265 - x89;
+    Y[125] = x86 * q[2] + x90 - x89;
     Y[126] = x91 * q[2];
     Y[127] = STANFORD_K(0.0);
     Y[128] = STANFORD_K(0.0);
@@ -5471,7 +5375,7 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     Y[133] = x266 - x127 * x47;
     Y[134] = x131 * x46 + x132 * x47;
     Y[135] = x117 * x46 - x134 * x47;
-    Y[136] = x138 * q[2] + x139 * x46 - x95 * x265;
+    Y[136] = x138 * q[2] + x139 * x46 - x95 * x90;
     Y[137] = x144 * q[2] + x145 * x46 - x90 * x93;
     Y[138] = x152 * q[2] + x155 * x47;
     Y[139] = x158 * q[2];
@@ -5552,7 +5456,7 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     Y[214] = x136;
     Y[215] = -x142;
     Y[216] = x149;
-    Y[217] = -x156;
+    Y[217] = -x155;
     Y[218] = STANFORD_K(0.0);
     Y[219] = STANFORD_K(0.0);
     Y[220] = STANFORD_K(0.0);
@@ -5805,7 +5709,7 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
     Y[467] = STANFORD_SIGN(qd[5]);
 }
 
-/* regressor of the 49 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 395 mul, 262 add, 0 div, 8 trig, 0 sqrt (665 total), 194 temporaries.
+/* regressor of the 49 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 394 mul, 262 add, 0 div, 8 trig, 0 sqrt (664 total), 193 temporaries.
  * Stack frame: 1360 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Yb[STANFORD_RESTRICT 294])
@@ -5928,7 +5832,6 @@ void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6]
     stanford_real x112 = x87 * x36 - x111 * x35;
     stanford_real x113 = x64 * x74;
     stanford_real x114 = x69 * x74 - x32 * x72;
-    stanford_real x115 = x64 * x74;
     stanford_real x116 = x89 + x93;
     stanford_real x117 = x116 * x72 + x103 * x74;
     stanford_real x118 = x103 * x72 - x116 * x74;
@@ -6043,7 +5946,7 @@ void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6]
     Yb[32] = x1 * x104 - x0 * (x105 * x36 - x106 * x35);
     Yb[33] = x1 * x107 - x0 * (x95 * x36 + x108 * x35);
     Yb[34] = x0 * (q[2] * (x87 * x35 + x111 * x36) - x114 * x36 - STANFORD_K(0.154) * x110 - x113 * x35) + x65 * x72 - x112 * x24;
-    Yb[35] = x119 * x24 - x0 * (STANFORD_K(0.154) * x117 + q[2] * (x35 * x85 - x118 * x36) + x121 * x36 + x120 * x35) - x1 * x115;
+    Yb[35] = x119 * x24 - x0 * (STANFORD_K(0.154) * x117 + q[2] * (x35 * x85 - x118 * x36) + x121 * x36 + x120 * x35) - x1 * x113;
     Yb[36] = STANFORD_K(0.0);
     Yb[37] = STANFORD_K(0.0);
     Yb[38] = STANFORD_K(0.0);
@@ -6190,7 +6093,7 @@ void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6]
     Yb[179] = x104;
     Yb[180] = x107;
     Yb[181] = x64 * x72;
-    Yb[182] = -x115;
+    Yb[182] = -x113;
     Yb[183] = STANFORD_K(0.0);
     Yb[184] = STANFORD_K(0.0);
     Yb[185] = STANFORD_K(0.0);
@@ -6447,7 +6350,1661 @@ void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78])
     params[77] = STANFORD_K(0.0);
 }
 
-/* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 261 mul, 170 add, 0 div, 10 trig, 0 sqrt (441 total), 206 temporaries.
+/* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 224 mul, 136 add, 6 div, 6 trig, 0 sqrt (372 total), 145 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int stanford_mass_matrix_inverse(const stanford_real q[6], stanford_real Ainv[STANFORD_RESTRICT 36])
+{
+    if (!(stanford_all_finite(q, 6))) {
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_INVALID_ARGUMENT;
+    }
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x1 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[4], &x0, &x1);
+    stanford_real x2 = STANFORD_K(1.06974e-07) * x0;
+    stanford_real x3 = STANFORD_K(1.06974e-07) * x1;
+    stanford_real x4 = STANFORD_K(0.1420743) * x0;
+    stanford_real x5 = STANFORD_K(0.1420743) * x1;
+    stanford_real x6 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[3], &x6, &x7);
+    stanford_real x8 = STANFORD_K(0.0);
+    stanford_real x9 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[1], &x8, &x9);
+    stanford_real x10 = x0 * x0;
+    stanford_real x11 = STANFORD_K(0.055268111683) * x10;
+    stanford_real x12 = x0 * x1;
+    stanford_real x13 = STANFORD_K(0.055268111683) * x12;
+    stanford_real x14 = x13;
+    stanford_real x15 = x3;
+    stanford_real x16 = STANFORD_K(5.36544e-07) + x15;
+    stanford_real x17 = x2;
+    stanford_real x18 = x4;
+    stanford_real x19 = x18 * x7 - STANFORD_K(0.0029826) * x6;
+    stanford_real x20 = STANFORD_K(0.0029826) * x7 + x18 * x6;
+    stanford_real x21 = STANFORD_K(0.056588609039) - x11;
+    stanford_real x22 = x21 - STANFORD_K(0.052968111683);
+    stanford_real x23 = x16;
+    stanford_real x24 = x23 * x6 - x14 * x7;
+    stanford_real x25 = x23 * x7 + x14 * x6;
+    stanford_real x26 = STANFORD_K(0.001320497356) + x11;
+    stanford_real x27 = x6 * x6;
+    stanford_real x28 = x7 * x6;
+    stanford_real x29 = x27 * x22 - STANFORD_K(2.0) * x28 * x17;
+    stanford_real x30 = x28 * x22 - x17 * (STANFORD_K(1.0) - STANFORD_K(2.0) * x27);
+    stanford_real x31 = x30;
+    stanford_real x32 = x24;
+    stanford_real x33 = x25;
+    stanford_real x34 = x19;
+    stanford_real x35 = x32 - x34 * q[2];
+    stanford_real x36 = STANFORD_K(0.99638) - x34;
+    stanford_real x37 = x20;
+    stanford_real x38 = x33 + x37 * q[2];
+    stanford_real x39 = x31 + STANFORD_K(0.154) * x37;
+    stanford_real x40 = x5 - STANFORD_K(0.2749911);
+    stanford_real x41 = STANFORD_K(6.47) * q[2] * q[2] + STANFORD_K(2.0) * x40 * q[2];
+    stanford_real x42 = x35;
+    stanford_real x43 = x38;
+    stanford_real x44 = x40 + STANFORD_K(6.47) * q[2];
+    stanford_real x45 = x42 + STANFORD_K(0.154) * x44;
+    stanford_real x46 = x9 * x45 - x8 * x39;
+    stanford_real x47 = STANFORD_K(2.58363364462) + x29 + x41 - x26;
+    stanford_real x48 = x8 * x8;
+    stanford_real x49 = x8 * x9;
+    stanford_real x50 = x46;
+    stanford_real x51 = x8 * x36;
+    stanford_real x53 = STANFORD_K(0.154) * x34 - x26;
+    stanford_real x57 = x33 + x20 * q[2];
+    stanford_real x58 = x9 * x53 - x57 * x8;
+    stanford_real x59 = x5;
+    stanford_real x63 = x59 * x7;
+    stanford_real x64 = x59 * x6;
+    stanford_real x65 = x15 + STANFORD_K(0.154) * x64;
+    stanford_real x66 = x17 * x7 + STANFORD_K(0.052968111683) * x6 + x64 * q[2];
+    stanford_real x67 = STANFORD_K(0.052968111683) * x7 + x63 * q[2] - x17 * x6 - STANFORD_K(0.154) * x18;
+    stanford_real x68 = x8 * x67 + x9 * x65;
+    stanford_real x69 = STANFORD_K(0.0003) * x0;
+    stanford_real x70 = STANFORD_K(0.0003) * x1;
+    stanford_real x71 = x69 * x7;
+    stanford_real x72 = x69 * x6;
+    stanford_real x73 = x70 * x9 - x72 * x8;
+    stanford_real x74 = STANFORD_K(1.57056352903825) + x26 + x48 * x47 + STANFORD_K(2.0) * x43 * x49 - STANFORD_K(0.308) * x34;
+    stanford_real x75 = STANFORD_K(7.252);
+    stanford_real x76 = STANFORD_K(0.0);
+    stanford_real x77 = STANFORD_K(0.149968111683);
+    stanford_real x80 = STANFORD_K(0.0203);
+    stanford_real x81 = x74;
+    stanford_real x82 = STANFORD_K(1.0) / x81;
+    stanford_real x83 = x50 * x82;
+    stanford_real x84 = x81 * x83;
+    stanford_real x85 = x51 * x82;
+    stanford_real x86 = x81 * x85;
+    stanford_real x87 = x58 * x82;
+    stanford_real x88 = x81 * x87;
+    stanford_real x89 = x68 * x82;
+    stanford_real x90 = x73 * x82;
+    stanford_real x91 = STANFORD_K(4.739665532937) + x21 + x41 - x29 - x81 * x83 * x83;
+    stanford_real x92 = -STANFORD_K(1.0) / x91;
+    stanford_real x93 = x92 * (x37 + x84 * x85);
+    stanford_real x94 = x91 * x93;
+    stanford_real x95 = x92 * (x35 + x84 * x87);
+    stanford_real x96 = x91 * x95;
+    stanford_real x97 = x92 * (x66 - x84 * x89);
+    stanford_real x98 = x92 * (x71 - x84 * x90);
+    stanford_real x99 = x75 - x81 * x85 * x85 - x91 * x93 * x93;
+    stanford_real x100 = STANFORD_K(1.0) / x99;
+    stanford_real x101 = x100 * (x76 - x86 * x87 - x94 * x95);
+    stanford_real x102 = x99 * x101;
+    stanford_real x103 = x100 * (x18 + x86 * x89 - x94 * x97);
+    stanford_real x104 = x100 * (x76 + x86 * x90 - x94 * x98);
+    stanford_real x105 = STANFORD_K(0.106) + x26 - x81 * x87 * x87 - x91 * x95 * x95 - x99 * x101 * x101;
+    stanford_real x106 = -STANFORD_K(1.0) / x105;
+    stanford_real x107 = x106 * (x15 + x88 * x89 - x102 * x103 - x96 * x97);
+    stanford_real x108 = x106 * (x96 * x98 + x102 * x104 - x88 * x90 - x70);
+    stanford_real x109 = x77 - x81 * x89 * x89 - x91 * x97 * x97 - x99 * x103 * x103 - x105 * x107 * x107;
+    stanford_real x110 = STANFORD_K(1.0) / x109;
+    stanford_real x111 = x110 * (x76 + x91 * x97 * x98 + x81 * x89 * x90 + x99 * x103 * x104 - x105 * x107 * x108);
+    stanford_real x112 = x80 - x81 * x90 * x90 - x91 * x98 * x98 - x99 * x104 * x104 - x105 * x108 * x108 - x109 * x111 * x111;
+    if (!(x81 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x91 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x99 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x105 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x109 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x112 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    stanford_real x113 = STANFORD_K(1.0) / x112;
+    stanford_real x114 = x83 * x93 - x85;
+    stanford_real x115 = x114 * x100;
+    stanford_real x116 = x101 * x114 + x87 - x83 * x95;
+    stanford_real x117 = x116 * x106;
+    stanford_real x118 = x83 * x97 + x89 - x103 * x114 - x107 * x116;
+    stanford_real x119 = x118 * x110;
+    stanford_real x120 = x104 * x114 - x90 - x83 * x98 - x108 * x116 - x111 * x118;
+    stanford_real x121 = x120 * x113;
+    stanford_real x122 = x93 * x101 - x95;
+    stanford_real x123 = x122 * x106;
+    stanford_real x124 = x97 - x93 * x103 - x107 * x122;
+    stanford_real x125 = x124 * x110;
+    stanford_real x126 = x93 * x104 - x98 - x108 * x122 - x111 * x124;
+    stanford_real x127 = x126 * x113;
+    stanford_real x128 = x101 * x107 + x103;
+    stanford_real x129 = x128 * x110;
+    stanford_real x130 = x101 * x108 - x104 - x111 * x128;
+    stanford_real x131 = x130 * x113;
+    stanford_real x132 = x107 * x111 - x108;
+    stanford_real x133 = x132 * x113;
+    stanford_real x134 = x100 * x114 * x114 + x110 * x118 * x118 + x113 * x120 * x120 + x82 - x106 * x116 * x116 - x92 * x83 * x83;
+    stanford_real x135 = x119 * x124 + x121 * x126 + x115 * x93 - x83 * x92 - x117 * x122;
+    stanford_real x136 = x119 * x128 + x121 * x130 + x117 * x101 - x115;
+    stanford_real x137 = x121 * x132 - x117 - x119 * x107;
+    stanford_real x138 = x119 - x121 * x111;
+    stanford_real x139 = x121;
+    stanford_real x140 = x100 * x93 * x93 + x110 * x124 * x124 + x113 * x126 * x126 - x106 * x122 * x122 - x92;
+    stanford_real x141 = x125 * x128 + x127 * x130 + x123 * x101 - x93 * x100;
+    stanford_real x142 = x127 * x132 - x123 - x125 * x107;
+    stanford_real x143 = x125 - x127 * x111;
+    stanford_real x144 = x127;
+    stanford_real x145 = x100 + x110 * x128 * x128 + x113 * x130 * x130 - x106 * x101 * x101;
+    stanford_real x146 = x131 * x132 + x101 * x106 - x129 * x107;
+    stanford_real x147 = x129 - x131 * x111;
+    stanford_real x148 = x131;
+    stanford_real x149 = x110 * x107 * x107 + x113 * x132 * x132 - x106;
+    stanford_real x150 = -(x133 * x111 + x107 * x110);
+    stanford_real x151 = x133;
+    stanford_real x152 = x110 + x113 * x111 * x111;
+    stanford_real x153 = -x111 * x113;
+    Ainv[0] = x134;
+    Ainv[1] = x135;
+    Ainv[2] = x136;
+    Ainv[3] = x137;
+    Ainv[4] = x138;
+    Ainv[5] = x139;
+    Ainv[6] = x135;
+    Ainv[7] = x140;
+    Ainv[8] = x141;
+    Ainv[9] = x142;
+    Ainv[10] = x143;
+    Ainv[11] = x144;
+    Ainv[12] = x136;
+    Ainv[13] = x141;
+    Ainv[14] = x145;
+    Ainv[15] = x146;
+    Ainv[16] = x147;
+    Ainv[17] = x148;
+    Ainv[18] = x137;
+    Ainv[19] = x142;
+    Ainv[20] = x146;
+    Ainv[21] = x149;
+    Ainv[22] = x150;
+    Ainv[23] = x151;
+    Ainv[24] = x138;
+    Ainv[25] = x143;
+    Ainv[26] = x147;
+    Ainv[27] = x150;
+    Ainv[28] = x152;
+    Ainv[29] = x153;
+    Ainv[30] = x139;
+    Ainv[31] = x144;
+    Ainv[32] = x148;
+    Ainv[33] = x151;
+    Ainv[34] = x153;
+    Ainv[35] = x113;
+    if (!(stanford_all_finite(Ainv, 36))) {
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_OVERFLOW;
+    }
+    return STANFORD_OK;
+}
+
+/* partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd. Cost: 706 mul, 474 add, 0 div, 6 trig, 0 sqrt (1186 total), 436 temporaries.
+ * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real dtau_dq[STANFORD_RESTRICT 36], stanford_real dtau_dqd[STANFORD_RESTRICT 36])
+{
+    stanford_real x0 = qd[0] * qd[0];
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x3 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[1], &x1, &x3);
+    stanford_real x2 = x1 * qd[0];
+    stanford_real x4 = x3 * qd[0];
+    stanford_real x5 = x1 * qdd[0];
+    stanford_real x6 = x3 * qdd[0];
+    stanford_real x7 = STANFORD_K(0.154) * x6 + STANFORD_K(9.81) * x1;
+    stanford_real x8 = STANFORD_K(0.154) * x5 - STANFORD_K(9.81) * x3;
+    stanford_real x9 = qd[1] * qd[1];
+    stanford_real x10 = STANFORD_K(2.0) * qd[2];
+    stanford_real x11 = STANFORD_K(0.0);
+    stanford_real x12 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[3], &x11, &x12);
+    stanford_real x13 = x11 * qd[1];
+    stanford_real x15 = STANFORD_K(0.0);
+    stanford_real x14 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[4], &x15, &x14);
+    stanford_real x16 = STANFORD_K(2.0) * q[2];
+    stanford_real x17 = STANFORD_K(0.5499822) * qd[1];
+    stanford_real x18 = x2 * qd[1];
+    stanford_real x19 = x2 * x2;
+    stanford_real x20 = -(x9 + x19);
+    stanford_real x21 = x11 * x2;
+    stanford_real x22 = x21 + x12 * qd[1];
+    stanford_real x23 = x22;
+    stanford_real x24 = x12 * x2;
+    stanford_real x25 = x13 - x24;
+    stanford_real x26 = x25;
+    stanford_real x27 = STANFORD_K(2.0) * x2;
+    stanford_real x28 = x4;
+    stanford_real x29 = x28 * qd[1];
+    stanford_real x30 = qdd[1] - x2 * x28;
+    stanford_real x31 = -(x29 + x5);
+    stanford_real x32 = x31 - x29;
+    stanford_real x33 = x12 * qdd[1] - x11 * x31;
+    stanford_real x34 = x11 * qdd[1] + x12 * x31;
+    stanford_real x35 = x18 - x6;
+    stanford_real x36 = x8;
+    stanford_real x37 = x30;
+    stanford_real x38 = x20;
+    stanford_real x39 = x32;
+    stanford_real x40 = STANFORD_K(0.154) * x0 + x39 * q[2] - x10 * x2;
+    stanford_real x41 = x10 * qd[1] + x37 * q[2] - x7;
+    stanford_real x42 = x11 * x41 + x12 * x40;
+    stanford_real x43 = x12 * x41 - x11 * x40;
+    stanford_real x44 = x36 - qdd[2] - x38 * q[2];
+    stanford_real x47 = -x23;
+    stanford_real x48 = x47 * x47;
+    stanford_real x49 = STANFORD_K(2.0) * x47;
+    stanford_real x50 = x26;
+    stanford_real x51 = x50 * x50;
+    stanford_real x52 = x47 * x50;
+    stanford_real x53 = STANFORD_K(1.073088e-06) * x50;
+    stanford_real x54 = qd[3] + x28;
+    stanford_real x55 = x54 * x54;
+    stanford_real x56 = x14 * x47 - x15 * x54;
+    stanford_real x57 = x15 * x47 + x14 * x54;
+    stanford_real x58 = STANFORD_K(1.073088e-06) * x54;
+    stanford_real x59 = x50 * qd[3] - x33;
+    stanford_real x60 = x34 - x47 * qd[3];
+    stanford_real x61 = qdd[3] - x35;
+    stanford_real x62 = x14 * x59 - x15 * x61;
+    stanford_real x63 = x14 * x61 + x15 * x59;
+    stanford_real x64 = x42;
+    stanford_real x65 = x15 * x44 + x14 * x64;
+    stanford_real x66 = x14 * x44 - x15 * x64;
+    stanford_real x67 = x43;
+    stanford_real x68 = x52 - x61;
+    stanford_real x69 = x68;
+    stanford_real x70 = x60 + x47 * x54;
+    stanford_real x71 = x55 + x48;
+    stanford_real x72 = x59 + x50 * x54;
+    stanford_real x73 = x56;
+    stanford_real x74 = x73 * x73;
+    stanford_real x75 = STANFORD_K(2.0) * x73;
+    stanford_real x76 = STANFORD_K(0.0003) * x73;
+    stanford_real x77 = x57;
+    stanford_real x78 = x77 * x77;
+    stanford_real x79 = x73 * x77;
+    stanford_real x80 = STANFORD_K(2.13948e-07) * x77;
+    stanford_real x81 = -(x50 + qd[4]);
+    stanford_real x82 = x81 * x81;
+    stanford_real x83 = x73 * x81;
+    stanford_real x84 = x82 + x74;
+    stanford_real x85 = x77 * x81;
+    stanford_real x86 = STANFORD_K(2.13948e-07) * x81;
+    stanford_real x87 = x62 - x77 * qd[4];
+    stanford_real x88 = x73 * qd[4] + x63;
+    stanford_real x89 = x60 + qdd[4];
+    stanford_real x90 = x89 + x79;
+    stanford_real x91 = x88 + x83;
+    stanford_real x92 = x84;
+    stanford_real x93 = x87 + x85;
+    stanford_real x94 = qd[5] + x77;
+    stanford_real x95 = x73 * x94;
+    stanford_real x96 = x81 * x94;
+    stanford_real x97 = qdd[5] + x88;
+    stanford_real x98 = STANFORD_K(0.1420743) * x90;
+    stanford_real x99 = STANFORD_K(0.1420743) * x92;
+    stanford_real x100 = x14 * x98 - x15 * x99;
+    stanford_real x101 = x14 * x99 + x15 * x98;
+    stanford_real x102 = STANFORD_K(1.06974e-07) * (x78 - x82) + STANFORD_K(0.055568111683) * x87 + STANFORD_K(0.052968111683) * x85 - STANFORD_K(0.0003) * x96 - STANFORD_K(0.1420743) * x67;
+    stanford_real x103 = STANFORD_K(1.06974e-07) * x90 - STANFORD_K(0.0026) * x83 - STANFORD_K(0.0003) * x97;
+    stanford_real x104 = x14 * x102 - x15 * x103;
+    stanford_real x105 = x14 * x103 + x15 * x102;
+    stanford_real x106 = x100 + STANFORD_K(0.0029826) * x69;
+    stanford_real x107 = STANFORD_K(0.0029826) * x71 + STANFORD_K(0.1420743) * x93;
+    stanford_real x108 = x12 * x106 + x11 * x107;
+    stanford_real x109 = x11 * x106 - x12 * x107;
+    stanford_real x110 = x104 + STANFORD_K(5.36544e-07) * (x55 - x51) + STANFORD_K(0.001020497356) * x72 - STANFORD_K(0.0029826) * x44;
+    stanford_real x111 = STANFORD_K(0.052968111683) * x89 + STANFORD_K(0.1420743) * x65 + STANFORD_K(5.36544e-07) * x68 + STANFORD_K(0.055568111683) * x79 - STANFORD_K(0.0003) * x95 - STANFORD_K(1.06974e-07) * x91;
+    stanford_real x112 = x11 * x110 + x12 * x111;
+    stanford_real x113 = x105 + STANFORD_K(0.001020497356) * x69 + STANFORD_K(5.36544e-07) * x70 + STANFORD_K(0.0029826) * x64;
+    stanford_real x114 = x108 + STANFORD_K(6.47) * x40 - STANFORD_K(0.2749911) * x39;
+    stanford_real x115 = x109 + STANFORD_K(6.47) * x41 - STANFORD_K(0.2749911) * x30;
+    stanford_real x116 = STANFORD_K(0.0029826) * x72 - STANFORD_K(6.47) * x44 - x101 - STANFORD_K(0.2749911) * x38;
+    stanford_real x117 = x112 + x114 * q[2] + STANFORD_K(2.530665532937) * x31 - STANFORD_K(2.546665532937) * x29 - STANFORD_K(0.2749911) * x40;
+    stanford_real x118 = STANFORD_K(0.016) * x18 + x113;
+    stanford_real x119 = x1 * x118 - x3 * x117 - STANFORD_K(0.154) * (x3 * x116 - x1 * x115);
+    stanford_real x122 = x28 * x28;
+    stanford_real x123 = x27 * x28;
+    stanford_real x124 = x2;
+    stanford_real x125 = x124 * qd[1];
+    stanford_real x126 = STANFORD_K(2.0) * x124;
+    stanford_real x127 = x2 * x124;
+    stanford_real x128 = x122 - x127;
+    stanford_real x129 = x128;
+    stanford_real x130 = x125 - x6;
+    stanford_real x131 = x125 + x130;
+    stanford_real x132 = x5 + x29;
+    stanford_real x134 = x7;
+    stanford_real x135 = x129;
+    stanford_real x136 = x131;
+    stanford_real x137 = x136 * q[2] - x10 * x28;
+    stanford_real x138 = x36 - x135 * q[2];
+    stanford_real x139 = x123 * q[2] + x134;
+    stanford_real x141 = x11 * x28;
+    stanford_real x142 = x12 * x28;
+    stanford_real x143 = STANFORD_K(2.0) * x142;
+    stanford_real x144 = x141 * x50 + x142 * x47;
+    stanford_real x145 = x11 * x130 - x142 * qd[3];
+    stanford_real x146 = x12 * x130 + x141 * qd[3];
+    stanford_real x147 = x11 * x138 + x12 * x137;
+    stanford_real x148 = x12 * x138 - x11 * x137;
+    stanford_real x149 = x132 - x144;
+    stanford_real x150 = x149;
+    stanford_real x151 = x126 * x54 + x49 * x141;
+    stanford_real x152 = x145 - x142 * x54 - x124 * x50;
+    stanford_real x153 = x15 * x124 - x14 * x141;
+    stanford_real x154 = x142 * x73 + x153 * x81;
+    stanford_real x155 = x143 * x81 + x75 * x153;
+    stanford_real x156 = x14 * x124 + x15 * x141;
+    stanford_real x157 = x153 * x77 - x156 * x73;
+    stanford_real x158 = x156 * x81;
+    stanford_real x159 = x142 * x77 - x158;
+    stanford_real x160 = x14 * x145 + x15 * x132 + x156 * qd[4];
+    stanford_real x161 = x15 * x145 + x153 * qd[4] - x14 * x132;
+    stanford_real x162 = x154 + x161;
+    stanford_real x163 = x14 * x147 + x15 * x139;
+    stanford_real x164 = x157 + x146;
+    stanford_real x165 = x155;
+    stanford_real x166 = x159 + x160;
+    stanford_real x167 = STANFORD_K(0.1420743) * x164;
+    stanford_real x168 = STANFORD_K(0.1420743) * x165;
+    stanford_real x169 = STANFORD_K(0.0003) * x161;
+    stanford_real x170 = STANFORD_K(0.052968111683) * x159 + STANFORD_K(0.055568111683) * x160 - x86 * x142 - x80 * x156 - STANFORD_K(0.0003) * (x142 * x94 - x158) - STANFORD_K(0.1420743) * x148;
+    stanford_real x171 = STANFORD_K(1.06974e-07) * x164 - STANFORD_K(0.0026) * x154 - x169;
+    stanford_real x172 = STANFORD_K(0.1420743) * x163 + STANFORD_K(0.052968111683) * x146 + STANFORD_K(0.055568111683) * x157 - STANFORD_K(1.06974e-07) * x162 - STANFORD_K(0.0003) * (x153 * x94 - x156 * x73);
+    stanford_real x173 = STANFORD_K(0.0029826) * x150 + x14 * x167 - x15 * x168;
+    stanford_real x174 = STANFORD_K(0.0029826) * x151 - STANFORD_K(0.1420743) * x166;
+    stanford_real x175 = STANFORD_K(0.001020497356) * x152 + x14 * x170 + x53 * x142 - STANFORD_K(0.0029826) * x139 - x58 * x124 - x15 * x171;
+    stanford_real x176 = x172 + STANFORD_K(5.36544e-07) * x149;
+    stanford_real x177 = STANFORD_K(5.36544e-07) * (x141 * x54 + x124 * x47 - x146) - STANFORD_K(0.001020497356) * x150 - STANFORD_K(0.0029826) * x147 - x14 * x171 - x15 * x170;
+    stanford_real x178 = STANFORD_K(6.47) * x137 + x12 * x173 - STANFORD_K(0.2749911) * x136 - x11 * x174;
+    stanford_real x179 = STANFORD_K(6.47) * x138 + STANFORD_K(0.2749911) * x129 + x11 * x173 + x12 * x174;
+    stanford_real x180 = STANFORD_K(0.0029826) * x152 + STANFORD_K(0.2749911) * x123 - STANFORD_K(6.47) * x139 - x14 * x168 - x15 * x167;
+    stanford_real x181 = STANFORD_K(0.2749911) * x138 + x12 * x175 - x11 * x176;
+    stanford_real x182 = STANFORD_K(2.530665532937) * x130 + STANFORD_K(2.546665532937) * x125 + x11 * x175 + x12 * x176 + x178 * q[2] - STANFORD_K(0.2749911) * x137;
+    stanford_real x183 = STANFORD_K(0.016) * x29 - x177;
+    stanford_real x184 = x179 * q[2] - x181 - STANFORD_K(2.530665532937) * x128;
+    stanford_real x185 = x119 - x1 * x182 - x3 * x183 - STANFORD_K(0.154) * (x1 * x180 + x3 * x179);
+    stanford_real x186 = x12 * x39 + x11 * x37;
+    stanford_real x187 = x11 * x39 - x12 * x37;
+    stanford_real x188 = x14 * x186 - x15 * x38;
+    stanford_real x189 = STANFORD_K(6.47) * x39;
+    stanford_real x190 = STANFORD_K(6.47) * x37;
+    stanford_real x191 = STANFORD_K(6.47) * x38;
+    stanford_real x192 = STANFORD_K(0.1420743) * x187;
+    stanford_real x193 = STANFORD_K(0.1420743) * x188;
+    stanford_real x194 = STANFORD_K(0.0029826) * x38 + x14 * x192;
+    stanford_real x195 = -(STANFORD_K(0.0029826) * x186 + x15 * x192);
+    stanford_real x196 = x12 * x194 + STANFORD_K(0.2749911) * x37 - x11 * x193;
+    stanford_real x197 = x114 + x11 * x194 + x12 * x193 + x189 * q[2] - STANFORD_K(0.2749911) * x39;
+    stanford_real x198 = x115 + x190 * q[2] - x196;
+    stanford_real x199 = x1 * x191 + x3 * x190;
+    stanford_real x200 = x3 * x195 - STANFORD_K(0.154) * x199 - x1 * x197;
+    stanford_real x203 = x49 * x50;
+    stanford_real x204 = STANFORD_K(2.0) * x23;
+    stanford_real x205 = x23 * x47;
+    stanford_real x206 = x51 + x205;
+    stanford_real x207 = x206;
+    stanford_real x208 = x34 + x23 * qd[3];
+    stanford_real x209 = x33 - x50 * qd[3];
+    stanford_real x211 = x207;
+    stanford_real x212 = x209 + x50 * x54;
+    stanford_real x213 = x208 + x23 * x54;
+    stanford_real x214 = x14 * x50;
+    stanford_real x215 = x214 * x81 - x23 * x73;
+    stanford_real x216 = x75 * x214 - x204 * x81;
+    stanford_real x217 = x15 * x50;
+    stanford_real x218 = x214 * x77 + x217 * x73;
+    stanford_real x219 = x217 * x81;
+    stanford_real x220 = x219 - x23 * x77;
+    stanford_real x221 = x14 * x208 - x217 * qd[4];
+    stanford_real x222 = x15 * x208 + x214 * qd[4];
+    stanford_real x223 = x222 + x215;
+    stanford_real x224 = x218 + x209;
+    stanford_real x225 = x216;
+    stanford_real x226 = x221 + x220;
+    stanford_real x227 = STANFORD_K(0.1420743) * x224;
+    stanford_real x228 = STANFORD_K(0.1420743) * x225;
+    stanford_real x229 = STANFORD_K(0.0003) * x222;
+    stanford_real x230 = STANFORD_K(0.0003) * (x219 - x23 * x94) - x86 * x23 - STANFORD_K(0.052968111683) * x220 - STANFORD_K(0.1420743) * x42 - STANFORD_K(0.055568111683) * x221 - x80 * x217;
+    stanford_real x231 = STANFORD_K(1.06974e-07) * x224 - STANFORD_K(0.0026) * x215 - x229;
+    stanford_real x232 = STANFORD_K(0.052968111683) * x209 + STANFORD_K(0.1420743) * x14 * x67 + STANFORD_K(0.055568111683) * x218 - STANFORD_K(1.06974e-07) * x223 - STANFORD_K(0.0003) * (x214 * x94 + x217 * x73);
+    stanford_real x233 = STANFORD_K(0.0029826) * x211 + x14 * x227 - x15 * x228;
+    stanford_real x234 = STANFORD_K(0.0029826) * x203 + STANFORD_K(0.1420743) * x226;
+    stanford_real x235 = STANFORD_K(0.0029826) * x213 - x14 * x228 - x15 * x227;
+    stanford_real x236 = STANFORD_K(0.001020497356) * x213 - x53 * x23 - x14 * x230 - x15 * x231;
+    stanford_real x237 = x232 + STANFORD_K(5.36544e-07) * x206;
+    stanford_real x238 = x15 * x230 - STANFORD_K(0.001020497356) * x207 - STANFORD_K(5.36544e-07) * x212 - STANFORD_K(0.0029826) * x67 - x14 * x231;
+    stanford_real x239 = x12 * x233 + x11 * x234 - x109;
+    stanford_real x240 = x108 + x11 * x233 - x12 * x234;
+    stanford_real x241 = x12 * x236 - x112 - x11 * x237;
+    stanford_real x242 = x11 * x236 + x12 * x237 + x12 * x110 + x239 * q[2] - x11 * x111;
+    stanford_real x243 = x240 * q[2] - x241;
+    stanford_real x244 = x1 * x235 + x3 * x240;
+    stanford_real x245 = x3 * x238 - STANFORD_K(0.154) * x244 - x1 * x242;
+    stanford_real x247 = x75 * x77;
+    stanford_real x248 = x77 * x77 - x56 * x73;
+    stanford_real x249 = x56 * x81;
+    stanford_real x250 = x56 * qd[4] + x63;
+    stanford_real x251 = x250 - x249;
+    stanford_real x253 = x87 - x77 * x81;
+    stanford_real x254 = x66;
+    stanford_real x255 = x248;
+    stanford_real x256 = x251;
+    stanford_real x257 = STANFORD_K(0.1420743) * x255;
+    stanford_real x258 = STANFORD_K(0.1420743) * x247;
+    stanford_real x259 = STANFORD_K(0.1420743) * x256;
+    stanford_real x260 = STANFORD_K(0.0003) * x87;
+    stanford_real x261 = STANFORD_K(0.055568111683) * x250 - STANFORD_K(0.052668111683) * x249 - x80 * x56;
+    stanford_real x262 = x260 + STANFORD_K(1.06974e-07) * x248 - STANFORD_K(0.0026) * x77 * x81;
+    stanford_real x263 = STANFORD_K(0.1420743) * x254 + STANFORD_K(0.0003) * (x77 * x94 - x56 * x73) - STANFORD_K(1.06974e-07) * x253 - STANFORD_K(0.055568111683) * x248;
+    stanford_real x264 = x15 * x258 - x14 * x257 - x101;
+    stanford_real x265 = x15 * x257 + x14 * x258 - x100;
+    stanford_real x266 = x15 * x262 - x14 * x261 - x105;
+    stanford_real x267 = x14 * x262 + x15 * x261 - x104;
+    stanford_real x268 = x12 * x264 - x11 * x259;
+    stanford_real x269 = x12 * x259 + x11 * x264;
+    stanford_real x270 = x12 * x266 - x11 * x263;
+    stanford_real x271 = x11 * x266 + x12 * x263 + x268 * q[2];
+    stanford_real x272 = x269 * q[2] - x270;
+    stanford_real x273 = x1 * x265 + x3 * x269;
+    stanford_real x274 = x3 * x267 - STANFORD_K(0.154) * x273 - x1 * x271;
+    stanford_real x275 = x1 * qd[1];
+    stanford_real x276 = x1 * x28;
+    stanford_real x277 = x1 * x27;
+    stanford_real x278 = x3 * qd[1];
+    stanford_real x279 = STANFORD_K(2.0) * x3;
+    stanford_real x280 = x2 * x3;
+    stanford_real x281 = x276 + x280;
+    stanford_real x282 = x281;
+    stanford_real x283 = x278;
+    stanford_real x284 = x283 + x278;
+    stanford_real x285 = x282;
+    stanford_real x286 = x284;
+    stanford_real x287 = STANFORD_K(0.308) * qd[0] - x286 * q[2] - x1 * x10;
+    stanford_real x288 = x285 * q[2];
+    stanford_real x289 = x277 * q[2];
+    stanford_real x291 = x1 * x11;
+    stanford_real x292 = x1 * x12;
+    stanford_real x293 = STANFORD_K(2.0) * x292;
+    stanford_real x294 = x292 * x47 + x291 * x50;
+    stanford_real x295 = x292 * qd[3] + x11 * x283;
+    stanford_real x296 = x12 * x283 - x291 * qd[3];
+    stanford_real x297 = x11 * x288 - x12 * x287;
+    stanford_real x298 = x12 * x288 + x11 * x287;
+    stanford_real x299 = x275 - x294;
+    stanford_real x300 = x299;
+    stanford_real x301 = x279 * x54 - x49 * x291;
+    stanford_real x302 = x3 * x50 - x295 - x292 * x54;
+    stanford_real x303 = x14 * x291 + x3 * x15;
+    stanford_real x304 = x303 * x81 - x292 * x73;
+    stanford_real x305 = x293 * x81 - x75 * x303;
+    stanford_real x306 = x15 * x291 - x3 * x14;
+    stanford_real x307 = x306 * x73 + x303 * x77;
+    stanford_real x308 = x306 * x81;
+    stanford_real x309 = x308 - x292 * x77;
+    stanford_real x310 = x306 * qd[4] + x275 * x15 - x14 * x295;
+    stanford_real x311 = x275 * x14 + x303 * qd[4] + x15 * x295;
+    stanford_real x312 = x311 + x304;
+    stanford_real x313 = x14 * x297 - x15 * x289;
+    stanford_real x314 = x307 + x296;
+    stanford_real x315 = x305;
+    stanford_real x316 = x310 - x309;
+    stanford_real x317 = STANFORD_K(0.1420743) * x314;
+    stanford_real x318 = STANFORD_K(0.1420743) * x315;
+    stanford_real x319 = -STANFORD_K(0.0003) * x311;
+    stanford_real x320 = STANFORD_K(0.0003) * (x308 - x292 * x94) + STANFORD_K(0.055568111683) * x310 + STANFORD_K(0.1420743) * x298 - x86 * x292 - STANFORD_K(0.052968111683) * x309 - x80 * x306;
+    stanford_real x321 = STANFORD_K(0.0026) * x304 - STANFORD_K(1.06974e-07) * x314 - x319;
+    stanford_real x322 = STANFORD_K(1.06974e-07) * x312 + STANFORD_K(0.0003) * (x306 * x73 + x303 * x94) - STANFORD_K(0.055568111683) * x307 - STANFORD_K(0.1420743) * x313 - STANFORD_K(0.052968111683) * x296;
+    stanford_real x323 = STANFORD_K(0.0029826) * x300 - x14 * x317 - x15 * x318;
+    stanford_real x324 = STANFORD_K(0.0029826) * x301 + STANFORD_K(0.1420743) * x316;
+    stanford_real x325 = STANFORD_K(0.001020497356) * x302 + x58 * x3 + x14 * x320 + x53 * x292 - STANFORD_K(0.0029826) * x289 - x15 * x321;
+    stanford_real x326 = x322 + STANFORD_K(5.36544e-07) * x299;
+    stanford_real x327 = STANFORD_K(0.0029826) * x297 - STANFORD_K(0.001020497356) * x300 - STANFORD_K(5.36544e-07) * (x3 * x47 - x291 * x54 - x296) - x14 * x321 - x15 * x320;
+    stanford_real x328 = STANFORD_K(6.47) * x287 + x12 * x323 + STANFORD_K(0.2749911) * x286 + x11 * x324;
+    stanford_real x329 = STANFORD_K(0.2749911) * x282 + x11 * x323 - STANFORD_K(6.47) * x288 - x12 * x324;
+    stanford_real x330 = STANFORD_K(0.0029826) * x302 + STANFORD_K(0.2749911) * x277 + x15 * x317 - STANFORD_K(6.47) * x289 - x14 * x318;
+    stanford_real x331 = x12 * x325 - STANFORD_K(0.2749911) * x288 - x11 * x326;
+    stanford_real x332 = STANFORD_K(2.530665532937) * x283 + STANFORD_K(2.546665532937) * x278 + STANFORD_K(0.2749911) * x287 - x11 * x325 - x12 * x326 - x328 * q[2];
+    stanford_real x333 = STANFORD_K(0.016) * x275 - x327;
+    stanford_real x334 = x329 * q[2] - x331 - STANFORD_K(2.530665532937) * x281;
+    stanford_real x335 = x1 * x330 + x3 * x329;
+    stanford_real x336 = x1 * x332 - STANFORD_K(0.154) * x335 - x3 * x333;
+    stanford_real x337 = x16 * x28;
+    stanford_real x338 = x16 * qd[1];
+    stanford_real x339 = x49 * x12;
+    stanford_real x340 = x11;
+    stanford_real x341 = STANFORD_K(2.0) * x340;
+    stanford_real x342 = x12 * x50 - x340 * x47;
+    stanford_real x343 = x340 * qd[3] - x11 * x28;
+    stanford_real x344 = x12 * (qd[3] - x28);
+    stanford_real x345 = x12 * x337 - x10 * x11;
+    stanford_real x346 = STANFORD_K(2.0) * x12 * qd[2] + x11 * x337;
+    stanford_real x347 = x342 - x2;
+    stanford_real x348 = x347;
+    stanford_real x349 = x344 - x12 * x54;
+    stanford_real x350 = x343 + x340 * x54;
+    stanford_real x351 = x12 * x14;
+    stanford_real x352 = x340 * x73 + x351 * x81;
+    stanford_real x353 = x75 * x351 + x341 * x81;
+    stanford_real x354 = x12 * x15;
+    stanford_real x355 = x354 * x73 + x351 * x77;
+    stanford_real x356 = x354 * x81;
+    stanford_real x357 = x356 + x340 * x77;
+    stanford_real x358 = x14 * x343 + x354 * qd[4] + x2 * x15;
+    stanford_real x359 = x15 * x343 - x2 * x14 - x351 * qd[4];
+    stanford_real x360 = x359 - x352;
+    stanford_real x361 = x15 * x338 - x14 * x345;
+    stanford_real x362 = x344 - x355;
+    stanford_real x363 = x353;
+    stanford_real x364 = x358 - x357;
+    stanford_real x365 = STANFORD_K(0.1420743) * x362;
+    stanford_real x366 = STANFORD_K(0.1420743) * x363;
+    stanford_real x367 = STANFORD_K(0.0003) * x359;
+    stanford_real x368 = STANFORD_K(0.0003) * (x340 * x94 + x356) + STANFORD_K(0.055568111683) * x358 + x86 * x340 - STANFORD_K(0.052968111683) * x357 - x80 * x354 - STANFORD_K(0.1420743) * x346;
+    stanford_real x369 = STANFORD_K(1.06974e-07) * x362 + STANFORD_K(0.0026) * x352 - x367;
+    stanford_real x370 = STANFORD_K(0.1420743) * x361 + STANFORD_K(0.052968111683) * x344 + STANFORD_K(0.0003) * (x354 * x73 + x351 * x94) - STANFORD_K(0.055568111683) * x355 - STANFORD_K(1.06974e-07) * x360;
+    stanford_real x371 = x14 * x365 + x15 * x366 - STANFORD_K(0.0029826) * x348;
+    stanford_real x372 = STANFORD_K(0.0029826) * x339 - STANFORD_K(0.1420743) * x364;
+    stanford_real x373 = STANFORD_K(0.001020497356) * x350 + x14 * x368 - STANFORD_K(0.0029826) * x338 - x53 * x340 - x15 * x369;
+    stanford_real x374 = x370 - STANFORD_K(5.36544e-07) * x347;
+    stanford_real x375 = STANFORD_K(0.0029826) * x345 + STANFORD_K(0.001020497356) * x348 - STANFORD_K(5.36544e-07) * x349 - x14 * x369 - x15 * x368;
+    stanford_real x376 = x12 * x371 + STANFORD_K(0.5499822) * x28 - STANFORD_K(6.47) * x337 - x11 * x372;
+    stanford_real x377 = STANFORD_K(12.94) * qd[2] + x11 * x371 + x12 * x372;
+    stanford_real x378 = x17 + STANFORD_K(0.0029826) * x350 + x14 * x366 - STANFORD_K(6.47) * x338 - x15 * x365;
+    stanford_real x379 = STANFORD_K(0.5499822) * qd[2] + x12 * x373 - x11 * x374;
+    stanford_real x380 = x11 * x373 + x12 * x374 + x376 * q[2] + STANFORD_K(0.2749911) * x337 - STANFORD_K(5.077331065874) * x28;
+    stanford_real x381 = x375 - STANFORD_K(0.016) * x2;
+    stanford_real x382 = x377 * q[2] - x379;
+    stanford_real x383 = x1 * x378 + x3 * x377;
+    stanford_real x384 = x3 * x381 - STANFORD_K(0.154) * x383 - x1 * x380;
+    stanford_real x385 = STANFORD_K(2.0) * x25;
+    stanford_real x386 = STANFORD_K(2.0) * x22;
+    stanford_real x387 = x14 * x385;
+    stanford_real x388 = STANFORD_K(12.94) * x2;
+    stanford_real x389 = STANFORD_K(12.94) * qd[1];
+    stanford_real x390 = x17;
+    stanford_real x391 = STANFORD_K(0.1420743) * x386;
+    stanford_real x392 = STANFORD_K(0.1420743) * x387;
+    stanford_real x393 = x14 * x391;
+    stanford_real x394 = x15 * x391 - STANFORD_K(0.0029826) * x385;
+    stanford_real x395 = x390 - x12 * x393 - x11 * x392;
+    stanford_real x396 = x12 * x392 + STANFORD_K(0.5499822) * x2 - x11 * x393 - x388 * q[2];
+    stanford_real x397 = x389 * q[2] - x395;
+    stanford_real x398 = x3 * x394 - x1 * x396 - STANFORD_K(0.154) * x3 * x389;
+    stanford_real x399 = x75 * x15;
+    stanford_real x400 = x15 * x77 - x14 * x73;
+    stanford_real x401 = x14 * x81;
+    stanford_real x402 = x14 * (x50 - qd[4]);
+    stanford_real x403 = x401 + x402;
+    stanford_real x404 = x15 * (qd[4] - x50);
+    stanford_real x405 = x47 + x400;
+    stanford_real x406 = x403;
+    stanford_real x407 = STANFORD_K(0.0);
+    stanford_real x408 = STANFORD_K(0.1420743) * x405;
+    stanford_real x409 = STANFORD_K(0.1420743) * x399;
+    stanford_real x410 = -STANFORD_K(0.0003) * x404;
+    stanford_real x411 = STANFORD_K(0.052668111683) * x401 + STANFORD_K(0.055568111683) * x402 + x80 * x14;
+    stanford_real x412 = x410 + STANFORD_K(1.06974e-07) * x405 - STANFORD_K(0.0026) * x15 * x81;
+    stanford_real x413 = STANFORD_K(1.06974e-07) * (x404 + x15 * x81) + STANFORD_K(0.0003) * (x15 * x94 - x14 * x73) - STANFORD_K(0.055568111683) * x400 - STANFORD_K(0.052968111683) * x47;
+    stanford_real x414 = x15 * x409 - x14 * x408;
+    stanford_real x415 = STANFORD_K(0.1420743) * x406 + STANFORD_K(0.0059652) * x54;
+    stanford_real x416 = STANFORD_K(0.0059652) * x50 + x14 * x409 + x15 * x408;
+    stanford_real x417 = x58 + x14 * x411 + STANFORD_K(0.002040994712) * x50 + x15 * x412;
+    stanford_real x418 = x407 + x413;
+    stanford_real x419 = x14 * x412 - x15 * x411;
+    stanford_real x420 = x12 * x414 + x11 * x415;
+    stanford_real x421 = x11 * x414 - x12 * x415;
+    stanford_real x422 = x12 * x417 - x11 * x418;
+    stanford_real x423 = x11 * x417 + x12 * x418 + x420 * q[2];
+    stanford_real x424 = x421 * q[2] - x422;
+    stanford_real x425 = x1 * x416 + x3 * x421;
+    stanford_real x426 = x3 * x419 - STANFORD_K(0.154) * x425 - x1 * x423;
+    stanford_real x427 = STANFORD_K(0.2841486) * x81;
+    stanford_real x428 = STANFORD_K(0.2841486) * x77;
+    stanford_real x429 = x76;
+    stanford_real x430 = STANFORD_K(0.108536223366) * x77 - STANFORD_K(0.0003) * x94 - x86;
+    stanford_real x431 = STANFORD_K(0.0026) * x73 - x429;
+    stanford_real x432 = x15 * x427;
+    stanford_real x433 = x14 * x427;
+    stanford_real x434 = x14 * x430 + x15 * x431;
+    stanford_real x435 = x15 * x430 - x14 * x431;
+    stanford_real x436 = x12 * x432 - x11 * x428;
+    stanford_real x437 = x11 * x432 + x12 * x428;
+    stanford_real x438 = x436 * q[2] - x11 * x434;
+    stanford_real x439 = x437 * q[2] + x12 * x434;
+    stanford_real x440 = x1 * x433 + x3 * x437;
+    stanford_real x441 = x3 * x435 - STANFORD_K(0.154) * x440 - x1 * x438;
+    stanford_real x442 = STANFORD_K(0.0003) * x81;
+    stanford_real x443 = x14 * x442;
+    stanford_real x444 = x15 * x442;
+    stanford_real x445 = x12 * x443 - x11 * x76;
+    stanford_real x446 = x76 * x12 + x11 * x443;
+    stanford_real x447 = x3 * x444 + x1 * x446;
+    dtau_dq[0] = STANFORD_K(0.0);
+    dtau_dq[1] = x185;
+    dtau_dq[2] = x200;
+    dtau_dq[3] = x245;
+    dtau_dq[4] = x274;
+    dtau_dq[5] = STANFORD_K(0.0);
+    dtau_dq[6] = STANFORD_K(0.0);
+    dtau_dq[7] = x184;
+    dtau_dq[8] = x198;
+    dtau_dq[9] = x243;
+    dtau_dq[10] = x272;
+    dtau_dq[11] = STANFORD_K(0.0);
+    dtau_dq[12] = STANFORD_K(0.0);
+    dtau_dq[13] = x180;
+    dtau_dq[14] = x191;
+    dtau_dq[15] = x235;
+    dtau_dq[16] = x265;
+    dtau_dq[17] = STANFORD_K(0.0);
+    dtau_dq[18] = STANFORD_K(0.0);
+    dtau_dq[19] = x177;
+    dtau_dq[20] = x195;
+    dtau_dq[21] = x238;
+    dtau_dq[22] = x267;
+    dtau_dq[23] = STANFORD_K(0.0);
+    dtau_dq[24] = STANFORD_K(0.0);
+    dtau_dq[25] = x172;
+    dtau_dq[26] = x193;
+    dtau_dq[27] = x232;
+    dtau_dq[28] = x263;
+    dtau_dq[29] = STANFORD_K(0.0);
+    dtau_dq[30] = STANFORD_K(0.0);
+    dtau_dq[31] = x169;
+    dtau_dq[32] = STANFORD_K(0.0);
+    dtau_dq[33] = x229;
+    dtau_dq[34] = x260;
+    dtau_dq[35] = STANFORD_K(0.0);
+    dtau_dqd[0] = x336;
+    dtau_dqd[1] = x384;
+    dtau_dqd[2] = x398;
+    dtau_dqd[3] = x426;
+    dtau_dqd[4] = x441;
+    dtau_dqd[5] = x447;
+    dtau_dqd[6] = x334;
+    dtau_dqd[7] = x382;
+    dtau_dqd[8] = x397;
+    dtau_dqd[9] = x424;
+    dtau_dqd[10] = x439;
+    dtau_dqd[11] = x445;
+    dtau_dqd[12] = x330;
+    dtau_dqd[13] = x378;
+    dtau_dqd[14] = STANFORD_K(0.0);
+    dtau_dqd[15] = x416;
+    dtau_dqd[16] = x433;
+    dtau_dqd[17] = STANFORD_K(0.0);
+    dtau_dqd[18] = x327;
+    dtau_dqd[19] = x375;
+    dtau_dqd[20] = x394;
+    dtau_dqd[21] = x419;
+    dtau_dqd[22] = x435;
+    dtau_dqd[23] = x444;
+    dtau_dqd[24] = x322;
+    dtau_dqd[25] = x370;
+    dtau_dqd[26] = x392;
+    dtau_dqd[27] = x413;
+    dtau_dqd[28] = STANFORD_K(0.0);
+    dtau_dqd[29] = -x76;
+    dtau_dqd[30] = x319;
+    dtau_dqd[31] = x367;
+    dtau_dqd[32] = STANFORD_K(0.0);
+    dtau_dqd[33] = x410;
+    dtau_dqd[34] = x429;
+    dtau_dqd[35] = STANFORD_K(0.0);
+}
+
+/* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 1358 mul, 978 add, 6 div, 6 trig, 0 sqrt (2348 total), 651 temporaries.
+ * Stack frame: 1008 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6], stanford_real dqdd_dq[STANFORD_RESTRICT 36], stanford_real dqdd_dqd[STANFORD_RESTRICT 36], stanford_real Ainv[STANFORD_RESTRICT 36])
+{
+    if (!(stanford_all_finite(q, 6) && stanford_all_finite(qd, 6) && stanford_all_finite(tau, 6))) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dq[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dqd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_INVALID_ARGUMENT;
+    }
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x1 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[4], &x0, &x1);
+    stanford_real x2 = STANFORD_K(1.06974e-07) * x0;
+    stanford_real x3 = STANFORD_K(1.06974e-07) * x1;
+    stanford_real x4 = STANFORD_K(0.1420743) * x0;
+    stanford_real x5 = STANFORD_K(0.1420743) * x1;
+    stanford_real x6 = STANFORD_K(0.0);
+    stanford_real x7 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[3], &x6, &x7);
+    stanford_real x8 = STANFORD_K(2.0) * q[2];
+    stanford_real x9 = STANFORD_K(0.0);
+    stanford_real x10 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[1], &x9, &x10);
+    stanford_real x21 = x0 * x0;
+    stanford_real x22 = STANFORD_K(0.055268111683) * x21;
+    stanford_real x23 = x0 * x1;
+    stanford_real x24 = STANFORD_K(0.055268111683) * x23;
+    stanford_real x25 = x24;
+    stanford_real x26 = x3;
+    stanford_real x27 = STANFORD_K(5.36544e-07) + x26;
+    stanford_real x28 = x2;
+    stanford_real x29 = x4;
+    stanford_real x30 = x29 * x7 - STANFORD_K(0.0029826) * x6;
+    stanford_real x31 = STANFORD_K(0.0029826) * x7 + x29 * x6;
+    stanford_real x32 = STANFORD_K(0.056588609039) - x22;
+    stanford_real x33 = x32 - STANFORD_K(0.052968111683);
+    stanford_real x34 = x27;
+    stanford_real x35 = x34 * x6 - x25 * x7;
+    stanford_real x36 = x34 * x7 + x25 * x6;
+    stanford_real x37 = STANFORD_K(0.001320497356) + x22;
+    stanford_real x38 = x6 * x6;
+    stanford_real x39 = x7 * x6;
+    stanford_real x40 = x38 * x33 - STANFORD_K(2.0) * x39 * x28;
+    stanford_real x41 = x39 * x33 - x28 * (STANFORD_K(1.0) - STANFORD_K(2.0) * x38);
+    stanford_real x42 = x41;
+    stanford_real x43 = x35;
+    stanford_real x44 = x36;
+    stanford_real x45 = x30;
+    stanford_real x46 = x43 - x45 * q[2];
+    stanford_real x47 = STANFORD_K(0.99638) - x45;
+    stanford_real x48 = x31;
+    stanford_real x49 = x44 + x48 * q[2];
+    stanford_real x50 = x42 + STANFORD_K(0.154) * x48;
+    stanford_real x51 = x5 - STANFORD_K(0.2749911);
+    stanford_real x52 = STANFORD_K(6.47) * q[2] * q[2] + x51 * x8;
+    stanford_real x53 = x46;
+    stanford_real x54 = x49;
+    stanford_real x55 = x51 + STANFORD_K(6.47) * q[2];
+    stanford_real x56 = x53 + STANFORD_K(0.154) * x55;
+    stanford_real x57 = x10 * x56 - x9 * x50;
+    stanford_real x58 = STANFORD_K(2.58363364462) + x40 + x52 - x37;
+    stanford_real x59 = x9 * x9;
+    stanford_real x60 = x9 * x10;
+    stanford_real x61 = x57;
+    stanford_real x62 = x9 * x47;
+    stanford_real x64 = STANFORD_K(0.154) * x45 - x37;
+    stanford_real x68 = x44 + x31 * q[2];
+    stanford_real x69 = x10 * x64 - x68 * x9;
+    stanford_real x70 = x5;
+    stanford_real x74 = x70 * x7;
+    stanford_real x75 = x70 * x6;
+    stanford_real x76 = x26 + STANFORD_K(0.154) * x75;
+    stanford_real x77 = x28 * x7 + STANFORD_K(0.052968111683) * x6 + x75 * q[2];
+    stanford_real x78 = STANFORD_K(0.052968111683) * x7 + x74 * q[2] - x28 * x6 - STANFORD_K(0.154) * x29;
+    stanford_real x79 = x9 * x78 + x10 * x76;
+    stanford_real x80 = STANFORD_K(0.0003) * x0;
+    stanford_real x81 = STANFORD_K(0.0003) * x1;
+    stanford_real x82 = x80 * x7;
+    stanford_real x83 = x80 * x6;
+    stanford_real x84 = x81 * x10 - x83 * x9;
+    stanford_real x85 = STANFORD_K(1.57056352903825) + x37 + x59 * x58 + STANFORD_K(2.0) * x54 * x60 - STANFORD_K(0.308) * x45;
+    stanford_real x86 = STANFORD_K(7.252);
+    stanford_real x87 = STANFORD_K(0.0);
+    stanford_real x88 = STANFORD_K(0.149968111683);
+    stanford_real x91 = STANFORD_K(0.0203);
+    stanford_real x92 = x85;
+    stanford_real x93 = STANFORD_K(1.0) / x92;
+    stanford_real x94 = x61 * x93;
+    stanford_real x95 = x92 * x94;
+    stanford_real x96 = x62 * x93;
+    stanford_real x97 = x92 * x96;
+    stanford_real x98 = x69 * x93;
+    stanford_real x99 = x92 * x98;
+    stanford_real x100 = x79 * x93;
+    stanford_real x101 = x84 * x93;
+    stanford_real x102 = STANFORD_K(4.739665532937) + x32 + x52 - x40 - x92 * x94 * x94;
+    stanford_real x103 = STANFORD_K(1.0) / x102;
+    stanford_real x104 = x103 * (x48 + x95 * x96);
+    stanford_real x105 = x102 * x104;
+    stanford_real x106 = x103 * (x46 + x95 * x98);
+    stanford_real x107 = x102 * x106;
+    stanford_real x108 = x103 * (x77 - x95 * x100);
+    stanford_real x109 = x103 * (x82 - x95 * x101);
+    stanford_real x110 = x86 - x92 * x96 * x96 - x102 * x104 * x104;
+    stanford_real x111 = STANFORD_K(1.0) / x110;
+    stanford_real x112 = x111 * (x87 - x105 * x106 - x97 * x98);
+    stanford_real x113 = x110 * x112;
+    stanford_real x114 = x111 * (x29 + x97 * x100 - x105 * x108);
+    stanford_real x115 = x111 * (x87 + x97 * x101 - x105 * x109);
+    stanford_real x116 = STANFORD_K(0.106) + x37 - x92 * x98 * x98 - x102 * x106 * x106 - x110 * x112 * x112;
+    stanford_real x117 = -STANFORD_K(1.0) / x116;
+    stanford_real x118 = x117 * (x26 + x99 * x100 - x107 * x108 - x113 * x114);
+    stanford_real x119 = x117 * (x99 * x101 + x81 - x113 * x115 - x107 * x109);
+    stanford_real x120 = x88 - x92 * x100 * x100 - x102 * x108 * x108 - x110 * x114 * x114 - x116 * x118 * x118;
+    stanford_real x121 = STANFORD_K(1.0) / x120;
+    stanford_real x122 = x121 * (x87 + x92 * x100 * x101 + x116 * x118 * x119 + x102 * x108 * x109 + x110 * x114 * x115);
+    stanford_real x123 = x91 - x92 * x101 * x101 - x102 * x109 * x109 - x110 * x115 * x115 - x116 * x119 * x119 - x120 * x122 * x122;
+    if (!(x92 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dq[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dqd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x102 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dq[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dqd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x110 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dq[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dqd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x116 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dq[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dqd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x120 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dq[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dqd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x123 >= STANFORD_PD_TOL)) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dq[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dqd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_NOT_POSITIVE_DEFINITE;
+    }
+    stanford_real x11 = STANFORD_K(9.81) * x9;
+    stanford_real x12 = STANFORD_K(9.81) * x10;
+    stanford_real x13 = STANFORD_K(2.0) * qd[2];
+    stanford_real x14 = x13 * qd[1];
+    stanford_real x15 = qd[0] * qd[0];
+    stanford_real x16 = x9 * qd[0];
+    stanford_real x17 = x10 * qd[0];
+    stanford_real x18 = qd[1] * qd[1];
+    stanford_real x19 = x6 * qd[1];
+    stanford_real x20 = STANFORD_K(0.5499822) * qd[1];
+    stanford_real x124 = -STANFORD_K(1.0) / x123;
+    stanford_real x125 = x94 * x104 + x96;
+    stanford_real x126 = x125 * x111;
+    stanford_real x127 = x98 + x94 * x106 - x112 * x125;
+    stanford_real x128 = x127 * x117;
+    stanford_real x129 = x118 * x127 + x94 * x108 - x114 * x125 - x100;
+    stanford_real x130 = x129 * x121;
+    stanford_real x131 = x122 * x129 + x119 * x127 + x94 * x109 - x115 * x125 - x101;
+    stanford_real x132 = x131 * x124;
+    stanford_real x133 = x104 * x112 - x106;
+    stanford_real x134 = x133 * x117;
+    stanford_real x135 = x104 * x114 + x118 * x133 - x108;
+    stanford_real x136 = x135 * x121;
+    stanford_real x137 = x122 * x135 + x119 * x133 + x104 * x115 - x109;
+    stanford_real x138 = x137 * x124;
+    stanford_real x139 = x112 * x118 + x114;
+    stanford_real x140 = x139 * x121;
+    stanford_real x141 = x115 + x112 * x119 + x122 * x139;
+    stanford_real x142 = x141 * x124;
+    stanford_real x143 = x118 * x122 + x119;
+    stanford_real x144 = x143 * x124;
+    stanford_real x145 = x111 * x125 * x125 + x121 * x129 * x129 + x93 + x103 * x94 * x94 - x124 * x131 * x131 - x117 * x127 * x127;
+    stanford_real x146 = x132 * x137 + x94 * x103 + x126 * x104 + x128 * x133 - x130 * x135;
+    stanford_real x147 = x128 * x112 + x126 + x132 * x141 - x130 * x139;
+    stanford_real x148 = x130 * x118 - x132 * x143 - x128;
+    stanford_real x149 = x130 - x132 * x122;
+    stanford_real x150 = x132;
+    stanford_real x151 = x111 * x104 * x104 + x121 * x135 * x135 + x103 - x124 * x137 * x137 - x117 * x133 * x133;
+    stanford_real x152 = x134 * x112 + x138 * x141 - x104 * x111 - x136 * x139;
+    stanford_real x153 = x136 * x118 - x134 - x138 * x143;
+    stanford_real x154 = x136 - x138 * x122;
+    stanford_real x155 = x138;
+    stanford_real x156 = x111 + x121 * x139 * x139 - x124 * x141 * x141 - x117 * x112 * x112;
+    stanford_real x157 = x112 * x117 + x142 * x143 - x140 * x118;
+    stanford_real x158 = x140 - x142 * x122;
+    stanford_real x159 = x142;
+    stanford_real x160 = x121 * x118 * x118 - x124 * x143 * x143 - x117;
+    stanford_real x161 = x144 * x122 - x118 * x121;
+    stanford_real x162 = -x144;
+    stanford_real x163 = x121 - x124 * x122 * x122;
+    stanford_real x164 = x122 * x124;
+    stanford_real x165 = x12;
+    stanford_real x166 = x16 * qd[1];
+    stanford_real x167 = STANFORD_K(0.154) * x15 - x16 * x13;
+    stanford_real x168 = x16 * x16;
+    stanford_real x169 = x18 + x168;
+    stanford_real x170 = x16 * x6;
+    stanford_real x171 = -(x170 + x7 * qd[1]);
+    stanford_real x172 = x171;
+    stanford_real x173 = x7 * x16;
+    stanford_real x174 = x19 - x173;
+    stanford_real x175 = x174;
+    stanford_real x176 = STANFORD_K(2.0) * x16;
+    stanford_real x177 = x166;
+    stanford_real x178 = x177;
+    stanford_real x179 = x17;
+    stanford_real x180 = x179 * qd[1];
+    stanford_real x181 = x16 * x179;
+    stanford_real x182 = STANFORD_K(2.546665532937) * x180;
+    stanford_real x183 = x180;
+    stanford_real x184 = x183 + x180;
+    stanford_real x185 = x181;
+    stanford_real x186 = x184;
+    stanford_real x187 = x167 - x186 * q[2];
+    stanford_real x188 = x14 - x185 * q[2] - x11;
+    stanford_real x190 = x7 * x187 + x6 * x188;
+    stanford_real x191 = x7 * x188 - x6 * x187;
+    stanford_real x192 = x169;
+    stanford_real x193 = x192 * q[2];
+    stanford_real x194 = x165 - x193;
+    stanford_real x195 = x1 * x190 - x0 * x194;
+    stanford_real x197 = STANFORD_K(0.2749911) * x192;
+    stanford_real x198 = x172;
+    stanford_real x199 = x198 * qd[3];
+    stanford_real x200 = x198 * x198;
+    stanford_real x201 = STANFORD_K(2.0) * x198;
+    stanford_real x202 = x199 + x7 * x183;
+    stanford_real x203 = x175;
+    stanford_real x204 = x203 * qd[3];
+    stanford_real x205 = x198 * x203;
+    stanford_real x206 = x203 * x203;
+    stanford_real x207 = STANFORD_K(5.36544e-07) * x205;
+    stanford_real x208 = STANFORD_K(1.073088e-06) * x203;
+    stanford_real x209 = x204 - x6 * x183;
+    stanford_real x210 = x178 + x205;
+    stanford_real x211 = qd[3] + x179;
+    stanford_real x212 = x203 * x211;
+    stanford_real x213 = x211 * x211;
+    stanford_real x214 = STANFORD_K(5.36544e-07) * (x213 - x206) + STANFORD_K(0.001020497356) * x212;
+    stanford_real x215 = STANFORD_K(0.001020497356) * x205 + STANFORD_K(5.36544e-07) * x198 * x211;
+    stanford_real x216 = x1 * x198 - x0 * x211;
+    stanford_real x217 = x0 * x198 + x1 * x211;
+    stanford_real x218 = STANFORD_K(1.073088e-06) * x211;
+    stanford_real x219 = x212 + x209;
+    stanford_real x220 = x200 + x213;
+    stanford_real x221 = x216;
+    stanford_real x222 = x221 * qd[4];
+    stanford_real x223 = x221 * x221;
+    stanford_real x224 = STANFORD_K(2.0) * x221;
+    stanford_real x225 = STANFORD_K(0.0003) * x221;
+    stanford_real x226 = x0 * x209 + x222 - x1 * x178;
+    stanford_real x227 = STANFORD_K(0.0003) * x226;
+    stanford_real x228 = tau[5] - x227;
+    stanford_real x229 = x217;
+    stanford_real x230 = x229 * qd[4];
+    stanford_real x231 = x221 * x229;
+    stanford_real x232 = x229 * x229;
+    stanford_real x233 = STANFORD_K(2.13948e-07) * x229;
+    stanford_real x234 = x1 * x209 + x0 * x178 - x230;
+    stanford_real x235 = x202 - x221 * x229;
+    stanford_real x236 = STANFORD_K(0.1420743) * x235;
+    stanford_real x237 = x203 + qd[4];
+    stanford_real x238 = x221 * x237;
+    stanford_real x239 = x229 * x237;
+    stanford_real x240 = x237 * x237;
+    stanford_real x241 = STANFORD_K(1.06974e-07) * (x232 - x240) - STANFORD_K(0.052968111683) * x239;
+    stanford_real x242 = STANFORD_K(0.055568111683) * x231 + STANFORD_K(1.06974e-07) * x238;
+    stanford_real x243 = STANFORD_K(1.06974e-07) * x231 + STANFORD_K(0.0026) * x238;
+    stanford_real x244 = x223 + x240;
+    stanford_real x245 = STANFORD_K(2.13948e-07) * x237;
+    stanford_real x246 = x234 - x239;
+    stanford_real x247 = STANFORD_K(1.06974e-07) * x202 + x227 - x243;
+    stanford_real x248 = x244;
+    stanford_real x249 = qd[5] + x229;
+    stanford_real x250 = x221 * x249;
+    stanford_real x251 = x237 * x249;
+    stanford_real x252 = STANFORD_K(0.016) * x166;
+    stanford_real x253 = STANFORD_K(0.0029826) * x220;
+    stanford_real x254 = x253 + STANFORD_K(0.1420743) * x246;
+    stanford_real x255 = STANFORD_K(0.1420743) * x248;
+    stanford_real x256 = x0 * x255;
+    stanford_real x257 = x1 * x255;
+    stanford_real x258 = STANFORD_K(0.0029826) * x210 - x256 - x1 * x236;
+    stanford_real x259 = STANFORD_K(6.47) * x187 + x7 * x258 + STANFORD_K(0.2749911) * x186 + x6 * x254;
+    stanford_real x260 = STANFORD_K(6.47) * x188 + x6 * x258 + STANFORD_K(0.2749911) * x181 - x7 * x254;
+    stanford_real x261 = x197 + STANFORD_K(6.47) * x194 + STANFORD_K(0.0029826) * x219 + x0 * x236 - x257;
+    stanford_real x262 = x9 * x261 + x10 * x260;
+    stanford_real x263 = tau[2] - x261;
+    stanford_real x264 = STANFORD_K(0.0003) * x251;
+    stanford_real x265 = x241 + x264;
+    stanford_real x266 = x265 + STANFORD_K(0.055568111683) * x234 - STANFORD_K(0.1420743) * x191;
+    stanford_real x267 = x214 + x1 * x266 + STANFORD_K(0.0029826) * x194 + STANFORD_K(0.001020497356) * x209 + x0 * x247;
+    stanford_real x268 = STANFORD_K(0.001020497356) * x178 + x0 * x266 + STANFORD_K(0.0029826) * x190 + x215 - x1 * x247 - STANFORD_K(5.36544e-07) * x202;
+    stanford_real x269 = x252 + x268;
+    stanford_real x270 = tau[3] + x268;
+    stanford_real x271 = STANFORD_K(0.0003) * x250;
+    stanford_real x272 = x242 - x271;
+    stanford_real x273 = x272 + STANFORD_K(0.1420743) * x195 - STANFORD_K(1.06974e-07) * x226 - STANFORD_K(0.052968111683) * x202;
+    stanford_real x274 = x273 + STANFORD_K(5.36544e-07) * x178 + x207;
+    stanford_real x275 = STANFORD_K(0.2749911) * x188 + x7 * x267 - x6 * x274;
+    stanford_real x276 = STANFORD_K(2.530665532937) * x183 + x182 + STANFORD_K(0.2749911) * x187 - x7 * x274 - x6 * x267 - x259 * q[2];
+    stanford_real x277 = x260 * q[2] - STANFORD_K(2.530665532937) * x181 - x275;
+    stanford_real x278 = x9 * x276 - STANFORD_K(0.154) * x262 - x10 * x269;
+    stanford_real x279 = tau[0] - x278;
+    stanford_real x280 = tau[1] - x277;
+    stanford_real x281 = tau[4] - x273;
+    stanford_real x282 = x279 * x145 + x280 * x146 + x263 * x147 + x270 * x148 - x228 * x150 - x281 * x149;
+    stanford_real x283 = x9 * x282;
+    stanford_real x284 = x10 * x282;
+    stanford_real x285 = x11 + STANFORD_K(0.154) * x284;
+    stanford_real x286 = STANFORD_K(0.154) * x283 - x12;
+    stanford_real x287 = x279 * x146 + x280 * x151 + x281 * x154 + x228 * x155 - x263 * x152 - x270 * x153;
+    stanford_real x288 = x287 - x181;
+    stanford_real x289 = x279 * x147 + x263 * x156 + x270 * x157 + x281 * x158 + x228 * x159 - x280 * x152;
+    stanford_real x290 = x279 * x148 + x263 * x157 + x270 * x160 + x281 * x161 + x228 * x162 - x280 * x153;
+    stanford_real x291 = x280 * x154 + x263 * x158 + x270 * x161 + x281 * x163 + x228 * x164 - x279 * x149;
+    stanford_real x292 = x270 * x162 + x281 * x164 + x280 * x155 + x263 * x159 - x279 * x150 - x228 * x124;
+    stanford_real x293 = x180 + x283;
+    stanford_real x294 = x293 + x180;
+    stanford_real x295 = x6 * x293 + x7 * x287;
+    stanford_real x296 = x6 * x287 - x7 * x293;
+    stanford_real x297 = x166 - x284;
+    stanford_real x298 = x286;
+    stanford_real x299 = x288;
+    stanford_real x300 = x294;
+    stanford_real x301 = x167 - x300 * q[2];
+    stanford_real x302 = x14 + x299 * q[2] - x285;
+    stanford_real x303 = x7 * x301 + x6 * x302;
+    stanford_real x304 = x7 * x302 - x6 * x301;
+    stanford_real x305 = x193 + x298 - x289;
+    stanford_real x307 = x204 - x295;
+    stanford_real x308 = x296 - x199;
+    stanford_real x309 = x290 - x297;
+    stanford_real x310 = x1 * x307 - x0 * x309;
+    stanford_real x311 = x0 * x307 + x1 * x309;
+    stanford_real x312 = x303;
+    stanford_real x313 = x0 * x305 + x1 * x312;
+    stanford_real x314 = x1 * x305 - x0 * x312;
+    stanford_real x315 = x304;
+    stanford_real x316 = x309 - x205;
+    stanford_real x317 = x212 + x307;
+    stanford_real x318 = x310 - x230;
+    stanford_real x319 = x222 + x311;
+    stanford_real x320 = x308 + x291;
+    stanford_real x321 = x320 + x231;
+    stanford_real x322 = x318 - x239;
+    stanford_real x323 = x292 + x319;
+    stanford_real x324 = STANFORD_K(0.1420743) * x321;
+    stanford_real x325 = x1 * x324 - x256;
+    stanford_real x326 = x257 + x0 * x324;
+    stanford_real x327 = x265 + STANFORD_K(0.055568111683) * x318 - STANFORD_K(0.1420743) * x315;
+    stanford_real x328 = STANFORD_K(1.06974e-07) * x320 + x243 - STANFORD_K(0.0003) * x323;
+    stanford_real x329 = x1 * x327 - x0 * x328;
+    stanford_real x330 = x0 * x327 + x1 * x328;
+    stanford_real x331 = x325 - STANFORD_K(0.0029826) * x316;
+    stanford_real x332 = x253 + STANFORD_K(0.1420743) * x322;
+    stanford_real x333 = x7 * x331 + x6 * x332;
+    stanford_real x334 = x6 * x331 - x7 * x332;
+    stanford_real x335 = x329 + x214 + STANFORD_K(0.001020497356) * x307 - STANFORD_K(0.0029826) * x305;
+    stanford_real x336 = x272 + STANFORD_K(0.052968111683) * x320 + x207 + STANFORD_K(0.1420743) * x313 - STANFORD_K(1.06974e-07) * x319 - STANFORD_K(5.36544e-07) * x309;
+    stanford_real x337 = x7 * x336 + x6 * x335;
+    stanford_real x338 = STANFORD_K(0.001020497356) * x309 - x215 - x330 - STANFORD_K(5.36544e-07) * x308 - STANFORD_K(0.0029826) * x312;
+    stanford_real x339 = x333 + STANFORD_K(6.47) * x301 + STANFORD_K(0.2749911) * x300;
+    stanford_real x340 = x334 + STANFORD_K(6.47) * x302 - STANFORD_K(0.2749911) * x288;
+    stanford_real x341 = x197 + STANFORD_K(0.0029826) * x317 - STANFORD_K(6.47) * x305 - x326;
+    stanford_real x342 = x337 + x339 * q[2] - STANFORD_K(2.530665532937) * x293 - x182 - STANFORD_K(0.2749911) * x301;
+    stanford_real x343 = x252 - x338;
+    stanford_real x344 = x9 * x343 - x10 * x342 - STANFORD_K(0.154) * (x10 * x341 - x9 * x340);
+    stanford_real x347 = x179 * x179;
+    stanford_real x348 = x176 * x179;
+    stanford_real x349 = x16;
+    stanford_real x350 = x349 * qd[1];
+    stanford_real x351 = STANFORD_K(2.0) * x349;
+    stanford_real x352 = x16 * x349;
+    stanford_real x353 = x352 - x347;
+    stanford_real x354 = x353;
+    stanford_real x355 = x350 - x284;
+    stanford_real x356 = x355 + x350;
+    stanford_real x357 = x283 + x180;
+    stanford_real x359 = x285;
+    stanford_real x360 = x354;
+    stanford_real x361 = x356;
+    stanford_real x362 = x361 * q[2] - x13 * x179;
+    stanford_real x363 = x298 + x360 * q[2];
+    stanford_real x364 = x348 * q[2] + x359;
+    stanford_real x366 = x6 * x179;
+    stanford_real x367 = x7 * x179;
+    stanford_real x368 = STANFORD_K(2.0) * x367;
+    stanford_real x369 = x367 * x198 + x366 * x203;
+    stanford_real x370 = x6 * x355 - x367 * qd[3];
+    stanford_real x371 = x7 * x355 + x366 * qd[3];
+    stanford_real x372 = x7 * x362 + x6 * x363;
+    stanford_real x373 = x7 * x363 - x6 * x362;
+    stanford_real x374 = x357 - x369;
+    stanford_real x375 = x374;
+    stanford_real x376 = x201 * x366 + x351 * x211;
+    stanford_real x377 = x370 - x367 * x211 - x349 * x203;
+    stanford_real x378 = x0 * x349 - x1 * x366;
+    stanford_real x379 = x367 * x221 - x378 * x237;
+    stanford_real x380 = x224 * x378 - x368 * x237;
+    stanford_real x381 = x0 * x366 + x1 * x349;
+    stanford_real x382 = x378 * x229 - x381 * x221;
+    stanford_real x383 = x381 * x237;
+    stanford_real x384 = x367 * x229 + x383;
+    stanford_real x385 = x0 * x357 + x1 * x370 + x381 * qd[4];
+    stanford_real x386 = x0 * x370 + x378 * qd[4] - x1 * x357;
+    stanford_real x387 = x386 + x379;
+    stanford_real x388 = x1 * x372 + x0 * x364;
+    stanford_real x389 = x371 + x382;
+    stanford_real x390 = x380;
+    stanford_real x391 = x385 + x384;
+    stanford_real x392 = STANFORD_K(0.1420743) * x389;
+    stanford_real x393 = STANFORD_K(0.1420743) * x390;
+    stanford_real x394 = STANFORD_K(0.0003) * x386;
+    stanford_real x395 = STANFORD_K(0.055568111683) * x385 + STANFORD_K(0.052968111683) * x384 + x245 * x367 - x233 * x381 - STANFORD_K(0.0003) * (x367 * x249 + x383) - STANFORD_K(0.1420743) * x373;
+    stanford_real x396 = STANFORD_K(0.0026) * x379 + x394 - STANFORD_K(1.06974e-07) * x389;
+    stanford_real x397 = STANFORD_K(0.1420743) * x388 + STANFORD_K(0.052968111683) * x371 + STANFORD_K(0.055568111683) * x382 - STANFORD_K(1.06974e-07) * x387 - STANFORD_K(0.0003) * (x378 * x249 - x381 * x221);
+    stanford_real x398 = STANFORD_K(0.0029826) * x375 + x1 * x392 - x0 * x393;
+    stanford_real x399 = STANFORD_K(0.0029826) * x376 - STANFORD_K(0.1420743) * x391;
+    stanford_real x400 = STANFORD_K(0.001020497356) * x377 + x1 * x395 + x0 * x396 + x208 * x367 - STANFORD_K(0.0029826) * x364 - x218 * x349;
+    stanford_real x401 = x397 + STANFORD_K(5.36544e-07) * x374;
+    stanford_real x402 = STANFORD_K(5.36544e-07) * (x371 - x366 * x211 - x349 * x198) + STANFORD_K(0.001020497356) * x375 + STANFORD_K(0.0029826) * x372 + x0 * x395 - x1 * x396;
+    stanford_real x403 = STANFORD_K(6.47) * x362 + x7 * x398 - STANFORD_K(0.2749911) * x361 - x6 * x399;
+    stanford_real x404 = STANFORD_K(6.47) * x363 + x7 * x399 + x6 * x398 - STANFORD_K(0.2749911) * x354;
+    stanford_real x405 = STANFORD_K(0.0029826) * x377 + STANFORD_K(0.2749911) * x348 - STANFORD_K(6.47) * x364 - x0 * x392 - x1 * x393;
+    stanford_real x406 = STANFORD_K(0.2749911) * x363 + x7 * x400 - x6 * x401;
+    stanford_real x407 = STANFORD_K(2.530665532937) * x355 + x7 * x401 + x6 * x400 + x403 * q[2] + STANFORD_K(2.546665532937) * x350 - STANFORD_K(0.2749911) * x362;
+    stanford_real x408 = x402 + STANFORD_K(0.016) * x180;
+    stanford_real x409 = x404 * q[2] + STANFORD_K(2.530665532937) * x353 - x406;
+    stanford_real x410 = x344 - x9 * x407 - x10 * x408 - STANFORD_K(0.154) * (x9 * x405 + x10 * x404);
+    stanford_real x411 = x7 * x300 - x6 * x299;
+    stanford_real x412 = x6 * x300 + x7 * x299;
+    stanford_real x413 = x0 * x192 - x1 * x411;
+    stanford_real x414 = STANFORD_K(6.47) * x300;
+    stanford_real x415 = STANFORD_K(6.47) * x299;
+    stanford_real x416 = STANFORD_K(6.47) * x192;
+    stanford_real x417 = STANFORD_K(0.1420743) * x412;
+    stanford_real x418 = STANFORD_K(0.1420743) * x413;
+    stanford_real x419 = x1 * x417 + STANFORD_K(0.0029826) * x192;
+    stanford_real x420 = STANFORD_K(0.0029826) * x411 + x0 * x417;
+    stanford_real x421 = STANFORD_K(0.2749911) * x299 - x7 * x419 - x6 * x418;
+    stanford_real x422 = x339 + x7 * x418 + STANFORD_K(0.2749911) * x300 - x414 * q[2] - x6 * x419;
+    stanford_real x423 = x340 + x415 * q[2] - x421;
+    stanford_real x424 = x10 * x415 - x9 * x416;
+    stanford_real x425 = x10 * x420 - STANFORD_K(0.154) * x424 - x9 * x422;
+    stanford_real x428 = x201 * x203;
+    stanford_real x429 = STANFORD_K(2.0) * x172;
+    stanford_real x430 = x172 * x198;
+    stanford_real x431 = x206 - x430;
+    stanford_real x432 = x431;
+    stanford_real x433 = x296 - x172 * qd[3];
+    stanford_real x434 = x295 - x203 * qd[3];
+    stanford_real x436 = x432;
+    stanford_real x437 = x434 + x203 * x211;
+    stanford_real x438 = x433 - x172 * x211;
+    stanford_real x439 = x1 * x203;
+    stanford_real x440 = x172 * x221 - x439 * x237;
+    stanford_real x441 = x224 * x439 - x429 * x237;
+    stanford_real x442 = x0 * x203;
+    stanford_real x443 = x439 * x229 + x442 * x221;
+    stanford_real x444 = x442 * x237;
+    stanford_real x445 = x172 * x229 - x444;
+    stanford_real x446 = x1 * x433 - x442 * qd[4];
+    stanford_real x447 = x0 * x433 + x439 * qd[4];
+    stanford_real x448 = x447 + x440;
+    stanford_real x449 = x443 + x434;
+    stanford_real x450 = x441;
+    stanford_real x451 = x446 + x445;
+    stanford_real x452 = STANFORD_K(0.1420743) * x449;
+    stanford_real x453 = STANFORD_K(0.1420743) * x450;
+    stanford_real x454 = STANFORD_K(0.0003) * x447;
+    stanford_real x455 = STANFORD_K(0.0003) * (x172 * x249 - x444) - x172 * x245 - STANFORD_K(0.052968111683) * x445 - STANFORD_K(0.1420743) * x303 - STANFORD_K(0.055568111683) * x446 - x233 * x442;
+    stanford_real x456 = STANFORD_K(1.06974e-07) * x449 - STANFORD_K(0.0026) * x440 - x454;
+    stanford_real x457 = STANFORD_K(0.052968111683) * x434 + STANFORD_K(0.1420743) * x1 * x315 + STANFORD_K(0.055568111683) * x443 - STANFORD_K(1.06974e-07) * x448 - STANFORD_K(0.0003) * (x439 * x249 + x442 * x221);
+    stanford_real x458 = STANFORD_K(0.0029826) * x436 + x1 * x452 - x0 * x453;
+    stanford_real x459 = STANFORD_K(0.0029826) * x428 + STANFORD_K(0.1420743) * x451;
+    stanford_real x460 = STANFORD_K(0.0029826) * x438 - x0 * x452 - x1 * x453;
+    stanford_real x461 = STANFORD_K(0.001020497356) * x438 + x172 * x208 - x1 * x455 - x0 * x456;
+    stanford_real x462 = x457 + STANFORD_K(5.36544e-07) * x431;
+    stanford_real x463 = x0 * x455 - STANFORD_K(0.001020497356) * x432 - STANFORD_K(5.36544e-07) * x437 - STANFORD_K(0.0029826) * x315 - x1 * x456;
+    stanford_real x464 = x7 * x458 + x6 * x459 - x334;
+    stanford_real x465 = x333 + x6 * x458 - x7 * x459;
+    stanford_real x466 = x7 * x461 - x337 - x6 * x462;
+    stanford_real x467 = x7 * x462 + x7 * x335 + x6 * x461 + x464 * q[2] - x6 * x336;
+    stanford_real x468 = x465 * q[2] - x466;
+    stanford_real x469 = x9 * x460 + x10 * x465;
+    stanford_real x470 = x10 * x463 - STANFORD_K(0.154) * x469 - x9 * x467;
+    stanford_real x472 = x224 * x229;
+    stanford_real x473 = x229 * x229 - x216 * x221;
+    stanford_real x474 = x216 * x237;
+    stanford_real x475 = x216 * qd[4] + x311;
+    stanford_real x476 = x475 + x474;
+    stanford_real x477 = x310 - x229 * qd[4];
+    stanford_real x478 = x477 + x229 * x237;
+    stanford_real x479 = x314;
+    stanford_real x480 = x473;
+    stanford_real x481 = x476;
+    stanford_real x482 = STANFORD_K(0.1420743) * x480;
+    stanford_real x483 = STANFORD_K(0.1420743) * x472;
+    stanford_real x484 = STANFORD_K(0.1420743) * x481;
+    stanford_real x485 = STANFORD_K(0.0003) * x477;
+    stanford_real x486 = STANFORD_K(0.055568111683) * x475 + STANFORD_K(0.052668111683) * x474 - x216 * x233;
+    stanford_real x487 = x485 + STANFORD_K(1.06974e-07) * x473 + STANFORD_K(0.0026) * x229 * x237;
+    stanford_real x488 = STANFORD_K(0.1420743) * x479 + STANFORD_K(0.0003) * (x229 * x249 - x216 * x221) - STANFORD_K(1.06974e-07) * x478 - STANFORD_K(0.055568111683) * x473;
+    stanford_real x489 = x0 * x483 - x1 * x482 - x326;
+    stanford_real x490 = x0 * x482 + x1 * x483 - x325;
+    stanford_real x491 = x0 * x487 - x1 * x486 - x330;
+    stanford_real x492 = x1 * x487 + x0 * x486 - x329;
+    stanford_real x493 = x7 * x489 - x6 * x484;
+    stanford_real x494 = x7 * x484 + x6 * x489;
+    stanford_real x495 = x7 * x491 - x6 * x488;
+    stanford_real x496 = x7 * x488 + x6 * x491 + x493 * q[2];
+    stanford_real x497 = x494 * q[2] - x495;
+    stanford_real x498 = x9 * x490 + x10 * x494;
+    stanford_real x499 = x10 * x492 - STANFORD_K(0.154) * x498 - x9 * x496;
+    stanford_real x500 = x9 * qd[1];
+    stanford_real x501 = x9 * x179;
+    stanford_real x502 = x176 * x9;
+    stanford_real x503 = x10 * qd[1];
+    stanford_real x504 = STANFORD_K(2.0) * x10;
+    stanford_real x505 = x16 * x10;
+    stanford_real x506 = x501 + x505;
+    stanford_real x507 = x506;
+    stanford_real x508 = x503;
+    stanford_real x509 = x508 + x503;
+    stanford_real x510 = x507;
+    stanford_real x511 = x509;
+    stanford_real x512 = STANFORD_K(0.308) * qd[0] - x511 * q[2] - x9 * x13;
+    stanford_real x513 = x510 * q[2];
+    stanford_real x514 = x502 * q[2];
+    stanford_real x516 = x9 * x6;
+    stanford_real x517 = x7 * x9;
+    stanford_real x518 = STANFORD_K(2.0) * x517;
+    stanford_real x519 = x517 * x198 + x516 * x203;
+    stanford_real x520 = x517 * qd[3] + x6 * x508;
+    stanford_real x521 = x7 * x508 - x516 * qd[3];
+    stanford_real x522 = x6 * x513 - x7 * x512;
+    stanford_real x523 = x7 * x513 + x6 * x512;
+    stanford_real x524 = x500 - x519;
+    stanford_real x525 = x524;
+    stanford_real x526 = x504 * x211 - x201 * x516;
+    stanford_real x527 = x10 * x203 - x520 - x517 * x211;
+    stanford_real x528 = x1 * x516 + x0 * x10;
+    stanford_real x529 = x528 * x237 + x517 * x221;
+    stanford_real x530 = x518 * x237 + x224 * x528;
+    stanford_real x531 = x0 * x516 - x1 * x10;
+    stanford_real x532 = x531 * x221 + x528 * x229;
+    stanford_real x533 = x531 * x237;
+    stanford_real x534 = x533 + x517 * x229;
+    stanford_real x535 = x531 * qd[4] + x0 * x500 - x1 * x520;
+    stanford_real x536 = x1 * x500 + x528 * qd[4] + x0 * x520;
+    stanford_real x537 = x536 - x529;
+    stanford_real x538 = x0 * x514 - x1 * x522;
+    stanford_real x539 = x532 + x521;
+    stanford_real x540 = x530;
+    stanford_real x541 = x535 + x534;
+    stanford_real x542 = STANFORD_K(0.1420743) * x539;
+    stanford_real x543 = STANFORD_K(0.1420743) * x540;
+    stanford_real x544 = STANFORD_K(0.0003) * x536;
+    stanford_real x545 = STANFORD_K(0.055568111683) * x535 + STANFORD_K(0.1420743) * x523 + x245 * x517 + STANFORD_K(0.052968111683) * x534 - STANFORD_K(0.0003) * (x533 + x517 * x249) - x233 * x531;
+    stanford_real x546 = x544 - STANFORD_K(0.0026) * x529 - STANFORD_K(1.06974e-07) * x539;
+    stanford_real x547 = STANFORD_K(1.06974e-07) * x537 + STANFORD_K(0.1420743) * x538 + STANFORD_K(0.0003) * (x531 * x221 + x528 * x249) - STANFORD_K(0.055568111683) * x532 - STANFORD_K(0.052968111683) * x521;
+    stanford_real x548 = STANFORD_K(0.0029826) * x525 + x0 * x543 - x1 * x542;
+    stanford_real x549 = STANFORD_K(0.0029826) * x526 + STANFORD_K(0.1420743) * x541;
+    stanford_real x550 = STANFORD_K(0.001020497356) * x527 + x1 * x545 + x218 * x10 + x208 * x517 - STANFORD_K(0.0029826) * x514 - x0 * x546;
+    stanford_real x551 = x547 + STANFORD_K(5.36544e-07) * x524;
+    stanford_real x552 = STANFORD_K(0.0029826) * x522 - STANFORD_K(0.001020497356) * x525 - STANFORD_K(5.36544e-07) * (x10 * x198 - x516 * x211 - x521) - x0 * x545 - x1 * x546;
+    stanford_real x553 = STANFORD_K(6.47) * x512 + x7 * x548 + STANFORD_K(0.2749911) * x511 + x6 * x549;
+    stanford_real x554 = STANFORD_K(0.2749911) * x507 + x6 * x548 - STANFORD_K(6.47) * x513 - x7 * x549;
+    stanford_real x555 = STANFORD_K(0.0029826) * x527 + STANFORD_K(0.2749911) * x502 + x0 * x542 + x1 * x543 - STANFORD_K(6.47) * x514;
+    stanford_real x556 = x7 * x550 - STANFORD_K(0.2749911) * x513 - x6 * x551;
+    stanford_real x557 = STANFORD_K(2.530665532937) * x508 + STANFORD_K(2.546665532937) * x503 + STANFORD_K(0.2749911) * x512 - x7 * x551 - x6 * x550 - x553 * q[2];
+    stanford_real x558 = STANFORD_K(0.016) * x500 - x552;
+    stanford_real x559 = x554 * q[2] - x556 - STANFORD_K(2.530665532937) * x506;
+    stanford_real x560 = x9 * x555 + x10 * x554;
+    stanford_real x561 = x9 * x557 - STANFORD_K(0.154) * x560 - x10 * x558;
+    stanford_real x562 = x8 * x179;
+    stanford_real x563 = x8 * qd[1];
+    stanford_real x564 = x7 * x201;
+    stanford_real x565 = x6;
+    stanford_real x566 = STANFORD_K(2.0) * x565;
+    stanford_real x567 = x7 * x203 - x565 * x198;
+    stanford_real x568 = x565 * qd[3] - x6 * x179;
+    stanford_real x569 = x7 * (qd[3] - x179);
+    stanford_real x570 = x7 * x562 - x13 * x6;
+    stanford_real x571 = STANFORD_K(2.0) * x7 * qd[2] + x6 * x562;
+    stanford_real x572 = x567 - x16;
+    stanford_real x573 = x572;
+    stanford_real x574 = x569 - x7 * x211;
+    stanford_real x575 = x568 + x565 * x211;
+    stanford_real x576 = x1 * x7;
+    stanford_real x577 = x565 * x221 - x576 * x237;
+    stanford_real x578 = x224 * x576 - x566 * x237;
+    stanford_real x579 = x0 * x7;
+    stanford_real x580 = x579 * x221 + x576 * x229;
+    stanford_real x581 = x579 * x237;
+    stanford_real x582 = x565 * x229 - x581;
+    stanford_real x583 = x1 * x568 + x579 * qd[4] + x0 * x16;
+    stanford_real x584 = x0 * x568 - x1 * x16 - x576 * qd[4];
+    stanford_real x585 = x584 - x577;
+    stanford_real x586 = x0 * x563 - x1 * x570;
+    stanford_real x587 = x569 - x580;
+    stanford_real x588 = x578;
+    stanford_real x589 = x583 - x582;
+    stanford_real x590 = STANFORD_K(0.1420743) * x587;
+    stanford_real x591 = STANFORD_K(0.1420743) * x588;
+    stanford_real x592 = STANFORD_K(0.0003) * x584;
+    stanford_real x593 = STANFORD_K(0.0003) * (x565 * x249 - x581) + STANFORD_K(0.055568111683) * x583 - x245 * x565 - STANFORD_K(0.052968111683) * x582 - x233 * x579 - STANFORD_K(0.1420743) * x571;
+    stanford_real x594 = STANFORD_K(1.06974e-07) * x587 + STANFORD_K(0.0026) * x577 - x592;
+    stanford_real x595 = STANFORD_K(0.1420743) * x586 + STANFORD_K(0.052968111683) * x569 + STANFORD_K(0.0003) * (x579 * x221 + x576 * x249) - STANFORD_K(0.055568111683) * x580 - STANFORD_K(1.06974e-07) * x585;
+    stanford_real x596 = x1 * x590 + x0 * x591 - STANFORD_K(0.0029826) * x573;
+    stanford_real x597 = STANFORD_K(0.0029826) * x564 - STANFORD_K(0.1420743) * x589;
+    stanford_real x598 = STANFORD_K(0.001020497356) * x575 + x1 * x593 - STANFORD_K(0.0029826) * x563 - x0 * x594 - x208 * x565;
+    stanford_real x599 = x595 - STANFORD_K(5.36544e-07) * x572;
+    stanford_real x600 = STANFORD_K(0.0029826) * x570 + STANFORD_K(0.001020497356) * x573 - STANFORD_K(5.36544e-07) * x574 - x0 * x593 - x1 * x594;
+    stanford_real x601 = x7 * x596 + STANFORD_K(0.5499822) * x179 - STANFORD_K(6.47) * x562 - x6 * x597;
+    stanford_real x602 = STANFORD_K(12.94) * qd[2] + x7 * x597 + x6 * x596;
+    stanford_real x603 = x20 + STANFORD_K(0.0029826) * x575 + x1 * x591 - STANFORD_K(6.47) * x563 - x0 * x590;
+    stanford_real x604 = STANFORD_K(0.5499822) * qd[2] + x7 * x598 - x6 * x599;
+    stanford_real x605 = x7 * x599 + x6 * x598 + x601 * q[2] + STANFORD_K(0.2749911) * x562 - STANFORD_K(5.077331065874) * x179;
+    stanford_real x606 = x600 - STANFORD_K(0.016) * x16;
+    stanford_real x607 = x602 * q[2] - x604;
+    stanford_real x608 = x9 * x603 + x10 * x602;
+    stanford_real x609 = x10 * x606 - STANFORD_K(0.154) * x608 - x9 * x605;
+    stanford_real x610 = STANFORD_K(2.0) * x174;
+    stanford_real x611 = STANFORD_K(2.0) * x171;
+    stanford_real x612 = x1 * x610;
+    stanford_real x613 = STANFORD_K(12.94) * x16;
+    stanford_real x614 = STANFORD_K(12.94) * qd[1];
+    stanford_real x615 = x20;
+    stanford_real x616 = STANFORD_K(0.1420743) * x611;
+    stanford_real x617 = STANFORD_K(0.1420743) * x612;
+    stanford_real x618 = x1 * x616;
+    stanford_real x619 = STANFORD_K(0.0029826) * x610 + x0 * x616;
+    stanford_real x620 = x615 + x7 * x618 - x6 * x617;
+    stanford_real x621 = x7 * x617 + x6 * x618 + STANFORD_K(0.5499822) * x16 - x613 * q[2];
+    stanford_real x622 = x614 * q[2] - x620;
+    stanford_real x623 = x10 * x619 + x9 * x621 + STANFORD_K(0.154) * x10 * x614;
+    stanford_real x624 = x0 * x224;
+    stanford_real x625 = x0 * x229 - x1 * x221;
+    stanford_real x626 = x1 * x237;
+    stanford_real x627 = x1 * (x203 - qd[4]);
+    stanford_real x628 = x627 - x626;
+    stanford_real x629 = x0 * (qd[4] - x203);
+    stanford_real x630 = x198 + x625;
+    stanford_real x631 = x628;
+    stanford_real x633 = STANFORD_K(0.1420743) * x630;
+    stanford_real x634 = STANFORD_K(0.1420743) * x624;
+    stanford_real x635 = STANFORD_K(0.0003) * x629;
+    stanford_real x636 = STANFORD_K(0.055568111683) * x627 + x1 * x233 - STANFORD_K(0.052668111683) * x626;
+    stanford_real x637 = STANFORD_K(1.06974e-07) * x630 + STANFORD_K(0.0026) * x0 * x237 - x635;
+    stanford_real x638 = STANFORD_K(1.06974e-07) * (x629 - x0 * x237) + STANFORD_K(0.0003) * (x0 * x249 - x1 * x221) - STANFORD_K(0.055568111683) * x625 - STANFORD_K(0.052968111683) * x198;
+    stanford_real x639 = x0 * x634 - x1 * x633;
+    stanford_real x640 = STANFORD_K(0.1420743) * x631 + STANFORD_K(0.0059652) * x211;
+    stanford_real x641 = STANFORD_K(0.0059652) * x203 + x1 * x634 + x0 * x633;
+    stanford_real x642 = x218 + x1 * x636 + STANFORD_K(0.002040994712) * x203 + x0 * x637;
+    stanford_real x643 = x87 + x638;
+    stanford_real x644 = x1 * x637 - x0 * x636;
+    stanford_real x645 = x7 * x639 + x6 * x640;
+    stanford_real x646 = x6 * x639 - x7 * x640;
+    stanford_real x647 = x7 * x642 - x6 * x643;
+    stanford_real x648 = x7 * x643 + x6 * x642 + x645 * q[2];
+    stanford_real x649 = x646 * q[2] - x647;
+    stanford_real x650 = x9 * x641 + x10 * x646;
+    stanford_real x651 = x10 * x644 - STANFORD_K(0.154) * x650 - x9 * x648;
+    stanford_real x652 = STANFORD_K(0.2841486) * x237;
+    stanford_real x653 = STANFORD_K(0.2841486) * x229;
+    stanford_real x654 = x225;
+    stanford_real x655 = STANFORD_K(0.0003) * x249 - x245 - STANFORD_K(0.108536223366) * x229;
+    stanford_real x656 = x654 - STANFORD_K(0.0026) * x221;
+    stanford_real x657 = x0 * x652;
+    stanford_real x658 = x1 * x652;
+    stanford_real x659 = x1 * x655 + x0 * x656;
+    stanford_real x660 = x1 * x656 - x0 * x655;
+    stanford_real x661 = x7 * x657 + x6 * x653;
+    stanford_real x662 = x7 * x653 - x6 * x657;
+    stanford_real x663 = x6 * x659 - x661 * q[2];
+    stanford_real x664 = x662 * q[2] - x7 * x659;
+    stanford_real x665 = x10 * x662 - x9 * x658;
+    stanford_real x666 = x10 * x660 - STANFORD_K(0.154) * x665 - x9 * x663;
+    stanford_real x667 = STANFORD_K(0.0003) * x237;
+    stanford_real x668 = x1 * x667;
+    stanford_real x669 = x0 * x667;
+    stanford_real x670 = x225 * x6 + x7 * x668;
+    stanford_real x671 = x7 * x225 - x6 * x668;
+    stanford_real x672 = x9 * x671 - x10 * x669;
+    qdd[0] = x282;
+    qdd[1] = x287;
+    qdd[2] = x289;
+    qdd[3] = x290;
+    qdd[4] = x291;
+    qdd[5] = x292;
+    dqdd_dq[0] = STANFORD_K(0.0);
+    dqdd_dq[1] = x397 * x149 + x402 * x148 + x394 * x150 - x405 * x147 - x409 * x146 - x410 * x145;
+    dqdd_dq[2] = x418 * x149 + x416 * x147 - x420 * x148 - x423 * x146 - x425 * x145;
+    dqdd_dq[3] = x457 * x149 + x454 * x150 - x460 * x147 - x463 * x148 - x468 * x146 - x470 * x145;
+    dqdd_dq[4] = x488 * x149 + x485 * x150 - x490 * x147 - x492 * x148 - x497 * x146 - x499 * x145;
+    dqdd_dq[5] = STANFORD_K(0.0);
+    dqdd_dq[6] = STANFORD_K(0.0);
+    dqdd_dq[7] = x405 * x152 - x394 * x155 - x402 * x153 - x409 * x151 - x410 * x146 - x397 * x154;
+    dqdd_dq[8] = x420 * x153 - x416 * x152 - x418 * x154 - x423 * x151 - x425 * x146;
+    dqdd_dq[9] = x463 * x153 + x460 * x152 - x454 * x155 - x457 * x154 - x468 * x151 - x470 * x146;
+    dqdd_dq[10] = x492 * x153 + x490 * x152 - x485 * x155 - x488 * x154 - x497 * x151 - x499 * x146;
+    dqdd_dq[11] = STANFORD_K(0.0);
+    dqdd_dq[12] = STANFORD_K(0.0);
+    dqdd_dq[13] = x402 * x157 + x409 * x152 - x394 * x159 - x405 * x156 - x410 * x147 - x397 * x158;
+    dqdd_dq[14] = x423 * x152 + x416 * x156 - x418 * x158 - x420 * x157 - x425 * x147;
+    dqdd_dq[15] = x468 * x152 - x454 * x159 - x457 * x158 - x460 * x156 - x463 * x157 - x470 * x147;
+    dqdd_dq[16] = x497 * x152 - x485 * x159 - x488 * x158 - x490 * x156 - x492 * x157 - x499 * x147;
+    dqdd_dq[17] = STANFORD_K(0.0);
+    dqdd_dq[18] = STANFORD_K(0.0);
+    dqdd_dq[19] = x409 * x153 + x402 * x160 - x405 * x157 - x410 * x148 - x394 * x162 - x397 * x161;
+    dqdd_dq[20] = x423 * x153 + x416 * x157 - x418 * x161 - x420 * x160 - x425 * x148;
+    dqdd_dq[21] = x468 * x153 - x454 * x162 - x457 * x161 - x460 * x157 - x463 * x160 - x470 * x148;
+    dqdd_dq[22] = x497 * x153 - x485 * x162 - x488 * x161 - x490 * x157 - x492 * x160 - x499 * x148;
+    dqdd_dq[23] = STANFORD_K(0.0);
+    dqdd_dq[24] = STANFORD_K(0.0);
+    dqdd_dq[25] = x410 * x149 + x402 * x161 - x405 * x158 - x409 * x154 - x394 * x164 - x397 * x163;
+    dqdd_dq[26] = x425 * x149 + x416 * x158 - x418 * x163 - x420 * x161 - x423 * x154;
+    dqdd_dq[27] = x470 * x149 - x454 * x164 - x457 * x163 - x460 * x158 - x463 * x161 - x468 * x154;
+    dqdd_dq[28] = x499 * x149 - x485 * x164 - x488 * x163 - x490 * x158 - x492 * x161 - x497 * x154;
+    dqdd_dq[29] = STANFORD_K(0.0);
+    dqdd_dq[30] = STANFORD_K(0.0);
+    dqdd_dq[31] = x402 * x162 + x394 * x124 + x410 * x150 - x405 * x159 - x409 * x155 - x397 * x164;
+    dqdd_dq[32] = x425 * x150 + x416 * x159 - x423 * x155 - x418 * x164 - x420 * x162;
+    dqdd_dq[33] = x454 * x124 + x470 * x150 - x460 * x159 - x468 * x155 - x457 * x164 - x463 * x162;
+    dqdd_dq[34] = x485 * x124 + x499 * x150 - x490 * x159 - x497 * x155 - x488 * x164 - x492 * x162;
+    dqdd_dq[35] = STANFORD_K(0.0);
+    dqdd_dqd[0] = x547 * x149 - x544 * x150 - x552 * x148 - x555 * x147 - x559 * x146 - x561 * x145;
+    dqdd_dqd[1] = x595 * x149 + x592 * x150 - x600 * x148 - x603 * x147 - x607 * x146 - x609 * x145;
+    dqdd_dqd[2] = x617 * x149 + x619 * x148 + x623 * x145 - x622 * x146;
+    dqdd_dqd[3] = x638 * x149 - x635 * x150 - x641 * x147 - x644 * x148 - x649 * x146 - x651 * x145;
+    dqdd_dqd[4] = x654 * x150 + x658 * x147 - x660 * x148 - x664 * x146 - x666 * x145;
+    dqdd_dqd[5] = x670 * x146 + x669 * x148 - x225 * x149 - x672 * x145;
+    dqdd_dqd[6] = x552 * x153 + x555 * x152 + x544 * x155 - x547 * x154 - x559 * x151 - x561 * x146;
+    dqdd_dqd[7] = x600 * x153 + x603 * x152 - x592 * x155 - x595 * x154 - x607 * x151 - x609 * x146;
+    dqdd_dqd[8] = x623 * x146 - x619 * x153 - x617 * x154 - x622 * x151;
+    dqdd_dqd[9] = x644 * x153 + x641 * x152 + x635 * x155 - x638 * x154 - x649 * x151 - x651 * x146;
+    dqdd_dqd[10] = x660 * x153 - x658 * x152 - x654 * x155 - x664 * x151 - x666 * x146;
+    dqdd_dqd[11] = x225 * x154 + x670 * x151 - x669 * x153 - x672 * x146;
+    dqdd_dqd[12] = x559 * x152 + x544 * x159 - x547 * x158 - x552 * x157 - x555 * x156 - x561 * x147;
+    dqdd_dqd[13] = x607 * x152 - x592 * x159 - x595 * x158 - x600 * x157 - x603 * x156 - x609 * x147;
+    dqdd_dqd[14] = x622 * x152 + x619 * x157 + x623 * x147 - x617 * x158;
+    dqdd_dqd[15] = x649 * x152 + x635 * x159 - x638 * x158 - x641 * x156 - x644 * x157 - x651 * x147;
+    dqdd_dqd[16] = x664 * x152 + x658 * x156 - x654 * x159 - x660 * x157 - x666 * x147;
+    dqdd_dqd[17] = x225 * x158 + x669 * x157 - x670 * x152 - x672 * x147;
+    dqdd_dqd[18] = x559 * x153 + x544 * x162 - x547 * x161 - x552 * x160 - x555 * x157 - x561 * x148;
+    dqdd_dqd[19] = x607 * x153 - x592 * x162 - x595 * x161 - x600 * x160 - x603 * x157 - x609 * x148;
+    dqdd_dqd[20] = x622 * x153 + x619 * x160 + x623 * x148 - x617 * x161;
+    dqdd_dqd[21] = x649 * x153 + x635 * x162 - x638 * x161 - x641 * x157 - x644 * x160 - x651 * x148;
+    dqdd_dqd[22] = x664 * x153 + x658 * x157 - x654 * x162 - x660 * x160 - x666 * x148;
+    dqdd_dqd[23] = x225 * x161 + x669 * x160 - x670 * x153 - x672 * x148;
+    dqdd_dqd[24] = x561 * x149 + x544 * x164 - x547 * x163 - x552 * x161 - x555 * x158 - x559 * x154;
+    dqdd_dqd[25] = x609 * x149 - x592 * x164 - x595 * x163 - x600 * x161 - x603 * x158 - x607 * x154;
+    dqdd_dqd[26] = x619 * x161 - x623 * x149 - x617 * x163 - x622 * x154;
+    dqdd_dqd[27] = x651 * x149 + x635 * x164 - x638 * x163 - x641 * x158 - x644 * x161 - x649 * x154;
+    dqdd_dqd[28] = x666 * x149 + x658 * x158 - x654 * x164 - x660 * x161 - x664 * x154;
+    dqdd_dqd[29] = x225 * x163 + x670 * x154 + x672 * x149 + x669 * x161;
+    dqdd_dqd[30] = x561 * x150 - x544 * x124 - x555 * x159 - x559 * x155 - x547 * x164 - x552 * x162;
+    dqdd_dqd[31] = x592 * x124 + x609 * x150 - x603 * x159 - x607 * x155 - x595 * x164 - x600 * x162;
+    dqdd_dqd[32] = x619 * x162 - x623 * x150 - x622 * x155 - x617 * x164;
+    dqdd_dqd[33] = x651 * x150 - x635 * x124 - x641 * x159 - x649 * x155 - x638 * x164 - x644 * x162;
+    dqdd_dqd[34] = x654 * x124 + x666 * x150 + x658 * x159 - x664 * x155 - x660 * x162;
+    dqdd_dqd[35] = x225 * x164 + x672 * x150 + x670 * x155 + x669 * x162;
+    Ainv[0] = x145;
+    Ainv[1] = x146;
+    Ainv[2] = x147;
+    Ainv[3] = x148;
+    Ainv[4] = -x149;
+    Ainv[5] = -x150;
+    Ainv[6] = x146;
+    Ainv[7] = x151;
+    Ainv[8] = -x152;
+    Ainv[9] = -x153;
+    Ainv[10] = x154;
+    Ainv[11] = x155;
+    Ainv[12] = x147;
+    Ainv[13] = -x152;
+    Ainv[14] = x156;
+    Ainv[15] = x157;
+    Ainv[16] = x158;
+    Ainv[17] = x159;
+    Ainv[18] = x148;
+    Ainv[19] = -x153;
+    Ainv[20] = x157;
+    Ainv[21] = x160;
+    Ainv[22] = x161;
+    Ainv[23] = x162;
+    Ainv[24] = -x149;
+    Ainv[25] = x154;
+    Ainv[26] = x158;
+    Ainv[27] = x161;
+    Ainv[28] = x163;
+    Ainv[29] = x164;
+    Ainv[30] = -x150;
+    Ainv[31] = x155;
+    Ainv[32] = x159;
+    Ainv[33] = x162;
+    Ainv[34] = x164;
+    Ainv[35] = -x124;
+    if (!(stanford_all_finite(qdd, 6) && stanford_all_finite(dqdd_dq, 36) && stanford_all_finite(dqdd_dqd, 36) && stanford_all_finite(Ainv, 36))) {
+        for (int i = 0; i < 6; ++i) {
+            qdd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dq[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            dqdd_dqd[i] = STANFORD_K(0.0);
+        }
+        for (int i = 0; i < 36; ++i) {
+            Ainv[i] = STANFORD_K(0.0);
+        }
+        return STANFORD_E_OVERFLOW;
+    }
+    return STANFORD_OK;
+}
+
+/* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 259 mul, 168 add, 0 div, 10 trig, 0 sqrt (437 total), 193 temporaries.
  * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanford_real T[STANFORD_RESTRICT 16], stanford_real J[STANFORD_RESTRICT 36], stanford_real A[STANFORD_RESTRICT 36], stanford_real h[STANFORD_RESTRICT 6], stanford_real G[STANFORD_RESTRICT 6])
@@ -6555,28 +8112,18 @@ void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanfor
     stanford_real x95 = -x94;
     stanford_real x96 = x8 * x79;
     stanford_real x97 = -x96;
-    stanford_real x98 = x63;
-    stanford_real x99 = x62;
-    stanford_real x100 = STANFORD_K(0.154) * x99 - x69;
-    stanford_real x101 = x67;
-    stanford_real x102 = x68;
-    stanford_real x103 = x101 + x99 * q[2];
-    stanford_real x104 = x103;
-    stanford_real x105 = x98 * q[2] - x102;
-    stanford_real x106 = x105 * x8 + x9 * x100;
+    stanford_real x100 = STANFORD_K(0.154) * x77 - x69;
+    stanford_real x106 = x81 * x8 + x9 * x100;
     stanford_real x107 = -x106;
     stanford_real x108 = x5;
-    stanford_real x109 = x4;
-    stanford_real x110 = -x109;
-    stanford_real x111 = x2;
-    stanford_real x112 = x3;
-    stanford_real x113 = -x112;
+    stanford_real x110 = -x61;
+    stanford_real x113 = -x58;
     stanford_real x114 = x108 * x7;
     stanford_real x115 = x108 * x6;
-    stanford_real x116 = x112 + STANFORD_K(0.154) * x115;
-    stanford_real x117 = x111 * x7 + STANFORD_K(0.052968111683) * x6 + x115 * q[2];
+    stanford_real x116 = x58 + STANFORD_K(0.154) * x115;
+    stanford_real x117 = x60 * x7 + STANFORD_K(0.052968111683) * x6 + x115 * q[2];
     stanford_real x118 = x117;
-    stanford_real x119 = STANFORD_K(0.052968111683) * x7 + x114 * q[2] - x111 * x6 - STANFORD_K(0.154) * x109;
+    stanford_real x119 = STANFORD_K(0.052968111683) * x7 + x114 * q[2] - x60 * x6 - STANFORD_K(0.154) * x61;
     stanford_real x120 = x8 * x119 + x9 * x116;
     stanford_real x121 = -x120;
     stanford_real x122 = STANFORD_K(0.0003) * x0;
@@ -6599,15 +8146,12 @@ void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanfor
     stanford_real x139 = x136;
     stanford_real x140 = x139 + x136;
     stanford_real x141 = x132;
-    stanford_real x142 = x137;
     stanford_real x143 = x134;
     stanford_real x144 = x140;
     stanford_real x145 = STANFORD_K(0.154) * x130 - x144 * q[2] - STANFORD_K(2.0) * x131 * qd[2];
-    stanford_real x146 = STANFORD_K(2.0) * qd[1] * qd[2] - x142 * q[2];
+    stanford_real x146 = STANFORD_K(2.0) * qd[1] * qd[2] - x138 * q[2];
     stanford_real x147 = x143 * q[2];
-    stanford_real x148 = x140;
     stanford_real x149 = x138;
-    stanford_real x150 = x134;
     stanford_real x151 = x6 * x131 + x7 * qd[1];
     stanford_real x152 = x151 * x151;
     stanford_real x153 = x6 * qd[1] - x7 * x131;
@@ -6655,9 +8199,9 @@ void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanfor
     stanford_real x195 = STANFORD_K(5.36544e-07) * (x157 - x154) + STANFORD_K(0.001020497356) * x166 + x1 * x190 - STANFORD_K(0.0029826) * x147 - x0 * x191;
     stanford_real x196 = x192 - STANFORD_K(5.36544e-07) * x163;
     stanford_real x197 = STANFORD_K(0.001020497356) * x163 - STANFORD_K(5.36544e-07) * (x160 - x151 * x156) - STANFORD_K(0.0029826) * x161 - x0 * x190 - x1 * x191;
-    stanford_real x198 = STANFORD_K(6.47) * x145 + x7 * x193 + STANFORD_K(0.2749911) * x148 + x6 * x194;
+    stanford_real x198 = STANFORD_K(6.47) * x145 + x7 * x193 + STANFORD_K(0.2749911) * x144 + x6 * x194;
     stanford_real x199 = STANFORD_K(6.47) * x146 + x6 * x193 + STANFORD_K(0.2749911) * x149 - x7 * x194;
-    stanford_real x200 = STANFORD_K(0.0029826) * x167 + STANFORD_K(0.2749911) * x150 - STANFORD_K(6.47) * x147 - x0 * x187 - x1 * x188;
+    stanford_real x200 = STANFORD_K(0.0029826) * x167 + STANFORD_K(0.2749911) * x143 - STANFORD_K(6.47) * x147 - x0 * x187 - x1 * x188;
     stanford_real x201 = STANFORD_K(0.2749911) * x146 + x7 * x195 - x6 * x196;
     stanford_real x202 = x7 * x196 + x6 * x195 + x198 * q[2] - STANFORD_K(2.530665532937) * x139 - STANFORD_K(2.546665532937) * x136 - STANFORD_K(0.2749911) * x145;
     stanford_real x203 = x197 - STANFORD_K(0.016) * x132;
@@ -6724,7 +8268,7 @@ void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanfor
     A[6] = x95;
     A[7] = STANFORD_K(4.739665532937) + x64 + x85 - x72;
     A[8] = x83;
-    A[9] = x104;
+    A[9] = x86;
     A[10] = x118;
     A[11] = x126;
     A[12] = x97;
@@ -6734,7 +8278,7 @@ void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanfor
     A[16] = x110;
     A[17] = STANFORD_K(0.0);
     A[18] = x107;
-    A[19] = x104;
+    A[19] = x86;
     A[20] = STANFORD_K(0.0);
     A[21] = STANFORD_K(0.106) + x69;
     A[22] = x113;

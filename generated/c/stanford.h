@@ -147,7 +147,7 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 50 mul, 24 add, 0 div, 15 trig, 0 sqrt (89 total), 42 temporaries.
+ * Cost: 50 mul, 24 add, 0 div, 15 trig, 0 sqrt (89 total), 41 temporaries.
  * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6]);
@@ -195,7 +195,7 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 289 mul, 691 add, 0 div, 53 trig, 7 sqrt (1040 total), 425 temporaries.
+ * Cost: 289 mul, 677 add, 0 div, 53 trig, 7 sqrt (1026 total), 397 temporaries.
  * Stack frame: 1136 B (double), 576 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6]);
@@ -210,7 +210,7 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 330 mul, 265 add, 6 div, 8 trig, 0 sqrt (609 total), 512 temporaries.
+ * Cost: 330 mul, 265 add, 6 div, 8 trig, 0 sqrt (609 total), 507 temporaries.
  * Stack frame: 736 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36]);
@@ -219,7 +219,7 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
  * J reduced to triangular form with partial pivoting; zero where a pivot is singular.
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
- * Cost: 124 mul, 90 add, 5 div, 8 trig, 0 sqrt (227 total), 243 temporaries.
+ * Cost: 124 mul, 90 add, 5 div, 8 trig, 0 sqrt (227 total), 240 temporaries.
  * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_RESTRICT 1]);
@@ -228,7 +228,7 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
- * Cost: 65 mul, 51 add, 0 div, 6 trig, 0 sqrt (122 total), 87 temporaries.
+ * Cost: 63 mul, 49 add, 0 div, 6 trig, 0 sqrt (118 total), 77 temporaries.
  * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36]);
@@ -257,7 +257,7 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 427 mul, 287 add, 0 div, 6 trig, 0 sqrt (720 total), 222 temporaries.
+ * Cost: 425 mul, 287 add, 0 div, 6 trig, 0 sqrt (718 total), 220 temporaries.
  * Stack frame: 928 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36]);
@@ -278,7 +278,7 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 128 mul, 95 add, 0 div, 6 trig, 0 sqrt (229 total), 87 temporaries.
+ * Cost: 128 mul, 95 add, 0 div, 6 trig, 0 sqrt (229 total), 85 temporaries.
  * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6]);
@@ -294,7 +294,7 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 290 mul, 193 add, 6 div, 6 trig, 0 sqrt (495 total), 179 temporaries.
+ * Cost: 289 mul, 192 add, 6 div, 6 trig, 0 sqrt (493 total), 171 temporaries.
  * Stack frame: 464 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
@@ -323,7 +323,7 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 110 mul, 128 add, 0 div, 8 trig, 0 sqrt (246 total), 162 temporaries.
+ * Cost: 110 mul, 128 add, 0 div, 8 trig, 0 sqrt (246 total), 150 temporaries.
  * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36]);
@@ -334,7 +334,7 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1145 mul, 917 add, 0 div, 8 trig, 0 sqrt (2070 total), 579 temporaries.
+ * Cost: 1142 mul, 917 add, 0 div, 8 trig, 0 sqrt (2067 total), 576 temporaries.
  * Stack frame: 1712 B (double), 960 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36]);
@@ -357,7 +357,7 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 298 mul, 329 add, 0 div, 8 trig, 0 sqrt (635 total), 155 temporaries.
+ * Cost: 298 mul, 329 add, 0 div, 8 trig, 0 sqrt (635 total), 151 temporaries.
  * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6]);
@@ -374,7 +374,7 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 503 mul, 487 add, 6 div, 8 trig, 0 sqrt (1004 total), 333 temporaries.
+ * Cost: 503 mul, 487 add, 6 div, 8 trig, 0 sqrt (1004 total), 319 temporaries.
  * Stack frame: 1216 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);
@@ -385,7 +385,7 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 516 mul, 357 add, 0 div, 8 trig, 0 sqrt (881 total), 268 temporaries.
+ * Cost: 514 mul, 357 add, 0 div, 8 trig, 0 sqrt (879 total), 264 temporaries.
  * Stack frame: 1712 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468]);
@@ -397,7 +397,7 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[294] 6x49 row-major
- * Cost: 395 mul, 262 add, 0 div, 8 trig, 0 sqrt (665 total), 194 temporaries.
+ * Cost: 394 mul, 262 add, 0 div, 8 trig, 0 sqrt (664 total), 193 temporaries.
  * Stack frame: 1360 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Yb[STANFORD_RESTRICT 294]);
@@ -468,6 +468,53 @@ void stanford_base_parameters(const stanford_real params[78], stanford_real beta
  */
 void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
 
+/* stanford_mass_matrix_inverse: inverse of the joint-space inertia matrix, A(q)^-1.
+ * By an unrolled LDL^T of A (no square roots): A^-1 = L^-T D^-1 L^-1, both
+ * triangles written. The forward dynamics' sensitivity to tau (d qdd/d tau).
+ * In:  q[6] joint positions (rad or m)
+ * Out: Ainv[36] 6x6 row-major, symmetric
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 224 mul, 136 add, 6 div, 6 trig, 0 sqrt (372 total), 145 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int stanford_mass_matrix_inverse(const stanford_real q[6], stanford_real Ainv[STANFORD_RESTRICT 36]);
+
+/* stanford_inverse_dynamics_derivatives: partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd.
+ * Of tau = inverse_dynamics(q, qd, qdd); d tau/d qdd is A (mass_matrix). Coulomb
+ * friction's sign(qd) counts as constant (its derivative is 0 wherever defined).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
+ * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
+ * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
+ * Cost: 706 mul, 474 add, 0 div, 6 trig, 0 sqrt (1186 total), 436 temporaries.
+ * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real dtau_dq[STANFORD_RESTRICT 36], stanford_real dtau_dqd[STANFORD_RESTRICT 36]);
+
+/* stanford_forward_dynamics_derivatives: forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau).
+ * qdd = forward_dynamics(q, qd, tau); d qdd/d q = -A^-1 d tau/d q and d qdd/d qd =
+ * -A^-1 d tau/d qd, the torque derivatives taken at that qdd (Carpentier and
+ * Mansard 2018). Same status as forward_dynamics; on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces (N m or N)
+ * Out: qdd[6] joint accelerations
+ * Out: dqdd_dq[36] 6x6 row-major, d qdd_i/d q_j
+ * Out: dqdd_dqd[36] 6x6 row-major, d qdd_i/d qd_j
+ * Out: Ainv[36] 6x6 row-major: A^-1 = d qdd/d tau
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1358 mul, 978 add, 6 div, 6 trig, 0 sqrt (2348 total), 651 temporaries.
+ * Stack frame: 1008 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6], stanford_real dqdd_dq[STANFORD_RESTRICT 36], stanford_real dqdd_dqd[STANFORD_RESTRICT 36], stanford_real Ainv[STANFORD_RESTRICT 36]);
+
 /* stanford_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
  * inverse_dynamics. Every sin, cos and shared subexpression is computed once.
@@ -478,7 +525,7 @@ void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 261 mul, 170 add, 0 div, 10 trig, 0 sqrt (441 total), 206 temporaries.
+ * Cost: 259 mul, 168 add, 0 div, 10 trig, 0 sqrt (437 total), 193 temporaries.
  * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanford_real T[STANFORD_RESTRICT 16], stanford_real J[STANFORD_RESTRICT 36], stanford_real A[STANFORD_RESTRICT 36], stanford_real h[STANFORD_RESTRICT 6], stanford_real G[STANFORD_RESTRICT 6]);

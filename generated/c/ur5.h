@@ -195,7 +195,7 @@ int ur5_ik(const ur5_real T[16], ur5_real q[UR5_RESTRICT 48], int status[UR5_RES
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 673 mul, 1394 add, 0 div, 58 trig, 7 sqrt (2132 total), 965 temporaries.
+ * Cost: 589 mul, 1226 add, 0 div, 58 trig, 7 sqrt (1880 total), 845 temporaries.
  * Stack frame: 2032 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_ik_nearest(const ur5_real T[16], const ur5_real q_ref[6], ur5_real q[UR5_RESTRICT 6]);
@@ -210,7 +210,7 @@ int ur5_ik_nearest(const ur5_real T[16], const ur5_real q_ref[6], ur5_real q[UR5
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 333 mul, 268 add, 6 div, 10 trig, 0 sqrt (617 total), 537 temporaries.
+ * Cost: 333 mul, 268 add, 6 div, 10 trig, 0 sqrt (617 total), 531 temporaries.
  * Stack frame: 720 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36]);
@@ -219,7 +219,7 @@ int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36]);
  * J reduced to triangular form with partial pivoting; zero where a pivot is singular.
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
- * Cost: 127 mul, 93 add, 5 div, 10 trig, 0 sqrt (235 total), 268 temporaries.
+ * Cost: 127 mul, 93 add, 5 div, 10 trig, 0 sqrt (235 total), 264 temporaries.
  * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1]);
@@ -238,7 +238,7 @@ void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36]);
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 303 mul, 221 add, 0 div, 8 trig, 0 sqrt (532 total), 201 temporaries.
+ * Cost: 299 mul, 220 add, 0 div, 8 trig, 0 sqrt (527 total), 195 temporaries.
  * Stack frame: 576 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90]);
@@ -257,7 +257,7 @@ void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 487 mul, 348 add, 0 div, 8 trig, 0 sqrt (843 total), 299 temporaries.
+ * Cost: 484 mul, 347 add, 0 div, 8 trig, 0 sqrt (839 total), 295 temporaries.
  * Stack frame: 848 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[UR5_RESTRICT 36]);
@@ -294,7 +294,7 @@ void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_r
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 331 mul, 230 add, 6 div, 12 trig, 0 sqrt (579 total), 203 temporaries.
+ * Cost: 331 mul, 230 add, 6 div, 12 trig, 0 sqrt (579 total), 201 temporaries.
  * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6]);
@@ -323,7 +323,7 @@ void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1]);
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 164 mul, 162 add, 0 div, 10 trig, 0 sqrt (336 total), 199 temporaries.
+ * Cost: 164 mul, 162 add, 0 div, 10 trig, 0 sqrt (336 total), 184 temporaries.
  * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_real A[UR5_RESTRICT 36]);
@@ -334,7 +334,7 @@ void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_r
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1156 mul, 996 add, 0 div, 10 trig, 0 sqrt (2162 total), 693 temporaries.
+ * Cost: 1150 mul, 996 add, 0 div, 10 trig, 0 sqrt (2156 total), 686 temporaries.
  * Stack frame: 2016 B (double), 1040 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real params[78], ur5_real C[UR5_RESTRICT 36]);
@@ -374,7 +374,7 @@ void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 587 mul, 550 add, 6 div, 10 trig, 0 sqrt (1153 total), 418 temporaries.
+ * Cost: 587 mul, 550 add, 6 div, 10 trig, 0 sqrt (1153 total), 406 temporaries.
  * Stack frame: 1360 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real params[78], ur5_real qdd[UR5_RESTRICT 6]);
@@ -385,7 +385,7 @@ int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 856 mul, 613 add, 0 div, 10 trig, 0 sqrt (1479 total), 479 temporaries.
+ * Cost: 853 mul, 613 add, 0 div, 10 trig, 0 sqrt (1476 total), 475 temporaries.
  * Stack frame: 2416 B (double), 1152 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Y[UR5_RESTRICT 468]);
@@ -397,7 +397,7 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
- * Cost: 607 mul, 428 add, 0 div, 10 trig, 0 sqrt (1045 total), 333 temporaries.
+ * Cost: 605 mul, 428 add, 0 div, 10 trig, 0 sqrt (1043 total), 331 temporaries.
  * Stack frame: 1712 B (double), 864 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Yb[UR5_RESTRICT 312]);
@@ -470,6 +470,53 @@ void ur5_base_parameters(const ur5_real params[78], ur5_real beta[UR5_RESTRICT 5
  * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78]);
+
+/* ur5_mass_matrix_inverse: inverse of the joint-space inertia matrix, A(q)^-1.
+ * By an unrolled LDL^T of A (no square roots): A^-1 = L^-T D^-1 L^-1, both
+ * triangles written. The forward dynamics' sensitivity to tau (d qdd/d tau).
+ * In:  q[6] joint positions (rad or m)
+ * Out: Ainv[36] 6x6 row-major, symmetric
+ * Returns UR5_OK, or UR5_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 217 mul, 137 add, 6 div, 12 trig, 0 sqrt (372 total), 120 temporaries.
+ * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int ur5_mass_matrix_inverse(const ur5_real q[6], ur5_real Ainv[UR5_RESTRICT 36]);
+
+/* ur5_inverse_dynamics_derivatives: partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd.
+ * Of tau = inverse_dynamics(q, qd, qdd); d tau/d qdd is A (mass_matrix). Coulomb
+ * friction's sign(qd) counts as constant (its derivative is 0 wherever defined).
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
+ * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
+ * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
+ * Cost: 1045 mul, 746 add, 0 div, 8 trig, 0 sqrt (1799 total), 655 temporaries.
+ * Stack frame: 1184 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void ur5_inverse_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real dtau_dq[UR5_RESTRICT 36], ur5_real dtau_dqd[UR5_RESTRICT 36]);
+
+/* ur5_forward_dynamics_derivatives: forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau).
+ * qdd = forward_dynamics(q, qd, tau); d qdd/d q = -A^-1 d tau/d q and d qdd/d qd =
+ * -A^-1 d tau/d qd, the torque derivatives taken at that qdd (Carpentier and
+ * Mansard 2018). Same status as forward_dynamics; on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces (N m or N)
+ * Out: qdd[6] joint accelerations
+ * Out: dqdd_dq[36] 6x6 row-major, d qdd_i/d q_j
+ * Out: dqdd_dqd[36] 6x6 row-major, d qdd_i/d qd_j
+ * Out: Ainv[36] 6x6 row-major: A^-1 = d qdd/d tau
+ * Returns UR5_OK, or UR5_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1731 mul, 1308 add, 6 div, 12 trig, 0 sqrt (3057 total), 869 temporaries.
+ * Stack frame: 1376 B (double), 752 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6], ur5_real dqdd_dq[UR5_RESTRICT 36], ur5_real dqdd_dqd[UR5_RESTRICT 36], ur5_real Ainv[UR5_RESTRICT 36]);
 
 /* ur5_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is

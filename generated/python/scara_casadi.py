@@ -503,12 +503,11 @@ def _ik() -> ca.Function:
     x12 = ca.atan2(x10, x11)
     x13 = x7 - x12
     x14 = x13
-    x15 = x13
-    x16 = ca.if_else(((x6 - x14) * (x15 + x6)) > 0, 1.0, 0.0) - 0.5
+    x16 = ca.if_else(((x6 - x14) * (x14 + x6)) > 0, 1.0, 0.0) - 0.5
     x17 = IK_LIMIT_TOL - 5.410520681182422
     x18 = 7.155849933176751 + IK_LIMIT_TOL
-    x19 = ca.if_else(((x17 - x14) * (x15 + x18)) > 0, 1.0, 0.0)
-    x20 = ca.if_else(((x18 - x14) * (x15 + x17)) > 0, 1.0, 0.0)
+    x19 = ca.if_else(((x17 - x14) * (x14 + x18)) > 0, 1.0, 0.0)
+    x20 = ca.if_else(((x18 - x14) * (x14 + x17)) > 0, 1.0, 0.0)
     x21 = 6.283185307179586 - x7
     x22 = x12 + x21
     x23 = ca.atan2(x9, x3)
@@ -522,7 +521,7 @@ def _ik() -> ca.Function:
     x31 = ca.if_else(((x23 + x30) * (x26 - x23)) > 0, 1.0, 0.0)
     x32 = ca.if_else((x5) > 0, 0.387 - T[11], 0.0)
     x33 = ca.atan2(T[4], T[0])
-    x34 = x15 - x33
+    x34 = x14 - x33
     x35 = x29 + x34
     x36 = x33 - x23
     x37 = x22 + x36
@@ -535,17 +534,16 @@ def _ik() -> ca.Function:
     x44 = ca.atan2(-x10, x11)
     x45 = x7 - x44
     x46 = x45
-    x47 = x45
-    x48 = ca.if_else(((x6 - x46) * (x47 + x6)) > 0, 1.0, 0.0) - 0.5
-    x49 = ca.if_else(((x17 - x46) * (x18 + x47)) > 0, 1.0, 0.0)
-    x50 = ca.if_else(((x17 + x47) * (x18 - x46)) > 0, 1.0, 0.0)
+    x48 = ca.if_else(((x6 - x46) * (x46 + x6)) > 0, 1.0, 0.0) - 0.5
+    x49 = ca.if_else(((x17 - x46) * (x18 + x46)) > 0, 1.0, 0.0)
+    x50 = ca.if_else(((x17 + x46) * (x18 - x46)) > 0, 1.0, 0.0)
     x51 = x21 + x44
     x52 = ca.atan2(-x9, x3)
     x53 = ca.if_else(((x24 + x52) * (x24 - x52)) > 0, 1.0, 0.0) - 0.5
     x54 = ca.if_else((-(x26 + x52) * (x27 + x52)) > 0, 1.0, 0.0)
     x55 = 6.283185307179586 + x52
     x56 = ca.if_else(((x26 - x52) * (x30 + x52)) > 0, 1.0, 0.0)
-    x57 = x47 - x33
+    x57 = x46 - x33
     x58 = x55 + x57
     x59 = x33 - x52
     x60 = x51 + x59
@@ -559,11 +557,11 @@ def _ik() -> ca.Function:
     x68 = ca.if_else((x5) > 0, ca.if_else((x67 * ca.if_else((x16 + x19 + x20) > 0, 1.0, 0.0) * ca.if_else((x25 + x28 + x31) > 0, 1.0, 0.0) * ca.if_else((x38 + x42 + x43) > 0, 1.0, 0.0) - 0.5) > 0, 0.0, (-4.0)), (-3.0))
     x69 = ca.if_else((x5) > 0, ca.if_else((x67 * ca.if_else((x48 + x49 + x50) > 0, 1.0, 0.0) * ca.if_else((x53 + x54 + x56) > 0, 1.0, 0.0) * ca.if_else((x61 + x65 + x66) > 0, 1.0, 0.0) - 0.5) > 0, 0.0, (-4.0)), (-3.0))
     q = ca.SX.zeros(2, 4)
-    q[0, 0] = ca.if_else((x5) > 0, ca.if_else((x16) > 0, x15, ca.if_else((x19 - 0.5) > 0, 6.283185307179586 + x15, ca.if_else((x20 - 0.5) > 0, -x22, x15))), 0.0)
+    q[0, 0] = ca.if_else((x5) > 0, ca.if_else((x16) > 0, x14, ca.if_else((x19 - 0.5) > 0, 6.283185307179586 + x14, ca.if_else((x20 - 0.5) > 0, -x22, x14))), 0.0)
     q[0, 1] = ca.if_else((x5) > 0, ca.if_else((x25) > 0, x23, ca.if_else((x28 - 0.5) > 0, x29, ca.if_else((x31 - 0.5) > 0, x23 - 6.283185307179586, x23))), 0.0)
     q[0, 2] = x32
     q[0, 3] = ca.if_else((x5) > 0, ca.if_else((x38) > 0, x39, ca.if_else((x42 - 0.5) > 0, x35, ca.if_else((x43 - 0.5) > 0, -x37, x39))), 0.0)
-    q[1, 0] = ca.if_else((x5) > 0, ca.if_else((x48) > 0, x47, ca.if_else((x49 - 0.5) > 0, 6.283185307179586 + x47, ca.if_else((x50 - 0.5) > 0, -x51, x47))), 0.0)
+    q[1, 0] = ca.if_else((x5) > 0, ca.if_else((x48) > 0, x46, ca.if_else((x49 - 0.5) > 0, 6.283185307179586 + x46, ca.if_else((x50 - 0.5) > 0, -x51, x46))), 0.0)
     q[1, 1] = ca.if_else((x5) > 0, ca.if_else((x53) > 0, x52, ca.if_else((x54 - 0.5) > 0, x55, ca.if_else((x56 - 0.5) > 0, x52 - 6.283185307179586, x52))), 0.0)
     q[1, 2] = x32
     q[1, 3] = ca.if_else((x5) > 0, ca.if_else((x61) > 0, x62, ca.if_else((x65 - 0.5) > 0, x58, ca.if_else((x66 - 0.5) > 0, -x60, x62))), 0.0)
@@ -584,7 +582,7 @@ ik = _ik()
 
 
 def _ik_nearest() -> ca.Function:
-    """The valid in-limit ik solution closest to q_ref (sum of squared joint differences). 251 operations."""
+    """The valid in-limit ik solution closest to q_ref (sum of squared joint differences). 250 operations."""
     T = ca.SX.sym("T", 16)
     q_ref = ca.SX.sym("q_ref", 4)
     x0 = T[3] * T[3]
@@ -602,12 +600,11 @@ def _ik_nearest() -> ca.Function:
     x12 = ca.atan2(x10, x11)
     x13 = x7 - x12
     x14 = x13
-    x15 = x13
-    x16 = ca.if_else(((x6 - x14) * (x15 + x6)) > 0, 1.0, 0.0) - 0.5
+    x16 = ca.if_else(((x6 - x14) * (x14 + x6)) > 0, 1.0, 0.0) - 0.5
     x17 = IK_LIMIT_TOL - 5.410520681182422
     x18 = 7.155849933176751 + IK_LIMIT_TOL
-    x19 = ca.if_else(((x17 - x14) * (x15 + x18)) > 0, 1.0, 0.0)
-    x20 = ca.if_else(((x18 - x14) * (x15 + x17)) > 0, 1.0, 0.0)
+    x19 = ca.if_else(((x17 - x14) * (x14 + x18)) > 0, 1.0, 0.0)
+    x20 = ca.if_else(((x18 - x14) * (x14 + x17)) > 0, 1.0, 0.0)
     x21 = 6.283185307179586 - x7
     x22 = x12 + x21
     x23 = ca.atan2(x9, x3)
@@ -621,7 +618,7 @@ def _ik_nearest() -> ca.Function:
     x31 = ca.if_else(((x23 + x30) * (x26 - x23)) > 0, 1.0, 0.0)
     x32 = ca.if_else((x5) > 0, 0.387 - T[11], 0.0)
     x33 = ca.atan2(T[4], T[0])
-    x34 = x15 - x33
+    x34 = x14 - x33
     x35 = x29 + x34
     x36 = x33 - x23
     x37 = x22 + x36
@@ -636,17 +633,16 @@ def _ik_nearest() -> ca.Function:
     x46 = ca.atan2(-x10, x11)
     x47 = x7 - x46
     x48 = x47
-    x49 = x47
-    x50 = ca.if_else(((x6 - x48) * (x6 + x49)) > 0, 1.0, 0.0) - 0.5
-    x51 = ca.if_else(((x17 - x48) * (x18 + x49)) > 0, 1.0, 0.0)
-    x52 = ca.if_else(((x17 + x49) * (x18 - x48)) > 0, 1.0, 0.0)
+    x50 = ca.if_else(((x6 - x48) * (x6 + x48)) > 0, 1.0, 0.0) - 0.5
+    x51 = ca.if_else(((x17 - x48) * (x18 + x48)) > 0, 1.0, 0.0)
+    x52 = ca.if_else(((x17 + x48) * (x18 - x48)) > 0, 1.0, 0.0)
     x53 = x21 + x46
     x54 = ca.atan2(-x9, x3)
     x55 = ca.if_else(((x24 + x54) * (x24 - x54)) > 0, 1.0, 0.0) - 0.5
     x56 = ca.if_else((-(x26 + x54) * (x27 + x54)) > 0, 1.0, 0.0)
     x57 = 6.283185307179586 + x54
     x58 = ca.if_else(((x26 - x54) * (x30 + x54)) > 0, 1.0, 0.0)
-    x59 = x49 - x33
+    x59 = x48 - x33
     x60 = x57 + x59
     x61 = x33 - x54
     x62 = x53 + x61
@@ -655,7 +651,7 @@ def _ik_nearest() -> ca.Function:
     x65 = x54 + x59
     x66 = ca.if_else(((x40 + x65) * (IK_LIMIT_TOL - x64)) > 0, 1.0, 0.0)
     x67 = ca.if_else(((x40 - x64) * (x65 + IK_LIMIT_TOL)) > 0, 1.0, 0.0)
-    x68 = ca.if_else((x5) > 0, ca.if_else((x16) > 0, x15, ca.if_else((x19 - 0.5) > 0, 6.283185307179586 + x15, ca.if_else((x20 - 0.5) > 0, -x22, x15))), 0.0)
+    x68 = ca.if_else((x5) > 0, ca.if_else((x16) > 0, x14, ca.if_else((x19 - 0.5) > 0, 6.283185307179586 + x14, ca.if_else((x20 - 0.5) > 0, -x22, x14))), 0.0)
     x69 = ca.if_else((x5) > 0, ca.if_else((x25) > 0, x23, ca.if_else((x28 - 0.5) > 0, x29, ca.if_else((x31 - 0.5) > 0, x23 - 6.283185307179586, x23))), 0.0)
     x70 = x32
     x71 = ca.if_else((x5) > 0, ca.if_else((x38) > 0, x39, ca.if_else((x42 - 0.5) > 0, x35, ca.if_else((x43 - 0.5) > 0, -x37, x39))), 0.0)
@@ -679,9 +675,8 @@ def _ik_nearest() -> ca.Function:
     x89 = ca.if_else((x86) > 0, x70, 0.0)
     x90 = ca.if_else((x86) > 0, x80, 0.0)
     x91 = ca.if_else((x86) > 0, x85, 1e+30)
-    x92 = ca.if_else((x5) > 0, ca.if_else((x50) > 0, x49, ca.if_else((x51 - 0.5) > 0, 6.283185307179586 + x49, ca.if_else((x52 - 0.5) > 0, -x53, x49))), 0.0)
+    x92 = ca.if_else((x5) > 0, ca.if_else((x50) > 0, x48, ca.if_else((x51 - 0.5) > 0, 6.283185307179586 + x48, ca.if_else((x52 - 0.5) > 0, -x53, x48))), 0.0)
     x93 = ca.if_else((x5) > 0, ca.if_else((x55) > 0, x54, ca.if_else((x56 - 0.5) > 0, x57, ca.if_else((x58 - 0.5) > 0, x54 - 6.283185307179586, x54))), 0.0)
-    x94 = x32
     x95 = ca.if_else((x5) > 0, ca.if_else((x63) > 0, x64, ca.if_else((x66 - 0.5) > 0, x60, ca.if_else((x67 - 0.5) > 0, -x62, x64))), 0.0)
     x96 = x95 + IK_LIMIT_TOL
     x97 = x95 - q_ref[3]
@@ -695,12 +690,11 @@ def _ik_nearest() -> ca.Function:
     x105 = x104 - q_ref[3]
     x106 = x92 - q_ref[0]
     x107 = x93 - q_ref[1]
-    x108 = x94 - q_ref[2]
-    x109 = ca.if_else((x102 - 0.5) > 0, x107 * x107 + x108 * x108 + x105 * x105 + x106 * x106, 1e+30)
+    x109 = ca.if_else((x102 - 0.5) > 0, x107 * x107 + x84 * x84 + x105 * x105 + x106 * x106, 1e+30)
     x110 = x91 - x109
     x111 = ca.if_else((x110) > 0, x92, x87)
     x112 = ca.if_else((x110) > 0, x93, x88)
-    x113 = ca.if_else((x110) > 0, x94, x89)
+    x113 = ca.if_else((x110) > 0, x70, x89)
     x114 = ca.if_else((x110) > 0, x104, x90)
     x115 = ca.if_else((x110) > 0, x109, x91)
     x116 = ca.if_else((5e+29 - x115) > 0, 1.0, 0.0)
@@ -933,11 +927,8 @@ def _forward_dynamics() -> ca.Function:
     x6 = 0.152928125 + 0.2234375 * x0
     x7 = 0.152928125
     x8 = 0.0
-    x9 = 0.0
     x10 = 1.0
     x11 = (-7.8125e-05)
-    x12 = (-7.8125e-05)
-    x13 = 0.0
     x14 = 7.8125e-05
     x18 = x5
     x19 = 1.0 / x18
@@ -947,11 +938,11 @@ def _forward_dynamics() -> ca.Function:
     x23 = x11 * x19
     x24 = x7 - x18 * x20 * x20
     x25 = 1.0 / x24
-    x26 = x25 * (x9 - x21 * x22)
-    x27 = x25 * (x12 - x21 * x23)
+    x26 = x25 * (x8 - x21 * x22)
+    x27 = x25 * (x11 - x21 * x23)
     x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26
     x29 = 1.0 / x28
-    x30 = x29 * (x13 - x18 * x22 * x23 - x24 * x26 * x27)
+    x30 = x29 * (x8 - x18 * x22 * x23 - x24 * x26 * x27)
     x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30
     x1 = qd[0] * qd[0]
     x2 = ca.sin(q[1])
@@ -1064,12 +1055,9 @@ def _mass_matrix_param() -> ca.Function:
     x15 = x9 + params[20]
     x16 = x14 * x5 + x15 * x4
     x17 = x16
-    x18 = x16
-    x19 = x13 + 0.325 * x18
-    x20 = x3
-    x21 = x2
-    x22 = -(params[44] + 0.275 * x21)
-    x23 = x20 * x4 + x21 * x5
+    x19 = x13 + 0.325 * x17
+    x22 = -(params[44] + 0.275 * x6)
+    x23 = x7 * x4 + x6 * x5
     x24 = x22 - 0.325 * x23
     A = ca.SX.zeros(4, 4)
     A[0, 0] = x13 + params[10] + params[5] + 0.65 * (x17 + params[6]) + 0.105625 * (x11 + params[9])
@@ -1278,19 +1266,15 @@ def _forward_dynamics_param() -> ca.Function:
     x17 = x13 + params[20]
     x18 = x16 * x8 + x17 * x7
     x19 = x18
-    x20 = x18
-    x21 = x15 + 0.325 * x20
-    x22 = x2
-    x23 = 0.275 * x22 - params[44]
-    x24 = x22 * x8 - x7 * x3
+    x21 = x15 + 0.325 * x19
+    x23 = 0.275 * x10 - params[44]
+    x24 = x10 * x8 - x7 * x3
     x25 = x23 + 0.325 * x24
     x46 = x15 + params[10] + params[5] + 0.65 * (x19 + params[6]) + 0.105625 * (x14 + params[9])
     x47 = x21
     x48 = 0.0
-    x49 = 0.0
     x50 = x25
     x51 = x23
-    x52 = 0.0
     x54 = x46
     x55 = 1.0 / x54
     x56 = x47 * x55
@@ -1299,11 +1283,11 @@ def _forward_dynamics_param() -> ca.Function:
     x59 = x50 * x55
     x60 = x15 + params[23] - x54 * x56 * x56
     x61 = 1.0 / x60
-    x62 = x61 * (x49 - x57 * x58)
+    x62 = x61 * (x48 - x57 * x58)
     x63 = x61 * (x51 - x57 * x59)
     x64 = x5 + params[36] - x54 * x58 * x58 - x60 * x62 * x62
     x65 = 1.0 / x64
-    x66 = x65 * (x52 - x54 * x58 * x59 - x60 * x62 * x63)
+    x66 = x65 * (x48 - x54 * x58 * x59 - x60 * x62 * x63)
     x67 = params[44] + params[49] - x54 * x59 * x59 - x60 * x63 * x63 - x64 * x66 * x66
     x9 = qd[0] * qd[0]
     x26 = 0.325 * x9
@@ -1362,7 +1346,7 @@ forward_dynamics_param = _forward_dynamics_param()
 
 
 def _regressor() -> ca.Function:
-    """Regressor y(q, qd, qdd) of the standard parameters: tau = y params. 101 operations."""
+    """Regressor y(q, qd, qdd) of the standard parameters: tau = y params. 100 operations."""
     q = ca.SX.sym("q", 4)
     qd = ca.SX.sym("qd", 4)
     qdd = ca.SX.sym("qdd", 4)
@@ -1385,7 +1369,6 @@ def _regressor() -> ca.Function:
     x16 = x8 + 0.275 * x0
     x17 = 0.075625 * x0 + 0.089375 * (x3 * x7 + x5 * qdd[0])
     x18 = x17 + x16 * x6 - x15 * x4
-    x19 = x1 * x1
     x20 = x0 - qdd[3]
     x21 = ca.cos(q[3])
     x22 = x20 * x21
@@ -1438,8 +1421,8 @@ def _regressor() -> ca.Function:
     Y[0, 29] = 0.0
     Y[0, 30] = 0.0
     Y[0, 31] = x0
-    Y[0, 32] = x10 - x19 * x4
-    Y[0, 33] = x12 + x19 * (0.275 + x6) - x13
+    Y[0, 32] = x10 - x2 * x4
+    Y[0, 33] = x12 + x2 * (0.275 + x6) - x13
     Y[0, 34] = 0.0
     Y[0, 35] = x18
     Y[0, 36] = 0.0
@@ -1491,7 +1474,7 @@ def _regressor() -> ca.Function:
     Y[1, 30] = 0.0
     Y[1, 31] = x0
     Y[1, 32] = x9
-    Y[1, 33] = 0.275 * x19 - x15
+    Y[1, 33] = 0.275 * x2 - x15
     Y[1, 34] = 0.0
     Y[1, 35] = x17
     Y[1, 36] = 0.0
@@ -1848,6 +1831,293 @@ def _nominal_parameters() -> ca.Function:
 
 
 nominal_parameters = _nominal_parameters()
+
+
+def _mass_matrix_inverse() -> ca.Function:
+    """Inverse of the joint-space inertia matrix, a(q)^-1. 86 operations."""
+    q = ca.SX.sym("q", 4)
+    x0 = ca.cos(q[1])
+    x1 = 0.7541364583333333 + 0.446875 * x0
+    x2 = 0.152928125 + 0.2234375 * x0
+    x3 = 0.152928125
+    x4 = 0.0
+    x6 = 1.0
+    x7 = (-7.8125e-05)
+    x10 = 7.8125e-05
+    x11 = x1
+    x12 = 1.0 / x11
+    x13 = x2 * x12
+    x14 = x11 * x13
+    x15 = x4 * x12
+    x16 = x7 * x12
+    x17 = x3 - x11 * x13 * x13
+    x18 = 1.0 / x17
+    x19 = x18 * (x4 - x14 * x15)
+    x20 = x18 * (x7 - x14 * x16)
+    x21 = x6 - x11 * x15 * x15 - x17 * x19 * x19
+    x22 = 1.0 / x21
+    x23 = x22 * (x4 - x11 * x15 * x16 - x17 * x19 * x20)
+    x24 = x10 - x11 * x16 * x16 - x17 * x20 * x20 - x21 * x23 * x23
+    x25 = 1.0 / x24
+    x26 = x13 * x19 - x15
+    x27 = x26 * x22
+    x28 = x13 * x20 - x16 - x23 * x26
+    x29 = x28 * x25
+    x30 = x19 * x23 - x20
+    x31 = x30 * x25
+    x32 = x12 + x18 * x13 * x13 + x22 * x26 * x26 + x25 * x28 * x28
+    x33 = x29 * x30 - x27 * x19 - x13 * x18
+    x34 = x27 - x29 * x23
+    x35 = x29
+    x36 = x18 + x22 * x19 * x19 + x25 * x30 * x30
+    x37 = -(x31 * x23 + x19 * x22)
+    x38 = x31
+    x39 = x22 + x25 * x23 * x23
+    x40 = -x23 * x25
+    Ainv = ca.SX.zeros(4, 4)
+    Ainv[0, 0] = x32
+    Ainv[0, 1] = x33
+    Ainv[0, 2] = x34
+    Ainv[0, 3] = x35
+    Ainv[1, 0] = x33
+    Ainv[1, 1] = x36
+    Ainv[1, 2] = x37
+    Ainv[1, 3] = x38
+    Ainv[2, 0] = x34
+    Ainv[2, 1] = x37
+    Ainv[2, 2] = x39
+    Ainv[2, 3] = x40
+    Ainv[3, 0] = x35
+    Ainv[3, 1] = x38
+    Ainv[3, 2] = x40
+    Ainv[3, 3] = x25
+    # the first guard that fails gives the status, as in the C
+    status = ca.SX(0)
+    status = ca.if_else(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x21 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x17 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x11 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    ok = status == 0
+    Ainv = ca.if_else(ok, Ainv, ca.SX.zeros(4, 4))
+    return ca.Function(
+        "mass_matrix_inverse",
+        [q],
+        [Ainv, status],
+        ["q"],
+        ["Ainv", "status"],
+    )
+
+
+mass_matrix_inverse = _mass_matrix_inverse()
+
+
+def _inverse_dynamics_derivatives() -> ca.Function:
+    """Partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd. 32 operations."""
+    q = ca.SX.sym("q", 4)
+    qd = ca.SX.sym("qd", 4)
+    qdd = ca.SX.sym("qdd", 4)
+    x0 = ca.sin(q[1])
+    x1 = qd[0] * qd[0]
+    x2 = ca.cos(q[1])
+    x3 = 0.325 * x2
+    x4 = 0.325 * x0
+    x5 = 0.2234375 * (x1 * x2 - x0 * qdd[0])
+    x6 = 0.446875 * x0 * qd[0]
+    x7 = x2 * qd[0]
+    x8 = 1.375 * (qd[0] + qd[1])
+    x9 = qd[0] + qd[1]
+    dtau_dq = ca.SX.zeros(4, 4)
+    dtau_dq[0, 0] = 0.0
+    dtau_dq[0, 1] = x5 - x4 * (0.6875 * (qdd[0] + qdd[1])) - 0.6875 * x3 * x9 * x9
+    dtau_dq[0, 2] = 0.0
+    dtau_dq[0, 3] = 0.0
+    dtau_dq[1, 0] = 0.0
+    dtau_dq[1, 1] = x5
+    dtau_dq[1, 2] = 0.0
+    dtau_dq[1, 3] = 0.0
+    dtau_dq[2, 0] = 0.0
+    dtau_dq[2, 1] = 0.0
+    dtau_dq[2, 2] = 0.0
+    dtau_dq[2, 3] = 0.0
+    dtau_dq[3, 0] = 0.0
+    dtau_dq[3, 1] = 0.0
+    dtau_dq[3, 2] = 0.0
+    dtau_dq[3, 3] = 0.0
+    dtau_dqd = ca.SX.zeros(4, 4)
+    dtau_dqd[0, 0] = x6 + 0.21125 * x0 * x7 - x4 * (x8 + 0.65 * x7)
+    dtau_dqd[0, 1] = -x8 * x4
+    dtau_dqd[0, 2] = 0.0
+    dtau_dqd[0, 3] = 0.0
+    dtau_dqd[1, 0] = x6
+    dtau_dqd[1, 1] = 0.0
+    dtau_dqd[1, 2] = 0.0
+    dtau_dqd[1, 3] = 0.0
+    dtau_dqd[2, 0] = 0.0
+    dtau_dqd[2, 1] = 0.0
+    dtau_dqd[2, 2] = 0.0
+    dtau_dqd[2, 3] = 0.0
+    dtau_dqd[3, 0] = 0.0
+    dtau_dqd[3, 1] = 0.0
+    dtau_dqd[3, 2] = 0.0
+    dtau_dqd[3, 3] = 0.0
+    return ca.Function(
+        "inverse_dynamics_derivatives",
+        [q, qd, qdd],
+        [dtau_dq, dtau_dqd],
+        ["q", "qd", "qdd"],
+        ["dtau_dq", "dtau_dqd"],
+    )
+
+
+inverse_dynamics_derivatives = _inverse_dynamics_derivatives()
+
+
+def _forward_dynamics_derivatives() -> ca.Function:
+    """Forward dynamics and its partial derivatives in q and qd, with a^-1 (d qdd/d tau). 192 operations."""
+    q = ca.SX.sym("q", 4)
+    qd = ca.SX.sym("qd", 4)
+    tau = ca.SX.sym("tau", 4)
+    x0 = ca.cos(q[1])
+    x1 = 0.2234375 * x0
+    x14 = 0.7541364583333333 + 0.446875 * x0
+    x15 = 0.152928125 + x1
+    x16 = 0.152928125
+    x17 = 0.0
+    x19 = 1.0
+    x20 = (-7.8125e-05)
+    x23 = 7.8125e-05
+    x24 = x14
+    x25 = 1.0 / x24
+    x26 = x15 * x25
+    x27 = x24 * x26
+    x28 = x17 * x25
+    x29 = x20 * x25
+    x30 = x16 - x24 * x26 * x26
+    x31 = 1.0 / x30
+    x32 = x31 * (x17 - x27 * x28)
+    x33 = x31 * (x20 - x27 * x29)
+    x34 = x19 - x24 * x28 * x28 - x30 * x32 * x32
+    x35 = 1.0 / x34
+    x36 = x35 * (x17 - x30 * x32 * x33 - x24 * x28 * x29)
+    x37 = x23 - x24 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36
+    x2 = qd[0] * qd[0]
+    x3 = ca.sin(q[1])
+    x4 = 0.2234375 * x3
+    x5 = x2 * x4
+    x6 = 0.325 * x0
+    x7 = x6 * x2
+    x8 = qd[0] + qd[1]
+    x9 = x7 + 0.6875 * x8 * x8
+    x10 = 0.325 * x3
+    x11 = 0.446875 * x3 * qd[0]
+    x12 = x0 * qd[0]
+    x13 = 1.375 * (qd[0] + qd[1])
+    x38 = 1.0 / x37
+    x39 = x28 - x26 * x32
+    x40 = x39 * x35
+    x41 = x26 * x33 + x36 * x39 - x29
+    x42 = x41 * x38
+    x43 = x33 - x32 * x36
+    x44 = x43 * x38
+    x45 = x25 + x31 * x26 * x26 + x35 * x39 * x39 + x38 * x41 * x41
+    x46 = x42 * x43 + x26 * x31 - x40 * x32
+    x47 = x40 + x42 * x36
+    x48 = x42
+    x49 = x31 + x35 * x32 * x32 + x38 * x43 * x43
+    x50 = x44 * x36 - x32 * x35
+    x51 = x44
+    x52 = x35 + x38 * x36 * x36
+    x53 = -x36 * x38
+    x54 = tau[0] + x9 * x10 - x5 - 0.105625 * x0 * x2 * x3
+    x55 = tau[1] - x5
+    x56 = 9.81 + tau[2]
+    x57 = x54 * x45 + x48 * tau[3] - x55 * x46 - x56 * x47
+    x58 = x1 * x2 - x4 * x57
+    x59 = x55 * x49 + x56 * x50 - x54 * x46 - x51 * tau[3]
+    x60 = x55 * x50 + x56 * x52 + x53 * tau[3] - x54 * x47
+    x61 = x54 * x48 + x56 * x53 + x38 * tau[3] - x55 * x51
+    x62 = x58 + x6 * (x7 - x9) - x10 * (0.6875 * (x57 + x59))
+    x63 = x58
+    x64 = x11 + 0.21125 * x12 * x3 - x10 * (x13 + 0.65 * x12)
+    x65 = x10 * x13
+    x66 = x11
+    qdd = ca.SX.zeros(4, 1)
+    qdd[0, 0] = x57
+    qdd[1, 0] = x59
+    qdd[2, 0] = x60
+    qdd[3, 0] = x61
+    dqdd_dq = ca.SX.zeros(4, 4)
+    dqdd_dq[0, 0] = 0.0
+    dqdd_dq[0, 1] = x63 * x46 - x62 * x45
+    dqdd_dq[0, 2] = 0.0
+    dqdd_dq[0, 3] = 0.0
+    dqdd_dq[1, 0] = 0.0
+    dqdd_dq[1, 1] = x62 * x46 - x63 * x49
+    dqdd_dq[1, 2] = 0.0
+    dqdd_dq[1, 3] = 0.0
+    dqdd_dq[2, 0] = 0.0
+    dqdd_dq[2, 1] = x62 * x47 - x63 * x50
+    dqdd_dq[2, 2] = 0.0
+    dqdd_dq[2, 3] = 0.0
+    dqdd_dq[3, 0] = 0.0
+    dqdd_dq[3, 1] = x63 * x51 - x62 * x48
+    dqdd_dq[3, 2] = 0.0
+    dqdd_dq[3, 3] = 0.0
+    dqdd_dqd = ca.SX.zeros(4, 4)
+    dqdd_dqd[0, 0] = x66 * x46 - x64 * x45
+    dqdd_dqd[0, 1] = x65 * x45
+    dqdd_dqd[0, 2] = 0.0
+    dqdd_dqd[0, 3] = 0.0
+    dqdd_dqd[1, 0] = x64 * x46 - x66 * x49
+    dqdd_dqd[1, 1] = -x65 * x46
+    dqdd_dqd[1, 2] = 0.0
+    dqdd_dqd[1, 3] = 0.0
+    dqdd_dqd[2, 0] = x64 * x47 - x66 * x50
+    dqdd_dqd[2, 1] = -x65 * x47
+    dqdd_dqd[2, 2] = 0.0
+    dqdd_dqd[2, 3] = 0.0
+    dqdd_dqd[3, 0] = x66 * x51 - x64 * x48
+    dqdd_dqd[3, 1] = x65 * x48
+    dqdd_dqd[3, 2] = 0.0
+    dqdd_dqd[3, 3] = 0.0
+    Ainv = ca.SX.zeros(4, 4)
+    Ainv[0, 0] = x45
+    Ainv[0, 1] = -x46
+    Ainv[0, 2] = -x47
+    Ainv[0, 3] = x48
+    Ainv[1, 0] = -x46
+    Ainv[1, 1] = x49
+    Ainv[1, 2] = x50
+    Ainv[1, 3] = -x51
+    Ainv[2, 0] = -x47
+    Ainv[2, 1] = x50
+    Ainv[2, 2] = x52
+    Ainv[2, 3] = x53
+    Ainv[3, 0] = x48
+    Ainv[3, 1] = -x51
+    Ainv[3, 2] = x53
+    Ainv[3, 3] = x38
+    # the first guard that fails gives the status, as in the C
+    status = ca.SX(0)
+    status = ca.if_else(x37 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x34 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x30 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = ca.if_else(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    ok = status == 0
+    qdd = ca.if_else(ok, qdd, ca.SX.zeros(4, 1))
+    dqdd_dq = ca.if_else(ok, dqdd_dq, ca.SX.zeros(4, 4))
+    dqdd_dqd = ca.if_else(ok, dqdd_dqd, ca.SX.zeros(4, 4))
+    Ainv = ca.if_else(ok, Ainv, ca.SX.zeros(4, 4))
+    return ca.Function(
+        "forward_dynamics_derivatives",
+        [q, qd, tau],
+        [qdd, dqdd_dq, dqdd_dqd, Ainv, status],
+        ["q", "qd", "tau"],
+        ["qdd", "dqdd_dq", "dqdd_dqd", "Ainv", "status"],
+    )
+
+
+forward_dynamics_derivatives = _forward_dynamics_derivatives()
 
 
 def _model() -> ca.Function:

@@ -507,12 +507,11 @@ def ik(T):
         x12 = np.arctan2(x10, x11)
         x13 = x7 - x12
         x14 = x13
-        x15 = x13
-        x16 = np.where(((x6 - x14) * (x15 + x6)) > 0, 1.0, 0.0) - 0.5
+        x16 = np.where(((x6 - x14) * (x14 + x6)) > 0, 1.0, 0.0) - 0.5
         x17 = IK_LIMIT_TOL - 5.410520681182422
         x18 = 7.155849933176751 + IK_LIMIT_TOL
-        x19 = np.where(((x17 - x14) * (x15 + x18)) > 0, 1.0, 0.0)
-        x20 = np.where(((x18 - x14) * (x15 + x17)) > 0, 1.0, 0.0)
+        x19 = np.where(((x17 - x14) * (x14 + x18)) > 0, 1.0, 0.0)
+        x20 = np.where(((x18 - x14) * (x14 + x17)) > 0, 1.0, 0.0)
         x21 = 6.283185307179586 - x7
         x22 = x12 + x21
         x23 = np.arctan2(x9, x3)
@@ -526,7 +525,7 @@ def ik(T):
         x31 = np.where(((x23 + x30) * (x26 - x23)) > 0, 1.0, 0.0)
         x32 = np.where((x5) > 0, 0.387 - T[..., 11], 0.0)
         x33 = np.arctan2(T[..., 4], T[..., 0])
-        x34 = x15 - x33
+        x34 = x14 - x33
         x35 = x29 + x34
         x36 = x33 - x23
         x37 = x22 + x36
@@ -539,17 +538,16 @@ def ik(T):
         x44 = np.arctan2(-x10, x11)
         x45 = x7 - x44
         x46 = x45
-        x47 = x45
-        x48 = np.where(((x6 - x46) * (x47 + x6)) > 0, 1.0, 0.0) - 0.5
-        x49 = np.where(((x17 - x46) * (x18 + x47)) > 0, 1.0, 0.0)
-        x50 = np.where(((x17 + x47) * (x18 - x46)) > 0, 1.0, 0.0)
+        x48 = np.where(((x6 - x46) * (x46 + x6)) > 0, 1.0, 0.0) - 0.5
+        x49 = np.where(((x17 - x46) * (x18 + x46)) > 0, 1.0, 0.0)
+        x50 = np.where(((x17 + x46) * (x18 - x46)) > 0, 1.0, 0.0)
         x51 = x21 + x44
         x52 = np.arctan2(-x9, x3)
         x53 = np.where(((x24 + x52) * (x24 - x52)) > 0, 1.0, 0.0) - 0.5
         x54 = np.where((-(x26 + x52) * (x27 + x52)) > 0, 1.0, 0.0)
         x55 = 6.283185307179586 + x52
         x56 = np.where(((x26 - x52) * (x30 + x52)) > 0, 1.0, 0.0)
-        x57 = x47 - x33
+        x57 = x46 - x33
         x58 = x55 + x57
         x59 = x33 - x52
         x60 = x51 + x59
@@ -563,11 +561,11 @@ def ik(T):
         x68 = np.where((x5) > 0, np.where((x67 * np.where((x16 + x19 + x20) > 0, 1.0, 0.0) * np.where((x25 + x28 + x31) > 0, 1.0, 0.0) * np.where((x38 + x42 + x43) > 0, 1.0, 0.0) - 0.5) > 0, 0.0, (-4.0)), (-3.0))
         x69 = np.where((x5) > 0, np.where((x67 * np.where((x48 + x49 + x50) > 0, 1.0, 0.0) * np.where((x53 + x54 + x56) > 0, 1.0, 0.0) * np.where((x61 + x65 + x66) > 0, 1.0, 0.0) - 0.5) > 0, 0.0, (-4.0)), (-3.0))
         q = np.zeros(batch + (2, 4))
-        q[(..., 0, 0, )] = np.where((x5) > 0, np.where((x16) > 0, x15, np.where((x19 - 0.5) > 0, 6.283185307179586 + x15, np.where((x20 - 0.5) > 0, -x22, x15))), 0.0)
+        q[(..., 0, 0, )] = np.where((x5) > 0, np.where((x16) > 0, x14, np.where((x19 - 0.5) > 0, 6.283185307179586 + x14, np.where((x20 - 0.5) > 0, -x22, x14))), 0.0)
         q[(..., 0, 1, )] = np.where((x5) > 0, np.where((x25) > 0, x23, np.where((x28 - 0.5) > 0, x29, np.where((x31 - 0.5) > 0, x23 - 6.283185307179586, x23))), 0.0)
         q[(..., 0, 2, )] = x32
         q[(..., 0, 3, )] = np.where((x5) > 0, np.where((x38) > 0, x39, np.where((x42 - 0.5) > 0, x35, np.where((x43 - 0.5) > 0, -x37, x39))), 0.0)
-        q[(..., 1, 0, )] = np.where((x5) > 0, np.where((x48) > 0, x47, np.where((x49 - 0.5) > 0, 6.283185307179586 + x47, np.where((x50 - 0.5) > 0, -x51, x47))), 0.0)
+        q[(..., 1, 0, )] = np.where((x5) > 0, np.where((x48) > 0, x46, np.where((x49 - 0.5) > 0, 6.283185307179586 + x46, np.where((x50 - 0.5) > 0, -x51, x46))), 0.0)
         q[(..., 1, 1, )] = np.where((x5) > 0, np.where((x53) > 0, x52, np.where((x54 - 0.5) > 0, x55, np.where((x56 - 0.5) > 0, x52 - 6.283185307179586, x52))), 0.0)
         q[(..., 1, 2, )] = x32
         q[(..., 1, 3, )] = np.where((x5) > 0, np.where((x61) > 0, x62, np.where((x65 - 0.5) > 0, x58, np.where((x66 - 0.5) > 0, -x60, x62))), 0.0)
@@ -611,12 +609,11 @@ def ik_nearest(T, q_ref):
         x12 = np.arctan2(x10, x11)
         x13 = x7 - x12
         x14 = x13
-        x15 = x13
-        x16 = np.where(((x6 - x14) * (x15 + x6)) > 0, 1.0, 0.0) - 0.5
+        x16 = np.where(((x6 - x14) * (x14 + x6)) > 0, 1.0, 0.0) - 0.5
         x17 = IK_LIMIT_TOL - 5.410520681182422
         x18 = 7.155849933176751 + IK_LIMIT_TOL
-        x19 = np.where(((x17 - x14) * (x15 + x18)) > 0, 1.0, 0.0)
-        x20 = np.where(((x18 - x14) * (x15 + x17)) > 0, 1.0, 0.0)
+        x19 = np.where(((x17 - x14) * (x14 + x18)) > 0, 1.0, 0.0)
+        x20 = np.where(((x18 - x14) * (x14 + x17)) > 0, 1.0, 0.0)
         x21 = 6.283185307179586 - x7
         x22 = x12 + x21
         x23 = np.arctan2(x9, x3)
@@ -630,7 +627,7 @@ def ik_nearest(T, q_ref):
         x31 = np.where(((x23 + x30) * (x26 - x23)) > 0, 1.0, 0.0)
         x32 = np.where((x5) > 0, 0.387 - T[..., 11], 0.0)
         x33 = np.arctan2(T[..., 4], T[..., 0])
-        x34 = x15 - x33
+        x34 = x14 - x33
         x35 = x29 + x34
         x36 = x33 - x23
         x37 = x22 + x36
@@ -645,17 +642,16 @@ def ik_nearest(T, q_ref):
         x46 = np.arctan2(-x10, x11)
         x47 = x7 - x46
         x48 = x47
-        x49 = x47
-        x50 = np.where(((x6 - x48) * (x6 + x49)) > 0, 1.0, 0.0) - 0.5
-        x51 = np.where(((x17 - x48) * (x18 + x49)) > 0, 1.0, 0.0)
-        x52 = np.where(((x17 + x49) * (x18 - x48)) > 0, 1.0, 0.0)
+        x50 = np.where(((x6 - x48) * (x6 + x48)) > 0, 1.0, 0.0) - 0.5
+        x51 = np.where(((x17 - x48) * (x18 + x48)) > 0, 1.0, 0.0)
+        x52 = np.where(((x17 + x48) * (x18 - x48)) > 0, 1.0, 0.0)
         x53 = x21 + x46
         x54 = np.arctan2(-x9, x3)
         x55 = np.where(((x24 + x54) * (x24 - x54)) > 0, 1.0, 0.0) - 0.5
         x56 = np.where((-(x26 + x54) * (x27 + x54)) > 0, 1.0, 0.0)
         x57 = 6.283185307179586 + x54
         x58 = np.where(((x26 - x54) * (x30 + x54)) > 0, 1.0, 0.0)
-        x59 = x49 - x33
+        x59 = x48 - x33
         x60 = x57 + x59
         x61 = x33 - x54
         x62 = x53 + x61
@@ -664,7 +660,7 @@ def ik_nearest(T, q_ref):
         x65 = x54 + x59
         x66 = np.where(((x40 + x65) * (IK_LIMIT_TOL - x64)) > 0, 1.0, 0.0)
         x67 = np.where(((x40 - x64) * (x65 + IK_LIMIT_TOL)) > 0, 1.0, 0.0)
-        x68 = np.where((x5) > 0, np.where((x16) > 0, x15, np.where((x19 - 0.5) > 0, 6.283185307179586 + x15, np.where((x20 - 0.5) > 0, -x22, x15))), 0.0)
+        x68 = np.where((x5) > 0, np.where((x16) > 0, x14, np.where((x19 - 0.5) > 0, 6.283185307179586 + x14, np.where((x20 - 0.5) > 0, -x22, x14))), 0.0)
         x69 = np.where((x5) > 0, np.where((x25) > 0, x23, np.where((x28 - 0.5) > 0, x29, np.where((x31 - 0.5) > 0, x23 - 6.283185307179586, x23))), 0.0)
         x70 = x32
         x71 = np.where((x5) > 0, np.where((x38) > 0, x39, np.where((x42 - 0.5) > 0, x35, np.where((x43 - 0.5) > 0, -x37, x39))), 0.0)
@@ -688,9 +684,8 @@ def ik_nearest(T, q_ref):
         x89 = np.where((x86) > 0, x70, 0.0)
         x90 = np.where((x86) > 0, x80, 0.0)
         x91 = np.where((x86) > 0, x85, 1e+30)
-        x92 = np.where((x5) > 0, np.where((x50) > 0, x49, np.where((x51 - 0.5) > 0, 6.283185307179586 + x49, np.where((x52 - 0.5) > 0, -x53, x49))), 0.0)
+        x92 = np.where((x5) > 0, np.where((x50) > 0, x48, np.where((x51 - 0.5) > 0, 6.283185307179586 + x48, np.where((x52 - 0.5) > 0, -x53, x48))), 0.0)
         x93 = np.where((x5) > 0, np.where((x55) > 0, x54, np.where((x56 - 0.5) > 0, x57, np.where((x58 - 0.5) > 0, x54 - 6.283185307179586, x54))), 0.0)
-        x94 = x32
         x95 = np.where((x5) > 0, np.where((x63) > 0, x64, np.where((x66 - 0.5) > 0, x60, np.where((x67 - 0.5) > 0, -x62, x64))), 0.0)
         x96 = x95 + IK_LIMIT_TOL
         x97 = x95 - q_ref[..., 3]
@@ -704,12 +699,11 @@ def ik_nearest(T, q_ref):
         x105 = x104 - q_ref[..., 3]
         x106 = x92 - q_ref[..., 0]
         x107 = x93 - q_ref[..., 1]
-        x108 = x94 - q_ref[..., 2]
-        x109 = np.where((x102 - 0.5) > 0, x107 * x107 + x108 * x108 + x105 * x105 + x106 * x106, 1e+30)
+        x109 = np.where((x102 - 0.5) > 0, x107 * x107 + x84 * x84 + x105 * x105 + x106 * x106, 1e+30)
         x110 = x91 - x109
         x111 = np.where((x110) > 0, x92, x87)
         x112 = np.where((x110) > 0, x93, x88)
-        x113 = np.where((x110) > 0, x94, x89)
+        x113 = np.where((x110) > 0, x70, x89)
         x114 = np.where((x110) > 0, x104, x90)
         x115 = np.where((x110) > 0, x109, x91)
         x116 = np.where((5e+29 - x115) > 0, 1.0, 0.0)
@@ -924,11 +918,8 @@ def forward_dynamics(q, qd, tau):
         x6 = 0.152928125 + 0.2234375 * x0
         x7 = 0.152928125
         x8 = 0.0
-        x9 = 0.0
         x10 = 1.0
         x11 = (-7.8125e-05)
-        x12 = (-7.8125e-05)
-        x13 = 0.0
         x14 = 7.8125e-05
         x18 = x5
         x19 = 1.0 / x18
@@ -938,11 +929,11 @@ def forward_dynamics(q, qd, tau):
         x23 = x11 * x19
         x24 = x7 - x18 * x20 * x20
         x25 = 1.0 / x24
-        x26 = x25 * (x9 - x21 * x22)
-        x27 = x25 * (x12 - x21 * x23)
+        x26 = x25 * (x8 - x21 * x22)
+        x27 = x25 * (x11 - x21 * x23)
         x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26
         x29 = 1.0 / x28
-        x30 = x29 * (x13 - x18 * x22 * x23 - x24 * x26 * x27)
+        x30 = x29 * (x8 - x18 * x22 * x23 - x24 * x26 * x27)
         x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30
         x1 = qd[..., 0] * qd[..., 0]
         x2 = np.sin(q[..., 1])
@@ -1048,12 +1039,9 @@ def mass_matrix_param(q, params):
     x15 = x9 + params[..., 20]
     x16 = x14 * x5 + x15 * x4
     x17 = x16
-    x18 = x16
-    x19 = x13 + 0.325 * x18
-    x20 = x3
-    x21 = x2
-    x22 = -(params[..., 44] + 0.275 * x21)
-    x23 = x20 * x4 + x21 * x5
+    x19 = x13 + 0.325 * x17
+    x22 = -(params[..., 44] + 0.275 * x6)
+    x23 = x7 * x4 + x6 * x5
     x24 = x22 - 0.325 * x23
     A = np.zeros(batch + (4, 4))
     A[(..., 0, 0, )] = x13 + params[..., 10] + params[..., 5] + 0.65 * (x17 + params[..., 6]) + 0.105625 * (x11 + params[..., 9])
@@ -1249,19 +1237,15 @@ def forward_dynamics_param(q, qd, tau, params):
         x17 = x13 + params[..., 20]
         x18 = x16 * x8 + x17 * x7
         x19 = x18
-        x20 = x18
-        x21 = x15 + 0.325 * x20
-        x22 = x2
-        x23 = 0.275 * x22 - params[..., 44]
-        x24 = x22 * x8 - x7 * x3
+        x21 = x15 + 0.325 * x19
+        x23 = 0.275 * x10 - params[..., 44]
+        x24 = x10 * x8 - x7 * x3
         x25 = x23 + 0.325 * x24
         x46 = x15 + params[..., 10] + params[..., 5] + 0.65 * (x19 + params[..., 6]) + 0.105625 * (x14 + params[..., 9])
         x47 = x21
         x48 = 0.0
-        x49 = 0.0
         x50 = x25
         x51 = x23
-        x52 = 0.0
         x54 = x46
         x55 = 1.0 / x54
         x56 = x47 * x55
@@ -1270,11 +1254,11 @@ def forward_dynamics_param(q, qd, tau, params):
         x59 = x50 * x55
         x60 = x15 + params[..., 23] - x54 * x56 * x56
         x61 = 1.0 / x60
-        x62 = x61 * (x49 - x57 * x58)
+        x62 = x61 * (x48 - x57 * x58)
         x63 = x61 * (x51 - x57 * x59)
         x64 = x5 + params[..., 36] - x54 * x58 * x58 - x60 * x62 * x62
         x65 = 1.0 / x64
-        x66 = x65 * (x52 - x54 * x58 * x59 - x60 * x62 * x63)
+        x66 = x65 * (x48 - x54 * x58 * x59 - x60 * x62 * x63)
         x67 = params[..., 44] + params[..., 49] - x54 * x59 * x59 - x60 * x63 * x63 - x64 * x66 * x66
         x9 = qd[..., 0] * qd[..., 0]
         x26 = 0.325 * x9
@@ -1357,7 +1341,6 @@ def regressor(q, qd, qdd):
     x16 = x8 + 0.275 * x0
     x17 = 0.075625 * x0 + 0.089375 * (x3 * x7 + x5 * qdd[..., 0])
     x18 = x17 + x16 * x6 - x15 * x4
-    x19 = x1 * x1
     x20 = x0 - qdd[..., 3]
     x21 = np.cos(q[..., 3])
     x22 = x20 * x21
@@ -1410,8 +1393,8 @@ def regressor(q, qd, qdd):
     Y[(..., 0, 29, )] = 0.0
     Y[(..., 0, 30, )] = 0.0
     Y[(..., 0, 31, )] = x0
-    Y[(..., 0, 32, )] = x10 - x19 * x4
-    Y[(..., 0, 33, )] = x12 + x19 * (0.275 + x6) - x13
+    Y[(..., 0, 32, )] = x10 - x2 * x4
+    Y[(..., 0, 33, )] = x12 + x2 * (0.275 + x6) - x13
     Y[(..., 0, 34, )] = 0.0
     Y[(..., 0, 35, )] = x18
     Y[(..., 0, 36, )] = 0.0
@@ -1463,7 +1446,7 @@ def regressor(q, qd, qdd):
     Y[(..., 1, 30, )] = 0.0
     Y[(..., 1, 31, )] = x0
     Y[(..., 1, 32, )] = x9
-    Y[(..., 1, 33, )] = 0.275 * x19 - x15
+    Y[(..., 1, 33, )] = 0.275 * x2 - x15
     Y[(..., 1, 34, )] = 0.0
     Y[(..., 1, 35, )] = x17
     Y[(..., 1, 36, )] = 0.0
@@ -1819,6 +1802,301 @@ def nominal_parameters():
     params[(..., 50, )] = 0.0
     params[(..., 51, )] = 0.0
     return params
+
+
+def mass_matrix_inverse(q):
+    """Inverse of the joint-space inertia matrix, a(q)^-1.
+
+    By an unrolled LDL^T of A (no square roots): A^-1 = L^-T D^-1 L^-1, both
+    triangles written. The forward dynamics' sensitivity to tau (d qdd/d tau).
+    Returns Ainv of shape batch + (4, 4): 4x4 row-major, symmetric.
+    """
+    q = _batch("q", q, 4)
+    batch = np.broadcast_shapes(q.shape[:-1], )
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        x0 = np.cos(q[..., 1])
+        x1 = 0.7541364583333333 + 0.446875 * x0
+        x2 = 0.152928125 + 0.2234375 * x0
+        x3 = 0.152928125
+        x4 = 0.0
+        x6 = 1.0
+        x7 = (-7.8125e-05)
+        x10 = 7.8125e-05
+        x11 = x1
+        x12 = 1.0 / x11
+        x13 = x2 * x12
+        x14 = x11 * x13
+        x15 = x4 * x12
+        x16 = x7 * x12
+        x17 = x3 - x11 * x13 * x13
+        x18 = 1.0 / x17
+        x19 = x18 * (x4 - x14 * x15)
+        x20 = x18 * (x7 - x14 * x16)
+        x21 = x6 - x11 * x15 * x15 - x17 * x19 * x19
+        x22 = 1.0 / x21
+        x23 = x22 * (x4 - x11 * x15 * x16 - x17 * x19 * x20)
+        x24 = x10 - x11 * x16 * x16 - x17 * x20 * x20 - x21 * x23 * x23
+        x25 = 1.0 / x24
+        x26 = x13 * x19 - x15
+        x27 = x26 * x22
+        x28 = x13 * x20 - x16 - x23 * x26
+        x29 = x28 * x25
+        x30 = x19 * x23 - x20
+        x31 = x30 * x25
+        x32 = x12 + x18 * x13 * x13 + x22 * x26 * x26 + x25 * x28 * x28
+        x33 = x29 * x30 - x27 * x19 - x13 * x18
+        x34 = x27 - x29 * x23
+        x35 = x29
+        x36 = x18 + x22 * x19 * x19 + x25 * x30 * x30
+        x37 = -(x31 * x23 + x19 * x22)
+        x38 = x31
+        x39 = x22 + x25 * x23 * x23
+        x40 = -x23 * x25
+        Ainv = np.zeros(batch + (4, 4))
+        Ainv[(..., 0, 0, )] = x32
+        Ainv[(..., 0, 1, )] = x33
+        Ainv[(..., 0, 2, )] = x34
+        Ainv[(..., 0, 3, )] = x35
+        Ainv[(..., 1, 0, )] = x33
+        Ainv[(..., 1, 1, )] = x36
+        Ainv[(..., 1, 2, )] = x37
+        Ainv[(..., 1, 3, )] = x38
+        Ainv[(..., 2, 0, )] = x34
+        Ainv[(..., 2, 1, )] = x37
+        Ainv[(..., 2, 2, )] = x39
+        Ainv[(..., 2, 3, )] = x40
+        Ainv[(..., 3, 0, )] = x35
+        Ainv[(..., 3, 1, )] = x38
+        Ainv[(..., 3, 2, )] = x40
+        Ainv[(..., 3, 3, )] = x25
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
+    results_finite = np.isfinite(Ainv.reshape(batch + (-1,))).all(-1)
+    # the first guard that fails gives the status, as in the C
+    status = np.zeros(batch, dtype=int)
+    status = np.where(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x21 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x17 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x11 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
+    ok = status == 0
+    Ainv[~ok] = 0.0
+    return Ainv, status
+
+
+def inverse_dynamics_derivatives(q, qd, qdd):
+    """Partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd.
+
+    Of tau = inverse_dynamics(q, qd, qdd); d tau/d qdd is A (mass_matrix). Coulomb
+    friction's sign(qd) counts as constant (its derivative is 0 wherever defined).
+    Returns dtau_dq of shape batch + (4, 4): 4x4 row-major, [i*n+j] = d tau_i/d q_j.
+    Returns dtau_dqd of shape batch + (4, 4): 4x4 row-major, [i*n+j] = d tau_i/d qd_j.
+    """
+    q = _batch("q", q, 4)
+    qd = _batch("qd", qd, 4)
+    qdd = _batch("qdd", qdd, 4)
+    batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], qdd.shape[:-1], )
+    x0 = np.sin(q[..., 1])
+    x1 = qd[..., 0] * qd[..., 0]
+    x2 = np.cos(q[..., 1])
+    x3 = 0.325 * x2
+    x4 = 0.325 * x0
+    x5 = 0.2234375 * (x1 * x2 - x0 * qdd[..., 0])
+    x6 = 0.446875 * x0 * qd[..., 0]
+    x7 = x2 * qd[..., 0]
+    x8 = 1.375 * (qd[..., 0] + qd[..., 1])
+    x9 = qd[..., 0] + qd[..., 1]
+    dtau_dq = np.zeros(batch + (4, 4))
+    dtau_dq[(..., 0, 0, )] = 0.0
+    dtau_dq[(..., 0, 1, )] = x5 - x4 * (0.6875 * (qdd[..., 0] + qdd[..., 1])) - 0.6875 * x3 * x9 * x9
+    dtau_dq[(..., 0, 2, )] = 0.0
+    dtau_dq[(..., 0, 3, )] = 0.0
+    dtau_dq[(..., 1, 0, )] = 0.0
+    dtau_dq[(..., 1, 1, )] = x5
+    dtau_dq[(..., 1, 2, )] = 0.0
+    dtau_dq[(..., 1, 3, )] = 0.0
+    dtau_dq[(..., 2, 0, )] = 0.0
+    dtau_dq[(..., 2, 1, )] = 0.0
+    dtau_dq[(..., 2, 2, )] = 0.0
+    dtau_dq[(..., 2, 3, )] = 0.0
+    dtau_dq[(..., 3, 0, )] = 0.0
+    dtau_dq[(..., 3, 1, )] = 0.0
+    dtau_dq[(..., 3, 2, )] = 0.0
+    dtau_dq[(..., 3, 3, )] = 0.0
+    dtau_dqd = np.zeros(batch + (4, 4))
+    dtau_dqd[(..., 0, 0, )] = x6 + 0.21125 * x0 * x7 - x4 * (x8 + 0.65 * x7)
+    dtau_dqd[(..., 0, 1, )] = -x8 * x4
+    dtau_dqd[(..., 0, 2, )] = 0.0
+    dtau_dqd[(..., 0, 3, )] = 0.0
+    dtau_dqd[(..., 1, 0, )] = x6
+    dtau_dqd[(..., 1, 1, )] = 0.0
+    dtau_dqd[(..., 1, 2, )] = 0.0
+    dtau_dqd[(..., 1, 3, )] = 0.0
+    dtau_dqd[(..., 2, 0, )] = 0.0
+    dtau_dqd[(..., 2, 1, )] = 0.0
+    dtau_dqd[(..., 2, 2, )] = 0.0
+    dtau_dqd[(..., 2, 3, )] = 0.0
+    dtau_dqd[(..., 3, 0, )] = 0.0
+    dtau_dqd[(..., 3, 1, )] = 0.0
+    dtau_dqd[(..., 3, 2, )] = 0.0
+    dtau_dqd[(..., 3, 3, )] = 0.0
+    return dtau_dq, dtau_dqd
+
+
+def forward_dynamics_derivatives(q, qd, tau):
+    """Forward dynamics and its partial derivatives in q and qd, with a^-1 (d qdd/d tau).
+
+    qdd = forward_dynamics(q, qd, tau); d qdd/d q = -A^-1 d tau/d q and d qdd/d qd =
+    -A^-1 d tau/d qd, the torque derivatives taken at that qdd (Carpentier and
+    Mansard 2018). Same status as forward_dynamics; on failure every output is zero.
+    Returns qdd of shape batch + (4,): joint accelerations.
+    Returns dqdd_dq of shape batch + (4, 4): 4x4 row-major, d qdd_i/d q_j.
+    Returns dqdd_dqd of shape batch + (4, 4): 4x4 row-major, d qdd_i/d qd_j.
+    Returns Ainv of shape batch + (4, 4): 4x4 row-major: A^-1 = d qdd/d tau.
+    """
+    q = _batch("q", q, 4)
+    qd = _batch("qd", qd, 4)
+    tau = _batch("tau", tau, 4)
+    batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], tau.shape[:-1], )
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        x0 = np.cos(q[..., 1])
+        x1 = 0.2234375 * x0
+        x14 = 0.7541364583333333 + 0.446875 * x0
+        x15 = 0.152928125 + x1
+        x16 = 0.152928125
+        x17 = 0.0
+        x19 = 1.0
+        x20 = (-7.8125e-05)
+        x23 = 7.8125e-05
+        x24 = x14
+        x25 = 1.0 / x24
+        x26 = x15 * x25
+        x27 = x24 * x26
+        x28 = x17 * x25
+        x29 = x20 * x25
+        x30 = x16 - x24 * x26 * x26
+        x31 = 1.0 / x30
+        x32 = x31 * (x17 - x27 * x28)
+        x33 = x31 * (x20 - x27 * x29)
+        x34 = x19 - x24 * x28 * x28 - x30 * x32 * x32
+        x35 = 1.0 / x34
+        x36 = x35 * (x17 - x30 * x32 * x33 - x24 * x28 * x29)
+        x37 = x23 - x24 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36
+        x2 = qd[..., 0] * qd[..., 0]
+        x3 = np.sin(q[..., 1])
+        x4 = 0.2234375 * x3
+        x5 = x2 * x4
+        x6 = 0.325 * x0
+        x7 = x6 * x2
+        x8 = qd[..., 0] + qd[..., 1]
+        x9 = x7 + 0.6875 * x8 * x8
+        x10 = 0.325 * x3
+        x11 = 0.446875 * x3 * qd[..., 0]
+        x12 = x0 * qd[..., 0]
+        x13 = 1.375 * (qd[..., 0] + qd[..., 1])
+        x38 = 1.0 / x37
+        x39 = x28 - x26 * x32
+        x40 = x39 * x35
+        x41 = x26 * x33 + x36 * x39 - x29
+        x42 = x41 * x38
+        x43 = x33 - x32 * x36
+        x44 = x43 * x38
+        x45 = x25 + x31 * x26 * x26 + x35 * x39 * x39 + x38 * x41 * x41
+        x46 = x42 * x43 + x26 * x31 - x40 * x32
+        x47 = x40 + x42 * x36
+        x48 = x42
+        x49 = x31 + x35 * x32 * x32 + x38 * x43 * x43
+        x50 = x44 * x36 - x32 * x35
+        x51 = x44
+        x52 = x35 + x38 * x36 * x36
+        x53 = -x36 * x38
+        x54 = tau[..., 0] + x9 * x10 - x5 - 0.105625 * x0 * x2 * x3
+        x55 = tau[..., 1] - x5
+        x56 = 9.81 + tau[..., 2]
+        x57 = x54 * x45 + x48 * tau[..., 3] - x55 * x46 - x56 * x47
+        x58 = x1 * x2 - x4 * x57
+        x59 = x55 * x49 + x56 * x50 - x54 * x46 - x51 * tau[..., 3]
+        x60 = x55 * x50 + x56 * x52 + x53 * tau[..., 3] - x54 * x47
+        x61 = x54 * x48 + x56 * x53 + x38 * tau[..., 3] - x55 * x51
+        x62 = x58 + x6 * (x7 - x9) - x10 * (0.6875 * (x57 + x59))
+        x63 = x58
+        x64 = x11 + 0.21125 * x12 * x3 - x10 * (x13 + 0.65 * x12)
+        x65 = x10 * x13
+        x66 = x11
+        qdd = np.zeros(batch + (4,))
+        qdd[(..., 0, )] = x57
+        qdd[(..., 1, )] = x59
+        qdd[(..., 2, )] = x60
+        qdd[(..., 3, )] = x61
+        dqdd_dq = np.zeros(batch + (4, 4))
+        dqdd_dq[(..., 0, 0, )] = 0.0
+        dqdd_dq[(..., 0, 1, )] = x63 * x46 - x62 * x45
+        dqdd_dq[(..., 0, 2, )] = 0.0
+        dqdd_dq[(..., 0, 3, )] = 0.0
+        dqdd_dq[(..., 1, 0, )] = 0.0
+        dqdd_dq[(..., 1, 1, )] = x62 * x46 - x63 * x49
+        dqdd_dq[(..., 1, 2, )] = 0.0
+        dqdd_dq[(..., 1, 3, )] = 0.0
+        dqdd_dq[(..., 2, 0, )] = 0.0
+        dqdd_dq[(..., 2, 1, )] = x62 * x47 - x63 * x50
+        dqdd_dq[(..., 2, 2, )] = 0.0
+        dqdd_dq[(..., 2, 3, )] = 0.0
+        dqdd_dq[(..., 3, 0, )] = 0.0
+        dqdd_dq[(..., 3, 1, )] = x63 * x51 - x62 * x48
+        dqdd_dq[(..., 3, 2, )] = 0.0
+        dqdd_dq[(..., 3, 3, )] = 0.0
+        dqdd_dqd = np.zeros(batch + (4, 4))
+        dqdd_dqd[(..., 0, 0, )] = x66 * x46 - x64 * x45
+        dqdd_dqd[(..., 0, 1, )] = x65 * x45
+        dqdd_dqd[(..., 0, 2, )] = 0.0
+        dqdd_dqd[(..., 0, 3, )] = 0.0
+        dqdd_dqd[(..., 1, 0, )] = x64 * x46 - x66 * x49
+        dqdd_dqd[(..., 1, 1, )] = -x65 * x46
+        dqdd_dqd[(..., 1, 2, )] = 0.0
+        dqdd_dqd[(..., 1, 3, )] = 0.0
+        dqdd_dqd[(..., 2, 0, )] = x64 * x47 - x66 * x50
+        dqdd_dqd[(..., 2, 1, )] = -x65 * x47
+        dqdd_dqd[(..., 2, 2, )] = 0.0
+        dqdd_dqd[(..., 2, 3, )] = 0.0
+        dqdd_dqd[(..., 3, 0, )] = x66 * x51 - x64 * x48
+        dqdd_dqd[(..., 3, 1, )] = x65 * x48
+        dqdd_dqd[(..., 3, 2, )] = 0.0
+        dqdd_dqd[(..., 3, 3, )] = 0.0
+        Ainv = np.zeros(batch + (4, 4))
+        Ainv[(..., 0, 0, )] = x45
+        Ainv[(..., 0, 1, )] = -x46
+        Ainv[(..., 0, 2, )] = -x47
+        Ainv[(..., 0, 3, )] = x48
+        Ainv[(..., 1, 0, )] = -x46
+        Ainv[(..., 1, 1, )] = x49
+        Ainv[(..., 1, 2, )] = x50
+        Ainv[(..., 1, 3, )] = -x51
+        Ainv[(..., 2, 0, )] = -x47
+        Ainv[(..., 2, 1, )] = x50
+        Ainv[(..., 2, 2, )] = x52
+        Ainv[(..., 2, 3, )] = x53
+        Ainv[(..., 3, 0, )] = x48
+        Ainv[(..., 3, 1, )] = -x51
+        Ainv[(..., 3, 2, )] = x53
+        Ainv[(..., 3, 3, )] = x38
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1) & np.isfinite(tau).all(-1), batch)
+    results_finite = np.isfinite(qdd.reshape(batch + (-1,))).all(-1) & np.isfinite(dqdd_dq.reshape(batch + (-1,))).all(-1) & np.isfinite(dqdd_dqd.reshape(batch + (-1,))).all(-1) & np.isfinite(Ainv.reshape(batch + (-1,))).all(-1)
+    # the first guard that fails gives the status, as in the C
+    status = np.zeros(batch, dtype=int)
+    status = np.where(x37 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x34 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x30 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
+    ok = status == 0
+    qdd[~ok] = 0.0
+    dqdd_dq[~ok] = 0.0
+    dqdd_dqd[~ok] = 0.0
+    Ainv[~ok] = 0.0
+    return qdd, dqdd_dq, dqdd_dqd, Ainv, status
 
 
 def model(q, qd):
