@@ -11,11 +11,13 @@ from derive.dynamics import control_cycle, derivative_functions
 from derive.dynamics import functions as dynamics
 from derive.inverse import functions as inverse
 from derive.kinematics import functions as kinematics
+from derive.kinematics import jacobian_rates
 from derive.model.robot import Robot
 from derive.spec import Declared, Group
 
 GROUPS: tuple[Group, ...] = (
     kinematics.GROUP,
+    jacobian_rates.GROUP,
     inverse.GROUP,
     *dynamics.GROUPS,
     *derivative_functions.GROUPS,
@@ -26,6 +28,7 @@ STAGES: tuple[str, ...] = tuple(dict.fromkeys(g.stage for g in GROUPS))
 # every function, by stage, in the order the generated files list them
 FUNCTIONS: tuple[Declared, ...] = (
     *kinematics.GROUP.functions,
+    *jacobian_rates.GROUP.functions,
     *inverse.GROUP.functions,
     *dynamics.FUNCTIONS,
     *(f for g in derivative_functions.GROUPS for f in g.functions),

@@ -6,9 +6,9 @@ import numpy as np
 import sympy as sp
 
 from derive.dynamics import newton_euler as dyn
-from derive.dynamics.program_derivatives import program_jacobian
 from derive.optimise.cse import Binder
 from derive.optimise.dag import Derivative, Substitution
+from derive.optimise.program_derivatives import directional_derivative, program_jacobian
 from derive.optimise.substitution import Namer
 
 
@@ -45,6 +45,23 @@ def test_program_jacobian_is_the_derivative_of_the_written_back_program() -> Non
                 got = got.subs(s0, definitions[0][1])
             want = sp.diff(out, var).subs(sp.Derivative(sp.sign(v), v), 0)
             assert sp.simplify(got - want) == 0, (i, var)
+
+
+def test_directional_derivative_is_the_jacobian_times_the_direction() -> None:
+    """One pass with dq/dt = qd gives J qd of the program_jacobian columns (chain rule)."""
+    q0, q1, v0, v1 = sp.symbols("q0 q1 v0 v1")
+    s0, s1 = sp.symbols("s0 s1")
+    definitions = ((s0, sp.sin(q0) * sp.cos(q1)), (s1, s0**2 + q1 * s0))
+    outputs = [s1 - q0, s0 * q1]
+    columns, rates = Namer("_c"), Namer("_r")
+    J = program_jacobian(outputs, definitions, [q0, q1], columns)
+    rate = directional_derivative(outputs, definitions, {q0: v0, q1: v1}, rates)
+    values = {q0: 0.3, q1: -1.1, v0: 0.7, v1: 2.0}
+    for symbol, expr in (*definitions, *columns.definitions, *rates.definitions):
+        values[symbol] = float(expr.xreplace(values))
+    for i in range(2):
+        want = float((J[i][0] * v0 + J[i][1] * v1).xreplace(values))
+        assert abs(float(rate[i].xreplace(values)) - want) < 1e-12
 
 
 def test_ldlt_inverse_named_steps_invert_a_numeric_matrix() -> None:

@@ -116,6 +116,7 @@ def run(
         rows += model_checks.against_reference(robot, backend, manifest, states)
         rows += pruning_checks.certified_bounds(robot, backend, manifest)
         rows += derivative_checks.check_derivatives(robot, backend, manifest, fd_states)
+        rows += derivative_checks.check_rates(robot, backend, manifest, fd_states)
         if set(manifest) >= dynamics_checks.FUNCTIONS:
             rows += dynamics_checks.against_reference(robot, backend, manifest, states)
             if backend.name.startswith("C "):

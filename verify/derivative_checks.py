@@ -1,7 +1,8 @@
-"""Checks of the dynamics' derivatives (mass_matrix_inverse, inverse_dynamics_derivatives,
-forward_dynamics_derivatives): against central finite differences of the independent
-Newton-Euler reference, the identities d qdd/d x = -A^-1 d tau/d x at qdd = FD(q, qd, tau)
-and A A^-1 = I, and the agreement of the functions with each other."""
+"""Checks of the derivatives (mass_matrix_inverse, inverse_dynamics_derivatives,
+forward_dynamics_derivatives, jacobian0_dot, jacobian_dot_qd): against central finite
+differences of the independent Newton-Euler and kinematic references, the identities
+d qdd/d x = -A^-1 d tau/d x at qdd = FD(q, qd, tau) and A A^-1 = I, and J-dot qd against
+J-dot times qd."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from verify import reference as ref
 from verify import reference_dynamics as rd
 from verify.backends import Backend, Signature
 from verify.checks import TOL_DOUBLE, TOL_FLOAT, Row, relative_error, worst_row
@@ -16,6 +18,7 @@ from verify.dynamics_checks import CONDITION_ALLOWANCE
 from verify.robot_data import NumericRobot
 
 FUNCTIONS = ("mass_matrix_inverse", "inverse_dynamics_derivatives", "forward_dynamics_derivatives")
+RATES = ("jacobian0_dot", "jacobian_dot_qd")
 # Central differences of the reference torques with step h: truncation h^2/6 |tau'''| and
 # rounding eps |tau| / h, each ~1e-10 of torques of ~1e2 N m with h = 1e-5 (the PUMA's
 # worst entry is 2e-9 off); 1e-7 of the largest entry, as dynamics_checks.TOL_FD.
@@ -100,13 +103,13 @@ def check_derivatives(
     dq_ref, dqd_ref = _torque_derivatives(robot, q, qd, qdd)
     if "inverse_dynamics_derivatives" in manifest:
         out, _ = call("inverse_dynamics_derivatives", q=q, qd=qd, qdd=qdd)
-        for key, ref, label in (("dtau_dq", dq_ref, "q"), ("dtau_dqd", dqd_ref, "qd")):
+        for key, expected, label in (("dtau_dq", dq_ref, "q"), ("dtau_dqd", dqd_ref, "qd")):
             rows.append(
                 worst_row(
                     "inverse_dynamics_derivatives",
                     backend,
                     f"d tau/d {label} vs central FD of RNEA",
-                    relative_error(out[key], ref),
+                    relative_error(out[key], expected),
                     tol_fd,
                 )
             )
@@ -153,13 +156,13 @@ def _forward(
     # the identity at the reference's qdd, with the reference's A^-1 and torque derivatives
     A_inv = np.linalg.inv(A_ref)
     dq_ref, dqd_ref = _torque_derivatives(robot, q, qd, qdd)
-    for key, ref, label in (("dqdd_dq", dq_ref, "q"), ("dqdd_dqd", dqd_ref, "qd")):
+    for key, expected, label in (("dqdd_dq", dq_ref, "q"), ("dqdd_dqd", dqd_ref, "qd")):
         rows.append(
             worst_row(
                 function,
                 backend,
                 f"d qdd/d {label} = -A^-1 d tau/d {label} (FD of RNEA)",
-                relative_error(out[key], -A_inv @ ref),
+                relative_error(out[key], -A_inv @ expected),
                 tol_fd * FD_CONDITION_ALLOWANCE,
             )
         )
@@ -194,3 +197,46 @@ def _status_row(function: str, backend: Backend, status: np.ndarray) -> Row:
         0.0,
         f"{status.size} samples",
     )
+
+
+def check_rates(
+    robot: NumericRobot,
+    backend: Backend,
+    manifest: dict[str, Signature],
+    states: dict[str, np.ndarray],
+) -> list[Row]:
+    """jacobian0_dot against the central difference of the reference Jacobian along qd,
+    (J(q + h qd) - J(q - h qd)) / 2h, and jacobian_dot_qd against that times qd."""
+    if not set(RATES) & set(manifest):
+        return []
+    double = backend.precision == "double"
+    tol_fd = TOL_FD if double else TOL_FLOAT_DERIVATIVE
+    q, qd = states["q"], states["qd"]
+    Jd_ref = (ref.jacobian0(robot, q + FD_STEP * qd) - ref.jacobian0(robot, q - FD_STEP * qd)) / (
+        2 * FD_STEP
+    )
+    bias_ref = np.einsum("nij,nj->ni", Jd_ref, qd)
+    rows = []
+    if "jacobian0_dot" in manifest:
+        Jd = backend.call("jacobian0_dot", manifest["jacobian0_dot"], {"q": q, "qd": qd})
+        rows.append(
+            worst_row(
+                "jacobian0_dot",
+                backend,
+                "J-dot vs central FD of J along qd",
+                relative_error(Jd.outputs["Jd"], Jd_ref),
+                tol_fd,
+            )
+        )
+    if "jacobian_dot_qd" in manifest:
+        a = backend.call("jacobian_dot_qd", manifest["jacobian_dot_qd"], {"q": q, "qd": qd})
+        rows.append(
+            worst_row(
+                "jacobian_dot_qd",
+                backend,
+                "J-dot qd vs FD of J along qd, times qd",
+                relative_error(a.outputs["a"], bias_ref),
+                tol_fd,
+            )
+        )
+    return rows

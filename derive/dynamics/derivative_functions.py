@@ -12,10 +12,10 @@ from collections.abc import Callable, Sequence
 import sympy as sp
 
 from derive.dynamics import newton_euler as dyn
-from derive.dynamics.program_derivatives import Definitions, program_jacobian
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, optimize
 from derive.optimise.dag import Substitution
+from derive.optimise.program_derivatives import Definitions, program_jacobian
 from derive.optimise.substitution import Namer
 from derive.spec import (
     Arg,

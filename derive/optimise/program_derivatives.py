@@ -21,6 +21,7 @@ class _ThroughDefinitions(Derivative):
     """d expr / d var where a defined symbol's derivative is the one already named for it."""
 
     def __init__(self, var: sp.Symbol, known: dict[sp.Symbol, sp.Expr]) -> None:
+        # `var`'s own derivative is 1; a directional derivative seeds `known` instead
         super().__init__(var)
         self.known = known
 
@@ -48,6 +49,23 @@ def program_jacobian(
                 known[symbol] = name(derivative)
         columns.append([rule(out) for out in outputs])
     return [[column[i] for column in columns] for i in range(len(outputs))]
+
+
+def directional_derivative(
+    outputs: Sequence[sp.Expr],
+    definitions: Definitions,
+    direction: dict[sp.Symbol, sp.Expr],
+    name: Namer,
+) -> list[sp.Expr]:
+    """sum_k d outputs/d x_k * direction[x_k] (a time derivative with direction[q_k] = qd_k)
+    in one pass, the definitions' derivatives named by `name`."""
+    known = dict(direction)
+    rule = _ThroughDefinitions(sp.Dummy("unused"), known)
+    for symbol, expr in definitions:
+        derivative = rule(expr)
+        if derivative != 0:
+            known[symbol] = name(derivative)
+    return [rule(out) for out in outputs]
 
 
 def renamed(definitions: Definitions, mapping: dict[sp.Symbol, sp.Expr]) -> Definitions:
