@@ -24,6 +24,7 @@ ALGORITHMS = {
     "gravity": "computeGeneralizedGravity",
     "forward_dynamics": "aba",
     "model": "computeAllTerms + updateFramePlacement + getFrameJacobian",
+    "jacobian0_dot": "computeJointJacobiansTimeVariation + getFrameJacobianTimeVariation",
     "mass_matrix_inverse": "computeMinverse",
     "inverse_dynamics_derivatives": "computeRNEADerivatives",
     "forward_dynamics_derivatives": "computeABADerivatives",

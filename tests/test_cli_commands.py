@@ -272,9 +272,9 @@ def test_info_of_a_generated_robot_by_name() -> None:
     dh = [line.split() for line in out.splitlines() if line.startswith("2 ")]
     assert dh[0][:5] == ["2", "revolute", "0.4318", "0", "0"]
     assert "-45 .. 225" in out and "186.4" in out and "17.4" in out
-    assert "31 generated functions" in out
-    fk = next(line.split() for line in out.splitlines() if line.startswith("fk "))
     ops = json.loads((ROOT / "generated" / "manifest.json").read_text())["puma560"]["functions"]
+    assert f"{len(ops)} generated functions" in out
+    fk = next(line.split() for line in out.splitlines() if line.startswith("fk "))
     expected = ops["fk"]["ops"]
     assert fk[1:7] == [str(expected[k]) for k in ("mul", "add", "div", "trig", "sqrt", "total")]
     assert fk[7] == ops["fk"]["form"]

@@ -13,6 +13,8 @@
 //   forward_dynamics aba(q, qd, tau)
 //   model            computeAllTerms(q, qd) + updateFramePlacement + getFrameJacobian (tool):
 //                    T, J, M, nle - g and g, the outputs of dhgen's model (one control cycle)
+//   jacobian0_dot    computeJointJacobiansTimeVariation(q, qd) + getFrameJacobianTimeVariation
+//                    (tool, LOCAL_WORLD_ALIGNED)
 //   mass_matrix_inverse          computeMinverse(q)                  -> Minv (symmetrised)
 //   inverse_dynamics_derivatives computeRNEADerivatives(q, qd, qdd)  -> dtau_dq, dtau_dv
 //   forward_dynamics_derivatives computeABADerivatives(q, qd, tau)   -> ddq, ddq_dq, ddq_dv, Minv
@@ -161,6 +163,14 @@ void model(const double *s)
                                 g_jacobian);
 }
 
+void jacobian0_dot(const double *s)
+{
+    pinocchio::computeJointJacobiansTimeVariation(*g_model, *g_data, VectorMap(s, g_nq),
+                                                  VectorMap(s + g_nq, g_nq));
+    pinocchio::getFrameJacobianTimeVariation(*g_model, *g_data, g_tool,
+                                             pinocchio::LOCAL_WORLD_ALIGNED, g_jacobian);
+}
+
 void mass_matrix_inverse(const double *s)
 {
     pinocchio::computeMinverse(*g_model, *g_data, VectorMap(s, g_nq));
@@ -243,6 +253,17 @@ double bench_loop_forward_dynamics(const double *pool, long n_pool, long iters)
 double bench_loop_model(const double *pool, long n_pool, long iters)
 {
     return loop<model>(pool, n_pool, iters, 2 * g_nq, [] { return g_data->nle[0]; });
+}
+
+double bench_loop_jacobian0_dot(const double *pool, long n_pool, long iters)
+{
+    return loop<jacobian0_dot>(pool, n_pool, iters, 2 * g_nq, [] { return g_jacobian(0, 0); });
+}
+
+static void call_jacobian0_dot(const double *s, double *out)
+{
+    jacobian0_dot(s);
+    copy_row_major(g_jacobian, out);
 }
 
 double bench_loop_mass_matrix_inverse(const double *pool, long n_pool, long iters)
@@ -353,6 +374,7 @@ const bench_entry bench_entries[] = {
      call_forward_dynamics},
     {"model", 2 * BENCH_NQ, 16 + 6 * BENCH_NQ + BENCH_NQ * BENCH_NQ + 2 * BENCH_NQ,
      bench_loop_model, call_model},
+    {"jacobian0_dot", 2 * BENCH_NQ, 6 * BENCH_NQ, bench_loop_jacobian0_dot, call_jacobian0_dot},
     {"mass_matrix_inverse", BENCH_NQ, BENCH_NQ * BENCH_NQ, bench_loop_mass_matrix_inverse,
      call_mass_matrix_inverse},
     {"inverse_dynamics_derivatives", 3 * BENCH_NQ, 2 * BENCH_NQ * BENCH_NQ,
@@ -360,5 +382,5 @@ const bench_entry bench_entries[] = {
     {"forward_dynamics_derivatives", 3 * BENCH_NQ, BENCH_NQ + 3 * BENCH_NQ * BENCH_NQ,
      bench_loop_forward_dynamics_derivatives, call_forward_dynamics_derivatives},
 };
-const long bench_entry_count = 10;
+const long bench_entry_count = 11;
 }
