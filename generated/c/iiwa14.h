@@ -166,6 +166,26 @@ void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6]);
  */
 int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRICT 42]);
 
+/* iiwa14_jacobian0_dot: time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k.
+ * Rows [v; w] in the base frame, as jacobian0.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * Out: Jd[42] 6x7 row-major
+ * Cost: 272 mul, 184 add, 0 div, 12 trig, 0 sqrt (468 total), 176 temporaries.
+ * Stack frame: 560 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void iiwa14_jacobian0_dot(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Jd[IIWA14_RESTRICT 42]);
+
+/* iiwa14_jacobian_dot_qd: the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd).
+ * [a; alpha] in the base frame: the tool's linear and angular acceleration at qdd = 0.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
+ * Cost: 311 mul, 211 add, 0 div, 12 trig, 0 sqrt (534 total), 176 temporaries.
+ * Stack frame: 592 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void iiwa14_jacobian_dot_qd(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real a[IIWA14_RESTRICT 6]);
+
 /* iiwa14_ik: inverse geometric model of an S-R-S 7-joint arm: every closed-form solution for a tool pose at the arm angle psi.
  * psi = 0 is the elbow of the same arm with q3 = 0 (in the vertical plane through the
  * shoulder S and the wrist centre W); psi > 0 turns it about S->W (right-hand rule).

@@ -136,6 +136,26 @@ void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6]);
  */
 int jaco6_fk_pose_jacobian(const jaco6_real q[6], jaco6_real Ja[JACO6_RESTRICT 36]);
 
+/* jaco6_jacobian0_dot: time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k.
+ * Rows [v; w] in the base frame, as jacobian0.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: Jd[36] 6x6 row-major
+ * Cost: 213 mul, 163 add, 0 div, 10 trig, 0 sqrt (386 total), 150 temporaries.
+ * Stack frame: 480 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void jaco6_jacobian0_dot(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Jd[JACO6_RESTRICT 36]);
+
+/* jaco6_jacobian_dot_qd: the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd).
+ * [a; alpha] in the base frame: the tool's linear and angular acceleration at qdd = 0.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
+ * Cost: 239 mul, 183 add, 0 div, 10 trig, 0 sqrt (432 total), 156 temporaries.
+ * Stack frame: 544 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void jaco6_jacobian_dot_qd(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real a[JACO6_RESTRICT 6]);
+
 /* jaco6_jacobian_inverse: inverse of the geometric Jacobian jacobian0 by elimination with partial pivoting.
  * Gauss-Jordan on [J | I], unrolled: each column's pivot is the entry of largest
  * magnitude below the diagonal (a fixed sequence of conditional row swaps, no loops).

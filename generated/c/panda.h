@@ -166,6 +166,26 @@ void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
  */
 int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 42]);
 
+/* panda_jacobian0_dot: time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k.
+ * Rows [v; w] in the base frame, as jacobian0.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * Out: Jd[42] 6x7 row-major
+ * Cost: 331 mul, 237 add, 0 div, 12 trig, 0 sqrt (580 total), 225 temporaries.
+ * Stack frame: 752 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void panda_jacobian0_dot(const panda_real q[7], const panda_real qd[7], panda_real Jd[PANDA_RESTRICT 42]);
+
+/* panda_jacobian_dot_qd: the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd).
+ * [a; alpha] in the base frame: the tool's linear and angular acceleration at qdd = 0.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
+ * Cost: 369 mul, 266 add, 0 div, 12 trig, 0 sqrt (647 total), 225 temporaries.
+ * Stack frame: 752 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void panda_jacobian_dot_qd(const panda_real q[7], const panda_real qd[7], panda_real a[PANDA_RESTRICT 6]);
+
 /* panda_ik: inverse geometric model of a 7-joint arm with q7 given: every closed-form solution for a tool pose.
  * q7 = q_free (the free parameter, as IKFast treats redundant arms); then q4
  * from the shoulder-to-wrist distance, the shoulder's turn about that line from the

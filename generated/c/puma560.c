@@ -800,6 +800,174 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
     return PUMA560_OK;
 }
 
+/* time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k. Cost: 109 mul, 72 add, 0 div, 10 trig, 0 sqrt (191 total), 51 temporaries.
+ * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void puma560_jacobian0_dot(const puma560_real q[6], const puma560_real qd[6], puma560_real Jd[PUMA560_RESTRICT 36])
+{
+    puma560_real x4 = PUMA560_K(0.0);
+    puma560_real x0 = PUMA560_K(0.0);
+    PUMA560_SINCOS(q[0], &x4, &x0);
+    puma560_real x1 = -x0 * qd[0];
+    puma560_real x2 = PUMA560_COS(q[1]);
+    puma560_real x3 = PUMA560_K(0.4318) * x2;
+    puma560_real x5 = PUMA560_K(0.4318) * PUMA560_SIN(q[1]);
+    puma560_real x6 = x5 * qd[1];
+    puma560_real x7 = PUMA560_K(0.15005) * x4;
+    puma560_real x8 = q[1] + q[2];
+    puma560_real x9 = PUMA560_K(0.0);
+    puma560_real x11 = PUMA560_K(0.0);
+    PUMA560_SINCOS(x8, &x9, &x11);
+    puma560_real x10 = PUMA560_K(0.4318) * x9;
+    puma560_real x12 = PUMA560_K(0.0203) * x11;
+    puma560_real x13 = PUMA560_K(0.0203) * x9;
+    puma560_real x14 = qd[1] + qd[2];
+    puma560_real x15 = x14 * x4;
+    puma560_real x16 = PUMA560_K(0.4318) * x11;
+    puma560_real x17 = x15 * (x13 + x16) - x1 * (x10 - x12) - x7 * qd[0];
+    puma560_real x18 = x17 + x4 * x6 + x1 * x3;
+    puma560_real x19 = x13 + x16;
+    puma560_real x20 = x19 + x5;
+    puma560_real x21 = x4 * qd[0];
+    puma560_real x22 = x14 * x9;
+    puma560_real x23 = PUMA560_K(0.4318) * x22;
+    puma560_real x24 = x12 * x14 + x3 * qd[1] - x23;
+    puma560_real x25 = PUMA560_K(0.0203) * x11 * x14 - x23;
+    puma560_real x26 = x0 * x14;
+    puma560_real x27 = qd[0] * (PUMA560_K(0.15005) * x0 + PUMA560_K(0.4318) * x4 * x9) - x12 * x21 - x26 * (x13 + x16);
+    puma560_real x28 = x27 - x0 * x6 - x21 * x3;
+    puma560_real x29 = PUMA560_K(0.15005) * x0 + x4 * (x10 - PUMA560_K(0.0203) * x11);
+    puma560_real x30 = x7 + x0 * (x12 - x10);
+    puma560_real x31 = x0 * x11 * x14;
+    puma560_real x32 = PUMA560_K(0.0);
+    puma560_real x35 = PUMA560_K(0.0);
+    PUMA560_SINCOS(q[3], &x32, &x35);
+    puma560_real x33 = x32 * x4;
+    puma560_real x34 = x33 * qd[3];
+    puma560_real x36 = x33 * qd[0];
+    puma560_real x37 = x0 * x32;
+    puma560_real x39 = PUMA560_K(0.0);
+    puma560_real x38 = PUMA560_K(0.0);
+    PUMA560_SINCOS(q[4], &x39, &x38);
+    puma560_real x40 = x38 * qd[4];
+    puma560_real x41 = x1 * x32;
+    puma560_real x42 = x35 * qd[3];
+    puma560_real x43 = x4 * x42;
+    puma560_real x44 = x21 * x35;
+    puma560_real x45 = x37 * qd[3];
+    puma560_real x46 = x22 * x35;
+    puma560_real x47 = x1 * x9;
+    puma560_real x48 = x11 * x4;
+    puma560_real x49 = x14 * x48;
+    puma560_real x50 = x11 * x14;
+    Jd[0] = x18;
+    Jd[1] = x20 * x21 - x0 * x24;
+    Jd[2] = x19 * x21 - x0 * x25;
+    Jd[3] = PUMA560_K(0.0);
+    Jd[4] = PUMA560_K(0.0);
+    Jd[5] = PUMA560_K(0.0);
+    Jd[6] = x28;
+    Jd[7] = x1 * x20 - x24 * x4;
+    Jd[8] = x1 * x19 - x25 * x4;
+    Jd[9] = PUMA560_K(0.0);
+    Jd[10] = PUMA560_K(0.0);
+    Jd[11] = PUMA560_K(0.0);
+    Jd[12] = PUMA560_K(0.0);
+    Jd[13] = x0 * x28 - x1 * (PUMA560_K(0.4318) * x2 * x4 - x29) - x18 * x4 - x21 * (x30 + x0 * x3);
+    Jd[14] = x1 * x29 + x0 * x27 - x17 * x4 - x21 * x30;
+    Jd[15] = PUMA560_K(0.0);
+    Jd[16] = PUMA560_K(0.0);
+    Jd[17] = PUMA560_K(0.0);
+    Jd[18] = PUMA560_K(0.0);
+    Jd[19] = -x1;
+    Jd[20] = -x1;
+    Jd[21] = x21 * x9 - x31;
+    Jd[22] = x0 * (x35 * (qd[0] + x11 * qd[3])) - x34 - x11 * x36 - x22 * x37;
+    Jd[23] = x38 * (x4 * x9 * qd[0] - x31) + x39 * (x43 + x0 * (x46 + x9 * qd[4]) + x11 * (x44 + x45) - x41) - x40 * (x0 * x11 * x35 - x33);
+    Jd[24] = PUMA560_K(0.0);
+    Jd[25] = x21;
+    Jd[26] = x21;
+    Jd[27] = x47 - x49;
+    Jd[28] = x44 + x45 + x11 * (x43 - x41) - x22 * x33;
+    Jd[29] = x39 * (x36 + x11 * x34 + x4 * (x46 + x9 * qd[4]) - x0 * x35 * (qd[3] + x11 * qd[0])) - x38 * (x49 - x47) - x40 * (x37 + x35 * x48);
+    Jd[30] = PUMA560_K(0.0);
+    Jd[31] = PUMA560_K(0.0);
+    Jd[32] = PUMA560_K(0.0);
+    Jd[33] = -x22;
+    Jd[34] = x32 * x50 + x42 * x9;
+    Jd[35] = x39 * (x32 * x9 * qd[3] - x11 * qd[4] - x35 * x50) - x22 * x38 - x35 * x40 * x9;
+}
+
+/* the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd). Cost: 128 mul, 84 add, 0 div, 10 trig, 0 sqrt (222 total), 53 temporaries.
+ * Stack frame: 368 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void puma560_jacobian_dot_qd(const puma560_real q[6], const puma560_real qd[6], puma560_real a[PUMA560_RESTRICT 6])
+{
+    puma560_real x0 = q[1] + q[2];
+    puma560_real x1 = PUMA560_K(0.0);
+    puma560_real x3 = PUMA560_K(0.0);
+    PUMA560_SINCOS(x0, &x1, &x3);
+    puma560_real x2 = PUMA560_K(0.0203) * x1;
+    puma560_real x4 = PUMA560_K(0.4318) * x3;
+    puma560_real x5 = x2 + x4;
+    puma560_real x6 = PUMA560_K(0.0);
+    puma560_real x12 = PUMA560_K(0.0);
+    PUMA560_SINCOS(q[0], &x6, &x12);
+    puma560_real x7 = x6 * qd[0];
+    puma560_real x8 = x7 * qd[2];
+    puma560_real x9 = PUMA560_K(0.4318) * PUMA560_SIN(q[1]);
+    puma560_real x10 = x5 + x9;
+    puma560_real x11 = x7 * qd[1];
+    puma560_real x13 = qd[1] + qd[2];
+    puma560_real x14 = PUMA560_K(0.4318) * x1;
+    puma560_real x15 = x13 * x14;
+    puma560_real x16 = qd[2] * (PUMA560_K(0.0203) * x13 * x3 - x15);
+    puma560_real x17 = PUMA560_COS(q[1]);
+    puma560_real x18 = PUMA560_K(0.4318) * x17;
+    puma560_real x19 = PUMA560_K(0.0203) * x3;
+    puma560_real x20 = qd[1] * (x13 * x19 + x18 * qd[1] - x15);
+    puma560_real x21 = x12 * qd[0];
+    puma560_real x22 = x9 * qd[1];
+    puma560_real x23 = PUMA560_K(0.15005) * x6;
+    puma560_real x24 = x13 * x6;
+    puma560_real x25 = x21 * (x14 - x19) + x24 * (x2 + x4) - x23 * qd[0];
+    puma560_real x26 = x25 + x22 * x6 - x18 * x21;
+    puma560_real x27 = x21 * qd[2];
+    puma560_real x28 = x21 * qd[1];
+    puma560_real x29 = x12 * x13;
+    puma560_real x30 = x29 * (x2 + x4) + qd[0] * (x6 * (x19 - PUMA560_K(0.4318) * x1) - PUMA560_K(0.15005) * x12);
+    puma560_real x31 = -(x30 + x12 * x22 + x18 * x6 * qd[0]);
+    puma560_real x32 = PUMA560_K(0.15005) * x12 + x6 * (x14 - PUMA560_K(0.0203) * x3);
+    puma560_real x33 = x23 + x12 * (x19 - x14);
+    puma560_real x34 = x29 * x3;
+    puma560_real x35 = PUMA560_K(0.0);
+    puma560_real x38 = PUMA560_K(0.0);
+    PUMA560_SINCOS(q[3], &x35, &x38);
+    puma560_real x36 = x35 * x6;
+    puma560_real x37 = x36 * qd[3];
+    puma560_real x39 = x36 * qd[0];
+    puma560_real x40 = x12 * x35;
+    puma560_real x41 = x1 * x13;
+    puma560_real x43 = PUMA560_K(0.0);
+    puma560_real x42 = PUMA560_K(0.0);
+    PUMA560_SINCOS(q[4], &x43, &x42);
+    puma560_real x44 = x42 * qd[4];
+    puma560_real x45 = x40 * qd[0];
+    puma560_real x46 = x38 * qd[3];
+    puma560_real x47 = x46 * x6;
+    puma560_real x48 = x3 * x38;
+    puma560_real x49 = x40 * qd[3];
+    puma560_real x50 = x38 * x41;
+    puma560_real x51 = x1 * x21;
+    puma560_real x52 = x24 * x3;
+    a[0] = x10 * x11 + x26 * qd[0] + x5 * x8 - x12 * (x16 + x20);
+    a[1] = x31 * qd[0] - x6 * (x16 + x20) - x10 * x28 - x27 * x5;
+    a[2] = qd[1] * (x12 * x31 + x21 * (PUMA560_K(0.4318) * x17 * x6 - x32) - x26 * x6 - x7 * (x33 + x12 * x18)) - qd[2] * (x12 * x30 + x21 * x32 + x25 * x6 + x33 * x7);
+    a[3] = x27 + x28 + qd[3] * (x1 * x7 - x34) + qd[4] * (x12 * (x38 * (qd[0] + x3 * qd[3])) - x37 - x3 * x39 - x40 * x41) + qd[5] * (x1 * (x12 * x43 * qd[4] + x42 * x6 * qd[0]) + x43 * (x45 + x47 + x12 * x50 + x3 * x49 + x48 * x7) - x34 * x42 - x44 * (x12 * x3 * x38 - x36));
+    a[4] = x11 + x8 + qd[4] * (x49 + x3 * (x45 + x47) + x38 * x7 - x36 * x41) + qd[5] * (x43 * (x39 + x3 * x37 + x6 * (x50 + x1 * qd[4]) - x12 * x38 * (qd[3] + x3 * qd[0])) - x42 * (x51 + x52) - x44 * (x40 + x48 * x6)) - qd[3] * (x51 + x52);
+    a[5] = qd[4] * (x1 * x46 + x13 * x3 * x35) + qd[5] * (x43 * (x1 * x35 * qd[3] - x13 * x48 - x3 * qd[4]) - x41 * x42 - x1 * x38 * x44) - x41 * qd[3];
+}
+
 /* inverse geometric model: every closed-form solution for a tool pose. Cost: 272 mul, 728 add, 0 div, 65 trig, 7 sqrt (1072 total), 355 temporaries.
  * Stack frame: 1232 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */

@@ -169,6 +169,26 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
 
+/* puma560_jacobian0_dot: time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k.
+ * Rows [v; w] in the base frame, as jacobian0.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: Jd[36] 6x6 row-major
+ * Cost: 109 mul, 72 add, 0 div, 10 trig, 0 sqrt (191 total), 51 temporaries.
+ * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void puma560_jacobian0_dot(const puma560_real q[6], const puma560_real qd[6], puma560_real Jd[PUMA560_RESTRICT 36]);
+
+/* puma560_jacobian_dot_qd: the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd).
+ * [a; alpha] in the base frame: the tool's linear and angular acceleration at qdd = 0.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
+ * Cost: 128 mul, 84 add, 0 div, 10 trig, 0 sqrt (222 total), 53 temporaries.
+ * Stack frame: 368 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void puma560_jacobian_dot_qd(const puma560_real q[6], const puma560_real qd[6], puma560_real a[PUMA560_RESTRICT 6]);
+
 /* puma560_ik: inverse geometric model: every closed-form solution for a tool pose.
  * Branch k = 4 s + 2 e + w: s shoulder, e elbow (for a polar arm the prismatic root),
  * w wrist; a 0 bit takes the + square root (derive/inverse/closed_form_ik.py and

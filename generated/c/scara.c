@@ -480,6 +480,60 @@ int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 2
     return SCARA_OK;
 }
 
+/* time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k. Cost: 6 mul, 7 add, 0 div, 4 trig, 0 sqrt (17 total), 5 temporaries.
+ * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void scara_jacobian0_dot(const scara_real q[4], const scara_real qd[4], scara_real Jd[SCARA_RESTRICT 24])
+{
+    scara_real x0 = -SCARA_K(0.325) * qd[0];
+    scara_real x1 = q[0] + q[1];
+    scara_real x2 = SCARA_K(0.275) * (qd[0] + qd[1]);
+    scara_real x3 = x2 * SCARA_COS(x1);
+    scara_real x4 = x2 * SCARA_SIN(x1);
+    Jd[0] = x0 * SCARA_COS(q[0]) - x3;
+    Jd[1] = -x3;
+    Jd[2] = SCARA_K(0.0);
+    Jd[3] = SCARA_K(0.0);
+    Jd[4] = x0 * SCARA_SIN(q[0]) - x4;
+    Jd[5] = -x4;
+    Jd[6] = SCARA_K(0.0);
+    Jd[7] = SCARA_K(0.0);
+    Jd[8] = SCARA_K(0.0);
+    Jd[9] = SCARA_K(0.0);
+    Jd[10] = SCARA_K(0.0);
+    Jd[11] = SCARA_K(0.0);
+    Jd[12] = SCARA_K(0.0);
+    Jd[13] = SCARA_K(0.0);
+    Jd[14] = SCARA_K(0.0);
+    Jd[15] = SCARA_K(0.0);
+    Jd[16] = SCARA_K(0.0);
+    Jd[17] = SCARA_K(0.0);
+    Jd[18] = SCARA_K(0.0);
+    Jd[19] = SCARA_K(0.0);
+    Jd[20] = SCARA_K(0.0);
+    Jd[21] = SCARA_K(0.0);
+    Jd[22] = SCARA_K(0.0);
+    Jd[23] = SCARA_K(0.0);
+}
+
+/* the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd). Cost: 10 mul, 8 add, 0 div, 4 trig, 0 sqrt (22 total), 5 temporaries.
+ * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void scara_jacobian_dot_qd(const scara_real q[4], const scara_real qd[4], scara_real a[SCARA_RESTRICT 6])
+{
+    scara_real x0 = q[0] + q[1];
+    scara_real x1 = SCARA_K(0.275) * (qd[0] + qd[1]);
+    scara_real x2 = x1 * SCARA_COS(x0);
+    scara_real x3 = SCARA_K(0.325) * qd[0];
+    scara_real x4 = x1 * SCARA_SIN(x0);
+    a[0] = -(qd[0] * (x2 + x3 * SCARA_COS(q[0])) + x2 * qd[1]);
+    a[1] = -(qd[0] * (x4 + x3 * SCARA_SIN(q[0])) + x4 * qd[1]);
+    a[2] = SCARA_K(0.0);
+    a[3] = SCARA_K(0.0);
+    a[4] = SCARA_K(0.0);
+    a[5] = SCARA_K(0.0);
+}
+
 /* inverse geometric model: every closed-form solution for a tool pose. Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 68 temporaries.
  * Stack frame: 304 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */

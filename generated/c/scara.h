@@ -157,6 +157,26 @@ void scara_fk_pose(const scara_real q[4], scara_real x[SCARA_RESTRICT 6]);
  */
 int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 24]);
 
+/* scara_jacobian0_dot: time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k.
+ * Rows [v; w] in the base frame, as jacobian0.
+ * In:  q[4] joint positions (rad or m)
+ * In:  qd[4] joint velocities (rad/s or m/s)
+ * Out: Jd[24] 6x4 row-major
+ * Cost: 6 mul, 7 add, 0 div, 4 trig, 0 sqrt (17 total), 5 temporaries.
+ * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void scara_jacobian0_dot(const scara_real q[4], const scara_real qd[4], scara_real Jd[SCARA_RESTRICT 24]);
+
+/* scara_jacobian_dot_qd: the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd).
+ * [a; alpha] in the base frame: the tool's linear and angular acceleration at qdd = 0.
+ * In:  q[4] joint positions (rad or m)
+ * In:  qd[4] joint velocities (rad/s or m/s)
+ * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
+ * Cost: 10 mul, 8 add, 0 div, 4 trig, 0 sqrt (22 total), 5 temporaries.
+ * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void scara_jacobian_dot_qd(const scara_real q[4], const scara_real qd[4], scara_real a[SCARA_RESTRICT 6]);
+
 /* scara_ik: inverse geometric model: every closed-form solution for a tool pose.
  * Branch k: the elbow, a 0 bit takes the + square root (derive/inverse/scara_ik.py).
  * status[k]: 0 valid, -3 unreachable (q zero; also a tilted pose), -4 outside the

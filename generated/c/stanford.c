@@ -815,6 +815,198 @@ int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFOR
     return STANFORD_OK;
 }
 
+/* time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k. Cost: 144 mul, 96 add, 0 div, 8 trig, 0 sqrt (248 total), 64 temporaries.
+ * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void stanford_jacobian0_dot(const stanford_real q[6], const stanford_real qd[6], stanford_real Jd[STANFORD_RESTRICT 36])
+{
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x3 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[0], &x0, &x3);
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x6 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[1], &x1, &x6);
+    stanford_real x2 = x0 * x1;
+    stanford_real x4 = x3 * qd[0];
+    stanford_real x5 = x1 * x4;
+    stanford_real x7 = x6 * q[2];
+    stanford_real x8 = x7 * qd[1];
+    stanford_real x13 = STANFORD_K(0.0);
+    stanford_real x9 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[4], &x13, &x9);
+    stanford_real x10 = STANFORD_K(0.263) * x9;
+    stanford_real x11 = x10 * x6;
+    stanford_real x12 = x11 * qd[1];
+    stanford_real x14 = STANFORD_K(0.263) * x13;
+    stanford_real x15 = x14 * qd[4];
+    stanford_real x18 = STANFORD_K(0.0);
+    stanford_real x16 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[3], &x18, &x16);
+    stanford_real x17 = x16 * x3;
+    stanford_real x19 = x0 * x18;
+    stanford_real x20 = x19 * x6;
+    stanford_real x21 = x20 - x17;
+    stanford_real x22 = x10 * qd[4];
+    stanford_real x23 = x0 * x16;
+    stanford_real x24 = x23 * qd[0];
+    stanford_real x25 = x18 * x3;
+    stanford_real x26 = x25 * qd[3];
+    stanford_real x27 = x25 * x6;
+    stanford_real x28 = x23 * x6;
+    stanford_real x29 = -x1 * qd[1];
+    stanford_real x30 = x13 * (x24 + x26 + x27 * qd[0] + x28 * qd[3] + x19 * x29);
+    stanford_real x31 = STANFORD_K(0.263) * x30 + x0 * x12 + x10 * x5 + x21 * x22 - x15 * x2;
+    stanford_real x32 = x31 + x0 * x8 + x2 * qd[2] + x5 * q[2];
+    stanford_real x33 = x1 * x18;
+    stanford_real x34 = x14 * x33;
+    stanford_real x35 = x11 + x7 - x34;
+    stanford_real x36 = x0 * qd[0];
+    stanford_real x37 = x6 * qd[4];
+    stanford_real x38 = x6 * qd[1];
+    stanford_real x39 = x18 * x38;
+    stanford_real x40 = x1 * x16;
+    stanford_real x41 = x40 * qd[3];
+    stanford_real x42 = x14 * (x37 + x39 + x41) + x22 * x33 - x10 * x29;
+    stanford_real x43 = x6 * qd[2] + x29 * q[2] - x42;
+    stanford_real x44 = x1 * x36;
+    stanford_real x45 = x3 * x6 * qd[1] - x44;
+    stanford_real x46 = STANFORD_K(0.263) * x6 * x9 - x34;
+    stanford_real x47 = x0 * x38;
+    stanford_real x48 = x10 * x2 + x14 * x21;
+    stanford_real x49 = x16 * x38;
+    stanford_real x50 = x25 + x28;
+    stanford_real x51 = x16 * (x3 * (qd[3] + x6 * qd[0])) + x23 * x29 - x19 * qd[0] - x20 * qd[3];
+    stanford_real x52 = x1 * x3;
+    stanford_real x53 = x23 + x27;
+    stanford_real x54 = x13 * (x16 * (x3 * (qd[0] + x6 * qd[3])) + x25 * x29 - x19 * qd[3] - x20 * qd[0]);
+    stanford_real x55 = STANFORD_K(0.263) * x54 + x12 * x3 + x22 * x53 - x10 * x44 - x15 * x52;
+    stanford_real x56 = x55 + x3 * x8 + x52 * qd[2] - x44 * q[2];
+    stanford_real x57 = x47 + x5;
+    stanford_real x58 = x3 * x38;
+    stanford_real x59 = x10 * x52 + x14 * x53;
+    stanford_real x60 = x16 * x3 * x6 - x19;
+    stanford_real x61 = x17 * x29 - x6 * (x24 + x26) - x23 * qd[3] - x25 * qd[0];
+    stanford_real x62 = x13 * qd[4];
+    stanford_real x63 = x9 * qd[4];
+    Jd[0] = STANFORD_K(0.154) * x0 * qd[0] - x32;
+    Jd[1] = x3 * x43 - x35 * x36;
+    Jd[2] = x45;
+    Jd[3] = x46 * (x47 + x5) - x29 * x48 - x2 * x42 - x31 * x6;
+    Jd[4] = x31 * x40 + x46 * x51 + x48 * (x49 - x33 * qd[3]) - x42 * x50;
+    Jd[5] = STANFORD_K(0.0);
+    Jd[6] = x56 - STANFORD_K(0.154) * x4;
+    Jd[7] = x0 * x43 + x35 * x4;
+    Jd[8] = x57;
+    Jd[9] = x42 * x52 + x46 * (x0 * x1 * qd[0] - x58) + x55 * x6 + x29 * x59;
+    Jd[10] = x42 * x60 + x59 * (x1 * x18 * qd[3] - x49) - x40 * x55 - x46 * x61;
+    Jd[11] = STANFORD_K(0.0);
+    Jd[12] = STANFORD_K(0.0);
+    Jd[13] = x0 * (qd[0] * (x59 + x52 * q[2]) - x32) - x3 * x56 - x4 * (x48 + x2 * q[2]);
+    Jd[14] = x29;
+    Jd[15] = x3 * (x1 * x31 + x48 * x6 * qd[1]) - x59 * (x47 + x5) - x2 * x55 - x44 * x48;
+    Jd[16] = x31 * x60 + x48 * x61 - x50 * x55 - x51 * x59;
+    Jd[17] = STANFORD_K(0.0);
+    Jd[18] = STANFORD_K(0.0);
+    Jd[19] = -x4;
+    Jd[20] = STANFORD_K(0.0);
+    Jd[21] = x45;
+    Jd[22] = x61;
+    Jd[23] = x54 + x53 * x63 + x9 * (x58 - x44) - x52 * x62;
+    Jd[24] = STANFORD_K(0.0);
+    Jd[25] = -x36;
+    Jd[26] = STANFORD_K(0.0);
+    Jd[27] = x57;
+    Jd[28] = x51;
+    Jd[29] = x30 + x21 * x63 + x9 * (x47 + x5) - x2 * x62;
+    Jd[30] = STANFORD_K(0.0);
+    Jd[31] = STANFORD_K(0.0);
+    Jd[32] = STANFORD_K(0.0);
+    Jd[33] = x29;
+    Jd[34] = x1 * x18 * qd[3] - x49;
+    Jd[35] = x29 * x9 - x13 * (x37 + x39 + x41) - x33 * x63;
+}
+
+/* the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd). Cost: 169 mul, 112 add, 0 div, 8 trig, 0 sqrt (289 total), 64 temporaries.
+ * Stack frame: 352 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void stanford_jacobian_dot_qd(const stanford_real q[6], const stanford_real qd[6], stanford_real a[STANFORD_RESTRICT 6])
+{
+    stanford_real x0 = STANFORD_K(0.0);
+    stanford_real x5 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[1], &x0, &x5);
+    stanford_real x1 = STANFORD_K(0.0);
+    stanford_real x4 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[0], &x1, &x4);
+    stanford_real x2 = x1 * qd[0];
+    stanford_real x3 = x0 * x2;
+    stanford_real x6 = x4 * x5 * qd[1] - x3;
+    stanford_real x7 = x5 * q[2];
+    stanford_real x11 = STANFORD_K(0.0);
+    stanford_real x8 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[4], &x11, &x8);
+    stanford_real x9 = STANFORD_K(0.263) * x8;
+    stanford_real x10 = x5 * x9;
+    stanford_real x12 = STANFORD_K(0.263) * x11;
+    stanford_real x13 = STANFORD_K(0.0);
+    stanford_real x21 = STANFORD_K(0.0);
+    STANFORD_SINCOS(q[3], &x13, &x21);
+    stanford_real x14 = x0 * x13;
+    stanford_real x15 = x12 * x14;
+    stanford_real x16 = x10 + x7 - x15;
+    stanford_real x17 = x0 * qd[1];
+    stanford_real x18 = x5 * qd[4];
+    stanford_real x19 = x5 * qd[1];
+    stanford_real x20 = x13 * x19;
+    stanford_real x22 = x0 * x21;
+    stanford_real x23 = x22 * qd[3];
+    stanford_real x24 = x9 * qd[4];
+    stanford_real x25 = x12 * (x18 + x20 + x23) + x14 * x24 + x17 * x9;
+    stanford_real x26 = x5 * qd[2] - x25 - x17 * q[2];
+    stanford_real x27 = x0 * x1;
+    stanford_real x28 = x4 * qd[0];
+    stanford_real x29 = x0 * x28;
+    stanford_real x30 = x7 * qd[1];
+    stanford_real x31 = x10 * qd[1];
+    stanford_real x32 = x12 * qd[4];
+    stanford_real x33 = x21 * x4;
+    stanford_real x34 = x1 * x13;
+    stanford_real x35 = x34 * x5;
+    stanford_real x36 = x35 - x33;
+    stanford_real x37 = x1 * x21;
+    stanford_real x38 = x37 * qd[0];
+    stanford_real x39 = x13 * x4;
+    stanford_real x40 = x39 * qd[3];
+    stanford_real x41 = x39 * x5;
+    stanford_real x42 = x37 * x5;
+    stanford_real x43 = x11 * (x38 + x40 + x41 * qd[0] + x42 * qd[3] - x17 * x34);
+    stanford_real x44 = STANFORD_K(0.263) * x43 + x1 * x31 + x24 * x36 + x29 * x9 - x27 * x32;
+    stanford_real x45 = x44 + x1 * x30 + x27 * qd[2] + x29 * q[2];
+    stanford_real x46 = STANFORD_K(0.263) * x5 * x8 - x15;
+    stanford_real x47 = x1 * x19;
+    stanford_real x48 = x12 * x36 + x27 * x9;
+    stanford_real x49 = x19 * x21;
+    stanford_real x50 = x39 + x42;
+    stanford_real x51 = x21 * (x4 * (qd[3] + x5 * qd[0])) - x17 * x37 - x34 * qd[0] - x35 * qd[3];
+    stanford_real x52 = x29 + x47;
+    stanford_real x53 = x0 * x4;
+    stanford_real x54 = x37 + x41;
+    stanford_real x55 = x11 * (x21 * (x4 * (qd[0] + x5 * qd[3])) - x17 * x39 - x34 * qd[3] - x35 * qd[0]);
+    stanford_real x56 = STANFORD_K(0.263) * x55 + x24 * x54 + x31 * x4 - x3 * x9 - x32 * x53;
+    stanford_real x57 = x56 + x30 * x4 + x53 * qd[2] - x3 * q[2];
+    stanford_real x58 = x19 * x4;
+    stanford_real x59 = x12 * x54 + x53 * x9;
+    stanford_real x60 = x21 * x4 * x5 - x34;
+    stanford_real x61 = x5 * (x38 + x40) + x17 * x33 + x37 * qd[3] + x39 * qd[0];
+    stanford_real x62 = x11 * qd[4];
+    stanford_real x63 = x8 * qd[4];
+    a[0] = x6 * qd[2] + qd[0] * (STANFORD_K(0.154) * x1 * qd[0] - x45) + qd[1] * (x26 * x4 - x16 * x2) + qd[3] * (x17 * x48 + x46 * (x29 + x47) - x25 * x27 - x44 * x5) + qd[4] * (x22 * x44 + x46 * x51 + x48 * (x49 - x14 * qd[3]) - x25 * x50);
+    a[1] = x52 * qd[2] + qd[0] * (x57 - STANFORD_K(0.154) * x28) + qd[1] * (x1 * x26 + x16 * x28) + qd[3] * (x25 * x53 + x46 * (x0 * x1 * qd[0] - x58) + x5 * x56 - x17 * x59) + qd[4] * (x25 * x60 + x59 * (x0 * x13 * qd[3] - x49) + x46 * x61 - x22 * x56);
+    a[2] = qd[1] * (x1 * (qd[0] * (x59 + x53 * q[2]) - x45) - x28 * (x48 + x27 * q[2]) - x4 * x57) + qd[3] * (x4 * (x0 * x44 + x48 * x5 * qd[1]) - x59 * (x29 + x47) - x27 * x56 - x3 * x48) + qd[4] * (x44 * x60 - x48 * x61 - x50 * x56 - x51 * x59) - x17 * qd[2];
+    a[3] = x6 * qd[3] + qd[5] * (x55 + x54 * x63 + x8 * (x58 - x3) - x53 * x62) - x61 * qd[4] - x28 * qd[1];
+    a[4] = x51 * qd[4] + x52 * qd[3] + qd[5] * (x43 + x36 * x63 + x8 * (x29 + x47) - x27 * x62) - x2 * qd[1];
+    a[5] = qd[4] * (x0 * x13 * qd[3] - x49) - qd[5] * (x11 * (x18 + x20 + x23) + x14 * x63 + x17 * x8) - x17 * qd[3];
+}
+
 /* inverse geometric model: every closed-form solution for a tool pose. Cost: 223 mul, 584 add, 0 div, 51 trig, 7 sqrt (865 total), 242 temporaries.
  * Stack frame: 1072 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */

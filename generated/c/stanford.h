@@ -166,6 +166,26 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
  */
 int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFORD_RESTRICT 36]);
 
+/* stanford_jacobian0_dot: time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k.
+ * Rows [v; w] in the base frame, as jacobian0.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: Jd[36] 6x6 row-major
+ * Cost: 144 mul, 96 add, 0 div, 8 trig, 0 sqrt (248 total), 64 temporaries.
+ * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void stanford_jacobian0_dot(const stanford_real q[6], const stanford_real qd[6], stanford_real Jd[STANFORD_RESTRICT 36]);
+
+/* stanford_jacobian_dot_qd: the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd).
+ * [a; alpha] in the base frame: the tool's linear and angular acceleration at qdd = 0.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
+ * Cost: 169 mul, 112 add, 0 div, 8 trig, 0 sqrt (289 total), 64 temporaries.
+ * Stack frame: 352 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void stanford_jacobian_dot_qd(const stanford_real q[6], const stanford_real qd[6], stanford_real a[STANFORD_RESTRICT 6]);
+
 /* stanford_ik: inverse geometric model: every closed-form solution for a tool pose.
  * Branch k = 4 s + 2 e + w: s shoulder, e elbow (for a polar arm the prismatic root),
  * w wrist; a 0 bit takes the + square root (derive/inverse/closed_form_ik.py and

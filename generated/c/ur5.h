@@ -166,6 +166,26 @@ void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6]);
  */
 int ur5_fk_pose_jacobian(const ur5_real q[6], ur5_real Ja[UR5_RESTRICT 36]);
 
+/* ur5_jacobian0_dot: time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k.
+ * Rows [v; w] in the base frame, as jacobian0.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: Jd[36] 6x6 row-major
+ * Cost: 146 mul, 94 add, 0 div, 10 trig, 0 sqrt (250 total), 88 temporaries.
+ * Stack frame: 384 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void ur5_jacobian0_dot(const ur5_real q[6], const ur5_real qd[6], ur5_real Jd[UR5_RESTRICT 36]);
+
+/* ur5_jacobian_dot_qd: the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd).
+ * [a; alpha] in the base frame: the tool's linear and angular acceleration at qdd = 0.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
+ * Cost: 173 mul, 116 add, 0 div, 10 trig, 0 sqrt (299 total), 95 temporaries.
+ * Stack frame: 512 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+void ur5_jacobian_dot_qd(const ur5_real q[6], const ur5_real qd[6], ur5_real a[UR5_RESTRICT 6]);
+
 /* ur5_ik: inverse geometric model: every closed-form solution for a tool pose.
  * Branch k = 4 s + 2 e + w: s shoulder, e elbow (for a polar arm the prismatic root),
  * w wrist; a 0 bit takes the + square root (derive/inverse/closed_form_ik.py and

@@ -782,6 +782,186 @@ def _fk_pose_jacobian() -> ca.Function:
 fk_pose_jacobian = _fk_pose_jacobian()
 
 
+def _jacobian0_dot() -> ca.Function:
+    """Time derivative of jacobian0 along qd: j-dot = sum_k dj/dq_k qd_k. 191 operations."""
+    q = ca.SX.sym("q", 6)
+    qd = ca.SX.sym("qd", 6)
+    x0 = ca.cos(q[0])
+    x1 = -x0 * qd[0]
+    x2 = ca.cos(q[1])
+    x3 = 0.4318 * x2
+    x4 = ca.sin(q[0])
+    x5 = 0.4318 * ca.sin(q[1])
+    x6 = x5 * qd[1]
+    x7 = 0.15005 * x4
+    x8 = q[1] + q[2]
+    x9 = ca.sin(x8)
+    x10 = 0.4318 * x9
+    x11 = ca.cos(x8)
+    x12 = 0.0203 * x11
+    x13 = 0.0203 * x9
+    x14 = qd[1] + qd[2]
+    x15 = x14 * x4
+    x16 = 0.4318 * x11
+    x17 = x15 * (x13 + x16) - x1 * (x10 - x12) - x7 * qd[0]
+    x18 = x17 + x4 * x6 + x1 * x3
+    x19 = x13 + x16
+    x20 = x19 + x5
+    x21 = x4 * qd[0]
+    x22 = x14 * x9
+    x23 = 0.4318 * x22
+    x24 = x12 * x14 + x3 * qd[1] - x23
+    x25 = 0.0203 * x11 * x14 - x23
+    x26 = x0 * x14
+    x27 = qd[0] * (0.15005 * x0 + 0.4318 * x4 * x9) - x12 * x21 - x26 * (x13 + x16)
+    x28 = x27 - x0 * x6 - x21 * x3
+    x29 = 0.15005 * x0 + x4 * (x10 - 0.0203 * x11)
+    x30 = x7 + x0 * (x12 - x10)
+    x31 = x0 * x11 * x14
+    x32 = ca.sin(q[3])
+    x33 = x32 * x4
+    x34 = x33 * qd[3]
+    x35 = ca.cos(q[3])
+    x36 = x33 * qd[0]
+    x37 = x0 * x32
+    x38 = ca.cos(q[4])
+    x39 = ca.sin(q[4])
+    x40 = x38 * qd[4]
+    x41 = x1 * x32
+    x42 = x35 * qd[3]
+    x43 = x4 * x42
+    x44 = x21 * x35
+    x45 = x37 * qd[3]
+    x46 = x22 * x35
+    x47 = x1 * x9
+    x48 = x11 * x4
+    x49 = x14 * x48
+    x50 = x11 * x14
+    Jd = ca.SX.zeros(6, 6)
+    Jd[0, 0] = x18
+    Jd[0, 1] = x20 * x21 - x0 * x24
+    Jd[0, 2] = x19 * x21 - x0 * x25
+    Jd[0, 3] = 0.0
+    Jd[0, 4] = 0.0
+    Jd[0, 5] = 0.0
+    Jd[1, 0] = x28
+    Jd[1, 1] = x1 * x20 - x24 * x4
+    Jd[1, 2] = x1 * x19 - x25 * x4
+    Jd[1, 3] = 0.0
+    Jd[1, 4] = 0.0
+    Jd[1, 5] = 0.0
+    Jd[2, 0] = 0.0
+    Jd[2, 1] = x0 * x28 - x1 * (0.4318 * x2 * x4 - x29) - x18 * x4 - x21 * (x30 + x0 * x3)
+    Jd[2, 2] = x1 * x29 + x0 * x27 - x17 * x4 - x21 * x30
+    Jd[2, 3] = 0.0
+    Jd[2, 4] = 0.0
+    Jd[2, 5] = 0.0
+    Jd[3, 0] = 0.0
+    Jd[3, 1] = -x1
+    Jd[3, 2] = -x1
+    Jd[3, 3] = x21 * x9 - x31
+    Jd[3, 4] = x0 * (x35 * (qd[0] + x11 * qd[3])) - x34 - x11 * x36 - x22 * x37
+    Jd[3, 5] = x38 * (x4 * x9 * qd[0] - x31) + x39 * (x43 + x0 * (x46 + x9 * qd[4]) + x11 * (x44 + x45) - x41) - x40 * (x0 * x11 * x35 - x33)
+    Jd[4, 0] = 0.0
+    Jd[4, 1] = x21
+    Jd[4, 2] = x21
+    Jd[4, 3] = x47 - x49
+    Jd[4, 4] = x44 + x45 + x11 * (x43 - x41) - x22 * x33
+    Jd[4, 5] = x39 * (x36 + x11 * x34 + x4 * (x46 + x9 * qd[4]) - x0 * x35 * (qd[3] + x11 * qd[0])) - x38 * (x49 - x47) - x40 * (x37 + x35 * x48)
+    Jd[5, 0] = 0.0
+    Jd[5, 1] = 0.0
+    Jd[5, 2] = 0.0
+    Jd[5, 3] = -x22
+    Jd[5, 4] = x32 * x50 + x42 * x9
+    Jd[5, 5] = x39 * (x32 * x9 * qd[3] - x11 * qd[4] - x35 * x50) - x22 * x38 - x35 * x40 * x9
+    return ca.Function(
+        "jacobian0_dot",
+        [q, qd],
+        [Jd],
+        ["q", "qd"],
+        ["Jd"],
+    )
+
+
+jacobian0_dot = _jacobian0_dot()
+
+
+def _jacobian_dot_qd() -> ca.Function:
+    """The tool's bias acceleration j-dot qd (xdd = j qdd + j-dot qd). 222 operations."""
+    q = ca.SX.sym("q", 6)
+    qd = ca.SX.sym("qd", 6)
+    x0 = q[1] + q[2]
+    x1 = ca.sin(x0)
+    x2 = 0.0203 * x1
+    x3 = ca.cos(x0)
+    x4 = 0.4318 * x3
+    x5 = x2 + x4
+    x6 = ca.sin(q[0])
+    x7 = x6 * qd[0]
+    x8 = x7 * qd[2]
+    x9 = 0.4318 * ca.sin(q[1])
+    x10 = x5 + x9
+    x11 = x7 * qd[1]
+    x12 = ca.cos(q[0])
+    x13 = qd[1] + qd[2]
+    x14 = 0.4318 * x1
+    x15 = x13 * x14
+    x16 = qd[2] * (0.0203 * x13 * x3 - x15)
+    x17 = ca.cos(q[1])
+    x18 = 0.4318 * x17
+    x19 = 0.0203 * x3
+    x20 = qd[1] * (x13 * x19 + x18 * qd[1] - x15)
+    x21 = x12 * qd[0]
+    x22 = x9 * qd[1]
+    x23 = 0.15005 * x6
+    x24 = x13 * x6
+    x25 = x21 * (x14 - x19) + x24 * (x2 + x4) - x23 * qd[0]
+    x26 = x25 + x22 * x6 - x18 * x21
+    x27 = x21 * qd[2]
+    x28 = x21 * qd[1]
+    x29 = x12 * x13
+    x30 = x29 * (x2 + x4) + qd[0] * (x6 * (x19 - 0.4318 * x1) - 0.15005 * x12)
+    x31 = -(x30 + x12 * x22 + x18 * x6 * qd[0])
+    x32 = 0.15005 * x12 + x6 * (x14 - 0.0203 * x3)
+    x33 = x23 + x12 * (x19 - x14)
+    x34 = x29 * x3
+    x35 = ca.sin(q[3])
+    x36 = x35 * x6
+    x37 = x36 * qd[3]
+    x38 = ca.cos(q[3])
+    x39 = x36 * qd[0]
+    x40 = x12 * x35
+    x41 = x1 * x13
+    x42 = ca.cos(q[4])
+    x43 = ca.sin(q[4])
+    x44 = x42 * qd[4]
+    x45 = x40 * qd[0]
+    x46 = x38 * qd[3]
+    x47 = x46 * x6
+    x48 = x3 * x38
+    x49 = x40 * qd[3]
+    x50 = x38 * x41
+    x51 = x1 * x21
+    x52 = x24 * x3
+    a = ca.SX.zeros(6, 1)
+    a[0, 0] = x10 * x11 + x26 * qd[0] + x5 * x8 - x12 * (x16 + x20)
+    a[1, 0] = x31 * qd[0] - x6 * (x16 + x20) - x10 * x28 - x27 * x5
+    a[2, 0] = qd[1] * (x12 * x31 + x21 * (0.4318 * x17 * x6 - x32) - x26 * x6 - x7 * (x33 + x12 * x18)) - qd[2] * (x12 * x30 + x21 * x32 + x25 * x6 + x33 * x7)
+    a[3, 0] = x27 + x28 + qd[3] * (x1 * x7 - x34) + qd[4] * (x12 * (x38 * (qd[0] + x3 * qd[3])) - x37 - x3 * x39 - x40 * x41) + qd[5] * (x1 * (x12 * x43 * qd[4] + x42 * x6 * qd[0]) + x43 * (x45 + x47 + x12 * x50 + x3 * x49 + x48 * x7) - x34 * x42 - x44 * (x12 * x3 * x38 - x36))
+    a[4, 0] = x11 + x8 + qd[4] * (x49 + x3 * (x45 + x47) + x38 * x7 - x36 * x41) + qd[5] * (x43 * (x39 + x3 * x37 + x6 * (x50 + x1 * qd[4]) - x12 * x38 * (qd[3] + x3 * qd[0])) - x42 * (x51 + x52) - x44 * (x40 + x48 * x6)) - qd[3] * (x51 + x52)
+    a[5, 0] = qd[4] * (x1 * x46 + x13 * x3 * x35) + qd[5] * (x43 * (x1 * x35 * qd[3] - x13 * x48 - x3 * qd[4]) - x41 * x42 - x1 * x38 * x44) - x41 * qd[3]
+    return ca.Function(
+        "jacobian_dot_qd",
+        [q, qd],
+        [a],
+        ["q", "qd"],
+        ["a"],
+    )
+
+
+jacobian_dot_qd = _jacobian_dot_qd()
+
+
 def _ik() -> ca.Function:
     """Inverse geometric model: every closed-form solution for a tool pose. 1072 operations."""
     T = ca.SX.sym("T", 16)

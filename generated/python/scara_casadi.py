@@ -485,6 +485,80 @@ def _fk_pose_jacobian() -> ca.Function:
 fk_pose_jacobian = _fk_pose_jacobian()
 
 
+def _jacobian0_dot() -> ca.Function:
+    """Time derivative of jacobian0 along qd: j-dot = sum_k dj/dq_k qd_k. 17 operations."""
+    q = ca.SX.sym("q", 4)
+    qd = ca.SX.sym("qd", 4)
+    x0 = -0.325 * qd[0]
+    x1 = q[0] + q[1]
+    x2 = 0.275 * (qd[0] + qd[1])
+    x3 = x2 * ca.cos(x1)
+    x4 = x2 * ca.sin(x1)
+    Jd = ca.SX.zeros(6, 4)
+    Jd[0, 0] = x0 * ca.cos(q[0]) - x3
+    Jd[0, 1] = -x3
+    Jd[0, 2] = 0.0
+    Jd[0, 3] = 0.0
+    Jd[1, 0] = x0 * ca.sin(q[0]) - x4
+    Jd[1, 1] = -x4
+    Jd[1, 2] = 0.0
+    Jd[1, 3] = 0.0
+    Jd[2, 0] = 0.0
+    Jd[2, 1] = 0.0
+    Jd[2, 2] = 0.0
+    Jd[2, 3] = 0.0
+    Jd[3, 0] = 0.0
+    Jd[3, 1] = 0.0
+    Jd[3, 2] = 0.0
+    Jd[3, 3] = 0.0
+    Jd[4, 0] = 0.0
+    Jd[4, 1] = 0.0
+    Jd[4, 2] = 0.0
+    Jd[4, 3] = 0.0
+    Jd[5, 0] = 0.0
+    Jd[5, 1] = 0.0
+    Jd[5, 2] = 0.0
+    Jd[5, 3] = 0.0
+    return ca.Function(
+        "jacobian0_dot",
+        [q, qd],
+        [Jd],
+        ["q", "qd"],
+        ["Jd"],
+    )
+
+
+jacobian0_dot = _jacobian0_dot()
+
+
+def _jacobian_dot_qd() -> ca.Function:
+    """The tool's bias acceleration j-dot qd (xdd = j qdd + j-dot qd). 22 operations."""
+    q = ca.SX.sym("q", 4)
+    qd = ca.SX.sym("qd", 4)
+    x0 = q[0] + q[1]
+    x1 = 0.275 * (qd[0] + qd[1])
+    x2 = x1 * ca.cos(x0)
+    x3 = 0.325 * qd[0]
+    x4 = x1 * ca.sin(x0)
+    a = ca.SX.zeros(6, 1)
+    a[0, 0] = -(qd[0] * (x2 + x3 * ca.cos(q[0])) + x2 * qd[1])
+    a[1, 0] = -(qd[0] * (x4 + x3 * ca.sin(q[0])) + x4 * qd[1])
+    a[2, 0] = 0.0
+    a[3, 0] = 0.0
+    a[4, 0] = 0.0
+    a[5, 0] = 0.0
+    return ca.Function(
+        "jacobian_dot_qd",
+        [q, qd],
+        [a],
+        ["q", "qd"],
+        ["a"],
+    )
+
+
+jacobian_dot_qd = _jacobian_dot_qd()
+
+
 def _ik() -> ca.Function:
     """Inverse geometric model: every closed-form solution for a tool pose. 178 operations."""
     T = ca.SX.sym("T", 16)

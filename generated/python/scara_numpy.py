@@ -479,6 +479,72 @@ def fk_pose_jacobian(q):
     return Ja, status
 
 
+def jacobian0_dot(q, qd):
+    """Time derivative of jacobian0 along qd: j-dot = sum_k dj/dq_k qd_k.
+
+    Rows [v; w] in the base frame, as jacobian0.
+    Returns Jd of shape batch + (6, 4): 6x4 row-major.
+    """
+    q = _batch("q", q, 4)
+    qd = _batch("qd", qd, 4)
+    batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], )
+    x0 = -0.325 * qd[..., 0]
+    x1 = q[..., 0] + q[..., 1]
+    x2 = 0.275 * (qd[..., 0] + qd[..., 1])
+    x3 = x2 * np.cos(x1)
+    x4 = x2 * np.sin(x1)
+    Jd = np.zeros(batch + (6, 4))
+    Jd[(..., 0, 0, )] = x0 * np.cos(q[..., 0]) - x3
+    Jd[(..., 0, 1, )] = -x3
+    Jd[(..., 0, 2, )] = 0.0
+    Jd[(..., 0, 3, )] = 0.0
+    Jd[(..., 1, 0, )] = x0 * np.sin(q[..., 0]) - x4
+    Jd[(..., 1, 1, )] = -x4
+    Jd[(..., 1, 2, )] = 0.0
+    Jd[(..., 1, 3, )] = 0.0
+    Jd[(..., 2, 0, )] = 0.0
+    Jd[(..., 2, 1, )] = 0.0
+    Jd[(..., 2, 2, )] = 0.0
+    Jd[(..., 2, 3, )] = 0.0
+    Jd[(..., 3, 0, )] = 0.0
+    Jd[(..., 3, 1, )] = 0.0
+    Jd[(..., 3, 2, )] = 0.0
+    Jd[(..., 3, 3, )] = 0.0
+    Jd[(..., 4, 0, )] = 0.0
+    Jd[(..., 4, 1, )] = 0.0
+    Jd[(..., 4, 2, )] = 0.0
+    Jd[(..., 4, 3, )] = 0.0
+    Jd[(..., 5, 0, )] = 0.0
+    Jd[(..., 5, 1, )] = 0.0
+    Jd[(..., 5, 2, )] = 0.0
+    Jd[(..., 5, 3, )] = 0.0
+    return Jd
+
+
+def jacobian_dot_qd(q, qd):
+    """The tool's bias acceleration j-dot qd (xdd = j qdd + j-dot qd).
+
+    [a; alpha] in the base frame: the tool's linear and angular acceleration at qdd = 0.
+    Returns a of shape batch + (6,): [a; alpha] (m/s^2, rad/s^2).
+    """
+    q = _batch("q", q, 4)
+    qd = _batch("qd", qd, 4)
+    batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], )
+    x0 = q[..., 0] + q[..., 1]
+    x1 = 0.275 * (qd[..., 0] + qd[..., 1])
+    x2 = x1 * np.cos(x0)
+    x3 = 0.325 * qd[..., 0]
+    x4 = x1 * np.sin(x0)
+    a = np.zeros(batch + (6,))
+    a[(..., 0, )] = -(qd[..., 0] * (x2 + x3 * np.cos(q[..., 0])) + x2 * qd[..., 1])
+    a[(..., 1, )] = -(qd[..., 0] * (x4 + x3 * np.sin(q[..., 0])) + x4 * qd[..., 1])
+    a[(..., 2, )] = 0.0
+    a[(..., 3, )] = 0.0
+    a[(..., 4, )] = 0.0
+    a[(..., 5, )] = 0.0
+    return a
+
+
 def ik(T):
     """Inverse geometric model: every closed-form solution for a tool pose.
 

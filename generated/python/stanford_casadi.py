@@ -802,6 +802,210 @@ def _fk_pose_jacobian() -> ca.Function:
 fk_pose_jacobian = _fk_pose_jacobian()
 
 
+def _jacobian0_dot() -> ca.Function:
+    """Time derivative of jacobian0 along qd: j-dot = sum_k dj/dq_k qd_k. 248 operations."""
+    q = ca.SX.sym("q", 6)
+    qd = ca.SX.sym("qd", 6)
+    x0 = ca.sin(q[0])
+    x1 = ca.sin(q[1])
+    x2 = x0 * x1
+    x3 = ca.cos(q[0])
+    x4 = x3 * qd[0]
+    x5 = x1 * x4
+    x6 = ca.cos(q[1])
+    x7 = x6 * q[2]
+    x8 = x7 * qd[1]
+    x9 = ca.cos(q[4])
+    x10 = 0.263 * x9
+    x11 = x10 * x6
+    x12 = x11 * qd[1]
+    x13 = ca.sin(q[4])
+    x14 = 0.263 * x13
+    x15 = x14 * qd[4]
+    x16 = ca.cos(q[3])
+    x17 = x16 * x3
+    x18 = ca.sin(q[3])
+    x19 = x0 * x18
+    x20 = x19 * x6
+    x21 = x20 - x17
+    x22 = x10 * qd[4]
+    x23 = x0 * x16
+    x24 = x23 * qd[0]
+    x25 = x18 * x3
+    x26 = x25 * qd[3]
+    x27 = x25 * x6
+    x28 = x23 * x6
+    x29 = -x1 * qd[1]
+    x30 = x13 * (x24 + x26 + x27 * qd[0] + x28 * qd[3] + x19 * x29)
+    x31 = 0.263 * x30 + x0 * x12 + x10 * x5 + x21 * x22 - x15 * x2
+    x32 = x31 + x0 * x8 + x2 * qd[2] + x5 * q[2]
+    x33 = x1 * x18
+    x34 = x14 * x33
+    x35 = x11 + x7 - x34
+    x36 = x0 * qd[0]
+    x37 = x6 * qd[4]
+    x38 = x6 * qd[1]
+    x39 = x18 * x38
+    x40 = x1 * x16
+    x41 = x40 * qd[3]
+    x42 = x14 * (x37 + x39 + x41) + x22 * x33 - x10 * x29
+    x43 = x6 * qd[2] + x29 * q[2] - x42
+    x44 = x1 * x36
+    x45 = x3 * x6 * qd[1] - x44
+    x46 = 0.263 * x6 * x9 - x34
+    x47 = x0 * x38
+    x48 = x10 * x2 + x14 * x21
+    x49 = x16 * x38
+    x50 = x25 + x28
+    x51 = x16 * (x3 * (qd[3] + x6 * qd[0])) + x23 * x29 - x19 * qd[0] - x20 * qd[3]
+    x52 = x1 * x3
+    x53 = x23 + x27
+    x54 = x13 * (x16 * (x3 * (qd[0] + x6 * qd[3])) + x25 * x29 - x19 * qd[3] - x20 * qd[0])
+    x55 = 0.263 * x54 + x12 * x3 + x22 * x53 - x10 * x44 - x15 * x52
+    x56 = x55 + x3 * x8 + x52 * qd[2] - x44 * q[2]
+    x57 = x47 + x5
+    x58 = x3 * x38
+    x59 = x10 * x52 + x14 * x53
+    x60 = x16 * x3 * x6 - x19
+    x61 = x17 * x29 - x6 * (x24 + x26) - x23 * qd[3] - x25 * qd[0]
+    x62 = x13 * qd[4]
+    x63 = x9 * qd[4]
+    Jd = ca.SX.zeros(6, 6)
+    Jd[0, 0] = 0.154 * x0 * qd[0] - x32
+    Jd[0, 1] = x3 * x43 - x35 * x36
+    Jd[0, 2] = x45
+    Jd[0, 3] = x46 * (x47 + x5) - x29 * x48 - x2 * x42 - x31 * x6
+    Jd[0, 4] = x31 * x40 + x46 * x51 + x48 * (x49 - x33 * qd[3]) - x42 * x50
+    Jd[0, 5] = 0.0
+    Jd[1, 0] = x56 - 0.154 * x4
+    Jd[1, 1] = x0 * x43 + x35 * x4
+    Jd[1, 2] = x57
+    Jd[1, 3] = x42 * x52 + x46 * (x0 * x1 * qd[0] - x58) + x55 * x6 + x29 * x59
+    Jd[1, 4] = x42 * x60 + x59 * (x1 * x18 * qd[3] - x49) - x40 * x55 - x46 * x61
+    Jd[1, 5] = 0.0
+    Jd[2, 0] = 0.0
+    Jd[2, 1] = x0 * (qd[0] * (x59 + x52 * q[2]) - x32) - x3 * x56 - x4 * (x48 + x2 * q[2])
+    Jd[2, 2] = x29
+    Jd[2, 3] = x3 * (x1 * x31 + x48 * x6 * qd[1]) - x59 * (x47 + x5) - x2 * x55 - x44 * x48
+    Jd[2, 4] = x31 * x60 + x48 * x61 - x50 * x55 - x51 * x59
+    Jd[2, 5] = 0.0
+    Jd[3, 0] = 0.0
+    Jd[3, 1] = -x4
+    Jd[3, 2] = 0.0
+    Jd[3, 3] = x45
+    Jd[3, 4] = x61
+    Jd[3, 5] = x54 + x53 * x63 + x9 * (x58 - x44) - x52 * x62
+    Jd[4, 0] = 0.0
+    Jd[4, 1] = -x36
+    Jd[4, 2] = 0.0
+    Jd[4, 3] = x57
+    Jd[4, 4] = x51
+    Jd[4, 5] = x30 + x21 * x63 + x9 * (x47 + x5) - x2 * x62
+    Jd[5, 0] = 0.0
+    Jd[5, 1] = 0.0
+    Jd[5, 2] = 0.0
+    Jd[5, 3] = x29
+    Jd[5, 4] = x1 * x18 * qd[3] - x49
+    Jd[5, 5] = x29 * x9 - x13 * (x37 + x39 + x41) - x33 * x63
+    return ca.Function(
+        "jacobian0_dot",
+        [q, qd],
+        [Jd],
+        ["q", "qd"],
+        ["Jd"],
+    )
+
+
+jacobian0_dot = _jacobian0_dot()
+
+
+def _jacobian_dot_qd() -> ca.Function:
+    """The tool's bias acceleration j-dot qd (xdd = j qdd + j-dot qd). 289 operations."""
+    q = ca.SX.sym("q", 6)
+    qd = ca.SX.sym("qd", 6)
+    x0 = ca.sin(q[1])
+    x1 = ca.sin(q[0])
+    x2 = x1 * qd[0]
+    x3 = x0 * x2
+    x4 = ca.cos(q[0])
+    x5 = ca.cos(q[1])
+    x6 = x4 * x5 * qd[1] - x3
+    x7 = x5 * q[2]
+    x8 = ca.cos(q[4])
+    x9 = 0.263 * x8
+    x10 = x5 * x9
+    x11 = ca.sin(q[4])
+    x12 = 0.263 * x11
+    x13 = ca.sin(q[3])
+    x14 = x0 * x13
+    x15 = x12 * x14
+    x16 = x10 + x7 - x15
+    x17 = x0 * qd[1]
+    x18 = x5 * qd[4]
+    x19 = x5 * qd[1]
+    x20 = x13 * x19
+    x21 = ca.cos(q[3])
+    x22 = x0 * x21
+    x23 = x22 * qd[3]
+    x24 = x9 * qd[4]
+    x25 = x12 * (x18 + x20 + x23) + x14 * x24 + x17 * x9
+    x26 = x5 * qd[2] - x25 - x17 * q[2]
+    x27 = x0 * x1
+    x28 = x4 * qd[0]
+    x29 = x0 * x28
+    x30 = x7 * qd[1]
+    x31 = x10 * qd[1]
+    x32 = x12 * qd[4]
+    x33 = x21 * x4
+    x34 = x1 * x13
+    x35 = x34 * x5
+    x36 = x35 - x33
+    x37 = x1 * x21
+    x38 = x37 * qd[0]
+    x39 = x13 * x4
+    x40 = x39 * qd[3]
+    x41 = x39 * x5
+    x42 = x37 * x5
+    x43 = x11 * (x38 + x40 + x41 * qd[0] + x42 * qd[3] - x17 * x34)
+    x44 = 0.263 * x43 + x1 * x31 + x24 * x36 + x29 * x9 - x27 * x32
+    x45 = x44 + x1 * x30 + x27 * qd[2] + x29 * q[2]
+    x46 = 0.263 * x5 * x8 - x15
+    x47 = x1 * x19
+    x48 = x12 * x36 + x27 * x9
+    x49 = x19 * x21
+    x50 = x39 + x42
+    x51 = x21 * (x4 * (qd[3] + x5 * qd[0])) - x17 * x37 - x34 * qd[0] - x35 * qd[3]
+    x52 = x29 + x47
+    x53 = x0 * x4
+    x54 = x37 + x41
+    x55 = x11 * (x21 * (x4 * (qd[0] + x5 * qd[3])) - x17 * x39 - x34 * qd[3] - x35 * qd[0])
+    x56 = 0.263 * x55 + x24 * x54 + x31 * x4 - x3 * x9 - x32 * x53
+    x57 = x56 + x30 * x4 + x53 * qd[2] - x3 * q[2]
+    x58 = x19 * x4
+    x59 = x12 * x54 + x53 * x9
+    x60 = x21 * x4 * x5 - x34
+    x61 = x5 * (x38 + x40) + x17 * x33 + x37 * qd[3] + x39 * qd[0]
+    x62 = x11 * qd[4]
+    x63 = x8 * qd[4]
+    a = ca.SX.zeros(6, 1)
+    a[0, 0] = x6 * qd[2] + qd[0] * (0.154 * x1 * qd[0] - x45) + qd[1] * (x26 * x4 - x16 * x2) + qd[3] * (x17 * x48 + x46 * (x29 + x47) - x25 * x27 - x44 * x5) + qd[4] * (x22 * x44 + x46 * x51 + x48 * (x49 - x14 * qd[3]) - x25 * x50)
+    a[1, 0] = x52 * qd[2] + qd[0] * (x57 - 0.154 * x28) + qd[1] * (x1 * x26 + x16 * x28) + qd[3] * (x25 * x53 + x46 * (x0 * x1 * qd[0] - x58) + x5 * x56 - x17 * x59) + qd[4] * (x25 * x60 + x59 * (x0 * x13 * qd[3] - x49) + x46 * x61 - x22 * x56)
+    a[2, 0] = qd[1] * (x1 * (qd[0] * (x59 + x53 * q[2]) - x45) - x28 * (x48 + x27 * q[2]) - x4 * x57) + qd[3] * (x4 * (x0 * x44 + x48 * x5 * qd[1]) - x59 * (x29 + x47) - x27 * x56 - x3 * x48) + qd[4] * (x44 * x60 - x48 * x61 - x50 * x56 - x51 * x59) - x17 * qd[2]
+    a[3, 0] = x6 * qd[3] + qd[5] * (x55 + x54 * x63 + x8 * (x58 - x3) - x53 * x62) - x61 * qd[4] - x28 * qd[1]
+    a[4, 0] = x51 * qd[4] + x52 * qd[3] + qd[5] * (x43 + x36 * x63 + x8 * (x29 + x47) - x27 * x62) - x2 * qd[1]
+    a[5, 0] = qd[4] * (x0 * x13 * qd[3] - x49) - qd[5] * (x11 * (x18 + x20 + x23) + x14 * x63 + x17 * x8) - x17 * qd[3]
+    return ca.Function(
+        "jacobian_dot_qd",
+        [q, qd],
+        [a],
+        ["q", "qd"],
+        ["a"],
+    )
+
+
+jacobian_dot_qd = _jacobian_dot_qd()
+
+
 def _ik() -> ca.Function:
     """Inverse geometric model: every closed-form solution for a tool pose. 865 operations."""
     T = ca.SX.sym("T", 16)

@@ -823,6 +823,265 @@ def _fk_pose_jacobian() -> ca.Function:
 fk_pose_jacobian = _fk_pose_jacobian()
 
 
+def _jacobian0_dot() -> ca.Function:
+    """Time derivative of jacobian0 along qd: j-dot = sum_k dj/dq_k qd_k. 250 operations."""
+    q = ca.SX.sym("q", 6)
+    qd = ca.SX.sym("qd", 6)
+    x0 = ca.cos(q[0])
+    x1 = ca.cos(q[1])
+    x2 = ca.sin(q[0])
+    x3 = 0.425 * ca.sin(q[1])
+    x4 = x3 * qd[1]
+    x5 = x0 * qd[0]
+    x6 = q[1] + q[2]
+    x7 = 0.39225 * ca.cos(x6)
+    x8 = qd[1] + qd[2]
+    x9 = 0.39225 * ca.sin(x6)
+    x10 = x8 * x9
+    x11 = 0.10915 * x2
+    x12 = x6 + q[3]
+    x13 = ca.sin(x12)
+    x14 = 0.09465 * x13
+    x15 = x8 + qd[3]
+    x16 = ca.cos(x12)
+    x17 = 0.09465 * x16
+    x18 = x15 * x17
+    x19 = ca.cos(q[4])
+    x20 = x19 * x2
+    x21 = x20 * qd[0]
+    x22 = ca.sin(q[4])
+    x23 = x22 * qd[4]
+    x24 = x0 * x23
+    x25 = x16 * x22
+    x26 = x25 * x5
+    x27 = 0.0823 * x20
+    x28 = x16 * qd[4]
+    x29 = x13 * x15
+    x30 = x22 * x29
+    x31 = x2 * x30
+    x32 = x21 - x26
+    x33 = x24 + x31
+    x34 = x32 + x33
+    x35 = 0.0823 * x34 - x27 * x28
+    x36 = x35 + x14 * x5 + x18 * x2
+    x37 = x36 + x11 * qd[0]
+    x38 = x37 + x10 * x2 - x5 * x7
+    x39 = 0.425 * x0 * x1 * qd[0] - x38 - x2 * x4
+    x40 = x13 * x22
+    x41 = 0.0823 * x40
+    x42 = x17 + x41
+    x43 = x42 + x9
+    x44 = x43 + x3
+    x45 = x2 * qd[0]
+    x46 = 0.425 * x1
+    x47 = x13 * x19 * qd[4]
+    x48 = 0.0823 * x47
+    x49 = x15 * x25
+    x50 = 0.0823 * x49
+    x51 = 0.09465 * x13 * x15 - x48 - x50
+    x52 = x7 * x8 - x51
+    x53 = x52 + x46 * qd[1]
+    x54 = x0 * x51
+    x55 = x42 * x5
+    x56 = x15 * x16
+    x57 = x2 * x56
+    x58 = x0 * x19
+    x59 = 0.0823 * x58
+    x60 = x2 * x25
+    x61 = x59 + 0.0823 * x60
+    x62 = x61 - 0.09465 * x13 * x2
+    x63 = x2 * x51
+    x64 = x58 + x60
+    x65 = x34 - x20 * x28
+    x66 = 0.10915 * x0
+    x67 = x2 * x23
+    x68 = x25 * x45
+    x69 = x0 * x30
+    x70 = x68 - x67
+    x71 = x69 + x70
+    x72 = 0.0823 * x71 + x59 * (qd[0] - x28)
+    x73 = x72 + x0 * x18 - x14 * x45
+    x74 = x73 + x66 * qd[0]
+    x75 = x74 + x0 * x10 + x45 * x7
+    x76 = x75 + x0 * x4 + x45 * x46
+    x77 = x0 * x25
+    x78 = x27 - 0.0823 * x77
+    x79 = x78 + x0 * x14
+    x80 = x20 - x77
+    x81 = x71 + x58 * (qd[0] - x28)
+    x82 = x62 + x66
+    x83 = x82 + x2 * x7
+    x84 = x11 + x79
+    x85 = x84 - x0 * x7
+    x86 = x13 * x5
+    x87 = x13 * x45
+    Jd = ca.SX.zeros(6, 6)
+    Jd[0, 0] = x39
+    Jd[0, 1] = x0 * x53 - x44 * x45
+    Jd[0, 2] = x0 * x52 - x43 * x45
+    Jd[0, 3] = -(x42 * x45 + x54)
+    Jd[0, 4] = x13 * (x63 - x55) + x16 * x36 + x29 * x62 - x42 * x57
+    Jd[0, 5] = x13 * (x22 * x35 - x19 * x61 * qd[4]) + x64 * (x48 + x50) - x41 * x65 - x15 * x16 * x22 * x61
+    Jd[1, 0] = x76
+    Jd[1, 1] = x2 * x53 + x44 * x5
+    Jd[1, 2] = x2 * x52 + x43 * x5
+    Jd[1, 3] = x55 - x63
+    Jd[1, 4] = x13 * (x15 * x79 - x2 * x42 * qd[0] - x54) + x0 * x42 * x56 - x16 * x73
+    Jd[1, 5] = x13 * (0.0823 * (x22 * x81 + x19 * x80 * qd[4])) + 0.0823 * x15 * x16 * x22 * x80 - x78 * (x47 + x49) - x40 * x72
+    Jd[2, 0] = 0.0
+    Jd[2, 1] = x0 * x76 - x2 * x39 - x5 * (x83 + x2 * x46) - x45 * (x85 - x0 * x46)
+    Jd[2, 2] = x0 * x75 + x2 * x38 - x45 * x85 - x5 * x83
+    Jd[2, 3] = x0 * x74 + x2 * x37 - x45 * x84 - x5 * x82
+    Jd[2, 4] = x0 * (x13 * x36 - x15 * x16 * x62) + x62 * x87 - x79 * (x57 + x86) - x13 * x2 * x73
+    Jd[2, 5] = x35 * x80 + x64 * x72 - x61 * x81 - x65 * x78
+    Jd[3, 0] = 0.0
+    Jd[3, 1] = x5
+    Jd[3, 2] = x5
+    Jd[3, 3] = x5
+    Jd[3, 4] = x0 * x15 * x16 - x87
+    Jd[3, 5] = x81
+    Jd[4, 0] = 0.0
+    Jd[4, 1] = x45
+    Jd[4, 2] = x45
+    Jd[4, 3] = x45
+    Jd[4, 4] = x57 + x86
+    Jd[4, 5] = x65
+    Jd[5, 0] = 0.0
+    Jd[5, 1] = 0.0
+    Jd[5, 2] = 0.0
+    Jd[5, 3] = 0.0
+    Jd[5, 4] = x29
+    Jd[5, 5] = -(x47 + x49)
+    return ca.Function(
+        "jacobian0_dot",
+        [q, qd],
+        [Jd],
+        ["q", "qd"],
+        ["Jd"],
+    )
+
+
+jacobian0_dot = _jacobian0_dot()
+
+
+def _jacobian_dot_qd() -> ca.Function:
+    """The tool's bias acceleration j-dot qd (xdd = j qdd + j-dot qd). 299 operations."""
+    q = ca.SX.sym("q", 6)
+    qd = ca.SX.sym("qd", 6)
+    x0 = q[1] + q[2]
+    x1 = x0 + q[3]
+    x2 = ca.cos(x1)
+    x3 = 0.09465 * x2
+    x4 = ca.sin(x1)
+    x5 = ca.sin(q[4])
+    x6 = x4 * x5
+    x7 = 0.0823 * x6
+    x8 = x3 + x7
+    x9 = ca.sin(q[0])
+    x10 = x9 * qd[0]
+    x11 = x10 * qd[3]
+    x12 = 0.39225 * ca.sin(x0)
+    x13 = x12 + x8
+    x14 = x10 * qd[2]
+    x15 = 0.425 * ca.sin(q[1])
+    x16 = x13 + x15
+    x17 = x10 * qd[1]
+    x18 = ca.cos(q[0])
+    x19 = ca.cos(q[4])
+    x20 = x4 * qd[4]
+    x21 = x19 * x20
+    x22 = 0.0823 * x21
+    x23 = qd[1] + qd[2]
+    x24 = x23 + qd[3]
+    x25 = x2 * x5
+    x26 = x24 * x25
+    x27 = 0.0823 * x26
+    x28 = 0.09465 * x24 * x4 - x22 - x27
+    x29 = x28 * qd[3]
+    x30 = 0.39225 * ca.cos(x0)
+    x31 = x28 - x23 * x30
+    x32 = x31 * qd[2]
+    x33 = ca.cos(q[1])
+    x34 = 0.425 * x33
+    x35 = qd[1] * (x34 * qd[1] - x31)
+    x36 = x15 * qd[1]
+    x37 = x18 * qd[0]
+    x38 = x12 * x23
+    x39 = 0.10915 * x9
+    x40 = 0.09465 * x4
+    x41 = x18 * x40
+    x42 = x9 * x24
+    x43 = x9 * x19
+    x44 = x43 * qd[0]
+    x45 = x5 * qd[4]
+    x46 = x18 * x45
+    x47 = x18 * x25
+    x48 = x47 * qd[0]
+    x49 = 0.0823 * x43
+    x50 = x2 * qd[4]
+    x51 = x24 * x4
+    x52 = x5 * x51
+    x53 = x9 * x52
+    x54 = x44 - x48
+    x55 = x46 + x53
+    x56 = x54 + x55
+    x57 = 0.0823 * x56 - x49 * x50
+    x58 = x57 + x3 * x42 + x41 * qd[0]
+    x59 = x58 + x39 * qd[0]
+    x60 = x59 + x9 * x38 - x30 * x37
+    x61 = x60 + x9 * x36 - 0.425 * x18 * x33 * qd[0]
+    x62 = x2 * x8
+    x63 = x18 * x19
+    x64 = 0.0823 * x63
+    x65 = x9 * x25
+    x66 = 0.0823 * x65
+    x67 = x64 + x66
+    x68 = x67 - 0.09465 * x9 * x4
+    x69 = x28 * x4
+    x70 = x63 + x65
+    x71 = x56 - x43 * x50
+    x72 = x37 * qd[3]
+    x73 = x37 * qd[2]
+    x74 = x37 * qd[1]
+    x75 = x9 * x34
+    x76 = x9 * x30
+    x77 = 0.10915 * x18
+    x78 = x18 * x24
+    x79 = x9 * x45
+    x80 = x18 * x52
+    x81 = x80 - x79
+    x82 = 0.0823 * x81 + x64 * (qd[0] - x50) + x66 * qd[0]
+    x83 = x82 + x3 * x78 - x9 * x40 * qd[0]
+    x84 = x83 + x77 * qd[0]
+    x85 = x84 + x18 * x38 + x76 * qd[0]
+    x86 = x85 + x18 * x36 + x75 * qd[0]
+    x87 = x49 - 0.0823 * x47
+    x88 = x41 + x87
+    x89 = x43 - x47
+    x90 = x81 + x63 * (qd[0] - x50) + x65 * qd[0]
+    x91 = x68 + x77
+    x92 = x39 + x88
+    x93 = x76 + x91
+    x94 = x92 - x18 * x30
+    a = ca.SX.zeros(6, 1)
+    a[0, 0] = qd[4] * (x9 * x69 + x2 * x58 + x51 * x68 - x42 * x62 - x4 * x37 * x8) + qd[5] * (x4 * (x5 * x57 - x19 * x67 * qd[4]) + x70 * (x22 + x27) - x7 * x71 - x2 * x24 * x5 * x67) - x16 * x17 - x18 * (x29 + x32 - x35) - x11 * x8 - x13 * x14 - x61 * qd[0]
+    a[1, 0] = x13 * x73 + x72 * x8 + x86 * qd[0] + qd[4] * (x4 * (x24 * x88 - x9 * x8 * qd[0]) + x62 * x78 - x2 * x83 - x18 * x69) + qd[5] * (x4 * (0.0823 * (x5 * x90 + x19 * x89 * qd[4])) + 0.0823 * x2 * x24 * x5 * x89 - x87 * (x21 + x26) - x6 * x82) + x16 * x74 - x9 * (x29 + x32 - x35)
+    a[2, 0] = qd[1] * (x9 * x61 + x18 * x86 - x37 * (x75 + x93) - x10 * (x94 - x18 * x34)) + qd[2] * (x9 * x60 + x18 * x85 - x10 * x94 - x37 * x93) + qd[3] * (x9 * x59 + x18 * x84 - x10 * x92 - x37 * x91) + qd[4] * (x4 * (x10 * x68 + x18 * x58 - x9 * x83 - x37 * x88) - x2 * (x42 * x88 + x18 * x24 * x68)) + qd[5] * (x57 * x89 + x70 * x82 - x67 * x90 - x71 * x87)
+    a[3, 0] = x72 + x73 + x74 + x50 * x78 + x90 * qd[5] - x10 * x20
+    a[4, 0] = x11 + x14 + x17 + x20 * x37 + x42 * x50 + x71 * qd[5]
+    a[5, 0] = x24 * x4 * qd[4] - qd[5] * (x21 + x26)
+    return ca.Function(
+        "jacobian_dot_qd",
+        [q, qd],
+        [a],
+        ["q", "qd"],
+        ["a"],
+    )
+
+
+jacobian_dot_qd = _jacobian_dot_qd()
+
+
 def _ik() -> ca.Function:
     """Inverse geometric model: every closed-form solution for a tool pose. 1018 operations."""
     T = ca.SX.sym("T", 16)
