@@ -66,8 +66,3 @@ def directional_derivative(
         if derivative != 0:
             known[symbol] = name(derivative)
     return [rule(out) for out in outputs]
-
-
-def renamed(definitions: Definitions, mapping: dict[sp.Symbol, sp.Expr]) -> Definitions:
-    """The definitions with input symbols replaced (q̈ by the solved accelerations)."""
-    return tuple((symbol, expr.xreplace(mapping)) for symbol, expr in definitions)
