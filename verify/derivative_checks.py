@@ -14,7 +14,7 @@ from verify import reference as ref
 from verify import reference_dynamics as rd
 from verify.backends import Backend, Signature
 from verify.checks import TOL_DOUBLE, TOL_FLOAT, Row, relative_error, worst_row
-from verify.dynamics_checks import CONDITION_ALLOWANCE
+from verify.dynamics_checks import CONDITION_ALLOWANCE, _Caller
 from verify.robot_data import NumericRobot
 
 FUNCTIONS = ("mass_matrix_inverse", "inverse_dynamics_derivatives", "forward_dynamics_derivatives")
@@ -84,12 +84,9 @@ def check_derivatives(
     eye = np.broadcast_to(np.eye(n), A_ref.shape)
     rows: list[Row] = []
 
-    def call(function: str, **inputs: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
-        result = backend.call(function, manifest[function], inputs)
-        return result.outputs, result.status
-
+    call = _Caller(backend, manifest)
     if "mass_matrix_inverse" in manifest:
-        out, status = call("mass_matrix_inverse", q=q)
+        out = call("mass_matrix_inverse", q=q)
         rows.append(
             worst_row(
                 "mass_matrix_inverse",
@@ -99,10 +96,10 @@ def check_derivatives(
                 tol * CONDITION_ALLOWANCE,
             )
         )
-        rows.append(_status_row("mass_matrix_inverse", backend, status))
+        rows.append(_status_row("mass_matrix_inverse", backend, out["status"]))
     dq_ref, dqd_ref = _torque_derivatives(robot, q, qd, qdd)
     if "inverse_dynamics_derivatives" in manifest:
-        out, _ = call("inverse_dynamics_derivatives", q=q, qd=qd, qdd=qdd)
+        out = call("inverse_dynamics_derivatives", q=q, qd=qd, qdd=qdd)
         for key, expected, label in (("dtau_dq", dq_ref, "q"), ("dtau_dqd", dqd_ref, "qd")):
             rows.append(
                 worst_row(

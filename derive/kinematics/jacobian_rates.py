@@ -18,29 +18,23 @@ from derive.spec import Declared, FunctionSpec, Group, Output, joint_input, velo
 NAMES = ("jacobian0_dot", "jacobian_dot_qd")
 
 
-def _rates(jacobian: FunctionSpec, robot: Robot) -> tuple[list[sp.Expr], list[sp.Expr], Namer]:
-    """(J-dot, J-dot qd by the derivative of J qd at fixed qd) and the steps they name."""
+def _times(M: Sequence[sp.Expr], v: Sequence[sp.Expr]) -> list[sp.Expr]:
+    """A 6 x n row-major matrix times a vector of n."""
+    n = len(v)
+    return [sum((M[r * n + c] * v[c] for c in range(n)), sp.Integer(0)) for r in range(6)]
+
+
+def _specs(jacobian: FunctionSpec, robot: Robot) -> dict[str, list[FunctionSpec]]:
+    """J-dot, and J-dot qd in two forms: the derivative of J qd at fixed qd, J-dot times qd."""
     n = robot.n
     q, qd = joint_input(robot), velocity_input(robot)
     J = list(jacobian.outputs[0].exprs)
     direction = dict(zip(q.symbols, qd.symbols, strict=True))
     name = Namer("_jd")
     Jd = directional_derivative(J, jacobian.definitions, direction, name)
-    velocity = [
-        sum((J[r * n + c] * qd.symbols[c] for c in range(n)), sp.Integer(0)) for r in range(6)
-    ]
-    bias = directional_derivative(velocity, jacobian.definitions, direction, name)
-    return Jd, bias, name
-
-
-def _specs(jacobian: FunctionSpec, robot: Robot) -> dict[str, list[FunctionSpec]]:
-    n = robot.n
-    q, qd = joint_input(robot), velocity_input(robot)
-    Jd, bias, name = _rates(jacobian, robot)
+    bias = directional_derivative(_times(J, qd.symbols), jacobian.definitions, direction, name)
     definitions = jacobian.definitions + tuple(name.definitions)
-    product = [
-        sum((Jd[r * n + c] * qd.symbols[c] for c in range(n)), sp.Integer(0)) for r in range(6)
-    ]
+    product = _times(Jd, qd.symbols)
     rate = FunctionSpec(
         "jacobian0_dot",
         "time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k",
