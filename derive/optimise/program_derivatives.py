@@ -66,3 +66,29 @@ def directional_derivative(
         if derivative != 0:
             known[symbol] = name(derivative)
     return [rule(out) for out in outputs]
+
+
+def in_dependency_order(definitions: Definitions) -> Definitions:
+    """The definitions with each after every definition it reads (a stable topological
+    order): programs joined from several functions' steps may name a step before the one
+    it reads, which a pass that substitutes in list order would miss."""
+    position = {symbol: k for k, (symbol, _) in enumerate(definitions)}
+    reads = [
+        sorted(position[s] for s in expr.free_symbols if s in position) for _, expr in definitions
+    ]
+    placed = [False] * len(definitions)
+    order: list[int] = []
+    for start in range(len(definitions)):
+        stack = [(start, 0)]
+        while stack:
+            k, i = stack.pop()
+            if placed[k]:
+                continue
+            if i < len(reads[k]):
+                stack.append((k, i + 1))
+                if not placed[reads[k][i]]:
+                    stack.append((reads[k][i], 0))
+                continue
+            placed[k] = True
+            order.append(k)
+    return tuple(definitions[k] for k in order)
