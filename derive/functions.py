@@ -7,7 +7,7 @@ the verify module it names, a line in docs/functions.md."""
 
 from __future__ import annotations
 
-from derive.dynamics import control_cycle, derivative_functions
+from derive.dynamics import control_cycle, derivative_functions, discrete_step, task_space
 from derive.dynamics import functions as dynamics
 from derive.inverse import functions as inverse
 from derive.kinematics import functions as kinematics
@@ -21,6 +21,8 @@ GROUPS: tuple[Group, ...] = (
     inverse.GROUP,
     *dynamics.GROUPS,
     *derivative_functions.GROUPS,
+    task_space.GROUP,
+    discrete_step.GROUP,
     control_cycle.GROUP,
 )
 # the stages in the order the generated files list their functions
@@ -32,6 +34,8 @@ FUNCTIONS: tuple[Declared, ...] = (
     *inverse.GROUP.functions,
     *dynamics.FUNCTIONS,
     *(f for g in derivative_functions.GROUPS for f in g.functions),
+    *task_space.GROUP.functions,
+    *discrete_step.GROUP.functions,
     *control_cycle.GROUP.functions,
 )
 FUNCTION_NAMES: tuple[str, ...] = tuple(f.name for f in FUNCTIONS)
@@ -40,4 +44,4 @@ GROUP_OF: dict[str, Group] = {name: g for g in GROUPS for name in g.names}
 
 def skipped(robot: Robot) -> list[str]:
     """Functions not generated for this robot, with the reason (printed, not an error)."""
-    return inverse.skipped(robot)
+    return inverse.skipped(robot) + task_space.skipped(robot)

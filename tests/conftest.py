@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import sys
 import sysconfig
 from pathlib import Path
 from typing import Any
@@ -16,6 +17,9 @@ ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 ROBOT_FILES = sorted((ROOT / "robots").glob("*.yaml"))
 STRICT_C_FLAGS = list(backends.STRICT_C_FLAGS)
+# the harness as a subprocess; its C at -O0, which computes what -O2 does (see
+# verify.backends.C_OPTIMISATION) and builds several times faster
+VERIFY = (sys.executable, "-m", "verify", "--c-optimisation=-O0")
 # AddressSanitizer and UndefinedBehaviorSanitizer, the first finding fatal
 SANITIZE = ("-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all")
 

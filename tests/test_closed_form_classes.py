@@ -16,7 +16,7 @@ import numpy as np
 from derive.inverse import closed_form_ik as ikm
 from derive.model.robot import load_robot
 from generated.python import scara_numpy as scara
-from tests.conftest import GENERATED, ROOT, example_robot_data
+from tests.conftest import GENERATED, ROOT, VERIFY, example_robot_data
 from verify.backends import load_module
 
 MANIFEST = json.loads((GENERATED / "manifest.json").read_text("utf-8"))
@@ -135,7 +135,7 @@ def test_the_vendors_panda_urdf_gets_q7_as_its_free_parameter(tmp_path: Path) ->
     assert done.returncode == 0, done.stderr
     entry = json.loads((out / "manifest.json").read_text("utf-8"))["panda"]
     assert entry["functions"]["ik"]["free_parameter"] == 6
-    verify = [sys.executable, "-m", "verify", "--generated", str(out), "--samples", "200"]
+    verify = [*VERIFY, "--generated", str(out), "--samples", "200"]
     checked = subprocess.run(
         [*verify, "--backends", "c-double,numpy"], cwd=ROOT, capture_output=True, text=True
     )

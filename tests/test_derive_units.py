@@ -6,9 +6,14 @@ import numpy as np
 import sympy as sp
 
 from derive.dynamics import newton_euler as dyn
+from derive.dynamics.derivative_functions import specialised
 from derive.optimise.cse import Binder
 from derive.optimise.dag import Derivative, Substitution
-from derive.optimise.program_derivatives import directional_derivative, program_jacobian
+from derive.optimise.program_derivatives import (
+    directional_derivative,
+    in_dependency_order,
+    program_jacobian,
+)
 from derive.optimise.substitution import Namer
 
 
@@ -257,3 +262,21 @@ def test_a_column_independent_by_less_than_double_sees_is_a_base_column() -> Non
     found = bp.base_parameters(Y, [q], [])
     assert found.columns == (0, 1, 2)
     assert found.coefficients[1] == {1: 1, 3: 2}  # column 3 is exactly twice column 1
+
+
+def test_in_dependency_order_puts_each_step_after_what_it_reads() -> None:
+    """A step named before the one it reads moves after it; the rest keep their order."""
+    x, a, b, c, d = sp.symbols("x a b c d")
+    steps = ((a, x + 1), (b, c * 2), (d, a - x), (c, a**2))
+    ordered = in_dependency_order(steps)
+    assert [s for s, _ in ordered] == [a, c, b, d]
+    assert in_dependency_order(ordered) == ordered
+
+
+def test_specialised_renames_every_step_that_reads_a_changed_one() -> None:
+    """A step that reads a changed step listed after it is renamed too (joined programs)."""
+    x, y, a, b = sp.symbols("x y a b")
+    shared, new, (out,) = specialised(((b, a * y), (a, x + 1)), [b + y], {x: sp.Integer(3)}, "_t")
+    assert shared == ()
+    values = {s: e for s, e in new}
+    assert sp.simplify(Substitution(values)(Substitution(values)(out)) - (4 * y + y)) == 0

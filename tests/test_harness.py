@@ -10,12 +10,12 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import GENERATED, ROBOT_FILES, ROOT
+from tests.conftest import GENERATED, ROBOT_FILES, ROOT, VERIFY
 
 
 def run_verify(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "verify", *args],
+        [*VERIFY, *args],
         cwd=ROOT,
         capture_output=True,
         text=True,

@@ -17,7 +17,7 @@ import yaml
 
 from derive import pipeline
 from derive.model import load_robot_file
-from tests.conftest import ROOT
+from tests.conftest import ROOT, VERIFY
 
 FUNCTIONS = ("fk", "jacobian0", "mass_matrix", "gravity", "inverse_dynamics")
 
@@ -91,7 +91,7 @@ def test_generate_prints_each_snap_and_the_harness_checks_it(noisy: Path, tmp_pa
     printed = generate(tmp_path / "snapped")
     assert "11 numbers of the file taken as exact values" in printed
     assert "rpy[0]: 1.57079632679 -> 90deg" in printed, printed
-    verify = [sys.executable, "-m", "verify", "--generated", str(tmp_path / "snapped")]
+    verify = [*VERIFY, "--generated", str(tmp_path / "snapped")]
     checked = subprocess.run(
         [*verify, "--samples", "50", "--backends", "numpy"],
         cwd=ROOT,

@@ -15,7 +15,7 @@ import pytest
 from derive.errors import RobotFileError
 from derive.model.robot import load_robot
 from derive.model.urdf import load_urdf, urdf_to_yaml
-from tests.conftest import GENERATED, ROOT
+from tests.conftest import GENERATED, ROOT, VERIFY
 from verify import reference as ref
 from verify import reference_dynamics as rd
 from verify.backends import load_module
@@ -69,7 +69,7 @@ def test_urdf_model_equals_the_dh_file(generated_from_urdf) -> None:  # type: ig
 def test_harness_passes_on_the_urdf(generated_from_urdf) -> None:  # type: ignore[no-untyped-def]
     _, out = generated_from_urdf
     result = subprocess.run(
-        [sys.executable, "-m", "verify", "--generated", str(out), *HARNESS_SAMPLES],
+        [*VERIFY, "--generated", str(out), *HARNESS_SAMPLES],
         cwd=ROOT,
         capture_output=True,
         text=True,

@@ -25,10 +25,12 @@ from verify import (
     pruning_checks,
     redundancy_checks,
     samples,
+    step_checks,
+    task_space_checks,
 )
 from verify import reference as ref
 from verify import reference_dynamics as rd
-from verify.backends import Backend, CasadiBackend, CBackend, NumpyBackend
+from verify.backends import C_OPTIMISATION, Backend, CasadiBackend, CBackend, NumpyBackend
 from verify.exact_numbers import Rounding
 from verify.robot_data import NumericRobot, read_robot
 from verify.urdf_data import read_urdf
@@ -36,14 +38,16 @@ from verify.urdf_data import read_urdf
 BACKENDS = ("c-double", "c-float", "casadi", "numpy")
 
 
-def make_backends(robot_name: str, generated: Path, names: tuple[str, ...]) -> list[Backend]:
+def make_backends(
+    robot_name: str, generated: Path, names: tuple[str, ...], optimisation: str = C_OPTIMISATION
+) -> list[Backend]:
     """The backends named (BACKENDS), in that order; the C ones compile the robot's code."""
     made: list[Backend] = []
     for name in BACKENDS:
         if name not in names:
             continue
         if name.startswith("c-"):
-            made.append(CBackend(robot_name, generated / "c", name[2:]))
+            made.append(CBackend(robot_name, generated / "c", name[2:], None, optimisation))
         elif name == "casadi":
             made.append(CasadiBackend(robot_name, generated / "python"))
         else:
@@ -58,6 +62,7 @@ def run(
     count: int,
     fd_count: int,
     backend_names: tuple[str, ...] = BACKENDS,
+    optimisation: str = C_OPTIMISATION,
 ) -> list[checks.Row]:
     """All checks of one robot on every backend (or those named)."""
     source = entry["source"]
@@ -79,7 +84,7 @@ def run(
     stretched = np.vstack([np.zeros((1, robot.n)), edge_q])  # zero even outside the limits
     labels = [f"sample {i}" for i in range(count)] + list(edges)
     singular = samples.rpy_singular_configurations(robot, 8)
-    backends = make_backends(robot_name, generated, backend_names)
+    backends = make_backends(robot_name, generated, backend_names, optimisation)
     states = dynamics_checks.dynamic_states(robot, count)
     fd_states = {k: v[:fd_count] for k, v in states.items()}
     q_fall = edges["zero"] + np.where(robot.prismatic, 0.0, 0.1)
@@ -117,6 +122,10 @@ def run(
         rows += pruning_checks.certified_bounds(robot, backend, manifest)
         rows += derivative_checks.check_derivatives(robot, backend, manifest, fd_states)
         rows += derivative_checks.check_rates(robot, backend, manifest, fd_states)
+        rows += step_checks.check_steps(robot, backend, manifest, fd_states)
+        rows += task_space_checks.check_task_space(
+            robot, backend, manifest, fd_states, np.vstack([stretched, *singular_q.values()])
+        )
         if set(manifest) >= dynamics_checks.FUNCTIONS:
             rows += dynamics_checks.against_reference(robot, backend, manifest, states)
             if backend.name.startswith("C "):
@@ -210,6 +219,13 @@ def main(argv: list[str] | None = None) -> int:
         default=",".join(BACKENDS),
         help=f"comma-separated, of {', '.join(BACKENDS)} (default: all)",
     )
+    parser.add_argument(
+        "--c-optimisation",
+        choices=("-O0", "-O1", "-O2", "-O3", "-Os"),
+        default=C_OPTIMISATION,
+        help="the C compiler's optimisation level, e.g. --c-optimisation=-O0 (default: "
+        f"{C_OPTIMISATION}; the tests use -O0, which builds faster and computes the same values)",
+    )
     args = parser.parse_args(argv)
     backend_names = tuple(b.strip() for b in args.backends.split(",") if b.strip())
     unknown = sorted(set(backend_names) - set(BACKENDS))
@@ -232,7 +248,13 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         start = time.perf_counter()
         rows = run(
-            name, args.generated, manifest[name], args.samples, args.fd_samples, backend_names
+            name,
+            args.generated,
+            manifest[name],
+            args.samples,
+            args.fd_samples,
+            backend_names,
+            args.c_optimisation,
         )
         print(format_rows(name, rows, args.samples))
         print(float_accuracy(rows))

@@ -26,7 +26,11 @@ STRICT_C_FLAGS = (
     "-Wconversion",
     "-Wdouble-promotion",
 )
-C_FLAGS = (*STRICT_C_FLAGS, "-O2", "-fPIC", "-shared")
+C_FLAGS = (*STRICT_C_FLAGS, "-fPIC", "-shared")
+# the optimisation level firmware builds use; the test suite compiles at -O0, which computes
+# the same values (ISO C: no contraction into fused multiply-adds, SSE arithmetic on x86-64)
+# several times faster to build (tests/test_compile.py builds every file at -O2)
+C_OPTIMISATION = "-O2"
 
 
 @dataclass
@@ -52,18 +56,35 @@ def compile_shared_library(
     build_dir: Path,
     cc: str = "gcc",
     extra: tuple[Path, ...] = (),
+    optimisation: str = C_OPTIMISATION,
 ) -> Path:
     """Compile one generated C file (and the `extra` ones beside it) into a shared library
     with the project's warning flags."""
     library = build_dir / f"lib{source.stem}_{real}_{cc}.so"
     sources = [str(source), *(str(path) for path in extra)]
-    command = [cc, *C_FLAGS, f"-D{prefix}_REAL={real}", *sources, "-o", str(library), "-lm"]
+    command = [
+        cc,
+        *C_FLAGS,
+        optimisation,
+        f"-D{prefix}_REAL={real}",
+        *sources,
+        "-o",
+        str(library),
+        "-lm",
+    ]
     subprocess.run(command, check=True, capture_output=True, text=True)
     return library
 
 
 class CBackend(Backend):
-    def __init__(self, robot: str, c_dir: Path, real: str, build_dir: Path | None = None) -> None:
+    def __init__(
+        self,
+        robot: str,
+        c_dir: Path,
+        real: str,
+        build_dir: Path | None = None,
+        optimisation: str = C_OPTIMISATION,
+    ) -> None:
         self.name = f"C {real}"
         self.precision = real
         self.robot = robot
@@ -78,7 +99,9 @@ class CBackend(Backend):
         solver = c_dir / f"{robot}_ik_solve.c"
         extra = (solver,) if solver.exists() else ()
         source = c_dir / f"{robot}.c"
-        path = compile_shared_library(source, robot.upper(), real, directory, extra=extra)
+        path = compile_shared_library(
+            source, robot.upper(), real, directory, extra=extra, optimisation=optimisation
+        )
         self._lib = ctypes.CDLL(str(path))
 
     def call(self, function: str, signature: Signature, inputs: dict[str, np.ndarray]) -> Result:

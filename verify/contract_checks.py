@@ -19,7 +19,10 @@ BAD_VALUES = (np.nan, np.inf, -np.inf)
 # Joint rates whose squares overflow the real type (double max 1.8e308, float 3.4e38), while
 # the rates themselves are representable.
 HUGE_RATE = {"double": 1e200, "float": 1e30}
-OVERFLOWING = ("forward_dynamics", "forward_dynamics_param", "forward_dynamics_derivatives")
+OVERFLOWING = (
+    *("forward_dynamics", "forward_dynamics_param", "forward_dynamics_derivatives"),
+    *("step", "step_derivatives", "task_space_dynamics"),
+)
 
 
 def reports_status(signature: Signature) -> bool:

@@ -33,7 +33,7 @@ FD_CONDITION_ALLOWANCE = 10.0
 TOL_FLOAT_DERIVATIVE = 1e-4
 
 
-def _central(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray) -> np.ndarray:
+def central(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray) -> np.ndarray:
     """(N, m, n): d f/d x by central differences, one column per coordinate of x (N, n)."""
     columns = []
     for j in range(x.shape[1]):
@@ -43,7 +43,7 @@ def _central(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray) -> np.ndarray
     return np.stack(columns, axis=2)
 
 
-def _reference_qdd(
+def reference_qdd(
     robot: NumericRobot, q: np.ndarray, qd: np.ndarray, tau: np.ndarray
 ) -> np.ndarray:
     """Forward dynamics of the reference: A^-1 (tau - RNEA(q, qd, 0)), by numpy's solve."""
@@ -61,8 +61,8 @@ def _torque_derivatives(
     def rigid(q_: np.ndarray, qd_: np.ndarray) -> np.ndarray:
         return rd.rnea(robot, q_, qd_, qdd, friction=False)
 
-    dq = _central(lambda x: rigid(x, qd), q)
-    dqd = _central(lambda x: rigid(q, x), qd) + np.diag(robot.viscous)[None]
+    dq = central(lambda x: rigid(x, qd), q)
+    dqd = central(lambda x: rigid(q, x), qd) + np.diag(robot.viscous)[None]
     return dq, dqd
 
 
@@ -167,7 +167,7 @@ def _forward(
     rigid_tau = tau - robot.coulomb * np.sign(qd)  # Coulomb's jump left out, as above
 
     def accelerations(q_: np.ndarray, qd_: np.ndarray) -> np.ndarray:
-        return _reference_qdd(robot, q_, qd_, rigid_tau + robot.coulomb * np.sign(qd_))
+        return reference_qdd(robot, q_, qd_, rigid_tau + robot.coulomb * np.sign(qd_))
 
     for key, label, f, x in (
         ("dqdd_dq", "q", lambda x: accelerations(x, qd), q),
@@ -178,7 +178,7 @@ def _forward(
                 function,
                 backend,
                 f"d qdd/d {label} vs central FD of the reference FD",
-                relative_error(out[key], _central(f, x)),
+                relative_error(out[key], central(f, x)),
                 tol_fd * FD_CONDITION_ALLOWANCE,
             )
         )

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from derive import parallel, pipeline
+from derive.dynamics.discrete_step import INTEGRATORS
 from derive.dynamics.functions import EXPLICIT_JOINTS
 from derive.errors import RobotFileError
 from derive.functions import FUNCTION_NAMES, skipped
@@ -69,6 +70,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="double",
         help="the real type of the C header when <ROBOT>_REAL is not defined (default: "
         "double); either can still be chosen at compile time with -D<ROBOT>_REAL=float|double",
+    )
+    parser.add_argument(
+        "--integrator",
+        choices=INTEGRATORS,
+        default="euler",
+        help="the method of step and step_derivatives: euler (semi-implicit Euler, one "
+        "forward dynamics per step; the default) or rk4 (classical Runge-Kutta, four)",
     )
     parser.add_argument(
         "--prune",
@@ -232,6 +240,7 @@ def run(args: argparse.Namespace) -> int:
         ]
     except RobotFileError as exc:
         return _fail(str(exc))
+    robots = [(path, dataclasses.replace(r, integrator=args.integrator)) for path, r in robots]
     names = [robot.name for _, robot in robots]
     for name in {n for n in names if names.count(n) > 1}:
         return _fail(f"two robot files define name {name!r}")

@@ -15,7 +15,11 @@ from derive.dynamics import newton_euler as dyn
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, optimize
 from derive.optimise.dag import Substitution
-from derive.optimise.program_derivatives import Definitions, program_jacobian
+from derive.optimise.program_derivatives import (
+    Definitions,
+    in_dependency_order,
+    program_jacobian,
+)
 from derive.optimise.substitution import Namer
 from derive.spec import (
     Arg,
@@ -47,7 +51,7 @@ def _pivot_guards(pivots: Sequence[sp.Expr]) -> tuple[Guard, ...]:
     )
 
 
-def _constants(specs: Sequence[FunctionSpec]) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
+def constants_of(specs: Sequence[FunctionSpec]) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
     """The placeholders of specs derived on one model: the same symbol, the same value."""
     merged: dict[sp.Symbol, sp.Expr] = {}
     for spec in specs:
@@ -57,16 +61,19 @@ def _constants(specs: Sequence[FunctionSpec]) -> tuple[tuple[sp.Symbol, sp.Expr]
     return tuple(merged.items())
 
 
-def _specialised(
+def specialised(
     definitions: Definitions, outputs: Sequence[sp.Expr], values: dict[sp.Symbol, sp.Expr], tag: str
-) -> tuple[Definitions, list[sp.Expr]]:
+) -> tuple[Definitions, Definitions, list[sp.Expr]]:
     """The program at `values` for some of its inputs: the definitions that do not read them
-    are shared unchanged, the others renamed with `tag` (or folded when they become atoms)."""
+    (returned first) are shared unchanged, the others renamed with `tag` (returned second) or
+    folded when they become atoms."""
     mapping: dict[sp.Symbol, sp.Expr] = dict(values)
     new: list[tuple[sp.Symbol, sp.Expr]] = []
-    for symbol, expr in definitions:
+    shared: list[tuple[sp.Symbol, sp.Expr]] = []
+    for symbol, expr in in_dependency_order(definitions):
         changed = expr.xreplace(mapping)
         if changed == expr:
+            shared.append((symbol, expr))
             continue
         if changed.is_Atom:
             mapping[symbol] = changed
@@ -75,7 +82,7 @@ def _specialised(
             new.append((renamed, changed))
             mapping[symbol] = renamed
     replace = Substitution(mapping)
-    return tuple(new), [replace(e) for e in outputs]
+    return tuple(shared), tuple(new), [replace(e) for e in outputs]
 
 
 def _inverse(A: sp.Matrix) -> dyn.Solve:
@@ -130,8 +137,8 @@ def _inverse_dynamics_derivatives(torques: FunctionSpec, q: Arg, qd: Arg, qdd: A
         ),
         (q, qd, qdd),
         (
-            Output("dtau_dq", (n, n), _flat(dq), f"{n}x{n} row-major, [i*n+j] = d tau_i/d q_j"),
-            Output("dtau_dqd", (n, n), _flat(dqd), f"{n}x{n} row-major, [i*n+j] = d tau_i/d qd_j"),
+            Output("dtau_dq", (n, n), flat(dq), f"{n}x{n} row-major, [i*n+j] = d tau_i/d q_j"),
+            Output("dtau_dqd", (n, n), flat(dqd), f"{n}x{n} row-major, [i*n+j] = d tau_i/d qd_j"),
         ),
         definitions=torques.definitions + steps,
         constants=torques.constants,
@@ -149,7 +156,7 @@ def _forward_dynamics_derivatives(
     solve = _inverse(A)
     Ainv = sp.Matrix(n, n, list(solve.x))
     zero = {symbol: sp.Integer(0) for symbol in qdd.symbols}
-    h_steps, h = _specialised(torques.definitions, torques.outputs[0].exprs, zero, "_h")
+    _, h_steps, h = specialised(torques.definitions, torques.outputs[0].exprs, zero, "_h")
     differences = Namer("_fdr")
     residual = [differences(t - b) for t, b in zip(tau.symbols, h, strict=True)]
     # qdd's own symbols get the solved accelerations: the torques' steps read them there
@@ -162,7 +169,7 @@ def _forward_dynamics_derivatives(
     sensitivities = []
     for jacobian in (dq, dqd):
         J = sp.Matrix(jacobian).applyfunc(name)
-        sensitivities.append(_flat(-(Ainv * J)))
+        sensitivities.append(flat(-(Ainv * J)))
     return FunctionSpec(
         "forward_dynamics_derivatives",
         "forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau)",
@@ -189,14 +196,30 @@ def _forward_dynamics_derivatives(
             + steps
             + tuple(name.definitions)
         ),
-        constants=_constants([mass, torques]),
+        constants=constants_of([mass, torques]),
         form=f"-A^-1 d tau/d x, A by {mass.form}, tau by {torques.form}",
     )
 
 
-def _flat(matrix: list[list[sp.Expr]] | sp.Matrix) -> tuple[sp.Expr, ...]:
+def flat(matrix: list[list[sp.Expr]] | sp.Matrix) -> tuple[sp.Expr, ...]:
     rows = matrix.tolist() if isinstance(matrix, sp.Matrix) else matrix
     return tuple(e for row in rows for e in row)
+
+
+def forward_dynamics_derivatives_spec(
+    robot: Robot, mass: FunctionSpec, torques: FunctionSpec
+) -> FunctionSpec:
+    """forward_dynamics_derivatives on the given forms of mass_matrix and inverse_dynamics."""
+    q, qd, qdd, tau = _inputs(robot)
+    return _forward_dynamics_derivatives(mass, torques, q, qd, qdd, tau)
+
+
+def _inputs(robot: Robot) -> tuple[Arg, Arg, Arg, Arg]:
+    """q, qd, qdd and tau."""
+    n = robot.n
+    qdd = Arg("qdd", (n,), matrix_symbols("qdd", n), "joint accelerations (rad/s^2 or m/s^2)")
+    tau = Arg("tau", (n,), matrix_symbols("tau", n), "joint torques or forces (N m or N)")
+    return joint_input(robot), velocity_input(robot), qdd, tau
 
 
 def derivative_functions(
@@ -206,10 +229,7 @@ def derivative_functions(
     chosen = {f.spec.name: f.spec for f in made}
     if any(name not in chosen for name in USES):
         return []
-    n = robot.n
-    q, qd = joint_input(robot), velocity_input(robot)
-    qdd = Arg("qdd", (n,), matrix_symbols("qdd", n), "joint accelerations (rad/s^2 or m/s^2)")
-    tau = Arg("tau", (n,), matrix_symbols("tau", n), "joint torques or forces (N m or N)")
+    q, qd, qdd, tau = _inputs(robot)
     mass, torques = chosen["mass_matrix"], chosen["inverse_dynamics"]
     builders: dict[str, Callable[[], FunctionSpec]] = {
         "mass_matrix_inverse": lambda: _mass_matrix_inverse(mass, q),

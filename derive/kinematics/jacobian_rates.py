@@ -24,7 +24,7 @@ def _times(M: Sequence[sp.Expr], v: Sequence[sp.Expr]) -> list[sp.Expr]:
     return [sum((M[r * n + c] * v[c] for c in range(n)), sp.Integer(0)) for r in range(6)]
 
 
-def _specs(jacobian: FunctionSpec, robot: Robot) -> dict[str, list[FunctionSpec]]:
+def rate_specs(jacobian: FunctionSpec, robot: Robot) -> dict[str, list[FunctionSpec]]:
     """J-dot, and J-dot qd in two forms: the derivative of J qd at fixed qd, J-dot times qd."""
     n = robot.n
     q, qd = joint_input(robot), velocity_input(robot)
@@ -77,7 +77,7 @@ def rate_functions(
     if "jacobian0" not in chosen:
         return []
     result = []
-    for function, specs in _specs(chosen["jacobian0"], robot).items():
+    for function, specs in rate_specs(chosen["jacobian0"], robot).items():
         if wanted is None or function in wanted:
             result.append(min((optimize(s) for s in specs), key=lambda f: f.ops["total"]))
     return result

@@ -185,6 +185,8 @@ class Robot:
     frames: tuple[NamedFrame, ...] = ()
     # the numbers taken as exact values and their effect (None: none snapped, or --no-snap)
     snapped: snapping.SnapReport | None = None
+    # `dhgen generate --integrator`: the method of step and step_derivatives (not a file field)
+    integrator: str = "euler"
 
     @property
     def n(self) -> int:
