@@ -95,6 +95,15 @@ extern "C" {
 #endif
 #endif
 
+/* smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2)); override by defining it before including this file. */
+#ifndef IIWA14_TASK_TOL
+#if IIWA14_REAL_IS_FLOAT
+#define IIWA14_TASK_TOL 1e-4f
+#else
+#define IIWA14_TASK_TOL 1e-9
+#endif
+#endif
+
 /* iiwa14_fk: forward kinematics: pose of the tool in the world frame.
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[7] joint positions (rad or m)
@@ -585,6 +594,87 @@ void iiwa14_inverse_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_re
  * Stack frame: 1520 B (double), 896 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7], iiwa14_real dqdd_dq[IIWA14_RESTRICT 49], iiwa14_real dqdd_dqd[IIWA14_RESTRICT 49], iiwa14_real Ainv[IIWA14_RESTRICT 49]);
+
+/* iiwa14_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * In:  q[7] joint positions (rad or m)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Returns IIWA14_OK, or IIWA14_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns IIWA14_OK, or IIWA14_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 900 mul, 639 add, 13 div, 12 trig, 0 sqrt (1564 total), 480 temporaries.
+ * Stack frame: 832 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_RESTRICT 36]);
+
+/* iiwa14_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
+ * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Out: mu[6] velocity force [f; m] (N, N m)
+ * Out: p[6] gravity force [f; m] (N, N m)
+ * Returns IIWA14_OK, or IIWA14_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns IIWA14_OK, or IIWA14_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1647 mul, 1231 add, 13 div, 12 trig, 0 sqrt (2903 total), 810 temporaries.
+ * Stack frame: 1616 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Lambda[IIWA14_RESTRICT 36], iiwa14_real mu[IIWA14_RESTRICT 6], iiwa14_real p[IIWA14_RESTRICT 6]);
+
+/* iiwa14_step: one step of the forward dynamics: (q, qd) after dt with tau held.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * In:  tau[7] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[7] joint positions after the step
+ * Out: qd_next[7] joint velocities after the step
+ * Returns IIWA14_OK, or IIWA14_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 505 mul, 374 add, 7 div, 10 trig, 0 sqrt (896 total), 343 temporaries.
+ * Stack frame: 864 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int iiwa14_step(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real dt[1], iiwa14_real q_next[IIWA14_RESTRICT 7], iiwa14_real qd_next[IIWA14_RESTRICT 7]);
+
+/* iiwa14_step_derivatives: one step of the forward dynamics and its Jacobians Fx, Fu.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Fx and Fu are the exact derivatives of that step (the discrete model's
+ * linearisation), by the chain rule through each stage's d qdd/d(q, qd, tau).
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * In:  tau[7] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[7] joint positions after the step
+ * Out: qd_next[7] joint velocities after the step
+ * Out: Fx[196] 14x14 row-major: d(q+, qd+)/d(q, qd)
+ * Out: Fu[98] 14x7 row-major: d(q+, qd+)/d tau
+ * Returns IIWA14_OK, or IIWA14_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 3084 mul, 2230 add, 7 div, 10 trig, 0 sqrt (5331 total), 1550 temporaries.
+ * Stack frame: 1760 B (double), 928 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int iiwa14_step_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real dt[1], iiwa14_real q_next[IIWA14_RESTRICT 7], iiwa14_real qd_next[IIWA14_RESTRICT 7], iiwa14_real Fx[IIWA14_RESTRICT 196], iiwa14_real Fu[IIWA14_RESTRICT 98]);
 
 /* iiwa14_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is

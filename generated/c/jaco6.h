@@ -65,6 +65,15 @@ extern "C" {
 #endif
 #endif
 
+/* smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2)); override by defining it before including this file. */
+#ifndef JACO6_TASK_TOL
+#if JACO6_REAL_IS_FLOAT
+#define JACO6_TASK_TOL 1e-4f
+#else
+#define JACO6_TASK_TOL 1e-9
+#endif
+#endif
+
 /* jaco6_fk: forward kinematics: pose of the tool in the world frame.
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[6] joint positions (rad or m)
@@ -473,6 +482,87 @@ void jaco6_inverse_dynamics_derivatives(const jaco6_real q[6], const jaco6_real 
  * Stack frame: 1584 B (double), 848 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6], jaco6_real dqdd_dq[JACO6_RESTRICT 36], jaco6_real dqdd_dqd[JACO6_RESTRICT 36], jaco6_real Ainv[JACO6_RESTRICT 36]);
+
+/* jaco6_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * In:  q[6] joint positions (rad or m)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Returns JACO6_OK, or JACO6_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns JACO6_OK, or JACO6_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 781 mul, 568 add, 12 div, 12 trig, 0 sqrt (1373 total), 497 temporaries.
+ * Stack frame: 720 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_RESTRICT 36]);
+
+/* jaco6_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
+ * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Out: mu[6] velocity force [f; m] (N, N m)
+ * Out: p[6] gravity force [f; m] (N, N m)
+ * Returns JACO6_OK, or JACO6_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns JACO6_OK, or JACO6_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1435 mul, 1104 add, 12 div, 12 trig, 0 sqrt (2563 total), 807 temporaries.
+ * Stack frame: 1568 B (double), 880 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Lambda[JACO6_RESTRICT 36], jaco6_real mu[JACO6_RESTRICT 6], jaco6_real p[JACO6_RESTRICT 6]);
+
+/* jaco6_step: one step of the forward dynamics: (q, qd) after dt with tau held.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[6] joint positions after the step
+ * Out: qd_next[6] joint velocities after the step
+ * Returns JACO6_OK, or JACO6_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 522 mul, 406 add, 6 div, 10 trig, 0 sqrt (944 total), 382 temporaries.
+ * Stack frame: 816 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int jaco6_step(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real dt[1], jaco6_real q_next[JACO6_RESTRICT 6], jaco6_real qd_next[JACO6_RESTRICT 6]);
+
+/* jaco6_step_derivatives: one step of the forward dynamics and its Jacobians Fx, Fu.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Fx and Fu are the exact derivatives of that step (the discrete model's
+ * linearisation), by the chain rule through each stage's d qdd/d(q, qd, tau).
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[6] joint positions after the step
+ * Out: qd_next[6] joint velocities after the step
+ * Out: Fx[144] 12x12 row-major: d(q+, qd+)/d(q, qd)
+ * Out: Fu[72] 12x6 row-major: d(q+, qd+)/d tau
+ * Returns JACO6_OK, or JACO6_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 3060 mul, 2282 add, 6 div, 10 trig, 0 sqrt (5358 total), 1516 temporaries.
+ * Stack frame: 1760 B (double), 1024 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int jaco6_step_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real dt[1], jaco6_real q_next[JACO6_RESTRICT 6], jaco6_real qd_next[JACO6_RESTRICT 6], jaco6_real Fx[JACO6_RESTRICT 144], jaco6_real Fu[JACO6_RESTRICT 72]);
 
 /* jaco6_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is

@@ -95,6 +95,15 @@ extern "C" {
 #endif
 #endif
 
+/* smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2)); override by defining it before including this file. */
+#ifndef PANDA_TASK_TOL
+#if PANDA_REAL_IS_FLOAT
+#define PANDA_TASK_TOL 1e-4f
+#else
+#define PANDA_TASK_TOL 1e-9
+#endif
+#endif
+
 /* panda_fk: forward kinematics: pose of the tool in the world frame.
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[7] joint positions (rad or m)
@@ -570,6 +579,87 @@ void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real 
  * Stack frame: 2064 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7], panda_real dqdd_dq[PANDA_RESTRICT 49], panda_real dqdd_dqd[PANDA_RESTRICT 49], panda_real Ainv[PANDA_RESTRICT 49]);
+
+/* panda_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * In:  q[7] joint positions (rad or m)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Returns PANDA_OK, or PANDA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns PANDA_OK, or PANDA_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 978 mul, 719 add, 13 div, 14 trig, 0 sqrt (1724 total), 574 temporaries.
+ * Stack frame: 848 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_RESTRICT 36]);
+
+/* panda_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
+ * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Out: mu[6] velocity force [f; m] (N, N m)
+ * Out: p[6] gravity force [f; m] (N, N m)
+ * Returns PANDA_OK, or PANDA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns PANDA_OK, or PANDA_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1871 mul, 1467 add, 13 div, 14 trig, 0 sqrt (3365 total), 996 temporaries.
+ * Stack frame: 1920 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], panda_real Lambda[PANDA_RESTRICT 36], panda_real mu[PANDA_RESTRICT 6], panda_real p[PANDA_RESTRICT 6]);
+
+/* panda_step: one step of the forward dynamics: (q, qd) after dt with tau held.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * In:  tau[7] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[7] joint positions after the step
+ * Out: qd_next[7] joint velocities after the step
+ * Returns PANDA_OK, or PANDA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 662 mul, 551 add, 7 div, 12 trig, 0 sqrt (1232 total), 469 temporaries.
+ * Stack frame: 1088 B (double), 608 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int panda_step(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7]);
+
+/* panda_step_derivatives: one step of the forward dynamics and its Jacobians Fx, Fu.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Fx and Fu are the exact derivatives of that step (the discrete model's
+ * linearisation), by the chain rule through each stage's d qdd/d(q, qd, tau).
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[7] joint positions (rad or m)
+ * In:  qd[7] joint velocities (rad/s or m/s)
+ * In:  tau[7] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[7] joint positions after the step
+ * Out: qd_next[7] joint velocities after the step
+ * Out: Fx[196] 14x14 row-major: d(q+, qd+)/d(q, qd)
+ * Out: Fu[98] 14x7 row-major: d(q+, qd+)/d tau
+ * Returns PANDA_OK, or PANDA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 4432 mul, 3626 add, 7 div, 12 trig, 0 sqrt (8077 total), 2319 temporaries.
+ * Stack frame: 2304 B (double), 1200 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int panda_step_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7], panda_real Fx[PANDA_RESTRICT 196], panda_real Fu[PANDA_RESTRICT 98]);
 
 /* panda_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is

@@ -98,6 +98,15 @@ extern "C" {
 #endif
 #endif
 
+/* smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2)); override by defining it before including this file. */
+#ifndef PUMA560_TASK_TOL
+#if PUMA560_REAL_IS_FLOAT
+#define PUMA560_TASK_TOL 1e-4f
+#else
+#define PUMA560_TASK_TOL 1e-9
+#endif
+#endif
+
 /* puma560_fk: forward kinematics: pose of the tool in the world frame.
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[6] joint positions (rad or m)
@@ -552,6 +561,87 @@ void puma560_inverse_dynamics_derivatives(const puma560_real q[6], const puma560
  * Stack frame: 1328 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6], puma560_real dqdd_dq[PUMA560_RESTRICT 36], puma560_real dqdd_dqd[PUMA560_RESTRICT 36], puma560_real Ainv[PUMA560_RESTRICT 36]);
+
+/* puma560_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * In:  q[6] joint positions (rad or m)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 638 mul, 454 add, 12 div, 12 trig, 0 sqrt (1116 total), 306 temporaries.
+ * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA560_RESTRICT 36]);
+
+/* puma560_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
+ * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Out: mu[6] velocity force [f; m] (N, N m)
+ * Out: p[6] gravity force [f; m] (N, N m)
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1105 mul, 814 add, 12 div, 12 trig, 0 sqrt (1943 total), 492 temporaries.
+ * Stack frame: 1248 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6], puma560_real Lambda[PUMA560_RESTRICT 36], puma560_real mu[PUMA560_RESTRICT 6], puma560_real p[PUMA560_RESTRICT 6]);
+
+/* puma560_step: one step of the forward dynamics: (q, qd) after dt with tau held.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[6] joint positions after the step
+ * Out: qd_next[6] joint velocities after the step
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 368 mul, 272 add, 6 div, 10 trig, 0 sqrt (656 total), 205 temporaries.
+ * Stack frame: 624 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int puma560_step(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real dt[1], puma560_real q_next[PUMA560_RESTRICT 6], puma560_real qd_next[PUMA560_RESTRICT 6]);
+
+/* puma560_step_derivatives: one step of the forward dynamics and its Jacobians Fx, Fu.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Fx and Fu are the exact derivatives of that step (the discrete model's
+ * linearisation), by the chain rule through each stage's d qdd/d(q, qd, tau).
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[6] joint positions after the step
+ * Out: qd_next[6] joint velocities after the step
+ * Out: Fx[144] 12x12 row-major: d(q+, qd+)/d(q, qd)
+ * Out: Fu[72] 12x6 row-major: d(q+, qd+)/d tau
+ * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1928 mul, 1382 add, 6 div, 10 trig, 0 sqrt (3326 total), 977 temporaries.
+ * Stack frame: 1488 B (double), 896 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int puma560_step_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real dt[1], puma560_real q_next[PUMA560_RESTRICT 6], puma560_real qd_next[PUMA560_RESTRICT 6], puma560_real Fx[PUMA560_RESTRICT 144], puma560_real Fu[PUMA560_RESTRICT 72]);
 
 /* puma560_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is

@@ -2140,6 +2140,423 @@ int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real q
     return SCARA_OK;
 }
 
+/* one step of the forward dynamics: (q, qd) after dt with tau held. Cost: 62 mul, 39 add, 4 div, 2 trig, 0 sqrt (107 total), 42 temporaries.
+ * Stack frame: 160 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4])
+{
+    if (!(scara_all_finite(q, 4) && scara_all_finite(qd, 4) && scara_all_finite(tau, 4) && scara_all_finite(dt, 1))) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_INVALID_ARGUMENT;
+    }
+    scara_real x0 = SCARA_COS(q[1]);
+    scara_real x5 = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x0;
+    scara_real x6 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x0;
+    scara_real x7 = SCARA_K(0.152928125);
+    scara_real x8 = SCARA_K(0.0);
+    scara_real x10 = SCARA_K(1.0);
+    scara_real x11 = (-SCARA_K(7.8125e-05));
+    scara_real x14 = SCARA_K(7.8125e-05);
+    scara_real x18 = x5;
+    scara_real x19 = SCARA_K(1.0) / x18;
+    scara_real x20 = x6 * x19;
+    scara_real x21 = x18 * x20;
+    scara_real x22 = x8 * x19;
+    scara_real x23 = x11 * x19;
+    scara_real x24 = x7 - x18 * x20 * x20;
+    scara_real x25 = SCARA_K(1.0) / x24;
+    scara_real x26 = x25 * (x8 - x21 * x22);
+    scara_real x27 = x25 * (x11 - x21 * x23);
+    scara_real x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26;
+    scara_real x29 = SCARA_K(1.0) / x28;
+    scara_real x30 = x29 * (x8 - x18 * x22 * x23 - x24 * x26 * x27);
+    scara_real x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30;
+    if (!(x18 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x24 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x28 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x31 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    scara_real x1 = qd[0] * qd[0];
+    scara_real x2 = SCARA_SIN(q[1]);
+    scara_real x3 = x1 * x2;
+    scara_real x4 = SCARA_K(0.2234375) * x3;
+    scara_real x15 = qd[0] + qd[1];
+    scara_real x16 = tau[0] + SCARA_K(0.325) * x2 * (SCARA_K(0.6875) * x15 * x15 + SCARA_K(0.325) * x0 * x1) - x4 - SCARA_K(0.105625) * x0 * x3;
+    scara_real x17 = tau[3];
+    scara_real x32 = SCARA_K(1.0) / x31;
+    scara_real x33 = x16;
+    scara_real x34 = tau[1] - x4 - x20 * x33;
+    scara_real x35 = SCARA_K(9.81) + tau[2] - x22 * x33 - x26 * x34;
+    scara_real x36 = x17 - x23 * x33 - x27 * x34 - x30 * x35;
+    scara_real x37 = x32 * x36;
+    scara_real x38 = x29 * x35 - x30 * x37;
+    scara_real x39 = x25 * x34 - x26 * x38 - x27 * x37;
+    scara_real x40 = x19 * x33 - x20 * x39 - x22 * x38 - x23 * x37;
+    scara_real x41 = qd[0] + x40 * dt[0];
+    scara_real x42 = qd[1] + x39 * dt[0];
+    scara_real x43 = qd[2] + x38 * dt[0];
+    scara_real x44 = qd[3] + x37 * dt[0];
+    q_next[0] = q[0] + x41 * dt[0];
+    q_next[1] = q[1] + x42 * dt[0];
+    q_next[2] = q[2] + x43 * dt[0];
+    q_next[3] = q[3] + x44 * dt[0];
+    qd_next[0] = x41;
+    qd_next[1] = x42;
+    qd_next[2] = x43;
+    qd_next[3] = x44;
+    if (!(scara_all_finite(q_next, 4) && scara_all_finite(qd_next, 4))) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_OVERFLOW;
+    }
+    return SCARA_OK;
+}
+
+/* one step of the forward dynamics and its Jacobians Fx, Fu. Cost: 163 mul, 82 add, 4 div, 2 trig, 0 sqrt (251 total), 103 temporaries.
+ * Stack frame: 304 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4], scara_real Fx[SCARA_RESTRICT 64], scara_real Fu[SCARA_RESTRICT 32])
+{
+    if (!(scara_all_finite(q, 4) && scara_all_finite(qd, 4) && scara_all_finite(tau, 4) && scara_all_finite(dt, 1))) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 64; ++i) {
+            Fx[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 32; ++i) {
+            Fu[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_INVALID_ARGUMENT;
+    }
+    scara_real x0 = SCARA_COS(q[1]);
+    scara_real x1 = SCARA_K(0.2234375) * x0;
+    scara_real x14 = SCARA_K(0.7541364583333333) + SCARA_K(0.446875) * x0;
+    scara_real x15 = SCARA_K(0.152928125) + x1;
+    scara_real x16 = SCARA_K(0.152928125);
+    scara_real x17 = SCARA_K(0.0);
+    scara_real x19 = SCARA_K(1.0);
+    scara_real x20 = (-SCARA_K(7.8125e-05));
+    scara_real x23 = SCARA_K(7.8125e-05);
+    scara_real x24 = x14;
+    scara_real x25 = SCARA_K(1.0) / x24;
+    scara_real x26 = x15 * x25;
+    scara_real x27 = x24 * x26;
+    scara_real x28 = x17 * x25;
+    scara_real x29 = x20 * x25;
+    scara_real x30 = x16 - x24 * x26 * x26;
+    scara_real x31 = SCARA_K(1.0) / x30;
+    scara_real x32 = x31 * (x17 - x27 * x28);
+    scara_real x33 = x31 * (x20 - x27 * x29);
+    scara_real x34 = x19 - x24 * x28 * x28 - x30 * x32 * x32;
+    scara_real x35 = SCARA_K(1.0) / x34;
+    scara_real x36 = x35 * (x17 - x24 * x28 * x29 - x30 * x32 * x33);
+    scara_real x37 = x23 - x24 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36;
+    if (!(x24 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 64; ++i) {
+            Fx[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 32; ++i) {
+            Fu[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x30 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 64; ++i) {
+            Fx[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 32; ++i) {
+            Fu[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x34 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 64; ++i) {
+            Fx[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 32; ++i) {
+            Fu[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    if (!(x37 >= SCARA_PD_TOL)) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 64; ++i) {
+            Fx[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 32; ++i) {
+            Fu[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_NOT_POSITIVE_DEFINITE;
+    }
+    scara_real x2 = qd[0] * qd[0];
+    scara_real x3 = SCARA_SIN(q[1]);
+    scara_real x4 = SCARA_K(0.2234375) * x3;
+    scara_real x5 = x2 * x4;
+    scara_real x6 = SCARA_K(0.325) * x0;
+    scara_real x7 = x6 * x2;
+    scara_real x8 = qd[0] + qd[1];
+    scara_real x9 = x7 + SCARA_K(0.6875) * x8 * x8;
+    scara_real x10 = SCARA_K(0.325) * x3;
+    scara_real x11 = SCARA_K(0.446875) * x3 * qd[0];
+    scara_real x12 = x0 * qd[0];
+    scara_real x13 = SCARA_K(1.375) * (qd[0] + qd[1]);
+    scara_real x38 = SCARA_K(1.0) / x37;
+    scara_real x39 = x26 * x32 - x28;
+    scara_real x40 = x39 * x35;
+    scara_real x41 = x26 * x33 - x29 - x36 * x39;
+    scara_real x42 = x41 * x38;
+    scara_real x43 = x32 * x36 - x33;
+    scara_real x44 = x43 * x38;
+    scara_real x45 = x25 + x31 * x26 * x26 + x35 * x39 * x39 + x38 * x41 * x41;
+    scara_real x46 = x45 * dt[0];
+    scara_real x47 = x42 * x43 - x40 * x32 - x26 * x31;
+    scara_real x48 = x47 * dt[0];
+    scara_real x49 = x40 - x42 * x36;
+    scara_real x50 = x49 * dt[0];
+    scara_real x51 = x42;
+    scara_real x52 = x51 * dt[0];
+    scara_real x53 = x31 + x35 * x32 * x32 + x38 * x43 * x43;
+    scara_real x54 = -(x44 * x36 + x32 * x35);
+    scara_real x55 = x54 * dt[0];
+    scara_real x56 = x44;
+    scara_real x57 = x56 * dt[0];
+    scara_real x58 = x35 + x38 * x36 * x36;
+    scara_real x59 = -x36 * x38;
+    scara_real x60 = x59 * dt[0];
+    scara_real x61 = tau[0] + x9 * x10 - x5 - SCARA_K(0.105625) * x0 * x2 * x3;
+    scara_real x62 = tau[1] - x5;
+    scara_real x63 = SCARA_K(9.81) + tau[2];
+    scara_real x64 = x61 * x45 + x62 * x47 + x63 * x49 + x51 * tau[3];
+    scara_real x65 = x1 * x2 - x4 * x64;
+    scara_real x66 = x61 * x47 + x62 * x53 + x63 * x54 + x56 * tau[3];
+    scara_real x67 = x61 * x49 + x62 * x54 + x63 * x58 + x59 * tau[3];
+    scara_real x68 = x61 * x51 + x62 * x56 + x63 * x59 + x38 * tau[3];
+    scara_real x69 = x65 + x6 * (x7 - x9) - x10 * (SCARA_K(0.6875) * (x64 + x66));
+    scara_real x70 = x65;
+    scara_real x71 = x11 + SCARA_K(0.21125) * x12 * x3 - x10 * (x13 + SCARA_K(0.65) * x12);
+    scara_real x72 = x10 * x13;
+    scara_real x73 = x11;
+    scara_real x74 = qd[0] + dt[0] * x64;
+    scara_real x75 = qd[1] + dt[0] * x66;
+    scara_real x76 = qd[2] + dt[0] * x67;
+    scara_real x77 = qd[3] + dt[0] * x68;
+    scara_real x78 = -dt[0] * (x69 * x45 + x70 * x47);
+    scara_real x79 = SCARA_K(1.0) - dt[0] * (x71 * x45 + x73 * x47);
+    scara_real x80 = x46 * x72;
+    scara_real x81 = -dt[0] * (x69 * x47 + x70 * x53);
+    scara_real x82 = SCARA_K(1.0) + x48 * x72;
+    scara_real x83 = -dt[0] * (x71 * x47 + x73 * x53);
+    scara_real x84 = -dt[0] * (x69 * x49 + x70 * x54);
+    scara_real x85 = -dt[0] * (x71 * x49 + x73 * x54);
+    scara_real x86 = x50 * x72;
+    scara_real x87 = -dt[0] * (x69 * x51 + x70 * x56);
+    scara_real x88 = -dt[0] * (x71 * x51 + x73 * x56);
+    scara_real x89 = x52 * x72;
+    scara_real x90 = x46;
+    scara_real x91 = x48;
+    scara_real x92 = x91 * dt[0];
+    scara_real x93 = x53 * dt[0];
+    scara_real x94 = x50;
+    scara_real x95 = x94 * dt[0];
+    scara_real x96 = x55;
+    scara_real x97 = x96 * dt[0];
+    scara_real x98 = x58 * dt[0];
+    scara_real x99 = x52;
+    scara_real x100 = x99 * dt[0];
+    scara_real x101 = x57;
+    scara_real x102 = x101 * dt[0];
+    scara_real x103 = x60;
+    scara_real x104 = x103 * dt[0];
+    scara_real x105 = x38 * dt[0];
+    q_next[0] = q[0] + x74 * dt[0];
+    q_next[1] = q[1] + x75 * dt[0];
+    q_next[2] = q[2] + x76 * dt[0];
+    q_next[3] = q[3] + x77 * dt[0];
+    qd_next[0] = x74;
+    qd_next[1] = x75;
+    qd_next[2] = x76;
+    qd_next[3] = x77;
+    Fx[0] = SCARA_K(1.0);
+    Fx[1] = x78 * dt[0];
+    Fx[2] = SCARA_K(0.0);
+    Fx[3] = SCARA_K(0.0);
+    Fx[4] = x79 * dt[0];
+    Fx[5] = x80 * dt[0];
+    Fx[6] = SCARA_K(0.0);
+    Fx[7] = SCARA_K(0.0);
+    Fx[8] = SCARA_K(0.0);
+    Fx[9] = SCARA_K(1.0) + x81 * dt[0];
+    Fx[10] = SCARA_K(0.0);
+    Fx[11] = SCARA_K(0.0);
+    Fx[12] = x83 * dt[0];
+    Fx[13] = x82 * dt[0];
+    Fx[14] = SCARA_K(0.0);
+    Fx[15] = SCARA_K(0.0);
+    Fx[16] = SCARA_K(0.0);
+    Fx[17] = x84 * dt[0];
+    Fx[18] = SCARA_K(1.0);
+    Fx[19] = SCARA_K(0.0);
+    Fx[20] = x85 * dt[0];
+    Fx[21] = x86 * dt[0];
+    Fx[22] = dt[0];
+    Fx[23] = SCARA_K(0.0);
+    Fx[24] = SCARA_K(0.0);
+    Fx[25] = x87 * dt[0];
+    Fx[26] = SCARA_K(0.0);
+    Fx[27] = SCARA_K(1.0);
+    Fx[28] = x88 * dt[0];
+    Fx[29] = x89 * dt[0];
+    Fx[30] = SCARA_K(0.0);
+    Fx[31] = dt[0];
+    Fx[32] = SCARA_K(0.0);
+    Fx[33] = x78;
+    Fx[34] = SCARA_K(0.0);
+    Fx[35] = SCARA_K(0.0);
+    Fx[36] = x79;
+    Fx[37] = x80;
+    Fx[38] = SCARA_K(0.0);
+    Fx[39] = SCARA_K(0.0);
+    Fx[40] = SCARA_K(0.0);
+    Fx[41] = x81;
+    Fx[42] = SCARA_K(0.0);
+    Fx[43] = SCARA_K(0.0);
+    Fx[44] = x83;
+    Fx[45] = x82;
+    Fx[46] = SCARA_K(0.0);
+    Fx[47] = SCARA_K(0.0);
+    Fx[48] = SCARA_K(0.0);
+    Fx[49] = x84;
+    Fx[50] = SCARA_K(0.0);
+    Fx[51] = SCARA_K(0.0);
+    Fx[52] = x85;
+    Fx[53] = x86;
+    Fx[54] = SCARA_K(1.0);
+    Fx[55] = SCARA_K(0.0);
+    Fx[56] = SCARA_K(0.0);
+    Fx[57] = x87;
+    Fx[58] = SCARA_K(0.0);
+    Fx[59] = SCARA_K(0.0);
+    Fx[60] = x88;
+    Fx[61] = x89;
+    Fx[62] = SCARA_K(0.0);
+    Fx[63] = SCARA_K(1.0);
+    Fu[0] = x90 * dt[0];
+    Fu[1] = x92;
+    Fu[2] = x95;
+    Fu[3] = x100;
+    Fu[4] = x92;
+    Fu[5] = x93 * dt[0];
+    Fu[6] = x97;
+    Fu[7] = x102;
+    Fu[8] = x95;
+    Fu[9] = x97;
+    Fu[10] = x98 * dt[0];
+    Fu[11] = x104;
+    Fu[12] = x100;
+    Fu[13] = x102;
+    Fu[14] = x104;
+    Fu[15] = x105 * dt[0];
+    Fu[16] = x90;
+    Fu[17] = x91;
+    Fu[18] = x94;
+    Fu[19] = x99;
+    Fu[20] = x91;
+    Fu[21] = x93;
+    Fu[22] = x96;
+    Fu[23] = x101;
+    Fu[24] = x94;
+    Fu[25] = x96;
+    Fu[26] = x98;
+    Fu[27] = x103;
+    Fu[28] = x99;
+    Fu[29] = x101;
+    Fu[30] = x103;
+    Fu[31] = x105;
+    if (!(scara_all_finite(q_next, 4) && scara_all_finite(qd_next, 4) && scara_all_finite(Fx, 64) && scara_all_finite(Fu, 32))) {
+        for (int i = 0; i < 4; ++i) {
+            q_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 4; ++i) {
+            qd_next[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 64; ++i) {
+            Fx[i] = SCARA_K(0.0);
+        }
+        for (int i = 0; i < 32; ++i) {
+            Fu[i] = SCARA_K(0.0);
+        }
+        return SCARA_E_OVERFLOW;
+    }
+    return SCARA_OK;
+}
+
 /* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 28 temporaries.
  * Stack frame: 192 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */

@@ -470,6 +470,48 @@ void scara_inverse_dynamics_derivatives(const scara_real q[4], const scara_real 
  */
 int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4], scara_real dqdd_dq[SCARA_RESTRICT 16], scara_real dqdd_dqd[SCARA_RESTRICT 16], scara_real Ainv[SCARA_RESTRICT 16]);
 
+/* scara_step: one step of the forward dynamics: (q, qd) after dt with tau held.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[4] joint positions (rad or m)
+ * In:  qd[4] joint velocities (rad/s or m/s)
+ * In:  tau[4] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[4] joint positions after the step
+ * Out: qd_next[4] joint velocities after the step
+ * Returns SCARA_OK, or SCARA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 62 mul, 39 add, 4 div, 2 trig, 0 sqrt (107 total), 42 temporaries.
+ * Stack frame: 160 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4]);
+
+/* scara_step_derivatives: one step of the forward dynamics and its Jacobians Fx, Fu.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Fx and Fu are the exact derivatives of that step (the discrete model's
+ * linearisation), by the chain rule through each stage's d qdd/d(q, qd, tau).
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[4] joint positions (rad or m)
+ * In:  qd[4] joint velocities (rad/s or m/s)
+ * In:  tau[4] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[4] joint positions after the step
+ * Out: qd_next[4] joint velocities after the step
+ * Out: Fx[64] 8x8 row-major: d(q+, qd+)/d(q, qd)
+ * Out: Fu[32] 8x4 row-major: d(q+, qd+)/d tau
+ * Returns SCARA_OK, or SCARA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 163 mul, 82 add, 4 div, 2 trig, 0 sqrt (251 total), 103 temporaries.
+ * Stack frame: 304 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4], scara_real Fx[SCARA_RESTRICT 64], scara_real Fu[SCARA_RESTRICT 32]);
+
 /* scara_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is
  * inverse_dynamics. Every sin, cos and shared subexpression is computed once.

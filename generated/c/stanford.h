@@ -95,6 +95,15 @@ extern "C" {
 #endif
 #endif
 
+/* smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2)); override by defining it before including this file. */
+#ifndef STANFORD_TASK_TOL
+#if STANFORD_REAL_IS_FLOAT
+#define STANFORD_TASK_TOL 1e-4f
+#else
+#define STANFORD_TASK_TOL 1e-9
+#endif
+#endif
+
 /* stanford_fk: forward kinematics: pose of the tool in the world frame.
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[6] joint positions (rad or m)
@@ -534,6 +543,87 @@ void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanf
  * Stack frame: 1008 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6], stanford_real dqdd_dq[STANFORD_RESTRICT 36], stanford_real dqdd_dqd[STANFORD_RESTRICT 36], stanford_real Ainv[STANFORD_RESTRICT 36]);
+
+/* stanford_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * In:  q[6] joint positions (rad or m)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 644 mul, 436 add, 12 div, 8 trig, 0 sqrt (1100 total), 345 temporaries.
+ * Stack frame: 624 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[STANFORD_RESTRICT 36]);
+
+/* stanford_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
+ * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Out: mu[6] velocity force [f; m] (N, N m)
+ * Out: p[6] gravity force [f; m] (N, N m)
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1107 mul, 794 add, 12 div, 8 trig, 0 sqrt (1921 total), 524 temporaries.
+ * Stack frame: 1184 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real qd[6], stanford_real Lambda[STANFORD_RESTRICT 36], stanford_real mu[STANFORD_RESTRICT 6], stanford_real p[STANFORD_RESTRICT 6]);
+
+/* stanford_step: one step of the forward dynamics: (q, qd) after dt with tau held.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[6] joint positions after the step
+ * Out: qd_next[6] joint velocities after the step
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 301 mul, 204 add, 6 div, 6 trig, 0 sqrt (517 total), 177 temporaries.
+ * Stack frame: 528 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int stanford_step(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real dt[1], stanford_real q_next[STANFORD_RESTRICT 6], stanford_real qd_next[STANFORD_RESTRICT 6]);
+
+/* stanford_step_derivatives: one step of the forward dynamics and its Jacobians Fx, Fu.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Fx and Fu are the exact derivatives of that step (the discrete model's
+ * linearisation), by the chain rule through each stage's d qdd/d(q, qd, tau).
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[6] joint positions after the step
+ * Out: qd_next[6] joint velocities after the step
+ * Out: Fx[144] 12x12 row-major: d(q+, qd+)/d(q, qd)
+ * Out: Fu[72] 12x6 row-major: d(q+, qd+)/d tau
+ * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1532 mul, 1042 add, 6 div, 6 trig, 0 sqrt (2586 total), 768 temporaries.
+ * Stack frame: 1168 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int stanford_step_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real dt[1], stanford_real q_next[STANFORD_RESTRICT 6], stanford_real qd_next[STANFORD_RESTRICT 6], stanford_real Fx[STANFORD_RESTRICT 144], stanford_real Fu[STANFORD_RESTRICT 72]);
 
 /* stanford_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is

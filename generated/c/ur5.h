@@ -95,6 +95,15 @@ extern "C" {
 #endif
 #endif
 
+/* smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2)); override by defining it before including this file. */
+#ifndef UR5_TASK_TOL
+#if UR5_REAL_IS_FLOAT
+#define UR5_TASK_TOL 1e-4f
+#else
+#define UR5_TASK_TOL 1e-9
+#endif
+#endif
+
 /* ur5_fk: forward kinematics: pose of the tool in the world frame.
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[6] joint positions (rad or m)
@@ -537,6 +546,87 @@ void ur5_inverse_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6],
  * Stack frame: 1376 B (double), 752 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6], ur5_real dqdd_dq[UR5_RESTRICT 36], ur5_real dqdd_dqd[UR5_RESTRICT 36], ur5_real Ainv[UR5_RESTRICT 36]);
+
+/* ur5_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * In:  q[6] joint positions (rad or m)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Returns UR5_OK, or UR5_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns UR5_OK, or UR5_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 636 mul, 449 add, 12 div, 14 trig, 0 sqrt (1111 total), 322 temporaries.
+ * Stack frame: 656 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]);
+
+/* ur5_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
+ * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
+ * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
+ * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
+ * loses a direction and Lambda grows without bound).
+ * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
+ * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
+ * Out: mu[6] velocity force [f; m] (N, N m)
+ * Out: p[6] gravity force [f; m] (N, N m)
+ * Returns UR5_OK, or UR5_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
+ * Returns UR5_OK, or UR5_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1153 mul, 850 add, 12 div, 14 trig, 0 sqrt (2029 total), 527 temporaries.
+ * Stack frame: 1360 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real Lambda[UR5_RESTRICT 36], ur5_real mu[UR5_RESTRICT 6], ur5_real p[UR5_RESTRICT 6]);
+
+/* ur5_step: one step of the forward dynamics: (q, qd) after dt with tau held.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[6] joint positions after the step
+ * Out: qd_next[6] joint velocities after the step
+ * Returns UR5_OK, or UR5_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 343 mul, 242 add, 6 div, 12 trig, 0 sqrt (603 total), 207 temporaries.
+ * Stack frame: 640 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int ur5_step(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real dt[1], ur5_real q_next[UR5_RESTRICT 6], ur5_real qd_next[UR5_RESTRICT 6]);
+
+/* ur5_step_derivatives: one step of the forward dynamics and its Jacobians Fx, Fu.
+ * Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+ * Fx and Fu are the exact derivatives of that step (the discrete model's
+ * linearisation), by the chain rule through each stage's d qdd/d(q, qd, tau).
+ * Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+ * stage overflows); on failure every output is zero.
+ * In:  q[6] joint positions (rad or m)
+ * In:  qd[6] joint velocities (rad/s or m/s)
+ * In:  tau[6] joint torques or forces, held over the step
+ * In:  dt[1] the step (s)
+ * Out: q_next[6] joint positions after the step
+ * Out: qd_next[6] joint velocities after the step
+ * Out: Fx[144] 12x12 row-major: d(q+, qd+)/d(q, qd)
+ * Out: Fu[72] 12x6 row-major: d(q+, qd+)/d tau
+ * Returns UR5_OK, or UR5_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T factorisation of A is below tolerance.
+ * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
+ * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
+ * type). The outputs are then zero.
+ * Cost: 1909 mul, 1372 add, 6 div, 12 trig, 0 sqrt (3299 total), 989 temporaries.
+ * Stack frame: 1552 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ */
+int ur5_step_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real dt[1], ur5_real q_next[UR5_RESTRICT 6], ur5_real qd_next[UR5_RESTRICT 6], ur5_real Fx[UR5_RESTRICT 144], ur5_real Fu[UR5_RESTRICT 72]);
 
 /* ur5_model: one control cycle's model: tool pose, jacobian0, A, velocity terms h and G.
  * T, J, A and G as fk, jacobian0, mass_matrix and gravity; tau = A qdd + h + G is

@@ -2165,6 +2165,339 @@ def forward_dynamics_derivatives(q, qd, tau):
     return qdd, dqdd_dq, dqdd_dqd, Ainv, status
 
 
+def step(q, qd, tau, dt):
+    """One step of the forward dynamics: (q, qd) after dt with tau held.
+
+    Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+    Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+    stage overflows); on failure every output is zero.
+    Returns q_next of shape batch + (4,): joint positions after the step.
+    Returns qd_next of shape batch + (4,): joint velocities after the step.
+    """
+    q = _batch("q", q, 4)
+    qd = _batch("qd", qd, 4)
+    tau = _batch("tau", tau, 4)
+    dt = _batch("dt", dt, 1)
+    batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], tau.shape[:-1], dt.shape[:-1], )
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        x0 = np.cos(q[..., 1])
+        x5 = 0.7541364583333333 + 0.446875 * x0
+        x6 = 0.152928125 + 0.2234375 * x0
+        x7 = 0.152928125
+        x8 = 0.0
+        x10 = 1.0
+        x11 = (-7.8125e-05)
+        x14 = 7.8125e-05
+        x18 = x5
+        x19 = 1.0 / x18
+        x20 = x6 * x19
+        x21 = x18 * x20
+        x22 = x8 * x19
+        x23 = x11 * x19
+        x24 = x7 - x18 * x20 * x20
+        x25 = 1.0 / x24
+        x26 = x25 * (x8 - x21 * x22)
+        x27 = x25 * (x11 - x21 * x23)
+        x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26
+        x29 = 1.0 / x28
+        x30 = x29 * (x8 - x18 * x22 * x23 - x24 * x26 * x27)
+        x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30
+        x1 = qd[..., 0] * qd[..., 0]
+        x2 = np.sin(q[..., 1])
+        x3 = x1 * x2
+        x4 = 0.2234375 * x3
+        x15 = qd[..., 0] + qd[..., 1]
+        x16 = tau[..., 0] + 0.325 * x2 * (0.6875 * x15 * x15 + 0.325 * x0 * x1) - x4 - 0.105625 * x0 * x3
+        x17 = tau[..., 3]
+        x32 = 1.0 / x31
+        x33 = x16
+        x34 = tau[..., 1] - x4 - x20 * x33
+        x35 = 9.81 + tau[..., 2] - x22 * x33 - x26 * x34
+        x36 = x17 - x23 * x33 - x27 * x34 - x30 * x35
+        x37 = x32 * x36
+        x38 = x29 * x35 - x30 * x37
+        x39 = x25 * x34 - x26 * x38 - x27 * x37
+        x40 = x19 * x33 - x20 * x39 - x22 * x38 - x23 * x37
+        x41 = qd[..., 0] + x40 * dt[..., 0]
+        x42 = qd[..., 1] + x39 * dt[..., 0]
+        x43 = qd[..., 2] + x38 * dt[..., 0]
+        x44 = qd[..., 3] + x37 * dt[..., 0]
+        q_next = np.zeros(batch + (4,))
+        q_next[(..., 0, )] = q[..., 0] + x41 * dt[..., 0]
+        q_next[(..., 1, )] = q[..., 1] + x42 * dt[..., 0]
+        q_next[(..., 2, )] = q[..., 2] + x43 * dt[..., 0]
+        q_next[(..., 3, )] = q[..., 3] + x44 * dt[..., 0]
+        qd_next = np.zeros(batch + (4,))
+        qd_next[(..., 0, )] = x41
+        qd_next[(..., 1, )] = x42
+        qd_next[(..., 2, )] = x43
+        qd_next[(..., 3, )] = x44
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1) & np.isfinite(tau).all(-1) & np.isfinite(dt).all(-1), batch)
+    results_finite = np.isfinite(q_next.reshape(batch + (-1,))).all(-1) & np.isfinite(qd_next.reshape(batch + (-1,))).all(-1)
+    # the first guard that fails gives the status, as in the C
+    status = np.zeros(batch, dtype=int)
+    status = np.where(x31 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x28 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x18 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
+    ok = status == 0
+    q_next[~ok] = 0.0
+    qd_next[~ok] = 0.0
+    return q_next, qd_next, status
+
+
+def step_derivatives(q, qd, tau, dt):
+    """One step of the forward dynamics and its jacobians fx, fu.
+
+    Semi-implicit (symplectic) Euler: qd+ = qd + dt qdd(q, qd, tau), q+ = q + dt qd+.
+    Fx and Fu are the exact derivatives of that step (the discrete model's
+    linearisation), by the chain rule through each stage's d qdd/d(q, qd, tau).
+    Same status as forward_dynamics (the LDL^T pivots of A at q; E_OVERFLOW when a
+    stage overflows); on failure every output is zero.
+    Returns q_next of shape batch + (4,): joint positions after the step.
+    Returns qd_next of shape batch + (4,): joint velocities after the step.
+    Returns Fx of shape batch + (8, 8): 8x8 row-major: d(q+, qd+)/d(q, qd).
+    Returns Fu of shape batch + (8, 4): 8x4 row-major: d(q+, qd+)/d tau.
+    """
+    q = _batch("q", q, 4)
+    qd = _batch("qd", qd, 4)
+    tau = _batch("tau", tau, 4)
+    dt = _batch("dt", dt, 1)
+    batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], tau.shape[:-1], dt.shape[:-1], )
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        x0 = np.cos(q[..., 1])
+        x1 = 0.2234375 * x0
+        x14 = 0.7541364583333333 + 0.446875 * x0
+        x15 = 0.152928125 + x1
+        x16 = 0.152928125
+        x17 = 0.0
+        x19 = 1.0
+        x20 = (-7.8125e-05)
+        x23 = 7.8125e-05
+        x24 = x14
+        x25 = 1.0 / x24
+        x26 = x15 * x25
+        x27 = x24 * x26
+        x28 = x17 * x25
+        x29 = x20 * x25
+        x30 = x16 - x24 * x26 * x26
+        x31 = 1.0 / x30
+        x32 = x31 * (x17 - x27 * x28)
+        x33 = x31 * (x20 - x27 * x29)
+        x34 = x19 - x24 * x28 * x28 - x30 * x32 * x32
+        x35 = 1.0 / x34
+        x36 = x35 * (x17 - x24 * x28 * x29 - x30 * x32 * x33)
+        x37 = x23 - x24 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36
+        x2 = qd[..., 0] * qd[..., 0]
+        x3 = np.sin(q[..., 1])
+        x4 = 0.2234375 * x3
+        x5 = x2 * x4
+        x6 = 0.325 * x0
+        x7 = x6 * x2
+        x8 = qd[..., 0] + qd[..., 1]
+        x9 = x7 + 0.6875 * x8 * x8
+        x10 = 0.325 * x3
+        x11 = 0.446875 * x3 * qd[..., 0]
+        x12 = x0 * qd[..., 0]
+        x13 = 1.375 * (qd[..., 0] + qd[..., 1])
+        x38 = 1.0 / x37
+        x39 = x26 * x32 - x28
+        x40 = x39 * x35
+        x41 = x26 * x33 - x29 - x36 * x39
+        x42 = x41 * x38
+        x43 = x32 * x36 - x33
+        x44 = x43 * x38
+        x45 = x25 + x31 * x26 * x26 + x35 * x39 * x39 + x38 * x41 * x41
+        x46 = x45 * dt[..., 0]
+        x47 = x42 * x43 - x40 * x32 - x26 * x31
+        x48 = x47 * dt[..., 0]
+        x49 = x40 - x42 * x36
+        x50 = x49 * dt[..., 0]
+        x51 = x42
+        x52 = x51 * dt[..., 0]
+        x53 = x31 + x35 * x32 * x32 + x38 * x43 * x43
+        x54 = -(x44 * x36 + x32 * x35)
+        x55 = x54 * dt[..., 0]
+        x56 = x44
+        x57 = x56 * dt[..., 0]
+        x58 = x35 + x38 * x36 * x36
+        x59 = -x36 * x38
+        x60 = x59 * dt[..., 0]
+        x61 = tau[..., 0] + x9 * x10 - x5 - 0.105625 * x0 * x2 * x3
+        x62 = tau[..., 1] - x5
+        x63 = 9.81 + tau[..., 2]
+        x64 = x61 * x45 + x62 * x47 + x63 * x49 + x51 * tau[..., 3]
+        x65 = x1 * x2 - x4 * x64
+        x66 = x61 * x47 + x62 * x53 + x63 * x54 + x56 * tau[..., 3]
+        x67 = x61 * x49 + x62 * x54 + x63 * x58 + x59 * tau[..., 3]
+        x68 = x61 * x51 + x62 * x56 + x63 * x59 + x38 * tau[..., 3]
+        x69 = x65 + x6 * (x7 - x9) - x10 * (0.6875 * (x64 + x66))
+        x70 = x65
+        x71 = x11 + 0.21125 * x12 * x3 - x10 * (x13 + 0.65 * x12)
+        x72 = x10 * x13
+        x73 = x11
+        x74 = qd[..., 0] + dt[..., 0] * x64
+        x75 = qd[..., 1] + dt[..., 0] * x66
+        x76 = qd[..., 2] + dt[..., 0] * x67
+        x77 = qd[..., 3] + dt[..., 0] * x68
+        x78 = -dt[..., 0] * (x69 * x45 + x70 * x47)
+        x79 = 1.0 - dt[..., 0] * (x71 * x45 + x73 * x47)
+        x80 = x46 * x72
+        x81 = -dt[..., 0] * (x69 * x47 + x70 * x53)
+        x82 = 1.0 + x48 * x72
+        x83 = -dt[..., 0] * (x71 * x47 + x73 * x53)
+        x84 = -dt[..., 0] * (x69 * x49 + x70 * x54)
+        x85 = -dt[..., 0] * (x71 * x49 + x73 * x54)
+        x86 = x50 * x72
+        x87 = -dt[..., 0] * (x69 * x51 + x70 * x56)
+        x88 = -dt[..., 0] * (x71 * x51 + x73 * x56)
+        x89 = x52 * x72
+        x90 = x46
+        x91 = x48
+        x92 = x91 * dt[..., 0]
+        x93 = x53 * dt[..., 0]
+        x94 = x50
+        x95 = x94 * dt[..., 0]
+        x96 = x55
+        x97 = x96 * dt[..., 0]
+        x98 = x58 * dt[..., 0]
+        x99 = x52
+        x100 = x99 * dt[..., 0]
+        x101 = x57
+        x102 = x101 * dt[..., 0]
+        x103 = x60
+        x104 = x103 * dt[..., 0]
+        x105 = x38 * dt[..., 0]
+        q_next = np.zeros(batch + (4,))
+        q_next[(..., 0, )] = q[..., 0] + x74 * dt[..., 0]
+        q_next[(..., 1, )] = q[..., 1] + x75 * dt[..., 0]
+        q_next[(..., 2, )] = q[..., 2] + x76 * dt[..., 0]
+        q_next[(..., 3, )] = q[..., 3] + x77 * dt[..., 0]
+        qd_next = np.zeros(batch + (4,))
+        qd_next[(..., 0, )] = x74
+        qd_next[(..., 1, )] = x75
+        qd_next[(..., 2, )] = x76
+        qd_next[(..., 3, )] = x77
+        Fx = np.zeros(batch + (8, 8))
+        Fx[(..., 0, 0, )] = 1.0
+        Fx[(..., 0, 1, )] = x78 * dt[..., 0]
+        Fx[(..., 0, 2, )] = 0.0
+        Fx[(..., 0, 3, )] = 0.0
+        Fx[(..., 0, 4, )] = x79 * dt[..., 0]
+        Fx[(..., 0, 5, )] = x80 * dt[..., 0]
+        Fx[(..., 0, 6, )] = 0.0
+        Fx[(..., 0, 7, )] = 0.0
+        Fx[(..., 1, 0, )] = 0.0
+        Fx[(..., 1, 1, )] = 1.0 + x81 * dt[..., 0]
+        Fx[(..., 1, 2, )] = 0.0
+        Fx[(..., 1, 3, )] = 0.0
+        Fx[(..., 1, 4, )] = x83 * dt[..., 0]
+        Fx[(..., 1, 5, )] = x82 * dt[..., 0]
+        Fx[(..., 1, 6, )] = 0.0
+        Fx[(..., 1, 7, )] = 0.0
+        Fx[(..., 2, 0, )] = 0.0
+        Fx[(..., 2, 1, )] = x84 * dt[..., 0]
+        Fx[(..., 2, 2, )] = 1.0
+        Fx[(..., 2, 3, )] = 0.0
+        Fx[(..., 2, 4, )] = x85 * dt[..., 0]
+        Fx[(..., 2, 5, )] = x86 * dt[..., 0]
+        Fx[(..., 2, 6, )] = dt[..., 0]
+        Fx[(..., 2, 7, )] = 0.0
+        Fx[(..., 3, 0, )] = 0.0
+        Fx[(..., 3, 1, )] = x87 * dt[..., 0]
+        Fx[(..., 3, 2, )] = 0.0
+        Fx[(..., 3, 3, )] = 1.0
+        Fx[(..., 3, 4, )] = x88 * dt[..., 0]
+        Fx[(..., 3, 5, )] = x89 * dt[..., 0]
+        Fx[(..., 3, 6, )] = 0.0
+        Fx[(..., 3, 7, )] = dt[..., 0]
+        Fx[(..., 4, 0, )] = 0.0
+        Fx[(..., 4, 1, )] = x78
+        Fx[(..., 4, 2, )] = 0.0
+        Fx[(..., 4, 3, )] = 0.0
+        Fx[(..., 4, 4, )] = x79
+        Fx[(..., 4, 5, )] = x80
+        Fx[(..., 4, 6, )] = 0.0
+        Fx[(..., 4, 7, )] = 0.0
+        Fx[(..., 5, 0, )] = 0.0
+        Fx[(..., 5, 1, )] = x81
+        Fx[(..., 5, 2, )] = 0.0
+        Fx[(..., 5, 3, )] = 0.0
+        Fx[(..., 5, 4, )] = x83
+        Fx[(..., 5, 5, )] = x82
+        Fx[(..., 5, 6, )] = 0.0
+        Fx[(..., 5, 7, )] = 0.0
+        Fx[(..., 6, 0, )] = 0.0
+        Fx[(..., 6, 1, )] = x84
+        Fx[(..., 6, 2, )] = 0.0
+        Fx[(..., 6, 3, )] = 0.0
+        Fx[(..., 6, 4, )] = x85
+        Fx[(..., 6, 5, )] = x86
+        Fx[(..., 6, 6, )] = 1.0
+        Fx[(..., 6, 7, )] = 0.0
+        Fx[(..., 7, 0, )] = 0.0
+        Fx[(..., 7, 1, )] = x87
+        Fx[(..., 7, 2, )] = 0.0
+        Fx[(..., 7, 3, )] = 0.0
+        Fx[(..., 7, 4, )] = x88
+        Fx[(..., 7, 5, )] = x89
+        Fx[(..., 7, 6, )] = 0.0
+        Fx[(..., 7, 7, )] = 1.0
+        Fu = np.zeros(batch + (8, 4))
+        Fu[(..., 0, 0, )] = x90 * dt[..., 0]
+        Fu[(..., 0, 1, )] = x92
+        Fu[(..., 0, 2, )] = x95
+        Fu[(..., 0, 3, )] = x100
+        Fu[(..., 1, 0, )] = x92
+        Fu[(..., 1, 1, )] = x93 * dt[..., 0]
+        Fu[(..., 1, 2, )] = x97
+        Fu[(..., 1, 3, )] = x102
+        Fu[(..., 2, 0, )] = x95
+        Fu[(..., 2, 1, )] = x97
+        Fu[(..., 2, 2, )] = x98 * dt[..., 0]
+        Fu[(..., 2, 3, )] = x104
+        Fu[(..., 3, 0, )] = x100
+        Fu[(..., 3, 1, )] = x102
+        Fu[(..., 3, 2, )] = x104
+        Fu[(..., 3, 3, )] = x105 * dt[..., 0]
+        Fu[(..., 4, 0, )] = x90
+        Fu[(..., 4, 1, )] = x91
+        Fu[(..., 4, 2, )] = x94
+        Fu[(..., 4, 3, )] = x99
+        Fu[(..., 5, 0, )] = x91
+        Fu[(..., 5, 1, )] = x93
+        Fu[(..., 5, 2, )] = x96
+        Fu[(..., 5, 3, )] = x101
+        Fu[(..., 6, 0, )] = x94
+        Fu[(..., 6, 1, )] = x96
+        Fu[(..., 6, 2, )] = x98
+        Fu[(..., 6, 3, )] = x103
+        Fu[(..., 7, 0, )] = x99
+        Fu[(..., 7, 1, )] = x101
+        Fu[(..., 7, 2, )] = x103
+        Fu[(..., 7, 3, )] = x105
+    # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
+    finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1) & np.isfinite(tau).all(-1) & np.isfinite(dt).all(-1), batch)
+    results_finite = np.isfinite(q_next.reshape(batch + (-1,))).all(-1) & np.isfinite(qd_next.reshape(batch + (-1,))).all(-1) & np.isfinite(Fx.reshape(batch + (-1,))).all(-1) & np.isfinite(Fu.reshape(batch + (-1,))).all(-1)
+    # the first guard that fails gives the status, as in the C
+    status = np.zeros(batch, dtype=int)
+    status = np.where(x37 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x34 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x30 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
+    status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
+    ok = status == 0
+    q_next[~ok] = 0.0
+    qd_next[~ok] = 0.0
+    Fx[~ok] = 0.0
+    Fu[~ok] = 0.0
+    return q_next, qd_next, Fx, Fu, status
+
+
 def model(q, qd):
     """One control cycle's model: tool pose, jacobian0, a, velocity terms h and g.
 
