@@ -15,6 +15,7 @@ from bench import (
     cortex_m4,
     cortex_m4_timing,
     ik_solve,
+    ilqr_m4,
     manifest,
     report,
     scaling,
@@ -119,6 +120,13 @@ def main(argv: list[str] | None = None) -> int:
         results["cortex_m4"]["instructions"] = cortex_m4_timing.results(
             args.generated, args.compare, functions
         )
+        if args.compare == "puma560":
+            ilqr = ilqr_m4.run(args.generated)
+            results["cortex_m4"]["ilqr"] = {
+                "iterations": ilqr.iterations,
+                "instructions_per_iteration": ilqr.instructions_per_iteration,
+                "reached": ilqr.reached,
+            }
     elif not args.no_cortex_m4:
         results["notes"].append(
             "arm-none-eabi-gcc or qemu-system-arm not found: no Cortex-M4F figures"

@@ -315,6 +315,14 @@ def cortex_m4_table(results: Results) -> list[str]:
             f"for poly_sincosf): {'passed' if hooked['passed'] else 'FAILED'}, worst error "
             f"{max(hooked['errors'].values()):.1e}."
         )
+    ilqr = m4.get("ilqr")
+    if ilqr:
+        lines.append(
+            f"examples/c/ilqr (float, -O2): {ilqr['iterations']} iterations, "
+            f"{number(ilqr['instructions_per_iteration'])} instructions per iteration "
+            f"(75 step_derivatives, the backward pass, the line search's rollouts); target "
+            f"{'reached' if ilqr['reached'] else 'MISSED'}."
+        )
     if libm:
         lines.append(
             "Instructions per call: QEMU -icount (one per virtual nanosecond) read through "

@@ -38,3 +38,24 @@ def test_ellipse_tracking_example_follows_the_path() -> None:
     # tenths of a radian or more
     step = re.search(r"largest joint step (\S+) rad", result.stdout)
     assert step is not None and float(step.group(1)) < 0.05
+
+
+def test_trajectory_optimisation_agrees_with_ad_and_generated_jacobians() -> None:
+    """Multiple shooting on `step`: with CasADi's AD and with step_derivatives as the
+    Function's Jacobian, IPOPT (tol 1e-12) ends at the same optimum, costs within 1e-8."""
+    result = subprocess.run(
+        [sys.executable, "-m", "examples.python.puma_trajectory_optimisation"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    costs = [
+        float(c)
+        for c in re.findall(r"Solve_Succeeded, \d+ iterations, .*cost (\S+),", result.stdout)
+    ]
+    assert len(costs) == 2, result.stdout
+    assert abs(costs[0] - costs[1]) <= 1e-8
+    torque = re.search(r"max torque difference (\S+) N m", result.stdout)
+    assert torque is not None and float(torque.group(1)) < 1e-6

@@ -51,7 +51,7 @@ def test_replayed_torques_reach_the_target_within_the_limits(tmp_path: Path, rea
     u = np.array(rows, dtype=float)
     assert u.shape == (HORIZON, 6)
     puma = load_module(GENERATED / "python" / "puma560_numpy.py")
-    limits = np.array([97.6, 186.4, 89.4, 24.2, 20.1, 21.3])  # robots/puma560.yaml
+    limits = puma.TORQUE_LIMIT
     assert np.all(np.abs(u) <= limits * (1 + 1e-6))
     q, qd = Q_START.copy(), np.zeros(6)
     for tau in u:

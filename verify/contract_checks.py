@@ -19,6 +19,7 @@ BAD_VALUES = (np.nan, np.inf, -np.inf)
 # Joint rates whose squares overflow the real type (double max 1.8e308, float 3.4e38), while
 # the rates themselves are representable.
 HUGE_RATE = {"double": 1e200, "float": 1e30}
+OVERFLOW_STATES = 8
 OVERFLOWING = (
     *("forward_dynamics", "forward_dynamics_param", "forward_dynamics_derivatives"),
     *("step", "step_derivatives", "task_space_dynamics"),
@@ -94,7 +95,11 @@ def check_arguments(backend: Backend, manifest: dict[str, Signature]) -> list[Ro
             )
         )
         if name in OVERFLOWING:
-            inputs = _valid_inputs(signature, 4, rng, params)
+            # states whose moderate call succeeds (a random q can be near-singular for a
+            # function with a singular status), then the same with huge rates
+            inputs = _valid_inputs(signature, OVERFLOW_STATES, rng, params)
+            fine = status_of(backend.call(name, signature, inputs)) == 0
+            inputs = {key: value[fine] for key, value in inputs.items()}
             inputs["qd"][:] = HUGE_RATE[backend.precision] * np.sign(inputs["qd"])
             result = backend.call(name, signature, inputs)
             missed = (status_of(result) != E_OVERFLOW) | ~_zero_outputs(result, signature)
@@ -103,9 +108,9 @@ def check_arguments(backend: Backend, manifest: dict[str, Signature]) -> list[Ro
                     name,
                     backend.name,
                     f"qd = {HUGE_RATE[backend.precision]:.0e}: E_OVERFLOW, zero",
-                    float(missed.sum()),
+                    float(missed.sum() + (int(fine.sum()) < OVERFLOW_STATES // 2)),
                     0.0,
-                    "4 states",
+                    f"{int(fine.sum())} of {OVERFLOW_STATES} states",
                 )
             )
     return rows

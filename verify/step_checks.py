@@ -41,7 +41,7 @@ def reference_step(
     k2 = f(q + dt / 2 * k1[0], qd + dt / 2 * k1[1])
     k3 = f(q + dt / 2 * k2[0], qd + dt / 2 * k2[1])
     k4 = f(q + dt * k3[0], qd + dt * k3[1])
-    return tuple(  # type: ignore[return-value]
+    return tuple(
         x + dt / 6 * (a + 2 * b + 2 * c + d)
         for x, a, b, c, d in zip((q, qd), k1, k2, k3, k4, strict=True)
     )

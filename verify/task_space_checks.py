@@ -29,7 +29,8 @@ E_SINGULAR = -1
 ALLOWED_CONDITION = 1e3
 # sigma_min(J) below this counts as an exact singularity (double rounding of J is ~1e-16)
 SINGULAR_SIGMA = 1e-10
-# the generated TASK_TOL: E_SINGULAR when a pivot of J A^-1 J^T is below it. Off a factor
+# the generated TASK_TOL: E_SINGULAR when a pivot D_j of M = J A^-1 J^T is below it times
+# M_jj. Off a factor
 # PIVOT_MARGIN from it either way the reference's pivots decide the status; between, both are
 # right (the generated pivots carry the precision's rounding).
 TASK_TOL = {"double": 1e-9, "float": 1e-4}
@@ -63,8 +64,10 @@ def check_task_space(
     M = J @ np.linalg.solve(A, np.swapaxes(J, 1, 2))
     Lambda_ref = np.linalg.inv(M)
     condition = np.linalg.cond(M)
-    # the LDL^T pivots of M are the squared diagonal of its Cholesky factor
-    pivots = (np.diagonal(np.linalg.cholesky(M), axis1=1, axis2=2) ** 2).min(axis=1)
+    # the LDL^T pivots of M are the squared diagonal of its Cholesky factor; the status
+    # compares each with M's diagonal entry of its row
+    diagonal = np.diagonal(M, axis1=1, axis2=2)
+    pivots = (np.diagonal(np.linalg.cholesky(M), axis1=1, axis2=2) ** 2 / diagonal).min(axis=1)
     rows: list[Row] = []
     for function in present:
         inputs = {"q": q} if function == "task_space_inertia" else {"q": q, "qd": qd}

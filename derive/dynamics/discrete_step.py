@@ -72,7 +72,7 @@ def _evaluate(
     if len(spec.outputs) == 1:
         return _Stage(list(exprs[:n]), None, None, None, definitions, guards)
     blocks = [sp.Matrix(n, n, list(exprs[n + k * n * n : n + (k + 1) * n * n])) for k in range(3)]
-    return _Stage(list(exprs[:n]), *blocks, definitions, guards)
+    return _Stage(list(exprs[:n]), blocks[0], blocks[1], blocks[2], definitions, guards)
 
 
 def _euler(
@@ -144,7 +144,11 @@ def _rk4(
 
 
 def _step_spec(
-    name: str, fd: FunctionSpec, robot: Robot, integrator: str, constants: Sequence
+    name: str,
+    fd: FunctionSpec,
+    robot: Robot,
+    integrator: str,
+    constants: Sequence[tuple[sp.Symbol, sp.Expr]],
 ) -> FunctionSpec:
     n = robot.n
     q, qd = joint_input(robot), velocity_input(robot)

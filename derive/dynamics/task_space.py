@@ -42,16 +42,23 @@ def skipped(robot: Robot) -> list[str]:
 
 
 def _guards(a_pivots: Sequence[sp.Expr], task_pivots: Sequence[sp.Expr]) -> tuple[Guard, ...]:
-    """A^-1 needs A's pivots above PD_TOL, as forward_dynamics; Lambda needs those of
-    J A^-1 J^T above TASK_TOL (they vanish at a kinematic singularity, where the tool loses
-    a direction)."""
+    """A^-1 needs A's pivots above PD_TOL, as forward_dynamics; Lambda needs each pivot of
+    M = J A^-1 J^T above TASK_TOL times M's diagonal entry of that row (the pivots vanish at
+    a kinematic singularity, where the tool loses a direction; relative to the row, the test
+    holds alike for the linear rows, 1/kg, and the angular ones, 1/(kg m^2), and for light
+    and heavy arms)."""
     return tuple(
         Guard(
             d, "E_NOT_POSITIVE_DEFINITE", "PD_TOL", "a pivot of the LDL^T of A is below tolerance"
         )
         for d in a_pivots
     ) + tuple(
-        Guard(d, "E_SINGULAR", "TASK_TOL", "a pivot of the LDL^T of J A^-1 J^T is below tolerance")
+        Guard(
+            d,
+            "E_SINGULAR",
+            "TASK_TOL",
+            "a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance",
+        )
         for d in task_pivots
     )
 
@@ -96,7 +103,7 @@ def _task_space(J: sp.Matrix, A: sp.Matrix, extra: Sequence[Sequence[sp.Expr]]) 
         sp.Matrix(6, 6, list(inverse.x)),
         [[JX[r, c] for r in range(6)] for c in range(6, len(columns))],
         a_steps + tuple(name.definitions) + inverse.definitions,
-        _guards(a_pivots, inverse.pivots),
+        _guards(a_pivots, [d / M[j, j] for j, d in enumerate(inverse.pivots)]),
     )
 
 
@@ -111,9 +118,9 @@ def _specs(
     form = f"LDL^T of J A^-1 J^T, A by {mass.form}, J by {jacobian.form}"
     method = (
         "Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by",
-        "LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output",
-        "when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool",
-        "loses a direction and Lambda grows without bound).",
+        "LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero",
+        "output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the",
+        "tool loses a direction and Lambda grows without bound).",
     )
     specs = []
     if wanted is None or "task_space_inertia" in wanted:

@@ -16280,8 +16280,8 @@ int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_rea
     return IIWA14_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 900 mul, 639 add, 13 div, 12 trig, 0 sqrt (1564 total), 480 temporaries.
- * Stack frame: 832 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 900 mul, 639 add, 19 div, 12 trig, 0 sqrt (1570 total), 480 temporaries.
+ * Stack frame: 816 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_RESTRICT 36])
 {
@@ -16778,37 +16778,37 @@ int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_
         }
         return IIWA14_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x423 >= IIWA14_TASK_TOL)) {
+    if (!(x423 / x381 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x433 >= IIWA14_TASK_TOL)) {
+    if (!(x433 / x387 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x441 >= IIWA14_TASK_TOL)) {
+    if (!(x441 / x392 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x447 >= IIWA14_TASK_TOL)) {
+    if (!(x447 / x396 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x451 >= IIWA14_TASK_TOL)) {
+    if (!(x451 / x399 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x454 >= IIWA14_TASK_TOL)) {
+    if (!(x454 / x401 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -16900,7 +16900,7 @@ int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_
     return IIWA14_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1647 mul, 1231 add, 13 div, 12 trig, 0 sqrt (2903 total), 810 temporaries.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1647 mul, 1231 add, 19 div, 12 trig, 0 sqrt (2909 total), 810 temporaries.
  * Stack frame: 1616 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Lambda[IIWA14_RESTRICT 36], iiwa14_real mu[IIWA14_RESTRICT 6], iiwa14_real p[IIWA14_RESTRICT 6])
@@ -17487,7 +17487,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x756 >= IIWA14_TASK_TOL)) {
+    if (!(x756 / x702 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -17499,7 +17499,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x766 >= IIWA14_TASK_TOL)) {
+    if (!(x766 / x708 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -17511,7 +17511,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x774 >= IIWA14_TASK_TOL)) {
+    if (!(x774 / x713 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -17523,7 +17523,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x780 >= IIWA14_TASK_TOL)) {
+    if (!(x780 / x717 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -17535,7 +17535,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x784 >= IIWA14_TASK_TOL)) {
+    if (!(x784 / x720 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -17547,7 +17547,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x787 >= IIWA14_TASK_TOL)) {
+    if (!(x787 / x722 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }

@@ -12455,8 +12455,8 @@ int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real q
     return JACO6_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 781 mul, 568 add, 12 div, 12 trig, 0 sqrt (1373 total), 497 temporaries.
- * Stack frame: 720 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 781 mul, 568 add, 18 div, 12 trig, 0 sqrt (1379 total), 497 temporaries.
+ * Stack frame: 656 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_RESTRICT 36])
 {
@@ -12964,37 +12964,37 @@ int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_REST
         }
         return JACO6_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x442 >= JACO6_TASK_TOL)) {
+    if (!(x442 / x400 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x452 >= JACO6_TASK_TOL)) {
+    if (!(x452 / x406 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x460 >= JACO6_TASK_TOL)) {
+    if (!(x460 / x411 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x466 >= JACO6_TASK_TOL)) {
+    if (!(x466 / x415 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x470 >= JACO6_TASK_TOL)) {
+    if (!(x470 / x418 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x473 >= JACO6_TASK_TOL)) {
+    if (!(x473 / x420 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -13086,7 +13086,7 @@ int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_REST
     return JACO6_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1435 mul, 1104 add, 12 div, 12 trig, 0 sqrt (2563 total), 807 temporaries.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1435 mul, 1104 add, 18 div, 12 trig, 0 sqrt (2569 total), 807 temporaries.
  * Stack frame: 1568 B (double), 880 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Lambda[JACO6_RESTRICT 36], jaco6_real mu[JACO6_RESTRICT 6], jaco6_real p[JACO6_RESTRICT 6])
@@ -13670,7 +13670,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x755 >= JACO6_TASK_TOL)) {
+    if (!(x755 / x701 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -13682,7 +13682,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x765 >= JACO6_TASK_TOL)) {
+    if (!(x765 / x707 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -13694,7 +13694,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x773 >= JACO6_TASK_TOL)) {
+    if (!(x773 / x712 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -13706,7 +13706,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x779 >= JACO6_TASK_TOL)) {
+    if (!(x779 / x716 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -13718,7 +13718,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x783 >= JACO6_TASK_TOL)) {
+    if (!(x783 / x719 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -13730,7 +13730,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x786 >= JACO6_TASK_TOL)) {
+    if (!(x786 / x721 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }

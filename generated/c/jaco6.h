@@ -65,7 +65,7 @@ extern "C" {
 #endif
 #endif
 
-/* smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2)); override by defining it before including this file. */
+/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj; override by defining it before including this file. */
 #ifndef JACO6_TASK_TOL
 #if JACO6_REAL_IS_FLOAT
 #define JACO6_TASK_TOL 1e-4f
@@ -485,26 +485,26 @@ int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real q
 
 /* jaco6_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
- * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
- * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
- * loses a direction and Lambda grows without bound).
+ * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+ * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+ * tool loses a direction and Lambda grows without bound).
  * In:  q[6] joint positions (rad or m)
  * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
  * Returns JACO6_OK, or JACO6_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns JACO6_OK, or JACO6_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns JACO6_OK, or JACO6_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 781 mul, 568 add, 12 div, 12 trig, 0 sqrt (1373 total), 497 temporaries.
- * Stack frame: 720 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 781 mul, 568 add, 18 div, 12 trig, 0 sqrt (1379 total), 497 temporaries.
+ * Stack frame: 656 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_RESTRICT 36]);
 
 /* jaco6_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
- * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
- * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
- * loses a direction and Lambda grows without bound).
+ * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+ * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+ * tool loses a direction and Lambda grows without bound).
  * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
  * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
  * In:  q[6] joint positions (rad or m)
@@ -513,11 +513,11 @@ int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_REST
  * Out: mu[6] velocity force [f; m] (N, N m)
  * Out: p[6] gravity force [f; m] (N, N m)
  * Returns JACO6_OK, or JACO6_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns JACO6_OK, or JACO6_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns JACO6_OK, or JACO6_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1435 mul, 1104 add, 12 div, 12 trig, 0 sqrt (2563 total), 807 temporaries.
+ * Cost: 1435 mul, 1104 add, 18 div, 12 trig, 0 sqrt (2569 total), 807 temporaries.
  * Stack frame: 1568 B (double), 880 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Lambda[JACO6_RESTRICT 36], jaco6_real mu[JACO6_RESTRICT 6], jaco6_real p[JACO6_RESTRICT 6]);

@@ -17761,8 +17761,8 @@ int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real q
     return PANDA_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 978 mul, 719 add, 13 div, 14 trig, 0 sqrt (1724 total), 574 temporaries.
- * Stack frame: 848 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 978 mul, 719 add, 19 div, 14 trig, 0 sqrt (1730 total), 574 temporaries.
+ * Stack frame: 816 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_RESTRICT 36])
 {
@@ -18354,37 +18354,37 @@ int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_REST
         }
         return PANDA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x520 >= PANDA_TASK_TOL)) {
+    if (!(x520 / x478 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x530 >= PANDA_TASK_TOL)) {
+    if (!(x530 / x484 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x538 >= PANDA_TASK_TOL)) {
+    if (!(x538 / x489 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x544 >= PANDA_TASK_TOL)) {
+    if (!(x544 / x493 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x548 >= PANDA_TASK_TOL)) {
+    if (!(x548 / x496 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x551 >= PANDA_TASK_TOL)) {
+    if (!(x551 / x498 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -18476,7 +18476,7 @@ int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_REST
     return PANDA_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1871 mul, 1467 add, 13 div, 14 trig, 0 sqrt (3365 total), 996 temporaries.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1871 mul, 1467 add, 19 div, 14 trig, 0 sqrt (3371 total), 996 temporaries.
  * Stack frame: 1920 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], panda_real Lambda[PANDA_RESTRICT 36], panda_real mu[PANDA_RESTRICT 6], panda_real p[PANDA_RESTRICT 6])
@@ -19162,7 +19162,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x944 >= PANDA_TASK_TOL)) {
+    if (!(x944 / x890 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -19174,7 +19174,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x954 >= PANDA_TASK_TOL)) {
+    if (!(x954 / x896 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -19186,7 +19186,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x962 >= PANDA_TASK_TOL)) {
+    if (!(x962 / x901 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -19198,7 +19198,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x968 >= PANDA_TASK_TOL)) {
+    if (!(x968 / x905 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -19210,7 +19210,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x972 >= PANDA_TASK_TOL)) {
+    if (!(x972 / x908 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -19222,7 +19222,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x975 >= PANDA_TASK_TOL)) {
+    if (!(x975 / x910 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }

@@ -9195,7 +9195,7 @@ int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_
     return PUMA560_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 638 mul, 454 add, 12 div, 12 trig, 0 sqrt (1116 total), 306 temporaries.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 638 mul, 454 add, 18 div, 12 trig, 0 sqrt (1122 total), 306 temporaries.
  * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA560_RESTRICT 36])
@@ -9513,37 +9513,37 @@ int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA
         }
         return PUMA560_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x253 >= PUMA560_TASK_TOL)) {
+    if (!(x253 / x211 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
         return PUMA560_E_SINGULAR;
     }
-    if (!(x263 >= PUMA560_TASK_TOL)) {
+    if (!(x263 / x217 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
         return PUMA560_E_SINGULAR;
     }
-    if (!(x271 >= PUMA560_TASK_TOL)) {
+    if (!(x271 / x222 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
         return PUMA560_E_SINGULAR;
     }
-    if (!(x277 >= PUMA560_TASK_TOL)) {
+    if (!(x277 / x226 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
         return PUMA560_E_SINGULAR;
     }
-    if (!(x281 >= PUMA560_TASK_TOL)) {
+    if (!(x281 / x229 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
         return PUMA560_E_SINGULAR;
     }
-    if (!(x284 >= PUMA560_TASK_TOL)) {
+    if (!(x284 / x231 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
@@ -9635,8 +9635,8 @@ int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA
     return PUMA560_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1105 mul, 814 add, 12 div, 12 trig, 0 sqrt (1943 total), 492 temporaries.
- * Stack frame: 1248 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1105 mul, 814 add, 18 div, 12 trig, 0 sqrt (1949 total), 492 temporaries.
+ * Stack frame: 1248 B (double), 736 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6], puma560_real Lambda[PUMA560_RESTRICT 36], puma560_real mu[PUMA560_RESTRICT 6], puma560_real p[PUMA560_RESTRICT 6])
 {
@@ -10011,7 +10011,7 @@ int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6
         }
         return PUMA560_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x444 >= PUMA560_TASK_TOL)) {
+    if (!(x444 / x390 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
@@ -10023,7 +10023,7 @@ int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6
         }
         return PUMA560_E_SINGULAR;
     }
-    if (!(x454 >= PUMA560_TASK_TOL)) {
+    if (!(x454 / x396 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
@@ -10035,7 +10035,7 @@ int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6
         }
         return PUMA560_E_SINGULAR;
     }
-    if (!(x462 >= PUMA560_TASK_TOL)) {
+    if (!(x462 / x401 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
@@ -10047,7 +10047,7 @@ int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6
         }
         return PUMA560_E_SINGULAR;
     }
-    if (!(x468 >= PUMA560_TASK_TOL)) {
+    if (!(x468 / x405 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
@@ -10059,7 +10059,7 @@ int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6
         }
         return PUMA560_E_SINGULAR;
     }
-    if (!(x472 >= PUMA560_TASK_TOL)) {
+    if (!(x472 / x408 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }
@@ -10071,7 +10071,7 @@ int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6
         }
         return PUMA560_E_SINGULAR;
     }
-    if (!(x475 >= PUMA560_TASK_TOL)) {
+    if (!(x475 / x410 >= PUMA560_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PUMA560_K(0.0);
         }

@@ -98,7 +98,7 @@ extern "C" {
 #endif
 #endif
 
-/* smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2)); override by defining it before including this file. */
+/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj; override by defining it before including this file. */
 #ifndef PUMA560_TASK_TOL
 #if PUMA560_REAL_IS_FLOAT
 #define PUMA560_TASK_TOL 1e-4f
@@ -564,26 +564,26 @@ int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_
 
 /* puma560_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
- * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
- * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
- * loses a direction and Lambda grows without bound).
+ * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+ * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+ * tool loses a direction and Lambda grows without bound).
  * In:  q[6] joint positions (rad or m)
  * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
  * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns PUMA560_OK, or PUMA560_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 638 mul, 454 add, 12 div, 12 trig, 0 sqrt (1116 total), 306 temporaries.
+ * Cost: 638 mul, 454 add, 18 div, 12 trig, 0 sqrt (1122 total), 306 temporaries.
  * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA560_RESTRICT 36]);
 
 /* puma560_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
- * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
- * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
- * loses a direction and Lambda grows without bound).
+ * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+ * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+ * tool loses a direction and Lambda grows without bound).
  * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
  * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
  * In:  q[6] joint positions (rad or m)
@@ -592,12 +592,12 @@ int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA
  * Out: mu[6] velocity force [f; m] (N, N m)
  * Out: p[6] gravity force [f; m] (N, N m)
  * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns PUMA560_OK, or PUMA560_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1105 mul, 814 add, 12 div, 12 trig, 0 sqrt (1943 total), 492 temporaries.
- * Stack frame: 1248 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1105 mul, 814 add, 18 div, 12 trig, 0 sqrt (1949 total), 492 temporaries.
+ * Stack frame: 1248 B (double), 736 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6], puma560_real Lambda[PUMA560_RESTRICT 36], puma560_real mu[PUMA560_RESTRICT 6], puma560_real p[PUMA560_RESTRICT 6]);
 

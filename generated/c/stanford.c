@@ -8196,8 +8196,8 @@ int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanfo
     return STANFORD_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 644 mul, 436 add, 12 div, 8 trig, 0 sqrt (1100 total), 345 temporaries.
- * Stack frame: 624 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 644 mul, 436 add, 18 div, 8 trig, 0 sqrt (1106 total), 345 temporaries.
+ * Stack frame: 592 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[STANFORD_RESTRICT 36])
 {
@@ -8551,37 +8551,37 @@ int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[S
         }
         return STANFORD_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x296 >= STANFORD_TASK_TOL)) {
+    if (!(x296 / x254 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x306 >= STANFORD_TASK_TOL)) {
+    if (!(x306 / x260 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x314 >= STANFORD_TASK_TOL)) {
+    if (!(x314 / x265 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x320 >= STANFORD_TASK_TOL)) {
+    if (!(x320 / x269 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x324 >= STANFORD_TASK_TOL)) {
+    if (!(x324 / x272 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x327 >= STANFORD_TASK_TOL)) {
+    if (!(x327 / x274 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -8673,7 +8673,7 @@ int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[S
     return STANFORD_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1107 mul, 794 add, 12 div, 8 trig, 0 sqrt (1921 total), 524 temporaries.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1107 mul, 794 add, 18 div, 8 trig, 0 sqrt (1927 total), 524 temporaries.
  * Stack frame: 1184 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real qd[6], stanford_real Lambda[STANFORD_RESTRICT 36], stanford_real mu[STANFORD_RESTRICT 6], stanford_real p[STANFORD_RESTRICT 6])
@@ -9082,7 +9082,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x480 >= STANFORD_TASK_TOL)) {
+    if (!(x480 / x426 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -9094,7 +9094,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x490 >= STANFORD_TASK_TOL)) {
+    if (!(x490 / x432 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -9106,7 +9106,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x498 >= STANFORD_TASK_TOL)) {
+    if (!(x498 / x437 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -9118,7 +9118,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x504 >= STANFORD_TASK_TOL)) {
+    if (!(x504 / x441 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -9130,7 +9130,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x508 >= STANFORD_TASK_TOL)) {
+    if (!(x508 / x444 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -9142,7 +9142,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x511 >= STANFORD_TASK_TOL)) {
+    if (!(x511 / x446 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }

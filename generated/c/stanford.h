@@ -95,7 +95,7 @@ extern "C" {
 #endif
 #endif
 
-/* smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2)); override by defining it before including this file. */
+/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj; override by defining it before including this file. */
 #ifndef STANFORD_TASK_TOL
 #if STANFORD_REAL_IS_FLOAT
 #define STANFORD_TASK_TOL 1e-4f
@@ -546,26 +546,26 @@ int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanfo
 
 /* stanford_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
- * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
- * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
- * loses a direction and Lambda grows without bound).
+ * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+ * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+ * tool loses a direction and Lambda grows without bound).
  * In:  q[6] joint positions (rad or m)
  * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
  * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns STANFORD_OK, or STANFORD_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 644 mul, 436 add, 12 div, 8 trig, 0 sqrt (1100 total), 345 temporaries.
- * Stack frame: 624 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 644 mul, 436 add, 18 div, 8 trig, 0 sqrt (1106 total), 345 temporaries.
+ * Stack frame: 592 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[STANFORD_RESTRICT 36]);
 
 /* stanford_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
- * LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
- * when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
- * loses a direction and Lambda grows without bound).
+ * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+ * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+ * tool loses a direction and Lambda grows without bound).
  * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
  * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
  * In:  q[6] joint positions (rad or m)
@@ -574,11 +574,11 @@ int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[S
  * Out: mu[6] velocity force [f; m] (N, N m)
  * Out: p[6] gravity force [f; m] (N, N m)
  * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns STANFORD_OK, or STANFORD_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1107 mul, 794 add, 12 div, 8 trig, 0 sqrt (1921 total), 524 temporaries.
+ * Cost: 1107 mul, 794 add, 18 div, 8 trig, 0 sqrt (1927 total), 524 temporaries.
  * Stack frame: 1184 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real qd[6], stanford_real Lambda[STANFORD_RESTRICT 36], stanford_real mu[STANFORD_RESTRICT 6], stanford_real p[STANFORD_RESTRICT 6]);

@@ -10246,8 +10246,8 @@ int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], 
     return UR5_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 636 mul, 449 add, 12 div, 14 trig, 0 sqrt (1111 total), 322 temporaries.
- * Stack frame: 656 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 636 mul, 449 add, 18 div, 14 trig, 0 sqrt (1117 total), 322 temporaries.
+ * Stack frame: 624 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36])
 {
@@ -10581,37 +10581,37 @@ int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]
         }
         return UR5_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x261 >= UR5_TASK_TOL)) {
+    if (!(x261 / x219 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x271 >= UR5_TASK_TOL)) {
+    if (!(x271 / x225 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x279 >= UR5_TASK_TOL)) {
+    if (!(x279 / x230 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x285 >= UR5_TASK_TOL)) {
+    if (!(x285 / x234 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x289 >= UR5_TASK_TOL)) {
+    if (!(x289 / x237 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x292 >= UR5_TASK_TOL)) {
+    if (!(x292 / x239 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -10703,8 +10703,8 @@ int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]
     return UR5_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1153 mul, 850 add, 12 div, 14 trig, 0 sqrt (2029 total), 527 temporaries.
- * Stack frame: 1360 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1153 mul, 850 add, 18 div, 14 trig, 0 sqrt (2035 total), 527 temporaries.
+ * Stack frame: 1376 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real Lambda[UR5_RESTRICT 36], ur5_real mu[UR5_RESTRICT 6], ur5_real p[UR5_RESTRICT 6])
 {
@@ -11095,7 +11095,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x469 >= UR5_TASK_TOL)) {
+    if (!(x469 / x415 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -11107,7 +11107,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x479 >= UR5_TASK_TOL)) {
+    if (!(x479 / x421 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -11119,7 +11119,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x487 >= UR5_TASK_TOL)) {
+    if (!(x487 / x426 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -11131,7 +11131,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x493 >= UR5_TASK_TOL)) {
+    if (!(x493 / x430 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -11143,7 +11143,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x497 >= UR5_TASK_TOL)) {
+    if (!(x497 / x433 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -11155,7 +11155,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x500 >= UR5_TASK_TOL)) {
+    if (!(x500 / x435 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }

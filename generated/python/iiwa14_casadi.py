@@ -15,7 +15,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _fk() -> ca.Function:
@@ -16031,7 +16031,7 @@ forward_dynamics_derivatives = _forward_dynamics_derivatives()
 
 
 def _task_space_inertia() -> ca.Function:
-    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1564 operations."""
+    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1570 operations."""
     q = ca.SX.sym("q", 7)
     x0 = ca.sin(q[5])
     x1 = ca.cos(q[5])
@@ -16552,12 +16552,12 @@ def _task_space_inertia() -> ca.Function:
     Lambda[5, 5] = x455
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x454 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x451 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x447 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x441 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x433 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x423 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x454 / x401 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x451 / x399 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x447 / x396 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x441 / x392 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x433 / x387 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x423 / x381 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x297 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x293 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
@@ -16580,7 +16580,7 @@ task_space_inertia = _task_space_inertia()
 
 
 def _task_space_dynamics() -> ca.Function:
-    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 2903 operations."""
+    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 2909 operations."""
     q = ca.SX.sym("q", 7)
     qd = ca.SX.sym("qd", 7)
     x0 = ca.sin(q[5])
@@ -17446,12 +17446,12 @@ def _task_space_dynamics() -> ca.Function:
     p[5, 0] = x729 * x814 + x730 * x819 + x731 * x823 + x732 * x826 + x733 * x828 + x734 * x788
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x787 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x784 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x780 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x774 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x766 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x756 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x787 / x722 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x784 / x720 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x780 / x717 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x774 / x713 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x766 / x708 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x756 / x702 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x593 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x590 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x586 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])

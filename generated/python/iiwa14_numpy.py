@@ -18,7 +18,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _batch(name, value, size):
@@ -16062,9 +16062,9 @@ def task_space_inertia(q):
     """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1.
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
-    LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
-    when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
-    loses a direction and Lambda grows without bound).
+    LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+    tool loses a direction and Lambda grows without bound).
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 7)
@@ -16592,19 +16592,20 @@ def task_space_inertia(q):
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x454 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x451 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x447 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x441 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x433 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x423 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x297 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x293 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x287 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x279 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x269 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x257 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
+        status = np.where(x454 / x401 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x451 / x399 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x447 / x396 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x441 / x392 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x433 / x387 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x423 / x381 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x297 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x293 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x287 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x279 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x269 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x257 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -16616,9 +16617,9 @@ def task_space_dynamics(q, qd):
     """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f.
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
-    LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
-    when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
-    loses a direction and Lambda grows without bound).
+    LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+    tool loses a direction and Lambda grows without bound).
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -17495,19 +17496,20 @@ def task_space_dynamics(q, qd):
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x787 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x784 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x780 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x774 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x766 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x756 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x593 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x590 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x586 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x580 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x572 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x562 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x550 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
+        status = np.where(x787 / x722 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x784 / x720 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x780 / x717 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x774 / x713 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x766 / x708 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x756 / x702 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x593 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x590 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x586 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x580 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x572 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x562 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x550 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0

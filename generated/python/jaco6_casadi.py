@@ -12,7 +12,7 @@ NQ = 6
 STATUS = { "OK": 0, "E_SINGULAR": -1, "E_NOT_POSITIVE_DEFINITE": -2, "E_JOINT_LIMIT": -4, "E_INVALID_ARGUMENT": -9, "E_OVERFLOW": -10, "E_NOT_CONVERGED": -11 }
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _fk() -> ca.Function:
@@ -12337,7 +12337,7 @@ forward_dynamics_derivatives = _forward_dynamics_derivatives()
 
 
 def _task_space_inertia() -> ca.Function:
-    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1373 operations."""
+    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1379 operations."""
     q = ca.SX.sym("q", 6)
     x0 = ca.cos(q[0])
     x1 = ca.sin(q[0])
@@ -12875,12 +12875,12 @@ def _task_space_inertia() -> ca.Function:
     Lambda[5, 5] = x474
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x473 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x470 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x466 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x460 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x452 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x442 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x473 / x420 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x470 / x418 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x466 / x415 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x460 / x411 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x452 / x406 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x442 / x400 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x331 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x328 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x324 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
@@ -12902,7 +12902,7 @@ task_space_inertia = _task_space_inertia()
 
 
 def _task_space_dynamics() -> ca.Function:
-    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 2563 operations."""
+    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 2569 operations."""
     q = ca.SX.sym("q", 6)
     qd = ca.SX.sym("qd", 6)
     x0 = ca.cos(q[0])
@@ -13765,12 +13765,12 @@ def _task_space_dynamics() -> ca.Function:
     p[5, 0] = x728 * x813 + x729 * x818 + x730 * x822 + x731 * x825 + x732 * x827 + x733 * x787
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x786 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x783 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x779 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x773 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x765 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x755 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x786 / x721 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x783 / x719 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x779 / x716 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x773 / x712 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x765 / x707 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x755 / x701 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x608 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x605 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x601 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])

@@ -15,7 +15,7 @@ TORQUE_LIMIT = np.array([40.0, 80.0, 40.0, 20.0, 20.0, 20.0])  # actuator limits
 STATUS = { "OK": 0, "E_SINGULAR": -1, "E_NOT_POSITIVE_DEFINITE": -2, "E_JOINT_LIMIT": -4, "E_INVALID_ARGUMENT": -9, "E_OVERFLOW": -10, "E_NOT_CONVERGED": -11 }
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _batch(name, value, size):
@@ -12333,9 +12333,9 @@ def task_space_inertia(q):
     """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1.
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
-    LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
-    when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
-    loses a direction and Lambda grows without bound).
+    LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+    tool loses a direction and Lambda grows without bound).
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 6)
@@ -12880,18 +12880,19 @@ def task_space_inertia(q):
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x473 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x470 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x466 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x460 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x452 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x442 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x331 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x328 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x324 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x318 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x310 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
+        status = np.where(x473 / x420 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x470 / x418 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x466 / x415 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x460 / x411 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x452 / x406 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x442 / x400 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x331 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x328 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x324 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x318 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x310 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -12903,9 +12904,9 @@ def task_space_dynamics(q, qd):
     """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f.
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
-    LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
-    when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
-    loses a direction and Lambda grows without bound).
+    LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+    tool loses a direction and Lambda grows without bound).
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -13779,18 +13780,19 @@ def task_space_dynamics(q, qd):
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x786 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x783 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x779 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x773 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x765 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x755 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x608 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x605 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x601 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x595 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x587 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x577 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
+        status = np.where(x786 / x721 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x783 / x719 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x779 / x716 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x773 / x712 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x765 / x707 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x755 / x701 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x608 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x605 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x601 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x595 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x587 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x577 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0

@@ -15,7 +15,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _fk() -> ca.Function:
@@ -17521,7 +17521,7 @@ forward_dynamics_derivatives = _forward_dynamics_derivatives()
 
 
 def _task_space_inertia() -> ca.Function:
-    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1724 operations."""
+    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1730 operations."""
     q = ca.SX.sym("q", 7)
     x0 = q[6] - 0.3842058806066518
     x1 = ca.sin(x0)
@@ -18136,12 +18136,12 @@ def _task_space_inertia() -> ca.Function:
     Lambda[5, 5] = x552
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x551 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x548 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x544 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x538 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x530 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x520 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x551 / x498 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x548 / x496 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x544 / x493 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x538 / x489 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x530 / x484 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x520 / x478 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x397 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x394 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x390 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
@@ -18164,7 +18164,7 @@ task_space_inertia = _task_space_inertia()
 
 
 def _task_space_dynamics() -> ca.Function:
-    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 3365 operations."""
+    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 3371 operations."""
     q = ca.SX.sym("q", 7)
     qd = ca.SX.sym("qd", 7)
     x0 = q[6] - 0.3842058806066518
@@ -19216,12 +19216,12 @@ def _task_space_dynamics() -> ca.Function:
     p[5, 0] = x917 * x1002 + x918 * x1007 + x919 * x1011 + x920 * x1014 + x921 * x1016 + x922 * x976
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x975 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x972 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x968 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x962 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x954 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x944 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x975 / x910 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x972 / x908 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x968 / x905 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x962 / x901 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x954 / x896 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x944 / x890 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x781 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x778 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x774 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])

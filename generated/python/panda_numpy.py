@@ -18,7 +18,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _batch(name, value, size):
@@ -17549,9 +17549,9 @@ def task_space_inertia(q):
     """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1.
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
-    LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
-    when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
-    loses a direction and Lambda grows without bound).
+    LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+    tool loses a direction and Lambda grows without bound).
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 7)
@@ -18173,19 +18173,20 @@ def task_space_inertia(q):
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x551 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x548 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x544 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x538 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x530 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x520 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x397 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x394 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x390 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x384 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x376 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x366 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x354 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
+        status = np.where(x551 / x498 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x548 / x496 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x544 / x493 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x538 / x489 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x530 / x484 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x520 / x478 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x397 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x394 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x390 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x384 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x376 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x366 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x354 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -18197,9 +18198,9 @@ def task_space_dynamics(q, qd):
     """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f.
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
-    LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
-    when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
-    loses a direction and Lambda grows without bound).
+    LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+    tool loses a direction and Lambda grows without bound).
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -19262,19 +19263,20 @@ def task_space_dynamics(q, qd):
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x975 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x972 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x968 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x962 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x954 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x944 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x781 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x778 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x774 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x768 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x760 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x750 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x738 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
+        status = np.where(x975 / x910 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x972 / x908 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x968 / x905 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x962 / x901 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x954 / x896 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x944 / x890 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x781 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x778 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x774 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x768 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x760 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x750 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x738 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0

@@ -15,7 +15,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _fk() -> ca.Function:
@@ -9071,7 +9071,7 @@ forward_dynamics_derivatives = _forward_dynamics_derivatives()
 
 
 def _task_space_inertia() -> ca.Function:
-    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1116 operations."""
+    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1122 operations."""
     q = ca.SX.sym("q", 6)
     x0 = ca.cos(q[4])
     x1 = 0.002487168 * x0
@@ -9418,12 +9418,12 @@ def _task_space_inertia() -> ca.Function:
     Lambda[5, 5] = x285
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x284 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x281 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x277 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x271 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x263 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x253 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x284 / x231 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x281 / x229 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x277 / x226 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x271 / x222 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x263 / x217 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x253 / x211 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x141 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x138 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x134 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
@@ -9445,7 +9445,7 @@ task_space_inertia = _task_space_inertia()
 
 
 def _task_space_dynamics() -> ca.Function:
-    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 1943 operations."""
+    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 1949 operations."""
     q = ca.SX.sym("q", 6)
     qd = ca.SX.sym("qd", 6)
     x0 = ca.sin(q[1])
@@ -9993,12 +9993,12 @@ def _task_space_dynamics() -> ca.Function:
     p[5, 0] = x417 * x502 + x418 * x507 + x419 * x511 + x420 * x514 + x421 * x516 + x422 * x476
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x475 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x472 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x468 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x462 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x454 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x444 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x475 / x410 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x472 / x408 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x468 / x405 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x462 / x401 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x454 / x396 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x444 / x390 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x296 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x293 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x289 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])

@@ -15,7 +15,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _fk() -> ca.Function:
@@ -8107,7 +8107,7 @@ forward_dynamics_derivatives = _forward_dynamics_derivatives()
 
 
 def _task_space_inertia() -> ca.Function:
-    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1100 operations."""
+    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1106 operations."""
     q = ca.SX.sym("q", 6)
     x0 = ca.sin(q[4])
     x1 = ca.cos(q[4])
@@ -8493,12 +8493,12 @@ def _task_space_inertia() -> ca.Function:
     Lambda[5, 5] = x328
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x327 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x324 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x320 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x314 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x306 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x296 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x327 / x274 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x324 / x272 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x320 / x269 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x314 / x265 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x306 / x260 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x296 / x254 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x184 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x181 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x177 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
@@ -8520,7 +8520,7 @@ task_space_inertia = _task_space_inertia()
 
 
 def _task_space_dynamics() -> ca.Function:
-    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 1921 operations."""
+    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 1927 operations."""
     q = ca.SX.sym("q", 6)
     qd = ca.SX.sym("qd", 6)
     x0 = ca.sin(q[4])
@@ -9100,12 +9100,12 @@ def _task_space_dynamics() -> ca.Function:
     p[5, 0] = x453 * x538 + x454 * x543 + x455 * x547 + x456 * x550 + x457 * x552 + x458 * x512
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x511 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x508 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x504 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x498 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x490 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x480 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x511 / x446 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x508 / x444 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x504 / x441 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x498 / x437 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x490 / x432 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x480 / x426 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x332 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x329 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x325 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])

@@ -18,7 +18,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _batch(name, value, size):
@@ -8114,9 +8114,9 @@ def task_space_inertia(q):
     """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1.
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
-    LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
-    when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
-    loses a direction and Lambda grows without bound).
+    LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+    tool loses a direction and Lambda grows without bound).
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 6)
@@ -8509,18 +8509,19 @@ def task_space_inertia(q):
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x327 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x324 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x320 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x314 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x306 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x296 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x184 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x181 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x177 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x171 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x163 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x153 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
+        status = np.where(x327 / x274 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x324 / x272 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x320 / x269 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x314 / x265 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x306 / x260 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x296 / x254 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x184 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x181 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x177 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x171 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x163 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x153 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -8532,9 +8533,9 @@ def task_space_dynamics(q, qd):
     """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f.
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
-    LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
-    when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
-    loses a direction and Lambda grows without bound).
+    LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+    tool loses a direction and Lambda grows without bound).
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -9125,18 +9126,19 @@ def task_space_dynamics(q, qd):
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x511 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x508 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x504 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x498 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x490 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x480 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x332 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x329 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x325 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x319 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x311 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x301 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
+        status = np.where(x511 / x446 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x508 / x444 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x504 / x441 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x498 / x437 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x490 / x432 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x480 / x426 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x332 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x329 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x325 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x319 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x311 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x301 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0

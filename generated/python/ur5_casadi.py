@@ -15,7 +15,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _fk() -> ca.Function:
@@ -10133,7 +10133,7 @@ forward_dynamics_derivatives = _forward_dynamics_derivatives()
 
 
 def _task_space_inertia() -> ca.Function:
-    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1111 operations."""
+    """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1. 1117 operations."""
     q = ca.SX.sym("q", 6)
     x0 = ca.cos(q[4])
     x1 = ca.cos(q[1])
@@ -10496,12 +10496,12 @@ def _task_space_inertia() -> ca.Function:
     Lambda[5, 5] = x293
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x292 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x289 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x285 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x279 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x271 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x261 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x292 / x239 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x289 / x237 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x285 / x234 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x279 / x230 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x271 / x225 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x261 / x219 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x149 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x146 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x142 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
@@ -10523,7 +10523,7 @@ task_space_inertia = _task_space_inertia()
 
 
 def _task_space_dynamics() -> ca.Function:
-    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 2029 operations."""
+    """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f. 2035 operations."""
     q = ca.SX.sym("q", 6)
     qd = ca.SX.sym("qd", 6)
     x0 = ca.sin(q[0])
@@ -11106,12 +11106,12 @@ def _task_space_dynamics() -> ca.Function:
     p[5, 0] = x442 * x527 + x443 * x532 + x444 * x536 + x445 * x539 + x446 * x541 + x447 * x501
     # the first guard that fails gives the status, as in the C
     status = ca.SX(0)
-    status = ca.if_else(x500 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x497 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x493 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x487 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x479 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = ca.if_else(x469 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x500 / x435 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x497 / x433 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x493 / x430 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x487 / x426 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x479 / x421 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = ca.if_else(x469 / x415 >= TASK_TOL, status, STATUS["E_SINGULAR"])
     status = ca.if_else(x321 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x318 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = ca.if_else(x314 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])

@@ -18,7 +18,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of J A^-1 J^T accepted (1/kg, 1/(kg m^2))
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
 
 
 def _batch(name, value, size):
@@ -10143,9 +10143,9 @@ def task_space_inertia(q):
     """Operational-space inertia of the tool, lambda = (j a^-1 j^t)^-1.
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
-    LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
-    when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
-    loses a direction and Lambda grows without bound).
+    LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+    tool loses a direction and Lambda grows without bound).
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 6)
@@ -10515,18 +10515,19 @@ def task_space_inertia(q):
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x292 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x289 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x285 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x279 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x271 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x261 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x149 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x146 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x142 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x136 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x128 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(-x118 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
+        status = np.where(x292 / x239 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x289 / x237 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x285 / x234 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x279 / x230 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x271 / x225 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x261 / x219 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x149 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x146 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x142 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x136 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x128 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(-x118 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -10538,9 +10539,9 @@ def task_space_dynamics(q, qd):
     """Operational-space model of the tool: lambda xdd + mu + p = f, tau = j^t f.
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
-    LDL^T of A and of J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero output
-    when a pivot of J A^-1 J^T is below TASK_TOL (a kinematic singularity: the tool
-    loses a direction and Lambda grows without bound).
+    LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
+    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
+    tool loses a direction and Lambda grows without bound).
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -11134,18 +11135,19 @@ def task_space_dynamics(q, qd):
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    status = np.where(x500 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x497 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x493 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x487 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x479 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x469 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-    status = np.where(x321 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x318 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x314 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x308 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(-x290 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
+        status = np.where(x500 / x435 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x497 / x433 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x493 / x430 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x487 / x426 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x479 / x421 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x469 / x415 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+        status = np.where(x321 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x318 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x314 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x308 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+        status = np.where(-x290 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
