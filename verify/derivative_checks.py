@@ -96,7 +96,7 @@ def check_derivatives(
                 tol * CONDITION_ALLOWANCE,
             )
         )
-        rows.append(_status_row("mass_matrix_inverse", backend, out["status"]))
+        rows.append(status_row("mass_matrix_inverse", backend, out["status"]))
     dq_ref, dqd_ref = _torque_derivatives(robot, q, qd, qdd)
     if "inverse_dynamics_derivatives" in manifest:
         out = call("inverse_dynamics_derivatives", q=q, qd=qd, qdd=qdd)
@@ -148,7 +148,7 @@ def _forward(
             relative_error(A_ref @ out["Ainv"], eye),
             tol * CONDITION_ALLOWANCE,
         ),
-        _status_row(function, backend, result.status),
+        status_row(function, backend, result.status),
     ]
     # the identity at the reference's qdd, with the reference's A^-1 and torque derivatives
     A_inv = np.linalg.inv(A_ref)
@@ -185,7 +185,13 @@ def _forward(
     return rows
 
 
-def _status_row(function: str, backend: Backend, status: np.ndarray) -> Row:
+def reference_jacobian_dot(robot: NumericRobot, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """J-dot of the reference: (J(q + h qd) - J(q - h qd)) / 2h."""
+    ahead, behind = ref.jacobian0(robot, q + FD_STEP * qd), ref.jacobian0(robot, q - FD_STEP * qd)
+    return (ahead - behind) / (2 * FD_STEP)
+
+
+def status_row(function: str, backend: Backend, status: np.ndarray) -> Row:
     return Row(
         function,
         backend.name,
@@ -209,9 +215,7 @@ def check_rates(
     double = backend.precision == "double"
     tol_fd = TOL_FD if double else TOL_FLOAT_DERIVATIVE
     q, qd = states["q"], states["qd"]
-    Jd_ref = (ref.jacobian0(robot, q + FD_STEP * qd) - ref.jacobian0(robot, q - FD_STEP * qd)) / (
-        2 * FD_STEP
-    )
+    Jd_ref = reference_jacobian_dot(robot, q, qd)
     bias_ref = np.einsum("nij,nj->ni", Jd_ref, qd)
     rows = []
     if "jacobian0_dot" in manifest:

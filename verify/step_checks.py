@@ -15,6 +15,7 @@ from verify.derivative_checks import (
     TOL_FLOAT_DERIVATIVE,
     central,
     reference_qdd,
+    status_row,
 )
 from verify.dynamics_checks import CONDITION_ALLOWANCE
 from verify.robot_data import NumericRobot
@@ -81,16 +82,7 @@ def check_steps(
                 tol,
             )
         )
-        rows.append(
-            Row(
-                function,
-                backend.name,
-                "status 0 for the robot's A",
-                float(np.count_nonzero(result.status)),
-                0.0,
-                f"{result.status.size} samples",
-            )
-        )
+        rows.append(status_row(function, backend, result.status))
         if function != "step_derivatives":
             continue
 

@@ -14,9 +14,9 @@ from verify.backends import Backend, Signature
 from verify.checks import TOL_DOUBLE, TOL_FLOAT, Row, relative_error, worst_row
 from verify.derivative_checks import (
     FD_CONDITION_ALLOWANCE,
-    FD_STEP,
     TOL_FD,
     TOL_FLOAT_DERIVATIVE,
+    reference_jacobian_dot,
 )
 from verify.robot_data import NumericRobot
 
@@ -108,9 +108,7 @@ def _equation_row(
     F = np.random.default_rng(FORCE_SEED).normal(scale=50.0, size=(len(q), 6))
     rest = rd.rnea(robot, q, qd, np.zeros_like(q))
     qdd = np.linalg.solve(A, (np.einsum("nji,nj->ni", J, F) - rest)[..., None])[..., 0]
-    Jd = (ref.jacobian0(robot, q + FD_STEP * qd) - ref.jacobian0(robot, q - FD_STEP * qd)) / (
-        2 * FD_STEP
-    )
+    Jd = reference_jacobian_dot(robot, q, qd)
     xdd = np.einsum("nij,nj->ni", J, qdd) + np.einsum("nij,nj->ni", Jd, qd)
     Lambda = out["Lambda"].reshape(len(q), 6, 6)
     force = np.einsum("nij,nj->ni", Lambda, xdd) + out["mu"] + out["p"]
