@@ -9,9 +9,12 @@ from pathlib import Path
 
 from bench.manifest import Function
 
+C_COMPANIONS = ("_ik_solve.c", "_ik_solve.h", "_control.c", "_control.h")
+
 
 def take(generated: Path, robots: list[str], destination: Path) -> Path:
-    """Copy manifest.json and each robot's C and Python files; returns the copy's root."""
+    """Copy manifest.json and each robot's C files (its companions included) and Python
+    files; returns the copy's root."""
     if destination.exists():
         shutil.rmtree(destination)
     (destination / "c").mkdir(parents=True)
@@ -20,6 +23,12 @@ def take(generated: Path, robots: list[str], destination: Path) -> Path:
     for robot in robots:
         for suffix in (".c", ".h"):
             shutil.copy2(generated / "c" / f"{robot}{suffix}", destination / "c")
+        # the numerical IK and the controller steps, which the ik_solve and control figures
+        # build (a robot generated with --only may lack them)
+        for suffix in C_COMPANIONS:
+            source = generated / "c" / f"{robot}{suffix}"
+            if source.exists():
+                shutil.copy2(source, destination / "c")
         for kind in ("numpy", "casadi"):
             shutil.copy2(generated / "python" / f"{robot}_{kind}.py", destination / "python")
     return destination
