@@ -169,9 +169,10 @@ def _step_spec(
             Output("Fu", (2 * n, n), df.flat(Fu), f"{2 * n}x{n} row-major: d(q+, qd+)/d tau"),
         ]
     shared: dict[sp.Symbol, sp.Expr] = {}
-    for stage in stages:
+    for stage in stages:  # the stages share the steps that read neither q nor qd
         for symbol, value in stage.definitions:
-            shared.setdefault(symbol, value)
+            if shared.setdefault(symbol, value) != value:
+                raise AssertionError(f"{name}: two stages define {symbol} otherwise")
     derivative = Fx is not None
     return FunctionSpec(
         name,
