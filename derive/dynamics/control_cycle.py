@@ -14,6 +14,7 @@ from derive.dynamics import newton_euler as dyn
 from derive.kinematics.functions import kinematic_specs
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, optimize
+from derive.optimise.program_derivatives import merged
 from derive.optimise.substitution import Namer
 from derive.spec import Declared, FunctionSpec, Group, Output, joint_input, velocity_input
 
@@ -48,11 +49,7 @@ def _model_spec(robot: Robot, chosen: dict[str, FunctionSpec]) -> FunctionSpec:
     qd = velocity_input(robot)
     # the grouped model of the dynamics stage: same placeholders, checked below
     model = dc.baked_model(robot, q, grouped=True)
-    constants = dict(model.constants)
-    for name, _ in PARTS:
-        for symbol, value in chosen[name].constants:
-            if constants.setdefault(symbol, value) != value:
-                raise AssertionError(f"model: {name} binds {symbol} to another value")
+    constants = dict(merged("model", model.constants, *(chosen[p].constants for p, _ in PARTS)))
     namer = Namer("_nh")
     zero = [sp.Integer(0)] * n
     rigid = dyn.newton_euler(model.frames, qd.symbols, zero, None, name=namer, products=True)
@@ -64,12 +61,7 @@ def _model_spec(robot: Robot, chosen: dict[str, FunctionSpec]) -> FunctionSpec:
     )
     outputs.append(_output(chosen["gravity"], "G"))
     # fk and jacobian0 of the substituted chain share its named entries: each defined once
-    shared: dict[sp.Symbol, sp.Expr] = {}
-    for name, _ in PARTS:
-        for symbol, value in chosen[name].definitions:
-            if shared.setdefault(symbol, value) != value:
-                raise AssertionError(f"model: {name} defines {symbol} otherwise")
-    definitions = tuple(shared.items())
+    definitions = merged("model", *(chosen[p].definitions for p, _ in PARTS))
     spec = FunctionSpec(
         "model",
         "one control cycle's model: tool pose, jacobian0, A, velocity terms h and G",

@@ -18,6 +18,7 @@ from derive.optimise.dag import Substitution
 from derive.optimise.program_derivatives import (
     Definitions,
     in_dependency_order,
+    merged,
     program_jacobian,
 )
 from derive.optimise.substitution import Namer
@@ -53,12 +54,7 @@ def _pivot_guards(pivots: Sequence[sp.Expr]) -> tuple[Guard, ...]:
 
 def constants_of(specs: Sequence[FunctionSpec]) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
     """The placeholders of specs derived on one model: the same symbol, the same value."""
-    merged: dict[sp.Symbol, sp.Expr] = {}
-    for spec in specs:
-        for symbol, value in spec.constants:
-            if merged.setdefault(symbol, value) != value:
-                raise AssertionError(f"{spec.name} binds {symbol} to another value")
-    return tuple(merged.items())
+    return merged("+".join(s.name for s in specs), *(s.constants for s in specs))
 
 
 def specialised(

@@ -13,7 +13,7 @@ import sympy as sp
 from derive.dynamics import derivative_functions as df
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, optimize
-from derive.optimise.program_derivatives import Definitions
+from derive.optimise.program_derivatives import Definitions, merged
 from derive.optimise.substitution import Namer
 from derive.spec import (
     Arg,
@@ -168,11 +168,8 @@ def _step_spec(
             ),
             Output("Fu", (2 * n, n), df.flat(Fu), f"{2 * n}x{n} row-major: d(q+, qd+)/d tau"),
         ]
-    shared: dict[sp.Symbol, sp.Expr] = {}
-    for stage in stages:  # the stages share the steps that read neither q nor qd
-        for symbol, value in stage.definitions:
-            if shared.setdefault(symbol, value) != value:
-                raise AssertionError(f"{name}: two stages define {symbol} otherwise")
+    # the stages share the steps that read neither q nor qd
+    shared = merged(name, *(stage.definitions for stage in stages))
     derivative = Fx is not None
     return FunctionSpec(
         name,
@@ -199,7 +196,7 @@ def _step_spec(
         # A's pivots at the caller's q; a later RK4 stage's state can overflow (then its
         # pivots are NaN), which the outputs' finiteness check reports as E_OVERFLOW
         guards=stages[0].guards,
-        definitions=tuple(shared.items()) + tuple(namer.definitions),
+        definitions=shared + tuple(namer.definitions),
         constants=tuple(constants),
         form=f"{integrator}, {fd.form}",
         record=(("integrator", integrator),),

@@ -15,7 +15,7 @@ from derive.dynamics.derivative_functions import constants_of, flat, specialised
 from derive.kinematics import jacobian_rates
 from derive.model.robot import Robot
 from derive.optimise.cse import OptimizedFunction, optimize
-from derive.optimise.program_derivatives import Definitions
+from derive.optimise.program_derivatives import Definitions, merged
 from derive.optimise.substitution import Namer
 from derive.spec import (
     Declared,
@@ -61,16 +61,6 @@ def _guards(a_pivots: Sequence[sp.Expr], task_pivots: Sequence[sp.Expr]) -> tupl
         )
         for d in task_pivots
     )
-
-
-def _merged(*programs: Definitions) -> Definitions:
-    """The named steps of programs derived on one model, in order, each defined once."""
-    shared: dict[sp.Symbol, sp.Expr] = {}
-    for program in programs:
-        for symbol, value in program:
-            if shared.setdefault(symbol, value) != value:
-                raise AssertionError(f"task space: {symbol} is defined twice otherwise")
-    return tuple(shared.items())
 
 
 @dataclass(frozen=True)
@@ -133,7 +123,12 @@ def _specs(
                 (q,),
                 (Output("Lambda", (6, 6), flat(inertia.Lambda), _LAMBDA_DOC),),
                 guards=inertia.guards,
-                definitions=_merged(jacobian.definitions, mass.definitions, inertia.definitions),
+                definitions=merged(
+                    "task_space_inertia",
+                    jacobian.definitions,
+                    mass.definitions,
+                    inertia.definitions,
+                ),
                 constants=constants_of([jacobian, mass]),
                 form=form,
             )
@@ -169,7 +164,8 @@ def _specs(
                     Output("p", (6,), tuple(p), "gravity force [f; m] (N, N m)"),
                 ),
                 guards=model.guards,
-                definitions=_merged(
+                definitions=merged(
+                    "task_space_dynamics",
                     *(f.definitions for f in (jacobian, mass, gravity, bias)),
                     shared,
                     h_steps,

@@ -68,6 +68,17 @@ def directional_derivative(
     return [rule(out) for out in outputs]
 
 
+def merged(owner: str, *programs: Definitions) -> Definitions:
+    """Bindings (named steps or placeholder values) of programs derived on one model, in
+    order, each once; AssertionError when two bind one symbol to different values."""
+    bound: dict[sp.Symbol, sp.Expr] = {}
+    for program in programs:
+        for symbol, value in program:
+            if bound.setdefault(symbol, value) != value:
+                raise AssertionError(f"{owner}: {symbol} is bound to two values")
+    return tuple(bound.items())
+
+
 def in_dependency_order(definitions: Definitions) -> Definitions:
     """The definitions with each after every definition it reads (a stable topological
     order): programs joined from several functions' steps may name a step before the one
