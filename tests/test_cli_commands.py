@@ -352,6 +352,21 @@ def test_verify_a_generated_subset(work: Path) -> None:
     assert "0 failed" in check.stdout
 
 
+def test_verify_a_dynamics_subset(work: Path) -> None:
+    """Each dynamics check runs when its own functions are there: a firmware subset of the
+    dynamics is verified, not refused for want of the others."""
+    only = "mass_matrix,gravity,inverse_dynamics,forward_dynamics,kinetic_energy"
+    result = dhgen("generate", "robots/tiny.yaml", "--only", only, "--out", "dyn", "-q", cwd=work)
+    assert result.returncode == 0, result.stderr
+    check = dhgen("verify", "tiny", "--generated", "dyn", "--samples", "20", cwd=work)
+    assert check.returncode == 0, check.stdout + check.stderr
+    for row in ("A vs CRBA", "G vs RNEA", "tau vs RNEA", "fd(q, qd, RNEA(q,qd,qdd)) = qdd"):
+        assert row in check.stdout, row
+    assert "K = 1/2 qd^T A qd" in check.stdout
+    assert "Adot - 2C" not in check.stdout  # coriolis_matrix is not there
+    assert "0 failed" in check.stdout
+
+
 def test_verify_unknown_robot_and_missing_folder(work: Path, full: Path) -> None:
     unknown = dhgen("verify", "nope", "--generated", "full", cwd=work)
     assert unknown.returncode == 2 and "nope" in unknown.stderr

@@ -25,6 +25,14 @@ from verify.urdf_data import read_urdf
 URDFS = {"puma560": ROOT / "robots/urdf/puma560.urdf", "ur5": ROOT / "robots/urdf/ur5.urdf"}
 HARNESS_SAMPLES = ("--samples", "300", "--fd-samples", "60")
 AGREEMENT = 1e-12  # relative to the largest entry: both are exact models, rounded in double
+# What the URDF tests compare and verify: the model read from the file is the subject here,
+# and every function built on it is derived by the same code as from a robot file, where the
+# harness checks all of them (tests/test_harness.py, puma560_modified for modified DH). ik
+# without ik_nearest also covers a harness run on a subset.
+URDF_FUNCTIONS = (
+    "fk,link_frames,jacobian0,jacobianN,fk_pose,ik,jacobian_inverse,manipulability,gravity,"
+    "mass_matrix,coriolis_matrix,inverse_dynamics,forward_dynamics"
+)
 
 
 def _close(actual: np.ndarray, expected: np.ndarray) -> None:
@@ -38,7 +46,8 @@ def generated_from_urdf(request: pytest.FixtureRequest, tmp_path_factory: pytest
     out = tmp_path_factory.mktemp(f"urdf_{name}") / "generated"
     relative = URDFS[name].relative_to(ROOT).as_posix()
     subprocess.run(
-        [sys.executable, "-m", "derive", relative, "--out", str(out), "--quiet"],
+        [sys.executable, "-m", "derive", relative, "--out", str(out), "--quiet"]
+        + ["--only", URDF_FUNCTIONS],
         cwd=ROOT,
         check=True,
     )

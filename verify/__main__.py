@@ -126,17 +126,16 @@ def run(
         rows += task_space_checks.check_task_space(
             robot, backend, manifest, fd_states, np.vstack([stretched, *singular_q.values()])
         )
-        if set(manifest) >= dynamics_checks.FUNCTIONS:
-            rows += dynamics_checks.against_reference(robot, backend, manifest, states)
-            if backend.name.startswith("C "):
-                # the fall on the C code, double and float: the CasADi and numpy code print
-                # the same program (against_reference checks their values on every backend),
-                # and in double their drift matched C double's to every printed digit
-                rows += dynamics_checks.energy_conservation(robot, backend, manifest, q_fall)
-            if backend.precision == "double":
-                rows += dynamics_checks.finite_difference_identities(
-                    robot, backend, manifest, fd_states
-                )
+        rows += dynamics_checks.against_reference(robot, backend, manifest, states)
+        if backend.name.startswith("C "):
+            # the fall on the C code, double and float: the CasADi and numpy code print the
+            # same program (against_reference checks their values on every backend), and in
+            # double their drift matched C double's to every printed digit
+            rows += dynamics_checks.energy_conservation(robot, backend, manifest, q_fall)
+        if backend.precision == "double":
+            rows += dynamics_checks.finite_difference_identities(
+                robot, backend, manifest, fd_states
+            )
     checked = {r.function for r in rows}
     # a subset (dhgen generate --only) may lack the functions a check compares against
     why = "no check" if "only" not in entry else "no check: it needs the full set generated"

@@ -120,12 +120,8 @@ def check_arm_angle_ik(
     reachable, valid = status != -3, status >= 0
     distance = np.abs(ik_checks._wrap(Q - q[:, None, :])).max(axis=2)
     found = (distance < TOL_MATCH[precision]).any(axis=1)
-    nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
-    nearest_error = np.where(
-        nearest.outputs["status"] == 0, np.abs(nearest.outputs["q"] - q).max(axis=1), np.inf
-    )
+    nearest_error = ik_checks.nearest_errors(backend, manifest, T, q)
     conditioned = np.abs(q[:, 3] + robot.theta[3]) >= STRETCHED[precision]
-    nearest_error = np.where(conditioned, nearest_error, 0.0)
     rows = [
         share_row(
             "ik",
@@ -155,14 +151,20 @@ def check_arm_angle_ik(
             MISS_SHARE[precision],
             f"{int((~found).sum())} of {where}",
         ),
-        Row(
-            "ik_nearest",
-            name,
-            "returns the original q",
-            float(nearest_error.max()),
-            TOL_MATCH[precision],
-            f"{int(conditioned.sum())} of {where}"
-            + (" (elbows 1e-3 from stretched left out)" if STRETCHED[precision] else ""),
+        *(
+            []
+            if nearest_error is None
+            else [
+                Row(
+                    "ik_nearest",
+                    name,
+                    "returns the original q",
+                    float(np.where(conditioned, nearest_error, 0.0).max()),
+                    TOL_MATCH[precision],
+                    f"{int(conditioned.sum())} of {where}"
+                    + (" (elbows 1e-3 from stretched left out)" if STRETCHED[precision] else ""),
+                )
+            ]
         ),
         *_meaning(robot, backend, manifest, T[:2000], psi[:2000]),
         *_ranges(
@@ -321,10 +323,7 @@ def _singular(
         same = np.abs(ik_checks._wrap(Q[:, :, others] - q[:, None, others])).max(axis=2)
         original = same < TOL_MATCH[precision]
         flagged = (np.where(original, (status == 1) | (status == -4), False)).any(axis=1)
-        nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
-        error = np.where(
-            nearest.outputs["status"] == 0, np.abs(nearest.outputs["q"] - q).max(axis=1), np.inf
-        )
+        error = ik_checks.nearest_errors(backend, manifest, T, q)
         where = f"{count} poses with q{joint + 1} = 0"
         rows += [
             Row(
@@ -343,15 +342,18 @@ def _singular(
                 TOL_POSE[precision],
                 where,
             ),
-            Row(
-                "ik_nearest",
-                name,
-                f"q{joint + 1} = 0: keeps q{free + 1}, = q",
-                float(error.max()),
-                TOL_MATCH[precision],
-                where,
-            ),
         ]
+        if error is not None:
+            rows.append(
+                Row(
+                    "ik_nearest",
+                    name,
+                    f"q{joint + 1} = 0: keeps q{free + 1}, = q",
+                    float(error.max()),
+                    TOL_MATCH[precision],
+                    where,
+                )
+            )
     return rows
 
 

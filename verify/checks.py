@@ -298,20 +298,21 @@ def urdf_frames(
 ) -> list[Row]:
     """A URDF's robot: each DH frame of link_frames must stay fixed in its URDF link (the
     same relative pose at every sample), and link_transforms must chain link_frames."""
-    if robot.joints is None or not {"link_frames", "link_transforms"} <= set(manifest):
+    if robot.joints is None or "link_frames" not in manifest:
         return []
     tolerance = TOL_FLOAT if backend.precision == "float" else TOL_DOUBLE
     F = backend.call("link_frames", manifest["link_frames"], {"q": q}).outputs["F"]
-    T = backend.call("link_transforms", manifest["link_transforms"], {"q": q}).outputs["T"]
     relative = np.linalg.inv(ref.frames(robot, q)[:, 1 : robot.n + 1]) @ F
     drift = np.abs(relative - relative[:1]).reshape(len(q), -1).max(axis=1)
+    rows = [worst_row("link_frames", backend, "fixed in the URDF links", drift, tolerance)]
+    if "link_transforms" not in manifest:
+        return rows
+    T = backend.call("link_transforms", manifest["link_transforms"], {"q": q}).outputs["T"]
     chained = F[:, :-1] @ T[:, 1:]
     base = F[:, 0] @ np.linalg.inv(T[:, 0])
     chain_error = np.maximum(
         relative_error(chained, F[:, 1:]),
         relative_error(base, np.broadcast_to(base[0], base.shape)),
     )
-    return [
-        worst_row("link_frames", backend, "fixed in the URDF links", drift, tolerance),
-        worst_row("link_transforms", backend, "chain link_frames", chain_error, tolerance),
-    ]
+    rows.append(worst_row("link_transforms", backend, "chain link_frames", chain_error, tolerance))
+    return rows

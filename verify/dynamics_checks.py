@@ -30,16 +30,6 @@ TOL_ENERGY = {"double": 1e-6, "float": 1e-4}
 # Checks that add up many float outputs (Y p sums 13 n products whose terms are larger than
 # the result) lose about one more digit than a single output.
 TOL_FLOAT_SUMMED = 1e-4
-# the dynamics checks compare these functions with each other: they run when all are there
-FUNCTIONS = frozenset(
-    {
-        *("mass_matrix", "coriolis_b", "centrifugal_c", "coriolis_matrix", "gravity"),
-        *("inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy"),
-        *("mass_matrix_param", "coriolis_matrix_param", "gravity_param"),
-        *("inverse_dynamics_param", "forward_dynamics_param", "regressor"),
-        "nominal_parameters",
-    }
-)
 
 
 def standard_parameters(robot: NumericRobot) -> np.ndarray:
@@ -85,6 +75,10 @@ class _Caller:
         self.backend = backend
         self.manifest = manifest
 
+    def have(self, *functions: str) -> bool:
+        """Whether every one of `functions` is generated."""
+        return all(f in self.manifest for f in functions)
+
     def __call__(self, function: str, **inputs: np.ndarray) -> dict[str, np.ndarray]:
         result = self.backend.call(function, self.manifest[function], inputs)
         outputs = dict(result.outputs)
@@ -99,135 +93,97 @@ def against_reference(
     states: dict[str, np.ndarray],
 ) -> list[Row]:
     """A, G, tau, B, C (Armstrong), Christoffel C qd, energies, forward dynamics, parametric
-    variants and regressor against the reference and against each other."""
+    variants and regressor against the reference and against each other: each check whose
+    functions are generated (`generate --only` may leave some out)."""
     call = _Caller(backend, manifest)
+    have = call.have
     tol = TOL_FLOAT if backend.precision == "float" else TOL_DOUBLE
     q, qd, qdd = states["q"], states["qd"], states["qdd"]
     N, n = q.shape
-    A_ref = rd.mass_matrix(robot, q)
-    G_ref = rd.gravity_torque(robot, q)
     tau_ref = rd.rnea(robot, q, qd, qdd)
-    rows = [
-        worst_row(
-            "mass_matrix",
-            backend,
-            "A vs CRBA",
-            relative_error(call("mass_matrix", q=q)["A"], A_ref),
-            tol,
-        ),
-        worst_row(
-            "gravity", backend, "G vs RNEA", relative_error(call("gravity", q=q)["G"], G_ref), tol
-        ),
-        worst_row(
-            "inverse_dynamics",
-            backend,
-            "tau vs RNEA",
-            relative_error(call("inverse_dynamics", q=q, qd=qd, qdd=qdd)["tau"], tau_ref),
-            tol,
-        ),
-    ]
+    rows = []
+    if have("mass_matrix"):
+        A = call("mass_matrix", q=q)["A"]
+        error = relative_error(A, rd.mass_matrix(robot, q))
+        rows.append(worst_row("mass_matrix", backend, "A vs CRBA", error, tol))
+    if have("gravity"):
+        G = call("gravity", q=q)["G"]
+        error = relative_error(G, rd.gravity_torque(robot, q))
+        rows.append(worst_row("gravity", backend, "G vs RNEA", error, tol))
+    if have("inverse_dynamics"):
+        tau = call("inverse_dynamics", q=q, qd=qd, qdd=qdd)["tau"]
+        rows.append(
+            worst_row("inverse_dynamics", backend, "tau vs RNEA", relative_error(tau, tau_ref), tol)
+        )
     # Armstrong form: C column j is the bias at qd = e_j; B column (j,k) by polarisation.
     eye = np.eye(n)
-    single = np.stack([rd.bias(robot, q, np.tile(eye[j], (N, 1))) for j in range(n)], axis=2)
-    C_ref = single
     pairs = [(j, k) for j in range(n) for k in range(j + 1, n)]
-    B_ref = np.stack(
-        [
-            rd.bias(robot, q, np.tile(eye[j] + eye[k], (N, 1))) - single[:, :, j] - single[:, :, k]
-            for j, k in pairs
-        ],
-        axis=2,
-    )
-    B = call("coriolis_b", q=q)["B"]
-    C = call("centrifugal_c", q=q)["C"]
-    rows.append(
-        worst_row("coriolis_b", backend, "B vs RNEA polarisation", relative_error(B, B_ref), tol)
-    )
-    rows.append(
-        worst_row(
-            "centrifugal_c", backend, "C vs RNEA unit velocities", relative_error(C, C_ref), tol
+    if have("coriolis_b") or have("centrifugal_c"):
+        single = np.stack([rd.bias(robot, q, np.tile(eye[j], (N, 1))) for j in range(n)], axis=2)
+    if have("coriolis_b"):
+        B_ref = np.stack(
+            [
+                rd.bias(robot, q, np.tile(eye[j] + eye[k], (N, 1)))
+                - single[:, :, j]
+                - single[:, :, k]
+                for j, k in pairs
+            ],
+            axis=2,
         )
-    )
-    qdqd = np.stack([qd[:, j] * qd[:, k] for j, k in pairs], axis=1)
-    A = call("mass_matrix", q=q)["A"]
-    G = call("gravity", q=q)["G"]
-    friction = robot.viscous * qd + robot.coulomb * np.sign(qd)
-    armstrong = (
-        np.einsum("nij,nj->ni", A, qdd)
-        + np.einsum("nij,nj->ni", B, qdqd)
-        + np.einsum("nij,nj->ni", C, qd**2)
-        + G
-        + friction
-    )
-    tau = call("inverse_dynamics", q=q, qd=qd, qdd=qdd)["tau"]
-    rows.append(
-        worst_row(
-            "inverse_dynamics",
-            backend,
-            "A qdd+B[qdqd]+C[qd2]+G+F = tau",
-            relative_error(armstrong, tau),
-            tol,
+        B = call("coriolis_b", q=q)["B"]
+        error = relative_error(B, B_ref)
+        rows.append(worst_row("coriolis_b", backend, "B vs RNEA polarisation", error, tol))
+    if have("centrifugal_c"):
+        C = call("centrifugal_c", q=q)["C"]
+        error = relative_error(C, single)
+        rows.append(worst_row("centrifugal_c", backend, "C vs RNEA unit velocities", error, tol))
+    if have("mass_matrix", "coriolis_b", "centrifugal_c", "gravity", "inverse_dynamics"):
+        qdqd = np.stack([qd[:, j] * qd[:, k] for j, k in pairs], axis=1)
+        friction = robot.viscous * qd + robot.coulomb * np.sign(qd)
+        armstrong = (
+            np.einsum("nij,nj->ni", A, qdd)
+            + np.einsum("nij,nj->ni", B, qdqd)
+            + np.einsum("nij,nj->ni", C, qd**2)
+            + G
+            + friction
         )
-    )
-    Cm = call("coriolis_matrix", q=q, qd=qd)["C"]
-    rows.append(
-        worst_row(
-            "coriolis_matrix",
-            backend,
-            "C(q,qd) qd vs RNEA bias",
-            relative_error(np.einsum("nij,nj->ni", Cm, qd), rd.bias(robot, q, qd)),
-            tol,
+        error = relative_error(armstrong, tau)
+        rows.append(
+            worst_row("inverse_dynamics", backend, "A qdd+B[qdqd]+C[qd2]+G+F = tau", error, tol)
         )
-    )
-    K = call("kinetic_energy", q=q, qd=qd)["K"][:, 0]
-    rows.append(
-        worst_row(
-            "kinetic_energy",
-            backend,
-            "K vs link velocities",
-            relative_error(K[:, None], rd.kinetic_energy(robot, q, qd)[:, None]),
-            tol,
+    if have("coriolis_matrix"):
+        Cm = call("coriolis_matrix", q=q, qd=qd)["C"]
+        error = relative_error(np.einsum("nij,nj->ni", Cm, qd), rd.bias(robot, q, qd))
+        rows.append(worst_row("coriolis_matrix", backend, "C(q,qd) qd vs RNEA bias", error, tol))
+    if have("kinetic_energy"):
+        K = call("kinetic_energy", q=q, qd=qd)["K"][:, 0]
+        error = relative_error(K[:, None], rd.kinetic_energy(robot, q, qd)[:, None])
+        rows.append(worst_row("kinetic_energy", backend, "K vs link velocities", error, tol))
+        if have("mass_matrix"):
+            half = 0.5 * np.einsum("ni,nij,nj->n", qd, A, qd)
+            error = relative_error(K[:, None], half[:, None])
+            rows.append(worst_row("kinetic_energy", backend, "K = 1/2 qd^T A qd", error, tol))
+    if have("potential_energy"):
+        U = call("potential_energy", q=q)["U"]
+        error = relative_error(U, rd.potential_energy(robot, q)[:, None])
+        rows.append(worst_row("potential_energy", backend, "U vs reference", error, tol))
+    if have("forward_dynamics"):
+        forward = call("forward_dynamics", q=q, qd=qd, tau=tau_ref)
+        rows.append(
+            worst_row(
+                "forward_dynamics",
+                backend,
+                "fd(q, qd, RNEA(q,qd,qdd)) = qdd",
+                relative_error(forward["qdd"], qdd),
+                tol * CONDITION_ALLOWANCE,
+            )
         )
-    )
-    rows.append(
-        worst_row(
-            "kinetic_energy",
-            backend,
-            "K = 1/2 qd^T A qd",
-            relative_error(K[:, None], 0.5 * np.einsum("ni,nij,nj->n", qd, A, qd)[:, None]),
-            tol,
+        refused = (forward["status"] != 0).astype(float)
+        rows.append(
+            worst_row("forward_dynamics", backend, "status 0 for the robot's A", refused, 0.0)
         )
-    )
-    U = call("potential_energy", q=q)["U"]
-    rows.append(
-        worst_row(
-            "potential_energy",
-            backend,
-            "U vs reference",
-            relative_error(U, rd.potential_energy(robot, q)[:, None]),
-            tol,
-        )
-    )
-    forward = call("forward_dynamics", q=q, qd=qd, tau=tau_ref)
-    rows.append(
-        worst_row(
-            "forward_dynamics",
-            backend,
-            "fd(q, qd, RNEA(q,qd,qdd)) = qdd",
-            relative_error(forward["qdd"], qdd),
-            tol * CONDITION_ALLOWANCE,
-        )
-    )
-    rows.append(
-        worst_row(
-            "forward_dynamics",
-            backend,
-            "status 0 for the robot's A",
-            (forward["status"] != 0).astype(float),
-            0.0,
-        )
-    )
-    rows += _parametric(robot, backend, call, states, tol)
+    if have("nominal_parameters"):
+        rows += _parametric(robot, backend, call, states, tol)
     return rows
 
 
@@ -262,6 +218,8 @@ def _parametric(
         ("inverse_dynamics", {"q": q, "qd": qd, "qdd": qdd}, "tau"),
     )
     for name, inputs, output in pairs:
+        if not call.have(name, f"{name}_param"):
+            continue
         baked = call(name, **inputs)[output]
         param = call(f"{name}_param", **inputs, params=P)[output]
         rows.append(
@@ -274,27 +232,30 @@ def _parametric(
             )
         )
     tau_ref = rd.rnea(robot, q, qd, qdd)
-    forward = call("forward_dynamics_param", q=q, qd=qd, tau=tau_ref, params=P)
-    rows.append(
-        worst_row(
-            "forward_dynamics_param",
-            backend,
-            "at nominal: fd(RNEA) = qdd",
-            relative_error(forward["qdd"], qdd),
-            tol * CONDITION_ALLOWANCE,
+    if call.have("forward_dynamics_param"):
+        forward = call("forward_dynamics_param", q=q, qd=qd, tau=tau_ref, params=P)
+        rows.append(
+            worst_row(
+                "forward_dynamics_param",
+                backend,
+                "at nominal: fd(RNEA) = qdd",
+                relative_error(forward["qdd"], qdd),
+                tol * CONDITION_ALLOWANCE,
+            )
         )
-    )
-    bad = call("forward_dynamics_param", q=q[:8], qd=qd[:8], tau=tau_ref[:8], params=-P[:8])
-    missed = (bad["status"] != -2) | (np.abs(bad["qdd"]).max(axis=1) != 0)
-    rows.append(
-        worst_row(
-            "forward_dynamics_param",
-            backend,
-            "E_NOT_POSITIVE_DEFINITE, zero qdd",
-            missed.astype(float),
-            0.0,
+        bad = call("forward_dynamics_param", q=q[:8], qd=qd[:8], tau=tau_ref[:8], params=-P[:8])
+        missed = (bad["status"] != -2) | (np.abs(bad["qdd"]).max(axis=1) != 0)
+        rows.append(
+            worst_row(
+                "forward_dynamics_param",
+                backend,
+                "E_NOT_POSITIVE_DEFINITE, zero qdd",
+                missed.astype(float),
+                0.0,
+            )
         )
-    )
+    if not call.have("regressor"):
+        return rows
     Y = call("regressor", q=q, qd=qd, qdd=qdd)["Y"]
     summed = TOL_FLOAT_SUMMED if backend.precision == "float" else tol
     rows.append(
@@ -306,19 +267,20 @@ def _parametric(
             summed,
         )
     )
-    other = P * np.random.default_rng(11).uniform(0.5, 1.5, P.shape)
-    rows.append(
-        worst_row(
-            "regressor",
-            backend,
-            "Y p = inverse_dynamics_param(p)",
-            relative_error(
-                np.einsum("nij,nj->ni", Y, other),
-                call("inverse_dynamics_param", q=q, qd=qd, qdd=qdd, params=other)["tau"],
-            ),
-            summed,
+    if call.have("inverse_dynamics_param"):
+        other = P * np.random.default_rng(11).uniform(0.5, 1.5, P.shape)
+        rows.append(
+            worst_row(
+                "regressor",
+                backend,
+                "Y p = inverse_dynamics_param(p)",
+                relative_error(
+                    np.einsum("nij,nj->ni", Y, other),
+                    call("inverse_dynamics_param", q=q, qd=qd, qdd=qdd, params=other)["tau"],
+                ),
+                summed,
+            )
         )
-    )
     if {"base_regressor", "base_parameters"} <= set(call.manifest):
         rows += _base_parameters(call, backend, states, P, Y, tau_ref, summed)
     return rows
@@ -372,14 +334,11 @@ def finite_difference_identities(
     call = _Caller(backend, manifest)
     q, qd = states["q"], states["qd"]
     h = FD_STEP
-    Adot = (call("mass_matrix", q=q + h * qd)["A"] - call("mass_matrix", q=q - h * qd)["A"]) / (
-        2 * h
-    )
-    Cm = call("coriolis_matrix", q=q, qd=qd)["C"]
-    Nmat = Adot - 2 * Cm
-    skew = relative_error(Nmat + np.swapaxes(Nmat, 1, 2), np.zeros_like(Nmat)) / np.maximum(
-        1.0, np.abs(Adot).reshape(len(q), -1).max(axis=1)
-    )
+    rows = []
+    if call.have("mass_matrix", "coriolis_matrix"):
+        rows.append(_skew(call, backend, q, qd))
+    if not call.have("gravity", "potential_energy"):
+        return rows
     dU = np.zeros_like(q)
     for j in range(robot.n):
         step = np.zeros(robot.n)
@@ -389,10 +348,23 @@ def finite_difference_identities(
             - call("potential_energy", q=q - step)["U"][:, 0]
         ) / (2 * h)
     G = call("gravity", q=q)["G"]
-    return [
-        worst_row("coriolis_matrix", backend, "Adot - 2C skew (FD of A)", skew, TOL_FD),
-        worst_row("gravity", backend, "G = dU/dq (central FD)", relative_error(G, dU), TOL_FD),
-    ]
+    rows.append(
+        worst_row("gravity", backend, "G = dU/dq (central FD)", relative_error(G, dU), TOL_FD)
+    )
+    return rows
+
+
+def _skew(call: _Caller, backend: Backend, q: np.ndarray, qd: np.ndarray) -> Row:
+    """Adot - 2C skew-symmetric, Adot = dA/dq qd by central differences of mass_matrix."""
+    h = FD_STEP
+    Adot = (call("mass_matrix", q=q + h * qd)["A"] - call("mass_matrix", q=q - h * qd)["A"]) / (
+        2 * h
+    )
+    Nmat = Adot - 2 * call("coriolis_matrix", q=q, qd=qd)["C"]
+    skew = relative_error(Nmat + np.swapaxes(Nmat, 1, 2), np.zeros_like(Nmat)) / np.maximum(
+        1.0, np.abs(Adot).reshape(len(q), -1).max(axis=1)
+    )
+    return worst_row("coriolis_matrix", backend, "Adot - 2C skew (FD of A)", skew, TOL_FD)
 
 
 def energy_conservation(
@@ -400,9 +372,11 @@ def energy_conservation(
 ) -> list[Row]:
     """The arm released at rest from q0 falls under gravity for SIM_TIME with RK4 on the
     generated forward dynamics and zero torque; without friction K + U must stay constant."""
+    call = _Caller(backend, manifest)
     if np.any(robot.viscous) or np.any(robot.coulomb):
         return []
-    call = _Caller(backend, manifest)
+    if not call.have("forward_dynamics", "kinetic_energy", "potential_energy"):
+        return []
     n = robot.n
     zero = np.zeros((1, n))
 

@@ -47,10 +47,7 @@ def check_free_joint_ik(
     reachable, valid = status != -3, status >= 0
     distance = np.abs(ik_checks._wrap(Q - q[:, None, :])).max(axis=2)
     found = (distance < TOL_MATCH[precision]).any(axis=1)
-    nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
-    nearest_error = np.where(
-        nearest.outputs["status"] == 0, np.abs(nearest.outputs["q"] - q).max(axis=1), np.inf
-    )
+    nearest_error = ik_checks.nearest_errors(backend, manifest, T, q)
     few = float(np.mean(reachable.sum(axis=1) < LEAST_BRANCHES))
     return [
         share_row(
@@ -86,7 +83,15 @@ def check_free_joint_ik(
             MISS_SHARE[precision],
             f"{int((~found).sum())} of {where}",
         ),
-        _share_row("ik_nearest", name, "returns the original q", nearest_error, precision, where),
+        *(
+            []
+            if nearest_error is None
+            else [
+                _share_row(
+                    "ik_nearest", name, "returns the original q", nearest_error, precision, where
+                )
+            ]
+        ),
         Row("ik", name, "no NaN or inf in any output", float((~np.isfinite(Q)).sum()), 0.0, where),
         *rejected_rows(backend, manifest, T[:500]),
         *_shoulder_singular(robot, backend, manifest, free),
@@ -112,10 +117,7 @@ def _shoulder_singular(
     original = np.abs(ik_checks._wrap(Q[:, :, others] - q[:, None, others])).max(axis=2)
     near = original < TOL_MATCH[precision]
     flagged = np.where(near, (status == 1) | (status == -4), False).any(axis=1)
-    nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
-    error = np.where(
-        nearest.outputs["status"] == 0, np.abs(nearest.outputs["q"] - q).max(axis=1), np.inf
-    )
+    error = ik_checks.nearest_errors(backend, manifest, T, q)
     where = f"{count} poses with q2 = 0"
     pose = np.zeros(count)
     for k in range(Q.shape[1]):
@@ -132,7 +134,11 @@ def _shoulder_singular(
             f"{int((~flagged).sum())} of {where}",
         ),
         _share_row("ik", name, "q2 = 0: FK(IK(T)) = T, finite", pose, precision, where, TOL_POSE),
-        _share_row("ik_nearest", name, "q2 = 0: keeps q1, = q", error, precision, where),
+        *(
+            []
+            if error is None
+            else [_share_row("ik_nearest", name, "q2 = 0: keeps q1, = q", error, precision, where)]
+        ),
     ]
 
 

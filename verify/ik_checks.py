@@ -56,6 +56,18 @@ def free_joint(manifest: dict[str, Signature]) -> int | None:
     return None if free is None else int(free)
 
 
+def nearest_errors(
+    backend: Backend, manifest: dict[str, Signature], T: np.ndarray, q: np.ndarray
+) -> np.ndarray | None:
+    """Per pose, how far ik_nearest(T, q_ref = q) lands from q (inf when it fails); None when
+    ik_nearest is not generated (`generate --only ik`)."""
+    if "ik_nearest" not in manifest:
+        return None
+    nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
+    found = nearest.outputs["status"] == 0
+    return np.where(found, np.abs(nearest.outputs["q"] - q).max(axis=1), np.inf)
+
+
 def check_ik(
     robot: NumericRobot, backend: Backend, manifest: dict[str, Signature], samples: int
 ) -> list[Row]:
@@ -75,10 +87,7 @@ def check_ik(
         worst = np.maximum(worst, np.where(reachable[:, k], error, 0.0))
     distance = np.abs(_wrap(Q - q[:, None, :])).max(axis=2)
     found = (distance < TOL_MATCH[precision]).any(axis=1)
-    nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
-    nearest_error = np.where(
-        nearest.outputs["status"] == 0, np.abs(nearest.outputs["q"] - q).max(axis=1), np.inf
-    )
+    nearest_error = nearest_errors(backend, manifest, T, q)
     bad_T = unreachable_poses(T[:500])
     rejected = backend.call("ik", manifest["ik"], {"T": bad_T})
     # beyond reach an arm is either out of its square roots' domain (-3) or, with a
@@ -117,13 +126,19 @@ def check_ik(
             where,
         ),
         Row("ik", backend.name, "original q among the branches", float((~found).sum()), 0.0, where),
-        Row(
-            "ik_nearest",
-            backend.name,
-            "returns the original q",
-            float(nearest_error.max()),
-            TOL_MATCH[precision],
-            where,
+        *(
+            []
+            if nearest_error is None
+            else [
+                Row(
+                    "ik_nearest",
+                    backend.name,
+                    "returns the original q",
+                    float(nearest_error.max()),
+                    TOL_MATCH[precision],
+                    where,
+                )
+            ]
         ),
         Row(
             "ik",
@@ -199,13 +214,10 @@ def wrist_singular(
     for k in range(Q.shape[1]):
         error = np.abs(ref.fk(robot, Q[:, k]).reshape(count, 16) - T).max(axis=1)
         worst = max(worst, float(np.where(status[:, k] != -3, error, 0.0).max()))
-    nearest = backend.call("ik_nearest", manifest["ik_nearest"], {"T": T, "q_ref": q})
-    error = np.where(
-        nearest.outputs["status"] == 0, np.abs(nearest.outputs["q"] - q).max(axis=1), np.inf
-    )
+    error = nearest_errors(backend, manifest, T, q)
     precision = backend.precision
     where = f"{count} poses with theta5 = 0"
-    return [
+    rows = [
         Row(
             "ik",
             backend.name,
@@ -222,15 +234,19 @@ def wrist_singular(
             TOL_POSE[precision],
             where,
         ),
-        Row(
-            "ik_nearest",
-            backend.name,
-            f"wrist singular: keeps q_ref's q{free + 1}, = q",
-            float(error.max()),
-            TOL_MATCH[precision],
-            where,
-        ),
     ]
+    if error is not None:
+        rows.append(
+            Row(
+                "ik_nearest",
+                backend.name,
+                f"wrist singular: keeps q_ref's q{free + 1}, = q",
+                float(error.max()),
+                TOL_MATCH[precision],
+                where,
+            )
+        )
+    return rows
 
 
 def numerical_solutions(
