@@ -9,6 +9,7 @@ from __future__ import annotations
 import ctypes
 import json
 import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +18,7 @@ import pytest
 
 from tests.conftest import GENERATED, ROOT, STRICT_C_FLAGS, require
 from verify import reference as ref
-from verify.backends import compile_shared_library
+from verify.backends import compile_shared_library, load_module
 from verify.ik_solve_checks import offset_seeds, pose_errors
 from verify.robot_data import NumericRobot, read_robot
 from verify.samples import random_configurations
@@ -146,3 +147,74 @@ def test_under_sanitizers(robot: str, real: str, tmp_path: Path) -> None:
     assert run.returncode == 0, run.stdout + run.stderr
     assert run.stdout.startswith("ok 60 solved "), run.stdout
     assert int(run.stdout.split()[-1]) > 0
+
+
+def _ur5_variant(tmp_path: Path, name: str, continuous: bool) -> Path:
+    """robots/ur5.yaml with every joint continuous, or limited to one turn [-pi, pi]."""
+    import yaml
+
+    data = yaml.safe_load((ROOT / "robots" / "ur5.yaml").read_text("utf-8"))
+    data["name"] = name
+    for link in data["links"]:
+        del link["limits"]
+        link.update({"continuous": True} if continuous else {"limits": ["-pi", "pi"]})
+    out = tmp_path / name
+    robot_file = tmp_path / f"{name}.yaml"
+    robot_file.write_text(yaml.safe_dump(data), "utf-8")
+    command = [sys.executable, "-m", "derive", "generate", str(robot_file), "--out", str(out), "-q"]
+    done = subprocess.run([*command, "--only", "fk,jacobian0"], cwd=ROOT, capture_output=True)
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def test_continuous_joints_turn_through_pi(tmp_path: Path) -> None:
+    """Seeds 0.28 rad from the solution across +-pi (q = 3.0, seed -3.0 on every joint in
+    turn): continuous joints step through pi and ik_solve returns that solution, in C and
+    numpy, wrapped into [-pi, pi); with limits [-pi, pi] the same search is stopped at the
+    limit (the control: the test tells the two apart)."""
+    require("gcc")
+    rng = np.random.default_rng(5)
+    q_true = rng.uniform(-2.5, 2.5, (12, 6))
+    for k in range(len(q_true)):
+        q_true[k, k % 6] = 3.0
+    seeds = q_true + rng.uniform(-0.05, 0.05, q_true.shape)
+    for k in range(len(q_true)):
+        seeds[k, k % 6] = -3.0
+    returned = {}
+    for name, continuous in (("ur5_turning", True), ("ur5_one_turn", False)):
+        out = _ur5_variant(tmp_path, name, continuous)
+        module = load_module(out / "python" / f"{name}_numpy.py")
+        T = module.fk(q_true)
+        q_numpy, status = module.ik_solve(T, seeds)
+        library = compile_shared_library(
+            out / "c" / f"{name}.c",
+            name.upper(),
+            "double",
+            tmp_path,
+            extra=(out / "c" / f"{name}_ik_solve.c",),
+        )
+        fn = getattr(ctypes.CDLL(str(library)), f"{name}_ik_solve")
+        fn.restype = ctypes.c_int
+        pointer = ctypes.POINTER(ctypes.c_double)
+        q_c = np.zeros_like(q_true)
+        for k in range(len(q_true)):
+            target, seed = np.ascontiguousarray(T[k]), np.ascontiguousarray(seeds[k])
+            row = np.zeros(6)
+            code = fn(
+                target.ctypes.data_as(pointer),
+                seed.ctypes.data_as(pointer),
+                row.ctypes.data_as(pointer),
+            )
+            assert code == 0 or not continuous, (name, k, code)
+            q_c[k] = row
+        if continuous:
+            assert (status == 0).all(), status
+            assert ((q_c >= -np.pi) & (q_c < np.pi)).all()
+        returned[name] = (q_c, q_numpy)
+    # converged to 1e-10 in pose: in q that times cond J (up to ~1e3 on these poses)
+    q_c, q_numpy = returned["ur5_turning"]
+    assert np.abs(q_c - q_true).max() < 1e-6
+    assert np.abs(q_numpy - q_true).max() < 1e-6
+    q_c, q_numpy = returned["ur5_one_turn"]
+    # clamped at -pi, the search reaches q_true only from a restart, if at all (1 of 12)
+    assert (np.abs(q_c - q_true).max(axis=1) < 1e-6).sum() < len(q_true) / 2

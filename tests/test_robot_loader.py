@@ -173,6 +173,9 @@ _BAD_FIELDS: list[tuple[str, tuple[Any, ...], Any, str, str]] = [
     ("limits 1 entry", ("links", 0, "limits"), ["0deg"], "links[0].limits", "a list of 2"),
     ("limits 3 entries", ("links", 0, "limits"), [0, 1, 2], "links[0].limits", "a list of 2"),
     ("limits scalar", ("links", 0, "limits"), 1, "links[0].limits", "a list of 2"),
+    ("missing limits", ("links", 1, "limits"), _DELETE, "links[1].limits", "this required field"),
+    ("continuous with limits", ("links", 0, "continuous"), True, "links[0].limits", "no limits"),
+    ("continuous text", ("links", 0, "continuous"), "yes", "links[0].continuous", "true or false"),
     ("limit expression", ("links", 5, "limits", 1), "x", "links[5].limits[1]", "an angle"),
     ("negative mass", ("links", 1, "mass"), -17.4, "links[1].mass", ">= 0"),
     ("negative motor", ("links", 1, "motor_inertia"), "-1/2", "links[1].motor_inertia", ">= 0"),
@@ -322,6 +325,20 @@ def test_prismatic_limits_are_lengths(tmp_path: Path) -> None:
     data = yaml.safe_load(STANFORD.read_text(encoding="utf-8"))
     data["links"][2]["limits"] = ["10deg", 1]
     _expect_error(_write(tmp_path, data), "links[2].limits[0]", "without 'deg'")
+
+
+def test_a_continuous_joint_turns_over_one_turn(tmp_path: Path) -> None:
+    """`continuous: true` on a revolute joint: no limits in the file, [-pi, pi] in the model;
+    a prismatic joint cannot be continuous."""
+    data = yaml.safe_load(STANFORD.read_text(encoding="utf-8"))
+    del data["links"][0]["limits"]
+    data["links"][0]["continuous"] = True
+    robot = load_robot(_write(tmp_path, data))
+    assert robot.links[0].continuous and robot.links[0].limits == (-pi, pi)
+    assert not robot.links[1].continuous
+    del data["links"][2]["limits"]
+    data["links"][2]["continuous"] = True
+    _expect_error(_write(tmp_path, data), "links[2].continuous", "only for a revolute joint")
 
 
 # ---------------------------------------------------------------- base / tool placements

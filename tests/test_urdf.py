@@ -46,8 +46,17 @@ def generated_from_urdf(request: pytest.FixtureRequest, tmp_path_factory: pytest
     out = tmp_path_factory.mktemp(f"urdf_{name}") / "generated"
     relative = URDFS[name].relative_to(ROOT).as_posix()
     subprocess.run(
-        [sys.executable, "-m", "derive", relative, "--out", str(out), "--quiet"]
-        + ["--only", URDF_FUNCTIONS],
+        [
+            sys.executable,
+            "-m",
+            "derive",
+            relative,
+            "--out",
+            str(out),
+            "-q",
+            "--only",
+            URDF_FUNCTIONS,
+        ],
         cwd=ROOT,
         check=True,
     )

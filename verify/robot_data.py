@@ -7,6 +7,7 @@ import math
 import re
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -175,8 +176,8 @@ def read_robot(path: str | Path, snap: Rounding | None = None) -> NumericRobot:
         name=data["name"],
         modified=data["convention"] == "modified",
         prismatic=np.array([link["joint"] == "prismatic" for link in links]),
-        lower=np.array([evaluate(link["limits"][0]) for link in links]),
-        upper=np.array([evaluate(link["limits"][1]) for link in links]),
+        lower=np.array([evaluate(_limits(link)[0]) for link in links]),
+        upper=np.array([evaluate(_limits(link)[1]) for link in links]),
         base=placement_matrix(data.get("base"), snap),
         tool=placement_matrix(data.get("tool"), snap),
         gravity=np.array([evaluate(v) for v in data["gravity"]]),
@@ -199,3 +200,8 @@ def read_robot(path: str | Path, snap: Rounding | None = None) -> NumericRobot:
             for name, frame in (data.get("frames") or {}).items()
         },
     )
+
+
+def _limits(link: dict[str, Any]) -> list[Any]:
+    """A link's [lower, upper]: a continuous joint turns freely over [-pi, pi]."""
+    return ["-pi", "pi"] if link.get("continuous") else list(link["limits"])

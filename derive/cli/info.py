@@ -102,8 +102,8 @@ def _link_row(i: int, link: Link) -> list[str]:
         _degrees(link.alpha),
         d if revolute else _variable(q, d),
         _variable(q, theta) if revolute else theta,
-        f"{limit(link.limits[0])} .. {limit(link.limits[1])}",
-        "deg" if revolute else "m",
+        "continuous" if link.continuous else f"{limit(link.limits[0])} .. {limit(link.limits[1])}",
+        "" if link.continuous else "deg" if revolute else "m",
         _number(link.mass),
         "-" if link.torque_limit is None else _number(link.torque_limit),
     ]

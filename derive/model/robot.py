@@ -86,7 +86,8 @@ _LINK_KEYS = {
     "alpha": True,
     "d": True,
     "theta": True,
-    "limits": True,
+    "limits": False,  # required unless continuous
+    "continuous": False,
     "mass": True,
     "com": True,
     "inertia": True,
@@ -163,6 +164,9 @@ class Link:
     viscous: sp.Expr
     coulomb: sp.Expr
     torque_limit: sp.Expr | None = None  # actuator limit, N m (N for prismatic); None: none given
+    # a revolute joint that turns without end (a URDF's continuous joint): limits [-pi, pi]
+    # for sampling and the closed forms' windows, and ik_solve wraps it instead of clamping
+    continuous: bool = False
 
 
 @dataclass(frozen=True)
@@ -443,10 +447,26 @@ class _Fields:
         joint = data["joint"]
         if joint not in ("revolute", "prismatic"):
             self.fail(f"{field}.joint", "'revolute' or 'prismatic'", joint)
-        limit_kind = "angle" if joint == "revolute" else "length"
-        limits = self.vector(data["limits"], f"{field}.limits", 2, limit_kind)
-        if not limits[0] < limits[1]:
-            self.fail(f"{field}.limits", "[lower, upper] with lower < upper", data["limits"])
+        continuous = data.get("continuous", False)
+        if not isinstance(continuous, bool):
+            self.fail(f"{field}.continuous", "true or false", _type_name(continuous))
+        if continuous and joint != "revolute":
+            self.fail(f"{field}.continuous", "true only for a revolute joint", joint)
+        if continuous:
+            if "limits" in data:
+                self.fail(
+                    f"{field}.limits",
+                    "no limits for a continuous joint (it turns freely; [-pi, pi] is its range)",
+                    data["limits"],
+                )
+            limits = (-sp.pi, sp.pi)
+        else:
+            if "limits" not in data:
+                self.fail(f"{field}.limits", "this required field", "nothing")
+            limit_kind = "angle" if joint == "revolute" else "length"
+            limits = self.vector(data["limits"], f"{field}.limits", 2, limit_kind)
+            if not limits[0] < limits[1]:
+                self.fail(f"{field}.limits", "[lower, upper] with lower < upper", data["limits"])
         inertia = self._snapped_products(
             self.vector(data["inertia"], f"{field}.inertia", 6, "number"), data["inertia"], field
         )
@@ -476,6 +496,7 @@ class _Fields:
             torque_limit=self.positive(data["torque_limit"], f"{field}.torque_limit")
             if "torque_limit" in data
             else None,
+            continuous=continuous,
         )
 
     def _snapped_com(self, value: object, field: str) -> tuple[sp.Expr, sp.Expr, sp.Expr]:

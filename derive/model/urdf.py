@@ -651,7 +651,6 @@ def robot_data(path: str, chain: Chain) -> dict[str, Any]:
             "a": _exact_length(row["a"]),
             "d": _exact_length(row["d"]),
             "theta": _exact_angle(row["theta"]),
-            "limits": list(joint.limits),
             "mass": _exact_length(body.mass),
             "com": [_exact_length(body.com[i]) for i in range(3)],
             "inertia": [
@@ -660,6 +659,10 @@ def robot_data(path: str, chain: Chain) -> dict[str, Any]:
             ],
             "motor_inertia": 0,
         }
+        if joint.kind == "continuous":
+            link["continuous"] = True
+        else:
+            link["limits"] = list(joint.limits)
         if joint.damping:
             link["viscous"] = _exact_length(joint.damping)
         if joint.friction:

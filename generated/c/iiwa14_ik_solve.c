@@ -10,10 +10,12 @@
 #define IIWA14_IKS_SQRT sqrtf
 #define IIWA14_IKS_ATAN2 atan2f
 #define IIWA14_IKS_FABS fabsf
+#define IIWA14_IKS_FLOOR floorf
 #else
 #define IIWA14_IKS_SQRT sqrt
 #define IIWA14_IKS_ATAN2 atan2
 #define IIWA14_IKS_FABS fabs
+#define IIWA14_IKS_FLOOR floor
 #endif
 #define IIWA14_IKS_L IIWA14_IKS_R(IIWA14_IK_SOLVE_LENGTH)
 #define IIWA14_IKS_WINDOW 10 /* steps over which E must halve, or the attempt ends */
@@ -23,10 +25,27 @@ static const iiwa14_real iiwa14_iks_upper[IIWA14_IKS_N] = { IIWA14_IKS_R(2.96705
 /* 1 for a revolute joint, 0 for a prismatic one */
 static const int iiwa14_iks_revolute[IIWA14_IKS_N] = { 1, 1, 1, 1, 1, 1, 1 };
 
+/* 1 for a continuous joint (it turns freely: wrapped into [-pi, pi), never at a limit) */
+static const int iiwa14_iks_continuous[IIWA14_IKS_N] = { 0, 0, 0, 0, 0, 0, 0 };
+
+/* x within joint j's limits: clamped, or for a continuous joint wrapped */
 static iiwa14_real iiwa14_iks_clamp(iiwa14_real x, int j)
 {
+    if (iiwa14_iks_continuous[j]) {
+        const iiwa14_real turn = IIWA14_IKS_R(6.28318530717958647692);
+        const iiwa14_real wrapped = x - turn * IIWA14_IKS_FLOOR((x + turn / IIWA14_IKS_R(2)) / turn);
+        return wrapped < iiwa14_iks_upper[j] ? wrapped : iiwa14_iks_lower[j];
+    }
     return x < iiwa14_iks_lower[j] ? iiwa14_iks_lower[j]
         : (x > iiwa14_iks_upper[j] ? iiwa14_iks_upper[j] : x);
+}
+
+/* 1 when joint j is at a limit that a move of sign `direction` would pass */
+static int iiwa14_iks_blocked(iiwa14_real x, iiwa14_real direction, int j)
+{
+    return !iiwa14_iks_continuous[j]
+        && ((x <= iiwa14_iks_lower[j] && direction < IIWA14_IKS_R(0))
+            || (x >= iiwa14_iks_upper[j] && direction > IIWA14_IKS_R(0)));
 }
 
 static int iiwa14_iks_finite(const iiwa14_real *x, int count)
@@ -227,8 +246,7 @@ static int iiwa14_iks_step(const iiwa14_real A[IIWA14_IKS_N * IIWA14_IKS_N], con
         }
         int more = 0;
         for (int j = 0; j < IIWA14_IKS_N; ++j) {
-            if (!locked[j] && ((q[j] <= iiwa14_iks_lower[j] && dq[j] < IIWA14_IKS_R(0)) ||
-                                  (q[j] >= iiwa14_iks_upper[j] && dq[j] > IIWA14_IKS_R(0)))) {
+            if (!locked[j] && iiwa14_iks_blocked(q[j], dq[j], j)) {
                 locked[j] = 1;
                 more = 1;
             }
@@ -265,8 +283,7 @@ static int iiwa14_iks_failure(const iiwa14_real target[16], const iiwa14_real q[
     (void)iiwa14_iks_error(target, q, e);
     iiwa14_iks_normal(q, e, J, A, g);
     for (int j = 0; j < IIWA14_IKS_N; ++j) {
-        if ((q[j] <= iiwa14_iks_lower[j] && g[j] < IIWA14_IKS_R(0)) ||
-            (q[j] >= iiwa14_iks_upper[j] && g[j] > IIWA14_IKS_R(0))) {
+        if (iiwa14_iks_blocked(q[j], g[j], j)) {
             return IIWA14_E_JOINT_LIMIT;
         }
     }

@@ -10,10 +10,12 @@
 #define JACO6_IKS_SQRT sqrtf
 #define JACO6_IKS_ATAN2 atan2f
 #define JACO6_IKS_FABS fabsf
+#define JACO6_IKS_FLOOR floorf
 #else
 #define JACO6_IKS_SQRT sqrt
 #define JACO6_IKS_ATAN2 atan2
 #define JACO6_IKS_FABS fabs
+#define JACO6_IKS_FLOOR floor
 #endif
 #define JACO6_IKS_L JACO6_IKS_R(JACO6_IK_SOLVE_LENGTH)
 #define JACO6_IKS_WINDOW 10 /* steps over which E must halve, or the attempt ends */
@@ -23,10 +25,27 @@ static const jaco6_real jaco6_iks_upper[JACO6_IKS_N] = { JACO6_IKS_R(6.283185307
 /* 1 for a revolute joint, 0 for a prismatic one */
 static const int jaco6_iks_revolute[JACO6_IKS_N] = { 1, 1, 1, 1, 1, 1 };
 
+/* 1 for a continuous joint (it turns freely: wrapped into [-pi, pi), never at a limit) */
+static const int jaco6_iks_continuous[JACO6_IKS_N] = { 0, 0, 0, 0, 0, 0 };
+
+/* x within joint j's limits: clamped, or for a continuous joint wrapped */
 static jaco6_real jaco6_iks_clamp(jaco6_real x, int j)
 {
+    if (jaco6_iks_continuous[j]) {
+        const jaco6_real turn = JACO6_IKS_R(6.28318530717958647692);
+        const jaco6_real wrapped = x - turn * JACO6_IKS_FLOOR((x + turn / JACO6_IKS_R(2)) / turn);
+        return wrapped < jaco6_iks_upper[j] ? wrapped : jaco6_iks_lower[j];
+    }
     return x < jaco6_iks_lower[j] ? jaco6_iks_lower[j]
         : (x > jaco6_iks_upper[j] ? jaco6_iks_upper[j] : x);
+}
+
+/* 1 when joint j is at a limit that a move of sign `direction` would pass */
+static int jaco6_iks_blocked(jaco6_real x, jaco6_real direction, int j)
+{
+    return !jaco6_iks_continuous[j]
+        && ((x <= jaco6_iks_lower[j] && direction < JACO6_IKS_R(0))
+            || (x >= jaco6_iks_upper[j] && direction > JACO6_IKS_R(0)));
 }
 
 static int jaco6_iks_finite(const jaco6_real *x, int count)
@@ -227,8 +246,7 @@ static int jaco6_iks_step(const jaco6_real A[JACO6_IKS_N * JACO6_IKS_N], const j
         }
         int more = 0;
         for (int j = 0; j < JACO6_IKS_N; ++j) {
-            if (!locked[j] && ((q[j] <= jaco6_iks_lower[j] && dq[j] < JACO6_IKS_R(0)) ||
-                                  (q[j] >= jaco6_iks_upper[j] && dq[j] > JACO6_IKS_R(0)))) {
+            if (!locked[j] && jaco6_iks_blocked(q[j], dq[j], j)) {
                 locked[j] = 1;
                 more = 1;
             }
@@ -265,8 +283,7 @@ static int jaco6_iks_failure(const jaco6_real target[16], const jaco6_real q[JAC
     (void)jaco6_iks_error(target, q, e);
     jaco6_iks_normal(q, e, J, A, g);
     for (int j = 0; j < JACO6_IKS_N; ++j) {
-        if ((q[j] <= jaco6_iks_lower[j] && g[j] < JACO6_IKS_R(0)) ||
-            (q[j] >= jaco6_iks_upper[j] && g[j] > JACO6_IKS_R(0))) {
+        if (jaco6_iks_blocked(q[j], g[j], j)) {
             return JACO6_E_JOINT_LIMIT;
         }
     }

@@ -10,10 +10,12 @@
 #define PANDA_IKS_SQRT sqrtf
 #define PANDA_IKS_ATAN2 atan2f
 #define PANDA_IKS_FABS fabsf
+#define PANDA_IKS_FLOOR floorf
 #else
 #define PANDA_IKS_SQRT sqrt
 #define PANDA_IKS_ATAN2 atan2
 #define PANDA_IKS_FABS fabs
+#define PANDA_IKS_FLOOR floor
 #endif
 #define PANDA_IKS_L PANDA_IKS_R(PANDA_IK_SOLVE_LENGTH)
 #define PANDA_IKS_WINDOW 10 /* steps over which E must halve, or the attempt ends */
@@ -23,10 +25,27 @@ static const panda_real panda_iks_upper[PANDA_IKS_N] = { PANDA_IKS_R(2.8973), PA
 /* 1 for a revolute joint, 0 for a prismatic one */
 static const int panda_iks_revolute[PANDA_IKS_N] = { 1, 1, 1, 1, 1, 1, 1 };
 
+/* 1 for a continuous joint (it turns freely: wrapped into [-pi, pi), never at a limit) */
+static const int panda_iks_continuous[PANDA_IKS_N] = { 0, 0, 0, 0, 0, 0, 0 };
+
+/* x within joint j's limits: clamped, or for a continuous joint wrapped */
 static panda_real panda_iks_clamp(panda_real x, int j)
 {
+    if (panda_iks_continuous[j]) {
+        const panda_real turn = PANDA_IKS_R(6.28318530717958647692);
+        const panda_real wrapped = x - turn * PANDA_IKS_FLOOR((x + turn / PANDA_IKS_R(2)) / turn);
+        return wrapped < panda_iks_upper[j] ? wrapped : panda_iks_lower[j];
+    }
     return x < panda_iks_lower[j] ? panda_iks_lower[j]
         : (x > panda_iks_upper[j] ? panda_iks_upper[j] : x);
+}
+
+/* 1 when joint j is at a limit that a move of sign `direction` would pass */
+static int panda_iks_blocked(panda_real x, panda_real direction, int j)
+{
+    return !panda_iks_continuous[j]
+        && ((x <= panda_iks_lower[j] && direction < PANDA_IKS_R(0))
+            || (x >= panda_iks_upper[j] && direction > PANDA_IKS_R(0)));
 }
 
 static int panda_iks_finite(const panda_real *x, int count)
@@ -227,8 +246,7 @@ static int panda_iks_step(const panda_real A[PANDA_IKS_N * PANDA_IKS_N], const p
         }
         int more = 0;
         for (int j = 0; j < PANDA_IKS_N; ++j) {
-            if (!locked[j] && ((q[j] <= panda_iks_lower[j] && dq[j] < PANDA_IKS_R(0)) ||
-                                  (q[j] >= panda_iks_upper[j] && dq[j] > PANDA_IKS_R(0)))) {
+            if (!locked[j] && panda_iks_blocked(q[j], dq[j], j)) {
                 locked[j] = 1;
                 more = 1;
             }
@@ -265,8 +283,7 @@ static int panda_iks_failure(const panda_real target[16], const panda_real q[PAN
     (void)panda_iks_error(target, q, e);
     panda_iks_normal(q, e, J, A, g);
     for (int j = 0; j < PANDA_IKS_N; ++j) {
-        if ((q[j] <= panda_iks_lower[j] && g[j] < PANDA_IKS_R(0)) ||
-            (q[j] >= panda_iks_upper[j] && g[j] > PANDA_IKS_R(0))) {
+        if (panda_iks_blocked(q[j], g[j], j)) {
             return PANDA_E_JOINT_LIMIT;
         }
     }

@@ -10,10 +10,12 @@
 #define PUMA560_IKS_SQRT sqrtf
 #define PUMA560_IKS_ATAN2 atan2f
 #define PUMA560_IKS_FABS fabsf
+#define PUMA560_IKS_FLOOR floorf
 #else
 #define PUMA560_IKS_SQRT sqrt
 #define PUMA560_IKS_ATAN2 atan2
 #define PUMA560_IKS_FABS fabs
+#define PUMA560_IKS_FLOOR floor
 #endif
 #define PUMA560_IKS_L PUMA560_IKS_R(PUMA560_IK_SOLVE_LENGTH)
 #define PUMA560_IKS_WINDOW 10 /* steps over which E must halve, or the attempt ends */
@@ -23,10 +25,27 @@ static const puma560_real puma560_iks_upper[PUMA560_IKS_N] = { PUMA560_IKS_R(2.7
 /* 1 for a revolute joint, 0 for a prismatic one */
 static const int puma560_iks_revolute[PUMA560_IKS_N] = { 1, 1, 1, 1, 1, 1 };
 
+/* 1 for a continuous joint (it turns freely: wrapped into [-pi, pi), never at a limit) */
+static const int puma560_iks_continuous[PUMA560_IKS_N] = { 0, 0, 0, 0, 0, 0 };
+
+/* x within joint j's limits: clamped, or for a continuous joint wrapped */
 static puma560_real puma560_iks_clamp(puma560_real x, int j)
 {
+    if (puma560_iks_continuous[j]) {
+        const puma560_real turn = PUMA560_IKS_R(6.28318530717958647692);
+        const puma560_real wrapped = x - turn * PUMA560_IKS_FLOOR((x + turn / PUMA560_IKS_R(2)) / turn);
+        return wrapped < puma560_iks_upper[j] ? wrapped : puma560_iks_lower[j];
+    }
     return x < puma560_iks_lower[j] ? puma560_iks_lower[j]
         : (x > puma560_iks_upper[j] ? puma560_iks_upper[j] : x);
+}
+
+/* 1 when joint j is at a limit that a move of sign `direction` would pass */
+static int puma560_iks_blocked(puma560_real x, puma560_real direction, int j)
+{
+    return !puma560_iks_continuous[j]
+        && ((x <= puma560_iks_lower[j] && direction < PUMA560_IKS_R(0))
+            || (x >= puma560_iks_upper[j] && direction > PUMA560_IKS_R(0)));
 }
 
 static int puma560_iks_finite(const puma560_real *x, int count)
@@ -227,8 +246,7 @@ static int puma560_iks_step(const puma560_real A[PUMA560_IKS_N * PUMA560_IKS_N],
         }
         int more = 0;
         for (int j = 0; j < PUMA560_IKS_N; ++j) {
-            if (!locked[j] && ((q[j] <= puma560_iks_lower[j] && dq[j] < PUMA560_IKS_R(0)) ||
-                                  (q[j] >= puma560_iks_upper[j] && dq[j] > PUMA560_IKS_R(0)))) {
+            if (!locked[j] && puma560_iks_blocked(q[j], dq[j], j)) {
                 locked[j] = 1;
                 more = 1;
             }
@@ -265,8 +283,7 @@ static int puma560_iks_failure(const puma560_real target[16], const puma560_real
     (void)puma560_iks_error(target, q, e);
     puma560_iks_normal(q, e, J, A, g);
     for (int j = 0; j < PUMA560_IKS_N; ++j) {
-        if ((q[j] <= puma560_iks_lower[j] && g[j] < PUMA560_IKS_R(0)) ||
-            (q[j] >= puma560_iks_upper[j] && g[j] > PUMA560_IKS_R(0))) {
+        if (puma560_iks_blocked(q[j], g[j], j)) {
             return PUMA560_E_JOINT_LIMIT;
         }
     }

@@ -10,10 +10,12 @@
 #define SCARA_IKS_SQRT sqrtf
 #define SCARA_IKS_ATAN2 atan2f
 #define SCARA_IKS_FABS fabsf
+#define SCARA_IKS_FLOOR floorf
 #else
 #define SCARA_IKS_SQRT sqrt
 #define SCARA_IKS_ATAN2 atan2
 #define SCARA_IKS_FABS fabs
+#define SCARA_IKS_FLOOR floor
 #endif
 #define SCARA_IKS_L SCARA_IKS_R(SCARA_IK_SOLVE_LENGTH)
 #define SCARA_IKS_WINDOW 10 /* steps over which E must halve, or the attempt ends */
@@ -23,10 +25,27 @@ static const scara_real scara_iks_upper[SCARA_IKS_N] = { SCARA_IKS_R(0.872664625
 /* 1 for a revolute joint, 0 for a prismatic one */
 static const int scara_iks_revolute[SCARA_IKS_N] = { 1, 1, 0, 1 };
 
+/* 1 for a continuous joint (it turns freely: wrapped into [-pi, pi), never at a limit) */
+static const int scara_iks_continuous[SCARA_IKS_N] = { 0, 0, 0, 0 };
+
+/* x within joint j's limits: clamped, or for a continuous joint wrapped */
 static scara_real scara_iks_clamp(scara_real x, int j)
 {
+    if (scara_iks_continuous[j]) {
+        const scara_real turn = SCARA_IKS_R(6.28318530717958647692);
+        const scara_real wrapped = x - turn * SCARA_IKS_FLOOR((x + turn / SCARA_IKS_R(2)) / turn);
+        return wrapped < scara_iks_upper[j] ? wrapped : scara_iks_lower[j];
+    }
     return x < scara_iks_lower[j] ? scara_iks_lower[j]
         : (x > scara_iks_upper[j] ? scara_iks_upper[j] : x);
+}
+
+/* 1 when joint j is at a limit that a move of sign `direction` would pass */
+static int scara_iks_blocked(scara_real x, scara_real direction, int j)
+{
+    return !scara_iks_continuous[j]
+        && ((x <= scara_iks_lower[j] && direction < SCARA_IKS_R(0))
+            || (x >= scara_iks_upper[j] && direction > SCARA_IKS_R(0)));
 }
 
 static int scara_iks_finite(const scara_real *x, int count)
@@ -227,8 +246,7 @@ static int scara_iks_step(const scara_real A[SCARA_IKS_N * SCARA_IKS_N], const s
         }
         int more = 0;
         for (int j = 0; j < SCARA_IKS_N; ++j) {
-            if (!locked[j] && ((q[j] <= scara_iks_lower[j] && dq[j] < SCARA_IKS_R(0)) ||
-                                  (q[j] >= scara_iks_upper[j] && dq[j] > SCARA_IKS_R(0)))) {
+            if (!locked[j] && scara_iks_blocked(q[j], dq[j], j)) {
                 locked[j] = 1;
                 more = 1;
             }
@@ -265,8 +283,7 @@ static int scara_iks_failure(const scara_real target[16], const scara_real q[SCA
     (void)scara_iks_error(target, q, e);
     scara_iks_normal(q, e, J, A, g);
     for (int j = 0; j < SCARA_IKS_N; ++j) {
-        if ((q[j] <= scara_iks_lower[j] && g[j] < SCARA_IKS_R(0)) ||
-            (q[j] >= scara_iks_upper[j] && g[j] > SCARA_IKS_R(0))) {
+        if (scara_iks_blocked(q[j], g[j], j)) {
             return SCARA_E_JOINT_LIMIT;
         }
     }

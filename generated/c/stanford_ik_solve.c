@@ -10,10 +10,12 @@
 #define STANFORD_IKS_SQRT sqrtf
 #define STANFORD_IKS_ATAN2 atan2f
 #define STANFORD_IKS_FABS fabsf
+#define STANFORD_IKS_FLOOR floorf
 #else
 #define STANFORD_IKS_SQRT sqrt
 #define STANFORD_IKS_ATAN2 atan2
 #define STANFORD_IKS_FABS fabs
+#define STANFORD_IKS_FLOOR floor
 #endif
 #define STANFORD_IKS_L STANFORD_IKS_R(STANFORD_IK_SOLVE_LENGTH)
 #define STANFORD_IKS_WINDOW 10 /* steps over which E must halve, or the attempt ends */
@@ -23,10 +25,27 @@ static const stanford_real stanford_iks_upper[STANFORD_IKS_N] = { STANFORD_IKS_R
 /* 1 for a revolute joint, 0 for a prismatic one */
 static const int stanford_iks_revolute[STANFORD_IKS_N] = { 1, 1, 0, 1, 1, 1 };
 
+/* 1 for a continuous joint (it turns freely: wrapped into [-pi, pi), never at a limit) */
+static const int stanford_iks_continuous[STANFORD_IKS_N] = { 0, 0, 0, 0, 0, 0 };
+
+/* x within joint j's limits: clamped, or for a continuous joint wrapped */
 static stanford_real stanford_iks_clamp(stanford_real x, int j)
 {
+    if (stanford_iks_continuous[j]) {
+        const stanford_real turn = STANFORD_IKS_R(6.28318530717958647692);
+        const stanford_real wrapped = x - turn * STANFORD_IKS_FLOOR((x + turn / STANFORD_IKS_R(2)) / turn);
+        return wrapped < stanford_iks_upper[j] ? wrapped : stanford_iks_lower[j];
+    }
     return x < stanford_iks_lower[j] ? stanford_iks_lower[j]
         : (x > stanford_iks_upper[j] ? stanford_iks_upper[j] : x);
+}
+
+/* 1 when joint j is at a limit that a move of sign `direction` would pass */
+static int stanford_iks_blocked(stanford_real x, stanford_real direction, int j)
+{
+    return !stanford_iks_continuous[j]
+        && ((x <= stanford_iks_lower[j] && direction < STANFORD_IKS_R(0))
+            || (x >= stanford_iks_upper[j] && direction > STANFORD_IKS_R(0)));
 }
 
 static int stanford_iks_finite(const stanford_real *x, int count)
@@ -227,8 +246,7 @@ static int stanford_iks_step(const stanford_real A[STANFORD_IKS_N * STANFORD_IKS
         }
         int more = 0;
         for (int j = 0; j < STANFORD_IKS_N; ++j) {
-            if (!locked[j] && ((q[j] <= stanford_iks_lower[j] && dq[j] < STANFORD_IKS_R(0)) ||
-                                  (q[j] >= stanford_iks_upper[j] && dq[j] > STANFORD_IKS_R(0)))) {
+            if (!locked[j] && stanford_iks_blocked(q[j], dq[j], j)) {
                 locked[j] = 1;
                 more = 1;
             }
@@ -265,8 +283,7 @@ static int stanford_iks_failure(const stanford_real target[16], const stanford_r
     (void)stanford_iks_error(target, q, e);
     stanford_iks_normal(q, e, J, A, g);
     for (int j = 0; j < STANFORD_IKS_N; ++j) {
-        if ((q[j] <= stanford_iks_lower[j] && g[j] < STANFORD_IKS_R(0)) ||
-            (q[j] >= stanford_iks_upper[j] && g[j] > STANFORD_IKS_R(0))) {
+        if (stanford_iks_blocked(q[j], g[j], j)) {
             return STANFORD_E_JOINT_LIMIT;
         }
     }

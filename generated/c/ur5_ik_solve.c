@@ -10,10 +10,12 @@
 #define UR5_IKS_SQRT sqrtf
 #define UR5_IKS_ATAN2 atan2f
 #define UR5_IKS_FABS fabsf
+#define UR5_IKS_FLOOR floorf
 #else
 #define UR5_IKS_SQRT sqrt
 #define UR5_IKS_ATAN2 atan2
 #define UR5_IKS_FABS fabs
+#define UR5_IKS_FLOOR floor
 #endif
 #define UR5_IKS_L UR5_IKS_R(UR5_IK_SOLVE_LENGTH)
 #define UR5_IKS_WINDOW 10 /* steps over which E must halve, or the attempt ends */
@@ -23,10 +25,27 @@ static const ur5_real ur5_iks_upper[UR5_IKS_N] = { UR5_IKS_R(6.283185307179586),
 /* 1 for a revolute joint, 0 for a prismatic one */
 static const int ur5_iks_revolute[UR5_IKS_N] = { 1, 1, 1, 1, 1, 1 };
 
+/* 1 for a continuous joint (it turns freely: wrapped into [-pi, pi), never at a limit) */
+static const int ur5_iks_continuous[UR5_IKS_N] = { 0, 0, 0, 0, 0, 0 };
+
+/* x within joint j's limits: clamped, or for a continuous joint wrapped */
 static ur5_real ur5_iks_clamp(ur5_real x, int j)
 {
+    if (ur5_iks_continuous[j]) {
+        const ur5_real turn = UR5_IKS_R(6.28318530717958647692);
+        const ur5_real wrapped = x - turn * UR5_IKS_FLOOR((x + turn / UR5_IKS_R(2)) / turn);
+        return wrapped < ur5_iks_upper[j] ? wrapped : ur5_iks_lower[j];
+    }
     return x < ur5_iks_lower[j] ? ur5_iks_lower[j]
         : (x > ur5_iks_upper[j] ? ur5_iks_upper[j] : x);
+}
+
+/* 1 when joint j is at a limit that a move of sign `direction` would pass */
+static int ur5_iks_blocked(ur5_real x, ur5_real direction, int j)
+{
+    return !ur5_iks_continuous[j]
+        && ((x <= ur5_iks_lower[j] && direction < UR5_IKS_R(0))
+            || (x >= ur5_iks_upper[j] && direction > UR5_IKS_R(0)));
 }
 
 static int ur5_iks_finite(const ur5_real *x, int count)
@@ -227,8 +246,7 @@ static int ur5_iks_step(const ur5_real A[UR5_IKS_N * UR5_IKS_N], const ur5_real 
         }
         int more = 0;
         for (int j = 0; j < UR5_IKS_N; ++j) {
-            if (!locked[j] && ((q[j] <= ur5_iks_lower[j] && dq[j] < UR5_IKS_R(0)) ||
-                                  (q[j] >= ur5_iks_upper[j] && dq[j] > UR5_IKS_R(0)))) {
+            if (!locked[j] && ur5_iks_blocked(q[j], dq[j], j)) {
                 locked[j] = 1;
                 more = 1;
             }
@@ -265,8 +283,7 @@ static int ur5_iks_failure(const ur5_real target[16], const ur5_real q[UR5_IKS_N
     (void)ur5_iks_error(target, q, e);
     ur5_iks_normal(q, e, J, A, g);
     for (int j = 0; j < UR5_IKS_N; ++j) {
-        if ((q[j] <= ur5_iks_lower[j] && g[j] < UR5_IKS_R(0)) ||
-            (q[j] >= ur5_iks_upper[j] && g[j] > UR5_IKS_R(0))) {
+        if (ur5_iks_blocked(q[j], g[j], j)) {
             return UR5_E_JOINT_LIMIT;
         }
     }

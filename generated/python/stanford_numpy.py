@@ -10734,6 +10734,20 @@ _IKS_ITERATIONS, _IKS_ATTEMPTS, _IKS_WINDOW = 100, 16, 10
 _IKS_TOL, _IKS_ORTHO_TOL, _IKS_SINGULAR_TOL = 1e-10, 1e-8, 1e-6
 _IKS_BIAS, _IKS_MAX_STEP, _IKS_LENGTH = 1e-9, 0.5, 2.099
 _IKS_REVOLUTE = np.array([True, True, False, True, True, True])
+# continuous joints turn freely: wrapped into [-pi, pi), never at a limit
+_IKS_CONTINUOUS = np.array([False, False, False, False, False, False])
+
+
+def _iks_clamp(q):
+    """q within the limits: clamped, continuous joints wrapped (as the C)."""
+    wrapped = q - 2.0 * np.pi * np.floor((q + np.pi) / (2.0 * np.pi))
+    wrapped = np.where(wrapped < UPPER, wrapped, LOWER)
+    return np.where(_IKS_CONTINUOUS, wrapped, np.clip(q, LOWER, UPPER))
+
+
+def _iks_blocked(q, direction):
+    """Joints at a limit that a move of sign `direction` would pass."""
+    return ~_IKS_CONTINUOUS & (((q <= LOWER) & (direction < 0.0)) | ((q >= UPPER) & (direction > 0.0)))
 
 
 def _iks_error(target, q):
@@ -10790,7 +10804,7 @@ def _iks_step(A, g, damping, q):
         off = locked[:, :, None] | locked[:, None, :]
         M = np.where(off, 0.0, A) + np.where(eye, np.where(locked, 1.0, damping[:, None])[:, :, None], 0.0)
         dq = _iks_solve(M, np.where(locked, 0.0, g))
-        more = ~locked & (((q <= LOWER) & (dq < 0.0)) | ((q >= UPPER) & (dq > 0.0)))
+        more = ~locked & _iks_blocked(q, dq)
         if not more.any():
             break
         locked |= more
@@ -10817,7 +10831,7 @@ def _iks_failure(target, q):
     """Why the search stopped at q: E_JOINT_LIMIT, E_SINGULAR or E_NOT_CONVERGED."""
     e, _ = _iks_error(target, q)
     J, A, g = _iks_normal(q, e)
-    limit = (((q <= LOWER) & (g < 0.0)) | ((q >= UPPER) & (g > 0.0))).any(axis=1)
+    limit = _iks_blocked(q, g).any(axis=1)
     G = A if NQ <= 6 else J @ np.swapaxes(J, 1, 2)
     largest = np.diagonal(G, axis1=1, axis2=2).max(axis=1)
     singular = _iks_smallest_pivot(G) <= _IKS_SINGULAR_TOL * largest
@@ -10836,7 +10850,7 @@ def _iks_restarts():
         for j in range(NQ):
             state = (state * 1664525 + 1013904223) & 0xFFFFFFFF
             point[j] = lo[j] + ((state >> 8) / 16777216.0) * (hi[j] - lo[j])
-        starts.append(np.clip(point, LOWER, UPPER))
+        starts.append(_iks_clamp(point))
     return starts
 
 
@@ -10862,7 +10876,7 @@ def ik_solve(T, q_seed):
     rigid &= (target[:, 3, :] == np.array([0.0, 0.0, 0.0, 1.0])).all(axis=1)
     valid = np.isfinite(target).all(axis=(1, 2)) & np.isfinite(seed).all(axis=1) & rigid
     target = np.where(valid[:, None, None], target, np.eye(4))
-    current = np.clip(np.where(valid[:, None], seed, 0.0), LOWER, UPPER)
+    current = _iks_clamp(np.where(valid[:, None], seed, 0.0))
     q, status = np.zeros((count, NQ)), np.full(count, STATUS["E_INVALID_ARGUMENT"])
     best, best_error = current.copy(), np.full(count, np.inf)
     done = ~valid
@@ -10901,7 +10915,7 @@ def ik_solve(T, q_seed):
             live, dq = live[solved], dq[solved]
             longest = (np.abs(dq) / np.where(_IKS_REVOLUTE, 1.0, _IKS_LENGTH)).max(axis=1)
             cut = np.where(longest > _IKS_MAX_STEP, _IKS_MAX_STEP / np.where(longest > 0.0, longest, 1.0), 1.0)
-            candidate = np.clip(cur[live] + cut[:, None] * dq, LOWER, UPPER)
+            candidate = _iks_clamp(cur[live] + cut[:, None] * dq)
             e_candidate, next_error = _iks_error(goal[live], candidate)
             accept = next_error < error[live]
             taken = live[accept]
