@@ -168,3 +168,12 @@ def test_the_ur_class_within_limits_of_one_turn(tmp_path: Path) -> None:
     assert (found & (status >= 0)).any(axis=1).all()
     nearest, ok = module.ik_nearest(T, q)
     assert (ok == 0).all() and np.abs(nearest - q).max() < 1e-8
+    # the harness in float: over [-pi, pi] its 10,000 poses include one with q5 within float's
+    # wrist band of pi, flagged singular (status 1), which must not count as a miss
+    checked = subprocess.run(
+        [*VERIFY, "--generated", str(out), "--samples", "2000", "--backends", "c-float"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert checked.returncode == 0, checked.stdout[-3000:] + checked.stderr

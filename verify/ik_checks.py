@@ -16,6 +16,12 @@ from verify.robot_data import NumericRobot
 TOL_POSE = {"double": 1e-10, "float": 1e-3}
 # The original q is found when some branch matches it (mod 2 pi) to this, in rad or m.
 TOL_MATCH = {"double": 1e-7, "float": 5e-3}
+# The generated ik calls the wrist singular where sin^2 of its middle angle (theta5) is below
+# IK_WRIST_TOL, 1e-12 in double and 1e-8 in float (|sin| 1e-4: a random pose lands there about
+# once in 10,000): there the original q is one of a continuum of solutions and its branch,
+# flagged 1, takes another. This band, 4x the tolerance for the pose's rounding, is left out
+# of "original q among the branches" on the poses flagged so; wrist_singular checks them.
+WRIST_BAND = {"double": 4e-12, "float": 4e-8}
 POSES_PER_SAMPLE = 5  # ik poses per harness sample: 10,000 at the default 2000 samples
 SEARCH_PER_SAMPLE = 0.03  # poses of the numerical solution search per sample: 60 at 2000
 SEARCH_STARTS = 48
@@ -87,6 +93,10 @@ def check_ik(
         worst = np.maximum(worst, np.where(reachable[:, k], error, 0.0))
     distance = np.abs(_wrap(Q - q[:, None, :])).max(axis=2)
     found = (distance < TOL_MATCH[precision]).any(axis=1)
+    wrist = np.zeros(len(q), dtype=bool)
+    if free_joint(manifest) is not None:
+        middle = np.sin(q[:, 4] + robot.theta[4]) ** 2 < WRIST_BAND[precision]
+        wrist = middle & ~found & (status == 1).any(axis=1)
     nearest_error = nearest_errors(backend, manifest, T, q)
     bad_T = unreachable_poses(T[:500])
     rejected = backend.call("ik", manifest["ik"], {"T": bad_T})
@@ -125,7 +135,14 @@ def check_ik(
             0.0,
             where,
         ),
-        Row("ik", backend.name, "original q among the branches", float((~found).sum()), 0.0, where),
+        Row(
+            "ik",
+            backend.name,
+            "original q among the branches",
+            float((~(found | wrist)).sum()),
+            0.0,
+            where + (f" ({int(wrist.sum())} flagged wrist-singular)" if wrist.any() else ""),
+        ),
         *(
             []
             if nearest_error is None
