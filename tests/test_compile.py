@@ -15,6 +15,10 @@ ROBOTS = sorted(
     p.stem for p in (GENERATED / "c").glob("*.h") if not p.stem.endswith(("_control", "_ik_solve"))
 )
 SOURCES = [(robot, f"{robot}{part}.c") for robot in ROBOTS for part in PARTS]
+# gcc at -O2, where its middle end adds warnings (maybe-uninitialized, array bounds); clang's
+# warnings all come from its front end, the same at every level, and -O0 builds the 7-joint
+# arms' sources four times faster (clang -O2 code: the M4 and stack-usage builds)
+OPTIMISATION = {"gcc": "-O2", "clang": "-O0"}
 
 
 @pytest.mark.parametrize("cc", compilers())
@@ -27,7 +31,7 @@ def test_generated_c_compiles_without_warnings(
     command = [
         cc,
         *STRICT_C_FLAGS,
-        "-O2",
+        OPTIMISATION[cc],
         f"-D{robot.upper()}_REAL={real}",
         "-c",
         str(GENERATED / "c" / source),

@@ -15,11 +15,13 @@ from tests.conftest import GENERATED, ROOT, SANITIZE, STRICT_C_FLAGS, compilers,
 EXAMPLE = ROOT / "examples" / "c"
 
 
-def _build_and_run(cc: str, sources: list[Path], flags: list[str], binary: Path) -> str:
+def _build_and_run(
+    cc: str, sources: list[Path], flags: list[str], binary: Path, optimisation: str = "-O2"
+) -> str:
     command = [
         cc,
         *STRICT_C_FLAGS,
-        "-O2",
+        optimisation,
         *flags,
         f"-I{EXAMPLE}",
         f"-I{GENERATED / 'c'}",
@@ -81,12 +83,15 @@ def test_the_puma_through_the_hook_matches_the_default_build(
     program = ROOT / "tests" / "data" / "poly_sincos_hook.c"
     puma = GENERATED / "c" / "puma560.c"
     real_flag = f"-DPUMA560_REAL={real}"
-    default = _build_and_run("gcc", [program, puma], [real_flag], tmp_path / "default")
+    # -O0: under ISO C (no contraction, no fast math) the values are -O2's, and the 12,000
+    # lines of puma560.c build several times faster, the sanitized build most
+    default = _build_and_run("gcc", [program, puma], [real_flag], tmp_path / "default", "-O0")
     hooked = _build_and_run(
         "gcc",
         [program, puma, EXAMPLE / "poly_sincos.c"],
         [real_flag, f"-DPUMA560_SINCOS={routine}", *SANITIZE],
         tmp_path / "hooked",
+        "-O0",
     )
     a = np.array(default.split(), dtype=float)
     b = np.array(hooked.split(), dtype=float)
