@@ -143,7 +143,7 @@ def test_sincos_hook_replaces_the_sine_cosine_pairs(tmp_path: Path) -> None:
         command = [
             "gcc",
             *STRICT_C_FLAGS,
-            "-O2",
+            "-O0",  # the same values under ISO C; the 12,000 lines build several times faster
             "-fno-builtin",  # so gcc does not fuse sin and cos into sincos itself
             *hook,
             f"-I{GENERATED / 'c'}",

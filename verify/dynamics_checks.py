@@ -212,19 +212,19 @@ def _parametric(
     ]
     P = np.tile(expected, (N, 1))
     pairs = (
-        ("mass_matrix", {"q": q}, "A"),
-        ("gravity", {"q": q}, "G"),
-        ("coriolis_matrix", {"q": q, "qd": qd}, "C"),
-        ("inverse_dynamics", {"q": q, "qd": qd, "qdd": qdd}, "tau"),
+        ("mass_matrix", "mass_matrix_param", {"q": q}, "A"),
+        ("gravity", "gravity_param", {"q": q}, "G"),
+        ("coriolis_matrix", "coriolis_matrix_param", {"q": q, "qd": qd}, "C"),
+        ("inverse_dynamics", "inverse_dynamics_param", {"q": q, "qd": qd, "qdd": qdd}, "tau"),
     )
-    for name, inputs, output in pairs:
-        if not call.have(name, f"{name}_param"):
+    for name, parametric, inputs, output in pairs:
+        if not call.have(name, parametric):
             continue
         baked = call(name, **inputs)[output]
-        param = call(f"{name}_param", **inputs, params=P)[output]
+        param = call(parametric, **inputs, params=P)[output]
         rows.append(
             worst_row(
-                f"{name}_param",
+                parametric,
                 backend,
                 f"{output} at nominal = {name}",
                 relative_error(param, baked),
