@@ -38,6 +38,32 @@ def example_robot_data(relative: str) -> Path:
     return path
 
 
+def generate_ur5_one_turn(
+    tmp_path: Path, name: str, functions: str, continuous: bool = False
+) -> Path:
+    """robots/ur5.yaml with every joint limited to one turn [-pi, pi] (as a URDF's continuous
+    joints were) or marked `continuous: true`, generated (`--only functions`) into
+    tmp_path/name; returns that folder."""
+    import subprocess
+
+    import yaml
+
+    data = yaml.safe_load((ROOT / "robots" / "ur5.yaml").read_text("utf-8"))
+    data["name"] = name
+    for link in data["links"]:
+        del link["limits"]
+        link.update({"continuous": True} if continuous else {"limits": ["-pi", "pi"]})
+    robot_file = tmp_path / f"{name}.yaml"
+    robot_file.write_text(yaml.safe_dump(data), "utf-8")
+    out = tmp_path / name
+    command = [sys.executable, "-m", "derive", "generate", str(robot_file), "--out", str(out)]
+    done = subprocess.run(
+        [*command, "-q", "--only", functions], cwd=ROOT, capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    return out
+
+
 def compilers() -> list[str]:
     """gcc and clang; a missing one is a failure (scripts/install-system-deps.sh installs it)."""
     return ["gcc", "clang"]

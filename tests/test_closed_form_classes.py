@@ -16,7 +16,7 @@ import numpy as np
 from derive.inverse import closed_form_ik as ikm
 from derive.model.robot import load_robot
 from generated.python import scara_numpy as scara
-from tests.conftest import GENERATED, ROOT, VERIFY, example_robot_data
+from tests.conftest import GENERATED, ROOT, VERIFY, example_robot_data, generate_ur5_one_turn
 from verify.backends import load_module
 
 MANIFEST = json.loads((GENERATED / "manifest.json").read_text("utf-8"))
@@ -147,19 +147,7 @@ def test_the_ur_class_within_limits_of_one_turn(tmp_path: Path) -> None:
     """Joints limited to [-pi, pi] (a URDF's continuous joints: example-robot-data's UR3):
     th1 and th2 as one atan2 each and th4 brought into (-pi, pi], so that every branch lands
     inside the window (th4 = th234 - th2 - th3 had reached 4 pi away)."""
-    import yaml
-
-    data = yaml.safe_load((ROOT / "robots" / "ur5.yaml").read_text("utf-8"))
-    data["name"] = "ur5_one_turn"
-    for link in data["links"]:
-        link["limits"] = ["-pi", "pi"]
-    robot_file = tmp_path / "ur5_one_turn.yaml"
-    robot_file.write_text(yaml.safe_dump(data), "utf-8")
-    out = tmp_path / "gen"
-    command = [sys.executable, "-m", "derive", "generate", str(robot_file), "--out", str(out)]
-    command += ["-q", "--only", "fk,ik,ik_nearest"]
-    done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stderr
+    out = generate_ur5_one_turn(tmp_path, "ur5_one_turn", "fk,ik,ik_nearest")
     module = load_module(out / "python" / "ur5_one_turn_numpy.py")
     q = np.random.default_rng(4).uniform(module.LOWER, module.UPPER, (500, 6))
     T = module.fk(q)

@@ -9,14 +9,13 @@ from __future__ import annotations
 import ctypes
 import json
 import subprocess
-import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
-from tests.conftest import GENERATED, ROOT, STRICT_C_FLAGS, require
+from tests.conftest import GENERATED, ROOT, STRICT_C_FLAGS, generate_ur5_one_turn, require
 from verify import reference as ref
 from verify.backends import compile_shared_library, load_module
 from verify.ik_solve_checks import offset_seeds, pose_errors
@@ -149,24 +148,6 @@ def test_under_sanitizers(robot: str, real: str, tmp_path: Path) -> None:
     assert int(run.stdout.split()[-1]) > 0
 
 
-def _ur5_variant(tmp_path: Path, name: str, continuous: bool) -> Path:
-    """robots/ur5.yaml with every joint continuous, or limited to one turn [-pi, pi]."""
-    import yaml
-
-    data = yaml.safe_load((ROOT / "robots" / "ur5.yaml").read_text("utf-8"))
-    data["name"] = name
-    for link in data["links"]:
-        del link["limits"]
-        link.update({"continuous": True} if continuous else {"limits": ["-pi", "pi"]})
-    out = tmp_path / name
-    robot_file = tmp_path / f"{name}.yaml"
-    robot_file.write_text(yaml.safe_dump(data), "utf-8")
-    command = [sys.executable, "-m", "derive", "generate", str(robot_file), "--out", str(out), "-q"]
-    done = subprocess.run([*command, "--only", "fk,jacobian0"], cwd=ROOT, capture_output=True)
-    assert done.returncode == 0, done.stderr
-    return out
-
-
 def test_continuous_joints_turn_through_pi(tmp_path: Path) -> None:
     """Seeds 0.28 rad from the solution across +-pi (q = 3.0, seed -3.0 on every joint in
     turn): continuous joints step through pi and ik_solve returns that solution, in C and
@@ -182,7 +163,7 @@ def test_continuous_joints_turn_through_pi(tmp_path: Path) -> None:
         seeds[k, k % 6] = -3.0
     returned = {}
     for name, continuous in (("ur5_turning", True), ("ur5_one_turn", False)):
-        out = _ur5_variant(tmp_path, name, continuous)
+        out = generate_ur5_one_turn(tmp_path, name, "fk,jacobian0", continuous)
         module = load_module(out / "python" / f"{name}_numpy.py")
         T = module.fk(q_true)
         q_numpy, status = module.ik_solve(T, seeds)
