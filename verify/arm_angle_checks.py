@@ -103,7 +103,7 @@ def _elbow_and_line(robot: NumericRobot, q: np.ndarray) -> tuple[np.ndarray, ...
 def _rotate(axis: np.ndarray, v: np.ndarray, angle: float) -> np.ndarray:
     """Rodrigues: v turned about the unit axis by angle (rows)."""
     dot = np.einsum("ni,ni->n", axis, v)[:, None]
-    return v * np.cos(angle) + np.cross(axis, v) * np.sin(angle) + axis * dot * (1 - np.cos(angle))
+    return v * np.cos(angle) + ref.cross(axis, v) * np.sin(angle) + axis * dot * (1 - np.cos(angle))
 
 
 def check_arm_angle_ik(

@@ -287,7 +287,7 @@ def numerical_solutions(
     for _ in range(60):
         F = ref.fk(robot, q)
         e_p = target[:3, 3] - F[:, :3, 3]
-        e_r = 0.5 * sum(np.cross(F[:, :3, i], target[:3, i]) for i in range(3))
+        e_r = 0.5 * sum(ref.cross(F[:, :3, i], target[:3, i]) for i in range(3))
         e = np.concatenate([e_p, e_r], axis=1)
         J = ref.jacobian0(robot, q)[:, :, moving]
         JT = np.swapaxes(J, 1, 2)

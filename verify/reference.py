@@ -8,6 +8,16 @@ import numpy as np
 from verify.robot_data import NumericRobot
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b over the last axis of length 3, broadcast as np.cross, with the same products
+    and differences (so the same bits), without np.cross's per-call axis handling, which
+    dominated the reference's time on the harness's many small batches."""
+    a, b = np.asarray(a), np.asarray(b)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+
+
 def dh_matrices(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
     """T(i-1,i) for every joint: shape (N, n, 4, 4).
 
@@ -94,7 +104,7 @@ def jacobian0(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
         if robot.prismatic[i]:
             J[:, :3, i] = z
         else:
-            J[:, :3, i] = np.cross(z, p - o)
+            J[:, :3, i] = cross(z, p - o)
             J[:, 3:, i] = z
     return J
 

@@ -110,22 +110,22 @@ def _forward(
             w_i, wd_i = w_prev, wd_prev
         else:
             lever = geo.origin[:, i + 1] - geo.axis_point[:, i]
-            u = qdi * np.cross(z, lever)
-            u_dot = qddi * np.cross(z, lever) + qdi * np.cross(z, u)
+            u = qdi * ref.cross(z, lever)
+            u_dot = qddi * ref.cross(z, lever) + qdi * ref.cross(z, u)
             w_i = w_prev + qdi * z
-            wd_i = wd_prev + qddi * z + qdi * np.cross(w_prev, z)
-        v_i = v_prev + np.cross(w_prev, r) + u
+            wd_i = wd_prev + qddi * z + qdi * ref.cross(w_prev, z)
+        v_i = v_prev + ref.cross(w_prev, r) + u
         a_i = (
             a_prev
-            + np.cross(wd_prev, r)
-            + np.cross(w_prev, np.cross(w_prev, r))
-            + 2 * np.cross(w_prev, u)
+            + ref.cross(wd_prev, r)
+            + ref.cross(w_prev, ref.cross(w_prev, r))
+            + 2 * ref.cross(w_prev, u)
             + u_dot
         )
         c = geo.com[:, i] - geo.origin[:, i + 1]
         w[:, i], wd[:, i] = w_i, wd_i
-        v_com[:, i] = v_i + np.cross(w_i, c)
-        a_com[:, i] = a_i + np.cross(wd_i, c) + np.cross(w_i, np.cross(w_i, c))
+        v_com[:, i] = v_i + ref.cross(w_i, c)
+        a_com[:, i] = a_i + ref.cross(wd_i, c) + ref.cross(w_i, ref.cross(w_i, c))
         w_prev, wd_prev, v_prev, a_prev = w_i, wd_i, v_i, a_i
     return _Motion(w=w, wd=wd, v_com=v_com, a_com=a_com)
 
@@ -169,20 +169,20 @@ def rnea(
         inertial_force = robot.mass[i] * motion.a_com[:, i]
         w_i, I_i = motion.w[:, i], geo.inertia[:, i]
         euler = np.einsum("nkl,nl->nk", I_i, motion.wd[:, i])
-        euler += np.cross(w_i, np.einsum("nkl,nl->nk", I_i, w_i))
+        euler += ref.cross(w_i, np.einsum("nkl,nl->nk", I_i, w_i))
         lever_next = (geo.origin[:, i + 2] - p_i) if i + 1 < n else np.zeros((N, 3))
         f_i = f_next + inertial_force
         n_i = (
             n_next
-            + np.cross(lever_next, f_next)
-            + np.cross(geo.com[:, i] - p_i, inertial_force)
+            + ref.cross(lever_next, f_next)
+            + ref.cross(geo.com[:, i] - p_i, inertial_force)
             + euler
         )
         z = geo.axis[:, i]
         if robot.prismatic[i]:
             tau[:, i] = np.einsum("nk,nk->n", z, f_i)
         else:
-            moment = n_i + np.cross(p_i - geo.axis_point[:, i], f_i)
+            moment = n_i + ref.cross(p_i - geo.axis_point[:, i], f_i)
             tau[:, i] = np.einsum("nk,nk->n", z, moment)
         f_next, n_next = f_i, n_i
     tau += robot.motor_inertia * qdd
@@ -234,7 +234,7 @@ def mass_matrix(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
             s[:, i, 3:] = z
         else:
             s[:, i, :3] = z
-            s[:, i, 3:] = np.cross(geo.axis_point[:, i], z)
+            s[:, i, 3:] = ref.cross(geo.axis_point[:, i], z)
     A = np.zeros((N, n, n))
     for j in range(n):
         force = composite[:, j] @ s[:, j, :, None]  # (N, 6, 1): Ic_j s_j
