@@ -31,7 +31,7 @@ def test_dag_derivative_matches_sympy() -> None:
 
 
 def test_program_jacobian_is_the_derivative_of_the_written_back_program() -> None:
-    """Forward-mode differentiation through named steps equals sympy's diff of the outputs
+    """Reverse-mode differentiation through named steps equals sympy's diff of the outputs
     with every step written back (a chain of definitions that reads earlier ones)."""
     q0, q1, v = sp.symbols("q0 q1 v")
     s0, s1, s2 = sp.symbols("s0 s1 s2")

@@ -2,7 +2,7 @@
 derivatives of the inverse dynamics in q and qd, and those of the forward dynamics
 (d qdd/d q = -A^-1 d tau/d q at qdd = FD(q, qd, tau); Carpentier and Mansard, RSS 2018,
 section III). Each is built on the forms mass_matrix and inverse_dynamics chose, by
-forward-mode differentiation of their named steps (program_derivatives.py)."""
+reverse-mode differentiation of their named steps (program_derivatives.py)."""
 
 from __future__ import annotations
 
@@ -138,7 +138,7 @@ def _inverse_dynamics_derivatives(torques: FunctionSpec, q: Arg, qd: Arg, qdd: A
         ),
         definitions=torques.definitions + steps,
         constants=torques.constants,
-        form=f"forward-mode differentiation of {torques.form}",
+        form=f"reverse-mode differentiation of {torques.form}",
     )
 
 

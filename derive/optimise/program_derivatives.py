@@ -1,9 +1,10 @@
 """Exact derivatives of a substituted program (outputs over named definitions, as the on-the-fly
-substituted Newton-Euler recursion produces them) by forward-mode differentiation: one pass
-over the definitions per variable, each derivative named in turn, so the derivative program
-grows as the program times the number of variables and never as the expanded trees do. This
-is the differentiated recursion of Carpentier and Mansard (RSS 2018), obtained by the chain
-rule from the recursion's own steps instead of being written out by hand."""
+substituted Newton-Euler recursion produces them) by the chain rule over its steps: Jacobians
+in reverse mode (one adjoint pass per output), directional derivatives in forward mode (one
+pass), each derivative named in turn, so the derivative program grows as the program times
+the number of passes and never as the expanded trees do. This is the differentiated recursion
+of Carpentier and Mansard (RSS 2018), obtained from the recursion's own steps instead of being
+written out by hand."""
 
 from __future__ import annotations
 
@@ -29,26 +30,6 @@ class _ThroughDefinitions(Derivative):
         if expr.is_Symbol and expr != self.var:
             return self.known.get(expr, sp.Integer(0))
         return super()._rule(expr)
-
-
-def program_jacobian(
-    outputs: Sequence[sp.Expr],
-    definitions: Definitions,
-    variables: Sequence[sp.Symbol],
-    name: Namer,
-) -> list[list[sp.Expr]]:
-    """J[i][j] = d outputs[i] / d variables[j], with the definitions' derivatives named by
-    `name` (its definitions come after `definitions`, which they read)."""
-    columns = []
-    for var in variables:
-        known: dict[sp.Symbol, sp.Expr] = {}
-        rule = _ThroughDefinitions(var, known)
-        for symbol, expr in definitions:
-            derivative = rule(expr)
-            if derivative != 0:
-                known[symbol] = name(derivative)
-        columns.append([rule(out) for out in outputs])
-    return [[column[i] for column in columns] for i in range(len(outputs))]
 
 
 def directional_derivative(
@@ -103,3 +84,51 @@ def in_dependency_order(definitions: Definitions) -> Definitions:
             placed[k] = True
             order.append(k)
     return tuple(definitions[k] for k in order)
+
+
+def program_jacobian(
+    outputs: Sequence[sp.Expr],
+    definitions: Definitions,
+    variables: Sequence[sp.Symbol],
+    name: Namer,
+) -> list[list[sp.Expr]]:
+    """J[i][j] = d outputs[i] / d variables[j] by reverse mode: one adjoint pass over the
+    definitions, last to first, per output (Griewank and Walther, Evaluating Derivatives,
+    2nd ed., section 3.2), each adjoint and each local partial named by `name` (a partial
+    once, shared by every pass; its definitions come after `definitions`, which they read).
+    With fewer outputs than variables (n torques, 2n of q and qd) it takes half the passes
+    of forward mode over cones of about the same size."""
+    # only the steps that read a variable (transitively) can pass an adjoint on to one
+    active = set(variables)
+    for symbol, expr in definitions:
+        if expr.free_symbols & active:
+            active.add(symbol)
+    rules = {var: Derivative(var) for var in active}
+    partials: dict[tuple[sp.Symbol, sp.Symbol], sp.Expr] = {}
+
+    def local(owner: sp.Symbol, expr: sp.Expr, symbol: sp.Symbol) -> sp.Expr:
+        key = (owner, symbol)
+        if key not in partials:
+            partials[key] = name(rules[symbol](expr))
+        return partials[key]
+
+    rows = []
+    for out in outputs:
+        adjoints: dict[sp.Symbol, list[sp.Expr]] = {}
+        for symbol in sorted(out.free_symbols & active, key=sp.default_sort_key):
+            d = rules[symbol](out)
+            if d != 0:
+                adjoints.setdefault(symbol, []).append(d)
+        for owner, expr in reversed(definitions):
+            terms = adjoints.pop(owner, None)
+            if not terms:
+                continue
+            adjoint = name(sp.Add(*terms))
+            if adjoint == 0:
+                continue
+            for symbol in sorted(expr.free_symbols & active, key=sp.default_sort_key):
+                d = local(owner, expr, symbol)
+                if d != 0:
+                    adjoints.setdefault(symbol, []).append(adjoint * d)
+        rows.append([sp.Add(*adjoints.get(var, [])) for var in variables])
+    return rows

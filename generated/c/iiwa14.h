@@ -570,8 +570,8 @@ int iiwa14_mass_matrix_inverse(const iiwa14_real q[7], iiwa14_real Ainv[IIWA14_R
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[49] 7x7 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[49] 7x7 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 1733 mul, 1310 add, 0 div, 10 trig, 0 sqrt (3053 total), 1041 temporaries.
- * Stack frame: 1344 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1438 mul, 1119 add, 0 div, 10 trig, 0 sqrt (2567 total), 619 temporaries.
+ * Stack frame: 2384 B (double), 1232 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real dtau_dq[IIWA14_RESTRICT 49], iiwa14_real dtau_dqd[IIWA14_RESTRICT 49]);
 
@@ -590,8 +590,8 @@ void iiwa14_inverse_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_re
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 2846 mul, 2204 add, 7 div, 10 trig, 0 sqrt (5067 total), 1389 temporaries.
- * Stack frame: 1520 B (double), 896 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 2553 mul, 2028 add, 7 div, 10 trig, 0 sqrt (4598 total), 1038 temporaries.
+ * Stack frame: 2704 B (double), 1408 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7], iiwa14_real dqdd_dq[IIWA14_RESTRICT 49], iiwa14_real dqdd_dqd[IIWA14_RESTRICT 49], iiwa14_real Ainv[IIWA14_RESTRICT 49]);
 
@@ -671,8 +671,8 @@ int iiwa14_step(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_re
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 3084 mul, 2230 add, 7 div, 10 trig, 0 sqrt (5331 total), 1550 temporaries.
- * Stack frame: 1760 B (double), 928 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 2791 mul, 2108 add, 7 div, 10 trig, 0 sqrt (4916 total), 1200 temporaries.
+ * Stack frame: 2960 B (double), 1520 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_step_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real dt[1], iiwa14_real q_next[IIWA14_RESTRICT 7], iiwa14_real qd_next[IIWA14_RESTRICT 7], iiwa14_real Fx[IIWA14_RESTRICT 196], iiwa14_real Fu[IIWA14_RESTRICT 98]);
 

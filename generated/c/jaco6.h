@@ -458,8 +458,8 @@ int jaco6_mass_matrix_inverse(const jaco6_real q[6], jaco6_real Ainv[JACO6_RESTR
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 1977 mul, 1495 add, 0 div, 10 trig, 0 sqrt (3482 total), 1038 temporaries.
- * Stack frame: 1600 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1501 mul, 1163 add, 0 div, 10 trig, 0 sqrt (2674 total), 668 temporaries.
+ * Stack frame: 2080 B (double), 1088 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_inverse_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real dtau_dq[JACO6_RESTRICT 36], jaco6_real dtau_dqd[JACO6_RESTRICT 36]);
 
@@ -478,8 +478,8 @@ void jaco6_inverse_dynamics_derivatives(const jaco6_real q[6], const jaco6_real 
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 2874 mul, 2217 add, 6 div, 10 trig, 0 sqrt (5107 total), 1393 temporaries.
- * Stack frame: 1584 B (double), 848 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 2415 mul, 1896 add, 6 div, 10 trig, 0 sqrt (4327 total), 1090 temporaries.
+ * Stack frame: 2784 B (double), 1456 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6], jaco6_real dqdd_dq[JACO6_RESTRICT 36], jaco6_real dqdd_dqd[JACO6_RESTRICT 36], jaco6_real Ainv[JACO6_RESTRICT 36]);
 
@@ -559,8 +559,8 @@ int jaco6_step(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real t
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 3060 mul, 2282 add, 6 div, 10 trig, 0 sqrt (5358 total), 1516 temporaries.
- * Stack frame: 1760 B (double), 1024 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 2601 mul, 1972 add, 6 div, 10 trig, 0 sqrt (4589 total), 1213 temporaries.
+ * Stack frame: 2528 B (double), 1424 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_step_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real dt[1], jaco6_real q_next[JACO6_RESTRICT 6], jaco6_real qd_next[JACO6_RESTRICT 6], jaco6_real Fx[JACO6_RESTRICT 144], jaco6_real Fu[JACO6_RESTRICT 72]);
 

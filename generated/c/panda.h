@@ -555,8 +555,8 @@ int panda_mass_matrix_inverse(const panda_real q[7], panda_real Ainv[PANDA_RESTR
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[49] 7x7 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[49] 7x7 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 2862 mul, 2496 add, 0 div, 12 trig, 0 sqrt (5370 total), 1697 temporaries.
- * Stack frame: 1856 B (double), 960 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 2258 mul, 1903 add, 0 div, 12 trig, 0 sqrt (4173 total), 940 temporaries.
+ * Stack frame: 3120 B (double), 1600 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real dtau_dq[PANDA_RESTRICT 49], panda_real dtau_dqd[PANDA_RESTRICT 49]);
 
@@ -575,8 +575,8 @@ void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real 
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 4180 mul, 3599 add, 7 div, 12 trig, 0 sqrt (7798 total), 2151 temporaries.
- * Stack frame: 2064 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 3581 mul, 3025 add, 7 div, 12 trig, 0 sqrt (6625 total), 1497 temporaries.
+ * Stack frame: 4064 B (double), 2192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7], panda_real dqdd_dq[PANDA_RESTRICT 49], panda_real dqdd_dqd[PANDA_RESTRICT 49], panda_real Ainv[PANDA_RESTRICT 49]);
 
@@ -656,8 +656,8 @@ int panda_step(const panda_real q[7], const panda_real qd[7], const panda_real t
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 4432 mul, 3626 add, 7 div, 12 trig, 0 sqrt (8077 total), 2319 temporaries.
- * Stack frame: 2304 B (double), 1200 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 3833 mul, 3118 add, 7 div, 12 trig, 0 sqrt (6970 total), 1665 temporaries.
+ * Stack frame: 3696 B (double), 1904 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_step_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7], panda_real Fx[PANDA_RESTRICT 196], panda_real Fu[PANDA_RESTRICT 98]);
 

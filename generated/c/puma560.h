@@ -537,8 +537,8 @@ int puma560_mass_matrix_inverse(const puma560_real q[6], puma560_real Ainv[PUMA5
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 1038 mul, 731 add, 0 div, 8 trig, 0 sqrt (1777 total), 650 temporaries.
- * Stack frame: 1152 B (double), 624 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 908 mul, 718 add, 0 div, 8 trig, 0 sqrt (1634 total), 435 temporaries.
+ * Stack frame: 1664 B (double), 864 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real dtau_dq[PUMA560_RESTRICT 36], puma560_real dtau_dqd[PUMA560_RESTRICT 36]);
 
@@ -557,8 +557,8 @@ void puma560_inverse_dynamics_derivatives(const puma560_real q[6], const puma560
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1754 mul, 1322 add, 6 div, 10 trig, 0 sqrt (3092 total), 862 temporaries.
- * Stack frame: 1328 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1627 mul, 1307 add, 6 div, 10 trig, 0 sqrt (2950 total), 719 temporaries.
+ * Stack frame: 2032 B (double), 1024 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6], puma560_real dqdd_dq[PUMA560_RESTRICT 36], puma560_real dqdd_dqd[PUMA560_RESTRICT 36], puma560_real Ainv[PUMA560_RESTRICT 36]);
 
@@ -638,8 +638,8 @@ int puma560_step(const puma560_real q[6], const puma560_real qd[6], const puma56
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1928 mul, 1382 add, 6 div, 10 trig, 0 sqrt (3326 total), 977 temporaries.
- * Stack frame: 1488 B (double), 896 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1801 mul, 1370 add, 6 div, 10 trig, 0 sqrt (3187 total), 836 temporaries.
+ * Stack frame: 2128 B (double), 1216 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_step_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real dt[1], puma560_real q_next[PUMA560_RESTRICT 6], puma560_real qd_next[PUMA560_RESTRICT 6], puma560_real Fx[PUMA560_RESTRICT 144], puma560_real Fu[PUMA560_RESTRICT 72]);
 

@@ -519,8 +519,8 @@ int stanford_mass_matrix_inverse(const stanford_real q[6], stanford_real Ainv[ST
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 706 mul, 474 add, 0 div, 6 trig, 0 sqrt (1186 total), 436 temporaries.
- * Stack frame: 944 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 615 mul, 452 add, 0 div, 6 trig, 0 sqrt (1073 total), 285 temporaries.
+ * Stack frame: 1248 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real dtau_dq[STANFORD_RESTRICT 36], stanford_real dtau_dqd[STANFORD_RESTRICT 36]);
 
@@ -539,8 +539,8 @@ void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanf
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1358 mul, 978 add, 6 div, 6 trig, 0 sqrt (2348 total), 651 temporaries.
- * Stack frame: 1008 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1266 mul, 964 add, 6 div, 6 trig, 0 sqrt (2242 total), 543 temporaries.
+ * Stack frame: 1888 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6], stanford_real dqdd_dq[STANFORD_RESTRICT 36], stanford_real dqdd_dqd[STANFORD_RESTRICT 36], stanford_real Ainv[STANFORD_RESTRICT 36]);
 
@@ -620,8 +620,8 @@ int stanford_step(const stanford_real q[6], const stanford_real qd[6], const sta
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1532 mul, 1042 add, 6 div, 6 trig, 0 sqrt (2586 total), 768 temporaries.
- * Stack frame: 1168 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1437 mul, 1019 add, 6 div, 6 trig, 0 sqrt (2468 total), 658 temporaries.
+ * Stack frame: 1696 B (double), 928 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_step_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real dt[1], stanford_real q_next[STANFORD_RESTRICT 6], stanford_real qd_next[STANFORD_RESTRICT 6], stanford_real Fx[STANFORD_RESTRICT 144], stanford_real Fu[STANFORD_RESTRICT 72]);
 

@@ -522,8 +522,8 @@ int ur5_mass_matrix_inverse(const ur5_real q[6], ur5_real Ainv[UR5_RESTRICT 36])
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 1045 mul, 746 add, 0 div, 8 trig, 0 sqrt (1799 total), 655 temporaries.
- * Stack frame: 1184 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 832 mul, 637 add, 0 div, 8 trig, 0 sqrt (1477 total), 428 temporaries.
+ * Stack frame: 1520 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real dtau_dq[UR5_RESTRICT 36], ur5_real dtau_dqd[UR5_RESTRICT 36]);
 
@@ -542,8 +542,8 @@ void ur5_inverse_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6],
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1731 mul, 1308 add, 6 div, 12 trig, 0 sqrt (3057 total), 869 temporaries.
- * Stack frame: 1376 B (double), 752 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1535 mul, 1204 add, 6 div, 12 trig, 0 sqrt (2757 total), 691 temporaries.
+ * Stack frame: 1840 B (double), 960 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6], ur5_real dqdd_dq[UR5_RESTRICT 36], ur5_real dqdd_dqd[UR5_RESTRICT 36], ur5_real Ainv[UR5_RESTRICT 36]);
 
@@ -623,8 +623,8 @@ int ur5_step(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], c
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1909 mul, 1372 add, 6 div, 12 trig, 0 sqrt (3299 total), 989 temporaries.
- * Stack frame: 1552 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
+ * Cost: 1709 mul, 1269 add, 6 div, 12 trig, 0 sqrt (2996 total), 808 temporaries.
+ * Stack frame: 2000 B (double), 1136 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_step_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real dt[1], ur5_real q_next[UR5_RESTRICT 6], ur5_real qd_next[UR5_RESTRICT 6], ur5_real Fx[UR5_RESTRICT 144], ur5_real Fu[UR5_RESTRICT 72]);
 
