@@ -2,19 +2,23 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import sympy as sp
 
 from derive.dynamics import newton_euler as dyn
 from derive.dynamics.derivative_functions import specialised
-from derive.optimise.cse import Binder
+from derive.optimise.cse import Assignment, Binder, _without_dead_temps, optimize
 from derive.optimise.dag import Derivative, Substitution
+from derive.optimise.ir import Prod, Ref
 from derive.optimise.program_derivatives import (
     directional_derivative,
     in_dependency_order,
     program_jacobian,
 )
 from derive.optimise.substitution import Namer
+from derive.spec import Arg, FunctionSpec, Output
 
 
 def test_dag_derivative_matches_sympy() -> None:
@@ -280,3 +284,27 @@ def test_specialised_renames_every_step_that_reads_a_changed_one() -> None:
     assert shared == ()
     values = {s: e for s, e in new}
     assert sp.simplify(Substitution(values)(Substitution(values)(out)) - (4 * y + y)) == 0
+
+
+def test_a_temporary_no_one_reads_is_dropped_with_its_ops() -> None:
+    """optimize's last pass removes a temporary that nothing live reads (C's -Werror would
+    refuse it as an unused variable) and recounts the ops and the inputs read."""
+    x = sp.symbols("x0:3")
+    spec = FunctionSpec(
+        "f", "f", (), (Arg("x", (3,), x, "x"),), (Output("y", (2,), (x[0] * x[1], x[0] ** 2), "y"),)
+    )
+    fn = optimize(spec)
+    dead = (
+        Assignment("dead0", Prod((Ref("x", 2), Ref("x", 0)))),
+        Assignment("dead1", Prod((Ref("dead0"), Ref("x", 1)))),
+    )
+    padded = dataclasses.replace(
+        fn,
+        temps=fn.temps + dead,
+        ops={**fn.ops, "mul": fn.ops["mul"] + 2, "total": fn.ops["total"] + 2},
+    )
+    cleaned = _without_dead_temps(padded)
+    assert cleaned.temps == fn.temps
+    assert cleaned.ops == fn.ops
+    assert cleaned.used_inputs == fn.used_inputs == {"x"}
+    assert _without_dead_temps(fn) is fn

@@ -116,3 +116,19 @@ def test_harness_passes_on_unusual_robots(robot_file: Path, tmp_path: Path) -> N
     result = run_verify("--generated", str(out), "--samples", "300", "--fd-samples", "100")
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr
     assert "FAIL" not in result.stdout
+
+
+def test_c_that_does_not_compile_is_one_clear_error(tmp_path: Path) -> None:
+    """Generated C that the strict flags refuse stops the harness with the compiler's own
+    message (the file, the line and the warning), not a traceback."""
+    copy = _corrupt_copy(
+        tmp_path,
+        "c/puma560.c",
+        "    puma560_real x0 = ",
+        "    int unused = 0;\n    puma560_real x0 = ",
+    )
+    result = run_verify("puma560", "--generated", str(copy), "--backends", "c-double")
+    assert result.returncode == 1
+    assert "puma560.c: gcc refused the generated C (double)" in result.stderr
+    assert "unused variable" in result.stderr
+    assert "Traceback" not in result.stderr

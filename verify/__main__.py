@@ -30,7 +30,14 @@ from verify import (
 )
 from verify import reference as ref
 from verify import reference_dynamics as rd
-from verify.backends import C_OPTIMISATION, Backend, CasadiBackend, CBackend, NumpyBackend
+from verify.backends import (
+    C_OPTIMISATION,
+    Backend,
+    CasadiBackend,
+    CBackend,
+    CompileError,
+    NumpyBackend,
+)
 from verify.exact_numbers import Rounding
 from verify.robot_data import NumericRobot, read_robot
 from verify.urdf_data import read_urdf
@@ -246,15 +253,19 @@ def main(argv: list[str] | None = None) -> int:
             )
             return 2
         start = time.perf_counter()
-        rows = run(
-            name,
-            args.generated,
-            manifest[name],
-            args.samples,
-            args.fd_samples,
-            backend_names,
-            args.c_optimisation,
-        )
+        try:
+            rows = run(
+                name,
+                args.generated,
+                manifest[name],
+                args.samples,
+                args.fd_samples,
+                backend_names,
+                args.c_optimisation,
+            )
+        except CompileError as exc:
+            print(f"verify: error: {exc}", file=sys.stderr)
+            return 1
         print(format_rows(name, rows, args.samples))
         print(float_accuracy(rows))
         bad = [r for r in rows if not r.passed]

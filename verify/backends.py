@@ -72,8 +72,20 @@ def compile_shared_library(
         str(library),
         "-lm",
     ]
-    subprocess.run(command, check=True, capture_output=True, text=True)
+    built = subprocess.run(command, capture_output=True, text=True)
+    if built.returncode != 0:
+        raise CompileError(
+            f"{source}: {cc} refused the generated C ({real}):\n"
+            + " ".join(command)
+            + "\n"
+            + (built.stderr or built.stdout).strip()
+        )
     return library
+
+
+class CompileError(RuntimeError):
+    """The generated C did not compile with the project's warning flags: the command and
+    the compiler's own messages, so that the harness names the line at fault."""
 
 
 class CBackend(Backend):

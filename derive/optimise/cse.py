@@ -10,7 +10,7 @@ from typing import ClassVar
 
 import sympy as sp
 
-from derive.optimise.ir import OP_KINDS, Node, Ref, Tolerance, count_ops, lower, renamed
+from derive.optimise.ir import OP_KINDS, Node, Ref, Tolerance, count_ops, lower, operands, renamed
 from derive.optimise.node_count import memoised_node_count
 from derive.optimise.shared_pairs import shared_pairs
 from derive.optimise.signs import chosen_signs
@@ -104,9 +104,48 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
         # a + b then shared by the rows that repeat it: the tool position of fk)
         pre = [_collect(e, trig=True) for e in exprs]
         candidates.append(_lowered(spec, *_inline_negations(*_cse(pre, defined, bind))))
-    return _without_repeated_temps(
-        _with_chosen_signs(min(candidates, key=lambda f: f.ops["total"]))
+    return _without_dead_temps(
+        _without_repeated_temps(_with_chosen_signs(min(candidates, key=lambda f: f.ops["total"])))
     )
+
+
+def _without_dead_temps(fn: OptimizedFunction) -> OptimizedFunction:
+    """`fn` without the temporaries that no guard, output, return value or live temporary
+    reads: a rewrite after CSE can leave one behind (a product that a shared pair or a
+    repeated temporary replaced in its last use), which C would warn about as unused."""
+    roots = [n for n, _ in fn.guards] + [n for _, ns in fn.outputs for n in ns]
+    roots += [] if fn.returned is None else [fn.returned]
+    read = set().union(*map(_refs, roots))
+    kept = []
+    for a in reversed(fn.guard_temps + fn.temps):
+        if Ref(a.name) in read:
+            read |= _refs(a.node)
+            kept.append(a.name)
+    if len(kept) == fn.n_temps:
+        return fn
+    live = set(kept)
+    guard_temps = tuple(a for a in fn.guard_temps if a.name in live)
+    temps = tuple(a for a in fn.temps if a.name in live)
+    return dataclasses.replace(
+        fn,
+        guard_temps=guard_temps,
+        temps=temps,
+        ops=_counted([a.node for a in guard_temps + temps] + roots),
+        used_inputs=frozenset(r.name for r in read if r.index is not None),
+    )
+
+
+def _refs(node: Node) -> set[Ref]:
+    """The temporaries (Refs without an index) and input elements a node reads."""
+    found: set[Ref] = set()
+    stack = [node]
+    while stack:
+        current = stack.pop()
+        if isinstance(current, Ref):
+            found.add(current)
+        else:
+            stack.extend(operands(current))
+    return found
 
 
 def _without_repeated_temps(fn: OptimizedFunction) -> OptimizedFunction:
