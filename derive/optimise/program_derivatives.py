@@ -104,6 +104,11 @@ def program_jacobian(
         if expr.free_symbols & active:
             active.add(symbol)
     rules = {var: Derivative(var) for var in active}
+    # what each step reads that can carry an adjoint, sorted once for all the passes
+    reads = {
+        owner: sorted(expr.free_symbols & active, key=sp.default_sort_key)
+        for owner, expr in definitions
+    }
     partials: dict[tuple[sp.Symbol, sp.Symbol], sp.Expr] = {}
 
     def local(owner: sp.Symbol, expr: sp.Expr, symbol: sp.Symbol) -> sp.Expr:
@@ -126,7 +131,7 @@ def program_jacobian(
             adjoint = name(sp.Add(*terms))
             if adjoint == 0:
                 continue
-            for symbol in sorted(expr.free_symbols & active, key=sp.default_sort_key):
+            for symbol in reads[owner]:
                 d = local(owner, expr, symbol)
                 if d != 0:
                     adjoints.setdefault(symbol, []).append(adjoint * d)
