@@ -31,10 +31,10 @@ view: $(STAMP) node_modules/.installed
 ## generate: derive and emit C, CasADi and numpy code for ROBOT (default puma560: the main
 ## job) into generated/, keeping the other robots' files; generate-all: every robot in robots/
 generate: $(STAMP)
-	$(PY) -m derive robots/$(ROBOT).yaml --out generated
+	$(PY) -m derive robots/$(ROBOT).yaml --out generated --stack-usage
 
 generate-all: $(STAMP)
-	$(PY) -m derive $(ROBOTS) --out generated
+	$(PY) -m derive $(ROBOTS) --out generated --stack-usage
 
 ## test: lint, unit tests, compile-and-run tests, the verification harness and the drift check
 test: $(STAMP) system-deps node_modules/.installed

@@ -85,12 +85,15 @@ def generate(
     source: str | None = None,
     previous: Mapping[str, Any] | None = None,
     progress: Progress | None = None,
+    measure_stack: bool = False,
 ) -> Generated:
     """Derive, optimise and render one robot's functions (all, or `functions` and what they
     need) for every target (or `targets`); `precision` is the C header's default real type;
     `source` the robot file's path as written in the files (default: the robot's own);
     `previous` the robot's earlier manifest entry, whose stack figures are kept when the C
-    is unchanged. ValueError names a function or target that cannot be made."""
+    is unchanged; `measure_stack` has gcc measure them otherwise (it compiles the whole C at
+    -O2 twice, often longer than the derivation of a small arm). ValueError names a function
+    or target that cannot be made."""
     progress = progress or Progress()
     only = None if functions is None else _known(functions)
     _check_frame_names(robot)
@@ -128,7 +131,9 @@ def generate(
         # measured (and keyed) on the double header: -D<P>_REAL compiles both reals anyway
         c_files = render(derived, targets=("c",), printed=printed)
         stack = stack_usage.recorded(previous, c_files, robot.name)
-        if stack is None:
+        if stack is None and not measure_stack:
+            progress.detail("stack use: not measured (--stack-usage measures it)")
+        elif stack is None:
             progress.stage(f"measuring stack use with {stack_usage.COMPILER} ...")
             stack = stack_usage.measure(c_files, robot.prefix)
             if stack is None:

@@ -26,7 +26,7 @@ DESCRIPTION = """\
 Derive the kinematic and dynamic models of each robot file symbolically, optimise them and
 write dependency-free C99 (DIR/c/), CasADi and numpy modules (DIR/python/) and merge their
 entries into DIR/manifest.json (other robots' entries and files are kept). Nothing is
-written when any robot file is invalid. Into an empty folder gcc also measures each C
+written when any robot file is invalid. With --stack-usage gcc also measures each C
 function's stack use; a regeneration that leaves the C unchanged keeps those figures.
 """
 
@@ -99,6 +99,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=5.0,
         help="the workspace's |qdd| bound for --prune, rad/s^2 or m/s^2 (default: 5)",
+    )
+    parser.add_argument(
+        "--stack-usage",
+        action="store_true",
+        help="compile the C with gcc -O2 (-fstack-usage) in double and float and state each "
+        "function's stack bytes in its comment and the manifest (make generate does); without "
+        "it, figures recorded for the same C are kept and no others are measured",
     )
     add_urdf_arguments(parser)
     add_frames_argument(parser)
@@ -266,6 +273,7 @@ def run(args: argparse.Namespace) -> int:
                     source=display_path(path),
                     previous=previous.get(robot.name),
                     progress=progress,
+                    measure_stack=args.stack_usage,
                 )
             except ValueError as exc:
                 return _fail(f"--only: {exc}" if only is not None else str(exc))
