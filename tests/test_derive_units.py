@@ -308,3 +308,31 @@ def test_a_temporary_no_one_reads_is_dropped_with_its_ops() -> None:
     assert cleaned.ops == fn.ops
     assert cleaned.used_inputs == fn.used_inputs == {"x"}
     assert _without_dead_temps(fn) is fn
+
+
+def test_trigonometric_zero_test_is_exact() -> None:
+    """identically_zero: true zeros of trigonometric polynomials (constant angles, sums of
+    angles, higher powers) are found without simplify, and near-zeros are not zeros."""
+    from derive.kinematics.trig_zero import identically_zero
+
+    q1, q2, d = sp.symbols("q1 q2 d", real=True)
+    c = sp.Rational(3, 10)
+    zeros = [
+        sp.sin(q1) ** 2 + sp.cos(q1) ** 2 - 1,
+        sp.sin(q1 + c) - sp.sin(q1) * sp.cos(c) - sp.cos(q1) * sp.sin(c),
+        sp.sin(q1) ** 4 - sp.cos(q1) ** 4 + sp.cos(2 * q1),
+        d * (sp.cos(q1 + q2) - sp.cos(q1) * sp.cos(q2) + sp.sin(q1) * sp.sin(q2)),
+        sp.sin(2 * c) - 2 * sp.sin(c) * sp.cos(c),
+        sp.sin(sp.Rational(3, 5)) - 2 * sp.sin(c) * sp.cos(c),  # needs the simplify fallback
+    ]
+    for expr in zeros:
+        assert identically_zero(expr), expr
+    nonzeros = [
+        sp.sin(q1) - sp.cos(q1),
+        sp.sin(q1) ** 2 - sp.cos(q1) ** 2,
+        d * sp.sin(q1 + q2) - d * sp.sin(q1) * sp.cos(q2),
+        sp.sin(q1) ** 2 + sp.cos(q1) ** 2 - 1 + sp.Rational(1, 10**25),
+        sp.sin(c) - sp.Float("0.29552020666133957510532074568502", 32),
+    ]
+    for expr in nonzeros:
+        assert not identically_zero(expr), expr

@@ -35,6 +35,7 @@ from derive.inverse.scara_ik import scara_reason, scara_solutions
 from derive.inverse.selections import LIMIT_TOL, REACH_TOL, clamp_sqrt, positive, zyz_angles
 from derive.inverse.spherical_wrist import NamedSteps, decoupled_reason
 from derive.kinematics import chain as kin
+from derive.kinematics.trig_zero import identically_zero
 from derive.model.robot import Link, Robot
 from derive.optimise.ir import Atan2, Finite, Select
 from derive.spec import Arg, FunctionSpec, Output
@@ -102,7 +103,7 @@ def _wrist_reason(robot: Robot) -> str | None:
     if W.free_symbols & {q[3], q[4]}:
         return "axes 4 and 5 meet at the origin of frame 5"
     z6, o6 = _axis(robot, q, 5)
-    if any(sp.simplify(c) != 0 for c in kin.cross(z6, o6 - W)):
+    if not all(identically_zero(c) for c in kin.cross(z6, o6 - W)):
         return "axis 6 passes through the wrist centre"
     first, second = (links[3], links[4]) if robot.convention == "standard" else (links[4], links[5])
     if abs(first.alpha) != sp.pi / 2 or second.alpha != -first.alpha:
