@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import heapq
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -235,21 +236,29 @@ def _counted(nodes: Iterable[Node]) -> dict[str, int]:
 
 def _in_dependency_order(temps: list[tuple[sp.Symbol, sp.Expr]]) -> list[tuple[sp.Symbol, sp.Expr]]:
     """Order CSE temporaries and named definitions so each comes after what it uses (stable:
-    the earliest item whose dependencies are met goes first)."""
-    pending = list(temps)
-    names = {sym for sym, _ in pending}
-    deps = {sym: {s for s in expr.free_symbols if s in names} for sym, expr in pending}
-    done: set[sp.Symbol] = set()
+    the earliest item whose dependencies are met goes first; Kahn's algorithm with the
+    ready items in a heap by position)."""
+    names = {sym: index for index, (sym, _) in enumerate(temps)}
+    if len(names) != len(temps):
+        raise ValueError("a temporary is defined twice")
+    waiting = [0] * len(temps)
+    dependents: list[list[int]] = [[] for _ in temps]
+    for index, (_, expr) in enumerate(temps):
+        for dep in {names[s] for s in expr.free_symbols if s in names}:
+            waiting[index] += 1
+            dependents[dep].append(index)
+    ready = [index for index, count in enumerate(waiting) if count == 0]
+    heapq.heapify(ready)
     ordered = []
-    while pending:
-        for index, (sym, expr) in enumerate(pending):
-            if deps[sym] <= done:
-                ordered.append((sym, expr))
-                done.add(sym)
-                del pending[index]
-                break
-        else:
-            raise ValueError("cyclic definitions")
+    while ready:
+        index = heapq.heappop(ready)
+        ordered.append(temps[index])
+        for user in dependents[index]:
+            waiting[user] -= 1
+            if waiting[user] == 0:
+                heapq.heappush(ready, user)
+    if len(ordered) != len(temps):
+        raise ValueError("cyclic definitions")
     return ordered
 
 
