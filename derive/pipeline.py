@@ -97,6 +97,12 @@ def generate(
     progress = progress or Progress()
     only = None if functions is None else _known(functions)
     _check_frame_names(robot)
+    for joint, master, multiplier, offset in robot.urdf.mimics if robot.urdf else ():
+        progress.warning(
+            f"{robot.source_path}: joint {joint} mimics {master} ({joint} = {multiplier:g} * "
+            f"{master} + {offset:g}); on the chain it is modelled as a joint of its own, so "
+            "give it that value in q (only joints off the chain follow their master)"
+        )
     empty = _without_inertia(robot)
     required = only is not None  # the functions asked for must all be made
     # a robot file's `mass: 0` is deliberate (a massless link); a URDF's missing <inertial>

@@ -308,6 +308,27 @@ def test_a_urdf_link_without_inertial_is_named(
     ]
 
 
+def test_a_mimic_joint_on_the_chain_is_a_joint_of_its_own_with_a_warning(
+    gripper_arm: Path,
+) -> None:
+    """With the tip on the mimicking finger, finger2 is on the chain and finger1 (its master)
+    is frozen: finger2 gets its own q, and generate says so before deriving anything."""
+    from derive import pipeline
+
+    robot = load_urdf(gripper_arm, "right")
+    assert robot.n == 3 and robot.urdf is not None
+    assert robot.urdf.mimics == (("finger2", "finger1", -1.0, 0.04),)
+    with pytest.raises(ValueError, match="stop here"):
+        progress = _Stop()
+        pipeline.generate(robot, targets=["numpy"], progress=progress)
+    assert progress.warnings == [
+        f"{robot.source_path}: joint finger2 mimics finger1 (finger2 = -1 * finger1 + 0.04); "
+        "on the chain it is modelled as a joint of its own, so give it that value in q (only "
+        "joints off the chain follow their master)"
+    ]
+    assert load_urdf(gripper_arm, "tcp").urdf.mimics == ()  # type: ignore[union-attr]
+
+
 class _Stop:
     """A progress listener that records warnings and stops the generation at its first
     stage (the warning comes before any derivation)."""

@@ -119,6 +119,8 @@ class URDFSelection:
     frozen: tuple[tuple[str, float], ...] = ()
     bodies: tuple[str, ...] = ()  # the URDF link whose body each DH link carries
     frames: tuple[tuple[str, str], ...] = ()  # each named frame's name and its URDF link
+    # joints of the chain with a <mimic> (joint, master, multiplier, offset): modelled free
+    mimics: tuple[tuple[str, str, float, float], ...] = ()
 
 
 @dataclass(frozen=True)

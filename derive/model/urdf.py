@@ -293,6 +293,8 @@ class Chain:
     frozen: tuple[tuple[str, Any], ...] = ()  # the moving joints off the chain and their values
     # named frames: (URDF link, the moving link k = 1..n it is fixed to, its world pose at q = 0)
     frames: tuple[tuple[str, int, Matrix], ...] = ()
+    # the chain's joints with a <mimic>: (joint, its master, multiplier, offset)
+    mimics: tuple[tuple[str, str, float, float], ...] = ()
 
 
 def read_chain(
@@ -341,7 +343,21 @@ def read_chain(
         reader.fail(robot, "", "at least one revolute, continuous or prismatic joint", None)
     name = c_name(robot.attrs.get("name", ""))
     named = tree.named_frames(on_path, frozen, tip, frames)
-    return Chain(name, joints, offset, robot, tip, tuple(sorted(frozen.items())), named)
+    frozen_values = tuple(sorted(frozen.items()))
+    return Chain(name, joints, offset, robot, tip, frozen_values, named, _mimics(reader, on_path))
+
+
+def _mimics(reader: _Reader, on_path: list[Element]) -> tuple[tuple[str, str, float, float], ...]:
+    """The moving joints of the chain that carry a <mimic>, with what it says."""
+    found = []
+    for element in on_path:
+        mimic = element.first("mimic")
+        if element.attrs["type"] == "fixed" or mimic is None:
+            continue
+        multiplier = float(reader.number(mimic, "multiplier", "1"))
+        offset = float(reader.number(mimic, "offset", "0"))
+        found.append((element.attrs["name"], mimic.attrs.get("joint", ""), multiplier, offset))
+    return tuple(found)
 
 
 class _Tree:
@@ -736,6 +752,7 @@ def _converted(
         tuple((k, float(v)) for k, v in chain.frozen),
         bodies,
         tuple((frame_name(link), link) for link, _, _ in chain.frames),
+        chain.mimics,
     )
     robot = dataclasses.replace(robot, urdf=selection)
     if log.snaps:
