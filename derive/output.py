@@ -13,7 +13,7 @@ from typing import Any
 from derive import __version__
 from derive.optimise.ir import OP_KINDS
 from derive.status import STATUS_CODES
-from derive.targets.c import CONTROL_STEPS, IK_SOLVE, IK_SOLVE_NEEDS
+from derive.targets.c import CONTROL_NEEDS, CONTROL_STEPS, IK_SOLVE, IK_SOLVE_NEEDS
 from derive.targets.c.stack_usage import StackUsage
 from derive.targets.render import Derived
 
@@ -54,11 +54,7 @@ def manifest_entry(
         "convention": robot.convention,
         "status_codes": {k: v for k, (v, _) in STATUS_CODES.items()},
         "functions": functions,
-        "controller_steps": {
-            step: {"stack_bytes": sizes[f"{name}_{step}"]}
-            for step in CONTROL_STEPS
-            if f"{name}_{step}" in sizes
-        },
+        "controller_steps": _controller_steps(derived, sizes),
         "solvers": _solvers(derived, sizes),
         "stack_measured_with": None if stack is None else stack.measured_with,
         "stack_source_sha256": None if stack is None else stack.source_sha256,
@@ -75,6 +71,18 @@ def manifest_entry(
             "frames": dict(robot.urdf.frames),
         }
     return record
+
+
+def _controller_steps(derived: Derived, sizes: dict[str, dict[str, int]]) -> dict[str, Any]:
+    """The template-written controller steps (when gravity and inverse_dynamics are
+    generated), each with its stack bytes when measured."""
+    if not set(CONTROL_NEEDS) <= {f.spec.name for f in derived.functions}:
+        return {}
+    name = derived.robot.name
+    return {
+        step: {"stack_bytes": sizes[f"{name}_{step}"]} if f"{name}_{step}" in sizes else {}
+        for step in CONTROL_STEPS
+    }
 
 
 def _solvers(derived: Derived, sizes: dict[str, dict[str, int]]) -> dict[str, Any]:
