@@ -132,15 +132,16 @@ class CBackend(Backend):
             for o in signature["outputs"]
         }
         value_of = np.zeros(N, dtype=int)
-        real_pointer = ctypes.POINTER(self._ctype)
-        int_pointer = ctypes.POINTER(ctypes.c_int)
+        # sample k's rows by address arithmetic on the C-contiguous (N, m) arrays: building a
+        # ctypes pointer object per row and argument cost more than the calls themselves
+        arrays = [*args_in, *outs.values()]
+        if any(a.ndim == 0 or a.shape[0] != N for a in arrays):
+            raise ValueError(f"{function}: every input needs one row per sample ({N})")
+        bases = [a.ctypes.data for a in arrays]
+        strides = [a.strides[0] for a in arrays]
+        fn.argtypes = [ctypes.c_void_p] * len(arrays)
         for k in range(N):
-            ptrs = [a[k].ctypes.data_as(real_pointer) for a in args_in]
-            ptrs += [
-                o[k].ctypes.data_as(int_pointer if o.dtype == np.intc else real_pointer)
-                for o in outs.values()
-            ]
-            value = fn(*ptrs)
+            value = fn(*[base + k * stride for base, stride in zip(bases, strides, strict=True)])
             if fn.restype is not None:
                 value_of[k] = value
         shaped = {
@@ -186,12 +187,15 @@ class CasadiBackend(Backend):
     def __init__(self, robot: str, python_dir: Path) -> None:
         self.name = "CasADi"
         self.module = load_module(python_dir / f"{robot}_casadi.py")
+        self._maps: dict[tuple[str, int], Any] = {}  # fn.map(N), built once per size
 
     def call(self, function: str, signature: Signature, inputs: dict[str, np.ndarray]) -> Result:
         fn = getattr(self.module, function)
         args = [inputs[a["name"]] for a in signature["inputs"]]
         N = args[0].shape[0] if args else 1
-        values = fn.map(N)(*(a.T for a in args)) if args else fn()
+        if args and (function, N) not in self._maps:
+            self._maps[function, N] = fn.map(N)
+        values = self._maps[function, N](*(a.T for a in args)) if args else fn()
         if isinstance(values, dict):
             values = tuple(values.values())
         values = values if isinstance(values, tuple) else (values,)
