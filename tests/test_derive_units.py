@@ -324,6 +324,7 @@ def test_trigonometric_zero_test_is_exact() -> None:
         d * (sp.cos(q1 + q2) - sp.cos(q1) * sp.cos(q2) + sp.sin(q1) * sp.sin(q2)),
         sp.sin(2 * c) - 2 * sp.sin(c) * sp.cos(c),
         sp.sin(sp.Rational(3, 5)) - 2 * sp.sin(c) * sp.cos(c),  # needs the simplify fallback
+        sp.tan(q1) - sp.sin(q1) / sp.cos(q1),  # not a polynomial: simplify decides
     ]
     for expr in zeros:
         assert identically_zero(expr), expr
@@ -333,6 +334,7 @@ def test_trigonometric_zero_test_is_exact() -> None:
         d * sp.sin(q1 + q2) - d * sp.sin(q1) * sp.cos(q2),
         sp.sin(q1) ** 2 + sp.cos(q1) ** 2 - 1 + sp.Rational(1, 10**25),
         sp.sin(c) - sp.Float("0.29552020666133957510532074568502", 32),
+        sp.sin(q1) / sp.cos(q1),
     ]
     for expr in nonzeros:
         assert not identically_zero(expr), expr

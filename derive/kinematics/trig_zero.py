@@ -26,8 +26,11 @@ def identically_zero(expr: sp.Expr) -> bool:
     expr = sp.sympify(expr)
     if expr == 0:
         return True
-    if _reduced(expr) == 0:
-        return True
+    try:
+        if _reduced(expr) == 0:
+            return True
+    except sp.PolynomialError:  # not a polynomial in the sines and cosines (1/cos q, say)
+        pass
     if _nonzero_somewhere(expr):
         return False
     return bool(sp.simplify(expr) == 0)
