@@ -149,7 +149,7 @@ def generate(
                 )
         else:
             progress.detail("stack use: the C is unchanged, the recorded figures kept")
-    files = render(derived, stack, targets, printed, precision)
+    files = render(derived, targets, printed, precision)
     entry = manifest_entry(derived, robot.source_sha256, stack)
     if only is not None:
         entry["only"] = sorted(f.spec.name for f in made)

@@ -383,31 +383,26 @@ def test_view_still_dispatches(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_stack_use_is_measured_when_asked_and_kept_for_the_same_c(work: Path) -> None:
-    """--stack-usage states each function's frame; a later run without it keeps the figures
-    while the C is unchanged, and a run into an empty folder without it states none."""
+    """--stack-usage states each function's frame in the manifest; a later run without it
+    keeps the figures while the C is unchanged, and a run into an empty folder without it
+    states none. The C itself is the same either way (it depends on the robot alone)."""
 
-    def stack_of(folder: str) -> tuple[dict[str, Any], str]:
+    def generated(folder: str) -> tuple[dict[str, Any], str]:
         entry = json.loads((work / folder / "manifest.json").read_text("utf-8"))["tiny"]
         return entry, (work / folder / "c" / "tiny.c").read_text("utf-8")
 
+    sources = []
     for options in (("--stack-usage",), ()):
-        result = dhgen(
-            "generate",
-            "robots/tiny.yaml",
-            "--out",
-            "stack",
-            "-q",
-            "--only",
-            "fk",
-            *options,
-            cwd=work,
-        )
+        result = dhgen("generate", "robots/tiny.yaml", "--out", "stack", "-q", "--only", "fk",
+                       *options, cwd=work)  # fmt: skip
         assert result.returncode == 0, result.stderr
-        entry, source = stack_of("stack")
+        entry, source = generated("stack")
         sizes = entry["functions"]["fk"]["stack_bytes"]
         assert set(sizes) == {"double", "float"} and all(v >= 0 for v in sizes.values())
-        assert entry["stack_measured_with"].startswith("gcc") and "Stack frame:" in source
+        assert entry["stack_measured_with"].startswith("gcc")
+        sources.append(source)
     result = dhgen("generate", "robots/tiny.yaml", "--out", "plain", "-q", "--only", "fk", cwd=work)
     assert result.returncode == 0, result.stderr
-    entry, source = stack_of("plain")
-    assert "stack_bytes" not in entry["functions"]["fk"] and "Stack frame:" not in source
+    entry, source = generated("plain")
+    assert "stack_bytes" not in entry["functions"]["fk"] and entry["stack_measured_with"] is None
+    assert sources == [source, source]

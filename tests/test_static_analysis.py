@@ -398,7 +398,7 @@ def test_stack_usage(tmp_path: Path) -> None:
         entry = manifest[robot]
         missing = [f for f in entry["functions"] if f"{robot}_{f}" not in table]
         assert not missing, f"no stack figure for {robot}: {missing}"
-        # the figures that `make generate` wrote into the comments and the manifest
+        # the figures that `make generate` wrote into the manifest
         stated = {f"{robot}_{f}": e.get("stack_bytes") for f, e in entry["functions"].items()}
         stated |= {f"{robot}_{s}": e["stack_bytes"] for s, e in entry["controller_steps"].items()}
         for function, sizes in stated.items():

@@ -104,8 +104,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--stack-usage",
         action="store_true",
         help="compile the C with gcc -O2 (-fstack-usage) in double and float and state each "
-        "function's stack bytes in its comment and the manifest (make generate does); without "
-        "it, figures recorded for the same C are kept and no others are measured",
+        "function's stack bytes in the manifest (make generate does); without it, figures "
+        "recorded for the same C are kept and no others are measured",
     )
     add_urdf_arguments(parser)
     add_frames_argument(parser)

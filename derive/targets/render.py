@@ -17,8 +17,7 @@ from derive.optimise.ir import Call, Node
 from derive.spec import size
 from derive.status import STATUS_CODES, TOLERANCES
 from derive.targets import TARGETS
-from derive.targets.c import CONTROL_STEPS, IK_SOLVE, IK_SOLVE_NEEDS
-from derive.targets.c.stack_usage import StackUsage
+from derive.targets.c import IK_SOLVE_NEEDS
 from derive.targets.config import TargetConfig
 from derive.targets.printer import Printer
 
@@ -44,22 +43,21 @@ def _environment(target: TargetConfig) -> jinja2.Environment:
 
 
 # each function's printed code per target, {(target, function): context}: kept by the caller
-# across the renderings of one robot (before and after the stack measurement)
+# across the renderings of one robot (the C for the stack measurement, then every file)
 Printed = dict[tuple[str, str], dict[str, Any]]
 
 
 def render(
     derived: Derived,
-    stack: StackUsage | None = None,
     targets: Sequence[str] | None = None,
     printed: Printed | None = None,
     precision: str = "double",
 ) -> dict[str, str]:
     """All files of one robot for every target (or the named `targets` only), as {relative
-    path: text}; a file whose template needs functions the robot lacks is left out. `stack`,
-    measured on a first rendering of the C, puts each function's stack use in its comments;
-    `printed` keeps the printed code for the next rendering; `precision` is the C header's
-    default real type."""
+    path: text}; a file whose template needs functions the robot lacks is left out. The text
+    depends on the robot and the generator alone (measured figures such as the stack use go
+    to the manifest); `printed` keeps the printed code for the next rendering; `precision` is
+    the C header's default real type."""
     made = {f.spec.name for f in derived.functions}
     files: dict[str, str] = {}
     for target in TARGETS:
@@ -73,7 +71,7 @@ def render(
             if key not in known:
                 known[key] = _function_context(f, printer)
             contexts[f.spec.name] = known[key]
-        context = {**_context(derived, contexts, stack), "precision": precision}
+        context = {**_context(derived, contexts), "precision": precision}
         env = _environment(target)
         for rendered in target.files:
             if set(rendered.needs) <= made:
@@ -82,14 +80,8 @@ def render(
     return files
 
 
-def _context(
-    derived: Derived, functions: dict[str, dict[str, Any]], stack: StackUsage | None
-) -> dict[str, Any]:
+def _context(derived: Derived, functions: dict[str, dict[str, Any]]) -> dict[str, Any]:
     robot = derived.robot
-
-    def stack_note(function: str) -> str:
-        return "" if stack is None else stack.describe(f"{robot.name}_{function}")
-
     # every status-returning function and controller step checks its arguments and results
     used_status = {"OK", "E_INVALID_ARGUMENT", "E_OVERFLOW"}
     used_status |= {g.status for f in derived.functions for g in f.spec.guards}
@@ -109,11 +101,7 @@ def _context(
         "nq": robot.n,
         "status_codes": [(k, v, doc) for k, (v, doc) in STATUS_CODES.items() if k in used_status],
         "tolerances": [(k, *TOLERANCES[k]) for k in sorted(used_tols)],
-        "functions": [
-            {**functions[f.spec.name], "stack": stack_note(f.spec.name)} for f in derived.functions
-        ],
-        "control_stack": {step: stack_note(step) for step in CONTROL_STEPS},
-        "ik_solve_stack": stack_note(IK_SOLVE),
+        "functions": [functions[f.spec.name] for f in derived.functions],
         "ik_solve": ik_solve,  # the C and numpy targets write it from templates
         "reach": _literal(arm_length(robot)),
         "lower": [_literal(link.limits[0]) for link in robot.links],

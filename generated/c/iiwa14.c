@@ -48,7 +48,6 @@ static int iiwa14_all_finite(const iiwa14_real *x, int n)
 }
 
 /* forward kinematics: pose of the tool in the world frame. Cost: 71 mul, 36 add, 0 div, 14 trig, 0 sqrt (121 total), 48 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_fk(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 16])
 {
@@ -126,7 +125,6 @@ void iiwa14_fk(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 16])
 }
 
 /* the elementary DH transforms T(i-1,i) and their inverses. Cost: 0 mul, 7 add, 0 div, 14 trig, 0 sqrt (21 total), 21 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_link_transforms(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 112], iiwa14_real Tinv[IIWA14_RESTRICT 112])
 {
@@ -385,7 +383,6 @@ void iiwa14_link_transforms(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRIC
 }
 
 /* every link frame in the world frame. Cost: 71 mul, 44 add, 0 div, 14 trig, 0 sqrt (129 total), 68 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 112])
 {
@@ -579,7 +576,6 @@ void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 11
 }
 
 /* geometric Jacobian in the world (base) frame, 0Jn. Cost: 89 mul, 47 add, 0 div, 12 trig, 0 sqrt (148 total), 54 temporaries.
- * Stack frame: 224 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobian0(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
 {
@@ -688,7 +684,6 @@ void iiwa14_jacobian0(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
 }
 
 /* geometric Jacobian in the tool frame, nJn. Cost: 121 mul, 59 add, 0 div, 14 trig, 0 sqrt (194 total), 60 temporaries.
- * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
 {
@@ -804,7 +799,6 @@ void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
 }
 
 /* tool position and roll-pitch-yaw angles. Cost: 75 mul, 39 add, 0 div, 19 trig, 0 sqrt (133 total), 55 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6])
 {
@@ -880,7 +874,6 @@ void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6])
 }
 
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 145 mul, 74 add, 2 div, 14 trig, 1 sqrt (236 total), 74 temporaries.
- * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRICT 42])
 {
@@ -1029,7 +1022,6 @@ int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRI
 }
 
 /* time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k. Cost: 272 mul, 184 add, 0 div, 12 trig, 0 sqrt (468 total), 176 temporaries.
- * Stack frame: 560 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobian0_dot(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Jd[IIWA14_RESTRICT 42])
 {
@@ -1260,7 +1252,6 @@ void iiwa14_jacobian0_dot(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa1
 }
 
 /* the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd). Cost: 311 mul, 211 add, 0 div, 12 trig, 0 sqrt (534 total), 176 temporaries.
- * Stack frame: 592 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobian_dot_qd(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real a[IIWA14_RESTRICT 6])
 {
@@ -1455,7 +1446,6 @@ void iiwa14_jacobian_dot_qd(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
 }
 
 /* inverse geometric model of an S-R-S 7-joint arm: every closed-form solution for a tool pose at the arm angle psi. Cost: 1409 mul, 2000 add, 42 div, 114 trig, 48 sqrt (3613 total), 1899 temporaries.
- * Stack frame: 2416 B (double), 1312 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[IIWA14_RESTRICT 56], int status[IIWA14_RESTRICT 8], iiwa14_real psi_range[IIWA14_RESTRICT 16])
 {
@@ -3458,7 +3448,6 @@ int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[I
 }
 
 /* the valid in-limit ik solution closest to q_ref, at q_ref's arm angle. Cost: 1918 mul, 2235 add, 72 div, 244 trig, 59 sqrt (4528 total), 1290 temporaries.
- * Stack frame: 2144 B (double), 1104 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_ik_nearest(const iiwa14_real T[16], const iiwa14_real q_ref[7], iiwa14_real q[IIWA14_RESTRICT 7])
 {
@@ -4799,7 +4788,6 @@ int iiwa14_ik_nearest(const iiwa14_real T[16], const iiwa14_real q_ref[7], iiwa1
 }
 
 /* the arm angle psi of a configuration: ik(fk(q), arm_angle(q)) contains q. Cost: 57 mul, 30 add, 2 div, 12 trig, 2 sqrt (103 total), 38 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_arm_angle(const iiwa14_real q[7], iiwa14_real psi[IIWA14_RESTRICT 1])
 {
@@ -4849,7 +4837,6 @@ void iiwa14_arm_angle(const iiwa14_real q[7], iiwa14_real psi[IIWA14_RESTRICT 1]
 }
 
 /* damped least-squares inverse of the geometric Jacobian jacobian0 (redundant arm). Cost: 543 mul, 402 add, 6 div, 12 trig, 0 sqrt (963 total), 254 temporaries.
- * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real Jdls[IIWA14_RESTRICT 42])
 {
@@ -5207,7 +5194,6 @@ int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], ii
 }
 
 /* null-space projector N = I - Jdls J0 of the geometric Jacobian (redundant arm). Cost: 706 mul, 540 add, 6 div, 12 trig, 0 sqrt (1264 total), 275 temporaries.
- * Stack frame: 704 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real N[IIWA14_RESTRICT 49])
 {
@@ -5593,7 +5579,6 @@ int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping
 }
 
 /* Yoshikawa manipulability sqrt(det(J J^T)), from the pivots of J J^T. Cost: 299 mul, 227 add, 5 div, 12 trig, 1 sqrt (544 total), 353 temporaries.
- * Stack frame: 368 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT 1])
 {
@@ -5960,7 +5945,6 @@ void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 121 mul, 96 add, 0 div, 10 trig, 0 sqrt (227 total), 146 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49])
 {
@@ -6167,7 +6151,6 @@ void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49
 }
 
 /* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 1420 mul, 981 add, 0 div, 10 trig, 0 sqrt (2411 total), 614 temporaries.
- * Stack frame: 1488 B (double), 752 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147])
 {
@@ -6940,7 +6923,6 @@ void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147
 }
 
 /* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 528 mul, 328 add, 0 div, 10 trig, 0 sqrt (866 total), 228 temporaries.
- * Stack frame: 496 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 49])
 {
@@ -7229,7 +7211,6 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 1074 mul, 781 add, 0 div, 10 trig, 0 sqrt (1865 total), 599 temporaries.
- * Stack frame: 1248 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real C[IIWA14_RESTRICT 49])
 {
@@ -7889,7 +7870,6 @@ void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
 }
 
 /* gravity torques G(q) = dU/dq. Cost: 42 mul, 22 add, 0 div, 10 trig, 0 sqrt (74 total), 31 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7])
 {
@@ -7939,7 +7919,6 @@ void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7])
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 211 mul, 179 add, 0 div, 10 trig, 0 sqrt (400 total), 141 temporaries.
- * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real tau[IIWA14_RESTRICT 7])
 {
@@ -8099,7 +8078,6 @@ void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], co
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau. Cost: 491 mul, 360 add, 7 div, 10 trig, 0 sqrt (868 total), 336 temporaries.
- * Stack frame: 768 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7])
 {
@@ -8509,7 +8487,6 @@ int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], con
 }
 
 /* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 147 mul, 90 add, 0 div, 12 trig, 0 sqrt (249 total), 48 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real K[IIWA14_RESTRICT 1])
 {
@@ -8570,7 +8547,6 @@ void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa
 }
 
 /* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 19 mul, 14 add, 0 div, 10 trig, 0 sqrt (43 total), 13 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRICT 1])
 {
@@ -8594,7 +8570,6 @@ void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRI
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 170 mul, 170 add, 0 div, 12 trig, 0 sqrt (352 total), 205 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real A[IIWA14_RESTRICT 49])
 {
@@ -8861,7 +8836,6 @@ void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[9
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 2048 mul, 1657 add, 0 div, 12 trig, 0 sqrt (3717 total), 1172 temporaries.
- * Stack frame: 2176 B (double), 1120 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real params[91], iiwa14_real C[IIWA14_RESTRICT 49])
 {
@@ -10095,7 +10069,6 @@ void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7
 }
 
 /* gravity torques G(q) = dU/dq (parameters as an input). Cost: 114 mul, 76 add, 0 div, 12 trig, 0 sqrt (202 total), 65 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real G[IIWA14_RESTRICT 7])
 {
@@ -10180,7 +10153,6 @@ void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], 
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 367 mul, 394 add, 0 div, 12 trig, 0 sqrt (773 total), 181 temporaries.
- * Stack frame: 960 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], const iiwa14_real params[91], iiwa14_real tau[IIWA14_RESTRICT 7])
 {
@@ -10381,7 +10353,6 @@ void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 692 mul, 638 add, 7 div, 12 trig, 0 sqrt (1349 total), 439 temporaries.
- * Stack frame: 1568 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real params[91], iiwa14_real qdd[IIWA14_RESTRICT 7])
 {
@@ -10895,7 +10866,6 @@ int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7
 }
 
 /* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 1005 mul, 664 add, 0 div, 12 trig, 0 sqrt (1681 total), 526 temporaries.
- * Stack frame: 2544 B (double), 1328 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Y[IIWA14_RESTRICT 637])
 {
@@ -12071,7 +12041,6 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
 }
 
 /* regressor of the 62 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 742 mul, 491 add, 0 div, 12 trig, 0 sqrt (1245 total), 380 temporaries.
- * Stack frame: 1968 B (double), 1024 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Yb[IIWA14_RESTRICT 434])
 {
@@ -12898,7 +12867,6 @@ void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], cons
 }
 
 /* the 62 base parameters (identifiable combinations) of standard parameters. Cost: 9 mul, 37 add, 0 div, 0 trig, 0 sqrt (46 total), 7 temporaries.
- * Stack frame: 136 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_base_parameters(const iiwa14_real params[91], iiwa14_real beta[IIWA14_RESTRICT 62])
 {
@@ -12974,7 +12942,6 @@ void iiwa14_base_parameters(const iiwa14_real params[91], iiwa14_real beta[IIWA1
 }
 
 /* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91])
 {
@@ -13072,7 +13039,6 @@ void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91])
 }
 
 /* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 367 mul, 239 add, 7 div, 10 trig, 0 sqrt (623 total), 251 temporaries.
- * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_mass_matrix_inverse(const iiwa14_real q[7], iiwa14_real Ainv[IIWA14_RESTRICT 49])
 {
@@ -13439,7 +13405,6 @@ int iiwa14_mass_matrix_inverse(const iiwa14_real q[7], iiwa14_real Ainv[IIWA14_R
 }
 
 /* partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd. Cost: 1438 mul, 1119 add, 0 div, 10 trig, 0 sqrt (2567 total), 619 temporaries.
- * Stack frame: 2384 B (double), 1232 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real dtau_dq[IIWA14_RESTRICT 49], iiwa14_real dtau_dqd[IIWA14_RESTRICT 49])
 {
@@ -14168,7 +14133,6 @@ void iiwa14_inverse_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_re
 }
 
 /* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 2553 mul, 2028 add, 7 div, 10 trig, 0 sqrt (4598 total), 1038 temporaries.
- * Stack frame: 2704 B (double), 1408 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7], iiwa14_real dqdd_dq[IIWA14_RESTRICT 49], iiwa14_real dqdd_dqd[IIWA14_RESTRICT 49], iiwa14_real Ainv[IIWA14_RESTRICT 49])
 {
@@ -15508,7 +15472,6 @@ int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_rea
 }
 
 /* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 900 mul, 639 add, 19 div, 12 trig, 0 sqrt (1570 total), 480 temporaries.
- * Stack frame: 816 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_RESTRICT 36])
 {
@@ -16128,7 +16091,6 @@ int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_
 }
 
 /* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1647 mul, 1231 add, 19 div, 12 trig, 0 sqrt (2909 total), 810 temporaries.
- * Stack frame: 1616 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Lambda[IIWA14_RESTRICT 36], iiwa14_real mu[IIWA14_RESTRICT 6], iiwa14_real p[IIWA14_RESTRICT 6])
 {
@@ -17180,7 +17142,6 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
 }
 
 /* one step of the forward dynamics: (q, qd) after dt with tau held. Cost: 505 mul, 374 add, 7 div, 10 trig, 0 sqrt (896 total), 343 temporaries.
- * Stack frame: 864 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_step(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real dt[1], iiwa14_real q_next[IIWA14_RESTRICT 7], iiwa14_real qd_next[IIWA14_RESTRICT 7])
 {
@@ -17631,7 +17592,6 @@ int iiwa14_step(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_re
 }
 
 /* one step of the forward dynamics and its Jacobians Fx, Fu. Cost: 2791 mul, 2108 add, 7 div, 10 trig, 0 sqrt (4916 total), 1200 temporaries.
- * Stack frame: 2960 B (double), 1520 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_step_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real dt[1], iiwa14_real q_next[IIWA14_RESTRICT 7], iiwa14_real qd_next[IIWA14_RESTRICT 7], iiwa14_real Fx[IIWA14_RESTRICT 196], iiwa14_real Fu[IIWA14_RESTRICT 98])
 {
@@ -19287,7 +19247,6 @@ int iiwa14_step_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], con
 }
 
 /* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 482 mul, 339 add, 0 div, 14 trig, 0 sqrt (835 total), 355 temporaries.
- * Stack frame: 1008 B (double), 544 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_model(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real T[IIWA14_RESTRICT 16], iiwa14_real J[IIWA14_RESTRICT 42], iiwa14_real A[IIWA14_RESTRICT 49], iiwa14_real h[IIWA14_RESTRICT 7], iiwa14_real G[IIWA14_RESTRICT 7])
 {

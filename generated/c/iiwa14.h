@@ -109,7 +109,6 @@ extern "C" {
  * In:  q[7] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 71 mul, 36 add, 0 div, 14 trig, 0 sqrt (121 total), 48 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_fk(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 16]);
 
@@ -119,7 +118,6 @@ void iiwa14_fk(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 16]);
  * Out: T[112] 7 4x4 row-major transforms
  * Out: Tinv[112] 7 4x4 row-major inverses
  * Cost: 0 mul, 7 add, 0 div, 14 trig, 0 sqrt (21 total), 21 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_link_transforms(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRICT 112], iiwa14_real Tinv[IIWA14_RESTRICT 112]);
 
@@ -128,7 +126,6 @@ void iiwa14_link_transforms(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRIC
  * In:  q[7] joint positions (rad or m)
  * Out: F[112] 7 4x4 row-major frames
  * Cost: 71 mul, 44 add, 0 div, 14 trig, 0 sqrt (129 total), 68 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 112]);
 
@@ -138,7 +135,6 @@ void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 11
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
  * Cost: 89 mul, 47 add, 0 div, 12 trig, 0 sqrt (148 total), 54 temporaries.
- * Stack frame: 224 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobian0(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42]);
 
@@ -147,7 +143,6 @@ void iiwa14_jacobian0(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
  * Cost: 121 mul, 59 add, 0 div, 14 trig, 0 sqrt (194 total), 60 temporaries.
- * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42]);
 
@@ -157,7 +152,6 @@ void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
  * In:  q[7] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 75 mul, 39 add, 0 div, 19 trig, 0 sqrt (133 total), 55 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6]);
 
@@ -171,7 +165,6 @@ void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6]);
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 145 mul, 74 add, 2 div, 14 trig, 1 sqrt (236 total), 74 temporaries.
- * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRICT 42]);
 
@@ -181,7 +174,6 @@ int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRI
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: Jd[42] 6x7 row-major
  * Cost: 272 mul, 184 add, 0 div, 12 trig, 0 sqrt (468 total), 176 temporaries.
- * Stack frame: 560 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobian0_dot(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Jd[IIWA14_RESTRICT 42]);
 
@@ -191,7 +183,6 @@ void iiwa14_jacobian0_dot(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa1
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
  * Cost: 311 mul, 211 add, 0 div, 12 trig, 0 sqrt (534 total), 176 temporaries.
- * Stack frame: 592 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_jacobian_dot_qd(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real a[IIWA14_RESTRICT 6]);
 
@@ -214,7 +205,6 @@ void iiwa14_jacobian_dot_qd(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
  * A NaN or infinite argument gives a count of 0 and IIWA14_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
  * Cost: 1409 mul, 2000 add, 42 div, 114 trig, 48 sqrt (3613 total), 1899 temporaries.
- * Stack frame: 2416 B (double), 1312 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[IIWA14_RESTRICT 56], int status[IIWA14_RESTRICT 8], iiwa14_real psi_range[IIWA14_RESTRICT 16]);
 
@@ -231,7 +221,6 @@ int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[I
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1918 mul, 2235 add, 72 div, 244 trig, 59 sqrt (4528 total), 1290 temporaries.
- * Stack frame: 2144 B (double), 1104 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_ik_nearest(const iiwa14_real T[16], const iiwa14_real q_ref[7], iiwa14_real q[IIWA14_RESTRICT 7]);
 
@@ -242,7 +231,6 @@ int iiwa14_ik_nearest(const iiwa14_real T[16], const iiwa14_real q_ref[7], iiwa1
  * In:  q[7] joint positions (rad or m)
  * Out: psi[1] arm angle (rad)
  * Cost: 57 mul, 30 add, 2 div, 12 trig, 2 sqrt (103 total), 38 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_arm_angle(const iiwa14_real q[7], iiwa14_real psi[IIWA14_RESTRICT 1]);
 
@@ -259,7 +247,6 @@ void iiwa14_arm_angle(const iiwa14_real q[7], iiwa14_real psi[IIWA14_RESTRICT 1]
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 543 mul, 402 add, 6 div, 12 trig, 0 sqrt (963 total), 254 temporaries.
- * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real Jdls[IIWA14_RESTRICT 42]);
 
@@ -277,7 +264,6 @@ int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], ii
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 706 mul, 540 add, 6 div, 12 trig, 0 sqrt (1264 total), 275 temporaries.
- * Stack frame: 704 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real N[IIWA14_RESTRICT 49]);
 
@@ -287,7 +273,6 @@ int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping
  * In:  q[7] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for an arm of revolute joints)
  * Cost: 299 mul, 227 add, 5 div, 12 trig, 1 sqrt (544 total), 353 temporaries.
- * Stack frame: 368 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT 1]);
 
@@ -296,7 +281,6 @@ void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
  * Cost: 121 mul, 96 add, 0 div, 10 trig, 0 sqrt (227 total), 146 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49]);
 
@@ -306,7 +290,6 @@ void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
  * Cost: 1420 mul, 981 add, 0 div, 10 trig, 0 sqrt (2411 total), 614 temporaries.
- * Stack frame: 1488 B (double), 752 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147]);
 
@@ -315,7 +298,6 @@ void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147
  * In:  q[7] joint positions (rad or m)
  * Out: C[49] 7x7 row-major
  * Cost: 528 mul, 328 add, 0 div, 10 trig, 0 sqrt (866 total), 228 temporaries.
- * Stack frame: 496 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -325,7 +307,6 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: C[49] 7x7 row-major
  * Cost: 1074 mul, 781 add, 0 div, 10 trig, 0 sqrt (1865 total), 599 temporaries.
- * Stack frame: 1248 B (double), 704 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -334,7 +315,6 @@ void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
  * In:  q[7] joint positions (rad or m)
  * Out: G[7] joint torques (N m or N)
  * Cost: 42 mul, 22 add, 0 div, 10 trig, 0 sqrt (74 total), 31 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7]);
 
@@ -346,7 +326,6 @@ void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7]);
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
  * Cost: 211 mul, 179 add, 0 div, 10 trig, 0 sqrt (400 total), 141 temporaries.
- * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -362,7 +341,6 @@ void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], co
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 491 mul, 360 add, 7 div, 10 trig, 0 sqrt (868 total), 336 temporaries.
- * Stack frame: 768 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -372,7 +350,6 @@ int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], con
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
  * Cost: 147 mul, 90 add, 0 div, 12 trig, 0 sqrt (249 total), 48 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real K[IIWA14_RESTRICT 1]);
 
@@ -381,7 +358,6 @@ void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa
  * In:  q[7] joint positions (rad or m)
  * Out: U[1] potential energy (J)
  * Cost: 19 mul, 14 add, 0 div, 10 trig, 0 sqrt (43 total), 13 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRICT 1]);
 
@@ -391,7 +367,6 @@ void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRI
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
  * Cost: 170 mul, 170 add, 0 div, 12 trig, 0 sqrt (352 total), 205 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real A[IIWA14_RESTRICT 49]);
 
@@ -402,7 +377,6 @@ void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[9
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[49] 7x7 row-major
  * Cost: 2048 mul, 1657 add, 0 div, 12 trig, 0 sqrt (3717 total), 1172 temporaries.
- * Stack frame: 2176 B (double), 1120 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real params[91], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -412,7 +386,6 @@ void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[7] joint torques (N m or N)
  * Cost: 114 mul, 76 add, 0 div, 12 trig, 0 sqrt (202 total), 65 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real G[IIWA14_RESTRICT 7]);
 
@@ -425,7 +398,6 @@ void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], 
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
  * Cost: 367 mul, 394 add, 0 div, 12 trig, 0 sqrt (773 total), 181 temporaries.
- * Stack frame: 960 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], const iiwa14_real params[91], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -442,7 +414,6 @@ void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 692 mul, 638 add, 7 div, 12 trig, 0 sqrt (1349 total), 439 temporaries.
- * Stack frame: 1568 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real params[91], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -453,7 +424,6 @@ int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[637] 7x91 row-major
  * Cost: 1005 mul, 664 add, 0 div, 12 trig, 0 sqrt (1681 total), 526 temporaries.
- * Stack frame: 2544 B (double), 1328 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Y[IIWA14_RESTRICT 637]);
 
@@ -465,7 +435,6 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[434] 7x62 row-major
  * Cost: 742 mul, 491 add, 0 div, 12 trig, 0 sqrt (1245 total), 380 temporaries.
- * Stack frame: 1968 B (double), 1024 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Yb[IIWA14_RESTRICT 434]);
 
@@ -536,7 +505,6 @@ void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], cons
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[62] base parameters
  * Cost: 9 mul, 37 add, 0 div, 0 trig, 0 sqrt (46 total), 7 temporaries.
- * Stack frame: 136 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_base_parameters(const iiwa14_real params[91], iiwa14_real beta[IIWA14_RESTRICT 62]);
 
@@ -544,7 +512,6 @@ void iiwa14_base_parameters(const iiwa14_real params[91], iiwa14_real beta[IIWA1
  * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
  * Out: params[91] standard parameters
  * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91]);
 
@@ -558,7 +525,6 @@ void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91]);
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 367 mul, 239 add, 7 div, 10 trig, 0 sqrt (623 total), 251 temporaries.
- * Stack frame: 416 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_mass_matrix_inverse(const iiwa14_real q[7], iiwa14_real Ainv[IIWA14_RESTRICT 49]);
 
@@ -571,7 +537,6 @@ int iiwa14_mass_matrix_inverse(const iiwa14_real q[7], iiwa14_real Ainv[IIWA14_R
  * Out: dtau_dq[49] 7x7 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[49] 7x7 row-major, [i*n+j] = d tau_i/d qd_j
  * Cost: 1438 mul, 1119 add, 0 div, 10 trig, 0 sqrt (2567 total), 619 temporaries.
- * Stack frame: 2384 B (double), 1232 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_inverse_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real dtau_dq[IIWA14_RESTRICT 49], iiwa14_real dtau_dqd[IIWA14_RESTRICT 49]);
 
@@ -591,7 +556,6 @@ void iiwa14_inverse_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_re
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 2553 mul, 2028 add, 7 div, 10 trig, 0 sqrt (4598 total), 1038 temporaries.
- * Stack frame: 2704 B (double), 1408 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7], iiwa14_real dqdd_dq[IIWA14_RESTRICT 49], iiwa14_real dqdd_dqd[IIWA14_RESTRICT 49], iiwa14_real Ainv[IIWA14_RESTRICT 49]);
 
@@ -608,7 +572,6 @@ int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_rea
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 900 mul, 639 add, 19 div, 12 trig, 0 sqrt (1570 total), 480 temporaries.
- * Stack frame: 816 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_RESTRICT 36]);
 
@@ -630,7 +593,6 @@ int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1647 mul, 1231 add, 19 div, 12 trig, 0 sqrt (2909 total), 810 temporaries.
- * Stack frame: 1616 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Lambda[IIWA14_RESTRICT 36], iiwa14_real mu[IIWA14_RESTRICT 6], iiwa14_real p[IIWA14_RESTRICT 6]);
 
@@ -649,7 +611,6 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 505 mul, 374 add, 7 div, 10 trig, 0 sqrt (896 total), 343 temporaries.
- * Stack frame: 864 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_step(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real dt[1], iiwa14_real q_next[IIWA14_RESTRICT 7], iiwa14_real qd_next[IIWA14_RESTRICT 7]);
 
@@ -672,7 +633,6 @@ int iiwa14_step(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_re
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 2791 mul, 2108 add, 7 div, 10 trig, 0 sqrt (4916 total), 1200 temporaries.
- * Stack frame: 2960 B (double), 1520 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_step_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real dt[1], iiwa14_real q_next[IIWA14_RESTRICT 7], iiwa14_real qd_next[IIWA14_RESTRICT 7], iiwa14_real Fx[IIWA14_RESTRICT 196], iiwa14_real Fu[IIWA14_RESTRICT 98]);
 
@@ -687,7 +647,6 @@ int iiwa14_step_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], con
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
  * Cost: 482 mul, 339 add, 0 div, 14 trig, 0 sqrt (835 total), 355 temporaries.
- * Stack frame: 1008 B (double), 544 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_model(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real T[IIWA14_RESTRICT 16], iiwa14_real J[IIWA14_RESTRICT 42], iiwa14_real A[IIWA14_RESTRICT 49], iiwa14_real h[IIWA14_RESTRICT 7], iiwa14_real G[IIWA14_RESTRICT 7]);
 

@@ -48,12 +48,10 @@ typedef struct {
 } iiwa14_pid_state;
 
 /* Zero the integral (start, or after a fault).
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void iiwa14_pid_reset(iiwa14_pid_state *state);
 
 /* Independent-joint PID: tau = sat(u).
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_pid_step(const iiwa14_pid_gains *gains, iiwa14_pid_state *state,
     const iiwa14_real q[7], const iiwa14_real qd[7],
@@ -61,7 +59,6 @@ int iiwa14_pid_step(const iiwa14_pid_gains *gains, iiwa14_pid_state *state,
     iiwa14_real dt, iiwa14_real tau[7]);
 
 /* PID with gravity compensation: tau = sat(u + G(q)).
- * Stack frame: 288 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_pid_gravity_step(const iiwa14_pid_gains *gains, iiwa14_pid_state *state,
     const iiwa14_real q[7], const iiwa14_real qd[7],
@@ -69,7 +66,6 @@ int iiwa14_pid_gravity_step(const iiwa14_pid_gains *gains, iiwa14_pid_state *sta
     iiwa14_real dt, iiwa14_real tau[7]);
 
 /* Computed torque: tau = sat(A(q) (qdd_des + u) + n(q, qd)), one inverse_dynamics call.
- * Stack frame: 352 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int iiwa14_computed_torque_step(const iiwa14_pid_gains *gains,
     iiwa14_pid_state *state, const iiwa14_real q[7],

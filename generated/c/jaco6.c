@@ -48,7 +48,6 @@ static int jaco6_all_finite(const jaco6_real *x, int n)
 }
 
 /* forward kinematics: pose of the tool in the world frame. Cost: 85 mul, 49 add, 0 div, 12 trig, 0 sqrt (146 total), 51 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_fk(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 16])
 {
@@ -128,7 +127,6 @@ void jaco6_fk(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 16])
 }
 
 /* the elementary DH transforms T(i-1,i) and their inverses. Cost: 10 mul, 8 add, 0 div, 12 trig, 0 sqrt (30 total), 24 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_link_transforms(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 96], jaco6_real Tinv[JACO6_RESTRICT 96])
 {
@@ -357,7 +355,6 @@ void jaco6_link_transforms(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 96
 }
 
 /* every link frame in the world frame. Cost: 90 mul, 53 add, 0 div, 12 trig, 0 sqrt (155 total), 69 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_link_frames(const jaco6_real q[6], jaco6_real F[JACO6_RESTRICT 96])
 {
@@ -535,7 +532,6 @@ void jaco6_link_frames(const jaco6_real q[6], jaco6_real F[JACO6_RESTRICT 96])
 }
 
 /* geometric Jacobian in the world (base) frame, 0Jn. Cost: 90 mul, 63 add, 0 div, 10 trig, 0 sqrt (163 total), 66 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_jacobian0(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36])
 {
@@ -649,7 +645,6 @@ void jaco6_jacobian0(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36])
 }
 
 /* geometric Jacobian in the tool frame, nJn. Cost: 117 mul, 67 add, 0 div, 12 trig, 0 sqrt (196 total), 68 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_jacobianN(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36])
 {
@@ -766,7 +761,6 @@ void jaco6_jacobianN(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36])
 }
 
 /* tool position and roll-pitch-yaw angles. Cost: 92 mul, 49 add, 0 div, 17 trig, 0 sqrt (158 total), 61 temporaries.
- * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6])
 {
@@ -847,7 +841,6 @@ void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6])
 }
 
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 140 mul, 83 add, 2 div, 12 trig, 1 sqrt (238 total), 86 temporaries.
- * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_fk_pose_jacobian(const jaco6_real q[6], jaco6_real Ja[JACO6_RESTRICT 36])
 {
@@ -1001,7 +994,6 @@ int jaco6_fk_pose_jacobian(const jaco6_real q[6], jaco6_real Ja[JACO6_RESTRICT 3
 }
 
 /* time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k. Cost: 213 mul, 163 add, 0 div, 10 trig, 0 sqrt (386 total), 150 temporaries.
- * Stack frame: 480 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_jacobian0_dot(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Jd[JACO6_RESTRICT 36])
 {
@@ -1199,7 +1191,6 @@ void jaco6_jacobian0_dot(const jaco6_real q[6], const jaco6_real qd[6], jaco6_re
 }
 
 /* the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd). Cost: 239 mul, 183 add, 0 div, 10 trig, 0 sqrt (432 total), 156 temporaries.
- * Stack frame: 544 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_jacobian_dot_qd(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real a[JACO6_RESTRICT 6])
 {
@@ -1373,7 +1364,6 @@ void jaco6_jacobian_dot_qd(const jaco6_real q[6], const jaco6_real qd[6], jaco6_
 }
 
 /* inverse of the geometric Jacobian jacobian0 by elimination with partial pivoting. Cost: 385 mul, 309 add, 6 div, 10 trig, 0 sqrt (710 total), 547 temporaries.
- * Stack frame: 752 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_jacobian_inverse(const jaco6_real q[6], jaco6_real Jinv[JACO6_RESTRICT 36])
 {
@@ -1982,7 +1972,6 @@ int jaco6_jacobian_inverse(const jaco6_real q[6], jaco6_real Jinv[JACO6_RESTRICT
 }
 
 /* Yoshikawa manipulability sqrt(det(J J^T)) = |det J|, the product of the pivots. Cost: 179 mul, 134 add, 5 div, 10 trig, 0 sqrt (328 total), 280 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_manipulability(const jaco6_real q[6], jaco6_real w[JACO6_RESTRICT 1])
 {
@@ -2275,7 +2264,6 @@ void jaco6_manipulability(const jaco6_real q[6], jaco6_real w[JACO6_RESTRICT 1])
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 153 mul, 126 add, 0 div, 10 trig, 0 sqrt (289 total), 168 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_mass_matrix(const jaco6_real q[6], jaco6_real A[JACO6_RESTRICT 36])
 {
@@ -2491,7 +2479,6 @@ void jaco6_mass_matrix(const jaco6_real q[6], jaco6_real A[JACO6_RESTRICT 36])
 }
 
 /* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 1488 mul, 1169 add, 0 div, 10 trig, 0 sqrt (2667 total), 705 temporaries.
- * Stack frame: 2000 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_coriolis_b(const jaco6_real q[6], jaco6_real B[JACO6_RESTRICT 90])
 {
@@ -3298,7 +3285,6 @@ void jaco6_coriolis_b(const jaco6_real q[6], jaco6_real B[JACO6_RESTRICT 90])
 }
 
 /* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 660 mul, 448 add, 0 div, 10 trig, 0 sqrt (1118 total), 282 temporaries.
- * Stack frame: 720 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_centrifugal_c(const jaco6_real q[6], jaco6_real C[JACO6_RESTRICT 36])
 {
@@ -3628,7 +3614,6 @@ void jaco6_centrifugal_c(const jaco6_real q[6], jaco6_real C[JACO6_RESTRICT 36])
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 1232 mul, 945 add, 0 div, 10 trig, 0 sqrt (2187 total), 566 temporaries.
- * Stack frame: 1872 B (double), 976 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_coriolis_matrix(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real C[JACO6_RESTRICT 36])
 {
@@ -4242,7 +4227,6 @@ void jaco6_coriolis_matrix(const jaco6_real q[6], const jaco6_real qd[6], jaco6_
 }
 
 /* gravity torques G(q) = dU/dq. Cost: 30 mul, 20 add, 0 div, 8 trig, 0 sqrt (58 total), 23 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_gravity(const jaco6_real q[6], jaco6_real G[JACO6_RESTRICT 6])
 {
@@ -4282,7 +4266,6 @@ void jaco6_gravity(const jaco6_real q[6], jaco6_real G[JACO6_RESTRICT 6])
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 251 mul, 217 add, 0 div, 10 trig, 0 sqrt (478 total), 136 temporaries.
- * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_inverse_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real tau[JACO6_RESTRICT 6])
 {
@@ -4436,7 +4419,6 @@ void jaco6_inverse_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau. Cost: 510 mul, 394 add, 6 div, 10 trig, 0 sqrt (920 total), 376 temporaries.
- * Stack frame: 736 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6])
 {
@@ -4879,7 +4861,6 @@ int jaco6_forward_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const 
 }
 
 /* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 185 mul, 129 add, 0 div, 10 trig, 0 sqrt (324 total), 63 temporaries.
- * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_kinetic_energy(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real K[JACO6_RESTRICT 1])
 {
@@ -4955,7 +4936,6 @@ void jaco6_kinetic_energy(const jaco6_real q[6], const jaco6_real qd[6], jaco6_r
 }
 
 /* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 14 mul, 9 add, 0 div, 8 trig, 0 sqrt (31 total), 9 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_potential_energy(const jaco6_real q[6], jaco6_real U[JACO6_RESTRICT 1])
 {
@@ -4974,7 +4954,6 @@ void jaco6_potential_energy(const jaco6_real q[6], jaco6_real U[JACO6_RESTRICT 1
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 234 mul, 205 add, 0 div, 10 trig, 0 sqrt (449 total), 220 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_mass_matrix_param(const jaco6_real q[6], const jaco6_real params[78], jaco6_real A[JACO6_RESTRICT 36])
 {
@@ -5242,7 +5221,6 @@ void jaco6_mass_matrix_param(const jaco6_real q[6], const jaco6_real params[78],
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 2079 mul, 1755 add, 0 div, 10 trig, 0 sqrt (3844 total), 942 temporaries.
- * Stack frame: 2864 B (double), 1504 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_coriolis_matrix_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real params[78], jaco6_real C[JACO6_RESTRICT 36])
 {
@@ -6232,7 +6210,6 @@ void jaco6_coriolis_matrix_param(const jaco6_real q[6], const jaco6_real qd[6], 
 }
 
 /* gravity torques G(q) = dU/dq (parameters as an input). Cost: 133 mul, 85 add, 0 div, 10 trig, 0 sqrt (228 total), 81 temporaries.
- * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_gravity_param(const jaco6_real q[6], const jaco6_real params[78], jaco6_real G[JACO6_RESTRICT 6])
 {
@@ -6331,7 +6308,6 @@ void jaco6_gravity_param(const jaco6_real q[6], const jaco6_real params[78], jac
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 404 mul, 398 add, 0 div, 10 trig, 0 sqrt (812 total), 193 temporaries.
- * Stack frame: 1024 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_inverse_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], const jaco6_real params[78], jaco6_real tau[JACO6_RESTRICT 6])
 {
@@ -6542,7 +6518,6 @@ void jaco6_inverse_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6],
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 712 mul, 622 add, 6 div, 10 trig, 0 sqrt (1350 total), 464 temporaries.
- * Stack frame: 1408 B (double), 752 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real params[78], jaco6_real qdd[JACO6_RESTRICT 6])
 {
@@ -7073,7 +7048,6 @@ int jaco6_forward_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], 
 }
 
 /* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 1525 mul, 1148 add, 0 div, 10 trig, 0 sqrt (2683 total), 740 temporaries.
- * Stack frame: 2704 B (double), 1344 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real Y[JACO6_RESTRICT 468])
 {
@@ -8293,7 +8267,6 @@ void jaco6_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_
 }
 
 /* regressor of the 52 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 1109 mul, 821 add, 0 div, 10 trig, 0 sqrt (1940 total), 562 temporaries.
- * Stack frame: 2096 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_base_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real Yb[JACO6_RESTRICT 312])
 {
@@ -9179,7 +9152,6 @@ void jaco6_base_regressor(const jaco6_real q[6], const jaco6_real qd[6], const j
 }
 
 /* the 52 base parameters (identifiable combinations) of standard parameters. Cost: 34 mul, 55 add, 0 div, 0 trig, 0 sqrt (89 total), 13 temporaries.
- * Stack frame: 104 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_base_parameters(const jaco6_real params[78], jaco6_real beta[JACO6_RESTRICT 52])
 {
@@ -9251,7 +9223,6 @@ void jaco6_base_parameters(const jaco6_real params[78], jaco6_real beta[JACO6_RE
 }
 
 /* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_nominal_parameters(jaco6_real params[JACO6_RESTRICT 78])
 {
@@ -9336,7 +9307,6 @@ void jaco6_nominal_parameters(jaco6_real params[JACO6_RESTRICT 78])
 }
 
 /* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 313 mul, 217 add, 6 div, 10 trig, 0 sqrt (546 total), 261 temporaries.
- * Stack frame: 240 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_mass_matrix_inverse(const jaco6_real q[6], jaco6_real Ainv[JACO6_RESTRICT 36])
 {
@@ -9694,7 +9664,6 @@ int jaco6_mass_matrix_inverse(const jaco6_real q[6], jaco6_real Ainv[JACO6_RESTR
 }
 
 /* partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd. Cost: 1501 mul, 1163 add, 0 div, 10 trig, 0 sqrt (2674 total), 668 temporaries.
- * Stack frame: 2080 B (double), 1088 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_inverse_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real dtau_dq[JACO6_RESTRICT 36], jaco6_real dtau_dqd[JACO6_RESTRICT 36])
 {
@@ -10446,7 +10415,6 @@ void jaco6_inverse_dynamics_derivatives(const jaco6_real q[6], const jaco6_real 
 }
 
 /* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 2415 mul, 1896 add, 6 div, 10 trig, 0 sqrt (4327 total), 1090 temporaries.
- * Stack frame: 2784 B (double), 1456 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6], jaco6_real dqdd_dq[JACO6_RESTRICT 36], jaco6_real dqdd_dqd[JACO6_RESTRICT 36], jaco6_real Ainv[JACO6_RESTRICT 36])
 {
@@ -11783,7 +11751,6 @@ int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real q
 }
 
 /* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 781 mul, 568 add, 18 div, 12 trig, 0 sqrt (1379 total), 497 temporaries.
- * Stack frame: 656 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_RESTRICT 36])
 {
@@ -12414,7 +12381,6 @@ int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_REST
 }
 
 /* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1435 mul, 1104 add, 18 div, 12 trig, 0 sqrt (2569 total), 807 temporaries.
- * Stack frame: 1568 B (double), 880 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Lambda[JACO6_RESTRICT 36], jaco6_real mu[JACO6_RESTRICT 6], jaco6_real p[JACO6_RESTRICT 6])
 {
@@ -13451,7 +13417,6 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
 }
 
 /* one step of the forward dynamics: (q, qd) after dt with tau held. Cost: 522 mul, 406 add, 6 div, 10 trig, 0 sqrt (944 total), 382 temporaries.
- * Stack frame: 816 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_step(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real dt[1], jaco6_real q_next[JACO6_RESTRICT 6], jaco6_real qd_next[JACO6_RESTRICT 6])
 {
@@ -13930,7 +13895,6 @@ int jaco6_step(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real t
 }
 
 /* one step of the forward dynamics and its Jacobians Fx, Fu. Cost: 2601 mul, 1972 add, 6 div, 10 trig, 0 sqrt (4589 total), 1213 temporaries.
- * Stack frame: 2528 B (double), 1424 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_step_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real dt[1], jaco6_real q_next[JACO6_RESTRICT 6], jaco6_real qd_next[JACO6_RESTRICT 6], jaco6_real Fx[JACO6_RESTRICT 144], jaco6_real Fu[JACO6_RESTRICT 72])
 {
@@ -15504,7 +15468,6 @@ int jaco6_step_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const 
 }
 
 /* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 550 mul, 430 add, 0 div, 14 trig, 0 sqrt (994 total), 408 temporaries.
- * Stack frame: 1040 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_model(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real T[JACO6_RESTRICT 16], jaco6_real J[JACO6_RESTRICT 36], jaco6_real A[JACO6_RESTRICT 36], jaco6_real h[JACO6_RESTRICT 6], jaco6_real G[JACO6_RESTRICT 6])
 {

@@ -79,7 +79,6 @@ extern "C" {
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 85 mul, 49 add, 0 div, 12 trig, 0 sqrt (146 total), 51 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_fk(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 16]);
 
@@ -89,7 +88,6 @@ void jaco6_fk(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 16]);
  * Out: T[96] 6 4x4 row-major transforms
  * Out: Tinv[96] 6 4x4 row-major inverses
  * Cost: 10 mul, 8 add, 0 div, 12 trig, 0 sqrt (30 total), 24 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_link_transforms(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 96], jaco6_real Tinv[JACO6_RESTRICT 96]);
 
@@ -98,7 +96,6 @@ void jaco6_link_transforms(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 96
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
  * Cost: 90 mul, 53 add, 0 div, 12 trig, 0 sqrt (155 total), 69 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_link_frames(const jaco6_real q[6], jaco6_real F[JACO6_RESTRICT 96]);
 
@@ -108,7 +105,6 @@ void jaco6_link_frames(const jaco6_real q[6], jaco6_real F[JACO6_RESTRICT 96]);
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 90 mul, 63 add, 0 div, 10 trig, 0 sqrt (163 total), 66 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_jacobian0(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
 
@@ -117,7 +113,6 @@ void jaco6_jacobian0(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 117 mul, 67 add, 0 div, 12 trig, 0 sqrt (196 total), 68 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_jacobianN(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
 
@@ -127,7 +122,6 @@ void jaco6_jacobianN(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 92 mul, 49 add, 0 div, 17 trig, 0 sqrt (158 total), 61 temporaries.
- * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6]);
 
@@ -141,7 +135,6 @@ void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6]);
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 140 mul, 83 add, 2 div, 12 trig, 1 sqrt (238 total), 86 temporaries.
- * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_fk_pose_jacobian(const jaco6_real q[6], jaco6_real Ja[JACO6_RESTRICT 36]);
 
@@ -151,7 +144,6 @@ int jaco6_fk_pose_jacobian(const jaco6_real q[6], jaco6_real Ja[JACO6_RESTRICT 3
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: Jd[36] 6x6 row-major
  * Cost: 213 mul, 163 add, 0 div, 10 trig, 0 sqrt (386 total), 150 temporaries.
- * Stack frame: 480 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_jacobian0_dot(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Jd[JACO6_RESTRICT 36]);
 
@@ -161,7 +153,6 @@ void jaco6_jacobian0_dot(const jaco6_real q[6], const jaco6_real qd[6], jaco6_re
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
  * Cost: 239 mul, 183 add, 0 div, 10 trig, 0 sqrt (432 total), 156 temporaries.
- * Stack frame: 544 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_jacobian_dot_qd(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real a[JACO6_RESTRICT 6]);
 
@@ -176,7 +167,6 @@ void jaco6_jacobian_dot_qd(const jaco6_real q[6], const jaco6_real qd[6], jaco6_
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 385 mul, 309 add, 6 div, 10 trig, 0 sqrt (710 total), 547 temporaries.
- * Stack frame: 752 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_jacobian_inverse(const jaco6_real q[6], jaco6_real Jinv[JACO6_RESTRICT 36]);
 
@@ -185,7 +175,6 @@ int jaco6_jacobian_inverse(const jaco6_real q[6], jaco6_real Jinv[JACO6_RESTRICT
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
  * Cost: 179 mul, 134 add, 5 div, 10 trig, 0 sqrt (328 total), 280 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_manipulability(const jaco6_real q[6], jaco6_real w[JACO6_RESTRICT 1]);
 
@@ -194,7 +183,6 @@ void jaco6_manipulability(const jaco6_real q[6], jaco6_real w[JACO6_RESTRICT 1])
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
  * Cost: 153 mul, 126 add, 0 div, 10 trig, 0 sqrt (289 total), 168 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_mass_matrix(const jaco6_real q[6], jaco6_real A[JACO6_RESTRICT 36]);
 
@@ -204,7 +192,6 @@ void jaco6_mass_matrix(const jaco6_real q[6], jaco6_real A[JACO6_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
  * Cost: 1488 mul, 1169 add, 0 div, 10 trig, 0 sqrt (2667 total), 705 temporaries.
- * Stack frame: 2000 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_coriolis_b(const jaco6_real q[6], jaco6_real B[JACO6_RESTRICT 90]);
 
@@ -213,7 +200,6 @@ void jaco6_coriolis_b(const jaco6_real q[6], jaco6_real B[JACO6_RESTRICT 90]);
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
  * Cost: 660 mul, 448 add, 0 div, 10 trig, 0 sqrt (1118 total), 282 temporaries.
- * Stack frame: 720 B (double), 384 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_centrifugal_c(const jaco6_real q[6], jaco6_real C[JACO6_RESTRICT 36]);
 
@@ -223,7 +209,6 @@ void jaco6_centrifugal_c(const jaco6_real q[6], jaco6_real C[JACO6_RESTRICT 36])
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
  * Cost: 1232 mul, 945 add, 0 div, 10 trig, 0 sqrt (2187 total), 566 temporaries.
- * Stack frame: 1872 B (double), 976 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_coriolis_matrix(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real C[JACO6_RESTRICT 36]);
 
@@ -232,7 +217,6 @@ void jaco6_coriolis_matrix(const jaco6_real q[6], const jaco6_real qd[6], jaco6_
  * In:  q[6] joint positions (rad or m)
  * Out: G[6] joint torques (N m or N)
  * Cost: 30 mul, 20 add, 0 div, 8 trig, 0 sqrt (58 total), 23 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_gravity(const jaco6_real q[6], jaco6_real G[JACO6_RESTRICT 6]);
 
@@ -244,7 +228,6 @@ void jaco6_gravity(const jaco6_real q[6], jaco6_real G[JACO6_RESTRICT 6]);
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
  * Cost: 251 mul, 217 add, 0 div, 10 trig, 0 sqrt (478 total), 136 temporaries.
- * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_inverse_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real tau[JACO6_RESTRICT 6]);
 
@@ -260,7 +243,6 @@ void jaco6_inverse_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 510 mul, 394 add, 6 div, 10 trig, 0 sqrt (920 total), 376 temporaries.
- * Stack frame: 736 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6]);
 
@@ -270,7 +252,6 @@ int jaco6_forward_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
  * Cost: 185 mul, 129 add, 0 div, 10 trig, 0 sqrt (324 total), 63 temporaries.
- * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_kinetic_energy(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real K[JACO6_RESTRICT 1]);
 
@@ -279,7 +260,6 @@ void jaco6_kinetic_energy(const jaco6_real q[6], const jaco6_real qd[6], jaco6_r
  * In:  q[6] joint positions (rad or m)
  * Out: U[1] potential energy (J)
  * Cost: 14 mul, 9 add, 0 div, 8 trig, 0 sqrt (31 total), 9 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_potential_energy(const jaco6_real q[6], jaco6_real U[JACO6_RESTRICT 1]);
 
@@ -289,7 +269,6 @@ void jaco6_potential_energy(const jaco6_real q[6], jaco6_real U[JACO6_RESTRICT 1
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
  * Cost: 234 mul, 205 add, 0 div, 10 trig, 0 sqrt (449 total), 220 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_mass_matrix_param(const jaco6_real q[6], const jaco6_real params[78], jaco6_real A[JACO6_RESTRICT 36]);
 
@@ -300,7 +279,6 @@ void jaco6_mass_matrix_param(const jaco6_real q[6], const jaco6_real params[78],
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
  * Cost: 2079 mul, 1755 add, 0 div, 10 trig, 0 sqrt (3844 total), 942 temporaries.
- * Stack frame: 2864 B (double), 1504 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_coriolis_matrix_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real params[78], jaco6_real C[JACO6_RESTRICT 36]);
 
@@ -310,7 +288,6 @@ void jaco6_coriolis_matrix_param(const jaco6_real q[6], const jaco6_real qd[6], 
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
  * Cost: 133 mul, 85 add, 0 div, 10 trig, 0 sqrt (228 total), 81 temporaries.
- * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_gravity_param(const jaco6_real q[6], const jaco6_real params[78], jaco6_real G[JACO6_RESTRICT 6]);
 
@@ -323,7 +300,6 @@ void jaco6_gravity_param(const jaco6_real q[6], const jaco6_real params[78], jac
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
  * Cost: 404 mul, 398 add, 0 div, 10 trig, 0 sqrt (812 total), 193 temporaries.
- * Stack frame: 1024 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_inverse_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], const jaco6_real params[78], jaco6_real tau[JACO6_RESTRICT 6]);
 
@@ -340,7 +316,6 @@ void jaco6_inverse_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6],
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 712 mul, 622 add, 6 div, 10 trig, 0 sqrt (1350 total), 464 temporaries.
- * Stack frame: 1408 B (double), 752 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real params[78], jaco6_real qdd[JACO6_RESTRICT 6]);
 
@@ -351,7 +326,6 @@ int jaco6_forward_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], 
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
  * Cost: 1525 mul, 1148 add, 0 div, 10 trig, 0 sqrt (2683 total), 740 temporaries.
- * Stack frame: 2704 B (double), 1344 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real Y[JACO6_RESTRICT 468]);
 
@@ -363,7 +337,6 @@ void jaco6_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
  * Cost: 1109 mul, 821 add, 0 div, 10 trig, 0 sqrt (1940 total), 562 temporaries.
- * Stack frame: 2096 B (double), 1072 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_base_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real Yb[JACO6_RESTRICT 312]);
 
@@ -424,7 +397,6 @@ void jaco6_base_regressor(const jaco6_real q[6], const jaco6_real qd[6], const j
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[52] base parameters
  * Cost: 34 mul, 55 add, 0 div, 0 trig, 0 sqrt (89 total), 13 temporaries.
- * Stack frame: 104 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_base_parameters(const jaco6_real params[78], jaco6_real beta[JACO6_RESTRICT 52]);
 
@@ -432,7 +404,6 @@ void jaco6_base_parameters(const jaco6_real params[78], jaco6_real beta[JACO6_RE
  * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
  * Out: params[78] standard parameters
  * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_nominal_parameters(jaco6_real params[JACO6_RESTRICT 78]);
 
@@ -446,7 +417,6 @@ void jaco6_nominal_parameters(jaco6_real params[JACO6_RESTRICT 78]);
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 313 mul, 217 add, 6 div, 10 trig, 0 sqrt (546 total), 261 temporaries.
- * Stack frame: 240 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_mass_matrix_inverse(const jaco6_real q[6], jaco6_real Ainv[JACO6_RESTRICT 36]);
 
@@ -459,7 +429,6 @@ int jaco6_mass_matrix_inverse(const jaco6_real q[6], jaco6_real Ainv[JACO6_RESTR
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
  * Cost: 1501 mul, 1163 add, 0 div, 10 trig, 0 sqrt (2674 total), 668 temporaries.
- * Stack frame: 2080 B (double), 1088 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_inverse_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real dtau_dq[JACO6_RESTRICT 36], jaco6_real dtau_dqd[JACO6_RESTRICT 36]);
 
@@ -479,7 +448,6 @@ void jaco6_inverse_dynamics_derivatives(const jaco6_real q[6], const jaco6_real 
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 2415 mul, 1896 add, 6 div, 10 trig, 0 sqrt (4327 total), 1090 temporaries.
- * Stack frame: 2784 B (double), 1456 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6], jaco6_real dqdd_dq[JACO6_RESTRICT 36], jaco6_real dqdd_dqd[JACO6_RESTRICT 36], jaco6_real Ainv[JACO6_RESTRICT 36]);
 
@@ -496,7 +464,6 @@ int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real q
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 781 mul, 568 add, 18 div, 12 trig, 0 sqrt (1379 total), 497 temporaries.
- * Stack frame: 656 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_RESTRICT 36]);
 
@@ -518,7 +485,6 @@ int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_REST
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1435 mul, 1104 add, 18 div, 12 trig, 0 sqrt (2569 total), 807 temporaries.
- * Stack frame: 1568 B (double), 880 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Lambda[JACO6_RESTRICT 36], jaco6_real mu[JACO6_RESTRICT 6], jaco6_real p[JACO6_RESTRICT 6]);
 
@@ -537,7 +503,6 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 522 mul, 406 add, 6 div, 10 trig, 0 sqrt (944 total), 382 temporaries.
- * Stack frame: 816 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_step(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real dt[1], jaco6_real q_next[JACO6_RESTRICT 6], jaco6_real qd_next[JACO6_RESTRICT 6]);
 
@@ -560,7 +525,6 @@ int jaco6_step(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real t
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 2601 mul, 1972 add, 6 div, 10 trig, 0 sqrt (4589 total), 1213 temporaries.
- * Stack frame: 2528 B (double), 1424 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int jaco6_step_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real dt[1], jaco6_real q_next[JACO6_RESTRICT 6], jaco6_real qd_next[JACO6_RESTRICT 6], jaco6_real Fx[JACO6_RESTRICT 144], jaco6_real Fu[JACO6_RESTRICT 72]);
 
@@ -575,7 +539,6 @@ int jaco6_step_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const 
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
  * Cost: 550 mul, 430 add, 0 div, 14 trig, 0 sqrt (994 total), 408 temporaries.
- * Stack frame: 1040 B (double), 560 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void jaco6_model(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real T[JACO6_RESTRICT 16], jaco6_real J[JACO6_RESTRICT 36], jaco6_real A[JACO6_RESTRICT 36], jaco6_real h[JACO6_RESTRICT 6], jaco6_real G[JACO6_RESTRICT 6]);
 

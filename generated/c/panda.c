@@ -48,7 +48,6 @@ static int panda_all_finite(const panda_real *x, int n)
 }
 
 /* forward kinematics: pose of the tool in the world frame. Cost: 77 mul, 46 add, 0 div, 14 trig, 0 sqrt (137 total), 53 temporaries.
- * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16])
 {
@@ -131,7 +130,6 @@ void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16])
 }
 
 /* the elementary DH transforms T(i-1,i) and their inverses. Cost: 6 mul, 12 add, 0 div, 14 trig, 0 sqrt (32 total), 22 temporaries.
- * Stack frame: 240 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_link_transforms(const panda_real q[7], panda_real T[PANDA_RESTRICT 112], panda_real Tinv[PANDA_RESTRICT 112])
 {
@@ -390,7 +388,6 @@ void panda_link_transforms(const panda_real q[7], panda_real T[PANDA_RESTRICT 11
 }
 
 /* every link frame in the world frame. Cost: 77 mul, 55 add, 0 div, 14 trig, 0 sqrt (146 total), 65 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112])
 {
@@ -581,7 +578,6 @@ void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112])
 }
 
 /* geometric Jacobian in the world (base) frame, 0Jn. Cost: 107 mul, 60 add, 0 div, 12 trig, 0 sqrt (179 total), 69 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_jacobian0(const panda_real q[7], panda_real J[PANDA_RESTRICT 42])
 {
@@ -705,7 +701,6 @@ void panda_jacobian0(const panda_real q[7], panda_real J[PANDA_RESTRICT 42])
 }
 
 /* geometric Jacobian in the tool frame, nJn. Cost: 119 mul, 64 add, 0 div, 14 trig, 0 sqrt (197 total), 60 temporaries.
- * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42])
 {
@@ -821,7 +816,6 @@ void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42])
 }
 
 /* tool position and roll-pitch-yaw angles. Cost: 81 mul, 46 add, 0 div, 19 trig, 0 sqrt (146 total), 55 temporaries.
- * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6])
 {
@@ -897,7 +891,6 @@ void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6])
 }
 
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 158 mul, 85 add, 2 div, 14 trig, 1 sqrt (260 total), 90 temporaries.
- * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 42])
 {
@@ -1062,7 +1055,6 @@ int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 4
 }
 
 /* time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k. Cost: 331 mul, 237 add, 0 div, 12 trig, 0 sqrt (580 total), 225 temporaries.
- * Stack frame: 752 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_jacobian0_dot(const panda_real q[7], const panda_real qd[7], panda_real Jd[PANDA_RESTRICT 42])
 {
@@ -1342,7 +1334,6 @@ void panda_jacobian0_dot(const panda_real q[7], const panda_real qd[7], panda_re
 }
 
 /* the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd). Cost: 369 mul, 266 add, 0 div, 12 trig, 0 sqrt (647 total), 225 temporaries.
- * Stack frame: 752 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_jacobian_dot_qd(const panda_real q[7], const panda_real qd[7], panda_real a[PANDA_RESTRICT 6])
 {
@@ -1586,7 +1577,6 @@ void panda_jacobian_dot_qd(const panda_real q[7], const panda_real qd[7], panda_
 }
 
 /* inverse geometric model of a 7-joint arm with q7 given: every closed-form solution for a tool pose. Cost: 659 mul, 905 add, 12 div, 44 trig, 15 sqrt (1635 total), 476 temporaries.
- * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PANDA_RESTRICT 56], int status[PANDA_RESTRICT 8])
 {
@@ -2145,7 +2135,6 @@ int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PA
 }
 
 /* the valid in-limit ik solution closest to q_ref, with q7 at q_ref's. Cost: 738 mul, 1008 add, 12 div, 46 trig, 15 sqrt (1819 total), 639 temporaries.
- * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_ik_nearest(const panda_real T[16], const panda_real q_ref[7], panda_real q[PANDA_RESTRICT 7])
 {
@@ -2814,7 +2803,6 @@ int panda_ik_nearest(const panda_real T[16], const panda_real q_ref[7], panda_re
 }
 
 /* damped least-squares inverse of the geometric Jacobian jacobian0 (redundant arm). Cost: 561 mul, 415 add, 6 div, 12 trig, 0 sqrt (994 total), 273 temporaries.
- * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda_real Jdls[PANDA_RESTRICT 42])
 {
@@ -3191,7 +3179,6 @@ int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda
 }
 
 /* null-space projector N = I - Jdls J0 of the geometric Jacobian (redundant arm). Cost: 724 mul, 554 add, 6 div, 12 trig, 0 sqrt (1296 total), 294 temporaries.
- * Stack frame: 720 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1], panda_real N[PANDA_RESTRICT 49])
 {
@@ -3596,7 +3583,6 @@ int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1]
 }
 
 /* Yoshikawa manipulability sqrt(det(J J^T)), from the pivots of J J^T. Cost: 315 mul, 241 add, 5 div, 12 trig, 1 sqrt (574 total), 368 temporaries.
- * Stack frame: 400 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1])
 {
@@ -3978,7 +3964,6 @@ void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1])
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 181 mul, 158 add, 0 div, 12 trig, 0 sqrt (351 total), 216 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49])
 {
@@ -4256,7 +4241,6 @@ void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49])
 }
 
 /* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 2880 mul, 2131 add, 0 div, 12 trig, 0 sqrt (5023 total), 1374 temporaries.
- * Stack frame: 2272 B (double), 1312 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147])
 {
@@ -5790,7 +5774,6 @@ void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147])
 }
 
 /* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 1002 mul, 668 add, 0 div, 12 trig, 0 sqrt (1682 total), 466 temporaries.
- * Stack frame: 672 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49])
 {
@@ -6318,7 +6301,6 @@ void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49])
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 1806 mul, 1390 add, 0 div, 12 trig, 0 sqrt (3208 total), 1022 temporaries.
- * Stack frame: 1648 B (double), 848 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_real C[PANDA_RESTRICT 49])
 {
@@ -7402,7 +7384,6 @@ void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_
 }
 
 /* gravity torques G(q) = dU/dq. Cost: 58 mul, 36 add, 0 div, 12 trig, 0 sqrt (106 total), 41 temporaries.
- * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7])
 {
@@ -7463,7 +7444,6 @@ void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7])
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 303 mul, 285 add, 0 div, 12 trig, 0 sqrt (600 total), 190 temporaries.
- * Stack frame: 784 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real tau[PANDA_RESTRICT 7])
 {
@@ -7673,7 +7653,6 @@ void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau. Cost: 648 mul, 537 add, 7 div, 12 trig, 0 sqrt (1204 total), 462 temporaries.
- * Stack frame: 976 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7])
 {
@@ -8210,7 +8189,6 @@ int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const 
 }
 
 /* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 184 mul, 127 add, 0 div, 12 trig, 0 sqrt (323 total), 49 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_real K[PANDA_RESTRICT 1])
 {
@@ -8272,7 +8250,6 @@ void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_r
 }
 
 /* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 27 mul, 20 add, 0 div, 12 trig, 0 sqrt (59 total), 17 temporaries.
- * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1])
 {
@@ -8302,7 +8279,6 @@ void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 195 mul, 193 add, 0 div, 12 trig, 0 sqrt (400 total), 225 temporaries.
- * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91], panda_real A[PANDA_RESTRICT 49])
 {
@@ -8589,7 +8565,6 @@ void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91],
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 2083 mul, 1742 add, 0 div, 12 trig, 0 sqrt (3837 total), 1225 temporaries.
- * Stack frame: 2224 B (double), 1152 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], const panda_real params[91], panda_real C[PANDA_RESTRICT 49])
 {
@@ -9876,7 +9851,6 @@ void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], 
 }
 
 /* gravity torques G(q) = dU/dq (parameters as an input). Cost: 120 mul, 82 add, 0 div, 12 trig, 0 sqrt (214 total), 65 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_gravity_param(const panda_real q[7], const panda_real params[91], panda_real G[PANDA_RESTRICT 7])
 {
@@ -9961,7 +9935,6 @@ void panda_gravity_param(const panda_real q[7], const panda_real params[91], pan
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 377 mul, 408 add, 0 div, 12 trig, 0 sqrt (797 total), 188 temporaries.
- * Stack frame: 976 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], const panda_real params[91], panda_real tau[PANDA_RESTRICT 7])
 {
@@ -10169,7 +10142,6 @@ void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7],
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 728 mul, 682 add, 7 div, 12 trig, 0 sqrt (1429 total), 475 temporaries.
- * Stack frame: 1552 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real params[91], panda_real qdd[PANDA_RESTRICT 7])
 {
@@ -10719,7 +10691,6 @@ int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], 
 }
 
 /* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 1073 mul, 741 add, 0 div, 12 trig, 0 sqrt (1826 total), 628 temporaries.
- * Stack frame: 2512 B (double), 1456 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Y[PANDA_RESTRICT 637])
 {
@@ -11997,7 +11968,6 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
 }
 
 /* regressor of the 62 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 763 mul, 514 add, 0 div, 12 trig, 0 sqrt (1289 total), 434 temporaries.
- * Stack frame: 1968 B (double), 1104 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Yb[PANDA_RESTRICT 434])
 {
@@ -12878,7 +12848,6 @@ void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const p
 }
 
 /* the 62 base parameters (identifiable combinations) of standard parameters. Cost: 18 mul, 49 add, 0 div, 0 trig, 0 sqrt (67 total), 10 temporaries.
- * Stack frame: 136 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_base_parameters(const panda_real params[91], panda_real beta[PANDA_RESTRICT 62])
 {
@@ -12957,7 +12926,6 @@ void panda_base_parameters(const panda_real params[91], panda_real beta[PANDA_RE
 }
 
 /* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91])
 {
@@ -13055,7 +13023,6 @@ void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91])
 }
 
 /* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 427 mul, 303 add, 7 div, 12 trig, 0 sqrt (749 total), 328 temporaries.
- * Stack frame: 400 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_mass_matrix_inverse(const panda_real q[7], panda_real Ainv[PANDA_RESTRICT 49])
 {
@@ -13500,7 +13467,6 @@ int panda_mass_matrix_inverse(const panda_real q[7], panda_real Ainv[PANDA_RESTR
 }
 
 /* partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd. Cost: 2258 mul, 1903 add, 0 div, 12 trig, 0 sqrt (4173 total), 940 temporaries.
- * Stack frame: 3120 B (double), 1600 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real dtau_dq[PANDA_RESTRICT 49], panda_real dtau_dqd[PANDA_RESTRICT 49])
 {
@@ -14551,7 +14517,6 @@ void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real 
 }
 
 /* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 3581 mul, 3025 add, 7 div, 12 trig, 0 sqrt (6625 total), 1497 temporaries.
- * Stack frame: 4064 B (double), 2192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7], panda_real dqdd_dq[PANDA_RESTRICT 49], panda_real dqdd_dqd[PANDA_RESTRICT 49], panda_real Ainv[PANDA_RESTRICT 49])
 {
@@ -16351,7 +16316,6 @@ int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real q
 }
 
 /* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 978 mul, 719 add, 19 div, 14 trig, 0 sqrt (1730 total), 574 temporaries.
- * Stack frame: 816 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_RESTRICT 36])
 {
@@ -17066,7 +17030,6 @@ int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_REST
 }
 
 /* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1871 mul, 1467 add, 19 div, 14 trig, 0 sqrt (3371 total), 996 temporaries.
- * Stack frame: 1920 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], panda_real Lambda[PANDA_RESTRICT 36], panda_real mu[PANDA_RESTRICT 6], panda_real p[PANDA_RESTRICT 6])
 {
@@ -18305,7 +18268,6 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
 }
 
 /* one step of the forward dynamics: (q, qd) after dt with tau held. Cost: 662 mul, 551 add, 7 div, 12 trig, 0 sqrt (1232 total), 469 temporaries.
- * Stack frame: 1088 B (double), 608 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_step(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7])
 {
@@ -18883,7 +18845,6 @@ int panda_step(const panda_real q[7], const panda_real qd[7], const panda_real t
 }
 
 /* one step of the forward dynamics and its Jacobians Fx, Fu. Cost: 3833 mul, 3118 add, 7 div, 12 trig, 0 sqrt (6970 total), 1665 temporaries.
- * Stack frame: 3696 B (double), 1904 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_step_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7], panda_real Fx[PANDA_RESTRICT 196], panda_real Fu[PANDA_RESTRICT 98])
 {
@@ -21005,7 +20966,6 @@ int panda_step_derivatives(const panda_real q[7], const panda_real qd[7], const 
 }
 
 /* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 663 mul, 532 add, 0 div, 16 trig, 0 sqrt (1211 total), 460 temporaries.
- * Stack frame: 1296 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_model(const panda_real q[7], const panda_real qd[7], panda_real T[PANDA_RESTRICT 16], panda_real J[PANDA_RESTRICT 42], panda_real A[PANDA_RESTRICT 49], panda_real h[PANDA_RESTRICT 7], panda_real G[PANDA_RESTRICT 7])
 {

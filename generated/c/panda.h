@@ -109,7 +109,6 @@ extern "C" {
  * In:  q[7] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 77 mul, 46 add, 0 div, 14 trig, 0 sqrt (137 total), 53 temporaries.
- * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16]);
 
@@ -119,7 +118,6 @@ void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16]);
  * Out: T[112] 7 4x4 row-major transforms
  * Out: Tinv[112] 7 4x4 row-major inverses
  * Cost: 6 mul, 12 add, 0 div, 14 trig, 0 sqrt (32 total), 22 temporaries.
- * Stack frame: 240 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_link_transforms(const panda_real q[7], panda_real T[PANDA_RESTRICT 112], panda_real Tinv[PANDA_RESTRICT 112]);
 
@@ -128,7 +126,6 @@ void panda_link_transforms(const panda_real q[7], panda_real T[PANDA_RESTRICT 11
  * In:  q[7] joint positions (rad or m)
  * Out: F[112] 7 4x4 row-major frames
  * Cost: 77 mul, 55 add, 0 div, 14 trig, 0 sqrt (146 total), 65 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112]);
 
@@ -138,7 +135,6 @@ void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112]);
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
  * Cost: 107 mul, 60 add, 0 div, 12 trig, 0 sqrt (179 total), 69 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_jacobian0(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
 
@@ -147,7 +143,6 @@ void panda_jacobian0(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
  * Cost: 119 mul, 64 add, 0 div, 14 trig, 0 sqrt (197 total), 60 temporaries.
- * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
 
@@ -157,7 +152,6 @@ void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
  * In:  q[7] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 81 mul, 46 add, 0 div, 19 trig, 0 sqrt (146 total), 55 temporaries.
- * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
 
@@ -171,7 +165,6 @@ void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 158 mul, 85 add, 2 div, 14 trig, 1 sqrt (260 total), 90 temporaries.
- * Stack frame: 448 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 42]);
 
@@ -181,7 +174,6 @@ int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 4
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: Jd[42] 6x7 row-major
  * Cost: 331 mul, 237 add, 0 div, 12 trig, 0 sqrt (580 total), 225 temporaries.
- * Stack frame: 752 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_jacobian0_dot(const panda_real q[7], const panda_real qd[7], panda_real Jd[PANDA_RESTRICT 42]);
 
@@ -191,7 +183,6 @@ void panda_jacobian0_dot(const panda_real q[7], const panda_real qd[7], panda_re
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
  * Cost: 369 mul, 266 add, 0 div, 12 trig, 0 sqrt (647 total), 225 temporaries.
- * Stack frame: 752 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_jacobian_dot_qd(const panda_real q[7], const panda_real qd[7], panda_real a[PANDA_RESTRICT 6]);
 
@@ -211,7 +202,6 @@ void panda_jacobian_dot_qd(const panda_real q[7], const panda_real qd[7], panda_
  * A NaN or infinite argument gives a count of 0 and PANDA_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
  * Cost: 659 mul, 905 add, 12 div, 44 trig, 15 sqrt (1635 total), 476 temporaries.
- * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PANDA_RESTRICT 56], int status[PANDA_RESTRICT 8]);
 
@@ -227,7 +217,6 @@ int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PA
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 738 mul, 1008 add, 12 div, 46 trig, 15 sqrt (1819 total), 639 temporaries.
- * Stack frame: 1232 B (double), 656 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_ik_nearest(const panda_real T[16], const panda_real q_ref[7], panda_real q[PANDA_RESTRICT 7]);
 
@@ -244,7 +233,6 @@ int panda_ik_nearest(const panda_real T[16], const panda_real q_ref[7], panda_re
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 561 mul, 415 add, 6 div, 12 trig, 0 sqrt (994 total), 273 temporaries.
- * Stack frame: 512 B (double), 288 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda_real Jdls[PANDA_RESTRICT 42]);
 
@@ -262,7 +250,6 @@ int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 724 mul, 554 add, 6 div, 12 trig, 0 sqrt (1296 total), 294 temporaries.
- * Stack frame: 720 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1], panda_real N[PANDA_RESTRICT 49]);
 
@@ -272,7 +259,6 @@ int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1]
  * In:  q[7] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for an arm of revolute joints)
  * Cost: 315 mul, 241 add, 5 div, 12 trig, 1 sqrt (574 total), 368 temporaries.
- * Stack frame: 400 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1]);
 
@@ -281,7 +267,6 @@ void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1])
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
  * Cost: 181 mul, 158 add, 0 div, 12 trig, 0 sqrt (351 total), 216 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
 
@@ -291,7 +276,6 @@ void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
  * Cost: 2880 mul, 2131 add, 0 div, 12 trig, 0 sqrt (5023 total), 1374 temporaries.
- * Stack frame: 2272 B (double), 1312 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
 
@@ -300,7 +284,6 @@ void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
  * In:  q[7] joint positions (rad or m)
  * Out: C[49] 7x7 row-major
  * Cost: 1002 mul, 668 add, 0 div, 12 trig, 0 sqrt (1682 total), 466 temporaries.
- * Stack frame: 672 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49]);
 
@@ -310,7 +293,6 @@ void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49])
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: C[49] 7x7 row-major
  * Cost: 1806 mul, 1390 add, 0 div, 12 trig, 0 sqrt (3208 total), 1022 temporaries.
- * Stack frame: 1648 B (double), 848 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_real C[PANDA_RESTRICT 49]);
 
@@ -319,7 +301,6 @@ void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_
  * In:  q[7] joint positions (rad or m)
  * Out: G[7] joint torques (N m or N)
  * Cost: 58 mul, 36 add, 0 div, 12 trig, 0 sqrt (106 total), 41 temporaries.
- * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7]);
 
@@ -331,7 +312,6 @@ void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7]);
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
  * Cost: 303 mul, 285 add, 0 div, 12 trig, 0 sqrt (600 total), 190 temporaries.
- * Stack frame: 784 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real tau[PANDA_RESTRICT 7]);
 
@@ -347,7 +327,6 @@ void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 648 mul, 537 add, 7 div, 12 trig, 0 sqrt (1204 total), 462 temporaries.
- * Stack frame: 976 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -357,7 +336,6 @@ int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const 
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
  * Cost: 184 mul, 127 add, 0 div, 12 trig, 0 sqrt (323 total), 49 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_real K[PANDA_RESTRICT 1]);
 
@@ -366,7 +344,6 @@ void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_r
  * In:  q[7] joint positions (rad or m)
  * Out: U[1] potential energy (J)
  * Cost: 27 mul, 20 add, 0 div, 12 trig, 0 sqrt (59 total), 17 temporaries.
- * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1]);
 
@@ -376,7 +353,6 @@ void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
  * Cost: 195 mul, 193 add, 0 div, 12 trig, 0 sqrt (400 total), 225 temporaries.
- * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91], panda_real A[PANDA_RESTRICT 49]);
 
@@ -387,7 +363,6 @@ void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91],
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[49] 7x7 row-major
  * Cost: 2083 mul, 1742 add, 0 div, 12 trig, 0 sqrt (3837 total), 1225 temporaries.
- * Stack frame: 2224 B (double), 1152 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], const panda_real params[91], panda_real C[PANDA_RESTRICT 49]);
 
@@ -397,7 +372,6 @@ void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], 
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[7] joint torques (N m or N)
  * Cost: 120 mul, 82 add, 0 div, 12 trig, 0 sqrt (214 total), 65 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_gravity_param(const panda_real q[7], const panda_real params[91], panda_real G[PANDA_RESTRICT 7]);
 
@@ -410,7 +384,6 @@ void panda_gravity_param(const panda_real q[7], const panda_real params[91], pan
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
  * Cost: 377 mul, 408 add, 0 div, 12 trig, 0 sqrt (797 total), 188 temporaries.
- * Stack frame: 976 B (double), 528 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], const panda_real params[91], panda_real tau[PANDA_RESTRICT 7]);
 
@@ -427,7 +400,6 @@ void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7],
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 728 mul, 682 add, 7 div, 12 trig, 0 sqrt (1429 total), 475 temporaries.
- * Stack frame: 1552 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real params[91], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -438,7 +410,6 @@ int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], 
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[637] 7x91 row-major
  * Cost: 1073 mul, 741 add, 0 div, 12 trig, 0 sqrt (1826 total), 628 temporaries.
- * Stack frame: 2512 B (double), 1456 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Y[PANDA_RESTRICT 637]);
 
@@ -450,7 +421,6 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[434] 7x62 row-major
  * Cost: 763 mul, 514 add, 0 div, 12 trig, 0 sqrt (1289 total), 434 temporaries.
- * Stack frame: 1968 B (double), 1104 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Yb[PANDA_RESTRICT 434]);
 
@@ -521,7 +491,6 @@ void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const p
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[62] base parameters
  * Cost: 18 mul, 49 add, 0 div, 0 trig, 0 sqrt (67 total), 10 temporaries.
- * Stack frame: 136 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_base_parameters(const panda_real params[91], panda_real beta[PANDA_RESTRICT 62]);
 
@@ -529,7 +498,6 @@ void panda_base_parameters(const panda_real params[91], panda_real beta[PANDA_RE
  * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
  * Out: params[91] standard parameters
  * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91]);
 
@@ -543,7 +511,6 @@ void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91]);
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 427 mul, 303 add, 7 div, 12 trig, 0 sqrt (749 total), 328 temporaries.
- * Stack frame: 400 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_mass_matrix_inverse(const panda_real q[7], panda_real Ainv[PANDA_RESTRICT 49]);
 
@@ -556,7 +523,6 @@ int panda_mass_matrix_inverse(const panda_real q[7], panda_real Ainv[PANDA_RESTR
  * Out: dtau_dq[49] 7x7 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[49] 7x7 row-major, [i*n+j] = d tau_i/d qd_j
  * Cost: 2258 mul, 1903 add, 0 div, 12 trig, 0 sqrt (4173 total), 940 temporaries.
- * Stack frame: 3120 B (double), 1600 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real dtau_dq[PANDA_RESTRICT 49], panda_real dtau_dqd[PANDA_RESTRICT 49]);
 
@@ -576,7 +542,6 @@ void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real 
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 3581 mul, 3025 add, 7 div, 12 trig, 0 sqrt (6625 total), 1497 temporaries.
- * Stack frame: 4064 B (double), 2192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7], panda_real dqdd_dq[PANDA_RESTRICT 49], panda_real dqdd_dqd[PANDA_RESTRICT 49], panda_real Ainv[PANDA_RESTRICT 49]);
 
@@ -593,7 +558,6 @@ int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real q
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 978 mul, 719 add, 19 div, 14 trig, 0 sqrt (1730 total), 574 temporaries.
- * Stack frame: 816 B (double), 432 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_RESTRICT 36]);
 
@@ -615,7 +579,6 @@ int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_REST
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1871 mul, 1467 add, 19 div, 14 trig, 0 sqrt (3371 total), 996 temporaries.
- * Stack frame: 1920 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], panda_real Lambda[PANDA_RESTRICT 36], panda_real mu[PANDA_RESTRICT 6], panda_real p[PANDA_RESTRICT 6]);
 
@@ -634,7 +597,6 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 662 mul, 551 add, 7 div, 12 trig, 0 sqrt (1232 total), 469 temporaries.
- * Stack frame: 1088 B (double), 608 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_step(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7]);
 
@@ -657,7 +619,6 @@ int panda_step(const panda_real q[7], const panda_real qd[7], const panda_real t
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 3833 mul, 3118 add, 7 div, 12 trig, 0 sqrt (6970 total), 1665 temporaries.
- * Stack frame: 3696 B (double), 1904 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_step_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7], panda_real Fx[PANDA_RESTRICT 196], panda_real Fu[PANDA_RESTRICT 98]);
 
@@ -672,7 +633,6 @@ int panda_step_derivatives(const panda_real q[7], const panda_real qd[7], const 
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
  * Cost: 663 mul, 532 add, 0 div, 16 trig, 0 sqrt (1211 total), 460 temporaries.
- * Stack frame: 1296 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_model(const panda_real q[7], const panda_real qd[7], panda_real T[PANDA_RESTRICT 16], panda_real J[PANDA_RESTRICT 42], panda_real A[PANDA_RESTRICT 49], panda_real h[PANDA_RESTRICT 7], panda_real G[PANDA_RESTRICT 7]);
 

@@ -48,12 +48,10 @@ typedef struct {
 } panda_pid_state;
 
 /* Zero the integral (start, or after a fault).
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void panda_pid_reset(panda_pid_state *state);
 
 /* Independent-joint PID: tau = sat(u).
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_pid_step(const panda_pid_gains *gains, panda_pid_state *state,
     const panda_real q[7], const panda_real qd[7],
@@ -61,7 +59,6 @@ int panda_pid_step(const panda_pid_gains *gains, panda_pid_state *state,
     panda_real dt, panda_real tau[7]);
 
 /* PID with gravity compensation: tau = sat(u + G(q)).
- * Stack frame: 288 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_pid_gravity_step(const panda_pid_gains *gains, panda_pid_state *state,
     const panda_real q[7], const panda_real qd[7],
@@ -69,7 +66,6 @@ int panda_pid_gravity_step(const panda_pid_gains *gains, panda_pid_state *state,
     panda_real dt, panda_real tau[7]);
 
 /* Computed torque: tau = sat(A(q) (qdd_des + u) + n(q, qd)), one inverse_dynamics call.
- * Stack frame: 352 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_computed_torque_step(const panda_pid_gains *gains,
     panda_pid_state *state, const panda_real q[7],

@@ -86,7 +86,6 @@ extern "C" {
  * Returns PANDA_E_INVALID_ARGUMENT, with q zero, when an entry of T or q_seed is NaN or
  * infinite, or T is not a rigid transform (its last row (0, 0, 0, 1), its rotation
  * orthonormal to PANDA_IK_SOLVE_ORTHO_TOL).
- * Stack frame: 2512 B (double), 1360 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int panda_ik_solve(const panda_real T[16], const panda_real q_seed[7],
     panda_real q[7]);

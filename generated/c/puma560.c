@@ -48,7 +48,6 @@ static int puma560_all_finite(const puma560_real *x, int n)
 }
 
 /* forward kinematics: pose of the tool in the world frame. Cost: 45 mul, 26 add, 0 div, 12 trig, 0 sqrt (83 total), 26 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
 {
@@ -102,7 +101,6 @@ void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16])
 }
 
 /* the elementary DH transforms T(i-1,i) and their inverses. Cost: 4 mul, 6 add, 0 div, 12 trig, 0 sqrt (22 total), 18 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 96], puma560_real Tinv[PUMA560_RESTRICT 96])
 {
@@ -325,7 +323,6 @@ void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RES
 }
 
 /* every link frame in the world frame. Cost: 57 mul, 37 add, 0 div, 12 trig, 0 sqrt (106 total), 45 temporaries.
- * Stack frame: 368 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRICT 96])
 {
@@ -479,7 +476,6 @@ void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRIC
 }
 
 /* geometric Jacobian in the world (base) frame, 0Jn. Cost: 40 mul, 22 add, 0 div, 10 trig, 0 sqrt (72 total), 23 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36])
 {
@@ -549,7 +545,6 @@ void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
 }
 
 /* geometric Jacobian in the tool frame, nJn. Cost: 80 mul, 44 add, 0 div, 12 trig, 0 sqrt (136 total), 43 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36])
 {
@@ -641,7 +636,6 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
 }
 
 /* tool position and roll-pitch-yaw angles. Cost: 47 mul, 24 add, 0 div, 17 trig, 0 sqrt (88 total), 28 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6])
 {
@@ -688,7 +682,6 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
 }
 
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 80 mul, 38 add, 2 div, 12 trig, 1 sqrt (133 total), 46 temporaries.
- * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36])
 {
@@ -801,7 +794,6 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
 }
 
 /* time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k. Cost: 109 mul, 72 add, 0 div, 10 trig, 0 sqrt (191 total), 51 temporaries.
- * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobian0_dot(const puma560_real q[6], const puma560_real qd[6], puma560_real Jd[PUMA560_RESTRICT 36])
 {
@@ -899,7 +891,6 @@ void puma560_jacobian0_dot(const puma560_real q[6], const puma560_real qd[6], pu
 }
 
 /* the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd). Cost: 128 mul, 84 add, 0 div, 10 trig, 0 sqrt (222 total), 53 temporaries.
- * Stack frame: 368 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobian_dot_qd(const puma560_real q[6], const puma560_real qd[6], puma560_real a[PUMA560_RESTRICT 6])
 {
@@ -969,7 +960,6 @@ void puma560_jacobian_dot_qd(const puma560_real q[6], const puma560_real qd[6], 
 }
 
 /* inverse geometric model: every closed-form solution for a tool pose. Cost: 272 mul, 728 add, 0 div, 65 trig, 7 sqrt (1072 total), 355 temporaries.
- * Stack frame: 1232 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], int status[PUMA560_RESTRICT 8])
 {
@@ -1408,7 +1398,6 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
 }
 
 /* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 394 mul, 934 add, 0 div, 67 trig, 7 sqrt (1402 total), 567 temporaries.
- * Stack frame: 1296 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], puma560_real q[PUMA560_RESTRICT 6])
 {
@@ -2013,7 +2002,6 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
 }
 
 /* closed-form inverse of the geometric Jacobian jacobian0 (spherical wrist). Cost: 138 mul, 70 add, 2 div, 10 trig, 0 sqrt (220 total), 85 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36])
 {
@@ -2176,7 +2164,6 @@ int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_
 }
 
 /* Yoshikawa manipulability sqrt(det(J J^T)) = |det J| = |det A det C|. Cost: 19 mul, 13 add, 0 div, 5 trig, 0 sqrt (37 total), 9 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_RESTRICT 1])
 {
@@ -2195,7 +2182,6 @@ void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_REST
 }
 
 /* the three factors of det J: shoulder, elbow, wrist. Cost: 14 mul, 10 add, 0 div, 5 trig, 0 sqrt (29 total), 8 temporaries.
- * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560_RESTRICT 3])
 {
@@ -2215,7 +2201,6 @@ void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 84 mul, 69 add, 0 div, 10 trig, 0 sqrt (163 total), 50 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRICT 36])
 {
@@ -2313,7 +2298,6 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
 }
 
 /* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 393 mul, 258 add, 0 div, 8 trig, 0 sqrt (659 total), 232 temporaries.
- * Stack frame: 912 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90])
 {
@@ -2646,7 +2630,6 @@ void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT
 }
 
 /* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 233 mul, 147 add, 0 div, 8 trig, 0 sqrt (388 total), 114 temporaries.
- * Stack frame: 464 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTRICT 36])
 {
@@ -2807,7 +2790,6 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 497 mul, 339 add, 0 div, 8 trig, 0 sqrt (844 total), 310 temporaries.
- * Stack frame: 880 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], puma560_real C[PUMA560_RESTRICT 36])
 {
@@ -3164,7 +3146,6 @@ void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], 
 }
 
 /* gravity torques G(q) = dU/dq. Cost: 12 mul, 8 add, 0 div, 8 trig, 0 sqrt (28 total), 9 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6])
 {
@@ -3187,7 +3168,6 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 174 mul, 142 add, 0 div, 8 trig, 0 sqrt (324 total), 112 temporaries.
- * Stack frame: 480 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6])
 {
@@ -3316,7 +3296,6 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau. Cost: 356 mul, 260 add, 6 div, 10 trig, 0 sqrt (632 total), 199 temporaries.
- * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6])
 {
@@ -3582,7 +3561,6 @@ int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], 
 }
 
 /* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 122 mul, 74 add, 0 div, 10 trig, 0 sqrt (206 total), 44 temporaries.
- * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], puma560_real K[PUMA560_RESTRICT 1])
 {
@@ -3638,7 +3616,6 @@ void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], p
 }
 
 /* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 13 mul, 9 add, 0 div, 7 trig, 0 sqrt (29 total), 7 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RESTRICT 1])
 {
@@ -3655,7 +3632,6 @@ void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RE
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 163 mul, 163 add, 0 div, 10 trig, 0 sqrt (336 total), 182 temporaries.
- * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36])
 {
@@ -3885,7 +3861,6 @@ void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real param
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 1163 mul, 954 add, 0 div, 10 trig, 0 sqrt (2127 total), 702 temporaries.
- * Stack frame: 1664 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36])
 {
@@ -4635,7 +4610,6 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
 }
 
 /* gravity torques G(q) = dU/dq (parameters as an input). Cost: 97 mul, 65 add, 0 div, 10 trig, 0 sqrt (172 total), 56 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78], puma560_real G[PUMA560_RESTRICT 6])
 {
@@ -4709,7 +4683,6 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 326 mul, 353 add, 0 div, 10 trig, 0 sqrt (689 total), 170 temporaries.
- * Stack frame: 928 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6])
 {
@@ -4897,7 +4870,6 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 586 mul, 549 add, 6 div, 10 trig, 0 sqrt (1151 total), 399 temporaries.
- * Stack frame: 1360 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6])
 {
@@ -5363,7 +5335,6 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
 }
 
 /* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 869 mul, 623 add, 0 div, 10 trig, 0 sqrt (1502 total), 476 temporaries.
- * Stack frame: 2416 B (double), 1184 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468])
 {
@@ -6319,7 +6290,6 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
 }
 
 /* regressor of the 52 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 621 mul, 427 add, 0 div, 10 trig, 0 sqrt (1058 total), 334 temporaries.
- * Stack frame: 1744 B (double), 880 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Yb[PUMA560_RESTRICT 312])
 {
@@ -6977,7 +6947,6 @@ void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], c
 }
 
 /* the 52 base parameters (identifiable combinations) of standard parameters. Cost: 14 mul, 41 add, 0 div, 0 trig, 0 sqrt (55 total), 8 temporaries.
- * Stack frame: 104 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_base_parameters(const puma560_real params[78], puma560_real beta[PUMA560_RESTRICT 52])
 {
@@ -7044,7 +7013,6 @@ void puma560_base_parameters(const puma560_real params[78], puma560_real beta[PU
 }
 
 /* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78])
 {
@@ -7129,7 +7097,6 @@ void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78])
 }
 
 /* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 242 mul, 162 add, 6 div, 10 trig, 0 sqrt (420 total), 128 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_mass_matrix_inverse(const puma560_real q[6], puma560_real Ainv[PUMA560_RESTRICT 36])
 {
@@ -7354,7 +7321,6 @@ int puma560_mass_matrix_inverse(const puma560_real q[6], puma560_real Ainv[PUMA5
 }
 
 /* partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd. Cost: 908 mul, 718 add, 0 div, 8 trig, 0 sqrt (1634 total), 435 temporaries.
- * Stack frame: 1664 B (double), 864 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real dtau_dq[PUMA560_RESTRICT 36], puma560_real dtau_dqd[PUMA560_RESTRICT 36])
 {
@@ -7872,7 +7838,6 @@ void puma560_inverse_dynamics_derivatives(const puma560_real q[6], const puma560
 }
 
 /* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 1627 mul, 1307 add, 6 div, 10 trig, 0 sqrt (2950 total), 719 temporaries.
- * Stack frame: 2032 B (double), 1024 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6], puma560_real dqdd_dq[PUMA560_RESTRICT 36], puma560_real dqdd_dqd[PUMA560_RESTRICT 36], puma560_real Ainv[PUMA560_RESTRICT 36])
 {
@@ -8838,7 +8803,6 @@ int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_
 }
 
 /* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 638 mul, 454 add, 18 div, 12 trig, 0 sqrt (1122 total), 306 temporaries.
- * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA560_RESTRICT 36])
 {
@@ -9278,7 +9242,6 @@ int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA
 }
 
 /* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1105 mul, 814 add, 18 div, 12 trig, 0 sqrt (1949 total), 492 temporaries.
- * Stack frame: 1248 B (double), 736 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6], puma560_real Lambda[PUMA560_RESTRICT 36], puma560_real mu[PUMA560_RESTRICT 6], puma560_real p[PUMA560_RESTRICT 6])
 {
@@ -10000,7 +9963,6 @@ int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6
 }
 
 /* one step of the forward dynamics: (q, qd) after dt with tau held. Cost: 368 mul, 272 add, 6 div, 10 trig, 0 sqrt (656 total), 205 temporaries.
- * Stack frame: 624 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_step(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real dt[1], puma560_real q_next[PUMA560_RESTRICT 6], puma560_real qd_next[PUMA560_RESTRICT 6])
 {
@@ -10302,7 +10264,6 @@ int puma560_step(const puma560_real q[6], const puma560_real qd[6], const puma56
 }
 
 /* one step of the forward dynamics and its Jacobians Fx, Fu. Cost: 1801 mul, 1370 add, 6 div, 10 trig, 0 sqrt (3187 total), 836 temporaries.
- * Stack frame: 2128 B (double), 1216 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_step_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real dt[1], puma560_real q_next[PUMA560_RESTRICT 6], puma560_real qd_next[PUMA560_RESTRICT 6], puma560_real Fx[PUMA560_RESTRICT 144], puma560_real Fu[PUMA560_RESTRICT 72])
 {
@@ -11499,7 +11460,6 @@ int puma560_step_derivatives(const puma560_real q[6], const puma560_real qd[6], 
 }
 
 /* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 312 mul, 229 add, 0 div, 14 trig, 0 sqrt (555 total), 176 temporaries.
- * Stack frame: 672 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_model(const puma560_real q[6], const puma560_real qd[6], puma560_real T[PUMA560_RESTRICT 16], puma560_real J[PUMA560_RESTRICT 36], puma560_real A[PUMA560_RESTRICT 36], puma560_real h[PUMA560_RESTRICT 6], puma560_real G[PUMA560_RESTRICT 6])
 {

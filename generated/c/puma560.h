@@ -112,7 +112,6 @@ extern "C" {
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 45 mul, 26 add, 0 div, 12 trig, 0 sqrt (83 total), 26 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16]);
 
@@ -122,7 +121,6 @@ void puma560_fk(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 16]);
  * Out: T[96] 6 4x4 row-major transforms
  * Out: Tinv[96] 6 4x4 row-major inverses
  * Cost: 4 mul, 6 add, 0 div, 12 trig, 0 sqrt (22 total), 18 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RESTRICT 96], puma560_real Tinv[PUMA560_RESTRICT 96]);
 
@@ -131,7 +129,6 @@ void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RES
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
  * Cost: 57 mul, 37 add, 0 div, 12 trig, 0 sqrt (106 total), 45 temporaries.
- * Stack frame: 368 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRICT 96]);
 
@@ -141,7 +138,6 @@ void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRIC
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 40 mul, 22 add, 0 div, 10 trig, 0 sqrt (72 total), 23 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36]);
 
@@ -150,7 +146,6 @@ void puma560_jacobian0(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 80 mul, 44 add, 0 div, 12 trig, 0 sqrt (136 total), 43 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 36]);
 
@@ -160,7 +155,6 @@ void puma560_jacobianN(const puma560_real q[6], puma560_real J[PUMA560_RESTRICT 
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 47 mul, 24 add, 0 div, 17 trig, 0 sqrt (88 total), 28 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]);
 
@@ -174,7 +168,6 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 80 mul, 38 add, 2 div, 12 trig, 1 sqrt (133 total), 46 temporaries.
- * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
 
@@ -184,7 +177,6 @@ int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RE
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: Jd[36] 6x6 row-major
  * Cost: 109 mul, 72 add, 0 div, 10 trig, 0 sqrt (191 total), 51 temporaries.
- * Stack frame: 304 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobian0_dot(const puma560_real q[6], const puma560_real qd[6], puma560_real Jd[PUMA560_RESTRICT 36]);
 
@@ -194,7 +186,6 @@ void puma560_jacobian0_dot(const puma560_real q[6], const puma560_real qd[6], pu
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
  * Cost: 128 mul, 84 add, 0 div, 10 trig, 0 sqrt (222 total), 53 temporaries.
- * Stack frame: 368 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_jacobian_dot_qd(const puma560_real q[6], const puma560_real qd[6], puma560_real a[PUMA560_RESTRICT 6]);
 
@@ -212,7 +203,6 @@ void puma560_jacobian_dot_qd(const puma560_real q[6], const puma560_real qd[6], 
  * A NaN or infinite argument gives a count of 0 and PUMA560_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
  * Cost: 272 mul, 728 add, 0 div, 65 trig, 7 sqrt (1072 total), 355 temporaries.
- * Stack frame: 1232 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], int status[PUMA560_RESTRICT 8]);
 
@@ -228,7 +218,6 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 394 mul, 934 add, 0 div, 67 trig, 7 sqrt (1402 total), 567 temporaries.
- * Stack frame: 1296 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], puma560_real q[PUMA560_RESTRICT 6]);
 
@@ -245,7 +234,6 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 138 mul, 70 add, 2 div, 10 trig, 0 sqrt (220 total), 85 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36]);
 
@@ -254,7 +242,6 @@ int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^2)
  * Cost: 19 mul, 13 add, 0 div, 5 trig, 0 sqrt (37 total), 9 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_RESTRICT 1]);
 
@@ -264,7 +251,6 @@ void puma560_manipulability(const puma560_real q[6], puma560_real w[PUMA560_REST
  * In:  q[6] joint positions (rad or m)
  * Out: f[3] shoulder, elbow, wrist factors
  * Cost: 14 mul, 10 add, 0 div, 5 trig, 0 sqrt (29 total), 8 temporaries.
- * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560_RESTRICT 3]);
 
@@ -273,7 +259,6 @@ void puma560_singularity_factors(const puma560_real q[6], puma560_real f[PUMA560
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
  * Cost: 84 mul, 69 add, 0 div, 10 trig, 0 sqrt (163 total), 50 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRICT 36]);
 
@@ -283,7 +268,6 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
  * Cost: 393 mul, 258 add, 0 div, 8 trig, 0 sqrt (659 total), 232 temporaries.
- * Stack frame: 912 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90]);
 
@@ -292,7 +276,6 @@ void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
  * Cost: 233 mul, 147 add, 0 div, 8 trig, 0 sqrt (388 total), 114 temporaries.
- * Stack frame: 464 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -302,7 +285,6 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
  * Cost: 497 mul, 339 add, 0 div, 8 trig, 0 sqrt (844 total), 310 temporaries.
- * Stack frame: 880 B (double), 464 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -311,7 +293,6 @@ void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], 
  * In:  q[6] joint positions (rad or m)
  * Out: G[6] joint torques (N m or N)
  * Cost: 12 mul, 8 add, 0 div, 8 trig, 0 sqrt (28 total), 9 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]);
 
@@ -323,7 +304,6 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
  * Cost: 174 mul, 142 add, 0 div, 8 trig, 0 sqrt (324 total), 112 temporaries.
- * Stack frame: 480 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -339,7 +319,6 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 356 mul, 260 add, 6 div, 10 trig, 0 sqrt (632 total), 199 temporaries.
- * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -349,7 +328,6 @@ int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
  * Cost: 122 mul, 74 add, 0 div, 10 trig, 0 sqrt (206 total), 44 temporaries.
- * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], puma560_real K[PUMA560_RESTRICT 1]);
 
@@ -358,7 +336,6 @@ void puma560_kinetic_energy(const puma560_real q[6], const puma560_real qd[6], p
  * In:  q[6] joint positions (rad or m)
  * Out: U[1] potential energy (J)
  * Cost: 13 mul, 9 add, 0 div, 7 trig, 0 sqrt (29 total), 7 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RESTRICT 1]);
 
@@ -368,7 +345,6 @@ void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RE
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
  * Cost: 163 mul, 163 add, 0 div, 10 trig, 0 sqrt (336 total), 182 temporaries.
- * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36]);
 
@@ -379,7 +355,6 @@ void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real param
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
  * Cost: 1163 mul, 954 add, 0 div, 10 trig, 0 sqrt (2127 total), 702 temporaries.
- * Stack frame: 1664 B (double), 912 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -389,7 +364,6 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
  * Cost: 97 mul, 65 add, 0 div, 10 trig, 0 sqrt (172 total), 56 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78], puma560_real G[PUMA560_RESTRICT 6]);
 
@@ -402,7 +376,6 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
  * Cost: 326 mul, 353 add, 0 div, 10 trig, 0 sqrt (689 total), 170 temporaries.
- * Stack frame: 928 B (double), 496 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -419,7 +392,6 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 586 mul, 549 add, 6 div, 10 trig, 0 sqrt (1151 total), 399 temporaries.
- * Stack frame: 1360 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -430,7 +402,6 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
  * Cost: 869 mul, 623 add, 0 div, 10 trig, 0 sqrt (1502 total), 476 temporaries.
- * Stack frame: 2416 B (double), 1184 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468]);
 
@@ -442,7 +413,6 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
  * Cost: 621 mul, 427 add, 0 div, 10 trig, 0 sqrt (1058 total), 334 temporaries.
- * Stack frame: 1744 B (double), 880 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Yb[PUMA560_RESTRICT 312]);
 
@@ -503,7 +473,6 @@ void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], c
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[52] base parameters
  * Cost: 14 mul, 41 add, 0 div, 0 trig, 0 sqrt (55 total), 8 temporaries.
- * Stack frame: 104 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_base_parameters(const puma560_real params[78], puma560_real beta[PUMA560_RESTRICT 52]);
 
@@ -511,7 +480,6 @@ void puma560_base_parameters(const puma560_real params[78], puma560_real beta[PU
  * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
  * Out: params[78] standard parameters
  * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
 
@@ -525,7 +493,6 @@ void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 242 mul, 162 add, 6 div, 10 trig, 0 sqrt (420 total), 128 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_mass_matrix_inverse(const puma560_real q[6], puma560_real Ainv[PUMA560_RESTRICT 36]);
 
@@ -538,7 +505,6 @@ int puma560_mass_matrix_inverse(const puma560_real q[6], puma560_real Ainv[PUMA5
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
  * Cost: 908 mul, 718 add, 0 div, 8 trig, 0 sqrt (1634 total), 435 temporaries.
- * Stack frame: 1664 B (double), 864 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_inverse_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real dtau_dq[PUMA560_RESTRICT 36], puma560_real dtau_dqd[PUMA560_RESTRICT 36]);
 
@@ -558,7 +524,6 @@ void puma560_inverse_dynamics_derivatives(const puma560_real q[6], const puma560
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1627 mul, 1307 add, 6 div, 10 trig, 0 sqrt (2950 total), 719 temporaries.
- * Stack frame: 2032 B (double), 1024 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6], puma560_real dqdd_dq[PUMA560_RESTRICT 36], puma560_real dqdd_dqd[PUMA560_RESTRICT 36], puma560_real Ainv[PUMA560_RESTRICT 36]);
 
@@ -575,7 +540,6 @@ int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 638 mul, 454 add, 18 div, 12 trig, 0 sqrt (1122 total), 306 temporaries.
- * Stack frame: 608 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA560_RESTRICT 36]);
 
@@ -597,7 +561,6 @@ int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1105 mul, 814 add, 18 div, 12 trig, 0 sqrt (1949 total), 492 temporaries.
- * Stack frame: 1248 B (double), 736 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6], puma560_real Lambda[PUMA560_RESTRICT 36], puma560_real mu[PUMA560_RESTRICT 6], puma560_real p[PUMA560_RESTRICT 6]);
 
@@ -616,7 +579,6 @@ int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 368 mul, 272 add, 6 div, 10 trig, 0 sqrt (656 total), 205 temporaries.
- * Stack frame: 624 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_step(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real dt[1], puma560_real q_next[PUMA560_RESTRICT 6], puma560_real qd_next[PUMA560_RESTRICT 6]);
 
@@ -639,7 +601,6 @@ int puma560_step(const puma560_real q[6], const puma560_real qd[6], const puma56
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1801 mul, 1370 add, 6 div, 10 trig, 0 sqrt (3187 total), 836 temporaries.
- * Stack frame: 2128 B (double), 1216 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_step_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real dt[1], puma560_real q_next[PUMA560_RESTRICT 6], puma560_real qd_next[PUMA560_RESTRICT 6], puma560_real Fx[PUMA560_RESTRICT 144], puma560_real Fu[PUMA560_RESTRICT 72]);
 
@@ -654,7 +615,6 @@ int puma560_step_derivatives(const puma560_real q[6], const puma560_real qd[6], 
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
  * Cost: 312 mul, 229 add, 0 div, 14 trig, 0 sqrt (555 total), 176 temporaries.
- * Stack frame: 672 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_model(const puma560_real q[6], const puma560_real qd[6], puma560_real T[PUMA560_RESTRICT 16], puma560_real J[PUMA560_RESTRICT 36], puma560_real A[PUMA560_RESTRICT 36], puma560_real h[PUMA560_RESTRICT 6], puma560_real G[PUMA560_RESTRICT 6]);
 

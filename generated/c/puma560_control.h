@@ -48,12 +48,10 @@ typedef struct {
 } puma560_pid_state;
 
 /* Zero the integral (start, or after a fault).
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void puma560_pid_reset(puma560_pid_state *state);
 
 /* Independent-joint PID: tau = sat(u).
- * Stack frame: 144 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_pid_step(const puma560_pid_gains *gains, puma560_pid_state *state,
     const puma560_real q[6], const puma560_real qd[6],
@@ -61,7 +59,6 @@ int puma560_pid_step(const puma560_pid_gains *gains, puma560_pid_state *state,
     puma560_real dt, puma560_real tau[6]);
 
 /* PID with gravity compensation: tau = sat(u + G(q)).
- * Stack frame: 240 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_pid_gravity_step(const puma560_pid_gains *gains, puma560_pid_state *state,
     const puma560_real q[6], const puma560_real qd[6],
@@ -69,7 +66,6 @@ int puma560_pid_gravity_step(const puma560_pid_gains *gains, puma560_pid_state *
     puma560_real dt, puma560_real tau[6]);
 
 /* Computed torque: tau = sat(A(q) (qdd_des + u) + n(q, qd)), one inverse_dynamics call.
- * Stack frame: 304 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_computed_torque_step(const puma560_pid_gains *gains,
     puma560_pid_state *state, const puma560_real q[6],

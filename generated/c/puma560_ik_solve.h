@@ -86,7 +86,6 @@ extern "C" {
  * Returns PUMA560_E_INVALID_ARGUMENT, with q zero, when an entry of T or q_seed is NaN or
  * infinite, or T is not a rigid transform (its last row (0, 0, 0, 1), its rotation
  * orthonormal to PUMA560_IK_SOLVE_ORTHO_TOL).
- * Stack frame: 2080 B (double), 1168 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int puma560_ik_solve(const puma560_real T[16], const puma560_real q_seed[6],
     puma560_real q[6]);

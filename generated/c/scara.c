@@ -48,7 +48,6 @@ static int scara_all_finite(const scara_real *x, int n)
 }
 
 /* forward kinematics: pose of the tool in the world frame. Cost: 8 mul, 7 add, 0 div, 6 trig, 0 sqrt (21 total), 7 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_fk(const scara_real q[4], scara_real T[SCARA_RESTRICT 16])
 {
@@ -80,7 +79,6 @@ void scara_fk(const scara_real q[4], scara_real T[SCARA_RESTRICT 16])
 }
 
 /* the elementary DH transforms T(i-1,i) and their inverses. Cost: 4 mul, 4 add, 0 div, 6 trig, 0 sqrt (14 total), 9 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_link_transforms(const scara_real q[4], scara_real T[SCARA_RESTRICT 64], scara_real Tinv[SCARA_RESTRICT 64])
 {
@@ -227,7 +225,6 @@ void scara_link_transforms(const scara_real q[4], scara_real T[SCARA_RESTRICT 64
 }
 
 /* every link frame in the world frame. Cost: 8 mul, 9 add, 0 div, 6 trig, 0 sqrt (23 total), 15 temporaries.
- * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_link_frames(const scara_real q[4], scara_real F[SCARA_RESTRICT 64])
 {
@@ -316,7 +313,6 @@ void scara_link_frames(const scara_real q[4], scara_real F[SCARA_RESTRICT 64])
 }
 
 /* geometric Jacobian in the world (base) frame, 0Jn. Cost: 4 mul, 4 add, 0 div, 4 trig, 0 sqrt (12 total), 3 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobian0(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 {
@@ -350,7 +346,6 @@ void scara_jacobian0(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 }
 
 /* geometric Jacobian in the tool frame, nJn. Cost: 17 mul, 10 add, 0 div, 6 trig, 0 sqrt (33 total), 12 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 {
@@ -395,7 +390,6 @@ void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24])
 }
 
 /* tool position and roll-pitch-yaw angles. Cost: 11 mul, 9 add, 0 div, 11 trig, 0 sqrt (31 total), 10 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_fk_pose(const scara_real q[4], scara_real x[SCARA_RESTRICT 6])
 {
@@ -420,7 +414,6 @@ void scara_fk_pose(const scara_real q[4], scara_real x[SCARA_RESTRICT 6])
 }
 
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 10 mul, 7 add, 0 div, 6 trig, 0 sqrt (23 total), 9 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 24])
 {
@@ -481,7 +474,6 @@ int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 2
 }
 
 /* time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k. Cost: 6 mul, 7 add, 0 div, 4 trig, 0 sqrt (17 total), 5 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobian0_dot(const scara_real q[4], const scara_real qd[4], scara_real Jd[SCARA_RESTRICT 24])
 {
@@ -517,7 +509,6 @@ void scara_jacobian0_dot(const scara_real q[4], const scara_real qd[4], scara_re
 }
 
 /* the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd). Cost: 10 mul, 8 add, 0 div, 4 trig, 0 sqrt (22 total), 5 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobian_dot_qd(const scara_real q[4], const scara_real qd[4], scara_real a[SCARA_RESTRICT 6])
 {
@@ -535,7 +526,6 @@ void scara_jacobian_dot_qd(const scara_real q[4], const scara_real qd[4], scara_
 }
 
 /* inverse geometric model: every closed-form solution for a tool pose. Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 68 temporaries.
- * Stack frame: 304 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[SCARA_RESTRICT 2])
 {
@@ -631,7 +621,6 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
 }
 
 /* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 59 mul, 184 add, 0 div, 6 trig, 1 sqrt (250 total), 113 temporaries.
- * Stack frame: 384 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_real q[SCARA_RESTRICT 4])
 {
@@ -769,7 +758,6 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 2 mul, 2 add, 0 div, 1 trig, 0 sqrt (5 total), 2 temporaries.
- * Stack frame: 16 B (double), 16 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_mass_matrix(const scara_real q[4], scara_real A[SCARA_RESTRICT 16])
 {
@@ -794,7 +782,6 @@ void scara_mass_matrix(const scara_real q[4], scara_real A[SCARA_RESTRICT 16])
 }
 
 /* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 1 mul, 1 add, 0 div, 1 trig, 0 sqrt (3 total), 0 temporaries.
- * Stack frame: 16 B (double), 16 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_b(const scara_real q[4], scara_real B[SCARA_RESTRICT 24])
 {
@@ -825,7 +812,6 @@ void scara_coriolis_b(const scara_real q[4], scara_real B[SCARA_RESTRICT 24])
 }
 
 /* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 2 mul, 2 add, 0 div, 1 trig, 0 sqrt (5 total), 2 temporaries.
- * Stack frame: 16 B (double), 16 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_centrifugal_c(const scara_real q[4], scara_real C[SCARA_RESTRICT 16])
 {
@@ -850,7 +836,6 @@ void scara_centrifugal_c(const scara_real q[4], scara_real C[SCARA_RESTRICT 16])
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 10 mul, 5 add, 0 div, 2 trig, 0 sqrt (17 total), 5 temporaries.
- * Stack frame: 48 B (double), 48 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_matrix(const scara_real q[4], const scara_real qd[4], scara_real C[SCARA_RESTRICT 16])
 {
@@ -878,7 +863,6 @@ void scara_coriolis_matrix(const scara_real q[4], const scara_real qd[4], scara_
 }
 
 /* gravity torques G(q) = dU/dq. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 1 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4])
 {
@@ -891,7 +875,6 @@ void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4])
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 19 mul, 15 add, 0 div, 2 trig, 0 sqrt (36 total), 12 temporaries.
- * Stack frame: 64 B (double), 48 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real tau[SCARA_RESTRICT 4])
 {
@@ -914,7 +897,6 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 38 temporaries.
- * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4])
 {
@@ -1000,7 +982,6 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
 }
 
 /* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 25 mul, 13 add, 0 div, 4 trig, 0 sqrt (42 total), 13 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_kinetic_energy(const scara_real q[4], const scara_real qd[4], scara_real K[SCARA_RESTRICT 1])
 {
@@ -1023,7 +1004,6 @@ void scara_kinetic_energy(const scara_real q[4], const scara_real qd[4], scara_r
 }
 
 /* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 1 mul, 1 add, 0 div, 0 trig, 0 sqrt (2 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1])
 {
@@ -1031,7 +1011,6 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 22 temporaries.
- * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16])
 {
@@ -1078,7 +1057,6 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 71 mul, 48 add, 0 div, 4 trig, 0 sqrt (123 total), 46 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], const scara_real params[52], scara_real C[SCARA_RESTRICT 16])
 {
@@ -1149,7 +1127,6 @@ void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], 
 }
 
 /* gravity torques G(q) = dU/dq (parameters as an input). Cost: 1 mul, 2 add, 0 div, 0 trig, 0 sqrt (3 total), 1 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_gravity_param(const scara_real q[4], const scara_real params[52], scara_real G[SCARA_RESTRICT 4])
 {
@@ -1162,7 +1139,6 @@ void scara_gravity_param(const scara_real q[4], const scara_real params[52], sca
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 71 mul, 59 add, 0 div, 4 trig, 0 sqrt (134 total), 28 temporaries.
- * Stack frame: 160 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], const scara_real params[52], scara_real tau[SCARA_RESTRICT 4])
 {
@@ -1203,7 +1179,6 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 73 temporaries.
- * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4])
 {
@@ -1326,7 +1301,6 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
 }
 
 /* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 52 mul, 44 add, 0 div, 4 trig, 0 sqrt (100 total), 38 temporaries.
- * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real Y[SCARA_RESTRICT 208])
 {
@@ -1581,7 +1555,6 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
 }
 
 /* regressor of the 19 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 39 mul, 34 add, 0 div, 4 trig, 0 sqrt (77 total), 28 temporaries.
- * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real Yb[SCARA_RESTRICT 76])
 {
@@ -1694,7 +1667,6 @@ void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const s
 }
 
 /* the 19 base parameters (identifiable combinations) of standard parameters. Cost: 4 mul, 10 add, 0 div, 0 trig, 0 sqrt (14 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_base_parameters(const scara_real params[52], scara_real beta[SCARA_RESTRICT 19])
 {
@@ -1720,7 +1692,6 @@ void scara_base_parameters(const scara_real params[52], scara_real beta[SCARA_RE
 }
 
 /* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52])
 {
@@ -1779,7 +1750,6 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52])
 }
 
 /* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 53 mul, 28 add, 4 div, 1 trig, 0 sqrt (86 total), 38 temporaries.
- * Stack frame: 48 B (double), 32 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_mass_matrix_inverse(const scara_real q[4], scara_real Ainv[SCARA_RESTRICT 16])
 {
@@ -1877,7 +1847,6 @@ int scara_mass_matrix_inverse(const scara_real q[4], scara_real Ainv[SCARA_RESTR
 }
 
 /* partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd. Cost: 20 mul, 10 add, 0 div, 2 trig, 0 sqrt (32 total), 10 temporaries.
- * Stack frame: 64 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real dtau_dq[SCARA_RESTRICT 16], scara_real dtau_dqd[SCARA_RESTRICT 16])
 {
@@ -1927,7 +1896,6 @@ void scara_inverse_dynamics_derivatives(const scara_real q[4], const scara_real 
 }
 
 /* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 115 mul, 71 add, 4 div, 2 trig, 0 sqrt (192 total), 64 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4], scara_real dqdd_dq[SCARA_RESTRICT 16], scara_real dqdd_dqd[SCARA_RESTRICT 16], scara_real Ainv[SCARA_RESTRICT 16])
 {
@@ -2141,7 +2109,6 @@ int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real q
 }
 
 /* one step of the forward dynamics: (q, qd) after dt with tau held. Cost: 62 mul, 39 add, 4 div, 2 trig, 0 sqrt (107 total), 42 temporaries.
- * Stack frame: 160 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4])
 {
@@ -2253,7 +2220,6 @@ int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real t
 }
 
 /* one step of the forward dynamics and its Jacobians Fx, Fu. Cost: 163 mul, 82 add, 4 div, 2 trig, 0 sqrt (251 total), 103 temporaries.
- * Stack frame: 304 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4], scara_real Fx[SCARA_RESTRICT 64], scara_real Fu[SCARA_RESTRICT 32])
 {
@@ -2558,7 +2524,6 @@ int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const 
 }
 
 /* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 28 temporaries.
- * Stack frame: 192 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4])
 {

@@ -91,7 +91,6 @@ extern "C" {
  * In:  q[4] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 8 mul, 7 add, 0 div, 6 trig, 0 sqrt (21 total), 7 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_fk(const scara_real q[4], scara_real T[SCARA_RESTRICT 16]);
 
@@ -101,7 +100,6 @@ void scara_fk(const scara_real q[4], scara_real T[SCARA_RESTRICT 16]);
  * Out: T[64] 4 4x4 row-major transforms
  * Out: Tinv[64] 4 4x4 row-major inverses
  * Cost: 4 mul, 4 add, 0 div, 6 trig, 0 sqrt (14 total), 9 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_link_transforms(const scara_real q[4], scara_real T[SCARA_RESTRICT 64], scara_real Tinv[SCARA_RESTRICT 64]);
 
@@ -110,7 +108,6 @@ void scara_link_transforms(const scara_real q[4], scara_real T[SCARA_RESTRICT 64
  * In:  q[4] joint positions (rad or m)
  * Out: F[64] 4 4x4 row-major frames
  * Cost: 8 mul, 9 add, 0 div, 6 trig, 0 sqrt (23 total), 15 temporaries.
- * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_link_frames(const scara_real q[4], scara_real F[SCARA_RESTRICT 64]);
 
@@ -120,7 +117,6 @@ void scara_link_frames(const scara_real q[4], scara_real F[SCARA_RESTRICT 64]);
  * In:  q[4] joint positions (rad or m)
  * Out: J[24] 6x4 row-major
  * Cost: 4 mul, 4 add, 0 div, 4 trig, 0 sqrt (12 total), 3 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobian0(const scara_real q[4], scara_real J[SCARA_RESTRICT 24]);
 
@@ -129,7 +125,6 @@ void scara_jacobian0(const scara_real q[4], scara_real J[SCARA_RESTRICT 24]);
  * In:  q[4] joint positions (rad or m)
  * Out: J[24] 6x4 row-major
  * Cost: 17 mul, 10 add, 0 div, 6 trig, 0 sqrt (33 total), 12 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24]);
 
@@ -139,7 +134,6 @@ void scara_jacobianN(const scara_real q[4], scara_real J[SCARA_RESTRICT 24]);
  * In:  q[4] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 11 mul, 9 add, 0 div, 11 trig, 0 sqrt (31 total), 10 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_fk_pose(const scara_real q[4], scara_real x[SCARA_RESTRICT 6]);
 
@@ -153,7 +147,6 @@ void scara_fk_pose(const scara_real q[4], scara_real x[SCARA_RESTRICT 6]);
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 10 mul, 7 add, 0 div, 6 trig, 0 sqrt (23 total), 9 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 24]);
 
@@ -163,7 +156,6 @@ int scara_fk_pose_jacobian(const scara_real q[4], scara_real Ja[SCARA_RESTRICT 2
  * In:  qd[4] joint velocities (rad/s or m/s)
  * Out: Jd[24] 6x4 row-major
  * Cost: 6 mul, 7 add, 0 div, 4 trig, 0 sqrt (17 total), 5 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobian0_dot(const scara_real q[4], const scara_real qd[4], scara_real Jd[SCARA_RESTRICT 24]);
 
@@ -173,7 +165,6 @@ void scara_jacobian0_dot(const scara_real q[4], const scara_real qd[4], scara_re
  * In:  qd[4] joint velocities (rad/s or m/s)
  * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
  * Cost: 10 mul, 8 add, 0 div, 4 trig, 0 sqrt (22 total), 5 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_jacobian_dot_qd(const scara_real q[4], const scara_real qd[4], scara_real a[SCARA_RESTRICT 6]);
 
@@ -189,7 +180,6 @@ void scara_jacobian_dot_qd(const scara_real q[4], const scara_real qd[4], scara_
  * A NaN or infinite argument gives a count of 0 and SCARA_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
  * Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 68 temporaries.
- * Stack frame: 304 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[SCARA_RESTRICT 2]);
 
@@ -205,7 +195,6 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 59 mul, 184 add, 0 div, 6 trig, 1 sqrt (250 total), 113 temporaries.
- * Stack frame: 384 B (double), 240 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_real q[SCARA_RESTRICT 4]);
 
@@ -214,7 +203,6 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
  * In:  q[4] joint positions (rad or m)
  * Out: A[16] 4x4 row-major
  * Cost: 2 mul, 2 add, 0 div, 1 trig, 0 sqrt (5 total), 2 temporaries.
- * Stack frame: 16 B (double), 16 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_mass_matrix(const scara_real q[4], scara_real A[SCARA_RESTRICT 16]);
 
@@ -224,7 +212,6 @@ void scara_mass_matrix(const scara_real q[4], scara_real A[SCARA_RESTRICT 16]);
  * In:  q[4] joint positions (rad or m)
  * Out: B[24] 4x6 row-major
  * Cost: 1 mul, 1 add, 0 div, 1 trig, 0 sqrt (3 total), 0 temporaries.
- * Stack frame: 16 B (double), 16 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_b(const scara_real q[4], scara_real B[SCARA_RESTRICT 24]);
 
@@ -233,7 +220,6 @@ void scara_coriolis_b(const scara_real q[4], scara_real B[SCARA_RESTRICT 24]);
  * In:  q[4] joint positions (rad or m)
  * Out: C[16] 4x4 row-major
  * Cost: 2 mul, 2 add, 0 div, 1 trig, 0 sqrt (5 total), 2 temporaries.
- * Stack frame: 16 B (double), 16 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_centrifugal_c(const scara_real q[4], scara_real C[SCARA_RESTRICT 16]);
 
@@ -243,7 +229,6 @@ void scara_centrifugal_c(const scara_real q[4], scara_real C[SCARA_RESTRICT 16])
  * In:  qd[4] joint velocities (rad/s or m/s)
  * Out: C[16] 4x4 row-major
  * Cost: 10 mul, 5 add, 0 div, 2 trig, 0 sqrt (17 total), 5 temporaries.
- * Stack frame: 48 B (double), 48 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_matrix(const scara_real q[4], const scara_real qd[4], scara_real C[SCARA_RESTRICT 16]);
 
@@ -252,7 +237,6 @@ void scara_coriolis_matrix(const scara_real q[4], const scara_real qd[4], scara_
  * In:  q[4] joint positions (rad or m)
  * Out: G[4] joint torques (N m or N)
  * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 1 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4]);
 
@@ -264,7 +248,6 @@ void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4]);
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[4] joint torques (N m or N)
  * Cost: 19 mul, 15 add, 0 div, 2 trig, 0 sqrt (36 total), 12 temporaries.
- * Stack frame: 64 B (double), 48 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real tau[SCARA_RESTRICT 4]);
 
@@ -280,7 +263,6 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 38 temporaries.
- * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4]);
 
@@ -290,7 +272,6 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
  * In:  qd[4] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
  * Cost: 25 mul, 13 add, 0 div, 4 trig, 0 sqrt (42 total), 13 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_kinetic_energy(const scara_real q[4], const scara_real qd[4], scara_real K[SCARA_RESTRICT 1]);
 
@@ -299,7 +280,6 @@ void scara_kinetic_energy(const scara_real q[4], const scara_real qd[4], scara_r
  * In:  q[4] joint positions (rad or m)
  * Out: U[1] potential energy (J)
  * Cost: 1 mul, 1 add, 0 div, 0 trig, 0 sqrt (2 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1]);
 
@@ -309,7 +289,6 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[16] 4x4 row-major
  * Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 22 temporaries.
- * Stack frame: 80 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16]);
 
@@ -320,7 +299,6 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[16] 4x4 row-major
  * Cost: 71 mul, 48 add, 0 div, 4 trig, 0 sqrt (123 total), 46 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], const scara_real params[52], scara_real C[SCARA_RESTRICT 16]);
 
@@ -330,7 +308,6 @@ void scara_coriolis_matrix_param(const scara_real q[4], const scara_real qd[4], 
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[4] joint torques (N m or N)
  * Cost: 1 mul, 2 add, 0 div, 0 trig, 0 sqrt (3 total), 1 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_gravity_param(const scara_real q[4], const scara_real params[52], scara_real G[SCARA_RESTRICT 4]);
 
@@ -343,7 +320,6 @@ void scara_gravity_param(const scara_real q[4], const scara_real params[52], sca
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[4] joint torques (N m or N)
  * Cost: 71 mul, 59 add, 0 div, 4 trig, 0 sqrt (134 total), 28 temporaries.
- * Stack frame: 160 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], const scara_real params[52], scara_real tau[SCARA_RESTRICT 4]);
 
@@ -360,7 +336,6 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 73 temporaries.
- * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4]);
 
@@ -371,7 +346,6 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[208] 4x52 row-major
  * Cost: 52 mul, 44 add, 0 div, 4 trig, 0 sqrt (100 total), 38 temporaries.
- * Stack frame: 272 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real Y[SCARA_RESTRICT 208]);
 
@@ -383,7 +357,6 @@ void scara_regressor(const scara_real q[4], const scara_real qd[4], const scara_
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[76] 4x19 row-major
  * Cost: 39 mul, 34 add, 0 div, 4 trig, 0 sqrt (77 total), 28 temporaries.
- * Stack frame: 224 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real Yb[SCARA_RESTRICT 76]);
 
@@ -411,7 +384,6 @@ void scara_base_regressor(const scara_real q[4], const scara_real qd[4], const s
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[19] base parameters
  * Cost: 4 mul, 10 add, 0 div, 0 trig, 0 sqrt (14 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_base_parameters(const scara_real params[52], scara_real beta[SCARA_RESTRICT 19]);
 
@@ -419,7 +391,6 @@ void scara_base_parameters(const scara_real params[52], scara_real beta[SCARA_RE
  * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
  * Out: params[52] standard parameters
  * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52]);
 
@@ -433,7 +404,6 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52]);
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 53 mul, 28 add, 4 div, 1 trig, 0 sqrt (86 total), 38 temporaries.
- * Stack frame: 48 B (double), 32 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_mass_matrix_inverse(const scara_real q[4], scara_real Ainv[SCARA_RESTRICT 16]);
 
@@ -446,7 +416,6 @@ int scara_mass_matrix_inverse(const scara_real q[4], scara_real Ainv[SCARA_RESTR
  * Out: dtau_dq[16] 4x4 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[16] 4x4 row-major, [i*n+j] = d tau_i/d qd_j
  * Cost: 20 mul, 10 add, 0 div, 2 trig, 0 sqrt (32 total), 10 temporaries.
- * Stack frame: 64 B (double), 64 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_inverse_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real dtau_dq[SCARA_RESTRICT 16], scara_real dtau_dqd[SCARA_RESTRICT 16]);
 
@@ -466,7 +435,6 @@ void scara_inverse_dynamics_derivatives(const scara_real q[4], const scara_real 
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 115 mul, 71 add, 4 div, 2 trig, 0 sqrt (192 total), 64 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4], scara_real dqdd_dq[SCARA_RESTRICT 16], scara_real dqdd_dqd[SCARA_RESTRICT 16], scara_real Ainv[SCARA_RESTRICT 16]);
 
@@ -485,7 +453,6 @@ int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real q
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 62 mul, 39 add, 4 div, 2 trig, 0 sqrt (107 total), 42 temporaries.
- * Stack frame: 160 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4]);
 
@@ -508,7 +475,6 @@ int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real t
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 163 mul, 82 add, 4 div, 2 trig, 0 sqrt (251 total), 103 temporaries.
- * Stack frame: 304 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4], scara_real Fx[SCARA_RESTRICT 64], scara_real Fu[SCARA_RESTRICT 32]);
 
@@ -523,7 +489,6 @@ int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const 
  * Out: h[4] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[4] joint torques (N m or N)
  * Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 28 temporaries.
- * Stack frame: 192 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4]);
 

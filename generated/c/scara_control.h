@@ -44,12 +44,10 @@ typedef struct {
 } scara_pid_state;
 
 /* Zero the integral (start, or after a fault).
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void scara_pid_reset(scara_pid_state *state);
 
 /* Independent-joint PID: tau = sat(u).
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_pid_step(const scara_pid_gains *gains, scara_pid_state *state,
     const scara_real q[4], const scara_real qd[4],
@@ -57,7 +55,6 @@ int scara_pid_step(const scara_pid_gains *gains, scara_pid_state *state,
     scara_real dt, scara_real tau[4]);
 
 /* PID with gravity compensation: tau = sat(u + G(q)).
- * Stack frame: 192 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_pid_gravity_step(const scara_pid_gains *gains, scara_pid_state *state,
     const scara_real q[4], const scara_real qd[4],
@@ -65,7 +62,6 @@ int scara_pid_gravity_step(const scara_pid_gains *gains, scara_pid_state *state,
     scara_real dt, scara_real tau[4]);
 
 /* Computed torque: tau = sat(A(q) (qdd_des + u) + n(q, qd)), one inverse_dynamics call.
- * Stack frame: 224 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_computed_torque_step(const scara_pid_gains *gains,
     scara_pid_state *state, const scara_real q[4],

@@ -86,7 +86,6 @@ extern "C" {
  * Returns SCARA_E_INVALID_ARGUMENT, with q zero, when an entry of T or q_seed is NaN or
  * infinite, or T is not a rigid transform (its last row (0, 0, 0, 1), its rotation
  * orthonormal to SCARA_IK_SOLVE_ORTHO_TOL).
- * Stack frame: 1312 B (double), 736 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int scara_ik_solve(const scara_real T[16], const scara_real q_seed[4],
     scara_real q[4]);

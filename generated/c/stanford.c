@@ -48,7 +48,6 @@ static int stanford_all_finite(const stanford_real *x, int n)
 }
 
 /* forward kinematics: pose of the tool in the world frame. Cost: 45 mul, 23 add, 0 div, 10 trig, 0 sqrt (78 total), 32 temporaries.
- * Stack frame: 160 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16])
 {
@@ -108,7 +107,6 @@ void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16]
 }
 
 /* the elementary DH transforms T(i-1,i) and their inverses. Cost: 0 mul, 8 add, 0 div, 10 trig, 0 sqrt (18 total), 16 temporaries.
- * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 96], stanford_real Tinv[STANFORD_RESTRICT 96])
 {
@@ -326,7 +324,6 @@ void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD
 }
 
 /* every link frame in the world frame. Cost: 46 mul, 32 add, 0 div, 10 trig, 0 sqrt (88 total), 48 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RESTRICT 96])
 {
@@ -482,7 +479,6 @@ void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RES
 }
 
 /* geometric Jacobian in the world (base) frame, 0Jn. Cost: 48 mul, 24 add, 0 div, 8 trig, 0 sqrt (80 total), 30 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36])
 {
@@ -559,7 +555,6 @@ void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTR
 }
 
 /* geometric Jacobian in the tool frame, nJn. Cost: 76 mul, 34 add, 0 div, 10 trig, 0 sqrt (120 total), 35 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36])
 {
@@ -642,7 +637,6 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
 }
 
 /* tool position and roll-pitch-yaw angles. Cost: 50 mul, 24 add, 0 div, 15 trig, 0 sqrt (89 total), 41 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6])
 {
@@ -702,7 +696,6 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
 }
 
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 90 mul, 41 add, 2 div, 10 trig, 1 sqrt (144 total), 47 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFORD_RESTRICT 36])
 {
@@ -816,7 +809,6 @@ int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFOR
 }
 
 /* time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k. Cost: 144 mul, 96 add, 0 div, 8 trig, 0 sqrt (248 total), 64 temporaries.
- * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobian0_dot(const stanford_real q[6], const stanford_real qd[6], stanford_real Jd[STANFORD_RESTRICT 36])
 {
@@ -927,7 +919,6 @@ void stanford_jacobian0_dot(const stanford_real q[6], const stanford_real qd[6],
 }
 
 /* the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd). Cost: 169 mul, 112 add, 0 div, 8 trig, 0 sqrt (289 total), 64 temporaries.
- * Stack frame: 352 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobian_dot_qd(const stanford_real q[6], const stanford_real qd[6], stanford_real a[STANFORD_RESTRICT 6])
 {
@@ -1008,7 +999,6 @@ void stanford_jacobian_dot_qd(const stanford_real q[6], const stanford_real qd[6
 }
 
 /* inverse geometric model: every closed-form solution for a tool pose. Cost: 223 mul, 584 add, 0 div, 51 trig, 7 sqrt (865 total), 242 temporaries.
- * Stack frame: 1072 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48], int status[STANFORD_RESTRICT 8])
 {
@@ -1330,7 +1320,6 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
 }
 
 /* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 289 mul, 677 add, 0 div, 53 trig, 7 sqrt (1026 total), 397 temporaries.
- * Stack frame: 1136 B (double), 576 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6])
 {
@@ -1761,7 +1750,6 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
 }
 
 /* inverse of the geometric Jacobian jacobian0 by elimination with partial pivoting. Cost: 330 mul, 265 add, 6 div, 8 trig, 0 sqrt (609 total), 507 temporaries.
- * Stack frame: 736 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36])
 {
@@ -2329,7 +2317,6 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
 }
 
 /* Yoshikawa manipulability sqrt(det(J J^T)) = |det J|, the product of the pivots. Cost: 124 mul, 90 add, 5 div, 8 trig, 0 sqrt (227 total), 240 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_RESTRICT 1])
 {
@@ -2581,7 +2568,6 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 63 mul, 49 add, 0 div, 6 trig, 0 sqrt (118 total), 77 temporaries.
- * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36])
 {
@@ -2704,7 +2690,6 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
 }
 
 /* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 273 mul, 173 add, 0 div, 6 trig, 0 sqrt (452 total), 121 temporaries.
- * Stack frame: 512 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_RESTRICT 90])
 {
@@ -2925,7 +2910,6 @@ void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_REST
 }
 
 /* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 165 mul, 95 add, 0 div, 6 trig, 0 sqrt (266 total), 69 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_RESTRICT 36])
 {
@@ -3040,7 +3024,6 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 425 mul, 287 add, 0 div, 6 trig, 0 sqrt (718 total), 220 temporaries.
- * Stack frame: 928 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36])
 {
@@ -3306,7 +3289,6 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
 }
 
 /* gravity torques G(q) = dU/dq. Cost: 15 mul, 7 add, 0 div, 6 trig, 0 sqrt (28 total), 8 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRICT 6])
 {
@@ -3329,7 +3311,6 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 128 mul, 95 add, 0 div, 6 trig, 0 sqrt (229 total), 85 temporaries.
- * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6])
 {
@@ -3430,7 +3411,6 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau. Cost: 289 mul, 192 add, 6 div, 6 trig, 0 sqrt (493 total), 171 temporaries.
- * Stack frame: 464 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6])
 {
@@ -3666,7 +3646,6 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
 }
 
 /* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 113 mul, 64 add, 0 div, 8 trig, 0 sqrt (185 total), 41 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6], stanford_real K[STANFORD_RESTRICT 1])
 {
@@ -3719,7 +3698,6 @@ void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6]
 }
 
 /* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 7 mul, 5 add, 0 div, 6 trig, 0 sqrt (18 total), 2 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFORD_RESTRICT 1])
 {
@@ -3730,7 +3708,6 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 110 mul, 128 add, 0 div, 8 trig, 0 sqrt (246 total), 150 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36])
 {
@@ -3927,7 +3904,6 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 1142 mul, 917 add, 0 div, 8 trig, 0 sqrt (2067 total), 576 temporaries.
- * Stack frame: 1712 B (double), 960 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36])
 {
@@ -4550,7 +4526,6 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
 }
 
 /* gravity torques G(q) = dU/dq (parameters as an input). Cost: 78 mul, 57 add, 0 div, 8 trig, 0 sqrt (143 total), 39 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_gravity_param(const stanford_real q[6], const stanford_real params[78], stanford_real G[STANFORD_RESTRICT 6])
 {
@@ -4606,7 +4581,6 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 298 mul, 329 add, 0 div, 8 trig, 0 sqrt (635 total), 151 temporaries.
- * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6])
 {
@@ -4774,7 +4748,6 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 503 mul, 487 add, 6 div, 8 trig, 0 sqrt (1004 total), 319 temporaries.
- * Stack frame: 1216 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6])
 {
@@ -5159,7 +5132,6 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
 }
 
 /* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 514 mul, 357 add, 0 div, 8 trig, 0 sqrt (879 total), 264 temporaries.
- * Stack frame: 1712 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468])
 {
@@ -5902,7 +5874,6 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
 }
 
 /* regressor of the 49 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 394 mul, 262 add, 0 div, 8 trig, 0 sqrt (664 total), 193 temporaries.
- * Stack frame: 1360 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Yb[STANFORD_RESTRICT 294])
 {
@@ -6400,7 +6371,6 @@ void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6]
 }
 
 /* the 49 base parameters (identifiable combinations) of standard parameters. Cost: 5 mul, 30 add, 0 div, 0 trig, 0 sqrt (35 total), 2 temporaries.
- * Stack frame: 40 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_base_parameters(const stanford_real params[78], stanford_real beta[STANFORD_RESTRICT 49])
 {
@@ -6458,7 +6428,6 @@ void stanford_base_parameters(const stanford_real params[78], stanford_real beta
 }
 
 /* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78])
 {
@@ -6543,7 +6512,6 @@ void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78])
 }
 
 /* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 224 mul, 136 add, 6 div, 6 trig, 0 sqrt (372 total), 145 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_mass_matrix_inverse(const stanford_real q[6], stanford_real Ainv[STANFORD_RESTRICT 36])
 {
@@ -6783,7 +6751,6 @@ int stanford_mass_matrix_inverse(const stanford_real q[6], stanford_real Ainv[ST
 }
 
 /* partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd. Cost: 615 mul, 452 add, 0 div, 6 trig, 0 sqrt (1073 total), 285 temporaries.
- * Stack frame: 1248 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real dtau_dq[STANFORD_RESTRICT 36], stanford_real dtau_dqd[STANFORD_RESTRICT 36])
 {
@@ -7150,7 +7117,6 @@ void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanf
 }
 
 /* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 1266 mul, 964 add, 6 div, 6 trig, 0 sqrt (2242 total), 543 temporaries.
- * Stack frame: 1888 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6], stanford_real dqdd_dq[STANFORD_RESTRICT 36], stanford_real dqdd_dqd[STANFORD_RESTRICT 36], stanford_real Ainv[STANFORD_RESTRICT 36])
 {
@@ -7938,7 +7904,6 @@ int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanfo
 }
 
 /* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 644 mul, 436 add, 18 div, 8 trig, 0 sqrt (1106 total), 345 temporaries.
- * Stack frame: 592 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[STANFORD_RESTRICT 36])
 {
@@ -8415,7 +8380,6 @@ int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[S
 }
 
 /* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1107 mul, 794 add, 18 div, 8 trig, 0 sqrt (1927 total), 524 temporaries.
- * Stack frame: 1184 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real qd[6], stanford_real Lambda[STANFORD_RESTRICT 36], stanford_real mu[STANFORD_RESTRICT 6], stanford_real p[STANFORD_RESTRICT 6])
 {
@@ -9167,7 +9131,6 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
 }
 
 /* one step of the forward dynamics: (q, qd) after dt with tau held. Cost: 301 mul, 204 add, 6 div, 6 trig, 0 sqrt (517 total), 177 temporaries.
- * Stack frame: 528 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_step(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real dt[1], stanford_real q_next[STANFORD_RESTRICT 6], stanford_real qd_next[STANFORD_RESTRICT 6])
 {
@@ -9439,7 +9402,6 @@ int stanford_step(const stanford_real q[6], const stanford_real qd[6], const sta
 }
 
 /* one step of the forward dynamics and its Jacobians Fx, Fu. Cost: 1437 mul, 1019 add, 6 div, 6 trig, 0 sqrt (2468 total), 658 temporaries.
- * Stack frame: 1696 B (double), 928 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_step_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real dt[1], stanford_real q_next[STANFORD_RESTRICT 6], stanford_real qd_next[STANFORD_RESTRICT 6], stanford_real Fx[STANFORD_RESTRICT 144], stanford_real Fu[STANFORD_RESTRICT 72])
 {
@@ -10456,7 +10418,6 @@ int stanford_step_derivatives(const stanford_real q[6], const stanford_real qd[6
 }
 
 /* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 259 mul, 168 add, 0 div, 10 trig, 0 sqrt (437 total), 193 temporaries.
- * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanford_real T[STANFORD_RESTRICT 16], stanford_real J[STANFORD_RESTRICT 36], stanford_real A[STANFORD_RESTRICT 36], stanford_real h[STANFORD_RESTRICT 6], stanford_real G[STANFORD_RESTRICT 6])
 {

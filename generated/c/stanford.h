@@ -109,7 +109,6 @@ extern "C" {
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 45 mul, 23 add, 0 div, 10 trig, 0 sqrt (78 total), 32 temporaries.
- * Stack frame: 160 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16]);
 
@@ -119,7 +118,6 @@ void stanford_fk(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 16]
  * Out: T[96] 6 4x4 row-major transforms
  * Out: Tinv[96] 6 4x4 row-major inverses
  * Cost: 0 mul, 8 add, 0 div, 10 trig, 0 sqrt (18 total), 16 temporaries.
- * Stack frame: 192 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD_RESTRICT 96], stanford_real Tinv[STANFORD_RESTRICT 96]);
 
@@ -128,7 +126,6 @@ void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
  * Cost: 46 mul, 32 add, 0 div, 10 trig, 0 sqrt (88 total), 48 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RESTRICT 96]);
 
@@ -138,7 +135,6 @@ void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RES
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 48 mul, 24 add, 0 div, 8 trig, 0 sqrt (80 total), 30 temporaries.
- * Stack frame: 128 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36]);
 
@@ -147,7 +143,6 @@ void stanford_jacobian0(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 76 mul, 34 add, 0 div, 10 trig, 0 sqrt (120 total), 35 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTRICT 36]);
 
@@ -157,7 +152,6 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 50 mul, 24 add, 0 div, 15 trig, 0 sqrt (89 total), 41 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6]);
 
@@ -171,7 +165,6 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 90 mul, 41 add, 2 div, 10 trig, 1 sqrt (144 total), 47 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFORD_RESTRICT 36]);
 
@@ -181,7 +174,6 @@ int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFOR
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: Jd[36] 6x6 row-major
  * Cost: 144 mul, 96 add, 0 div, 8 trig, 0 sqrt (248 total), 64 temporaries.
- * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobian0_dot(const stanford_real q[6], const stanford_real qd[6], stanford_real Jd[STANFORD_RESTRICT 36]);
 
@@ -191,7 +183,6 @@ void stanford_jacobian0_dot(const stanford_real q[6], const stanford_real qd[6],
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
  * Cost: 169 mul, 112 add, 0 div, 8 trig, 0 sqrt (289 total), 64 temporaries.
- * Stack frame: 352 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_jacobian_dot_qd(const stanford_real q[6], const stanford_real qd[6], stanford_real a[STANFORD_RESTRICT 6]);
 
@@ -209,7 +200,6 @@ void stanford_jacobian_dot_qd(const stanford_real q[6], const stanford_real qd[6
  * A NaN or infinite argument gives a count of 0 and STANFORD_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
  * Cost: 223 mul, 584 add, 0 div, 51 trig, 7 sqrt (865 total), 242 temporaries.
- * Stack frame: 1072 B (double), 592 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48], int status[STANFORD_RESTRICT 8]);
 
@@ -225,7 +215,6 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 289 mul, 677 add, 0 div, 53 trig, 7 sqrt (1026 total), 397 temporaries.
- * Stack frame: 1136 B (double), 576 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6]);
 
@@ -240,7 +229,6 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 330 mul, 265 add, 6 div, 8 trig, 0 sqrt (609 total), 507 temporaries.
- * Stack frame: 736 B (double), 336 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36]);
 
@@ -249,7 +237,6 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
  * Cost: 124 mul, 90 add, 5 div, 8 trig, 0 sqrt (227 total), 240 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_RESTRICT 1]);
 
@@ -258,7 +245,6 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
  * Cost: 63 mul, 49 add, 0 div, 6 trig, 0 sqrt (118 total), 77 temporaries.
- * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -268,7 +254,6 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
  * Cost: 273 mul, 173 add, 0 div, 6 trig, 0 sqrt (452 total), 121 temporaries.
- * Stack frame: 512 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_RESTRICT 90]);
 
@@ -277,7 +262,6 @@ void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_REST
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
  * Cost: 165 mul, 95 add, 0 div, 6 trig, 0 sqrt (266 total), 69 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -287,7 +271,6 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
  * Cost: 425 mul, 287 add, 0 div, 6 trig, 0 sqrt (718 total), 220 temporaries.
- * Stack frame: 928 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -296,7 +279,6 @@ void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6
  * In:  q[6] joint positions (rad or m)
  * Out: G[6] joint torques (N m or N)
  * Cost: 15 mul, 7 add, 0 div, 6 trig, 0 sqrt (28 total), 8 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRICT 6]);
 
@@ -308,7 +290,6 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
  * Cost: 128 mul, 95 add, 0 div, 6 trig, 0 sqrt (229 total), 85 temporaries.
- * Stack frame: 336 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -324,7 +305,6 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 289 mul, 192 add, 6 div, 6 trig, 0 sqrt (493 total), 171 temporaries.
- * Stack frame: 464 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -334,7 +314,6 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
  * Cost: 113 mul, 64 add, 0 div, 8 trig, 0 sqrt (185 total), 41 temporaries.
- * Stack frame: 240 B (double), 144 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6], stanford_real K[STANFORD_RESTRICT 1]);
 
@@ -343,7 +322,6 @@ void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6]
  * In:  q[6] joint positions (rad or m)
  * Out: U[1] potential energy (J)
  * Cost: 7 mul, 5 add, 0 div, 6 trig, 0 sqrt (18 total), 2 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFORD_RESTRICT 1]);
 
@@ -353,7 +331,6 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
  * Cost: 110 mul, 128 add, 0 div, 8 trig, 0 sqrt (246 total), 150 temporaries.
- * Stack frame: 208 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -364,7 +341,6 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
  * Cost: 1142 mul, 917 add, 0 div, 8 trig, 0 sqrt (2067 total), 576 temporaries.
- * Stack frame: 1712 B (double), 960 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -374,7 +350,6 @@ void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_rea
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
  * Cost: 78 mul, 57 add, 0 div, 8 trig, 0 sqrt (143 total), 39 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_gravity_param(const stanford_real q[6], const stanford_real params[78], stanford_real G[STANFORD_RESTRICT 6]);
 
@@ -387,7 +362,6 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
  * Cost: 298 mul, 329 add, 0 div, 8 trig, 0 sqrt (635 total), 151 temporaries.
- * Stack frame: 736 B (double), 416 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -404,7 +378,6 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 503 mul, 487 add, 6 div, 8 trig, 0 sqrt (1004 total), 319 temporaries.
- * Stack frame: 1216 B (double), 640 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -415,7 +388,6 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
  * Cost: 514 mul, 357 add, 0 div, 8 trig, 0 sqrt (879 total), 264 temporaries.
- * Stack frame: 1712 B (double), 816 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468]);
 
@@ -427,7 +399,6 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[294] 6x49 row-major
  * Cost: 394 mul, 262 add, 0 div, 8 trig, 0 sqrt (664 total), 193 temporaries.
- * Stack frame: 1360 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Yb[STANFORD_RESTRICT 294]);
 
@@ -485,7 +456,6 @@ void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6]
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[49] base parameters
  * Cost: 5 mul, 30 add, 0 div, 0 trig, 0 sqrt (35 total), 2 temporaries.
- * Stack frame: 40 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_base_parameters(const stanford_real params[78], stanford_real beta[STANFORD_RESTRICT 49]);
 
@@ -493,7 +463,6 @@ void stanford_base_parameters(const stanford_real params[78], stanford_real beta
  * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
  * Out: params[78] standard parameters
  * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
 
@@ -507,7 +476,6 @@ void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 224 mul, 136 add, 6 div, 6 trig, 0 sqrt (372 total), 145 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_mass_matrix_inverse(const stanford_real q[6], stanford_real Ainv[STANFORD_RESTRICT 36]);
 
@@ -520,7 +488,6 @@ int stanford_mass_matrix_inverse(const stanford_real q[6], stanford_real Ainv[ST
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
  * Cost: 615 mul, 452 add, 0 div, 6 trig, 0 sqrt (1073 total), 285 temporaries.
- * Stack frame: 1248 B (double), 672 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real dtau_dq[STANFORD_RESTRICT 36], stanford_real dtau_dqd[STANFORD_RESTRICT 36]);
 
@@ -540,7 +507,6 @@ void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanf
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1266 mul, 964 add, 6 div, 6 trig, 0 sqrt (2242 total), 543 temporaries.
- * Stack frame: 1888 B (double), 832 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6], stanford_real dqdd_dq[STANFORD_RESTRICT 36], stanford_real dqdd_dqd[STANFORD_RESTRICT 36], stanford_real Ainv[STANFORD_RESTRICT 36]);
 
@@ -557,7 +523,6 @@ int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanfo
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 644 mul, 436 add, 18 div, 8 trig, 0 sqrt (1106 total), 345 temporaries.
- * Stack frame: 592 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[STANFORD_RESTRICT 36]);
 
@@ -579,7 +544,6 @@ int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[S
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1107 mul, 794 add, 18 div, 8 trig, 0 sqrt (1927 total), 524 temporaries.
- * Stack frame: 1184 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real qd[6], stanford_real Lambda[STANFORD_RESTRICT 36], stanford_real mu[STANFORD_RESTRICT 6], stanford_real p[STANFORD_RESTRICT 6]);
 
@@ -598,7 +562,6 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 301 mul, 204 add, 6 div, 6 trig, 0 sqrt (517 total), 177 temporaries.
- * Stack frame: 528 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_step(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real dt[1], stanford_real q_next[STANFORD_RESTRICT 6], stanford_real qd_next[STANFORD_RESTRICT 6]);
 
@@ -621,7 +584,6 @@ int stanford_step(const stanford_real q[6], const stanford_real qd[6], const sta
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1437 mul, 1019 add, 6 div, 6 trig, 0 sqrt (2468 total), 658 temporaries.
- * Stack frame: 1696 B (double), 928 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_step_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real dt[1], stanford_real q_next[STANFORD_RESTRICT 6], stanford_real qd_next[STANFORD_RESTRICT 6], stanford_real Fx[STANFORD_RESTRICT 144], stanford_real Fu[STANFORD_RESTRICT 72]);
 
@@ -636,7 +598,6 @@ int stanford_step_derivatives(const stanford_real q[6], const stanford_real qd[6
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
  * Cost: 259 mul, 168 add, 0 div, 10 trig, 0 sqrt (437 total), 193 temporaries.
- * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanford_real T[STANFORD_RESTRICT 16], stanford_real J[STANFORD_RESTRICT 36], stanford_real A[STANFORD_RESTRICT 36], stanford_real h[STANFORD_RESTRICT 6], stanford_real G[STANFORD_RESTRICT 6]);
 

@@ -44,12 +44,10 @@ typedef struct {
 } stanford_pid_state;
 
 /* Zero the integral (start, or after a fault).
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void stanford_pid_reset(stanford_pid_state *state);
 
 /* Independent-joint PID: tau = sat(u).
- * Stack frame: 144 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_pid_step(const stanford_pid_gains *gains, stanford_pid_state *state,
     const stanford_real q[6], const stanford_real qd[6],
@@ -57,7 +55,6 @@ int stanford_pid_step(const stanford_pid_gains *gains, stanford_pid_state *state
     stanford_real dt, stanford_real tau[6]);
 
 /* PID with gravity compensation: tau = sat(u + G(q)).
- * Stack frame: 240 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_pid_gravity_step(const stanford_pid_gains *gains, stanford_pid_state *state,
     const stanford_real q[6], const stanford_real qd[6],
@@ -65,7 +62,6 @@ int stanford_pid_gravity_step(const stanford_pid_gains *gains, stanford_pid_stat
     stanford_real dt, stanford_real tau[6]);
 
 /* Computed torque: tau = sat(A(q) (qdd_des + u) + n(q, qd)), one inverse_dynamics call.
- * Stack frame: 304 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_computed_torque_step(const stanford_pid_gains *gains,
     stanford_pid_state *state, const stanford_real q[6],

@@ -86,7 +86,6 @@ extern "C" {
  * Returns STANFORD_E_INVALID_ARGUMENT, with q zero, when an entry of T or q_seed is NaN or
  * infinite, or T is not a rigid transform (its last row (0, 0, 0, 1), its rotation
  * orthonormal to STANFORD_IK_SOLVE_ORTHO_TOL).
- * Stack frame: 2080 B (double), 1168 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int stanford_ik_solve(const stanford_real T[16], const stanford_real q_seed[6],
     stanford_real q[6]);

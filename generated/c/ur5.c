@@ -48,7 +48,6 @@ static int ur5_all_finite(const ur5_real *x, int n)
 }
 
 /* forward kinematics: pose of the tool in the world frame. Cost: 38 mul, 26 add, 0 div, 12 trig, 0 sqrt (76 total), 22 temporaries.
- * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_fk(const ur5_real q[6], ur5_real T[UR5_RESTRICT 16])
 {
@@ -97,7 +96,6 @@ void ur5_fk(const ur5_real q[6], ur5_real T[UR5_RESTRICT 16])
 }
 
 /* the elementary DH transforms T(i-1,i) and their inverses. Cost: 4 mul, 10 add, 0 div, 12 trig, 0 sqrt (26 total), 18 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_link_transforms(const ur5_real q[6], ur5_real T[UR5_RESTRICT 96], ur5_real Tinv[UR5_RESTRICT 96])
 {
@@ -320,7 +318,6 @@ void ur5_link_transforms(const ur5_real q[6], ur5_real T[UR5_RESTRICT 96], ur5_r
 }
 
 /* every link frame in the world frame. Cost: 50 mul, 41 add, 0 div, 12 trig, 0 sqrt (103 total), 49 temporaries.
- * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96])
 {
@@ -478,7 +475,6 @@ void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96])
 }
 
 /* geometric Jacobian in the world (base) frame, 0Jn. Cost: 52 mul, 28 add, 0 div, 10 trig, 0 sqrt (90 total), 43 temporaries.
- * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_jacobian0(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36])
 {
@@ -567,7 +563,6 @@ void ur5_jacobian0(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36])
 }
 
 /* geometric Jacobian in the tool frame, nJn. Cost: 100 mul, 53 add, 0 div, 12 trig, 0 sqrt (165 total), 56 temporaries.
- * Stack frame: 304 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36])
 {
@@ -672,7 +667,6 @@ void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36])
 }
 
 /* tool position and roll-pitch-yaw angles. Cost: 40 mul, 25 add, 0 div, 17 trig, 0 sqrt (82 total), 26 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6])
 {
@@ -716,7 +710,6 @@ void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6])
 }
 
 /* analytic Jacobian d(x, y, z, roll, pitch, yaw)/dq (thesis eq. 3.4). Cost: 83 mul, 42 add, 2 div, 12 trig, 1 sqrt (140 total), 56 temporaries.
- * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_fk_pose_jacobian(const ur5_real q[6], ur5_real Ja[UR5_RESTRICT 36])
 {
@@ -838,7 +831,6 @@ int ur5_fk_pose_jacobian(const ur5_real q[6], ur5_real Ja[UR5_RESTRICT 36])
 }
 
 /* time derivative of jacobian0 along qd: J-dot = sum_k dJ/dq_k qd_k. Cost: 146 mul, 94 add, 0 div, 10 trig, 0 sqrt (250 total), 88 temporaries.
- * Stack frame: 384 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_jacobian0_dot(const ur5_real q[6], const ur5_real qd[6], ur5_real Jd[UR5_RESTRICT 36])
 {
@@ -972,7 +964,6 @@ void ur5_jacobian0_dot(const ur5_real q[6], const ur5_real qd[6], ur5_real Jd[UR
 }
 
 /* the tool's bias acceleration J-dot qd (xdd = J qdd + J-dot qd). Cost: 173 mul, 116 add, 0 div, 10 trig, 0 sqrt (299 total), 95 temporaries.
- * Stack frame: 512 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_jacobian_dot_qd(const ur5_real q[6], const ur5_real qd[6], ur5_real a[UR5_RESTRICT 6])
 {
@@ -1083,7 +1074,6 @@ void ur5_jacobian_dot_qd(const ur5_real q[6], const ur5_real qd[6], ur5_real a[U
 }
 
 /* inverse geometric model: every closed-form solution for a tool pose. Cost: 283 mul, 670 add, 0 div, 58 trig, 7 sqrt (1018 total), 411 temporaries.
- * Stack frame: 1280 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_ik(const ur5_real T[16], ur5_real q[UR5_RESTRICT 48], int status[UR5_RESTRICT 8])
 {
@@ -1574,7 +1564,6 @@ int ur5_ik(const ur5_real T[16], ur5_real q[UR5_RESTRICT 48], int status[UR5_RES
 }
 
 /* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 589 mul, 1226 add, 0 div, 58 trig, 7 sqrt (1880 total), 845 temporaries.
- * Stack frame: 2032 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_ik_nearest(const ur5_real T[16], const ur5_real q_ref[6], ur5_real q[UR5_RESTRICT 6])
 {
@@ -2452,7 +2441,6 @@ int ur5_ik_nearest(const ur5_real T[16], const ur5_real q_ref[6], ur5_real q[UR5
 }
 
 /* inverse of the geometric Jacobian jacobian0 by elimination with partial pivoting. Cost: 333 mul, 268 add, 6 div, 10 trig, 0 sqrt (617 total), 531 temporaries.
- * Stack frame: 720 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36])
 {
@@ -3045,7 +3033,6 @@ int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36])
 }
 
 /* Yoshikawa manipulability sqrt(det(J J^T)) = |det J|, the product of the pivots. Cost: 127 mul, 93 add, 5 div, 10 trig, 0 sqrt (235 total), 264 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1])
 {
@@ -3322,7 +3309,6 @@ void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1])
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal. Cost: 60 mul, 47 add, 0 div, 12 trig, 0 sqrt (119 total), 40 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36])
 {
@@ -3411,7 +3397,6 @@ void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36])
 }
 
 /* Coriolis matrix B(q) of the Armstrong form (thesis eq. 4.6). Cost: 299 mul, 220 add, 0 div, 8 trig, 0 sqrt (527 total), 195 temporaries.
- * Stack frame: 576 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90])
 {
@@ -3707,7 +3692,6 @@ void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90])
 }
 
 /* centrifugal matrix C(q) of the Armstrong form (thesis eq. 4.6). Cost: 207 mul, 145 add, 0 div, 8 trig, 0 sqrt (360 total), 111 temporaries.
- * Stack frame: 544 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36])
 {
@@ -3865,7 +3849,6 @@ void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36])
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque. Cost: 484 mul, 347 add, 0 div, 8 trig, 0 sqrt (839 total), 295 temporaries.
- * Stack frame: 848 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[UR5_RESTRICT 36])
 {
@@ -4207,7 +4190,6 @@ void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[U
 }
 
 /* gravity torques G(q) = dU/dq. Cost: 7 mul, 6 add, 0 div, 6 trig, 0 sqrt (19 total), 5 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6])
 {
@@ -4225,7 +4207,6 @@ void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6])
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 167 mul, 132 add, 0 div, 8 trig, 0 sqrt (307 total), 111 temporaries.
- * Stack frame: 416 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real tau[UR5_RESTRICT 6])
 {
@@ -4353,7 +4334,6 @@ void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_r
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau. Cost: 331 mul, 230 add, 6 div, 12 trig, 0 sqrt (579 total), 201 temporaries.
- * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6])
 {
@@ -4622,7 +4602,6 @@ int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_re
 }
 
 /* kinetic energy 1/2 qd^T A qd (links and rotors). Cost: 127 mul, 75 add, 0 div, 10 trig, 0 sqrt (212 total), 45 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR5_RESTRICT 1])
 {
@@ -4679,7 +4658,6 @@ void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR
 }
 
 /* gravitational potential energy U(q), zero with every COM at the world origin. Cost: 13 mul, 8 add, 0 div, 7 trig, 0 sqrt (28 total), 11 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1])
 {
@@ -4701,7 +4679,6 @@ void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1])
 }
 
 /* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 164 mul, 162 add, 0 div, 10 trig, 0 sqrt (336 total), 184 temporaries.
- * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_real A[UR5_RESTRICT 36])
 {
@@ -4933,7 +4910,6 @@ void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_r
 }
 
 /* Christoffel matrix C(q, qd): C qd is the Coriolis/centrifugal torque (parameters as an input). Cost: 1150 mul, 996 add, 0 div, 10 trig, 0 sqrt (2156 total), 686 temporaries.
- * Stack frame: 2016 B (double), 1040 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real params[78], ur5_real C[UR5_RESTRICT 36])
 {
@@ -5667,7 +5643,6 @@ void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const 
 }
 
 /* gravity torques G(q) = dU/dq (parameters as an input). Cost: 94 mul, 63 add, 0 div, 10 trig, 0 sqrt (167 total), 63 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real G[UR5_RESTRICT 6])
 {
@@ -5748,7 +5723,6 @@ void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real 
 }
 
 /* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler) (parameters as an input). Cost: 329 mul, 360 add, 0 div, 10 trig, 0 sqrt (699 total), 172 temporaries.
- * Stack frame: 960 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], const ur5_real params[78], ur5_real tau[UR5_RESTRICT 6])
 {
@@ -5938,7 +5912,6 @@ void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const
 }
 
 /* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 587 mul, 550 add, 6 div, 10 trig, 0 sqrt (1153 total), 406 temporaries.
- * Stack frame: 1360 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real params[78], ur5_real qdd[UR5_RESTRICT 6])
 {
@@ -6411,7 +6384,6 @@ int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const 
 }
 
 /* regressor Y(q, qd, qdd) of the standard parameters: tau = Y params. Cost: 853 mul, 613 add, 0 div, 10 trig, 0 sqrt (1476 total), 475 temporaries.
- * Stack frame: 2416 B (double), 1152 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Y[UR5_RESTRICT 468])
 {
@@ -7366,7 +7338,6 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
 }
 
 /* regressor of the 52 base parameters: tau = Yb(q, qd, qdd) beta. Cost: 605 mul, 428 add, 0 div, 10 trig, 0 sqrt (1043 total), 331 temporaries.
- * Stack frame: 1712 B (double), 864 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Yb[UR5_RESTRICT 312])
 {
@@ -8021,7 +7992,6 @@ void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_rea
 }
 
 /* the 52 base parameters (identifiable combinations) of standard parameters. Cost: 18 mul, 43 add, 0 div, 0 trig, 0 sqrt (61 total), 9 temporaries.
- * Stack frame: 104 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_base_parameters(const ur5_real params[78], ur5_real beta[UR5_RESTRICT 52])
 {
@@ -8089,7 +8059,6 @@ void ur5_base_parameters(const ur5_real params[78], ur5_real beta[UR5_RESTRICT 5
 }
 
 /* the robot file's standard parameters, in the _param functions' order. Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78])
 {
@@ -8174,7 +8143,6 @@ void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78])
 }
 
 /* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 217 mul, 137 add, 6 div, 12 trig, 0 sqrt (372 total), 120 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_mass_matrix_inverse(const ur5_real q[6], ur5_real Ainv[UR5_RESTRICT 36])
 {
@@ -8392,7 +8360,6 @@ int ur5_mass_matrix_inverse(const ur5_real q[6], ur5_real Ainv[UR5_RESTRICT 36])
 }
 
 /* partial derivatives of the inverse dynamics: d tau/d q and d tau/d qd. Cost: 832 mul, 637 add, 0 div, 8 trig, 0 sqrt (1477 total), 428 temporaries.
- * Stack frame: 1520 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real dtau_dq[UR5_RESTRICT 36], ur5_real dtau_dqd[UR5_RESTRICT 36])
 {
@@ -8903,7 +8870,6 @@ void ur5_inverse_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6],
 }
 
 /* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 1535 mul, 1204 add, 6 div, 12 trig, 0 sqrt (2757 total), 691 temporaries.
- * Stack frame: 1840 B (double), 960 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6], ur5_real dqdd_dq[UR5_RESTRICT 36], ur5_real dqdd_dqd[UR5_RESTRICT 36], ur5_real Ainv[UR5_RESTRICT 36])
 {
@@ -9842,7 +9808,6 @@ int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], 
 }
 
 /* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 636 mul, 449 add, 18 div, 14 trig, 0 sqrt (1117 total), 322 temporaries.
- * Stack frame: 624 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36])
 {
@@ -10299,7 +10264,6 @@ int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]
 }
 
 /* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1153 mul, 850 add, 18 div, 14 trig, 0 sqrt (2035 total), 527 temporaries.
- * Stack frame: 1376 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real Lambda[UR5_RESTRICT 36], ur5_real mu[UR5_RESTRICT 6], ur5_real p[UR5_RESTRICT 6])
 {
@@ -11057,7 +11021,6 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
 }
 
 /* one step of the forward dynamics: (q, qd) after dt with tau held. Cost: 343 mul, 242 add, 6 div, 12 trig, 0 sqrt (603 total), 207 temporaries.
- * Stack frame: 640 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_step(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real dt[1], ur5_real q_next[UR5_RESTRICT 6], ur5_real qd_next[UR5_RESTRICT 6])
 {
@@ -11362,7 +11325,6 @@ int ur5_step(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], c
 }
 
 /* one step of the forward dynamics and its Jacobians Fx, Fu. Cost: 1709 mul, 1269 add, 6 div, 12 trig, 0 sqrt (2996 total), 808 temporaries.
- * Stack frame: 2000 B (double), 1136 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_step_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real dt[1], ur5_real q_next[UR5_RESTRICT 6], ur5_real qd_next[UR5_RESTRICT 6], ur5_real Fx[UR5_RESTRICT 144], ur5_real Fu[UR5_RESTRICT 72])
 {
@@ -12532,7 +12494,6 @@ int ur5_step_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_re
 }
 
 /* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 294 mul, 206 add, 0 div, 16 trig, 0 sqrt (516 total), 186 temporaries.
- * Stack frame: 720 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_model(const ur5_real q[6], const ur5_real qd[6], ur5_real T[UR5_RESTRICT 16], ur5_real J[UR5_RESTRICT 36], ur5_real A[UR5_RESTRICT 36], ur5_real h[UR5_RESTRICT 6], ur5_real G[UR5_RESTRICT 6])
 {

@@ -109,7 +109,6 @@ extern "C" {
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
  * Cost: 38 mul, 26 add, 0 div, 12 trig, 0 sqrt (76 total), 22 temporaries.
- * Stack frame: 160 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_fk(const ur5_real q[6], ur5_real T[UR5_RESTRICT 16]);
 
@@ -119,7 +118,6 @@ void ur5_fk(const ur5_real q[6], ur5_real T[UR5_RESTRICT 16]);
  * Out: T[96] 6 4x4 row-major transforms
  * Out: Tinv[96] 6 4x4 row-major inverses
  * Cost: 4 mul, 10 add, 0 div, 12 trig, 0 sqrt (26 total), 18 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_link_transforms(const ur5_real q[6], ur5_real T[UR5_RESTRICT 96], ur5_real Tinv[UR5_RESTRICT 96]);
 
@@ -128,7 +126,6 @@ void ur5_link_transforms(const ur5_real q[6], ur5_real T[UR5_RESTRICT 96], ur5_r
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
  * Cost: 50 mul, 41 add, 0 div, 12 trig, 0 sqrt (103 total), 49 temporaries.
- * Stack frame: 352 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96]);
 
@@ -138,7 +135,6 @@ void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96]);
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 52 mul, 28 add, 0 div, 10 trig, 0 sqrt (90 total), 43 temporaries.
- * Stack frame: 144 B (double), 96 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_jacobian0(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
 
@@ -147,7 +143,6 @@ void ur5_jacobian0(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
  * Cost: 100 mul, 53 add, 0 div, 12 trig, 0 sqrt (165 total), 56 temporaries.
- * Stack frame: 304 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
 
@@ -157,7 +152,6 @@ void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
  * Cost: 40 mul, 25 add, 0 div, 17 trig, 0 sqrt (82 total), 26 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6]);
 
@@ -171,7 +165,6 @@ void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6]);
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 83 mul, 42 add, 2 div, 12 trig, 1 sqrt (140 total), 56 temporaries.
- * Stack frame: 320 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_fk_pose_jacobian(const ur5_real q[6], ur5_real Ja[UR5_RESTRICT 36]);
 
@@ -181,7 +174,6 @@ int ur5_fk_pose_jacobian(const ur5_real q[6], ur5_real Ja[UR5_RESTRICT 36]);
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: Jd[36] 6x6 row-major
  * Cost: 146 mul, 94 add, 0 div, 10 trig, 0 sqrt (250 total), 88 temporaries.
- * Stack frame: 384 B (double), 208 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_jacobian0_dot(const ur5_real q[6], const ur5_real qd[6], ur5_real Jd[UR5_RESTRICT 36]);
 
@@ -191,7 +183,6 @@ void ur5_jacobian0_dot(const ur5_real q[6], const ur5_real qd[6], ur5_real Jd[UR
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
  * Cost: 173 mul, 116 add, 0 div, 10 trig, 0 sqrt (299 total), 95 temporaries.
- * Stack frame: 512 B (double), 272 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_jacobian_dot_qd(const ur5_real q[6], const ur5_real qd[6], ur5_real a[UR5_RESTRICT 6]);
 
@@ -209,7 +200,6 @@ void ur5_jacobian_dot_qd(const ur5_real q[6], const ur5_real qd[6], ur5_real a[U
  * A NaN or infinite argument gives a count of 0 and UR5_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
  * Cost: 283 mul, 670 add, 0 div, 58 trig, 7 sqrt (1018 total), 411 temporaries.
- * Stack frame: 1280 B (double), 688 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_ik(const ur5_real T[16], ur5_real q[UR5_RESTRICT 48], int status[UR5_RESTRICT 8]);
 
@@ -225,7 +215,6 @@ int ur5_ik(const ur5_real T[16], ur5_real q[UR5_RESTRICT 48], int status[UR5_RES
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 589 mul, 1226 add, 0 div, 58 trig, 7 sqrt (1880 total), 845 temporaries.
- * Stack frame: 2032 B (double), 1056 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_ik_nearest(const ur5_real T[16], const ur5_real q_ref[6], ur5_real q[UR5_RESTRICT 6]);
 
@@ -240,7 +229,6 @@ int ur5_ik_nearest(const ur5_real T[16], const ur5_real q_ref[6], ur5_real q[UR5
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 333 mul, 268 add, 6 div, 10 trig, 0 sqrt (617 total), 531 temporaries.
- * Stack frame: 720 B (double), 368 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36]);
 
@@ -249,7 +237,6 @@ int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
  * Cost: 127 mul, 93 add, 5 div, 10 trig, 0 sqrt (235 total), 264 temporaries.
- * Stack frame: 192 B (double), 128 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1]);
 
@@ -258,7 +245,6 @@ void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1]);
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
  * Cost: 60 mul, 47 add, 0 div, 12 trig, 0 sqrt (119 total), 40 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36]);
 
@@ -268,7 +254,6 @@ void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
  * Cost: 299 mul, 220 add, 0 div, 8 trig, 0 sqrt (527 total), 195 temporaries.
- * Stack frame: 576 B (double), 304 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90]);
 
@@ -277,7 +262,6 @@ void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90]);
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
  * Cost: 207 mul, 145 add, 0 div, 8 trig, 0 sqrt (360 total), 111 temporaries.
- * Stack frame: 544 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36]);
 
@@ -287,7 +271,6 @@ void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36]);
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
  * Cost: 484 mul, 347 add, 0 div, 8 trig, 0 sqrt (839 total), 295 temporaries.
- * Stack frame: 848 B (double), 448 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[UR5_RESTRICT 36]);
 
@@ -296,7 +279,6 @@ void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[U
  * In:  q[6] joint positions (rad or m)
  * Out: G[6] joint torques (N m or N)
  * Cost: 7 mul, 6 add, 0 div, 6 trig, 0 sqrt (19 total), 5 temporaries.
- * Stack frame: 96 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6]);
 
@@ -308,7 +290,6 @@ void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6]);
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
  * Cost: 167 mul, 132 add, 0 div, 8 trig, 0 sqrt (307 total), 111 temporaries.
- * Stack frame: 416 B (double), 256 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real tau[UR5_RESTRICT 6]);
 
@@ -324,7 +305,6 @@ void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_r
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 331 mul, 230 add, 6 div, 12 trig, 0 sqrt (579 total), 201 temporaries.
- * Stack frame: 560 B (double), 320 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6]);
 
@@ -334,7 +314,6 @@ int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_re
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
  * Cost: 127 mul, 75 add, 0 div, 10 trig, 0 sqrt (212 total), 45 temporaries.
- * Stack frame: 288 B (double), 176 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR5_RESTRICT 1]);
 
@@ -343,7 +322,6 @@ void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR
  * In:  q[6] joint positions (rad or m)
  * Out: U[1] potential energy (J)
  * Cost: 13 mul, 8 add, 0 div, 7 trig, 0 sqrt (28 total), 11 temporaries.
- * Stack frame: 112 B (double), 80 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1]);
 
@@ -353,7 +331,6 @@ void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1]);
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
  * Cost: 164 mul, 162 add, 0 div, 10 trig, 0 sqrt (336 total), 184 temporaries.
- * Stack frame: 272 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_real A[UR5_RESTRICT 36]);
 
@@ -364,7 +341,6 @@ void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_r
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
  * Cost: 1150 mul, 996 add, 0 div, 10 trig, 0 sqrt (2156 total), 686 temporaries.
- * Stack frame: 2016 B (double), 1040 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real params[78], ur5_real C[UR5_RESTRICT 36]);
 
@@ -374,7 +350,6 @@ void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const 
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
  * Cost: 94 mul, 63 add, 0 div, 10 trig, 0 sqrt (167 total), 63 temporaries.
- * Stack frame: 176 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real G[UR5_RESTRICT 6]);
 
@@ -387,7 +362,6 @@ void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real 
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
  * Cost: 329 mul, 360 add, 0 div, 10 trig, 0 sqrt (699 total), 172 temporaries.
- * Stack frame: 960 B (double), 512 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], const ur5_real params[78], ur5_real tau[UR5_RESTRICT 6]);
 
@@ -404,7 +378,6 @@ void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 587 mul, 550 add, 6 div, 10 trig, 0 sqrt (1153 total), 406 temporaries.
- * Stack frame: 1360 B (double), 720 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real params[78], ur5_real qdd[UR5_RESTRICT 6]);
 
@@ -415,7 +388,6 @@ int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const 
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
  * Cost: 853 mul, 613 add, 0 div, 10 trig, 0 sqrt (1476 total), 475 temporaries.
- * Stack frame: 2416 B (double), 1152 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Y[UR5_RESTRICT 468]);
 
@@ -427,7 +399,6 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
  * Cost: 605 mul, 428 add, 0 div, 10 trig, 0 sqrt (1043 total), 331 temporaries.
- * Stack frame: 1712 B (double), 864 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Yb[UR5_RESTRICT 312]);
 
@@ -488,7 +459,6 @@ void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_rea
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[52] base parameters
  * Cost: 18 mul, 43 add, 0 div, 0 trig, 0 sqrt (61 total), 9 temporaries.
- * Stack frame: 104 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_base_parameters(const ur5_real params[78], ur5_real beta[UR5_RESTRICT 52]);
 
@@ -496,7 +466,6 @@ void ur5_base_parameters(const ur5_real params[78], ur5_real beta[UR5_RESTRICT 5
  * Per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc (inertia about the link frame origin).
  * Out: params[78] standard parameters
  * Cost: 0 mul, 0 add, 0 div, 0 trig, 0 sqrt (0 total), 0 temporaries.
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78]);
 
@@ -510,7 +479,6 @@ void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78]);
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 217 mul, 137 add, 6 div, 12 trig, 0 sqrt (372 total), 120 temporaries.
- * Stack frame: 256 B (double), 160 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_mass_matrix_inverse(const ur5_real q[6], ur5_real Ainv[UR5_RESTRICT 36]);
 
@@ -523,7 +491,6 @@ int ur5_mass_matrix_inverse(const ur5_real q[6], ur5_real Ainv[UR5_RESTRICT 36])
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
  * Cost: 832 mul, 637 add, 0 div, 8 trig, 0 sqrt (1477 total), 428 temporaries.
- * Stack frame: 1520 B (double), 800 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_inverse_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real dtau_dq[UR5_RESTRICT 36], ur5_real dtau_dqd[UR5_RESTRICT 36]);
 
@@ -543,7 +510,6 @@ void ur5_inverse_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6],
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1535 mul, 1204 add, 6 div, 12 trig, 0 sqrt (2757 total), 691 temporaries.
- * Stack frame: 1840 B (double), 960 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6], ur5_real dqdd_dq[UR5_RESTRICT 36], ur5_real dqdd_dqd[UR5_RESTRICT 36], ur5_real Ainv[UR5_RESTRICT 36]);
 
@@ -560,7 +526,6 @@ int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], 
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 636 mul, 449 add, 18 div, 14 trig, 0 sqrt (1117 total), 322 temporaries.
- * Stack frame: 624 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]);
 
@@ -582,7 +547,6 @@ int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1153 mul, 850 add, 18 div, 14 trig, 0 sqrt (2035 total), 527 temporaries.
- * Stack frame: 1376 B (double), 784 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real Lambda[UR5_RESTRICT 36], ur5_real mu[UR5_RESTRICT 6], ur5_real p[UR5_RESTRICT 6]);
 
@@ -601,7 +565,6 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 343 mul, 242 add, 6 div, 12 trig, 0 sqrt (603 total), 207 temporaries.
- * Stack frame: 640 B (double), 352 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_step(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real dt[1], ur5_real q_next[UR5_RESTRICT 6], ur5_real qd_next[UR5_RESTRICT 6]);
 
@@ -624,7 +587,6 @@ int ur5_step(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], c
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
  * Cost: 1709 mul, 1269 add, 6 div, 12 trig, 0 sqrt (2996 total), 808 temporaries.
- * Stack frame: 2000 B (double), 1136 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_step_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real dt[1], ur5_real q_next[UR5_RESTRICT 6], ur5_real qd_next[UR5_RESTRICT 6], ur5_real Fx[UR5_RESTRICT 144], ur5_real Fu[UR5_RESTRICT 72]);
 
@@ -639,7 +601,6 @@ int ur5_step_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_re
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
  * Cost: 294 mul, 206 add, 0 div, 16 trig, 0 sqrt (516 total), 186 temporaries.
- * Stack frame: 720 B (double), 400 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_model(const ur5_real q[6], const ur5_real qd[6], ur5_real T[UR5_RESTRICT 16], ur5_real J[UR5_RESTRICT 36], ur5_real A[UR5_RESTRICT 36], ur5_real h[UR5_RESTRICT 6], ur5_real G[UR5_RESTRICT 6]);
 

@@ -48,12 +48,10 @@ typedef struct {
 } ur5_pid_state;
 
 /* Zero the integral (start, or after a fault).
- * Stack frame: 8 B (double), 8 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 void ur5_pid_reset(ur5_pid_state *state);
 
 /* Independent-joint PID: tau = sat(u).
- * Stack frame: 144 B (double), 112 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_pid_step(const ur5_pid_gains *gains, ur5_pid_state *state,
     const ur5_real q[6], const ur5_real qd[6],
@@ -61,7 +59,6 @@ int ur5_pid_step(const ur5_pid_gains *gains, ur5_pid_state *state,
     ur5_real dt, ur5_real tau[6]);
 
 /* PID with gravity compensation: tau = sat(u + G(q)).
- * Stack frame: 240 B (double), 192 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_pid_gravity_step(const ur5_pid_gains *gains, ur5_pid_state *state,
     const ur5_real q[6], const ur5_real qd[6],
@@ -69,7 +66,6 @@ int ur5_pid_gravity_step(const ur5_pid_gains *gains, ur5_pid_state *state,
     ur5_real dt, ur5_real tau[6]);
 
 /* Computed torque: tau = sat(A(q) (qdd_des + u) + n(q, qd)), one inverse_dynamics call.
- * Stack frame: 304 B (double), 224 B (float); gcc 12.2.0 -O2, x86_64-linux-gnu.
  */
 int ur5_computed_torque_step(const ur5_pid_gains *gains,
     ur5_pid_state *state, const ur5_real q[6],

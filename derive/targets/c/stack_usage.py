@@ -34,14 +34,6 @@ class StackUsage:
     bytes: dict[str, dict[str, int]]  # {"puma560_fk": {"double": 16, "float": 16}, ...}
     source_sha256: str = ""  # of the compiler, its flags and the C compiled (see source_key)
 
-    def describe(self, function: str) -> str:
-        """One sentence for a function's comment, or "" when it was not measured."""
-        sizes = self.bytes.get(function)
-        if sizes is None:
-            return ""
-        figures = ", ".join(f"{sizes[real]} B ({real})" for real in REALS)
-        return f"Stack frame: {figures}; {self.measured_with}."
-
 
 def parse_su(text: str) -> dict[str, tuple[int, str]]:
     """{function: (bytes, qualifier)} from the text of a .su file."""
