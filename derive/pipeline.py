@@ -132,10 +132,15 @@ def generate(
     derived = Derived(robot, source or robot.source_path, tuple(made))
     derived_at = time.perf_counter()
     printed: Printed = {}
+    files = render(derived, targets, printed, precision)
     stack = None
     if targets is None or "c" in targets:
         # measured (and keyed) on the double header: -D<P>_REAL compiles both reals anyway
-        c_files = render(derived, targets=("c",), printed=printed)
+        c_files = (
+            {path: text for path, text in files.items() if path.startswith("c/")}
+            if precision == "double"
+            else render(derived, targets=("c",), printed=printed)
+        )
         stack = stack_usage.recorded(previous, c_files, robot.name)
         if stack is None and not measure_stack:
             progress.detail("stack use: not measured (--stack-usage measures it)")
@@ -145,11 +150,10 @@ def generate(
             if stack is None:
                 progress.warning(
                     f"{stack_usage.COMPILER} could not compile {robot.name}'s C: stack "
-                    "use not measured, not stated in comments and manifest"
+                    "use not measured, not stated in the manifest"
                 )
         else:
             progress.detail("stack use: the C is unchanged, the recorded figures kept")
-    files = render(derived, targets, printed, precision)
     entry = manifest_entry(derived, robot.source_sha256, stack)
     if only is not None:
         entry["only"] = sorted(f.spec.name for f in made)

@@ -52,7 +52,7 @@ def _nonzero_somewhere(expr: sp.Expr) -> bool:
 
 def _reduced(expr: sp.Expr) -> sp.Expr:
     """`expr` over the S_a, C_a generators, expanded and reduced by S_a^2 = 1 - C_a^2."""
-    expr = sp.expand_trig(sp.expand(expr, trig=True))
+    expr = sp.expand(expr, trig=True)  # sin(q + c) = sin q cos c + cos q sin c, recursively
     pairs: dict[sp.Expr, tuple[sp.Symbol, sp.Symbol]] = {}
     names: dict[sp.Expr, sp.Symbol] = {}
     for atom in sorted(expr.atoms(sp.sin, sp.cos), key=sp.default_sort_key):
