@@ -109,7 +109,7 @@ def test_pinocchio_model_composes_to_the_dh_forward_kinematics(path: Path) -> No
     rng = np.random.default_rng(3)
     for q in rng.uniform(robot.lower, robot.upper, size=(5, robot.n)):
         frames = reference.frames(robot, q[None])[0]  # base, DH frames 1..n, tool
-        T = np.eye(4)
+        placed: list[np.ndarray] = []  # each joint's frame (a tree's from its parent's)
         for i, (spec, value) in enumerate(zip(specs, q, strict=True)):
             motion = np.eye(4)
             if spec.prismatic:
@@ -117,10 +117,11 @@ def test_pinocchio_model_composes_to_the_dh_forward_kinematics(path: Path) -> No
             else:
                 c, s = math.cos(value), math.sin(value)
                 motion[:2, :2] = [[c, -s], [s, c]]
-            T = T @ spec.placement @ motion
+            before = np.eye(4) if spec.parent < 0 else placed[spec.parent]
+            placed.append(before @ spec.placement @ motion)
             # the link's inertia is attached where its DH frame is
-            np.testing.assert_allclose(T @ spec.body, frames[i + 1], atol=1e-12)
-        np.testing.assert_allclose(T @ tool, frames[-1], atol=1e-12)
+            np.testing.assert_allclose(placed[-1] @ spec.body, frames[i + 1], atol=1e-12)
+        np.testing.assert_allclose(placed[-1] @ tool, frames[-1], atol=1e-12)
 
 
 def test_scaling_chain_generates_and_fits() -> None:

@@ -49,6 +49,13 @@ def dh_matrices(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
         for j, value in enumerate(row):
             T[..., i, j] = value
     T[..., 3, 3] = 1.0
+    if robot.gamma is not None and robot.b is not None:
+        # a tree's row (Khalil-Kleinfinger): Rz(gamma) Tz(b) before Rx(alpha) Tx(a) ...
+        cg, sg = np.cos(robot.gamma), np.sin(robot.gamma)
+        G = np.zeros((robot.n, 4, 4))
+        G[:, 0, 0], G[:, 0, 1], G[:, 1, 0], G[:, 1, 1] = cg, -sg, sg, cg
+        G[:, 2, 2], G[:, 2, 3], G[:, 3, 3] = 1.0, robot.b, 1.0
+        T = G @ T
     return T
 
 
@@ -78,13 +85,14 @@ def joint_axes(robot: NumericRobot, F: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 
 def frames(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
-    """World frames base * T(0,1) * ... * T(i-1,i) for i = 0..n, and the tool: (N, n+2, 4, 4)."""
+    """World frames base * T(0,1) * ... * T(i-1,i) for i = 0..n, and the tool on link n:
+    (N, n+2, 4, 4). In a tree, frame i is its parent's frame times T(parent, i)."""
     A = dh_matrices(robot, q)
     N = A.shape[0]
     out = np.empty((N, robot.n + 2, 4, 4))
     out[:, 0] = robot.base
-    for i in range(robot.n):
-        out[:, i + 1] = out[:, i] @ A[:, i]
+    for i, parent in enumerate(robot.parents):
+        out[:, i + 1] = out[:, parent + 1] @ A[:, i]
     out[:, -1] = out[:, robot.n] @ robot.tool
     return out
 
@@ -99,7 +107,7 @@ def jacobian0(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
     p = F[:, -1, :3, 3]
     J = np.zeros((F.shape[0], 6, robot.n))
     axes, points = joint_axes(robot, F)
-    for i in range(robot.n):
+    for i in robot.ancestors(robot.n - 1):  # a tree's other branches do not move the tool
         z, o = axes[:, i], points[:, i]
         if robot.prismatic[i]:
             J[:, :3, i] = z

@@ -98,11 +98,19 @@ def _forward(
     wd = np.zeros((N, n, 3))
     v_com = np.zeros((N, n, 3))
     a_com = np.zeros((N, n, 3))
-    w_prev, wd_prev, v_prev = np.zeros((N, 3)), np.zeros((N, 3)), np.zeros((N, 3))
-    a_prev = np.broadcast_to(base_acceleration, (N, 3)).astype(float)
-    for i in range(n):
+    v = np.zeros((N, n, 3))  # of the frame origins
+    a = np.zeros((N, n, 3))
+    still = np.zeros((N, 3))
+    base = (still, still, still, np.broadcast_to(base_acceleration, (N, 3)).astype(float))
+    for i, parent in enumerate(robot.parents):
+        # in a tree, link i moves relative to the link it hangs from (link i-1 in a chain)
+        if parent < 0:
+            w_prev, wd_prev, v_prev, a_prev = base
+        else:
+            w_prev, wd_prev = w[:, parent], wd[:, parent]
+            v_prev, a_prev = v[:, parent], a[:, parent]
         z = geo.axis[:, i]
-        r = geo.origin[:, i + 1] - geo.origin[:, i]
+        r = geo.origin[:, i + 1] - geo.origin[:, parent + 1]
         qdi, qddi = qd[:, i, None], qdd[:, i, None]
         if robot.prismatic[i]:
             u = qdi * z
@@ -123,10 +131,9 @@ def _forward(
             + u_dot
         )
         c = geo.com[:, i] - geo.origin[:, i + 1]
-        w[:, i], wd[:, i] = w_i, wd_i
+        w[:, i], wd[:, i], v[:, i], a[:, i] = w_i, wd_i, v_i, a_i
         v_com[:, i] = v_i + ref.cross(w_i, c)
         a_com[:, i] = a_i + ref.cross(wd_i, c) + ref.cross(w_i, ref.cross(w_i, c))
-        w_prev, wd_prev, v_prev, a_prev = w_i, wd_i, v_i, a_i
     return _Motion(w=w, wd=wd, v_com=v_com, a_com=a_com)
 
 
@@ -155,7 +162,9 @@ def rnea(
               + I_i wd_i + w_i x (I_i w_i)                       (I_i in world axes)
         tau_i = z_i . (n_i + (p_i - o_i) x f_i)  (revolute: moment about the axis point o_i)
         tau_i = z_i . f_i                         (prismatic)
-    plus motor_inertia * qdd and, with `friction`, viscous * qd + coulomb * sign(qd).
+    plus motor_inertia * qdd and, with `friction`, viscous * qd + coulomb * sign(qd). In a
+    tree, link i+1 is each link hanging from link i, summed (Featherstone, "Rigid Body
+    Dynamics Algorithms", 5.3: the RNEA over a kinematic tree).
     """
     q, qd, qdd = _as_batch(robot, q, qd, qdd)
     geo = _geometry(robot, q)
@@ -163,28 +172,27 @@ def rnea(
     motion = _forward(robot, geo, qd, qdd, -g)
     N, n = q.shape
     tau = np.zeros((N, n))
-    f_next, n_next = np.zeros((N, 3)), np.zeros((N, 3))
+    parents = robot.parents
+    # the force and the moment about each link's origin that its children exert on it
+    f_children, n_children = np.zeros((N, n, 3)), np.zeros((N, n, 3))
     for i in reversed(range(n)):
         p_i = geo.origin[:, i + 1]
         inertial_force = robot.mass[i] * motion.a_com[:, i]
         w_i, I_i = motion.w[:, i], geo.inertia[:, i]
         euler = np.einsum("nkl,nl->nk", I_i, motion.wd[:, i])
         euler += ref.cross(w_i, np.einsum("nkl,nl->nk", I_i, w_i))
-        lever_next = (geo.origin[:, i + 2] - p_i) if i + 1 < n else np.zeros((N, 3))
-        f_i = f_next + inertial_force
-        n_i = (
-            n_next
-            + ref.cross(lever_next, f_next)
-            + ref.cross(geo.com[:, i] - p_i, inertial_force)
-            + euler
-        )
+        f_i = f_children[:, i] + inertial_force
+        n_i = n_children[:, i] + ref.cross(geo.com[:, i] - p_i, inertial_force) + euler
+        parent = parents[i]
+        if parent >= 0:  # passed on to the link it hangs from, about that link's origin
+            f_children[:, parent] += f_i
+            n_children[:, parent] += n_i + ref.cross(p_i - geo.origin[:, parent + 1], f_i)
         z = geo.axis[:, i]
         if robot.prismatic[i]:
             tau[:, i] = np.einsum("nk,nk->n", z, f_i)
         else:
             moment = n_i + ref.cross(p_i - geo.axis_point[:, i], f_i)
             tau[:, i] = np.einsum("nk,nk->n", z, moment)
-        f_next, n_next = f_i, n_i
     tau += robot.motor_inertia * qdd
     if friction:
         tau += _friction(robot, qd)
@@ -209,11 +217,13 @@ def mass_matrix(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
     in world coordinates at the world origin, [angular; linear] ordering:
       - spatial inertia of link i: I_i = [[Ic + m S(c) S(c)^T, m S(c)], [m S(c)^T, m 1]]
         (c the world COM, Ic the world-axes inertia about it, S(c) the cross-product matrix);
-      - composite inertia of links i..n-1: Ic_i = I_i + Ic_{i+1};
+      - composite inertia of links i..n-1: Ic_i = I_i + Ic_{i+1} (in a tree, I_i plus the
+        composites of the links hanging from link i);
       - joint i's motion subspace s_i = [z; o x z] (revolute, axis z through o), [0; z]
         (prismatic);
       - A[i, j] = A[j, i] = s_i^T Ic_j s_j for i <= j (in world coordinates no transform
-        between the joints is needed);
+        between the joints is needed; in a tree for the i that link j hangs from, directly or
+        not, and 0 otherwise);
     then motor_inertia added on the diagonal.
     """
     (q,) = _as_batch(robot, q)
@@ -226,7 +236,11 @@ def mass_matrix(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
     spatial[..., :3, 3:] = m * Sc
     spatial[..., 3:, :3] = m * np.swapaxes(Sc, -1, -2)
     spatial[..., 3:, 3:] = m * np.eye(3)
-    composite = np.cumsum(spatial[:, ::-1], axis=1)[:, ::-1]  # composite[:, i] = sum_{k>=i}
+    # composite[:, i]: link i and every link that hangs from it (links i..n-1 in a chain)
+    composite = spatial.copy()
+    for i in reversed(range(n)):
+        if robot.parents[i] >= 0:
+            composite[:, robot.parents[i]] += composite[:, i]
     s = np.zeros((N, n, 6))
     for i in range(n):
         z = geo.axis[:, i]
@@ -238,7 +252,7 @@ def mass_matrix(robot: NumericRobot, q: np.ndarray) -> np.ndarray:
     A = np.zeros((N, n, n))
     for j in range(n):
         force = composite[:, j] @ s[:, j, :, None]  # (N, 6, 1): Ic_j s_j
-        for i in range(j + 1):
+        for i in robot.ancestors(j):  # zero for the joints of other branches of a tree
             A[:, i, j] = A[:, j, i] = (s[:, i, None, :] @ force)[:, 0, 0]
     A[:, np.arange(n), np.arange(n)] += robot.motor_inertia
     return A

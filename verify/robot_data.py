@@ -85,10 +85,29 @@ class NumericRobot:
     joints: JointPlacements | None = None
     # named frames: {name: (link k, placement in frame k of frames())}, k = 1..n
     frames: dict[str, tuple[int, np.ndarray]] = field(default_factory=dict)
+    # a tree (Khalil-Kleinfinger): the index of the link each link hangs from, -1 the base,
+    # and each row's turn gamma about and shift b along that link's z before Rx(alpha);
+    # None: a serial chain, gamma = b = 0
+    parent: np.ndarray | None = None
+    gamma: np.ndarray | None = None
+    b: np.ndarray | None = None
 
     @property
     def n(self) -> int:
         return len(self.prismatic)
+
+    @property
+    def parents(self) -> np.ndarray:
+        """parent, or i - 1 for every link of a chain."""
+        return np.arange(self.n) - 1 if self.parent is None else self.parent
+
+    def ancestors(self, link: int) -> list[int]:
+        """The links from `link` (0-based, itself included) down to the base."""
+        out = []
+        while link >= 0:
+            out.append(link)
+            link = int(self.parents[link])
+        return out
 
     def framed(self, name: str) -> NumericRobot:
         """The chain up to a named frame's link with the frame as its tool (its fk and
@@ -98,6 +117,7 @@ class NumericRobot:
             f.name: getattr(self, f.name)[:k]
             for f in fields(self)
             if f.name not in ("name", "modified", "base", "tool", "gravity", "joints", "frames")
+            and getattr(self, f.name) is not None
         }
         joints = None
         if self.joints is not None:
@@ -172,6 +192,7 @@ def read_robot(path: str | Path, snap: Rounding | None = None) -> NumericRobot:
         key: np.array([rule[key](evaluate(link[key])) for link in links])
         for key in ("a", "alpha", "d", "theta")
     }
+    parent, gamma, b = _tree(links, snap)
     return NumericRobot(
         name=data["name"],
         modified=data["convention"] == "modified",
@@ -199,6 +220,23 @@ def read_robot(path: str | Path, snap: Rounding | None = None) -> NumericRobot:
             name: (int(frame["link"]), placement_matrix(frame, snap))
             for name, frame in (data.get("frames") or {}).items()
         },
+        parent=parent,
+        gamma=gamma,
+        b=b,
+    )
+
+
+def _tree(
+    links: list[dict[str, Any]], snap: Rounding
+) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+    """A tree's parent, gamma and b (a file's `parent` k is link k, 0 the base); None for a
+    chain."""
+    if not any(key in link for link in links for key in ("parent", "gamma", "b")):
+        return None, None, None
+    return (
+        np.array([int(link.get("parent", i)) - 1 for i, link in enumerate(links)]),
+        np.array([snap.angle_of(evaluate(link.get("gamma", 0))) for link in links]),
+        np.array([snap.length_of(evaluate(link.get("b", 0))) for link in links]),
     )
 
 

@@ -17,6 +17,7 @@ from derive.dynamics.newton_euler import (
     JointFrame,
     LinkMotion,
     LinkParameters,
+    children,
     link_wrench,
     move_parameters,
     u_matrix,
@@ -138,15 +139,21 @@ def _plus(a: LinkParameters, b: LinkParameters) -> LinkParameters:
 
 
 def composite_mass_matrix(frames: Sequence[JointFrame], name: Namer) -> Matrix:
-    """A(q) by composite rigid bodies: the composite of links j..n in joint frame j, the
-    wrench of its unit acceleration about axis j, carried down the chain: A_ij is its
-    component about (revolute) or along (prismatic) axis i, plus Im_j on the diagonal."""
+    """A(q) by composite rigid bodies: the composite of links j..n (in a tree, of link j and
+    all that hangs from it) in joint frame j, the wrench of its unit acceleration about axis
+    j, carried down the chain to the base: A_ij is its component about (revolute) or along
+    (prismatic) axis i, plus Im_j on the diagonal."""
     n = len(frames)
     trig = _Trig(name)
-    composite: list[LinkParameters] = [frames[-1].body] * n
-    for i in reversed(range(n - 1)):
-        moved = body_before(frames[i + 1].ops, trig, composite[i + 1], name)
-        composite[i] = _named_body(_plus(frames[i].body, moved), name)
+    composite: list[LinkParameters] = [frame.body for frame in frames]
+    below = children(frames)
+    for i in reversed(range(n)):
+        if not below[i]:
+            continue
+        body = frames[i].body
+        for child in below[i]:  # a tree's branches all add to the link they hang from
+            body = _plus(body, body_before(frames[child].ops, trig, composite[child], name))
+        composite[i] = _named_body(body, name)
     A = sp.zeros(n, n)
     zero = sp.Integer(0)
     for j in range(n):
@@ -157,9 +164,12 @@ def composite_mass_matrix(frames: Sequence[JointFrame], name: Namer) -> Matrix:
         else:  # unit linear acceleration along z: F = m z, N = ms x z
             f, m = [zero, zero, c.m], [c.ms[1], -c.ms[0], zero]
         A[j, j] = (m[2] if frames[j].revolute else f[2]) + frames[j].body.motor_inertia
-        for i in reversed(range(j)):
-            f, m = wrench_before(frames[i + 1].ops, trig, f, m, name)
+        # down the links joint j hangs from (the others' entries are zero in a tree)
+        k, i = j, frames[j].parent
+        while i >= 0:
+            f, m = wrench_before(frames[k].ops, trig, f, m, name)
             A[i, j] = A[j, i] = m[2] if frames[i].revolute else f[2]
+            k, i = i, frames[i].parent
     return A
 
 
@@ -208,11 +218,15 @@ def newton_euler_elementary(
     axis each, where newton_euler uses the full offset p), substituted on the fly."""
     trig = _Trig(name)
     zero = sp.Integer(0)
-    w: Vector = [zero] * 3
-    wd: Vector = [zero] * 3
-    vd: Vector = [-g for g in gravity] if gravity is not None else [zero] * 3
+    base: tuple[Vector, Vector, Vector] = (
+        [zero] * 3,
+        [zero] * 3,
+        [-g for g in gravity] if gravity is not None else [zero] * 3,
+    )
+    states: list[tuple[Vector, Vector, Vector]] = []
     motions = []
     for i, frame in enumerate(frames):
+        w, wd, vd = base if frame.parent < 0 else states[frame.parent]
         # a revolute joint's own rate enters right after its rotation: the translations along
         # its axis after it move a point of the axis, fixed on both links, so they may use
         # link i's w and wd, whose products the link's U shares
@@ -233,6 +247,7 @@ def newton_euler_elementary(
                 name(vd[1] - 2 * w[0] * qd[i]),
                 name(vd[2] + qdd[i]),
             ]
+        states.append((w, wd, vd))
         W, Wd = Matrix(w), Matrix(wd)
         motions.append(LinkMotion(W, W, Wd, Matrix(vd), name.vector(u_matrix(W, W, Wd))))
     wrenches = [link_wrench(f.body, m, products=True) for f, m in zip(frames, motions, strict=True)]
@@ -249,15 +264,15 @@ def _backward_elementary(
     """The backward recursion of newton_euler, each wrench moved through the factors."""
     n = len(frames)
     tau: list[sp.Expr] = [sp.Integer(0)] * n
-    f: Vector | None = None
-    m: Vector | None = None
+    # the wrenches passed down by the links hanging from each link, in its frame
+    passed: list[list[tuple[Vector, Vector]]] = [[] for _ in frames]
     for i in reversed(range(n)):
         F, N = wrenches[i]
-        if f is None or m is None:
-            f, m = list(F), list(N)
-        else:
-            f, m = wrench_before(frames[i + 1].ops, trig, f, m, name)
-            f = [name(x + y) for x, y in zip(f, F, strict=True)]
-            m = [name(x + y) for x, y in zip(m, N, strict=True)]
+        f, m = list(F), list(N)
+        for g, h in passed[i]:
+            f = [name(x + y) for x, y in zip(g, f, strict=True)]
+            m = [name(x + y) for x, y in zip(h, m, strict=True)]
         tau[i] = m[2] if frames[i].revolute else f[2]
+        if frames[i].parent >= 0:
+            passed[frames[i].parent].append(wrench_before(frames[i].ops, trig, f, m, name))
     return tau

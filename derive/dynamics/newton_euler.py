@@ -105,6 +105,18 @@ class JointFrame:
     # the elementary factors whose product is (R, p), in order: the recursions of
     # derive/dynamics/elementary.py move vectors and bodies through them one at a time
     ops: tuple[kin.ElementaryOp, ...] = ()
+    # the frame (R, p) is relative to: the joint frame of link `parent`, -1 the base (a
+    # chain's link i - 1; a tree's, Khalil-Kleinfinger's a(i))
+    parent: int = -1
+
+
+def children(frames: Sequence[JointFrame]) -> list[list[int]]:
+    """The frames that hang from each frame, in order (one each but the last in a chain)."""
+    out: list[list[int]] = [[] for _ in frames]
+    for i, frame in enumerate(frames):
+        if frame.parent >= 0:
+            out[frame.parent].append(i)
+    return out
 
 
 def joint_frames(
@@ -112,11 +124,17 @@ def joint_frames(
 ) -> list[JointFrame]:
     """Rewrite the DH chain (either convention, base included) as joint frames, and move each
     link's parameters from its DH frame into its joint frame."""
-    fixed: list[kin.ElementaryOp] = kin.placement_ops(robot.base)
+    base: list[kin.ElementaryOp] = kin.placement_ops(robot.base)
+    fixed = base
     frames = []
-    for ops, body in zip(kin.link_ops(robot, q), params, strict=True):
+    rows = kin.link_ops(robot, q)
+    for ops, body, parent in zip(rows, params, robot.parents, strict=True):
+        if robot.is_tree:  # modified DH: nothing is carried over, the roots start at the base
+            fixed = base if parent < 0 else []
         motion = [
-            i for i, op in enumerate(ops) if op.kind in ("rz", "tz") and i in _motion_slots(robot)
+            i
+            for i, op in enumerate(ops)
+            if op.kind in ("rz", "tz") and i in _motion_slots(robot, len(ops))
         ]
         before, joint, after = (
             ops[: motion[0]],
@@ -135,15 +153,17 @@ def joint_frames(
                 move_parameters(body, *offset),
                 offset,
                 (*fixed, *before, *joint),
+                parent,
             )
         )
         fixed = list(after)
     return frames
 
 
-def _motion_slots(robot: Robot) -> tuple[int, int]:
-    """Positions of Rz(theta) Tz(d) in a link's factors (kinematics.link_ops order)."""
-    return (0, 1) if robot.convention == "standard" else (2, 3)
+def _motion_slots(robot: Robot, count: int) -> tuple[int, int]:
+    """Positions of Rz(theta) Tz(d) among a link's `count` factors (kinematics.link_ops
+    order: first in standard DH, last in modified DH, after a tree's Rz(gamma) Tz(b))."""
+    return (0, 1) if robot.convention == "standard" else (count - 2, count - 1)
 
 
 def move_parameters(body: LinkParameters, R: Matrix, p: Matrix) -> LinkParameters:
@@ -182,8 +202,10 @@ def grouped_frames(
     (no force, the same about every point): it moves onto link j-1 by the constant rotation
     alone (Khalil and Dombre 12.5.2, grouping for a prismatic joint; dropped at the fixed
     base), and link j keeps MX, MY, MZ, M. A last link left with ZZ alone is then taken at
-    q_n = 0 (_last_link_unturned). Energies are not invariant (U shifts by a constant): only
-    joint-space torques may use the grouped frames."""
+    q_n = 0 (_last_link_unturned). In a tree, "link j-1" is the link j hangs from (Khalil and
+    Kleinfinger's a(j)), and the last link, a leaf, is still the one no frame follows.
+    Energies are not invariant (U shifts by a constant): only joint-space torques may use the
+    grouped frames."""
     frames = _last_frame_turned(frames)
     bodies = [frame.body for frame in frames]
     for j in reversed(range(len(frames))):
@@ -208,13 +230,14 @@ def grouped_frames(
             b.viscous,
             b.coulomb,
         )
-        if j == 0:
+        parent = frames[j].parent
+        if parent < 0:
             continue
         at_zero = {symbol: zero_angles[j] for symbol in frames[j].R.free_symbols}
         R0, p0 = frames[j].R.xreplace(at_zero), frames[j].p.xreplace(at_zero)
         moved = move_parameters(axis_part, R0, p0)
-        prev = bodies[j - 1]
-        bodies[j - 1] = LinkParameters(
+        prev = bodies[parent]
+        bodies[parent] = LinkParameters(
             prev.J + moved.J,
             prev.ms + moved.ms,
             prev.m + moved.m,
@@ -308,17 +331,19 @@ def _last_frame_moved(frames: list[JointFrame]) -> list[JointFrame]:
 
 
 def _group_prismatic(frames: Sequence[JointFrame], bodies: list[LinkParameters], j: int) -> None:
-    """Move the inertia of prismatic link j onto link j-1 (grouped_frames), in place."""
+    """Move the inertia of prismatic link j onto the link it hangs from (grouped_frames), in
+    place."""
     b = bodies[j]
     bodies[j] = LinkParameters(sp.zeros(3, 3), b.ms, b.m, b.motor_inertia, b.viscous, b.coulomb)
-    if j == 0 or not any(b.J):
+    parent = frames[j].parent
+    if parent < 0 or not any(b.J):
         return
     R = frames[j].R
     if R.free_symbols:  # a prismatic frame's rotation is constant
         raise ValueError("a prismatic joint frame turns with a joint variable")
     couple = kin.matmul(kin.matmul(R, b.J), R.T)
-    prev = bodies[j - 1]
-    bodies[j - 1] = LinkParameters(
+    prev = bodies[parent]
+    bodies[parent] = LinkParameters(
         prev.J + couple, prev.ms, prev.m, prev.motor_inertia, prev.viscous, prev.coulomb
     )
 
@@ -365,16 +390,15 @@ def motion_pass(
     from qd and its second from qd_second: the bilinear form H(u, v) with h(qd) = H(qd, qd)."""
     second = qd if qd_second is None else qd_second
     keep = name.vector if name is not None else _unchanged
-    w = sp.zeros(3, 1)
-    u = sp.zeros(3, 1)
-    wd = sp.zeros(3, 1)
-    vd = -gravity if gravity is not None else sp.zeros(3, 1)
+    zero = sp.zeros(3, 1)
+    base = LinkMotion(zero, zero, zero, -gravity if gravity is not None else zero, sp.zeros(3, 3))
     motions: list[LinkMotion] = []
     for i, frame in enumerate(frames):
+        before = base if frame.parent < 0 else motions[frame.parent]
+        w, u, wd, vd, U = before.w, before.u, before.wd, before.vd, before.U
         Rt = frame.R.T
         w_prev = keep(kin.matmul(Rt, w))
         u_prev = w_prev if qd_second is None else keep(kin.matmul(Rt, u))
-        U = motions[-1].U if motions else sp.zeros(3, 3)
         vd = kin.matmul(Rt, vd + kin.matmul(U, frame.p))
         wd = kin.matmul(Rt, wd)
         if frame.revolute:
@@ -452,21 +476,23 @@ def backward_pass(
     keep = name.vector if name is not None else _unchanged
     n = len(frames)
     tau: list[sp.Expr] = [sp.Integer(0)] * n
-    f: Matrix | None = None
-    m: Matrix | None = None
+    # the wrenches the links hanging from each link pass to it, in its frame (a tree's
+    # branches add up at the link they hang from)
+    passed: list[list[tuple[Matrix, Matrix]]] = [[] for _ in frames]
     for i in reversed(range(n)):
-        if f is not None and m is not None:
-            nxt = frames[i + 1]
-            Rf = kin.matmul(nxt.R, f)
-            m = kin.matmul(nxt.R, m) + kin.cross(nxt.p, Rf)
-            f = Rf
-        wrench = wrenches[i]
-        if wrench is not None:
-            f = wrench[0] if f is None else f + wrench[0]
-            m = wrench[1] if m is None else m + wrench[1]
-        if f is not None and m is not None:
-            f, m = keep(f), keep(m)
-            tau[i] = m[2] if frames[i].revolute else f[2]
+        own = wrenches[i]
+        parts = passed[i] + ([own] if own is not None else [])
+        if not parts:
+            continue
+        f, m = parts[0]
+        for F, N in parts[1:]:
+            f, m = f + F, m + N
+        f, m = keep(f), keep(m)
+        tau[i] = m[2] if frames[i].revolute else f[2]
+        frame = frames[i]
+        if frame.parent >= 0:
+            Rf = kin.matmul(frame.R, f)
+            passed[frame.parent].append((Rf, kin.matmul(frame.R, m) + kin.cross(frame.p, Rf)))
     return tau
 
 
@@ -635,10 +661,11 @@ def christoffel_matrix(frames: Sequence[JointFrame], qd: Sequence[sp.Symbol]) ->
 def kinetic_energy(frames: Sequence[JointFrame], qd: Sequence[sp.Symbol]) -> sp.Expr:
     """Sum of 1/2 m v_o^2 + v_o . (w x ms) + 1/2 w^T J w over links (v_o the joint-frame
     origin's velocity), plus 1/2 Im qd^2 for the rotors."""
-    w = sp.zeros(3, 1)
-    v = sp.zeros(3, 1)
+    zero = sp.zeros(3, 1)
+    velocities: list[tuple[Matrix, Matrix]] = []
     energy = sp.Integer(0)
     for i, frame in enumerate(frames):
+        w, v = (zero, zero) if frame.parent < 0 else velocities[frame.parent]
         Rt = frame.R.T
         v = kin.matmul(Rt, v + kin.cross(w, frame.p))
         w = kin.matmul(Rt, w)
@@ -646,6 +673,7 @@ def kinetic_energy(frames: Sequence[JointFrame], qd: Sequence[sp.Symbol]) -> sp.
             w = w + qd[i] * Z
         else:
             v = v + qd[i] * Z
+        velocities.append((w, v))
         b = frame.body
         energy += (
             b.m * (v.T * v)[0, 0] / 2
@@ -658,12 +686,13 @@ def kinetic_energy(frames: Sequence[JointFrame], qd: Sequence[sp.Symbol]) -> sp.
 
 def potential_energy(frames: Sequence[JointFrame], gravity: Matrix) -> sp.Expr:
     """U = -g^T sum (m p_o + R ms) over links, positions and rotations in the world frame."""
-    R: Matrix = sp.eye(3)
-    p: Matrix = sp.zeros(3, 1)
+    poses: list[tuple[Matrix, Matrix]] = []
     energy = sp.Integer(0)
     for frame in frames:
+        R, p = (sp.eye(3), sp.zeros(3, 1)) if frame.parent < 0 else poses[frame.parent]
         p = p + kin.matmul(R, frame.p)
         R = kin.matmul(R, frame.R)
+        poses.append((R, p))
         energy -= kin.matmul(gravity.T, kin.scaled(frame.body.m, p) + kin.matmul(R, frame.body.ms))[
             0, 0
         ]

@@ -36,9 +36,16 @@ SKIP_NOTE = (
 )
 
 
+def tool_joints(robot: Robot) -> int:
+    """How many joints move the tool: all of a chain's, one branch's of a tree."""
+    return len(robot.path(robot.n - 1))
+
+
 def skipped(robot: Robot) -> list[str]:
-    """The note for an arm of fewer than 6 joints, whose tool cannot take every force."""
-    return [SKIP_NOTE.format(n=robot.n)] if robot.n < 6 else []
+    """The note for an arm of fewer than 6 joints moving the tool, which cannot take every
+    force."""
+    n = tool_joints(robot)
+    return [SKIP_NOTE.format(n=n)] if n < 6 else []
 
 
 def _guards(a_pivots: Sequence[sp.Expr], task_pivots: Sequence[sp.Expr]) -> tuple[Guard, ...]:
@@ -188,7 +195,7 @@ def task_space_functions(
     """The functions of NAMES that are wanted, on the chosen forms of USES among `made`;
     none for an arm of fewer than 6 joints (skipped)."""
     chosen = {f.spec.name: f.spec for f in made}
-    if robot.n < 6 or any(name not in chosen for name in USES):
+    if tool_joints(robot) < 6 or any(name not in chosen for name in USES):
         return []
     return [optimize(spec) for spec in _specs(chosen, robot, wanted)]
 

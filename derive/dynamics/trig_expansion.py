@@ -123,5 +123,7 @@ def chain_polynomials(frames: Sequence[Any], q: Sequence[sp.Symbol]) -> TrigPoly
         arguments = {a.args[0] for a in atoms}
         angles.append(arguments.pop() if len(arguments) == 1 else q[i])
         z = [sp.simplify(v) for v in frame.R[:, 2]]
-        parallel.append(i > 0 and frames[i - 1].revolute and z == [0, 0, 1])
+        # (a tree's link merges only with the link before it when it hangs from that one)
+        chained = i > 0 and frame.parent == i - 1
+        parallel.append(chained and frames[i - 1].revolute and z == [0, 0, 1])
     return TrigPolynomials(angles, parallel)

@@ -36,6 +36,13 @@ from derive.status import STATUS_CODES
 
 def skipped(robot: Robot) -> list[str]:
     """Functions not generated for this robot, with the reason (printed, not an error)."""
+    if robot.is_tree:
+        return [
+            "ik, ik_nearest, jacobian_inverse, manipulability, singularity_factors skipped: "
+            f"{robot.name} is a tree (a link hangs from another than the link before it), and "
+            "the closed forms are made for serial chains; jacobian_dls and nullspace_projector "
+            "give the tool's differential IK"
+        ]
     notes = []
     ik_reason = ikm.ik_reason(robot)
     if robot.n > 6:
@@ -66,7 +73,10 @@ def skipped(robot: Robot) -> list[str]:
 
 def inverse_functions(robot: Robot) -> list[OptimizedFunction]:
     """jacobian_inverse, manipulability and singularity_factors of a spherical-wrist arm;
-    jacobian_inverse by pivoted elimination and manipulability for other 6-joint arms."""
+    jacobian_inverse by pivoted elimination and manipulability for other 6-joint arms; the
+    damped least-squares inverse for redundant arms and trees."""
+    if robot.is_tree:
+        return [f for f in redundant_functions(robot) if f.spec.name != "manipulability"]
     ik: list[OptimizedFunction] = []
     if ikm.ik_reason(robot) is None:
         if robot.n < 7:

@@ -7,6 +7,7 @@ that CSE recovers the nested chain structure; DH constants are exact (cos(pi/2) 
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -40,15 +41,19 @@ class Axis:
 
 @dataclass(frozen=True)
 class Chain:
-    """Result of walking the chain: world frames of each link and of the tool, joint axes."""
+    """Result of walking the chain: world frames of each link and of the tool, joint axes, and
+    the links from the base to the tool's (all of them in a serial chain; one branch in a
+    tree, whose other joints do not move the tool)."""
 
     frames: tuple[tuple[Matrix, Matrix], ...]
     tool: tuple[Matrix, Matrix]
     axes: tuple[Axis, ...]
+    path: tuple[int, ...] = ()
 
 
 def link_ops(robot: Robot, q: Sequence[sp.Symbol]) -> list[list[ElementaryOp]]:
-    """The elementary factors of each T(i-1,i), in order (standard or modified DH)."""
+    """The elementary factors of each T(parent, i), in order (standard or modified DH; a
+    tree's modified rows begin with Rz(gamma) Tz(b) when those are not zero)."""
     result = []
     for i, link in enumerate(robot.links):
         revolute = link.joint == "revolute"
@@ -58,9 +63,12 @@ def link_ops(robot: Robot, q: Sequence[sp.Symbol]) -> list[list[ElementaryOp]]:
         d = ElementaryOp("tz", link.d if revolute else q[i] + link.d, None if revolute else i)
         a = ElementaryOp("tx", link.a)
         alpha = ElementaryOp("rx", link.alpha)
-        result.append(
-            [theta, d, a, alpha] if robot.convention == "standard" else [alpha, a, theta, d]
-        )
+        if robot.convention == "standard":
+            result.append([theta, d, a, alpha])
+            continue
+        # a tree's turn and shift about the parent's z (Khalil-Kleinfinger), when it has them
+        tree = [ElementaryOp("rz", link.gamma), ElementaryOp("tz", link.b)]
+        result.append([op for op in tree if op.value != 0] + [alpha, a, theta, d])
     return result
 
 
@@ -121,6 +129,12 @@ class _ForwardWalker:
         self.p: Matrix = sp.zeros(3, 1)
         self._cache: Matrix | None = None
 
+    def copy(self) -> _ForwardWalker:
+        """A walker in the same state that walks on independently (a tree's branch)."""
+        twin = copy.copy(self)
+        twin.pending = list(self.pending)
+        return twin
+
     @property
     def R(self) -> Matrix:
         if not self.pending:
@@ -161,23 +175,31 @@ def walk_chain(
     with `direct_sums`, merged rotations take cos and sin of the summed angle itself; with
     `name` (without merging), every entry of R and p named after each factor (on-the-fly
     substitution: sizes grow as the chain, not exponentially on general twists)."""
-    walker = _ForwardWalker(merge_parallel, direct_sums, name)
+    root = _ForwardWalker(merge_parallel, direct_sums, name)
     for op in placement_ops(robot.base):
-        walker.apply(op)
-    frames = []
+        root.apply(op)
+    walkers: list[_ForwardWalker] = []
     axes: list[Axis | None] = [None] * robot.n
-    for ops in link_ops(robot, q):
+    for ops, parent in zip(link_ops(robot, q), robot.parents, strict=True):
+        # a tree's link starts from its parent's frame (a chain's from the link before)
+        walker = (root if parent < 0 else walkers[parent]).copy()
         for op in ops:
             if op.joint is not None:
                 # The joint's axis is the current z axis; rotations and translations along z
                 # keep both the axis and the line it lies on.
                 axes[op.joint] = Axis(walker.anchor[:, 2], walker.p, op.kind == "rz")
             walker.apply(op)
-        frames.append((walker.R, walker.p))
+        walkers.append(walker)
+    tool = walkers[-1].copy()
     for op in placement_ops(robot.tool):
-        walker.apply(op)
+        tool.apply(op)
     assert all(axis is not None for axis in axes)
-    return Chain(tuple(frames), (walker.R, walker.p), tuple(a for a in axes if a is not None))
+    return Chain(
+        tuple((w.R, w.p) for w in walkers),
+        (tool.R, tool.p),
+        tuple(a for a in axes if a is not None),
+        robot.path(robot.n - 1),
+    )
 
 
 def homogeneous(R: Matrix, p: Matrix) -> Matrix:
@@ -243,8 +265,11 @@ def jacobian_world(chain: Chain) -> Matrix:
     revolute column [z x (p - o); z], prismatic column [z; 0]."""
     p = chain.tool[1]
     columns = []
-    for axis in chain.axes:
-        if axis.revolute:
+    moving = set(chain.path) if chain.path else set(range(len(chain.axes)))
+    for j, axis in enumerate(chain.axes):
+        if j not in moving:  # a joint on another branch of a tree
+            columns.append(sp.zeros(6, 1))
+        elif axis.revolute:
             columns.append(Matrix.vstack(cross(axis.z, p - axis.o), axis.z))
         else:
             columns.append(Matrix.vstack(axis.z, sp.zeros(3, 1)))
@@ -259,14 +284,16 @@ def jacobian_tool_rotated(chain: Chain) -> Matrix:
 
 
 def jacobian_tool_backward(robot: Robot, q: Sequence[sp.Symbol]) -> Matrix:
-    """Geometric Jacobian in the tool frame by a backward pass: for each joint, the tool pose
-    U in the frame where the joint acts gives w = U_R^T e_z and v = U_R^T (e_z x U_p)."""
+    """Geometric Jacobian in the tool frame by a backward pass over the links from the tool
+    to the base: for each joint, the tool pose U in the frame where the joint acts gives
+    w = U_R^T e_z and v = U_R^T (e_z x U_p)."""
     R: Matrix = sp.eye(3)
     p: Matrix = sp.zeros(3, 1)
     for op in reversed(placement_ops(robot.tool)):
         R, p = _premultiply(op, R, p)
-    columns: list[Matrix | None] = [None] * robot.n
-    for ops in reversed(link_ops(robot, q)):
+    columns: list[Matrix | None] = [sp.zeros(6, 1)] * robot.n  # a tree's other branches: 0
+    ops_of = link_ops(robot, q)
+    for ops in (ops_of[j] for j in reversed(robot.path(robot.n - 1))):
         for op in reversed(ops):
             R, p = _premultiply(op, R, p)
             if op.joint is not None:

@@ -332,17 +332,21 @@ def _plain_chain(robot: Robot, q: Sequence[sp.Symbol]) -> _PlainChain:
             M = M * E
         return M
 
-    T = matrix_of(kin.placement_ops(robot.base))
+    base = matrix_of(kin.placement_ops(robot.base))
     frames, axes = [], []
-    for ops in kin.link_ops(robot, q):
-        before = T
-        T = T * matrix_of(ops)
+    world: list[sp.Matrix] = []
+    for ops, parent in zip(kin.link_ops(robot, q), robot.parents, strict=True):
+        before = base if parent < 0 else world[parent]
+        T = before * matrix_of(ops)
         frame = before if robot.convention == "standard" else T
         revolute = any(op.joint is not None and op.kind == "rz" for op in ops)
         axes.append(kin.Axis(frame[:3, 2], frame[:3, 3], revolute))
         frames.append((T[:3, :3], T[:3, 3]))
-    tool = T * matrix_of(kin.placement_ops(robot.tool))
-    chain = kin.Chain(tuple(frames), (tool[:3, :3], tool[:3, 3]), tuple(axes))
+        world.append(T)
+    tool = world[-1] * matrix_of(kin.placement_ops(robot.tool))
+    chain = kin.Chain(
+        tuple(frames), (tool[:3, :3], tool[:3, 3]), tuple(axes), robot.path(robot.n - 1)
+    )
     return _PlainChain(tool, chain)
 
 

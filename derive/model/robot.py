@@ -82,6 +82,9 @@ _TOP_KEYS = {
 }
 _LINK_KEYS = {
     "joint": True,
+    "parent": False,  # Khalil-Kleinfinger trees: the link it hangs from (default the one before)
+    "gamma": False,
+    "b": False,
     "a": True,
     "alpha": True,
     "d": True,
@@ -169,6 +172,12 @@ class Link:
     # a revolute joint that turns without end (a URDF's continuous joint): limits [-pi, pi]
     # for sampling and the closed forms' windows, and ik_solve wraps it instead of clamping
     continuous: bool = False
+    # a tree (Khalil-Kleinfinger 1986, modified DH only): the index of the link this one hangs
+    # from (-1 the base; None the link before it), and the turn gamma about and shift b along
+    # that link's z axis that come before this row's Rx(alpha) Tx(a) Rz(theta) Tz(d)
+    parent: int | None = None
+    gamma: sp.Expr = sp.S.Zero
+    b: sp.Expr = sp.S.Zero
 
 
 @dataclass(frozen=True)
@@ -197,6 +206,25 @@ class Robot:
     @property
     def n(self) -> int:
         return len(self.links)
+
+    @property
+    def parents(self) -> tuple[int, ...]:
+        """The index of the link each link hangs from, -1 for the base (i - 1 in a chain)."""
+        return tuple(i - 1 if k.parent is None else k.parent for i, k in enumerate(self.links))
+
+    @property
+    def is_tree(self) -> bool:
+        """Whether some link hangs from another than the link before it."""
+        return any(p != i - 1 for i, p in enumerate(self.parents))
+
+    def path(self, link: int) -> tuple[int, ...]:
+        """The links from the base out to `link` (0-based, itself included), in order."""
+        parents = self.parents
+        out = []
+        while link >= 0:
+            out.append(link)
+            link = parents[link]
+        return tuple(reversed(out))
 
     @property
     def prefix(self) -> str:
@@ -282,7 +310,9 @@ def parse_robot(data: object, path: str, sha256: str = "", snap: bool = True) ->
     links_data = top["links"]
     if not isinstance(links_data, list) or not 1 <= len(links_data) <= MAX_LINKS:
         fields.fail("links", f"a list of 1 to {MAX_LINKS} links", _type_name(links_data))
-    links = tuple(fields.link(item, f"links[{i}]") for i, item in enumerate(links_data))
+    links = tuple(
+        fields.link(item, f"links[{i}]", i, convention) for i, item in enumerate(links_data)
+    )
     description = top.get("description", "")
     if not isinstance(description, str):
         fields.fail("description", "a string", description)
@@ -444,8 +474,9 @@ class _Fields:
             out.append(NamedFrame(name, link, placement))
         return tuple(out)
 
-    def link(self, value: object, field: str) -> Link:
+    def link(self, value: object, field: str, index: int, convention: str) -> Link:
         data = self.mapping(value, field, _LINK_KEYS)
+        parent = self._parent(data, field, index, convention)
         joint = data["joint"]
         if joint not in ("revolute", "prismatic"):
             self.fail(f"{field}.joint", "'revolute' or 'prismatic'", joint)
@@ -499,7 +530,36 @@ class _Fields:
             if "torque_limit" in data
             else None,
             continuous=continuous,
+            parent=parent,
+            gamma=self.geometry_angle(data.get("gamma", 0), f"{field}.gamma"),
+            b=self.geometry_length(data.get("b", 0), f"{field}.b"),
         )
+
+    def _parent(self, data: dict[str, Any], field: str, index: int, convention: str) -> int | None:
+        """A tree's `parent` (0 the base, k link k, at most the link before this one) as an
+        index (-1 the base), None for the link before; `parent`, `gamma` and `b` are
+        Khalil-Kleinfinger's, so they need the modified convention."""
+        tree_keys = [key for key in ("parent", "gamma", "b") if key in data]
+        if tree_keys and convention != "modified":
+            self.fail(
+                f"{field}.{tree_keys[0]}",
+                "convention: modified (a tree's parent, gamma and b are Khalil-Kleinfinger's "
+                "modified DH)",
+                data[tree_keys[0]],
+            )
+        if "parent" not in data:
+            return None
+        parent = data["parent"]
+        if isinstance(parent, bool) or not isinstance(parent, int) or not 0 <= parent <= index:
+            earlier = (
+                f"the number of an earlier link it hangs from (1 to {index}) or 0 for the base"
+            )
+            self.fail(
+                f"{field}.parent",
+                earlier if index else "0, the base (the first link hangs from it)",
+                parent,
+            )
+        return None if parent == index else parent - 1
 
     def _snapped_com(self, value: object, field: str) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
         self.vector(value, field, 3, "length")  # its shape and values validated first

@@ -172,6 +172,8 @@ class _Numeric:
         links = robot.links
         self.revolute = [link.joint == "revolute" for link in links]
         self.dh = [tuple(float(v) for v in (k.a, k.alpha, k.d, k.theta)) for k in links]
+        self.tree = [(float(k.gamma), float(k.b)) for k in links]
+        self.parents = robot.parents
         self.mass = [float(k.mass) for k in links]
         self.com = [np.array([float(c) for c in k.com]) for k in links]
         self.inertia = []
@@ -191,7 +193,11 @@ class _Numeric:
             )
             screw_x = _transforms(_rotations(0, np.full(N, alpha)), np.tile([a, 0.0, 0.0], (N, 1)))
             step = screw_z @ screw_x if self.standard else screw_x @ screw_z
-            out.append(out[-1] @ step)
+            gamma, b = self.tree[j]
+            if gamma or b:  # a tree's Rz(gamma) Tz(b) first (Khalil-Kleinfinger)
+                turn = _rotations(2, np.full(N, gamma))
+                step = _transforms(turn, np.tile([0.0, 0.0, b], (N, 1))) @ step
+            out.append(out[self.parents[j] + 1] @ step)
         return out
 
     def tool(self, q: np.ndarray) -> np.ndarray:
@@ -207,12 +213,14 @@ class _Numeric:
             R = F[i + 1][:, :3, :3]
             com = R @ self.com[i] + F[i + 1][:, :3, 3]
             Jv, Jw = np.zeros((N, 3, n)), np.zeros((N, 3, n))
-            for j in range(i + 1):
+            j = i
+            while j >= 0:  # the joints that move link i (a tree's other branches do not)
                 z, o = axes[j][:, :3, 2], axes[j][:, :3, 3]
                 if self.revolute[j]:
                     Jv[:, :, j], Jw[:, :, j] = np.cross(z, com - o), z
                 else:
                     Jv[:, :, j] = z
+                j = self.parents[j]
             inertia = R @ self.inertia[i] @ np.swapaxes(R, 1, 2)
             Jv_t = np.swapaxes(Jv, 1, 2)
             A += self.mass[i] * Jv_t @ Jv + np.swapaxes(Jw, 1, 2) @ inertia @ Jw
