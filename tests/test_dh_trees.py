@@ -200,3 +200,15 @@ def test_the_tree_agrees_with_pinocchio(generated: ModuleType) -> None:
         acc, status = generated.forward_dynamics(q, qd, tau)  # (qdd, status code)
         assert int(status) == 0
         _close(np.array(acc), qdd, "forward_dynamics")
+
+
+def test_info_shows_the_parents(capsys: pytest.CaptureFixture[str]) -> None:
+    from derive.cli.main import main
+
+    assert main(["info", str(TREE)]) == 0
+    text = capsys.readouterr().out
+    assert "the tool on link 5, moved by joints 1, 4, 5" in text
+    header = next(line for line in text.splitlines() if line.startswith("joint"))
+    assert header.split()[:5] == ["joint", "type", "parent", "gamma", "(deg)"]
+    row4 = next(line for line in text.splitlines() if line.startswith("4 "))
+    assert row4.split()[:5] == ["4", "revolute", "1", "131.78", "-0.12"]

@@ -118,6 +118,10 @@ def describe_robot(robot: Robot) -> str:
         + (
             "(each link: Rz(theta) Tz(d) Tx(a) Rx(alpha))"
             if robot.convention == "standard"
+            else "(a tree: each link Rz(gamma) Tz(b) Rx(alpha) Tx(a) Rz(theta) Tz(d) in the "
+            f"frame of its parent; the tool on link {n}, moved by joints "
+            f"{', '.join(str(j + 1) for j in robot.path(n - 1))})"
+            if robot.is_tree
             else "(each link: Rx(alpha) Tx(a) Rz(theta) Tz(d))"
         ),
         f"  gravity [{', '.join(_number(g) for g in robot.gravity)}] m/s^2 in the base frame",
@@ -154,7 +158,13 @@ def describe_robot(robot: Robot) -> str:
         "torque limit",
     ]
     rows = [_link_row(i, link) for i, link in enumerate(robot.links)]
-    lines += ["", table(headers, rows, "llrrrrrlrr")]
+    align = "llrrrrrlrr"
+    if robot.is_tree:  # Khalil-Kleinfinger's parent, gamma and b after the joint type
+        headers[2:2] = ["parent", "gamma (deg)", "b (m)"]
+        for row, link, parent in zip(rows, robot.links, robot.parents, strict=True):
+            row[2:2] = [str(parent + 1), _degrees(link.gamma), _number(link.b)]
+        align = "llrrr" + align[2:]
+    lines += ["", table(headers, rows, align)]
     lines.append("(q1, q2, ... are the joint variables; torque limits in N m, N for prismatic)")
     return "\n".join(lines)
 

@@ -70,6 +70,17 @@ def frame_functions(
     return made
 
 
+def _columns(numbers: Sequence[int]) -> str:
+    """1-based column numbers as ranges: [3, 4, 5, 7] -> '3..5, 7'."""
+    runs: list[list[int]] = []
+    for k in numbers:
+        if runs and k == runs[-1][-1] + 1:
+            runs[-1].append(k)
+        else:
+            runs.append([k])
+    return ", ".join(f"{r[0]}..{r[-1]}" if len(r) > 1 else str(r[0]) for r in runs)
+
+
 _FRAME_SUMMARIES = {
     "fk": "pose of frame {frame} in the world frame",
     "jacobian0": "geometric Jacobian of frame {frame} in the world frame",
@@ -87,6 +98,8 @@ def _framed(
     """A function of the chain up to a frame's link as that frame's function of the whole q."""
     spec = build(k, variant)
     n, m = len(q.symbols), k.n
+    moving = set(k.robot.path(m - 1))
+    still = [j + 1 for j in range(n) if j not in moving]
     outputs = []
     for out in spec.outputs:
         if out.shape == (6, m):  # a Jacobian: zero columns for the joints after the link
@@ -103,8 +116,8 @@ def _framed(
             f"As {spec.name}, for the named frame {frame} (fixed to link {m}) in place of the "
             "tool.",
             *(
-                (f"Columns {m + 1}..{n} are zero: those joints do not move the frame.",)
-                if m < n and spec.name != "fk"
+                (f"Columns {_columns(still)} are zero: those joints do not move the frame.",)
+                if still and spec.name != "fk"
                 else ()
             ),
         ),
@@ -188,7 +201,7 @@ def _fk(k: _Kinematics, merge: str) -> FunctionSpec:
     return FunctionSpec(
         "fk",
         "forward kinematics: pose of the tool in the world frame",
-        ("T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.",),
+        (f"T = base * {_branch(k.robot)} * tool, a 4x4 homogeneous transform.",),
         (k.q,),
         (Output("T", (4, 4), flat(kin.homogeneous(R, p)), "tool pose, 4x4 row-major"),),
         definitions=k.definitions(merge),
@@ -196,12 +209,35 @@ def _fk(k: _Kinematics, merge: str) -> FunctionSpec:
     )
 
 
+def _still(robot: Robot) -> tuple[str, ...]:
+    """A tree's note on the Jacobian columns of the joints on other branches than the tool's."""
+    moving = set(robot.path(robot.n - 1))
+    still = [j + 1 for j in range(robot.n) if j not in moving]
+    if not still:
+        return ()
+    return (
+        f"Columns {_columns(still)} are zero: those joints, on other branches, do not move it.",
+    )
+
+
+def _branch(robot: Robot) -> str:
+    """The product of link transforms that places the last link: all of a chain's, one
+    branch's of a tree."""
+    if not robot.is_tree:
+        return "T(0,1)(q1) * ... * T(n-1,n)(qn)"
+    links = [j + 1 for j in robot.path(robot.n - 1)]  # each hangs from the one before it
+    return " * ".join(f"T({a},{b})(q{b})" for a, b in zip([0, *links[:-1]], links, strict=True))
+
+
 def _link_frames(k: _Kinematics, merge: str) -> FunctionSpec:
     exprs = sum((flat(kin.homogeneous(R, p)) for R, p in k.chains[merge].frames), ())
     return FunctionSpec(
         "link_frames",
         "every link frame in the world frame",
-        ("F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).",),
+        (
+            "F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded)"
+            + (", the product along link i+1's branch of the tree." if k.robot.is_tree else "."),
+        ),
         (k.q,),
         (Output("F", (k.n, 4, 4), exprs, f"{k.n} 4x4 row-major frames"),),
         definitions=k.definitions(merge),
@@ -216,6 +252,7 @@ def _jacobian0(k: _Kinematics, merge: str) -> FunctionSpec:
         (
             "Rows [v; w]: v the linear velocity of the tool origin, w the angular velocity,",
             "both in the world frame: [v; w] = J qd.",
+            *_still(k.robot),
         ),
         (k.q,),
         (Output("J", (6, k.n), flat(J), f"6x{k.n} row-major"),),
@@ -234,7 +271,10 @@ def _jacobian_n(k: _Kinematics, variant: str) -> FunctionSpec:
     return FunctionSpec(
         "jacobianN",
         "geometric Jacobian in the tool frame, nJn",
-        ("Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.",),
+        (
+            "Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.",
+            *_still(k.robot),
+        ),
         (k.q,),
         (Output("J", (6, k.n), flat(J), f"6x{k.n} row-major"),),
         definitions=k.definitions(variant),
@@ -272,6 +312,7 @@ def _fk_pose_jacobian(k: _Kinematics, merge: str) -> FunctionSpec:
         (
             "Rows as in fk_pose. Singular where cos(pitch) = 0: the status is then",
             "E_SINGULAR and Ja is zero.",
+            *_still(k.robot),
         ),
         (k.q,),
         (Output("Ja", (6, k.n), flat(Ja), f"6x{k.n} row-major"),),
@@ -289,7 +330,12 @@ def _link_transforms(k: _Kinematics, _: str) -> FunctionSpec:
     return FunctionSpec(
         "link_transforms",
         "the elementary DH transforms T(i-1,i) and their inverses",
-        (f"T[16*i ..] is T(i,i+1) of the {k.robot.convention} DH convention; Tinv its inverse.",),
+        (
+            f"T[16*i ..] is T(i,i+1) of the {k.robot.convention} DH convention; Tinv its inverse."
+            if not k.robot.is_tree
+            else "T[16*i ..] is T(parent, i+1), Khalil-Kleinfinger's modified DH from the frame "
+            "of the link that link i+1 hangs from; Tinv its inverse.",
+        ),
         (k.q,),
         (
             Output("T", (k.n, 4, 4), T, f"{k.n} 4x4 row-major transforms"),
