@@ -70,6 +70,8 @@ def manifest_entry(
             "frozen": dict(robot.urdf.frozen),
             "frames": dict(robot.urdf.frames),
         }
+        if robot.urdf.tree:  # every moving joint, not the chain to the tip
+            record["urdf"]["tree"] = True
     return record
 
 

@@ -98,10 +98,16 @@ def generate(
     only = None if functions is None else _known(functions)
     _check_frame_names(robot)
     for joint, master, multiplier, offset in robot.urdf.mimics if robot.urdf else ():
+        where = (
+            "in the tree it is modelled as a joint of its own, so give it that value in q "
+            "(only frozen joints off a chain, --tip, follow their master)"
+            if robot.urdf is not None and robot.urdf.tree
+            else "on the chain it is modelled as a joint of its own, so give it that value in "
+            "q (only joints off the chain follow their master)"
+        )
         progress.warning(
             f"{robot.source_path}: joint {joint} mimics {master} ({joint} = {multiplier:g} * "
-            f"{master} + {offset:g}); on the chain it is modelled as a joint of its own, so "
-            "give it that value in q (only joints off the chain follow their master)"
+            f"{master} + {offset:g}); {where}"
         )
     empty = _without_inertia(robot)
     required = only is not None  # the functions asked for must all be made

@@ -112,7 +112,9 @@ def _agree(
     named = dict(robot.urdf.frames)
     # the file's numbers taken as exact values by verify's own reading of the rule
     rule = Rounding(snapping.ANGLE, snapping.LENGTH, snapping.INERTIA_PRODUCT)
-    direct = read_urdf(path, robot.urdf.tip, dict(robot.urdf.frozen), named, rule)
+    direct = read_urdf(
+        path, robot.urdf.tip, dict(robot.urdf.frozen), named, rule, tree=robot.urdf.tree
+    )
     q = np.random.default_rng(3).uniform(dh.lower, dh.upper, (50, dh.n))
     _close(ref.fk(dh, q), ref.fk(direct, q))
     _close(ref.jacobian0(dh, q), ref.jacobian0(direct, q))
@@ -127,9 +129,24 @@ def _agree(
         _close(ref.jacobian0(ours, part), ref.jacobian0(theirs, part))
 
 
-def test_several_longest_chains_need_a_tip(gripper_arm: Path) -> None:
+def test_moving_branches_are_modelled_as_a_tree(gripper_arm: Path, tmp_path: Path) -> None:
+    """Without --tip, both fingers are joints of their own, each hanging from link 2 (the
+    hand is fixed to it), the second beside the first (Khalil-Kleinfinger's gamma and b);
+    fk is the last finger's and the fixed leaves (the tcp) are named frames."""
+    robot = load_urdf(gripper_arm)
+    assert robot.urdf is not None and robot.urdf.tree and robot.urdf.frozen == ()
+    assert robot.n == 4 and robot.parents == (-1, 0, 1, 1) and robot.is_tree
+    assert robot.urdf.tip == "right"
+    assert [f.name for f in robot.frames] == ["tcp"]
+    assert robot.urdf.mimics == (("finger2", "finger1", -1.0, 0.04),)
+    data = yaml.safe_load(urdf_to_yaml(gripper_arm))
+    assert data["links"][3]["parent"] == 2 and "parent" not in data["links"][2]
+    _agree(gripper_arm, None, {}, tmp_path)
+
+
+def test_a_freeze_without_a_tip_still_needs_one_chain(gripper_arm: Path) -> None:
     with pytest.raises(RobotFileError) as error:
-        load_urdf(gripper_arm)
+        load_urdf(gripper_arm, None, {"finger1": 0.01})
     message = str(error.value)
     assert "several end at left, right" in message and "--tip LINK" in message, message
     assert "\n" not in message
@@ -245,7 +262,7 @@ def test_real_arms_load_as_shipped(
         (["robots/scara.yaml", "--tip", "tcp"], "no URDF is given"),
         (["{urdf}", "--tip", "tcp", "--freeze", "finger1"], "expected JOINT=VALUE"),
         (["{urdf}", "--tip", "tcp", "--freeze", "finger1=nan"], "a finite number"),
-        (["{urdf}"], "choose one with --tip LINK"),
+        (["{urdf}", "--freeze", "finger1=0.01"], "choose one with --tip LINK"),
     ],
 )
 def test_generate_refuses_bad_selections_in_one_line(
@@ -389,3 +406,28 @@ def test_a_urdf_without_links_is_one_clear_line(tmp_path: Path) -> None:
     path.write_text('<?xml version="1.0"?><robot name="empty"></robot>\n')
     with pytest.raises(RobotFileError, match="expected at least one <link>"):
         load_urdf(path)
+
+
+def test_the_tree_passes_the_harness(gripper_arm: Path, tmp_path: Path) -> None:
+    """Every function of the whole tree (the fingers modelled) against verify's own reading
+    of the URDF tree, on every backend."""
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parent.parent
+    out = tmp_path / "generated"
+    subprocess.run(
+        [sys.executable, "-m", "derive", str(gripper_arm), "--out", str(out), "--quiet"],
+        cwd=root,
+        check=True,
+    )
+    options = ["--samples", "200", "--fd-samples", "50", "--c-optimisation=-O0"]
+    result = subprocess.run(
+        [sys.executable, "-m", "verify", "--generated", str(out), *options],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert result.returncode == 0, result.stdout[-4000:] + result.stderr
+    assert "FAIL" not in result.stdout and "link_transforms" in result.stdout

@@ -71,6 +71,8 @@ class _Pinocchio:
     [
         ("ur_description/urdf/ur5_robot.urdf", None, None, 6),
         ("panda_description/urdf/panda.urdf", "panda_hand_tcp", ["panda_link8", "panda_hand"], 7),
+        # as shipped: the fingers modelled, a tree (each finger hangs from the hand)
+        ("panda_description/urdf/panda.urdf", None, ["panda_hand_tcp", "panda_leftfinger"], 9),
     ],
 )
 def test_generated_code_agrees_with_pinocchio(

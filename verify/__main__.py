@@ -77,9 +77,10 @@ def run(
     if source.lower().endswith(".urdf"):
         chain = entry.get("urdf") or {}
         selection = (chain.get("tip"), chain.get("frozen"), chain.get("frames"))
-        robot = read_urdf(source, *selection, snap=snap)
+        tree = bool(chain.get("tree", False))
+        robot = read_urdf(source, *selection, snap=snap, tree=tree)
         # the file's numbers as written: needed only when the generator snapped some
-        as_written = read_urdf(source, *selection) if "snapped" in entry else robot
+        as_written = read_urdf(source, *selection, tree=tree) if "snapped" in entry else robot
     else:
         robot = read_robot(source, snap)
         as_written = read_robot(source) if "snapped" in entry else robot

@@ -308,11 +308,16 @@ def urdf_frames(
     if "link_transforms" not in manifest:
         return rows
     T = backend.call("link_transforms", manifest["link_transforms"], {"q": q}).outputs["T"]
-    chained = F[:, :-1] @ T[:, 1:]
-    base = F[:, 0] @ np.linalg.inv(T[:, 0])
+    # frame i is its parent's frame times T(parent, i) (the frame before it in a chain);
+    # a root's frame is the fixed base frame times T(0, i)
+    parents = robot.parents
+    inner = [i for i in range(robot.n) if parents[i] >= 0]
+    roots = [i for i in range(robot.n) if parents[i] < 0]
+    chained = F[:, parents[inner]] @ T[:, inner]
+    base = F[:, roots] @ np.linalg.inv(T[:, roots])
     chain_error = np.maximum(
-        relative_error(chained, F[:, 1:]),
-        relative_error(base, np.broadcast_to(base[0], base.shape)),
+        relative_error(chained, F[:, inner]) if inner else np.zeros(len(q)),
+        relative_error(base, np.broadcast_to(base[:1], base.shape)),
     )
     rows.append(worst_row("link_transforms", backend, "chain link_frames", chain_error, tolerance))
     return rows

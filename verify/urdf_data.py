@@ -86,11 +86,14 @@ def read_urdf(
     frozen: dict[str, float] | None = None,
     frames: dict[str, str] | None = None,
     snap: Rounding | None = None,
+    tree: bool = False,
 ) -> NumericRobot:
     """The chain from the root link to `tip` (default: the one chain, without branches),
     the joints off it at their `frozen` values, and the named `frames` ({name: URDF link})
     (assumed valid: the generator has validated the file and recorded all three), the
-    file's numbers taken as exact values by the rule `snap` (default: as written)."""
+    file's numbers taken as exact values by the rule `snap` (default: as written). With
+    `tree`, every moving joint instead, depth first in the file's order, each hanging from
+    the last moving joint above it; `tip` is then the last one's link."""
     snap = snap or Rounding()
     root = ET.parse(path).getroot()
     links = {link.get("name"): link for link in root.findall("link")}
@@ -110,6 +113,13 @@ def read_urdf(
         joint = by_child[link_name]
         path_joints.insert(0, joint)
         link_name = joint.find("parent").get("link")  # type: ignore[union-attr]
+    if tree:  # every joint, depth first (a joint before the joints below its child link)
+        path_joints = []
+        stack = list(reversed(below.get(start, [])))
+        while stack:
+            joint = stack.pop()
+            path_joints.append(joint)
+            stack += reversed(below.get(joint.find("child").get("link"), []))  # type: ignore[union-attr]
     on_path = {id(j) for j in path_joints}
     values = frozen or {}
 
@@ -129,16 +139,29 @@ def read_urdf(
 
     origins, axes, kinds, lower, upper, viscous, coulomb = [], [], [], [], [], [], []
     bodies: list[list[object]] = []  # per moving link: mass, m c, inertia about the origin
+    parents: list[int] = []  # the moving joint each hangs from (-1: the root), for a tree
+    # each link reached: (the moving joint that carries it, its pose in that joint's frame)
+    carried: dict[str | None, tuple[int, np.ndarray]] = {start: (-1, np.eye(4))}
     offset = np.eye(4)
     for joint in path_joints:
         current = joint.find("child").get("link")  # type: ignore[union-attr]
+        if tree:
+            holder, offset = carried[joint.find("parent").get("link")]  # type: ignore[union-attr]
         placement = offset @ _origin(joint, snap)
         if joint.get("type") == "fixed":
             offset = placement
-            if bodies:
+            if tree:
+                carried[current] = (holder, offset)
+                if holder >= 0:
+                    for k, part in enumerate(_body(links[current], offset, snap)):
+                        bodies[holder][k] = bodies[holder][k] + part  # type: ignore[operator]
+            elif bodies:
                 for k, part in enumerate(lumped(current, offset)):
                     bodies[-1][k] = bodies[-1][k] + part  # type: ignore[operator]
             continue
+        if tree:
+            parents.append(holder)
+            carried[current] = (len(parents) - 1, np.eye(4))
         axis = _axis(joint, snap)
         limit = joint.find("limit")
         dynamics = joint.find("dynamics")
@@ -150,8 +173,12 @@ def read_urdf(
         upper.append(math.pi if continuous else float(limit.get("upper")))  # type: ignore[union-attr, arg-type]
         viscous.append(float(dynamics.get("damping", "0")) if dynamics is not None else 0.0)
         coulomb.append(float(dynamics.get("friction", "0")) if dynamics is not None else 0.0)
-        bodies.append(lumped(current, np.eye(4)))
+        bodies.append(
+            list(_body(links[current], np.eye(4), snap)) if tree else lumped(current, np.eye(4))
+        )
         offset = np.eye(4)
+    if tree:
+        offset = np.eye(4)  # the tool: the last moving joint's own link
     mass = np.array([float(b[0]) for b in bodies])  # type: ignore[arg-type]
     first = np.array([b[1] for b in bodies])
     com = np.where(mass[:, None] > 0, first / np.where(mass > 0, mass, 1.0)[:, None], 0.0)
@@ -202,4 +229,5 @@ def read_urdf(
         coulomb=np.array(coulomb),
         joints=JointPlacements(np.array(origins), np.array(axes)),
         frames=named,
+        parent=np.array(parents) if tree else None,
     )

@@ -132,7 +132,9 @@ def describe_robot(robot: Robot) -> str:
             xyz = ", ".join(_number(v) for v in placement.xyz)
             rpy = ", ".join(_degrees(v) for v in placement.rpy)
             lines.append(f"  {label}: xyz [{xyz}] m, rpy [{rpy}] deg")
-    if robot.urdf is not None:
+    if robot.urdf is not None and robot.urdf.tree:
+        lines.append(f"  URDF tree, every moving joint modelled; fk is {robot.urdf.tip}'s pose")
+    elif robot.urdf is not None:
         frozen = ", ".join(f"{name} = {value:g}" for name, value in robot.urdf.frozen)
         lines.append(
             f"  URDF chain to {robot.urdf.tip}" + (f"; frozen: {frozen}" if frozen else "")
@@ -177,7 +179,8 @@ def describe_tree(robot: Robot) -> str:
     frames = {link: name for name, link in robot.urdf.frames}
     chain = set(robot.urdf.bodies) | {robot.urdf.tip}
     outline = tree_outline(robot.source_path)
-    lines = [f"URDF tree ({len(outline)} links; * the modelled chain):"]
+    modelled = "the modelled tree's moving links" if robot.urdf.tree else "the modelled chain"
+    lines = [f"URDF tree ({len(outline)} links; * {modelled}):"]
     for node in outline:
         notes = []
         if node.joint in frozen:

@@ -116,7 +116,8 @@ class PruningRequest:
 
 @dataclass(frozen=True)
 class URDFSelection:
-    """How a URDF tree became this chain: the tip link and the frozen joints' values."""
+    """How a URDF tree became this model: the tip link (fk's) and the frozen joints' values
+    of a chain, or the whole tree."""
 
     tip: str
     frozen: tuple[tuple[str, float], ...] = ()
@@ -124,6 +125,8 @@ class URDFSelection:
     frames: tuple[tuple[str, str], ...] = ()  # each named frame's name and its URDF link
     # joints of the chain with a <mimic> (joint, master, multiplier, offset): modelled free
     mimics: tuple[tuple[str, str, float, float], ...] = ()
+    # the whole tree modelled (every moving joint, Khalil-Kleinfinger parents), not a chain
+    tree: bool = False
 
 
 @dataclass(frozen=True)

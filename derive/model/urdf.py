@@ -136,6 +136,7 @@ class Joint:
     body: Body = field(default_factory=Body.empty)
     body_element: Element | None = None
     unphysical: str | None = None  # the reason given to keep an unphysical inertia
+    parent: int = -2  # a tree's: the index of the moving joint it hangs from, -1 the root
 
 
 class _Reader:
@@ -311,6 +312,8 @@ def read_chain(
     that get functions of their own (default: the fixed leaves of the chain's links)."""
     reader = _Reader(path, snap)
     tree = _Tree(reader, robot)
+    if tip is None and not freeze and tree.branches_move():
+        return _whole_tree(reader, tree, robot, frames)
     if tip is None:
         tip = tree.default_tip()
     elif tip not in tree.links:
@@ -345,6 +348,83 @@ def read_chain(
     named = tree.named_frames(on_path, frozen, tip, frames)
     frozen_values = tuple(sorted(frozen.items()))
     return Chain(name, joints, offset, robot, tip, frozen_values, named, _mimics(reader, on_path))
+
+
+def _whole_tree(
+    reader: _Reader, tree: _Tree, robot: Element, frames: Sequence[str] | None
+) -> Chain:
+    """Every moving joint of the tree, in the file's depth-first order, each with the index
+    of the moving joint it hangs from and its body with the fixed links after it lumped in;
+    the tool is the last one's link, the named frames (default: the fixed leaves) on the
+    links that carry them."""
+    joints: list[Joint] = []
+    owner: dict[str, tuple[int, Matrix]] = {}  # URDF link: (moving joint, world pose at q = 0)
+
+    def visit(link: str, index: int, offset: Matrix, world: Matrix) -> None:
+        owner[link] = (index, world)
+        if index >= 0:
+            joints[index].body = joints[index].body.plus(
+                reader.body(tree.links[link]).moved(offset)
+            )
+        for element in tree.children.get(link, []):
+            child = element.first("child")
+            assert child is not None
+            origin = reader.origin(element)
+            placement = offset * origin
+            if element.attrs["type"] == "fixed":
+                visit(child.attrs["link"], index, placement, world * origin)
+                continue
+            joint = reader.joint(element, element.attrs["type"], placement)
+            joint.parent = index
+            joint.body_element = tree.links[child.attrs["link"]]
+            joint.unphysical = reader.unphysical(tree.links[child.attrs["link"]])
+            joints.append(joint)
+            visit(child.attrs["link"], len(joints) - 1, mpmath.eye(4), world * origin)
+
+    visit(tree.root, -1, mpmath.eye(4), mpmath.eye(4))
+    last = joints[-1].element.first("child")
+    assert last is not None
+    tip = last.attrs["link"]
+    if names := frames:
+        chosen = list(dict.fromkeys(names))
+    else:
+        chosen = [
+            link
+            for link in tree.links
+            if link not in tree.children
+            and link != tree.root
+            and tree.parent_joint[link].attrs["type"] == "fixed"
+            and owner[link][0] >= 0
+        ]
+    named = []
+    taken: dict[str, str] = {}
+    for link in chosen:
+        if link not in tree.links:
+            reader.fail(robot, "--frames", "the name of a <link>", link)
+        if taken.setdefault(frame_name(link), link) != link:
+            reader.fail(
+                tree.links[link],
+                "--frames",
+                f"frame names distinct once written as identifiers ({link} and "
+                f"{taken[frame_name(link)]} are both {frame_name(link)})",
+                link,
+            )
+        if link == tip:
+            reader.fail(robot, "--frames", "a link other than the tip (fk is its pose)", link)
+        index, pose = owner[link]
+        if index < 0:
+            reader.fail(
+                tree.links[link],
+                "--frames",
+                "a link that the joints move (this one is fixed to the base)",
+                link,
+            )
+        named.append((link, index + 1, pose))
+    on_path = [j.element for j in joints]
+    name = c_name(robot.attrs.get("name", ""))
+    return Chain(
+        name, joints, mpmath.eye(4), robot, tip, (), tuple(named), _mimics(reader, on_path)
+    )
 
 
 def _mimics(reader: _Reader, on_path: list[Element]) -> tuple[tuple[str, str, float, float], ...]:
@@ -415,6 +495,16 @@ class _Tree:
             assert parent is not None
             current = parent.attrs["link"]
         return path[::-1]
+
+    def branches_move(self) -> bool:
+        """Whether some moving joint is on another branch than another one (a gripper's
+        fingers, a second arm): then no chain holds them all."""
+        moving = [j for j in self.joints.values() if j.attrs["type"] in MOVING]
+        leaves = [name for name in self.links if name not in self.children]
+        return not any(
+            len([j for j in self.path_to(leaf) if j.attrs["type"] in MOVING]) == len(moving)
+            for leaf in leaves
+        )
 
     def default_tip(self) -> str:
         """The end of the chain with the most moving joints: the leaf link when one leaf ends
@@ -608,6 +698,8 @@ def _axis_rotation(axis: Matrix, angle: Any) -> Matrix:
 
 def robot_data(path: str, chain: Chain) -> dict[str, Any]:
     """The robot-file mapping (derive/model/robot.py's format, modified DH) of a URDF chain."""
+    if any(joint.parent != -2 for joint in chain.joints):
+        return _tree_data(path, chain)
     n = len(chain.joints)
     # world frames of the joints at q = 0, and their axis lines (point o, direction z)
     W = []
@@ -656,6 +748,98 @@ def robot_data(path: str, chain: Chain) -> dict[str, Any]:
         x_prev, z_prev, origin_prev = x_k, z[k], departure
         if next_arrival is not None:
             arrival = next_arrival
+    return _file_data(path, chain, frames, W, rows, base, leaf)
+
+
+def _tree_data(path: str, chain: Chain) -> dict[str, Any]:
+    """The robot-file mapping of a URDF tree in Khalil and Kleinfinger's notation (1986):
+    each link's z its joint axis, its x the common normal to the axis of its first child
+    (as in a chain); a link that hangs from a parent beside that first child starts from the
+    parent's frame turned by gamma about and moved by b along the parent's z, onto the
+    common normal to its own axis, then alpha, a, theta, d as usual."""
+    joints = chain.joints
+    W: list[Matrix] = []
+    for joint in joints:
+        W.append((W[joint.parent] if joint.parent >= 0 else mpmath.eye(4)) * joint.placement)
+    o = [_translation(T) for T in W]
+    z = [_rotation(T) * j.axis for T, j in zip(W, joints, strict=True)]
+    first_child = {}
+    for k, joint in reversed(list(enumerate(joints))):
+        first_child[joint.parent] = k
+    # frame 0: the root frame (base identity); the first root's normal starts at its origin
+    # along x when its axis is the root's z, as in a chain
+    origin0, x0, z0 = mpmath.zeros(3, 1), mpmath.matrix([1, 0, 0]), mpmath.matrix([0, 0, 1])
+    frames: list[Matrix] = []
+    rows: list[dict[str, Any]] = []
+    arrivals: dict[int, tuple[Matrix, Matrix]] = {}  # first child: (arrival point, normal)
+    for k, joint in enumerate(joints):
+        p = joint.parent
+        O_p, x_p, z_p = (
+            (origin0, x0, z0)
+            if p < 0
+            else (
+                _translation(frames[p]),
+                _column(frames[p], 0),
+                _column(frames[p], 2),
+            )
+        )
+        if k in arrivals:  # the first child: along the parent's own x
+            departure, u = O_p, x_p
+            arrival = arrivals[k][0]
+        else:
+            departure, u_found, arrival = _common_normal(O_p, z_p, o[k], z[k])
+            u = x_p if u_found is None else u_found
+        child = first_child.get(k)
+        if child is not None:
+            leaving, x_k, next_arrival = _common_normal(arrival, z[k], o[child], z[child])
+            if x_k is None:
+                x_k = u
+            arrivals[child] = (next_arrival, x_k)
+        else:
+            leaving, x_k = arrival, u
+        rows.append(
+            {
+                "gamma": _angle(x_p, u, z_p),
+                "b": _dot(departure - O_p, z_p),
+                "alpha": _angle(z_p, z[k], u),
+                "a": _dot(arrival - departure, u),
+                "theta": _angle(u, x_k, z[k]),
+                "d": _dot(leaving - arrival, z[k]),
+            }
+        )
+        frames.append(_frame(leaving, x_k, z[k]))
+    data = _file_data(path, chain, frames, W, rows, mpmath.eye(4), W[-1] * chain.leaf)
+    for k, (link, joint) in enumerate(zip(data["links"], joints, strict=True)):
+        extra: dict[str, Any] = {}
+        if joint.parent != k - 1:
+            extra["parent"] = joint.parent + 1
+        for key in ("gamma", "b"):
+            value = (_exact_angle if key == "gamma" else _exact_length)(rows[k][key])
+            if value != "0":
+                extra[key] = value
+        data["links"][k] = {
+            "joint": link["joint"],
+            **extra,
+            **{key: value for key, value in link.items() if key != "joint"},
+        }
+    return data
+
+
+def _column(T: Matrix, j: int) -> Matrix:
+    return mpmath.matrix([T[0, j], T[1, j], T[2, j]])
+
+
+def _file_data(
+    path: str,
+    chain: Chain,
+    frames: list[Matrix],
+    W: list[Matrix],
+    rows: list[dict[str, Any]],
+    base: Matrix,
+    leaf: Matrix,
+) -> dict[str, Any]:
+    """The robot-file mapping of the converted rows: the bodies moved into the DH frames,
+    limits and friction, the base, the tool and the named frames."""
     links = []
     for k, joint in enumerate(chain.joints):
         inverse = _inverse(frames[k])
@@ -753,6 +937,7 @@ def _converted(
         bodies,
         tuple((frame_name(link), link) for link, _, _ in chain.frames),
         chain.mimics,
+        any(joint.parent != -2 for joint in chain.joints),
     )
     robot = dataclasses.replace(robot, urdf=selection)
     if log.snaps:
