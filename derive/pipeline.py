@@ -100,10 +100,11 @@ def generate(
     for joint, master, multiplier, offset in robot.urdf.mimics if robot.urdf else ():
         where = (
             "in the tree it is modelled as a joint of its own, so give it that value in q "
-            "(only frozen joints off a chain, --tip, follow their master)"
+            "(a mimic follows its master only on a chain, --tip, whose joints off it are "
+            "frozen)"
             if robot.urdf is not None and robot.urdf.tree
-            else "on the chain it is modelled as a joint of its own, so give it that value in "
-            "q (only joints off the chain follow their master)"
+            else "its master is on the chain too, so it is modelled as a joint of its own: "
+            "give it that value in q (a mimic follows its master when the master is frozen)"
         )
         progress.warning(
             f"{robot.source_path}: joint {joint} mimics {master} ({joint} = {multiplier:g} * "

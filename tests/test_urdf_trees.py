@@ -325,23 +325,51 @@ def test_a_urdf_link_without_inertial_is_named(
     ]
 
 
-def test_a_mimic_joint_on_the_chain_is_a_joint_of_its_own_with_a_warning(
-    gripper_arm: Path,
+def test_a_mimic_joint_on_the_chain_follows_its_frozen_master(
+    gripper_arm: Path, tmp_path: Path
 ) -> None:
-    """With the tip on the mimicking finger, finger2 is on the chain and finger1 (its master)
-    is frozen: finger2 gets its own q, and generate says so before deriving anything."""
+    """With the tip on the mimicking finger, finger1 (its master) is frozen, so finger2 is
+    frozen too, at -1 * finger1 + 0.04: the chain keeps j1 and j2, and no warning."""
     from derive import pipeline
 
-    robot = load_urdf(gripper_arm, "right")
+    robot = load_urdf(gripper_arm, "right", {"finger1": 0.01})
+    assert robot.n == 2 and robot.urdf is not None
+    assert robot.urdf.mimics == ()
+    assert robot.urdf.frozen == (("finger1", 0.01), ("finger2", pytest.approx(0.03)))
+    _agree(gripper_arm, "right", {"finger1": 0.01}, tmp_path)
+    with pytest.raises(ValueError, match="stop here"):
+        progress = _Stop()
+        pipeline.generate(robot, targets=["numpy"], progress=progress)
+    assert progress.warnings == []
+    beyond = gripper_arm.with_name("beyond.urdf")  # finger2 = 0.05 - finger1
+    beyond.write_text(gripper_arm.read_text().replace('offset="0.04"', 'offset="0.05"'))
+    with pytest.raises(RobotFileError, match="followed value: expected a value within its"):
+        load_urdf(beyond, "right", {"finger1": 0.0})
+
+
+def test_a_mimic_joint_whose_master_is_on_the_chain_is_a_joint_of_its_own(
+    gripper_arm: Path,
+) -> None:
+    """A finger that mimics j2 (on the chain): the coupling is not modelled, so the finger
+    gets its own q, and generate says so before deriving anything."""
+    from derive import pipeline
+
+    coupled = gripper_arm.with_name("coupled.urdf")
+    coupled.write_text(
+        gripper_arm.read_text()
+        .replace('multiplier="-1" offset="0.04"/>', 'multiplier="0.01" offset="0.02"/>')
+        .replace('<mimic joint="finger1"', '<mimic joint="j2"')
+    )
+    robot = load_urdf(coupled, "right")
     assert robot.n == 3 and robot.urdf is not None
-    assert robot.urdf.mimics == (("finger2", "finger1", -1.0, 0.04),)
+    assert robot.urdf.mimics == (("finger2", "j2", 0.01, 0.02),)
     with pytest.raises(ValueError, match="stop here"):
         progress = _Stop()
         pipeline.generate(robot, targets=["numpy"], progress=progress)
     assert progress.warnings == [
-        f"{robot.source_path}: joint finger2 mimics finger1 (finger2 = -1 * finger1 + 0.04); "
-        "on the chain it is modelled as a joint of its own, so give it that value in q (only "
-        "joints off the chain follow their master)"
+        f"{robot.source_path}: joint finger2 mimics j2 (finger2 = 0.01 * j2 + 0.02); "
+        "its master is on the chain too, so it is modelled as a joint of its own: give it "
+        "that value in q (a mimic follows its master when the master is frozen)"
     ]
     assert load_urdf(gripper_arm, "tcp").urdf.mimics == ()  # type: ignore[union-attr]
 

@@ -148,8 +148,10 @@ def read_urdf(
         if tree:
             holder, offset = carried[joint.find("parent").get("link")]  # type: ignore[union-attr]
         placement = offset @ _origin(joint, snap)
-        if joint.get("type") == "fixed":
-            offset = placement
+        name = joint.get("name", "")
+        if joint.get("type") == "fixed" or name in values:
+            # a joint of the chain that is frozen (a mimic following its frozen master)
+            offset = placement @ _motion(joint, values.get(name, 0.0), snap)
             if tree:
                 carried[current] = (holder, offset)
                 if holder >= 0:
@@ -190,7 +192,7 @@ def read_urdf(
     )
     n = len(origins)
     nan = np.full(n, np.nan)
-    moving = [j for j in path_joints if j.get("type") != "fixed"]
+    moving = [j for j in path_joints if j.get("type") != "fixed" and j.get("name") not in values]
     named = {}
     for name, link in (frames or {}).items():
         # the link's pose in the frame of the last chain joint that moves it

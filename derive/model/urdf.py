@@ -320,6 +320,8 @@ def read_chain(
         reader.fail(robot, "--tip", "the name of a <link>", tip)
     on_path = tree.path_to(tip)
     frozen = tree.frozen_values(on_path, freeze or {})
+    # a mimic joint of the chain whose master is frozen follows it: frozen too
+    frozen |= tree.followers(on_path, frozen)
     joints: list[Joint] = []
     offset = mpmath.eye(4)  # current URDF link in the current moving frame
     current = tree.root
@@ -330,8 +332,8 @@ def read_chain(
         current = child.attrs["link"]
         placement = offset * reader.origin(element)
         kind = element.attrs["type"]
-        if kind == "fixed":
-            offset = placement
+        if kind == "fixed" or element.attrs.get("name", "") in frozen:
+            offset = placement * tree.motion(element, frozen)
             body = body.plus(tree.lumped(current, on_path, frozen).moved(offset))
             if joints:
                 joints[-1].body = body
@@ -345,9 +347,10 @@ def read_chain(
     if not joints:
         reader.fail(robot, "", "at least one revolute, continuous or prismatic joint", None)
     name = c_name(robot.attrs.get("name", ""))
-    named = tree.named_frames(on_path, frozen, tip, frames)
+    moving = [j for j in on_path if j.attrs.get("name", "") not in frozen]
+    named = tree.named_frames(moving, frozen, tip, frames)
     frozen_values = tuple(sorted(frozen.items()))
-    return Chain(name, joints, offset, robot, tip, frozen_values, named, _mimics(reader, on_path))
+    return Chain(name, joints, offset, robot, tip, frozen_values, named, _mimics(reader, moving))
 
 
 def _whole_tree(
@@ -399,18 +402,7 @@ def _whole_tree(
     named = []
     taken: dict[str, str] = {}
     for link in chosen:
-        if link not in tree.links:
-            reader.fail(robot, "--frames", "the name of a <link>", link)
-        if taken.setdefault(frame_name(link), link) != link:
-            reader.fail(
-                tree.links[link],
-                "--frames",
-                f"frame names distinct once written as identifiers ({link} and "
-                f"{taken[frame_name(link)]} are both {frame_name(link)})",
-                link,
-            )
-        if link == tip:
-            reader.fail(robot, "--frames", "a link other than the tip (fk is its pose)", link)
+        tree.check_frame(link, tip, taken)
         index, pose = owner[link]
         if index < 0:
             reader.fail(
@@ -607,7 +599,7 @@ class _Tree:
                 continue
             child = joint.first("child")
             assert child is not None
-            T = self.reader.origin(joint) * self._motion(joint, frozen)
+            T = self.reader.origin(joint) * self.motion(joint, frozen)
             body = body.plus(self.lumped(child.attrs["link"], on_path, frozen).moved(T))
         return body
 
@@ -636,27 +628,14 @@ class _Tree:
         out = []
         taken: dict[str, str] = {}
         for link in dict.fromkeys(names):
-            if taken.setdefault(frame_name(link), link) != link:
-                self.reader.fail(
-                    self.links.get(link, self.robot),
-                    "--frames",
-                    f"frame names distinct once written as identifiers ({link} and "
-                    f"{taken[frame_name(link)]} are both {frame_name(link)})",
-                    link,
-                )
-            if link not in self.links:
-                self.reader.fail(self.robot, "--frames", "the name of a <link>", link)
-            if link == tip:
-                self.reader.fail(
-                    self.robot, "--frames", "a link other than the tip (fk is its pose)", link
-                )
+            self.check_frame(link, tip, taken)
             pose, moved = mpmath.eye(4), 0
             for joint in self.path_to(link):
                 if id(joint) in on and joint.attrs["type"] in MOVING:
                     moved += 1
                     pose = pose * self.reader.origin(joint)
                 else:
-                    pose = pose * self.reader.origin(joint) * self._motion(joint, frozen)
+                    pose = pose * self.reader.origin(joint) * self.motion(joint, frozen)
             if moved == 0:
                 if chosen:
                     self.reader.fail(
@@ -669,7 +648,55 @@ class _Tree:
             out.append((link, moved, pose))
         return tuple(out)
 
-    def _motion(self, joint: Element, frozen: Mapping[str, Any]) -> Matrix:
+    def check_frame(self, link: str, tip: str, taken: dict[str, str]) -> None:
+        """A named frame's link must be a link of the file other than the tip, and its name
+        as an identifier must be one no other frame takes (`taken` records them)."""
+        if taken.setdefault(frame_name(link), link) != link:
+            self.reader.fail(
+                self.links.get(link, self.robot),
+                "--frames",
+                f"frame names distinct once written as identifiers ({link} and "
+                f"{taken[frame_name(link)]} are both {frame_name(link)})",
+                link,
+            )
+        if link not in self.links:
+            self.reader.fail(self.robot, "--frames", "the name of a <link>", link)
+        if link == tip:
+            self.reader.fail(
+                self.robot, "--frames", "a link other than the tip (fk is its pose)", link
+            )
+
+    def followers(self, on_path: list[Element], frozen: Mapping[str, Any]) -> dict[str, Any]:
+        """The chain's mimic joints whose master is frozen, at the value they follow
+        (multiplier * master + offset), each within its limits."""
+        values = {}
+        for joint in on_path:
+            mimic = joint.first("mimic")
+            if joint.attrs["type"] not in MOVING or mimic is None:
+                continue
+            master = mimic.attrs.get("joint", "")
+            if master not in frozen:
+                continue  # its master is on the chain too: a joint of its own (warned)
+            multiplier = self.reader.number(mimic, "multiplier", "1")
+            value = multiplier * frozen[master] + self.reader.number(mimic, "offset", "0")
+            limit = joint.first("limit")
+            if joint.attrs["type"] != "continuous" and limit is not None:
+                lower, upper = (
+                    self.reader.number(limit, "lower"),
+                    self.reader.number(limit, "upper"),
+                )
+                if not lower <= value <= upper:
+                    self.reader.fail(
+                        joint,
+                        "followed value",
+                        f"a value within its limits [{lower}, {upper}] (it mimics {master}, "
+                        f"frozen at {float(frozen[master]):g}; --freeze {master}=VALUE)",
+                        float(value),
+                    )
+            values[joint.attrs.get("name", "")] = value
+        return values
+
+    def motion(self, joint: Element, frozen: Mapping[str, Any]) -> Matrix:
         """The frozen joint's motion about or along its axis (identity for a fixed one)."""
         kind = joint.attrs["type"]
         if kind == "fixed":
