@@ -21,7 +21,11 @@ from tests.conftest import ROOT
 
 PUMA = ROOT / "robots" / "puma560.yaml"
 BASE: dict[str, Any] = yaml.safe_load(PUMA.read_text(encoding="utf-8"))
-LINK_KEYS = [*sorted(BASE["links"][0]), "viscous", "coulomb", "torque_limit"]
+# the optional keys too: friction, torque limit and a tree's parent, gamma and b
+LINK_KEYS = [
+    *sorted(BASE["links"][0]),
+    *("viscous", "coulomb", "torque_limit", "parent", "gamma", "b"),
+]
 TOP_KEYS = [*sorted(BASE), "base", "tool"]
 
 HOSTILE_STRINGS = [
@@ -142,3 +146,32 @@ def test_raw_yaml_texts_never_escape_the_loader(tmp_path_factory: Any, text: str
         load_robot(path)
     except RobotFileError as error:
         _check(error, str(path))
+
+
+TREE = yaml.safe_load((ROOT / "tests" / "data" / "robots" / "tree5.yaml").read_text("utf-8"))
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(
+        st.tuples(
+            st.integers(min_value=0, max_value=4),
+            st.sampled_from(["parent", "gamma", "b"]),
+            st.one_of(st.integers(min_value=-2, max_value=6), values),
+        ),
+        min_size=1,
+        max_size=4,
+    )
+)
+def test_mutated_trees_load_or_fail_with_one_clear_line(edits: list[Any]) -> None:
+    """A tree's parent, gamma and b set to anything: it loads, with each link after its
+    parent, or fails in one line naming the field."""
+    data = copy.deepcopy(TREE)
+    for link, key, value in edits:
+        data["links"][link][key] = value
+    try:
+        robot = parse_robot(data, "robots/tree.yaml")
+    except RobotFileError as error:
+        _check(error, "robots/tree.yaml")
+        return
+    assert all(-1 <= p < i for i, p in enumerate(robot.parents))
