@@ -793,12 +793,12 @@ def _tree_data(path: str, chain: Chain) -> dict[str, Any]:
     first_child = {}
     for k, joint in reversed(list(enumerate(joints))):
         first_child[joint.parent] = k
-    # frame 0: the root frame (base identity); the first root's normal starts at its origin
-    # along x when its axis is the root's z, as in a chain
+    # frame 0 is the root link's frame (no base transform): each link hanging from the root
+    # reaches its axis by the common normal from the root's z axis, with gamma and b
     origin0, x0, z0 = mpmath.zeros(3, 1), mpmath.matrix([1, 0, 0]), mpmath.matrix([0, 0, 1])
     frames: list[Matrix] = []
     rows: list[dict[str, Any]] = []
-    arrivals: dict[int, tuple[Matrix, Matrix]] = {}  # first child: (arrival point, normal)
+    arrivals: dict[int, Matrix] = {}  # a first child's arrival point on its axis
     for k, joint in enumerate(joints):
         p = joint.parent
         O_p, x_p, z_p = (
@@ -812,7 +812,7 @@ def _tree_data(path: str, chain: Chain) -> dict[str, Any]:
         )
         if k in arrivals:  # the first child: along the parent's own x
             departure, u = O_p, x_p
-            arrival = arrivals[k][0]
+            arrival = arrivals[k]
         else:
             departure, u_found, arrival = _common_normal(O_p, z_p, o[k], z[k])
             u = x_p if u_found is None else u_found
@@ -821,7 +821,7 @@ def _tree_data(path: str, chain: Chain) -> dict[str, Any]:
             leaving, x_k, next_arrival = _common_normal(arrival, z[k], o[child], z[child])
             if x_k is None:
                 x_k = u
-            arrivals[child] = (next_arrival, x_k)
+            arrivals[child] = next_arrival
         else:
             leaving, x_k = arrival, u
         rows.append(
