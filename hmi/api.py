@@ -97,6 +97,9 @@ def config(model: RobotModel, default: str) -> dict[str, Any]:
         "home": references.ready(model).tolist(),
         "sim_start": references.home(model).tolist(),
         "convention": "modified" if model.modified else "standard",
+        # the link each link hangs from (-1 the base; i - 1 in a chain): the page draws a
+        # tree's links from their parents' frames
+        "parents": model.parents.tolist(),
         "has_ik": model.has_ik,
         "branches": list(model.branches),
         "has_singularity_factors": "singularity_factors" in model.functions,

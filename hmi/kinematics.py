@@ -31,7 +31,8 @@ def frames(model: RobotModel, q: np.ndarray) -> np.ndarray:
 
 
 def state(model: RobotModel, q: np.ndarray) -> dict[str, Any]:
-    """Tool pose, frames, manipulability, singularity factors, gravity and cond(A) at q."""
+    """Tool pose, frames, manipulability and singularity factors (None where not generated),
+    gravity and cond(A) at q."""
     mod = model.module
     pose = np.asarray(mod.fk_pose(q))
     mass = np.asarray(mod.mass_matrix(q))
@@ -44,7 +45,10 @@ def state(model: RobotModel, q: np.ndarray) -> dict[str, Any]:
         "position": as_list(pose[:3]),
         "rpy": as_list(pose[3:]),
         "frames": as_list(frames(model, q)),
-        "manipulability": float(np.asarray(mod.manipulability(q)).reshape(-1)[0]),
+        # not generated for every robot (a SCARA, a tree): none then
+        "manipulability": float(np.asarray(mod.manipulability(q)).reshape(-1)[0])
+        if "manipulability" in model.functions
+        else None,
         "singularity_factors": factors,
         "gravity": as_list(mod.gravity(q)),
         "cond_A": float(np.linalg.cond(mass)),

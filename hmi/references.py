@@ -195,7 +195,11 @@ def _ellipse(model: RobotModel, t: np.ndarray) -> Reference:
     lo, hi = model.lower + 3 * m, model.upper - 3 * m
     candidates = rng.uniform(lo, hi, (CANDIDATES, model.nq))
     above = np.asarray(mod.fk(candidates))[:, 2, 3] > model.base[2, 3]
-    w = np.asarray(mod.manipulability(candidates)).reshape(-1)
+    if "manipulability" in model.functions:
+        w = np.asarray(mod.manipulability(candidates)).reshape(-1)
+    else:  # (a SCARA's is not generated) the product of J's singular values, the same measure
+        J = np.asarray(mod.jacobian0(candidates))
+        w = np.linalg.svd(J, compute_uv=False).prod(axis=-1)
     order = np.lexsort((-w, ~above))  # tool above the base first, then best conditioned
     for q_c in candidates[order]:
         centre = np.asarray(mod.fk(q_c))

@@ -42,6 +42,7 @@ class RobotModel:
     prismatic: np.ndarray  # bool per joint
     modified: bool  # modified (Craig) DH rather than standard
     base: np.ndarray  # 4x4 world -> frame 0
+    parents: np.ndarray  # the link each link hangs from, -1 the base (i - 1 in a chain)
     torque_limit: np.ndarray | None
     branches: tuple[str, ...]  # ik branch names, empty when the robot has no closed-form ik
 
@@ -99,6 +100,7 @@ def load(name: str) -> RobotModel:
         prismatic=np.asarray(numeric.prismatic, dtype=bool),
         modified=bool(numeric.modified),
         base=np.asarray(numeric.base, dtype=float),
+        parents=np.asarray(numeric.parents, dtype=int),
         torque_limit=None if limit is None else np.asarray(limit, dtype=float),
         branches=(),
     )

@@ -23,6 +23,7 @@ from verify.backends import load_module
 TREE = Path(__file__).parent / "data" / "robots" / "tree5.yaml"
 FUNCTIONS = (
     "fk",
+    "fk_pose",
     "jacobian0",
     "link_frames",
     "mass_matrix",
@@ -212,3 +213,34 @@ def test_info_shows_the_parents(capsys: pytest.CaptureFixture[str]) -> None:
     assert header.split()[:5] == ["joint", "type", "parent", "gamma", "(deg)"]
     row4 = next(line for line in text.splitlines() if line.startswith("4 "))
     assert row4.split()[:5] == ["4", "revolute", "1", "131.78", "-0.12"]
+
+
+def test_the_hmi_reads_a_tree(generated: ModuleType) -> None:
+    """The page's state for a tree: no manipulability (not generated for a tree), and the
+    frames in order (the page draws each link from its parent's, model.parents)."""
+    from hmi import kinematics
+    from hmi.robots import RobotModel
+    from verify.robot_data import read_robot
+
+    numeric = read_robot(TREE)
+    model = RobotModel(
+        name="tree5",
+        description="tree",
+        module=generated,
+        functions=frozenset(FUNCTIONS),
+        nq=5,
+        lower=numeric.lower,
+        upper=numeric.upper,
+        prismatic=numeric.prismatic,
+        modified=True,
+        base=numeric.base,
+        parents=numeric.parents,
+        torque_limit=None,
+        branches=(),
+    )
+    q = np.array([0.3, -0.2, 0.1, 0.5, -0.4])
+    state = kinematics.state(model, q)
+    assert state["manipulability"] is None and state["singularity_factors"] is None
+    frames = np.array(state["frames"])
+    np.testing.assert_allclose(frames[1:6], np.array(generated.link_frames(q)).reshape(5, 4, 4))
+    assert model.parents.tolist() == [-1, 0, 1, 0, 3]

@@ -92,6 +92,9 @@ def test_state_readouts(server: tuple[str, Any]) -> None:
     status, s = post(url, "/api/state", {"robot": "stanford", "q": QS})
     assert status == 200 and s["singularity_factors"] is None
     np.testing.assert_allclose(s["gravity"], stanford.gravity(np.array(QS)), atol=1e-12)
+    # a 4-joint SCARA has no manipulability (it needs 6 joints): none, not an error
+    status, s = post(url, "/api/state", {"robot": "scara", "q": [0.1, 0.2, 0.05, 0.3]})
+    assert status == 200 and s["manipulability"] is None
 
 
 def test_config_lists_every_robot_and_joint_types(server: tuple[str, Any]) -> None:
@@ -104,6 +107,7 @@ def test_config_lists_every_robot_and_joint_types(server: tuple[str, Any]) -> No
         "revolute"
     ] * 3
     assert config["convention"] == "modified"
+    assert config["parents"] == [-1, 0, 1, 2, 3, 4]  # a chain: the page draws from these
     status, data = request(url, "GET", "/api/config")
     config = json.loads(data)
     assert config["robot"] == "puma560" and len(config["branches"]) == 8
@@ -381,3 +385,15 @@ def test_cli_rejects_an_unknown_robot() -> None:
     from hmi.cli import main
 
     assert main(["../etc/passwd"]) == 2
+
+
+def test_an_arm_without_manipulability_gets_an_ellipse_or_one_clear_reason() -> None:
+    """The SCARA has a closed-form ik but no generated manipulability: the ellipse's centre
+    is ranked by J's singular values instead, and an ellipse it cannot follow is a
+    ValueError naming the robot (the API's 4xx), not an AttributeError."""
+    from hmi import references, robots
+
+    scara = robots.load("scara")
+    assert scara.has_ik and "manipulability" not in scara.functions
+    with pytest.raises(ValueError, match="no continuous in-limit ellipse found for scara"):
+        references.reference(scara, "ellipse", 4.0)

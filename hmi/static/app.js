@@ -122,7 +122,7 @@ function showState(s) {
   for (let r = 0; r < 4; r++) for (let c = 0; c < 4; c++) $(`T-${r}-${c}`).textContent = s.T[r][c].toFixed(4);
   ["x", "y", "z"].forEach((a, i) => { $(`pos-${a}`).textContent = (1000 * s.position[i]).toFixed(2); });
   ["roll", "pitch", "yaw"].forEach((a, i) => { $(`rpy-${a}`).textContent = (s.rpy[i] * DEG).toFixed(2); });
-  $("manipulability").textContent = s.manipulability.toExponential(4);
+  $("manipulability").textContent = s.manipulability === null ? "n/a" : s.manipulability.toExponential(4);
   [0, 1, 2].forEach((i) => {
     $(`sf-${i}`).textContent = s.singularity_factors ? s.singularity_factors[i].toFixed(4) : "n/a";
   });

@@ -117,8 +117,11 @@ export class ArmScene {
     if (!frames || !this.links) return;
     const n = this.config.nq;
     const origins = frames.map((f) => new THREE.Vector3(f[0][3], f[1][3], f[2][3]));
+    // link i from the frame it hangs from (a tree's parent; frame i-1 in a chain), and the
+    // last one to the tool
+    const parents = this.config.parents || [...Array(n).keys()].map((i) => i - 1);
     this.links.forEach((mesh, i) => {
-      const a = origins[i], b = origins[i + 1];
+      const a = origins[i < n ? parents[i] + 1 : n], b = origins[i + 1];
       const d = b.clone().sub(a), len = d.length();
       mesh.visible = len > 1e-6;
       if (!mesh.visible) return;
