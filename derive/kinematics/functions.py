@@ -98,8 +98,7 @@ def _framed(
     """A function of the chain up to a frame's link as that frame's function of the whole q."""
     spec = build(k, variant)
     n, m = len(q.symbols), k.n
-    moving = set(k.robot.path(m - 1))
-    still = [j + 1 for j in range(n) if j not in moving]
+    still = _still_joints(k.robot, n)
     outputs = []
     for out in spec.outputs:
         if out.shape == (6, m):  # a Jacobian: zero columns for the joints after the link
@@ -209,10 +208,16 @@ def _fk(k: _Kinematics, merge: str) -> FunctionSpec:
     )
 
 
+def _still_joints(robot: Robot, n: int) -> list[int]:
+    """The joints 1..n that do not move the robot's last link: those after it (a named
+    frame's chain, cut at its link) and those on other branches of a tree."""
+    moving = set(robot.path(robot.n - 1))
+    return [j + 1 for j in range(n) if j not in moving]
+
+
 def _still(robot: Robot) -> tuple[str, ...]:
     """A tree's note on the Jacobian columns of the joints on other branches than the tool's."""
-    moving = set(robot.path(robot.n - 1))
-    still = [j + 1 for j in range(robot.n) if j not in moving]
+    still = _still_joints(robot, robot.n)
     if not still:
         return ()
     return (
