@@ -114,3 +114,39 @@ def test_generated_code_agrees_with_pinocchio(
         _close(qdd_ours[i], qdd[i], "forward_dynamics(inverse_dynamics)")
         applied = tau[i] - pin.friction_torque(qd[i])
         _close(qdd_ours[i], pinocchio.aba(pin.model, pin.data, q[i], qd[i], applied), "aba")
+
+
+def test_a_tree_of_four_legs_agrees_with_pinocchio(tmp_path: Path) -> None:
+    """solo12.urdf as shipped: four legs hang from the fixed base (each root link reaches
+    its hip axis with gamma and b), every foot a named frame; fk of the last leg's shank and
+    of each foot, their Jacobians, A (zero between legs), G, tau and qdd against Pinocchio.
+    Its q order is the file's, which here is urdfdom's too."""
+    path = example_robot_data("solo_description/robots/solo12.urdf")
+    robot = load_urdf(path)
+    assert robot.urdf is not None and robot.urdf.tree
+    assert robot.parents == (-1, 0, 1, -1, 3, 4, -1, 6, 7, -1, 9, 10)
+    module = _generated(path, None, None, tmp_path)
+    pin = _Pinocchio(path, 12)
+    assert list(pin.model.names)[1:4] == ["FL_HAA", "FL_HFE", "FL_KFE"]
+    rng = np.random.default_rng(7)
+    q = rng.uniform(module.LOWER, module.UPPER, (10, 12))
+    qd, qdd = rng.uniform(-1.0, 1.0, (10, 12)), rng.uniform(-1.0, 1.0, (10, 12))
+    tau = module.inverse_dynamics(q, qd, qdd)
+    qdd_back = module.forward_dynamics(q, qd, tau)
+    qdd_ours = qdd_back[0] if isinstance(qdd_back, tuple) else qdd_back
+    for i in range(len(q)):
+        pose, jacobian = pin.frame(robot.urdf.tip, q[i])
+        _close(module.fk(q[i]), pose, "fk")
+        _close(module.jacobian0(q[i]), jacobian, "jacobian0")
+        for name, link in robot.urdf.frames:
+            pose, jacobian = pin.frame(link, q[i])
+            _close(getattr(module, f"fk_{name}")(q[i]), pose, f"fk_{name}")
+            _close(getattr(module, f"jacobian0_{name}")(q[i]), jacobian, f"J {name}")
+        A = pinocchio.crba(pin.model, pin.data, q[i])
+        _close(module.mass_matrix(q[i]), np.triu(A) + np.triu(A, 1).T, "mass_matrix")
+        assert np.all(np.asarray(module.mass_matrix(q[i]))[:3, 3:] == 0)
+        gravity = pinocchio.computeGeneralizedGravity(pin.model, pin.data, q[i])
+        _close(module.gravity(q[i]), gravity, "gravity")
+        expected = pinocchio.rnea(pin.model, pin.data, q[i], qd[i], qdd[i])
+        _close(tau[i], expected + pin.friction_torque(qd[i]), "inverse_dynamics")
+        _close(qdd_ours[i], qdd[i], "forward_dynamics(inverse_dynamics)")
