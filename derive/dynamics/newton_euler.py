@@ -128,8 +128,9 @@ def joint_frames(
     fixed = base
     frames = []
     rows = kin.link_ops(robot, q)
+    tree = robot.is_tree
     for ops, body, parent in zip(rows, params, robot.parents, strict=True):
-        if robot.is_tree:  # modified DH: nothing is carried over, the roots start at the base
+        if tree:  # modified DH: nothing is carried over, the roots start at the base
             fixed = base if parent < 0 else []
         motion = [
             i

@@ -48,7 +48,7 @@ class Chain:
     frames: tuple[tuple[Matrix, Matrix], ...]
     tool: tuple[Matrix, Matrix]
     axes: tuple[Axis, ...]
-    path: tuple[int, ...] = ()
+    path: tuple[int, ...]
 
 
 def link_ops(robot: Robot, q: Sequence[sp.Symbol]) -> list[list[ElementaryOp]]:
@@ -265,7 +265,7 @@ def jacobian_world(chain: Chain) -> Matrix:
     revolute column [z x (p - o); z], prismatic column [z; 0]."""
     p = chain.tool[1]
     columns = []
-    moving = set(chain.path) if chain.path else set(range(len(chain.axes)))
+    moving = set(chain.path)
     for j, axis in enumerate(chain.axes):
         if j not in moving:  # a joint on another branch of a tree
             columns.append(sp.zeros(6, 1))

@@ -174,6 +174,7 @@ class _Numeric:
         self.dh = [tuple(float(v) for v in (k.a, k.alpha, k.d, k.theta)) for k in links]
         self.tree = [(float(k.gamma), float(k.b)) for k in links]
         self.parents = robot.parents
+        self.paths = [robot.path(i) for i in range(robot.n)]  # the joints that move each link
         self.mass = [float(k.mass) for k in links]
         self.com = [np.array([float(c) for c in k.com]) for k in links]
         self.inertia = []
@@ -213,14 +214,12 @@ class _Numeric:
             R = F[i + 1][:, :3, :3]
             com = R @ self.com[i] + F[i + 1][:, :3, 3]
             Jv, Jw = np.zeros((N, 3, n)), np.zeros((N, 3, n))
-            j = i
-            while j >= 0:  # the joints that move link i (a tree's other branches do not)
+            for j in self.paths[i]:  # a tree's other branches do not move link i
                 z, o = axes[j][:, :3, 2], axes[j][:, :3, 3]
                 if self.revolute[j]:
                     Jv[:, :, j], Jw[:, :, j] = np.cross(z, com - o), z
                 else:
                     Jv[:, :, j] = z
-                j = self.parents[j]
             inertia = R @ self.inertia[i] @ np.swapaxes(R, 1, 2)
             Jv_t = np.swapaxes(Jv, 1, 2)
             A += self.mass[i] * Jv_t @ Jv + np.swapaxes(Jw, 1, 2) @ inertia @ Jw
