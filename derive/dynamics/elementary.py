@@ -185,16 +185,43 @@ def _translated_acceleration(k: int, t: sp.Expr, w: Vector, wd: Vector, vd: Vect
     return out
 
 
-def _joint_rotation(frame: JointFrame) -> int | None:
-    """The position in frame.ops of a revolute joint's rotation, when only translations along
+def _moved_point(U: Matrix, k: int, t: sp.Expr, vd: Vector) -> Vector:
+    """vd + U t e_k: the acceleration of the point t e_k of a body whose U = skew(wd) +
+    skew(w)^2 is already named (the same as _translated_acceleration, on U's entries)."""
+    return [vd[j] + t * U[j, k] for j in range(3)]
+
+
+def _translations_first(ops: Sequence[ElementaryOp]) -> tuple[list[ElementaryOp], int]:
+    """`ops` with each translation that follows rotations about its own axis only (and
+    translations) moved ahead of them, as they commute (Rx(alpha) Tx(a) = Tx(a) Rx(alpha):
+    modified DH), and how many translations now lead (0 when none moved: those are taken on
+    the parent's U, whose products they need); the others stay in place."""
+    out: list[ElementaryOp] = []
+    moved = False
+    for op in ops:
+        axis = "r" + op.kind[1]
+        if op.kind in _AXIS and all(o.kind in (axis, *_AXIS) for o in out):
+            k = sum(o.kind in _AXIS for o in out)
+            moved |= k < len(out)
+            out.insert(k, op)
+        else:
+            out.append(op)
+    leading = 0
+    while leading < len(out) and out[leading].kind in _AXIS:
+        leading += 1
+    return out, leading if moved else 0
+
+
+def _joint_rotation(revolute: bool, ops: Sequence[ElementaryOp]) -> int | None:
+    """The position in `ops` of a revolute joint's rotation, when only translations along
     its axis follow it; None otherwise (a prismatic joint, or other factors after it)."""
-    if not frame.revolute:
+    if not revolute:
         return None
-    for k, op in enumerate(frame.ops):
+    for k, op in enumerate(ops):
         if (
             op.kind == "rz"
             and op.joint is not None
-            and all(later.kind == "tz" for later in frame.ops[k + 1 :])
+            and all(later.kind == "tz" for later in ops[k + 1 :])
         ):
             return k
     return None
@@ -224,15 +251,20 @@ def newton_euler_elementary(
         [-g for g in gravity] if gravity is not None else [zero] * 3,
     )
     states: list[tuple[Vector, Vector, Vector]] = []
-    motions = []
+    motions: list[LinkMotion] = []
     for i, frame in enumerate(frames):
         w, wd, vd = base if frame.parent < 0 else states[frame.parent]
-        # a revolute joint's own rate enters right after its rotation: the translations along
-        # its axis after it move a point of the axis, fixed on both links, so they may use
-        # link i's w and wd, whose products the link's U shares
-        turn = _joint_rotation(frame)
-        for k, op in enumerate(frame.ops):
-            if op.kind in _AXIS:
+        # the translations before any rotation move a point of the parent, whose U has the
+        # products they need; a revolute joint's own rate enters right after its rotation:
+        # the translations along its axis after it move a point of the axis, fixed on both
+        # links, so they may use link i's w and wd, whose products the link's U shares
+        ops, leading = _translations_first(frame.ops)
+        U_parent = None if frame.parent < 0 else motions[frame.parent].U
+        turn = _joint_rotation(frame.revolute, ops)
+        for k, op in enumerate(ops):
+            if k < leading and U_parent is not None:
+                vd = _moved_point(U_parent, _AXIS[op.kind], op.value, vd)
+            elif op.kind in _AXIS:
                 vd = _translated_acceleration(_AXIS[op.kind], op.value, w, wd, vd)
             else:
                 w, wd, vd = (rotated(op, trig, v, inverse=True) for v in (w, wd, vd))

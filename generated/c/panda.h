@@ -311,7 +311,7 @@ void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 303 mul, 285 add, 0 div, 12 trig, 0 sqrt (600 total), 190 temporaries.
+ * Cost: 301 mul, 283 add, 0 div, 12 trig, 0 sqrt (596 total), 190 temporaries.
  */
 void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real tau[PANDA_RESTRICT 7]);
 
@@ -326,7 +326,7 @@ void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 648 mul, 537 add, 7 div, 12 trig, 0 sqrt (1204 total), 462 temporaries.
+ * Cost: 646 mul, 534 add, 7 div, 12 trig, 0 sqrt (1199 total), 459 temporaries.
  */
 int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -383,7 +383,7 @@ void panda_gravity_param(const panda_real q[7], const panda_real params[91], pan
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 377 mul, 408 add, 0 div, 12 trig, 0 sqrt (797 total), 188 temporaries.
+ * Cost: 375 mul, 406 add, 0 div, 12 trig, 0 sqrt (793 total), 188 temporaries.
  */
 void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], const panda_real params[91], panda_real tau[PANDA_RESTRICT 7]);
 
@@ -399,7 +399,7 @@ void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7],
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 728 mul, 682 add, 7 div, 12 trig, 0 sqrt (1429 total), 475 temporaries.
+ * Cost: 726 mul, 678 add, 7 div, 12 trig, 0 sqrt (1423 total), 475 temporaries.
  */
 int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real params[91], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -522,7 +522,7 @@ int panda_mass_matrix_inverse(const panda_real q[7], panda_real Ainv[PANDA_RESTR
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[49] 7x7 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[49] 7x7 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 2258 mul, 1903 add, 0 div, 12 trig, 0 sqrt (4173 total), 940 temporaries.
+ * Cost: 2242 mul, 1867 add, 0 div, 12 trig, 0 sqrt (4121 total), 921 temporaries.
  */
 void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real dtau_dq[PANDA_RESTRICT 49], panda_real dtau_dqd[PANDA_RESTRICT 49]);
 
@@ -541,7 +541,7 @@ void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real 
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 3581 mul, 3025 add, 7 div, 12 trig, 0 sqrt (6625 total), 1497 temporaries.
+ * Cost: 3559 mul, 2980 add, 7 div, 12 trig, 0 sqrt (6558 total), 1468 temporaries.
  */
 int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7], panda_real dqdd_dq[PANDA_RESTRICT 49], panda_real dqdd_dqd[PANDA_RESTRICT 49], panda_real Ainv[PANDA_RESTRICT 49]);
 
@@ -578,7 +578,7 @@ int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_REST
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1871 mul, 1467 add, 19 div, 14 trig, 0 sqrt (3371 total), 996 temporaries.
+ * Cost: 1869 mul, 1465 add, 19 div, 14 trig, 0 sqrt (3367 total), 996 temporaries.
  */
 int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], panda_real Lambda[PANDA_RESTRICT 36], panda_real mu[PANDA_RESTRICT 6], panda_real p[PANDA_RESTRICT 6]);
 
@@ -596,7 +596,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 662 mul, 551 add, 7 div, 12 trig, 0 sqrt (1232 total), 469 temporaries.
+ * Cost: 660 mul, 548 add, 7 div, 12 trig, 0 sqrt (1227 total), 466 temporaries.
  */
 int panda_step(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7]);
 
@@ -618,7 +618,7 @@ int panda_step(const panda_real q[7], const panda_real qd[7], const panda_real t
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 3833 mul, 3118 add, 7 div, 12 trig, 0 sqrt (6970 total), 1665 temporaries.
+ * Cost: 3811 mul, 3073 add, 7 div, 12 trig, 0 sqrt (6903 total), 1636 temporaries.
  */
 int panda_step_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7], panda_real Fx[PANDA_RESTRICT 196], panda_real Fu[PANDA_RESTRICT 98]);
 
