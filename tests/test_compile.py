@@ -15,10 +15,19 @@ ROBOTS = sorted(
     p.stem for p in (GENERATED / "c").glob("*.h") if not p.stem.endswith(("_control", "_ik_solve"))
 )
 SOURCES = [(robot, f"{robot}{part}.c") for robot in ROBOTS for part in PARTS]
-# gcc at -O2, where its middle end adds warnings (maybe-uninitialized, array bounds); clang's
-# warnings all come from its front end, the same at every level, and -O0 builds the 7-joint
-# arms' sources four times faster (clang -O2 code: the M4 and stack-usage builds)
-OPTIMISATION = {"gcc": "-O2", "clang": "-O0"}
+# gcc at -O2 in double, where its middle end adds warnings (maybe-uninitialized, array
+# bounds): they follow the code's control and data flow, which float shares (its text differs
+# only in the real type, literal suffixes and libm names), so float is built at -O0, where the
+# type's own warnings (-Wconversion, -Wdouble-promotion) come from the front end, six times
+# faster. clang's warnings all come from its front end, the same at every level, and -O0
+# builds the 7-joint arms' sources four times faster (clang -O2 code: the M4 and stack-usage
+# builds).
+OPTIMISATION = {
+    ("gcc", "double"): "-O2",
+    ("gcc", "float"): "-O0",
+    ("clang", "double"): "-O0",
+    ("clang", "float"): "-O0",
+}
 
 
 @pytest.mark.parametrize("cc", compilers())
@@ -31,7 +40,7 @@ def test_generated_c_compiles_without_warnings(
     command = [
         cc,
         *STRICT_C_FLAGS,
-        OPTIMISATION[cc],
+        OPTIMISATION[cc, real],
         f"-D{robot.upper()}_REAL={real}",
         "-c",
         str(GENERATED / "c" / source),

@@ -4,6 +4,7 @@ layering of derive/, verify's independence, standalone generated Python, no impo
 from __future__ import annotations
 
 import ast
+import dis
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -30,6 +31,26 @@ def _imports(path: Path) -> set[str]:
             names |= {alias.name.split(".")[0] for alias in node.names}
         elif node.module:
             names.add(node.module.split(".")[0])
+    return names
+
+
+def _compiled_imports(path: Path) -> set[str]:
+    """The top-level packages of the imports a module's code can execute, function-local
+    ones included, read from its bytecode: a generated module is megabytes of expressions,
+    which ast.parse would build into objects three times slower."""
+    text = path.read_text(encoding="utf-8")
+    stack = [compile(text, str(path), "exec", dont_inherit=True)]
+    opcode = bytes([dis.opmap["IMPORT_NAME"]])
+    names: set[str] = set()
+    while stack:
+        code = stack.pop()
+        stack += [c for c in code.co_consts if hasattr(c, "co_code")]
+        if opcode in code.co_code[::2]:  # the opcodes are the even bytes
+            names |= {
+                str(i.argval).split(".")[0]
+                for i in dis.get_instructions(code)
+                if i.opname == "IMPORT_NAME"
+            }
     return names
 
 
@@ -122,4 +143,4 @@ def test_math_never_imports_the_targets_or_the_cli() -> None:
 def test_generated_python_is_standalone() -> None:
     for path in (ROOT / "generated" / "python").glob("*.py"):
         allowed = {"casadi"} if path.stem.endswith("_casadi") else {"numpy"}
-        assert _imports(path) <= allowed, path.name
+        assert _compiled_imports(path) <= allowed, path.name

@@ -44,8 +44,10 @@ C_DIR = GENERATED / "c"
 REALS = ("double", "float")
 SANE_SAMPLES = 300
 CONTROL_SANE = 200
-# -O0: compiles the 6000-line files several times faster than -O1, with every check in place.
-OPT = ("-O0", "-g", "-fno-omit-frame-pointer")
+# -O0: compiles the 6000-line files several times faster than -O1, with every check in place;
+# -g1: the line tables that the reports' stack traces need, without the variables' debug
+# information (a tenth of gcc's build time).
+OPT = ("-O0", "-g1", "-fno-omit-frame-pointer")
 SANITIZER_ENV = {
     "ASAN_OPTIONS": "detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=1",
     "UBSAN_OPTIONS": "print_stacktrace=1:halt_on_error=1",

@@ -27,6 +27,11 @@ misc-*, performance-*, portability-*, readability-*, every warning an error, exc
   readability-function-size, hicpp-function-size, readability-function-cognitive-complexity:
     generated straight-line code is as long as its expression (its cost is in the manifest);
   readability-isolate-declaration: `real u[N], integral[N];` in the controller steps is style.
+In float, clang-analyzer-* is left to the double run: its path-sensitive checks (null and
+out-of-bounds accesses, division by zero, uninitialised reads) follow the control and data
+flow, which the float text shares (it differs only in the real type, literal suffixes and
+libm names), and they are half of clang-tidy's time; the type's own checks (narrowing
+conversions, float loop counters) run in both.
 Both tools first analyse a canary file with known defects, to prove that this configuration
 reports what it should (an analyser that silently checks nothing would pass anything).
 """
@@ -302,12 +307,14 @@ def robot_of(source: Path) -> str:
 
 
 def run_clang_tidy(source: Path, real: str) -> subprocess.CompletedProcess[str]:
-    """clang-tidy with TIDY_CHECKS on one file, warnings as errors."""
+    """clang-tidy with TIDY_CHECKS on one file, warnings as errors (in float without the
+    path-sensitive clang-analyzer-*, which the double run covers: see the module's doc)."""
     prefix = robot_of(source).upper()
+    checks = TIDY_CHECKS if real == "double" else f"{TIDY_CHECKS},-clang-analyzer-*"
     command = [
         "clang-tidy",
         "--quiet",
-        f"--checks={TIDY_CHECKS}",
+        f"--checks={checks}",
         "--warnings-as-errors=*",
         f"--header-filter={re.escape(str(C_DIR))}/.*",
         str(source),
