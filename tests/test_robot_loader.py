@@ -155,6 +155,10 @@ _BAD_FIELDS: list[tuple[str, tuple[Any, ...], Any, str, str]] = [
     ("alpha power", ("links", 0, "alpha"), "pi**2", "links[0].alpha", "an angle"),
     ("alpha nan", ("links", 0, "alpha"), float("nan"), "links[0].alpha", "finite"),
     ("theta inf", ("links", 3, "theta"), float("inf"), "links[3].theta", "finite"),
+    # beyond the float build's literals (FLT_MAX 3.4e38), and far beyond any robot
+    ("a huge", ("links", 1, "a"), 1e299, "links[1].a", "of magnitude at most 1e30"),
+    ("mass huge", ("links", 2, "mass"), "-1e20*1e20", "links[2].mass", "at most 1e30"),
+    ("torque huge", ("links", 0, "torque_limit"), 10**31, "links[0].torque_limit", "1e30"),
     ("d in degrees", ("links", 0, "d"), "90deg", "links[0].d", "without 'deg'"),
     ("a in degrees", ("links", 1, "a"), "(1)deg", "links[1].a", "without 'deg'"),
     ("mass in degrees", ("links", 1, "mass"), "1deg", "links[1].mass", "without 'deg'"),

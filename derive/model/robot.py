@@ -359,6 +359,11 @@ def _type_name(value: object) -> str:
     return "nothing" if value is None else f"a {type(value).__name__}"
 
 
+# The largest number a robot file may hold: the float build's literals stop at FLT_MAX
+# (3.4e38; a larger one does not compile) and its models multiply lengths and masses.
+MAX_MAGNITUDE = 1e30
+
+
 class _Fields:
     """Field-by-field validation with errors that carry the file and the field path."""
 
@@ -415,6 +420,8 @@ class _Fields:
             result = exact_from_yaml(value)
         except ExpressionError as exc:
             self.fail(field, f"{what} ({exc})", value)
+        if abs(result) > MAX_MAGNITUDE:
+            self.fail(field, f"{what} of magnitude at most 1e30", value)
         return result
 
     def nonnegative(self, value: object, field: str) -> sp.Expr:
