@@ -4,6 +4,7 @@ float, the demo under AddressSanitizer and UndefinedBehaviorSanitizer, C++ heade
 from __future__ import annotations
 
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -49,6 +50,29 @@ def test_generated_c_compiles_without_warnings(
     ]
     result = subprocess.run(command, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+def test_constants_below_the_float_range_compile(tmp_path: Path) -> None:
+    """A link of 1e-300 kg gives constants below FLT_MIN, which the f suffix would make a
+    compile error in float ("floating constant truncated to zero"): they are cast instead,
+    and the file compiles in both reals with both compilers."""
+    text = (ROOT / "robots" / "puma560.yaml").read_text("utf-8")
+    assert "    mass: 17.4\n" in text
+    robot = tmp_path / "tiny.yaml"
+    robot.write_text(text.replace("    mass: 17.4\n", "    mass: 1e-300\n"), "utf-8")
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "derive", str(robot), "--out", str(out), "--quiet"]
+    subprocess.run([*command, "--only", "gravity"], cwd=ROOT, check=True)
+    source = out / "c" / "puma560.c"
+    assert "((puma560_real)" in source.read_text("utf-8")
+    for cc in compilers():
+        require(cc)
+        for real in ("double", "float"):
+            flags = [*STRICT_C_FLAGS, "-O0", f"-DPUMA560_REAL={real}", "-c", str(source)]
+            result = subprocess.run(
+                [cc, *flags, "-o", str(tmp_path / "out.o")], capture_output=True, text=True
+            )
+            assert result.returncode == 0, f"{cc} {real}: {result.stderr}"
 
 
 def test_unsupported_real_type_is_a_compile_error(tmp_path: Path) -> None:

@@ -19,7 +19,7 @@ IK_SOLVE_NEEDS = ("fk", "jacobian0")
 
 CONFIG = TargetConfig(
     "c",
-    lambda robot: CPrinter(robot.prefix),
+    lambda robot: CPrinter(robot.prefix, f"{robot.name}_real"),
     Path(__file__).resolve().parent / "templates",
     (
         Rendered("robot.h.jinja", "c/{name}.h"),

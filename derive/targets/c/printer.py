@@ -4,14 +4,23 @@ from __future__ import annotations
 
 from derive.targets.printer import Printer, python_float
 
+# float's smallest normal number (FLT_MIN): below it a literal with the f suffix is refused
+# by gcc and clang once it rounds to zero
+FLOAT_MIN = 1.1754943508222875e-38
+
 
 class CPrinter(Printer):
     """C99 with the robot's precision macros: PREFIX_K(1.5) literals, PREFIX_SIN(x) calls."""
 
-    def __init__(self, prefix: str) -> None:
+    def __init__(self, prefix: str, real: str) -> None:
         self.prefix = prefix
+        self.real = real  # the real type's name, e.g. puma560_real
 
     def literal(self, value: float) -> str:
+        if 0 < abs(value) < FLOAT_MIN:
+            # a double constant cast to the real type: in range, so the float build rounds
+            # it to a subnormal or to 0 (C99 6.3.1.5) where PREFIX_K's f would not compile
+            return f"(({self.real}){python_float(value)})"
         return f"{self.prefix}_K({python_float(value)})"
 
     def input_ref(self, name: str, index: int) -> str:
