@@ -13,9 +13,11 @@ by cppcheck: it is printed and warned about (never silently), remembered by name
 cache so that later runs do not spend the budget on it again (until the budget is raised or
 `pytest --cache-clear`), and still covered by clang-tidy below and by the sanitizer and fuzz
 tests. Unlimited, those pass too, in minutes each. Results are cached by the
-analysed text, the flags and the cppcheck version. float is analysed for the functions that
-finished in double (the float text differs only in literal suffixes and libm names, so a
-function too slow in double is as slow in float). The controller files are analysed whole.
+analysed text, the flags and the cppcheck version. The controller files are analysed whole, in
+double and float; the generated functions in double only: their float text differs only in
+the real type, the literal suffixes and the libm names, cppcheck's value-flow checks follow
+the same flow in both, and the type's own checks run in float in clang-tidy and the strict
+builds (the float pass was half of cppcheck's time).
 
 clang-tidy: bugprone-*, cert-*, clang-analyzer-*, concurrency-*, cppcoreguidelines-*, hicpp-*,
 misc-*, performance-*, portability-*, readability-*, every warning an error, except:
@@ -268,20 +270,16 @@ def test_cppcheck(tmp_path: Path, pytestconfig: pytest.Config) -> None:
             used[key] = {"outcome": outcome, "output": output}
         return unit, outcome, output, seconds
 
-    timed_out: set[str] = set()
     for real in REALS:
-        units = [u for u in cppcheck_units(real) if u.name not in timed_out]
+        # in float the controller files only (see the module's doc)
+        units = [u for u in cppcheck_units(real) if real == "double" or u.name.endswith(".c")]
         with ThreadPoolExecutor(WORKERS) as pool:
             for unit, outcome, output, seconds in pool.map(analyse, units):
                 timings.append((seconds, f"{unit.name} ({real})"))
                 if outcome == "findings":
                     findings.append(output)
                 elif outcome == "timeout":
-                    timed_out.add(unit.name)
                     not_analysed.append(f"{unit.name} ({real})")
-    for unit_name in sorted(timed_out):
-        if f"{unit_name} (float)" not in not_analysed:
-            not_analysed.append(f"{unit_name} (float: skipped, as slow as double)")
     if cache is not None:
         cache.set("dhgen/cppcheck/results", used)
         cache.set("dhgen/cppcheck/slow", slow)
