@@ -37,7 +37,7 @@ def _imports(path: Path) -> set[str]:
 def _compiled_imports(path: Path) -> set[str]:
     """The top-level packages of the imports a module's code can execute, function-local
     ones included, read from its bytecode: a generated module is megabytes of expressions,
-    which ast.parse would build into objects three times slower."""
+    which ast.parse would build into objects several times slower."""
     text = path.read_text(encoding="utf-8")
     stack = [compile(text, str(path), "exec", dont_inherit=True)]
     opcode = bytes([dis.opmap["IMPORT_NAME"]])
