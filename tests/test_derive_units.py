@@ -99,6 +99,29 @@ def test_binder_folds_constant_subtrees_to_floats() -> None:
     assert abs(float(bound.subs(x, 1)) - (np.sqrt(3) / 2 + np.cos(1 / 3))) < 1e-15
 
 
+def test_constants_that_no_expression_reads_leave_the_program_as_without_them() -> None:
+    from derive.optimise.cse import _mentions
+
+    k, m, x, y = sp.symbols("k m x y")
+    # a DAG whose tree has 2**40 nodes: the search visits each shared subtree once
+    deep = x + y
+    for _ in range(40):
+        deep = deep * (deep + 1)
+    assert _mentions([deep], {y: 1}) and not _mentions([deep], {k: 1})
+    assert _mentions([deep + k], {k: 1}) and not _mentions([deep], {})
+    q = Arg("q", (2,), (x, y), "joint positions")
+    exprs = (sp.sin(x) * sp.cos(y) + sp.sin(x), sp.sin(x) * sp.cos(y) * 3)
+    spec = FunctionSpec("f", "f", (), (q,), (Output("out", (2,), exprs, "out"),))
+    unused = dataclasses.replace(spec, constants=((k, sp.Rational(1, 3)), (m, sp.Integer(2))))
+    plain, bound = optimize(spec), optimize(unused)
+    assert (bound.temps, bound.outputs, bound.ops) == (plain.temps, plain.outputs, plain.ops)
+    # a constant that is read changes the program: 3 m sin(x) folds to 6.0 sin(x)
+    used = dataclasses.replace(
+        unused, outputs=(Output("out", (2,), (exprs[0], m * exprs[1]), "o"),)
+    )
+    assert optimize(used).outputs != plain.outputs
+
+
 def test_ldlt_solve_named_steps_solve_a_numeric_system() -> None:
     rng = np.random.default_rng(0)
     M = rng.normal(size=(4, 4))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import heapq
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -88,7 +88,9 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
         exact += list(spec.returns.exprs)
     constants = dict(spec.constants)
     programs = []
-    for late in (False, True) if constants else (False,):
+    # with no placeholder in the expressions both bindings give the same program (binding
+    # after CSE then finds nothing to substitute or fold), and ties keep the first
+    for late in (False, True) if _mentions(exact, constants) else (False,):
         early = Binder({} if late else constants)
         exprs = [early(e) for e in exact]
         bind = Binder(constants) if late else None
@@ -103,11 +105,32 @@ def _optimize(spec: FunctionSpec) -> OptimizedFunction:
     if spec.prefactor:
         # sums factored before CSE, on sin and cos too (c1 a + c1 b = c1 (a + b), with
         # a + b then shared by the rows that repeat it: the tool position of fk)
-        pre = [_collect(e, trig=True) for e in exprs]
+        collect = _Collector(trig=True)
+        pre = [collect(e) for e in exprs]
         candidates.append(_lowered(spec, *_inline_negations(*_cse(pre, defined, bind))))
     return _without_dead_temps(
         _without_repeated_temps(_with_chosen_signs(min(candidates, key=lambda f: f.ops["total"])))
     )
+
+
+def _mentions(exprs: Iterable[sp.Expr], symbols: Mapping[sp.Symbol, object]) -> bool:
+    """Whether any of `symbols` occurs in the expressions (each shared subtree visited once:
+    sympy's free_symbols walks the expressions as trees)."""
+    if not symbols:
+        return False
+    seen: set[sp.Basic] = set()
+    stack: list[sp.Basic] = list(exprs)
+    while stack:
+        expr = stack.pop()
+        if expr in seen:
+            continue
+        seen.add(expr)
+        if expr.is_Symbol:
+            if expr in symbols:
+                return True
+        else:
+            stack.extend(expr.args)
+    return False
 
 
 def _without_dead_temps(fn: OptimizedFunction) -> OptimizedFunction:
@@ -402,12 +425,13 @@ def _factored(
     a symbol multiplying several terms of a sum is factored out of them (x a + x b =
     x (a + b), greedily, the most frequent first)."""
     index = _SumIndex()
+    collect = _Collector()
     result: list[tuple[sp.Symbol, sp.Expr]] = []
     for sym, expr in temps:
-        expr = _collect(index.reuse(expr))
+        expr = collect(index.reuse(expr))
         result.append((sym, expr))
         index.add(expr, sym)
-    return result, [_collect(index.reuse(e)) for e in exprs]
+    return result, [collect(index.reuse(e)) for e in exprs]
 
 
 def _terms(expr: sp.Expr) -> dict[sp.Expr, sp.Expr]:
@@ -466,26 +490,39 @@ class _SumIndex:
         return sp.Add(*[c * b for b, c in terms.items()])
 
 
-def _collect(expr: sp.Expr, trig: bool = False) -> sp.Expr:
-    if expr.is_Atom:
-        return expr
-    args = [_collect(a, trig) for a in expr.args]
-    expr = expr.func(*args) if args != list(expr.args) else expr
-    if not expr.is_Add:
-        return expr
-    counts: dict[sp.Symbol, int] = {}
-    for term in expr.args:
-        for factor in set(sp.Mul.make_args(term)):
-            if factor.is_Symbol or (trig and isinstance(factor, (sp.sin, sp.cos))):
-                counts[factor] = counts.get(factor, 0) + 1
-    best = max(sorted(counts, key=sp.default_sort_key), key=lambda f: counts[f], default=None)
-    if best is None or counts[best] < 2:
-        return expr
-    inner = [t / best for t in expr.args if best in sp.Mul.make_args(t)]
-    rest = [t for t in expr.args if best not in sp.Mul.make_args(t)]
-    return sp.Add(
-        sp.Mul(best, _collect(sp.Add(*inner), trig), evaluate=False), _collect(sp.Add(*rest), trig)
-    )
+class _Collector:
+    """Sums with a symbol (or, with `trig`, a sine or cosine) that multiplies several terms
+    factored greedily, the most frequent first: x a + x b + c = x (a + b) + c. Memoised per
+    subexpression, as the expressions before CSE are DAGs."""
+
+    def __init__(self, trig: bool = False) -> None:
+        self.trig = trig
+        self.memo: dict[sp.Expr, sp.Expr] = {}
+
+    def __call__(self, expr: sp.Expr) -> sp.Expr:
+        if expr.is_Atom:
+            return expr
+        done = self.memo.get(expr)
+        if done is None:
+            done = self.memo[expr] = self._collected(expr)
+        return done
+
+    def _collected(self, expr: sp.Expr) -> sp.Expr:
+        args = [self(a) for a in expr.args]
+        expr = expr.func(*args) if args != list(expr.args) else expr
+        if not expr.is_Add:
+            return expr
+        counts: dict[sp.Symbol, int] = {}
+        for term in expr.args:
+            for factor in set(sp.Mul.make_args(term)):
+                if factor.is_Symbol or (self.trig and isinstance(factor, (sp.sin, sp.cos))):
+                    counts[factor] = counts.get(factor, 0) + 1
+        best = max(sorted(counts, key=sp.default_sort_key), key=lambda f: counts[f], default=None)
+        if best is None or counts[best] < 2:
+            return expr
+        inner = [t / best for t in expr.args if best in sp.Mul.make_args(t)]
+        rest = [t for t in expr.args if best not in sp.Mul.make_args(t)]
+        return sp.Add(sp.Mul(best, self(sp.Add(*inner)), evaluate=False), self(sp.Add(*rest)))
 
 
 class _FreeSymbols:
