@@ -333,6 +333,27 @@ def test_a_temporary_no_one_reads_is_dropped_with_its_ops() -> None:
     assert _without_dead_temps(fn) is fn
 
 
+def test_a_temporary_that_copies_another_is_replaced_by_it() -> None:
+    """A named step left equal to an earlier temporary (a rotation by pi keeps a vector)
+    prints as a copy `x1 = x0;`: its readers read the original instead."""
+    from derive.optimise.cse import _without_repeated_temps
+
+    x = sp.symbols("x0:2")
+    product = Prod((Ref("x", 0), Ref("x", 1)))
+    fn = optimize(
+        FunctionSpec("f", "f", (), (Arg("x", (2,), x, "x"),), (Output("y", (1,), (x[0],), "y"),))
+    )
+    copied = dataclasses.replace(
+        fn,
+        temps=(Assignment("t0", product), Assignment("t1", Ref("t0"))),
+        outputs=((fn.outputs[0][0], (Prod((Ref("t1"), Ref("t1"))),)),),
+    )
+    cleaned = _without_repeated_temps(copied)
+    assert cleaned.temps == (Assignment("t0", product),)
+    assert cleaned.outputs[0][1] == (Prod((Ref("t0"), Ref("t0"))),)
+    assert cleaned.ops["total"] == 2
+
+
 def test_trigonometric_zero_test_is_exact() -> None:
     """identically_zero: true zeros of trigonometric polynomials (constant angles, sums of
     angles, higher powers) are found without simplify, and near-zeros are not zeros."""

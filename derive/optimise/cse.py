@@ -175,7 +175,9 @@ def _refs(node: Node) -> set[Ref]:
 def _without_repeated_temps(fn: OptimizedFunction) -> OptimizedFunction:
     """`fn` with every temporary that computes what an earlier one does replaced by it: the
     rewrites after CSE (hoisted powers, shared pairs, chosen signs) can make two temporaries
-    equal, e.g. a product of a symbol by a parameter that two definitions both named."""
+    equal, e.g. a product of a symbol by a parameter that two definitions both named; and
+    every copy of another temporary (a named step that a rotation by pi or a zero term left
+    equal to an earlier one) replaced by the original."""
     first: dict[Node, str] = {}
     names: dict[str, str] = {}
 
@@ -183,7 +185,8 @@ def _without_repeated_temps(fn: OptimizedFunction) -> OptimizedFunction:
         result = []
         for a in assignments:
             node = renamed(a.node, names)
-            earlier = first.get(node)
+            earlier = node.name if isinstance(node, Ref) and node.index is None else None
+            earlier = earlier or first.get(node)
             if earlier is not None:
                 names[a.name] = earlier
                 continue

@@ -125,7 +125,7 @@ void iiwa14_link_transforms(const iiwa14_real q[7], iiwa14_real T[IIWA14_RESTRIC
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[7] joint positions (rad or m)
  * Out: F[112] 7 4x4 row-major frames
- * Cost: 71 mul, 44 add, 0 div, 14 trig, 0 sqrt (129 total), 68 temporaries.
+ * Cost: 71 mul, 44 add, 0 div, 14 trig, 0 sqrt (129 total), 59 temporaries.
  */
 void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 112]);
 
@@ -134,7 +134,7 @@ void iiwa14_link_frames(const iiwa14_real q[7], iiwa14_real F[IIWA14_RESTRICT 11
  * both in the world frame: [v; w] = J qd.
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
- * Cost: 89 mul, 47 add, 0 div, 12 trig, 0 sqrt (148 total), 54 temporaries.
+ * Cost: 89 mul, 47 add, 0 div, 12 trig, 0 sqrt (148 total), 51 temporaries.
  */
 void iiwa14_jacobian0(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42]);
 
@@ -151,7 +151,7 @@ void iiwa14_jacobianN(const iiwa14_real q[7], iiwa14_real J[IIWA14_RESTRICT 42])
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[7] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 75 mul, 39 add, 0 div, 19 trig, 0 sqrt (133 total), 55 temporaries.
+ * Cost: 75 mul, 39 add, 0 div, 19 trig, 0 sqrt (133 total), 53 temporaries.
  */
 void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6]);
 
@@ -164,7 +164,7 @@ void iiwa14_fk_pose(const iiwa14_real q[7], iiwa14_real x[IIWA14_RESTRICT 6]);
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 145 mul, 74 add, 2 div, 14 trig, 1 sqrt (236 total), 74 temporaries.
+ * Cost: 145 mul, 74 add, 2 div, 14 trig, 1 sqrt (236 total), 71 temporaries.
  */
 int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRICT 42]);
 
@@ -173,7 +173,7 @@ int iiwa14_fk_pose_jacobian(const iiwa14_real q[7], iiwa14_real Ja[IIWA14_RESTRI
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: Jd[42] 6x7 row-major
- * Cost: 272 mul, 184 add, 0 div, 12 trig, 0 sqrt (468 total), 176 temporaries.
+ * Cost: 272 mul, 184 add, 0 div, 12 trig, 0 sqrt (468 total), 172 temporaries.
  */
 void iiwa14_jacobian0_dot(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Jd[IIWA14_RESTRICT 42]);
 
@@ -182,7 +182,7 @@ void iiwa14_jacobian0_dot(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa1
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
- * Cost: 311 mul, 211 add, 0 div, 12 trig, 0 sqrt (534 total), 176 temporaries.
+ * Cost: 311 mul, 211 add, 0 div, 12 trig, 0 sqrt (534 total), 172 temporaries.
  */
 void iiwa14_jacobian_dot_qd(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real a[IIWA14_RESTRICT 6]);
 
@@ -204,7 +204,7 @@ void iiwa14_jacobian_dot_qd(const iiwa14_real q[7], const iiwa14_real qd[7], iiw
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and IIWA14_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 1409 mul, 2000 add, 42 div, 114 trig, 48 sqrt (3613 total), 1899 temporaries.
+ * Cost: 1407 mul, 2000 add, 42 div, 114 trig, 48 sqrt (3611 total), 1720 temporaries.
  */
 int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[IIWA14_RESTRICT 56], int status[IIWA14_RESTRICT 8], iiwa14_real psi_range[IIWA14_RESTRICT 16]);
 
@@ -220,7 +220,7 @@ int iiwa14_ik(const iiwa14_real T[16], const iiwa14_real psi[1], iiwa14_real q[I
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1918 mul, 2235 add, 72 div, 244 trig, 59 sqrt (4528 total), 1290 temporaries.
+ * Cost: 1918 mul, 2235 add, 72 div, 244 trig, 59 sqrt (4528 total), 1267 temporaries.
  */
 int iiwa14_ik_nearest(const iiwa14_real T[16], const iiwa14_real q_ref[7], iiwa14_real q[IIWA14_RESTRICT 7]);
 
@@ -230,7 +230,7 @@ int iiwa14_ik_nearest(const iiwa14_real T[16], const iiwa14_real q_ref[7], iiwa1
  * stretched.
  * In:  q[7] joint positions (rad or m)
  * Out: psi[1] arm angle (rad)
- * Cost: 57 mul, 30 add, 2 div, 12 trig, 2 sqrt (103 total), 38 temporaries.
+ * Cost: 57 mul, 30 add, 2 div, 12 trig, 2 sqrt (103 total), 37 temporaries.
  */
 void iiwa14_arm_angle(const iiwa14_real q[7], iiwa14_real psi[IIWA14_RESTRICT 1]);
 
@@ -246,7 +246,7 @@ void iiwa14_arm_angle(const iiwa14_real q[7], iiwa14_real psi[IIWA14_RESTRICT 1]
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 543 mul, 402 add, 6 div, 12 trig, 0 sqrt (963 total), 254 temporaries.
+ * Cost: 543 mul, 402 add, 6 div, 12 trig, 0 sqrt (963 total), 196 temporaries.
  */
 int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real Jdls[IIWA14_RESTRICT 42]);
 
@@ -263,7 +263,7 @@ int iiwa14_jacobian_dls(const iiwa14_real q[7], const iiwa14_real damping[1], ii
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 706 mul, 540 add, 6 div, 12 trig, 0 sqrt (1264 total), 275 temporaries.
+ * Cost: 706 mul, 540 add, 6 div, 12 trig, 0 sqrt (1264 total), 217 temporaries.
  */
 int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping[1], iiwa14_real N[IIWA14_RESTRICT 49]);
 
@@ -272,7 +272,7 @@ int iiwa14_nullspace_projector(const iiwa14_real q[7], const iiwa14_real damping
  * is below SINGULAR_TOL.
  * In:  q[7] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for an arm of revolute joints)
- * Cost: 299 mul, 227 add, 5 div, 12 trig, 1 sqrt (544 total), 353 temporaries.
+ * Cost: 299 mul, 227 add, 5 div, 12 trig, 1 sqrt (544 total), 334 temporaries.
  */
 void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT 1]);
 
@@ -280,7 +280,7 @@ void iiwa14_manipulability(const iiwa14_real q[7], iiwa14_real w[IIWA14_RESTRICT
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
- * Cost: 121 mul, 96 add, 0 div, 10 trig, 0 sqrt (227 total), 146 temporaries.
+ * Cost: 121 mul, 96 add, 0 div, 10 trig, 0 sqrt (227 total), 112 temporaries.
  */
 void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49]);
 
@@ -289,7 +289,7 @@ void iiwa14_mass_matrix(const iiwa14_real q[7], iiwa14_real A[IIWA14_RESTRICT 49
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
- * Cost: 1420 mul, 981 add, 0 div, 10 trig, 0 sqrt (2411 total), 614 temporaries.
+ * Cost: 1418 mul, 981 add, 0 div, 10 trig, 0 sqrt (2409 total), 603 temporaries.
  */
 void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147]);
 
@@ -297,7 +297,7 @@ void iiwa14_coriolis_b(const iiwa14_real q[7], iiwa14_real B[IIWA14_RESTRICT 147
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[7] joint positions (rad or m)
  * Out: C[49] 7x7 row-major
- * Cost: 528 mul, 328 add, 0 div, 10 trig, 0 sqrt (866 total), 228 temporaries.
+ * Cost: 528 mul, 328 add, 0 div, 10 trig, 0 sqrt (866 total), 227 temporaries.
  */
 void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -306,7 +306,7 @@ void iiwa14_centrifugal_c(const iiwa14_real q[7], iiwa14_real C[IIWA14_RESTRICT 
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: C[49] 7x7 row-major
- * Cost: 1074 mul, 781 add, 0 div, 10 trig, 0 sqrt (1865 total), 599 temporaries.
+ * Cost: 1071 mul, 781 add, 0 div, 10 trig, 0 sqrt (1862 total), 555 temporaries.
  */
 void iiwa14_coriolis_matrix(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -325,7 +325,7 @@ void iiwa14_gravity(const iiwa14_real q[7], iiwa14_real G[IIWA14_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 211 mul, 179 add, 0 div, 10 trig, 0 sqrt (400 total), 141 temporaries.
+ * Cost: 211 mul, 179 add, 0 div, 10 trig, 0 sqrt (400 total), 137 temporaries.
  */
 void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -340,7 +340,7 @@ void iiwa14_inverse_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], co
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 491 mul, 360 add, 7 div, 10 trig, 0 sqrt (868 total), 336 temporaries.
+ * Cost: 491 mul, 360 add, 7 div, 10 trig, 0 sqrt (868 total), 279 temporaries.
  */
 int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -349,7 +349,7 @@ int iiwa14_forward_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], con
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
- * Cost: 147 mul, 90 add, 0 div, 12 trig, 0 sqrt (249 total), 48 temporaries.
+ * Cost: 147 mul, 90 add, 0 div, 12 trig, 0 sqrt (249 total), 46 temporaries.
  */
 void iiwa14_kinetic_energy(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real K[IIWA14_RESTRICT 1]);
 
@@ -366,7 +366,7 @@ void iiwa14_potential_energy(const iiwa14_real q[7], iiwa14_real U[IIWA14_RESTRI
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
- * Cost: 170 mul, 170 add, 0 div, 12 trig, 0 sqrt (352 total), 205 temporaries.
+ * Cost: 170 mul, 170 add, 0 div, 12 trig, 0 sqrt (352 total), 160 temporaries.
  */
 void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[91], iiwa14_real A[IIWA14_RESTRICT 49]);
 
@@ -376,7 +376,7 @@ void iiwa14_mass_matrix_param(const iiwa14_real q[7], const iiwa14_real params[9
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[49] 7x7 row-major
- * Cost: 2048 mul, 1657 add, 0 div, 12 trig, 0 sqrt (3717 total), 1172 temporaries.
+ * Cost: 2043 mul, 1657 add, 0 div, 12 trig, 0 sqrt (3712 total), 1078 temporaries.
  */
 void iiwa14_coriolis_matrix_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real params[91], iiwa14_real C[IIWA14_RESTRICT 49]);
 
@@ -397,7 +397,7 @@ void iiwa14_gravity_param(const iiwa14_real q[7], const iiwa14_real params[91], 
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 367 mul, 394 add, 0 div, 12 trig, 0 sqrt (773 total), 181 temporaries.
+ * Cost: 367 mul, 394 add, 0 div, 12 trig, 0 sqrt (773 total), 173 temporaries.
  */
 void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], const iiwa14_real params[91], iiwa14_real tau[IIWA14_RESTRICT 7]);
 
@@ -413,7 +413,7 @@ void iiwa14_inverse_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 692 mul, 638 add, 7 div, 12 trig, 0 sqrt (1349 total), 439 temporaries.
+ * Cost: 692 mul, 638 add, 7 div, 12 trig, 0 sqrt (1349 total), 367 temporaries.
  */
 int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real params[91], iiwa14_real qdd[IIWA14_RESTRICT 7]);
 
@@ -423,7 +423,7 @@ int iiwa14_forward_dynamics_param(const iiwa14_real q[7], const iiwa14_real qd[7
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[637] 7x91 row-major
- * Cost: 1005 mul, 664 add, 0 div, 12 trig, 0 sqrt (1681 total), 526 temporaries.
+ * Cost: 1005 mul, 664 add, 0 div, 12 trig, 0 sqrt (1681 total), 504 temporaries.
  */
 void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Y[IIWA14_RESTRICT 637]);
 
@@ -434,7 +434,7 @@ void iiwa14_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiw
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[434] 7x62 row-major
- * Cost: 742 mul, 491 add, 0 div, 12 trig, 0 sqrt (1245 total), 380 temporaries.
+ * Cost: 742 mul, 491 add, 0 div, 12 trig, 0 sqrt (1245 total), 369 temporaries.
  */
 void iiwa14_base_regressor(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real Yb[IIWA14_RESTRICT 434]);
 
@@ -524,7 +524,7 @@ void iiwa14_nominal_parameters(iiwa14_real params[IIWA14_RESTRICT 91]);
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 367 mul, 239 add, 7 div, 10 trig, 0 sqrt (623 total), 251 temporaries.
+ * Cost: 367 mul, 239 add, 7 div, 10 trig, 0 sqrt (623 total), 204 temporaries.
  */
 int iiwa14_mass_matrix_inverse(const iiwa14_real q[7], iiwa14_real Ainv[IIWA14_RESTRICT 49]);
 
@@ -536,7 +536,7 @@ int iiwa14_mass_matrix_inverse(const iiwa14_real q[7], iiwa14_real Ainv[IIWA14_R
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[49] 7x7 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[49] 7x7 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 1438 mul, 1119 add, 0 div, 10 trig, 0 sqrt (2567 total), 619 temporaries.
+ * Cost: 1437 mul, 1119 add, 0 div, 10 trig, 0 sqrt (2566 total), 558 temporaries.
  */
 void iiwa14_inverse_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real qdd[7], iiwa14_real dtau_dq[IIWA14_RESTRICT 49], iiwa14_real dtau_dqd[IIWA14_RESTRICT 49]);
 
@@ -555,7 +555,7 @@ void iiwa14_inverse_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_re
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 2553 mul, 2028 add, 7 div, 10 trig, 0 sqrt (4598 total), 1038 temporaries.
+ * Cost: 2551 mul, 2028 add, 7 div, 10 trig, 0 sqrt (4596 total), 918 temporaries.
  */
 int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], iiwa14_real qdd[IIWA14_RESTRICT 7], iiwa14_real dqdd_dq[IIWA14_RESTRICT 49], iiwa14_real dqdd_dqd[IIWA14_RESTRICT 49], iiwa14_real Ainv[IIWA14_RESTRICT 49]);
 
@@ -571,7 +571,7 @@ int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_rea
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 900 mul, 639 add, 19 div, 12 trig, 0 sqrt (1570 total), 480 temporaries.
+ * Cost: 900 mul, 639 add, 19 div, 12 trig, 0 sqrt (1570 total), 374 temporaries.
  */
 int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_RESTRICT 36]);
 
@@ -592,7 +592,7 @@ int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1647 mul, 1231 add, 19 div, 12 trig, 0 sqrt (2909 total), 810 temporaries.
+ * Cost: 1647 mul, 1231 add, 19 div, 12 trig, 0 sqrt (2909 total), 671 temporaries.
  */
 int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Lambda[IIWA14_RESTRICT 36], iiwa14_real mu[IIWA14_RESTRICT 6], iiwa14_real p[IIWA14_RESTRICT 6]);
 
@@ -610,7 +610,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 505 mul, 374 add, 7 div, 10 trig, 0 sqrt (896 total), 343 temporaries.
+ * Cost: 505 mul, 374 add, 7 div, 10 trig, 0 sqrt (896 total), 286 temporaries.
  */
 int iiwa14_step(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real dt[1], iiwa14_real q_next[IIWA14_RESTRICT 7], iiwa14_real qd_next[IIWA14_RESTRICT 7]);
 
@@ -632,7 +632,7 @@ int iiwa14_step(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_re
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 2791 mul, 2108 add, 7 div, 10 trig, 0 sqrt (4916 total), 1200 temporaries.
+ * Cost: 2789 mul, 2108 add, 7 div, 10 trig, 0 sqrt (4914 total), 1057 temporaries.
  */
 int iiwa14_step_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], const iiwa14_real tau[7], const iiwa14_real dt[1], iiwa14_real q_next[IIWA14_RESTRICT 7], iiwa14_real qd_next[IIWA14_RESTRICT 7], iiwa14_real Fx[IIWA14_RESTRICT 196], iiwa14_real Fu[IIWA14_RESTRICT 98]);
 
@@ -646,7 +646,7 @@ int iiwa14_step_derivatives(const iiwa14_real q[7], const iiwa14_real qd[7], con
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 482 mul, 339 add, 0 div, 14 trig, 0 sqrt (835 total), 355 temporaries.
+ * Cost: 482 mul, 339 add, 0 div, 14 trig, 0 sqrt (835 total), 302 temporaries.
  */
 void iiwa14_model(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real T[IIWA14_RESTRICT 16], iiwa14_real J[IIWA14_RESTRICT 42], iiwa14_real A[IIWA14_RESTRICT 49], iiwa14_real h[IIWA14_RESTRICT 7], iiwa14_real G[IIWA14_RESTRICT 7]);
 

@@ -78,7 +78,7 @@ extern "C" {
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[6] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
- * Cost: 85 mul, 49 add, 0 div, 12 trig, 0 sqrt (146 total), 51 temporaries.
+ * Cost: 85 mul, 49 add, 0 div, 12 trig, 0 sqrt (146 total), 49 temporaries.
  */
 void jaco6_fk(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 16]);
 
@@ -95,7 +95,7 @@ void jaco6_link_transforms(const jaco6_real q[6], jaco6_real T[JACO6_RESTRICT 96
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
- * Cost: 90 mul, 53 add, 0 div, 12 trig, 0 sqrt (155 total), 69 temporaries.
+ * Cost: 90 mul, 53 add, 0 div, 12 trig, 0 sqrt (155 total), 66 temporaries.
  */
 void jaco6_link_frames(const jaco6_real q[6], jaco6_real F[JACO6_RESTRICT 96]);
 
@@ -104,7 +104,7 @@ void jaco6_link_frames(const jaco6_real q[6], jaco6_real F[JACO6_RESTRICT 96]);
  * both in the world frame: [v; w] = J qd.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 90 mul, 63 add, 0 div, 10 trig, 0 sqrt (163 total), 66 temporaries.
+ * Cost: 90 mul, 63 add, 0 div, 10 trig, 0 sqrt (163 total), 63 temporaries.
  */
 void jaco6_jacobian0(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
 
@@ -112,7 +112,7 @@ void jaco6_jacobian0(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
  * Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 117 mul, 67 add, 0 div, 12 trig, 0 sqrt (196 total), 68 temporaries.
+ * Cost: 117 mul, 67 add, 0 div, 12 trig, 0 sqrt (196 total), 64 temporaries.
  */
 void jaco6_jacobianN(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
 
@@ -121,7 +121,7 @@ void jaco6_jacobianN(const jaco6_real q[6], jaco6_real J[JACO6_RESTRICT 36]);
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 92 mul, 49 add, 0 div, 17 trig, 0 sqrt (158 total), 61 temporaries.
+ * Cost: 92 mul, 49 add, 0 div, 17 trig, 0 sqrt (158 total), 57 temporaries.
  */
 void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6]);
 
@@ -134,7 +134,7 @@ void jaco6_fk_pose(const jaco6_real q[6], jaco6_real x[JACO6_RESTRICT 6]);
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 140 mul, 83 add, 2 div, 12 trig, 1 sqrt (238 total), 86 temporaries.
+ * Cost: 140 mul, 83 add, 2 div, 12 trig, 1 sqrt (238 total), 82 temporaries.
  */
 int jaco6_fk_pose_jacobian(const jaco6_real q[6], jaco6_real Ja[JACO6_RESTRICT 36]);
 
@@ -143,7 +143,7 @@ int jaco6_fk_pose_jacobian(const jaco6_real q[6], jaco6_real Ja[JACO6_RESTRICT 3
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: Jd[36] 6x6 row-major
- * Cost: 213 mul, 163 add, 0 div, 10 trig, 0 sqrt (386 total), 150 temporaries.
+ * Cost: 213 mul, 163 add, 0 div, 10 trig, 0 sqrt (386 total), 139 temporaries.
  */
 void jaco6_jacobian0_dot(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Jd[JACO6_RESTRICT 36]);
 
@@ -152,7 +152,7 @@ void jaco6_jacobian0_dot(const jaco6_real q[6], const jaco6_real qd[6], jaco6_re
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
- * Cost: 239 mul, 183 add, 0 div, 10 trig, 0 sqrt (432 total), 156 temporaries.
+ * Cost: 239 mul, 183 add, 0 div, 10 trig, 0 sqrt (432 total), 145 temporaries.
  */
 void jaco6_jacobian_dot_qd(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real a[JACO6_RESTRICT 6]);
 
@@ -166,7 +166,7 @@ void jaco6_jacobian_dot_qd(const jaco6_real q[6], const jaco6_real qd[6], jaco6_
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 385 mul, 309 add, 6 div, 10 trig, 0 sqrt (710 total), 547 temporaries.
+ * Cost: 385 mul, 309 add, 6 div, 10 trig, 0 sqrt (710 total), 529 temporaries.
  */
 int jaco6_jacobian_inverse(const jaco6_real q[6], jaco6_real Jinv[JACO6_RESTRICT 36]);
 
@@ -174,7 +174,7 @@ int jaco6_jacobian_inverse(const jaco6_real q[6], jaco6_real Jinv[JACO6_RESTRICT
  * J reduced to triangular form with partial pivoting; zero where a pivot is singular.
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
- * Cost: 179 mul, 134 add, 5 div, 10 trig, 0 sqrt (328 total), 280 temporaries.
+ * Cost: 179 mul, 134 add, 5 div, 10 trig, 0 sqrt (328 total), 264 temporaries.
  */
 void jaco6_manipulability(const jaco6_real q[6], jaco6_real w[JACO6_RESTRICT 1]);
 
@@ -182,7 +182,7 @@ void jaco6_manipulability(const jaco6_real q[6], jaco6_real w[JACO6_RESTRICT 1])
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
- * Cost: 153 mul, 126 add, 0 div, 10 trig, 0 sqrt (289 total), 168 temporaries.
+ * Cost: 153 mul, 126 add, 0 div, 10 trig, 0 sqrt (289 total), 128 temporaries.
  */
 void jaco6_mass_matrix(const jaco6_real q[6], jaco6_real A[JACO6_RESTRICT 36]);
 
@@ -191,7 +191,7 @@ void jaco6_mass_matrix(const jaco6_real q[6], jaco6_real A[JACO6_RESTRICT 36]);
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 1488 mul, 1169 add, 0 div, 10 trig, 0 sqrt (2667 total), 705 temporaries.
+ * Cost: 1488 mul, 1169 add, 0 div, 10 trig, 0 sqrt (2667 total), 697 temporaries.
  */
 void jaco6_coriolis_b(const jaco6_real q[6], jaco6_real B[JACO6_RESTRICT 90]);
 
@@ -199,7 +199,7 @@ void jaco6_coriolis_b(const jaco6_real q[6], jaco6_real B[JACO6_RESTRICT 90]);
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[6] joint positions (rad or m)
  * Out: C[36] 6x6 row-major
- * Cost: 660 mul, 448 add, 0 div, 10 trig, 0 sqrt (1118 total), 282 temporaries.
+ * Cost: 660 mul, 448 add, 0 div, 10 trig, 0 sqrt (1118 total), 281 temporaries.
  */
 void jaco6_centrifugal_c(const jaco6_real q[6], jaco6_real C[JACO6_RESTRICT 36]);
 
@@ -208,7 +208,7 @@ void jaco6_centrifugal_c(const jaco6_real q[6], jaco6_real C[JACO6_RESTRICT 36])
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 1232 mul, 945 add, 0 div, 10 trig, 0 sqrt (2187 total), 566 temporaries.
+ * Cost: 1232 mul, 945 add, 0 div, 10 trig, 0 sqrt (2187 total), 559 temporaries.
  */
 void jaco6_coriolis_matrix(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real C[JACO6_RESTRICT 36]);
 
@@ -227,7 +227,7 @@ void jaco6_gravity(const jaco6_real q[6], jaco6_real G[JACO6_RESTRICT 6]);
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 251 mul, 217 add, 0 div, 10 trig, 0 sqrt (478 total), 136 temporaries.
+ * Cost: 251 mul, 217 add, 0 div, 10 trig, 0 sqrt (478 total), 131 temporaries.
  */
 void jaco6_inverse_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real tau[JACO6_RESTRICT 6]);
 
@@ -242,7 +242,7 @@ void jaco6_inverse_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 510 mul, 394 add, 6 div, 10 trig, 0 sqrt (920 total), 376 temporaries.
+ * Cost: 510 mul, 394 add, 6 div, 10 trig, 0 sqrt (920 total), 299 temporaries.
  */
 int jaco6_forward_dynamics(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6]);
 
@@ -268,7 +268,7 @@ void jaco6_potential_energy(const jaco6_real q[6], jaco6_real U[JACO6_RESTRICT 1
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 234 mul, 205 add, 0 div, 10 trig, 0 sqrt (449 total), 220 temporaries.
+ * Cost: 234 mul, 205 add, 0 div, 10 trig, 0 sqrt (449 total), 179 temporaries.
  */
 void jaco6_mass_matrix_param(const jaco6_real q[6], const jaco6_real params[78], jaco6_real A[JACO6_RESTRICT 36]);
 
@@ -278,7 +278,7 @@ void jaco6_mass_matrix_param(const jaco6_real q[6], const jaco6_real params[78],
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 2079 mul, 1755 add, 0 div, 10 trig, 0 sqrt (3844 total), 942 temporaries.
+ * Cost: 2079 mul, 1755 add, 0 div, 10 trig, 0 sqrt (3844 total), 931 temporaries.
  */
 void jaco6_coriolis_matrix_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real params[78], jaco6_real C[JACO6_RESTRICT 36]);
 
@@ -299,7 +299,7 @@ void jaco6_gravity_param(const jaco6_real q[6], const jaco6_real params[78], jac
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 404 mul, 398 add, 0 div, 10 trig, 0 sqrt (812 total), 193 temporaries.
+ * Cost: 404 mul, 398 add, 0 div, 10 trig, 0 sqrt (812 total), 181 temporaries.
  */
 void jaco6_inverse_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], const jaco6_real params[78], jaco6_real tau[JACO6_RESTRICT 6]);
 
@@ -315,7 +315,7 @@ void jaco6_inverse_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6],
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 712 mul, 622 add, 6 div, 10 trig, 0 sqrt (1350 total), 464 temporaries.
+ * Cost: 712 mul, 622 add, 6 div, 10 trig, 0 sqrt (1350 total), 382 temporaries.
  */
 int jaco6_forward_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real params[78], jaco6_real qdd[JACO6_RESTRICT 6]);
 
@@ -325,7 +325,7 @@ int jaco6_forward_dynamics_param(const jaco6_real q[6], const jaco6_real qd[6], 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 1525 mul, 1148 add, 0 div, 10 trig, 0 sqrt (2683 total), 740 temporaries.
+ * Cost: 1524 mul, 1148 add, 0 div, 10 trig, 0 sqrt (2682 total), 727 temporaries.
  */
 void jaco6_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real Y[JACO6_RESTRICT 468]);
 
@@ -336,7 +336,7 @@ void jaco6_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
- * Cost: 1109 mul, 821 add, 0 div, 10 trig, 0 sqrt (1940 total), 562 temporaries.
+ * Cost: 1108 mul, 821 add, 0 div, 10 trig, 0 sqrt (1939 total), 556 temporaries.
  */
 void jaco6_base_regressor(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real Yb[JACO6_RESTRICT 312]);
 
@@ -416,7 +416,7 @@ void jaco6_nominal_parameters(jaco6_real params[JACO6_RESTRICT 78]);
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 313 mul, 217 add, 6 div, 10 trig, 0 sqrt (546 total), 261 temporaries.
+ * Cost: 313 mul, 217 add, 6 div, 10 trig, 0 sqrt (546 total), 197 temporaries.
  */
 int jaco6_mass_matrix_inverse(const jaco6_real q[6], jaco6_real Ainv[JACO6_RESTRICT 36]);
 
@@ -428,7 +428,7 @@ int jaco6_mass_matrix_inverse(const jaco6_real q[6], jaco6_real Ainv[JACO6_RESTR
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 1501 mul, 1163 add, 0 div, 10 trig, 0 sqrt (2674 total), 668 temporaries.
+ * Cost: 1494 mul, 1163 add, 0 div, 10 trig, 0 sqrt (2667 total), 599 temporaries.
  */
 void jaco6_inverse_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real qdd[6], jaco6_real dtau_dq[JACO6_RESTRICT 36], jaco6_real dtau_dqd[JACO6_RESTRICT 36]);
 
@@ -447,7 +447,7 @@ void jaco6_inverse_dynamics_derivatives(const jaco6_real q[6], const jaco6_real 
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 2415 mul, 1896 add, 6 div, 10 trig, 0 sqrt (4327 total), 1090 temporaries.
+ * Cost: 2403 mul, 1894 add, 6 div, 10 trig, 0 sqrt (4313 total), 942 temporaries.
  */
 int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], jaco6_real qdd[JACO6_RESTRICT 6], jaco6_real dqdd_dq[JACO6_RESTRICT 36], jaco6_real dqdd_dqd[JACO6_RESTRICT 36], jaco6_real Ainv[JACO6_RESTRICT 36]);
 
@@ -463,7 +463,7 @@ int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real q
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 781 mul, 568 add, 18 div, 12 trig, 0 sqrt (1379 total), 497 temporaries.
+ * Cost: 781 mul, 568 add, 18 div, 12 trig, 0 sqrt (1379 total), 383 temporaries.
  */
 int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_RESTRICT 36]);
 
@@ -484,7 +484,7 @@ int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_REST
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1435 mul, 1104 add, 18 div, 12 trig, 0 sqrt (2569 total), 807 temporaries.
+ * Cost: 1434 mul, 1104 add, 18 div, 12 trig, 0 sqrt (2568 total), 660 temporaries.
  */
 int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Lambda[JACO6_RESTRICT 36], jaco6_real mu[JACO6_RESTRICT 6], jaco6_real p[JACO6_RESTRICT 6]);
 
@@ -502,7 +502,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 522 mul, 406 add, 6 div, 10 trig, 0 sqrt (944 total), 382 temporaries.
+ * Cost: 522 mul, 406 add, 6 div, 10 trig, 0 sqrt (944 total), 305 temporaries.
  */
 int jaco6_step(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real dt[1], jaco6_real q_next[JACO6_RESTRICT 6], jaco6_real qd_next[JACO6_RESTRICT 6]);
 
@@ -524,7 +524,7 @@ int jaco6_step(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real t
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 2601 mul, 1972 add, 6 div, 10 trig, 0 sqrt (4589 total), 1213 temporaries.
+ * Cost: 2589 mul, 1970 add, 6 div, 10 trig, 0 sqrt (4575 total), 1050 temporaries.
  */
 int jaco6_step_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const jaco6_real tau[6], const jaco6_real dt[1], jaco6_real q_next[JACO6_RESTRICT 6], jaco6_real qd_next[JACO6_RESTRICT 6], jaco6_real Fx[JACO6_RESTRICT 144], jaco6_real Fu[JACO6_RESTRICT 72]);
 
@@ -538,7 +538,7 @@ int jaco6_step_derivatives(const jaco6_real q[6], const jaco6_real qd[6], const 
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 550 mul, 430 add, 0 div, 14 trig, 0 sqrt (994 total), 408 temporaries.
+ * Cost: 550 mul, 430 add, 0 div, 14 trig, 0 sqrt (994 total), 362 temporaries.
  */
 void jaco6_model(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real T[JACO6_RESTRICT 16], jaco6_real J[JACO6_RESTRICT 36], jaco6_real A[JACO6_RESTRICT 36], jaco6_real h[JACO6_RESTRICT 6], jaco6_real G[JACO6_RESTRICT 6]);
 

@@ -108,7 +108,7 @@ extern "C" {
  * T = base * T(0,1)(q1) * ... * T(n-1,n)(qn) * tool, a 4x4 homogeneous transform.
  * In:  q[7] joint positions (rad or m)
  * Out: T[16] tool pose, 4x4 row-major
- * Cost: 77 mul, 46 add, 0 div, 14 trig, 0 sqrt (137 total), 53 temporaries.
+ * Cost: 77 mul, 46 add, 0 div, 14 trig, 0 sqrt (137 total), 52 temporaries.
  */
 void panda_fk(const panda_real q[7], panda_real T[PANDA_RESTRICT 16]);
 
@@ -125,7 +125,7 @@ void panda_link_transforms(const panda_real q[7], panda_real T[PANDA_RESTRICT 11
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[7] joint positions (rad or m)
  * Out: F[112] 7 4x4 row-major frames
- * Cost: 77 mul, 55 add, 0 div, 14 trig, 0 sqrt (146 total), 65 temporaries.
+ * Cost: 77 mul, 55 add, 0 div, 14 trig, 0 sqrt (146 total), 62 temporaries.
  */
 void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112]);
 
@@ -134,7 +134,7 @@ void panda_link_frames(const panda_real q[7], panda_real F[PANDA_RESTRICT 112]);
  * both in the world frame: [v; w] = J qd.
  * In:  q[7] joint positions (rad or m)
  * Out: J[42] 6x7 row-major
- * Cost: 107 mul, 60 add, 0 div, 12 trig, 0 sqrt (179 total), 69 temporaries.
+ * Cost: 107 mul, 60 add, 0 div, 12 trig, 0 sqrt (179 total), 66 temporaries.
  */
 void panda_jacobian0(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
 
@@ -151,7 +151,7 @@ void panda_jacobianN(const panda_real q[7], panda_real J[PANDA_RESTRICT 42]);
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[7] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 81 mul, 46 add, 0 div, 19 trig, 0 sqrt (146 total), 55 temporaries.
+ * Cost: 81 mul, 46 add, 0 div, 19 trig, 0 sqrt (146 total), 53 temporaries.
  */
 void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
 
@@ -164,7 +164,7 @@ void panda_fk_pose(const panda_real q[7], panda_real x[PANDA_RESTRICT 6]);
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 158 mul, 85 add, 2 div, 14 trig, 1 sqrt (260 total), 90 temporaries.
+ * Cost: 158 mul, 85 add, 2 div, 14 trig, 1 sqrt (260 total), 87 temporaries.
  */
 int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 42]);
 
@@ -173,7 +173,7 @@ int panda_fk_pose_jacobian(const panda_real q[7], panda_real Ja[PANDA_RESTRICT 4
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: Jd[42] 6x7 row-major
- * Cost: 331 mul, 237 add, 0 div, 12 trig, 0 sqrt (580 total), 225 temporaries.
+ * Cost: 331 mul, 237 add, 0 div, 12 trig, 0 sqrt (580 total), 219 temporaries.
  */
 void panda_jacobian0_dot(const panda_real q[7], const panda_real qd[7], panda_real Jd[PANDA_RESTRICT 42]);
 
@@ -182,7 +182,7 @@ void panda_jacobian0_dot(const panda_real q[7], const panda_real qd[7], panda_re
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: a[6] [a; alpha] (m/s^2, rad/s^2)
- * Cost: 369 mul, 266 add, 0 div, 12 trig, 0 sqrt (647 total), 225 temporaries.
+ * Cost: 369 mul, 266 add, 0 div, 12 trig, 0 sqrt (647 total), 219 temporaries.
  */
 void panda_jacobian_dot_qd(const panda_real q[7], const panda_real qd[7], panda_real a[PANDA_RESTRICT 6]);
 
@@ -201,7 +201,7 @@ void panda_jacobian_dot_qd(const panda_real q[7], const panda_real qd[7], panda_
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and PANDA_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 659 mul, 905 add, 12 div, 44 trig, 15 sqrt (1635 total), 476 temporaries.
+ * Cost: 659 mul, 905 add, 12 div, 44 trig, 15 sqrt (1635 total), 470 temporaries.
  */
 int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PANDA_RESTRICT 56], int status[PANDA_RESTRICT 8]);
 
@@ -216,7 +216,7 @@ int panda_ik(const panda_real T[16], const panda_real q_free[1], panda_real q[PA
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 738 mul, 1008 add, 12 div, 46 trig, 15 sqrt (1819 total), 639 temporaries.
+ * Cost: 738 mul, 1008 add, 12 div, 46 trig, 15 sqrt (1819 total), 621 temporaries.
  */
 int panda_ik_nearest(const panda_real T[16], const panda_real q_ref[7], panda_real q[PANDA_RESTRICT 7]);
 
@@ -232,7 +232,7 @@ int panda_ik_nearest(const panda_real T[16], const panda_real q_ref[7], panda_re
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 561 mul, 415 add, 6 div, 12 trig, 0 sqrt (994 total), 273 temporaries.
+ * Cost: 561 mul, 415 add, 6 div, 12 trig, 0 sqrt (994 total), 210 temporaries.
  */
 int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda_real Jdls[PANDA_RESTRICT 42]);
 
@@ -249,7 +249,7 @@ int panda_jacobian_dls(const panda_real q[7], const panda_real damping[1], panda
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 724 mul, 554 add, 6 div, 12 trig, 0 sqrt (1296 total), 294 temporaries.
+ * Cost: 724 mul, 554 add, 6 div, 12 trig, 0 sqrt (1296 total), 231 temporaries.
  */
 int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1], panda_real N[PANDA_RESTRICT 49]);
 
@@ -258,7 +258,7 @@ int panda_nullspace_projector(const panda_real q[7], const panda_real damping[1]
  * is below SINGULAR_TOL.
  * In:  q[7] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for an arm of revolute joints)
- * Cost: 315 mul, 241 add, 5 div, 12 trig, 1 sqrt (574 total), 368 temporaries.
+ * Cost: 315 mul, 241 add, 5 div, 12 trig, 1 sqrt (574 total), 348 temporaries.
  */
 void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1]);
 
@@ -266,7 +266,7 @@ void panda_manipulability(const panda_real q[7], panda_real w[PANDA_RESTRICT 1])
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[7] joint positions (rad or m)
  * Out: A[49] 7x7 row-major
- * Cost: 181 mul, 158 add, 0 div, 12 trig, 0 sqrt (351 total), 216 temporaries.
+ * Cost: 181 mul, 158 add, 0 div, 12 trig, 0 sqrt (351 total), 163 temporaries.
  */
 void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
 
@@ -275,7 +275,7 @@ void panda_mass_matrix(const panda_real q[7], panda_real A[PANDA_RESTRICT 49]);
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[7] joint positions (rad or m)
  * Out: B[147] 7x21 row-major
- * Cost: 2880 mul, 2131 add, 0 div, 12 trig, 0 sqrt (5023 total), 1374 temporaries.
+ * Cost: 2880 mul, 2131 add, 0 div, 12 trig, 0 sqrt (5023 total), 1341 temporaries.
  */
 void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
 
@@ -283,7 +283,7 @@ void panda_coriolis_b(const panda_real q[7], panda_real B[PANDA_RESTRICT 147]);
  * Multiplies [qd^2] = (qd1^2, ..., qdn^2); c_ij = Gamma_i,jj.
  * In:  q[7] joint positions (rad or m)
  * Out: C[49] 7x7 row-major
- * Cost: 1002 mul, 668 add, 0 div, 12 trig, 0 sqrt (1682 total), 466 temporaries.
+ * Cost: 1002 mul, 668 add, 0 div, 12 trig, 0 sqrt (1682 total), 463 temporaries.
  */
 void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49]);
 
@@ -292,7 +292,7 @@ void panda_centrifugal_c(const panda_real q[7], panda_real C[PANDA_RESTRICT 49])
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: C[49] 7x7 row-major
- * Cost: 1806 mul, 1390 add, 0 div, 12 trig, 0 sqrt (3208 total), 1022 temporaries.
+ * Cost: 1806 mul, 1390 add, 0 div, 12 trig, 0 sqrt (3208 total), 1001 temporaries.
  */
 void panda_coriolis_matrix(const panda_real q[7], const panda_real qd[7], panda_real C[PANDA_RESTRICT 49]);
 
@@ -311,7 +311,7 @@ void panda_gravity(const panda_real q[7], panda_real G[PANDA_RESTRICT 7]);
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[7] joint torques (N m or N)
- * Cost: 301 mul, 283 add, 0 div, 12 trig, 0 sqrt (596 total), 190 temporaries.
+ * Cost: 301 mul, 283 add, 0 div, 12 trig, 0 sqrt (596 total), 186 temporaries.
  */
 void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real tau[PANDA_RESTRICT 7]);
 
@@ -326,7 +326,7 @@ void panda_inverse_dynamics(const panda_real q[7], const panda_real qd[7], const
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 646 mul, 534 add, 7 div, 12 trig, 0 sqrt (1199 total), 459 temporaries.
+ * Cost: 646 mul, 534 add, 7 div, 12 trig, 0 sqrt (1199 total), 376 temporaries.
  */
 int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -335,7 +335,7 @@ int panda_forward_dynamics(const panda_real q[7], const panda_real qd[7], const 
  * In:  q[7] joint positions (rad or m)
  * In:  qd[7] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
- * Cost: 184 mul, 127 add, 0 div, 12 trig, 0 sqrt (323 total), 49 temporaries.
+ * Cost: 184 mul, 127 add, 0 div, 12 trig, 0 sqrt (323 total), 47 temporaries.
  */
 void panda_kinetic_energy(const panda_real q[7], const panda_real qd[7], panda_real K[PANDA_RESTRICT 1]);
 
@@ -352,7 +352,7 @@ void panda_potential_energy(const panda_real q[7], panda_real U[PANDA_RESTRICT 1
  * In:  q[7] joint positions (rad or m)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[49] 7x7 row-major
- * Cost: 195 mul, 193 add, 0 div, 12 trig, 0 sqrt (400 total), 225 temporaries.
+ * Cost: 195 mul, 193 add, 0 div, 12 trig, 0 sqrt (400 total), 175 temporaries.
  */
 void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91], panda_real A[PANDA_RESTRICT 49]);
 
@@ -362,7 +362,7 @@ void panda_mass_matrix_param(const panda_real q[7], const panda_real params[91],
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[49] 7x7 row-major
- * Cost: 2083 mul, 1742 add, 0 div, 12 trig, 0 sqrt (3837 total), 1225 temporaries.
+ * Cost: 2083 mul, 1742 add, 0 div, 12 trig, 0 sqrt (3837 total), 1194 temporaries.
  */
 void panda_coriolis_matrix_param(const panda_real q[7], const panda_real qd[7], const panda_real params[91], panda_real C[PANDA_RESTRICT 49]);
 
@@ -383,7 +383,7 @@ void panda_gravity_param(const panda_real q[7], const panda_real params[91], pan
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[7] joint torques (N m or N)
- * Cost: 375 mul, 406 add, 0 div, 12 trig, 0 sqrt (793 total), 188 temporaries.
+ * Cost: 375 mul, 406 add, 0 div, 12 trig, 0 sqrt (793 total), 183 temporaries.
  */
 void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], const panda_real params[91], panda_real tau[PANDA_RESTRICT 7]);
 
@@ -399,7 +399,7 @@ void panda_inverse_dynamics_param(const panda_real q[7], const panda_real qd[7],
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 726 mul, 678 add, 7 div, 12 trig, 0 sqrt (1423 total), 475 temporaries.
+ * Cost: 726 mul, 678 add, 7 div, 12 trig, 0 sqrt (1423 total), 396 temporaries.
  */
 int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real params[91], panda_real qdd[PANDA_RESTRICT 7]);
 
@@ -409,7 +409,7 @@ int panda_forward_dynamics_param(const panda_real q[7], const panda_real qd[7], 
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[637] 7x91 row-major
- * Cost: 1073 mul, 741 add, 0 div, 12 trig, 0 sqrt (1826 total), 628 temporaries.
+ * Cost: 1073 mul, 741 add, 0 div, 12 trig, 0 sqrt (1826 total), 604 temporaries.
  */
 void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Y[PANDA_RESTRICT 637]);
 
@@ -420,7 +420,7 @@ void panda_regressor(const panda_real q[7], const panda_real qd[7], const panda_
  * In:  qd[7] joint velocities (rad/s or m/s)
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[434] 7x62 row-major
- * Cost: 763 mul, 514 add, 0 div, 12 trig, 0 sqrt (1289 total), 434 temporaries.
+ * Cost: 763 mul, 514 add, 0 div, 12 trig, 0 sqrt (1289 total), 423 temporaries.
  */
 void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real Yb[PANDA_RESTRICT 434]);
 
@@ -490,7 +490,7 @@ void panda_base_regressor(const panda_real q[7], const panda_real qd[7], const p
  * beta[61] = Fc7
  * In:  params[91] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: beta[62] base parameters
- * Cost: 18 mul, 49 add, 0 div, 0 trig, 0 sqrt (67 total), 10 temporaries.
+ * Cost: 18 mul, 49 add, 0 div, 0 trig, 0 sqrt (67 total), 9 temporaries.
  */
 void panda_base_parameters(const panda_real params[91], panda_real beta[PANDA_RESTRICT 62]);
 
@@ -510,7 +510,7 @@ void panda_nominal_parameters(panda_real params[PANDA_RESTRICT 91]);
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 427 mul, 303 add, 7 div, 12 trig, 0 sqrt (749 total), 328 temporaries.
+ * Cost: 427 mul, 303 add, 7 div, 12 trig, 0 sqrt (749 total), 257 temporaries.
  */
 int panda_mass_matrix_inverse(const panda_real q[7], panda_real Ainv[PANDA_RESTRICT 49]);
 
@@ -522,7 +522,7 @@ int panda_mass_matrix_inverse(const panda_real q[7], panda_real Ainv[PANDA_RESTR
  * In:  qdd[7] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[49] 7x7 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[49] 7x7 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 2242 mul, 1867 add, 0 div, 12 trig, 0 sqrt (4121 total), 921 temporaries.
+ * Cost: 2242 mul, 1867 add, 0 div, 12 trig, 0 sqrt (4121 total), 852 temporaries.
  */
 void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real qdd[7], panda_real dtau_dq[PANDA_RESTRICT 49], panda_real dtau_dqd[PANDA_RESTRICT 49]);
 
@@ -541,7 +541,7 @@ void panda_inverse_dynamics_derivatives(const panda_real q[7], const panda_real 
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 3559 mul, 2980 add, 7 div, 12 trig, 0 sqrt (6558 total), 1468 temporaries.
+ * Cost: 3554 mul, 2976 add, 7 div, 12 trig, 0 sqrt (6549 total), 1310 temporaries.
  */
 int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], panda_real qdd[PANDA_RESTRICT 7], panda_real dqdd_dq[PANDA_RESTRICT 49], panda_real dqdd_dqd[PANDA_RESTRICT 49], panda_real Ainv[PANDA_RESTRICT 49]);
 
@@ -557,7 +557,7 @@ int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real q
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 978 mul, 719 add, 19 div, 14 trig, 0 sqrt (1730 total), 574 temporaries.
+ * Cost: 978 mul, 719 add, 19 div, 14 trig, 0 sqrt (1730 total), 442 temporaries.
  */
 int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_RESTRICT 36]);
 
@@ -578,7 +578,7 @@ int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_REST
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1869 mul, 1465 add, 19 div, 14 trig, 0 sqrt (3367 total), 996 temporaries.
+ * Cost: 1869 mul, 1465 add, 19 div, 14 trig, 0 sqrt (3367 total), 825 temporaries.
  */
 int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], panda_real Lambda[PANDA_RESTRICT 36], panda_real mu[PANDA_RESTRICT 6], panda_real p[PANDA_RESTRICT 6]);
 
@@ -596,7 +596,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 660 mul, 548 add, 7 div, 12 trig, 0 sqrt (1227 total), 466 temporaries.
+ * Cost: 660 mul, 548 add, 7 div, 12 trig, 0 sqrt (1227 total), 383 temporaries.
  */
 int panda_step(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7]);
 
@@ -618,7 +618,7 @@ int panda_step(const panda_real q[7], const panda_real qd[7], const panda_real t
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 3811 mul, 3073 add, 7 div, 12 trig, 0 sqrt (6903 total), 1636 temporaries.
+ * Cost: 3806 mul, 3069 add, 7 div, 12 trig, 0 sqrt (6894 total), 1457 temporaries.
  */
 int panda_step_derivatives(const panda_real q[7], const panda_real qd[7], const panda_real tau[7], const panda_real dt[1], panda_real q_next[PANDA_RESTRICT 7], panda_real qd_next[PANDA_RESTRICT 7], panda_real Fx[PANDA_RESTRICT 196], panda_real Fu[PANDA_RESTRICT 98]);
 
@@ -632,7 +632,7 @@ int panda_step_derivatives(const panda_real q[7], const panda_real qd[7], const 
  * Out: A[49] 7x7 row-major
  * Out: h[7] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[7] joint torques (N m or N)
- * Cost: 663 mul, 532 add, 0 div, 16 trig, 0 sqrt (1211 total), 460 temporaries.
+ * Cost: 663 mul, 532 add, 0 div, 16 trig, 0 sqrt (1211 total), 410 temporaries.
  */
 void panda_model(const panda_real q[7], const panda_real qd[7], panda_real T[PANDA_RESTRICT 16], panda_real J[PANDA_RESTRICT 42], panda_real A[PANDA_RESTRICT 49], panda_real h[PANDA_RESTRICT 7], panda_real G[PANDA_RESTRICT 7]);
 

@@ -128,7 +128,7 @@ void puma560_link_transforms(const puma560_real q[6], puma560_real T[PUMA560_RES
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
- * Cost: 57 mul, 37 add, 0 div, 12 trig, 0 sqrt (106 total), 45 temporaries.
+ * Cost: 57 mul, 37 add, 0 div, 12 trig, 0 sqrt (106 total), 43 temporaries.
  */
 void puma560_link_frames(const puma560_real q[6], puma560_real F[PUMA560_RESTRICT 96]);
 
@@ -167,7 +167,7 @@ void puma560_fk_pose(const puma560_real q[6], puma560_real x[PUMA560_RESTRICT 6]
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 80 mul, 38 add, 2 div, 12 trig, 1 sqrt (133 total), 46 temporaries.
+ * Cost: 80 mul, 38 add, 2 div, 12 trig, 1 sqrt (133 total), 45 temporaries.
  */
 int puma560_fk_pose_jacobian(const puma560_real q[6], puma560_real Ja[PUMA560_RESTRICT 36]);
 
@@ -202,7 +202,7 @@ void puma560_jacobian_dot_qd(const puma560_real q[6], const puma560_real qd[6], 
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and PUMA560_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 272 mul, 728 add, 0 div, 65 trig, 7 sqrt (1072 total), 355 temporaries.
+ * Cost: 272 mul, 728 add, 0 div, 65 trig, 7 sqrt (1072 total), 353 temporaries.
  */
 int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], int status[PUMA560_RESTRICT 8]);
 
@@ -217,7 +217,7 @@ int puma560_ik(const puma560_real T[16], puma560_real q[PUMA560_RESTRICT 48], in
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 394 mul, 934 add, 0 div, 67 trig, 7 sqrt (1402 total), 567 temporaries.
+ * Cost: 394 mul, 934 add, 0 div, 67 trig, 7 sqrt (1402 total), 555 temporaries.
  */
 int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], puma560_real q[PUMA560_RESTRICT 6]);
 
@@ -233,7 +233,7 @@ int puma560_ik_nearest(const puma560_real T[16], const puma560_real q_ref[6], pu
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 138 mul, 70 add, 2 div, 10 trig, 0 sqrt (220 total), 85 temporaries.
+ * Cost: 138 mul, 70 add, 2 div, 10 trig, 0 sqrt (220 total), 80 temporaries.
  */
 int puma560_jacobian_inverse(const puma560_real q[6], puma560_real Jinv[PUMA560_RESTRICT 36]);
 
@@ -267,7 +267,7 @@ void puma560_mass_matrix(const puma560_real q[6], puma560_real A[PUMA560_RESTRIC
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 393 mul, 258 add, 0 div, 8 trig, 0 sqrt (659 total), 232 temporaries.
+ * Cost: 393 mul, 258 add, 0 div, 8 trig, 0 sqrt (659 total), 230 temporaries.
  */
 void puma560_coriolis_b(const puma560_real q[6], puma560_real B[PUMA560_RESTRICT 90]);
 
@@ -284,7 +284,7 @@ void puma560_centrifugal_c(const puma560_real q[6], puma560_real C[PUMA560_RESTR
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 497 mul, 339 add, 0 div, 8 trig, 0 sqrt (844 total), 310 temporaries.
+ * Cost: 497 mul, 339 add, 0 div, 8 trig, 0 sqrt (844 total), 305 temporaries.
  */
 void puma560_coriolis_matrix(const puma560_real q[6], const puma560_real qd[6], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -303,7 +303,7 @@ void puma560_gravity(const puma560_real q[6], puma560_real G[PUMA560_RESTRICT 6]
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 174 mul, 142 add, 0 div, 8 trig, 0 sqrt (324 total), 112 temporaries.
+ * Cost: 174 mul, 142 add, 0 div, 8 trig, 0 sqrt (324 total), 111 temporaries.
  */
 void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -318,7 +318,7 @@ void puma560_inverse_dynamics(const puma560_real q[6], const puma560_real qd[6],
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 356 mul, 260 add, 6 div, 10 trig, 0 sqrt (632 total), 199 temporaries.
+ * Cost: 356 mul, 260 add, 6 div, 10 trig, 0 sqrt (632 total), 192 temporaries.
  */
 int puma560_forward_dynamics(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -344,7 +344,7 @@ void puma560_potential_energy(const puma560_real q[6], puma560_real U[PUMA560_RE
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 163 mul, 163 add, 0 div, 10 trig, 0 sqrt (336 total), 182 temporaries.
+ * Cost: 163 mul, 163 add, 0 div, 10 trig, 0 sqrt (336 total), 145 temporaries.
  */
 void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real params[78], puma560_real A[PUMA560_RESTRICT 36]);
 
@@ -354,7 +354,7 @@ void puma560_mass_matrix_param(const puma560_real q[6], const puma560_real param
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1163 mul, 954 add, 0 div, 10 trig, 0 sqrt (2127 total), 702 temporaries.
+ * Cost: 1163 mul, 954 add, 0 div, 10 trig, 0 sqrt (2127 total), 690 temporaries.
  */
 void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real params[78], puma560_real C[PUMA560_RESTRICT 36]);
 
@@ -363,7 +363,7 @@ void puma560_coriolis_matrix_param(const puma560_real q[6], const puma560_real q
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
- * Cost: 97 mul, 65 add, 0 div, 10 trig, 0 sqrt (172 total), 56 temporaries.
+ * Cost: 97 mul, 65 add, 0 div, 10 trig, 0 sqrt (172 total), 55 temporaries.
  */
 void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78], puma560_real G[PUMA560_RESTRICT 6]);
 
@@ -375,7 +375,7 @@ void puma560_gravity_param(const puma560_real q[6], const puma560_real params[78
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 326 mul, 353 add, 0 div, 10 trig, 0 sqrt (689 total), 170 temporaries.
+ * Cost: 326 mul, 353 add, 0 div, 10 trig, 0 sqrt (689 total), 164 temporaries.
  */
 void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], const puma560_real params[78], puma560_real tau[PUMA560_RESTRICT 6]);
 
@@ -391,7 +391,7 @@ void puma560_inverse_dynamics_param(const puma560_real q[6], const puma560_real 
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 586 mul, 549 add, 6 div, 10 trig, 0 sqrt (1151 total), 399 temporaries.
+ * Cost: 586 mul, 549 add, 6 div, 10 trig, 0 sqrt (1151 total), 329 temporaries.
  */
 int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real params[78], puma560_real qdd[PUMA560_RESTRICT 6]);
 
@@ -401,7 +401,7 @@ int puma560_forward_dynamics_param(const puma560_real q[6], const puma560_real q
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 869 mul, 623 add, 0 div, 10 trig, 0 sqrt (1502 total), 476 temporaries.
+ * Cost: 869 mul, 623 add, 0 div, 10 trig, 0 sqrt (1502 total), 462 temporaries.
  */
 void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Y[PUMA560_RESTRICT 468]);
 
@@ -412,7 +412,7 @@ void puma560_regressor(const puma560_real q[6], const puma560_real qd[6], const 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
- * Cost: 621 mul, 427 add, 0 div, 10 trig, 0 sqrt (1058 total), 334 temporaries.
+ * Cost: 621 mul, 427 add, 0 div, 10 trig, 0 sqrt (1058 total), 326 temporaries.
  */
 void puma560_base_regressor(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real Yb[PUMA560_RESTRICT 312]);
 
@@ -492,7 +492,7 @@ void puma560_nominal_parameters(puma560_real params[PUMA560_RESTRICT 78]);
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 242 mul, 162 add, 6 div, 10 trig, 0 sqrt (420 total), 128 temporaries.
+ * Cost: 242 mul, 162 add, 6 div, 10 trig, 0 sqrt (420 total), 122 temporaries.
  */
 int puma560_mass_matrix_inverse(const puma560_real q[6], puma560_real Ainv[PUMA560_RESTRICT 36]);
 
@@ -504,7 +504,7 @@ int puma560_mass_matrix_inverse(const puma560_real q[6], puma560_real Ainv[PUMA5
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 908 mul, 718 add, 0 div, 8 trig, 0 sqrt (1634 total), 435 temporaries.
+ * Cost: 908 mul, 718 add, 0 div, 8 trig, 0 sqrt (1634 total), 391 temporaries.
  */
 void puma560_inverse_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real qdd[6], puma560_real dtau_dq[PUMA560_RESTRICT 36], puma560_real dtau_dqd[PUMA560_RESTRICT 36]);
 
@@ -523,7 +523,7 @@ void puma560_inverse_dynamics_derivatives(const puma560_real q[6], const puma560
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1627 mul, 1307 add, 6 div, 10 trig, 0 sqrt (2950 total), 719 temporaries.
+ * Cost: 1625 mul, 1307 add, 6 div, 10 trig, 0 sqrt (2948 total), 665 temporaries.
  */
 int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], puma560_real qdd[PUMA560_RESTRICT 6], puma560_real dqdd_dq[PUMA560_RESTRICT 36], puma560_real dqdd_dqd[PUMA560_RESTRICT 36], puma560_real Ainv[PUMA560_RESTRICT 36]);
 
@@ -539,7 +539,7 @@ int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 638 mul, 454 add, 18 div, 12 trig, 0 sqrt (1122 total), 306 temporaries.
+ * Cost: 638 mul, 454 add, 18 div, 12 trig, 0 sqrt (1122 total), 261 temporaries.
  */
 int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA560_RESTRICT 36]);
 
@@ -560,7 +560,7 @@ int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1105 mul, 814 add, 18 div, 12 trig, 0 sqrt (1949 total), 492 temporaries.
+ * Cost: 1105 mul, 814 add, 18 div, 12 trig, 0 sqrt (1949 total), 433 temporaries.
  */
 int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6], puma560_real Lambda[PUMA560_RESTRICT 36], puma560_real mu[PUMA560_RESTRICT 6], puma560_real p[PUMA560_RESTRICT 6]);
 
@@ -578,7 +578,7 @@ int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 368 mul, 272 add, 6 div, 10 trig, 0 sqrt (656 total), 205 temporaries.
+ * Cost: 368 mul, 272 add, 6 div, 10 trig, 0 sqrt (656 total), 198 temporaries.
  */
 int puma560_step(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real dt[1], puma560_real q_next[PUMA560_RESTRICT 6], puma560_real qd_next[PUMA560_RESTRICT 6]);
 
@@ -600,7 +600,7 @@ int puma560_step(const puma560_real q[6], const puma560_real qd[6], const puma56
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1801 mul, 1370 add, 6 div, 10 trig, 0 sqrt (3187 total), 836 temporaries.
+ * Cost: 1799 mul, 1370 add, 6 div, 10 trig, 0 sqrt (3185 total), 766 temporaries.
  */
 int puma560_step_derivatives(const puma560_real q[6], const puma560_real qd[6], const puma560_real tau[6], const puma560_real dt[1], puma560_real q_next[PUMA560_RESTRICT 6], puma560_real qd_next[PUMA560_RESTRICT 6], puma560_real Fx[PUMA560_RESTRICT 144], puma560_real Fu[PUMA560_RESTRICT 72]);
 
@@ -614,7 +614,7 @@ int puma560_step_derivatives(const puma560_real q[6], const puma560_real qd[6], 
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 312 mul, 229 add, 0 div, 14 trig, 0 sqrt (555 total), 176 temporaries.
+ * Cost: 312 mul, 229 add, 0 div, 14 trig, 0 sqrt (555 total), 171 temporaries.
  */
 void puma560_model(const puma560_real q[6], const puma560_real qd[6], puma560_real T[PUMA560_RESTRICT 16], puma560_real J[PUMA560_RESTRICT 36], puma560_real A[PUMA560_RESTRICT 36], puma560_real h[PUMA560_RESTRICT 6], puma560_real G[PUMA560_RESTRICT 6]);
 

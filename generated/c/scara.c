@@ -525,7 +525,7 @@ void scara_jacobian_dot_qd(const scara_real q[4], const scara_real qd[4], scara_
     a[5] = SCARA_K(0.0);
 }
 
-/* inverse geometric model: every closed-form solution for a tool pose. Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 68 temporaries.
+/* inverse geometric model: every closed-form solution for a tool pose. Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 66 temporaries.
  */
 int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[SCARA_RESTRICT 2])
 {
@@ -552,12 +552,11 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
     scara_real x11 = SCARA_K(0.046153846153846156) + SCARA_K(1.5384615384615385) * x2;
     scara_real x12 = SCARA_ATAN2(x10, x11);
     scara_real x13 = x7 - x12;
-    scara_real x14 = x13;
-    scara_real x16 = (((x6 - x14) * (x14 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
+    scara_real x16 = (((x6 - x13) * (x13 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
     scara_real x17 = SCARA_IK_LIMIT_TOL - SCARA_K(5.410520681182422);
     scara_real x18 = SCARA_K(7.155849933176751) + SCARA_IK_LIMIT_TOL;
-    scara_real x19 = (((x17 - x14) * (x14 + x18)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x20 = (((x18 - x14) * (x14 + x17)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x19 = (((x17 - x13) * (x13 + x18)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x20 = (((x18 - x13) * (x13 + x17)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x21 = SCARA_K(6.283185307179586) - x7;
     scara_real x22 = x12 + x21;
     scara_real x23 = SCARA_ATAN2(x9, x3);
@@ -571,34 +570,33 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
     scara_real x31 = (((x23 + x30) * (x26 - x23)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x32 = ((x5) > SCARA_K(0.0) ? (SCARA_K(0.387) - T[11]) : (SCARA_K(0.0)));
     scara_real x33 = SCARA_ATAN2(T[4], T[0]);
-    scara_real x34 = x14 - x33;
+    scara_real x34 = x13 - x33;
     scara_real x35 = x29 + x34;
     scara_real x36 = x33 - x23;
     scara_real x37 = x22 + x36;
     scara_real x38 = (((x35 + SCARA_IK_LIMIT_TOL) * (x37 + SCARA_IK_LIMIT_TOL)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
-    scara_real x39 = x14 - x36;
+    scara_real x39 = x13 - x36;
     scara_real x40 = SCARA_IK_LIMIT_TOL - x39;
     scara_real x41 = x23 + x34 + SCARA_IK_LIMIT_TOL;
     scara_real x42 = ((x40 * (SCARA_K(12.566370614359172) + x41)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x43 = ((x41 * (SCARA_K(12.566370614359172) + x40)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x44 = SCARA_ATAN2(-x10, x11);
     scara_real x45 = x7 - x44;
-    scara_real x46 = x45;
-    scara_real x48 = (((x6 - x46) * (x46 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
-    scara_real x49 = (((x17 - x46) * (x18 + x46)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x50 = (((x17 + x46) * (x18 - x46)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x48 = (((x6 - x45) * (x45 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
+    scara_real x49 = (((x17 - x45) * (x18 + x45)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x50 = (((x17 + x45) * (x18 - x45)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x51 = x21 + x44;
     scara_real x52 = SCARA_ATAN2(-x9, x3);
     scara_real x53 = (((x24 + x52) * (x24 - x52)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
     scara_real x54 = ((-(x26 + x52) * (x27 + x52)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x55 = SCARA_K(6.283185307179586) + x52;
     scara_real x56 = (((x26 - x52) * (x30 + x52)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x57 = x46 - x33;
+    scara_real x57 = x45 - x33;
     scara_real x58 = x55 + x57;
     scara_real x59 = x33 - x52;
     scara_real x60 = x51 + x59;
     scara_real x61 = (((x58 + SCARA_IK_LIMIT_TOL) * (x60 + SCARA_IK_LIMIT_TOL)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
-    scara_real x62 = x46 - x59;
+    scara_real x62 = x45 - x59;
     scara_real x63 = SCARA_IK_LIMIT_TOL - x62;
     scara_real x64 = x52 + x57 + SCARA_IK_LIMIT_TOL;
     scara_real x65 = ((x63 * (SCARA_K(12.566370614359172) + x64)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
@@ -606,11 +604,11 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
     scara_real x67 = (((T[11] + SCARA_IK_LIMIT_TOL - SCARA_K(0.177)) * (SCARA_K(0.387) + SCARA_IK_LIMIT_TOL - T[11])) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x68 = ((x5) > SCARA_K(0.0) ? (((x67 * ((x16 + x19 + x20) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) * ((x25 + x28 + x31) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) * ((x38 + x42 + x43) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(0.0)) : ((-SCARA_K(4.0))))) : ((-SCARA_K(3.0))));
     scara_real x69 = ((x5) > SCARA_K(0.0) ? (((x67 * ((x48 + x49 + x50) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) * ((x53 + x54 + x56) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) * ((x61 + x65 + x66) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(0.0)) : ((-SCARA_K(4.0))))) : ((-SCARA_K(3.0))));
-    q[0] = ((x5) > SCARA_K(0.0) ? (((x16) > SCARA_K(0.0) ? (x14) : (((x19 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x14) : (((x20 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x22) : (x14))))))) : (SCARA_K(0.0)));
+    q[0] = ((x5) > SCARA_K(0.0) ? (((x16) > SCARA_K(0.0) ? (x13) : (((x19 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x13) : (((x20 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x22) : (x13))))))) : (SCARA_K(0.0)));
     q[1] = ((x5) > SCARA_K(0.0) ? (((x25) > SCARA_K(0.0) ? (x23) : (((x28 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x29) : (((x31 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x23 - SCARA_K(6.283185307179586)) : (x23))))))) : (SCARA_K(0.0)));
     q[2] = x32;
     q[3] = ((x5) > SCARA_K(0.0) ? (((x38) > SCARA_K(0.0) ? (x39) : (((x42 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x35) : (((x43 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x37) : (x39))))))) : (SCARA_K(0.0)));
-    q[4] = ((x5) > SCARA_K(0.0) ? (((x48) > SCARA_K(0.0) ? (x46) : (((x49 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x46) : (((x50 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x51) : (x46))))))) : (SCARA_K(0.0)));
+    q[4] = ((x5) > SCARA_K(0.0) ? (((x48) > SCARA_K(0.0) ? (x45) : (((x49 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x45) : (((x50 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x51) : (x45))))))) : (SCARA_K(0.0)));
     q[5] = ((x5) > SCARA_K(0.0) ? (((x53) > SCARA_K(0.0) ? (x52) : (((x54 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x55) : (((x56 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x52 - SCARA_K(6.283185307179586)) : (x52))))))) : (SCARA_K(0.0)));
     q[6] = x32;
     q[7] = ((x5) > SCARA_K(0.0) ? (((x61) > SCARA_K(0.0) ? (x62) : (((x65 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x58) : (((x66 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x60) : (x62))))))) : (SCARA_K(0.0)));
@@ -620,7 +618,7 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
     return returned;
 }
 
-/* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 59 mul, 184 add, 0 div, 6 trig, 1 sqrt (250 total), 113 temporaries.
+/* the valid in-limit ik solution closest to q_ref (sum of squared joint differences). Cost: 59 mul, 184 add, 0 div, 6 trig, 1 sqrt (250 total), 110 temporaries.
  */
 int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_real q[SCARA_RESTRICT 4])
 {
@@ -644,12 +642,11 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x11 = SCARA_K(0.046153846153846156) + SCARA_K(1.5384615384615385) * x2;
     scara_real x12 = SCARA_ATAN2(x10, x11);
     scara_real x13 = x7 - x12;
-    scara_real x14 = x13;
-    scara_real x16 = (((x6 - x14) * (x14 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
+    scara_real x16 = (((x6 - x13) * (x13 + x6)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
     scara_real x17 = SCARA_IK_LIMIT_TOL - SCARA_K(5.410520681182422);
     scara_real x18 = SCARA_K(7.155849933176751) + SCARA_IK_LIMIT_TOL;
-    scara_real x19 = (((x17 - x14) * (x14 + x18)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x20 = (((x18 - x14) * (x14 + x17)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x19 = (((x17 - x13) * (x13 + x18)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x20 = (((x18 - x13) * (x13 + x17)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x21 = SCARA_K(6.283185307179586) - x7;
     scara_real x22 = x12 + x21;
     scara_real x23 = SCARA_ATAN2(x9, x3);
@@ -663,12 +660,12 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x31 = (((x23 + x30) * (x26 - x23)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x32 = ((x5) > SCARA_K(0.0) ? (SCARA_K(0.387) - T[11]) : (SCARA_K(0.0)));
     scara_real x33 = SCARA_ATAN2(T[4], T[0]);
-    scara_real x34 = x14 - x33;
+    scara_real x34 = x13 - x33;
     scara_real x35 = x29 + x34;
     scara_real x36 = x33 - x23;
     scara_real x37 = x22 + x36;
     scara_real x38 = (((x35 + SCARA_IK_LIMIT_TOL) * (x37 + SCARA_IK_LIMIT_TOL)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
-    scara_real x39 = x14 - x36;
+    scara_real x39 = x13 - x36;
     scara_real x40 = SCARA_K(12.566370614359172) + SCARA_IK_LIMIT_TOL;
     scara_real x41 = x23 + x34;
     scara_real x42 = (((SCARA_IK_LIMIT_TOL - x39) * (x40 + x41)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
@@ -677,28 +674,26 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x45 = SCARA_K(6.283185307179586) + q_ref[3];
     scara_real x46 = SCARA_ATAN2(-x10, x11);
     scara_real x47 = x7 - x46;
-    scara_real x48 = x47;
-    scara_real x50 = (((x6 - x48) * (x6 + x48)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
-    scara_real x51 = (((x17 - x48) * (x18 + x48)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x52 = (((x17 + x48) * (x18 - x48)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x50 = (((x6 - x47) * (x6 + x47)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
+    scara_real x51 = (((x17 - x47) * (x18 + x47)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
+    scara_real x52 = (((x17 + x47) * (x18 - x47)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x53 = x21 + x46;
     scara_real x54 = SCARA_ATAN2(-x9, x3);
     scara_real x55 = (((x24 + x54) * (x24 - x54)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
     scara_real x56 = ((-(x26 + x54) * (x27 + x54)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x57 = SCARA_K(6.283185307179586) + x54;
     scara_real x58 = (((x26 - x54) * (x30 + x54)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x59 = x48 - x33;
+    scara_real x59 = x47 - x33;
     scara_real x60 = x57 + x59;
     scara_real x61 = x33 - x54;
     scara_real x62 = x53 + x61;
     scara_real x63 = (((x60 + SCARA_IK_LIMIT_TOL) * (x62 + SCARA_IK_LIMIT_TOL)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0))) - SCARA_K(0.5);
-    scara_real x64 = x48 - x61;
+    scara_real x64 = x47 - x61;
     scara_real x65 = x54 + x59;
     scara_real x66 = (((x40 + x65) * (SCARA_IK_LIMIT_TOL - x64)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
     scara_real x67 = (((x40 - x64) * (x65 + SCARA_IK_LIMIT_TOL)) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
-    scara_real x68 = ((x5) > SCARA_K(0.0) ? (((x16) > SCARA_K(0.0) ? (x14) : (((x19 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x14) : (((x20 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x22) : (x14))))))) : (SCARA_K(0.0)));
+    scara_real x68 = ((x5) > SCARA_K(0.0) ? (((x16) > SCARA_K(0.0) ? (x13) : (((x19 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x13) : (((x20 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x22) : (x13))))))) : (SCARA_K(0.0)));
     scara_real x69 = ((x5) > SCARA_K(0.0) ? (((x25) > SCARA_K(0.0) ? (x23) : (((x28 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x29) : (((x31 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x23 - SCARA_K(6.283185307179586)) : (x23))))))) : (SCARA_K(0.0)));
-    scara_real x70 = x32;
     scara_real x71 = ((x5) > SCARA_K(0.0) ? (((x38) > SCARA_K(0.0) ? (x39) : (((x42 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x35) : (((x43 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x37) : (x39))))))) : (SCARA_K(0.0)));
     scara_real x72 = x71 + SCARA_IK_LIMIT_TOL;
     scara_real x73 = x71 - q_ref[3];
@@ -712,15 +707,15 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x81 = x80 - q_ref[3];
     scara_real x82 = x68 - q_ref[0];
     scara_real x83 = x69 - q_ref[1];
-    scara_real x84 = x70 - q_ref[2];
+    scara_real x84 = x32 - q_ref[2];
     scara_real x85 = ((x78 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x81 * x81 + x82 * x82 + x83 * x83 + x84 * x84) : (SCARA_K(1e+30)));
     scara_real x86 = SCARA_K(1e+30) - x85;
     scara_real x87 = ((x86) > SCARA_K(0.0) ? (x68) : (SCARA_K(0.0)));
     scara_real x88 = ((x86) > SCARA_K(0.0) ? (x69) : (SCARA_K(0.0)));
-    scara_real x89 = ((x86) > SCARA_K(0.0) ? (x70) : (SCARA_K(0.0)));
+    scara_real x89 = ((x86) > SCARA_K(0.0) ? (x32) : (SCARA_K(0.0)));
     scara_real x90 = ((x86) > SCARA_K(0.0) ? (x80) : (SCARA_K(0.0)));
     scara_real x91 = ((x86) > SCARA_K(0.0) ? (x85) : (SCARA_K(1e+30)));
-    scara_real x92 = ((x5) > SCARA_K(0.0) ? (((x50) > SCARA_K(0.0) ? (x48) : (((x51 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x48) : (((x52 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x53) : (x48))))))) : (SCARA_K(0.0)));
+    scara_real x92 = ((x5) > SCARA_K(0.0) ? (((x50) > SCARA_K(0.0) ? (x47) : (((x51 - SCARA_K(0.5)) > SCARA_K(0.0) ? (SCARA_K(6.283185307179586) + x47) : (((x52 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x53) : (x47))))))) : (SCARA_K(0.0)));
     scara_real x93 = ((x5) > SCARA_K(0.0) ? (((x55) > SCARA_K(0.0) ? (x54) : (((x56 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x57) : (((x58 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x54 - SCARA_K(6.283185307179586)) : (x54))))))) : (SCARA_K(0.0)));
     scara_real x95 = ((x5) > SCARA_K(0.0) ? (((x63) > SCARA_K(0.0) ? (x64) : (((x66 - SCARA_K(0.5)) > SCARA_K(0.0) ? (x60) : (((x67 - SCARA_K(0.5)) > SCARA_K(0.0) ? (-x62) : (x64))))))) : (SCARA_K(0.0)));
     scara_real x96 = x95 + SCARA_IK_LIMIT_TOL;
@@ -739,7 +734,7 @@ int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_re
     scara_real x110 = x91 - x109;
     scara_real x111 = ((x110) > SCARA_K(0.0) ? (x92) : (x87));
     scara_real x112 = ((x110) > SCARA_K(0.0) ? (x93) : (x88));
-    scara_real x113 = ((x110) > SCARA_K(0.0) ? (x70) : (x89));
+    scara_real x113 = ((x110) > SCARA_K(0.0) ? (x32) : (x89));
     scara_real x114 = ((x110) > SCARA_K(0.0) ? (x104) : (x90));
     scara_real x115 = ((x110) > SCARA_K(0.0) ? (x109) : (x91));
     scara_real x116 = ((SCARA_K(5e+29) - x115) > SCARA_K(0.0) ? (SCARA_K(1.0)) : (SCARA_K(0.0)));
@@ -874,12 +869,11 @@ void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4])
     G[3] = SCARA_K(0.0);
 }
 
-/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 19 mul, 15 add, 0 div, 2 trig, 0 sqrt (36 total), 12 temporaries.
+/* inverse dynamics: joint torques for q, qd, qdd (recursive Newton-Euler). Cost: 19 mul, 15 add, 0 div, 2 trig, 0 sqrt (36 total), 11 temporaries.
  */
 void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real tau[SCARA_RESTRICT 4])
 {
     scara_real x0 = qdd[0] + qdd[1];
-    scara_real x1 = x0;
     scara_real x2 = SCARA_K(0.325) * SCARA_COS(q[1]);
     scara_real x3 = qd[0] * qd[0];
     scara_real x4 = SCARA_SIN(q[1]);
@@ -888,15 +882,15 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
     scara_real x7 = x6 + SCARA_K(0.275) * x0;
     scara_real x8 = qd[0] + qd[1];
     scara_real x9 = x8 * x8;
-    scara_real x10 = SCARA_K(7.8125e-05) * (qdd[3] - x1);
-    scara_real x11 = SCARA_K(0.4125) * x6 + SCARA_K(0.077225) * x1 + SCARA_K(0.275) * x7 - x10;
-    tau[0] = x11 + x2 * (SCARA_K(0.4125) * x1 + x7) + x5 * (SCARA_K(0.325) * x4 * qdd[0] - SCARA_K(0.6875) * x9 - x2 * x3) + SCARA_K(0.4955833333333333) * qdd[0];
+    scara_real x10 = SCARA_K(7.8125e-05) * (qdd[3] - x0);
+    scara_real x11 = SCARA_K(0.4125) * x6 + SCARA_K(0.077225) * x0 + SCARA_K(0.275) * x7 - x10;
+    tau[0] = x11 + x2 * (SCARA_K(0.4125) * x0 + x7) + x5 * (SCARA_K(0.325) * x4 * qdd[0] - SCARA_K(0.6875) * x9 - x2 * x3) + SCARA_K(0.4955833333333333) * qdd[0];
     tau[1] = x11;
     tau[2] = qdd[2] - SCARA_K(9.81);
     tau[3] = x10;
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 38 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau. Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 36 temporaries.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4])
 {
@@ -914,21 +908,20 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
     scara_real x10 = SCARA_K(1.0);
     scara_real x11 = (-SCARA_K(7.8125e-05));
     scara_real x14 = SCARA_K(7.8125e-05);
-    scara_real x18 = x5;
-    scara_real x19 = SCARA_K(1.0) / x18;
+    scara_real x19 = SCARA_K(1.0) / x5;
     scara_real x20 = x6 * x19;
-    scara_real x21 = x18 * x20;
+    scara_real x21 = x5 * x20;
     scara_real x22 = x8 * x19;
     scara_real x23 = x11 * x19;
-    scara_real x24 = x7 - x18 * x20 * x20;
+    scara_real x24 = x7 - x5 * x20 * x20;
     scara_real x25 = SCARA_K(1.0) / x24;
     scara_real x26 = x25 * (x8 - x21 * x22);
     scara_real x27 = x25 * (x11 - x21 * x23);
-    scara_real x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26;
+    scara_real x28 = x10 - x5 * x22 * x22 - x24 * x26 * x26;
     scara_real x29 = SCARA_K(1.0) / x28;
-    scara_real x30 = x29 * (x8 - x18 * x22 * x23 - x24 * x26 * x27);
-    scara_real x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30;
-    if (!(x18 >= SCARA_PD_TOL)) {
+    scara_real x30 = x29 * (x8 - x5 * x22 * x23 - x24 * x26 * x27);
+    scara_real x31 = x14 - x5 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30;
+    if (!(x5 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
@@ -960,14 +953,13 @@ int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const 
     scara_real x16 = tau[0] + SCARA_K(0.325) * x2 * (SCARA_K(0.6875) * x15 * x15 + SCARA_K(0.325) * x0 * x1) - x4 - SCARA_K(0.105625) * x0 * x3;
     scara_real x17 = tau[3];
     scara_real x32 = SCARA_K(1.0) / x31;
-    scara_real x33 = x16;
-    scara_real x34 = tau[1] - x4 - x20 * x33;
-    scara_real x35 = SCARA_K(9.81) + tau[2] - x22 * x33 - x26 * x34;
-    scara_real x36 = x17 - x23 * x33 - x27 * x34 - x30 * x35;
+    scara_real x34 = tau[1] - x4 - x20 * x16;
+    scara_real x35 = SCARA_K(9.81) + tau[2] - x22 * x16 - x26 * x34;
+    scara_real x36 = x17 - x23 * x16 - x27 * x34 - x30 * x35;
     scara_real x37 = x32 * x36;
     scara_real x38 = x29 * x35 - x30 * x37;
     scara_real x39 = x25 * x34 - x26 * x38 - x27 * x37;
-    scara_real x40 = x19 * x33 - x20 * x39 - x22 * x38 - x23 * x37;
+    scara_real x40 = x19 * x16 - x20 * x39 - x22 * x38 - x23 * x37;
     qdd[0] = x40;
     qdd[1] = x39;
     qdd[2] = x38;
@@ -1010,7 +1002,7 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
     U[0] = SCARA_K(35.88498) - SCARA_K(9.81) * q[2];
 }
 
-/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 22 temporaries.
+/* joint-space inertia matrix A(q), motor inertias on the diagonal (parameters as an input). Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 19 temporaries.
  */
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16])
 {
@@ -1022,10 +1014,8 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
     scara_real x4 = SCARA_K(0.0);
     scara_real x5 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x4, &x5);
-    scara_real x6 = x2;
-    scara_real x7 = x3;
-    scara_real x8 = x6 + params[32];
-    scara_real x9 = x7 + params[33];
+    scara_real x8 = x2 + params[32];
+    scara_real x9 = x3 + params[33];
     scara_real x10 = params[35] + params[48];
     scara_real x11 = x10 + params[22];
     scara_real x12 = x8 + params[19];
@@ -1033,12 +1023,11 @@ void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52],
     scara_real x14 = x12 + SCARA_K(0.275) * x11;
     scara_real x15 = x9 + params[20];
     scara_real x16 = x14 * x5 + x15 * x4;
-    scara_real x17 = x16;
-    scara_real x19 = x13 + SCARA_K(0.325) * x17;
-    scara_real x22 = -(params[44] + SCARA_K(0.275) * x6);
-    scara_real x23 = x7 * x4 + x6 * x5;
+    scara_real x19 = x13 + SCARA_K(0.325) * x16;
+    scara_real x22 = -(params[44] + SCARA_K(0.275) * x2);
+    scara_real x23 = x3 * x4 + x2 * x5;
     scara_real x24 = x22 - SCARA_K(0.325) * x23;
-    A[0] = x13 + params[10] + params[5] + SCARA_K(0.65) * (x17 + params[6]) + SCARA_K(0.105625) * (x11 + params[9]);
+    A[0] = x13 + params[10] + params[5] + SCARA_K(0.65) * (x16 + params[6]) + SCARA_K(0.105625) * (x11 + params[9]);
     A[1] = x19;
     A[2] = SCARA_K(0.0);
     A[3] = x24;
@@ -1178,7 +1167,7 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
     tau[3] = x22 + params[49] * qdd[3] + params[50] * qd[3] + params[51] * SCARA_SIGN(qd[3]);
 }
 
-/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 73 temporaries.
+/* forward dynamics: joint accelerations for q, qd, tau (parameters as an input). Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 64 temporaries.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4])
 {
@@ -1194,45 +1183,37 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
     scara_real x2 = x0 * params[46] - x1 * params[45];
     scara_real x3 = x0 * params[45] + x1 * params[46];
     scara_real x4 = params[35] + params[48];
-    scara_real x5 = x4;
     scara_real x6 = params[19] + SCARA_K(0.275) * params[22];
     scara_real x7 = SCARA_K(0.0);
     scara_real x8 = SCARA_K(0.0);
     SCARA_SINCOS(q[1], &x7, &x8);
-    scara_real x10 = x2;
-    scara_real x11 = x3;
-    scara_real x12 = params[32] - x10;
-    scara_real x13 = x11 + params[33];
-    scara_real x14 = x5 + params[22];
+    scara_real x12 = params[32] - x2;
+    scara_real x13 = x3 + params[33];
+    scara_real x14 = x4 + params[22];
     scara_real x15 = params[18] + params[31] + params[44] + SCARA_K(0.55) * (x12 + params[19]) + SCARA_K(0.075625) * x14;
-    scara_real x16 = x12 + x6 + SCARA_K(0.275) * x5;
+    scara_real x16 = x12 + x6 + SCARA_K(0.275) * x4;
     scara_real x17 = x13 + params[20];
     scara_real x18 = x16 * x8 + x17 * x7;
-    scara_real x19 = x18;
-    scara_real x21 = x15 + SCARA_K(0.325) * x19;
-    scara_real x23 = SCARA_K(0.275) * x10 - params[44];
-    scara_real x24 = x10 * x8 - x7 * x3;
+    scara_real x21 = x15 + SCARA_K(0.325) * x18;
+    scara_real x23 = SCARA_K(0.275) * x2 - params[44];
+    scara_real x24 = x2 * x8 - x7 * x3;
     scara_real x25 = x23 + SCARA_K(0.325) * x24;
-    scara_real x46 = x15 + params[10] + params[5] + SCARA_K(0.65) * (x19 + params[6]) + SCARA_K(0.105625) * (x14 + params[9]);
-    scara_real x47 = x21;
+    scara_real x46 = x15 + params[10] + params[5] + SCARA_K(0.65) * (x18 + params[6]) + SCARA_K(0.105625) * (x14 + params[9]);
     scara_real x48 = SCARA_K(0.0);
-    scara_real x50 = x25;
-    scara_real x51 = x23;
-    scara_real x54 = x46;
-    scara_real x55 = SCARA_K(1.0) / x54;
-    scara_real x56 = x47 * x55;
-    scara_real x57 = x54 * x56;
+    scara_real x55 = SCARA_K(1.0) / x46;
+    scara_real x56 = x21 * x55;
+    scara_real x57 = x46 * x56;
     scara_real x58 = x48 * x55;
-    scara_real x59 = x50 * x55;
-    scara_real x60 = x15 + params[23] - x54 * x56 * x56;
+    scara_real x59 = x25 * x55;
+    scara_real x60 = x15 + params[23] - x46 * x56 * x56;
     scara_real x61 = SCARA_K(1.0) / x60;
     scara_real x62 = x61 * (x48 - x57 * x58);
-    scara_real x63 = x61 * (x51 - x57 * x59);
-    scara_real x64 = x5 + params[36] - x54 * x58 * x58 - x60 * x62 * x62;
+    scara_real x63 = x61 * (x23 - x57 * x59);
+    scara_real x64 = x4 + params[36] - x46 * x58 * x58 - x60 * x62 * x62;
     scara_real x65 = SCARA_K(1.0) / x64;
-    scara_real x66 = x65 * (x48 - x54 * x58 * x59 - x60 * x62 * x63);
-    scara_real x67 = params[44] + params[49] - x54 * x59 * x59 - x60 * x63 * x63 - x64 * x66 * x66;
-    if (!(x54 >= SCARA_PD_TOL)) {
+    scara_real x66 = x65 * (x48 - x46 * x58 * x59 - x60 * x62 * x63);
+    scara_real x67 = params[44] + params[49] - x46 * x59 * x59 - x60 * x63 * x63 - x64 * x66 * x66;
+    if (!(x46 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
@@ -1279,14 +1260,13 @@ int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], 
     scara_real x45 = x44 + SCARA_K(0.325) * (x8 * x43 - x7 * x42);
     scara_real x53 = tau[0] - x45 - params[11] * qd[0] - params[12] * SCARA_SIGN(qd[0]);
     scara_real x68 = SCARA_K(1.0) / x67;
-    scara_real x69 = x53;
-    scara_real x70 = tau[1] - x44 - x56 * x69 - params[24] * qd[1] - params[25] * SCARA_SIGN(qd[1]);
-    scara_real x71 = tau[2] + x40 - x58 * x69 - x62 * x70 - params[37] * qd[2] - params[38] * SCARA_SIGN(qd[2]);
-    scara_real x72 = tau[3] - x38 - x59 * x69 - x63 * x70 - x66 * x71 - params[50] * qd[3] - params[51] * SCARA_SIGN(qd[3]);
+    scara_real x70 = tau[1] - x44 - x56 * x53 - params[24] * qd[1] - params[25] * SCARA_SIGN(qd[1]);
+    scara_real x71 = tau[2] + x40 - x58 * x53 - x62 * x70 - params[37] * qd[2] - params[38] * SCARA_SIGN(qd[2]);
+    scara_real x72 = tau[3] - x38 - x59 * x53 - x63 * x70 - x66 * x71 - params[50] * qd[3] - params[51] * SCARA_SIGN(qd[3]);
     scara_real x73 = x68 * x72;
     scara_real x74 = x65 * x71 - x66 * x73;
     scara_real x75 = x61 * x70 - x62 * x74 - x63 * x73;
-    scara_real x76 = x55 * x69 - x56 * x75 - x58 * x74 - x59 * x73;
+    scara_real x76 = x55 * x53 - x56 * x75 - x58 * x74 - x59 * x73;
     qdd[0] = x76;
     qdd[1] = x75;
     qdd[2] = x74;
@@ -1749,7 +1729,7 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52])
     params[51] = SCARA_K(0.0);
 }
 
-/* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 53 mul, 28 add, 4 div, 1 trig, 0 sqrt (86 total), 38 temporaries.
+/* inverse of the joint-space inertia matrix, A(q)^-1. Cost: 53 mul, 28 add, 4 div, 1 trig, 0 sqrt (86 total), 35 temporaries.
  */
 int scara_mass_matrix_inverse(const scara_real q[4], scara_real Ainv[SCARA_RESTRICT 16])
 {
@@ -1767,21 +1747,20 @@ int scara_mass_matrix_inverse(const scara_real q[4], scara_real Ainv[SCARA_RESTR
     scara_real x6 = SCARA_K(1.0);
     scara_real x7 = (-SCARA_K(7.8125e-05));
     scara_real x10 = SCARA_K(7.8125e-05);
-    scara_real x11 = x1;
-    scara_real x12 = SCARA_K(1.0) / x11;
+    scara_real x12 = SCARA_K(1.0) / x1;
     scara_real x13 = x2 * x12;
-    scara_real x14 = x11 * x13;
+    scara_real x14 = x1 * x13;
     scara_real x15 = x4 * x12;
     scara_real x16 = x7 * x12;
-    scara_real x17 = x3 - x11 * x13 * x13;
+    scara_real x17 = x3 - x1 * x13 * x13;
     scara_real x18 = SCARA_K(1.0) / x17;
     scara_real x19 = x18 * (x4 - x14 * x15);
     scara_real x20 = x18 * (x7 - x14 * x16);
-    scara_real x21 = x6 - x11 * x15 * x15 - x17 * x19 * x19;
+    scara_real x21 = x6 - x1 * x15 * x15 - x17 * x19 * x19;
     scara_real x22 = SCARA_K(1.0) / x21;
-    scara_real x23 = x22 * (x4 - x11 * x15 * x16 - x17 * x19 * x20);
-    scara_real x24 = x10 - x11 * x16 * x16 - x17 * x20 * x20 - x21 * x23 * x23;
-    if (!(x11 >= SCARA_PD_TOL)) {
+    scara_real x23 = x22 * (x4 - x1 * x15 * x16 - x17 * x19 * x20);
+    scara_real x24 = x10 - x1 * x16 * x16 - x17 * x20 * x20 - x21 * x23 * x23;
+    if (!(x1 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 16; ++i) {
             Ainv[i] = SCARA_K(0.0);
         }
@@ -1815,26 +1794,24 @@ int scara_mass_matrix_inverse(const scara_real q[4], scara_real Ainv[SCARA_RESTR
     scara_real x32 = x12 + x18 * x13 * x13 + x22 * x26 * x26 + x25 * x28 * x28;
     scara_real x33 = x29 * x30 - x27 * x19 - x13 * x18;
     scara_real x34 = x27 - x29 * x23;
-    scara_real x35 = x29;
     scara_real x36 = x18 + x22 * x19 * x19 + x25 * x30 * x30;
     scara_real x37 = -(x31 * x23 + x19 * x22);
-    scara_real x38 = x31;
     scara_real x39 = x22 + x25 * x23 * x23;
     scara_real x40 = -x23 * x25;
     Ainv[0] = x32;
     Ainv[1] = x33;
     Ainv[2] = x34;
-    Ainv[3] = x35;
+    Ainv[3] = x29;
     Ainv[4] = x33;
     Ainv[5] = x36;
     Ainv[6] = x37;
-    Ainv[7] = x38;
+    Ainv[7] = x31;
     Ainv[8] = x34;
     Ainv[9] = x37;
     Ainv[10] = x39;
     Ainv[11] = x40;
-    Ainv[12] = x35;
-    Ainv[13] = x38;
+    Ainv[12] = x29;
+    Ainv[13] = x31;
     Ainv[14] = x40;
     Ainv[15] = x25;
     if (!(scara_all_finite(Ainv, 16))) {
@@ -1895,7 +1872,7 @@ void scara_inverse_dynamics_derivatives(const scara_real q[4], const scara_real 
     dtau_dqd[15] = SCARA_K(0.0);
 }
 
-/* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 115 mul, 71 add, 4 div, 2 trig, 0 sqrt (192 total), 64 temporaries.
+/* forward dynamics and its partial derivatives in q and qd, with A^-1 (d qdd/d tau). Cost: 115 mul, 71 add, 4 div, 2 trig, 0 sqrt (192 total), 59 temporaries.
  */
 int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4], scara_real dqdd_dq[SCARA_RESTRICT 16], scara_real dqdd_dqd[SCARA_RESTRICT 16], scara_real Ainv[SCARA_RESTRICT 16])
 {
@@ -1923,21 +1900,20 @@ int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real q
     scara_real x19 = SCARA_K(1.0);
     scara_real x20 = (-SCARA_K(7.8125e-05));
     scara_real x23 = SCARA_K(7.8125e-05);
-    scara_real x24 = x14;
-    scara_real x25 = SCARA_K(1.0) / x24;
+    scara_real x25 = SCARA_K(1.0) / x14;
     scara_real x26 = x15 * x25;
-    scara_real x27 = x24 * x26;
+    scara_real x27 = x14 * x26;
     scara_real x28 = x17 * x25;
     scara_real x29 = x20 * x25;
-    scara_real x30 = x16 - x24 * x26 * x26;
+    scara_real x30 = x16 - x14 * x26 * x26;
     scara_real x31 = SCARA_K(1.0) / x30;
     scara_real x32 = x31 * (x17 - x27 * x28);
     scara_real x33 = x31 * (x20 - x27 * x29);
-    scara_real x34 = x19 - x24 * x28 * x28 - x30 * x32 * x32;
+    scara_real x34 = x19 - x14 * x28 * x28 - x30 * x32 * x32;
     scara_real x35 = SCARA_K(1.0) / x34;
-    scara_real x36 = x35 * (x17 - x30 * x32 * x33 - x24 * x28 * x29);
-    scara_real x37 = x23 - x24 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36;
-    if (!(x24 >= SCARA_PD_TOL)) {
+    scara_real x36 = x35 * (x17 - x30 * x32 * x33 - x14 * x28 * x29);
+    scara_real x37 = x23 - x14 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36;
+    if (!(x14 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             qdd[i] = SCARA_K(0.0);
         }
@@ -2019,75 +1995,71 @@ int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real q
     scara_real x45 = x25 + x31 * x26 * x26 + x35 * x39 * x39 + x38 * x41 * x41;
     scara_real x46 = x42 * x43 + x26 * x31 - x40 * x32;
     scara_real x47 = x40 + x42 * x36;
-    scara_real x48 = x42;
     scara_real x49 = x31 + x35 * x32 * x32 + x38 * x43 * x43;
     scara_real x50 = x44 * x36 - x32 * x35;
-    scara_real x51 = x44;
     scara_real x52 = x35 + x38 * x36 * x36;
     scara_real x53 = -x36 * x38;
     scara_real x54 = tau[0] + x9 * x10 - x5 - SCARA_K(0.105625) * x0 * x2 * x3;
     scara_real x55 = tau[1] - x5;
     scara_real x56 = SCARA_K(9.81) + tau[2];
-    scara_real x57 = x54 * x45 + x48 * tau[3] - x55 * x46 - x56 * x47;
+    scara_real x57 = x54 * x45 + x42 * tau[3] - x55 * x46 - x56 * x47;
     scara_real x58 = x1 * x2 - x4 * x57;
-    scara_real x59 = x55 * x49 + x56 * x50 - x54 * x46 - x51 * tau[3];
+    scara_real x59 = x55 * x49 + x56 * x50 - x54 * x46 - x44 * tau[3];
     scara_real x60 = x55 * x50 + x56 * x52 + x53 * tau[3] - x54 * x47;
-    scara_real x61 = x54 * x48 + x56 * x53 + x38 * tau[3] - x55 * x51;
+    scara_real x61 = x54 * x42 + x56 * x53 + x38 * tau[3] - x55 * x44;
     scara_real x62 = x58 + x6 * (x7 - x9) - x10 * (SCARA_K(0.6875) * (x57 + x59));
-    scara_real x63 = x58;
     scara_real x64 = x11 + SCARA_K(0.21125) * x12 * x3 - x10 * (x13 + SCARA_K(0.65) * x12);
     scara_real x65 = x10 * x13;
-    scara_real x66 = x11;
     qdd[0] = x57;
     qdd[1] = x59;
     qdd[2] = x60;
     qdd[3] = x61;
     dqdd_dq[0] = SCARA_K(0.0);
-    dqdd_dq[1] = x63 * x46 - x62 * x45;
+    dqdd_dq[1] = x58 * x46 - x62 * x45;
     dqdd_dq[2] = SCARA_K(0.0);
     dqdd_dq[3] = SCARA_K(0.0);
     dqdd_dq[4] = SCARA_K(0.0);
-    dqdd_dq[5] = x62 * x46 - x63 * x49;
+    dqdd_dq[5] = x62 * x46 - x58 * x49;
     dqdd_dq[6] = SCARA_K(0.0);
     dqdd_dq[7] = SCARA_K(0.0);
     dqdd_dq[8] = SCARA_K(0.0);
-    dqdd_dq[9] = x62 * x47 - x63 * x50;
+    dqdd_dq[9] = x62 * x47 - x58 * x50;
     dqdd_dq[10] = SCARA_K(0.0);
     dqdd_dq[11] = SCARA_K(0.0);
     dqdd_dq[12] = SCARA_K(0.0);
-    dqdd_dq[13] = x63 * x51 - x62 * x48;
+    dqdd_dq[13] = x58 * x44 - x62 * x42;
     dqdd_dq[14] = SCARA_K(0.0);
     dqdd_dq[15] = SCARA_K(0.0);
-    dqdd_dqd[0] = x66 * x46 - x64 * x45;
+    dqdd_dqd[0] = x11 * x46 - x64 * x45;
     dqdd_dqd[1] = x65 * x45;
     dqdd_dqd[2] = SCARA_K(0.0);
     dqdd_dqd[3] = SCARA_K(0.0);
-    dqdd_dqd[4] = x64 * x46 - x66 * x49;
+    dqdd_dqd[4] = x64 * x46 - x11 * x49;
     dqdd_dqd[5] = -x65 * x46;
     dqdd_dqd[6] = SCARA_K(0.0);
     dqdd_dqd[7] = SCARA_K(0.0);
-    dqdd_dqd[8] = x64 * x47 - x66 * x50;
+    dqdd_dqd[8] = x64 * x47 - x11 * x50;
     dqdd_dqd[9] = -x65 * x47;
     dqdd_dqd[10] = SCARA_K(0.0);
     dqdd_dqd[11] = SCARA_K(0.0);
-    dqdd_dqd[12] = x66 * x51 - x64 * x48;
-    dqdd_dqd[13] = x65 * x48;
+    dqdd_dqd[12] = x11 * x44 - x64 * x42;
+    dqdd_dqd[13] = x65 * x42;
     dqdd_dqd[14] = SCARA_K(0.0);
     dqdd_dqd[15] = SCARA_K(0.0);
     Ainv[0] = x45;
     Ainv[1] = -x46;
     Ainv[2] = -x47;
-    Ainv[3] = x48;
+    Ainv[3] = x42;
     Ainv[4] = -x46;
     Ainv[5] = x49;
     Ainv[6] = x50;
-    Ainv[7] = -x51;
+    Ainv[7] = -x44;
     Ainv[8] = -x47;
     Ainv[9] = x50;
     Ainv[10] = x52;
     Ainv[11] = x53;
-    Ainv[12] = x48;
-    Ainv[13] = -x51;
+    Ainv[12] = x42;
+    Ainv[13] = -x44;
     Ainv[14] = x53;
     Ainv[15] = x38;
     if (!(scara_all_finite(qdd, 4) && scara_all_finite(dqdd_dq, 16) && scara_all_finite(dqdd_dqd, 16) && scara_all_finite(Ainv, 16))) {
@@ -2108,7 +2080,7 @@ int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real q
     return SCARA_OK;
 }
 
-/* one step of the forward dynamics: (q, qd) after dt with tau held. Cost: 62 mul, 39 add, 4 div, 2 trig, 0 sqrt (107 total), 42 temporaries.
+/* one step of the forward dynamics: (q, qd) after dt with tau held. Cost: 62 mul, 39 add, 4 div, 2 trig, 0 sqrt (107 total), 40 temporaries.
  */
 int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4])
 {
@@ -2129,21 +2101,20 @@ int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real t
     scara_real x10 = SCARA_K(1.0);
     scara_real x11 = (-SCARA_K(7.8125e-05));
     scara_real x14 = SCARA_K(7.8125e-05);
-    scara_real x18 = x5;
-    scara_real x19 = SCARA_K(1.0) / x18;
+    scara_real x19 = SCARA_K(1.0) / x5;
     scara_real x20 = x6 * x19;
-    scara_real x21 = x18 * x20;
+    scara_real x21 = x5 * x20;
     scara_real x22 = x8 * x19;
     scara_real x23 = x11 * x19;
-    scara_real x24 = x7 - x18 * x20 * x20;
+    scara_real x24 = x7 - x5 * x20 * x20;
     scara_real x25 = SCARA_K(1.0) / x24;
     scara_real x26 = x25 * (x8 - x21 * x22);
     scara_real x27 = x25 * (x11 - x21 * x23);
-    scara_real x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26;
+    scara_real x28 = x10 - x5 * x22 * x22 - x24 * x26 * x26;
     scara_real x29 = SCARA_K(1.0) / x28;
-    scara_real x30 = x29 * (x8 - x18 * x22 * x23 - x24 * x26 * x27);
-    scara_real x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30;
-    if (!(x18 >= SCARA_PD_TOL)) {
+    scara_real x30 = x29 * (x8 - x5 * x22 * x23 - x24 * x26 * x27);
+    scara_real x31 = x14 - x5 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30;
+    if (!(x5 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             q_next[i] = SCARA_K(0.0);
         }
@@ -2187,14 +2158,13 @@ int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real t
     scara_real x16 = tau[0] + SCARA_K(0.325) * x2 * (SCARA_K(0.6875) * x15 * x15 + SCARA_K(0.325) * x0 * x1) - x4 - SCARA_K(0.105625) * x0 * x3;
     scara_real x17 = tau[3];
     scara_real x32 = SCARA_K(1.0) / x31;
-    scara_real x33 = x16;
-    scara_real x34 = tau[1] - x4 - x20 * x33;
-    scara_real x35 = SCARA_K(9.81) + tau[2] - x22 * x33 - x26 * x34;
-    scara_real x36 = x17 - x23 * x33 - x27 * x34 - x30 * x35;
+    scara_real x34 = tau[1] - x4 - x20 * x16;
+    scara_real x35 = SCARA_K(9.81) + tau[2] - x22 * x16 - x26 * x34;
+    scara_real x36 = x17 - x23 * x16 - x27 * x34 - x30 * x35;
     scara_real x37 = x32 * x36;
     scara_real x38 = x29 * x35 - x30 * x37;
     scara_real x39 = x25 * x34 - x26 * x38 - x27 * x37;
-    scara_real x40 = x19 * x33 - x20 * x39 - x22 * x38 - x23 * x37;
+    scara_real x40 = x19 * x16 - x20 * x39 - x22 * x38 - x23 * x37;
     scara_real x41 = qd[0] + x40 * dt[0];
     scara_real x42 = qd[1] + x39 * dt[0];
     scara_real x43 = qd[2] + x38 * dt[0];
@@ -2219,7 +2189,7 @@ int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real t
     return SCARA_OK;
 }
 
-/* one step of the forward dynamics and its Jacobians Fx, Fu. Cost: 163 mul, 82 add, 4 div, 2 trig, 0 sqrt (251 total), 103 temporaries.
+/* one step of the forward dynamics and its Jacobians Fx, Fu. Cost: 163 mul, 82 add, 4 div, 2 trig, 0 sqrt (251 total), 91 temporaries.
  */
 int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4], scara_real Fx[SCARA_RESTRICT 64], scara_real Fu[SCARA_RESTRICT 32])
 {
@@ -2247,21 +2217,20 @@ int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const 
     scara_real x19 = SCARA_K(1.0);
     scara_real x20 = (-SCARA_K(7.8125e-05));
     scara_real x23 = SCARA_K(7.8125e-05);
-    scara_real x24 = x14;
-    scara_real x25 = SCARA_K(1.0) / x24;
+    scara_real x25 = SCARA_K(1.0) / x14;
     scara_real x26 = x15 * x25;
-    scara_real x27 = x24 * x26;
+    scara_real x27 = x14 * x26;
     scara_real x28 = x17 * x25;
     scara_real x29 = x20 * x25;
-    scara_real x30 = x16 - x24 * x26 * x26;
+    scara_real x30 = x16 - x14 * x26 * x26;
     scara_real x31 = SCARA_K(1.0) / x30;
     scara_real x32 = x31 * (x17 - x27 * x28);
     scara_real x33 = x31 * (x20 - x27 * x29);
-    scara_real x34 = x19 - x24 * x28 * x28 - x30 * x32 * x32;
+    scara_real x34 = x19 - x14 * x28 * x28 - x30 * x32 * x32;
     scara_real x35 = SCARA_K(1.0) / x34;
-    scara_real x36 = x35 * (x17 - x24 * x28 * x29 - x30 * x32 * x33);
-    scara_real x37 = x23 - x24 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36;
-    if (!(x24 >= SCARA_PD_TOL)) {
+    scara_real x36 = x35 * (x17 - x14 * x28 * x29 - x30 * x32 * x33);
+    scara_real x37 = x23 - x14 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36;
+    if (!(x14 >= SCARA_PD_TOL)) {
         for (int i = 0; i < 4; ++i) {
             q_next[i] = SCARA_K(0.0);
         }
@@ -2346,60 +2315,49 @@ int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const 
     scara_real x48 = x47 * dt[0];
     scara_real x49 = x40 - x42 * x36;
     scara_real x50 = x49 * dt[0];
-    scara_real x51 = x42;
-    scara_real x52 = x51 * dt[0];
+    scara_real x52 = x42 * dt[0];
     scara_real x53 = x31 + x35 * x32 * x32 + x38 * x43 * x43;
     scara_real x54 = -(x44 * x36 + x32 * x35);
     scara_real x55 = x54 * dt[0];
-    scara_real x56 = x44;
-    scara_real x57 = x56 * dt[0];
+    scara_real x57 = x44 * dt[0];
     scara_real x58 = x35 + x38 * x36 * x36;
     scara_real x59 = -x36 * x38;
     scara_real x60 = x59 * dt[0];
     scara_real x61 = tau[0] + x9 * x10 - x5 - SCARA_K(0.105625) * x0 * x2 * x3;
     scara_real x62 = tau[1] - x5;
     scara_real x63 = SCARA_K(9.81) + tau[2];
-    scara_real x64 = x61 * x45 + x62 * x47 + x63 * x49 + x51 * tau[3];
+    scara_real x64 = x61 * x45 + x62 * x47 + x63 * x49 + x42 * tau[3];
     scara_real x65 = x1 * x2 - x4 * x64;
-    scara_real x66 = x61 * x47 + x62 * x53 + x63 * x54 + x56 * tau[3];
+    scara_real x66 = x61 * x47 + x62 * x53 + x63 * x54 + x44 * tau[3];
     scara_real x67 = x61 * x49 + x62 * x54 + x63 * x58 + x59 * tau[3];
-    scara_real x68 = x61 * x51 + x62 * x56 + x63 * x59 + x38 * tau[3];
+    scara_real x68 = x61 * x42 + x62 * x44 + x63 * x59 + x38 * tau[3];
     scara_real x69 = x65 + x6 * (x7 - x9) - x10 * (SCARA_K(0.6875) * (x64 + x66));
-    scara_real x70 = x65;
     scara_real x71 = x11 + SCARA_K(0.21125) * x12 * x3 - x10 * (x13 + SCARA_K(0.65) * x12);
     scara_real x72 = x10 * x13;
-    scara_real x73 = x11;
     scara_real x74 = qd[0] + dt[0] * x64;
     scara_real x75 = qd[1] + dt[0] * x66;
     scara_real x76 = qd[2] + dt[0] * x67;
     scara_real x77 = qd[3] + dt[0] * x68;
-    scara_real x78 = -dt[0] * (x69 * x45 + x70 * x47);
-    scara_real x79 = SCARA_K(1.0) - dt[0] * (x71 * x45 + x73 * x47);
+    scara_real x78 = -dt[0] * (x69 * x45 + x65 * x47);
+    scara_real x79 = SCARA_K(1.0) - dt[0] * (x71 * x45 + x11 * x47);
     scara_real x80 = x46 * x72;
-    scara_real x81 = -dt[0] * (x69 * x47 + x70 * x53);
+    scara_real x81 = -dt[0] * (x69 * x47 + x65 * x53);
     scara_real x82 = SCARA_K(1.0) + x48 * x72;
-    scara_real x83 = -dt[0] * (x71 * x47 + x73 * x53);
-    scara_real x84 = -dt[0] * (x69 * x49 + x70 * x54);
-    scara_real x85 = -dt[0] * (x71 * x49 + x73 * x54);
+    scara_real x83 = -dt[0] * (x71 * x47 + x11 * x53);
+    scara_real x84 = -dt[0] * (x69 * x49 + x65 * x54);
+    scara_real x85 = -dt[0] * (x71 * x49 + x11 * x54);
     scara_real x86 = x50 * x72;
-    scara_real x87 = -dt[0] * (x69 * x51 + x70 * x56);
-    scara_real x88 = -dt[0] * (x71 * x51 + x73 * x56);
+    scara_real x87 = -dt[0] * (x69 * x42 + x65 * x44);
+    scara_real x88 = -dt[0] * (x71 * x42 + x11 * x44);
     scara_real x89 = x52 * x72;
-    scara_real x90 = x46;
-    scara_real x91 = x48;
-    scara_real x92 = x91 * dt[0];
+    scara_real x92 = x48 * dt[0];
     scara_real x93 = x53 * dt[0];
-    scara_real x94 = x50;
-    scara_real x95 = x94 * dt[0];
-    scara_real x96 = x55;
-    scara_real x97 = x96 * dt[0];
+    scara_real x95 = x50 * dt[0];
+    scara_real x97 = x55 * dt[0];
     scara_real x98 = x58 * dt[0];
-    scara_real x99 = x52;
-    scara_real x100 = x99 * dt[0];
-    scara_real x101 = x57;
-    scara_real x102 = x101 * dt[0];
-    scara_real x103 = x60;
-    scara_real x104 = x103 * dt[0];
+    scara_real x100 = x52 * dt[0];
+    scara_real x102 = x57 * dt[0];
+    scara_real x104 = x60 * dt[0];
     scara_real x105 = x38 * dt[0];
     q_next[0] = q[0] + x74 * dt[0];
     q_next[1] = q[1] + x75 * dt[0];
@@ -2473,7 +2431,7 @@ int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const 
     Fx[61] = x89;
     Fx[62] = SCARA_K(0.0);
     Fx[63] = SCARA_K(1.0);
-    Fu[0] = x90 * dt[0];
+    Fu[0] = x46 * dt[0];
     Fu[1] = x92;
     Fu[2] = x95;
     Fu[3] = x100;
@@ -2489,21 +2447,21 @@ int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const 
     Fu[13] = x102;
     Fu[14] = x104;
     Fu[15] = x105 * dt[0];
-    Fu[16] = x90;
-    Fu[17] = x91;
-    Fu[18] = x94;
-    Fu[19] = x99;
-    Fu[20] = x91;
+    Fu[16] = x46;
+    Fu[17] = x48;
+    Fu[18] = x50;
+    Fu[19] = x52;
+    Fu[20] = x48;
     Fu[21] = x93;
-    Fu[22] = x96;
-    Fu[23] = x101;
-    Fu[24] = x94;
-    Fu[25] = x96;
+    Fu[22] = x55;
+    Fu[23] = x57;
+    Fu[24] = x50;
+    Fu[25] = x55;
     Fu[26] = x98;
-    Fu[27] = x103;
-    Fu[28] = x99;
-    Fu[29] = x101;
-    Fu[30] = x103;
+    Fu[27] = x60;
+    Fu[28] = x52;
+    Fu[29] = x57;
+    Fu[30] = x60;
     Fu[31] = x105;
     if (!(scara_all_finite(q_next, 4) && scara_all_finite(qd_next, 4) && scara_all_finite(Fx, 64) && scara_all_finite(Fu, 32))) {
         for (int i = 0; i < 4; ++i) {
@@ -2523,7 +2481,7 @@ int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const 
     return SCARA_OK;
 }
 
-/* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 28 temporaries.
+/* one control cycle's model: tool pose, jacobian0, A, velocity terms h and G. Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 25 temporaries.
  */
 void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4])
 {
@@ -2546,15 +2504,12 @@ void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCA
     scara_real x13 = x12 + SCARA_K(0.325) * SCARA_SIN(q[0]);
     scara_real x14 = SCARA_K(0.152928125) + SCARA_K(0.2234375) * x0;
     scara_real x15 = (-SCARA_K(9.81));
-    scara_real x16 = x2;
-    scara_real x17 = SCARA_K(0.325) * x16;
+    scara_real x17 = SCARA_K(0.325) * x2;
     scara_real x18 = qd[0] + qd[1];
     scara_real x19 = x18 * x18;
     scara_real x20 = x1 * x17;
-    scara_real x21 = x19;
-    scara_real x22 = SCARA_K(0.275) * x21 + x0 * x17;
-    scara_real x23 = x22;
-    scara_real x24 = x23 + SCARA_K(0.4125) * x21;
+    scara_real x22 = SCARA_K(0.275) * x19 + x0 * x17;
+    scara_real x24 = x22 + SCARA_K(0.4125) * x19;
     scara_real x25 = SCARA_K(0.6875) * x20;
     scara_real x26 = x0 * x20 - x1 * x24;
     scara_real x27 = x25 + SCARA_K(0.325) * x26;

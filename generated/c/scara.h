@@ -179,7 +179,7 @@ void scara_jacobian_dot_qd(const scara_real q[4], const scara_real qd[4], scara_
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and SCARA_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 68 temporaries.
+ * Cost: 33 mul, 138 add, 0 div, 6 trig, 1 sqrt (178 total), 66 temporaries.
  */
 int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[SCARA_RESTRICT 2]);
 
@@ -194,7 +194,7 @@ int scara_ik(const scara_real T[16], scara_real q[SCARA_RESTRICT 8], int status[
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 59 mul, 184 add, 0 div, 6 trig, 1 sqrt (250 total), 113 temporaries.
+ * Cost: 59 mul, 184 add, 0 div, 6 trig, 1 sqrt (250 total), 110 temporaries.
  */
 int scara_ik_nearest(const scara_real T[16], const scara_real q_ref[4], scara_real q[SCARA_RESTRICT 4]);
 
@@ -247,7 +247,7 @@ void scara_gravity(const scara_real q[4], scara_real G[SCARA_RESTRICT 4]);
  * In:  qd[4] joint velocities (rad/s or m/s)
  * In:  qdd[4] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[4] joint torques (N m or N)
- * Cost: 19 mul, 15 add, 0 div, 2 trig, 0 sqrt (36 total), 12 temporaries.
+ * Cost: 19 mul, 15 add, 0 div, 2 trig, 0 sqrt (36 total), 11 temporaries.
  */
 void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real qdd[4], scara_real tau[SCARA_RESTRICT 4]);
 
@@ -262,7 +262,7 @@ void scara_inverse_dynamics(const scara_real q[4], const scara_real qd[4], const
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 38 temporaries.
+ * Cost: 54 mul, 31 add, 4 div, 2 trig, 0 sqrt (91 total), 36 temporaries.
  */
 int scara_forward_dynamics(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4]);
 
@@ -288,7 +288,7 @@ void scara_potential_energy(const scara_real q[4], scara_real U[SCARA_RESTRICT 1
  * In:  q[4] joint positions (rad or m)
  * In:  params[52] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[16] 4x4 row-major
- * Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 22 temporaries.
+ * Cost: 16 mul, 28 add, 0 div, 4 trig, 0 sqrt (48 total), 19 temporaries.
  */
 void scara_mass_matrix_param(const scara_real q[4], const scara_real params[52], scara_real A[SCARA_RESTRICT 16]);
 
@@ -335,7 +335,7 @@ void scara_inverse_dynamics_param(const scara_real q[4], const scara_real qd[4],
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 73 temporaries.
+ * Cost: 104 mul, 88 add, 4 div, 4 trig, 0 sqrt (200 total), 64 temporaries.
  */
 int scara_forward_dynamics_param(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real params[52], scara_real qdd[SCARA_RESTRICT 4]);
 
@@ -403,7 +403,7 @@ void scara_nominal_parameters(scara_real params[SCARA_RESTRICT 52]);
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 53 mul, 28 add, 4 div, 1 trig, 0 sqrt (86 total), 38 temporaries.
+ * Cost: 53 mul, 28 add, 4 div, 1 trig, 0 sqrt (86 total), 35 temporaries.
  */
 int scara_mass_matrix_inverse(const scara_real q[4], scara_real Ainv[SCARA_RESTRICT 16]);
 
@@ -434,7 +434,7 @@ void scara_inverse_dynamics_derivatives(const scara_real q[4], const scara_real 
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 115 mul, 71 add, 4 div, 2 trig, 0 sqrt (192 total), 64 temporaries.
+ * Cost: 115 mul, 71 add, 4 div, 2 trig, 0 sqrt (192 total), 59 temporaries.
  */
 int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], scara_real qdd[SCARA_RESTRICT 4], scara_real dqdd_dq[SCARA_RESTRICT 16], scara_real dqdd_dqd[SCARA_RESTRICT 16], scara_real Ainv[SCARA_RESTRICT 16]);
 
@@ -452,7 +452,7 @@ int scara_forward_dynamics_derivatives(const scara_real q[4], const scara_real q
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 62 mul, 39 add, 4 div, 2 trig, 0 sqrt (107 total), 42 temporaries.
+ * Cost: 62 mul, 39 add, 4 div, 2 trig, 0 sqrt (107 total), 40 temporaries.
  */
 int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4]);
 
@@ -474,7 +474,7 @@ int scara_step(const scara_real q[4], const scara_real qd[4], const scara_real t
  * Returns SCARA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns SCARA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 163 mul, 82 add, 4 div, 2 trig, 0 sqrt (251 total), 103 temporaries.
+ * Cost: 163 mul, 82 add, 4 div, 2 trig, 0 sqrt (251 total), 91 temporaries.
  */
 int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const scara_real tau[4], const scara_real dt[1], scara_real q_next[SCARA_RESTRICT 4], scara_real qd_next[SCARA_RESTRICT 4], scara_real Fx[SCARA_RESTRICT 64], scara_real Fu[SCARA_RESTRICT 32]);
 
@@ -488,7 +488,7 @@ int scara_step_derivatives(const scara_real q[4], const scara_real qd[4], const 
  * Out: A[16] 4x4 row-major
  * Out: h[4] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[4] joint torques (N m or N)
- * Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 28 temporaries.
+ * Cost: 21 mul, 16 add, 0 div, 8 trig, 0 sqrt (45 total), 25 temporaries.
  */
 void scara_model(const scara_real q[4], const scara_real qd[4], scara_real T[SCARA_RESTRICT 16], scara_real J[SCARA_RESTRICT 24], scara_real A[SCARA_RESTRICT 16], scara_real h[SCARA_RESTRICT 4], scara_real G[SCARA_RESTRICT 4]);
 

@@ -125,7 +125,7 @@ void stanford_link_transforms(const stanford_real q[6], stanford_real T[STANFORD
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
- * Cost: 46 mul, 32 add, 0 div, 10 trig, 0 sqrt (88 total), 48 temporaries.
+ * Cost: 46 mul, 32 add, 0 div, 10 trig, 0 sqrt (88 total), 42 temporaries.
  */
 void stanford_link_frames(const stanford_real q[6], stanford_real F[STANFORD_RESTRICT 96]);
 
@@ -151,7 +151,7 @@ void stanford_jacobianN(const stanford_real q[6], stanford_real J[STANFORD_RESTR
  * pitch in [-pi/2, pi/2]; at pitch = +-pi/2 yaw is 0 and roll takes the rest.
  * In:  q[6] joint positions (rad or m)
  * Out: x[6] position (m) then angles (rad)
- * Cost: 50 mul, 24 add, 0 div, 15 trig, 0 sqrt (89 total), 41 temporaries.
+ * Cost: 50 mul, 24 add, 0 div, 15 trig, 0 sqrt (89 total), 37 temporaries.
  */
 void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRICT 6]);
 
@@ -164,7 +164,7 @@ void stanford_fk_pose(const stanford_real q[6], stanford_real x[STANFORD_RESTRIC
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 90 mul, 41 add, 2 div, 10 trig, 1 sqrt (144 total), 47 temporaries.
+ * Cost: 90 mul, 41 add, 2 div, 10 trig, 1 sqrt (144 total), 45 temporaries.
  */
 int stanford_fk_pose_jacobian(const stanford_real q[6], stanford_real Ja[STANFORD_RESTRICT 36]);
 
@@ -199,7 +199,7 @@ void stanford_jacobian_dot_qd(const stanford_real q[6], const stanford_real qd[6
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and STANFORD_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 223 mul, 584 add, 0 div, 51 trig, 7 sqrt (865 total), 242 temporaries.
+ * Cost: 223 mul, 584 add, 0 div, 51 trig, 7 sqrt (865 total), 240 temporaries.
  */
 int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48], int status[STANFORD_RESTRICT 8]);
 
@@ -214,7 +214,7 @@ int stanford_ik(const stanford_real T[16], stanford_real q[STANFORD_RESTRICT 48]
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 289 mul, 677 add, 0 div, 53 trig, 7 sqrt (1026 total), 397 temporaries.
+ * Cost: 289 mul, 677 add, 0 div, 53 trig, 7 sqrt (1026 total), 385 temporaries.
  */
 int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6], stanford_real q[STANFORD_RESTRICT 6]);
 
@@ -228,7 +228,7 @@ int stanford_ik_nearest(const stanford_real T[16], const stanford_real q_ref[6],
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 330 mul, 265 add, 6 div, 8 trig, 0 sqrt (609 total), 507 temporaries.
+ * Cost: 330 mul, 265 add, 6 div, 8 trig, 0 sqrt (609 total), 491 temporaries.
  */
 int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANFORD_RESTRICT 36]);
 
@@ -236,7 +236,7 @@ int stanford_jacobian_inverse(const stanford_real q[6], stanford_real Jinv[STANF
  * J reduced to triangular form with partial pivoting; zero where a pivot is singular.
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
- * Cost: 124 mul, 90 add, 5 div, 8 trig, 0 sqrt (227 total), 240 temporaries.
+ * Cost: 124 mul, 90 add, 5 div, 8 trig, 0 sqrt (227 total), 226 temporaries.
  */
 void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_RESTRICT 1]);
 
@@ -244,7 +244,7 @@ void stanford_manipulability(const stanford_real q[6], stanford_real w[STANFORD_
  * Symmetric positive definite; full matrix written (both triangles).
  * In:  q[6] joint positions (rad or m)
  * Out: A[36] 6x6 row-major
- * Cost: 63 mul, 49 add, 0 div, 6 trig, 0 sqrt (118 total), 77 temporaries.
+ * Cost: 63 mul, 49 add, 0 div, 6 trig, 0 sqrt (118 total), 59 temporaries.
  */
 void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -253,7 +253,7 @@ void stanford_mass_matrix(const stanford_real q[6], stanford_real A[STANFORD_RES
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 273 mul, 173 add, 0 div, 6 trig, 0 sqrt (452 total), 121 temporaries.
+ * Cost: 273 mul, 173 add, 0 div, 6 trig, 0 sqrt (452 total), 119 temporaries.
  */
 void stanford_coriolis_b(const stanford_real q[6], stanford_real B[STANFORD_RESTRICT 90]);
 
@@ -270,7 +270,7 @@ void stanford_centrifugal_c(const stanford_real q[6], stanford_real C[STANFORD_R
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 425 mul, 287 add, 0 div, 6 trig, 0 sqrt (718 total), 220 temporaries.
+ * Cost: 425 mul, 287 add, 0 div, 6 trig, 0 sqrt (718 total), 217 temporaries.
  */
 void stanford_coriolis_matrix(const stanford_real q[6], const stanford_real qd[6], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -289,7 +289,7 @@ void stanford_gravity(const stanford_real q[6], stanford_real G[STANFORD_RESTRIC
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 128 mul, 95 add, 0 div, 6 trig, 0 sqrt (229 total), 85 temporaries.
+ * Cost: 128 mul, 95 add, 0 div, 6 trig, 0 sqrt (229 total), 80 temporaries.
  */
 void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -304,7 +304,7 @@ void stanford_inverse_dynamics(const stanford_real q[6], const stanford_real qd[
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 289 mul, 192 add, 6 div, 6 trig, 0 sqrt (493 total), 171 temporaries.
+ * Cost: 288 mul, 191 add, 6 div, 6 trig, 0 sqrt (491 total), 151 temporaries.
  */
 int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -313,7 +313,7 @@ int stanford_forward_dynamics(const stanford_real q[6], const stanford_real qd[6
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: K[1] kinetic energy (J)
- * Cost: 113 mul, 64 add, 0 div, 8 trig, 0 sqrt (185 total), 41 temporaries.
+ * Cost: 113 mul, 64 add, 0 div, 8 trig, 0 sqrt (185 total), 40 temporaries.
  */
 void stanford_kinetic_energy(const stanford_real q[6], const stanford_real qd[6], stanford_real K[STANFORD_RESTRICT 1]);
 
@@ -330,7 +330,7 @@ void stanford_potential_energy(const stanford_real q[6], stanford_real U[STANFOR
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 110 mul, 128 add, 0 div, 8 trig, 0 sqrt (246 total), 150 temporaries.
+ * Cost: 110 mul, 128 add, 0 div, 8 trig, 0 sqrt (246 total), 113 temporaries.
  */
 void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real params[78], stanford_real A[STANFORD_RESTRICT 36]);
 
@@ -340,7 +340,7 @@ void stanford_mass_matrix_param(const stanford_real q[6], const stanford_real pa
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1142 mul, 917 add, 0 div, 8 trig, 0 sqrt (2067 total), 576 temporaries.
+ * Cost: 1142 mul, 917 add, 0 div, 8 trig, 0 sqrt (2067 total), 568 temporaries.
  */
 void stanford_coriolis_matrix_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real params[78], stanford_real C[STANFORD_RESTRICT 36]);
 
@@ -361,7 +361,7 @@ void stanford_gravity_param(const stanford_real q[6], const stanford_real params
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 298 mul, 329 add, 0 div, 8 trig, 0 sqrt (635 total), 151 temporaries.
+ * Cost: 298 mul, 329 add, 0 div, 8 trig, 0 sqrt (635 total), 143 temporaries.
  */
 void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], const stanford_real params[78], stanford_real tau[STANFORD_RESTRICT 6]);
 
@@ -377,7 +377,7 @@ void stanford_inverse_dynamics_param(const stanford_real q[6], const stanford_re
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 503 mul, 487 add, 6 div, 8 trig, 0 sqrt (1004 total), 319 temporaries.
+ * Cost: 503 mul, 487 add, 6 div, 8 trig, 0 sqrt (1004 total), 276 temporaries.
  */
 int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real params[78], stanford_real qdd[STANFORD_RESTRICT 6]);
 
@@ -387,7 +387,7 @@ int stanford_forward_dynamics_param(const stanford_real q[6], const stanford_rea
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 514 mul, 357 add, 0 div, 8 trig, 0 sqrt (879 total), 264 temporaries.
+ * Cost: 514 mul, 357 add, 0 div, 8 trig, 0 sqrt (879 total), 259 temporaries.
  */
 void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Y[STANFORD_RESTRICT 468]);
 
@@ -398,7 +398,7 @@ void stanford_regressor(const stanford_real q[6], const stanford_real qd[6], con
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[294] 6x49 row-major
- * Cost: 394 mul, 262 add, 0 div, 8 trig, 0 sqrt (664 total), 193 temporaries.
+ * Cost: 394 mul, 262 add, 0 div, 8 trig, 0 sqrt (664 total), 192 temporaries.
  */
 void stanford_base_regressor(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real Yb[STANFORD_RESTRICT 294]);
 
@@ -475,7 +475,7 @@ void stanford_nominal_parameters(stanford_real params[STANFORD_RESTRICT 78]);
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 224 mul, 136 add, 6 div, 6 trig, 0 sqrt (372 total), 145 temporaries.
+ * Cost: 223 mul, 135 add, 6 div, 6 trig, 0 sqrt (370 total), 125 temporaries.
  */
 int stanford_mass_matrix_inverse(const stanford_real q[6], stanford_real Ainv[STANFORD_RESTRICT 36]);
 
@@ -487,7 +487,7 @@ int stanford_mass_matrix_inverse(const stanford_real q[6], stanford_real Ainv[ST
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 615 mul, 452 add, 0 div, 6 trig, 0 sqrt (1073 total), 285 temporaries.
+ * Cost: 614 mul, 452 add, 0 div, 6 trig, 0 sqrt (1072 total), 257 temporaries.
  */
 void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real qdd[6], stanford_real dtau_dq[STANFORD_RESTRICT 36], stanford_real dtau_dqd[STANFORD_RESTRICT 36]);
 
@@ -506,7 +506,7 @@ void stanford_inverse_dynamics_derivatives(const stanford_real q[6], const stanf
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1266 mul, 964 add, 6 div, 6 trig, 0 sqrt (2242 total), 543 temporaries.
+ * Cost: 1262 mul, 963 add, 6 div, 6 trig, 0 sqrt (2237 total), 488 temporaries.
  */
 int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], stanford_real qdd[STANFORD_RESTRICT 6], stanford_real dqdd_dq[STANFORD_RESTRICT 36], stanford_real dqdd_dqd[STANFORD_RESTRICT 36], stanford_real Ainv[STANFORD_RESTRICT 36]);
 
@@ -522,7 +522,7 @@ int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanfo
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 644 mul, 436 add, 18 div, 8 trig, 0 sqrt (1106 total), 345 temporaries.
+ * Cost: 643 mul, 435 add, 18 div, 8 trig, 0 sqrt (1104 total), 277 temporaries.
  */
 int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[STANFORD_RESTRICT 36]);
 
@@ -543,7 +543,7 @@ int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[S
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1107 mul, 794 add, 18 div, 8 trig, 0 sqrt (1927 total), 524 temporaries.
+ * Cost: 1106 mul, 793 add, 18 div, 8 trig, 0 sqrt (1925 total), 440 temporaries.
  */
 int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real qd[6], stanford_real Lambda[STANFORD_RESTRICT 36], stanford_real mu[STANFORD_RESTRICT 6], stanford_real p[STANFORD_RESTRICT 6]);
 
@@ -561,7 +561,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 301 mul, 204 add, 6 div, 6 trig, 0 sqrt (517 total), 177 temporaries.
+ * Cost: 300 mul, 203 add, 6 div, 6 trig, 0 sqrt (515 total), 157 temporaries.
  */
 int stanford_step(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real dt[1], stanford_real q_next[STANFORD_RESTRICT 6], stanford_real qd_next[STANFORD_RESTRICT 6]);
 
@@ -583,7 +583,7 @@ int stanford_step(const stanford_real q[6], const stanford_real qd[6], const sta
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1437 mul, 1019 add, 6 div, 6 trig, 0 sqrt (2468 total), 658 temporaries.
+ * Cost: 1433 mul, 1018 add, 6 div, 6 trig, 0 sqrt (2463 total), 588 temporaries.
  */
 int stanford_step_derivatives(const stanford_real q[6], const stanford_real qd[6], const stanford_real tau[6], const stanford_real dt[1], stanford_real q_next[STANFORD_RESTRICT 6], stanford_real qd_next[STANFORD_RESTRICT 6], stanford_real Fx[STANFORD_RESTRICT 144], stanford_real Fu[STANFORD_RESTRICT 72]);
 
@@ -597,7 +597,7 @@ int stanford_step_derivatives(const stanford_real q[6], const stanford_real qd[6
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 259 mul, 168 add, 0 div, 10 trig, 0 sqrt (437 total), 193 temporaries.
+ * Cost: 259 mul, 168 add, 0 div, 10 trig, 0 sqrt (437 total), 162 temporaries.
  */
 void stanford_model(const stanford_real q[6], const stanford_real qd[6], stanford_real T[STANFORD_RESTRICT 16], stanford_real J[STANFORD_RESTRICT 36], stanford_real A[STANFORD_RESTRICT 36], stanford_real h[STANFORD_RESTRICT 6], stanford_real G[STANFORD_RESTRICT 6]);
 

@@ -125,7 +125,7 @@ void ur5_link_transforms(const ur5_real q[6], ur5_real T[UR5_RESTRICT 96], ur5_r
  * F[16*i .. 16*i+15] is base * T(0,1) * ... * T(i,i+1), frame i+1 (tool excluded).
  * In:  q[6] joint positions (rad or m)
  * Out: F[96] 6 4x4 row-major frames
- * Cost: 50 mul, 41 add, 0 div, 12 trig, 0 sqrt (103 total), 49 temporaries.
+ * Cost: 50 mul, 41 add, 0 div, 12 trig, 0 sqrt (103 total), 46 temporaries.
  */
 void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96]);
 
@@ -134,7 +134,7 @@ void ur5_link_frames(const ur5_real q[6], ur5_real F[UR5_RESTRICT 96]);
  * both in the world frame: [v; w] = J qd.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 52 mul, 28 add, 0 div, 10 trig, 0 sqrt (90 total), 43 temporaries.
+ * Cost: 52 mul, 28 add, 0 div, 10 trig, 0 sqrt (90 total), 37 temporaries.
  */
 void ur5_jacobian0(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
 
@@ -142,7 +142,7 @@ void ur5_jacobian0(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
  * Rows [v; w]: the tool origin's linear and angular velocity in the tool frame.
  * In:  q[6] joint positions (rad or m)
  * Out: J[36] 6x6 row-major
- * Cost: 100 mul, 53 add, 0 div, 12 trig, 0 sqrt (165 total), 56 temporaries.
+ * Cost: 100 mul, 53 add, 0 div, 12 trig, 0 sqrt (165 total), 53 temporaries.
  */
 void ur5_jacobianN(const ur5_real q[6], ur5_real J[UR5_RESTRICT 36]);
 
@@ -164,7 +164,7 @@ void ur5_fk_pose(const ur5_real q[6], ur5_real x[UR5_RESTRICT 6]);
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 83 mul, 42 add, 2 div, 12 trig, 1 sqrt (140 total), 56 temporaries.
+ * Cost: 83 mul, 42 add, 2 div, 12 trig, 1 sqrt (140 total), 54 temporaries.
  */
 int ur5_fk_pose_jacobian(const ur5_real q[6], ur5_real Ja[UR5_RESTRICT 36]);
 
@@ -199,7 +199,7 @@ void ur5_jacobian_dot_qd(const ur5_real q[6], const ur5_real qd[6], ur5_real a[U
  * Returns count: the number of valid solutions (status >= 0).
  * A NaN or infinite argument gives a count of 0 and UR5_E_INVALID_ARGUMENT in every
  * status, with the real outputs zero.
- * Cost: 283 mul, 670 add, 0 div, 58 trig, 7 sqrt (1018 total), 411 temporaries.
+ * Cost: 283 mul, 670 add, 0 div, 58 trig, 7 sqrt (1018 total), 406 temporaries.
  */
 int ur5_ik(const ur5_real T[16], ur5_real q[UR5_RESTRICT 48], int status[UR5_RESTRICT 8]);
 
@@ -214,7 +214,7 @@ int ur5_ik(const ur5_real T[16], ur5_real q[UR5_RESTRICT 48], int status[UR5_RES
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 589 mul, 1226 add, 0 div, 58 trig, 7 sqrt (1880 total), 845 temporaries.
+ * Cost: 589 mul, 1226 add, 0 div, 58 trig, 7 sqrt (1880 total), 828 temporaries.
  */
 int ur5_ik_nearest(const ur5_real T[16], const ur5_real q_ref[6], ur5_real q[UR5_RESTRICT 6]);
 
@@ -228,7 +228,7 @@ int ur5_ik_nearest(const ur5_real T[16], const ur5_real q_ref[6], ur5_real q[UR5
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 333 mul, 268 add, 6 div, 10 trig, 0 sqrt (617 total), 531 temporaries.
+ * Cost: 333 mul, 268 add, 6 div, 10 trig, 0 sqrt (617 total), 506 temporaries.
  */
 int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36]);
 
@@ -236,7 +236,7 @@ int ur5_jacobian_inverse(const ur5_real q[6], ur5_real Jinv[UR5_RESTRICT 36]);
  * J reduced to triangular form with partial pivoting; zero where a pivot is singular.
  * In:  q[6] joint positions (rad or m)
  * Out: w[1] manipulability (m^3 for a 6R arm)
- * Cost: 127 mul, 93 add, 5 div, 10 trig, 0 sqrt (235 total), 264 temporaries.
+ * Cost: 127 mul, 93 add, 5 div, 10 trig, 0 sqrt (235 total), 241 temporaries.
  */
 void ur5_manipulability(const ur5_real q[6], ur5_real w[UR5_RESTRICT 1]);
 
@@ -253,7 +253,7 @@ void ur5_mass_matrix(const ur5_real q[6], ur5_real A[UR5_RESTRICT 36]);
  * qd(n-1) qdn), pairs j<k in lexicographic order; b_i,jk = 2 Gamma_i,jk.
  * In:  q[6] joint positions (rad or m)
  * Out: B[90] 6x15 row-major
- * Cost: 299 mul, 220 add, 0 div, 8 trig, 0 sqrt (527 total), 195 temporaries.
+ * Cost: 299 mul, 220 add, 0 div, 8 trig, 0 sqrt (527 total), 192 temporaries.
  */
 void ur5_coriolis_b(const ur5_real q[6], ur5_real B[UR5_RESTRICT 90]);
 
@@ -270,7 +270,7 @@ void ur5_centrifugal_c(const ur5_real q[6], ur5_real C[UR5_RESTRICT 36]);
  * In:  q[6] joint positions (rad or m)
  * In:  qd[6] joint velocities (rad/s or m/s)
  * Out: C[36] 6x6 row-major
- * Cost: 484 mul, 347 add, 0 div, 8 trig, 0 sqrt (839 total), 295 temporaries.
+ * Cost: 484 mul, 347 add, 0 div, 8 trig, 0 sqrt (839 total), 287 temporaries.
  */
 void ur5_coriolis_matrix(const ur5_real q[6], const ur5_real qd[6], ur5_real C[UR5_RESTRICT 36]);
 
@@ -289,7 +289,7 @@ void ur5_gravity(const ur5_real q[6], ur5_real G[UR5_RESTRICT 6]);
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: tau[6] joint torques (N m or N)
- * Cost: 167 mul, 132 add, 0 div, 8 trig, 0 sqrt (307 total), 111 temporaries.
+ * Cost: 167 mul, 132 add, 0 div, 8 trig, 0 sqrt (307 total), 108 temporaries.
  */
 void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real tau[UR5_RESTRICT 6]);
 
@@ -304,7 +304,7 @@ void ur5_inverse_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_r
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 331 mul, 230 add, 6 div, 12 trig, 0 sqrt (579 total), 201 temporaries.
+ * Cost: 331 mul, 230 add, 6 div, 12 trig, 0 sqrt (579 total), 190 temporaries.
  */
 int ur5_forward_dynamics(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6]);
 
@@ -321,7 +321,7 @@ void ur5_kinetic_energy(const ur5_real q[6], const ur5_real qd[6], ur5_real K[UR
  * U = -g^T sum m_i p_com,i in the world frame; G = dU/dq.
  * In:  q[6] joint positions (rad or m)
  * Out: U[1] potential energy (J)
- * Cost: 13 mul, 8 add, 0 div, 7 trig, 0 sqrt (28 total), 11 temporaries.
+ * Cost: 13 mul, 8 add, 0 div, 7 trig, 0 sqrt (28 total), 10 temporaries.
  */
 void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1]);
 
@@ -330,7 +330,7 @@ void ur5_potential_energy(const ur5_real q[6], ur5_real U[UR5_RESTRICT 1]);
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: A[36] 6x6 row-major
- * Cost: 164 mul, 162 add, 0 div, 10 trig, 0 sqrt (336 total), 184 temporaries.
+ * Cost: 164 mul, 162 add, 0 div, 10 trig, 0 sqrt (336 total), 147 temporaries.
  */
 void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_real A[UR5_RESTRICT 36]);
 
@@ -340,7 +340,7 @@ void ur5_mass_matrix_param(const ur5_real q[6], const ur5_real params[78], ur5_r
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: C[36] 6x6 row-major
- * Cost: 1150 mul, 996 add, 0 div, 10 trig, 0 sqrt (2156 total), 686 temporaries.
+ * Cost: 1150 mul, 996 add, 0 div, 10 trig, 0 sqrt (2156 total), 671 temporaries.
  */
 void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real params[78], ur5_real C[UR5_RESTRICT 36]);
 
@@ -349,7 +349,7 @@ void ur5_coriolis_matrix_param(const ur5_real q[6], const ur5_real qd[6], const 
  * In:  q[6] joint positions (rad or m)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: G[6] joint torques (N m or N)
- * Cost: 94 mul, 63 add, 0 div, 10 trig, 0 sqrt (167 total), 63 temporaries.
+ * Cost: 94 mul, 63 add, 0 div, 10 trig, 0 sqrt (167 total), 62 temporaries.
  */
 void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real G[UR5_RESTRICT 6]);
 
@@ -361,7 +361,7 @@ void ur5_gravity_param(const ur5_real q[6], const ur5_real params[78], ur5_real 
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * In:  params[78] standard parameters, 13 per link: XX XY XZ YY YZ ZZ MX MY MZ M Im Fv Fc
  * Out: tau[6] joint torques (N m or N)
- * Cost: 329 mul, 360 add, 0 div, 10 trig, 0 sqrt (699 total), 172 temporaries.
+ * Cost: 329 mul, 360 add, 0 div, 10 trig, 0 sqrt (699 total), 163 temporaries.
  */
 void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], const ur5_real params[78], ur5_real tau[UR5_RESTRICT 6]);
 
@@ -377,7 +377,7 @@ void ur5_inverse_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 587 mul, 550 add, 6 div, 10 trig, 0 sqrt (1153 total), 406 temporaries.
+ * Cost: 587 mul, 550 add, 6 div, 10 trig, 0 sqrt (1153 total), 332 temporaries.
  */
 int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real params[78], ur5_real qdd[UR5_RESTRICT 6]);
 
@@ -387,7 +387,7 @@ int ur5_forward_dynamics_param(const ur5_real q[6], const ur5_real qd[6], const 
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Y[468] 6x78 row-major
- * Cost: 853 mul, 613 add, 0 div, 10 trig, 0 sqrt (1476 total), 475 temporaries.
+ * Cost: 853 mul, 613 add, 0 div, 10 trig, 0 sqrt (1476 total), 466 temporaries.
  */
 void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Y[UR5_RESTRICT 468]);
 
@@ -398,7 +398,7 @@ void ur5_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd
  * In:  qd[6] joint velocities (rad/s or m/s)
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: Yb[312] 6x52 row-major
- * Cost: 605 mul, 428 add, 0 div, 10 trig, 0 sqrt (1043 total), 331 temporaries.
+ * Cost: 605 mul, 428 add, 0 div, 10 trig, 0 sqrt (1043 total), 327 temporaries.
  */
 void ur5_base_regressor(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real Yb[UR5_RESTRICT 312]);
 
@@ -478,7 +478,7 @@ void ur5_nominal_parameters(ur5_real params[UR5_RESTRICT 78]);
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 217 mul, 137 add, 6 div, 12 trig, 0 sqrt (372 total), 120 temporaries.
+ * Cost: 217 mul, 137 add, 6 div, 12 trig, 0 sqrt (372 total), 111 temporaries.
  */
 int ur5_mass_matrix_inverse(const ur5_real q[6], ur5_real Ainv[UR5_RESTRICT 36]);
 
@@ -490,7 +490,7 @@ int ur5_mass_matrix_inverse(const ur5_real q[6], ur5_real Ainv[UR5_RESTRICT 36])
  * In:  qdd[6] joint accelerations (rad/s^2 or m/s^2)
  * Out: dtau_dq[36] 6x6 row-major, [i*n+j] = d tau_i/d q_j
  * Out: dtau_dqd[36] 6x6 row-major, [i*n+j] = d tau_i/d qd_j
- * Cost: 832 mul, 637 add, 0 div, 8 trig, 0 sqrt (1477 total), 428 temporaries.
+ * Cost: 832 mul, 637 add, 0 div, 8 trig, 0 sqrt (1477 total), 369 temporaries.
  */
 void ur5_inverse_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real qdd[6], ur5_real dtau_dq[UR5_RESTRICT 36], ur5_real dtau_dqd[UR5_RESTRICT 36]);
 
@@ -509,7 +509,7 @@ void ur5_inverse_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6],
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1535 mul, 1204 add, 6 div, 12 trig, 0 sqrt (2757 total), 691 temporaries.
+ * Cost: 1534 mul, 1204 add, 6 div, 12 trig, 0 sqrt (2756 total), 622 temporaries.
  */
 int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], ur5_real qdd[UR5_RESTRICT 6], ur5_real dqdd_dq[UR5_RESTRICT 36], ur5_real dqdd_dqd[UR5_RESTRICT 36], ur5_real Ainv[UR5_RESTRICT 36]);
 
@@ -525,7 +525,7 @@ int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], 
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 636 mul, 449 add, 18 div, 14 trig, 0 sqrt (1117 total), 322 temporaries.
+ * Cost: 636 mul, 449 add, 18 div, 14 trig, 0 sqrt (1117 total), 269 temporaries.
  */
 int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]);
 
@@ -546,7 +546,7 @@ int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1153 mul, 850 add, 18 div, 14 trig, 0 sqrt (2035 total), 527 temporaries.
+ * Cost: 1153 mul, 849 add, 18 div, 14 trig, 0 sqrt (2034 total), 461 temporaries.
  */
 int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real Lambda[UR5_RESTRICT 36], ur5_real mu[UR5_RESTRICT 6], ur5_real p[UR5_RESTRICT 6]);
 
@@ -564,7 +564,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 343 mul, 242 add, 6 div, 12 trig, 0 sqrt (603 total), 207 temporaries.
+ * Cost: 343 mul, 242 add, 6 div, 12 trig, 0 sqrt (603 total), 196 temporaries.
  */
 int ur5_step(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real dt[1], ur5_real q_next[UR5_RESTRICT 6], ur5_real qd_next[UR5_RESTRICT 6]);
 
@@ -586,7 +586,7 @@ int ur5_step(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], c
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1709 mul, 1269 add, 6 div, 12 trig, 0 sqrt (2996 total), 808 temporaries.
+ * Cost: 1708 mul, 1269 add, 6 div, 12 trig, 0 sqrt (2995 total), 723 temporaries.
  */
 int ur5_step_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_real tau[6], const ur5_real dt[1], ur5_real q_next[UR5_RESTRICT 6], ur5_real qd_next[UR5_RESTRICT 6], ur5_real Fx[UR5_RESTRICT 144], ur5_real Fu[UR5_RESTRICT 72]);
 
@@ -600,7 +600,7 @@ int ur5_step_derivatives(const ur5_real q[6], const ur5_real qd[6], const ur5_re
  * Out: A[36] 6x6 row-major
  * Out: h[6] velocity terms C(q, qd) qd + Fv qd + Fc sign(qd) (N m or N)
  * Out: G[6] joint torques (N m or N)
- * Cost: 294 mul, 206 add, 0 div, 16 trig, 0 sqrt (516 total), 186 temporaries.
+ * Cost: 294 mul, 206 add, 0 div, 16 trig, 0 sqrt (516 total), 179 temporaries.
  */
 void ur5_model(const ur5_real q[6], const ur5_real qd[6], ur5_real T[UR5_RESTRICT 16], ur5_real J[UR5_RESTRICT 36], ur5_real A[UR5_RESTRICT 36], ur5_real h[UR5_RESTRICT 6], ur5_real G[UR5_RESTRICT 6]);
 

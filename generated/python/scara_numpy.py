@@ -572,12 +572,11 @@ def ik(T):
         x11 = 0.046153846153846156 + 1.5384615384615385 * x2
         x12 = np.arctan2(x10, x11)
         x13 = x7 - x12
-        x14 = x13
-        x16 = np.where(((x6 - x14) * (x14 + x6)) > 0, 1.0, 0.0) - 0.5
+        x16 = np.where(((x6 - x13) * (x13 + x6)) > 0, 1.0, 0.0) - 0.5
         x17 = IK_LIMIT_TOL - 5.410520681182422
         x18 = 7.155849933176751 + IK_LIMIT_TOL
-        x19 = np.where(((x17 - x14) * (x14 + x18)) > 0, 1.0, 0.0)
-        x20 = np.where(((x18 - x14) * (x14 + x17)) > 0, 1.0, 0.0)
+        x19 = np.where(((x17 - x13) * (x13 + x18)) > 0, 1.0, 0.0)
+        x20 = np.where(((x18 - x13) * (x13 + x17)) > 0, 1.0, 0.0)
         x21 = 6.283185307179586 - x7
         x22 = x12 + x21
         x23 = np.arctan2(x9, x3)
@@ -591,34 +590,33 @@ def ik(T):
         x31 = np.where(((x23 + x30) * (x26 - x23)) > 0, 1.0, 0.0)
         x32 = np.where((x5) > 0, 0.387 - T[..., 11], 0.0)
         x33 = np.arctan2(T[..., 4], T[..., 0])
-        x34 = x14 - x33
+        x34 = x13 - x33
         x35 = x29 + x34
         x36 = x33 - x23
         x37 = x22 + x36
         x38 = np.where(((x35 + IK_LIMIT_TOL) * (x37 + IK_LIMIT_TOL)) > 0, 1.0, 0.0) - 0.5
-        x39 = x14 - x36
+        x39 = x13 - x36
         x40 = IK_LIMIT_TOL - x39
         x41 = x23 + x34 + IK_LIMIT_TOL
         x42 = np.where((x40 * (12.566370614359172 + x41)) > 0, 1.0, 0.0)
         x43 = np.where((x41 * (12.566370614359172 + x40)) > 0, 1.0, 0.0)
         x44 = np.arctan2(-x10, x11)
         x45 = x7 - x44
-        x46 = x45
-        x48 = np.where(((x6 - x46) * (x46 + x6)) > 0, 1.0, 0.0) - 0.5
-        x49 = np.where(((x17 - x46) * (x18 + x46)) > 0, 1.0, 0.0)
-        x50 = np.where(((x17 + x46) * (x18 - x46)) > 0, 1.0, 0.0)
+        x48 = np.where(((x6 - x45) * (x45 + x6)) > 0, 1.0, 0.0) - 0.5
+        x49 = np.where(((x17 - x45) * (x18 + x45)) > 0, 1.0, 0.0)
+        x50 = np.where(((x17 + x45) * (x18 - x45)) > 0, 1.0, 0.0)
         x51 = x21 + x44
         x52 = np.arctan2(-x9, x3)
         x53 = np.where(((x24 + x52) * (x24 - x52)) > 0, 1.0, 0.0) - 0.5
         x54 = np.where((-(x26 + x52) * (x27 + x52)) > 0, 1.0, 0.0)
         x55 = 6.283185307179586 + x52
         x56 = np.where(((x26 - x52) * (x30 + x52)) > 0, 1.0, 0.0)
-        x57 = x46 - x33
+        x57 = x45 - x33
         x58 = x55 + x57
         x59 = x33 - x52
         x60 = x51 + x59
         x61 = np.where(((x58 + IK_LIMIT_TOL) * (x60 + IK_LIMIT_TOL)) > 0, 1.0, 0.0) - 0.5
-        x62 = x46 - x59
+        x62 = x45 - x59
         x63 = IK_LIMIT_TOL - x62
         x64 = x52 + x57 + IK_LIMIT_TOL
         x65 = np.where((x63 * (12.566370614359172 + x64)) > 0, 1.0, 0.0)
@@ -627,11 +625,11 @@ def ik(T):
         x68 = np.where((x5) > 0, np.where((x67 * np.where((x16 + x19 + x20) > 0, 1.0, 0.0) * np.where((x25 + x28 + x31) > 0, 1.0, 0.0) * np.where((x38 + x42 + x43) > 0, 1.0, 0.0) - 0.5) > 0, 0.0, (-4.0)), (-3.0))
         x69 = np.where((x5) > 0, np.where((x67 * np.where((x48 + x49 + x50) > 0, 1.0, 0.0) * np.where((x53 + x54 + x56) > 0, 1.0, 0.0) * np.where((x61 + x65 + x66) > 0, 1.0, 0.0) - 0.5) > 0, 0.0, (-4.0)), (-3.0))
         q = np.zeros(batch + (2, 4))
-        q[(..., 0, 0, )] = np.where((x5) > 0, np.where((x16) > 0, x14, np.where((x19 - 0.5) > 0, 6.283185307179586 + x14, np.where((x20 - 0.5) > 0, -x22, x14))), 0.0)
+        q[(..., 0, 0, )] = np.where((x5) > 0, np.where((x16) > 0, x13, np.where((x19 - 0.5) > 0, 6.283185307179586 + x13, np.where((x20 - 0.5) > 0, -x22, x13))), 0.0)
         q[(..., 0, 1, )] = np.where((x5) > 0, np.where((x25) > 0, x23, np.where((x28 - 0.5) > 0, x29, np.where((x31 - 0.5) > 0, x23 - 6.283185307179586, x23))), 0.0)
         q[(..., 0, 2, )] = x32
         q[(..., 0, 3, )] = np.where((x5) > 0, np.where((x38) > 0, x39, np.where((x42 - 0.5) > 0, x35, np.where((x43 - 0.5) > 0, -x37, x39))), 0.0)
-        q[(..., 1, 0, )] = np.where((x5) > 0, np.where((x48) > 0, x46, np.where((x49 - 0.5) > 0, 6.283185307179586 + x46, np.where((x50 - 0.5) > 0, -x51, x46))), 0.0)
+        q[(..., 1, 0, )] = np.where((x5) > 0, np.where((x48) > 0, x45, np.where((x49 - 0.5) > 0, 6.283185307179586 + x45, np.where((x50 - 0.5) > 0, -x51, x45))), 0.0)
         q[(..., 1, 1, )] = np.where((x5) > 0, np.where((x53) > 0, x52, np.where((x54 - 0.5) > 0, x55, np.where((x56 - 0.5) > 0, x52 - 6.283185307179586, x52))), 0.0)
         q[(..., 1, 2, )] = x32
         q[(..., 1, 3, )] = np.where((x5) > 0, np.where((x61) > 0, x62, np.where((x65 - 0.5) > 0, x58, np.where((x66 - 0.5) > 0, -x60, x62))), 0.0)
@@ -674,12 +672,11 @@ def ik_nearest(T, q_ref):
         x11 = 0.046153846153846156 + 1.5384615384615385 * x2
         x12 = np.arctan2(x10, x11)
         x13 = x7 - x12
-        x14 = x13
-        x16 = np.where(((x6 - x14) * (x14 + x6)) > 0, 1.0, 0.0) - 0.5
+        x16 = np.where(((x6 - x13) * (x13 + x6)) > 0, 1.0, 0.0) - 0.5
         x17 = IK_LIMIT_TOL - 5.410520681182422
         x18 = 7.155849933176751 + IK_LIMIT_TOL
-        x19 = np.where(((x17 - x14) * (x14 + x18)) > 0, 1.0, 0.0)
-        x20 = np.where(((x18 - x14) * (x14 + x17)) > 0, 1.0, 0.0)
+        x19 = np.where(((x17 - x13) * (x13 + x18)) > 0, 1.0, 0.0)
+        x20 = np.where(((x18 - x13) * (x13 + x17)) > 0, 1.0, 0.0)
         x21 = 6.283185307179586 - x7
         x22 = x12 + x21
         x23 = np.arctan2(x9, x3)
@@ -693,12 +690,12 @@ def ik_nearest(T, q_ref):
         x31 = np.where(((x23 + x30) * (x26 - x23)) > 0, 1.0, 0.0)
         x32 = np.where((x5) > 0, 0.387 - T[..., 11], 0.0)
         x33 = np.arctan2(T[..., 4], T[..., 0])
-        x34 = x14 - x33
+        x34 = x13 - x33
         x35 = x29 + x34
         x36 = x33 - x23
         x37 = x22 + x36
         x38 = np.where(((x35 + IK_LIMIT_TOL) * (x37 + IK_LIMIT_TOL)) > 0, 1.0, 0.0) - 0.5
-        x39 = x14 - x36
+        x39 = x13 - x36
         x40 = 12.566370614359172 + IK_LIMIT_TOL
         x41 = x23 + x34
         x42 = np.where(((IK_LIMIT_TOL - x39) * (x40 + x41)) > 0, 1.0, 0.0)
@@ -707,28 +704,26 @@ def ik_nearest(T, q_ref):
         x45 = 6.283185307179586 + q_ref[..., 3]
         x46 = np.arctan2(-x10, x11)
         x47 = x7 - x46
-        x48 = x47
-        x50 = np.where(((x6 - x48) * (x6 + x48)) > 0, 1.0, 0.0) - 0.5
-        x51 = np.where(((x17 - x48) * (x18 + x48)) > 0, 1.0, 0.0)
-        x52 = np.where(((x17 + x48) * (x18 - x48)) > 0, 1.0, 0.0)
+        x50 = np.where(((x6 - x47) * (x6 + x47)) > 0, 1.0, 0.0) - 0.5
+        x51 = np.where(((x17 - x47) * (x18 + x47)) > 0, 1.0, 0.0)
+        x52 = np.where(((x17 + x47) * (x18 - x47)) > 0, 1.0, 0.0)
         x53 = x21 + x46
         x54 = np.arctan2(-x9, x3)
         x55 = np.where(((x24 + x54) * (x24 - x54)) > 0, 1.0, 0.0) - 0.5
         x56 = np.where((-(x26 + x54) * (x27 + x54)) > 0, 1.0, 0.0)
         x57 = 6.283185307179586 + x54
         x58 = np.where(((x26 - x54) * (x30 + x54)) > 0, 1.0, 0.0)
-        x59 = x48 - x33
+        x59 = x47 - x33
         x60 = x57 + x59
         x61 = x33 - x54
         x62 = x53 + x61
         x63 = np.where(((x60 + IK_LIMIT_TOL) * (x62 + IK_LIMIT_TOL)) > 0, 1.0, 0.0) - 0.5
-        x64 = x48 - x61
+        x64 = x47 - x61
         x65 = x54 + x59
         x66 = np.where(((x40 + x65) * (IK_LIMIT_TOL - x64)) > 0, 1.0, 0.0)
         x67 = np.where(((x40 - x64) * (x65 + IK_LIMIT_TOL)) > 0, 1.0, 0.0)
-        x68 = np.where((x5) > 0, np.where((x16) > 0, x14, np.where((x19 - 0.5) > 0, 6.283185307179586 + x14, np.where((x20 - 0.5) > 0, -x22, x14))), 0.0)
+        x68 = np.where((x5) > 0, np.where((x16) > 0, x13, np.where((x19 - 0.5) > 0, 6.283185307179586 + x13, np.where((x20 - 0.5) > 0, -x22, x13))), 0.0)
         x69 = np.where((x5) > 0, np.where((x25) > 0, x23, np.where((x28 - 0.5) > 0, x29, np.where((x31 - 0.5) > 0, x23 - 6.283185307179586, x23))), 0.0)
-        x70 = x32
         x71 = np.where((x5) > 0, np.where((x38) > 0, x39, np.where((x42 - 0.5) > 0, x35, np.where((x43 - 0.5) > 0, -x37, x39))), 0.0)
         x72 = x71 + IK_LIMIT_TOL
         x73 = x71 - q_ref[..., 3]
@@ -742,15 +737,15 @@ def ik_nearest(T, q_ref):
         x81 = x80 - q_ref[..., 3]
         x82 = x68 - q_ref[..., 0]
         x83 = x69 - q_ref[..., 1]
-        x84 = x70 - q_ref[..., 2]
+        x84 = x32 - q_ref[..., 2]
         x85 = np.where((x78 - 0.5) > 0, x81 * x81 + x82 * x82 + x83 * x83 + x84 * x84, 1e+30)
         x86 = 1e+30 - x85
         x87 = np.where((x86) > 0, x68, 0.0)
         x88 = np.where((x86) > 0, x69, 0.0)
-        x89 = np.where((x86) > 0, x70, 0.0)
+        x89 = np.where((x86) > 0, x32, 0.0)
         x90 = np.where((x86) > 0, x80, 0.0)
         x91 = np.where((x86) > 0, x85, 1e+30)
-        x92 = np.where((x5) > 0, np.where((x50) > 0, x48, np.where((x51 - 0.5) > 0, 6.283185307179586 + x48, np.where((x52 - 0.5) > 0, -x53, x48))), 0.0)
+        x92 = np.where((x5) > 0, np.where((x50) > 0, x47, np.where((x51 - 0.5) > 0, 6.283185307179586 + x47, np.where((x52 - 0.5) > 0, -x53, x47))), 0.0)
         x93 = np.where((x5) > 0, np.where((x55) > 0, x54, np.where((x56 - 0.5) > 0, x57, np.where((x58 - 0.5) > 0, x54 - 6.283185307179586, x54))), 0.0)
         x95 = np.where((x5) > 0, np.where((x63) > 0, x64, np.where((x66 - 0.5) > 0, x60, np.where((x67 - 0.5) > 0, -x62, x64))), 0.0)
         x96 = x95 + IK_LIMIT_TOL
@@ -769,7 +764,7 @@ def ik_nearest(T, q_ref):
         x110 = x91 - x109
         x111 = np.where((x110) > 0, x92, x87)
         x112 = np.where((x110) > 0, x93, x88)
-        x113 = np.where((x110) > 0, x70, x89)
+        x113 = np.where((x110) > 0, x32, x89)
         x114 = np.where((x110) > 0, x104, x90)
         x115 = np.where((x110) > 0, x109, x91)
         x116 = np.where((5e+29 - x115) > 0, 1.0, 0.0)
@@ -948,7 +943,6 @@ def inverse_dynamics(q, qd, qdd):
     qdd = _batch("qdd", qdd, 4)
     batch = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], qdd.shape[:-1], )
     x0 = qdd[..., 0] + qdd[..., 1]
-    x1 = x0
     x2 = 0.325 * np.cos(q[..., 1])
     x3 = qd[..., 0] * qd[..., 0]
     x4 = np.sin(q[..., 1])
@@ -957,10 +951,10 @@ def inverse_dynamics(q, qd, qdd):
     x7 = x6 + 0.275 * x0
     x8 = qd[..., 0] + qd[..., 1]
     x9 = x8 * x8
-    x10 = 7.8125e-05 * (qdd[..., 3] - x1)
-    x11 = 0.4125 * x6 + 0.077225 * x1 + 0.275 * x7 - x10
+    x10 = 7.8125e-05 * (qdd[..., 3] - x0)
+    x11 = 0.4125 * x6 + 0.077225 * x0 + 0.275 * x7 - x10
     tau = np.zeros(batch + (4,))
-    tau[(..., 0, )] = x11 + x2 * (0.4125 * x1 + x7) + x5 * (0.325 * x4 * qdd[..., 0] - 0.6875 * x9 - x2 * x3) + 0.4955833333333333 * qdd[..., 0]
+    tau[(..., 0, )] = x11 + x2 * (0.4125 * x0 + x7) + x5 * (0.325 * x4 * qdd[..., 0] - 0.6875 * x9 - x2 * x3) + 0.4955833333333333 * qdd[..., 0]
     tau[(..., 1, )] = x11
     tau[(..., 2, )] = qdd[..., 2] - 9.81
     tau[(..., 3, )] = x10
@@ -987,20 +981,19 @@ def forward_dynamics(q, qd, tau):
         x10 = 1.0
         x11 = (-7.8125e-05)
         x14 = 7.8125e-05
-        x18 = x5
-        x19 = 1.0 / x18
+        x19 = 1.0 / x5
         x20 = x6 * x19
-        x21 = x18 * x20
+        x21 = x5 * x20
         x22 = x8 * x19
         x23 = x11 * x19
-        x24 = x7 - x18 * x20 * x20
+        x24 = x7 - x5 * x20 * x20
         x25 = 1.0 / x24
         x26 = x25 * (x8 - x21 * x22)
         x27 = x25 * (x11 - x21 * x23)
-        x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26
+        x28 = x10 - x5 * x22 * x22 - x24 * x26 * x26
         x29 = 1.0 / x28
-        x30 = x29 * (x8 - x18 * x22 * x23 - x24 * x26 * x27)
-        x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30
+        x30 = x29 * (x8 - x5 * x22 * x23 - x24 * x26 * x27)
+        x31 = x14 - x5 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30
         x1 = qd[..., 0] * qd[..., 0]
         x2 = np.sin(q[..., 1])
         x3 = x1 * x2
@@ -1009,14 +1002,13 @@ def forward_dynamics(q, qd, tau):
         x16 = tau[..., 0] + 0.325 * x2 * (0.6875 * x15 * x15 + 0.325 * x0 * x1) - x4 - 0.105625 * x0 * x3
         x17 = tau[..., 3]
         x32 = 1.0 / x31
-        x33 = x16
-        x34 = tau[..., 1] - x4 - x20 * x33
-        x35 = 9.81 + tau[..., 2] - x22 * x33 - x26 * x34
-        x36 = x17 - x23 * x33 - x27 * x34 - x30 * x35
+        x34 = tau[..., 1] - x4 - x20 * x16
+        x35 = 9.81 + tau[..., 2] - x22 * x16 - x26 * x34
+        x36 = x17 - x23 * x16 - x27 * x34 - x30 * x35
         x37 = x32 * x36
         x38 = x29 * x35 - x30 * x37
         x39 = x25 * x34 - x26 * x38 - x27 * x37
-        x40 = x19 * x33 - x20 * x39 - x22 * x38 - x23 * x37
+        x40 = x19 * x16 - x20 * x39 - x22 * x38 - x23 * x37
         qdd = np.zeros(batch + (4,))
         qdd[(..., 0, )] = x40
         qdd[(..., 1, )] = x39
@@ -1030,7 +1022,7 @@ def forward_dynamics(q, qd, tau):
     status = np.where(x31 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x28 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x18 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x5 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -1093,10 +1085,8 @@ def mass_matrix_param(q, params):
     x3 = x0 * params[..., 45] + x1 * params[..., 46]
     x4 = np.sin(q[..., 1])
     x5 = np.cos(q[..., 1])
-    x6 = x2
-    x7 = x3
-    x8 = x6 + params[..., 32]
-    x9 = x7 + params[..., 33]
+    x8 = x2 + params[..., 32]
+    x9 = x3 + params[..., 33]
     x10 = params[..., 35] + params[..., 48]
     x11 = x10 + params[..., 22]
     x12 = x8 + params[..., 19]
@@ -1104,13 +1094,12 @@ def mass_matrix_param(q, params):
     x14 = x12 + 0.275 * x11
     x15 = x9 + params[..., 20]
     x16 = x14 * x5 + x15 * x4
-    x17 = x16
-    x19 = x13 + 0.325 * x17
-    x22 = -(params[..., 44] + 0.275 * x6)
-    x23 = x7 * x4 + x6 * x5
+    x19 = x13 + 0.325 * x16
+    x22 = -(params[..., 44] + 0.275 * x2)
+    x23 = x3 * x4 + x2 * x5
     x24 = x22 - 0.325 * x23
     A = np.zeros(batch + (4, 4))
-    A[(..., 0, 0, )] = x13 + params[..., 10] + params[..., 5] + 0.65 * (x17 + params[..., 6]) + 0.105625 * (x11 + params[..., 9])
+    A[(..., 0, 0, )] = x13 + params[..., 10] + params[..., 5] + 0.65 * (x16 + params[..., 6]) + 0.105625 * (x11 + params[..., 9])
     A[(..., 0, 1, )] = x19
     A[(..., 0, 2, )] = 0.0
     A[(..., 0, 3, )] = x24
@@ -1289,43 +1278,35 @@ def forward_dynamics_param(q, qd, tau, params):
         x2 = x0 * params[..., 46] - x1 * params[..., 45]
         x3 = x0 * params[..., 45] + x1 * params[..., 46]
         x4 = params[..., 35] + params[..., 48]
-        x5 = x4
         x6 = params[..., 19] + 0.275 * params[..., 22]
         x7 = np.sin(q[..., 1])
         x8 = np.cos(q[..., 1])
-        x10 = x2
-        x11 = x3
-        x12 = params[..., 32] - x10
-        x13 = x11 + params[..., 33]
-        x14 = x5 + params[..., 22]
+        x12 = params[..., 32] - x2
+        x13 = x3 + params[..., 33]
+        x14 = x4 + params[..., 22]
         x15 = params[..., 18] + params[..., 31] + params[..., 44] + 0.55 * (x12 + params[..., 19]) + 0.075625 * x14
-        x16 = x12 + x6 + 0.275 * x5
+        x16 = x12 + x6 + 0.275 * x4
         x17 = x13 + params[..., 20]
         x18 = x16 * x8 + x17 * x7
-        x19 = x18
-        x21 = x15 + 0.325 * x19
-        x23 = 0.275 * x10 - params[..., 44]
-        x24 = x10 * x8 - x7 * x3
+        x21 = x15 + 0.325 * x18
+        x23 = 0.275 * x2 - params[..., 44]
+        x24 = x2 * x8 - x7 * x3
         x25 = x23 + 0.325 * x24
-        x46 = x15 + params[..., 10] + params[..., 5] + 0.65 * (x19 + params[..., 6]) + 0.105625 * (x14 + params[..., 9])
-        x47 = x21
+        x46 = x15 + params[..., 10] + params[..., 5] + 0.65 * (x18 + params[..., 6]) + 0.105625 * (x14 + params[..., 9])
         x48 = 0.0
-        x50 = x25
-        x51 = x23
-        x54 = x46
-        x55 = 1.0 / x54
-        x56 = x47 * x55
-        x57 = x54 * x56
+        x55 = 1.0 / x46
+        x56 = x21 * x55
+        x57 = x46 * x56
         x58 = x48 * x55
-        x59 = x50 * x55
-        x60 = x15 + params[..., 23] - x54 * x56 * x56
+        x59 = x25 * x55
+        x60 = x15 + params[..., 23] - x46 * x56 * x56
         x61 = 1.0 / x60
         x62 = x61 * (x48 - x57 * x58)
-        x63 = x61 * (x51 - x57 * x59)
-        x64 = x5 + params[..., 36] - x54 * x58 * x58 - x60 * x62 * x62
+        x63 = x61 * (x23 - x57 * x59)
+        x64 = x4 + params[..., 36] - x46 * x58 * x58 - x60 * x62 * x62
         x65 = 1.0 / x64
-        x66 = x65 * (x48 - x54 * x58 * x59 - x60 * x62 * x63)
-        x67 = params[..., 44] + params[..., 49] - x54 * x59 * x59 - x60 * x63 * x63 - x64 * x66 * x66
+        x66 = x65 * (x48 - x46 * x58 * x59 - x60 * x62 * x63)
+        x67 = params[..., 44] + params[..., 49] - x46 * x59 * x59 - x60 * x63 * x63 - x64 * x66 * x66
         x9 = qd[..., 0] * qd[..., 0]
         x26 = 0.325 * x9
         x27 = qd[..., 0] + qd[..., 1]
@@ -1349,14 +1330,13 @@ def forward_dynamics_param(q, qd, tau, params):
         x45 = x44 + 0.325 * (x8 * x43 - x7 * x42)
         x53 = tau[..., 0] - x45 - params[..., 11] * qd[..., 0] - params[..., 12] * np.sign(qd[..., 0])
         x68 = 1.0 / x67
-        x69 = x53
-        x70 = tau[..., 1] - x44 - x56 * x69 - params[..., 24] * qd[..., 1] - params[..., 25] * np.sign(qd[..., 1])
-        x71 = tau[..., 2] + x40 - x58 * x69 - x62 * x70 - params[..., 37] * qd[..., 2] - params[..., 38] * np.sign(qd[..., 2])
-        x72 = tau[..., 3] - x38 - x59 * x69 - x63 * x70 - x66 * x71 - params[..., 50] * qd[..., 3] - params[..., 51] * np.sign(qd[..., 3])
+        x70 = tau[..., 1] - x44 - x56 * x53 - params[..., 24] * qd[..., 1] - params[..., 25] * np.sign(qd[..., 1])
+        x71 = tau[..., 2] + x40 - x58 * x53 - x62 * x70 - params[..., 37] * qd[..., 2] - params[..., 38] * np.sign(qd[..., 2])
+        x72 = tau[..., 3] - x38 - x59 * x53 - x63 * x70 - x66 * x71 - params[..., 50] * qd[..., 3] - params[..., 51] * np.sign(qd[..., 3])
         x73 = x68 * x72
         x74 = x65 * x71 - x66 * x73
         x75 = x61 * x70 - x62 * x74 - x63 * x73
-        x76 = x55 * x69 - x56 * x75 - x58 * x74 - x59 * x73
+        x76 = x55 * x53 - x56 * x75 - x58 * x74 - x59 * x73
         qdd = np.zeros(batch + (4,))
         qdd[(..., 0, )] = x76
         qdd[(..., 1, )] = x75
@@ -1370,7 +1350,7 @@ def forward_dynamics_param(q, qd, tau, params):
     status = np.where(x67 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x64 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x60 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x54 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x46 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -1888,20 +1868,19 @@ def mass_matrix_inverse(q):
         x6 = 1.0
         x7 = (-7.8125e-05)
         x10 = 7.8125e-05
-        x11 = x1
-        x12 = 1.0 / x11
+        x12 = 1.0 / x1
         x13 = x2 * x12
-        x14 = x11 * x13
+        x14 = x1 * x13
         x15 = x4 * x12
         x16 = x7 * x12
-        x17 = x3 - x11 * x13 * x13
+        x17 = x3 - x1 * x13 * x13
         x18 = 1.0 / x17
         x19 = x18 * (x4 - x14 * x15)
         x20 = x18 * (x7 - x14 * x16)
-        x21 = x6 - x11 * x15 * x15 - x17 * x19 * x19
+        x21 = x6 - x1 * x15 * x15 - x17 * x19 * x19
         x22 = 1.0 / x21
-        x23 = x22 * (x4 - x11 * x15 * x16 - x17 * x19 * x20)
-        x24 = x10 - x11 * x16 * x16 - x17 * x20 * x20 - x21 * x23 * x23
+        x23 = x22 * (x4 - x1 * x15 * x16 - x17 * x19 * x20)
+        x24 = x10 - x1 * x16 * x16 - x17 * x20 * x20 - x21 * x23 * x23
         x25 = 1.0 / x24
         x26 = x13 * x19 - x15
         x27 = x26 * x22
@@ -1912,27 +1891,25 @@ def mass_matrix_inverse(q):
         x32 = x12 + x18 * x13 * x13 + x22 * x26 * x26 + x25 * x28 * x28
         x33 = x29 * x30 - x27 * x19 - x13 * x18
         x34 = x27 - x29 * x23
-        x35 = x29
         x36 = x18 + x22 * x19 * x19 + x25 * x30 * x30
         x37 = -(x31 * x23 + x19 * x22)
-        x38 = x31
         x39 = x22 + x25 * x23 * x23
         x40 = -x23 * x25
         Ainv = np.zeros(batch + (4, 4))
         Ainv[(..., 0, 0, )] = x32
         Ainv[(..., 0, 1, )] = x33
         Ainv[(..., 0, 2, )] = x34
-        Ainv[(..., 0, 3, )] = x35
+        Ainv[(..., 0, 3, )] = x29
         Ainv[(..., 1, 0, )] = x33
         Ainv[(..., 1, 1, )] = x36
         Ainv[(..., 1, 2, )] = x37
-        Ainv[(..., 1, 3, )] = x38
+        Ainv[(..., 1, 3, )] = x31
         Ainv[(..., 2, 0, )] = x34
         Ainv[(..., 2, 1, )] = x37
         Ainv[(..., 2, 2, )] = x39
         Ainv[(..., 2, 3, )] = x40
-        Ainv[(..., 3, 0, )] = x35
-        Ainv[(..., 3, 1, )] = x38
+        Ainv[(..., 3, 0, )] = x29
+        Ainv[(..., 3, 1, )] = x31
         Ainv[(..., 3, 2, )] = x40
         Ainv[(..., 3, 3, )] = x25
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
@@ -1943,7 +1920,7 @@ def mass_matrix_inverse(q):
     status = np.where(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x21 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x17 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x11 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x1 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -2035,20 +2012,19 @@ def forward_dynamics_derivatives(q, qd, tau):
         x19 = 1.0
         x20 = (-7.8125e-05)
         x23 = 7.8125e-05
-        x24 = x14
-        x25 = 1.0 / x24
+        x25 = 1.0 / x14
         x26 = x15 * x25
-        x27 = x24 * x26
+        x27 = x14 * x26
         x28 = x17 * x25
         x29 = x20 * x25
-        x30 = x16 - x24 * x26 * x26
+        x30 = x16 - x14 * x26 * x26
         x31 = 1.0 / x30
         x32 = x31 * (x17 - x27 * x28)
         x33 = x31 * (x20 - x27 * x29)
-        x34 = x19 - x24 * x28 * x28 - x30 * x32 * x32
+        x34 = x19 - x14 * x28 * x28 - x30 * x32 * x32
         x35 = 1.0 / x34
-        x36 = x35 * (x17 - x30 * x32 * x33 - x24 * x28 * x29)
-        x37 = x23 - x24 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36
+        x36 = x35 * (x17 - x30 * x32 * x33 - x14 * x28 * x29)
+        x37 = x23 - x14 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36
         x2 = qd[..., 0] * qd[..., 0]
         x3 = np.sin(q[..., 1])
         x4 = 0.2234375 * x3
@@ -2071,25 +2047,21 @@ def forward_dynamics_derivatives(q, qd, tau):
         x45 = x25 + x31 * x26 * x26 + x35 * x39 * x39 + x38 * x41 * x41
         x46 = x42 * x43 + x26 * x31 - x40 * x32
         x47 = x40 + x42 * x36
-        x48 = x42
         x49 = x31 + x35 * x32 * x32 + x38 * x43 * x43
         x50 = x44 * x36 - x32 * x35
-        x51 = x44
         x52 = x35 + x38 * x36 * x36
         x53 = -x36 * x38
         x54 = tau[..., 0] + x9 * x10 - x5 - 0.105625 * x0 * x2 * x3
         x55 = tau[..., 1] - x5
         x56 = 9.81 + tau[..., 2]
-        x57 = x54 * x45 + x48 * tau[..., 3] - x55 * x46 - x56 * x47
+        x57 = x54 * x45 + x42 * tau[..., 3] - x55 * x46 - x56 * x47
         x58 = x1 * x2 - x4 * x57
-        x59 = x55 * x49 + x56 * x50 - x54 * x46 - x51 * tau[..., 3]
+        x59 = x55 * x49 + x56 * x50 - x54 * x46 - x44 * tau[..., 3]
         x60 = x55 * x50 + x56 * x52 + x53 * tau[..., 3] - x54 * x47
-        x61 = x54 * x48 + x56 * x53 + x38 * tau[..., 3] - x55 * x51
+        x61 = x54 * x42 + x56 * x53 + x38 * tau[..., 3] - x55 * x44
         x62 = x58 + x6 * (x7 - x9) - x10 * (0.6875 * (x57 + x59))
-        x63 = x58
         x64 = x11 + 0.21125 * x12 * x3 - x10 * (x13 + 0.65 * x12)
         x65 = x10 * x13
-        x66 = x11
         qdd = np.zeros(batch + (4,))
         qdd[(..., 0, )] = x57
         qdd[(..., 1, )] = x59
@@ -2097,53 +2069,53 @@ def forward_dynamics_derivatives(q, qd, tau):
         qdd[(..., 3, )] = x61
         dqdd_dq = np.zeros(batch + (4, 4))
         dqdd_dq[(..., 0, 0, )] = 0.0
-        dqdd_dq[(..., 0, 1, )] = x63 * x46 - x62 * x45
+        dqdd_dq[(..., 0, 1, )] = x58 * x46 - x62 * x45
         dqdd_dq[(..., 0, 2, )] = 0.0
         dqdd_dq[(..., 0, 3, )] = 0.0
         dqdd_dq[(..., 1, 0, )] = 0.0
-        dqdd_dq[(..., 1, 1, )] = x62 * x46 - x63 * x49
+        dqdd_dq[(..., 1, 1, )] = x62 * x46 - x58 * x49
         dqdd_dq[(..., 1, 2, )] = 0.0
         dqdd_dq[(..., 1, 3, )] = 0.0
         dqdd_dq[(..., 2, 0, )] = 0.0
-        dqdd_dq[(..., 2, 1, )] = x62 * x47 - x63 * x50
+        dqdd_dq[(..., 2, 1, )] = x62 * x47 - x58 * x50
         dqdd_dq[(..., 2, 2, )] = 0.0
         dqdd_dq[(..., 2, 3, )] = 0.0
         dqdd_dq[(..., 3, 0, )] = 0.0
-        dqdd_dq[(..., 3, 1, )] = x63 * x51 - x62 * x48
+        dqdd_dq[(..., 3, 1, )] = x58 * x44 - x62 * x42
         dqdd_dq[(..., 3, 2, )] = 0.0
         dqdd_dq[(..., 3, 3, )] = 0.0
         dqdd_dqd = np.zeros(batch + (4, 4))
-        dqdd_dqd[(..., 0, 0, )] = x66 * x46 - x64 * x45
+        dqdd_dqd[(..., 0, 0, )] = x11 * x46 - x64 * x45
         dqdd_dqd[(..., 0, 1, )] = x65 * x45
         dqdd_dqd[(..., 0, 2, )] = 0.0
         dqdd_dqd[(..., 0, 3, )] = 0.0
-        dqdd_dqd[(..., 1, 0, )] = x64 * x46 - x66 * x49
+        dqdd_dqd[(..., 1, 0, )] = x64 * x46 - x11 * x49
         dqdd_dqd[(..., 1, 1, )] = -x65 * x46
         dqdd_dqd[(..., 1, 2, )] = 0.0
         dqdd_dqd[(..., 1, 3, )] = 0.0
-        dqdd_dqd[(..., 2, 0, )] = x64 * x47 - x66 * x50
+        dqdd_dqd[(..., 2, 0, )] = x64 * x47 - x11 * x50
         dqdd_dqd[(..., 2, 1, )] = -x65 * x47
         dqdd_dqd[(..., 2, 2, )] = 0.0
         dqdd_dqd[(..., 2, 3, )] = 0.0
-        dqdd_dqd[(..., 3, 0, )] = x66 * x51 - x64 * x48
-        dqdd_dqd[(..., 3, 1, )] = x65 * x48
+        dqdd_dqd[(..., 3, 0, )] = x11 * x44 - x64 * x42
+        dqdd_dqd[(..., 3, 1, )] = x65 * x42
         dqdd_dqd[(..., 3, 2, )] = 0.0
         dqdd_dqd[(..., 3, 3, )] = 0.0
         Ainv = np.zeros(batch + (4, 4))
         Ainv[(..., 0, 0, )] = x45
         Ainv[(..., 0, 1, )] = -x46
         Ainv[(..., 0, 2, )] = -x47
-        Ainv[(..., 0, 3, )] = x48
+        Ainv[(..., 0, 3, )] = x42
         Ainv[(..., 1, 0, )] = -x46
         Ainv[(..., 1, 1, )] = x49
         Ainv[(..., 1, 2, )] = x50
-        Ainv[(..., 1, 3, )] = -x51
+        Ainv[(..., 1, 3, )] = -x44
         Ainv[(..., 2, 0, )] = -x47
         Ainv[(..., 2, 1, )] = x50
         Ainv[(..., 2, 2, )] = x52
         Ainv[(..., 2, 3, )] = x53
-        Ainv[(..., 3, 0, )] = x48
-        Ainv[(..., 3, 1, )] = -x51
+        Ainv[(..., 3, 0, )] = x42
+        Ainv[(..., 3, 1, )] = -x44
         Ainv[(..., 3, 2, )] = x53
         Ainv[(..., 3, 3, )] = x38
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
@@ -2154,7 +2126,7 @@ def forward_dynamics_derivatives(q, qd, tau):
     status = np.where(x37 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x34 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x30 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x14 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -2188,20 +2160,19 @@ def step(q, qd, tau, dt):
         x10 = 1.0
         x11 = (-7.8125e-05)
         x14 = 7.8125e-05
-        x18 = x5
-        x19 = 1.0 / x18
+        x19 = 1.0 / x5
         x20 = x6 * x19
-        x21 = x18 * x20
+        x21 = x5 * x20
         x22 = x8 * x19
         x23 = x11 * x19
-        x24 = x7 - x18 * x20 * x20
+        x24 = x7 - x5 * x20 * x20
         x25 = 1.0 / x24
         x26 = x25 * (x8 - x21 * x22)
         x27 = x25 * (x11 - x21 * x23)
-        x28 = x10 - x18 * x22 * x22 - x24 * x26 * x26
+        x28 = x10 - x5 * x22 * x22 - x24 * x26 * x26
         x29 = 1.0 / x28
-        x30 = x29 * (x8 - x18 * x22 * x23 - x24 * x26 * x27)
-        x31 = x14 - x18 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30
+        x30 = x29 * (x8 - x5 * x22 * x23 - x24 * x26 * x27)
+        x31 = x14 - x5 * x23 * x23 - x24 * x27 * x27 - x28 * x30 * x30
         x1 = qd[..., 0] * qd[..., 0]
         x2 = np.sin(q[..., 1])
         x3 = x1 * x2
@@ -2210,14 +2181,13 @@ def step(q, qd, tau, dt):
         x16 = tau[..., 0] + 0.325 * x2 * (0.6875 * x15 * x15 + 0.325 * x0 * x1) - x4 - 0.105625 * x0 * x3
         x17 = tau[..., 3]
         x32 = 1.0 / x31
-        x33 = x16
-        x34 = tau[..., 1] - x4 - x20 * x33
-        x35 = 9.81 + tau[..., 2] - x22 * x33 - x26 * x34
-        x36 = x17 - x23 * x33 - x27 * x34 - x30 * x35
+        x34 = tau[..., 1] - x4 - x20 * x16
+        x35 = 9.81 + tau[..., 2] - x22 * x16 - x26 * x34
+        x36 = x17 - x23 * x16 - x27 * x34 - x30 * x35
         x37 = x32 * x36
         x38 = x29 * x35 - x30 * x37
         x39 = x25 * x34 - x26 * x38 - x27 * x37
-        x40 = x19 * x33 - x20 * x39 - x22 * x38 - x23 * x37
+        x40 = x19 * x16 - x20 * x39 - x22 * x38 - x23 * x37
         x41 = qd[..., 0] + x40 * dt[..., 0]
         x42 = qd[..., 1] + x39 * dt[..., 0]
         x43 = qd[..., 2] + x38 * dt[..., 0]
@@ -2240,7 +2210,7 @@ def step(q, qd, tau, dt):
     status = np.where(x31 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x28 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x18 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x5 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -2277,20 +2247,19 @@ def step_derivatives(q, qd, tau, dt):
         x19 = 1.0
         x20 = (-7.8125e-05)
         x23 = 7.8125e-05
-        x24 = x14
-        x25 = 1.0 / x24
+        x25 = 1.0 / x14
         x26 = x15 * x25
-        x27 = x24 * x26
+        x27 = x14 * x26
         x28 = x17 * x25
         x29 = x20 * x25
-        x30 = x16 - x24 * x26 * x26
+        x30 = x16 - x14 * x26 * x26
         x31 = 1.0 / x30
         x32 = x31 * (x17 - x27 * x28)
         x33 = x31 * (x20 - x27 * x29)
-        x34 = x19 - x24 * x28 * x28 - x30 * x32 * x32
+        x34 = x19 - x14 * x28 * x28 - x30 * x32 * x32
         x35 = 1.0 / x34
-        x36 = x35 * (x17 - x24 * x28 * x29 - x30 * x32 * x33)
-        x37 = x23 - x24 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36
+        x36 = x35 * (x17 - x14 * x28 * x29 - x30 * x32 * x33)
+        x37 = x23 - x14 * x29 * x29 - x30 * x33 * x33 - x34 * x36 * x36
         x2 = qd[..., 0] * qd[..., 0]
         x3 = np.sin(q[..., 1])
         x4 = 0.2234375 * x3
@@ -2316,60 +2285,49 @@ def step_derivatives(q, qd, tau, dt):
         x48 = x47 * dt[..., 0]
         x49 = x40 - x42 * x36
         x50 = x49 * dt[..., 0]
-        x51 = x42
-        x52 = x51 * dt[..., 0]
+        x52 = x42 * dt[..., 0]
         x53 = x31 + x35 * x32 * x32 + x38 * x43 * x43
         x54 = -(x44 * x36 + x32 * x35)
         x55 = x54 * dt[..., 0]
-        x56 = x44
-        x57 = x56 * dt[..., 0]
+        x57 = x44 * dt[..., 0]
         x58 = x35 + x38 * x36 * x36
         x59 = -x36 * x38
         x60 = x59 * dt[..., 0]
         x61 = tau[..., 0] + x9 * x10 - x5 - 0.105625 * x0 * x2 * x3
         x62 = tau[..., 1] - x5
         x63 = 9.81 + tau[..., 2]
-        x64 = x61 * x45 + x62 * x47 + x63 * x49 + x51 * tau[..., 3]
+        x64 = x61 * x45 + x62 * x47 + x63 * x49 + x42 * tau[..., 3]
         x65 = x1 * x2 - x4 * x64
-        x66 = x61 * x47 + x62 * x53 + x63 * x54 + x56 * tau[..., 3]
+        x66 = x61 * x47 + x62 * x53 + x63 * x54 + x44 * tau[..., 3]
         x67 = x61 * x49 + x62 * x54 + x63 * x58 + x59 * tau[..., 3]
-        x68 = x61 * x51 + x62 * x56 + x63 * x59 + x38 * tau[..., 3]
+        x68 = x61 * x42 + x62 * x44 + x63 * x59 + x38 * tau[..., 3]
         x69 = x65 + x6 * (x7 - x9) - x10 * (0.6875 * (x64 + x66))
-        x70 = x65
         x71 = x11 + 0.21125 * x12 * x3 - x10 * (x13 + 0.65 * x12)
         x72 = x10 * x13
-        x73 = x11
         x74 = qd[..., 0] + dt[..., 0] * x64
         x75 = qd[..., 1] + dt[..., 0] * x66
         x76 = qd[..., 2] + dt[..., 0] * x67
         x77 = qd[..., 3] + dt[..., 0] * x68
-        x78 = -dt[..., 0] * (x69 * x45 + x70 * x47)
-        x79 = 1.0 - dt[..., 0] * (x71 * x45 + x73 * x47)
+        x78 = -dt[..., 0] * (x69 * x45 + x65 * x47)
+        x79 = 1.0 - dt[..., 0] * (x71 * x45 + x11 * x47)
         x80 = x46 * x72
-        x81 = -dt[..., 0] * (x69 * x47 + x70 * x53)
+        x81 = -dt[..., 0] * (x69 * x47 + x65 * x53)
         x82 = 1.0 + x48 * x72
-        x83 = -dt[..., 0] * (x71 * x47 + x73 * x53)
-        x84 = -dt[..., 0] * (x69 * x49 + x70 * x54)
-        x85 = -dt[..., 0] * (x71 * x49 + x73 * x54)
+        x83 = -dt[..., 0] * (x71 * x47 + x11 * x53)
+        x84 = -dt[..., 0] * (x69 * x49 + x65 * x54)
+        x85 = -dt[..., 0] * (x71 * x49 + x11 * x54)
         x86 = x50 * x72
-        x87 = -dt[..., 0] * (x69 * x51 + x70 * x56)
-        x88 = -dt[..., 0] * (x71 * x51 + x73 * x56)
+        x87 = -dt[..., 0] * (x69 * x42 + x65 * x44)
+        x88 = -dt[..., 0] * (x71 * x42 + x11 * x44)
         x89 = x52 * x72
-        x90 = x46
-        x91 = x48
-        x92 = x91 * dt[..., 0]
+        x92 = x48 * dt[..., 0]
         x93 = x53 * dt[..., 0]
-        x94 = x50
-        x95 = x94 * dt[..., 0]
-        x96 = x55
-        x97 = x96 * dt[..., 0]
+        x95 = x50 * dt[..., 0]
+        x97 = x55 * dt[..., 0]
         x98 = x58 * dt[..., 0]
-        x99 = x52
-        x100 = x99 * dt[..., 0]
-        x101 = x57
-        x102 = x101 * dt[..., 0]
-        x103 = x60
-        x104 = x103 * dt[..., 0]
+        x100 = x52 * dt[..., 0]
+        x102 = x57 * dt[..., 0]
+        x104 = x60 * dt[..., 0]
         x105 = x38 * dt[..., 0]
         q_next = np.zeros(batch + (4,))
         q_next[(..., 0, )] = q[..., 0] + x74 * dt[..., 0]
@@ -2447,7 +2405,7 @@ def step_derivatives(q, qd, tau, dt):
         Fx[(..., 7, 6, )] = 0.0
         Fx[(..., 7, 7, )] = 1.0
         Fu = np.zeros(batch + (8, 4))
-        Fu[(..., 0, 0, )] = x90 * dt[..., 0]
+        Fu[(..., 0, 0, )] = x46 * dt[..., 0]
         Fu[(..., 0, 1, )] = x92
         Fu[(..., 0, 2, )] = x95
         Fu[(..., 0, 3, )] = x100
@@ -2463,21 +2421,21 @@ def step_derivatives(q, qd, tau, dt):
         Fu[(..., 3, 1, )] = x102
         Fu[(..., 3, 2, )] = x104
         Fu[(..., 3, 3, )] = x105 * dt[..., 0]
-        Fu[(..., 4, 0, )] = x90
-        Fu[(..., 4, 1, )] = x91
-        Fu[(..., 4, 2, )] = x94
-        Fu[(..., 4, 3, )] = x99
-        Fu[(..., 5, 0, )] = x91
+        Fu[(..., 4, 0, )] = x46
+        Fu[(..., 4, 1, )] = x48
+        Fu[(..., 4, 2, )] = x50
+        Fu[(..., 4, 3, )] = x52
+        Fu[(..., 5, 0, )] = x48
         Fu[(..., 5, 1, )] = x93
-        Fu[(..., 5, 2, )] = x96
-        Fu[(..., 5, 3, )] = x101
-        Fu[(..., 6, 0, )] = x94
-        Fu[(..., 6, 1, )] = x96
+        Fu[(..., 5, 2, )] = x55
+        Fu[(..., 5, 3, )] = x57
+        Fu[(..., 6, 0, )] = x50
+        Fu[(..., 6, 1, )] = x55
         Fu[(..., 6, 2, )] = x98
-        Fu[(..., 6, 3, )] = x103
-        Fu[(..., 7, 0, )] = x99
-        Fu[(..., 7, 1, )] = x101
-        Fu[(..., 7, 2, )] = x103
+        Fu[(..., 6, 3, )] = x60
+        Fu[(..., 7, 0, )] = x52
+        Fu[(..., 7, 1, )] = x57
+        Fu[(..., 7, 2, )] = x60
         Fu[(..., 7, 3, )] = x105
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1) & np.isfinite(tau).all(-1) & np.isfinite(dt).all(-1), batch)
@@ -2487,7 +2445,7 @@ def step_derivatives(q, qd, tau, dt):
     status = np.where(x37 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x34 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(x30 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-    status = np.where(x24 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x14 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -2528,15 +2486,12 @@ def model(q, qd):
     x13 = x12 + 0.325 * np.sin(q[..., 0])
     x14 = 0.152928125 + 0.2234375 * x0
     x15 = (-9.81)
-    x16 = x2
-    x17 = 0.325 * x16
+    x17 = 0.325 * x2
     x18 = qd[..., 0] + qd[..., 1]
     x19 = x18 * x18
     x20 = x1 * x17
-    x21 = x19
-    x22 = 0.275 * x21 + x0 * x17
-    x23 = x22
-    x24 = x23 + 0.4125 * x21
+    x22 = 0.275 * x19 + x0 * x17
+    x24 = x22 + 0.4125 * x19
     x25 = 0.6875 * x20
     x26 = x0 * x20 - x1 * x24
     x27 = x25 + 0.325 * x26
