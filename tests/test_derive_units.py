@@ -291,6 +291,25 @@ def test_a_column_independent_by_less_than_double_sees_is_a_base_column() -> Non
     assert found.coefficients[1] == {1: 1, 3: 2}  # column 3 is exactly twice column 1
 
 
+def test_base_parameter_solve_meets_fifty_digits_with_a_zero_pivot() -> None:
+    """The K solve keeps 50 digits for several right-hand sides at once, and pivots past a
+    zero on the diagonal (which plain elimination would divide by)."""
+    import mpmath
+
+    from derive.dynamics import base_parameters as bp
+
+    rng = np.random.default_rng(7)
+    with mpmath.workdps(bp.DIGITS):
+        A = [[mpmath.mpf(float(v)) for v in row] for row in rng.uniform(-1, 1, (6, 6))]
+        A[0][0] = mpmath.mpf(0)
+        B = [[mpmath.mpf(float(v)) for v in row] for row in rng.uniform(-1, 1, (6, 3))]
+        X = bp._solved([a + b for a, b in zip(A, B, strict=True)], 6)
+        for i in range(6):
+            for r in range(3):
+                residual = sum(A[i][j] * X[j][r] for j in range(6)) - B[i][r]
+                assert abs(residual) < mpmath.mpf("1e-45")
+
+
 def test_in_dependency_order_puts_each_step_after_what_it_reads() -> None:
     """A step named before the one it reads moves after it; the rest keep their order."""
     x, a, b, c, d = sp.symbols("x a b c d")

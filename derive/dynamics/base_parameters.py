@@ -101,16 +101,37 @@ def _combinations(
     rows = _independent(W64[:, columns].T)[0]
     if len(rows) < len(columns):
         rows = _independent(np.array(basis).T)[0]
-    A = mpmath.matrix([[W[i, j] for j in columns] for i in rows])
-    factors, pivots = mpmath.mp.LU_decomp(A.copy())  # once for every column
-    K = [
-        mpmath.mp.U_solve(
-            factors,
-            mpmath.mp.L_solve(factors, mpmath.matrix([W[i, d] for i in rows]), pivots),
-        )
-        for d in dependent
-    ]
-    return [[_exact(K[d][b]) for d in range(len(dependent))] for b in range(len(columns))]
+    entries = W.tolist()
+    system = [[entries[i][j] for j in columns] + [entries[i][d] for d in dependent] for i in rows]
+    K = _solved(system, len(columns))
+    return [[_exact(K[b][d]) for d in range(len(dependent))] for b in range(len(columns))]
+
+
+def _solved(system: list[list[mpmath.mpf]], size: int) -> list[list[mpmath.mpf]]:
+    """X with A X = B, for the augmented rows [A | B] of a square, regular A of `size`
+    columns: Gaussian elimination with partial pivoting on lists of mpf at the working
+    precision, every right-hand side at once (mpmath's matrices index through a dict, which
+    cost ten times the arithmetic here)."""
+    rows = [list(row) for row in system]
+    for k in range(size):
+        pivot = max(range(k, size), key=lambda i: abs(rows[i][k]))
+        rows[k], rows[pivot] = rows[pivot], rows[k]
+        head = rows[k]
+        inverse = 1 / head[k]
+        for row in rows[k + 1 :]:
+            factor = row[k] * inverse
+            if factor:
+                for j in range(k + 1, len(row)):
+                    row[j] -= factor * head[j]
+    solution = [[mpmath.mpf(0)] * (len(rows[0]) - size) for _ in range(size)]
+    for k in reversed(range(size)):
+        row = rows[k]
+        for r in range(len(row) - size):
+            value = row[size + r]
+            for j in range(k + 1, size):
+                value -= row[j] * solution[j][r]
+            solution[k][r] = value / row[k]
+    return solution
 
 
 def _sampled(
@@ -201,10 +222,12 @@ def _failing(
     """The first dependent column for which Y_D = Y_B K fails on a sampled row (to 1e-25 of
     the row's size), or None when every one holds."""
     Kf = [[mpmath.mpf(sp.N(k, DIGITS)) for k in row] for row in K]
-    scales = [max(1, max(abs(W[i, c]) for c in range(W.cols))) for i in range(W.rows)]
+    entries = W.tolist()
+    scales = [max(1, max(abs(value) for value in row)) for row in entries]
     for d, j in enumerate(dependent):
-        for i, scale in enumerate(scales):
-            combined = sum(W[i, c] * Kf[b][d] for b, c in enumerate(columns))
-            if abs(W[i, j] - combined) > SNAP * scale * 1e5:
+        weights = [(c, Kf[b][d]) for b, c in enumerate(columns)]
+        for row, scale in zip(entries, scales, strict=True):
+            combined = sum(row[c] * k for c, k in weights)
+            if abs(row[j] - combined) > SNAP * scale * 1e5:
                 return j
     return None
