@@ -1,7 +1,5 @@
 """`python -m derive ROBOT.yaml --out DIR`."""
 
-import sys
+from derive.cli.main import run_and_exit
 
-from derive.cli.main import main
-
-sys.exit(main())
+run_and_exit()

@@ -134,33 +134,12 @@ def generate(
     if precision not in ("double", "float"):
         raise ValueError(f"precision: expected double or float, got {precision!r}")
     start = time.perf_counter()
-    with _rare_collections():
+    with rare_collections():
         made, optimising = derive_functions(robot, only, progress, required)
-    derived = Derived(robot, source or robot.source_path, tuple(made))
-    derived_at = time.perf_counter()
-    printed: Printed = {}
-    files = render(derived, targets, printed, precision)
-    stack = None
-    if targets is None or "c" in targets:
-        # measured (and keyed) on the double header: -D<P>_REAL compiles both reals anyway
-        c_files = (
-            {path: text for path, text in files.items() if path.startswith("c/")}
-            if precision == "double"
-            else render(derived, targets=("c",), printed=printed)
-        )
-        stack = stack_usage.recorded(previous, c_files, robot.name)
-        if stack is None and not measure_stack:
-            progress.detail("stack use: not measured (--stack-usage measures it)")
-        elif stack is None:
-            progress.stage(f"measuring stack use with {stack_usage.COMPILER} ...")
-            stack = stack_usage.measure(c_files, robot.prefix)
-            if stack is None:
-                progress.warning(
-                    f"{stack_usage.COMPILER} could not compile {robot.name}'s C: stack "
-                    "use not measured, not stated in the manifest"
-                )
-        else:
-            progress.detail("stack use: the C is unchanged, the recorded figures kept")
+        derived = Derived(robot, source or robot.source_path, tuple(made))
+        derived_at = time.perf_counter()
+        with _frozen():
+            files, stack = _rendered(derived, targets, precision, previous, progress, measure_stack)
     entry = manifest_entry(derived, robot.source_sha256, stack)
     if only is not None:
         entry["only"] = sorted(f.spec.name for f in made)
@@ -179,6 +158,43 @@ def generate(
         tuple(sorted(every - set(files))),
         {robot.name: (derived_at - start, optimising, end - derived_at)},
     )
+
+
+def _rendered(
+    derived: Derived,
+    targets: Sequence[str] | None,
+    precision: str,
+    previous: Mapping[str, Any] | None,
+    progress: Progress,
+    measure_stack: bool,
+) -> tuple[dict[str, str], stack_usage.StackUsage | None]:
+    """generate's files, and the C's stack use: the previous entry's figures when the C is
+    unchanged, else measured when `measure_stack` (None when not measured)."""
+    robot = derived.robot
+    printed: Printed = {}
+    files = render(derived, targets, printed, precision)
+    if targets is not None and "c" not in targets:
+        return files, None
+    # measured (and keyed) on the double header: -D<P>_REAL compiles both reals anyway
+    c_files = (
+        {path: text for path, text in files.items() if path.startswith("c/")}
+        if precision == "double"
+        else render(derived, targets=("c",), printed=printed)
+    )
+    stack = stack_usage.recorded(previous, c_files, robot.name)
+    if stack is None and not measure_stack:
+        progress.detail("stack use: not measured (--stack-usage measures it)")
+    elif stack is None:
+        progress.stage(f"measuring stack use with {stack_usage.COMPILER} ...")
+        stack = stack_usage.measure(c_files, robot.prefix)
+        if stack is None:
+            progress.warning(
+                f"{stack_usage.COMPILER} could not compile {robot.name}'s C: stack "
+                "use not measured, not stated in the manifest"
+            )
+    else:
+        progress.detail("stack use: the C is unchanged, the recorded figures kept")
+    return files, stack
 
 
 def _without_inertia(robot: Robot) -> list[str]:
@@ -304,16 +320,31 @@ def _count(functions: int) -> str:
 
 
 @contextlib.contextmanager
-def _rare_collections() -> Iterator[None]:
+def rare_collections() -> Iterator[None]:
     """Python's cyclic garbage collector run every 50,000 net allocations instead of 700 (and
-    its older generations less often) while deriving: sympy makes millions of short-lived
-    objects and few cycles, so the default scans cost time and find little."""
+    its older generations less often) while deriving and writing: sympy makes millions of
+    short-lived objects and few cycles, so the default scans cost time and find little."""
     previous = gc.get_threshold()
     gc.set_threshold(50_000, 20, 100)
     try:
         yield
     finally:
         gc.set_threshold(*previous)
+
+
+@contextlib.contextmanager
+def _frozen() -> Iterator[None]:
+    """Every object alive now kept out of the collector's scans within the block: the
+    derivation's results (millions of IR nodes) live until the files are written. Not when
+    the caller has frozen objects of its own (unfreezing would release theirs too)."""
+    if gc.get_freeze_count():
+        yield
+        return
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 def previous_entries(out_dir: str | Path) -> dict[str, Any]:

@@ -52,6 +52,31 @@ def test_precision_is_the_headers_default_real(scara_fk: pipeline.Generated) -> 
     assert "#define SCARA_REAL double\n" in scara_fk.files["c/scara.h"]
 
 
+def test_generate_leaves_the_garbage_collector_as_it_found_it() -> None:
+    """generate runs the collector rarely and freezes its results while rendering; a caller's
+    thresholds and its own frozen objects are as they were afterwards, also when rendering
+    fails."""
+    import gc
+
+    robot = pipeline.load_robot_file(SCARA)
+    thresholds = gc.get_threshold()
+    assert gc.get_freeze_count() == 0
+    pipeline.generate(robot, ["fk"], targets=["numpy"])
+    assert gc.get_threshold() == thresholds and gc.get_freeze_count() == 0
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(pipeline, "render", lambda *args: 1 / 0)
+        with pytest.raises(ZeroDivisionError):
+            pipeline.generate(robot, ["fk"], targets=["numpy"])
+    assert gc.get_threshold() == thresholds and gc.get_freeze_count() == 0
+    gc.freeze()  # the caller's own
+    try:
+        frozen = gc.get_freeze_count()
+        pipeline.generate(robot, ["fk"], targets=["numpy"])
+        assert gc.get_freeze_count() == frozen
+    finally:
+        gc.unfreeze()
+
+
 def test_write_merges_into_a_folder(scara_fk: pipeline.Generated, tmp_path: Path) -> None:
     out = tmp_path / "gen"
     (out / "c").mkdir(parents=True)

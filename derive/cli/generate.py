@@ -262,27 +262,28 @@ def run(args: argparse.Namespace) -> int:
         return _fail(f"{args.out}/{exc}")
     result = pipeline.Generated({}, {})
     Stopwatch.listener = progress.optimised
-    try:
-        for path, robot in robots:
-            progress.robot = robot.name
-            try:
-                result += pipeline.generate(
-                    robot,
-                    only,
-                    precision=args.precision,
-                    source=display_path(path),
-                    previous=previous.get(robot.name),
-                    progress=progress,
-                    measure_stack=args.stack_usage,
-                )
-            except ValueError as exc:
-                return _fail(f"--only: {exc}" if only is not None else str(exc))
-    finally:
-        Stopwatch.listener = None
-    try:
-        result.write(args.out)
-    except OutputError as exc:
-        return _fail(f"{args.out}/{exc}")
+    with pipeline.rare_collections():
+        try:
+            for path, robot in robots:
+                progress.robot = robot.name
+                try:
+                    result += pipeline.generate(
+                        robot,
+                        only,
+                        precision=args.precision,
+                        source=display_path(path),
+                        previous=previous.get(robot.name),
+                        progress=progress,
+                        measure_stack=args.stack_usage,
+                    )
+                except ValueError as exc:
+                    return _fail(f"--only: {exc}" if only is not None else str(exc))
+        finally:
+            Stopwatch.listener = None
+        try:
+            result.write(args.out)
+        except OutputError as exc:
+            return _fail(f"{args.out}/{exc}")
     if not args.quiet:
         for derived in result.derived:
             print(format_table(derived, result.seconds[derived.robot.name]))

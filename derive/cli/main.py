@@ -11,6 +11,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import NoReturn
 
 from derive import __version__
 from derive.cli import generate as cli_generate
@@ -248,6 +249,16 @@ def main(argv: list[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+
+
+def run_and_exit() -> NoReturn:
+    """The `dhgen` and `python -m derive` entry: main(), then exit without tearing down the
+    interpreter's objects one by one (after a generation, millions of them: a third of a
+    second). The output streams are flushed first; every file is closed by then."""
+    status = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
 
 
 def _dispatch(args_in: list[str]) -> int:
