@@ -64,13 +64,13 @@ def base_parameters(
     placeholder `constants` take their exact values; Y may use the named `definitions`."""
     with mpmath.workdps(DIGITS):
         W = _sampled(Y, inputs, constants, definitions)
-        W64 = np.array(W.tolist(), dtype=float)
+        W64 = np.array(W, dtype=float)
         # the dependent columns that are not zero (a parameter that never acts has none)
         acting = _acting(W64)
         forced: set[int] = set()  # base columns that only the 50-digit check could tell
         while True:
             columns, basis = _independent(W64, forced)
-            dependent = [j for j in range(W.cols) if j not in columns and acting[j]]
+            dependent = [j for j in range(Y.cols) if j not in columns and acting[j]]
             exact = _combinations(W, W64, columns, basis, dependent)
             failing = _failing(W, columns, dependent, exact)
             if failing is None:
@@ -87,7 +87,7 @@ def base_parameters(
 
 
 def _combinations(
-    W: mpmath.matrix,
+    W: list[list[mpmath.mpf]],
     W64: np.ndarray,
     columns: list[int],
     basis: list[np.ndarray],
@@ -101,8 +101,7 @@ def _combinations(
     rows = _independent(W64[:, columns].T)[0]
     if len(rows) < len(columns):
         rows = _independent(np.array(basis).T)[0]
-    entries = W.tolist()
-    system = [[entries[i][j] for j in columns] + [entries[i][d] for d in dependent] for i in rows]
+    system = [[W[i][j] for j in columns] + [W[i][d] for d in dependent] for i in rows]
     K = _solved(system, len(columns))
     return [[_exact(K[b][d]) for d in range(len(dependent))] for b in range(len(columns))]
 
@@ -139,8 +138,8 @@ def _sampled(
     inputs: Sequence[sp.Symbol],
     constants: Sequence[tuple[sp.Symbol, sp.Expr]],
     definitions: Definitions = (),
-) -> mpmath.matrix:
-    """Y stacked at random states (fixed seed), to 50 digits."""
+) -> list[list[mpmath.mpf]]:
+    """Y stacked at random states (fixed seed), to 50 digits: a list of rows."""
     names = [symbol for symbol, _ in constants]
 
     def shared(wrapped: tuple[Matrix]) -> tuple[list[tuple[sp.Symbol, sp.Expr]], tuple[Matrix]]:
@@ -160,8 +159,8 @@ def _sampled(
     for _ in range(samples):
         state = [mpmath.mpf(float(x)) for x in rng.uniform(-2.0, 2.0, len(inputs))]
         (block,) = function(*state, *values)
-        rows += [[block[i, j] for j in range(Y.cols)] for i in range(Y.rows)]
-    return mpmath.matrix(rows)
+        rows += [[mpmath.mp.convert(block[i, j]) for j in range(Y.cols)] for i in range(Y.rows)]
+    return rows
 
 
 def _shared_subtrees(
@@ -217,16 +216,15 @@ def _exact(value: mpmath.mpf) -> sp.Expr:
 
 
 def _failing(
-    W: mpmath.matrix, columns: list[int], dependent: list[int], K: list[list[sp.Expr]]
+    W: list[list[mpmath.mpf]], columns: list[int], dependent: list[int], K: list[list[sp.Expr]]
 ) -> int | None:
     """The first dependent column for which Y_D = Y_B K fails on a sampled row (to 1e-25 of
     the row's size), or None when every one holds."""
     Kf = [[mpmath.mpf(sp.N(k, DIGITS)) for k in row] for row in K]
-    entries = W.tolist()
-    scales = [max(1, max(abs(value) for value in row)) for row in entries]
+    scales = [max(1, max(abs(value) for value in row)) for row in W]
     for d, j in enumerate(dependent):
         weights = [(c, Kf[b][d]) for b, c in enumerate(columns)]
-        for row, scale in zip(entries, scales, strict=True):
+        for row, scale in zip(W, scales, strict=True):
             combined = sum(row[c] * k for c, k in weights)
             if abs(row[j] - combined) > SNAP * scale * 1e5:
                 return j
