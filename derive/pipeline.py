@@ -110,6 +110,8 @@ def generate(
             f"{robot.source_path}: joint {joint} mimics {master} ({joint} = {multiplier:g} * "
             f"{master} + {offset:g}); {where}"
         )
+    for note in robot.urdf.notes if robot.urdf else ():
+        progress.warning(f"{robot.source_path} {note}")
     empty = _without_inertia(robot)
     required = only is not None  # the functions asked for must all be made
     # a robot file's `mass: 0` is deliberate (a massless link); a URDF's missing <inertial>

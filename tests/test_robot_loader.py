@@ -114,9 +114,9 @@ def _write(tmp_path: Path, data: object, name: str = "robot.yaml") -> Path:
     return path
 
 
-def _expect_error(path: Path, field: str, *expected: str) -> RobotFileError:
+def _expect_error(path: Path, field: str, *expected: str, snap: bool = True) -> RobotFileError:
     with pytest.raises(RobotFileError) as info:
-        load_robot(path)
+        load_robot(path, snap=snap)
     error = info.value
     message = str(error)
     assert "\n" not in message
@@ -303,16 +303,38 @@ def test_a_list_of_names_is_given_in_full(tmp_path: Path) -> None:
 
 
 def test_an_inertia_psd_to_rounding_is_accepted_as_written(tmp_path: Path) -> None:
-    """Exported files carry eigenvalues such as -1e-33 beside 0.35: accepted, kept exactly;
-    -1e-9 relative is a body that cannot exist."""
+    """Exported files carry eigenvalues such as -1e-33 beside 0.35: accepted, kept exactly
+    with --no-snap, taken as 0 (a moment below m (1 um)^2) and reported otherwise; -1e-9
+    relative is a body that cannot exist."""
     data = _puma_data()
     data["links"][3]["inertia"] = [0.35, 0.35, -1e-33, 0, 0, 0]
-    robot = load_robot(_write(tmp_path, data))
+    robot = load_robot(_write(tmp_path, data), snap=False)
     assert robot.links[3].inertia[2] == sp.Rational(-1, 10**33)
+    robot = load_robot(_write(tmp_path, data))
+    assert robot.links[3].inertia[2] == 0
+    assert robot.snapped is not None
+    assert [s.field for s in robot.snapped.snaps] == ["links[3].inertia[2]"]
     data["links"][3]["inertia"] = [0.35, 0.35, 0, 1e-17, 0, 0]
     load_robot(_write(tmp_path, data))
     data["links"][3]["inertia"] = [0.35, 0.35, -0.35e-9, 0, 0, 0]
     _expect_error(_write(tmp_path, data), "links[3].inertia", "positive semi-definite")
+
+
+def test_a_point_mass_exported_with_rounding_is_a_point_mass(tmp_path: Path) -> None:
+    """A point mass written as ixx = -5.4e-20, iyy = 4.1e-18, iyz = -2.7e-20 (iCub's URDF):
+    no body has it (an eigenvalue below 0 beside the largest), but every entry is below
+    m (1 um)^2, so each is taken as 0 and reported, not refused."""
+    data = _puma_data()
+    data["links"][3]["inertia"] = [-5.42101e-20, 4.07592e-18, 0, 0, 0, -2.71051e-20]
+    _expect_error(_write(tmp_path, data), "links[3].inertia", "positive semi-definite", snap=False)
+    robot = load_robot(_write(tmp_path, data))
+    assert robot.links[3].inertia == (0,) * 6
+    assert robot.snapped is not None
+    assert {s.field for s in robot.snapped.snaps} == {
+        "links[3].inertia[0]",
+        "links[3].inertia[1]",
+        "links[3].inertia[5]",
+    }
 
 
 def test_optional_fields_may_be_given(tmp_path: Path) -> None:

@@ -150,6 +150,20 @@ NO_LIMIT = GOOD_JOINT.replace('<limit lower="-1" upper="1"/>', "")
         (GOOD_JOINT.replace('value="1"', 'value="-1"'), "line 4 <mass>", "mass >= 0"),
         (GOOD_JOINT.replace('ixx="1"', 'ixx="3"'), 'line 4 <link name="b">', "triangle"),
         (GOOD_JOINT + '\n  <link name="c"/>', 'line 2 <robot name="bad">', "one root link"),
+        (  # a prismatic joint needs its range: none given is not a slider that runs freely
+            GOOD_JOINT.replace('"revolute"', '"prismatic"').replace(
+                'lower="-1" upper="1"', 'lower="0" upper="0"'
+            ),
+            "line 6 <limit>",
+            "lower < upper",
+        ),
+        (  # only fixed joints, several leaves (a quadrotor's rotors): no chain to choose
+            '<link name="a"/><link name="b"/><link name="c"/>'
+            '<joint name="f1" type="fixed"><parent link="a"/><child link="b"/></joint>'
+            '<joint name="f2" type="fixed"><parent link="a"/><child link="c"/></joint>',
+            'line 2 <robot name="bad">',
+            "at least one revolute, continuous or prismatic joint",
+        ),
         ("<link>", "line", "well-formed XML"),
     ],
 )
@@ -161,6 +175,52 @@ def test_bad_urdf_names_element_and_line(
         load_urdf(path)
     message = str(error.value)
     assert str(path) in message and where in message and expected in message, message
+
+
+@pytest.mark.parametrize(
+    "limit", ['<limit effort="35" velocity="20"/>', '<limit lower="0" upper="0" effort="1"/>']
+)
+def test_a_revolute_joint_without_a_range_turns_freely(tmp_path: Path, limit: str) -> None:
+    """A revolute <limit> without lower and upper, or with both 0 (urdfdom's defaults, as a
+    wheel's or a knee's are written), is a continuous joint, and generate says so."""
+    path = _urdf(tmp_path, GOOD_JOINT.replace('<limit lower="-1" upper="1"/>', limit))
+    robot = load_urdf(path)
+    assert robot.links[0].continuous and robot.urdf is not None
+    (note,) = robot.urdf.notes
+    assert note.startswith('line 5 <joint name="j1">') and "modelled as continuous" in note
+    assert load_urdf(_urdf(tmp_path, GOOD_JOINT)).urdf.notes == ()  # type: ignore[union-attr]
+
+
+def test_a_tree_of_more_joints_than_a_model_takes_names_the_count(tmp_path: Path) -> None:
+    """A humanoid's 33 moving joints: one line with the count and how to choose a chain."""
+    links = "".join(f'<link name="l{i}"/>' for i in range(34))
+    joints = "".join(
+        f'<joint name="j{i}" type="continuous"><parent link="l0"/><child link="l{i}"/></joint>'
+        for i in range(1, 34)
+    )
+    with pytest.raises(RobotFileError) as error:
+        load_urdf(_urdf(tmp_path, links + joints))
+    message = str(error.value)
+    assert "at most 32 moving joints" in message and "--tip LINK" in message, message
+    assert "'33 moving joints in the tree'" in message, message
+
+
+def test_a_point_mass_written_with_rounding_is_a_point_mass(tmp_path: Path) -> None:
+    """iCub's URDF writes point masses as ixx = -5.4e-20, iyy = 4.1e-18, iyz = -2.7e-20: no
+    body has that inertia, but each entry is below m (1 um)^2, so each is taken as 0 and
+    reported (the --no-snap model as written is refused)."""
+    point = '<inertia ixx="-5.42101e-20" iyy="4.07592e-18" izz="0" iyz="-2.71051e-20"/>'
+    body = GOOD_JOINT.replace('<inertia ixx="1" iyy="1" izz="1"/>', point)
+    robot = load_urdf(_urdf(tmp_path, body))
+    assert robot.links[0].inertia == (0,) * 6
+    assert robot.snapped is not None
+    assert [s.written for s in robot.snapped.snaps] == [
+        "-5.42101e-20",
+        "4.07592e-18",
+        "-2.71051e-20",
+    ]
+    with pytest.raises(RobotFileError, match="positive semi-definite"):
+        load_urdf(_urdf(tmp_path, body), snap=False)
 
 
 def test_good_urdf_loads_and_doctype_is_refused(tmp_path: Path) -> None:

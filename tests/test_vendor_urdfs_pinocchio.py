@@ -31,10 +31,12 @@ def _generated(path: Path, tip: str | None, frames: list[str] | None, out: Path)
     return load_module(out / "python" / f"{robot.name}_numpy.py")
 
 
-def _close(actual: np.ndarray, expected: np.ndarray, what: str) -> None:
+def _close(
+    actual: np.ndarray, expected: np.ndarray, what: str, tolerance: float = AGREEMENT
+) -> None:
     scale = max(1.0, float(np.abs(expected).max()))
     error = float(np.abs(actual - expected).max()) / scale
-    assert error <= AGREEMENT, f"{what}: {error:.2e}"
+    assert error <= tolerance, f"{what}: {error:.2e}"
 
 
 class _Pinocchio:
@@ -48,9 +50,16 @@ class _Pinocchio:
             pinocchio.buildReducedModel(full, off, pinocchio.neutral(full)) if off else full
         )
         self.data = self.model.createData()
-        assert self.model.nq == chain_joints, "a continuous joint: q is not one angle"
+        assert self.model.nv == chain_joints
         self.damping = np.array(self.model.damping)
         self.friction = np.array(self.model.friction)
+
+    def config(self, q: np.ndarray) -> np.ndarray:
+        """Pinocchio's configuration of joint angles q: a continuous joint's is (cos, sin)."""
+        out: list[float] = []
+        for joint, angle in zip(list(self.model.joints)[1:], q, strict=True):
+            out += [np.cos(angle), np.sin(angle)] if joint.nq == 2 else [angle]
+        return np.array(out)
 
     def friction_torque(self, qd: np.ndarray) -> np.ndarray:
         return self.damping * qd + self.friction * np.sign(qd)
@@ -58,6 +67,7 @@ class _Pinocchio:
     def frame(self, link: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A link's world pose and its geometric Jacobian [v; w] in world axes."""
         fid = self.model.getFrameId(link)
+        q = self.config(q)
         pinocchio.framesForwardKinematics(self.model, self.data, q)
         pose = self.data.oMf[fid].homogeneous
         J = pinocchio.computeFrameJacobian(
@@ -73,6 +83,8 @@ class _Pinocchio:
         ("panda_description/urdf/panda.urdf", "panda_hand_tcp", ["panda_link8", "panda_hand"], 7),
         # as shipped: the fingers modelled, a tree (each finger hangs from the hand)
         ("panda_description/urdf/panda.urdf", None, ["panda_hand_tcp", "panda_leftfinger"], 9),
+        # general twists, three continuous joints, pi/2 written as 1.57079632679
+        ("kinova_description/robots/kinova.urdf", None, None, 6),
     ],
 )
 def test_generated_code_agrees_with_pinocchio(
@@ -82,10 +94,14 @@ def test_generated_code_agrees_with_pinocchio(
     robot = load_urdf(path, tip, None, frames)
     assert robot.urdf is not None
     named = dict(robot.urdf.frames)
-    if frames is None:  # the UR5's fixed leaves on its last link
+    if frames is None and "ur5" in relative:  # the UR5's fixed leaves on its last link
         assert sorted(named.values()) == ["ee_link", "tool0"]
     module = _generated(path, tip, frames, tmp_path)
     pin = _Pinocchio(path, joints)
+    # Pinocchio reads the numbers as written, dhgen models the snapped ones (the manifest's
+    # largest change of A and G, relative): A^-1 tau moves by up to cond(A) times that
+    snapped = robot.snapped
+    change = max(snapped.mass_matrix, snapped.gravity) if snapped is not None else 0.0
     rng = np.random.default_rng(5)
     count = 20
     q = rng.uniform(module.LOWER, module.UPPER, (count, joints))
@@ -106,14 +122,17 @@ def test_generated_code_agrees_with_pinocchio(
             pose, jacobian = pin.frame(link, q[i])
             _close(getattr(module, f"fk_{name}")(q[i : i + 1])[0], pose, f"fk_{name}")
             _close(getattr(module, f"jacobian0_{name}")(q[i : i + 1])[0], jacobian, f"J {name}")
-        _close(A[i], pinocchio.crba(pin.model, pin.data, q[i]), "mass_matrix")
-        gravity = pinocchio.computeGeneralizedGravity(pin.model, pin.data, q[i])
+        config = pin.config(q[i])
+        _close(A[i], pinocchio.crba(pin.model, pin.data, config), "mass_matrix")
+        gravity = pinocchio.computeGeneralizedGravity(pin.model, pin.data, config)
         _close(G[i], gravity, "gravity")
-        expected = pinocchio.rnea(pin.model, pin.data, q[i], qd[i], qdd[i])
+        expected = pinocchio.rnea(pin.model, pin.data, config, qd[i], qdd[i])
         _close(tau[i], expected + pin.friction_torque(qd[i]), "inverse_dynamics")
         _close(qdd_ours[i], qdd[i], "forward_dynamics(inverse_dynamics)")
         applied = tau[i] - pin.friction_torque(qd[i])
-        _close(qdd_ours[i], pinocchio.aba(pin.model, pin.data, q[i], qd[i], applied), "aba")
+        accelerations = pinocchio.aba(pin.model, pin.data, config, qd[i], applied)
+        conditioned = AGREEMENT + float(np.linalg.cond(A[i])) * change
+        _close(qdd_ours[i], accelerations, "aba", conditioned)
 
 
 def test_a_tree_of_four_legs_agrees_with_pinocchio(tmp_path: Path) -> None:
@@ -150,3 +169,39 @@ def test_a_tree_of_four_legs_agrees_with_pinocchio(tmp_path: Path) -> None:
         expected = pinocchio.rnea(pin.model, pin.data, q[i], qd[i], qdd[i])
         _close(tau[i], expected + pin.friction_torque(qd[i]), "inverse_dynamics")
         _close(qdd_ours[i], qdd[i], "forward_dynamics(inverse_dynamics)")
+
+
+@pytest.mark.parametrize(
+    "relative",
+    ["kinova_description/robots/kinova.urdf", "z1_description/urdf/z1.urdf"],
+)
+def test_the_task_space_model_of_a_general_arm_agrees_with_pinocchio(
+    relative: str, tmp_path: Path
+) -> None:
+    """Kinova's j2s6s200 and Unitree's Z1 as shipped, whose twists are general: their
+    gravity and torques both take Newton-Euler's substituted form, and the task-space model
+    joins both programs' steps (each name bound once). Lambda = (J A^-1 J^T)^-1 and
+    p = Lambda J A^-1 G against Pinocchio's J, A and G of the same file."""
+    path = example_robot_data(relative)
+    robot = load_urdf(path)
+    assert robot.urdf is not None
+    pipeline.generate(robot, ["task_space_dynamics"], targets=["numpy"]).write(tmp_path)
+    module = load_module(tmp_path / "python" / f"{robot.name}_numpy.py")
+    pin = _Pinocchio(path, robot.n)
+    rng = np.random.default_rng(7)
+    q = rng.uniform(module.LOWER, module.UPPER, (10, robot.n))
+    Lambda, _, p, status = module.task_space_dynamics(q, np.zeros_like(q))
+    for i in range(len(q)):
+        _, J = pin.frame(robot.urdf.tip, q[i])
+        A = pinocchio.crba(pin.model, pin.data, pin.config(q[i]))
+        G = pinocchio.computeGeneralizedGravity(pin.model, pin.data, pin.config(q[i]))
+        expected = np.linalg.inv(J @ np.linalg.solve(A, J.T))
+        assert status[i] == module.STATUS["OK"]
+        # Lambda inverts J A^-1 J^T: its rounding grows with that matrix's condition number
+        scale = float(np.linalg.cond(J @ np.linalg.solve(A, J.T)))
+        tolerance = AGREEMENT * max(1.0, scale * 1e-6)
+        assert np.abs(Lambda[i] - expected).max() <= tolerance * np.abs(expected).max()
+        gravity_force = expected @ J @ np.linalg.solve(A, G)
+        assert np.abs(p[i] - gravity_force).max() <= tolerance * max(
+            1.0, float(np.abs(gravity_force).max())
+        )

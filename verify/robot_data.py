@@ -167,12 +167,13 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     )
 
 
-def inertia_matrix(values: list[object], snap: Rounding | None = None) -> np.ndarray:
-    """The symmetric 3x3 inertia tensor from a robot file's [xx, yy, zz, xy, xz, yz]."""
-    xx, yy, zz, xy, xz, yz = (evaluate(v) for v in values)
+def inertia_matrix(
+    values: list[object], snap: Rounding | None = None, mass: float = 0.0
+) -> np.ndarray:
+    """The symmetric 3x3 inertia tensor from a robot file's [xx, yy, zz, xy, xz, yz] of a
+    link of `mass`."""
     snap = snap or Rounding()
-    largest = max(abs(xx), abs(yy), abs(zz))
-    xy, xz, yz = (snap.product_of(v, largest) for v in (xy, xz, yz))
+    xx, yy, zz, xy, xz, yz = snap.inertia_of([evaluate(v) for v in values], mass)
     return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
 
 
@@ -206,9 +207,9 @@ def read_robot(path: str | Path, snap: Rounding | None = None) -> NumericRobot:
         com=np.array(
             [[snap.length_of(evaluate(v)) for v in link["com"]] for link in links]
         ).reshape(-1, 3),
-        inertia=np.array([inertia_matrix(link["inertia"], snap) for link in links]).reshape(
-            -1, 3, 3
-        ),
+        inertia=np.array(
+            [inertia_matrix(link["inertia"], snap, evaluate(link["mass"])) for link in links]
+        ).reshape(-1, 3, 3),
         motor_inertia=np.array([evaluate(link["motor_inertia"]) for link in links]),
         viscous=np.array([evaluate(link.get("viscous", 0)) for link in links]),
         coulomb=np.array([evaluate(link.get("coulomb", 0)) for link in links]),

@@ -51,15 +51,9 @@ def _body(link: ET.Element, T: np.ndarray, snap: Rounding) -> tuple[float, np.nd
     def get(key: str) -> float:
         return float(values.get(key, "0")) if values is not None else 0.0
 
-    largest = max(abs(get("ixx")), abs(get("iyy")), abs(get("izz")))
-    xy, xz, yz = (snap.product_of(get(k), largest) for k in ("ixy", "ixz", "iyz"))
-    I_com = np.array(
-        [
-            [get("ixx"), xy, xz],
-            [xy, get("iyy"), yz],
-            [xz, yz, get("izz")],
-        ]
-    )
+    names = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+    xx, yy, zz, xy, xz, yz = snap.inertia_of([get(k) for k in names], mass)
+    I_com = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
     frame = T @ _origin(inertial, snap)
     R, c = frame[:3, :3], frame[:3, 3]
     about_origin = R @ I_com @ R.T + mass * (c @ c * np.eye(3) - np.outer(c, c))

@@ -368,7 +368,9 @@ def _gravity(m: _Model, q: Arg, qd: Arg, qdd: Arg, tau: Arg) -> list[FunctionSpe
     """Two exact forms, the cheaper kept: Newton-Euler with zero velocities, and the explicit
     gradient of the potential energy."""
     zero = [sp.Integer(0)] * len(m.frames)
-    name = Namer("_ne")
+    # its own prefix: functions that join G's steps with inverse_dynamics' (the task-space
+    # model) must not find one name bound to two values
+    name = Namer("_ng")
     substituted = dyn.newton_euler(m.frames, zero, zero, m.gravity, name=name)
     forms: dict[str, tuple[list[sp.Expr], Definitions]] = {
         "newton-euler, substituted": (substituted, tuple(name.definitions))

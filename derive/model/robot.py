@@ -127,6 +127,8 @@ class URDFSelection:
     mimics: tuple[tuple[str, str, float, float], ...] = ()
     # the whole tree modelled (every moving joint, Khalil-Kleinfinger parents), not a chain
     tree: bool = False
+    # how the file was read where it is not literal (a revolute without a range: continuous)
+    notes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -312,7 +314,8 @@ def parse_robot(data: object, path: str, sha256: str = "", snap: bool = True) ->
         fields.fail("convention", "'standard' or 'modified'", convention)
     links_data = top["links"]
     if not isinstance(links_data, list) or not 1 <= len(links_data) <= MAX_LINKS:
-        fields.fail("links", f"a list of 1 to {MAX_LINKS} links", _type_name(links_data))
+        got = f"{len(links_data)} links" if isinstance(links_data, list) else None
+        fields.fail("links", f"a list of 1 to {MAX_LINKS} links", got or _type_name(links_data))
     links = tuple(
         fields.link(item, f"links[{i}]", i, convention) for i, item in enumerate(links_data)
     )
@@ -336,7 +339,10 @@ def parse_robot(data: object, path: str, sha256: str = "", snap: bool = True) ->
     )
     if not fields.snap.snaps:
         return robot
-    written = parse_robot(data, path, sha256, snap=False)
+    try:
+        written: Robot | None = parse_robot(data, path, sha256, snap=False)
+    except RobotFileError:
+        written = None  # the numbers as written do not make a valid robot (a point mass's)
     return dataclasses.replace(robot, snapped=snapping.report(robot, written, fields.snap.snaps))
 
 
@@ -469,8 +475,8 @@ class _Fields:
         out = []
         for name, item in value.items():
             field = _join("frames", _key_text(name))
-            if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_]{1,32}", name, re.ASCII):
-                self.fail(field, "a frame name of at most 32 letters, digits or _", name)
+            if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_]{1,64}", name, re.ASCII):
+                self.fail(field, "a frame name of at most 64 letters, digits or _", name)
             data = self.mapping(item, field, _FRAME_KEYS)
             link = data["link"]
             if isinstance(link, bool) or not isinstance(link, int) or not 1 <= link <= n:
@@ -510,8 +516,12 @@ class _Fields:
             limits = self.vector(data["limits"], f"{field}.limits", 2, limit_kind)
             if not limits[0] < limits[1]:
                 self.fail(f"{field}.limits", "[lower, upper] with lower < upper", data["limits"])
-        inertia = self._snapped_products(
-            self.vector(data["inertia"], f"{field}.inertia", 6, "number"), data["inertia"], field
+        mass = self.nonnegative(data["mass"], f"{field}.mass")
+        inertia = self._snapped_inertia(
+            self.vector(data["inertia"], f"{field}.inertia", 6, "number"),
+            data["inertia"],
+            field,
+            mass,
         )
         self._check_inertia(inertia, f"{field}.inertia")
         reason = data.get("unphysical_inertia")
@@ -530,7 +540,7 @@ class _Fields:
             d=self.geometry_length(data["d"], f"{field}.d"),
             theta=self.geometry_angle(data["theta"], f"{field}.theta"),
             limits=(limits[0], limits[1]),
-            mass=self.nonnegative(data["mass"], f"{field}.mass"),
+            mass=mass,
             com=self._snapped_com(data["com"], f"{field}.com"),
             inertia=inertia,
             motor_inertia=self.nonnegative(data["motor_inertia"], f"{field}.motor_inertia"),
@@ -577,15 +587,20 @@ class _Fields:
         x, y, z = (self.geometry_length(v, f"{field}[{i}]") for i, v in enumerate(value))
         return x, y, z
 
-    def _snapped_products(
-        self, inertia: tuple[sp.Expr, ...], written: object, field: str
+    def _snapped_inertia(
+        self, inertia: tuple[sp.Expr, ...], written: object, field: str, mass: sp.Expr
     ) -> tuple[sp.Expr, ...]:
-        """Products of inertia below snapping.INERTIA_PRODUCT of the largest moment are 0."""
+        """Moments and products below mass * snapping.GYRATION^2 (a point mass's rounding)
+        are 0, and so are products below snapping.INERTIA_PRODUCT of the largest moment."""
         assert isinstance(written, list)
-        scale = float(max(abs(v) for v in inertia[:3]))
         out = list(inertia)
+        point = float(mass) * snapping.GYRATION**2
+        for i in (0, 1, 2):
+            if self.snap.zero(float(inertia[i]), point, f"{field}.inertia[{i}]", str(written[i])):
+                out[i] = sp.Integer(0)
+        scale = float(max(abs(v) for v in out[:3]))
         for i in (3, 4, 5):
-            limit = snapping.INERTIA_PRODUCT * scale
+            limit = max(snapping.INERTIA_PRODUCT * scale, point)
             if self.snap.zero(float(inertia[i]), limit, f"{field}.inertia[{i}]", str(written[i])):
                 out[i] = sp.Integer(0)
         return tuple(out)

@@ -21,10 +21,13 @@ if TYPE_CHECKING:
 # An angle this close to a multiple of 15 degrees is taken as it: a datasheet's 1.5708 is
 # 3.7e-6 rad off pi/2; 1e-5 rad moves a point 1 m away by 10 micrometres, below an arm's
 # repeatability. A length below 1e-9 m is 0 (exporters write 1e-17 for a zero), and so is a
-# product of inertia below 1e-9 of the link's largest moment.
+# product of inertia below 1e-9 of the link's largest moment. A moment or product below
+# m GYRATION^2 is 0 too: a radius of gyration below a micrometre is a point mass (exporters
+# write a point mass as ixx = -5.4e-20, iyy = 4.1e-18), and it moves A by that much at most.
 ANGLE = 1e-5
 LENGTH = 1e-9
 INERTIA_PRODUCT = 1e-9
+GYRATION = 1e-6
 STEP_DEGREES = 15
 STEP = math.pi * STEP_DEGREES / 180
 SAMPLES = 256  # configurations over the joint limits where the change is measured
@@ -60,6 +63,7 @@ class SnapReport:
                 "angle_rad": ANGLE,
                 "length_m": LENGTH,
                 "inertia_product": INERTIA_PRODUCT,
+                "gyration_m": GYRATION,
             },
             "numbers": [
                 {"field": s.field, "written": s.written, "exact": s.exact} for s in self.snaps

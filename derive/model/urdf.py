@@ -31,7 +31,14 @@ import yaml
 
 from derive.errors import RobotFileError
 from derive.model import snapping
-from derive.model.robot import C_KEYWORDS, Robot, URDFSelection, parse_robot, read_bounded
+from derive.model.robot import (
+    C_KEYWORDS,
+    MAX_LINKS,
+    Robot,
+    URDFSelection,
+    parse_robot,
+    read_bounded,
+)
 
 DIGITS = 50
 SNAP_RESULT = mpmath.mpf("1e-25")  # relative: a result this close to a short decimal is it
@@ -145,6 +152,7 @@ class _Reader:
     def __init__(self, path: str, snap: snapping.SnapLog | None = None) -> None:
         self.path = path
         self.snap = snap or snapping.SnapLog(False)
+        self.notes: list[str] = []  # readings that are not literal, for generate's warnings
 
     def fail(self, element: Element, what: str, expected: str, got: object = None) -> Any:
         field_name = element.where + (f" {what}" if what else "")
@@ -223,7 +231,12 @@ class _Reader:
             values = [mpmath.mpf(0)] * 6
         else:
             values = [self.number(inertia_element, name, "0") for name in names]
-            scale = max(abs(v) for v in values[:3]) * snapping.INERTIA_PRODUCT
+            point = mass * snapping.GYRATION**2  # below it, a point mass's rounding
+            values[:3] = [
+                self.zeroed(inertia_element, name, [value], point)[0]
+                for name, value in zip(names[:3], values[:3], strict=True)
+            ]
+            scale = max(max(abs(v) for v in values[:3]) * snapping.INERTIA_PRODUCT, point)
             values[3:] = [
                 self.zeroed(inertia_element, name, [value], scale)[0]
                 for name, value in zip(names[3:], values[3:], strict=True)
@@ -244,6 +257,27 @@ class _Reader:
             self.fail(marker, "unphysical_inertia", "one non-empty reason attribute", marker.attrs)
         return reason
 
+    def bounds(self, element: Element, required: bool = True) -> tuple[Any, Any] | None:
+        """A moving joint's (lower, upper), or None when it turns freely: continuous, or a
+        revolute whose <limit> gives no range, lower and upper absent or both 0 (urdfdom's
+        defaults, written for wheels and unlimited joints; Pinocchio reads them as [0, 0]).
+        Limits that are not given fail when `required` (a joint of the model), else are None
+        (a joint frozen off it)."""
+        kind, limit = element.attrs["type"], element.first("limit")
+        if kind == "continuous":
+            return None
+        given = limit is not None and {"lower", "upper"} <= set(limit.attrs)
+        if limit is not None:
+            lower = self.number(limit, "lower", "0")
+            upper = self.number(limit, "upper", "0")
+            if kind == "revolute" and lower == 0 and upper == 0:
+                return None
+            if given:
+                return lower, upper
+        if required:
+            self.fail(element, "<limit>", "lower and upper limits for a " + kind, None)
+        return None
+
     def joint(self, element: Element, kind: str, placement: Matrix) -> Joint:
         axis_element = element.first("axis")
         axis = mpmath.matrix(
@@ -259,14 +293,24 @@ class _Reader:
         axis = mpmath.matrix(direction)
         axis = axis / mpmath.norm(axis)
         limit = element.first("limit")
-        if kind == "continuous":
+        bounds = self.bounds(element)
+        if bounds is None:
+            if kind == "revolute":
+                kind = "continuous"
+                self.notes.append(
+                    f"{element.where}: its <limit> gives no range (lower and upper absent or "
+                    "both 0); modelled as continuous, a joint that turns freely"
+                )
             limits = ("-pi", "pi")
-        elif limit is None or "lower" not in limit.attrs or "upper" not in limit.attrs:
-            limits = self.fail(element, "<limit>", "lower and upper limits for a " + kind, None)
         else:
-            lower, upper = self.number(limit, "lower"), self.number(limit, "upper")
+            lower, upper = bounds
             if not lower < upper:
-                self.fail(limit, "lower/upper", "lower < upper", f"{lower} {upper}")
+                self.fail(
+                    limit if limit is not None else element,
+                    "lower/upper",
+                    "lower < upper",
+                    f"{lower} {upper}",
+                )
             limits = (_exact_length(lower), _exact_length(upper))
         effort = None
         if limit is not None and "effort" in limit.attrs:
@@ -296,6 +340,7 @@ class Chain:
     frames: tuple[tuple[str, int, Matrix], ...] = ()
     # the chain's joints with a <mimic>: (joint, its master, multiplier, offset)
     mimics: tuple[tuple[str, str, float, float], ...] = ()
+    notes: tuple[str, ...] = ()  # how the file was read where it is not literal (_Reader)
 
 
 def read_chain(
@@ -346,11 +391,20 @@ def read_chain(
         joints[-1].body = body
     if not joints:
         reader.fail(robot, "", "at least one revolute, continuous or prismatic joint", None)
+    if len(joints) > MAX_LINKS:
+        reader.fail(
+            robot,
+            "--tip",
+            f"a chain of at most {MAX_LINKS} moving joints",
+            f"{len(joints)} moving joints from {tree.root} to {tip}",
+        )
     name = c_name(robot.attrs.get("name", ""))
     moving = [j for j in on_path if j.attrs.get("name", "") not in frozen]
     named = tree.named_frames(moving, frozen, tip, frames)
     frozen_values = tuple(sorted(frozen.items()))
-    return Chain(name, joints, offset, robot, tip, frozen_values, named, _mimics(reader, moving))
+    mimics = _mimics(reader, moving)
+    notes = tuple(reader.notes)
+    return Chain(name, joints, offset, robot, tip, frozen_values, named, mimics, notes)
 
 
 def _whole_tree(
@@ -385,6 +439,14 @@ def _whole_tree(
             visit(child.attrs["link"], len(joints) - 1, mpmath.eye(4), world * origin)
 
     visit(tree.root, -1, mpmath.eye(4), mpmath.eye(4))
+    if len(joints) > MAX_LINKS:
+        reader.fail(
+            robot,
+            "",
+            f"at most {MAX_LINKS} moving joints in one model: choose a chain with --tip LINK "
+            "(the joints off it are frozen, --freeze JOINT=VALUE)",
+            f"{len(joints)} moving joints in the tree",
+        )
     last = joints[-1].element.first("child")
     assert last is not None
     tip = last.attrs["link"]
@@ -414,9 +476,9 @@ def _whole_tree(
         named.append((link, index + 1, pose))
     on_path = [j.element for j in joints]
     name = c_name(robot.attrs.get("name", ""))
-    return Chain(
-        name, joints, mpmath.eye(4), robot, tip, (), tuple(named), _mimics(reader, on_path)
-    )
+    mimics = _mimics(reader, on_path)
+    notes = tuple(reader.notes)
+    return Chain(name, joints, mpmath.eye(4), robot, tip, (), tuple(named), mimics, notes)
 
 
 def _mimics(reader: _Reader, on_path: list[Element]) -> tuple[tuple[str, str, float, float], ...]:
@@ -508,6 +570,10 @@ class _Tree:
             moving = [j for j in self.path_to(leaf) if j.attrs["type"] in MOVING]
             chains[leaf] = (len(moving), moving[-1] if moving else None)
         most = max(count for count, _ in chains.values())
+        if most == 0:
+            self.reader.fail(
+                self.robot, "", "at least one revolute, continuous or prismatic joint", None
+            )
         ends = [leaf for leaf, (count, _) in chains.items() if count == most]
         last = {id(chains[leaf][1]): chains[leaf][1] for leaf in ends}
         if len(last) > 1:
@@ -564,14 +630,9 @@ class _Tree:
                 )
             else:
                 result = None  # the value within the limits nearest 0
-            kind = joint.attrs["type"]
-            limit = joint.first("limit")
-            bounded = kind != "continuous" and limit is not None
-            if bounded and limit is not None and {"lower", "upper"} <= set(limit.attrs):
-                lower, upper = (
-                    self.reader.number(limit, "lower"),
-                    self.reader.number(limit, "upper"),
-                )
+            bounds = self.reader.bounds(joint, required=False)
+            if bounds is not None:
+                lower, upper = bounds
                 if result is None:
                     result = min(max(mpmath.mpf(0), lower), upper)
                 if not lower <= result <= upper:
@@ -679,12 +740,9 @@ class _Tree:
                 continue  # its master is on the chain too: a joint of its own (warned)
             multiplier = self.reader.number(mimic, "multiplier", "1")
             value = multiplier * frozen[master] + self.reader.number(mimic, "offset", "0")
-            limit = joint.first("limit")
-            if joint.attrs["type"] != "continuous" and limit is not None:
-                lower, upper = (
-                    self.reader.number(limit, "lower"),
-                    self.reader.number(limit, "upper"),
-                )
+            bounds = self.reader.bounds(joint, required=False)
+            if bounds is not None:
+                lower, upper = bounds
                 if not lower <= value <= upper:
                     self.reader.fail(
                         joint,
@@ -965,6 +1023,7 @@ def _converted(
         tuple((frame_name(link), link) for link, _, _ in chain.frames),
         chain.mimics,
         any(joint.parent != -2 for joint in chain.joints),
+        chain.notes,
     )
     robot = dataclasses.replace(robot, urdf=selection)
     if log.snaps:

@@ -15600,7 +15600,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
     iiwa14_real x180 = x176 - x178;
     iiwa14_real x181 = x179 + x180;
     iiwa14_real x182 = x181 - x56 * x170;
-    iiwa14_real x183 = x126 * x170 - x14 * x177 - qd[3] * (x87 - x88) - x12 * x173;
+    iiwa14_real x183 = x126 * x170 - x177 * x14 - qd[3] * (x87 - x88) - x12 * x173;
     iiwa14_real x184 = x10 * x172 - qd[4] * (x97 - x93) - x8 * x183;
     iiwa14_real x185 = x89 * x137;
     iiwa14_real x186 = x98 * x139;
