@@ -149,6 +149,11 @@ NO_LIMIT = GOOD_JOINT.replace('<limit lower="-1" upper="1"/>', "")
         (GOOD_JOINT.replace('<child link="b"/>', '<child link="c"/>'), "line 5 <joint", "<link>"),
         (GOOD_JOINT.replace('value="1"', 'value="-1"'), "line 4 <mass>", "mass >= 0"),
         (GOOD_JOINT.replace('ixx="1"', 'ixx="3"'), 'line 4 <link name="b">', "triangle"),
+        (  # the URDF's opt-out is named as a URDF writes it
+            GOOD_JOINT.replace('ixx="1"', 'ixx="3"'),
+            'line 4 <link name="b">',
+            '<dhgen unphysical_inertia="why the published data is kept"/>',
+        ),
         (GOOD_JOINT + '\n  <link name="c"/>', 'line 2 <robot name="bad">', "one root link"),
         (  # a prismatic joint needs its range: none given is not a slider that runs freely
             GOOD_JOINT.replace('"revolute"', '"prismatic"').replace(

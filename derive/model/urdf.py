@@ -1101,7 +1101,12 @@ def _located(exc: RobotFileError, chain: Chain) -> RobotFileError:
         field_name = f"{where} ({field_name} of the converted DH table)"
     elif field_name == "name":
         field_name = f"{chain.root.where} name"
-    return RobotFileError(exc.path, field_name, exc.expected, exc.got)
+    # the robot file's opt-out is a link key; a URDF's is an element of the <link>
+    expected = exc.expected.replace(
+        "the link key unphysical_inertia: <why the published data is kept>",
+        'a child <dhgen unphysical_inertia="why the published data is kept"/> of the <link>',
+    )
+    return RobotFileError(exc.path, field_name, expected, exc.got)
 
 
 # ---- 50-digit geometry -------------------------------------------------------------------
