@@ -25,5 +25,9 @@ TOLERANCES: dict[str, tuple[str, str, str]] = {
     "IK_WRIST_TOL": ("1e-12", "1e-8", "ik: sin^2 of the middle wrist angle below this is singular"),
     "IK_LIMIT_TOL": ("1e-9", "1e-4", "ik: slack at the joint limits (rad or m)"),
     "PD_TOL": ("1e-12", "1e-6", "smallest LDL^T pivot of the mass matrix accepted (kg m^2)"),
-    "TASK_TOL": ("1e-9", "1e-4", "smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj"),
+    "TASK_TOL": (
+        "1e-9",
+        "1e-4",
+        "smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace",
+    ),
 }

@@ -205,3 +205,12 @@ def test_the_task_space_model_of_a_general_arm_agrees_with_pinocchio(
         assert np.abs(p[i] - gravity_force).max() <= tolerance * max(
             1.0, float(np.abs(gravity_force).max())
         )
+    # mid-range, Kinova's arm stands stretched out: J's rows v_x, v_z and w_y are zero, and
+    # so are M's, pivots and diagonal alike (0/0 against M_jj); E_SINGULAR with zero Lambda
+    mid = (module.LOWER + module.UPPER) / 2
+    _, J = pin.frame(robot.urdf.tip, mid)
+    if np.linalg.svd(J, compute_uv=False)[-1] < 1e-10:
+        Lambda, _, p, status = module.task_space_dynamics(mid[None], np.zeros((1, robot.n)))
+        assert status[0] == module.STATUS["E_SINGULAR"] and not Lambda.any()
+    else:
+        assert "kinova" not in relative

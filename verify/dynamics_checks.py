@@ -25,6 +25,7 @@ TOL_FD = 1e-7
 # the iiwa, 6.6e-8 for the UR5); the step is small enough for those, and a wrong model's drift
 # does not shrink with the step.
 SIM_STEP = 5e-4
+SIM_HALVINGS = 3  # the fall's step may be halved this often (energy_conservation)
 SIM_TIME = 1.0
 TOL_ENERGY = {"double": 1e-6, "float": 1e-4}
 # Checks that add up many float outputs (Y p sums 13 n products whose terms are larger than
@@ -387,23 +388,35 @@ def energy_conservation(
         K = float(call("kinetic_energy", q=x[None], qd=v[None])["K"][0, 0])
         return K, K + float(call("potential_energy", q=x[None])["U"][0, 0])
 
-    x, v = q0.astype(float).copy(), np.zeros(n)
-    _, E0 = energy(x, v)
-    drift, K_max = 0.0, 0.0
-    steps = round(SIM_TIME / SIM_STEP)
-    rk4: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] = _rk4(accel, SIM_STEP)
-    for _ in range(steps):
-        x, v = rk4(x, v)
-        K, E = energy(x, v)
-        drift, K_max = max(drift, abs(E - E0)), max(K_max, K)
-    relative = drift / max(K_max, 1e-12)
+    def fall(h: float) -> tuple[float, float]:
+        """The largest |E - E0| over max K, and max K, of the fall with RK4 steps of h."""
+        x, v = q0.astype(float).copy(), np.zeros(n)
+        _, E0 = energy(x, v)
+        drift, K_max = 0.0, 0.0
+        rk4 = _rk4(accel, h)
+        for _ in range(round(SIM_TIME / h)):
+            x, v = rk4(x, v)
+            K, E = energy(x, v)
+            drift, K_max = max(drift, abs(E - E0)), max(K_max, K)
+        return drift / max(K_max, 1e-12), K_max
+
+    # RK4's own drift shrinks like h^4 on a conservative model, a wrong model's does not:
+    # an arm with light, fast links (a real URDF's wrist) gets smaller steps, at most
+    # SIM_HALVINGS times halved
+    tol, h = TOL_ENERGY[backend.precision], SIM_STEP
+    relative, K_max = fall(h)
+    for _ in range(SIM_HALVINGS):
+        if relative <= tol:
+            break
+        h /= 2
+        relative, K_max = fall(h)
     return [
         Row(
             "forward_dynamics",
             backend.name,
-            f"energy drift, {SIM_TIME:g} s fall (RK4 {SIM_STEP * 1e3:g} ms)",
+            f"energy drift, {SIM_TIME:g} s fall (RK4 {h * 1e3:g} ms)",
             relative,
-            TOL_ENERGY[backend.precision],
+            tol,
             f"|dE|/max K, K max {K_max:.3g} J",
         )
     ]

@@ -46,10 +46,6 @@ def against_reference(
     identity_error = np.where(
         regular, relative_error(J @ Jinv, np.broadcast_to(np.eye(6), J.shape)), 0.0
     )
-    w = backend.call("manipulability", manifest["manipulability"], {"q": q}).outputs["w"][:, 0]
-    # compare w^2 with det(J J^T): the square root would amplify the reference's rounding
-    # near singular configurations (det ~ 1e-18 gives sqrt ~ 1e-9 of noise)
-    w2_ref = np.linalg.det(J @ np.swapaxes(J, 1, 2))
     rows = [
         worst_row(
             "jacobian_inverse",
@@ -68,14 +64,14 @@ def against_reference(
             ((status_of(result) != 0) & regular).astype(float),
             0.0,
         ),
-        worst_row(
-            "manipulability",
-            backend,
-            "w^2 vs det(J J^T)",
-            relative_error((w**2)[:, None], w2_ref[:, None]),
-            tol,
-        ),
     ]
+    if "manipulability" in manifest:  # generated with it (not with --only jacobian_inverse)
+        w = backend.call("manipulability", manifest["manipulability"], {"q": q}).outputs["w"]
+        # compare w^2 with det(J J^T): the square root would amplify the reference's rounding
+        # near singular configurations (det ~ 1e-18 gives sqrt ~ 1e-9 of noise)
+        w2_ref = np.linalg.det(J @ np.swapaxes(J, 1, 2))
+        error = relative_error((w[:, 0] ** 2)[:, None], w2_ref[:, None])
+        rows.append(worst_row("manipulability", backend, "w^2 vs det(J J^T)", error, tol))
     if closed_form:
         prod = factors.prod(axis=1)
         if robot.joints is None:
@@ -225,6 +221,8 @@ def singular_status(
                 f"{step:g} rad from {len(q)} singularities",
             )
         )
+        if "manipulability" not in manifest:
+            continue
         w = backend.call("manipulability", manifest["manipulability"], {"q": q}).outputs["w"][:, 0]
         tol = 1e-5 if backend.precision == "float" else 1e-12
         rows.append(

@@ -30,9 +30,9 @@ ALLOWED_CONDITION = 1e3
 # sigma_min(J) below this counts as an exact singularity (double rounding of J is ~1e-16)
 SINGULAR_SIGMA = 1e-10
 # the generated TASK_TOL: E_SINGULAR when a pivot D_j of M = J A^-1 J^T is below it times
-# M_jj. Off a factor
-# PIVOT_MARGIN from it either way the reference's pivots decide the status; between, both are
-# right (the generated pivots carry the precision's rounding).
+# the trace of row j's block of M (linear rows 0-2, angular 3-5). Off a factor PIVOT_MARGIN
+# from it either way the reference's pivots decide the status; between, both are right (the
+# generated pivots carry the precision's rounding).
 TASK_TOL = {"double": 1e-9, "float": 1e-4}
 PIVOT_MARGIN = 10.0
 FORCE_SEED = 11
@@ -65,9 +65,12 @@ def check_task_space(
     Lambda_ref = np.linalg.inv(M)
     condition = np.linalg.cond(M)
     # the LDL^T pivots of M are the squared diagonal of its Cholesky factor; the status
-    # compares each with M's diagonal entry of its row
+    # compares each with the trace of its row's block of M
     diagonal = np.diagonal(M, axis1=1, axis2=2)
-    pivots = (np.diagonal(np.linalg.cholesky(M), axis1=1, axis2=2) ** 2 / diagonal).min(axis=1)
+    blocks = np.repeat(
+        np.stack([diagonal[:, :3].sum(axis=1), diagonal[:, 3:].sum(axis=1)], axis=1), 3, axis=1
+    )
+    pivots = (np.diagonal(np.linalg.cholesky(M), axis1=1, axis2=2) ** 2 / blocks).min(axis=1)
     rows: list[Row] = []
     for function in present:
         inputs = {"q": q} if function == "task_space_inertia" else {"q": q, "qd": qd}

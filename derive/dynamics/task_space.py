@@ -50,10 +50,8 @@ def skipped(robot: Robot) -> list[str]:
 
 def _guards(a_pivots: Sequence[sp.Expr], task_pivots: Sequence[sp.Expr]) -> tuple[Guard, ...]:
     """A^-1 needs A's pivots above PD_TOL, as forward_dynamics; Lambda needs each pivot of
-    M = J A^-1 J^T above TASK_TOL times M's diagonal entry of that row (the pivots vanish at
-    a kinematic singularity, where the tool loses a direction; relative to the row, the test
-    holds alike for the linear rows, 1/kg, and the angular ones, 1/(kg m^2), and for light
-    and heavy arms)."""
+    M = J A^-1 J^T above TASK_TOL times the trace of its row's block (_row_scale: the pivots
+    vanish at a kinematic singularity, where the tool loses a direction)."""
     return tuple(
         Guard(
             d, "E_NOT_POSITIVE_DEFINITE", "PD_TOL", "a pivot of the LDL^T of A is below tolerance"
@@ -64,7 +62,7 @@ def _guards(a_pivots: Sequence[sp.Expr], task_pivots: Sequence[sp.Expr]) -> tupl
             d,
             "E_SINGULAR",
             "TASK_TOL",
-            "a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance",
+            "a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance",
         )
         for d in task_pivots
     )
@@ -100,8 +98,17 @@ def _task_space(J: sp.Matrix, A: sp.Matrix, extra: Sequence[Sequence[sp.Expr]]) 
         sp.Matrix(6, 6, list(inverse.x)),
         [[JX[r, c] for r in range(6)] for c in range(6, len(columns))],
         a_steps + tuple(name.definitions) + inverse.definitions,
-        _guards(a_pivots, [d / M[j, j] for j, d in enumerate(inverse.pivots)]),
+        _guards(a_pivots, [d / _row_scale(M, j) for j, d in enumerate(inverse.pivots)]),
     )
+
+
+def _row_scale(M: sp.Matrix, j: int) -> sp.Expr:
+    """What pivot D_j of M is measured against: the trace of the block of row j, linear
+    (rows 0-2, 1/kg) or angular (3-5, 1/(kg m^2)), so that the test holds alike for light and
+    heavy arms, and a row that is zero with its pivot (the tool cannot move along that axis
+    at all: 0/0 against M_jj alone) is singular too."""
+    block = range(0, 3) if j < 3 else range(3, 6)
+    return sp.Add(*(M[k, k] for k in block))
 
 
 def _specs(
@@ -116,8 +123,9 @@ def _specs(
     method = (
         "Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by",
         "LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero",
-        "output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the",
-        "tool loses a direction and Lambda grows without bound).",
+        "output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,",
+        "linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a",
+        "direction and Lambda grows without bound.",
     )
     specs = []
     if wanted is None or "task_space_inertia" in wanted:

@@ -14475,7 +14475,7 @@ int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_rea
     return IIWA14_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 900 mul, 639 add, 19 div, 12 trig, 0 sqrt (1570 total), 374 temporaries.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 906 mul, 643 add, 15 div, 12 trig, 0 sqrt (1576 total), 376 temporaries.
  */
 int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_RESTRICT 36])
 {
@@ -14788,46 +14788,48 @@ int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_
     iiwa14_real x390 = x44 * x323 + x26 * x322 + x15 * x326 + x16 * x327 + x23 * x325 + x20 * x324;
     iiwa14_real x391 = x328 + x45 * x323 + x36 * x322 + x13 * x326 + x33 * x325 + x31 * x324;
     iiwa14_real x392 = x70 * x340 + x74 * x336 + x69 * x341 + x71 * x339 - x73 * x337 - x72 * x338;
-    iiwa14_real x393 = x50 * x340 + x57 * x336 + x52 * x338 + x14 * x341 + x54 * x339 - x65 * x337;
-    iiwa14_real x394 = x44 * x337 + x26 * x336 + x15 * x340 + x20 * x338 - x23 * x339 - x16 * x341;
-    iiwa14_real x395 = x45 * x337 + x36 * x336 + x13 * x340 + x31 * x338 + x259 * x341 + x261 * x340 + x265 * x338 + x267 * x337 + x268 * x336 - x263 * x339 - x33 * x339 - x258 * x218;
-    iiwa14_real x396 = x50 * x353 + x54 * x352 + x57 * x349 + x52 * x351 + x65 * x350 - x14 * x354;
-    iiwa14_real x397 = x26 * x349 + x15 * x353 + x16 * x354 + x20 * x351 - x44 * x350 - x23 * x352;
-    iiwa14_real x398 = x36 * x349 + x13 * x353 + x31 * x351 + x261 * x353 + x265 * x351 + x268 * x349 - x33 * x352 - x267 * x350 - x258 * x218 - x45 * x350 - x259 * x354 - x263 * x352;
-    iiwa14_real x399 = x44 * x363 + x26 * x362 + x15 * x366 + x16 * x367 + x23 * x365 + x20 * x364;
-    iiwa14_real x400 = x45 * x363 + x36 * x362 + x13 * x366 + x263 * x365 + x261 * x366 + x267 * x363 + x268 * x362 + x33 * x365 + x31 * x364 + x265 * x364 - x258 * x218 - x259 * x367;
-    iiwa14_real x401 = x45 * x376 + x36 * x375 + x13 * x379 + x261 * x379 + x267 * x376 + x268 * x375 + x263 * x378 + x33 * x378 + x31 * x377 + x265 * x377 - x258 * x251 - x259 * x380;
-    iiwa14_real x424 = IIWA14_K(1.0) / x381;
-    iiwa14_real x425 = x382 * x424;
-    iiwa14_real x426 = x381 * x425;
-    iiwa14_real x427 = x383 * x424;
+    iiwa14_real x393 = IIWA14_K(1.0) / (x381 + x392 + x387);
+    iiwa14_real x394 = x50 * x340 + x57 * x336 + x52 * x338 + x14 * x341 + x54 * x339 - x65 * x337;
+    iiwa14_real x395 = x44 * x337 + x26 * x336 + x15 * x340 + x20 * x338 - x23 * x339 - x16 * x341;
+    iiwa14_real x396 = x45 * x337 + x36 * x336 + x13 * x340 + x31 * x338 + x259 * x341 + x261 * x340 + x265 * x338 + x267 * x337 + x268 * x336 - x263 * x339 - x33 * x339 - x258 * x218;
+    iiwa14_real x397 = x50 * x353 + x54 * x352 + x57 * x349 + x52 * x351 + x65 * x350 - x14 * x354;
+    iiwa14_real x398 = x26 * x349 + x15 * x353 + x16 * x354 + x20 * x351 - x44 * x350 - x23 * x352;
+    iiwa14_real x399 = x36 * x349 + x13 * x353 + x31 * x351 + x261 * x353 + x265 * x351 + x268 * x349 - x33 * x352 - x267 * x350 - x258 * x218 - x45 * x350 - x259 * x354 - x263 * x352;
+    iiwa14_real x400 = x44 * x363 + x26 * x362 + x15 * x366 + x16 * x367 + x23 * x365 + x20 * x364;
+    iiwa14_real x401 = x45 * x363 + x36 * x362 + x13 * x366 + x263 * x365 + x261 * x366 + x267 * x363 + x268 * x362 + x33 * x365 + x31 * x364 + x265 * x364 - x258 * x218 - x259 * x367;
+    iiwa14_real x402 = x45 * x376 + x36 * x375 + x13 * x379 + x261 * x379 + x267 * x376 + x268 * x375 + x263 * x378 + x33 * x378 + x31 * x377 + x265 * x377 - x258 * x251 - x259 * x380;
+    iiwa14_real x403 = IIWA14_K(1.0) / (x397 + x400 + x402);
+    iiwa14_real x426 = IIWA14_K(1.0) / x381;
+    iiwa14_real x427 = x382 * x426;
     iiwa14_real x428 = x381 * x427;
-    iiwa14_real x429 = x384 * x424;
+    iiwa14_real x429 = x383 * x426;
     iiwa14_real x430 = x381 * x429;
-    iiwa14_real x431 = x385 * x424;
-    iiwa14_real x432 = x386 * x424;
-    iiwa14_real x433 = x387 - x381 * x425 * x425;
-    iiwa14_real x434 = IIWA14_K(1.0) / x433;
-    iiwa14_real x435 = x434 * (x388 - x426 * x427);
-    iiwa14_real x436 = x433 * x435;
-    iiwa14_real x437 = x434 * (x389 - x426 * x429);
-    iiwa14_real x438 = x433 * x437;
-    iiwa14_real x439 = x434 * (x390 - x426 * x431);
-    iiwa14_real x440 = x434 * (x391 - x426 * x432);
-    iiwa14_real x441 = x392 - x381 * x427 * x427 - x433 * x435 * x435;
-    iiwa14_real x442 = IIWA14_K(1.0) / x441;
-    iiwa14_real x443 = x442 * (x393 - x428 * x429 - x436 * x437);
-    iiwa14_real x444 = x441 * x443;
-    iiwa14_real x445 = x442 * (x394 - x428 * x431 - x436 * x439);
-    iiwa14_real x446 = x442 * (x395 - x428 * x432 - x436 * x440);
-    iiwa14_real x447 = x396 - x381 * x429 * x429 - x433 * x437 * x437 - x441 * x443 * x443;
-    iiwa14_real x448 = IIWA14_K(1.0) / x447;
-    iiwa14_real x449 = x448 * (x397 - x430 * x431 - x438 * x439 - x444 * x445);
-    iiwa14_real x450 = x448 * (x398 - x430 * x432 - x438 * x440 - x444 * x446);
-    iiwa14_real x451 = x399 - x381 * x431 * x431 - x433 * x439 * x439 - x441 * x445 * x445 - x447 * x449 * x449;
-    iiwa14_real x452 = IIWA14_K(1.0) / x451;
-    iiwa14_real x453 = x452 * (x400 - x381 * x431 * x432 - x433 * x439 * x440 - x441 * x445 * x446 - x447 * x449 * x450);
-    iiwa14_real x454 = x401 - x381 * x432 * x432 - x433 * x440 * x440 - x441 * x446 * x446 - x447 * x450 * x450 - x451 * x453 * x453;
+    iiwa14_real x431 = x384 * x426;
+    iiwa14_real x432 = x381 * x431;
+    iiwa14_real x433 = x385 * x426;
+    iiwa14_real x434 = x386 * x426;
+    iiwa14_real x435 = x387 - x381 * x427 * x427;
+    iiwa14_real x436 = IIWA14_K(1.0) / x435;
+    iiwa14_real x437 = x436 * (x388 - x428 * x429);
+    iiwa14_real x438 = x435 * x437;
+    iiwa14_real x439 = x436 * (x389 - x428 * x431);
+    iiwa14_real x440 = x435 * x439;
+    iiwa14_real x441 = x436 * (x390 - x428 * x433);
+    iiwa14_real x442 = x436 * (x391 - x428 * x434);
+    iiwa14_real x443 = x392 - x381 * x429 * x429 - x435 * x437 * x437;
+    iiwa14_real x444 = IIWA14_K(1.0) / x443;
+    iiwa14_real x445 = x444 * (x394 - x430 * x431 - x438 * x439);
+    iiwa14_real x446 = x443 * x445;
+    iiwa14_real x447 = x444 * (x395 - x430 * x433 - x438 * x441);
+    iiwa14_real x448 = x444 * (x396 - x430 * x434 - x438 * x442);
+    iiwa14_real x449 = x397 - x381 * x431 * x431 - x435 * x439 * x439 - x443 * x445 * x445;
+    iiwa14_real x450 = IIWA14_K(1.0) / x449;
+    iiwa14_real x451 = x450 * (x398 - x432 * x433 - x440 * x441 - x446 * x447);
+    iiwa14_real x452 = x450 * (x399 - x432 * x434 - x440 * x442 - x446 * x448);
+    iiwa14_real x453 = x400 - x381 * x433 * x433 - x435 * x441 * x441 - x443 * x447 * x447 - x449 * x451 * x451;
+    iiwa14_real x454 = IIWA14_K(1.0) / x453;
+    iiwa14_real x455 = x454 * (x401 - x381 * x433 * x434 - x435 * x441 * x442 - x443 * x447 * x448 - x449 * x451 * x452);
+    iiwa14_real x456 = x402 - x381 * x434 * x434 - x435 * x442 * x442 - x443 * x448 * x448 - x449 * x452 * x452 - x453 * x455 * x455;
     if (!(x159 >= IIWA14_PD_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
@@ -14870,115 +14872,115 @@ int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_
         }
         return IIWA14_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x381 / x381 >= IIWA14_TASK_TOL)) {
+    if (!(x393 * x381 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x433 / x387 >= IIWA14_TASK_TOL)) {
+    if (!(x393 * x435 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x441 / x392 >= IIWA14_TASK_TOL)) {
+    if (!(x393 * x443 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x447 / x396 >= IIWA14_TASK_TOL)) {
+    if (!(x403 * x449 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x451 / x399 >= IIWA14_TASK_TOL)) {
+    if (!(x403 * x453 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x454 / x401 >= IIWA14_TASK_TOL)) {
+    if (!(x403 * x456 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
         return IIWA14_E_SINGULAR;
     }
-    iiwa14_real x455 = IIWA14_K(1.0) / x454;
-    iiwa14_real x456 = x425 * x435 - x427;
-    iiwa14_real x457 = x456 * x442;
-    iiwa14_real x458 = x425 * x437 - x429 - x443 * x456;
-    iiwa14_real x459 = x458 * x448;
-    iiwa14_real x460 = x425 * x439 - x431 - x445 * x456 - x449 * x458;
-    iiwa14_real x461 = x460 * x452;
-    iiwa14_real x462 = x425 * x440 - x432 - x446 * x456 - x450 * x458 - x453 * x460;
-    iiwa14_real x463 = x462 * x455;
-    iiwa14_real x464 = x435 * x443 - x437;
-    iiwa14_real x465 = x464 * x448;
-    iiwa14_real x466 = x435 * x445 - x439 - x449 * x464;
-    iiwa14_real x467 = x466 * x452;
-    iiwa14_real x468 = x435 * x446 - x440 - x450 * x464 - x453 * x466;
-    iiwa14_real x469 = x468 * x455;
-    iiwa14_real x470 = x443 * x449 - x445;
-    iiwa14_real x471 = x470 * x452;
-    iiwa14_real x472 = x443 * x450 - x446 - x453 * x470;
-    iiwa14_real x473 = x472 * x455;
-    iiwa14_real x474 = x449 * x453 - x450;
-    iiwa14_real x475 = x474 * x455;
-    iiwa14_real x476 = x424 + x434 * x425 * x425 + x442 * x456 * x456 + x448 * x458 * x458 + x452 * x460 * x460 + x455 * x462 * x462;
-    iiwa14_real x477 = x459 * x464 + x461 * x466 + x463 * x468 - x457 * x435 - x425 * x434;
-    iiwa14_real x478 = x457 + x461 * x470 + x463 * x472 - x459 * x443;
-    iiwa14_real x479 = x459 + x463 * x474 - x461 * x449;
-    iiwa14_real x480 = x461 - x463 * x453;
-    iiwa14_real x482 = x434 + x442 * x435 * x435 + x448 * x464 * x464 + x452 * x466 * x466 + x455 * x468 * x468;
-    iiwa14_real x483 = x467 * x470 + x469 * x472 - x465 * x443 - x435 * x442;
-    iiwa14_real x484 = x465 + x469 * x474 - x467 * x449;
-    iiwa14_real x485 = x467 - x469 * x453;
-    iiwa14_real x487 = x442 + x448 * x443 * x443 + x452 * x470 * x470 + x455 * x472 * x472;
-    iiwa14_real x488 = x473 * x474 - x471 * x449 - x443 * x448;
-    iiwa14_real x489 = x471 - x473 * x453;
-    iiwa14_real x491 = x448 + x452 * x449 * x449 + x455 * x474 * x474;
-    iiwa14_real x492 = -(x475 * x453 + x449 * x452);
-    iiwa14_real x494 = x452 + x455 * x453 * x453;
-    iiwa14_real x495 = -x453 * x455;
-    Lambda[0] = x476;
-    Lambda[1] = x477;
-    Lambda[2] = x478;
-    Lambda[3] = x479;
-    Lambda[4] = x480;
-    Lambda[5] = x463;
-    Lambda[6] = x477;
-    Lambda[7] = x482;
-    Lambda[8] = x483;
-    Lambda[9] = x484;
-    Lambda[10] = x485;
-    Lambda[11] = x469;
-    Lambda[12] = x478;
-    Lambda[13] = x483;
-    Lambda[14] = x487;
-    Lambda[15] = x488;
-    Lambda[16] = x489;
-    Lambda[17] = x473;
-    Lambda[18] = x479;
-    Lambda[19] = x484;
-    Lambda[20] = x488;
-    Lambda[21] = x491;
-    Lambda[22] = x492;
-    Lambda[23] = x475;
-    Lambda[24] = x480;
-    Lambda[25] = x485;
-    Lambda[26] = x489;
-    Lambda[27] = x492;
-    Lambda[28] = x494;
-    Lambda[29] = x495;
-    Lambda[30] = x463;
-    Lambda[31] = x469;
-    Lambda[32] = x473;
-    Lambda[33] = x475;
-    Lambda[34] = x495;
-    Lambda[35] = x455;
+    iiwa14_real x457 = IIWA14_K(1.0) / x456;
+    iiwa14_real x458 = x427 * x437 - x429;
+    iiwa14_real x459 = x458 * x444;
+    iiwa14_real x460 = x427 * x439 - x431 - x445 * x458;
+    iiwa14_real x461 = x460 * x450;
+    iiwa14_real x462 = x427 * x441 - x433 - x447 * x458 - x451 * x460;
+    iiwa14_real x463 = x462 * x454;
+    iiwa14_real x464 = x427 * x442 - x434 - x448 * x458 - x452 * x460 - x455 * x462;
+    iiwa14_real x465 = x464 * x457;
+    iiwa14_real x466 = x437 * x445 - x439;
+    iiwa14_real x467 = x466 * x450;
+    iiwa14_real x468 = x437 * x447 - x441 - x451 * x466;
+    iiwa14_real x469 = x468 * x454;
+    iiwa14_real x470 = x437 * x448 - x442 - x452 * x466 - x455 * x468;
+    iiwa14_real x471 = x470 * x457;
+    iiwa14_real x472 = x445 * x451 - x447;
+    iiwa14_real x473 = x472 * x454;
+    iiwa14_real x474 = x445 * x452 - x448 - x455 * x472;
+    iiwa14_real x475 = x474 * x457;
+    iiwa14_real x476 = x451 * x455 - x452;
+    iiwa14_real x477 = x476 * x457;
+    iiwa14_real x478 = x426 + x436 * x427 * x427 + x444 * x458 * x458 + x450 * x460 * x460 + x454 * x462 * x462 + x457 * x464 * x464;
+    iiwa14_real x479 = x461 * x466 + x463 * x468 + x465 * x470 - x459 * x437 - x427 * x436;
+    iiwa14_real x480 = x459 + x463 * x472 + x465 * x474 - x461 * x445;
+    iiwa14_real x481 = x461 + x465 * x476 - x463 * x451;
+    iiwa14_real x482 = x463 - x465 * x455;
+    iiwa14_real x484 = x436 + x444 * x437 * x437 + x450 * x466 * x466 + x454 * x468 * x468 + x457 * x470 * x470;
+    iiwa14_real x485 = x469 * x472 + x471 * x474 - x467 * x445 - x437 * x444;
+    iiwa14_real x486 = x467 + x471 * x476 - x469 * x451;
+    iiwa14_real x487 = x469 - x471 * x455;
+    iiwa14_real x489 = x444 + x450 * x445 * x445 + x454 * x472 * x472 + x457 * x474 * x474;
+    iiwa14_real x490 = x475 * x476 - x473 * x451 - x445 * x450;
+    iiwa14_real x491 = x473 - x475 * x455;
+    iiwa14_real x493 = x450 + x454 * x451 * x451 + x457 * x476 * x476;
+    iiwa14_real x494 = -(x477 * x455 + x451 * x454);
+    iiwa14_real x496 = x454 + x457 * x455 * x455;
+    iiwa14_real x497 = -x455 * x457;
+    Lambda[0] = x478;
+    Lambda[1] = x479;
+    Lambda[2] = x480;
+    Lambda[3] = x481;
+    Lambda[4] = x482;
+    Lambda[5] = x465;
+    Lambda[6] = x479;
+    Lambda[7] = x484;
+    Lambda[8] = x485;
+    Lambda[9] = x486;
+    Lambda[10] = x487;
+    Lambda[11] = x471;
+    Lambda[12] = x480;
+    Lambda[13] = x485;
+    Lambda[14] = x489;
+    Lambda[15] = x490;
+    Lambda[16] = x491;
+    Lambda[17] = x475;
+    Lambda[18] = x481;
+    Lambda[19] = x486;
+    Lambda[20] = x490;
+    Lambda[21] = x493;
+    Lambda[22] = x494;
+    Lambda[23] = x477;
+    Lambda[24] = x482;
+    Lambda[25] = x487;
+    Lambda[26] = x491;
+    Lambda[27] = x494;
+    Lambda[28] = x496;
+    Lambda[29] = x497;
+    Lambda[30] = x465;
+    Lambda[31] = x471;
+    Lambda[32] = x475;
+    Lambda[33] = x477;
+    Lambda[34] = x497;
+    Lambda[35] = x457;
     if (!(iiwa14_all_finite(Lambda, 36))) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
@@ -14988,7 +14990,7 @@ int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_
     return IIWA14_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1647 mul, 1231 add, 19 div, 12 trig, 0 sqrt (2909 total), 671 temporaries.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1653 mul, 1235 add, 15 div, 12 trig, 0 sqrt (2915 total), 673 temporaries.
  */
 int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Lambda[IIWA14_RESTRICT 36], iiwa14_real mu[IIWA14_RESTRICT 6], iiwa14_real p[IIWA14_RESTRICT 6])
 {
@@ -15338,46 +15340,48 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
     iiwa14_real x711 = x32 * x619 + x78 * x616 + x51 * x615 + x27 * x620 + x43 * x618 + x39 * x617;
     iiwa14_real x712 = x621 + x80 * x616 + x69 * x615 + x22 * x619 + x62 * x618 + x60 * x617;
     iiwa14_real x713 = x117 * x633 + x121 * x629 + x116 * x634 + x118 * x632 - x120 * x630 - x119 * x631;
-    iiwa14_real x714 = x100 * x629 + x26 * x634 + x85 * x633 + x92 * x632 - x110 * x630 - x89 * x631;
-    iiwa14_real x715 = x32 * x633 + x78 * x630 + x51 * x629 + x39 * x631 - x43 * x632 - x27 * x634;
-    iiwa14_real x716 = x80 * x630 + x69 * x629 + x22 * x633 + x552 * x634 + x554 * x633 + x558 * x631 + x560 * x630 + x561 * x629 + x60 * x631 - x556 * x632 - x62 * x632 - x551 * x497;
-    iiwa14_real x717 = x100 * x642 + x92 * x645 - x89 * x644 - x110 * x643 - x85 * x646 - x26 * x647;
-    iiwa14_real x718 = x78 * x643 + x51 * x642 + x27 * x647 + x39 * x644 - x43 * x645 - x32 * x646;
-    iiwa14_real x719 = x80 * x643 + x69 * x642 + x560 * x643 + x561 * x642 + x60 * x644 + x558 * x644 - x556 * x645 - x62 * x645 - x554 * x646 - x551 * x497 - x22 * x646 - x552 * x647;
-    iiwa14_real x720 = x32 * x659 + x78 * x656 + x51 * x655 + x27 * x660 + x43 * x658 + x39 * x657;
-    iiwa14_real x721 = x80 * x656 + x69 * x655 + x22 * x659 + x556 * x658 + x554 * x659 + x560 * x656 + x561 * x655 + x62 * x658 + x60 * x657 + x558 * x657 - x551 * x497 - x552 * x660;
-    iiwa14_real x722 = x80 * x669 + x69 * x668 + x22 * x672 + x554 * x672 + x560 * x669 + x561 * x668 + x62 * x671 + x556 * x671 - x60 * x670 - x558 * x670 - x551 * x530 - x552 * x673;
-    iiwa14_real x757 = IIWA14_K(1.0) / x702;
-    iiwa14_real x758 = x703 * x757;
-    iiwa14_real x759 = x702 * x758;
-    iiwa14_real x760 = x704 * x757;
+    iiwa14_real x714 = IIWA14_K(1.0) / (x702 + x713 + x708);
+    iiwa14_real x715 = x100 * x629 + x26 * x634 + x85 * x633 + x92 * x632 - x110 * x630 - x89 * x631;
+    iiwa14_real x716 = x32 * x633 + x78 * x630 + x51 * x629 + x39 * x631 - x43 * x632 - x27 * x634;
+    iiwa14_real x717 = x80 * x630 + x69 * x629 + x22 * x633 + x552 * x634 + x554 * x633 + x558 * x631 + x560 * x630 + x561 * x629 + x60 * x631 - x556 * x632 - x62 * x632 - x551 * x497;
+    iiwa14_real x718 = x100 * x642 + x92 * x645 - x89 * x644 - x110 * x643 - x85 * x646 - x26 * x647;
+    iiwa14_real x719 = x78 * x643 + x51 * x642 + x27 * x647 + x39 * x644 - x43 * x645 - x32 * x646;
+    iiwa14_real x720 = x80 * x643 + x69 * x642 + x560 * x643 + x561 * x642 + x60 * x644 + x558 * x644 - x556 * x645 - x62 * x645 - x554 * x646 - x551 * x497 - x22 * x646 - x552 * x647;
+    iiwa14_real x721 = x32 * x659 + x78 * x656 + x51 * x655 + x27 * x660 + x43 * x658 + x39 * x657;
+    iiwa14_real x722 = x80 * x656 + x69 * x655 + x22 * x659 + x556 * x658 + x554 * x659 + x560 * x656 + x561 * x655 + x62 * x658 + x60 * x657 + x558 * x657 - x551 * x497 - x552 * x660;
+    iiwa14_real x723 = x80 * x669 + x69 * x668 + x22 * x672 + x554 * x672 + x560 * x669 + x561 * x668 + x62 * x671 + x556 * x671 - x60 * x670 - x558 * x670 - x551 * x530 - x552 * x673;
+    iiwa14_real x724 = IIWA14_K(1.0) / (x718 + x721 + x723);
+    iiwa14_real x759 = IIWA14_K(1.0) / x702;
+    iiwa14_real x760 = x703 * x759;
     iiwa14_real x761 = x702 * x760;
-    iiwa14_real x762 = x705 * x757;
+    iiwa14_real x762 = x704 * x759;
     iiwa14_real x763 = x702 * x762;
-    iiwa14_real x764 = x706 * x757;
-    iiwa14_real x765 = x707 * x757;
-    iiwa14_real x766 = x708 - x702 * x758 * x758;
-    iiwa14_real x767 = IIWA14_K(1.0) / x766;
-    iiwa14_real x768 = x767 * (x709 - x759 * x760);
-    iiwa14_real x769 = x766 * x768;
-    iiwa14_real x770 = x767 * (x710 - x759 * x762);
-    iiwa14_real x771 = x766 * x770;
-    iiwa14_real x772 = x767 * (x711 - x759 * x764);
-    iiwa14_real x773 = x767 * (x712 - x759 * x765);
-    iiwa14_real x774 = x713 - x702 * x760 * x760 - x766 * x768 * x768;
-    iiwa14_real x775 = IIWA14_K(1.0) / x774;
-    iiwa14_real x776 = x775 * (x714 - x761 * x762 - x769 * x770);
-    iiwa14_real x777 = x774 * x776;
-    iiwa14_real x778 = x775 * (x715 - x761 * x764 - x769 * x772);
-    iiwa14_real x779 = x775 * (x716 - x761 * x765 - x769 * x773);
-    iiwa14_real x780 = x717 - x702 * x762 * x762 - x766 * x770 * x770 - x774 * x776 * x776;
-    iiwa14_real x781 = IIWA14_K(1.0) / x780;
-    iiwa14_real x782 = x781 * (x718 - x763 * x764 - x771 * x772 - x777 * x778);
-    iiwa14_real x783 = x781 * (x719 - x763 * x765 - x771 * x773 - x777 * x779);
-    iiwa14_real x784 = x720 - x702 * x764 * x764 - x766 * x772 * x772 - x774 * x778 * x778 - x780 * x782 * x782;
-    iiwa14_real x785 = IIWA14_K(1.0) / x784;
-    iiwa14_real x786 = x785 * (x721 - x702 * x764 * x765 - x766 * x772 * x773 - x774 * x778 * x779 - x780 * x782 * x783);
-    iiwa14_real x787 = x722 - x702 * x765 * x765 - x766 * x773 * x773 - x774 * x779 * x779 - x780 * x783 * x783 - x784 * x786 * x786;
+    iiwa14_real x764 = x705 * x759;
+    iiwa14_real x765 = x702 * x764;
+    iiwa14_real x766 = x706 * x759;
+    iiwa14_real x767 = x707 * x759;
+    iiwa14_real x768 = x708 - x702 * x760 * x760;
+    iiwa14_real x769 = IIWA14_K(1.0) / x768;
+    iiwa14_real x770 = x769 * (x709 - x761 * x762);
+    iiwa14_real x771 = x768 * x770;
+    iiwa14_real x772 = x769 * (x710 - x761 * x764);
+    iiwa14_real x773 = x768 * x772;
+    iiwa14_real x774 = x769 * (x711 - x761 * x766);
+    iiwa14_real x775 = x769 * (x712 - x761 * x767);
+    iiwa14_real x776 = x713 - x702 * x762 * x762 - x768 * x770 * x770;
+    iiwa14_real x777 = IIWA14_K(1.0) / x776;
+    iiwa14_real x778 = x777 * (x715 - x763 * x764 - x771 * x772);
+    iiwa14_real x779 = x776 * x778;
+    iiwa14_real x780 = x777 * (x716 - x763 * x766 - x771 * x774);
+    iiwa14_real x781 = x777 * (x717 - x763 * x767 - x771 * x775);
+    iiwa14_real x782 = x718 - x702 * x764 * x764 - x768 * x772 * x772 - x776 * x778 * x778;
+    iiwa14_real x783 = IIWA14_K(1.0) / x782;
+    iiwa14_real x784 = x783 * (x719 - x765 * x766 - x773 * x774 - x779 * x780);
+    iiwa14_real x785 = x783 * (x720 - x765 * x767 - x773 * x775 - x779 * x781);
+    iiwa14_real x786 = x721 - x702 * x766 * x766 - x768 * x774 * x774 - x776 * x780 * x780 - x782 * x784 * x784;
+    iiwa14_real x787 = IIWA14_K(1.0) / x786;
+    iiwa14_real x788 = x787 * (x722 - x702 * x766 * x767 - x768 * x774 * x775 - x776 * x780 * x781 - x782 * x784 * x785);
+    iiwa14_real x789 = x723 - x702 * x767 * x767 - x768 * x775 * x775 - x776 * x781 * x781 - x782 * x785 * x785 - x786 * x788 * x788;
     if (!(x295 >= IIWA14_PD_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
@@ -15462,7 +15466,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x702 / x702 >= IIWA14_TASK_TOL)) {
+    if (!(x714 * x702 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -15474,7 +15478,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x766 / x708 >= IIWA14_TASK_TOL)) {
+    if (!(x714 * x768 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -15486,7 +15490,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x774 / x713 >= IIWA14_TASK_TOL)) {
+    if (!(x714 * x776 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -15498,7 +15502,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x780 / x717 >= IIWA14_TASK_TOL)) {
+    if (!(x724 * x782 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -15510,7 +15514,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x784 / x720 >= IIWA14_TASK_TOL)) {
+    if (!(x724 * x786 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -15522,7 +15526,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
         }
         return IIWA14_E_SINGULAR;
     }
-    if (!(x787 / x722 >= IIWA14_TASK_TOL)) {
+    if (!(x724 * x789 >= IIWA14_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);
         }
@@ -15600,7 +15604,7 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
     iiwa14_real x180 = x176 - x178;
     iiwa14_real x181 = x179 + x180;
     iiwa14_real x182 = x181 - x56 * x170;
-    iiwa14_real x183 = x126 * x170 - x177 * x14 - qd[3] * (x87 - x88) - x12 * x173;
+    iiwa14_real x183 = x126 * x170 - x14 * x177 - qd[3] * (x87 - x88) - x12 * x173;
     iiwa14_real x184 = x10 * x172 - qd[4] * (x97 - x93) - x8 * x183;
     iiwa14_real x185 = x89 * x137;
     iiwa14_real x186 = x98 * x139;
@@ -15788,103 +15792,103 @@ int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], 
     iiwa14_real x699 = x573 * x690 - x574 * x698 - x576 * x697 - x578 * x696 - x579 * x695;
     iiwa14_real x700 = x563 * x689 - x566 * x698 - x568 * x697 - x564 * x699 - x570 * x696 - x571 * x695;
     iiwa14_real x701 = x554 * x699 + x560 * x696 + x561 * x695 + x551 * x359 + x558 * x697 - x556 * x698 - x552 * x700;
-    iiwa14_real x723 = x73 * x686 + x74 * x685 + x81 * x682 + x84 * x681 + qd[0] * (x203 + x72 * x26 * qd[1]) + x76 * x683 - x75 * x684 - x54 * x687 - x200 * x27 - qd[2] * (x32 * x199 + x54 * x122 + x73 * x28 + x22 * (x104 * qd[1] - x203)) - qd[3] * (x53 * (x123 + x124) + x62 * x202 - x71 * x150 - x43 * x205) - qd[4] * (x53 * x134 + x39 * x205 - x60 * x202 - x71 * x159) - qd[5] * (x70 * x161 + x78 * x204 - x52 * x136 - x80 * x201) - qd[6] * (x70 * x168 + x51 * x204 - x52 * x146 - x69 * x201);
-    iiwa14_real x724 = x103 * x687 + x104 * x686 + x106 * x685 + x111 * x682 + x113 * x681 + x108 * x683 - x107 * x684 - qd[0] * (x206 + x209) - x200 * x26 - qd[2] * (x22 * (x209 - x206) + x72 * x20 * x26 * qd[0] - x85 * x199 - x103 * x122) - qd[3] * (x71 * x172 + x62 * x208 - x92 * x205 - x102 * (x123 + x124)) - qd[4] * (x71 * x182 + x89 * x205 - x60 * x208 - x102 * x134) - qd[5] * (x80 * x210 + x101 * x136 + x110 * x204 - x70 * x184) - qd[6] * (x69 * x210 + x101 * x146 - x70 * x192 - x100 * x204);
-    iiwa14_real x725 = x117 * x685 + x121 * x681 + qd[3] * (x43 * x208 + x53 * x172 - x92 * x202 - x102 * x150) + x118 * x684 - x119 * x683 - x120 * x682 - x116 * x686 - qd[1] * (x26 * (x103 * qd[0] - x203) - x27 * (x209 + x54 * qd[0])) - qd[2] * (x27 * (x203 * x20 + x54 * x22 * qd[1]) - x28 * (x114 + x115) - x32 * x209 - x105 * x148) - qd[4] * (x102 * x159 + x39 * x208 - x53 * x182 - x89 * x202) - qd[5] * (x52 * x184 - x110 * x201 - x78 * x210 - x101 * x161) - qd[6] * (x52 * x192 + x100 * x201 - x51 * x210 - x101 * x168);
-    iiwa14_real x726 = x100 * x681 + x172 * qd[3] + x182 * qd[4] + qd[0] * (x27 * qd[1] + x20 * x26 * qd[2]) + x85 * x685 + x92 * x684 - x89 * x683 - x110 * x682 - x149 * x170 - x184 * qd[5] - x192 * qd[6] - x26 * x686;
-    iiwa14_real x727 = x32 * x685 + x78 * x682 + x51 * x681 + x159 * qd[4] + x27 * x686 + x26 * qd[0] * qd[1] + x150 * qd[3] + x39 * x683 - x43 * x684 - x147 * qd[2] - x148 * x149 - x161 * qd[5] - x168 * qd[6];
-    iiwa14_real x728 = x687 + x80 * x682 + x69 * x681 + x122 * qd[2] + x134 * qd[4] + x22 * x685 + qd[3] * (x123 + x124) + x60 * x683 - x62 * x684 - x136 * qd[5] - x146 * qd[6];
-    iiwa14_real x729 = x73 * x700 + x74 * x699 + x81 * x696 + x84 * x695 + x76 * x697 - x75 * x698 - x54 * x701;
-    iiwa14_real x730 = x103 * x701 + x104 * x700 + x106 * x699 + x111 * x696 + x113 * x695 + x108 * x697 - x107 * x698;
-    iiwa14_real x731 = x117 * x699 + x121 * x695 + x118 * x698 - x119 * x697 - x120 * x696 - x116 * x700;
-    iiwa14_real x732 = x100 * x695 + x85 * x699 + x92 * x698 - x89 * x697 - x110 * x696 - x26 * x700;
-    iiwa14_real x733 = x32 * x699 + x78 * x696 + x51 * x695 + x27 * x700 + x39 * x697 - x43 * x698;
-    iiwa14_real x734 = x701 + x80 * x696 + x69 * x695 + x22 * x699 + x60 * x697 - x62 * x698;
-    iiwa14_real x788 = IIWA14_K(1.0) / x787;
-    iiwa14_real x789 = x758 * x768 - x760;
-    iiwa14_real x790 = x789 * x775;
-    iiwa14_real x791 = x758 * x770 - x762 - x776 * x789;
-    iiwa14_real x792 = x791 * x781;
-    iiwa14_real x793 = x758 * x772 - x764 - x778 * x789 - x782 * x791;
-    iiwa14_real x794 = x793 * x785;
-    iiwa14_real x795 = x758 * x773 - x765 - x779 * x789 - x783 * x791 - x786 * x793;
-    iiwa14_real x796 = x795 * x788;
-    iiwa14_real x797 = x768 * x776 - x770;
-    iiwa14_real x798 = x797 * x781;
-    iiwa14_real x799 = x768 * x778 - x772 - x782 * x797;
-    iiwa14_real x800 = x799 * x785;
-    iiwa14_real x801 = x768 * x779 - x773 - x783 * x797 - x786 * x799;
-    iiwa14_real x802 = x801 * x788;
-    iiwa14_real x803 = x776 * x782 - x778;
-    iiwa14_real x804 = x803 * x785;
-    iiwa14_real x805 = x776 * x783 - x779 - x786 * x803;
-    iiwa14_real x806 = x805 * x788;
-    iiwa14_real x807 = x782 * x786 - x783;
-    iiwa14_real x808 = x807 * x788;
-    iiwa14_real x809 = x757 + x767 * x758 * x758 + x775 * x789 * x789 + x781 * x791 * x791 + x785 * x793 * x793 + x788 * x795 * x795;
-    iiwa14_real x810 = x792 * x797 + x794 * x799 + x796 * x801 - x790 * x768 - x758 * x767;
-    iiwa14_real x811 = x790 + x794 * x803 + x796 * x805 - x792 * x776;
-    iiwa14_real x812 = x792 + x796 * x807 - x794 * x782;
-    iiwa14_real x813 = x794 - x796 * x786;
-    iiwa14_real x815 = x767 + x775 * x768 * x768 + x781 * x797 * x797 + x785 * x799 * x799 + x788 * x801 * x801;
-    iiwa14_real x816 = x800 * x803 + x802 * x805 - x798 * x776 - x768 * x775;
-    iiwa14_real x817 = x798 + x802 * x807 - x800 * x782;
-    iiwa14_real x818 = x800 - x802 * x786;
-    iiwa14_real x820 = x775 + x781 * x776 * x776 + x785 * x803 * x803 + x788 * x805 * x805;
-    iiwa14_real x821 = x806 * x807 - x804 * x782 - x776 * x781;
-    iiwa14_real x822 = x804 - x806 * x786;
-    iiwa14_real x824 = x781 + x785 * x782 * x782 + x788 * x807 * x807;
-    iiwa14_real x825 = -(x808 * x786 + x782 * x785);
-    iiwa14_real x827 = x785 + x788 * x786 * x786;
-    iiwa14_real x828 = -x786 * x788;
-    Lambda[0] = x809;
-    Lambda[1] = x810;
-    Lambda[2] = x811;
-    Lambda[3] = x812;
-    Lambda[4] = x813;
-    Lambda[5] = x796;
-    Lambda[6] = x810;
-    Lambda[7] = x815;
-    Lambda[8] = x816;
-    Lambda[9] = x817;
-    Lambda[10] = x818;
-    Lambda[11] = x802;
-    Lambda[12] = x811;
-    Lambda[13] = x816;
-    Lambda[14] = x820;
-    Lambda[15] = x821;
-    Lambda[16] = x822;
-    Lambda[17] = x806;
-    Lambda[18] = x812;
-    Lambda[19] = x817;
-    Lambda[20] = x821;
-    Lambda[21] = x824;
-    Lambda[22] = x825;
-    Lambda[23] = x808;
-    Lambda[24] = x813;
-    Lambda[25] = x818;
-    Lambda[26] = x822;
-    Lambda[27] = x825;
-    Lambda[28] = x827;
-    Lambda[29] = x828;
-    Lambda[30] = x796;
-    Lambda[31] = x802;
-    Lambda[32] = x806;
-    Lambda[33] = x808;
-    Lambda[34] = x828;
-    Lambda[35] = x788;
-    mu[0] = x728 * x796 + x727 * x813 + x726 * x812 + x723 * x809 + x724 * x810 + x725 * x811;
-    mu[1] = x728 * x802 + x727 * x818 + x726 * x817 + x723 * x810 + x724 * x815 + x725 * x816;
-    mu[2] = x728 * x806 + x727 * x822 + x726 * x821 + x723 * x811 + x724 * x816 + x725 * x820;
-    mu[3] = x728 * x808 + x727 * x825 + x726 * x824 + x723 * x812 + x724 * x817 + x725 * x821;
-    mu[4] = x728 * x828 + x727 * x827 + x726 * x825 + x723 * x813 + x724 * x818 + x725 * x822;
-    mu[5] = x728 * x788 + x727 * x828 + x726 * x808 + x723 * x796 + x724 * x802 + x725 * x806;
-    p[0] = x729 * x809 + x730 * x810 + x731 * x811 + x732 * x812 + x733 * x813 + x734 * x796;
-    p[1] = x729 * x810 + x730 * x815 + x731 * x816 + x732 * x817 + x733 * x818 + x734 * x802;
-    p[2] = x729 * x811 + x730 * x816 + x731 * x820 + x732 * x821 + x733 * x822 + x734 * x806;
-    p[3] = x729 * x812 + x730 * x817 + x731 * x821 + x732 * x824 + x733 * x825 + x734 * x808;
-    p[4] = x729 * x813 + x730 * x818 + x731 * x822 + x732 * x825 + x733 * x827 + x734 * x828;
-    p[5] = x729 * x796 + x730 * x802 + x731 * x806 + x732 * x808 + x733 * x828 + x734 * x788;
+    iiwa14_real x725 = x73 * x686 + x74 * x685 + x81 * x682 + x84 * x681 + qd[0] * (x203 + x72 * x26 * qd[1]) + x76 * x683 - x75 * x684 - x54 * x687 - x200 * x27 - qd[2] * (x32 * x199 + x54 * x122 + x73 * x28 + x22 * (x104 * qd[1] - x203)) - qd[3] * (x53 * (x123 + x124) + x62 * x202 - x71 * x150 - x43 * x205) - qd[4] * (x53 * x134 + x39 * x205 - x60 * x202 - x71 * x159) - qd[5] * (x70 * x161 + x78 * x204 - x52 * x136 - x80 * x201) - qd[6] * (x70 * x168 + x51 * x204 - x52 * x146 - x69 * x201);
+    iiwa14_real x726 = x103 * x687 + x104 * x686 + x106 * x685 + x111 * x682 + x113 * x681 + x108 * x683 - x107 * x684 - qd[0] * (x206 + x209) - x200 * x26 - qd[2] * (x22 * (x209 - x206) + x72 * x20 * x26 * qd[0] - x85 * x199 - x103 * x122) - qd[3] * (x71 * x172 + x62 * x208 - x92 * x205 - x102 * (x123 + x124)) - qd[4] * (x71 * x182 + x89 * x205 - x60 * x208 - x102 * x134) - qd[5] * (x80 * x210 + x101 * x136 + x110 * x204 - x70 * x184) - qd[6] * (x69 * x210 + x101 * x146 - x70 * x192 - x100 * x204);
+    iiwa14_real x727 = x117 * x685 + x121 * x681 + qd[3] * (x43 * x208 + x53 * x172 - x92 * x202 - x102 * x150) + x118 * x684 - x119 * x683 - x120 * x682 - x116 * x686 - qd[1] * (x26 * (x103 * qd[0] - x203) - x27 * (x209 + x54 * qd[0])) - qd[2] * (x27 * (x203 * x20 + x54 * x22 * qd[1]) - x28 * (x114 + x115) - x32 * x209 - x105 * x148) - qd[4] * (x102 * x159 + x39 * x208 - x53 * x182 - x89 * x202) - qd[5] * (x52 * x184 - x110 * x201 - x78 * x210 - x101 * x161) - qd[6] * (x52 * x192 + x100 * x201 - x51 * x210 - x101 * x168);
+    iiwa14_real x728 = x100 * x681 + x172 * qd[3] + x182 * qd[4] + qd[0] * (x27 * qd[1] + x20 * x26 * qd[2]) + x85 * x685 + x92 * x684 - x89 * x683 - x110 * x682 - x149 * x170 - x184 * qd[5] - x192 * qd[6] - x26 * x686;
+    iiwa14_real x729 = x32 * x685 + x78 * x682 + x51 * x681 + x159 * qd[4] + x27 * x686 + x26 * qd[0] * qd[1] + x150 * qd[3] + x39 * x683 - x43 * x684 - x147 * qd[2] - x148 * x149 - x161 * qd[5] - x168 * qd[6];
+    iiwa14_real x730 = x687 + x80 * x682 + x69 * x681 + x122 * qd[2] + x134 * qd[4] + x22 * x685 + qd[3] * (x123 + x124) + x60 * x683 - x62 * x684 - x136 * qd[5] - x146 * qd[6];
+    iiwa14_real x731 = x73 * x700 + x74 * x699 + x81 * x696 + x84 * x695 + x76 * x697 - x75 * x698 - x54 * x701;
+    iiwa14_real x732 = x103 * x701 + x104 * x700 + x106 * x699 + x111 * x696 + x113 * x695 + x108 * x697 - x107 * x698;
+    iiwa14_real x733 = x117 * x699 + x121 * x695 + x118 * x698 - x119 * x697 - x120 * x696 - x116 * x700;
+    iiwa14_real x734 = x100 * x695 + x85 * x699 + x92 * x698 - x89 * x697 - x110 * x696 - x26 * x700;
+    iiwa14_real x735 = x32 * x699 + x78 * x696 + x51 * x695 + x27 * x700 + x39 * x697 - x43 * x698;
+    iiwa14_real x736 = x701 + x80 * x696 + x69 * x695 + x22 * x699 + x60 * x697 - x62 * x698;
+    iiwa14_real x790 = IIWA14_K(1.0) / x789;
+    iiwa14_real x791 = x760 * x770 - x762;
+    iiwa14_real x792 = x791 * x777;
+    iiwa14_real x793 = x760 * x772 - x764 - x778 * x791;
+    iiwa14_real x794 = x793 * x783;
+    iiwa14_real x795 = x760 * x774 - x766 - x780 * x791 - x784 * x793;
+    iiwa14_real x796 = x795 * x787;
+    iiwa14_real x797 = x760 * x775 - x767 - x781 * x791 - x785 * x793 - x788 * x795;
+    iiwa14_real x798 = x797 * x790;
+    iiwa14_real x799 = x770 * x778 - x772;
+    iiwa14_real x800 = x799 * x783;
+    iiwa14_real x801 = x770 * x780 - x774 - x784 * x799;
+    iiwa14_real x802 = x801 * x787;
+    iiwa14_real x803 = x770 * x781 - x775 - x785 * x799 - x788 * x801;
+    iiwa14_real x804 = x803 * x790;
+    iiwa14_real x805 = x778 * x784 - x780;
+    iiwa14_real x806 = x805 * x787;
+    iiwa14_real x807 = x778 * x785 - x781 - x788 * x805;
+    iiwa14_real x808 = x807 * x790;
+    iiwa14_real x809 = x784 * x788 - x785;
+    iiwa14_real x810 = x809 * x790;
+    iiwa14_real x811 = x759 + x769 * x760 * x760 + x777 * x791 * x791 + x783 * x793 * x793 + x787 * x795 * x795 + x790 * x797 * x797;
+    iiwa14_real x812 = x794 * x799 + x796 * x801 + x798 * x803 - x792 * x770 - x760 * x769;
+    iiwa14_real x813 = x792 + x796 * x805 + x798 * x807 - x794 * x778;
+    iiwa14_real x814 = x794 + x798 * x809 - x796 * x784;
+    iiwa14_real x815 = x796 - x798 * x788;
+    iiwa14_real x817 = x769 + x777 * x770 * x770 + x783 * x799 * x799 + x787 * x801 * x801 + x790 * x803 * x803;
+    iiwa14_real x818 = x802 * x805 + x804 * x807 - x800 * x778 - x770 * x777;
+    iiwa14_real x819 = x800 + x804 * x809 - x802 * x784;
+    iiwa14_real x820 = x802 - x804 * x788;
+    iiwa14_real x822 = x777 + x783 * x778 * x778 + x787 * x805 * x805 + x790 * x807 * x807;
+    iiwa14_real x823 = x808 * x809 - x806 * x784 - x778 * x783;
+    iiwa14_real x824 = x806 - x808 * x788;
+    iiwa14_real x826 = x783 + x787 * x784 * x784 + x790 * x809 * x809;
+    iiwa14_real x827 = -(x810 * x788 + x784 * x787);
+    iiwa14_real x829 = x787 + x790 * x788 * x788;
+    iiwa14_real x830 = -x788 * x790;
+    Lambda[0] = x811;
+    Lambda[1] = x812;
+    Lambda[2] = x813;
+    Lambda[3] = x814;
+    Lambda[4] = x815;
+    Lambda[5] = x798;
+    Lambda[6] = x812;
+    Lambda[7] = x817;
+    Lambda[8] = x818;
+    Lambda[9] = x819;
+    Lambda[10] = x820;
+    Lambda[11] = x804;
+    Lambda[12] = x813;
+    Lambda[13] = x818;
+    Lambda[14] = x822;
+    Lambda[15] = x823;
+    Lambda[16] = x824;
+    Lambda[17] = x808;
+    Lambda[18] = x814;
+    Lambda[19] = x819;
+    Lambda[20] = x823;
+    Lambda[21] = x826;
+    Lambda[22] = x827;
+    Lambda[23] = x810;
+    Lambda[24] = x815;
+    Lambda[25] = x820;
+    Lambda[26] = x824;
+    Lambda[27] = x827;
+    Lambda[28] = x829;
+    Lambda[29] = x830;
+    Lambda[30] = x798;
+    Lambda[31] = x804;
+    Lambda[32] = x808;
+    Lambda[33] = x810;
+    Lambda[34] = x830;
+    Lambda[35] = x790;
+    mu[0] = x730 * x798 + x729 * x815 + x728 * x814 + x725 * x811 + x726 * x812 + x727 * x813;
+    mu[1] = x730 * x804 + x729 * x820 + x728 * x819 + x725 * x812 + x726 * x817 + x727 * x818;
+    mu[2] = x730 * x808 + x729 * x824 + x728 * x823 + x725 * x813 + x726 * x818 + x727 * x822;
+    mu[3] = x730 * x810 + x729 * x827 + x728 * x826 + x725 * x814 + x726 * x819 + x727 * x823;
+    mu[4] = x730 * x830 + x729 * x829 + x728 * x827 + x725 * x815 + x726 * x820 + x727 * x824;
+    mu[5] = x730 * x790 + x729 * x830 + x728 * x810 + x725 * x798 + x726 * x804 + x727 * x808;
+    p[0] = x731 * x811 + x732 * x812 + x733 * x813 + x734 * x814 + x735 * x815 + x736 * x798;
+    p[1] = x731 * x812 + x732 * x817 + x733 * x818 + x734 * x819 + x735 * x820 + x736 * x804;
+    p[2] = x731 * x813 + x732 * x818 + x733 * x822 + x734 * x823 + x735 * x824 + x736 * x808;
+    p[3] = x731 * x814 + x732 * x819 + x733 * x823 + x734 * x826 + x735 * x827 + x736 * x810;
+    p[4] = x731 * x815 + x732 * x820 + x733 * x824 + x734 * x827 + x735 * x829 + x736 * x830;
+    p[5] = x731 * x798 + x732 * x804 + x733 * x808 + x734 * x810 + x735 * x830 + x736 * x790;
     if (!(iiwa14_all_finite(Lambda, 36) && iiwa14_all_finite(mu, 6) && iiwa14_all_finite(p, 6))) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = IIWA14_K(0.0);

@@ -95,7 +95,7 @@ extern "C" {
 #endif
 #endif
 
-/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj; override by defining it before including this file. */
+/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace; override by defining it before including this file. */
 #ifndef IIWA14_TASK_TOL
 #if IIWA14_REAL_IS_FLOAT
 #define IIWA14_TASK_TOL 1e-4f
@@ -562,24 +562,26 @@ int iiwa14_forward_dynamics_derivatives(const iiwa14_real q[7], const iiwa14_rea
 /* iiwa14_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * In:  q[7] joint positions (rad or m)
  * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
  * Returns IIWA14_OK, or IIWA14_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns IIWA14_OK, or IIWA14_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns IIWA14_OK, or IIWA14_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 900 mul, 639 add, 19 div, 12 trig, 0 sqrt (1570 total), 374 temporaries.
+ * Cost: 906 mul, 643 add, 15 div, 12 trig, 0 sqrt (1576 total), 376 temporaries.
  */
 int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_RESTRICT 36]);
 
 /* iiwa14_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
  * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
  * In:  q[7] joint positions (rad or m)
@@ -588,11 +590,11 @@ int iiwa14_task_space_inertia(const iiwa14_real q[7], iiwa14_real Lambda[IIWA14_
  * Out: mu[6] velocity force [f; m] (N, N m)
  * Out: p[6] gravity force [f; m] (N, N m)
  * Returns IIWA14_OK, or IIWA14_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns IIWA14_OK, or IIWA14_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns IIWA14_OK, or IIWA14_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns IIWA14_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns IIWA14_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1647 mul, 1231 add, 19 div, 12 trig, 0 sqrt (2909 total), 671 temporaries.
+ * Cost: 1653 mul, 1235 add, 15 div, 12 trig, 0 sqrt (2915 total), 673 temporaries.
  */
 int iiwa14_task_space_dynamics(const iiwa14_real q[7], const iiwa14_real qd[7], iiwa14_real Lambda[IIWA14_RESTRICT 36], iiwa14_real mu[IIWA14_RESTRICT 6], iiwa14_real p[IIWA14_RESTRICT 6]);
 

@@ -11090,7 +11090,7 @@ int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real q
     return JACO6_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 781 mul, 568 add, 18 div, 12 trig, 0 sqrt (1379 total), 383 temporaries.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 787 mul, 572 add, 14 div, 12 trig, 0 sqrt (1385 total), 385 temporaries.
  */
 int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_RESTRICT 36])
 {
@@ -11412,46 +11412,48 @@ int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_REST
     jaco6_real x409 = x48 * x351 + x58 * x350 + x31 * x352 + x0 * (x353 - x354);
     jaco6_real x410 = x50 * x351 + x59 * x350 + x33 * x352 - x355;
     jaco6_real x411 = x69 * x365 + x70 * x364 + x71 * x363 + x72 * x362 - x68 * x366;
-    jaco6_real x412 = x1 * (x366 - x365) + x46 * x363 + x57 * x362 + x29 * x364;
-    jaco6_real x413 = x48 * x363 + x58 * x362 + x31 * x364 + x0 * (x365 - x366);
-    jaco6_real x414 = x50 * x363 + x59 * x362 + x301 * x281 + x33 * x364 - x302 * x366 - x304 * x365 - x306 * x364 - x308 * x363 - x309 * x362;
-    jaco6_real x415 = x1 * (x377 - x376) + x46 * x374 + x57 * x373 + x29 * x375;
-    jaco6_real x416 = x48 * x374 + x58 * x373 + x31 * x375 + x0 * (x376 - x377);
-    jaco6_real x417 = x50 * x374 + x59 * x373 + x301 * x281 + x33 * x375 - x302 * x377 - x304 * x376 - x306 * x375 - x308 * x374 - x309 * x373;
-    jaco6_real x418 = x48 * x385 + x58 * x384 + x31 * x386 - x0 * (x387 + x388);
-    jaco6_real x419 = x50 * x385 + x59 * x384 + x301 * x281 + x304 * x387 + x33 * x386 - x302 * x388 - x306 * x386 - x308 * x385 - x309 * x384;
-    jaco6_real x420 = x50 * x396 + x59 * x395 + x301 * x295 + x33 * x397 - x302 * x399 - x304 * x398 - x306 * x397 - x308 * x396 - x309 * x395;
-    jaco6_real x443 = JACO6_K(1.0) / x400;
-    jaco6_real x444 = x401 * x443;
-    jaco6_real x445 = x400 * x444;
-    jaco6_real x446 = x402 * x443;
+    jaco6_real x412 = JACO6_K(1.0) / (x400 + x411 + x406);
+    jaco6_real x413 = x1 * (x366 - x365) + x46 * x363 + x57 * x362 + x29 * x364;
+    jaco6_real x414 = x48 * x363 + x58 * x362 + x31 * x364 + x0 * (x365 - x366);
+    jaco6_real x415 = x50 * x363 + x59 * x362 + x301 * x281 + x33 * x364 - x302 * x366 - x304 * x365 - x306 * x364 - x308 * x363 - x309 * x362;
+    jaco6_real x416 = x1 * (x377 - x376) + x46 * x374 + x57 * x373 + x29 * x375;
+    jaco6_real x417 = x48 * x374 + x58 * x373 + x31 * x375 + x0 * (x376 - x377);
+    jaco6_real x418 = x50 * x374 + x59 * x373 + x301 * x281 + x33 * x375 - x302 * x377 - x304 * x376 - x306 * x375 - x308 * x374 - x309 * x373;
+    jaco6_real x419 = x48 * x385 + x58 * x384 + x31 * x386 - x0 * (x387 + x388);
+    jaco6_real x420 = x50 * x385 + x59 * x384 + x301 * x281 + x304 * x387 + x33 * x386 - x302 * x388 - x306 * x386 - x308 * x385 - x309 * x384;
+    jaco6_real x421 = x50 * x396 + x59 * x395 + x301 * x295 + x33 * x397 - x302 * x399 - x304 * x398 - x306 * x397 - x308 * x396 - x309 * x395;
+    jaco6_real x422 = JACO6_K(1.0) / (x416 + x419 + x421);
+    jaco6_real x445 = JACO6_K(1.0) / x400;
+    jaco6_real x446 = x401 * x445;
     jaco6_real x447 = x400 * x446;
-    jaco6_real x448 = x403 * x443;
+    jaco6_real x448 = x402 * x445;
     jaco6_real x449 = x400 * x448;
-    jaco6_real x450 = x404 * x443;
-    jaco6_real x451 = x405 * x443;
-    jaco6_real x452 = x406 - x400 * x444 * x444;
-    jaco6_real x453 = JACO6_K(1.0) / x452;
-    jaco6_real x454 = x453 * (x407 - x445 * x446);
-    jaco6_real x455 = x452 * x454;
-    jaco6_real x456 = x453 * (x408 - x445 * x448);
-    jaco6_real x457 = x452 * x456;
-    jaco6_real x458 = x453 * (x409 - x445 * x450);
-    jaco6_real x459 = x453 * (x410 - x445 * x451);
-    jaco6_real x460 = x411 - x400 * x446 * x446 - x452 * x454 * x454;
-    jaco6_real x461 = JACO6_K(1.0) / x460;
-    jaco6_real x462 = x461 * (x412 - x447 * x448 - x455 * x456);
-    jaco6_real x463 = x460 * x462;
-    jaco6_real x464 = x461 * (x413 - x447 * x450 - x455 * x458);
-    jaco6_real x465 = x461 * (x414 - x447 * x451 - x455 * x459);
-    jaco6_real x466 = x415 - x400 * x448 * x448 - x452 * x456 * x456 - x460 * x462 * x462;
-    jaco6_real x467 = JACO6_K(1.0) / x466;
-    jaco6_real x468 = x467 * (x416 - x449 * x450 - x457 * x458 - x463 * x464);
-    jaco6_real x469 = x467 * (x417 - x449 * x451 - x457 * x459 - x463 * x465);
-    jaco6_real x470 = x418 - x400 * x450 * x450 - x452 * x458 * x458 - x460 * x464 * x464 - x466 * x468 * x468;
-    jaco6_real x471 = JACO6_K(1.0) / x470;
-    jaco6_real x472 = x471 * (x419 - x400 * x450 * x451 - x452 * x458 * x459 - x460 * x464 * x465 - x466 * x468 * x469);
-    jaco6_real x473 = x420 - x400 * x451 * x451 - x452 * x459 * x459 - x460 * x465 * x465 - x466 * x469 * x469 - x470 * x472 * x472;
+    jaco6_real x450 = x403 * x445;
+    jaco6_real x451 = x400 * x450;
+    jaco6_real x452 = x404 * x445;
+    jaco6_real x453 = x405 * x445;
+    jaco6_real x454 = x406 - x400 * x446 * x446;
+    jaco6_real x455 = JACO6_K(1.0) / x454;
+    jaco6_real x456 = x455 * (x407 - x447 * x448);
+    jaco6_real x457 = x454 * x456;
+    jaco6_real x458 = x455 * (x408 - x447 * x450);
+    jaco6_real x459 = x454 * x458;
+    jaco6_real x460 = x455 * (x409 - x447 * x452);
+    jaco6_real x461 = x455 * (x410 - x447 * x453);
+    jaco6_real x462 = x411 - x400 * x448 * x448 - x454 * x456 * x456;
+    jaco6_real x463 = JACO6_K(1.0) / x462;
+    jaco6_real x464 = x463 * (x413 - x449 * x450 - x457 * x458);
+    jaco6_real x465 = x462 * x464;
+    jaco6_real x466 = x463 * (x414 - x449 * x452 - x457 * x460);
+    jaco6_real x467 = x463 * (x415 - x449 * x453 - x457 * x461);
+    jaco6_real x468 = x416 - x400 * x450 * x450 - x454 * x458 * x458 - x462 * x464 * x464;
+    jaco6_real x469 = JACO6_K(1.0) / x468;
+    jaco6_real x470 = x469 * (x417 - x451 * x452 - x459 * x460 - x465 * x466);
+    jaco6_real x471 = x469 * (x418 - x451 * x453 - x459 * x461 - x465 * x467);
+    jaco6_real x472 = x419 - x400 * x452 * x452 - x454 * x460 * x460 - x462 * x466 * x466 - x468 * x470 * x470;
+    jaco6_real x473 = JACO6_K(1.0) / x472;
+    jaco6_real x474 = x473 * (x420 - x400 * x452 * x453 - x454 * x460 * x461 - x462 * x466 * x467 - x468 * x470 * x471);
+    jaco6_real x475 = x421 - x400 * x453 * x453 - x454 * x461 * x461 - x462 * x467 * x467 - x468 * x471 * x471 - x472 * x474 * x474;
     if (!(x204 >= JACO6_PD_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
@@ -11488,115 +11490,115 @@ int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_REST
         }
         return JACO6_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x400 / x400 >= JACO6_TASK_TOL)) {
+    if (!(x412 * x400 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x452 / x406 >= JACO6_TASK_TOL)) {
+    if (!(x412 * x454 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x460 / x411 >= JACO6_TASK_TOL)) {
+    if (!(x412 * x462 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x466 / x415 >= JACO6_TASK_TOL)) {
+    if (!(x422 * x468 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x470 / x418 >= JACO6_TASK_TOL)) {
+    if (!(x422 * x472 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x473 / x420 >= JACO6_TASK_TOL)) {
+    if (!(x422 * x475 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
         return JACO6_E_SINGULAR;
     }
-    jaco6_real x474 = JACO6_K(1.0) / x473;
-    jaco6_real x475 = x444 * x454 - x446;
-    jaco6_real x476 = x475 * x461;
-    jaco6_real x477 = x444 * x456 - x448 - x462 * x475;
-    jaco6_real x478 = x477 * x467;
-    jaco6_real x479 = x444 * x458 - x450 - x464 * x475 - x468 * x477;
-    jaco6_real x480 = x479 * x471;
-    jaco6_real x481 = x444 * x459 - x451 - x465 * x475 - x469 * x477 - x472 * x479;
-    jaco6_real x482 = x481 * x474;
-    jaco6_real x483 = x454 * x462 - x456;
-    jaco6_real x484 = x483 * x467;
-    jaco6_real x485 = x454 * x464 - x458 - x468 * x483;
-    jaco6_real x486 = x485 * x471;
-    jaco6_real x487 = x454 * x465 - x459 - x469 * x483 - x472 * x485;
-    jaco6_real x488 = x487 * x474;
-    jaco6_real x489 = x462 * x468 - x464;
-    jaco6_real x490 = x489 * x471;
-    jaco6_real x491 = x462 * x469 - x465 - x472 * x489;
-    jaco6_real x492 = x491 * x474;
-    jaco6_real x493 = x468 * x472 - x469;
-    jaco6_real x494 = x493 * x474;
-    jaco6_real x495 = x443 + x453 * x444 * x444 + x461 * x475 * x475 + x467 * x477 * x477 + x471 * x479 * x479 + x474 * x481 * x481;
-    jaco6_real x496 = x478 * x483 + x480 * x485 + x482 * x487 - x476 * x454 - x444 * x453;
-    jaco6_real x497 = x476 + x480 * x489 + x482 * x491 - x478 * x462;
-    jaco6_real x498 = x478 + x482 * x493 - x480 * x468;
-    jaco6_real x499 = x480 - x482 * x472;
-    jaco6_real x501 = x453 + x461 * x454 * x454 + x467 * x483 * x483 + x471 * x485 * x485 + x474 * x487 * x487;
-    jaco6_real x502 = x486 * x489 + x488 * x491 - x484 * x462 - x454 * x461;
-    jaco6_real x503 = x484 + x488 * x493 - x486 * x468;
-    jaco6_real x504 = x486 - x488 * x472;
-    jaco6_real x506 = x461 + x467 * x462 * x462 + x471 * x489 * x489 + x474 * x491 * x491;
-    jaco6_real x507 = x492 * x493 - x490 * x468 - x462 * x467;
-    jaco6_real x508 = x490 - x492 * x472;
-    jaco6_real x510 = x467 + x471 * x468 * x468 + x474 * x493 * x493;
-    jaco6_real x511 = -(x494 * x472 + x468 * x471);
-    jaco6_real x513 = x471 + x474 * x472 * x472;
-    jaco6_real x514 = -x472 * x474;
-    Lambda[0] = x495;
-    Lambda[1] = x496;
-    Lambda[2] = x497;
-    Lambda[3] = x498;
-    Lambda[4] = x499;
-    Lambda[5] = x482;
-    Lambda[6] = x496;
-    Lambda[7] = x501;
-    Lambda[8] = x502;
-    Lambda[9] = x503;
-    Lambda[10] = x504;
-    Lambda[11] = x488;
-    Lambda[12] = x497;
-    Lambda[13] = x502;
-    Lambda[14] = x506;
-    Lambda[15] = x507;
-    Lambda[16] = x508;
-    Lambda[17] = x492;
-    Lambda[18] = x498;
-    Lambda[19] = x503;
-    Lambda[20] = x507;
-    Lambda[21] = x510;
-    Lambda[22] = x511;
-    Lambda[23] = x494;
-    Lambda[24] = x499;
-    Lambda[25] = x504;
-    Lambda[26] = x508;
-    Lambda[27] = x511;
-    Lambda[28] = x513;
-    Lambda[29] = x514;
-    Lambda[30] = x482;
-    Lambda[31] = x488;
-    Lambda[32] = x492;
-    Lambda[33] = x494;
-    Lambda[34] = x514;
-    Lambda[35] = x474;
+    jaco6_real x476 = JACO6_K(1.0) / x475;
+    jaco6_real x477 = x446 * x456 - x448;
+    jaco6_real x478 = x477 * x463;
+    jaco6_real x479 = x446 * x458 - x450 - x464 * x477;
+    jaco6_real x480 = x479 * x469;
+    jaco6_real x481 = x446 * x460 - x452 - x466 * x477 - x470 * x479;
+    jaco6_real x482 = x481 * x473;
+    jaco6_real x483 = x446 * x461 - x453 - x467 * x477 - x471 * x479 - x474 * x481;
+    jaco6_real x484 = x483 * x476;
+    jaco6_real x485 = x456 * x464 - x458;
+    jaco6_real x486 = x485 * x469;
+    jaco6_real x487 = x456 * x466 - x460 - x470 * x485;
+    jaco6_real x488 = x487 * x473;
+    jaco6_real x489 = x456 * x467 - x461 - x471 * x485 - x474 * x487;
+    jaco6_real x490 = x489 * x476;
+    jaco6_real x491 = x464 * x470 - x466;
+    jaco6_real x492 = x491 * x473;
+    jaco6_real x493 = x464 * x471 - x467 - x474 * x491;
+    jaco6_real x494 = x493 * x476;
+    jaco6_real x495 = x470 * x474 - x471;
+    jaco6_real x496 = x495 * x476;
+    jaco6_real x497 = x445 + x455 * x446 * x446 + x463 * x477 * x477 + x469 * x479 * x479 + x473 * x481 * x481 + x476 * x483 * x483;
+    jaco6_real x498 = x480 * x485 + x482 * x487 + x484 * x489 - x478 * x456 - x446 * x455;
+    jaco6_real x499 = x478 + x482 * x491 + x484 * x493 - x480 * x464;
+    jaco6_real x500 = x480 + x484 * x495 - x482 * x470;
+    jaco6_real x501 = x482 - x484 * x474;
+    jaco6_real x503 = x455 + x463 * x456 * x456 + x469 * x485 * x485 + x473 * x487 * x487 + x476 * x489 * x489;
+    jaco6_real x504 = x488 * x491 + x490 * x493 - x486 * x464 - x456 * x463;
+    jaco6_real x505 = x486 + x490 * x495 - x488 * x470;
+    jaco6_real x506 = x488 - x490 * x474;
+    jaco6_real x508 = x463 + x469 * x464 * x464 + x473 * x491 * x491 + x476 * x493 * x493;
+    jaco6_real x509 = x494 * x495 - x492 * x470 - x464 * x469;
+    jaco6_real x510 = x492 - x494 * x474;
+    jaco6_real x512 = x469 + x473 * x470 * x470 + x476 * x495 * x495;
+    jaco6_real x513 = -(x496 * x474 + x470 * x473);
+    jaco6_real x515 = x473 + x476 * x474 * x474;
+    jaco6_real x516 = -x474 * x476;
+    Lambda[0] = x497;
+    Lambda[1] = x498;
+    Lambda[2] = x499;
+    Lambda[3] = x500;
+    Lambda[4] = x501;
+    Lambda[5] = x484;
+    Lambda[6] = x498;
+    Lambda[7] = x503;
+    Lambda[8] = x504;
+    Lambda[9] = x505;
+    Lambda[10] = x506;
+    Lambda[11] = x490;
+    Lambda[12] = x499;
+    Lambda[13] = x504;
+    Lambda[14] = x508;
+    Lambda[15] = x509;
+    Lambda[16] = x510;
+    Lambda[17] = x494;
+    Lambda[18] = x500;
+    Lambda[19] = x505;
+    Lambda[20] = x509;
+    Lambda[21] = x512;
+    Lambda[22] = x513;
+    Lambda[23] = x496;
+    Lambda[24] = x501;
+    Lambda[25] = x506;
+    Lambda[26] = x510;
+    Lambda[27] = x513;
+    Lambda[28] = x515;
+    Lambda[29] = x516;
+    Lambda[30] = x484;
+    Lambda[31] = x490;
+    Lambda[32] = x494;
+    Lambda[33] = x496;
+    Lambda[34] = x516;
+    Lambda[35] = x476;
     if (!(jaco6_all_finite(Lambda, 36))) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
@@ -11606,7 +11608,7 @@ int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_REST
     return JACO6_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1434 mul, 1104 add, 18 div, 12 trig, 0 sqrt (2568 total), 660 temporaries.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1440 mul, 1108 add, 14 div, 12 trig, 0 sqrt (2574 total), 662 temporaries.
  */
 int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Lambda[JACO6_RESTRICT 36], jaco6_real mu[JACO6_RESTRICT 6], jaco6_real p[JACO6_RESTRICT 6])
 {
@@ -11954,46 +11956,48 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
     jaco6_real x710 = x112 * x628 + x123 * x627 + x0 * (x630 - x631) - x89 * x629;
     jaco6_real x711 = x632 + x115 * x628 + x124 * x627 + x93 * x629;
     jaco6_real x712 = x134 * x643 + x137 * x641 + x138 * x640 + x139 * x639 - x136 * x642;
-    jaco6_real x713 = x1 * (x643 - x642) + x109 * x640 + x122 * x639 - x85 * x641;
-    jaco6_real x714 = x112 * x640 + x123 * x639 + x0 * (x642 - x643) - x89 * x641;
-    jaco6_real x715 = x115 * x640 + x124 * x639 + x93 * x641 + x578 * x549 - x586 * x639 - x585 * x640 - x583 * x641 - x581 * x642 - x579 * x643;
-    jaco6_real x716 = x1 * (x654 - x653) + x109 * x651 + x122 * x650 - x85 * x652;
-    jaco6_real x717 = x112 * x651 + x123 * x650 + x0 * (x653 - x654) - x89 * x652;
-    jaco6_real x718 = x115 * x651 + x124 * x650 + x93 * x652 + x578 * x549 - x586 * x650 - x585 * x651 - x583 * x652 - x581 * x653 - x579 * x654;
-    jaco6_real x719 = x112 * x662 + x123 * x661 - x0 * (x664 + x665) - x89 * x663;
-    jaco6_real x720 = x115 * x662 + x124 * x661 + x93 * x663 + x578 * x549 + x581 * x664 - x586 * x661 - x585 * x662 - x583 * x663 - x579 * x665;
-    jaco6_real x721 = x115 * x673 + x124 * x672 + x93 * x674 + x578 * x563 - x586 * x672 - x585 * x673 - x583 * x674 - x581 * x675 - x579 * x676;
-    jaco6_real x756 = JACO6_K(1.0) / x701;
-    jaco6_real x757 = x702 * x756;
-    jaco6_real x758 = x701 * x757;
-    jaco6_real x759 = x703 * x756;
+    jaco6_real x713 = JACO6_K(1.0) / (x701 + x712 + x707);
+    jaco6_real x714 = x1 * (x643 - x642) + x109 * x640 + x122 * x639 - x85 * x641;
+    jaco6_real x715 = x112 * x640 + x123 * x639 + x0 * (x642 - x643) - x89 * x641;
+    jaco6_real x716 = x115 * x640 + x124 * x639 + x93 * x641 + x578 * x549 - x586 * x639 - x585 * x640 - x583 * x641 - x581 * x642 - x579 * x643;
+    jaco6_real x717 = x1 * (x654 - x653) + x109 * x651 + x122 * x650 - x85 * x652;
+    jaco6_real x718 = x112 * x651 + x123 * x650 + x0 * (x653 - x654) - x89 * x652;
+    jaco6_real x719 = x115 * x651 + x124 * x650 + x93 * x652 + x578 * x549 - x586 * x650 - x585 * x651 - x583 * x652 - x581 * x653 - x579 * x654;
+    jaco6_real x720 = x112 * x662 + x123 * x661 - x0 * (x664 + x665) - x89 * x663;
+    jaco6_real x721 = x115 * x662 + x124 * x661 + x93 * x663 + x578 * x549 + x581 * x664 - x586 * x661 - x585 * x662 - x583 * x663 - x579 * x665;
+    jaco6_real x722 = x115 * x673 + x124 * x672 + x93 * x674 + x578 * x563 - x586 * x672 - x585 * x673 - x583 * x674 - x581 * x675 - x579 * x676;
+    jaco6_real x723 = JACO6_K(1.0) / (x717 + x720 + x722);
+    jaco6_real x758 = JACO6_K(1.0) / x701;
+    jaco6_real x759 = x702 * x758;
     jaco6_real x760 = x701 * x759;
-    jaco6_real x761 = x704 * x756;
+    jaco6_real x761 = x703 * x758;
     jaco6_real x762 = x701 * x761;
-    jaco6_real x763 = x705 * x756;
-    jaco6_real x764 = x706 * x756;
-    jaco6_real x765 = x707 - x701 * x757 * x757;
-    jaco6_real x766 = JACO6_K(1.0) / x765;
-    jaco6_real x767 = x766 * (x708 - x758 * x759);
-    jaco6_real x768 = x765 * x767;
-    jaco6_real x769 = x766 * (x709 - x758 * x761);
-    jaco6_real x770 = x765 * x769;
-    jaco6_real x771 = x766 * (x710 - x758 * x763);
-    jaco6_real x772 = x766 * (x711 - x758 * x764);
-    jaco6_real x773 = x712 - x701 * x759 * x759 - x765 * x767 * x767;
-    jaco6_real x774 = JACO6_K(1.0) / x773;
-    jaco6_real x775 = x774 * (x713 - x760 * x761 - x768 * x769);
-    jaco6_real x776 = x773 * x775;
-    jaco6_real x777 = x774 * (x714 - x760 * x763 - x768 * x771);
-    jaco6_real x778 = x774 * (x715 - x760 * x764 - x768 * x772);
-    jaco6_real x779 = x716 - x701 * x761 * x761 - x765 * x769 * x769 - x773 * x775 * x775;
-    jaco6_real x780 = JACO6_K(1.0) / x779;
-    jaco6_real x781 = x780 * (x717 - x762 * x763 - x770 * x771 - x776 * x777);
-    jaco6_real x782 = x780 * (x718 - x762 * x764 - x770 * x772 - x776 * x778);
-    jaco6_real x783 = x719 - x701 * x763 * x763 - x765 * x771 * x771 - x773 * x777 * x777 - x779 * x781 * x781;
-    jaco6_real x784 = JACO6_K(1.0) / x783;
-    jaco6_real x785 = x784 * (x720 - x701 * x763 * x764 - x765 * x771 * x772 - x773 * x777 * x778 - x779 * x781 * x782);
-    jaco6_real x786 = x721 - x701 * x764 * x764 - x765 * x772 * x772 - x773 * x778 * x778 - x779 * x782 * x782 - x783 * x785 * x785;
+    jaco6_real x763 = x704 * x758;
+    jaco6_real x764 = x701 * x763;
+    jaco6_real x765 = x705 * x758;
+    jaco6_real x766 = x706 * x758;
+    jaco6_real x767 = x707 - x701 * x759 * x759;
+    jaco6_real x768 = JACO6_K(1.0) / x767;
+    jaco6_real x769 = x768 * (x708 - x760 * x761);
+    jaco6_real x770 = x767 * x769;
+    jaco6_real x771 = x768 * (x709 - x760 * x763);
+    jaco6_real x772 = x767 * x771;
+    jaco6_real x773 = x768 * (x710 - x760 * x765);
+    jaco6_real x774 = x768 * (x711 - x760 * x766);
+    jaco6_real x775 = x712 - x701 * x761 * x761 - x767 * x769 * x769;
+    jaco6_real x776 = JACO6_K(1.0) / x775;
+    jaco6_real x777 = x776 * (x714 - x762 * x763 - x770 * x771);
+    jaco6_real x778 = x775 * x777;
+    jaco6_real x779 = x776 * (x715 - x762 * x765 - x770 * x773);
+    jaco6_real x780 = x776 * (x716 - x762 * x766 - x770 * x774);
+    jaco6_real x781 = x717 - x701 * x763 * x763 - x767 * x771 * x771 - x775 * x777 * x777;
+    jaco6_real x782 = JACO6_K(1.0) / x781;
+    jaco6_real x783 = x782 * (x718 - x764 * x765 - x772 * x773 - x778 * x779);
+    jaco6_real x784 = x782 * (x719 - x764 * x766 - x772 * x774 - x778 * x780);
+    jaco6_real x785 = x720 - x701 * x765 * x765 - x767 * x773 * x773 - x775 * x779 * x779 - x781 * x783 * x783;
+    jaco6_real x786 = JACO6_K(1.0) / x785;
+    jaco6_real x787 = x786 * (x721 - x701 * x765 * x766 - x767 * x773 * x774 - x775 * x779 * x780 - x781 * x783 * x784);
+    jaco6_real x788 = x722 - x701 * x766 * x766 - x767 * x774 * x774 - x775 * x780 * x780 - x781 * x784 * x784 - x785 * x787 * x787;
     if (!(x273 >= JACO6_PD_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
@@ -12066,7 +12070,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x701 / x701 >= JACO6_TASK_TOL)) {
+    if (!(x713 * x701 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -12078,7 +12082,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x765 / x707 >= JACO6_TASK_TOL)) {
+    if (!(x713 * x767 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -12090,7 +12094,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x773 / x712 >= JACO6_TASK_TOL)) {
+    if (!(x713 * x775 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -12102,7 +12106,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x779 / x716 >= JACO6_TASK_TOL)) {
+    if (!(x723 * x781 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -12114,7 +12118,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x783 / x719 >= JACO6_TASK_TOL)) {
+    if (!(x723 * x785 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -12126,7 +12130,7 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
         }
         return JACO6_E_SINGULAR;
     }
-    if (!(x786 / x721 >= JACO6_TASK_TOL)) {
+    if (!(x723 * x788 >= JACO6_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);
         }
@@ -12383,103 +12387,103 @@ int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jac
     jaco6_real x698 = x596 * x691 - x597 * x697 - x599 * x696 - x600 * x695;
     jaco6_real x699 = x589 * x698 + x594 * x695 - x588 * x690 - x591 * x697 - x593 * x696;
     jaco6_real x700 = x578 * x549 - x586 * x695 - x585 * x696 - x583 * x697 - x581 * x698 - x579 * x699;
-    jaco6_real x722 = x147 * x684 + x149 * x683 + x369 * qd[0] + x141 * x27 * qd[1] + qd[3] * (x131 * x338 + x143 * x336 + x370 * x93 + x374 * x89) + x0 * (x373 * qd[1] - x374 * qd[2]) + x142 * x687 - x144 * x686 - x143 * x323 - x145 * x685 - x130 * x688 - qd[4] * (x146 * x353 + x375 * x112 - x132 * x355 - x371 * x115) - qd[5] * (x148 * x363 + x376 * x123 - x133 * x364 - x372 * x124);
-    jaco6_real x723 = x1 * (x373 * qd[1] - x374 * qd[2]) + x150 * x687 + x152 * x685 + x153 * x684 + x154 * x683 + x125 * x688 - x28 * (x141 * qd[1] - x143 * qd[2]) - x151 * x686 - x365 * qd[0] - qd[3] * (x374 * x85 + x366 * x93 + x143 * x334 + x126 * x338) - qd[4] * (x127 * x355 + x367 * x115 - x146 * x351 - x375 * x109) - qd[5] * (x128 * x364 + x368 * x124 - x148 * x362 - x376 * x122);
-    jaco6_real x724 = x134 * x687 + x137 * x685 + x138 * x684 + x139 * x683 + qd[2] * (x1 * (x369 - x328) + x28 * x135 + x0 * (x325 + x365) - x129 * x27) - x136 * x686 - qd[1] * (x1 * x369 + x28 * x130 + x365 * x0 - x27 * x125) - qd[3] * (x366 * x89 + x131 * x334 - x126 * x336 - x370 * x85) - qd[4] * (x132 * x351 + x371 * x109 - x127 * x353 - x367 * x112) - qd[5] * (x133 * x362 + x372 * x122 - x128 * x363 - x368 * x123);
-    jaco6_real x725 = x1 * (x687 - x686) + x28 * (qd[2] - qd[1]) + x109 * x684 + x122 * x683 - x334 * qd[3] - x362 * qd[5] - x351 * qd[4] - x85 * x685;
-    jaco6_real x726 = x112 * x684 + x123 * x683 + x323 + x0 * (x686 - x687) - x336 * qd[3] - x27 * qd[1] - x363 * qd[5] - x353 * qd[4] - x89 * x685;
-    jaco6_real x727 = x688 + x115 * x684 + x124 * x683 + x93 * x685 - x338 * qd[3] - x364 * qd[5] - x355 * qd[4];
-    jaco6_real x728 = x147 * x696 + x149 * x695 + x142 * x699 - x144 * x698 - x145 * x697 - x130 * x700;
-    jaco6_real x729 = x150 * x699 + x152 * x697 + x153 * x696 + x154 * x695 + x125 * x700 - x151 * x698;
-    jaco6_real x730 = x134 * x699 + x137 * x697 + x138 * x696 + x139 * x695 - x136 * x698;
-    jaco6_real x731 = x1 * (x699 - x698) + x109 * x696 + x122 * x695 - x85 * x697;
-    jaco6_real x732 = x112 * x696 + x123 * x695 + x0 * (x698 - x699) - x89 * x697;
-    jaco6_real x733 = x700 + x115 * x696 + x124 * x695 + x93 * x697;
-    jaco6_real x787 = JACO6_K(1.0) / x786;
-    jaco6_real x788 = x757 * x767 - x759;
-    jaco6_real x789 = x788 * x774;
-    jaco6_real x790 = x757 * x769 - x761 - x775 * x788;
-    jaco6_real x791 = x790 * x780;
-    jaco6_real x792 = x757 * x771 - x763 - x777 * x788 - x781 * x790;
-    jaco6_real x793 = x792 * x784;
-    jaco6_real x794 = x757 * x772 - x764 - x778 * x788 - x782 * x790 - x785 * x792;
-    jaco6_real x795 = x794 * x787;
-    jaco6_real x796 = x767 * x775 - x769;
-    jaco6_real x797 = x796 * x780;
-    jaco6_real x798 = x767 * x777 - x771 - x781 * x796;
-    jaco6_real x799 = x798 * x784;
-    jaco6_real x800 = x767 * x778 - x772 - x782 * x796 - x785 * x798;
-    jaco6_real x801 = x800 * x787;
-    jaco6_real x802 = x775 * x781 - x777;
-    jaco6_real x803 = x802 * x784;
-    jaco6_real x804 = x775 * x782 - x778 - x785 * x802;
-    jaco6_real x805 = x804 * x787;
-    jaco6_real x806 = x781 * x785 - x782;
-    jaco6_real x807 = x806 * x787;
-    jaco6_real x808 = x756 + x766 * x757 * x757 + x774 * x788 * x788 + x780 * x790 * x790 + x784 * x792 * x792 + x787 * x794 * x794;
-    jaco6_real x809 = x791 * x796 + x793 * x798 + x795 * x800 - x789 * x767 - x757 * x766;
-    jaco6_real x810 = x789 + x793 * x802 + x795 * x804 - x791 * x775;
-    jaco6_real x811 = x791 + x795 * x806 - x793 * x781;
-    jaco6_real x812 = x793 - x795 * x785;
-    jaco6_real x814 = x766 + x774 * x767 * x767 + x780 * x796 * x796 + x784 * x798 * x798 + x787 * x800 * x800;
-    jaco6_real x815 = x799 * x802 + x801 * x804 - x797 * x775 - x767 * x774;
-    jaco6_real x816 = x797 + x801 * x806 - x799 * x781;
-    jaco6_real x817 = x799 - x801 * x785;
-    jaco6_real x819 = x774 + x780 * x775 * x775 + x784 * x802 * x802 + x787 * x804 * x804;
-    jaco6_real x820 = x805 * x806 - x803 * x781 - x775 * x780;
-    jaco6_real x821 = x803 - x805 * x785;
-    jaco6_real x823 = x780 + x784 * x781 * x781 + x787 * x806 * x806;
-    jaco6_real x824 = -(x807 * x785 + x781 * x784);
-    jaco6_real x826 = x784 + x787 * x785 * x785;
-    jaco6_real x827 = -x785 * x787;
-    Lambda[0] = x808;
-    Lambda[1] = x809;
-    Lambda[2] = x810;
-    Lambda[3] = x811;
-    Lambda[4] = x812;
-    Lambda[5] = x795;
-    Lambda[6] = x809;
-    Lambda[7] = x814;
-    Lambda[8] = x815;
-    Lambda[9] = x816;
-    Lambda[10] = x817;
-    Lambda[11] = x801;
-    Lambda[12] = x810;
-    Lambda[13] = x815;
-    Lambda[14] = x819;
-    Lambda[15] = x820;
-    Lambda[16] = x821;
-    Lambda[17] = x805;
-    Lambda[18] = x811;
-    Lambda[19] = x816;
-    Lambda[20] = x820;
-    Lambda[21] = x823;
-    Lambda[22] = x824;
-    Lambda[23] = x807;
-    Lambda[24] = x812;
-    Lambda[25] = x817;
-    Lambda[26] = x821;
-    Lambda[27] = x824;
-    Lambda[28] = x826;
-    Lambda[29] = x827;
-    Lambda[30] = x795;
-    Lambda[31] = x801;
-    Lambda[32] = x805;
-    Lambda[33] = x807;
-    Lambda[34] = x827;
-    Lambda[35] = x787;
-    mu[0] = x727 * x795 + x725 * x811 + x726 * x812 + x722 * x808 + x723 * x809 + x724 * x810;
-    mu[1] = x727 * x801 + x725 * x816 + x726 * x817 + x722 * x809 + x723 * x814 + x724 * x815;
-    mu[2] = x727 * x805 + x725 * x820 + x726 * x821 + x722 * x810 + x723 * x815 + x724 * x819;
-    mu[3] = x727 * x807 + x725 * x823 + x726 * x824 + x722 * x811 + x723 * x816 + x724 * x820;
-    mu[4] = x727 * x827 + x725 * x824 + x726 * x826 + x722 * x812 + x723 * x817 + x724 * x821;
-    mu[5] = x727 * x787 + x725 * x807 + x726 * x827 + x722 * x795 + x723 * x801 + x724 * x805;
-    p[0] = x728 * x808 + x729 * x809 + x730 * x810 + x731 * x811 + x732 * x812 + x733 * x795;
-    p[1] = x728 * x809 + x729 * x814 + x730 * x815 + x731 * x816 + x732 * x817 + x733 * x801;
-    p[2] = x728 * x810 + x729 * x815 + x730 * x819 + x731 * x820 + x732 * x821 + x733 * x805;
-    p[3] = x728 * x811 + x729 * x816 + x730 * x820 + x731 * x823 + x732 * x824 + x733 * x807;
-    p[4] = x728 * x812 + x729 * x817 + x730 * x821 + x731 * x824 + x732 * x826 + x733 * x827;
-    p[5] = x728 * x795 + x729 * x801 + x730 * x805 + x731 * x807 + x732 * x827 + x733 * x787;
+    jaco6_real x724 = x147 * x684 + x149 * x683 + x369 * qd[0] + x141 * x27 * qd[1] + qd[3] * (x131 * x338 + x143 * x336 + x370 * x93 + x374 * x89) + x0 * (x373 * qd[1] - x374 * qd[2]) + x142 * x687 - x144 * x686 - x143 * x323 - x145 * x685 - x130 * x688 - qd[4] * (x146 * x353 + x375 * x112 - x132 * x355 - x371 * x115) - qd[5] * (x148 * x363 + x376 * x123 - x133 * x364 - x372 * x124);
+    jaco6_real x725 = x1 * (x373 * qd[1] - x374 * qd[2]) + x150 * x687 + x152 * x685 + x153 * x684 + x154 * x683 + x125 * x688 - x28 * (x141 * qd[1] - x143 * qd[2]) - x151 * x686 - x365 * qd[0] - qd[3] * (x374 * x85 + x366 * x93 + x143 * x334 + x126 * x338) - qd[4] * (x127 * x355 + x367 * x115 - x146 * x351 - x375 * x109) - qd[5] * (x128 * x364 + x368 * x124 - x148 * x362 - x376 * x122);
+    jaco6_real x726 = x134 * x687 + x137 * x685 + x138 * x684 + x139 * x683 + qd[2] * (x1 * (x369 - x328) + x28 * x135 + x0 * (x325 + x365) - x129 * x27) - x136 * x686 - qd[1] * (x1 * x369 + x28 * x130 + x365 * x0 - x27 * x125) - qd[3] * (x366 * x89 + x131 * x334 - x126 * x336 - x370 * x85) - qd[4] * (x132 * x351 + x371 * x109 - x127 * x353 - x367 * x112) - qd[5] * (x133 * x362 + x372 * x122 - x128 * x363 - x368 * x123);
+    jaco6_real x727 = x1 * (x687 - x686) + x28 * (qd[2] - qd[1]) + x109 * x684 + x122 * x683 - x334 * qd[3] - x362 * qd[5] - x351 * qd[4] - x85 * x685;
+    jaco6_real x728 = x112 * x684 + x123 * x683 + x323 + x0 * (x686 - x687) - x336 * qd[3] - x27 * qd[1] - x363 * qd[5] - x353 * qd[4] - x89 * x685;
+    jaco6_real x729 = x688 + x115 * x684 + x124 * x683 + x93 * x685 - x338 * qd[3] - x364 * qd[5] - x355 * qd[4];
+    jaco6_real x730 = x147 * x696 + x149 * x695 + x142 * x699 - x144 * x698 - x145 * x697 - x130 * x700;
+    jaco6_real x731 = x150 * x699 + x152 * x697 + x153 * x696 + x154 * x695 + x125 * x700 - x151 * x698;
+    jaco6_real x732 = x134 * x699 + x137 * x697 + x138 * x696 + x139 * x695 - x136 * x698;
+    jaco6_real x733 = x1 * (x699 - x698) + x109 * x696 + x122 * x695 - x85 * x697;
+    jaco6_real x734 = x112 * x696 + x123 * x695 + x0 * (x698 - x699) - x89 * x697;
+    jaco6_real x735 = x700 + x115 * x696 + x124 * x695 + x93 * x697;
+    jaco6_real x789 = JACO6_K(1.0) / x788;
+    jaco6_real x790 = x759 * x769 - x761;
+    jaco6_real x791 = x790 * x776;
+    jaco6_real x792 = x759 * x771 - x763 - x777 * x790;
+    jaco6_real x793 = x792 * x782;
+    jaco6_real x794 = x759 * x773 - x765 - x779 * x790 - x783 * x792;
+    jaco6_real x795 = x794 * x786;
+    jaco6_real x796 = x759 * x774 - x766 - x780 * x790 - x784 * x792 - x787 * x794;
+    jaco6_real x797 = x796 * x789;
+    jaco6_real x798 = x769 * x777 - x771;
+    jaco6_real x799 = x798 * x782;
+    jaco6_real x800 = x769 * x779 - x773 - x783 * x798;
+    jaco6_real x801 = x800 * x786;
+    jaco6_real x802 = x769 * x780 - x774 - x784 * x798 - x787 * x800;
+    jaco6_real x803 = x802 * x789;
+    jaco6_real x804 = x777 * x783 - x779;
+    jaco6_real x805 = x804 * x786;
+    jaco6_real x806 = x777 * x784 - x780 - x787 * x804;
+    jaco6_real x807 = x806 * x789;
+    jaco6_real x808 = x783 * x787 - x784;
+    jaco6_real x809 = x808 * x789;
+    jaco6_real x810 = x758 + x768 * x759 * x759 + x776 * x790 * x790 + x782 * x792 * x792 + x786 * x794 * x794 + x789 * x796 * x796;
+    jaco6_real x811 = x793 * x798 + x795 * x800 + x797 * x802 - x791 * x769 - x759 * x768;
+    jaco6_real x812 = x791 + x795 * x804 + x797 * x806 - x793 * x777;
+    jaco6_real x813 = x793 + x797 * x808 - x795 * x783;
+    jaco6_real x814 = x795 - x797 * x787;
+    jaco6_real x816 = x768 + x776 * x769 * x769 + x782 * x798 * x798 + x786 * x800 * x800 + x789 * x802 * x802;
+    jaco6_real x817 = x801 * x804 + x803 * x806 - x799 * x777 - x769 * x776;
+    jaco6_real x818 = x799 + x803 * x808 - x801 * x783;
+    jaco6_real x819 = x801 - x803 * x787;
+    jaco6_real x821 = x776 + x782 * x777 * x777 + x786 * x804 * x804 + x789 * x806 * x806;
+    jaco6_real x822 = x807 * x808 - x805 * x783 - x777 * x782;
+    jaco6_real x823 = x805 - x807 * x787;
+    jaco6_real x825 = x782 + x786 * x783 * x783 + x789 * x808 * x808;
+    jaco6_real x826 = -(x809 * x787 + x783 * x786);
+    jaco6_real x828 = x786 + x789 * x787 * x787;
+    jaco6_real x829 = -x787 * x789;
+    Lambda[0] = x810;
+    Lambda[1] = x811;
+    Lambda[2] = x812;
+    Lambda[3] = x813;
+    Lambda[4] = x814;
+    Lambda[5] = x797;
+    Lambda[6] = x811;
+    Lambda[7] = x816;
+    Lambda[8] = x817;
+    Lambda[9] = x818;
+    Lambda[10] = x819;
+    Lambda[11] = x803;
+    Lambda[12] = x812;
+    Lambda[13] = x817;
+    Lambda[14] = x821;
+    Lambda[15] = x822;
+    Lambda[16] = x823;
+    Lambda[17] = x807;
+    Lambda[18] = x813;
+    Lambda[19] = x818;
+    Lambda[20] = x822;
+    Lambda[21] = x825;
+    Lambda[22] = x826;
+    Lambda[23] = x809;
+    Lambda[24] = x814;
+    Lambda[25] = x819;
+    Lambda[26] = x823;
+    Lambda[27] = x826;
+    Lambda[28] = x828;
+    Lambda[29] = x829;
+    Lambda[30] = x797;
+    Lambda[31] = x803;
+    Lambda[32] = x807;
+    Lambda[33] = x809;
+    Lambda[34] = x829;
+    Lambda[35] = x789;
+    mu[0] = x729 * x797 + x727 * x813 + x728 * x814 + x724 * x810 + x725 * x811 + x726 * x812;
+    mu[1] = x729 * x803 + x727 * x818 + x728 * x819 + x724 * x811 + x725 * x816 + x726 * x817;
+    mu[2] = x729 * x807 + x727 * x822 + x728 * x823 + x724 * x812 + x725 * x817 + x726 * x821;
+    mu[3] = x729 * x809 + x727 * x825 + x728 * x826 + x724 * x813 + x725 * x818 + x726 * x822;
+    mu[4] = x729 * x829 + x727 * x826 + x728 * x828 + x724 * x814 + x725 * x819 + x726 * x823;
+    mu[5] = x729 * x789 + x727 * x809 + x728 * x829 + x724 * x797 + x725 * x803 + x726 * x807;
+    p[0] = x730 * x810 + x731 * x811 + x732 * x812 + x733 * x813 + x734 * x814 + x735 * x797;
+    p[1] = x730 * x811 + x731 * x816 + x732 * x817 + x733 * x818 + x734 * x819 + x735 * x803;
+    p[2] = x730 * x812 + x731 * x817 + x732 * x821 + x733 * x822 + x734 * x823 + x735 * x807;
+    p[3] = x730 * x813 + x731 * x818 + x732 * x822 + x733 * x825 + x734 * x826 + x735 * x809;
+    p[4] = x730 * x814 + x731 * x819 + x732 * x823 + x733 * x826 + x734 * x828 + x735 * x829;
+    p[5] = x730 * x797 + x731 * x803 + x732 * x807 + x733 * x809 + x734 * x829 + x735 * x789;
     if (!(jaco6_all_finite(Lambda, 36) && jaco6_all_finite(mu, 6) && jaco6_all_finite(p, 6))) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = JACO6_K(0.0);

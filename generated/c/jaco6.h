@@ -65,7 +65,7 @@ extern "C" {
 #endif
 #endif
 
-/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj; override by defining it before including this file. */
+/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace; override by defining it before including this file. */
 #ifndef JACO6_TASK_TOL
 #if JACO6_REAL_IS_FLOAT
 #define JACO6_TASK_TOL 1e-4f
@@ -454,24 +454,26 @@ int jaco6_forward_dynamics_derivatives(const jaco6_real q[6], const jaco6_real q
 /* jaco6_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * In:  q[6] joint positions (rad or m)
  * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
  * Returns JACO6_OK, or JACO6_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns JACO6_OK, or JACO6_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns JACO6_OK, or JACO6_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 781 mul, 568 add, 18 div, 12 trig, 0 sqrt (1379 total), 383 temporaries.
+ * Cost: 787 mul, 572 add, 14 div, 12 trig, 0 sqrt (1385 total), 385 temporaries.
  */
 int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_RESTRICT 36]);
 
 /* jaco6_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
  * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
  * In:  q[6] joint positions (rad or m)
@@ -480,11 +482,11 @@ int jaco6_task_space_inertia(const jaco6_real q[6], jaco6_real Lambda[JACO6_REST
  * Out: mu[6] velocity force [f; m] (N, N m)
  * Out: p[6] gravity force [f; m] (N, N m)
  * Returns JACO6_OK, or JACO6_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns JACO6_OK, or JACO6_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns JACO6_OK, or JACO6_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns JACO6_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns JACO6_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1434 mul, 1104 add, 18 div, 12 trig, 0 sqrt (2568 total), 660 temporaries.
+ * Cost: 1440 mul, 1108 add, 14 div, 12 trig, 0 sqrt (2574 total), 662 temporaries.
  */
 int jaco6_task_space_dynamics(const jaco6_real q[6], const jaco6_real qd[6], jaco6_real Lambda[JACO6_RESTRICT 36], jaco6_real mu[JACO6_RESTRICT 6], jaco6_real p[JACO6_RESTRICT 6]);
 

@@ -15372,7 +15372,7 @@ int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real q
     return PANDA_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 978 mul, 719 add, 19 div, 14 trig, 0 sqrt (1730 total), 442 temporaries.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 984 mul, 723 add, 15 div, 14 trig, 0 sqrt (1736 total), 444 temporaries.
  */
 int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_RESTRICT 36])
 {
@@ -15754,46 +15754,48 @@ int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_REST
     panda_real x487 = x17 * x424 + x20 * x423 + x25 * x422 + x29 * x421 + x58 * x420 + x33 * x419;
     panda_real x488 = x425 + x44 * x421 + x59 * x420 + x47 * x419 + x16 * x423 - x41 * x422;
     panda_real x489 = x87 * x437 + x88 * x436 + x89 * x435 + x90 * x434 + x91 * x433 + x86 * x438;
-    panda_real x490 = x64 * x437 + x67 * x436 + x70 * x435 + x82 * x434 + x73 * x433 + x19 * x438;
-    panda_real x491 = x20 * x437 + x25 * x436 + x29 * x435 + x58 * x434 + x33 * x433 - x17 * x438;
-    panda_real x492 = x44 * x435 + x59 * x434 + x47 * x433 + x16 * x437 + x355 * x328 - x365 * x433 - x364 * x434 - x362 * x435 - x360 * x436 - x358 * x437 - x356 * x438 - x41 * x436;
-    panda_real x493 = x64 * x450 + x67 * x449 + x70 * x448 + x82 * x447 + x73 * x446 + x19 * x451;
-    panda_real x494 = x20 * x450 + x25 * x449 + x29 * x448 + x58 * x447 + x33 * x446 - x17 * x451;
-    panda_real x495 = x44 * x448 + x59 * x447 + x47 * x446 + x16 * x450 + x355 * x328 - x365 * x446 - x364 * x447 - x362 * x448 - x360 * x449 - x358 * x450 - x356 * x451 - x41 * x449;
-    panda_real x496 = x17 * x464 + x20 * x463 + x25 * x462 + x29 * x461 + x58 * x460 + x33 * x459;
-    panda_real x497 = x44 * x461 + x59 * x460 + x47 * x459 + x16 * x463 + x355 * x328 + x356 * x464 - x365 * x459 - x364 * x460 - x362 * x461 - x360 * x462 - x358 * x463 - x41 * x462;
-    panda_real x498 = x44 * x474 + x59 * x473 + x47 * x472 + x16 * x476 + x355 * x348 + x356 * x477 - x365 * x472 - x364 * x473 - x362 * x474 - x360 * x475 - x358 * x476 - x41 * x475;
-    panda_real x521 = PANDA_K(1.0) / x478;
-    panda_real x522 = x479 * x521;
-    panda_real x523 = x478 * x522;
-    panda_real x524 = x480 * x521;
+    panda_real x490 = PANDA_K(1.0) / (x478 + x489 + x484);
+    panda_real x491 = x64 * x437 + x67 * x436 + x70 * x435 + x82 * x434 + x73 * x433 + x19 * x438;
+    panda_real x492 = x20 * x437 + x25 * x436 + x29 * x435 + x58 * x434 + x33 * x433 - x17 * x438;
+    panda_real x493 = x44 * x435 + x59 * x434 + x47 * x433 + x16 * x437 + x355 * x328 - x365 * x433 - x364 * x434 - x362 * x435 - x360 * x436 - x358 * x437 - x356 * x438 - x41 * x436;
+    panda_real x494 = x64 * x450 + x67 * x449 + x70 * x448 + x82 * x447 + x73 * x446 + x19 * x451;
+    panda_real x495 = x20 * x450 + x25 * x449 + x29 * x448 + x58 * x447 + x33 * x446 - x17 * x451;
+    panda_real x496 = x44 * x448 + x59 * x447 + x47 * x446 + x16 * x450 + x355 * x328 - x365 * x446 - x364 * x447 - x362 * x448 - x360 * x449 - x358 * x450 - x356 * x451 - x41 * x449;
+    panda_real x497 = x17 * x464 + x20 * x463 + x25 * x462 + x29 * x461 + x58 * x460 + x33 * x459;
+    panda_real x498 = x44 * x461 + x59 * x460 + x47 * x459 + x16 * x463 + x355 * x328 + x356 * x464 - x365 * x459 - x364 * x460 - x362 * x461 - x360 * x462 - x358 * x463 - x41 * x462;
+    panda_real x499 = x44 * x474 + x59 * x473 + x47 * x472 + x16 * x476 + x355 * x348 + x356 * x477 - x365 * x472 - x364 * x473 - x362 * x474 - x360 * x475 - x358 * x476 - x41 * x475;
+    panda_real x500 = PANDA_K(1.0) / (x494 + x497 + x499);
+    panda_real x523 = PANDA_K(1.0) / x478;
+    panda_real x524 = x479 * x523;
     panda_real x525 = x478 * x524;
-    panda_real x526 = x481 * x521;
+    panda_real x526 = x480 * x523;
     panda_real x527 = x478 * x526;
-    panda_real x528 = x482 * x521;
-    panda_real x529 = x483 * x521;
-    panda_real x530 = x484 - x478 * x522 * x522;
-    panda_real x531 = PANDA_K(1.0) / x530;
-    panda_real x532 = x531 * (x485 - x523 * x524);
-    panda_real x533 = x530 * x532;
-    panda_real x534 = x531 * (x486 - x523 * x526);
-    panda_real x535 = x530 * x534;
-    panda_real x536 = x531 * (x487 - x523 * x528);
-    panda_real x537 = x531 * (x488 - x523 * x529);
-    panda_real x538 = x489 - x478 * x524 * x524 - x530 * x532 * x532;
-    panda_real x539 = PANDA_K(1.0) / x538;
-    panda_real x540 = x539 * (x490 - x525 * x526 - x533 * x534);
-    panda_real x541 = x538 * x540;
-    panda_real x542 = x539 * (x491 - x525 * x528 - x533 * x536);
-    panda_real x543 = x539 * (x492 - x525 * x529 - x533 * x537);
-    panda_real x544 = x493 - x478 * x526 * x526 - x530 * x534 * x534 - x538 * x540 * x540;
-    panda_real x545 = PANDA_K(1.0) / x544;
-    panda_real x546 = x545 * (x494 - x527 * x528 - x535 * x536 - x541 * x542);
-    panda_real x547 = x545 * (x495 - x527 * x529 - x535 * x537 - x541 * x543);
-    panda_real x548 = x496 - x478 * x528 * x528 - x530 * x536 * x536 - x538 * x542 * x542 - x544 * x546 * x546;
-    panda_real x549 = PANDA_K(1.0) / x548;
-    panda_real x550 = x549 * (x497 - x478 * x528 * x529 - x530 * x536 * x537 - x538 * x542 * x543 - x544 * x546 * x547);
-    panda_real x551 = x498 - x478 * x529 * x529 - x530 * x537 * x537 - x538 * x543 * x543 - x544 * x547 * x547 - x548 * x550 * x550;
+    panda_real x528 = x481 * x523;
+    panda_real x529 = x478 * x528;
+    panda_real x530 = x482 * x523;
+    panda_real x531 = x483 * x523;
+    panda_real x532 = x484 - x478 * x524 * x524;
+    panda_real x533 = PANDA_K(1.0) / x532;
+    panda_real x534 = x533 * (x485 - x525 * x526);
+    panda_real x535 = x532 * x534;
+    panda_real x536 = x533 * (x486 - x525 * x528);
+    panda_real x537 = x532 * x536;
+    panda_real x538 = x533 * (x487 - x525 * x530);
+    panda_real x539 = x533 * (x488 - x525 * x531);
+    panda_real x540 = x489 - x478 * x526 * x526 - x532 * x534 * x534;
+    panda_real x541 = PANDA_K(1.0) / x540;
+    panda_real x542 = x541 * (x491 - x527 * x528 - x535 * x536);
+    panda_real x543 = x540 * x542;
+    panda_real x544 = x541 * (x492 - x527 * x530 - x535 * x538);
+    panda_real x545 = x541 * (x493 - x527 * x531 - x535 * x539);
+    panda_real x546 = x494 - x478 * x528 * x528 - x532 * x536 * x536 - x540 * x542 * x542;
+    panda_real x547 = PANDA_K(1.0) / x546;
+    panda_real x548 = x547 * (x495 - x529 * x530 - x537 * x538 - x543 * x544);
+    panda_real x549 = x547 * (x496 - x529 * x531 - x537 * x539 - x543 * x545);
+    panda_real x550 = x497 - x478 * x530 * x530 - x532 * x538 * x538 - x540 * x544 * x544 - x546 * x548 * x548;
+    panda_real x551 = PANDA_K(1.0) / x550;
+    panda_real x552 = x551 * (x498 - x478 * x530 * x531 - x532 * x538 * x539 - x540 * x544 * x545 - x546 * x548 * x549);
+    panda_real x553 = x499 - x478 * x531 * x531 - x532 * x539 * x539 - x540 * x545 * x545 - x546 * x549 * x549 - x550 * x552 * x552;
     if (!(x228 >= PANDA_PD_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
@@ -15836,115 +15838,115 @@ int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_REST
         }
         return PANDA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x478 / x478 >= PANDA_TASK_TOL)) {
+    if (!(x490 * x478 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x530 / x484 >= PANDA_TASK_TOL)) {
+    if (!(x490 * x532 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x538 / x489 >= PANDA_TASK_TOL)) {
+    if (!(x490 * x540 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x544 / x493 >= PANDA_TASK_TOL)) {
+    if (!(x500 * x546 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x548 / x496 >= PANDA_TASK_TOL)) {
+    if (!(x500 * x550 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x551 / x498 >= PANDA_TASK_TOL)) {
+    if (!(x500 * x553 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
         return PANDA_E_SINGULAR;
     }
-    panda_real x552 = PANDA_K(1.0) / x551;
-    panda_real x553 = x522 * x532 - x524;
-    panda_real x554 = x553 * x539;
-    panda_real x555 = x522 * x534 - x526 - x540 * x553;
-    panda_real x556 = x555 * x545;
-    panda_real x557 = x522 * x536 - x528 - x542 * x553 - x546 * x555;
-    panda_real x558 = x557 * x549;
-    panda_real x559 = x522 * x537 - x529 - x543 * x553 - x547 * x555 - x550 * x557;
-    panda_real x560 = x559 * x552;
-    panda_real x561 = x532 * x540 - x534;
-    panda_real x562 = x561 * x545;
-    panda_real x563 = x532 * x542 - x536 - x546 * x561;
-    panda_real x564 = x563 * x549;
-    panda_real x565 = x532 * x543 - x537 - x547 * x561 - x550 * x563;
-    panda_real x566 = x565 * x552;
-    panda_real x567 = x540 * x546 - x542;
-    panda_real x568 = x567 * x549;
-    panda_real x569 = x540 * x547 - x543 - x550 * x567;
-    panda_real x570 = x569 * x552;
-    panda_real x571 = x546 * x550 - x547;
-    panda_real x572 = x571 * x552;
-    panda_real x573 = x521 + x531 * x522 * x522 + x539 * x553 * x553 + x545 * x555 * x555 + x549 * x557 * x557 + x552 * x559 * x559;
-    panda_real x574 = x556 * x561 + x558 * x563 + x560 * x565 - x554 * x532 - x522 * x531;
-    panda_real x575 = x554 + x558 * x567 + x560 * x569 - x556 * x540;
-    panda_real x576 = x556 + x560 * x571 - x558 * x546;
-    panda_real x577 = x558 - x560 * x550;
-    panda_real x579 = x531 + x539 * x532 * x532 + x545 * x561 * x561 + x549 * x563 * x563 + x552 * x565 * x565;
-    panda_real x580 = x564 * x567 + x566 * x569 - x562 * x540 - x532 * x539;
-    panda_real x581 = x562 + x566 * x571 - x564 * x546;
-    panda_real x582 = x564 - x566 * x550;
-    panda_real x584 = x539 + x545 * x540 * x540 + x549 * x567 * x567 + x552 * x569 * x569;
-    panda_real x585 = x570 * x571 - x568 * x546 - x540 * x545;
-    panda_real x586 = x568 - x570 * x550;
-    panda_real x588 = x545 + x549 * x546 * x546 + x552 * x571 * x571;
-    panda_real x589 = -(x572 * x550 + x546 * x549);
-    panda_real x591 = x549 + x552 * x550 * x550;
-    panda_real x592 = -x550 * x552;
-    Lambda[0] = x573;
-    Lambda[1] = x574;
-    Lambda[2] = x575;
-    Lambda[3] = x576;
-    Lambda[4] = x577;
-    Lambda[5] = x560;
-    Lambda[6] = x574;
-    Lambda[7] = x579;
-    Lambda[8] = x580;
-    Lambda[9] = x581;
-    Lambda[10] = x582;
-    Lambda[11] = x566;
-    Lambda[12] = x575;
-    Lambda[13] = x580;
-    Lambda[14] = x584;
-    Lambda[15] = x585;
-    Lambda[16] = x586;
-    Lambda[17] = x570;
-    Lambda[18] = x576;
-    Lambda[19] = x581;
-    Lambda[20] = x585;
-    Lambda[21] = x588;
-    Lambda[22] = x589;
-    Lambda[23] = x572;
-    Lambda[24] = x577;
-    Lambda[25] = x582;
-    Lambda[26] = x586;
-    Lambda[27] = x589;
-    Lambda[28] = x591;
-    Lambda[29] = x592;
-    Lambda[30] = x560;
-    Lambda[31] = x566;
-    Lambda[32] = x570;
-    Lambda[33] = x572;
-    Lambda[34] = x592;
-    Lambda[35] = x552;
+    panda_real x554 = PANDA_K(1.0) / x553;
+    panda_real x555 = x524 * x534 - x526;
+    panda_real x556 = x555 * x541;
+    panda_real x557 = x524 * x536 - x528 - x542 * x555;
+    panda_real x558 = x557 * x547;
+    panda_real x559 = x524 * x538 - x530 - x544 * x555 - x548 * x557;
+    panda_real x560 = x559 * x551;
+    panda_real x561 = x524 * x539 - x531 - x545 * x555 - x549 * x557 - x552 * x559;
+    panda_real x562 = x561 * x554;
+    panda_real x563 = x534 * x542 - x536;
+    panda_real x564 = x563 * x547;
+    panda_real x565 = x534 * x544 - x538 - x548 * x563;
+    panda_real x566 = x565 * x551;
+    panda_real x567 = x534 * x545 - x539 - x549 * x563 - x552 * x565;
+    panda_real x568 = x567 * x554;
+    panda_real x569 = x542 * x548 - x544;
+    panda_real x570 = x569 * x551;
+    panda_real x571 = x542 * x549 - x545 - x552 * x569;
+    panda_real x572 = x571 * x554;
+    panda_real x573 = x548 * x552 - x549;
+    panda_real x574 = x573 * x554;
+    panda_real x575 = x523 + x533 * x524 * x524 + x541 * x555 * x555 + x547 * x557 * x557 + x551 * x559 * x559 + x554 * x561 * x561;
+    panda_real x576 = x558 * x563 + x560 * x565 + x562 * x567 - x556 * x534 - x524 * x533;
+    panda_real x577 = x556 + x560 * x569 + x562 * x571 - x558 * x542;
+    panda_real x578 = x558 + x562 * x573 - x560 * x548;
+    panda_real x579 = x560 - x562 * x552;
+    panda_real x581 = x533 + x541 * x534 * x534 + x547 * x563 * x563 + x551 * x565 * x565 + x554 * x567 * x567;
+    panda_real x582 = x566 * x569 + x568 * x571 - x564 * x542 - x534 * x541;
+    panda_real x583 = x564 + x568 * x573 - x566 * x548;
+    panda_real x584 = x566 - x568 * x552;
+    panda_real x586 = x541 + x547 * x542 * x542 + x551 * x569 * x569 + x554 * x571 * x571;
+    panda_real x587 = x572 * x573 - x570 * x548 - x542 * x547;
+    panda_real x588 = x570 - x572 * x552;
+    panda_real x590 = x547 + x551 * x548 * x548 + x554 * x573 * x573;
+    panda_real x591 = -(x574 * x552 + x548 * x551);
+    panda_real x593 = x551 + x554 * x552 * x552;
+    panda_real x594 = -x552 * x554;
+    Lambda[0] = x575;
+    Lambda[1] = x576;
+    Lambda[2] = x577;
+    Lambda[3] = x578;
+    Lambda[4] = x579;
+    Lambda[5] = x562;
+    Lambda[6] = x576;
+    Lambda[7] = x581;
+    Lambda[8] = x582;
+    Lambda[9] = x583;
+    Lambda[10] = x584;
+    Lambda[11] = x568;
+    Lambda[12] = x577;
+    Lambda[13] = x582;
+    Lambda[14] = x586;
+    Lambda[15] = x587;
+    Lambda[16] = x588;
+    Lambda[17] = x572;
+    Lambda[18] = x578;
+    Lambda[19] = x583;
+    Lambda[20] = x587;
+    Lambda[21] = x590;
+    Lambda[22] = x591;
+    Lambda[23] = x574;
+    Lambda[24] = x579;
+    Lambda[25] = x584;
+    Lambda[26] = x588;
+    Lambda[27] = x591;
+    Lambda[28] = x593;
+    Lambda[29] = x594;
+    Lambda[30] = x562;
+    Lambda[31] = x568;
+    Lambda[32] = x572;
+    Lambda[33] = x574;
+    Lambda[34] = x594;
+    Lambda[35] = x554;
     if (!(panda_all_finite(Lambda, 36))) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
@@ -15954,7 +15956,7 @@ int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_REST
     return PANDA_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1869 mul, 1465 add, 19 div, 14 trig, 0 sqrt (3367 total), 825 temporaries.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1875 mul, 1469 add, 15 div, 14 trig, 0 sqrt (3373 total), 827 temporaries.
  */
 int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], panda_real Lambda[PANDA_RESTRICT 36], panda_real mu[PANDA_RESTRICT 6], panda_real p[PANDA_RESTRICT 6])
 {
@@ -16375,46 +16377,48 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
     panda_real x899 = x32 * x808 + x39 * x807 + x55 * x805 + x95 * x804 + x59 * x803 - x49 * x806;
     panda_real x900 = x809 + x79 * x805 + x98 * x804 + x82 * x803 + x27 * x807 - x73 * x806;
     panda_real x901 = x138 * x821 + x139 * x820 + x140 * x819 + x141 * x818 + x142 * x817 + x137 * x822;
-    panda_real x902 = x103 * x821 + x117 * x819 + x131 * x818 + x120 * x817 + x31 * x822 + x112 * x820;
-    panda_real x903 = x39 * x821 + x55 * x819 + x95 * x818 + x59 * x817 - x32 * x822 - x49 * x820;
-    panda_real x904 = x79 * x819 + x98 * x818 + x82 * x817 + x27 * x821 + x739 * x698 - x749 * x817 - x748 * x818 - x746 * x819 - x744 * x820 - x742 * x821 - x740 * x822 - x73 * x820;
-    panda_real x905 = x103 * x834 + x117 * x832 + x131 * x831 + x120 * x830 - x112 * x833 - x31 * x835;
-    panda_real x906 = x32 * x835 + x39 * x834 + x55 * x832 + x95 * x831 + x59 * x830 + x49 * x833;
-    panda_real x907 = x79 * x832 + x98 * x831 + x82 * x830 + x27 * x834 + x73 * x833 + x739 * x698 + x740 * x835 + x744 * x833 - x749 * x830 - x748 * x831 - x746 * x832 - x742 * x834;
-    panda_real x908 = x32 * x848 + x39 * x847 + x55 * x845 + x95 * x844 + x59 * x843 + x49 * x846;
-    panda_real x909 = x79 * x845 + x98 * x844 + x82 * x843 + x27 * x847 + x73 * x846 + x739 * x698 + x740 * x848 + x744 * x846 - x749 * x843 - x748 * x844 - x746 * x845 - x742 * x847;
-    panda_real x910 = x79 * x858 + x98 * x857 + x82 * x856 + x27 * x860 + x739 * x718 + x740 * x861 - x749 * x856 - x748 * x857 - x746 * x858 - x744 * x859 - x742 * x860 - x73 * x859;
-    panda_real x945 = PANDA_K(1.0) / x890;
-    panda_real x946 = x891 * x945;
-    panda_real x947 = x890 * x946;
-    panda_real x948 = x892 * x945;
+    panda_real x902 = PANDA_K(1.0) / (x890 + x901 + x896);
+    panda_real x903 = x103 * x821 + x117 * x819 + x131 * x818 + x120 * x817 + x31 * x822 + x112 * x820;
+    panda_real x904 = x39 * x821 + x55 * x819 + x95 * x818 + x59 * x817 - x32 * x822 - x49 * x820;
+    panda_real x905 = x79 * x819 + x98 * x818 + x82 * x817 + x27 * x821 + x739 * x698 - x749 * x817 - x748 * x818 - x746 * x819 - x744 * x820 - x742 * x821 - x740 * x822 - x73 * x820;
+    panda_real x906 = x103 * x834 + x117 * x832 + x131 * x831 + x120 * x830 - x112 * x833 - x31 * x835;
+    panda_real x907 = x32 * x835 + x39 * x834 + x55 * x832 + x95 * x831 + x59 * x830 + x49 * x833;
+    panda_real x908 = x79 * x832 + x98 * x831 + x82 * x830 + x27 * x834 + x73 * x833 + x739 * x698 + x740 * x835 + x744 * x833 - x749 * x830 - x748 * x831 - x746 * x832 - x742 * x834;
+    panda_real x909 = x32 * x848 + x39 * x847 + x55 * x845 + x95 * x844 + x59 * x843 + x49 * x846;
+    panda_real x910 = x79 * x845 + x98 * x844 + x82 * x843 + x27 * x847 + x73 * x846 + x739 * x698 + x740 * x848 + x744 * x846 - x749 * x843 - x748 * x844 - x746 * x845 - x742 * x847;
+    panda_real x911 = x79 * x858 + x98 * x857 + x82 * x856 + x27 * x860 + x739 * x718 + x740 * x861 - x749 * x856 - x748 * x857 - x746 * x858 - x744 * x859 - x742 * x860 - x73 * x859;
+    panda_real x912 = PANDA_K(1.0) / (x906 + x909 + x911);
+    panda_real x947 = PANDA_K(1.0) / x890;
+    panda_real x948 = x891 * x947;
     panda_real x949 = x890 * x948;
-    panda_real x950 = x893 * x945;
+    panda_real x950 = x892 * x947;
     panda_real x951 = x890 * x950;
-    panda_real x952 = x894 * x945;
-    panda_real x953 = x895 * x945;
-    panda_real x954 = x896 - x890 * x946 * x946;
-    panda_real x955 = PANDA_K(1.0) / x954;
-    panda_real x956 = x955 * (x897 - x947 * x948);
-    panda_real x957 = x954 * x956;
-    panda_real x958 = x955 * (x898 - x947 * x950);
-    panda_real x959 = x954 * x958;
-    panda_real x960 = x955 * (x899 - x947 * x952);
-    panda_real x961 = x955 * (x900 - x947 * x953);
-    panda_real x962 = x901 - x890 * x948 * x948 - x954 * x956 * x956;
-    panda_real x963 = PANDA_K(1.0) / x962;
-    panda_real x964 = x963 * (x902 - x949 * x950 - x957 * x958);
-    panda_real x965 = x962 * x964;
-    panda_real x966 = x963 * (x903 - x949 * x952 - x957 * x960);
-    panda_real x967 = x963 * (x904 - x949 * x953 - x957 * x961);
-    panda_real x968 = x905 - x890 * x950 * x950 - x954 * x958 * x958 - x962 * x964 * x964;
-    panda_real x969 = PANDA_K(1.0) / x968;
-    panda_real x970 = x969 * (x906 - x951 * x952 - x959 * x960 - x965 * x966);
-    panda_real x971 = x969 * (x907 - x951 * x953 - x959 * x961 - x965 * x967);
-    panda_real x972 = x908 - x890 * x952 * x952 - x954 * x960 * x960 - x962 * x966 * x966 - x968 * x970 * x970;
-    panda_real x973 = PANDA_K(1.0) / x972;
-    panda_real x974 = x973 * (x909 - x890 * x952 * x953 - x954 * x960 * x961 - x962 * x966 * x967 - x968 * x970 * x971);
-    panda_real x975 = x910 - x890 * x953 * x953 - x954 * x961 * x961 - x962 * x967 * x967 - x968 * x971 * x971 - x972 * x974 * x974;
+    panda_real x952 = x893 * x947;
+    panda_real x953 = x890 * x952;
+    panda_real x954 = x894 * x947;
+    panda_real x955 = x895 * x947;
+    panda_real x956 = x896 - x890 * x948 * x948;
+    panda_real x957 = PANDA_K(1.0) / x956;
+    panda_real x958 = x957 * (x897 - x949 * x950);
+    panda_real x959 = x956 * x958;
+    panda_real x960 = x957 * (x898 - x949 * x952);
+    panda_real x961 = x956 * x960;
+    panda_real x962 = x957 * (x899 - x949 * x954);
+    panda_real x963 = x957 * (x900 - x949 * x955);
+    panda_real x964 = x901 - x890 * x950 * x950 - x956 * x958 * x958;
+    panda_real x965 = PANDA_K(1.0) / x964;
+    panda_real x966 = x965 * (x903 - x951 * x952 - x959 * x960);
+    panda_real x967 = x964 * x966;
+    panda_real x968 = x965 * (x904 - x951 * x954 - x959 * x962);
+    panda_real x969 = x965 * (x905 - x951 * x955 - x959 * x963);
+    panda_real x970 = x906 - x890 * x952 * x952 - x956 * x960 * x960 - x964 * x966 * x966;
+    panda_real x971 = PANDA_K(1.0) / x970;
+    panda_real x972 = x971 * (x907 - x953 * x954 - x961 * x962 - x967 * x968);
+    panda_real x973 = x971 * (x908 - x953 * x955 - x961 * x963 - x967 * x969);
+    panda_real x974 = x909 - x890 * x954 * x954 - x956 * x962 * x962 - x964 * x968 * x968 - x970 * x972 * x972;
+    panda_real x975 = PANDA_K(1.0) / x974;
+    panda_real x976 = x975 * (x910 - x890 * x954 * x955 - x956 * x962 * x963 - x964 * x968 * x969 - x970 * x972 * x973);
+    panda_real x977 = x911 - x890 * x955 * x955 - x956 * x963 * x963 - x964 * x969 * x969 - x970 * x973 * x973 - x974 * x976 * x976;
     if (!(x399 >= PANDA_PD_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
@@ -16499,7 +16503,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x890 / x890 >= PANDA_TASK_TOL)) {
+    if (!(x902 * x890 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -16511,7 +16515,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x954 / x896 >= PANDA_TASK_TOL)) {
+    if (!(x902 * x956 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -16523,7 +16527,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x962 / x901 >= PANDA_TASK_TOL)) {
+    if (!(x902 * x964 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -16535,7 +16539,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x968 / x905 >= PANDA_TASK_TOL)) {
+    if (!(x912 * x970 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -16547,7 +16551,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x972 / x908 >= PANDA_TASK_TOL)) {
+    if (!(x912 * x974 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -16559,7 +16563,7 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
         }
         return PANDA_E_SINGULAR;
     }
-    if (!(x975 / x910 >= PANDA_TASK_TOL)) {
+    if (!(x912 * x977 >= PANDA_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);
         }
@@ -16909,103 +16913,103 @@ int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], pan
     panda_real x887 = x761 * x878 - x762 * x886 - x764 * x885 - x766 * x884 - x767 * x883;
     panda_real x888 = x751 * x877 - x752 * x887 - x754 * x886 - x756 * x885 - x758 * x884 - x759 * x883;
     panda_real x889 = x740 * x888 - x749 * x883 - x748 * x884 - x746 * x885 - x744 * x886 - x742 * x887 - x739 * x492;
-    panda_real x911 = x88 * x874 + x90 * x873 + x92 * x871 + x99 * x870 + x102 * x869 + qd[0] * (x241 + x31 * x87 * qd[1]) - x91 * x872 - x32 * x227 - x64 * x875 - qd[2] * (x33 * x88 + x39 * x226 + x64 * x143 + x27 * (x89 * qd[1] - x241)) - qd[3] * (x63 * (x144 + x145) + x86 * x170 + x73 * x240 - x49 * x225) - qd[4] * (x55 * x224 + x85 * x177 - x62 * x152 - x79 * x235) - qd[5] * (x84 * x183 + x95 * x223 - x61 * x155 - x98 * x234) - qd[6] * (x83 * x191 + x59 * x222 - x60 * x165 - x82 * x233);
-    panda_real x912 = x89 * x874 + x125 * x875 + x126 * x873 + x128 * x871 + x132 * x870 + x134 * x869 - x127 * x872 - qd[0] * (x243 + x258) - x31 * x227 - qd[2] * (x27 * (x258 - x243) + x31 * x87 * x25 * qd[0] - x103 * x226 - x125 * x143) - qd[3] * (x86 * x194 - x112 * x225 - x73 * x262 - x124 * (x144 + x145)) - qd[4] * (x79 * x261 + x123 * x152 - x85 * x204 - x117 * x224) - qd[5] * (x98 * x260 + x122 * x155 - x84 * x211 - x131 * x223) - qd[6] * (x82 * x259 + x121 * x165 - x83 * x219 - x120 * x222);
-    panda_real x913 = x138 * x873 + x139 * x872 + x140 * x871 + x141 * x870 + x142 * x869 - x137 * x874 - qd[1] * (x31 * (x125 * qd[0] - x241) - x32 * (x258 + x64 * qd[0])) - qd[2] * (x32 * (x241 * x25 + x64 * x27 * qd[1]) - x33 * (x135 + x136) - x39 * x258 - x125 * x168 * x27) - qd[3] * (x49 * x262 + x112 * x240 - x63 * x194 - x124 * x170) - qd[4] * (x62 * x204 + x117 * x235 - x55 * x261 - x123 * x177) - qd[5] * (x61 * x211 + x131 * x234 - x95 * x260 - x122 * x183) - qd[6] * (x60 * x219 + x120 * x233 - x59 * x259 - x121 * x191);
-    panda_real x914 = x103 * x873 + x117 * x871 + x131 * x870 + x120 * x869 + x194 * qd[3] + qd[0] * (x32 * qd[1] + x31 * x25 * qd[2]) + x112 * x872 - x31 * x874 - x169 * x193 - x204 * qd[4] - x211 * qd[5] - x219 * qd[6];
-    panda_real x915 = x32 * x874 + x39 * x873 + x55 * x871 + x95 * x870 + x59 * x869 + x31 * qd[0] * qd[1] - x49 * x872 - x167 * qd[2] - x168 * x169 - x170 * qd[3] - x177 * qd[4] - x183 * qd[5] - x191 * qd[6];
-    panda_real x916 = x875 + x79 * x871 + x98 * x870 + x82 * x869 + x143 * qd[2] + x27 * x873 + qd[3] * (x144 + x145) - x73 * x872 - x152 * qd[4] - x155 * qd[5] - x165 * qd[6];
-    panda_real x917 = x88 * x888 + x90 * x887 + x92 * x885 + x99 * x884 + x102 * x883 - x91 * x886 - x64 * x889;
-    panda_real x918 = x89 * x888 + x125 * x889 + x126 * x887 + x128 * x885 + x132 * x884 + x134 * x883 - x127 * x886;
-    panda_real x919 = x138 * x887 + x139 * x886 + x140 * x885 + x141 * x884 + x142 * x883 - x137 * x888;
-    panda_real x920 = x103 * x887 + x117 * x885 + x131 * x884 + x120 * x883 + x112 * x886 - x31 * x888;
-    panda_real x921 = x32 * x888 + x39 * x887 + x55 * x885 + x95 * x884 + x59 * x883 - x49 * x886;
-    panda_real x922 = x889 + x79 * x885 + x98 * x884 + x82 * x883 + x27 * x887 - x73 * x886;
-    panda_real x976 = PANDA_K(1.0) / x975;
-    panda_real x977 = x946 * x956 - x948;
-    panda_real x978 = x977 * x963;
-    panda_real x979 = x946 * x958 - x950 - x964 * x977;
-    panda_real x980 = x979 * x969;
-    panda_real x981 = x946 * x960 - x952 - x966 * x977 - x970 * x979;
-    panda_real x982 = x981 * x973;
-    panda_real x983 = x946 * x961 - x953 - x967 * x977 - x971 * x979 - x974 * x981;
-    panda_real x984 = x983 * x976;
-    panda_real x985 = x956 * x964 - x958;
-    panda_real x986 = x985 * x969;
-    panda_real x987 = x956 * x966 - x960 - x970 * x985;
-    panda_real x988 = x987 * x973;
-    panda_real x989 = x956 * x967 - x961 - x971 * x985 - x974 * x987;
-    panda_real x990 = x989 * x976;
-    panda_real x991 = x964 * x970 - x966;
-    panda_real x992 = x991 * x973;
-    panda_real x993 = x964 * x971 - x967 - x974 * x991;
-    panda_real x994 = x993 * x976;
-    panda_real x995 = x970 * x974 - x971;
-    panda_real x996 = x995 * x976;
-    panda_real x997 = x945 + x955 * x946 * x946 + x963 * x977 * x977 + x969 * x979 * x979 + x973 * x981 * x981 + x976 * x983 * x983;
-    panda_real x998 = x980 * x985 + x982 * x987 + x984 * x989 - x978 * x956 - x946 * x955;
-    panda_real x999 = x978 + x982 * x991 + x984 * x993 - x980 * x964;
-    panda_real x1000 = x980 + x984 * x995 - x982 * x970;
-    panda_real x1001 = x982 - x984 * x974;
-    panda_real x1003 = x955 + x963 * x956 * x956 + x969 * x985 * x985 + x973 * x987 * x987 + x976 * x989 * x989;
-    panda_real x1004 = x988 * x991 + x990 * x993 - x986 * x964 - x956 * x963;
-    panda_real x1005 = x986 + x990 * x995 - x988 * x970;
-    panda_real x1006 = x988 - x990 * x974;
-    panda_real x1008 = x963 + x969 * x964 * x964 + x973 * x991 * x991 + x976 * x993 * x993;
-    panda_real x1009 = x994 * x995 - x992 * x970 - x964 * x969;
-    panda_real x1010 = x992 - x994 * x974;
-    panda_real x1012 = x969 + x973 * x970 * x970 + x976 * x995 * x995;
-    panda_real x1013 = -(x996 * x974 + x970 * x973);
-    panda_real x1015 = x973 + x976 * x974 * x974;
-    panda_real x1016 = -x974 * x976;
-    Lambda[0] = x997;
-    Lambda[1] = x998;
-    Lambda[2] = x999;
-    Lambda[3] = x1000;
-    Lambda[4] = x1001;
-    Lambda[5] = x984;
-    Lambda[6] = x998;
-    Lambda[7] = x1003;
-    Lambda[8] = x1004;
-    Lambda[9] = x1005;
-    Lambda[10] = x1006;
-    Lambda[11] = x990;
-    Lambda[12] = x999;
-    Lambda[13] = x1004;
-    Lambda[14] = x1008;
-    Lambda[15] = x1009;
-    Lambda[16] = x1010;
-    Lambda[17] = x994;
-    Lambda[18] = x1000;
-    Lambda[19] = x1005;
-    Lambda[20] = x1009;
-    Lambda[21] = x1012;
-    Lambda[22] = x1013;
-    Lambda[23] = x996;
-    Lambda[24] = x1001;
-    Lambda[25] = x1006;
-    Lambda[26] = x1010;
-    Lambda[27] = x1013;
-    Lambda[28] = x1015;
-    Lambda[29] = x1016;
-    Lambda[30] = x984;
-    Lambda[31] = x990;
-    Lambda[32] = x994;
-    Lambda[33] = x996;
-    Lambda[34] = x1016;
-    Lambda[35] = x976;
-    mu[0] = x916 * x984 + x915 * x1001 + x914 * x1000 + x911 * x997 + x912 * x998 + x913 * x999;
-    mu[1] = x916 * x990 + x915 * x1006 + x914 * x1005 + x911 * x998 + x912 * x1003 + x913 * x1004;
-    mu[2] = x916 * x994 + x915 * x1010 + x914 * x1009 + x911 * x999 + x912 * x1004 + x913 * x1008;
-    mu[3] = x916 * x996 + x915 * x1013 + x914 * x1012 + x911 * x1000 + x912 * x1005 + x913 * x1009;
-    mu[4] = x916 * x1016 + x915 * x1015 + x914 * x1013 + x911 * x1001 + x912 * x1006 + x913 * x1010;
-    mu[5] = x916 * x976 + x915 * x1016 + x914 * x996 + x911 * x984 + x912 * x990 + x913 * x994;
-    p[0] = x917 * x997 + x918 * x998 + x919 * x999 + x920 * x1000 + x921 * x1001 + x922 * x984;
-    p[1] = x917 * x998 + x918 * x1003 + x919 * x1004 + x920 * x1005 + x921 * x1006 + x922 * x990;
-    p[2] = x917 * x999 + x918 * x1004 + x919 * x1008 + x920 * x1009 + x921 * x1010 + x922 * x994;
-    p[3] = x917 * x1000 + x918 * x1005 + x919 * x1009 + x920 * x1012 + x921 * x1013 + x922 * x996;
-    p[4] = x917 * x1001 + x918 * x1006 + x919 * x1010 + x920 * x1013 + x921 * x1015 + x922 * x1016;
-    p[5] = x917 * x984 + x918 * x990 + x919 * x994 + x920 * x996 + x921 * x1016 + x922 * x976;
+    panda_real x913 = x88 * x874 + x90 * x873 + x92 * x871 + x99 * x870 + x102 * x869 + qd[0] * (x241 + x31 * x87 * qd[1]) - x91 * x872 - x32 * x227 - x64 * x875 - qd[2] * (x33 * x88 + x39 * x226 + x64 * x143 + x27 * (x89 * qd[1] - x241)) - qd[3] * (x63 * (x144 + x145) + x86 * x170 + x73 * x240 - x49 * x225) - qd[4] * (x55 * x224 + x85 * x177 - x62 * x152 - x79 * x235) - qd[5] * (x84 * x183 + x95 * x223 - x61 * x155 - x98 * x234) - qd[6] * (x83 * x191 + x59 * x222 - x60 * x165 - x82 * x233);
+    panda_real x914 = x89 * x874 + x125 * x875 + x126 * x873 + x128 * x871 + x132 * x870 + x134 * x869 - x127 * x872 - qd[0] * (x243 + x258) - x31 * x227 - qd[2] * (x27 * (x258 - x243) + x31 * x87 * x25 * qd[0] - x103 * x226 - x125 * x143) - qd[3] * (x86 * x194 - x112 * x225 - x73 * x262 - x124 * (x144 + x145)) - qd[4] * (x79 * x261 + x123 * x152 - x85 * x204 - x117 * x224) - qd[5] * (x98 * x260 + x122 * x155 - x84 * x211 - x131 * x223) - qd[6] * (x82 * x259 + x121 * x165 - x83 * x219 - x120 * x222);
+    panda_real x915 = x138 * x873 + x139 * x872 + x140 * x871 + x141 * x870 + x142 * x869 - x137 * x874 - qd[1] * (x31 * (x125 * qd[0] - x241) - x32 * (x258 + x64 * qd[0])) - qd[2] * (x32 * (x241 * x25 + x64 * x27 * qd[1]) - x33 * (x135 + x136) - x39 * x258 - x125 * x168 * x27) - qd[3] * (x49 * x262 + x112 * x240 - x63 * x194 - x124 * x170) - qd[4] * (x62 * x204 + x117 * x235 - x55 * x261 - x123 * x177) - qd[5] * (x61 * x211 + x131 * x234 - x95 * x260 - x122 * x183) - qd[6] * (x60 * x219 + x120 * x233 - x59 * x259 - x121 * x191);
+    panda_real x916 = x103 * x873 + x117 * x871 + x131 * x870 + x120 * x869 + x194 * qd[3] + qd[0] * (x32 * qd[1] + x31 * x25 * qd[2]) + x112 * x872 - x31 * x874 - x169 * x193 - x204 * qd[4] - x211 * qd[5] - x219 * qd[6];
+    panda_real x917 = x32 * x874 + x39 * x873 + x55 * x871 + x95 * x870 + x59 * x869 + x31 * qd[0] * qd[1] - x49 * x872 - x167 * qd[2] - x168 * x169 - x170 * qd[3] - x177 * qd[4] - x183 * qd[5] - x191 * qd[6];
+    panda_real x918 = x875 + x79 * x871 + x98 * x870 + x82 * x869 + x143 * qd[2] + x27 * x873 + qd[3] * (x144 + x145) - x73 * x872 - x152 * qd[4] - x155 * qd[5] - x165 * qd[6];
+    panda_real x919 = x88 * x888 + x90 * x887 + x92 * x885 + x99 * x884 + x102 * x883 - x91 * x886 - x64 * x889;
+    panda_real x920 = x89 * x888 + x125 * x889 + x126 * x887 + x128 * x885 + x132 * x884 + x134 * x883 - x127 * x886;
+    panda_real x921 = x138 * x887 + x139 * x886 + x140 * x885 + x141 * x884 + x142 * x883 - x137 * x888;
+    panda_real x922 = x103 * x887 + x117 * x885 + x131 * x884 + x120 * x883 + x112 * x886 - x31 * x888;
+    panda_real x923 = x32 * x888 + x39 * x887 + x55 * x885 + x95 * x884 + x59 * x883 - x49 * x886;
+    panda_real x924 = x889 + x79 * x885 + x98 * x884 + x82 * x883 + x27 * x887 - x73 * x886;
+    panda_real x978 = PANDA_K(1.0) / x977;
+    panda_real x979 = x948 * x958 - x950;
+    panda_real x980 = x979 * x965;
+    panda_real x981 = x948 * x960 - x952 - x966 * x979;
+    panda_real x982 = x981 * x971;
+    panda_real x983 = x948 * x962 - x954 - x968 * x979 - x972 * x981;
+    panda_real x984 = x983 * x975;
+    panda_real x985 = x948 * x963 - x955 - x969 * x979 - x973 * x981 - x976 * x983;
+    panda_real x986 = x985 * x978;
+    panda_real x987 = x958 * x966 - x960;
+    panda_real x988 = x987 * x971;
+    panda_real x989 = x958 * x968 - x962 - x972 * x987;
+    panda_real x990 = x989 * x975;
+    panda_real x991 = x958 * x969 - x963 - x973 * x987 - x976 * x989;
+    panda_real x992 = x991 * x978;
+    panda_real x993 = x966 * x972 - x968;
+    panda_real x994 = x993 * x975;
+    panda_real x995 = x966 * x973 - x969 - x976 * x993;
+    panda_real x996 = x995 * x978;
+    panda_real x997 = x972 * x976 - x973;
+    panda_real x998 = x997 * x978;
+    panda_real x999 = x947 + x957 * x948 * x948 + x965 * x979 * x979 + x971 * x981 * x981 + x975 * x983 * x983 + x978 * x985 * x985;
+    panda_real x1000 = x982 * x987 + x984 * x989 + x986 * x991 - x980 * x958 - x948 * x957;
+    panda_real x1001 = x980 + x984 * x993 + x986 * x995 - x982 * x966;
+    panda_real x1002 = x982 + x986 * x997 - x984 * x972;
+    panda_real x1003 = x984 - x986 * x976;
+    panda_real x1005 = x957 + x965 * x958 * x958 + x971 * x987 * x987 + x975 * x989 * x989 + x978 * x991 * x991;
+    panda_real x1006 = x990 * x993 + x992 * x995 - x988 * x966 - x958 * x965;
+    panda_real x1007 = x988 + x992 * x997 - x990 * x972;
+    panda_real x1008 = x990 - x992 * x976;
+    panda_real x1010 = x965 + x971 * x966 * x966 + x975 * x993 * x993 + x978 * x995 * x995;
+    panda_real x1011 = x996 * x997 - x994 * x972 - x966 * x971;
+    panda_real x1012 = x994 - x996 * x976;
+    panda_real x1014 = x971 + x975 * x972 * x972 + x978 * x997 * x997;
+    panda_real x1015 = -(x998 * x976 + x972 * x975);
+    panda_real x1017 = x975 + x978 * x976 * x976;
+    panda_real x1018 = -x976 * x978;
+    Lambda[0] = x999;
+    Lambda[1] = x1000;
+    Lambda[2] = x1001;
+    Lambda[3] = x1002;
+    Lambda[4] = x1003;
+    Lambda[5] = x986;
+    Lambda[6] = x1000;
+    Lambda[7] = x1005;
+    Lambda[8] = x1006;
+    Lambda[9] = x1007;
+    Lambda[10] = x1008;
+    Lambda[11] = x992;
+    Lambda[12] = x1001;
+    Lambda[13] = x1006;
+    Lambda[14] = x1010;
+    Lambda[15] = x1011;
+    Lambda[16] = x1012;
+    Lambda[17] = x996;
+    Lambda[18] = x1002;
+    Lambda[19] = x1007;
+    Lambda[20] = x1011;
+    Lambda[21] = x1014;
+    Lambda[22] = x1015;
+    Lambda[23] = x998;
+    Lambda[24] = x1003;
+    Lambda[25] = x1008;
+    Lambda[26] = x1012;
+    Lambda[27] = x1015;
+    Lambda[28] = x1017;
+    Lambda[29] = x1018;
+    Lambda[30] = x986;
+    Lambda[31] = x992;
+    Lambda[32] = x996;
+    Lambda[33] = x998;
+    Lambda[34] = x1018;
+    Lambda[35] = x978;
+    mu[0] = x918 * x986 + x917 * x1003 + x916 * x1002 + x913 * x999 + x914 * x1000 + x915 * x1001;
+    mu[1] = x918 * x992 + x917 * x1008 + x916 * x1007 + x913 * x1000 + x914 * x1005 + x915 * x1006;
+    mu[2] = x918 * x996 + x917 * x1012 + x916 * x1011 + x913 * x1001 + x914 * x1006 + x915 * x1010;
+    mu[3] = x918 * x998 + x917 * x1015 + x916 * x1014 + x913 * x1002 + x914 * x1007 + x915 * x1011;
+    mu[4] = x918 * x1018 + x917 * x1017 + x916 * x1015 + x913 * x1003 + x914 * x1008 + x915 * x1012;
+    mu[5] = x918 * x978 + x917 * x1018 + x916 * x998 + x913 * x986 + x914 * x992 + x915 * x996;
+    p[0] = x919 * x999 + x920 * x1000 + x921 * x1001 + x922 * x1002 + x923 * x1003 + x924 * x986;
+    p[1] = x919 * x1000 + x920 * x1005 + x921 * x1006 + x922 * x1007 + x923 * x1008 + x924 * x992;
+    p[2] = x919 * x1001 + x920 * x1006 + x921 * x1010 + x922 * x1011 + x923 * x1012 + x924 * x996;
+    p[3] = x919 * x1002 + x920 * x1007 + x921 * x1011 + x922 * x1014 + x923 * x1015 + x924 * x998;
+    p[4] = x919 * x1003 + x920 * x1008 + x921 * x1012 + x922 * x1015 + x923 * x1017 + x924 * x1018;
+    p[5] = x919 * x986 + x920 * x992 + x921 * x996 + x922 * x998 + x923 * x1018 + x924 * x978;
     if (!(panda_all_finite(Lambda, 36) && panda_all_finite(mu, 6) && panda_all_finite(p, 6))) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = PANDA_K(0.0);

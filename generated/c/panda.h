@@ -95,7 +95,7 @@ extern "C" {
 #endif
 #endif
 
-/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj; override by defining it before including this file. */
+/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace; override by defining it before including this file. */
 #ifndef PANDA_TASK_TOL
 #if PANDA_REAL_IS_FLOAT
 #define PANDA_TASK_TOL 1e-4f
@@ -548,24 +548,26 @@ int panda_forward_dynamics_derivatives(const panda_real q[7], const panda_real q
 /* panda_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * In:  q[7] joint positions (rad or m)
  * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
  * Returns PANDA_OK, or PANDA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns PANDA_OK, or PANDA_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns PANDA_OK, or PANDA_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 978 mul, 719 add, 19 div, 14 trig, 0 sqrt (1730 total), 442 temporaries.
+ * Cost: 984 mul, 723 add, 15 div, 14 trig, 0 sqrt (1736 total), 444 temporaries.
  */
 int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_RESTRICT 36]);
 
 /* panda_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
  * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
  * In:  q[7] joint positions (rad or m)
@@ -574,11 +576,11 @@ int panda_task_space_inertia(const panda_real q[7], panda_real Lambda[PANDA_REST
  * Out: mu[6] velocity force [f; m] (N, N m)
  * Out: p[6] gravity force [f; m] (N, N m)
  * Returns PANDA_OK, or PANDA_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns PANDA_OK, or PANDA_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns PANDA_OK, or PANDA_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns PANDA_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PANDA_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1869 mul, 1465 add, 19 div, 14 trig, 0 sqrt (3367 total), 825 temporaries.
+ * Cost: 1875 mul, 1469 add, 15 div, 14 trig, 0 sqrt (3373 total), 827 temporaries.
  */
 int panda_task_space_dynamics(const panda_real q[7], const panda_real qd[7], panda_real Lambda[PANDA_RESTRICT 36], panda_real mu[PANDA_RESTRICT 6], panda_real p[PANDA_RESTRICT 6]);
 

@@ -98,7 +98,7 @@ extern "C" {
 #endif
 #endif
 
-/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj; override by defining it before including this file. */
+/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace; override by defining it before including this file. */
 #ifndef PUMA560_TASK_TOL
 #if PUMA560_REAL_IS_FLOAT
 #define PUMA560_TASK_TOL 1e-4f
@@ -530,24 +530,26 @@ int puma560_forward_dynamics_derivatives(const puma560_real q[6], const puma560_
 /* puma560_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * In:  q[6] joint positions (rad or m)
  * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
  * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns PUMA560_OK, or PUMA560_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 638 mul, 454 add, 18 div, 12 trig, 0 sqrt (1122 total), 261 temporaries.
+ * Cost: 644 mul, 458 add, 14 div, 12 trig, 0 sqrt (1128 total), 263 temporaries.
  */
 int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA560_RESTRICT 36]);
 
 /* puma560_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
  * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
  * In:  q[6] joint positions (rad or m)
@@ -556,11 +558,11 @@ int puma560_task_space_inertia(const puma560_real q[6], puma560_real Lambda[PUMA
  * Out: mu[6] velocity force [f; m] (N, N m)
  * Out: p[6] gravity force [f; m] (N, N m)
  * Returns PUMA560_OK, or PUMA560_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns PUMA560_OK, or PUMA560_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns PUMA560_OK, or PUMA560_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns PUMA560_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns PUMA560_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1105 mul, 814 add, 18 div, 12 trig, 0 sqrt (1949 total), 433 temporaries.
+ * Cost: 1111 mul, 818 add, 14 div, 12 trig, 0 sqrt (1955 total), 435 temporaries.
  */
 int puma560_task_space_dynamics(const puma560_real q[6], const puma560_real qd[6], puma560_real Lambda[PUMA560_RESTRICT 36], puma560_real mu[PUMA560_RESTRICT 6], puma560_real p[PUMA560_RESTRICT 6]);
 

@@ -7593,7 +7593,7 @@ int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanfo
     return STANFORD_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 643 mul, 435 add, 18 div, 8 trig, 0 sqrt (1104 total), 277 temporaries.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 649 mul, 439 add, 14 div, 8 trig, 0 sqrt (1110 total), 279 temporaries.
  */
 int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[STANFORD_RESTRICT 36])
 {
@@ -7807,46 +7807,48 @@ int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[S
     stanford_real x263 = x10 * x208 + x29 * x205 + x16 * x204 + x12 * x206;
     stanford_real x264 = x209 + x47 * x204 + x9 * x206 - x30 * x205;
     stanford_real x265 = x9 * x219 + x44 * x217 + x43 * x218 - x42 * x220;
-    stanford_real x266 = x40 * x217 + x34 * x216 + x24 * x218 - x11 * x220;
-    stanford_real x267 = x10 * x220 + x29 * x217 + x16 * x216 + x12 * x218;
-    stanford_real x268 = x47 * x216 + x155 * x220 + x154 * x114 + x157 * x219 + x161 * x217 + x159 * x218 + x9 * x218 - x162 * x216 - x30 * x217;
-    stanford_real x269 = x40 * x228 + x34 * x227 + x24 * x229 - x11 * x231;
-    stanford_real x270 = x10 * x231 + x29 * x228 + x16 * x227 + x12 * x229;
-    stanford_real x271 = x47 * x227 + x155 * x231 + x154 * x114 + x157 * x230 + x161 * x228 + x159 * x229 + x9 * x229 - x162 * x227 - x30 * x228;
-    stanford_real x272 = x10 * x242 + x29 * x239 + x16 * x238 + x12 * x240;
-    stanford_real x273 = x47 * x238 + x155 * x242 + x154 * x114 + x157 * x241 + x161 * x239 + x159 * x240 + x9 * x240 - x162 * x238 - x30 * x239;
-    stanford_real x274 = x47 * x249 + x155 * x253 + x154 * x148 + x157 * x252 + x161 * x250 + x159 * x251 + x9 * x251 - x162 * x249 - x30 * x250;
-    stanford_real x297 = STANFORD_K(1.0) / x254;
-    stanford_real x298 = x255 * x297;
-    stanford_real x299 = x254 * x298;
-    stanford_real x300 = x256 * x297;
+    stanford_real x266 = STANFORD_K(1.0) / (x254 + x265 + x260);
+    stanford_real x267 = x40 * x217 + x34 * x216 + x24 * x218 - x11 * x220;
+    stanford_real x268 = x10 * x220 + x29 * x217 + x16 * x216 + x12 * x218;
+    stanford_real x269 = x47 * x216 + x155 * x220 + x154 * x114 + x157 * x219 + x161 * x217 + x159 * x218 + x9 * x218 - x162 * x216 - x30 * x217;
+    stanford_real x270 = x40 * x228 + x34 * x227 + x24 * x229 - x11 * x231;
+    stanford_real x271 = x10 * x231 + x29 * x228 + x16 * x227 + x12 * x229;
+    stanford_real x272 = x47 * x227 + x155 * x231 + x154 * x114 + x157 * x230 + x161 * x228 + x159 * x229 + x9 * x229 - x162 * x227 - x30 * x228;
+    stanford_real x273 = x10 * x242 + x29 * x239 + x16 * x238 + x12 * x240;
+    stanford_real x274 = x47 * x238 + x155 * x242 + x154 * x114 + x157 * x241 + x161 * x239 + x159 * x240 + x9 * x240 - x162 * x238 - x30 * x239;
+    stanford_real x275 = x47 * x249 + x155 * x253 + x154 * x148 + x157 * x252 + x161 * x250 + x159 * x251 + x9 * x251 - x162 * x249 - x30 * x250;
+    stanford_real x276 = STANFORD_K(1.0) / (x270 + x273 + x275);
+    stanford_real x299 = STANFORD_K(1.0) / x254;
+    stanford_real x300 = x255 * x299;
     stanford_real x301 = x254 * x300;
-    stanford_real x302 = x257 * x297;
+    stanford_real x302 = x256 * x299;
     stanford_real x303 = x254 * x302;
-    stanford_real x304 = x258 * x297;
-    stanford_real x305 = x259 * x297;
-    stanford_real x306 = x260 - x254 * x298 * x298;
-    stanford_real x307 = STANFORD_K(1.0) / x306;
-    stanford_real x308 = x307 * (x261 - x299 * x300);
-    stanford_real x309 = x306 * x308;
-    stanford_real x310 = x307 * (x262 - x299 * x302);
-    stanford_real x311 = x306 * x310;
-    stanford_real x312 = x307 * (x263 - x299 * x304);
-    stanford_real x313 = x307 * (x264 - x299 * x305);
-    stanford_real x314 = x265 - x254 * x300 * x300 - x306 * x308 * x308;
-    stanford_real x315 = STANFORD_K(1.0) / x314;
-    stanford_real x316 = x315 * (x266 - x301 * x302 - x309 * x310);
-    stanford_real x317 = x314 * x316;
-    stanford_real x318 = x315 * (x267 - x301 * x304 - x309 * x312);
-    stanford_real x319 = x315 * (x268 - x301 * x305 - x309 * x313);
-    stanford_real x320 = x269 - x254 * x302 * x302 - x306 * x310 * x310 - x314 * x316 * x316;
-    stanford_real x321 = STANFORD_K(1.0) / x320;
-    stanford_real x322 = x321 * (x270 - x303 * x304 - x311 * x312 - x317 * x318);
-    stanford_real x323 = x321 * (x271 - x303 * x305 - x311 * x313 - x317 * x319);
-    stanford_real x324 = x272 - x254 * x304 * x304 - x306 * x312 * x312 - x314 * x318 * x318 - x320 * x322 * x322;
-    stanford_real x325 = STANFORD_K(1.0) / x324;
-    stanford_real x326 = x325 * (x273 - x254 * x304 * x305 - x306 * x312 * x313 - x314 * x318 * x319 - x320 * x322 * x323);
-    stanford_real x327 = x274 - x254 * x305 * x305 - x306 * x313 * x313 - x314 * x319 * x319 - x320 * x323 * x323 - x324 * x326 * x326;
+    stanford_real x304 = x257 * x299;
+    stanford_real x305 = x254 * x304;
+    stanford_real x306 = x258 * x299;
+    stanford_real x307 = x259 * x299;
+    stanford_real x308 = x260 - x254 * x300 * x300;
+    stanford_real x309 = STANFORD_K(1.0) / x308;
+    stanford_real x310 = x309 * (x261 - x301 * x302);
+    stanford_real x311 = x308 * x310;
+    stanford_real x312 = x309 * (x262 - x301 * x304);
+    stanford_real x313 = x308 * x312;
+    stanford_real x314 = x309 * (x263 - x301 * x306);
+    stanford_real x315 = x309 * (x264 - x301 * x307);
+    stanford_real x316 = x265 - x254 * x302 * x302 - x308 * x310 * x310;
+    stanford_real x317 = STANFORD_K(1.0) / x316;
+    stanford_real x318 = x317 * (x267 - x303 * x304 - x311 * x312);
+    stanford_real x319 = x316 * x318;
+    stanford_real x320 = x317 * (x268 - x303 * x306 - x311 * x314);
+    stanford_real x321 = x317 * (x269 - x303 * x307 - x311 * x315);
+    stanford_real x322 = x270 - x254 * x304 * x304 - x308 * x312 * x312 - x316 * x318 * x318;
+    stanford_real x323 = STANFORD_K(1.0) / x322;
+    stanford_real x324 = x323 * (x271 - x305 * x306 - x313 * x314 - x319 * x320);
+    stanford_real x325 = x323 * (x272 - x305 * x307 - x313 * x315 - x319 * x321);
+    stanford_real x326 = x273 - x254 * x306 * x306 - x308 * x314 * x314 - x316 * x320 * x320 - x322 * x324 * x324;
+    stanford_real x327 = STANFORD_K(1.0) / x326;
+    stanford_real x328 = x327 * (x274 - x254 * x306 * x307 - x308 * x314 * x315 - x316 * x320 * x321 - x322 * x324 * x325);
+    stanford_real x329 = x275 - x254 * x307 * x307 - x308 * x315 * x315 - x316 * x321 * x321 - x322 * x325 * x325 - x326 * x328 * x328;
     if (!(x112 >= STANFORD_PD_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
@@ -7883,115 +7885,115 @@ int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[S
         }
         return STANFORD_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x254 / x254 >= STANFORD_TASK_TOL)) {
+    if (!(x266 * x254 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x306 / x260 >= STANFORD_TASK_TOL)) {
+    if (!(x266 * x308 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x314 / x265 >= STANFORD_TASK_TOL)) {
+    if (!(x266 * x316 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x320 / x269 >= STANFORD_TASK_TOL)) {
+    if (!(x276 * x322 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x324 / x272 >= STANFORD_TASK_TOL)) {
+    if (!(x276 * x326 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x327 / x274 >= STANFORD_TASK_TOL)) {
+    if (!(x276 * x329 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
         return STANFORD_E_SINGULAR;
     }
-    stanford_real x328 = STANFORD_K(1.0) / x327;
-    stanford_real x329 = x298 * x308 - x300;
-    stanford_real x330 = x329 * x315;
-    stanford_real x331 = x298 * x310 - x302 - x316 * x329;
-    stanford_real x332 = x331 * x321;
-    stanford_real x333 = x298 * x312 - x304 - x318 * x329 - x322 * x331;
-    stanford_real x334 = x333 * x325;
-    stanford_real x335 = x298 * x313 - x305 - x319 * x329 - x323 * x331 - x326 * x333;
-    stanford_real x336 = x335 * x328;
-    stanford_real x337 = x308 * x316 - x310;
-    stanford_real x338 = x337 * x321;
-    stanford_real x339 = x308 * x318 - x312 - x322 * x337;
-    stanford_real x340 = x339 * x325;
-    stanford_real x341 = x308 * x319 - x313 - x323 * x337 - x326 * x339;
-    stanford_real x342 = x341 * x328;
-    stanford_real x343 = x316 * x322 - x318;
-    stanford_real x344 = x343 * x325;
-    stanford_real x345 = x316 * x323 - x319 - x326 * x343;
-    stanford_real x346 = x345 * x328;
-    stanford_real x347 = x322 * x326 - x323;
-    stanford_real x348 = x347 * x328;
-    stanford_real x349 = x297 + x307 * x298 * x298 + x315 * x329 * x329 + x321 * x331 * x331 + x325 * x333 * x333 + x328 * x335 * x335;
-    stanford_real x350 = x332 * x337 + x334 * x339 + x336 * x341 - x330 * x308 - x298 * x307;
-    stanford_real x351 = x330 + x334 * x343 + x336 * x345 - x332 * x316;
-    stanford_real x352 = x332 + x336 * x347 - x334 * x322;
-    stanford_real x353 = x334 - x336 * x326;
-    stanford_real x355 = x307 + x315 * x308 * x308 + x321 * x337 * x337 + x325 * x339 * x339 + x328 * x341 * x341;
-    stanford_real x356 = x340 * x343 + x342 * x345 - x338 * x316 - x308 * x315;
-    stanford_real x357 = x338 + x342 * x347 - x340 * x322;
-    stanford_real x358 = x340 - x342 * x326;
-    stanford_real x360 = x315 + x321 * x316 * x316 + x325 * x343 * x343 + x328 * x345 * x345;
-    stanford_real x361 = x346 * x347 - x344 * x322 - x316 * x321;
-    stanford_real x362 = x344 - x346 * x326;
-    stanford_real x364 = x321 + x325 * x322 * x322 + x328 * x347 * x347;
-    stanford_real x365 = -(x348 * x326 + x322 * x325);
-    stanford_real x367 = x325 + x328 * x326 * x326;
-    stanford_real x368 = -x326 * x328;
-    Lambda[0] = x349;
-    Lambda[1] = x350;
-    Lambda[2] = x351;
-    Lambda[3] = x352;
-    Lambda[4] = x353;
-    Lambda[5] = x336;
-    Lambda[6] = x350;
-    Lambda[7] = x355;
-    Lambda[8] = x356;
-    Lambda[9] = x357;
-    Lambda[10] = x358;
-    Lambda[11] = x342;
-    Lambda[12] = x351;
-    Lambda[13] = x356;
-    Lambda[14] = x360;
-    Lambda[15] = x361;
-    Lambda[16] = x362;
-    Lambda[17] = x346;
-    Lambda[18] = x352;
-    Lambda[19] = x357;
-    Lambda[20] = x361;
-    Lambda[21] = x364;
-    Lambda[22] = x365;
-    Lambda[23] = x348;
-    Lambda[24] = x353;
-    Lambda[25] = x358;
-    Lambda[26] = x362;
-    Lambda[27] = x365;
-    Lambda[28] = x367;
-    Lambda[29] = x368;
-    Lambda[30] = x336;
-    Lambda[31] = x342;
-    Lambda[32] = x346;
-    Lambda[33] = x348;
-    Lambda[34] = x368;
-    Lambda[35] = x328;
+    stanford_real x330 = STANFORD_K(1.0) / x329;
+    stanford_real x331 = x300 * x310 - x302;
+    stanford_real x332 = x331 * x317;
+    stanford_real x333 = x300 * x312 - x304 - x318 * x331;
+    stanford_real x334 = x333 * x323;
+    stanford_real x335 = x300 * x314 - x306 - x320 * x331 - x324 * x333;
+    stanford_real x336 = x335 * x327;
+    stanford_real x337 = x300 * x315 - x307 - x321 * x331 - x325 * x333 - x328 * x335;
+    stanford_real x338 = x337 * x330;
+    stanford_real x339 = x310 * x318 - x312;
+    stanford_real x340 = x339 * x323;
+    stanford_real x341 = x310 * x320 - x314 - x324 * x339;
+    stanford_real x342 = x341 * x327;
+    stanford_real x343 = x310 * x321 - x315 - x325 * x339 - x328 * x341;
+    stanford_real x344 = x343 * x330;
+    stanford_real x345 = x318 * x324 - x320;
+    stanford_real x346 = x345 * x327;
+    stanford_real x347 = x318 * x325 - x321 - x328 * x345;
+    stanford_real x348 = x347 * x330;
+    stanford_real x349 = x324 * x328 - x325;
+    stanford_real x350 = x349 * x330;
+    stanford_real x351 = x299 + x309 * x300 * x300 + x317 * x331 * x331 + x323 * x333 * x333 + x327 * x335 * x335 + x330 * x337 * x337;
+    stanford_real x352 = x334 * x339 + x336 * x341 + x338 * x343 - x332 * x310 - x300 * x309;
+    stanford_real x353 = x332 + x336 * x345 + x338 * x347 - x334 * x318;
+    stanford_real x354 = x334 + x338 * x349 - x336 * x324;
+    stanford_real x355 = x336 - x338 * x328;
+    stanford_real x357 = x309 + x317 * x310 * x310 + x323 * x339 * x339 + x327 * x341 * x341 + x330 * x343 * x343;
+    stanford_real x358 = x342 * x345 + x344 * x347 - x340 * x318 - x310 * x317;
+    stanford_real x359 = x340 + x344 * x349 - x342 * x324;
+    stanford_real x360 = x342 - x344 * x328;
+    stanford_real x362 = x317 + x323 * x318 * x318 + x327 * x345 * x345 + x330 * x347 * x347;
+    stanford_real x363 = x348 * x349 - x346 * x324 - x318 * x323;
+    stanford_real x364 = x346 - x348 * x328;
+    stanford_real x366 = x323 + x327 * x324 * x324 + x330 * x349 * x349;
+    stanford_real x367 = -(x350 * x328 + x324 * x327);
+    stanford_real x369 = x327 + x330 * x328 * x328;
+    stanford_real x370 = -x328 * x330;
+    Lambda[0] = x351;
+    Lambda[1] = x352;
+    Lambda[2] = x353;
+    Lambda[3] = x354;
+    Lambda[4] = x355;
+    Lambda[5] = x338;
+    Lambda[6] = x352;
+    Lambda[7] = x357;
+    Lambda[8] = x358;
+    Lambda[9] = x359;
+    Lambda[10] = x360;
+    Lambda[11] = x344;
+    Lambda[12] = x353;
+    Lambda[13] = x358;
+    Lambda[14] = x362;
+    Lambda[15] = x363;
+    Lambda[16] = x364;
+    Lambda[17] = x348;
+    Lambda[18] = x354;
+    Lambda[19] = x359;
+    Lambda[20] = x363;
+    Lambda[21] = x366;
+    Lambda[22] = x367;
+    Lambda[23] = x350;
+    Lambda[24] = x355;
+    Lambda[25] = x360;
+    Lambda[26] = x364;
+    Lambda[27] = x367;
+    Lambda[28] = x369;
+    Lambda[29] = x370;
+    Lambda[30] = x338;
+    Lambda[31] = x344;
+    Lambda[32] = x348;
+    Lambda[33] = x350;
+    Lambda[34] = x370;
+    Lambda[35] = x330;
     if (!(stanford_all_finite(Lambda, 36))) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
@@ -8001,7 +8003,7 @@ int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[S
     return STANFORD_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1106 mul, 793 add, 18 div, 8 trig, 0 sqrt (1925 total), 440 temporaries.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1112 mul, 797 add, 14 div, 8 trig, 0 sqrt (1931 total), 442 temporaries.
  */
 int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real qd[6], stanford_real Lambda[STANFORD_RESTRICT 36], stanford_real mu[STANFORD_RESTRICT 6], stanford_real p[STANFORD_RESTRICT 6])
 {
@@ -8233,46 +8235,48 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
     stanford_real x435 = x56 * x353 + x38 * x352 + x29 * x356 + x32 * x354;
     stanford_real x436 = x357 + x76 * x352 + x9 * x354 - x25 * x353;
     stanford_real x437 = x73 * x365 + x9 * x367 + x72 * x366 - x71 * x368;
-    stanford_real x438 = x69 * x365 + x62 * x364 + x49 * x366 - x31 * x368;
-    stanford_real x439 = x56 * x365 + x38 * x364 + x29 * x368 + x32 * x366;
-    stanford_real x440 = x76 * x364 + x303 * x368 + x302 * x253 + x305 * x367 + x309 * x365 + x307 * x366 + x9 * x366 - x310 * x364 - x25 * x365;
-    stanford_real x441 = x69 * x376 + x62 * x375 + x49 * x377 - x31 * x379;
-    stanford_real x442 = x56 * x376 + x38 * x375 + x29 * x379 + x32 * x377;
-    stanford_real x443 = x76 * x375 + x303 * x379 + x302 * x253 + x305 * x378 + x309 * x376 + x307 * x377 + x9 * x377 - x310 * x375 - x25 * x376;
-    stanford_real x444 = x56 * x387 + x38 * x386 + x29 * x390 + x32 * x388;
-    stanford_real x445 = x76 * x386 + x303 * x390 + x302 * x253 + x305 * x389 + x309 * x387 + x307 * x388 + x9 * x388 - x310 * x386 - x25 * x387;
-    stanford_real x446 = x76 * x397 + x303 * x401 + x302 * x287 + x305 * x400 + x309 * x398 + x307 * x399 + x9 * x399 - x310 * x397 - x25 * x398;
-    stanford_real x481 = STANFORD_K(1.0) / x426;
-    stanford_real x482 = x427 * x481;
-    stanford_real x483 = x426 * x482;
-    stanford_real x484 = x428 * x481;
+    stanford_real x438 = STANFORD_K(1.0) / (x426 + x437 + x432);
+    stanford_real x439 = x69 * x365 + x62 * x364 + x49 * x366 - x31 * x368;
+    stanford_real x440 = x56 * x365 + x38 * x364 + x29 * x368 + x32 * x366;
+    stanford_real x441 = x76 * x364 + x303 * x368 + x302 * x253 + x305 * x367 + x309 * x365 + x307 * x366 + x9 * x366 - x310 * x364 - x25 * x365;
+    stanford_real x442 = x69 * x376 + x62 * x375 + x49 * x377 - x31 * x379;
+    stanford_real x443 = x56 * x376 + x38 * x375 + x29 * x379 + x32 * x377;
+    stanford_real x444 = x76 * x375 + x303 * x379 + x302 * x253 + x305 * x378 + x309 * x376 + x307 * x377 + x9 * x377 - x310 * x375 - x25 * x376;
+    stanford_real x445 = x56 * x387 + x38 * x386 + x29 * x390 + x32 * x388;
+    stanford_real x446 = x76 * x386 + x303 * x390 + x302 * x253 + x305 * x389 + x309 * x387 + x307 * x388 + x9 * x388 - x310 * x386 - x25 * x387;
+    stanford_real x447 = x76 * x397 + x303 * x401 + x302 * x287 + x305 * x400 + x309 * x398 + x307 * x399 + x9 * x399 - x310 * x397 - x25 * x398;
+    stanford_real x448 = STANFORD_K(1.0) / (x442 + x445 + x447);
+    stanford_real x483 = STANFORD_K(1.0) / x426;
+    stanford_real x484 = x427 * x483;
     stanford_real x485 = x426 * x484;
-    stanford_real x486 = x429 * x481;
+    stanford_real x486 = x428 * x483;
     stanford_real x487 = x426 * x486;
-    stanford_real x488 = x430 * x481;
-    stanford_real x489 = x431 * x481;
-    stanford_real x490 = x432 - x426 * x482 * x482;
-    stanford_real x491 = STANFORD_K(1.0) / x490;
-    stanford_real x492 = x491 * (x433 - x483 * x484);
-    stanford_real x493 = x490 * x492;
-    stanford_real x494 = x491 * (x434 - x483 * x486);
-    stanford_real x495 = x490 * x494;
-    stanford_real x496 = x491 * (x435 - x483 * x488);
-    stanford_real x497 = x491 * (x436 - x483 * x489);
-    stanford_real x498 = x437 - x426 * x484 * x484 - x490 * x492 * x492;
-    stanford_real x499 = STANFORD_K(1.0) / x498;
-    stanford_real x500 = x499 * (x438 - x485 * x486 - x493 * x494);
-    stanford_real x501 = x498 * x500;
-    stanford_real x502 = x499 * (x439 - x485 * x488 - x493 * x496);
-    stanford_real x503 = x499 * (x440 - x485 * x489 - x493 * x497);
-    stanford_real x504 = x441 - x426 * x486 * x486 - x490 * x494 * x494 - x498 * x500 * x500;
-    stanford_real x505 = STANFORD_K(1.0) / x504;
-    stanford_real x506 = x505 * (x442 - x487 * x488 - x495 * x496 - x501 * x502);
-    stanford_real x507 = x505 * (x443 - x487 * x489 - x495 * x497 - x501 * x503);
-    stanford_real x508 = x444 - x426 * x488 * x488 - x490 * x496 * x496 - x498 * x502 * x502 - x504 * x506 * x506;
-    stanford_real x509 = STANFORD_K(1.0) / x508;
-    stanford_real x510 = x509 * (x445 - x426 * x488 * x489 - x490 * x496 * x497 - x498 * x502 * x503 - x504 * x506 * x507);
-    stanford_real x511 = x446 - x426 * x489 * x489 - x490 * x497 * x497 - x498 * x503 * x503 - x504 * x507 * x507 - x508 * x510 * x510;
+    stanford_real x488 = x429 * x483;
+    stanford_real x489 = x426 * x488;
+    stanford_real x490 = x430 * x483;
+    stanford_real x491 = x431 * x483;
+    stanford_real x492 = x432 - x426 * x484 * x484;
+    stanford_real x493 = STANFORD_K(1.0) / x492;
+    stanford_real x494 = x493 * (x433 - x485 * x486);
+    stanford_real x495 = x492 * x494;
+    stanford_real x496 = x493 * (x434 - x485 * x488);
+    stanford_real x497 = x492 * x496;
+    stanford_real x498 = x493 * (x435 - x485 * x490);
+    stanford_real x499 = x493 * (x436 - x485 * x491);
+    stanford_real x500 = x437 - x426 * x486 * x486 - x492 * x494 * x494;
+    stanford_real x501 = STANFORD_K(1.0) / x500;
+    stanford_real x502 = x501 * (x439 - x487 * x488 - x495 * x496);
+    stanford_real x503 = x500 * x502;
+    stanford_real x504 = x501 * (x440 - x487 * x490 - x495 * x498);
+    stanford_real x505 = x501 * (x441 - x487 * x491 - x495 * x499);
+    stanford_real x506 = x442 - x426 * x488 * x488 - x492 * x496 * x496 - x500 * x502 * x502;
+    stanford_real x507 = STANFORD_K(1.0) / x506;
+    stanford_real x508 = x507 * (x443 - x489 * x490 - x497 * x498 - x503 * x504);
+    stanford_real x509 = x507 * (x444 - x489 * x491 - x497 * x499 - x503 * x505);
+    stanford_real x510 = x445 - x426 * x490 * x490 - x492 * x498 * x498 - x500 * x504 * x504 - x506 * x508 * x508;
+    stanford_real x511 = STANFORD_K(1.0) / x510;
+    stanford_real x512 = x511 * (x446 - x426 * x490 * x491 - x492 * x498 * x499 - x500 * x504 * x505 - x506 * x508 * x509);
+    stanford_real x513 = x447 - x426 * x491 * x491 - x492 * x499 * x499 - x500 * x505 * x505 - x506 * x509 * x509 - x510 * x512 * x512;
     if (!(x251 >= STANFORD_PD_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
@@ -8345,7 +8349,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x426 / x426 >= STANFORD_TASK_TOL)) {
+    if (!(x438 * x426 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -8357,7 +8361,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x490 / x432 >= STANFORD_TASK_TOL)) {
+    if (!(x438 * x492 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -8369,7 +8373,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x498 / x437 >= STANFORD_TASK_TOL)) {
+    if (!(x438 * x500 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -8381,7 +8385,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x504 / x441 >= STANFORD_TASK_TOL)) {
+    if (!(x448 * x506 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -8393,7 +8397,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x508 / x444 >= STANFORD_TASK_TOL)) {
+    if (!(x448 * x510 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -8405,7 +8409,7 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
         }
         return STANFORD_E_SINGULAR;
     }
-    if (!(x511 / x446 >= STANFORD_TASK_TOL)) {
+    if (!(x448 * x513 >= STANFORD_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);
         }
@@ -8556,103 +8560,103 @@ int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real q
     stanford_real x423 = x320 * x416 + x323 * x421 - x321 * x422 - x324 * x420;
     stanford_real x424 = x312 * x415 + x313 * x423 + x318 * x420 + x315 * x422 - x317 * x421;
     stanford_real x425 = x303 * x424 + x302 * x253 + x305 * x423 + x309 * x421 + x307 * x422 - x310 * x420;
-    stanford_real x447 = x48 * x412 + x49 * x411 + x57 * x409 + qd[0] * (x106 + x31 * (x47 * qd[1] + x8 * qd[2] - STANFORD_K(0.154) * qd[0])) + x52 * x410 - x41 * x413 - x96 * x102 - x104 * x29 - qd[3] * (x39 * x77 + x85 * x107 + x50 * x84 - x103 * x32 - x105 * x9) - qd[4] * (x50 * x87 + x51 * x14 + x105 * x25 - x39 * x78 - x56 * x103);
-    stanford_real x448 = x65 * x413 + x66 * x412 + x32 * x411 + qd[0] * (x30 * qd[0] - x109 - x48 * qd[1]) + x68 * x410 - x84 * qd[2] - x70 * x409 - x85 * x102 - x104 * x31 - qd[3] * (x49 * x103 + x108 * x9 + x50 * x8 * x31 * qd[0] - x63 * x77 - x96 * x107) - qd[4] * (x69 * x103 + x63 * x8 * x6 * qd[3] + x50 * x97 - x108 * x25 - x67 * x14);
-    stanford_real x449 = x73 * x409 + x9 * x411 + qd[1] * (x109 * x29 + x8 * qd[2] + x40 * x94 - x31 * (x64 * qd[0] - x106)) + x72 * x410 - x71 * x412 - qd[3] * (x39 * (x9 * x29 * qd[1] - x95) + x105 * x8 * x29 - x63 * x84 - x67 * x85 - x108 * x32) - qd[4] * (x69 * x105 - x39 * x97 - x56 * x108 - x63 * x87);
-    stanford_real x450 = x69 * x409 + x62 * x408 + x94 * qd[1] + x97 * qd[4] + x49 * x410 + x95 * qd[3] - x86 * x96 - x31 * x412 - qd[5] * (x100 + x101 + x43 * x96 - x98 - x99);
-    stanford_real x451 = x56 * x409 + x38 * x408 + x29 * x412 + x31 * qd[0] * qd[1] + x32 * x410 - x84 * qd[3] - x85 * x86 - x87 * qd[4] - qd[5] * (x92 + x93 + x43 * x85 + x88 - x90);
-    stanford_real x452 = x413 + x76 * x408 + x77 * qd[3] + qd[4] * (x9 * x14 - x78) + qd[5] * (x79 + x80 + x81 + x83 + x82) + x9 * x410 - x25 * x409;
-    stanford_real x453 = x48 * x424 + x49 * x423 + x57 * x421 + x52 * x422 - x41 * x425;
-    stanford_real x454 = x65 * x425 + x66 * x424 + x32 * x423 + x68 * x422 - x70 * x421;
-    stanford_real x455 = x73 * x421 + x9 * x423 + x72 * x422 - x71 * x424;
-    stanford_real x456 = x69 * x421 + x62 * x420 + x49 * x422 - x31 * x424;
-    stanford_real x457 = x56 * x421 + x38 * x420 + x29 * x424 + x32 * x422;
-    stanford_real x458 = x425 + x76 * x420 + x9 * x422 - x25 * x421;
-    stanford_real x512 = STANFORD_K(1.0) / x511;
-    stanford_real x513 = x482 * x492 - x484;
-    stanford_real x514 = x513 * x499;
-    stanford_real x515 = x482 * x494 - x486 - x500 * x513;
-    stanford_real x516 = x515 * x505;
-    stanford_real x517 = x482 * x496 - x488 - x502 * x513 - x506 * x515;
-    stanford_real x518 = x517 * x509;
-    stanford_real x519 = x482 * x497 - x489 - x503 * x513 - x507 * x515 - x510 * x517;
-    stanford_real x520 = x519 * x512;
-    stanford_real x521 = x492 * x500 - x494;
-    stanford_real x522 = x521 * x505;
-    stanford_real x523 = x492 * x502 - x496 - x506 * x521;
-    stanford_real x524 = x523 * x509;
-    stanford_real x525 = x492 * x503 - x497 - x507 * x521 - x510 * x523;
-    stanford_real x526 = x525 * x512;
-    stanford_real x527 = x500 * x506 - x502;
-    stanford_real x528 = x527 * x509;
-    stanford_real x529 = x500 * x507 - x503 - x510 * x527;
-    stanford_real x530 = x529 * x512;
-    stanford_real x531 = x506 * x510 - x507;
-    stanford_real x532 = x531 * x512;
-    stanford_real x533 = x481 + x491 * x482 * x482 + x499 * x513 * x513 + x505 * x515 * x515 + x509 * x517 * x517 + x512 * x519 * x519;
-    stanford_real x534 = x516 * x521 + x518 * x523 + x520 * x525 - x514 * x492 - x482 * x491;
-    stanford_real x535 = x514 + x518 * x527 + x520 * x529 - x516 * x500;
-    stanford_real x536 = x516 + x520 * x531 - x518 * x506;
-    stanford_real x537 = x518 - x520 * x510;
-    stanford_real x539 = x491 + x499 * x492 * x492 + x505 * x521 * x521 + x509 * x523 * x523 + x512 * x525 * x525;
-    stanford_real x540 = x524 * x527 + x526 * x529 - x522 * x500 - x492 * x499;
-    stanford_real x541 = x522 + x526 * x531 - x524 * x506;
-    stanford_real x542 = x524 - x526 * x510;
-    stanford_real x544 = x499 + x505 * x500 * x500 + x509 * x527 * x527 + x512 * x529 * x529;
-    stanford_real x545 = x530 * x531 - x528 * x506 - x500 * x505;
-    stanford_real x546 = x528 - x530 * x510;
-    stanford_real x548 = x505 + x509 * x506 * x506 + x512 * x531 * x531;
-    stanford_real x549 = -(x532 * x510 + x506 * x509);
-    stanford_real x551 = x509 + x512 * x510 * x510;
-    stanford_real x552 = -x510 * x512;
-    Lambda[0] = x533;
-    Lambda[1] = x534;
-    Lambda[2] = x535;
-    Lambda[3] = x536;
-    Lambda[4] = x537;
-    Lambda[5] = x520;
-    Lambda[6] = x534;
-    Lambda[7] = x539;
-    Lambda[8] = x540;
-    Lambda[9] = x541;
-    Lambda[10] = x542;
-    Lambda[11] = x526;
-    Lambda[12] = x535;
-    Lambda[13] = x540;
-    Lambda[14] = x544;
-    Lambda[15] = x545;
-    Lambda[16] = x546;
-    Lambda[17] = x530;
-    Lambda[18] = x536;
-    Lambda[19] = x541;
-    Lambda[20] = x545;
-    Lambda[21] = x548;
-    Lambda[22] = x549;
-    Lambda[23] = x532;
-    Lambda[24] = x537;
-    Lambda[25] = x542;
-    Lambda[26] = x546;
-    Lambda[27] = x549;
-    Lambda[28] = x551;
-    Lambda[29] = x552;
-    Lambda[30] = x520;
-    Lambda[31] = x526;
-    Lambda[32] = x530;
-    Lambda[33] = x532;
-    Lambda[34] = x552;
-    Lambda[35] = x512;
-    mu[0] = x452 * x520 + x451 * x537 + x450 * x536 + x447 * x533 + x448 * x534 + x449 * x535;
-    mu[1] = x452 * x526 + x451 * x542 + x450 * x541 + x447 * x534 + x448 * x539 + x449 * x540;
-    mu[2] = x452 * x530 + x451 * x546 + x450 * x545 + x447 * x535 + x448 * x540 + x449 * x544;
-    mu[3] = x452 * x532 + x451 * x549 + x450 * x548 + x447 * x536 + x448 * x541 + x449 * x545;
-    mu[4] = x452 * x552 + x451 * x551 + x450 * x549 + x447 * x537 + x448 * x542 + x449 * x546;
-    mu[5] = x452 * x512 + x451 * x552 + x450 * x532 + x447 * x520 + x448 * x526 + x449 * x530;
-    p[0] = x453 * x533 + x454 * x534 + x455 * x535 + x456 * x536 + x457 * x537 + x458 * x520;
-    p[1] = x453 * x534 + x454 * x539 + x455 * x540 + x456 * x541 + x457 * x542 + x458 * x526;
-    p[2] = x453 * x535 + x454 * x540 + x455 * x544 + x456 * x545 + x457 * x546 + x458 * x530;
-    p[3] = x453 * x536 + x454 * x541 + x455 * x545 + x456 * x548 + x457 * x549 + x458 * x532;
-    p[4] = x453 * x537 + x454 * x542 + x455 * x546 + x456 * x549 + x457 * x551 + x458 * x552;
-    p[5] = x453 * x520 + x454 * x526 + x455 * x530 + x456 * x532 + x457 * x552 + x458 * x512;
+    stanford_real x449 = x48 * x412 + x49 * x411 + x57 * x409 + qd[0] * (x106 + x31 * (x47 * qd[1] + x8 * qd[2] - STANFORD_K(0.154) * qd[0])) + x52 * x410 - x41 * x413 - x96 * x102 - x104 * x29 - qd[3] * (x39 * x77 + x85 * x107 + x50 * x84 - x103 * x32 - x105 * x9) - qd[4] * (x50 * x87 + x51 * x14 + x105 * x25 - x39 * x78 - x56 * x103);
+    stanford_real x450 = x65 * x413 + x66 * x412 + x32 * x411 + qd[0] * (x30 * qd[0] - x109 - x48 * qd[1]) + x68 * x410 - x84 * qd[2] - x70 * x409 - x85 * x102 - x104 * x31 - qd[3] * (x49 * x103 + x108 * x9 + x50 * x8 * x31 * qd[0] - x63 * x77 - x96 * x107) - qd[4] * (x69 * x103 + x63 * x8 * x6 * qd[3] + x50 * x97 - x108 * x25 - x67 * x14);
+    stanford_real x451 = x73 * x409 + x9 * x411 + qd[1] * (x109 * x29 + x8 * qd[2] + x40 * x94 - x31 * (x64 * qd[0] - x106)) + x72 * x410 - x71 * x412 - qd[3] * (x39 * (x9 * x29 * qd[1] - x95) + x105 * x8 * x29 - x63 * x84 - x67 * x85 - x108 * x32) - qd[4] * (x69 * x105 - x39 * x97 - x56 * x108 - x63 * x87);
+    stanford_real x452 = x69 * x409 + x62 * x408 + x94 * qd[1] + x97 * qd[4] + x49 * x410 + x95 * qd[3] - x86 * x96 - x31 * x412 - qd[5] * (x100 + x101 + x43 * x96 - x98 - x99);
+    stanford_real x453 = x56 * x409 + x38 * x408 + x29 * x412 + x31 * qd[0] * qd[1] + x32 * x410 - x84 * qd[3] - x85 * x86 - x87 * qd[4] - qd[5] * (x92 + x93 + x43 * x85 + x88 - x90);
+    stanford_real x454 = x413 + x76 * x408 + x77 * qd[3] + qd[4] * (x9 * x14 - x78) + qd[5] * (x79 + x80 + x81 + x83 + x82) + x9 * x410 - x25 * x409;
+    stanford_real x455 = x48 * x424 + x49 * x423 + x57 * x421 + x52 * x422 - x41 * x425;
+    stanford_real x456 = x65 * x425 + x66 * x424 + x32 * x423 + x68 * x422 - x70 * x421;
+    stanford_real x457 = x73 * x421 + x9 * x423 + x72 * x422 - x71 * x424;
+    stanford_real x458 = x69 * x421 + x62 * x420 + x49 * x422 - x31 * x424;
+    stanford_real x459 = x56 * x421 + x38 * x420 + x29 * x424 + x32 * x422;
+    stanford_real x460 = x425 + x76 * x420 + x9 * x422 - x25 * x421;
+    stanford_real x514 = STANFORD_K(1.0) / x513;
+    stanford_real x515 = x484 * x494 - x486;
+    stanford_real x516 = x515 * x501;
+    stanford_real x517 = x484 * x496 - x488 - x502 * x515;
+    stanford_real x518 = x517 * x507;
+    stanford_real x519 = x484 * x498 - x490 - x504 * x515 - x508 * x517;
+    stanford_real x520 = x519 * x511;
+    stanford_real x521 = x484 * x499 - x491 - x505 * x515 - x509 * x517 - x512 * x519;
+    stanford_real x522 = x521 * x514;
+    stanford_real x523 = x494 * x502 - x496;
+    stanford_real x524 = x523 * x507;
+    stanford_real x525 = x494 * x504 - x498 - x508 * x523;
+    stanford_real x526 = x525 * x511;
+    stanford_real x527 = x494 * x505 - x499 - x509 * x523 - x512 * x525;
+    stanford_real x528 = x527 * x514;
+    stanford_real x529 = x502 * x508 - x504;
+    stanford_real x530 = x529 * x511;
+    stanford_real x531 = x502 * x509 - x505 - x512 * x529;
+    stanford_real x532 = x531 * x514;
+    stanford_real x533 = x508 * x512 - x509;
+    stanford_real x534 = x533 * x514;
+    stanford_real x535 = x483 + x493 * x484 * x484 + x501 * x515 * x515 + x507 * x517 * x517 + x511 * x519 * x519 + x514 * x521 * x521;
+    stanford_real x536 = x518 * x523 + x520 * x525 + x522 * x527 - x516 * x494 - x484 * x493;
+    stanford_real x537 = x516 + x520 * x529 + x522 * x531 - x518 * x502;
+    stanford_real x538 = x518 + x522 * x533 - x520 * x508;
+    stanford_real x539 = x520 - x522 * x512;
+    stanford_real x541 = x493 + x501 * x494 * x494 + x507 * x523 * x523 + x511 * x525 * x525 + x514 * x527 * x527;
+    stanford_real x542 = x526 * x529 + x528 * x531 - x524 * x502 - x494 * x501;
+    stanford_real x543 = x524 + x528 * x533 - x526 * x508;
+    stanford_real x544 = x526 - x528 * x512;
+    stanford_real x546 = x501 + x507 * x502 * x502 + x511 * x529 * x529 + x514 * x531 * x531;
+    stanford_real x547 = x532 * x533 - x530 * x508 - x502 * x507;
+    stanford_real x548 = x530 - x532 * x512;
+    stanford_real x550 = x507 + x511 * x508 * x508 + x514 * x533 * x533;
+    stanford_real x551 = -(x534 * x512 + x508 * x511);
+    stanford_real x553 = x511 + x514 * x512 * x512;
+    stanford_real x554 = -x512 * x514;
+    Lambda[0] = x535;
+    Lambda[1] = x536;
+    Lambda[2] = x537;
+    Lambda[3] = x538;
+    Lambda[4] = x539;
+    Lambda[5] = x522;
+    Lambda[6] = x536;
+    Lambda[7] = x541;
+    Lambda[8] = x542;
+    Lambda[9] = x543;
+    Lambda[10] = x544;
+    Lambda[11] = x528;
+    Lambda[12] = x537;
+    Lambda[13] = x542;
+    Lambda[14] = x546;
+    Lambda[15] = x547;
+    Lambda[16] = x548;
+    Lambda[17] = x532;
+    Lambda[18] = x538;
+    Lambda[19] = x543;
+    Lambda[20] = x547;
+    Lambda[21] = x550;
+    Lambda[22] = x551;
+    Lambda[23] = x534;
+    Lambda[24] = x539;
+    Lambda[25] = x544;
+    Lambda[26] = x548;
+    Lambda[27] = x551;
+    Lambda[28] = x553;
+    Lambda[29] = x554;
+    Lambda[30] = x522;
+    Lambda[31] = x528;
+    Lambda[32] = x532;
+    Lambda[33] = x534;
+    Lambda[34] = x554;
+    Lambda[35] = x514;
+    mu[0] = x454 * x522 + x453 * x539 + x452 * x538 + x449 * x535 + x450 * x536 + x451 * x537;
+    mu[1] = x454 * x528 + x453 * x544 + x452 * x543 + x449 * x536 + x450 * x541 + x451 * x542;
+    mu[2] = x454 * x532 + x453 * x548 + x452 * x547 + x449 * x537 + x450 * x542 + x451 * x546;
+    mu[3] = x454 * x534 + x453 * x551 + x452 * x550 + x449 * x538 + x450 * x543 + x451 * x547;
+    mu[4] = x454 * x554 + x453 * x553 + x452 * x551 + x449 * x539 + x450 * x544 + x451 * x548;
+    mu[5] = x454 * x514 + x453 * x554 + x452 * x534 + x449 * x522 + x450 * x528 + x451 * x532;
+    p[0] = x455 * x535 + x456 * x536 + x457 * x537 + x458 * x538 + x459 * x539 + x460 * x522;
+    p[1] = x455 * x536 + x456 * x541 + x457 * x542 + x458 * x543 + x459 * x544 + x460 * x528;
+    p[2] = x455 * x537 + x456 * x542 + x457 * x546 + x458 * x547 + x459 * x548 + x460 * x532;
+    p[3] = x455 * x538 + x456 * x543 + x457 * x547 + x458 * x550 + x459 * x551 + x460 * x534;
+    p[4] = x455 * x539 + x456 * x544 + x457 * x548 + x458 * x551 + x459 * x553 + x460 * x554;
+    p[5] = x455 * x522 + x456 * x528 + x457 * x532 + x458 * x534 + x459 * x554 + x460 * x514;
     if (!(stanford_all_finite(Lambda, 36) && stanford_all_finite(mu, 6) && stanford_all_finite(p, 6))) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = STANFORD_K(0.0);

@@ -95,7 +95,7 @@ extern "C" {
 #endif
 #endif
 
-/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj; override by defining it before including this file. */
+/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace; override by defining it before including this file. */
 #ifndef STANFORD_TASK_TOL
 #if STANFORD_REAL_IS_FLOAT
 #define STANFORD_TASK_TOL 1e-4f
@@ -513,24 +513,26 @@ int stanford_forward_dynamics_derivatives(const stanford_real q[6], const stanfo
 /* stanford_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * In:  q[6] joint positions (rad or m)
  * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
  * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns STANFORD_OK, or STANFORD_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 643 mul, 435 add, 18 div, 8 trig, 0 sqrt (1104 total), 277 temporaries.
+ * Cost: 649 mul, 439 add, 14 div, 8 trig, 0 sqrt (1110 total), 279 temporaries.
  */
 int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[STANFORD_RESTRICT 36]);
 
 /* stanford_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
  * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
  * In:  q[6] joint positions (rad or m)
@@ -539,11 +541,11 @@ int stanford_task_space_inertia(const stanford_real q[6], stanford_real Lambda[S
  * Out: mu[6] velocity force [f; m] (N, N m)
  * Out: p[6] gravity force [f; m] (N, N m)
  * Returns STANFORD_OK, or STANFORD_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns STANFORD_OK, or STANFORD_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns STANFORD_OK, or STANFORD_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns STANFORD_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns STANFORD_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1106 mul, 793 add, 18 div, 8 trig, 0 sqrt (1925 total), 440 temporaries.
+ * Cost: 1112 mul, 797 add, 14 div, 8 trig, 0 sqrt (1931 total), 442 temporaries.
  */
 int stanford_task_space_dynamics(const stanford_real q[6], const stanford_real qd[6], stanford_real Lambda[STANFORD_RESTRICT 36], stanford_real mu[STANFORD_RESTRICT 6], stanford_real p[STANFORD_RESTRICT 6]);
 

@@ -9411,7 +9411,7 @@ int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], 
     return UR5_OK;
 }
 
-/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 636 mul, 449 add, 18 div, 14 trig, 0 sqrt (1117 total), 269 temporaries.
+/* operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1. Cost: 642 mul, 453 add, 14 div, 14 trig, 0 sqrt (1123 total), 271 temporaries.
  */
 int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36])
 {
@@ -9620,46 +9620,48 @@ int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]
     ur5_real x228 = x33 * x6 * x170 - x41 * x169 - x36 * (x172 - x171 - x173);
     ur5_real x229 = x174 + x12 * x169 - x7 * x170;
     ur5_real x230 = x72 * x185 + x73 * x184 + x74 * x183 + x75 * x182 - x76 * x181;
-    ur5_real x231 = x33 * (x185 + x184 + x183) + x58 * x182 + x61 * x181;
-    ur5_real x232 = x33 * x6 * x182 - x41 * x181 - x36 * (x185 + x184 + x183);
-    ur5_real x233 = x12 * x181 + x120 * x185 + x122 * x184 + x124 * x183 + x126 * x182 + x127 * x181 - x119 * x91 - x7 * x182;
-    ur5_real x234 = x33 * (x196 + x195 + x194) + x58 * x193 + x61 * x192;
-    ur5_real x235 = x33 * x6 * x193 - x41 * x192 - x36 * (x196 + x195 + x194);
-    ur5_real x236 = x12 * x192 + x120 * x196 + x122 * x195 + x124 * x194 + x126 * x193 + x127 * x192 - x119 * x91 - x7 * x193;
-    ur5_real x237 = x33 * x6 * x204 - x41 * x203 - x36 * (x207 + x206 + x205);
-    ur5_real x238 = x12 * x203 + x120 * x207 + x122 * x206 + x124 * x205 + x126 * x204 + x127 * x203 - x119 * x91 - x7 * x204;
-    ur5_real x239 = x12 * x214 + x120 * x218 + x122 * x217 + x124 * x216 + x126 * x215 + x127 * x214 - x119 * x114 - x7 * x215;
-    ur5_real x262 = UR5_K(1.0) / x219;
-    ur5_real x263 = x220 * x262;
-    ur5_real x264 = x219 * x263;
-    ur5_real x265 = x221 * x262;
+    ur5_real x231 = UR5_K(1.0) / (x219 + x230 + x225);
+    ur5_real x232 = x33 * (x185 + x184 + x183) + x58 * x182 + x61 * x181;
+    ur5_real x233 = x33 * x6 * x182 - x41 * x181 - x36 * (x185 + x184 + x183);
+    ur5_real x234 = x12 * x181 + x120 * x185 + x122 * x184 + x124 * x183 + x126 * x182 + x127 * x181 - x119 * x91 - x7 * x182;
+    ur5_real x235 = x33 * (x196 + x195 + x194) + x58 * x193 + x61 * x192;
+    ur5_real x236 = x33 * x6 * x193 - x41 * x192 - x36 * (x196 + x195 + x194);
+    ur5_real x237 = x12 * x192 + x120 * x196 + x122 * x195 + x124 * x194 + x126 * x193 + x127 * x192 - x119 * x91 - x7 * x193;
+    ur5_real x238 = x33 * x6 * x204 - x41 * x203 - x36 * (x207 + x206 + x205);
+    ur5_real x239 = x12 * x203 + x120 * x207 + x122 * x206 + x124 * x205 + x126 * x204 + x127 * x203 - x119 * x91 - x7 * x204;
+    ur5_real x240 = x12 * x214 + x120 * x218 + x122 * x217 + x124 * x216 + x126 * x215 + x127 * x214 - x119 * x114 - x7 * x215;
+    ur5_real x241 = UR5_K(1.0) / (x235 + x238 + x240);
+    ur5_real x264 = UR5_K(1.0) / x219;
+    ur5_real x265 = x220 * x264;
     ur5_real x266 = x219 * x265;
-    ur5_real x267 = x222 * x262;
+    ur5_real x267 = x221 * x264;
     ur5_real x268 = x219 * x267;
-    ur5_real x269 = x223 * x262;
-    ur5_real x270 = x224 * x262;
-    ur5_real x271 = x225 - x219 * x263 * x263;
-    ur5_real x272 = UR5_K(1.0) / x271;
-    ur5_real x273 = x272 * (x226 - x264 * x265);
-    ur5_real x274 = x271 * x273;
-    ur5_real x275 = x272 * (x227 - x264 * x267);
-    ur5_real x276 = x271 * x275;
-    ur5_real x277 = x272 * (x228 - x264 * x269);
-    ur5_real x278 = x272 * (x229 - x264 * x270);
-    ur5_real x279 = x230 - x219 * x265 * x265 - x271 * x273 * x273;
-    ur5_real x280 = UR5_K(1.0) / x279;
-    ur5_real x281 = x280 * (x231 - x266 * x267 - x274 * x275);
-    ur5_real x282 = x279 * x281;
-    ur5_real x283 = x280 * (x232 - x266 * x269 - x274 * x277);
-    ur5_real x284 = x280 * (x233 - x266 * x270 - x274 * x278);
-    ur5_real x285 = x234 - x219 * x267 * x267 - x271 * x275 * x275 - x279 * x281 * x281;
-    ur5_real x286 = UR5_K(1.0) / x285;
-    ur5_real x287 = x286 * (x235 - x268 * x269 - x276 * x277 - x282 * x283);
-    ur5_real x288 = x286 * (x236 - x268 * x270 - x276 * x278 - x282 * x284);
-    ur5_real x289 = x237 - x219 * x269 * x269 - x271 * x277 * x277 - x279 * x283 * x283 - x285 * x287 * x287;
-    ur5_real x290 = UR5_K(1.0) / x289;
-    ur5_real x291 = x290 * (x238 - x219 * x269 * x270 - x271 * x277 * x278 - x279 * x283 * x284 - x285 * x287 * x288);
-    ur5_real x292 = x239 - x219 * x270 * x270 - x271 * x278 * x278 - x279 * x284 * x284 - x285 * x288 * x288 - x289 * x291 * x291;
+    ur5_real x269 = x222 * x264;
+    ur5_real x270 = x219 * x269;
+    ur5_real x271 = x223 * x264;
+    ur5_real x272 = x224 * x264;
+    ur5_real x273 = x225 - x219 * x265 * x265;
+    ur5_real x274 = UR5_K(1.0) / x273;
+    ur5_real x275 = x274 * (x226 - x266 * x267);
+    ur5_real x276 = x273 * x275;
+    ur5_real x277 = x274 * (x227 - x266 * x269);
+    ur5_real x278 = x273 * x277;
+    ur5_real x279 = x274 * (x228 - x266 * x271);
+    ur5_real x280 = x274 * (x229 - x266 * x272);
+    ur5_real x281 = x230 - x219 * x267 * x267 - x273 * x275 * x275;
+    ur5_real x282 = UR5_K(1.0) / x281;
+    ur5_real x283 = x282 * (x232 - x268 * x269 - x276 * x277);
+    ur5_real x284 = x281 * x283;
+    ur5_real x285 = x282 * (x233 - x268 * x271 - x276 * x279);
+    ur5_real x286 = x282 * (x234 - x268 * x272 - x276 * x280);
+    ur5_real x287 = x235 - x219 * x269 * x269 - x273 * x277 * x277 - x281 * x283 * x283;
+    ur5_real x288 = UR5_K(1.0) / x287;
+    ur5_real x289 = x288 * (x236 - x270 * x271 - x278 * x279 - x284 * x285);
+    ur5_real x290 = x288 * (x237 - x270 * x272 - x278 * x280 - x284 * x286);
+    ur5_real x291 = x238 - x219 * x271 * x271 - x273 * x279 * x279 - x281 * x285 * x285 - x287 * x289 * x289;
+    ur5_real x292 = UR5_K(1.0) / x291;
+    ur5_real x293 = x292 * (x239 - x219 * x271 * x272 - x273 * x279 * x280 - x281 * x285 * x286 - x287 * x289 * x290);
+    ur5_real x294 = x240 - x219 * x272 * x272 - x273 * x280 * x280 - x281 * x286 * x286 - x287 * x290 * x290 - x291 * x293 * x293;
     if (!(-x77 >= UR5_PD_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
@@ -9696,115 +9698,115 @@ int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]
         }
         return UR5_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x219 / x219 >= UR5_TASK_TOL)) {
+    if (!(x231 * x219 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x271 / x225 >= UR5_TASK_TOL)) {
+    if (!(x231 * x273 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x279 / x230 >= UR5_TASK_TOL)) {
+    if (!(x231 * x281 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x285 / x234 >= UR5_TASK_TOL)) {
+    if (!(x241 * x287 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x289 / x237 >= UR5_TASK_TOL)) {
+    if (!(x241 * x291 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x292 / x239 >= UR5_TASK_TOL)) {
+    if (!(x241 * x294 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
         return UR5_E_SINGULAR;
     }
-    ur5_real x293 = UR5_K(1.0) / x292;
-    ur5_real x294 = x263 * x273 - x265;
-    ur5_real x295 = x294 * x280;
-    ur5_real x296 = x263 * x275 - x267 - x281 * x294;
-    ur5_real x297 = x296 * x286;
-    ur5_real x298 = x263 * x277 - x269 - x283 * x294 - x287 * x296;
-    ur5_real x299 = x298 * x290;
-    ur5_real x300 = x263 * x278 - x270 - x284 * x294 - x288 * x296 - x291 * x298;
-    ur5_real x301 = x300 * x293;
-    ur5_real x302 = x273 * x281 - x275;
-    ur5_real x303 = x302 * x286;
-    ur5_real x304 = x273 * x283 - x277 - x287 * x302;
-    ur5_real x305 = x304 * x290;
-    ur5_real x306 = x273 * x284 - x278 - x288 * x302 - x291 * x304;
-    ur5_real x307 = x306 * x293;
-    ur5_real x308 = x281 * x287 - x283;
-    ur5_real x309 = x308 * x290;
-    ur5_real x310 = x281 * x288 - x284 - x291 * x308;
-    ur5_real x311 = x310 * x293;
-    ur5_real x312 = x287 * x291 - x288;
-    ur5_real x313 = x312 * x293;
-    ur5_real x314 = x262 + x272 * x263 * x263 + x280 * x294 * x294 + x286 * x296 * x296 + x290 * x298 * x298 + x293 * x300 * x300;
-    ur5_real x315 = x297 * x302 + x299 * x304 + x301 * x306 - x295 * x273 - x263 * x272;
-    ur5_real x316 = x295 + x299 * x308 + x301 * x310 - x297 * x281;
-    ur5_real x317 = x297 + x301 * x312 - x299 * x287;
-    ur5_real x318 = x299 - x301 * x291;
-    ur5_real x320 = x272 + x280 * x273 * x273 + x286 * x302 * x302 + x290 * x304 * x304 + x293 * x306 * x306;
-    ur5_real x321 = x307 * x310 + x305 * x308 - x303 * x281 - x273 * x280;
-    ur5_real x322 = x303 + x307 * x312 - x305 * x287;
-    ur5_real x323 = x305 - x307 * x291;
-    ur5_real x325 = x280 + x286 * x281 * x281 + x290 * x308 * x308 + x293 * x310 * x310;
-    ur5_real x326 = x311 * x312 - x309 * x287 - x281 * x286;
-    ur5_real x327 = x309 - x311 * x291;
-    ur5_real x329 = x286 + x290 * x287 * x287 + x293 * x312 * x312;
-    ur5_real x330 = -(x313 * x291 + x287 * x290);
-    ur5_real x332 = x290 + x293 * x291 * x291;
-    ur5_real x333 = -x291 * x293;
-    Lambda[0] = x314;
-    Lambda[1] = x315;
-    Lambda[2] = x316;
-    Lambda[3] = x317;
-    Lambda[4] = x318;
-    Lambda[5] = x301;
-    Lambda[6] = x315;
-    Lambda[7] = x320;
-    Lambda[8] = x321;
-    Lambda[9] = x322;
-    Lambda[10] = x323;
-    Lambda[11] = x307;
-    Lambda[12] = x316;
-    Lambda[13] = x321;
-    Lambda[14] = x325;
-    Lambda[15] = x326;
-    Lambda[16] = x327;
-    Lambda[17] = x311;
-    Lambda[18] = x317;
-    Lambda[19] = x322;
-    Lambda[20] = x326;
-    Lambda[21] = x329;
-    Lambda[22] = x330;
-    Lambda[23] = x313;
-    Lambda[24] = x318;
-    Lambda[25] = x323;
-    Lambda[26] = x327;
-    Lambda[27] = x330;
-    Lambda[28] = x332;
-    Lambda[29] = x333;
-    Lambda[30] = x301;
-    Lambda[31] = x307;
-    Lambda[32] = x311;
-    Lambda[33] = x313;
-    Lambda[34] = x333;
-    Lambda[35] = x293;
+    ur5_real x295 = UR5_K(1.0) / x294;
+    ur5_real x296 = x265 * x275 - x267;
+    ur5_real x297 = x296 * x282;
+    ur5_real x298 = x265 * x277 - x269 - x283 * x296;
+    ur5_real x299 = x298 * x288;
+    ur5_real x300 = x265 * x279 - x271 - x285 * x296 - x289 * x298;
+    ur5_real x301 = x300 * x292;
+    ur5_real x302 = x265 * x280 - x272 - x286 * x296 - x290 * x298 - x293 * x300;
+    ur5_real x303 = x302 * x295;
+    ur5_real x304 = x275 * x283 - x277;
+    ur5_real x305 = x304 * x288;
+    ur5_real x306 = x275 * x285 - x279 - x289 * x304;
+    ur5_real x307 = x306 * x292;
+    ur5_real x308 = x275 * x286 - x280 - x290 * x304 - x293 * x306;
+    ur5_real x309 = x308 * x295;
+    ur5_real x310 = x283 * x289 - x285;
+    ur5_real x311 = x310 * x292;
+    ur5_real x312 = x283 * x290 - x286 - x293 * x310;
+    ur5_real x313 = x312 * x295;
+    ur5_real x314 = x289 * x293 - x290;
+    ur5_real x315 = x314 * x295;
+    ur5_real x316 = x264 + x274 * x265 * x265 + x282 * x296 * x296 + x288 * x298 * x298 + x292 * x300 * x300 + x295 * x302 * x302;
+    ur5_real x317 = x299 * x304 + x301 * x306 + x303 * x308 - x297 * x275 - x265 * x274;
+    ur5_real x318 = x297 + x301 * x310 + x303 * x312 - x299 * x283;
+    ur5_real x319 = x299 + x303 * x314 - x301 * x289;
+    ur5_real x320 = x301 - x303 * x293;
+    ur5_real x322 = x274 + x282 * x275 * x275 + x288 * x304 * x304 + x292 * x306 * x306 + x295 * x308 * x308;
+    ur5_real x323 = x309 * x312 + x307 * x310 - x305 * x283 - x275 * x282;
+    ur5_real x324 = x305 + x309 * x314 - x307 * x289;
+    ur5_real x325 = x307 - x309 * x293;
+    ur5_real x327 = x282 + x288 * x283 * x283 + x292 * x310 * x310 + x295 * x312 * x312;
+    ur5_real x328 = x313 * x314 - x311 * x289 - x283 * x288;
+    ur5_real x329 = x311 - x313 * x293;
+    ur5_real x331 = x288 + x292 * x289 * x289 + x295 * x314 * x314;
+    ur5_real x332 = -(x315 * x293 + x289 * x292);
+    ur5_real x334 = x292 + x295 * x293 * x293;
+    ur5_real x335 = -x293 * x295;
+    Lambda[0] = x316;
+    Lambda[1] = x317;
+    Lambda[2] = x318;
+    Lambda[3] = x319;
+    Lambda[4] = x320;
+    Lambda[5] = x303;
+    Lambda[6] = x317;
+    Lambda[7] = x322;
+    Lambda[8] = x323;
+    Lambda[9] = x324;
+    Lambda[10] = x325;
+    Lambda[11] = x309;
+    Lambda[12] = x318;
+    Lambda[13] = x323;
+    Lambda[14] = x327;
+    Lambda[15] = x328;
+    Lambda[16] = x329;
+    Lambda[17] = x313;
+    Lambda[18] = x319;
+    Lambda[19] = x324;
+    Lambda[20] = x328;
+    Lambda[21] = x331;
+    Lambda[22] = x332;
+    Lambda[23] = x315;
+    Lambda[24] = x320;
+    Lambda[25] = x325;
+    Lambda[26] = x329;
+    Lambda[27] = x332;
+    Lambda[28] = x334;
+    Lambda[29] = x335;
+    Lambda[30] = x303;
+    Lambda[31] = x309;
+    Lambda[32] = x313;
+    Lambda[33] = x315;
+    Lambda[34] = x335;
+    Lambda[35] = x295;
     if (!(ur5_all_finite(Lambda, 36))) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
@@ -9814,7 +9816,7 @@ int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]
     return UR5_OK;
 }
 
-/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1153 mul, 849 add, 18 div, 14 trig, 0 sqrt (2034 total), 461 temporaries.
+/* operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F. Cost: 1159 mul, 853 add, 14 div, 14 trig, 0 sqrt (2040 total), 463 temporaries.
  */
 int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real Lambda[UR5_RESTRICT 36], ur5_real mu[UR5_RESTRICT 6], ur5_real p[UR5_RESTRICT 6])
 {
@@ -10046,46 +10048,48 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
     ur5_real x424 = x0 * x17 * x342 - x73 * x341 - x1 * (x344 - x343 - x345);
     ur5_real x425 = x346 + x27 * x341 - x18 * x342;
     ur5_real x426 = x95 * x357 + x96 * x356 + x97 * x355 + x98 * x354 + x99 * x353;
-    ur5_real x427 = x0 * (x357 + x356 + x355) + x77 * x354 + x93 * x353;
-    ur5_real x428 = x0 * x17 * x354 - x73 * x353 - x1 * (x357 + x356 + x355);
-    ur5_real x429 = x27 * x353 + x292 * x357 + x294 * x356 + x296 * x355 + x298 * x354 + x299 * x353 - x291 * x255 - x18 * x354;
-    ur5_real x430 = x0 * (x368 + x367 + x366) + x77 * x365 + x93 * x364;
-    ur5_real x431 = x0 * x17 * x365 - x73 * x364 - x1 * (x368 + x367 + x366);
-    ur5_real x432 = x27 * x364 + x292 * x368 + x294 * x367 + x296 * x366 + x298 * x365 + x299 * x364 - x291 * x255 - x18 * x365;
-    ur5_real x433 = x0 * x17 * x376 + x73 * x375 - x1 * (x379 + x378 + x377);
-    ur5_real x434 = x292 * x379 + x294 * x378 + x296 * x377 + x298 * x376 - x299 * x375 - x291 * x255 - x27 * x375 - x18 * x376;
-    ur5_real x435 = x27 * x386 + x292 * x390 + x294 * x389 + x296 * x388 + x298 * x387 + x299 * x386 - x291 * x278 - x18 * x387;
-    ur5_real x470 = UR5_K(1.0) / x415;
-    ur5_real x471 = x416 * x470;
-    ur5_real x472 = x415 * x471;
-    ur5_real x473 = x417 * x470;
+    ur5_real x427 = UR5_K(1.0) / (x415 + x426 + x421);
+    ur5_real x428 = x0 * (x357 + x356 + x355) + x77 * x354 + x93 * x353;
+    ur5_real x429 = x0 * x17 * x354 - x73 * x353 - x1 * (x357 + x356 + x355);
+    ur5_real x430 = x27 * x353 + x292 * x357 + x294 * x356 + x296 * x355 + x298 * x354 + x299 * x353 - x291 * x255 - x18 * x354;
+    ur5_real x431 = x0 * (x368 + x367 + x366) + x77 * x365 + x93 * x364;
+    ur5_real x432 = x0 * x17 * x365 - x73 * x364 - x1 * (x368 + x367 + x366);
+    ur5_real x433 = x27 * x364 + x292 * x368 + x294 * x367 + x296 * x366 + x298 * x365 + x299 * x364 - x291 * x255 - x18 * x365;
+    ur5_real x434 = x0 * x17 * x376 + x73 * x375 - x1 * (x379 + x378 + x377);
+    ur5_real x435 = x292 * x379 + x294 * x378 + x296 * x377 + x298 * x376 - x299 * x375 - x291 * x255 - x27 * x375 - x18 * x376;
+    ur5_real x436 = x27 * x386 + x292 * x390 + x294 * x389 + x296 * x388 + x298 * x387 + x299 * x386 - x291 * x278 - x18 * x387;
+    ur5_real x437 = UR5_K(1.0) / (x431 + x434 + x436);
+    ur5_real x472 = UR5_K(1.0) / x415;
+    ur5_real x473 = x416 * x472;
     ur5_real x474 = x415 * x473;
-    ur5_real x475 = x418 * x470;
+    ur5_real x475 = x417 * x472;
     ur5_real x476 = x415 * x475;
-    ur5_real x477 = x419 * x470;
-    ur5_real x478 = x420 * x470;
-    ur5_real x479 = x421 - x415 * x471 * x471;
-    ur5_real x480 = UR5_K(1.0) / x479;
-    ur5_real x481 = x480 * (x422 - x472 * x473);
-    ur5_real x482 = x479 * x481;
-    ur5_real x483 = x480 * (x423 - x472 * x475);
-    ur5_real x484 = x479 * x483;
-    ur5_real x485 = x480 * (x424 - x472 * x477);
-    ur5_real x486 = x480 * (x425 - x472 * x478);
-    ur5_real x487 = x426 - x415 * x473 * x473 - x479 * x481 * x481;
-    ur5_real x488 = UR5_K(1.0) / x487;
-    ur5_real x489 = x488 * (x427 - x474 * x475 - x482 * x483);
-    ur5_real x490 = x487 * x489;
-    ur5_real x491 = x488 * (x428 - x474 * x477 - x482 * x485);
-    ur5_real x492 = x488 * (x429 - x474 * x478 - x482 * x486);
-    ur5_real x493 = x430 - x415 * x475 * x475 - x479 * x483 * x483 - x487 * x489 * x489;
-    ur5_real x494 = UR5_K(1.0) / x493;
-    ur5_real x495 = x494 * (x431 - x476 * x477 - x484 * x485 - x490 * x491);
-    ur5_real x496 = x494 * (x432 - x476 * x478 - x484 * x486 - x490 * x492);
-    ur5_real x497 = x433 - x415 * x477 * x477 - x479 * x485 * x485 - x487 * x491 * x491 - x493 * x495 * x495;
-    ur5_real x498 = UR5_K(1.0) / x497;
-    ur5_real x499 = x498 * (x434 - x415 * x477 * x478 - x479 * x485 * x486 - x487 * x491 * x492 - x493 * x495 * x496);
-    ur5_real x500 = x435 - x415 * x478 * x478 - x479 * x486 * x486 - x487 * x492 * x492 - x493 * x496 * x496 - x497 * x499 * x499;
+    ur5_real x477 = x418 * x472;
+    ur5_real x478 = x415 * x477;
+    ur5_real x479 = x419 * x472;
+    ur5_real x480 = x420 * x472;
+    ur5_real x481 = x421 - x415 * x473 * x473;
+    ur5_real x482 = UR5_K(1.0) / x481;
+    ur5_real x483 = x482 * (x422 - x474 * x475);
+    ur5_real x484 = x481 * x483;
+    ur5_real x485 = x482 * (x423 - x474 * x477);
+    ur5_real x486 = x481 * x485;
+    ur5_real x487 = x482 * (x424 - x474 * x479);
+    ur5_real x488 = x482 * (x425 - x474 * x480);
+    ur5_real x489 = x426 - x415 * x475 * x475 - x481 * x483 * x483;
+    ur5_real x490 = UR5_K(1.0) / x489;
+    ur5_real x491 = x490 * (x428 - x476 * x477 - x484 * x485);
+    ur5_real x492 = x489 * x491;
+    ur5_real x493 = x490 * (x429 - x476 * x479 - x484 * x487);
+    ur5_real x494 = x490 * (x430 - x476 * x480 - x484 * x488);
+    ur5_real x495 = x431 - x415 * x477 * x477 - x481 * x485 * x485 - x489 * x491 * x491;
+    ur5_real x496 = UR5_K(1.0) / x495;
+    ur5_real x497 = x496 * (x432 - x478 * x479 - x486 * x487 - x492 * x493);
+    ur5_real x498 = x496 * (x433 - x478 * x480 - x486 * x488 - x492 * x494);
+    ur5_real x499 = x434 - x415 * x479 * x479 - x481 * x487 * x487 - x489 * x493 * x493 - x495 * x497 * x497;
+    ur5_real x500 = UR5_K(1.0) / x499;
+    ur5_real x501 = x500 * (x435 - x415 * x479 * x480 - x481 * x487 * x488 - x489 * x493 * x494 - x495 * x497 * x498);
+    ur5_real x502 = x436 - x415 * x480 * x480 - x481 * x488 * x488 - x489 * x494 * x494 - x495 * x498 * x498 - x499 * x501 * x501;
     if (!(-x241 >= UR5_PD_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
@@ -10158,7 +10162,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_NOT_POSITIVE_DEFINITE;
     }
-    if (!(x415 / x415 >= UR5_TASK_TOL)) {
+    if (!(x427 * x415 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -10170,7 +10174,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x479 / x421 >= UR5_TASK_TOL)) {
+    if (!(x427 * x481 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -10182,7 +10186,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x487 / x426 >= UR5_TASK_TOL)) {
+    if (!(x427 * x489 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -10194,7 +10198,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x493 / x430 >= UR5_TASK_TOL)) {
+    if (!(x437 * x495 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -10206,7 +10210,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x497 / x433 >= UR5_TASK_TOL)) {
+    if (!(x437 * x499 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -10218,7 +10222,7 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
         }
         return UR5_E_SINGULAR;
     }
-    if (!(x500 / x435 >= UR5_TASK_TOL)) {
+    if (!(x437 * x502 >= UR5_TASK_TOL)) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);
         }
@@ -10393,103 +10397,103 @@ int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real 
     ur5_real x412 = x309 * x405 + x310 * x411 - x312 * x410 - x313 * x409;
     ur5_real x413 = x301 * x404 + x304 * x411 - x302 * x412 - x306 * x410 - x307 * x409;
     ur5_real x414 = x292 * x413 + x294 * x412 + x296 * x411 + x298 * x410 + x299 * x409 - x291 * x255;
-    ur5_real x436 = x72 * x398 + x135 * qd[0] + x60 * x402 - x74 * x397 - x1 * (x127 * qd[1] + x125 * qd[3] + x126 * qd[2]) - x88 * x122 - x68 * x401 - x69 * x400 - x70 * x399 - x71 * x120 - x89 * x121 - qd[4] * (x71 * x105 + x90 * qd[0] + x132 * x18 - x102 * x57 - x125 * x50) - qd[5] * (x11 * (x131 * x17 - x101 * x18 * x56) + x64 * x119 + x73 * (x123 + x124) - x12 * x17 * x56 * qd[4]);
-    ur5_real x437 = x69 * x121 + x70 * x120 + x87 * x402 + x94 * x397 + x68 * x122 - x0 * (x127 * qd[1] + x125 * qd[3] + x126 * qd[2]) - x92 * x398 - x88 * x401 - x71 * x399 - x89 * x400 - x140 * qd[0] - qd[4] * (x77 * x125 + x17 * (x84 * x101 + x0 * x65 * qd[0]) - x70 * x105 - x137 * x18) - qd[5] * (x93 * (UR5_K(0.0823) * (x101 * x11 * x18 + x12 * x17 * qd[4])) + UR5_K(0.0823) * x113 * x11 * x17 + x136 * x27 - x83 * (x100 + x103));
-    ur5_real x438 = x95 * x401 + x96 * x400 + x97 * x399 + x98 * x398 + x99 * x397 - qd[1] * (x0 * x135 + x1 * x140 - x87 * x114 - x104 * x60) - qd[2] * (x0 * x134 + x1 * x139 - x86 * x114 - x104 * x59) - qd[3] * (x0 * x133 + x1 * x138 - x85 * x114 - x104 * x58) - qd[4] * (x1 * (x132 * x17 + x101 * x18 * x57) - x50 * (x57 * qd[0] + x137) - x84 * x115 - x0 * x91 * x101) - qd[5] * (x93 * x131 + x73 * x136 - x113 * x56 - x83 * x119);
-    ur5_real x439 = x0 * (x401 + x400 + x399) + x77 * x398 + x93 * x397 + x0 * x17 * qd[0] * qd[4] - x104 * (qd[1] + qd[2] + qd[3]) - x1 * x106 - x113 * qd[5];
-    ur5_real x440 = x0 * x17 * x398 - x73 * x397 - x1 * (x401 + x400 + x399) - x114 * (qd[1] + qd[2] + qd[3]) - x0 * x106 - x115 * qd[4] - x119 * qd[5];
-    ur5_real x441 = x402 + qd[5] * (x100 + x103) + x27 * x397 - x102 * qd[4] - x18 * x398;
-    ur5_real x442 = x72 * x410 + x60 * x414 - x74 * x409 - x68 * x413 - x69 * x412 - x70 * x411;
-    ur5_real x443 = x87 * x414 + x94 * x409 - x92 * x410 - x88 * x413 - x71 * x411 - x89 * x412;
-    ur5_real x444 = x95 * x413 + x96 * x412 + x97 * x411 + x98 * x410 + x99 * x409;
-    ur5_real x445 = x0 * (x413 + x412 + x411) + x77 * x410 + x93 * x409;
-    ur5_real x446 = x0 * x17 * x410 - x73 * x409 - x1 * (x413 + x412 + x411);
-    ur5_real x447 = x414 + x27 * x409 - x18 * x410;
-    ur5_real x501 = UR5_K(1.0) / x500;
-    ur5_real x502 = x471 * x481 - x473;
-    ur5_real x503 = x502 * x488;
-    ur5_real x504 = x471 * x483 - x475 - x489 * x502;
-    ur5_real x505 = x504 * x494;
-    ur5_real x506 = x471 * x485 - x477 - x491 * x502 - x495 * x504;
-    ur5_real x507 = x506 * x498;
-    ur5_real x508 = x471 * x486 - x478 - x492 * x502 - x496 * x504 - x499 * x506;
-    ur5_real x509 = x508 * x501;
-    ur5_real x510 = x481 * x489 - x483;
-    ur5_real x511 = x510 * x494;
-    ur5_real x512 = x481 * x491 - x485 - x495 * x510;
-    ur5_real x513 = x512 * x498;
-    ur5_real x514 = x481 * x492 - x486 - x496 * x510 - x499 * x512;
-    ur5_real x515 = x514 * x501;
-    ur5_real x516 = x489 * x495 - x491;
-    ur5_real x517 = x516 * x498;
-    ur5_real x518 = x489 * x496 - x492 - x499 * x516;
-    ur5_real x519 = x518 * x501;
-    ur5_real x520 = x495 * x499 - x496;
-    ur5_real x521 = x520 * x501;
-    ur5_real x522 = x470 + x480 * x471 * x471 + x488 * x502 * x502 + x494 * x504 * x504 + x498 * x506 * x506 + x501 * x508 * x508;
-    ur5_real x523 = x505 * x510 + x507 * x512 + x509 * x514 - x503 * x481 - x471 * x480;
-    ur5_real x524 = x503 + x507 * x516 + x509 * x518 - x505 * x489;
-    ur5_real x525 = x505 + x509 * x520 - x507 * x495;
-    ur5_real x526 = x507 - x509 * x499;
-    ur5_real x528 = x480 + x488 * x481 * x481 + x494 * x510 * x510 + x498 * x512 * x512 + x501 * x514 * x514;
-    ur5_real x529 = x513 * x516 + x515 * x518 - x511 * x489 - x481 * x488;
-    ur5_real x530 = x511 + x515 * x520 - x513 * x495;
-    ur5_real x531 = x513 - x515 * x499;
-    ur5_real x533 = x488 + x494 * x489 * x489 + x498 * x516 * x516 + x501 * x518 * x518;
-    ur5_real x534 = x519 * x520 - x517 * x495 - x489 * x494;
-    ur5_real x535 = x517 - x519 * x499;
-    ur5_real x537 = x494 + x498 * x495 * x495 + x501 * x520 * x520;
-    ur5_real x538 = -(x521 * x499 + x495 * x498);
-    ur5_real x540 = x498 + x501 * x499 * x499;
-    ur5_real x541 = -x499 * x501;
-    Lambda[0] = x522;
-    Lambda[1] = x523;
-    Lambda[2] = x524;
-    Lambda[3] = x525;
-    Lambda[4] = x526;
-    Lambda[5] = x509;
-    Lambda[6] = x523;
-    Lambda[7] = x528;
-    Lambda[8] = x529;
-    Lambda[9] = x530;
-    Lambda[10] = x531;
-    Lambda[11] = x515;
-    Lambda[12] = x524;
-    Lambda[13] = x529;
-    Lambda[14] = x533;
-    Lambda[15] = x534;
-    Lambda[16] = x535;
-    Lambda[17] = x519;
-    Lambda[18] = x525;
-    Lambda[19] = x530;
-    Lambda[20] = x534;
-    Lambda[21] = x537;
-    Lambda[22] = x538;
-    Lambda[23] = x521;
-    Lambda[24] = x526;
-    Lambda[25] = x531;
-    Lambda[26] = x535;
-    Lambda[27] = x538;
-    Lambda[28] = x540;
-    Lambda[29] = x541;
-    Lambda[30] = x509;
-    Lambda[31] = x515;
-    Lambda[32] = x519;
-    Lambda[33] = x521;
-    Lambda[34] = x541;
-    Lambda[35] = x501;
-    mu[0] = x441 * x509 + x439 * x525 + x440 * x526 + x436 * x522 + x437 * x523 + x438 * x524;
-    mu[1] = x441 * x515 + x439 * x530 + x440 * x531 + x436 * x523 + x437 * x528 + x438 * x529;
-    mu[2] = x441 * x519 + x439 * x534 + x440 * x535 + x436 * x524 + x437 * x529 + x438 * x533;
-    mu[3] = x441 * x521 + x439 * x537 + x440 * x538 + x436 * x525 + x437 * x530 + x438 * x534;
-    mu[4] = x441 * x541 + x439 * x538 + x440 * x540 + x436 * x526 + x437 * x531 + x438 * x535;
-    mu[5] = x441 * x501 + x439 * x521 + x440 * x541 + x436 * x509 + x437 * x515 + x438 * x519;
-    p[0] = x442 * x522 + x443 * x523 + x444 * x524 + x445 * x525 + x446 * x526 + x447 * x509;
-    p[1] = x442 * x523 + x443 * x528 + x444 * x529 + x445 * x530 + x446 * x531 + x447 * x515;
-    p[2] = x442 * x524 + x443 * x529 + x444 * x533 + x445 * x534 + x446 * x535 + x447 * x519;
-    p[3] = x442 * x525 + x443 * x530 + x444 * x534 + x445 * x537 + x446 * x538 + x447 * x521;
-    p[4] = x442 * x526 + x443 * x531 + x444 * x535 + x445 * x538 + x446 * x540 + x447 * x541;
-    p[5] = x442 * x509 + x443 * x515 + x444 * x519 + x445 * x521 + x446 * x541 + x447 * x501;
+    ur5_real x438 = x72 * x398 + x135 * qd[0] + x60 * x402 - x74 * x397 - x1 * (x127 * qd[1] + x125 * qd[3] + x126 * qd[2]) - x88 * x122 - x68 * x401 - x69 * x400 - x70 * x399 - x71 * x120 - x89 * x121 - qd[4] * (x71 * x105 + x90 * qd[0] + x132 * x18 - x102 * x57 - x125 * x50) - qd[5] * (x11 * (x131 * x17 - x101 * x18 * x56) + x64 * x119 + x73 * (x123 + x124) - x12 * x17 * x56 * qd[4]);
+    ur5_real x439 = x69 * x121 + x70 * x120 + x87 * x402 + x94 * x397 + x68 * x122 - x0 * (x127 * qd[1] + x125 * qd[3] + x126 * qd[2]) - x92 * x398 - x88 * x401 - x71 * x399 - x89 * x400 - x140 * qd[0] - qd[4] * (x77 * x125 + x17 * (x84 * x101 + x0 * x65 * qd[0]) - x70 * x105 - x137 * x18) - qd[5] * (x93 * (UR5_K(0.0823) * (x101 * x11 * x18 + x12 * x17 * qd[4])) + UR5_K(0.0823) * x113 * x11 * x17 + x136 * x27 - x83 * (x100 + x103));
+    ur5_real x440 = x95 * x401 + x96 * x400 + x97 * x399 + x98 * x398 + x99 * x397 - qd[1] * (x0 * x135 + x1 * x140 - x87 * x114 - x104 * x60) - qd[2] * (x0 * x134 + x1 * x139 - x86 * x114 - x104 * x59) - qd[3] * (x0 * x133 + x1 * x138 - x85 * x114 - x104 * x58) - qd[4] * (x1 * (x132 * x17 + x101 * x18 * x57) - x50 * (x57 * qd[0] + x137) - x84 * x115 - x0 * x91 * x101) - qd[5] * (x93 * x131 + x73 * x136 - x113 * x56 - x83 * x119);
+    ur5_real x441 = x0 * (x401 + x400 + x399) + x77 * x398 + x93 * x397 + x0 * x17 * qd[0] * qd[4] - x104 * (qd[1] + qd[2] + qd[3]) - x1 * x106 - x113 * qd[5];
+    ur5_real x442 = x0 * x17 * x398 - x73 * x397 - x1 * (x401 + x400 + x399) - x114 * (qd[1] + qd[2] + qd[3]) - x0 * x106 - x115 * qd[4] - x119 * qd[5];
+    ur5_real x443 = x402 + qd[5] * (x100 + x103) + x27 * x397 - x102 * qd[4] - x18 * x398;
+    ur5_real x444 = x72 * x410 + x60 * x414 - x74 * x409 - x68 * x413 - x69 * x412 - x70 * x411;
+    ur5_real x445 = x87 * x414 + x94 * x409 - x92 * x410 - x88 * x413 - x71 * x411 - x89 * x412;
+    ur5_real x446 = x95 * x413 + x96 * x412 + x97 * x411 + x98 * x410 + x99 * x409;
+    ur5_real x447 = x0 * (x413 + x412 + x411) + x77 * x410 + x93 * x409;
+    ur5_real x448 = x0 * x17 * x410 - x73 * x409 - x1 * (x413 + x412 + x411);
+    ur5_real x449 = x414 + x27 * x409 - x18 * x410;
+    ur5_real x503 = UR5_K(1.0) / x502;
+    ur5_real x504 = x473 * x483 - x475;
+    ur5_real x505 = x504 * x490;
+    ur5_real x506 = x473 * x485 - x477 - x491 * x504;
+    ur5_real x507 = x506 * x496;
+    ur5_real x508 = x473 * x487 - x479 - x493 * x504 - x497 * x506;
+    ur5_real x509 = x508 * x500;
+    ur5_real x510 = x473 * x488 - x480 - x494 * x504 - x498 * x506 - x501 * x508;
+    ur5_real x511 = x510 * x503;
+    ur5_real x512 = x483 * x491 - x485;
+    ur5_real x513 = x512 * x496;
+    ur5_real x514 = x483 * x493 - x487 - x497 * x512;
+    ur5_real x515 = x514 * x500;
+    ur5_real x516 = x483 * x494 - x488 - x498 * x512 - x501 * x514;
+    ur5_real x517 = x516 * x503;
+    ur5_real x518 = x491 * x497 - x493;
+    ur5_real x519 = x518 * x500;
+    ur5_real x520 = x491 * x498 - x494 - x501 * x518;
+    ur5_real x521 = x520 * x503;
+    ur5_real x522 = x497 * x501 - x498;
+    ur5_real x523 = x522 * x503;
+    ur5_real x524 = x472 + x482 * x473 * x473 + x490 * x504 * x504 + x496 * x506 * x506 + x500 * x508 * x508 + x503 * x510 * x510;
+    ur5_real x525 = x507 * x512 + x509 * x514 + x511 * x516 - x505 * x483 - x473 * x482;
+    ur5_real x526 = x505 + x509 * x518 + x511 * x520 - x507 * x491;
+    ur5_real x527 = x507 + x511 * x522 - x509 * x497;
+    ur5_real x528 = x509 - x511 * x501;
+    ur5_real x530 = x482 + x490 * x483 * x483 + x496 * x512 * x512 + x500 * x514 * x514 + x503 * x516 * x516;
+    ur5_real x531 = x515 * x518 + x517 * x520 - x513 * x491 - x483 * x490;
+    ur5_real x532 = x513 + x517 * x522 - x515 * x497;
+    ur5_real x533 = x515 - x517 * x501;
+    ur5_real x535 = x490 + x496 * x491 * x491 + x500 * x518 * x518 + x503 * x520 * x520;
+    ur5_real x536 = x521 * x522 - x519 * x497 - x491 * x496;
+    ur5_real x537 = x519 - x521 * x501;
+    ur5_real x539 = x496 + x500 * x497 * x497 + x503 * x522 * x522;
+    ur5_real x540 = -(x523 * x501 + x497 * x500);
+    ur5_real x542 = x500 + x503 * x501 * x501;
+    ur5_real x543 = -x501 * x503;
+    Lambda[0] = x524;
+    Lambda[1] = x525;
+    Lambda[2] = x526;
+    Lambda[3] = x527;
+    Lambda[4] = x528;
+    Lambda[5] = x511;
+    Lambda[6] = x525;
+    Lambda[7] = x530;
+    Lambda[8] = x531;
+    Lambda[9] = x532;
+    Lambda[10] = x533;
+    Lambda[11] = x517;
+    Lambda[12] = x526;
+    Lambda[13] = x531;
+    Lambda[14] = x535;
+    Lambda[15] = x536;
+    Lambda[16] = x537;
+    Lambda[17] = x521;
+    Lambda[18] = x527;
+    Lambda[19] = x532;
+    Lambda[20] = x536;
+    Lambda[21] = x539;
+    Lambda[22] = x540;
+    Lambda[23] = x523;
+    Lambda[24] = x528;
+    Lambda[25] = x533;
+    Lambda[26] = x537;
+    Lambda[27] = x540;
+    Lambda[28] = x542;
+    Lambda[29] = x543;
+    Lambda[30] = x511;
+    Lambda[31] = x517;
+    Lambda[32] = x521;
+    Lambda[33] = x523;
+    Lambda[34] = x543;
+    Lambda[35] = x503;
+    mu[0] = x443 * x511 + x441 * x527 + x442 * x528 + x438 * x524 + x439 * x525 + x440 * x526;
+    mu[1] = x443 * x517 + x441 * x532 + x442 * x533 + x438 * x525 + x439 * x530 + x440 * x531;
+    mu[2] = x443 * x521 + x441 * x536 + x442 * x537 + x438 * x526 + x439 * x531 + x440 * x535;
+    mu[3] = x443 * x523 + x441 * x539 + x442 * x540 + x438 * x527 + x439 * x532 + x440 * x536;
+    mu[4] = x443 * x543 + x441 * x540 + x442 * x542 + x438 * x528 + x439 * x533 + x440 * x537;
+    mu[5] = x443 * x503 + x441 * x523 + x442 * x543 + x438 * x511 + x439 * x517 + x440 * x521;
+    p[0] = x444 * x524 + x445 * x525 + x446 * x526 + x447 * x527 + x448 * x528 + x449 * x511;
+    p[1] = x444 * x525 + x445 * x530 + x446 * x531 + x447 * x532 + x448 * x533 + x449 * x517;
+    p[2] = x444 * x526 + x445 * x531 + x446 * x535 + x447 * x536 + x448 * x537 + x449 * x521;
+    p[3] = x444 * x527 + x445 * x532 + x446 * x536 + x447 * x539 + x448 * x540 + x449 * x523;
+    p[4] = x444 * x528 + x445 * x533 + x446 * x537 + x447 * x540 + x448 * x542 + x449 * x543;
+    p[5] = x444 * x511 + x445 * x517 + x446 * x521 + x447 * x523 + x448 * x543 + x449 * x503;
     if (!(ur5_all_finite(Lambda, 36) && ur5_all_finite(mu, 6) && ur5_all_finite(p, 6))) {
         for (int i = 0; i < 36; ++i) {
             Lambda[i] = UR5_K(0.0);

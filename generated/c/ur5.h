@@ -95,7 +95,7 @@ extern "C" {
 #endif
 #endif
 
-/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj; override by defining it before including this file. */
+/* smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace; override by defining it before including this file. */
 #ifndef UR5_TASK_TOL
 #if UR5_REAL_IS_FLOAT
 #define UR5_TASK_TOL 1e-4f
@@ -516,24 +516,26 @@ int ur5_forward_dynamics_derivatives(const ur5_real q[6], const ur5_real qd[6], 
 /* ur5_task_space_inertia: operational-space inertia of the tool, Lambda = (J A^-1 J^T)^-1.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * In:  q[6] joint positions (rad or m)
  * Out: Lambda[36] 6x6 row-major, symmetric (kg, kg m, kg m^2)
  * Returns UR5_OK, or UR5_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns UR5_OK, or UR5_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns UR5_OK, or UR5_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 636 mul, 449 add, 18 div, 14 trig, 0 sqrt (1117 total), 269 temporaries.
+ * Cost: 642 mul, 453 add, 14 div, 14 trig, 0 sqrt (1123 total), 271 temporaries.
  */
 int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]);
 
 /* ur5_task_space_dynamics: operational-space model of the tool: Lambda xdd + mu + p = F, tau = J^T F.
  * Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
  * LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
- * output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
- * tool loses a direction and Lambda grows without bound).
+ * output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+ * linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+ * direction and Lambda grows without bound.
  * mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
  * (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
  * In:  q[6] joint positions (rad or m)
@@ -542,11 +544,11 @@ int ur5_task_space_inertia(const ur5_real q[6], ur5_real Lambda[UR5_RESTRICT 36]
  * Out: mu[6] velocity force [f; m] (N, N m)
  * Out: p[6] gravity force [f; m] (N, N m)
  * Returns UR5_OK, or UR5_E_NOT_POSITIVE_DEFINITE when a pivot of the LDL^T of A is below tolerance.
- * Returns UR5_OK, or UR5_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its diagonal entry, is below tolerance.
+ * Returns UR5_OK, or UR5_E_SINGULAR when a pivot of the LDL^T of J A^-1 J^T, over its block's trace, is below tolerance.
  * Returns UR5_E_INVALID_ARGUMENT when an argument is NaN or infinite.
  * Returns UR5_E_OVERFLOW when a result is not finite (an argument too large for the real
  * type). The outputs are then zero.
- * Cost: 1153 mul, 849 add, 18 div, 14 trig, 0 sqrt (2034 total), 461 temporaries.
+ * Cost: 1159 mul, 853 add, 14 div, 14 trig, 0 sqrt (2040 total), 463 temporaries.
  */
 int ur5_task_space_dynamics(const ur5_real q[6], const ur5_real qd[6], ur5_real Lambda[UR5_RESTRICT 36], ur5_real mu[UR5_RESTRICT 6], ur5_real p[UR5_RESTRICT 6]);
 

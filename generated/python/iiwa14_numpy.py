@@ -18,7 +18,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace
 
 
 def _batch(name, value, size):
@@ -14294,8 +14294,9 @@ def task_space_inertia(q):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 7)
@@ -14598,139 +14599,140 @@ def task_space_inertia(q):
         x390 = x44 * x323 + x26 * x322 + x15 * x326 + x16 * x327 + x23 * x325 + x20 * x324
         x391 = x328 + x45 * x323 + x36 * x322 + x13 * x326 + x33 * x325 + x31 * x324
         x392 = x70 * x340 + x74 * x336 + x69 * x341 + x71 * x339 - x73 * x337 - x72 * x338
-        x393 = x50 * x340 + x57 * x336 + x52 * x338 + x14 * x341 + x54 * x339 - x65 * x337
-        x394 = x44 * x337 + x26 * x336 + x15 * x340 + x20 * x338 - x23 * x339 - x16 * x341
-        x395 = x45 * x337 + x36 * x336 + x13 * x340 + x31 * x338 + x259 * x341 + x261 * x340 + x265 * x338 + x267 * x337 + x268 * x336 - x263 * x339 - x33 * x339 - x258 * x218
-        x396 = x50 * x353 + x54 * x352 + x57 * x349 + x52 * x351 + x65 * x350 - x14 * x354
-        x397 = x26 * x349 + x15 * x353 + x16 * x354 + x20 * x351 - x44 * x350 - x23 * x352
-        x398 = x36 * x349 + x13 * x353 + x31 * x351 + x261 * x353 + x265 * x351 + x268 * x349 - x33 * x352 - x267 * x350 - x258 * x218 - x45 * x350 - x259 * x354 - x263 * x352
-        x399 = x44 * x363 + x26 * x362 + x15 * x366 + x16 * x367 + x23 * x365 + x20 * x364
-        x400 = x45 * x363 + x36 * x362 + x13 * x366 + x263 * x365 + x261 * x366 + x267 * x363 + x268 * x362 + x33 * x365 + x31 * x364 + x265 * x364 - x258 * x218 - x259 * x367
-        x401 = x45 * x376 + x36 * x375 + x13 * x379 + x261 * x379 + x267 * x376 + x268 * x375 + x263 * x378 + x33 * x378 + x31 * x377 + x265 * x377 - x258 * x251 - x259 * x380
-        x424 = 1.0 / x381
-        x425 = x382 * x424
-        x426 = x381 * x425
-        x427 = x383 * x424
+        x393 = 1.0 / (x381 + x392 + x387)
+        x394 = x50 * x340 + x57 * x336 + x52 * x338 + x14 * x341 + x54 * x339 - x65 * x337
+        x395 = x44 * x337 + x26 * x336 + x15 * x340 + x20 * x338 - x23 * x339 - x16 * x341
+        x396 = x45 * x337 + x36 * x336 + x13 * x340 + x31 * x338 + x259 * x341 + x261 * x340 + x265 * x338 + x267 * x337 + x268 * x336 - x263 * x339 - x33 * x339 - x258 * x218
+        x397 = x50 * x353 + x54 * x352 + x57 * x349 + x52 * x351 + x65 * x350 - x14 * x354
+        x398 = x26 * x349 + x15 * x353 + x16 * x354 + x20 * x351 - x44 * x350 - x23 * x352
+        x399 = x36 * x349 + x13 * x353 + x31 * x351 + x261 * x353 + x265 * x351 + x268 * x349 - x33 * x352 - x267 * x350 - x258 * x218 - x45 * x350 - x259 * x354 - x263 * x352
+        x400 = x44 * x363 + x26 * x362 + x15 * x366 + x16 * x367 + x23 * x365 + x20 * x364
+        x401 = x45 * x363 + x36 * x362 + x13 * x366 + x263 * x365 + x261 * x366 + x267 * x363 + x268 * x362 + x33 * x365 + x31 * x364 + x265 * x364 - x258 * x218 - x259 * x367
+        x402 = x45 * x376 + x36 * x375 + x13 * x379 + x261 * x379 + x267 * x376 + x268 * x375 + x263 * x378 + x33 * x378 + x31 * x377 + x265 * x377 - x258 * x251 - x259 * x380
+        x403 = 1.0 / (x397 + x400 + x402)
+        x426 = 1.0 / x381
+        x427 = x382 * x426
         x428 = x381 * x427
-        x429 = x384 * x424
+        x429 = x383 * x426
         x430 = x381 * x429
-        x431 = x385 * x424
-        x432 = x386 * x424
-        x433 = x387 - x381 * x425 * x425
-        x434 = 1.0 / x433
-        x435 = x434 * (x388 - x426 * x427)
-        x436 = x433 * x435
-        x437 = x434 * (x389 - x426 * x429)
-        x438 = x433 * x437
-        x439 = x434 * (x390 - x426 * x431)
-        x440 = x434 * (x391 - x426 * x432)
-        x441 = x392 - x381 * x427 * x427 - x433 * x435 * x435
-        x442 = 1.0 / x441
-        x443 = x442 * (x393 - x428 * x429 - x436 * x437)
-        x444 = x441 * x443
-        x445 = x442 * (x394 - x428 * x431 - x436 * x439)
-        x446 = x442 * (x395 - x428 * x432 - x436 * x440)
-        x447 = x396 - x381 * x429 * x429 - x433 * x437 * x437 - x441 * x443 * x443
-        x448 = 1.0 / x447
-        x449 = x448 * (x397 - x430 * x431 - x438 * x439 - x444 * x445)
-        x450 = x448 * (x398 - x430 * x432 - x438 * x440 - x444 * x446)
-        x451 = x399 - x381 * x431 * x431 - x433 * x439 * x439 - x441 * x445 * x445 - x447 * x449 * x449
-        x452 = 1.0 / x451
-        x453 = x452 * (x400 - x381 * x431 * x432 - x433 * x439 * x440 - x441 * x445 * x446 - x447 * x449 * x450)
-        x454 = x401 - x381 * x432 * x432 - x433 * x440 * x440 - x441 * x446 * x446 - x447 * x450 * x450 - x451 * x453 * x453
-        x455 = 1.0 / x454
-        x456 = x425 * x435 - x427
-        x457 = x456 * x442
-        x458 = x425 * x437 - x429 - x443 * x456
-        x459 = x458 * x448
-        x460 = x425 * x439 - x431 - x445 * x456 - x449 * x458
-        x461 = x460 * x452
-        x462 = x425 * x440 - x432 - x446 * x456 - x450 * x458 - x453 * x460
-        x463 = x462 * x455
-        x464 = x435 * x443 - x437
-        x465 = x464 * x448
-        x466 = x435 * x445 - x439 - x449 * x464
-        x467 = x466 * x452
-        x468 = x435 * x446 - x440 - x450 * x464 - x453 * x466
-        x469 = x468 * x455
-        x470 = x443 * x449 - x445
-        x471 = x470 * x452
-        x472 = x443 * x450 - x446 - x453 * x470
-        x473 = x472 * x455
-        x474 = x449 * x453 - x450
-        x475 = x474 * x455
-        x476 = x424 + x434 * x425 * x425 + x442 * x456 * x456 + x448 * x458 * x458 + x452 * x460 * x460 + x455 * x462 * x462
-        x477 = x459 * x464 + x461 * x466 + x463 * x468 - x457 * x435 - x425 * x434
-        x478 = x457 + x461 * x470 + x463 * x472 - x459 * x443
-        x479 = x459 + x463 * x474 - x461 * x449
-        x480 = x461 - x463 * x453
-        x482 = x434 + x442 * x435 * x435 + x448 * x464 * x464 + x452 * x466 * x466 + x455 * x468 * x468
-        x483 = x467 * x470 + x469 * x472 - x465 * x443 - x435 * x442
-        x484 = x465 + x469 * x474 - x467 * x449
-        x485 = x467 - x469 * x453
-        x487 = x442 + x448 * x443 * x443 + x452 * x470 * x470 + x455 * x472 * x472
-        x488 = x473 * x474 - x471 * x449 - x443 * x448
-        x489 = x471 - x473 * x453
-        x491 = x448 + x452 * x449 * x449 + x455 * x474 * x474
-        x492 = -(x475 * x453 + x449 * x452)
-        x494 = x452 + x455 * x453 * x453
-        x495 = -x453 * x455
+        x431 = x384 * x426
+        x432 = x381 * x431
+        x433 = x385 * x426
+        x434 = x386 * x426
+        x435 = x387 - x381 * x427 * x427
+        x436 = 1.0 / x435
+        x437 = x436 * (x388 - x428 * x429)
+        x438 = x435 * x437
+        x439 = x436 * (x389 - x428 * x431)
+        x440 = x435 * x439
+        x441 = x436 * (x390 - x428 * x433)
+        x442 = x436 * (x391 - x428 * x434)
+        x443 = x392 - x381 * x429 * x429 - x435 * x437 * x437
+        x444 = 1.0 / x443
+        x445 = x444 * (x394 - x430 * x431 - x438 * x439)
+        x446 = x443 * x445
+        x447 = x444 * (x395 - x430 * x433 - x438 * x441)
+        x448 = x444 * (x396 - x430 * x434 - x438 * x442)
+        x449 = x397 - x381 * x431 * x431 - x435 * x439 * x439 - x443 * x445 * x445
+        x450 = 1.0 / x449
+        x451 = x450 * (x398 - x432 * x433 - x440 * x441 - x446 * x447)
+        x452 = x450 * (x399 - x432 * x434 - x440 * x442 - x446 * x448)
+        x453 = x400 - x381 * x433 * x433 - x435 * x441 * x441 - x443 * x447 * x447 - x449 * x451 * x451
+        x454 = 1.0 / x453
+        x455 = x454 * (x401 - x381 * x433 * x434 - x435 * x441 * x442 - x443 * x447 * x448 - x449 * x451 * x452)
+        x456 = x402 - x381 * x434 * x434 - x435 * x442 * x442 - x443 * x448 * x448 - x449 * x452 * x452 - x453 * x455 * x455
+        x457 = 1.0 / x456
+        x458 = x427 * x437 - x429
+        x459 = x458 * x444
+        x460 = x427 * x439 - x431 - x445 * x458
+        x461 = x460 * x450
+        x462 = x427 * x441 - x433 - x447 * x458 - x451 * x460
+        x463 = x462 * x454
+        x464 = x427 * x442 - x434 - x448 * x458 - x452 * x460 - x455 * x462
+        x465 = x464 * x457
+        x466 = x437 * x445 - x439
+        x467 = x466 * x450
+        x468 = x437 * x447 - x441 - x451 * x466
+        x469 = x468 * x454
+        x470 = x437 * x448 - x442 - x452 * x466 - x455 * x468
+        x471 = x470 * x457
+        x472 = x445 * x451 - x447
+        x473 = x472 * x454
+        x474 = x445 * x452 - x448 - x455 * x472
+        x475 = x474 * x457
+        x476 = x451 * x455 - x452
+        x477 = x476 * x457
+        x478 = x426 + x436 * x427 * x427 + x444 * x458 * x458 + x450 * x460 * x460 + x454 * x462 * x462 + x457 * x464 * x464
+        x479 = x461 * x466 + x463 * x468 + x465 * x470 - x459 * x437 - x427 * x436
+        x480 = x459 + x463 * x472 + x465 * x474 - x461 * x445
+        x481 = x461 + x465 * x476 - x463 * x451
+        x482 = x463 - x465 * x455
+        x484 = x436 + x444 * x437 * x437 + x450 * x466 * x466 + x454 * x468 * x468 + x457 * x470 * x470
+        x485 = x469 * x472 + x471 * x474 - x467 * x445 - x437 * x444
+        x486 = x467 + x471 * x476 - x469 * x451
+        x487 = x469 - x471 * x455
+        x489 = x444 + x450 * x445 * x445 + x454 * x472 * x472 + x457 * x474 * x474
+        x490 = x475 * x476 - x473 * x451 - x445 * x450
+        x491 = x473 - x475 * x455
+        x493 = x450 + x454 * x451 * x451 + x457 * x476 * x476
+        x494 = -(x477 * x455 + x451 * x454)
+        x496 = x454 + x457 * x455 * x455
+        x497 = -x455 * x457
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x476
-        Lambda[(..., 0, 1, )] = x477
-        Lambda[(..., 0, 2, )] = x478
-        Lambda[(..., 0, 3, )] = x479
-        Lambda[(..., 0, 4, )] = x480
-        Lambda[(..., 0, 5, )] = x463
-        Lambda[(..., 1, 0, )] = x477
-        Lambda[(..., 1, 1, )] = x482
-        Lambda[(..., 1, 2, )] = x483
-        Lambda[(..., 1, 3, )] = x484
-        Lambda[(..., 1, 4, )] = x485
-        Lambda[(..., 1, 5, )] = x469
-        Lambda[(..., 2, 0, )] = x478
-        Lambda[(..., 2, 1, )] = x483
-        Lambda[(..., 2, 2, )] = x487
-        Lambda[(..., 2, 3, )] = x488
-        Lambda[(..., 2, 4, )] = x489
-        Lambda[(..., 2, 5, )] = x473
-        Lambda[(..., 3, 0, )] = x479
-        Lambda[(..., 3, 1, )] = x484
-        Lambda[(..., 3, 2, )] = x488
-        Lambda[(..., 3, 3, )] = x491
-        Lambda[(..., 3, 4, )] = x492
-        Lambda[(..., 3, 5, )] = x475
-        Lambda[(..., 4, 0, )] = x480
-        Lambda[(..., 4, 1, )] = x485
-        Lambda[(..., 4, 2, )] = x489
-        Lambda[(..., 4, 3, )] = x492
-        Lambda[(..., 4, 4, )] = x494
-        Lambda[(..., 4, 5, )] = x495
-        Lambda[(..., 5, 0, )] = x463
-        Lambda[(..., 5, 1, )] = x469
-        Lambda[(..., 5, 2, )] = x473
-        Lambda[(..., 5, 3, )] = x475
-        Lambda[(..., 5, 4, )] = x495
-        Lambda[(..., 5, 5, )] = x455
+        Lambda[(..., 0, 0, )] = x478
+        Lambda[(..., 0, 1, )] = x479
+        Lambda[(..., 0, 2, )] = x480
+        Lambda[(..., 0, 3, )] = x481
+        Lambda[(..., 0, 4, )] = x482
+        Lambda[(..., 0, 5, )] = x465
+        Lambda[(..., 1, 0, )] = x479
+        Lambda[(..., 1, 1, )] = x484
+        Lambda[(..., 1, 2, )] = x485
+        Lambda[(..., 1, 3, )] = x486
+        Lambda[(..., 1, 4, )] = x487
+        Lambda[(..., 1, 5, )] = x471
+        Lambda[(..., 2, 0, )] = x480
+        Lambda[(..., 2, 1, )] = x485
+        Lambda[(..., 2, 2, )] = x489
+        Lambda[(..., 2, 3, )] = x490
+        Lambda[(..., 2, 4, )] = x491
+        Lambda[(..., 2, 5, )] = x475
+        Lambda[(..., 3, 0, )] = x481
+        Lambda[(..., 3, 1, )] = x486
+        Lambda[(..., 3, 2, )] = x490
+        Lambda[(..., 3, 3, )] = x493
+        Lambda[(..., 3, 4, )] = x494
+        Lambda[(..., 3, 5, )] = x477
+        Lambda[(..., 4, 0, )] = x482
+        Lambda[(..., 4, 1, )] = x487
+        Lambda[(..., 4, 2, )] = x491
+        Lambda[(..., 4, 3, )] = x494
+        Lambda[(..., 4, 4, )] = x496
+        Lambda[(..., 4, 5, )] = x497
+        Lambda[(..., 5, 0, )] = x465
+        Lambda[(..., 5, 1, )] = x471
+        Lambda[(..., 5, 2, )] = x475
+        Lambda[(..., 5, 3, )] = x477
+        Lambda[(..., 5, 4, )] = x497
+        Lambda[(..., 5, 5, )] = x457
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x454 / x401 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x451 / x399 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x447 / x396 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x441 / x392 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x433 / x387 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x381 / x381 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x297 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x293 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x287 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x279 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x269 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x159 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x403 * x456 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x403 * x453 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x403 * x449 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x393 * x443 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x393 * x435 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x393 * x381 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x297 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x293 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x287 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x279 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x269 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x159 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -14743,8 +14745,9 @@ def task_space_dynamics(q, qd):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -15083,46 +15086,48 @@ def task_space_dynamics(q, qd):
         x711 = x32 * x619 + x78 * x616 + x51 * x615 + x27 * x620 + x43 * x618 + x39 * x617
         x712 = x621 + x80 * x616 + x69 * x615 + x22 * x619 + x62 * x618 + x60 * x617
         x713 = x117 * x633 + x121 * x629 + x116 * x634 + x118 * x632 - x120 * x630 - x119 * x631
-        x714 = x100 * x629 + x26 * x634 + x85 * x633 + x92 * x632 - x110 * x630 - x89 * x631
-        x715 = x32 * x633 + x78 * x630 + x51 * x629 + x39 * x631 - x43 * x632 - x27 * x634
-        x716 = x80 * x630 + x69 * x629 + x22 * x633 + x552 * x634 + x554 * x633 + x558 * x631 + x560 * x630 + x561 * x629 + x60 * x631 - x556 * x632 - x62 * x632 - x551 * x497
-        x717 = x100 * x642 + x92 * x645 - x89 * x644 - x110 * x643 - x85 * x646 - x26 * x647
-        x718 = x78 * x643 + x51 * x642 + x27 * x647 + x39 * x644 - x43 * x645 - x32 * x646
-        x719 = x80 * x643 + x69 * x642 + x560 * x643 + x561 * x642 + x60 * x644 + x558 * x644 - x556 * x645 - x62 * x645 - x554 * x646 - x551 * x497 - x22 * x646 - x552 * x647
-        x720 = x32 * x659 + x78 * x656 + x51 * x655 + x27 * x660 + x43 * x658 + x39 * x657
-        x721 = x80 * x656 + x69 * x655 + x22 * x659 + x556 * x658 + x554 * x659 + x560 * x656 + x561 * x655 + x62 * x658 + x60 * x657 + x558 * x657 - x551 * x497 - x552 * x660
-        x722 = x80 * x669 + x69 * x668 + x22 * x672 + x554 * x672 + x560 * x669 + x561 * x668 + x62 * x671 + x556 * x671 - x60 * x670 - x558 * x670 - x551 * x530 - x552 * x673
-        x757 = 1.0 / x702
-        x758 = x703 * x757
-        x759 = x702 * x758
-        x760 = x704 * x757
+        x714 = 1.0 / (x702 + x713 + x708)
+        x715 = x100 * x629 + x26 * x634 + x85 * x633 + x92 * x632 - x110 * x630 - x89 * x631
+        x716 = x32 * x633 + x78 * x630 + x51 * x629 + x39 * x631 - x43 * x632 - x27 * x634
+        x717 = x80 * x630 + x69 * x629 + x22 * x633 + x552 * x634 + x554 * x633 + x558 * x631 + x560 * x630 + x561 * x629 + x60 * x631 - x556 * x632 - x62 * x632 - x551 * x497
+        x718 = x100 * x642 + x92 * x645 - x89 * x644 - x110 * x643 - x85 * x646 - x26 * x647
+        x719 = x78 * x643 + x51 * x642 + x27 * x647 + x39 * x644 - x43 * x645 - x32 * x646
+        x720 = x80 * x643 + x69 * x642 + x560 * x643 + x561 * x642 + x60 * x644 + x558 * x644 - x556 * x645 - x62 * x645 - x554 * x646 - x551 * x497 - x22 * x646 - x552 * x647
+        x721 = x32 * x659 + x78 * x656 + x51 * x655 + x27 * x660 + x43 * x658 + x39 * x657
+        x722 = x80 * x656 + x69 * x655 + x22 * x659 + x556 * x658 + x554 * x659 + x560 * x656 + x561 * x655 + x62 * x658 + x60 * x657 + x558 * x657 - x551 * x497 - x552 * x660
+        x723 = x80 * x669 + x69 * x668 + x22 * x672 + x554 * x672 + x560 * x669 + x561 * x668 + x62 * x671 + x556 * x671 - x60 * x670 - x558 * x670 - x551 * x530 - x552 * x673
+        x724 = 1.0 / (x718 + x721 + x723)
+        x759 = 1.0 / x702
+        x760 = x703 * x759
         x761 = x702 * x760
-        x762 = x705 * x757
+        x762 = x704 * x759
         x763 = x702 * x762
-        x764 = x706 * x757
-        x765 = x707 * x757
-        x766 = x708 - x702 * x758 * x758
-        x767 = 1.0 / x766
-        x768 = x767 * (x709 - x759 * x760)
-        x769 = x766 * x768
-        x770 = x767 * (x710 - x759 * x762)
-        x771 = x766 * x770
-        x772 = x767 * (x711 - x759 * x764)
-        x773 = x767 * (x712 - x759 * x765)
-        x774 = x713 - x702 * x760 * x760 - x766 * x768 * x768
-        x775 = 1.0 / x774
-        x776 = x775 * (x714 - x761 * x762 - x769 * x770)
-        x777 = x774 * x776
-        x778 = x775 * (x715 - x761 * x764 - x769 * x772)
-        x779 = x775 * (x716 - x761 * x765 - x769 * x773)
-        x780 = x717 - x702 * x762 * x762 - x766 * x770 * x770 - x774 * x776 * x776
-        x781 = 1.0 / x780
-        x782 = x781 * (x718 - x763 * x764 - x771 * x772 - x777 * x778)
-        x783 = x781 * (x719 - x763 * x765 - x771 * x773 - x777 * x779)
-        x784 = x720 - x702 * x764 * x764 - x766 * x772 * x772 - x774 * x778 * x778 - x780 * x782 * x782
-        x785 = 1.0 / x784
-        x786 = x785 * (x721 - x702 * x764 * x765 - x766 * x772 * x773 - x774 * x778 * x779 - x780 * x782 * x783)
-        x787 = x722 - x702 * x765 * x765 - x766 * x773 * x773 - x774 * x779 * x779 - x780 * x783 * x783 - x784 * x786 * x786
+        x764 = x705 * x759
+        x765 = x702 * x764
+        x766 = x706 * x759
+        x767 = x707 * x759
+        x768 = x708 - x702 * x760 * x760
+        x769 = 1.0 / x768
+        x770 = x769 * (x709 - x761 * x762)
+        x771 = x768 * x770
+        x772 = x769 * (x710 - x761 * x764)
+        x773 = x768 * x772
+        x774 = x769 * (x711 - x761 * x766)
+        x775 = x769 * (x712 - x761 * x767)
+        x776 = x713 - x702 * x762 * x762 - x768 * x770 * x770
+        x777 = 1.0 / x776
+        x778 = x777 * (x715 - x763 * x764 - x771 * x772)
+        x779 = x776 * x778
+        x780 = x777 * (x716 - x763 * x766 - x771 * x774)
+        x781 = x777 * (x717 - x763 * x767 - x771 * x775)
+        x782 = x718 - x702 * x764 * x764 - x768 * x772 * x772 - x776 * x778 * x778
+        x783 = 1.0 / x782
+        x784 = x783 * (x719 - x765 * x766 - x773 * x774 - x779 * x780)
+        x785 = x783 * (x720 - x765 * x767 - x773 * x775 - x779 * x781)
+        x786 = x721 - x702 * x766 * x766 - x768 * x774 * x774 - x776 * x780 * x780 - x782 * x784 * x784
+        x787 = 1.0 / x786
+        x788 = x787 * (x722 - x702 * x766 * x767 - x768 * x774 * x775 - x776 * x780 * x781 - x782 * x784 * x785)
+        x789 = x723 - x702 * x767 * x767 - x768 * x775 * x775 - x776 * x781 * x781 - x782 * x785 * x785 - x786 * x788 * x788
         x24 = 9.81 * x20
         x25 = 9.81 * x22
         x28 = x20 * qd[..., 0]
@@ -15189,7 +15194,7 @@ def task_space_dynamics(q, qd):
         x180 = x176 - x178
         x181 = x179 + x180
         x182 = x181 - x56 * x170
-        x183 = x126 * x170 - x177 * x14 - qd[..., 3] * (x87 - x88) - x12 * x173
+        x183 = x126 * x170 - x14 * x177 - qd[..., 3] * (x87 - x88) - x12 * x173
         x184 = x10 * x172 - qd[..., 4] * (x97 - x93) - x8 * x183
         x185 = x89 * x137
         x186 = x98 * x139
@@ -15377,125 +15382,124 @@ def task_space_dynamics(q, qd):
         x699 = x573 * x690 - x574 * x698 - x576 * x697 - x578 * x696 - x579 * x695
         x700 = x563 * x689 - x566 * x698 - x568 * x697 - x564 * x699 - x570 * x696 - x571 * x695
         x701 = x554 * x699 + x560 * x696 + x561 * x695 + x551 * x359 + x558 * x697 - x556 * x698 - x552 * x700
-        x723 = x73 * x686 + x74 * x685 + x81 * x682 + x84 * x681 + qd[..., 0] * (x203 + x72 * x26 * qd[..., 1]) + x76 * x683 - x75 * x684 - x54 * x687 - x200 * x27 - qd[..., 2] * (x32 * x199 + x54 * x122 + x73 * x28 + x22 * (x104 * qd[..., 1] - x203)) - qd[..., 3] * (x53 * (x123 + x124) + x62 * x202 - x71 * x150 - x43 * x205) - qd[..., 4] * (x53 * x134 + x39 * x205 - x60 * x202 - x71 * x159) - qd[..., 5] * (x70 * x161 + x78 * x204 - x52 * x136 - x80 * x201) - qd[..., 6] * (x70 * x168 + x51 * x204 - x52 * x146 - x69 * x201)
-        x724 = x103 * x687 + x104 * x686 + x106 * x685 + x111 * x682 + x113 * x681 + x108 * x683 - x107 * x684 - qd[..., 0] * (x206 + x209) - x200 * x26 - qd[..., 2] * (x22 * (x209 - x206) + x72 * x20 * x26 * qd[..., 0] - x85 * x199 - x103 * x122) - qd[..., 3] * (x71 * x172 + x62 * x208 - x92 * x205 - x102 * (x123 + x124)) - qd[..., 4] * (x71 * x182 + x89 * x205 - x60 * x208 - x102 * x134) - qd[..., 5] * (x80 * x210 + x101 * x136 + x110 * x204 - x70 * x184) - qd[..., 6] * (x69 * x210 + x101 * x146 - x70 * x192 - x100 * x204)
-        x725 = x117 * x685 + x121 * x681 + qd[..., 3] * (x43 * x208 + x53 * x172 - x92 * x202 - x102 * x150) + x118 * x684 - x119 * x683 - x120 * x682 - x116 * x686 - qd[..., 1] * (x26 * (x103 * qd[..., 0] - x203) - x27 * (x209 + x54 * qd[..., 0])) - qd[..., 2] * (x27 * (x203 * x20 + x54 * x22 * qd[..., 1]) - x28 * (x114 + x115) - x32 * x209 - x105 * x148) - qd[..., 4] * (x102 * x159 + x39 * x208 - x53 * x182 - x89 * x202) - qd[..., 5] * (x52 * x184 - x110 * x201 - x78 * x210 - x101 * x161) - qd[..., 6] * (x52 * x192 + x100 * x201 - x51 * x210 - x101 * x168)
-        x726 = x100 * x681 + x172 * qd[..., 3] + x182 * qd[..., 4] + qd[..., 0] * (x27 * qd[..., 1] + x20 * x26 * qd[..., 2]) + x85 * x685 + x92 * x684 - x89 * x683 - x110 * x682 - x149 * x170 - x184 * qd[..., 5] - x192 * qd[..., 6] - x26 * x686
-        x727 = x32 * x685 + x78 * x682 + x51 * x681 + x159 * qd[..., 4] + x27 * x686 + x26 * qd[..., 0] * qd[..., 1] + x150 * qd[..., 3] + x39 * x683 - x43 * x684 - x147 * qd[..., 2] - x148 * x149 - x161 * qd[..., 5] - x168 * qd[..., 6]
-        x728 = x687 + x80 * x682 + x69 * x681 + x122 * qd[..., 2] + x134 * qd[..., 4] + x22 * x685 + qd[..., 3] * (x123 + x124) + x60 * x683 - x62 * x684 - x136 * qd[..., 5] - x146 * qd[..., 6]
-        x729 = x73 * x700 + x74 * x699 + x81 * x696 + x84 * x695 + x76 * x697 - x75 * x698 - x54 * x701
-        x730 = x103 * x701 + x104 * x700 + x106 * x699 + x111 * x696 + x113 * x695 + x108 * x697 - x107 * x698
-        x731 = x117 * x699 + x121 * x695 + x118 * x698 - x119 * x697 - x120 * x696 - x116 * x700
-        x732 = x100 * x695 + x85 * x699 + x92 * x698 - x89 * x697 - x110 * x696 - x26 * x700
-        x733 = x32 * x699 + x78 * x696 + x51 * x695 + x27 * x700 + x39 * x697 - x43 * x698
-        x734 = x701 + x80 * x696 + x69 * x695 + x22 * x699 + x60 * x697 - x62 * x698
-        x788 = 1.0 / x787
-        x789 = x758 * x768 - x760
-        x790 = x789 * x775
-        x791 = x758 * x770 - x762 - x776 * x789
-        x792 = x791 * x781
-        x793 = x758 * x772 - x764 - x778 * x789 - x782 * x791
-        x794 = x793 * x785
-        x795 = x758 * x773 - x765 - x779 * x789 - x783 * x791 - x786 * x793
-        x796 = x795 * x788
-        x797 = x768 * x776 - x770
-        x798 = x797 * x781
-        x799 = x768 * x778 - x772 - x782 * x797
-        x800 = x799 * x785
-        x801 = x768 * x779 - x773 - x783 * x797 - x786 * x799
-        x802 = x801 * x788
-        x803 = x776 * x782 - x778
-        x804 = x803 * x785
-        x805 = x776 * x783 - x779 - x786 * x803
-        x806 = x805 * x788
-        x807 = x782 * x786 - x783
-        x808 = x807 * x788
-        x809 = x757 + x767 * x758 * x758 + x775 * x789 * x789 + x781 * x791 * x791 + x785 * x793 * x793 + x788 * x795 * x795
-        x810 = x792 * x797 + x794 * x799 + x796 * x801 - x790 * x768 - x758 * x767
-        x811 = x790 + x794 * x803 + x796 * x805 - x792 * x776
-        x812 = x792 + x796 * x807 - x794 * x782
-        x813 = x794 - x796 * x786
-        x815 = x767 + x775 * x768 * x768 + x781 * x797 * x797 + x785 * x799 * x799 + x788 * x801 * x801
-        x816 = x800 * x803 + x802 * x805 - x798 * x776 - x768 * x775
-        x817 = x798 + x802 * x807 - x800 * x782
-        x818 = x800 - x802 * x786
-        x820 = x775 + x781 * x776 * x776 + x785 * x803 * x803 + x788 * x805 * x805
-        x821 = x806 * x807 - x804 * x782 - x776 * x781
-        x822 = x804 - x806 * x786
-        x824 = x781 + x785 * x782 * x782 + x788 * x807 * x807
-        x825 = -(x808 * x786 + x782 * x785)
-        x827 = x785 + x788 * x786 * x786
-        x828 = -x786 * x788
+        x725 = x73 * x686 + x74 * x685 + x81 * x682 + x84 * x681 + qd[..., 0] * (x203 + x72 * x26 * qd[..., 1]) + x76 * x683 - x75 * x684 - x54 * x687 - x200 * x27 - qd[..., 2] * (x32 * x199 + x54 * x122 + x73 * x28 + x22 * (x104 * qd[..., 1] - x203)) - qd[..., 3] * (x53 * (x123 + x124) + x62 * x202 - x71 * x150 - x43 * x205) - qd[..., 4] * (x53 * x134 + x39 * x205 - x60 * x202 - x71 * x159) - qd[..., 5] * (x70 * x161 + x78 * x204 - x52 * x136 - x80 * x201) - qd[..., 6] * (x70 * x168 + x51 * x204 - x52 * x146 - x69 * x201)
+        x726 = x103 * x687 + x104 * x686 + x106 * x685 + x111 * x682 + x113 * x681 + x108 * x683 - x107 * x684 - qd[..., 0] * (x206 + x209) - x200 * x26 - qd[..., 2] * (x22 * (x209 - x206) + x72 * x20 * x26 * qd[..., 0] - x85 * x199 - x103 * x122) - qd[..., 3] * (x71 * x172 + x62 * x208 - x92 * x205 - x102 * (x123 + x124)) - qd[..., 4] * (x71 * x182 + x89 * x205 - x60 * x208 - x102 * x134) - qd[..., 5] * (x80 * x210 + x101 * x136 + x110 * x204 - x70 * x184) - qd[..., 6] * (x69 * x210 + x101 * x146 - x70 * x192 - x100 * x204)
+        x727 = x117 * x685 + x121 * x681 + qd[..., 3] * (x43 * x208 + x53 * x172 - x92 * x202 - x102 * x150) + x118 * x684 - x119 * x683 - x120 * x682 - x116 * x686 - qd[..., 1] * (x26 * (x103 * qd[..., 0] - x203) - x27 * (x209 + x54 * qd[..., 0])) - qd[..., 2] * (x27 * (x203 * x20 + x54 * x22 * qd[..., 1]) - x28 * (x114 + x115) - x32 * x209 - x105 * x148) - qd[..., 4] * (x102 * x159 + x39 * x208 - x53 * x182 - x89 * x202) - qd[..., 5] * (x52 * x184 - x110 * x201 - x78 * x210 - x101 * x161) - qd[..., 6] * (x52 * x192 + x100 * x201 - x51 * x210 - x101 * x168)
+        x728 = x100 * x681 + x172 * qd[..., 3] + x182 * qd[..., 4] + qd[..., 0] * (x27 * qd[..., 1] + x20 * x26 * qd[..., 2]) + x85 * x685 + x92 * x684 - x89 * x683 - x110 * x682 - x149 * x170 - x184 * qd[..., 5] - x192 * qd[..., 6] - x26 * x686
+        x729 = x32 * x685 + x78 * x682 + x51 * x681 + x159 * qd[..., 4] + x27 * x686 + x26 * qd[..., 0] * qd[..., 1] + x150 * qd[..., 3] + x39 * x683 - x43 * x684 - x147 * qd[..., 2] - x148 * x149 - x161 * qd[..., 5] - x168 * qd[..., 6]
+        x730 = x687 + x80 * x682 + x69 * x681 + x122 * qd[..., 2] + x134 * qd[..., 4] + x22 * x685 + qd[..., 3] * (x123 + x124) + x60 * x683 - x62 * x684 - x136 * qd[..., 5] - x146 * qd[..., 6]
+        x731 = x73 * x700 + x74 * x699 + x81 * x696 + x84 * x695 + x76 * x697 - x75 * x698 - x54 * x701
+        x732 = x103 * x701 + x104 * x700 + x106 * x699 + x111 * x696 + x113 * x695 + x108 * x697 - x107 * x698
+        x733 = x117 * x699 + x121 * x695 + x118 * x698 - x119 * x697 - x120 * x696 - x116 * x700
+        x734 = x100 * x695 + x85 * x699 + x92 * x698 - x89 * x697 - x110 * x696 - x26 * x700
+        x735 = x32 * x699 + x78 * x696 + x51 * x695 + x27 * x700 + x39 * x697 - x43 * x698
+        x736 = x701 + x80 * x696 + x69 * x695 + x22 * x699 + x60 * x697 - x62 * x698
+        x790 = 1.0 / x789
+        x791 = x760 * x770 - x762
+        x792 = x791 * x777
+        x793 = x760 * x772 - x764 - x778 * x791
+        x794 = x793 * x783
+        x795 = x760 * x774 - x766 - x780 * x791 - x784 * x793
+        x796 = x795 * x787
+        x797 = x760 * x775 - x767 - x781 * x791 - x785 * x793 - x788 * x795
+        x798 = x797 * x790
+        x799 = x770 * x778 - x772
+        x800 = x799 * x783
+        x801 = x770 * x780 - x774 - x784 * x799
+        x802 = x801 * x787
+        x803 = x770 * x781 - x775 - x785 * x799 - x788 * x801
+        x804 = x803 * x790
+        x805 = x778 * x784 - x780
+        x806 = x805 * x787
+        x807 = x778 * x785 - x781 - x788 * x805
+        x808 = x807 * x790
+        x809 = x784 * x788 - x785
+        x810 = x809 * x790
+        x811 = x759 + x769 * x760 * x760 + x777 * x791 * x791 + x783 * x793 * x793 + x787 * x795 * x795 + x790 * x797 * x797
+        x812 = x794 * x799 + x796 * x801 + x798 * x803 - x792 * x770 - x760 * x769
+        x813 = x792 + x796 * x805 + x798 * x807 - x794 * x778
+        x814 = x794 + x798 * x809 - x796 * x784
+        x815 = x796 - x798 * x788
+        x817 = x769 + x777 * x770 * x770 + x783 * x799 * x799 + x787 * x801 * x801 + x790 * x803 * x803
+        x818 = x802 * x805 + x804 * x807 - x800 * x778 - x770 * x777
+        x819 = x800 + x804 * x809 - x802 * x784
+        x820 = x802 - x804 * x788
+        x822 = x777 + x783 * x778 * x778 + x787 * x805 * x805 + x790 * x807 * x807
+        x823 = x808 * x809 - x806 * x784 - x778 * x783
+        x824 = x806 - x808 * x788
+        x826 = x783 + x787 * x784 * x784 + x790 * x809 * x809
+        x827 = -(x810 * x788 + x784 * x787)
+        x829 = x787 + x790 * x788 * x788
+        x830 = -x788 * x790
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x809
-        Lambda[(..., 0, 1, )] = x810
-        Lambda[(..., 0, 2, )] = x811
-        Lambda[(..., 0, 3, )] = x812
-        Lambda[(..., 0, 4, )] = x813
-        Lambda[(..., 0, 5, )] = x796
-        Lambda[(..., 1, 0, )] = x810
-        Lambda[(..., 1, 1, )] = x815
-        Lambda[(..., 1, 2, )] = x816
-        Lambda[(..., 1, 3, )] = x817
-        Lambda[(..., 1, 4, )] = x818
-        Lambda[(..., 1, 5, )] = x802
-        Lambda[(..., 2, 0, )] = x811
-        Lambda[(..., 2, 1, )] = x816
-        Lambda[(..., 2, 2, )] = x820
-        Lambda[(..., 2, 3, )] = x821
-        Lambda[(..., 2, 4, )] = x822
-        Lambda[(..., 2, 5, )] = x806
-        Lambda[(..., 3, 0, )] = x812
-        Lambda[(..., 3, 1, )] = x817
-        Lambda[(..., 3, 2, )] = x821
-        Lambda[(..., 3, 3, )] = x824
-        Lambda[(..., 3, 4, )] = x825
-        Lambda[(..., 3, 5, )] = x808
-        Lambda[(..., 4, 0, )] = x813
-        Lambda[(..., 4, 1, )] = x818
-        Lambda[(..., 4, 2, )] = x822
-        Lambda[(..., 4, 3, )] = x825
-        Lambda[(..., 4, 4, )] = x827
-        Lambda[(..., 4, 5, )] = x828
-        Lambda[(..., 5, 0, )] = x796
-        Lambda[(..., 5, 1, )] = x802
-        Lambda[(..., 5, 2, )] = x806
-        Lambda[(..., 5, 3, )] = x808
-        Lambda[(..., 5, 4, )] = x828
-        Lambda[(..., 5, 5, )] = x788
+        Lambda[(..., 0, 0, )] = x811
+        Lambda[(..., 0, 1, )] = x812
+        Lambda[(..., 0, 2, )] = x813
+        Lambda[(..., 0, 3, )] = x814
+        Lambda[(..., 0, 4, )] = x815
+        Lambda[(..., 0, 5, )] = x798
+        Lambda[(..., 1, 0, )] = x812
+        Lambda[(..., 1, 1, )] = x817
+        Lambda[(..., 1, 2, )] = x818
+        Lambda[(..., 1, 3, )] = x819
+        Lambda[(..., 1, 4, )] = x820
+        Lambda[(..., 1, 5, )] = x804
+        Lambda[(..., 2, 0, )] = x813
+        Lambda[(..., 2, 1, )] = x818
+        Lambda[(..., 2, 2, )] = x822
+        Lambda[(..., 2, 3, )] = x823
+        Lambda[(..., 2, 4, )] = x824
+        Lambda[(..., 2, 5, )] = x808
+        Lambda[(..., 3, 0, )] = x814
+        Lambda[(..., 3, 1, )] = x819
+        Lambda[(..., 3, 2, )] = x823
+        Lambda[(..., 3, 3, )] = x826
+        Lambda[(..., 3, 4, )] = x827
+        Lambda[(..., 3, 5, )] = x810
+        Lambda[(..., 4, 0, )] = x815
+        Lambda[(..., 4, 1, )] = x820
+        Lambda[(..., 4, 2, )] = x824
+        Lambda[(..., 4, 3, )] = x827
+        Lambda[(..., 4, 4, )] = x829
+        Lambda[(..., 4, 5, )] = x830
+        Lambda[(..., 5, 0, )] = x798
+        Lambda[(..., 5, 1, )] = x804
+        Lambda[(..., 5, 2, )] = x808
+        Lambda[(..., 5, 3, )] = x810
+        Lambda[(..., 5, 4, )] = x830
+        Lambda[(..., 5, 5, )] = x790
         mu = np.zeros(batch + (6,))
-        mu[(..., 0, )] = x728 * x796 + x727 * x813 + x726 * x812 + x723 * x809 + x724 * x810 + x725 * x811
-        mu[(..., 1, )] = x728 * x802 + x727 * x818 + x726 * x817 + x723 * x810 + x724 * x815 + x725 * x816
-        mu[(..., 2, )] = x728 * x806 + x727 * x822 + x726 * x821 + x723 * x811 + x724 * x816 + x725 * x820
-        mu[(..., 3, )] = x728 * x808 + x727 * x825 + x726 * x824 + x723 * x812 + x724 * x817 + x725 * x821
-        mu[(..., 4, )] = x728 * x828 + x727 * x827 + x726 * x825 + x723 * x813 + x724 * x818 + x725 * x822
-        mu[(..., 5, )] = x728 * x788 + x727 * x828 + x726 * x808 + x723 * x796 + x724 * x802 + x725 * x806
+        mu[(..., 0, )] = x730 * x798 + x729 * x815 + x728 * x814 + x725 * x811 + x726 * x812 + x727 * x813
+        mu[(..., 1, )] = x730 * x804 + x729 * x820 + x728 * x819 + x725 * x812 + x726 * x817 + x727 * x818
+        mu[(..., 2, )] = x730 * x808 + x729 * x824 + x728 * x823 + x725 * x813 + x726 * x818 + x727 * x822
+        mu[(..., 3, )] = x730 * x810 + x729 * x827 + x728 * x826 + x725 * x814 + x726 * x819 + x727 * x823
+        mu[(..., 4, )] = x730 * x830 + x729 * x829 + x728 * x827 + x725 * x815 + x726 * x820 + x727 * x824
+        mu[(..., 5, )] = x730 * x790 + x729 * x830 + x728 * x810 + x725 * x798 + x726 * x804 + x727 * x808
         p = np.zeros(batch + (6,))
-        p[(..., 0, )] = x729 * x809 + x730 * x810 + x731 * x811 + x732 * x812 + x733 * x813 + x734 * x796
-        p[(..., 1, )] = x729 * x810 + x730 * x815 + x731 * x816 + x732 * x817 + x733 * x818 + x734 * x802
-        p[(..., 2, )] = x729 * x811 + x730 * x816 + x731 * x820 + x732 * x821 + x733 * x822 + x734 * x806
-        p[(..., 3, )] = x729 * x812 + x730 * x817 + x731 * x821 + x732 * x824 + x733 * x825 + x734 * x808
-        p[(..., 4, )] = x729 * x813 + x730 * x818 + x731 * x822 + x732 * x825 + x733 * x827 + x734 * x828
-        p[(..., 5, )] = x729 * x796 + x730 * x802 + x731 * x806 + x732 * x808 + x733 * x828 + x734 * x788
+        p[(..., 0, )] = x731 * x811 + x732 * x812 + x733 * x813 + x734 * x814 + x735 * x815 + x736 * x798
+        p[(..., 1, )] = x731 * x812 + x732 * x817 + x733 * x818 + x734 * x819 + x735 * x820 + x736 * x804
+        p[(..., 2, )] = x731 * x813 + x732 * x818 + x733 * x822 + x734 * x823 + x735 * x824 + x736 * x808
+        p[(..., 3, )] = x731 * x814 + x732 * x819 + x733 * x823 + x734 * x826 + x735 * x827 + x736 * x810
+        p[(..., 4, )] = x731 * x815 + x732 * x820 + x733 * x824 + x734 * x827 + x735 * x829 + x736 * x830
+        p[(..., 5, )] = x731 * x798 + x732 * x804 + x733 * x808 + x734 * x810 + x735 * x830 + x736 * x790
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x787 / x722 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x784 / x720 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x780 / x717 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x774 / x713 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x766 / x708 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x702 / x702 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x593 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x590 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x586 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x580 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x572 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x562 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x295 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x724 * x789 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x724 * x786 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x724 * x782 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x714 * x776 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x714 * x768 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x714 * x702 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x593 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x590 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x586 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x580 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x572 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x562 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x295 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0

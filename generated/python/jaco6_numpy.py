@@ -15,7 +15,7 @@ TORQUE_LIMIT = np.array([40.0, 80.0, 40.0, 20.0, 20.0, 20.0])  # actuator limits
 STATUS = { "OK": 0, "E_SINGULAR": -1, "E_NOT_POSITIVE_DEFINITE": -2, "E_JOINT_LIMIT": -4, "E_INVALID_ARGUMENT": -9, "E_OVERFLOW": -10, "E_NOT_CONVERGED": -11 }
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace
 
 
 def _batch(name, value, size):
@@ -11001,8 +11001,9 @@ def task_space_inertia(q):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 6)
@@ -11314,138 +11315,139 @@ def task_space_inertia(q):
         x409 = x48 * x351 + x58 * x350 + x31 * x352 + x0 * (x353 - x354)
         x410 = x50 * x351 + x59 * x350 + x33 * x352 - x355
         x411 = x69 * x365 + x70 * x364 + x71 * x363 + x72 * x362 - x68 * x366
-        x412 = x1 * (x366 - x365) + x46 * x363 + x57 * x362 + x29 * x364
-        x413 = x48 * x363 + x58 * x362 + x31 * x364 + x0 * (x365 - x366)
-        x414 = x50 * x363 + x59 * x362 + x301 * x281 + x33 * x364 - x302 * x366 - x304 * x365 - x306 * x364 - x308 * x363 - x309 * x362
-        x415 = x1 * (x377 - x376) + x46 * x374 + x57 * x373 + x29 * x375
-        x416 = x48 * x374 + x58 * x373 + x31 * x375 + x0 * (x376 - x377)
-        x417 = x50 * x374 + x59 * x373 + x301 * x281 + x33 * x375 - x302 * x377 - x304 * x376 - x306 * x375 - x308 * x374 - x309 * x373
-        x418 = x48 * x385 + x58 * x384 + x31 * x386 - x0 * (x387 + x388)
-        x419 = x50 * x385 + x59 * x384 + x301 * x281 + x304 * x387 + x33 * x386 - x302 * x388 - x306 * x386 - x308 * x385 - x309 * x384
-        x420 = x50 * x396 + x59 * x395 + x301 * x295 + x33 * x397 - x302 * x399 - x304 * x398 - x306 * x397 - x308 * x396 - x309 * x395
-        x443 = 1.0 / x400
-        x444 = x401 * x443
-        x445 = x400 * x444
-        x446 = x402 * x443
+        x412 = 1.0 / (x400 + x411 + x406)
+        x413 = x1 * (x366 - x365) + x46 * x363 + x57 * x362 + x29 * x364
+        x414 = x48 * x363 + x58 * x362 + x31 * x364 + x0 * (x365 - x366)
+        x415 = x50 * x363 + x59 * x362 + x301 * x281 + x33 * x364 - x302 * x366 - x304 * x365 - x306 * x364 - x308 * x363 - x309 * x362
+        x416 = x1 * (x377 - x376) + x46 * x374 + x57 * x373 + x29 * x375
+        x417 = x48 * x374 + x58 * x373 + x31 * x375 + x0 * (x376 - x377)
+        x418 = x50 * x374 + x59 * x373 + x301 * x281 + x33 * x375 - x302 * x377 - x304 * x376 - x306 * x375 - x308 * x374 - x309 * x373
+        x419 = x48 * x385 + x58 * x384 + x31 * x386 - x0 * (x387 + x388)
+        x420 = x50 * x385 + x59 * x384 + x301 * x281 + x304 * x387 + x33 * x386 - x302 * x388 - x306 * x386 - x308 * x385 - x309 * x384
+        x421 = x50 * x396 + x59 * x395 + x301 * x295 + x33 * x397 - x302 * x399 - x304 * x398 - x306 * x397 - x308 * x396 - x309 * x395
+        x422 = 1.0 / (x416 + x419 + x421)
+        x445 = 1.0 / x400
+        x446 = x401 * x445
         x447 = x400 * x446
-        x448 = x403 * x443
+        x448 = x402 * x445
         x449 = x400 * x448
-        x450 = x404 * x443
-        x451 = x405 * x443
-        x452 = x406 - x400 * x444 * x444
-        x453 = 1.0 / x452
-        x454 = x453 * (x407 - x445 * x446)
-        x455 = x452 * x454
-        x456 = x453 * (x408 - x445 * x448)
-        x457 = x452 * x456
-        x458 = x453 * (x409 - x445 * x450)
-        x459 = x453 * (x410 - x445 * x451)
-        x460 = x411 - x400 * x446 * x446 - x452 * x454 * x454
-        x461 = 1.0 / x460
-        x462 = x461 * (x412 - x447 * x448 - x455 * x456)
-        x463 = x460 * x462
-        x464 = x461 * (x413 - x447 * x450 - x455 * x458)
-        x465 = x461 * (x414 - x447 * x451 - x455 * x459)
-        x466 = x415 - x400 * x448 * x448 - x452 * x456 * x456 - x460 * x462 * x462
-        x467 = 1.0 / x466
-        x468 = x467 * (x416 - x449 * x450 - x457 * x458 - x463 * x464)
-        x469 = x467 * (x417 - x449 * x451 - x457 * x459 - x463 * x465)
-        x470 = x418 - x400 * x450 * x450 - x452 * x458 * x458 - x460 * x464 * x464 - x466 * x468 * x468
-        x471 = 1.0 / x470
-        x472 = x471 * (x419 - x400 * x450 * x451 - x452 * x458 * x459 - x460 * x464 * x465 - x466 * x468 * x469)
-        x473 = x420 - x400 * x451 * x451 - x452 * x459 * x459 - x460 * x465 * x465 - x466 * x469 * x469 - x470 * x472 * x472
-        x474 = 1.0 / x473
-        x475 = x444 * x454 - x446
-        x476 = x475 * x461
-        x477 = x444 * x456 - x448 - x462 * x475
-        x478 = x477 * x467
-        x479 = x444 * x458 - x450 - x464 * x475 - x468 * x477
-        x480 = x479 * x471
-        x481 = x444 * x459 - x451 - x465 * x475 - x469 * x477 - x472 * x479
-        x482 = x481 * x474
-        x483 = x454 * x462 - x456
-        x484 = x483 * x467
-        x485 = x454 * x464 - x458 - x468 * x483
-        x486 = x485 * x471
-        x487 = x454 * x465 - x459 - x469 * x483 - x472 * x485
-        x488 = x487 * x474
-        x489 = x462 * x468 - x464
-        x490 = x489 * x471
-        x491 = x462 * x469 - x465 - x472 * x489
-        x492 = x491 * x474
-        x493 = x468 * x472 - x469
-        x494 = x493 * x474
-        x495 = x443 + x453 * x444 * x444 + x461 * x475 * x475 + x467 * x477 * x477 + x471 * x479 * x479 + x474 * x481 * x481
-        x496 = x478 * x483 + x480 * x485 + x482 * x487 - x476 * x454 - x444 * x453
-        x497 = x476 + x480 * x489 + x482 * x491 - x478 * x462
-        x498 = x478 + x482 * x493 - x480 * x468
-        x499 = x480 - x482 * x472
-        x501 = x453 + x461 * x454 * x454 + x467 * x483 * x483 + x471 * x485 * x485 + x474 * x487 * x487
-        x502 = x486 * x489 + x488 * x491 - x484 * x462 - x454 * x461
-        x503 = x484 + x488 * x493 - x486 * x468
-        x504 = x486 - x488 * x472
-        x506 = x461 + x467 * x462 * x462 + x471 * x489 * x489 + x474 * x491 * x491
-        x507 = x492 * x493 - x490 * x468 - x462 * x467
-        x508 = x490 - x492 * x472
-        x510 = x467 + x471 * x468 * x468 + x474 * x493 * x493
-        x511 = -(x494 * x472 + x468 * x471)
-        x513 = x471 + x474 * x472 * x472
-        x514 = -x472 * x474
+        x450 = x403 * x445
+        x451 = x400 * x450
+        x452 = x404 * x445
+        x453 = x405 * x445
+        x454 = x406 - x400 * x446 * x446
+        x455 = 1.0 / x454
+        x456 = x455 * (x407 - x447 * x448)
+        x457 = x454 * x456
+        x458 = x455 * (x408 - x447 * x450)
+        x459 = x454 * x458
+        x460 = x455 * (x409 - x447 * x452)
+        x461 = x455 * (x410 - x447 * x453)
+        x462 = x411 - x400 * x448 * x448 - x454 * x456 * x456
+        x463 = 1.0 / x462
+        x464 = x463 * (x413 - x449 * x450 - x457 * x458)
+        x465 = x462 * x464
+        x466 = x463 * (x414 - x449 * x452 - x457 * x460)
+        x467 = x463 * (x415 - x449 * x453 - x457 * x461)
+        x468 = x416 - x400 * x450 * x450 - x454 * x458 * x458 - x462 * x464 * x464
+        x469 = 1.0 / x468
+        x470 = x469 * (x417 - x451 * x452 - x459 * x460 - x465 * x466)
+        x471 = x469 * (x418 - x451 * x453 - x459 * x461 - x465 * x467)
+        x472 = x419 - x400 * x452 * x452 - x454 * x460 * x460 - x462 * x466 * x466 - x468 * x470 * x470
+        x473 = 1.0 / x472
+        x474 = x473 * (x420 - x400 * x452 * x453 - x454 * x460 * x461 - x462 * x466 * x467 - x468 * x470 * x471)
+        x475 = x421 - x400 * x453 * x453 - x454 * x461 * x461 - x462 * x467 * x467 - x468 * x471 * x471 - x472 * x474 * x474
+        x476 = 1.0 / x475
+        x477 = x446 * x456 - x448
+        x478 = x477 * x463
+        x479 = x446 * x458 - x450 - x464 * x477
+        x480 = x479 * x469
+        x481 = x446 * x460 - x452 - x466 * x477 - x470 * x479
+        x482 = x481 * x473
+        x483 = x446 * x461 - x453 - x467 * x477 - x471 * x479 - x474 * x481
+        x484 = x483 * x476
+        x485 = x456 * x464 - x458
+        x486 = x485 * x469
+        x487 = x456 * x466 - x460 - x470 * x485
+        x488 = x487 * x473
+        x489 = x456 * x467 - x461 - x471 * x485 - x474 * x487
+        x490 = x489 * x476
+        x491 = x464 * x470 - x466
+        x492 = x491 * x473
+        x493 = x464 * x471 - x467 - x474 * x491
+        x494 = x493 * x476
+        x495 = x470 * x474 - x471
+        x496 = x495 * x476
+        x497 = x445 + x455 * x446 * x446 + x463 * x477 * x477 + x469 * x479 * x479 + x473 * x481 * x481 + x476 * x483 * x483
+        x498 = x480 * x485 + x482 * x487 + x484 * x489 - x478 * x456 - x446 * x455
+        x499 = x478 + x482 * x491 + x484 * x493 - x480 * x464
+        x500 = x480 + x484 * x495 - x482 * x470
+        x501 = x482 - x484 * x474
+        x503 = x455 + x463 * x456 * x456 + x469 * x485 * x485 + x473 * x487 * x487 + x476 * x489 * x489
+        x504 = x488 * x491 + x490 * x493 - x486 * x464 - x456 * x463
+        x505 = x486 + x490 * x495 - x488 * x470
+        x506 = x488 - x490 * x474
+        x508 = x463 + x469 * x464 * x464 + x473 * x491 * x491 + x476 * x493 * x493
+        x509 = x494 * x495 - x492 * x470 - x464 * x469
+        x510 = x492 - x494 * x474
+        x512 = x469 + x473 * x470 * x470 + x476 * x495 * x495
+        x513 = -(x496 * x474 + x470 * x473)
+        x515 = x473 + x476 * x474 * x474
+        x516 = -x474 * x476
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x495
-        Lambda[(..., 0, 1, )] = x496
-        Lambda[(..., 0, 2, )] = x497
-        Lambda[(..., 0, 3, )] = x498
-        Lambda[(..., 0, 4, )] = x499
-        Lambda[(..., 0, 5, )] = x482
-        Lambda[(..., 1, 0, )] = x496
-        Lambda[(..., 1, 1, )] = x501
-        Lambda[(..., 1, 2, )] = x502
-        Lambda[(..., 1, 3, )] = x503
-        Lambda[(..., 1, 4, )] = x504
-        Lambda[(..., 1, 5, )] = x488
-        Lambda[(..., 2, 0, )] = x497
-        Lambda[(..., 2, 1, )] = x502
-        Lambda[(..., 2, 2, )] = x506
-        Lambda[(..., 2, 3, )] = x507
-        Lambda[(..., 2, 4, )] = x508
-        Lambda[(..., 2, 5, )] = x492
-        Lambda[(..., 3, 0, )] = x498
-        Lambda[(..., 3, 1, )] = x503
-        Lambda[(..., 3, 2, )] = x507
-        Lambda[(..., 3, 3, )] = x510
-        Lambda[(..., 3, 4, )] = x511
-        Lambda[(..., 3, 5, )] = x494
-        Lambda[(..., 4, 0, )] = x499
-        Lambda[(..., 4, 1, )] = x504
-        Lambda[(..., 4, 2, )] = x508
-        Lambda[(..., 4, 3, )] = x511
-        Lambda[(..., 4, 4, )] = x513
-        Lambda[(..., 4, 5, )] = x514
-        Lambda[(..., 5, 0, )] = x482
-        Lambda[(..., 5, 1, )] = x488
-        Lambda[(..., 5, 2, )] = x492
-        Lambda[(..., 5, 3, )] = x494
-        Lambda[(..., 5, 4, )] = x514
-        Lambda[(..., 5, 5, )] = x474
+        Lambda[(..., 0, 0, )] = x497
+        Lambda[(..., 0, 1, )] = x498
+        Lambda[(..., 0, 2, )] = x499
+        Lambda[(..., 0, 3, )] = x500
+        Lambda[(..., 0, 4, )] = x501
+        Lambda[(..., 0, 5, )] = x484
+        Lambda[(..., 1, 0, )] = x498
+        Lambda[(..., 1, 1, )] = x503
+        Lambda[(..., 1, 2, )] = x504
+        Lambda[(..., 1, 3, )] = x505
+        Lambda[(..., 1, 4, )] = x506
+        Lambda[(..., 1, 5, )] = x490
+        Lambda[(..., 2, 0, )] = x499
+        Lambda[(..., 2, 1, )] = x504
+        Lambda[(..., 2, 2, )] = x508
+        Lambda[(..., 2, 3, )] = x509
+        Lambda[(..., 2, 4, )] = x510
+        Lambda[(..., 2, 5, )] = x494
+        Lambda[(..., 3, 0, )] = x500
+        Lambda[(..., 3, 1, )] = x505
+        Lambda[(..., 3, 2, )] = x509
+        Lambda[(..., 3, 3, )] = x512
+        Lambda[(..., 3, 4, )] = x513
+        Lambda[(..., 3, 5, )] = x496
+        Lambda[(..., 4, 0, )] = x501
+        Lambda[(..., 4, 1, )] = x506
+        Lambda[(..., 4, 2, )] = x510
+        Lambda[(..., 4, 3, )] = x513
+        Lambda[(..., 4, 4, )] = x515
+        Lambda[(..., 4, 5, )] = x516
+        Lambda[(..., 5, 0, )] = x484
+        Lambda[(..., 5, 1, )] = x490
+        Lambda[(..., 5, 2, )] = x494
+        Lambda[(..., 5, 3, )] = x496
+        Lambda[(..., 5, 4, )] = x516
+        Lambda[(..., 5, 5, )] = x476
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x473 / x420 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x470 / x418 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x466 / x415 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x460 / x411 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x452 / x406 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x400 / x400 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x331 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x328 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x324 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x318 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x310 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x204 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x422 * x475 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x422 * x472 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x422 * x468 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x412 * x462 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x412 * x454 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x412 * x400 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x331 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x328 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x324 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x318 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x310 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x204 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -11458,8 +11460,9 @@ def task_space_dynamics(q, qd):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -11796,46 +11799,48 @@ def task_space_dynamics(q, qd):
         x710 = x112 * x628 + x123 * x627 + x0 * (x630 - x631) - x89 * x629
         x711 = x632 + x115 * x628 + x124 * x627 + x93 * x629
         x712 = x134 * x643 + x137 * x641 + x138 * x640 + x139 * x639 - x136 * x642
-        x713 = x1 * (x643 - x642) + x109 * x640 + x122 * x639 - x85 * x641
-        x714 = x112 * x640 + x123 * x639 + x0 * (x642 - x643) - x89 * x641
-        x715 = x115 * x640 + x124 * x639 + x93 * x641 + x578 * x549 - x586 * x639 - x585 * x640 - x583 * x641 - x581 * x642 - x579 * x643
-        x716 = x1 * (x654 - x653) + x109 * x651 + x122 * x650 - x85 * x652
-        x717 = x112 * x651 + x123 * x650 + x0 * (x653 - x654) - x89 * x652
-        x718 = x115 * x651 + x124 * x650 + x93 * x652 + x578 * x549 - x586 * x650 - x585 * x651 - x583 * x652 - x581 * x653 - x579 * x654
-        x719 = x112 * x662 + x123 * x661 - x0 * (x664 + x665) - x89 * x663
-        x720 = x115 * x662 + x124 * x661 + x93 * x663 + x578 * x549 + x581 * x664 - x586 * x661 - x585 * x662 - x583 * x663 - x579 * x665
-        x721 = x115 * x673 + x124 * x672 + x93 * x674 + x578 * x563 - x586 * x672 - x585 * x673 - x583 * x674 - x581 * x675 - x579 * x676
-        x756 = 1.0 / x701
-        x757 = x702 * x756
-        x758 = x701 * x757
-        x759 = x703 * x756
+        x713 = 1.0 / (x701 + x712 + x707)
+        x714 = x1 * (x643 - x642) + x109 * x640 + x122 * x639 - x85 * x641
+        x715 = x112 * x640 + x123 * x639 + x0 * (x642 - x643) - x89 * x641
+        x716 = x115 * x640 + x124 * x639 + x93 * x641 + x578 * x549 - x586 * x639 - x585 * x640 - x583 * x641 - x581 * x642 - x579 * x643
+        x717 = x1 * (x654 - x653) + x109 * x651 + x122 * x650 - x85 * x652
+        x718 = x112 * x651 + x123 * x650 + x0 * (x653 - x654) - x89 * x652
+        x719 = x115 * x651 + x124 * x650 + x93 * x652 + x578 * x549 - x586 * x650 - x585 * x651 - x583 * x652 - x581 * x653 - x579 * x654
+        x720 = x112 * x662 + x123 * x661 - x0 * (x664 + x665) - x89 * x663
+        x721 = x115 * x662 + x124 * x661 + x93 * x663 + x578 * x549 + x581 * x664 - x586 * x661 - x585 * x662 - x583 * x663 - x579 * x665
+        x722 = x115 * x673 + x124 * x672 + x93 * x674 + x578 * x563 - x586 * x672 - x585 * x673 - x583 * x674 - x581 * x675 - x579 * x676
+        x723 = 1.0 / (x717 + x720 + x722)
+        x758 = 1.0 / x701
+        x759 = x702 * x758
         x760 = x701 * x759
-        x761 = x704 * x756
+        x761 = x703 * x758
         x762 = x701 * x761
-        x763 = x705 * x756
-        x764 = x706 * x756
-        x765 = x707 - x701 * x757 * x757
-        x766 = 1.0 / x765
-        x767 = x766 * (x708 - x758 * x759)
-        x768 = x765 * x767
-        x769 = x766 * (x709 - x758 * x761)
-        x770 = x765 * x769
-        x771 = x766 * (x710 - x758 * x763)
-        x772 = x766 * (x711 - x758 * x764)
-        x773 = x712 - x701 * x759 * x759 - x765 * x767 * x767
-        x774 = 1.0 / x773
-        x775 = x774 * (x713 - x760 * x761 - x768 * x769)
-        x776 = x773 * x775
-        x777 = x774 * (x714 - x760 * x763 - x768 * x771)
-        x778 = x774 * (x715 - x760 * x764 - x768 * x772)
-        x779 = x716 - x701 * x761 * x761 - x765 * x769 * x769 - x773 * x775 * x775
-        x780 = 1.0 / x779
-        x781 = x780 * (x717 - x762 * x763 - x770 * x771 - x776 * x777)
-        x782 = x780 * (x718 - x762 * x764 - x770 * x772 - x776 * x778)
-        x783 = x719 - x701 * x763 * x763 - x765 * x771 * x771 - x773 * x777 * x777 - x779 * x781 * x781
-        x784 = 1.0 / x783
-        x785 = x784 * (x720 - x701 * x763 * x764 - x765 * x771 * x772 - x773 * x777 * x778 - x779 * x781 * x782)
-        x786 = x721 - x701 * x764 * x764 - x765 * x772 * x772 - x773 * x778 * x778 - x779 * x782 * x782 - x783 * x785 * x785
+        x763 = x704 * x758
+        x764 = x701 * x763
+        x765 = x705 * x758
+        x766 = x706 * x758
+        x767 = x707 - x701 * x759 * x759
+        x768 = 1.0 / x767
+        x769 = x768 * (x708 - x760 * x761)
+        x770 = x767 * x769
+        x771 = x768 * (x709 - x760 * x763)
+        x772 = x767 * x771
+        x773 = x768 * (x710 - x760 * x765)
+        x774 = x768 * (x711 - x760 * x766)
+        x775 = x712 - x701 * x761 * x761 - x767 * x769 * x769
+        x776 = 1.0 / x775
+        x777 = x776 * (x714 - x762 * x763 - x770 * x771)
+        x778 = x775 * x777
+        x779 = x776 * (x715 - x762 * x765 - x770 * x773)
+        x780 = x776 * (x716 - x762 * x766 - x770 * x774)
+        x781 = x717 - x701 * x763 * x763 - x767 * x771 * x771 - x775 * x777 * x777
+        x782 = 1.0 / x781
+        x783 = x782 * (x718 - x764 * x765 - x772 * x773 - x778 * x779)
+        x784 = x782 * (x719 - x764 * x766 - x772 * x774 - x778 * x780)
+        x785 = x720 - x701 * x765 * x765 - x767 * x773 * x773 - x775 * x779 * x779 - x781 * x783 * x783
+        x786 = 1.0 / x785
+        x787 = x786 * (x721 - x701 * x765 * x766 - x767 * x773 * x774 - x775 * x779 * x780 - x781 * x783 * x784)
+        x788 = x722 - x701 * x766 * x766 - x767 * x774 * x774 - x775 * x780 * x780 - x781 * x784 * x784 - x785 * x787 * x787
         x27 = x1 * qd[..., 0]
         x28 = x0 * qd[..., 0]
         x29 = x2 * qd[..., 1]
@@ -12081,124 +12086,123 @@ def task_space_dynamics(q, qd):
         x698 = x596 * x691 - x597 * x697 - x599 * x696 - x600 * x695
         x699 = x589 * x698 + x594 * x695 - x588 * x690 - x591 * x697 - x593 * x696
         x700 = x578 * x549 - x586 * x695 - x585 * x696 - x583 * x697 - x581 * x698 - x579 * x699
-        x722 = x147 * x684 + x149 * x683 + x369 * qd[..., 0] + x141 * x27 * qd[..., 1] + qd[..., 3] * (x131 * x338 + x143 * x336 + x370 * x93 + x374 * x89) + x0 * (x373 * qd[..., 1] - x374 * qd[..., 2]) + x142 * x687 - x144 * x686 - x143 * x323 - x145 * x685 - x130 * x688 - qd[..., 4] * (x146 * x353 + x375 * x112 - x132 * x355 - x371 * x115) - qd[..., 5] * (x148 * x363 + x376 * x123 - x133 * x364 - x372 * x124)
-        x723 = x1 * (x373 * qd[..., 1] - x374 * qd[..., 2]) + x150 * x687 + x152 * x685 + x153 * x684 + x154 * x683 + x125 * x688 - x28 * (x141 * qd[..., 1] - x143 * qd[..., 2]) - x151 * x686 - x365 * qd[..., 0] - qd[..., 3] * (x374 * x85 + x366 * x93 + x143 * x334 + x126 * x338) - qd[..., 4] * (x127 * x355 + x367 * x115 - x146 * x351 - x375 * x109) - qd[..., 5] * (x128 * x364 + x368 * x124 - x148 * x362 - x376 * x122)
-        x724 = x134 * x687 + x137 * x685 + x138 * x684 + x139 * x683 + qd[..., 2] * (x1 * (x369 - x328) + x28 * x135 + x0 * (x325 + x365) - x129 * x27) - x136 * x686 - qd[..., 1] * (x1 * x369 + x28 * x130 + x365 * x0 - x27 * x125) - qd[..., 3] * (x366 * x89 + x131 * x334 - x126 * x336 - x370 * x85) - qd[..., 4] * (x132 * x351 + x371 * x109 - x127 * x353 - x367 * x112) - qd[..., 5] * (x133 * x362 + x372 * x122 - x128 * x363 - x368 * x123)
-        x725 = x1 * (x687 - x686) + x28 * (qd[..., 2] - qd[..., 1]) + x109 * x684 + x122 * x683 - x334 * qd[..., 3] - x362 * qd[..., 5] - x351 * qd[..., 4] - x85 * x685
-        x726 = x112 * x684 + x123 * x683 + x323 + x0 * (x686 - x687) - x336 * qd[..., 3] - x27 * qd[..., 1] - x363 * qd[..., 5] - x353 * qd[..., 4] - x89 * x685
-        x727 = x688 + x115 * x684 + x124 * x683 + x93 * x685 - x338 * qd[..., 3] - x364 * qd[..., 5] - x355 * qd[..., 4]
-        x728 = x147 * x696 + x149 * x695 + x142 * x699 - x144 * x698 - x145 * x697 - x130 * x700
-        x729 = x150 * x699 + x152 * x697 + x153 * x696 + x154 * x695 + x125 * x700 - x151 * x698
-        x730 = x134 * x699 + x137 * x697 + x138 * x696 + x139 * x695 - x136 * x698
-        x731 = x1 * (x699 - x698) + x109 * x696 + x122 * x695 - x85 * x697
-        x732 = x112 * x696 + x123 * x695 + x0 * (x698 - x699) - x89 * x697
-        x733 = x700 + x115 * x696 + x124 * x695 + x93 * x697
-        x787 = 1.0 / x786
-        x788 = x757 * x767 - x759
-        x789 = x788 * x774
-        x790 = x757 * x769 - x761 - x775 * x788
-        x791 = x790 * x780
-        x792 = x757 * x771 - x763 - x777 * x788 - x781 * x790
-        x793 = x792 * x784
-        x794 = x757 * x772 - x764 - x778 * x788 - x782 * x790 - x785 * x792
-        x795 = x794 * x787
-        x796 = x767 * x775 - x769
-        x797 = x796 * x780
-        x798 = x767 * x777 - x771 - x781 * x796
-        x799 = x798 * x784
-        x800 = x767 * x778 - x772 - x782 * x796 - x785 * x798
-        x801 = x800 * x787
-        x802 = x775 * x781 - x777
-        x803 = x802 * x784
-        x804 = x775 * x782 - x778 - x785 * x802
-        x805 = x804 * x787
-        x806 = x781 * x785 - x782
-        x807 = x806 * x787
-        x808 = x756 + x766 * x757 * x757 + x774 * x788 * x788 + x780 * x790 * x790 + x784 * x792 * x792 + x787 * x794 * x794
-        x809 = x791 * x796 + x793 * x798 + x795 * x800 - x789 * x767 - x757 * x766
-        x810 = x789 + x793 * x802 + x795 * x804 - x791 * x775
-        x811 = x791 + x795 * x806 - x793 * x781
-        x812 = x793 - x795 * x785
-        x814 = x766 + x774 * x767 * x767 + x780 * x796 * x796 + x784 * x798 * x798 + x787 * x800 * x800
-        x815 = x799 * x802 + x801 * x804 - x797 * x775 - x767 * x774
-        x816 = x797 + x801 * x806 - x799 * x781
-        x817 = x799 - x801 * x785
-        x819 = x774 + x780 * x775 * x775 + x784 * x802 * x802 + x787 * x804 * x804
-        x820 = x805 * x806 - x803 * x781 - x775 * x780
-        x821 = x803 - x805 * x785
-        x823 = x780 + x784 * x781 * x781 + x787 * x806 * x806
-        x824 = -(x807 * x785 + x781 * x784)
-        x826 = x784 + x787 * x785 * x785
-        x827 = -x785 * x787
+        x724 = x147 * x684 + x149 * x683 + x369 * qd[..., 0] + x141 * x27 * qd[..., 1] + qd[..., 3] * (x131 * x338 + x143 * x336 + x370 * x93 + x374 * x89) + x0 * (x373 * qd[..., 1] - x374 * qd[..., 2]) + x142 * x687 - x144 * x686 - x143 * x323 - x145 * x685 - x130 * x688 - qd[..., 4] * (x146 * x353 + x375 * x112 - x132 * x355 - x371 * x115) - qd[..., 5] * (x148 * x363 + x376 * x123 - x133 * x364 - x372 * x124)
+        x725 = x1 * (x373 * qd[..., 1] - x374 * qd[..., 2]) + x150 * x687 + x152 * x685 + x153 * x684 + x154 * x683 + x125 * x688 - x28 * (x141 * qd[..., 1] - x143 * qd[..., 2]) - x151 * x686 - x365 * qd[..., 0] - qd[..., 3] * (x374 * x85 + x366 * x93 + x143 * x334 + x126 * x338) - qd[..., 4] * (x127 * x355 + x367 * x115 - x146 * x351 - x375 * x109) - qd[..., 5] * (x128 * x364 + x368 * x124 - x148 * x362 - x376 * x122)
+        x726 = x134 * x687 + x137 * x685 + x138 * x684 + x139 * x683 + qd[..., 2] * (x1 * (x369 - x328) + x28 * x135 + x0 * (x325 + x365) - x129 * x27) - x136 * x686 - qd[..., 1] * (x1 * x369 + x28 * x130 + x365 * x0 - x27 * x125) - qd[..., 3] * (x366 * x89 + x131 * x334 - x126 * x336 - x370 * x85) - qd[..., 4] * (x132 * x351 + x371 * x109 - x127 * x353 - x367 * x112) - qd[..., 5] * (x133 * x362 + x372 * x122 - x128 * x363 - x368 * x123)
+        x727 = x1 * (x687 - x686) + x28 * (qd[..., 2] - qd[..., 1]) + x109 * x684 + x122 * x683 - x334 * qd[..., 3] - x362 * qd[..., 5] - x351 * qd[..., 4] - x85 * x685
+        x728 = x112 * x684 + x123 * x683 + x323 + x0 * (x686 - x687) - x336 * qd[..., 3] - x27 * qd[..., 1] - x363 * qd[..., 5] - x353 * qd[..., 4] - x89 * x685
+        x729 = x688 + x115 * x684 + x124 * x683 + x93 * x685 - x338 * qd[..., 3] - x364 * qd[..., 5] - x355 * qd[..., 4]
+        x730 = x147 * x696 + x149 * x695 + x142 * x699 - x144 * x698 - x145 * x697 - x130 * x700
+        x731 = x150 * x699 + x152 * x697 + x153 * x696 + x154 * x695 + x125 * x700 - x151 * x698
+        x732 = x134 * x699 + x137 * x697 + x138 * x696 + x139 * x695 - x136 * x698
+        x733 = x1 * (x699 - x698) + x109 * x696 + x122 * x695 - x85 * x697
+        x734 = x112 * x696 + x123 * x695 + x0 * (x698 - x699) - x89 * x697
+        x735 = x700 + x115 * x696 + x124 * x695 + x93 * x697
+        x789 = 1.0 / x788
+        x790 = x759 * x769 - x761
+        x791 = x790 * x776
+        x792 = x759 * x771 - x763 - x777 * x790
+        x793 = x792 * x782
+        x794 = x759 * x773 - x765 - x779 * x790 - x783 * x792
+        x795 = x794 * x786
+        x796 = x759 * x774 - x766 - x780 * x790 - x784 * x792 - x787 * x794
+        x797 = x796 * x789
+        x798 = x769 * x777 - x771
+        x799 = x798 * x782
+        x800 = x769 * x779 - x773 - x783 * x798
+        x801 = x800 * x786
+        x802 = x769 * x780 - x774 - x784 * x798 - x787 * x800
+        x803 = x802 * x789
+        x804 = x777 * x783 - x779
+        x805 = x804 * x786
+        x806 = x777 * x784 - x780 - x787 * x804
+        x807 = x806 * x789
+        x808 = x783 * x787 - x784
+        x809 = x808 * x789
+        x810 = x758 + x768 * x759 * x759 + x776 * x790 * x790 + x782 * x792 * x792 + x786 * x794 * x794 + x789 * x796 * x796
+        x811 = x793 * x798 + x795 * x800 + x797 * x802 - x791 * x769 - x759 * x768
+        x812 = x791 + x795 * x804 + x797 * x806 - x793 * x777
+        x813 = x793 + x797 * x808 - x795 * x783
+        x814 = x795 - x797 * x787
+        x816 = x768 + x776 * x769 * x769 + x782 * x798 * x798 + x786 * x800 * x800 + x789 * x802 * x802
+        x817 = x801 * x804 + x803 * x806 - x799 * x777 - x769 * x776
+        x818 = x799 + x803 * x808 - x801 * x783
+        x819 = x801 - x803 * x787
+        x821 = x776 + x782 * x777 * x777 + x786 * x804 * x804 + x789 * x806 * x806
+        x822 = x807 * x808 - x805 * x783 - x777 * x782
+        x823 = x805 - x807 * x787
+        x825 = x782 + x786 * x783 * x783 + x789 * x808 * x808
+        x826 = -(x809 * x787 + x783 * x786)
+        x828 = x786 + x789 * x787 * x787
+        x829 = -x787 * x789
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x808
-        Lambda[(..., 0, 1, )] = x809
-        Lambda[(..., 0, 2, )] = x810
-        Lambda[(..., 0, 3, )] = x811
-        Lambda[(..., 0, 4, )] = x812
-        Lambda[(..., 0, 5, )] = x795
-        Lambda[(..., 1, 0, )] = x809
-        Lambda[(..., 1, 1, )] = x814
-        Lambda[(..., 1, 2, )] = x815
-        Lambda[(..., 1, 3, )] = x816
-        Lambda[(..., 1, 4, )] = x817
-        Lambda[(..., 1, 5, )] = x801
-        Lambda[(..., 2, 0, )] = x810
-        Lambda[(..., 2, 1, )] = x815
-        Lambda[(..., 2, 2, )] = x819
-        Lambda[(..., 2, 3, )] = x820
-        Lambda[(..., 2, 4, )] = x821
-        Lambda[(..., 2, 5, )] = x805
-        Lambda[(..., 3, 0, )] = x811
-        Lambda[(..., 3, 1, )] = x816
-        Lambda[(..., 3, 2, )] = x820
-        Lambda[(..., 3, 3, )] = x823
-        Lambda[(..., 3, 4, )] = x824
-        Lambda[(..., 3, 5, )] = x807
-        Lambda[(..., 4, 0, )] = x812
-        Lambda[(..., 4, 1, )] = x817
-        Lambda[(..., 4, 2, )] = x821
-        Lambda[(..., 4, 3, )] = x824
-        Lambda[(..., 4, 4, )] = x826
-        Lambda[(..., 4, 5, )] = x827
-        Lambda[(..., 5, 0, )] = x795
-        Lambda[(..., 5, 1, )] = x801
-        Lambda[(..., 5, 2, )] = x805
-        Lambda[(..., 5, 3, )] = x807
-        Lambda[(..., 5, 4, )] = x827
-        Lambda[(..., 5, 5, )] = x787
+        Lambda[(..., 0, 0, )] = x810
+        Lambda[(..., 0, 1, )] = x811
+        Lambda[(..., 0, 2, )] = x812
+        Lambda[(..., 0, 3, )] = x813
+        Lambda[(..., 0, 4, )] = x814
+        Lambda[(..., 0, 5, )] = x797
+        Lambda[(..., 1, 0, )] = x811
+        Lambda[(..., 1, 1, )] = x816
+        Lambda[(..., 1, 2, )] = x817
+        Lambda[(..., 1, 3, )] = x818
+        Lambda[(..., 1, 4, )] = x819
+        Lambda[(..., 1, 5, )] = x803
+        Lambda[(..., 2, 0, )] = x812
+        Lambda[(..., 2, 1, )] = x817
+        Lambda[(..., 2, 2, )] = x821
+        Lambda[(..., 2, 3, )] = x822
+        Lambda[(..., 2, 4, )] = x823
+        Lambda[(..., 2, 5, )] = x807
+        Lambda[(..., 3, 0, )] = x813
+        Lambda[(..., 3, 1, )] = x818
+        Lambda[(..., 3, 2, )] = x822
+        Lambda[(..., 3, 3, )] = x825
+        Lambda[(..., 3, 4, )] = x826
+        Lambda[(..., 3, 5, )] = x809
+        Lambda[(..., 4, 0, )] = x814
+        Lambda[(..., 4, 1, )] = x819
+        Lambda[(..., 4, 2, )] = x823
+        Lambda[(..., 4, 3, )] = x826
+        Lambda[(..., 4, 4, )] = x828
+        Lambda[(..., 4, 5, )] = x829
+        Lambda[(..., 5, 0, )] = x797
+        Lambda[(..., 5, 1, )] = x803
+        Lambda[(..., 5, 2, )] = x807
+        Lambda[(..., 5, 3, )] = x809
+        Lambda[(..., 5, 4, )] = x829
+        Lambda[(..., 5, 5, )] = x789
         mu = np.zeros(batch + (6,))
-        mu[(..., 0, )] = x727 * x795 + x725 * x811 + x726 * x812 + x722 * x808 + x723 * x809 + x724 * x810
-        mu[(..., 1, )] = x727 * x801 + x725 * x816 + x726 * x817 + x722 * x809 + x723 * x814 + x724 * x815
-        mu[(..., 2, )] = x727 * x805 + x725 * x820 + x726 * x821 + x722 * x810 + x723 * x815 + x724 * x819
-        mu[(..., 3, )] = x727 * x807 + x725 * x823 + x726 * x824 + x722 * x811 + x723 * x816 + x724 * x820
-        mu[(..., 4, )] = x727 * x827 + x725 * x824 + x726 * x826 + x722 * x812 + x723 * x817 + x724 * x821
-        mu[(..., 5, )] = x727 * x787 + x725 * x807 + x726 * x827 + x722 * x795 + x723 * x801 + x724 * x805
+        mu[(..., 0, )] = x729 * x797 + x727 * x813 + x728 * x814 + x724 * x810 + x725 * x811 + x726 * x812
+        mu[(..., 1, )] = x729 * x803 + x727 * x818 + x728 * x819 + x724 * x811 + x725 * x816 + x726 * x817
+        mu[(..., 2, )] = x729 * x807 + x727 * x822 + x728 * x823 + x724 * x812 + x725 * x817 + x726 * x821
+        mu[(..., 3, )] = x729 * x809 + x727 * x825 + x728 * x826 + x724 * x813 + x725 * x818 + x726 * x822
+        mu[(..., 4, )] = x729 * x829 + x727 * x826 + x728 * x828 + x724 * x814 + x725 * x819 + x726 * x823
+        mu[(..., 5, )] = x729 * x789 + x727 * x809 + x728 * x829 + x724 * x797 + x725 * x803 + x726 * x807
         p = np.zeros(batch + (6,))
-        p[(..., 0, )] = x728 * x808 + x729 * x809 + x730 * x810 + x731 * x811 + x732 * x812 + x733 * x795
-        p[(..., 1, )] = x728 * x809 + x729 * x814 + x730 * x815 + x731 * x816 + x732 * x817 + x733 * x801
-        p[(..., 2, )] = x728 * x810 + x729 * x815 + x730 * x819 + x731 * x820 + x732 * x821 + x733 * x805
-        p[(..., 3, )] = x728 * x811 + x729 * x816 + x730 * x820 + x731 * x823 + x732 * x824 + x733 * x807
-        p[(..., 4, )] = x728 * x812 + x729 * x817 + x730 * x821 + x731 * x824 + x732 * x826 + x733 * x827
-        p[(..., 5, )] = x728 * x795 + x729 * x801 + x730 * x805 + x731 * x807 + x732 * x827 + x733 * x787
+        p[(..., 0, )] = x730 * x810 + x731 * x811 + x732 * x812 + x733 * x813 + x734 * x814 + x735 * x797
+        p[(..., 1, )] = x730 * x811 + x731 * x816 + x732 * x817 + x733 * x818 + x734 * x819 + x735 * x803
+        p[(..., 2, )] = x730 * x812 + x731 * x817 + x732 * x821 + x733 * x822 + x734 * x823 + x735 * x807
+        p[(..., 3, )] = x730 * x813 + x731 * x818 + x732 * x822 + x733 * x825 + x734 * x826 + x735 * x809
+        p[(..., 4, )] = x730 * x814 + x731 * x819 + x732 * x823 + x733 * x826 + x734 * x828 + x735 * x829
+        p[(..., 5, )] = x730 * x797 + x731 * x803 + x732 * x807 + x733 * x809 + x734 * x829 + x735 * x789
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x786 / x721 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x783 / x719 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x779 / x716 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x773 / x712 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x765 / x707 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x701 / x701 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x608 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x605 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x601 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x595 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x587 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x273 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x723 * x788 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x723 * x785 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x723 * x781 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x713 * x775 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x713 * x767 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x713 * x701 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x608 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x605 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x601 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x595 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x587 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x273 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0

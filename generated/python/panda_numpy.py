@@ -18,7 +18,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace
 
 
 def _batch(name, value, size):
@@ -15196,8 +15196,9 @@ def task_space_inertia(q):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 7)
@@ -15568,139 +15569,140 @@ def task_space_inertia(q):
         x487 = x17 * x424 + x20 * x423 + x25 * x422 + x29 * x421 + x58 * x420 + x33 * x419
         x488 = x425 + x44 * x421 + x59 * x420 + x47 * x419 + x16 * x423 - x41 * x422
         x489 = x87 * x437 + x88 * x436 + x89 * x435 + x90 * x434 + x91 * x433 + x86 * x438
-        x490 = x64 * x437 + x67 * x436 + x70 * x435 + x82 * x434 + x73 * x433 + x19 * x438
-        x491 = x20 * x437 + x25 * x436 + x29 * x435 + x58 * x434 + x33 * x433 - x17 * x438
-        x492 = x44 * x435 + x59 * x434 + x47 * x433 + x16 * x437 + x355 * x328 - x365 * x433 - x364 * x434 - x362 * x435 - x360 * x436 - x358 * x437 - x356 * x438 - x41 * x436
-        x493 = x64 * x450 + x67 * x449 + x70 * x448 + x82 * x447 + x73 * x446 + x19 * x451
-        x494 = x20 * x450 + x25 * x449 + x29 * x448 + x58 * x447 + x33 * x446 - x17 * x451
-        x495 = x44 * x448 + x59 * x447 + x47 * x446 + x16 * x450 + x355 * x328 - x365 * x446 - x364 * x447 - x362 * x448 - x360 * x449 - x358 * x450 - x356 * x451 - x41 * x449
-        x496 = x17 * x464 + x20 * x463 + x25 * x462 + x29 * x461 + x58 * x460 + x33 * x459
-        x497 = x44 * x461 + x59 * x460 + x47 * x459 + x16 * x463 + x355 * x328 + x356 * x464 - x365 * x459 - x364 * x460 - x362 * x461 - x360 * x462 - x358 * x463 - x41 * x462
-        x498 = x44 * x474 + x59 * x473 + x47 * x472 + x16 * x476 + x355 * x348 + x356 * x477 - x365 * x472 - x364 * x473 - x362 * x474 - x360 * x475 - x358 * x476 - x41 * x475
-        x521 = 1.0 / x478
-        x522 = x479 * x521
-        x523 = x478 * x522
-        x524 = x480 * x521
+        x490 = 1.0 / (x478 + x489 + x484)
+        x491 = x64 * x437 + x67 * x436 + x70 * x435 + x82 * x434 + x73 * x433 + x19 * x438
+        x492 = x20 * x437 + x25 * x436 + x29 * x435 + x58 * x434 + x33 * x433 - x17 * x438
+        x493 = x44 * x435 + x59 * x434 + x47 * x433 + x16 * x437 + x355 * x328 - x365 * x433 - x364 * x434 - x362 * x435 - x360 * x436 - x358 * x437 - x356 * x438 - x41 * x436
+        x494 = x64 * x450 + x67 * x449 + x70 * x448 + x82 * x447 + x73 * x446 + x19 * x451
+        x495 = x20 * x450 + x25 * x449 + x29 * x448 + x58 * x447 + x33 * x446 - x17 * x451
+        x496 = x44 * x448 + x59 * x447 + x47 * x446 + x16 * x450 + x355 * x328 - x365 * x446 - x364 * x447 - x362 * x448 - x360 * x449 - x358 * x450 - x356 * x451 - x41 * x449
+        x497 = x17 * x464 + x20 * x463 + x25 * x462 + x29 * x461 + x58 * x460 + x33 * x459
+        x498 = x44 * x461 + x59 * x460 + x47 * x459 + x16 * x463 + x355 * x328 + x356 * x464 - x365 * x459 - x364 * x460 - x362 * x461 - x360 * x462 - x358 * x463 - x41 * x462
+        x499 = x44 * x474 + x59 * x473 + x47 * x472 + x16 * x476 + x355 * x348 + x356 * x477 - x365 * x472 - x364 * x473 - x362 * x474 - x360 * x475 - x358 * x476 - x41 * x475
+        x500 = 1.0 / (x494 + x497 + x499)
+        x523 = 1.0 / x478
+        x524 = x479 * x523
         x525 = x478 * x524
-        x526 = x481 * x521
+        x526 = x480 * x523
         x527 = x478 * x526
-        x528 = x482 * x521
-        x529 = x483 * x521
-        x530 = x484 - x478 * x522 * x522
-        x531 = 1.0 / x530
-        x532 = x531 * (x485 - x523 * x524)
-        x533 = x530 * x532
-        x534 = x531 * (x486 - x523 * x526)
-        x535 = x530 * x534
-        x536 = x531 * (x487 - x523 * x528)
-        x537 = x531 * (x488 - x523 * x529)
-        x538 = x489 - x478 * x524 * x524 - x530 * x532 * x532
-        x539 = 1.0 / x538
-        x540 = x539 * (x490 - x525 * x526 - x533 * x534)
-        x541 = x538 * x540
-        x542 = x539 * (x491 - x525 * x528 - x533 * x536)
-        x543 = x539 * (x492 - x525 * x529 - x533 * x537)
-        x544 = x493 - x478 * x526 * x526 - x530 * x534 * x534 - x538 * x540 * x540
-        x545 = 1.0 / x544
-        x546 = x545 * (x494 - x527 * x528 - x535 * x536 - x541 * x542)
-        x547 = x545 * (x495 - x527 * x529 - x535 * x537 - x541 * x543)
-        x548 = x496 - x478 * x528 * x528 - x530 * x536 * x536 - x538 * x542 * x542 - x544 * x546 * x546
-        x549 = 1.0 / x548
-        x550 = x549 * (x497 - x478 * x528 * x529 - x530 * x536 * x537 - x538 * x542 * x543 - x544 * x546 * x547)
-        x551 = x498 - x478 * x529 * x529 - x530 * x537 * x537 - x538 * x543 * x543 - x544 * x547 * x547 - x548 * x550 * x550
-        x552 = 1.0 / x551
-        x553 = x522 * x532 - x524
-        x554 = x553 * x539
-        x555 = x522 * x534 - x526 - x540 * x553
-        x556 = x555 * x545
-        x557 = x522 * x536 - x528 - x542 * x553 - x546 * x555
-        x558 = x557 * x549
-        x559 = x522 * x537 - x529 - x543 * x553 - x547 * x555 - x550 * x557
-        x560 = x559 * x552
-        x561 = x532 * x540 - x534
-        x562 = x561 * x545
-        x563 = x532 * x542 - x536 - x546 * x561
-        x564 = x563 * x549
-        x565 = x532 * x543 - x537 - x547 * x561 - x550 * x563
-        x566 = x565 * x552
-        x567 = x540 * x546 - x542
-        x568 = x567 * x549
-        x569 = x540 * x547 - x543 - x550 * x567
-        x570 = x569 * x552
-        x571 = x546 * x550 - x547
-        x572 = x571 * x552
-        x573 = x521 + x531 * x522 * x522 + x539 * x553 * x553 + x545 * x555 * x555 + x549 * x557 * x557 + x552 * x559 * x559
-        x574 = x556 * x561 + x558 * x563 + x560 * x565 - x554 * x532 - x522 * x531
-        x575 = x554 + x558 * x567 + x560 * x569 - x556 * x540
-        x576 = x556 + x560 * x571 - x558 * x546
-        x577 = x558 - x560 * x550
-        x579 = x531 + x539 * x532 * x532 + x545 * x561 * x561 + x549 * x563 * x563 + x552 * x565 * x565
-        x580 = x564 * x567 + x566 * x569 - x562 * x540 - x532 * x539
-        x581 = x562 + x566 * x571 - x564 * x546
-        x582 = x564 - x566 * x550
-        x584 = x539 + x545 * x540 * x540 + x549 * x567 * x567 + x552 * x569 * x569
-        x585 = x570 * x571 - x568 * x546 - x540 * x545
-        x586 = x568 - x570 * x550
-        x588 = x545 + x549 * x546 * x546 + x552 * x571 * x571
-        x589 = -(x572 * x550 + x546 * x549)
-        x591 = x549 + x552 * x550 * x550
-        x592 = -x550 * x552
+        x528 = x481 * x523
+        x529 = x478 * x528
+        x530 = x482 * x523
+        x531 = x483 * x523
+        x532 = x484 - x478 * x524 * x524
+        x533 = 1.0 / x532
+        x534 = x533 * (x485 - x525 * x526)
+        x535 = x532 * x534
+        x536 = x533 * (x486 - x525 * x528)
+        x537 = x532 * x536
+        x538 = x533 * (x487 - x525 * x530)
+        x539 = x533 * (x488 - x525 * x531)
+        x540 = x489 - x478 * x526 * x526 - x532 * x534 * x534
+        x541 = 1.0 / x540
+        x542 = x541 * (x491 - x527 * x528 - x535 * x536)
+        x543 = x540 * x542
+        x544 = x541 * (x492 - x527 * x530 - x535 * x538)
+        x545 = x541 * (x493 - x527 * x531 - x535 * x539)
+        x546 = x494 - x478 * x528 * x528 - x532 * x536 * x536 - x540 * x542 * x542
+        x547 = 1.0 / x546
+        x548 = x547 * (x495 - x529 * x530 - x537 * x538 - x543 * x544)
+        x549 = x547 * (x496 - x529 * x531 - x537 * x539 - x543 * x545)
+        x550 = x497 - x478 * x530 * x530 - x532 * x538 * x538 - x540 * x544 * x544 - x546 * x548 * x548
+        x551 = 1.0 / x550
+        x552 = x551 * (x498 - x478 * x530 * x531 - x532 * x538 * x539 - x540 * x544 * x545 - x546 * x548 * x549)
+        x553 = x499 - x478 * x531 * x531 - x532 * x539 * x539 - x540 * x545 * x545 - x546 * x549 * x549 - x550 * x552 * x552
+        x554 = 1.0 / x553
+        x555 = x524 * x534 - x526
+        x556 = x555 * x541
+        x557 = x524 * x536 - x528 - x542 * x555
+        x558 = x557 * x547
+        x559 = x524 * x538 - x530 - x544 * x555 - x548 * x557
+        x560 = x559 * x551
+        x561 = x524 * x539 - x531 - x545 * x555 - x549 * x557 - x552 * x559
+        x562 = x561 * x554
+        x563 = x534 * x542 - x536
+        x564 = x563 * x547
+        x565 = x534 * x544 - x538 - x548 * x563
+        x566 = x565 * x551
+        x567 = x534 * x545 - x539 - x549 * x563 - x552 * x565
+        x568 = x567 * x554
+        x569 = x542 * x548 - x544
+        x570 = x569 * x551
+        x571 = x542 * x549 - x545 - x552 * x569
+        x572 = x571 * x554
+        x573 = x548 * x552 - x549
+        x574 = x573 * x554
+        x575 = x523 + x533 * x524 * x524 + x541 * x555 * x555 + x547 * x557 * x557 + x551 * x559 * x559 + x554 * x561 * x561
+        x576 = x558 * x563 + x560 * x565 + x562 * x567 - x556 * x534 - x524 * x533
+        x577 = x556 + x560 * x569 + x562 * x571 - x558 * x542
+        x578 = x558 + x562 * x573 - x560 * x548
+        x579 = x560 - x562 * x552
+        x581 = x533 + x541 * x534 * x534 + x547 * x563 * x563 + x551 * x565 * x565 + x554 * x567 * x567
+        x582 = x566 * x569 + x568 * x571 - x564 * x542 - x534 * x541
+        x583 = x564 + x568 * x573 - x566 * x548
+        x584 = x566 - x568 * x552
+        x586 = x541 + x547 * x542 * x542 + x551 * x569 * x569 + x554 * x571 * x571
+        x587 = x572 * x573 - x570 * x548 - x542 * x547
+        x588 = x570 - x572 * x552
+        x590 = x547 + x551 * x548 * x548 + x554 * x573 * x573
+        x591 = -(x574 * x552 + x548 * x551)
+        x593 = x551 + x554 * x552 * x552
+        x594 = -x552 * x554
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x573
-        Lambda[(..., 0, 1, )] = x574
-        Lambda[(..., 0, 2, )] = x575
-        Lambda[(..., 0, 3, )] = x576
-        Lambda[(..., 0, 4, )] = x577
-        Lambda[(..., 0, 5, )] = x560
-        Lambda[(..., 1, 0, )] = x574
-        Lambda[(..., 1, 1, )] = x579
-        Lambda[(..., 1, 2, )] = x580
-        Lambda[(..., 1, 3, )] = x581
-        Lambda[(..., 1, 4, )] = x582
-        Lambda[(..., 1, 5, )] = x566
-        Lambda[(..., 2, 0, )] = x575
-        Lambda[(..., 2, 1, )] = x580
-        Lambda[(..., 2, 2, )] = x584
-        Lambda[(..., 2, 3, )] = x585
-        Lambda[(..., 2, 4, )] = x586
-        Lambda[(..., 2, 5, )] = x570
-        Lambda[(..., 3, 0, )] = x576
-        Lambda[(..., 3, 1, )] = x581
-        Lambda[(..., 3, 2, )] = x585
-        Lambda[(..., 3, 3, )] = x588
-        Lambda[(..., 3, 4, )] = x589
-        Lambda[(..., 3, 5, )] = x572
-        Lambda[(..., 4, 0, )] = x577
-        Lambda[(..., 4, 1, )] = x582
-        Lambda[(..., 4, 2, )] = x586
-        Lambda[(..., 4, 3, )] = x589
-        Lambda[(..., 4, 4, )] = x591
-        Lambda[(..., 4, 5, )] = x592
-        Lambda[(..., 5, 0, )] = x560
-        Lambda[(..., 5, 1, )] = x566
-        Lambda[(..., 5, 2, )] = x570
-        Lambda[(..., 5, 3, )] = x572
-        Lambda[(..., 5, 4, )] = x592
-        Lambda[(..., 5, 5, )] = x552
+        Lambda[(..., 0, 0, )] = x575
+        Lambda[(..., 0, 1, )] = x576
+        Lambda[(..., 0, 2, )] = x577
+        Lambda[(..., 0, 3, )] = x578
+        Lambda[(..., 0, 4, )] = x579
+        Lambda[(..., 0, 5, )] = x562
+        Lambda[(..., 1, 0, )] = x576
+        Lambda[(..., 1, 1, )] = x581
+        Lambda[(..., 1, 2, )] = x582
+        Lambda[(..., 1, 3, )] = x583
+        Lambda[(..., 1, 4, )] = x584
+        Lambda[(..., 1, 5, )] = x568
+        Lambda[(..., 2, 0, )] = x577
+        Lambda[(..., 2, 1, )] = x582
+        Lambda[(..., 2, 2, )] = x586
+        Lambda[(..., 2, 3, )] = x587
+        Lambda[(..., 2, 4, )] = x588
+        Lambda[(..., 2, 5, )] = x572
+        Lambda[(..., 3, 0, )] = x578
+        Lambda[(..., 3, 1, )] = x583
+        Lambda[(..., 3, 2, )] = x587
+        Lambda[(..., 3, 3, )] = x590
+        Lambda[(..., 3, 4, )] = x591
+        Lambda[(..., 3, 5, )] = x574
+        Lambda[(..., 4, 0, )] = x579
+        Lambda[(..., 4, 1, )] = x584
+        Lambda[(..., 4, 2, )] = x588
+        Lambda[(..., 4, 3, )] = x591
+        Lambda[(..., 4, 4, )] = x593
+        Lambda[(..., 4, 5, )] = x594
+        Lambda[(..., 5, 0, )] = x562
+        Lambda[(..., 5, 1, )] = x568
+        Lambda[(..., 5, 2, )] = x572
+        Lambda[(..., 5, 3, )] = x574
+        Lambda[(..., 5, 4, )] = x594
+        Lambda[(..., 5, 5, )] = x554
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x551 / x498 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x548 / x496 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x544 / x493 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x538 / x489 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x530 / x484 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x478 / x478 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x397 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x394 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x390 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x384 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x376 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x366 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x228 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x500 * x553 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x500 * x550 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x500 * x546 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x490 * x540 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x490 * x532 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x490 * x478 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x397 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x394 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x390 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x384 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x376 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x366 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x228 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -15713,8 +15715,9 @@ def task_space_dynamics(q, qd):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -16123,46 +16126,48 @@ def task_space_dynamics(q, qd):
         x899 = x32 * x808 + x39 * x807 + x55 * x805 + x95 * x804 + x59 * x803 - x49 * x806
         x900 = x809 + x79 * x805 + x98 * x804 + x82 * x803 + x27 * x807 - x73 * x806
         x901 = x138 * x821 + x139 * x820 + x140 * x819 + x141 * x818 + x142 * x817 + x137 * x822
-        x902 = x103 * x821 + x117 * x819 + x131 * x818 + x120 * x817 + x31 * x822 + x112 * x820
-        x903 = x39 * x821 + x55 * x819 + x95 * x818 + x59 * x817 - x32 * x822 - x49 * x820
-        x904 = x79 * x819 + x98 * x818 + x82 * x817 + x27 * x821 + x739 * x698 - x749 * x817 - x748 * x818 - x746 * x819 - x744 * x820 - x742 * x821 - x740 * x822 - x73 * x820
-        x905 = x103 * x834 + x117 * x832 + x131 * x831 + x120 * x830 - x112 * x833 - x31 * x835
-        x906 = x32 * x835 + x39 * x834 + x55 * x832 + x95 * x831 + x59 * x830 + x49 * x833
-        x907 = x79 * x832 + x98 * x831 + x82 * x830 + x27 * x834 + x73 * x833 + x739 * x698 + x740 * x835 + x744 * x833 - x749 * x830 - x748 * x831 - x746 * x832 - x742 * x834
-        x908 = x32 * x848 + x39 * x847 + x55 * x845 + x95 * x844 + x59 * x843 + x49 * x846
-        x909 = x79 * x845 + x98 * x844 + x82 * x843 + x27 * x847 + x73 * x846 + x739 * x698 + x740 * x848 + x744 * x846 - x749 * x843 - x748 * x844 - x746 * x845 - x742 * x847
-        x910 = x79 * x858 + x98 * x857 + x82 * x856 + x27 * x860 + x739 * x718 + x740 * x861 - x749 * x856 - x748 * x857 - x746 * x858 - x744 * x859 - x742 * x860 - x73 * x859
-        x945 = 1.0 / x890
-        x946 = x891 * x945
-        x947 = x890 * x946
-        x948 = x892 * x945
+        x902 = 1.0 / (x890 + x901 + x896)
+        x903 = x103 * x821 + x117 * x819 + x131 * x818 + x120 * x817 + x31 * x822 + x112 * x820
+        x904 = x39 * x821 + x55 * x819 + x95 * x818 + x59 * x817 - x32 * x822 - x49 * x820
+        x905 = x79 * x819 + x98 * x818 + x82 * x817 + x27 * x821 + x739 * x698 - x749 * x817 - x748 * x818 - x746 * x819 - x744 * x820 - x742 * x821 - x740 * x822 - x73 * x820
+        x906 = x103 * x834 + x117 * x832 + x131 * x831 + x120 * x830 - x112 * x833 - x31 * x835
+        x907 = x32 * x835 + x39 * x834 + x55 * x832 + x95 * x831 + x59 * x830 + x49 * x833
+        x908 = x79 * x832 + x98 * x831 + x82 * x830 + x27 * x834 + x73 * x833 + x739 * x698 + x740 * x835 + x744 * x833 - x749 * x830 - x748 * x831 - x746 * x832 - x742 * x834
+        x909 = x32 * x848 + x39 * x847 + x55 * x845 + x95 * x844 + x59 * x843 + x49 * x846
+        x910 = x79 * x845 + x98 * x844 + x82 * x843 + x27 * x847 + x73 * x846 + x739 * x698 + x740 * x848 + x744 * x846 - x749 * x843 - x748 * x844 - x746 * x845 - x742 * x847
+        x911 = x79 * x858 + x98 * x857 + x82 * x856 + x27 * x860 + x739 * x718 + x740 * x861 - x749 * x856 - x748 * x857 - x746 * x858 - x744 * x859 - x742 * x860 - x73 * x859
+        x912 = 1.0 / (x906 + x909 + x911)
+        x947 = 1.0 / x890
+        x948 = x891 * x947
         x949 = x890 * x948
-        x950 = x893 * x945
+        x950 = x892 * x947
         x951 = x890 * x950
-        x952 = x894 * x945
-        x953 = x895 * x945
-        x954 = x896 - x890 * x946 * x946
-        x955 = 1.0 / x954
-        x956 = x955 * (x897 - x947 * x948)
-        x957 = x954 * x956
-        x958 = x955 * (x898 - x947 * x950)
-        x959 = x954 * x958
-        x960 = x955 * (x899 - x947 * x952)
-        x961 = x955 * (x900 - x947 * x953)
-        x962 = x901 - x890 * x948 * x948 - x954 * x956 * x956
-        x963 = 1.0 / x962
-        x964 = x963 * (x902 - x949 * x950 - x957 * x958)
-        x965 = x962 * x964
-        x966 = x963 * (x903 - x949 * x952 - x957 * x960)
-        x967 = x963 * (x904 - x949 * x953 - x957 * x961)
-        x968 = x905 - x890 * x950 * x950 - x954 * x958 * x958 - x962 * x964 * x964
-        x969 = 1.0 / x968
-        x970 = x969 * (x906 - x951 * x952 - x959 * x960 - x965 * x966)
-        x971 = x969 * (x907 - x951 * x953 - x959 * x961 - x965 * x967)
-        x972 = x908 - x890 * x952 * x952 - x954 * x960 * x960 - x962 * x966 * x966 - x968 * x970 * x970
-        x973 = 1.0 / x972
-        x974 = x973 * (x909 - x890 * x952 * x953 - x954 * x960 * x961 - x962 * x966 * x967 - x968 * x970 * x971)
-        x975 = x910 - x890 * x953 * x953 - x954 * x961 * x961 - x962 * x967 * x967 - x968 * x971 * x971 - x972 * x974 * x974
+        x952 = x893 * x947
+        x953 = x890 * x952
+        x954 = x894 * x947
+        x955 = x895 * x947
+        x956 = x896 - x890 * x948 * x948
+        x957 = 1.0 / x956
+        x958 = x957 * (x897 - x949 * x950)
+        x959 = x956 * x958
+        x960 = x957 * (x898 - x949 * x952)
+        x961 = x956 * x960
+        x962 = x957 * (x899 - x949 * x954)
+        x963 = x957 * (x900 - x949 * x955)
+        x964 = x901 - x890 * x950 * x950 - x956 * x958 * x958
+        x965 = 1.0 / x964
+        x966 = x965 * (x903 - x951 * x952 - x959 * x960)
+        x967 = x964 * x966
+        x968 = x965 * (x904 - x951 * x954 - x959 * x962)
+        x969 = x965 * (x905 - x951 * x955 - x959 * x963)
+        x970 = x906 - x890 * x952 * x952 - x956 * x960 * x960 - x964 * x966 * x966
+        x971 = 1.0 / x970
+        x972 = x971 * (x907 - x953 * x954 - x961 * x962 - x967 * x968)
+        x973 = x971 * (x908 - x953 * x955 - x961 * x963 - x967 * x969)
+        x974 = x909 - x890 * x954 * x954 - x956 * x962 * x962 - x964 * x968 * x968 - x970 * x972 * x972
+        x975 = 1.0 / x974
+        x976 = x975 * (x910 - x890 * x954 * x955 - x956 * x962 * x963 - x964 * x968 * x969 - x970 * x972 * x973)
+        x977 = x911 - x890 * x955 * x955 - x956 * x963 * x963 - x964 * x969 * x969 - x970 * x973 * x973 - x974 * x976 * x976
         x29 = 9.81 * x25
         x30 = 9.81 * x27
         x33 = x25 * qd[..., 0]
@@ -16501,125 +16506,124 @@ def task_space_dynamics(q, qd):
         x887 = x761 * x878 - x762 * x886 - x764 * x885 - x766 * x884 - x767 * x883
         x888 = x751 * x877 - x752 * x887 - x754 * x886 - x756 * x885 - x758 * x884 - x759 * x883
         x889 = x740 * x888 - x749 * x883 - x748 * x884 - x746 * x885 - x744 * x886 - x742 * x887 - x739 * x492
-        x911 = x88 * x874 + x90 * x873 + x92 * x871 + x99 * x870 + x102 * x869 + qd[..., 0] * (x241 + x31 * x87 * qd[..., 1]) - x91 * x872 - x32 * x227 - x64 * x875 - qd[..., 2] * (x33 * x88 + x39 * x226 + x64 * x143 + x27 * (x89 * qd[..., 1] - x241)) - qd[..., 3] * (x63 * (x144 + x145) + x86 * x170 + x73 * x240 - x49 * x225) - qd[..., 4] * (x55 * x224 + x85 * x177 - x62 * x152 - x79 * x235) - qd[..., 5] * (x84 * x183 + x95 * x223 - x61 * x155 - x98 * x234) - qd[..., 6] * (x83 * x191 + x59 * x222 - x60 * x165 - x82 * x233)
-        x912 = x89 * x874 + x125 * x875 + x126 * x873 + x128 * x871 + x132 * x870 + x134 * x869 - x127 * x872 - qd[..., 0] * (x243 + x258) - x31 * x227 - qd[..., 2] * (x27 * (x258 - x243) + x31 * x87 * x25 * qd[..., 0] - x103 * x226 - x125 * x143) - qd[..., 3] * (x86 * x194 - x112 * x225 - x73 * x262 - x124 * (x144 + x145)) - qd[..., 4] * (x79 * x261 + x123 * x152 - x85 * x204 - x117 * x224) - qd[..., 5] * (x98 * x260 + x122 * x155 - x84 * x211 - x131 * x223) - qd[..., 6] * (x82 * x259 + x121 * x165 - x83 * x219 - x120 * x222)
-        x913 = x138 * x873 + x139 * x872 + x140 * x871 + x141 * x870 + x142 * x869 - x137 * x874 - qd[..., 1] * (x31 * (x125 * qd[..., 0] - x241) - x32 * (x258 + x64 * qd[..., 0])) - qd[..., 2] * (x32 * (x241 * x25 + x64 * x27 * qd[..., 1]) - x33 * (x135 + x136) - x39 * x258 - x125 * x168 * x27) - qd[..., 3] * (x49 * x262 + x112 * x240 - x63 * x194 - x124 * x170) - qd[..., 4] * (x62 * x204 + x117 * x235 - x55 * x261 - x123 * x177) - qd[..., 5] * (x61 * x211 + x131 * x234 - x95 * x260 - x122 * x183) - qd[..., 6] * (x60 * x219 + x120 * x233 - x59 * x259 - x121 * x191)
-        x914 = x103 * x873 + x117 * x871 + x131 * x870 + x120 * x869 + x194 * qd[..., 3] + qd[..., 0] * (x32 * qd[..., 1] + x31 * x25 * qd[..., 2]) + x112 * x872 - x31 * x874 - x169 * x193 - x204 * qd[..., 4] - x211 * qd[..., 5] - x219 * qd[..., 6]
-        x915 = x32 * x874 + x39 * x873 + x55 * x871 + x95 * x870 + x59 * x869 + x31 * qd[..., 0] * qd[..., 1] - x49 * x872 - x167 * qd[..., 2] - x168 * x169 - x170 * qd[..., 3] - x177 * qd[..., 4] - x183 * qd[..., 5] - x191 * qd[..., 6]
-        x916 = x875 + x79 * x871 + x98 * x870 + x82 * x869 + x143 * qd[..., 2] + x27 * x873 + qd[..., 3] * (x144 + x145) - x73 * x872 - x152 * qd[..., 4] - x155 * qd[..., 5] - x165 * qd[..., 6]
-        x917 = x88 * x888 + x90 * x887 + x92 * x885 + x99 * x884 + x102 * x883 - x91 * x886 - x64 * x889
-        x918 = x89 * x888 + x125 * x889 + x126 * x887 + x128 * x885 + x132 * x884 + x134 * x883 - x127 * x886
-        x919 = x138 * x887 + x139 * x886 + x140 * x885 + x141 * x884 + x142 * x883 - x137 * x888
-        x920 = x103 * x887 + x117 * x885 + x131 * x884 + x120 * x883 + x112 * x886 - x31 * x888
-        x921 = x32 * x888 + x39 * x887 + x55 * x885 + x95 * x884 + x59 * x883 - x49 * x886
-        x922 = x889 + x79 * x885 + x98 * x884 + x82 * x883 + x27 * x887 - x73 * x886
-        x976 = 1.0 / x975
-        x977 = x946 * x956 - x948
-        x978 = x977 * x963
-        x979 = x946 * x958 - x950 - x964 * x977
-        x980 = x979 * x969
-        x981 = x946 * x960 - x952 - x966 * x977 - x970 * x979
-        x982 = x981 * x973
-        x983 = x946 * x961 - x953 - x967 * x977 - x971 * x979 - x974 * x981
-        x984 = x983 * x976
-        x985 = x956 * x964 - x958
-        x986 = x985 * x969
-        x987 = x956 * x966 - x960 - x970 * x985
-        x988 = x987 * x973
-        x989 = x956 * x967 - x961 - x971 * x985 - x974 * x987
-        x990 = x989 * x976
-        x991 = x964 * x970 - x966
-        x992 = x991 * x973
-        x993 = x964 * x971 - x967 - x974 * x991
-        x994 = x993 * x976
-        x995 = x970 * x974 - x971
-        x996 = x995 * x976
-        x997 = x945 + x955 * x946 * x946 + x963 * x977 * x977 + x969 * x979 * x979 + x973 * x981 * x981 + x976 * x983 * x983
-        x998 = x980 * x985 + x982 * x987 + x984 * x989 - x978 * x956 - x946 * x955
-        x999 = x978 + x982 * x991 + x984 * x993 - x980 * x964
-        x1000 = x980 + x984 * x995 - x982 * x970
-        x1001 = x982 - x984 * x974
-        x1003 = x955 + x963 * x956 * x956 + x969 * x985 * x985 + x973 * x987 * x987 + x976 * x989 * x989
-        x1004 = x988 * x991 + x990 * x993 - x986 * x964 - x956 * x963
-        x1005 = x986 + x990 * x995 - x988 * x970
-        x1006 = x988 - x990 * x974
-        x1008 = x963 + x969 * x964 * x964 + x973 * x991 * x991 + x976 * x993 * x993
-        x1009 = x994 * x995 - x992 * x970 - x964 * x969
-        x1010 = x992 - x994 * x974
-        x1012 = x969 + x973 * x970 * x970 + x976 * x995 * x995
-        x1013 = -(x996 * x974 + x970 * x973)
-        x1015 = x973 + x976 * x974 * x974
-        x1016 = -x974 * x976
+        x913 = x88 * x874 + x90 * x873 + x92 * x871 + x99 * x870 + x102 * x869 + qd[..., 0] * (x241 + x31 * x87 * qd[..., 1]) - x91 * x872 - x32 * x227 - x64 * x875 - qd[..., 2] * (x33 * x88 + x39 * x226 + x64 * x143 + x27 * (x89 * qd[..., 1] - x241)) - qd[..., 3] * (x63 * (x144 + x145) + x86 * x170 + x73 * x240 - x49 * x225) - qd[..., 4] * (x55 * x224 + x85 * x177 - x62 * x152 - x79 * x235) - qd[..., 5] * (x84 * x183 + x95 * x223 - x61 * x155 - x98 * x234) - qd[..., 6] * (x83 * x191 + x59 * x222 - x60 * x165 - x82 * x233)
+        x914 = x89 * x874 + x125 * x875 + x126 * x873 + x128 * x871 + x132 * x870 + x134 * x869 - x127 * x872 - qd[..., 0] * (x243 + x258) - x31 * x227 - qd[..., 2] * (x27 * (x258 - x243) + x31 * x87 * x25 * qd[..., 0] - x103 * x226 - x125 * x143) - qd[..., 3] * (x86 * x194 - x112 * x225 - x73 * x262 - x124 * (x144 + x145)) - qd[..., 4] * (x79 * x261 + x123 * x152 - x85 * x204 - x117 * x224) - qd[..., 5] * (x98 * x260 + x122 * x155 - x84 * x211 - x131 * x223) - qd[..., 6] * (x82 * x259 + x121 * x165 - x83 * x219 - x120 * x222)
+        x915 = x138 * x873 + x139 * x872 + x140 * x871 + x141 * x870 + x142 * x869 - x137 * x874 - qd[..., 1] * (x31 * (x125 * qd[..., 0] - x241) - x32 * (x258 + x64 * qd[..., 0])) - qd[..., 2] * (x32 * (x241 * x25 + x64 * x27 * qd[..., 1]) - x33 * (x135 + x136) - x39 * x258 - x125 * x168 * x27) - qd[..., 3] * (x49 * x262 + x112 * x240 - x63 * x194 - x124 * x170) - qd[..., 4] * (x62 * x204 + x117 * x235 - x55 * x261 - x123 * x177) - qd[..., 5] * (x61 * x211 + x131 * x234 - x95 * x260 - x122 * x183) - qd[..., 6] * (x60 * x219 + x120 * x233 - x59 * x259 - x121 * x191)
+        x916 = x103 * x873 + x117 * x871 + x131 * x870 + x120 * x869 + x194 * qd[..., 3] + qd[..., 0] * (x32 * qd[..., 1] + x31 * x25 * qd[..., 2]) + x112 * x872 - x31 * x874 - x169 * x193 - x204 * qd[..., 4] - x211 * qd[..., 5] - x219 * qd[..., 6]
+        x917 = x32 * x874 + x39 * x873 + x55 * x871 + x95 * x870 + x59 * x869 + x31 * qd[..., 0] * qd[..., 1] - x49 * x872 - x167 * qd[..., 2] - x168 * x169 - x170 * qd[..., 3] - x177 * qd[..., 4] - x183 * qd[..., 5] - x191 * qd[..., 6]
+        x918 = x875 + x79 * x871 + x98 * x870 + x82 * x869 + x143 * qd[..., 2] + x27 * x873 + qd[..., 3] * (x144 + x145) - x73 * x872 - x152 * qd[..., 4] - x155 * qd[..., 5] - x165 * qd[..., 6]
+        x919 = x88 * x888 + x90 * x887 + x92 * x885 + x99 * x884 + x102 * x883 - x91 * x886 - x64 * x889
+        x920 = x89 * x888 + x125 * x889 + x126 * x887 + x128 * x885 + x132 * x884 + x134 * x883 - x127 * x886
+        x921 = x138 * x887 + x139 * x886 + x140 * x885 + x141 * x884 + x142 * x883 - x137 * x888
+        x922 = x103 * x887 + x117 * x885 + x131 * x884 + x120 * x883 + x112 * x886 - x31 * x888
+        x923 = x32 * x888 + x39 * x887 + x55 * x885 + x95 * x884 + x59 * x883 - x49 * x886
+        x924 = x889 + x79 * x885 + x98 * x884 + x82 * x883 + x27 * x887 - x73 * x886
+        x978 = 1.0 / x977
+        x979 = x948 * x958 - x950
+        x980 = x979 * x965
+        x981 = x948 * x960 - x952 - x966 * x979
+        x982 = x981 * x971
+        x983 = x948 * x962 - x954 - x968 * x979 - x972 * x981
+        x984 = x983 * x975
+        x985 = x948 * x963 - x955 - x969 * x979 - x973 * x981 - x976 * x983
+        x986 = x985 * x978
+        x987 = x958 * x966 - x960
+        x988 = x987 * x971
+        x989 = x958 * x968 - x962 - x972 * x987
+        x990 = x989 * x975
+        x991 = x958 * x969 - x963 - x973 * x987 - x976 * x989
+        x992 = x991 * x978
+        x993 = x966 * x972 - x968
+        x994 = x993 * x975
+        x995 = x966 * x973 - x969 - x976 * x993
+        x996 = x995 * x978
+        x997 = x972 * x976 - x973
+        x998 = x997 * x978
+        x999 = x947 + x957 * x948 * x948 + x965 * x979 * x979 + x971 * x981 * x981 + x975 * x983 * x983 + x978 * x985 * x985
+        x1000 = x982 * x987 + x984 * x989 + x986 * x991 - x980 * x958 - x948 * x957
+        x1001 = x980 + x984 * x993 + x986 * x995 - x982 * x966
+        x1002 = x982 + x986 * x997 - x984 * x972
+        x1003 = x984 - x986 * x976
+        x1005 = x957 + x965 * x958 * x958 + x971 * x987 * x987 + x975 * x989 * x989 + x978 * x991 * x991
+        x1006 = x990 * x993 + x992 * x995 - x988 * x966 - x958 * x965
+        x1007 = x988 + x992 * x997 - x990 * x972
+        x1008 = x990 - x992 * x976
+        x1010 = x965 + x971 * x966 * x966 + x975 * x993 * x993 + x978 * x995 * x995
+        x1011 = x996 * x997 - x994 * x972 - x966 * x971
+        x1012 = x994 - x996 * x976
+        x1014 = x971 + x975 * x972 * x972 + x978 * x997 * x997
+        x1015 = -(x998 * x976 + x972 * x975)
+        x1017 = x975 + x978 * x976 * x976
+        x1018 = -x976 * x978
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x997
-        Lambda[(..., 0, 1, )] = x998
-        Lambda[(..., 0, 2, )] = x999
-        Lambda[(..., 0, 3, )] = x1000
-        Lambda[(..., 0, 4, )] = x1001
-        Lambda[(..., 0, 5, )] = x984
-        Lambda[(..., 1, 0, )] = x998
-        Lambda[(..., 1, 1, )] = x1003
-        Lambda[(..., 1, 2, )] = x1004
-        Lambda[(..., 1, 3, )] = x1005
-        Lambda[(..., 1, 4, )] = x1006
-        Lambda[(..., 1, 5, )] = x990
-        Lambda[(..., 2, 0, )] = x999
-        Lambda[(..., 2, 1, )] = x1004
-        Lambda[(..., 2, 2, )] = x1008
-        Lambda[(..., 2, 3, )] = x1009
-        Lambda[(..., 2, 4, )] = x1010
-        Lambda[(..., 2, 5, )] = x994
-        Lambda[(..., 3, 0, )] = x1000
-        Lambda[(..., 3, 1, )] = x1005
-        Lambda[(..., 3, 2, )] = x1009
-        Lambda[(..., 3, 3, )] = x1012
-        Lambda[(..., 3, 4, )] = x1013
-        Lambda[(..., 3, 5, )] = x996
-        Lambda[(..., 4, 0, )] = x1001
-        Lambda[(..., 4, 1, )] = x1006
-        Lambda[(..., 4, 2, )] = x1010
-        Lambda[(..., 4, 3, )] = x1013
-        Lambda[(..., 4, 4, )] = x1015
-        Lambda[(..., 4, 5, )] = x1016
-        Lambda[(..., 5, 0, )] = x984
-        Lambda[(..., 5, 1, )] = x990
-        Lambda[(..., 5, 2, )] = x994
-        Lambda[(..., 5, 3, )] = x996
-        Lambda[(..., 5, 4, )] = x1016
-        Lambda[(..., 5, 5, )] = x976
+        Lambda[(..., 0, 0, )] = x999
+        Lambda[(..., 0, 1, )] = x1000
+        Lambda[(..., 0, 2, )] = x1001
+        Lambda[(..., 0, 3, )] = x1002
+        Lambda[(..., 0, 4, )] = x1003
+        Lambda[(..., 0, 5, )] = x986
+        Lambda[(..., 1, 0, )] = x1000
+        Lambda[(..., 1, 1, )] = x1005
+        Lambda[(..., 1, 2, )] = x1006
+        Lambda[(..., 1, 3, )] = x1007
+        Lambda[(..., 1, 4, )] = x1008
+        Lambda[(..., 1, 5, )] = x992
+        Lambda[(..., 2, 0, )] = x1001
+        Lambda[(..., 2, 1, )] = x1006
+        Lambda[(..., 2, 2, )] = x1010
+        Lambda[(..., 2, 3, )] = x1011
+        Lambda[(..., 2, 4, )] = x1012
+        Lambda[(..., 2, 5, )] = x996
+        Lambda[(..., 3, 0, )] = x1002
+        Lambda[(..., 3, 1, )] = x1007
+        Lambda[(..., 3, 2, )] = x1011
+        Lambda[(..., 3, 3, )] = x1014
+        Lambda[(..., 3, 4, )] = x1015
+        Lambda[(..., 3, 5, )] = x998
+        Lambda[(..., 4, 0, )] = x1003
+        Lambda[(..., 4, 1, )] = x1008
+        Lambda[(..., 4, 2, )] = x1012
+        Lambda[(..., 4, 3, )] = x1015
+        Lambda[(..., 4, 4, )] = x1017
+        Lambda[(..., 4, 5, )] = x1018
+        Lambda[(..., 5, 0, )] = x986
+        Lambda[(..., 5, 1, )] = x992
+        Lambda[(..., 5, 2, )] = x996
+        Lambda[(..., 5, 3, )] = x998
+        Lambda[(..., 5, 4, )] = x1018
+        Lambda[(..., 5, 5, )] = x978
         mu = np.zeros(batch + (6,))
-        mu[(..., 0, )] = x916 * x984 + x915 * x1001 + x914 * x1000 + x911 * x997 + x912 * x998 + x913 * x999
-        mu[(..., 1, )] = x916 * x990 + x915 * x1006 + x914 * x1005 + x911 * x998 + x912 * x1003 + x913 * x1004
-        mu[(..., 2, )] = x916 * x994 + x915 * x1010 + x914 * x1009 + x911 * x999 + x912 * x1004 + x913 * x1008
-        mu[(..., 3, )] = x916 * x996 + x915 * x1013 + x914 * x1012 + x911 * x1000 + x912 * x1005 + x913 * x1009
-        mu[(..., 4, )] = x916 * x1016 + x915 * x1015 + x914 * x1013 + x911 * x1001 + x912 * x1006 + x913 * x1010
-        mu[(..., 5, )] = x916 * x976 + x915 * x1016 + x914 * x996 + x911 * x984 + x912 * x990 + x913 * x994
+        mu[(..., 0, )] = x918 * x986 + x917 * x1003 + x916 * x1002 + x913 * x999 + x914 * x1000 + x915 * x1001
+        mu[(..., 1, )] = x918 * x992 + x917 * x1008 + x916 * x1007 + x913 * x1000 + x914 * x1005 + x915 * x1006
+        mu[(..., 2, )] = x918 * x996 + x917 * x1012 + x916 * x1011 + x913 * x1001 + x914 * x1006 + x915 * x1010
+        mu[(..., 3, )] = x918 * x998 + x917 * x1015 + x916 * x1014 + x913 * x1002 + x914 * x1007 + x915 * x1011
+        mu[(..., 4, )] = x918 * x1018 + x917 * x1017 + x916 * x1015 + x913 * x1003 + x914 * x1008 + x915 * x1012
+        mu[(..., 5, )] = x918 * x978 + x917 * x1018 + x916 * x998 + x913 * x986 + x914 * x992 + x915 * x996
         p = np.zeros(batch + (6,))
-        p[(..., 0, )] = x917 * x997 + x918 * x998 + x919 * x999 + x920 * x1000 + x921 * x1001 + x922 * x984
-        p[(..., 1, )] = x917 * x998 + x918 * x1003 + x919 * x1004 + x920 * x1005 + x921 * x1006 + x922 * x990
-        p[(..., 2, )] = x917 * x999 + x918 * x1004 + x919 * x1008 + x920 * x1009 + x921 * x1010 + x922 * x994
-        p[(..., 3, )] = x917 * x1000 + x918 * x1005 + x919 * x1009 + x920 * x1012 + x921 * x1013 + x922 * x996
-        p[(..., 4, )] = x917 * x1001 + x918 * x1006 + x919 * x1010 + x920 * x1013 + x921 * x1015 + x922 * x1016
-        p[(..., 5, )] = x917 * x984 + x918 * x990 + x919 * x994 + x920 * x996 + x921 * x1016 + x922 * x976
+        p[(..., 0, )] = x919 * x999 + x920 * x1000 + x921 * x1001 + x922 * x1002 + x923 * x1003 + x924 * x986
+        p[(..., 1, )] = x919 * x1000 + x920 * x1005 + x921 * x1006 + x922 * x1007 + x923 * x1008 + x924 * x992
+        p[(..., 2, )] = x919 * x1001 + x920 * x1006 + x921 * x1010 + x922 * x1011 + x923 * x1012 + x924 * x996
+        p[(..., 3, )] = x919 * x1002 + x920 * x1007 + x921 * x1011 + x922 * x1014 + x923 * x1015 + x924 * x998
+        p[(..., 4, )] = x919 * x1003 + x920 * x1008 + x921 * x1012 + x922 * x1015 + x923 * x1017 + x924 * x1018
+        p[(..., 5, )] = x919 * x986 + x920 * x992 + x921 * x996 + x922 * x998 + x923 * x1018 + x924 * x978
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x975 / x910 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x972 / x908 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x968 / x905 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x962 / x901 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x954 / x896 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x890 / x890 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x781 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x778 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x774 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x768 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x760 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x750 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x399 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x912 * x977 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x912 * x974 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x912 * x970 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x902 * x964 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x902 * x956 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x902 * x890 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x781 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x778 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x774 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x768 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x760 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x750 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x399 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0

@@ -18,7 +18,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace
 
 
 def _batch(name, value, size):
@@ -8431,8 +8431,9 @@ def task_space_inertia(q):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 6)
@@ -8622,138 +8623,139 @@ def task_space_inertia(q):
         x220 = x62 * x162 - x63 * x161 - x42 * x163 - x41 * (x164 - x165)
         x221 = x166 + x25 * x162 + x4 * x163 + x64 * x161
         x222 = x55 * x177 + x56 * x176
-        x223 = x39 * (x177 + x176) + x59 * x174 - x61 * x173 - x50 * x175
-        x224 = x62 * x174 - x63 * x173 - x42 * x175 - x41 * (x177 + x176)
-        x225 = x25 * x174 + x4 * x175 + x64 * x173 + x111 * x74 + x112 * x177 + x114 * x176 - x119 * x173 - x118 * x174 - x116 * x175
-        x226 = x39 * (x188 + x187) + x59 * x185 + x61 * x184 - x50 * x186
-        x227 = x62 * x185 + x63 * x184 - x42 * x186 - x41 * (x188 + x187)
-        x228 = x25 * x185 + x4 * x186 + x111 * x74 + x112 * x188 + x114 * x187 + x119 * x184 - x64 * x184 - x118 * x185 - x116 * x186
-        x229 = x62 * x196 - x63 * x195 - x42 * x197 - x41 * (x198 - x199)
-        x230 = x25 * x196 + x4 * x197 + x64 * x195 + x111 * x74 + x114 * x198 - x119 * x195 - x118 * x196 - x116 * x197 - x112 * x199
-        x231 = x25 * x207 + x4 * x208 + x64 * x206 + x111 * x104 + x112 * x210 + x114 * x209 - x119 * x206 - x118 * x207 - x116 * x208
-        x254 = 1.0 / x211
-        x255 = x212 * x254
-        x256 = x211 * x255
-        x257 = x213 * x254
+        x223 = 1.0 / (x211 + x222 + x217)
+        x224 = x39 * (x177 + x176) + x59 * x174 - x61 * x173 - x50 * x175
+        x225 = x62 * x174 - x63 * x173 - x42 * x175 - x41 * (x177 + x176)
+        x226 = x25 * x174 + x4 * x175 + x64 * x173 + x111 * x74 + x112 * x177 + x114 * x176 - x119 * x173 - x118 * x174 - x116 * x175
+        x227 = x39 * (x188 + x187) + x59 * x185 + x61 * x184 - x50 * x186
+        x228 = x62 * x185 + x63 * x184 - x42 * x186 - x41 * (x188 + x187)
+        x229 = x25 * x185 + x4 * x186 + x111 * x74 + x112 * x188 + x114 * x187 + x119 * x184 - x64 * x184 - x118 * x185 - x116 * x186
+        x230 = x62 * x196 - x63 * x195 - x42 * x197 - x41 * (x198 - x199)
+        x231 = x25 * x196 + x4 * x197 + x64 * x195 + x111 * x74 + x114 * x198 - x119 * x195 - x118 * x196 - x116 * x197 - x112 * x199
+        x232 = x25 * x207 + x4 * x208 + x64 * x206 + x111 * x104 + x112 * x210 + x114 * x209 - x119 * x206 - x118 * x207 - x116 * x208
+        x233 = 1.0 / (x227 + x230 + x232)
+        x256 = 1.0 / x211
+        x257 = x212 * x256
         x258 = x211 * x257
-        x259 = x214 * x254
+        x259 = x213 * x256
         x260 = x211 * x259
-        x261 = x215 * x254
-        x262 = x216 * x254
-        x263 = x217 - x211 * x255 * x255
-        x264 = 1.0 / x263
-        x265 = x264 * (x218 - x256 * x257)
-        x266 = x263 * x265
-        x267 = x264 * (x219 - x256 * x259)
-        x268 = x263 * x267
-        x269 = x264 * (x220 - x256 * x261)
-        x270 = x264 * (x221 - x256 * x262)
-        x271 = x222 - x211 * x257 * x257 - x263 * x265 * x265
-        x272 = 1.0 / x271
-        x273 = x272 * (x223 - x258 * x259 - x266 * x267)
-        x274 = x271 * x273
-        x275 = x272 * (x224 - x258 * x261 - x266 * x269)
-        x276 = x272 * (x225 - x258 * x262 - x266 * x270)
-        x277 = x226 - x211 * x259 * x259 - x263 * x267 * x267 - x271 * x273 * x273
-        x278 = 1.0 / x277
-        x279 = x278 * (x227 - x260 * x261 - x268 * x269 - x274 * x275)
-        x280 = x278 * (x228 - x260 * x262 - x268 * x270 - x274 * x276)
-        x281 = x229 - x211 * x261 * x261 - x263 * x269 * x269 - x271 * x275 * x275 - x277 * x279 * x279
-        x282 = 1.0 / x281
-        x283 = x282 * (x230 - x211 * x261 * x262 - x263 * x269 * x270 - x271 * x275 * x276 - x277 * x279 * x280)
-        x284 = x231 - x211 * x262 * x262 - x263 * x270 * x270 - x271 * x276 * x276 - x277 * x280 * x280 - x281 * x283 * x283
-        x285 = 1.0 / x284
-        x286 = x255 * x265 - x257
-        x287 = x286 * x272
-        x288 = x255 * x267 - x259 - x273 * x286
-        x289 = x288 * x278
-        x290 = x255 * x269 - x261 - x275 * x286 - x279 * x288
-        x291 = x290 * x282
-        x292 = x255 * x270 - x262 - x276 * x286 - x280 * x288 - x283 * x290
-        x293 = x292 * x285
-        x294 = x265 * x273 - x267
-        x295 = x294 * x278
-        x296 = x265 * x275 - x269 - x279 * x294
-        x297 = x296 * x282
-        x298 = x265 * x276 - x270 - x280 * x294 - x283 * x296
-        x299 = x298 * x285
-        x300 = x273 * x279 - x275
-        x301 = x300 * x282
-        x302 = x273 * x280 - x276 - x283 * x300
-        x303 = x302 * x285
-        x304 = x279 * x283 - x280
-        x305 = x304 * x285
-        x306 = x254 + x264 * x255 * x255 + x272 * x286 * x286 + x278 * x288 * x288 + x282 * x290 * x290 + x285 * x292 * x292
-        x307 = x289 * x294 + x291 * x296 + x293 * x298 - x287 * x265 - x255 * x264
-        x308 = x287 + x291 * x300 + x293 * x302 - x289 * x273
-        x309 = x289 + x293 * x304 - x291 * x279
-        x310 = x291 - x293 * x283
-        x312 = x264 + x272 * x265 * x265 + x278 * x294 * x294 + x282 * x296 * x296 + x285 * x298 * x298
-        x313 = x297 * x300 + x299 * x302 - x295 * x273 - x265 * x272
-        x314 = x295 + x299 * x304 - x297 * x279
-        x315 = x297 - x299 * x283
-        x317 = x272 + x278 * x273 * x273 + x282 * x300 * x300 + x285 * x302 * x302
-        x318 = x303 * x304 - x301 * x279 - x273 * x278
-        x319 = x301 - x303 * x283
-        x321 = x278 + x282 * x279 * x279 + x285 * x304 * x304
-        x322 = -(x305 * x283 + x279 * x282)
-        x324 = x282 + x285 * x283 * x283
-        x325 = -x283 * x285
+        x261 = x214 * x256
+        x262 = x211 * x261
+        x263 = x215 * x256
+        x264 = x216 * x256
+        x265 = x217 - x211 * x257 * x257
+        x266 = 1.0 / x265
+        x267 = x266 * (x218 - x258 * x259)
+        x268 = x265 * x267
+        x269 = x266 * (x219 - x258 * x261)
+        x270 = x265 * x269
+        x271 = x266 * (x220 - x258 * x263)
+        x272 = x266 * (x221 - x258 * x264)
+        x273 = x222 - x211 * x259 * x259 - x265 * x267 * x267
+        x274 = 1.0 / x273
+        x275 = x274 * (x224 - x260 * x261 - x268 * x269)
+        x276 = x273 * x275
+        x277 = x274 * (x225 - x260 * x263 - x268 * x271)
+        x278 = x274 * (x226 - x260 * x264 - x268 * x272)
+        x279 = x227 - x211 * x261 * x261 - x265 * x269 * x269 - x273 * x275 * x275
+        x280 = 1.0 / x279
+        x281 = x280 * (x228 - x262 * x263 - x270 * x271 - x276 * x277)
+        x282 = x280 * (x229 - x262 * x264 - x270 * x272 - x276 * x278)
+        x283 = x230 - x211 * x263 * x263 - x265 * x271 * x271 - x273 * x277 * x277 - x279 * x281 * x281
+        x284 = 1.0 / x283
+        x285 = x284 * (x231 - x211 * x263 * x264 - x265 * x271 * x272 - x273 * x277 * x278 - x279 * x281 * x282)
+        x286 = x232 - x211 * x264 * x264 - x265 * x272 * x272 - x273 * x278 * x278 - x279 * x282 * x282 - x283 * x285 * x285
+        x287 = 1.0 / x286
+        x288 = x257 * x267 - x259
+        x289 = x288 * x274
+        x290 = x257 * x269 - x261 - x275 * x288
+        x291 = x290 * x280
+        x292 = x257 * x271 - x263 - x277 * x288 - x281 * x290
+        x293 = x292 * x284
+        x294 = x257 * x272 - x264 - x278 * x288 - x282 * x290 - x285 * x292
+        x295 = x294 * x287
+        x296 = x267 * x275 - x269
+        x297 = x296 * x280
+        x298 = x267 * x277 - x271 - x281 * x296
+        x299 = x298 * x284
+        x300 = x267 * x278 - x272 - x282 * x296 - x285 * x298
+        x301 = x300 * x287
+        x302 = x275 * x281 - x277
+        x303 = x302 * x284
+        x304 = x275 * x282 - x278 - x285 * x302
+        x305 = x304 * x287
+        x306 = x281 * x285 - x282
+        x307 = x306 * x287
+        x308 = x256 + x266 * x257 * x257 + x274 * x288 * x288 + x280 * x290 * x290 + x284 * x292 * x292 + x287 * x294 * x294
+        x309 = x291 * x296 + x293 * x298 + x295 * x300 - x289 * x267 - x257 * x266
+        x310 = x289 + x293 * x302 + x295 * x304 - x291 * x275
+        x311 = x291 + x295 * x306 - x293 * x281
+        x312 = x293 - x295 * x285
+        x314 = x266 + x274 * x267 * x267 + x280 * x296 * x296 + x284 * x298 * x298 + x287 * x300 * x300
+        x315 = x299 * x302 + x301 * x304 - x297 * x275 - x267 * x274
+        x316 = x297 + x301 * x306 - x299 * x281
+        x317 = x299 - x301 * x285
+        x319 = x274 + x280 * x275 * x275 + x284 * x302 * x302 + x287 * x304 * x304
+        x320 = x305 * x306 - x303 * x281 - x275 * x280
+        x321 = x303 - x305 * x285
+        x323 = x280 + x284 * x281 * x281 + x287 * x306 * x306
+        x324 = -(x307 * x285 + x281 * x284)
+        x326 = x284 + x287 * x285 * x285
+        x327 = -x285 * x287
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x306
-        Lambda[(..., 0, 1, )] = x307
-        Lambda[(..., 0, 2, )] = x308
-        Lambda[(..., 0, 3, )] = x309
-        Lambda[(..., 0, 4, )] = x310
-        Lambda[(..., 0, 5, )] = x293
-        Lambda[(..., 1, 0, )] = x307
-        Lambda[(..., 1, 1, )] = x312
-        Lambda[(..., 1, 2, )] = x313
-        Lambda[(..., 1, 3, )] = x314
-        Lambda[(..., 1, 4, )] = x315
-        Lambda[(..., 1, 5, )] = x299
-        Lambda[(..., 2, 0, )] = x308
-        Lambda[(..., 2, 1, )] = x313
-        Lambda[(..., 2, 2, )] = x317
-        Lambda[(..., 2, 3, )] = x318
-        Lambda[(..., 2, 4, )] = x319
-        Lambda[(..., 2, 5, )] = x303
-        Lambda[(..., 3, 0, )] = x309
-        Lambda[(..., 3, 1, )] = x314
-        Lambda[(..., 3, 2, )] = x318
-        Lambda[(..., 3, 3, )] = x321
-        Lambda[(..., 3, 4, )] = x322
-        Lambda[(..., 3, 5, )] = x305
-        Lambda[(..., 4, 0, )] = x310
-        Lambda[(..., 4, 1, )] = x315
-        Lambda[(..., 4, 2, )] = x319
-        Lambda[(..., 4, 3, )] = x322
-        Lambda[(..., 4, 4, )] = x324
-        Lambda[(..., 4, 5, )] = x325
-        Lambda[(..., 5, 0, )] = x293
-        Lambda[(..., 5, 1, )] = x299
-        Lambda[(..., 5, 2, )] = x303
-        Lambda[(..., 5, 3, )] = x305
-        Lambda[(..., 5, 4, )] = x325
-        Lambda[(..., 5, 5, )] = x285
+        Lambda[(..., 0, 0, )] = x308
+        Lambda[(..., 0, 1, )] = x309
+        Lambda[(..., 0, 2, )] = x310
+        Lambda[(..., 0, 3, )] = x311
+        Lambda[(..., 0, 4, )] = x312
+        Lambda[(..., 0, 5, )] = x295
+        Lambda[(..., 1, 0, )] = x309
+        Lambda[(..., 1, 1, )] = x314
+        Lambda[(..., 1, 2, )] = x315
+        Lambda[(..., 1, 3, )] = x316
+        Lambda[(..., 1, 4, )] = x317
+        Lambda[(..., 1, 5, )] = x301
+        Lambda[(..., 2, 0, )] = x310
+        Lambda[(..., 2, 1, )] = x315
+        Lambda[(..., 2, 2, )] = x319
+        Lambda[(..., 2, 3, )] = x320
+        Lambda[(..., 2, 4, )] = x321
+        Lambda[(..., 2, 5, )] = x305
+        Lambda[(..., 3, 0, )] = x311
+        Lambda[(..., 3, 1, )] = x316
+        Lambda[(..., 3, 2, )] = x320
+        Lambda[(..., 3, 3, )] = x323
+        Lambda[(..., 3, 4, )] = x324
+        Lambda[(..., 3, 5, )] = x307
+        Lambda[(..., 4, 0, )] = x312
+        Lambda[(..., 4, 1, )] = x317
+        Lambda[(..., 4, 2, )] = x321
+        Lambda[(..., 4, 3, )] = x324
+        Lambda[(..., 4, 4, )] = x326
+        Lambda[(..., 4, 5, )] = x327
+        Lambda[(..., 5, 0, )] = x295
+        Lambda[(..., 5, 1, )] = x301
+        Lambda[(..., 5, 2, )] = x305
+        Lambda[(..., 5, 3, )] = x307
+        Lambda[(..., 5, 4, )] = x327
+        Lambda[(..., 5, 5, )] = x287
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x284 / x231 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x281 / x229 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x277 / x226 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x271 / x222 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x263 / x217 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x211 / x211 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x141 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x138 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x134 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x128 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x120 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x66 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x233 * x286 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x233 * x283 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x233 * x279 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x223 * x273 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x223 * x265 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x223 * x211 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x141 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x138 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x134 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x128 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x120 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x66 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -8766,8 +8768,9 @@ def task_space_dynamics(q, qd):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -8978,46 +8981,48 @@ def task_space_dynamics(q, qd):
         x399 = x85 * x317 - x88 * x316 - x54 * x318 - x53 * (x319 - x320)
         x400 = x321 + x89 * x316 + x13 * x318 + x20 * x317
         x401 = x74 * x332 + x75 * x331
-        x402 = x79 * x329 + x51 * (x332 + x331) - x83 * x328 - x67 * x330
-        x403 = x85 * x329 - x88 * x328 - x54 * x330 - x53 * (x332 + x331)
-        x404 = x89 * x328 + x13 * x330 + x20 * x329 + x266 * x220 + x267 * x332 + x269 * x331 - x274 * x328 - x273 * x329 - x271 * x330
-        x405 = x79 * x340 + x51 * (x343 + x342) + x83 * x339 - x67 * x341
-        x406 = x85 * x340 + x88 * x339 - x54 * x341 - x53 * (x343 + x342)
-        x407 = x13 * x341 + x20 * x340 + x266 * x220 + x267 * x343 + x269 * x342 + x274 * x339 - x89 * x339 - x273 * x340 - x271 * x341
-        x408 = x85 * x351 - x88 * x350 - x54 * x352 - x53 * (x353 - x354)
-        x409 = x89 * x350 + x13 * x352 + x20 * x351 + x266 * x220 + x269 * x353 - x274 * x350 - x273 * x351 - x271 * x352 - x267 * x354
-        x410 = x89 * x361 + x13 * x363 + x20 * x362 + x266 * x250 + x267 * x365 + x269 * x364 - x274 * x361 - x273 * x362 - x271 * x363
-        x445 = 1.0 / x390
-        x446 = x391 * x445
-        x447 = x390 * x446
-        x448 = x392 * x445
+        x402 = 1.0 / (x390 + x401 + x396)
+        x403 = x79 * x329 + x51 * (x332 + x331) - x83 * x328 - x67 * x330
+        x404 = x85 * x329 - x88 * x328 - x54 * x330 - x53 * (x332 + x331)
+        x405 = x89 * x328 + x13 * x330 + x20 * x329 + x266 * x220 + x267 * x332 + x269 * x331 - x274 * x328 - x273 * x329 - x271 * x330
+        x406 = x79 * x340 + x51 * (x343 + x342) + x83 * x339 - x67 * x341
+        x407 = x85 * x340 + x88 * x339 - x54 * x341 - x53 * (x343 + x342)
+        x408 = x13 * x341 + x20 * x340 + x266 * x220 + x267 * x343 + x269 * x342 + x274 * x339 - x89 * x339 - x273 * x340 - x271 * x341
+        x409 = x85 * x351 - x88 * x350 - x54 * x352 - x53 * (x353 - x354)
+        x410 = x89 * x350 + x13 * x352 + x20 * x351 + x266 * x220 + x269 * x353 - x274 * x350 - x273 * x351 - x271 * x352 - x267 * x354
+        x411 = x89 * x361 + x13 * x363 + x20 * x362 + x266 * x250 + x267 * x365 + x269 * x364 - x274 * x361 - x273 * x362 - x271 * x363
+        x412 = 1.0 / (x406 + x409 + x411)
+        x447 = 1.0 / x390
+        x448 = x391 * x447
         x449 = x390 * x448
-        x450 = x393 * x445
+        x450 = x392 * x447
         x451 = x390 * x450
-        x452 = x394 * x445
-        x453 = x395 * x445
-        x454 = x396 - x390 * x446 * x446
-        x455 = 1.0 / x454
-        x456 = x455 * (x397 - x447 * x448)
-        x457 = x454 * x456
-        x458 = x455 * (x398 - x447 * x450)
-        x459 = x454 * x458
-        x460 = x455 * (x399 - x447 * x452)
-        x461 = x455 * (x400 - x447 * x453)
-        x462 = x401 - x390 * x448 * x448 - x454 * x456 * x456
-        x463 = 1.0 / x462
-        x464 = x463 * (x402 - x449 * x450 - x457 * x458)
-        x465 = x462 * x464
-        x466 = x463 * (x403 - x449 * x452 - x457 * x460)
-        x467 = x463 * (x404 - x449 * x453 - x457 * x461)
-        x468 = x405 - x390 * x450 * x450 - x454 * x458 * x458 - x462 * x464 * x464
-        x469 = 1.0 / x468
-        x470 = x469 * (x406 - x451 * x452 - x459 * x460 - x465 * x466)
-        x471 = x469 * (x407 - x451 * x453 - x459 * x461 - x465 * x467)
-        x472 = x408 - x390 * x452 * x452 - x454 * x460 * x460 - x462 * x466 * x466 - x468 * x470 * x470
-        x473 = 1.0 / x472
-        x474 = x473 * (x409 - x390 * x452 * x453 - x454 * x460 * x461 - x462 * x466 * x467 - x468 * x470 * x471)
-        x475 = x410 - x390 * x453 * x453 - x454 * x461 * x461 - x462 * x467 * x467 - x468 * x471 * x471 - x472 * x474 * x474
+        x452 = x393 * x447
+        x453 = x390 * x452
+        x454 = x394 * x447
+        x455 = x395 * x447
+        x456 = x396 - x390 * x448 * x448
+        x457 = 1.0 / x456
+        x458 = x457 * (x397 - x449 * x450)
+        x459 = x456 * x458
+        x460 = x457 * (x398 - x449 * x452)
+        x461 = x456 * x460
+        x462 = x457 * (x399 - x449 * x454)
+        x463 = x457 * (x400 - x449 * x455)
+        x464 = x401 - x390 * x450 * x450 - x456 * x458 * x458
+        x465 = 1.0 / x464
+        x466 = x465 * (x403 - x451 * x452 - x459 * x460)
+        x467 = x464 * x466
+        x468 = x465 * (x404 - x451 * x454 - x459 * x462)
+        x469 = x465 * (x405 - x451 * x455 - x459 * x463)
+        x470 = x406 - x390 * x452 * x452 - x456 * x460 * x460 - x464 * x466 * x466
+        x471 = 1.0 / x470
+        x472 = x471 * (x407 - x453 * x454 - x461 * x462 - x467 * x468)
+        x473 = x471 * (x408 - x453 * x455 - x461 * x463 - x467 * x469)
+        x474 = x409 - x390 * x454 * x454 - x456 * x462 * x462 - x464 * x468 * x468 - x470 * x472 * x472
+        x475 = 1.0 / x474
+        x476 = x475 * (x410 - x390 * x454 * x455 - x456 * x462 * x463 - x464 * x468 * x469 - x470 * x472 * x473)
+        x477 = x411 - x390 * x455 * x455 - x456 * x463 * x463 - x464 * x469 * x469 - x470 * x473 * x473 - x474 * x476 * x476
         x2 = x1 * qd[..., 0]
         x3 = qd[..., 1] * qd[..., 1]
         x6 = qd[..., 1] + qd[..., 2]
@@ -9162,124 +9167,123 @@ def task_space_dynamics(q, qd):
         x387 = x284 * x380 + x285 * x386 - x287 * x385 - x288 * x384
         x388 = x276 * x379 + x277 * x387 + x279 * x386 + x281 * x385 + x282 * x384
         x389 = x266 * x220 + x269 * x387 - x274 * x384 - x273 * x385 - x271 * x386 - x267 * x388
-        x411 = x53 * (x96 + x97) + x58 * x377 - x64 * x376 - x65 * x375 - x72 * x93 - x73 * x92 - x105 * qd[..., 0]
-        x412 = x64 * x93 + x65 * x92 + x51 * (x96 + x97) + x102 * qd[..., 0] + x71 * x377 - x72 * x376 - x73 * x375
-        x413 = x74 * x376 + x75 * x375 + qd[..., 2] * (x57 * x108 + x70 * x106 + x101 * x53 + x104 * x51) + qd[..., 1] * (x102 * x53 + x58 * x108 + x71 * x106 + x105 * x51)
-        x414 = x79 * x373 + x51 * (x376 + x375) + qd[..., 3] * (x13 * x6 * x53 - x54 * qd[..., 0]) - x83 * x372 - x67 * x374 - x108 * (qd[..., 1] + qd[..., 2]) - qd[..., 4] * (x7 * (x53 * (qd[..., 0] + x13 * qd[..., 3])) - x8 * x109 - x81 * qd[..., 3] - x84 * qd[..., 0]) - qd[..., 5] * (x10 * (x12 * x53 * qd[..., 4] + qd[..., 0] * (x77 + x86) + qd[..., 3] * (x76 + x78) + x7 * x109) + x9 * x12 * x51 * qd[..., 0] - x82 * x107 - x100 * x32)
-        x415 = x85 * x373 + qd[..., 3] * (x12 * x53 * qd[..., 0] + x13 * x6 * x51) - x88 * x372 - x54 * x374 - x106 * (qd[..., 1] + qd[..., 2]) - x53 * (x376 + x375) - qd[..., 4] * (qd[..., 0] * (x76 + x78) + qd[..., 3] * (x77 + x86) - x81 * x94) - qd[..., 5] * (x10 * (x76 * x94 + x81 * qd[..., 0] + x84 * qd[..., 3] + x12 * x51 * qd[..., 4] - x7 * x53 * (qd[..., 3] + x13 * qd[..., 0])) - x80 * qd[..., 0] - x87 * x107 - x103 * x32)
-        x416 = x89 * x372 + x12 * (qd[..., 3] * (x6 - x91)) + x13 * x374 + x20 * x373 + x377 - qd[..., 5] * (x8 * x10 * x12 * qd[..., 3] - x14 * (x91 + x6) - x16 * qd[..., 4] - x33 * x6) - x8 * x13 * x6 * qd[..., 4]
-        x417 = x58 * x389 + x64 * x388 - x65 * x387
-        x418 = x71 * x389 + x72 * x388 - x73 * x387
-        x419 = x75 * x387 - x74 * x388
-        x420 = x79 * x385 + x51 * (x387 - x388) - x83 * x384 - x67 * x386
-        x421 = x85 * x385 - x88 * x384 - x54 * x386 - x53 * (x387 - x388)
-        x422 = x389 + x89 * x384 + x13 * x386 + x20 * x385
-        x476 = 1.0 / x475
-        x477 = x446 * x456 - x448
-        x478 = x477 * x463
-        x479 = x446 * x458 - x450 - x464 * x477
-        x480 = x479 * x469
-        x481 = x446 * x460 - x452 - x466 * x477 - x470 * x479
-        x482 = x481 * x473
-        x483 = x446 * x461 - x453 - x467 * x477 - x471 * x479 - x474 * x481
-        x484 = x483 * x476
-        x485 = x456 * x464 - x458
-        x486 = x485 * x469
-        x487 = x456 * x466 - x460 - x470 * x485
-        x488 = x487 * x473
-        x489 = x456 * x467 - x461 - x471 * x485 - x474 * x487
-        x490 = x489 * x476
-        x491 = x464 * x470 - x466
-        x492 = x491 * x473
-        x493 = x464 * x471 - x467 - x474 * x491
-        x494 = x493 * x476
-        x495 = x470 * x474 - x471
-        x496 = x495 * x476
-        x497 = x445 + x455 * x446 * x446 + x463 * x477 * x477 + x469 * x479 * x479 + x473 * x481 * x481 + x476 * x483 * x483
-        x498 = x480 * x485 + x482 * x487 + x484 * x489 - x478 * x456 - x446 * x455
-        x499 = x478 + x482 * x491 + x484 * x493 - x480 * x464
-        x500 = x480 + x484 * x495 - x482 * x470
-        x501 = x482 - x484 * x474
-        x503 = x455 + x463 * x456 * x456 + x469 * x485 * x485 + x473 * x487 * x487 + x476 * x489 * x489
-        x504 = x488 * x491 + x490 * x493 - x486 * x464 - x456 * x463
-        x505 = x486 + x490 * x495 - x488 * x470
-        x506 = x488 - x490 * x474
-        x508 = x463 + x469 * x464 * x464 + x473 * x491 * x491 + x476 * x493 * x493
-        x509 = x494 * x495 - x492 * x470 - x464 * x469
-        x510 = x492 - x494 * x474
-        x512 = x469 + x473 * x470 * x470 + x476 * x495 * x495
-        x513 = -(x496 * x474 + x470 * x473)
-        x515 = x473 + x476 * x474 * x474
-        x516 = -x474 * x476
+        x413 = x53 * (x96 + x97) + x58 * x377 - x64 * x376 - x65 * x375 - x72 * x93 - x73 * x92 - x105 * qd[..., 0]
+        x414 = x64 * x93 + x65 * x92 + x51 * (x96 + x97) + x102 * qd[..., 0] + x71 * x377 - x72 * x376 - x73 * x375
+        x415 = x74 * x376 + x75 * x375 + qd[..., 2] * (x57 * x108 + x70 * x106 + x101 * x53 + x104 * x51) + qd[..., 1] * (x102 * x53 + x58 * x108 + x71 * x106 + x105 * x51)
+        x416 = x79 * x373 + x51 * (x376 + x375) + qd[..., 3] * (x13 * x6 * x53 - x54 * qd[..., 0]) - x83 * x372 - x67 * x374 - x108 * (qd[..., 1] + qd[..., 2]) - qd[..., 4] * (x7 * (x53 * (qd[..., 0] + x13 * qd[..., 3])) - x8 * x109 - x81 * qd[..., 3] - x84 * qd[..., 0]) - qd[..., 5] * (x10 * (x12 * x53 * qd[..., 4] + qd[..., 0] * (x77 + x86) + qd[..., 3] * (x76 + x78) + x7 * x109) + x9 * x12 * x51 * qd[..., 0] - x82 * x107 - x100 * x32)
+        x417 = x85 * x373 + qd[..., 3] * (x12 * x53 * qd[..., 0] + x13 * x6 * x51) - x88 * x372 - x54 * x374 - x106 * (qd[..., 1] + qd[..., 2]) - x53 * (x376 + x375) - qd[..., 4] * (qd[..., 0] * (x76 + x78) + qd[..., 3] * (x77 + x86) - x81 * x94) - qd[..., 5] * (x10 * (x76 * x94 + x81 * qd[..., 0] + x84 * qd[..., 3] + x12 * x51 * qd[..., 4] - x7 * x53 * (qd[..., 3] + x13 * qd[..., 0])) - x80 * qd[..., 0] - x87 * x107 - x103 * x32)
+        x418 = x89 * x372 + x12 * (qd[..., 3] * (x6 - x91)) + x13 * x374 + x20 * x373 + x377 - qd[..., 5] * (x8 * x10 * x12 * qd[..., 3] - x14 * (x91 + x6) - x16 * qd[..., 4] - x33 * x6) - x8 * x13 * x6 * qd[..., 4]
+        x419 = x58 * x389 + x64 * x388 - x65 * x387
+        x420 = x71 * x389 + x72 * x388 - x73 * x387
+        x421 = x75 * x387 - x74 * x388
+        x422 = x79 * x385 + x51 * (x387 - x388) - x83 * x384 - x67 * x386
+        x423 = x85 * x385 - x88 * x384 - x54 * x386 - x53 * (x387 - x388)
+        x424 = x389 + x89 * x384 + x13 * x386 + x20 * x385
+        x478 = 1.0 / x477
+        x479 = x448 * x458 - x450
+        x480 = x479 * x465
+        x481 = x448 * x460 - x452 - x466 * x479
+        x482 = x481 * x471
+        x483 = x448 * x462 - x454 - x468 * x479 - x472 * x481
+        x484 = x483 * x475
+        x485 = x448 * x463 - x455 - x469 * x479 - x473 * x481 - x476 * x483
+        x486 = x485 * x478
+        x487 = x458 * x466 - x460
+        x488 = x487 * x471
+        x489 = x458 * x468 - x462 - x472 * x487
+        x490 = x489 * x475
+        x491 = x458 * x469 - x463 - x473 * x487 - x476 * x489
+        x492 = x491 * x478
+        x493 = x466 * x472 - x468
+        x494 = x493 * x475
+        x495 = x466 * x473 - x469 - x476 * x493
+        x496 = x495 * x478
+        x497 = x472 * x476 - x473
+        x498 = x497 * x478
+        x499 = x447 + x457 * x448 * x448 + x465 * x479 * x479 + x471 * x481 * x481 + x475 * x483 * x483 + x478 * x485 * x485
+        x500 = x482 * x487 + x484 * x489 + x486 * x491 - x480 * x458 - x448 * x457
+        x501 = x480 + x484 * x493 + x486 * x495 - x482 * x466
+        x502 = x482 + x486 * x497 - x484 * x472
+        x503 = x484 - x486 * x476
+        x505 = x457 + x465 * x458 * x458 + x471 * x487 * x487 + x475 * x489 * x489 + x478 * x491 * x491
+        x506 = x490 * x493 + x492 * x495 - x488 * x466 - x458 * x465
+        x507 = x488 + x492 * x497 - x490 * x472
+        x508 = x490 - x492 * x476
+        x510 = x465 + x471 * x466 * x466 + x475 * x493 * x493 + x478 * x495 * x495
+        x511 = x496 * x497 - x494 * x472 - x466 * x471
+        x512 = x494 - x496 * x476
+        x514 = x471 + x475 * x472 * x472 + x478 * x497 * x497
+        x515 = -(x498 * x476 + x472 * x475)
+        x517 = x475 + x478 * x476 * x476
+        x518 = -x476 * x478
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x497
-        Lambda[(..., 0, 1, )] = x498
-        Lambda[(..., 0, 2, )] = x499
-        Lambda[(..., 0, 3, )] = x500
-        Lambda[(..., 0, 4, )] = x501
-        Lambda[(..., 0, 5, )] = x484
-        Lambda[(..., 1, 0, )] = x498
-        Lambda[(..., 1, 1, )] = x503
-        Lambda[(..., 1, 2, )] = x504
-        Lambda[(..., 1, 3, )] = x505
-        Lambda[(..., 1, 4, )] = x506
-        Lambda[(..., 1, 5, )] = x490
-        Lambda[(..., 2, 0, )] = x499
-        Lambda[(..., 2, 1, )] = x504
-        Lambda[(..., 2, 2, )] = x508
-        Lambda[(..., 2, 3, )] = x509
-        Lambda[(..., 2, 4, )] = x510
-        Lambda[(..., 2, 5, )] = x494
-        Lambda[(..., 3, 0, )] = x500
-        Lambda[(..., 3, 1, )] = x505
-        Lambda[(..., 3, 2, )] = x509
-        Lambda[(..., 3, 3, )] = x512
-        Lambda[(..., 3, 4, )] = x513
-        Lambda[(..., 3, 5, )] = x496
-        Lambda[(..., 4, 0, )] = x501
-        Lambda[(..., 4, 1, )] = x506
-        Lambda[(..., 4, 2, )] = x510
-        Lambda[(..., 4, 3, )] = x513
-        Lambda[(..., 4, 4, )] = x515
-        Lambda[(..., 4, 5, )] = x516
-        Lambda[(..., 5, 0, )] = x484
-        Lambda[(..., 5, 1, )] = x490
-        Lambda[(..., 5, 2, )] = x494
-        Lambda[(..., 5, 3, )] = x496
-        Lambda[(..., 5, 4, )] = x516
-        Lambda[(..., 5, 5, )] = x476
+        Lambda[(..., 0, 0, )] = x499
+        Lambda[(..., 0, 1, )] = x500
+        Lambda[(..., 0, 2, )] = x501
+        Lambda[(..., 0, 3, )] = x502
+        Lambda[(..., 0, 4, )] = x503
+        Lambda[(..., 0, 5, )] = x486
+        Lambda[(..., 1, 0, )] = x500
+        Lambda[(..., 1, 1, )] = x505
+        Lambda[(..., 1, 2, )] = x506
+        Lambda[(..., 1, 3, )] = x507
+        Lambda[(..., 1, 4, )] = x508
+        Lambda[(..., 1, 5, )] = x492
+        Lambda[(..., 2, 0, )] = x501
+        Lambda[(..., 2, 1, )] = x506
+        Lambda[(..., 2, 2, )] = x510
+        Lambda[(..., 2, 3, )] = x511
+        Lambda[(..., 2, 4, )] = x512
+        Lambda[(..., 2, 5, )] = x496
+        Lambda[(..., 3, 0, )] = x502
+        Lambda[(..., 3, 1, )] = x507
+        Lambda[(..., 3, 2, )] = x511
+        Lambda[(..., 3, 3, )] = x514
+        Lambda[(..., 3, 4, )] = x515
+        Lambda[(..., 3, 5, )] = x498
+        Lambda[(..., 4, 0, )] = x503
+        Lambda[(..., 4, 1, )] = x508
+        Lambda[(..., 4, 2, )] = x512
+        Lambda[(..., 4, 3, )] = x515
+        Lambda[(..., 4, 4, )] = x517
+        Lambda[(..., 4, 5, )] = x518
+        Lambda[(..., 5, 0, )] = x486
+        Lambda[(..., 5, 1, )] = x492
+        Lambda[(..., 5, 2, )] = x496
+        Lambda[(..., 5, 3, )] = x498
+        Lambda[(..., 5, 4, )] = x518
+        Lambda[(..., 5, 5, )] = x478
         mu = np.zeros(batch + (6,))
-        mu[(..., 0, )] = x416 * x484 + x412 * x498 + x411 * x497 + x415 * x501 + x414 * x500 + x413 * x499
-        mu[(..., 1, )] = x416 * x490 + x412 * x503 + x411 * x498 + x415 * x506 + x414 * x505 + x413 * x504
-        mu[(..., 2, )] = x416 * x494 + x412 * x504 + x411 * x499 + x415 * x510 + x414 * x509 + x413 * x508
-        mu[(..., 3, )] = x416 * x496 + x412 * x505 + x411 * x500 + x415 * x513 + x414 * x512 + x413 * x509
-        mu[(..., 4, )] = x416 * x516 + x412 * x506 + x411 * x501 + x415 * x515 + x414 * x513 + x413 * x510
-        mu[(..., 5, )] = x416 * x476 + x412 * x490 + x411 * x484 + x415 * x516 + x414 * x496 + x413 * x494
+        mu[(..., 0, )] = x418 * x486 + x414 * x500 + x413 * x499 + x417 * x503 + x416 * x502 + x415 * x501
+        mu[(..., 1, )] = x418 * x492 + x414 * x505 + x413 * x500 + x417 * x508 + x416 * x507 + x415 * x506
+        mu[(..., 2, )] = x418 * x496 + x414 * x506 + x413 * x501 + x417 * x512 + x416 * x511 + x415 * x510
+        mu[(..., 3, )] = x418 * x498 + x414 * x507 + x413 * x502 + x417 * x515 + x416 * x514 + x415 * x511
+        mu[(..., 4, )] = x418 * x518 + x414 * x508 + x413 * x503 + x417 * x517 + x416 * x515 + x415 * x512
+        mu[(..., 5, )] = x418 * x478 + x414 * x492 + x413 * x486 + x417 * x518 + x416 * x498 + x415 * x496
         p = np.zeros(batch + (6,))
-        p[(..., 0, )] = x417 * x497 + x418 * x498 + x419 * x499 + x420 * x500 + x421 * x501 + x422 * x484
-        p[(..., 1, )] = x417 * x498 + x418 * x503 + x419 * x504 + x420 * x505 + x421 * x506 + x422 * x490
-        p[(..., 2, )] = x417 * x499 + x418 * x504 + x419 * x508 + x420 * x509 + x421 * x510 + x422 * x494
-        p[(..., 3, )] = x417 * x500 + x418 * x505 + x419 * x509 + x420 * x512 + x421 * x513 + x422 * x496
-        p[(..., 4, )] = x417 * x501 + x418 * x506 + x419 * x510 + x420 * x513 + x421 * x515 + x422 * x516
-        p[(..., 5, )] = x417 * x484 + x418 * x490 + x419 * x494 + x420 * x496 + x421 * x516 + x422 * x476
+        p[(..., 0, )] = x419 * x499 + x420 * x500 + x421 * x501 + x422 * x502 + x423 * x503 + x424 * x486
+        p[(..., 1, )] = x419 * x500 + x420 * x505 + x421 * x506 + x422 * x507 + x423 * x508 + x424 * x492
+        p[(..., 2, )] = x419 * x501 + x420 * x506 + x421 * x510 + x422 * x511 + x423 * x512 + x424 * x496
+        p[(..., 3, )] = x419 * x502 + x420 * x507 + x421 * x511 + x422 * x514 + x423 * x515 + x424 * x498
+        p[(..., 4, )] = x419 * x503 + x420 * x508 + x421 * x512 + x422 * x515 + x423 * x517 + x424 * x518
+        p[(..., 5, )] = x419 * x486 + x420 * x492 + x421 * x496 + x422 * x498 + x423 * x518 + x424 * x478
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x475 / x410 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x472 / x408 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x468 / x405 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x462 / x401 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x454 / x396 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x390 / x390 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x296 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x293 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x289 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x283 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x275 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x212 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x412 * x477 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x412 * x474 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x412 * x470 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x402 * x464 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x402 * x456 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x402 * x390 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x296 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x293 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x289 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x283 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x275 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x212 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0

@@ -18,7 +18,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace
 
 
 def _batch(name, value, size):
@@ -7546,8 +7546,9 @@ def task_space_inertia(q):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 6)
@@ -7753,138 +7754,139 @@ def task_space_inertia(q):
         x263 = x10 * x208 + x29 * x205 + x16 * x204 + x12 * x206
         x264 = x209 + x47 * x204 + x9 * x206 - x30 * x205
         x265 = x9 * x219 + x44 * x217 + x43 * x218 - x42 * x220
-        x266 = x40 * x217 + x34 * x216 + x24 * x218 - x11 * x220
-        x267 = x10 * x220 + x29 * x217 + x16 * x216 + x12 * x218
-        x268 = x47 * x216 + x155 * x220 + x154 * x114 + x157 * x219 + x161 * x217 + x159 * x218 + x9 * x218 - x162 * x216 - x30 * x217
-        x269 = x40 * x228 + x34 * x227 + x24 * x229 - x11 * x231
-        x270 = x10 * x231 + x29 * x228 + x16 * x227 + x12 * x229
-        x271 = x47 * x227 + x155 * x231 + x154 * x114 + x157 * x230 + x161 * x228 + x159 * x229 + x9 * x229 - x162 * x227 - x30 * x228
-        x272 = x10 * x242 + x29 * x239 + x16 * x238 + x12 * x240
-        x273 = x47 * x238 + x155 * x242 + x154 * x114 + x157 * x241 + x161 * x239 + x159 * x240 + x9 * x240 - x162 * x238 - x30 * x239
-        x274 = x47 * x249 + x155 * x253 + x154 * x148 + x157 * x252 + x161 * x250 + x159 * x251 + x9 * x251 - x162 * x249 - x30 * x250
-        x297 = 1.0 / x254
-        x298 = x255 * x297
-        x299 = x254 * x298
-        x300 = x256 * x297
+        x266 = 1.0 / (x254 + x265 + x260)
+        x267 = x40 * x217 + x34 * x216 + x24 * x218 - x11 * x220
+        x268 = x10 * x220 + x29 * x217 + x16 * x216 + x12 * x218
+        x269 = x47 * x216 + x155 * x220 + x154 * x114 + x157 * x219 + x161 * x217 + x159 * x218 + x9 * x218 - x162 * x216 - x30 * x217
+        x270 = x40 * x228 + x34 * x227 + x24 * x229 - x11 * x231
+        x271 = x10 * x231 + x29 * x228 + x16 * x227 + x12 * x229
+        x272 = x47 * x227 + x155 * x231 + x154 * x114 + x157 * x230 + x161 * x228 + x159 * x229 + x9 * x229 - x162 * x227 - x30 * x228
+        x273 = x10 * x242 + x29 * x239 + x16 * x238 + x12 * x240
+        x274 = x47 * x238 + x155 * x242 + x154 * x114 + x157 * x241 + x161 * x239 + x159 * x240 + x9 * x240 - x162 * x238 - x30 * x239
+        x275 = x47 * x249 + x155 * x253 + x154 * x148 + x157 * x252 + x161 * x250 + x159 * x251 + x9 * x251 - x162 * x249 - x30 * x250
+        x276 = 1.0 / (x270 + x273 + x275)
+        x299 = 1.0 / x254
+        x300 = x255 * x299
         x301 = x254 * x300
-        x302 = x257 * x297
+        x302 = x256 * x299
         x303 = x254 * x302
-        x304 = x258 * x297
-        x305 = x259 * x297
-        x306 = x260 - x254 * x298 * x298
-        x307 = 1.0 / x306
-        x308 = x307 * (x261 - x299 * x300)
-        x309 = x306 * x308
-        x310 = x307 * (x262 - x299 * x302)
-        x311 = x306 * x310
-        x312 = x307 * (x263 - x299 * x304)
-        x313 = x307 * (x264 - x299 * x305)
-        x314 = x265 - x254 * x300 * x300 - x306 * x308 * x308
-        x315 = 1.0 / x314
-        x316 = x315 * (x266 - x301 * x302 - x309 * x310)
-        x317 = x314 * x316
-        x318 = x315 * (x267 - x301 * x304 - x309 * x312)
-        x319 = x315 * (x268 - x301 * x305 - x309 * x313)
-        x320 = x269 - x254 * x302 * x302 - x306 * x310 * x310 - x314 * x316 * x316
-        x321 = 1.0 / x320
-        x322 = x321 * (x270 - x303 * x304 - x311 * x312 - x317 * x318)
-        x323 = x321 * (x271 - x303 * x305 - x311 * x313 - x317 * x319)
-        x324 = x272 - x254 * x304 * x304 - x306 * x312 * x312 - x314 * x318 * x318 - x320 * x322 * x322
-        x325 = 1.0 / x324
-        x326 = x325 * (x273 - x254 * x304 * x305 - x306 * x312 * x313 - x314 * x318 * x319 - x320 * x322 * x323)
-        x327 = x274 - x254 * x305 * x305 - x306 * x313 * x313 - x314 * x319 * x319 - x320 * x323 * x323 - x324 * x326 * x326
-        x328 = 1.0 / x327
-        x329 = x298 * x308 - x300
-        x330 = x329 * x315
-        x331 = x298 * x310 - x302 - x316 * x329
-        x332 = x331 * x321
-        x333 = x298 * x312 - x304 - x318 * x329 - x322 * x331
-        x334 = x333 * x325
-        x335 = x298 * x313 - x305 - x319 * x329 - x323 * x331 - x326 * x333
-        x336 = x335 * x328
-        x337 = x308 * x316 - x310
-        x338 = x337 * x321
-        x339 = x308 * x318 - x312 - x322 * x337
-        x340 = x339 * x325
-        x341 = x308 * x319 - x313 - x323 * x337 - x326 * x339
-        x342 = x341 * x328
-        x343 = x316 * x322 - x318
-        x344 = x343 * x325
-        x345 = x316 * x323 - x319 - x326 * x343
-        x346 = x345 * x328
-        x347 = x322 * x326 - x323
-        x348 = x347 * x328
-        x349 = x297 + x307 * x298 * x298 + x315 * x329 * x329 + x321 * x331 * x331 + x325 * x333 * x333 + x328 * x335 * x335
-        x350 = x332 * x337 + x334 * x339 + x336 * x341 - x330 * x308 - x298 * x307
-        x351 = x330 + x334 * x343 + x336 * x345 - x332 * x316
-        x352 = x332 + x336 * x347 - x334 * x322
-        x353 = x334 - x336 * x326
-        x355 = x307 + x315 * x308 * x308 + x321 * x337 * x337 + x325 * x339 * x339 + x328 * x341 * x341
-        x356 = x340 * x343 + x342 * x345 - x338 * x316 - x308 * x315
-        x357 = x338 + x342 * x347 - x340 * x322
-        x358 = x340 - x342 * x326
-        x360 = x315 + x321 * x316 * x316 + x325 * x343 * x343 + x328 * x345 * x345
-        x361 = x346 * x347 - x344 * x322 - x316 * x321
-        x362 = x344 - x346 * x326
-        x364 = x321 + x325 * x322 * x322 + x328 * x347 * x347
-        x365 = -(x348 * x326 + x322 * x325)
-        x367 = x325 + x328 * x326 * x326
-        x368 = -x326 * x328
+        x304 = x257 * x299
+        x305 = x254 * x304
+        x306 = x258 * x299
+        x307 = x259 * x299
+        x308 = x260 - x254 * x300 * x300
+        x309 = 1.0 / x308
+        x310 = x309 * (x261 - x301 * x302)
+        x311 = x308 * x310
+        x312 = x309 * (x262 - x301 * x304)
+        x313 = x308 * x312
+        x314 = x309 * (x263 - x301 * x306)
+        x315 = x309 * (x264 - x301 * x307)
+        x316 = x265 - x254 * x302 * x302 - x308 * x310 * x310
+        x317 = 1.0 / x316
+        x318 = x317 * (x267 - x303 * x304 - x311 * x312)
+        x319 = x316 * x318
+        x320 = x317 * (x268 - x303 * x306 - x311 * x314)
+        x321 = x317 * (x269 - x303 * x307 - x311 * x315)
+        x322 = x270 - x254 * x304 * x304 - x308 * x312 * x312 - x316 * x318 * x318
+        x323 = 1.0 / x322
+        x324 = x323 * (x271 - x305 * x306 - x313 * x314 - x319 * x320)
+        x325 = x323 * (x272 - x305 * x307 - x313 * x315 - x319 * x321)
+        x326 = x273 - x254 * x306 * x306 - x308 * x314 * x314 - x316 * x320 * x320 - x322 * x324 * x324
+        x327 = 1.0 / x326
+        x328 = x327 * (x274 - x254 * x306 * x307 - x308 * x314 * x315 - x316 * x320 * x321 - x322 * x324 * x325)
+        x329 = x275 - x254 * x307 * x307 - x308 * x315 * x315 - x316 * x321 * x321 - x322 * x325 * x325 - x326 * x328 * x328
+        x330 = 1.0 / x329
+        x331 = x300 * x310 - x302
+        x332 = x331 * x317
+        x333 = x300 * x312 - x304 - x318 * x331
+        x334 = x333 * x323
+        x335 = x300 * x314 - x306 - x320 * x331 - x324 * x333
+        x336 = x335 * x327
+        x337 = x300 * x315 - x307 - x321 * x331 - x325 * x333 - x328 * x335
+        x338 = x337 * x330
+        x339 = x310 * x318 - x312
+        x340 = x339 * x323
+        x341 = x310 * x320 - x314 - x324 * x339
+        x342 = x341 * x327
+        x343 = x310 * x321 - x315 - x325 * x339 - x328 * x341
+        x344 = x343 * x330
+        x345 = x318 * x324 - x320
+        x346 = x345 * x327
+        x347 = x318 * x325 - x321 - x328 * x345
+        x348 = x347 * x330
+        x349 = x324 * x328 - x325
+        x350 = x349 * x330
+        x351 = x299 + x309 * x300 * x300 + x317 * x331 * x331 + x323 * x333 * x333 + x327 * x335 * x335 + x330 * x337 * x337
+        x352 = x334 * x339 + x336 * x341 + x338 * x343 - x332 * x310 - x300 * x309
+        x353 = x332 + x336 * x345 + x338 * x347 - x334 * x318
+        x354 = x334 + x338 * x349 - x336 * x324
+        x355 = x336 - x338 * x328
+        x357 = x309 + x317 * x310 * x310 + x323 * x339 * x339 + x327 * x341 * x341 + x330 * x343 * x343
+        x358 = x342 * x345 + x344 * x347 - x340 * x318 - x310 * x317
+        x359 = x340 + x344 * x349 - x342 * x324
+        x360 = x342 - x344 * x328
+        x362 = x317 + x323 * x318 * x318 + x327 * x345 * x345 + x330 * x347 * x347
+        x363 = x348 * x349 - x346 * x324 - x318 * x323
+        x364 = x346 - x348 * x328
+        x366 = x323 + x327 * x324 * x324 + x330 * x349 * x349
+        x367 = -(x350 * x328 + x324 * x327)
+        x369 = x327 + x330 * x328 * x328
+        x370 = -x328 * x330
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x349
-        Lambda[(..., 0, 1, )] = x350
-        Lambda[(..., 0, 2, )] = x351
-        Lambda[(..., 0, 3, )] = x352
-        Lambda[(..., 0, 4, )] = x353
-        Lambda[(..., 0, 5, )] = x336
-        Lambda[(..., 1, 0, )] = x350
-        Lambda[(..., 1, 1, )] = x355
-        Lambda[(..., 1, 2, )] = x356
-        Lambda[(..., 1, 3, )] = x357
-        Lambda[(..., 1, 4, )] = x358
-        Lambda[(..., 1, 5, )] = x342
-        Lambda[(..., 2, 0, )] = x351
-        Lambda[(..., 2, 1, )] = x356
-        Lambda[(..., 2, 2, )] = x360
-        Lambda[(..., 2, 3, )] = x361
-        Lambda[(..., 2, 4, )] = x362
-        Lambda[(..., 2, 5, )] = x346
-        Lambda[(..., 3, 0, )] = x352
-        Lambda[(..., 3, 1, )] = x357
-        Lambda[(..., 3, 2, )] = x361
-        Lambda[(..., 3, 3, )] = x364
-        Lambda[(..., 3, 4, )] = x365
-        Lambda[(..., 3, 5, )] = x348
-        Lambda[(..., 4, 0, )] = x353
-        Lambda[(..., 4, 1, )] = x358
-        Lambda[(..., 4, 2, )] = x362
-        Lambda[(..., 4, 3, )] = x365
-        Lambda[(..., 4, 4, )] = x367
-        Lambda[(..., 4, 5, )] = x368
-        Lambda[(..., 5, 0, )] = x336
-        Lambda[(..., 5, 1, )] = x342
-        Lambda[(..., 5, 2, )] = x346
-        Lambda[(..., 5, 3, )] = x348
-        Lambda[(..., 5, 4, )] = x368
-        Lambda[(..., 5, 5, )] = x328
+        Lambda[(..., 0, 0, )] = x351
+        Lambda[(..., 0, 1, )] = x352
+        Lambda[(..., 0, 2, )] = x353
+        Lambda[(..., 0, 3, )] = x354
+        Lambda[(..., 0, 4, )] = x355
+        Lambda[(..., 0, 5, )] = x338
+        Lambda[(..., 1, 0, )] = x352
+        Lambda[(..., 1, 1, )] = x357
+        Lambda[(..., 1, 2, )] = x358
+        Lambda[(..., 1, 3, )] = x359
+        Lambda[(..., 1, 4, )] = x360
+        Lambda[(..., 1, 5, )] = x344
+        Lambda[(..., 2, 0, )] = x353
+        Lambda[(..., 2, 1, )] = x358
+        Lambda[(..., 2, 2, )] = x362
+        Lambda[(..., 2, 3, )] = x363
+        Lambda[(..., 2, 4, )] = x364
+        Lambda[(..., 2, 5, )] = x348
+        Lambda[(..., 3, 0, )] = x354
+        Lambda[(..., 3, 1, )] = x359
+        Lambda[(..., 3, 2, )] = x363
+        Lambda[(..., 3, 3, )] = x366
+        Lambda[(..., 3, 4, )] = x367
+        Lambda[(..., 3, 5, )] = x350
+        Lambda[(..., 4, 0, )] = x355
+        Lambda[(..., 4, 1, )] = x360
+        Lambda[(..., 4, 2, )] = x364
+        Lambda[(..., 4, 3, )] = x367
+        Lambda[(..., 4, 4, )] = x369
+        Lambda[(..., 4, 5, )] = x370
+        Lambda[(..., 5, 0, )] = x338
+        Lambda[(..., 5, 1, )] = x344
+        Lambda[(..., 5, 2, )] = x348
+        Lambda[(..., 5, 3, )] = x350
+        Lambda[(..., 5, 4, )] = x370
+        Lambda[(..., 5, 5, )] = x330
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x327 / x274 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x324 / x272 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x320 / x269 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x314 / x265 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x306 / x260 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x254 / x254 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x184 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x181 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x177 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x171 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x163 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x112 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x276 * x329 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x276 * x326 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x276 * x322 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x266 * x316 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x266 * x308 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x266 * x254 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x184 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x181 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x177 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x171 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x163 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x112 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -7897,8 +7899,9 @@ def task_space_dynamics(q, qd):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -8121,46 +8124,48 @@ def task_space_dynamics(q, qd):
         x435 = x56 * x353 + x38 * x352 + x29 * x356 + x32 * x354
         x436 = x357 + x76 * x352 + x9 * x354 - x25 * x353
         x437 = x73 * x365 + x9 * x367 + x72 * x366 - x71 * x368
-        x438 = x69 * x365 + x62 * x364 + x49 * x366 - x31 * x368
-        x439 = x56 * x365 + x38 * x364 + x29 * x368 + x32 * x366
-        x440 = x76 * x364 + x303 * x368 + x302 * x253 + x305 * x367 + x309 * x365 + x307 * x366 + x9 * x366 - x310 * x364 - x25 * x365
-        x441 = x69 * x376 + x62 * x375 + x49 * x377 - x31 * x379
-        x442 = x56 * x376 + x38 * x375 + x29 * x379 + x32 * x377
-        x443 = x76 * x375 + x303 * x379 + x302 * x253 + x305 * x378 + x309 * x376 + x307 * x377 + x9 * x377 - x310 * x375 - x25 * x376
-        x444 = x56 * x387 + x38 * x386 + x29 * x390 + x32 * x388
-        x445 = x76 * x386 + x303 * x390 + x302 * x253 + x305 * x389 + x309 * x387 + x307 * x388 + x9 * x388 - x310 * x386 - x25 * x387
-        x446 = x76 * x397 + x303 * x401 + x302 * x287 + x305 * x400 + x309 * x398 + x307 * x399 + x9 * x399 - x310 * x397 - x25 * x398
-        x481 = 1.0 / x426
-        x482 = x427 * x481
-        x483 = x426 * x482
-        x484 = x428 * x481
+        x438 = 1.0 / (x426 + x437 + x432)
+        x439 = x69 * x365 + x62 * x364 + x49 * x366 - x31 * x368
+        x440 = x56 * x365 + x38 * x364 + x29 * x368 + x32 * x366
+        x441 = x76 * x364 + x303 * x368 + x302 * x253 + x305 * x367 + x309 * x365 + x307 * x366 + x9 * x366 - x310 * x364 - x25 * x365
+        x442 = x69 * x376 + x62 * x375 + x49 * x377 - x31 * x379
+        x443 = x56 * x376 + x38 * x375 + x29 * x379 + x32 * x377
+        x444 = x76 * x375 + x303 * x379 + x302 * x253 + x305 * x378 + x309 * x376 + x307 * x377 + x9 * x377 - x310 * x375 - x25 * x376
+        x445 = x56 * x387 + x38 * x386 + x29 * x390 + x32 * x388
+        x446 = x76 * x386 + x303 * x390 + x302 * x253 + x305 * x389 + x309 * x387 + x307 * x388 + x9 * x388 - x310 * x386 - x25 * x387
+        x447 = x76 * x397 + x303 * x401 + x302 * x287 + x305 * x400 + x309 * x398 + x307 * x399 + x9 * x399 - x310 * x397 - x25 * x398
+        x448 = 1.0 / (x442 + x445 + x447)
+        x483 = 1.0 / x426
+        x484 = x427 * x483
         x485 = x426 * x484
-        x486 = x429 * x481
+        x486 = x428 * x483
         x487 = x426 * x486
-        x488 = x430 * x481
-        x489 = x431 * x481
-        x490 = x432 - x426 * x482 * x482
-        x491 = 1.0 / x490
-        x492 = x491 * (x433 - x483 * x484)
-        x493 = x490 * x492
-        x494 = x491 * (x434 - x483 * x486)
-        x495 = x490 * x494
-        x496 = x491 * (x435 - x483 * x488)
-        x497 = x491 * (x436 - x483 * x489)
-        x498 = x437 - x426 * x484 * x484 - x490 * x492 * x492
-        x499 = 1.0 / x498
-        x500 = x499 * (x438 - x485 * x486 - x493 * x494)
-        x501 = x498 * x500
-        x502 = x499 * (x439 - x485 * x488 - x493 * x496)
-        x503 = x499 * (x440 - x485 * x489 - x493 * x497)
-        x504 = x441 - x426 * x486 * x486 - x490 * x494 * x494 - x498 * x500 * x500
-        x505 = 1.0 / x504
-        x506 = x505 * (x442 - x487 * x488 - x495 * x496 - x501 * x502)
-        x507 = x505 * (x443 - x487 * x489 - x495 * x497 - x501 * x503)
-        x508 = x444 - x426 * x488 * x488 - x490 * x496 * x496 - x498 * x502 * x502 - x504 * x506 * x506
-        x509 = 1.0 / x508
-        x510 = x509 * (x445 - x426 * x488 * x489 - x490 * x496 * x497 - x498 * x502 * x503 - x504 * x506 * x507)
-        x511 = x446 - x426 * x489 * x489 - x490 * x497 * x497 - x498 * x503 * x503 - x504 * x507 * x507 - x508 * x510 * x510
+        x488 = x429 * x483
+        x489 = x426 * x488
+        x490 = x430 * x483
+        x491 = x431 * x483
+        x492 = x432 - x426 * x484 * x484
+        x493 = 1.0 / x492
+        x494 = x493 * (x433 - x485 * x486)
+        x495 = x492 * x494
+        x496 = x493 * (x434 - x485 * x488)
+        x497 = x492 * x496
+        x498 = x493 * (x435 - x485 * x490)
+        x499 = x493 * (x436 - x485 * x491)
+        x500 = x437 - x426 * x486 * x486 - x492 * x494 * x494
+        x501 = 1.0 / x500
+        x502 = x501 * (x439 - x487 * x488 - x495 * x496)
+        x503 = x500 * x502
+        x504 = x501 * (x440 - x487 * x490 - x495 * x498)
+        x505 = x501 * (x441 - x487 * x491 - x495 * x499)
+        x506 = x442 - x426 * x488 * x488 - x492 * x496 * x496 - x500 * x502 * x502
+        x507 = 1.0 / x506
+        x508 = x507 * (x443 - x489 * x490 - x497 * x498 - x503 * x504)
+        x509 = x507 * (x444 - x489 * x491 - x497 * x499 - x503 * x505)
+        x510 = x445 - x426 * x490 * x490 - x492 * x498 * x498 - x500 * x504 * x504 - x506 * x508 * x508
+        x511 = 1.0 / x510
+        x512 = x511 * (x446 - x426 * x490 * x491 - x492 * x498 * x499 - x500 * x504 * x505 - x506 * x508 * x509)
+        x513 = x447 - x426 * x491 * x491 - x492 * x499 * x499 - x500 * x505 * x505 - x506 * x509 * x509 - x510 * x512 * x512
         x10 = qd[..., 0] * qd[..., 0]
         x11 = x8 * qd[..., 0]
         x12 = x9 * qd[..., 0]
@@ -8300,124 +8305,123 @@ def task_space_dynamics(q, qd):
         x423 = x320 * x416 + x323 * x421 - x321 * x422 - x324 * x420
         x424 = x312 * x415 + x313 * x423 + x318 * x420 + x315 * x422 - x317 * x421
         x425 = x303 * x424 + x302 * x253 + x305 * x423 + x309 * x421 + x307 * x422 - x310 * x420
-        x447 = x48 * x412 + x49 * x411 + x57 * x409 + qd[..., 0] * (x106 + x31 * (x47 * qd[..., 1] + x8 * qd[..., 2] - 0.154 * qd[..., 0])) + x52 * x410 - x41 * x413 - x96 * x102 - x104 * x29 - qd[..., 3] * (x39 * x77 + x85 * x107 + x50 * x84 - x103 * x32 - x105 * x9) - qd[..., 4] * (x50 * x87 + x51 * x14 + x105 * x25 - x39 * x78 - x56 * x103)
-        x448 = x65 * x413 + x66 * x412 + x32 * x411 + qd[..., 0] * (x30 * qd[..., 0] - x109 - x48 * qd[..., 1]) + x68 * x410 - x84 * qd[..., 2] - x70 * x409 - x85 * x102 - x104 * x31 - qd[..., 3] * (x49 * x103 + x108 * x9 + x50 * x8 * x31 * qd[..., 0] - x63 * x77 - x96 * x107) - qd[..., 4] * (x69 * x103 + x63 * x8 * x6 * qd[..., 3] + x50 * x97 - x108 * x25 - x67 * x14)
-        x449 = x73 * x409 + x9 * x411 + qd[..., 1] * (x109 * x29 + x8 * qd[..., 2] + x40 * x94 - x31 * (x64 * qd[..., 0] - x106)) + x72 * x410 - x71 * x412 - qd[..., 3] * (x39 * (x9 * x29 * qd[..., 1] - x95) + x105 * x8 * x29 - x63 * x84 - x67 * x85 - x108 * x32) - qd[..., 4] * (x69 * x105 - x39 * x97 - x56 * x108 - x63 * x87)
-        x450 = x69 * x409 + x62 * x408 + x94 * qd[..., 1] + x97 * qd[..., 4] + x49 * x410 + x95 * qd[..., 3] - x86 * x96 - x31 * x412 - qd[..., 5] * (x100 + x101 + x43 * x96 - x98 - x99)
-        x451 = x56 * x409 + x38 * x408 + x29 * x412 + x31 * qd[..., 0] * qd[..., 1] + x32 * x410 - x84 * qd[..., 3] - x85 * x86 - x87 * qd[..., 4] - qd[..., 5] * (x92 + x93 + x43 * x85 + x88 - x90)
-        x452 = x413 + x76 * x408 + x77 * qd[..., 3] + qd[..., 4] * (x9 * x14 - x78) + qd[..., 5] * (x79 + x80 + x81 + x83 + x82) + x9 * x410 - x25 * x409
-        x453 = x48 * x424 + x49 * x423 + x57 * x421 + x52 * x422 - x41 * x425
-        x454 = x65 * x425 + x66 * x424 + x32 * x423 + x68 * x422 - x70 * x421
-        x455 = x73 * x421 + x9 * x423 + x72 * x422 - x71 * x424
-        x456 = x69 * x421 + x62 * x420 + x49 * x422 - x31 * x424
-        x457 = x56 * x421 + x38 * x420 + x29 * x424 + x32 * x422
-        x458 = x425 + x76 * x420 + x9 * x422 - x25 * x421
-        x512 = 1.0 / x511
-        x513 = x482 * x492 - x484
-        x514 = x513 * x499
-        x515 = x482 * x494 - x486 - x500 * x513
-        x516 = x515 * x505
-        x517 = x482 * x496 - x488 - x502 * x513 - x506 * x515
-        x518 = x517 * x509
-        x519 = x482 * x497 - x489 - x503 * x513 - x507 * x515 - x510 * x517
-        x520 = x519 * x512
-        x521 = x492 * x500 - x494
-        x522 = x521 * x505
-        x523 = x492 * x502 - x496 - x506 * x521
-        x524 = x523 * x509
-        x525 = x492 * x503 - x497 - x507 * x521 - x510 * x523
-        x526 = x525 * x512
-        x527 = x500 * x506 - x502
-        x528 = x527 * x509
-        x529 = x500 * x507 - x503 - x510 * x527
-        x530 = x529 * x512
-        x531 = x506 * x510 - x507
-        x532 = x531 * x512
-        x533 = x481 + x491 * x482 * x482 + x499 * x513 * x513 + x505 * x515 * x515 + x509 * x517 * x517 + x512 * x519 * x519
-        x534 = x516 * x521 + x518 * x523 + x520 * x525 - x514 * x492 - x482 * x491
-        x535 = x514 + x518 * x527 + x520 * x529 - x516 * x500
-        x536 = x516 + x520 * x531 - x518 * x506
-        x537 = x518 - x520 * x510
-        x539 = x491 + x499 * x492 * x492 + x505 * x521 * x521 + x509 * x523 * x523 + x512 * x525 * x525
-        x540 = x524 * x527 + x526 * x529 - x522 * x500 - x492 * x499
-        x541 = x522 + x526 * x531 - x524 * x506
-        x542 = x524 - x526 * x510
-        x544 = x499 + x505 * x500 * x500 + x509 * x527 * x527 + x512 * x529 * x529
-        x545 = x530 * x531 - x528 * x506 - x500 * x505
-        x546 = x528 - x530 * x510
-        x548 = x505 + x509 * x506 * x506 + x512 * x531 * x531
-        x549 = -(x532 * x510 + x506 * x509)
-        x551 = x509 + x512 * x510 * x510
-        x552 = -x510 * x512
+        x449 = x48 * x412 + x49 * x411 + x57 * x409 + qd[..., 0] * (x106 + x31 * (x47 * qd[..., 1] + x8 * qd[..., 2] - 0.154 * qd[..., 0])) + x52 * x410 - x41 * x413 - x96 * x102 - x104 * x29 - qd[..., 3] * (x39 * x77 + x85 * x107 + x50 * x84 - x103 * x32 - x105 * x9) - qd[..., 4] * (x50 * x87 + x51 * x14 + x105 * x25 - x39 * x78 - x56 * x103)
+        x450 = x65 * x413 + x66 * x412 + x32 * x411 + qd[..., 0] * (x30 * qd[..., 0] - x109 - x48 * qd[..., 1]) + x68 * x410 - x84 * qd[..., 2] - x70 * x409 - x85 * x102 - x104 * x31 - qd[..., 3] * (x49 * x103 + x108 * x9 + x50 * x8 * x31 * qd[..., 0] - x63 * x77 - x96 * x107) - qd[..., 4] * (x69 * x103 + x63 * x8 * x6 * qd[..., 3] + x50 * x97 - x108 * x25 - x67 * x14)
+        x451 = x73 * x409 + x9 * x411 + qd[..., 1] * (x109 * x29 + x8 * qd[..., 2] + x40 * x94 - x31 * (x64 * qd[..., 0] - x106)) + x72 * x410 - x71 * x412 - qd[..., 3] * (x39 * (x9 * x29 * qd[..., 1] - x95) + x105 * x8 * x29 - x63 * x84 - x67 * x85 - x108 * x32) - qd[..., 4] * (x69 * x105 - x39 * x97 - x56 * x108 - x63 * x87)
+        x452 = x69 * x409 + x62 * x408 + x94 * qd[..., 1] + x97 * qd[..., 4] + x49 * x410 + x95 * qd[..., 3] - x86 * x96 - x31 * x412 - qd[..., 5] * (x100 + x101 + x43 * x96 - x98 - x99)
+        x453 = x56 * x409 + x38 * x408 + x29 * x412 + x31 * qd[..., 0] * qd[..., 1] + x32 * x410 - x84 * qd[..., 3] - x85 * x86 - x87 * qd[..., 4] - qd[..., 5] * (x92 + x93 + x43 * x85 + x88 - x90)
+        x454 = x413 + x76 * x408 + x77 * qd[..., 3] + qd[..., 4] * (x9 * x14 - x78) + qd[..., 5] * (x79 + x80 + x81 + x83 + x82) + x9 * x410 - x25 * x409
+        x455 = x48 * x424 + x49 * x423 + x57 * x421 + x52 * x422 - x41 * x425
+        x456 = x65 * x425 + x66 * x424 + x32 * x423 + x68 * x422 - x70 * x421
+        x457 = x73 * x421 + x9 * x423 + x72 * x422 - x71 * x424
+        x458 = x69 * x421 + x62 * x420 + x49 * x422 - x31 * x424
+        x459 = x56 * x421 + x38 * x420 + x29 * x424 + x32 * x422
+        x460 = x425 + x76 * x420 + x9 * x422 - x25 * x421
+        x514 = 1.0 / x513
+        x515 = x484 * x494 - x486
+        x516 = x515 * x501
+        x517 = x484 * x496 - x488 - x502 * x515
+        x518 = x517 * x507
+        x519 = x484 * x498 - x490 - x504 * x515 - x508 * x517
+        x520 = x519 * x511
+        x521 = x484 * x499 - x491 - x505 * x515 - x509 * x517 - x512 * x519
+        x522 = x521 * x514
+        x523 = x494 * x502 - x496
+        x524 = x523 * x507
+        x525 = x494 * x504 - x498 - x508 * x523
+        x526 = x525 * x511
+        x527 = x494 * x505 - x499 - x509 * x523 - x512 * x525
+        x528 = x527 * x514
+        x529 = x502 * x508 - x504
+        x530 = x529 * x511
+        x531 = x502 * x509 - x505 - x512 * x529
+        x532 = x531 * x514
+        x533 = x508 * x512 - x509
+        x534 = x533 * x514
+        x535 = x483 + x493 * x484 * x484 + x501 * x515 * x515 + x507 * x517 * x517 + x511 * x519 * x519 + x514 * x521 * x521
+        x536 = x518 * x523 + x520 * x525 + x522 * x527 - x516 * x494 - x484 * x493
+        x537 = x516 + x520 * x529 + x522 * x531 - x518 * x502
+        x538 = x518 + x522 * x533 - x520 * x508
+        x539 = x520 - x522 * x512
+        x541 = x493 + x501 * x494 * x494 + x507 * x523 * x523 + x511 * x525 * x525 + x514 * x527 * x527
+        x542 = x526 * x529 + x528 * x531 - x524 * x502 - x494 * x501
+        x543 = x524 + x528 * x533 - x526 * x508
+        x544 = x526 - x528 * x512
+        x546 = x501 + x507 * x502 * x502 + x511 * x529 * x529 + x514 * x531 * x531
+        x547 = x532 * x533 - x530 * x508 - x502 * x507
+        x548 = x530 - x532 * x512
+        x550 = x507 + x511 * x508 * x508 + x514 * x533 * x533
+        x551 = -(x534 * x512 + x508 * x511)
+        x553 = x511 + x514 * x512 * x512
+        x554 = -x512 * x514
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x533
-        Lambda[(..., 0, 1, )] = x534
-        Lambda[(..., 0, 2, )] = x535
-        Lambda[(..., 0, 3, )] = x536
-        Lambda[(..., 0, 4, )] = x537
-        Lambda[(..., 0, 5, )] = x520
-        Lambda[(..., 1, 0, )] = x534
-        Lambda[(..., 1, 1, )] = x539
-        Lambda[(..., 1, 2, )] = x540
-        Lambda[(..., 1, 3, )] = x541
-        Lambda[(..., 1, 4, )] = x542
-        Lambda[(..., 1, 5, )] = x526
-        Lambda[(..., 2, 0, )] = x535
-        Lambda[(..., 2, 1, )] = x540
-        Lambda[(..., 2, 2, )] = x544
-        Lambda[(..., 2, 3, )] = x545
-        Lambda[(..., 2, 4, )] = x546
-        Lambda[(..., 2, 5, )] = x530
-        Lambda[(..., 3, 0, )] = x536
-        Lambda[(..., 3, 1, )] = x541
-        Lambda[(..., 3, 2, )] = x545
-        Lambda[(..., 3, 3, )] = x548
-        Lambda[(..., 3, 4, )] = x549
-        Lambda[(..., 3, 5, )] = x532
-        Lambda[(..., 4, 0, )] = x537
-        Lambda[(..., 4, 1, )] = x542
-        Lambda[(..., 4, 2, )] = x546
-        Lambda[(..., 4, 3, )] = x549
-        Lambda[(..., 4, 4, )] = x551
-        Lambda[(..., 4, 5, )] = x552
-        Lambda[(..., 5, 0, )] = x520
-        Lambda[(..., 5, 1, )] = x526
-        Lambda[(..., 5, 2, )] = x530
-        Lambda[(..., 5, 3, )] = x532
-        Lambda[(..., 5, 4, )] = x552
-        Lambda[(..., 5, 5, )] = x512
+        Lambda[(..., 0, 0, )] = x535
+        Lambda[(..., 0, 1, )] = x536
+        Lambda[(..., 0, 2, )] = x537
+        Lambda[(..., 0, 3, )] = x538
+        Lambda[(..., 0, 4, )] = x539
+        Lambda[(..., 0, 5, )] = x522
+        Lambda[(..., 1, 0, )] = x536
+        Lambda[(..., 1, 1, )] = x541
+        Lambda[(..., 1, 2, )] = x542
+        Lambda[(..., 1, 3, )] = x543
+        Lambda[(..., 1, 4, )] = x544
+        Lambda[(..., 1, 5, )] = x528
+        Lambda[(..., 2, 0, )] = x537
+        Lambda[(..., 2, 1, )] = x542
+        Lambda[(..., 2, 2, )] = x546
+        Lambda[(..., 2, 3, )] = x547
+        Lambda[(..., 2, 4, )] = x548
+        Lambda[(..., 2, 5, )] = x532
+        Lambda[(..., 3, 0, )] = x538
+        Lambda[(..., 3, 1, )] = x543
+        Lambda[(..., 3, 2, )] = x547
+        Lambda[(..., 3, 3, )] = x550
+        Lambda[(..., 3, 4, )] = x551
+        Lambda[(..., 3, 5, )] = x534
+        Lambda[(..., 4, 0, )] = x539
+        Lambda[(..., 4, 1, )] = x544
+        Lambda[(..., 4, 2, )] = x548
+        Lambda[(..., 4, 3, )] = x551
+        Lambda[(..., 4, 4, )] = x553
+        Lambda[(..., 4, 5, )] = x554
+        Lambda[(..., 5, 0, )] = x522
+        Lambda[(..., 5, 1, )] = x528
+        Lambda[(..., 5, 2, )] = x532
+        Lambda[(..., 5, 3, )] = x534
+        Lambda[(..., 5, 4, )] = x554
+        Lambda[(..., 5, 5, )] = x514
         mu = np.zeros(batch + (6,))
-        mu[(..., 0, )] = x452 * x520 + x451 * x537 + x450 * x536 + x447 * x533 + x448 * x534 + x449 * x535
-        mu[(..., 1, )] = x452 * x526 + x451 * x542 + x450 * x541 + x447 * x534 + x448 * x539 + x449 * x540
-        mu[(..., 2, )] = x452 * x530 + x451 * x546 + x450 * x545 + x447 * x535 + x448 * x540 + x449 * x544
-        mu[(..., 3, )] = x452 * x532 + x451 * x549 + x450 * x548 + x447 * x536 + x448 * x541 + x449 * x545
-        mu[(..., 4, )] = x452 * x552 + x451 * x551 + x450 * x549 + x447 * x537 + x448 * x542 + x449 * x546
-        mu[(..., 5, )] = x452 * x512 + x451 * x552 + x450 * x532 + x447 * x520 + x448 * x526 + x449 * x530
+        mu[(..., 0, )] = x454 * x522 + x453 * x539 + x452 * x538 + x449 * x535 + x450 * x536 + x451 * x537
+        mu[(..., 1, )] = x454 * x528 + x453 * x544 + x452 * x543 + x449 * x536 + x450 * x541 + x451 * x542
+        mu[(..., 2, )] = x454 * x532 + x453 * x548 + x452 * x547 + x449 * x537 + x450 * x542 + x451 * x546
+        mu[(..., 3, )] = x454 * x534 + x453 * x551 + x452 * x550 + x449 * x538 + x450 * x543 + x451 * x547
+        mu[(..., 4, )] = x454 * x554 + x453 * x553 + x452 * x551 + x449 * x539 + x450 * x544 + x451 * x548
+        mu[(..., 5, )] = x454 * x514 + x453 * x554 + x452 * x534 + x449 * x522 + x450 * x528 + x451 * x532
         p = np.zeros(batch + (6,))
-        p[(..., 0, )] = x453 * x533 + x454 * x534 + x455 * x535 + x456 * x536 + x457 * x537 + x458 * x520
-        p[(..., 1, )] = x453 * x534 + x454 * x539 + x455 * x540 + x456 * x541 + x457 * x542 + x458 * x526
-        p[(..., 2, )] = x453 * x535 + x454 * x540 + x455 * x544 + x456 * x545 + x457 * x546 + x458 * x530
-        p[(..., 3, )] = x453 * x536 + x454 * x541 + x455 * x545 + x456 * x548 + x457 * x549 + x458 * x532
-        p[(..., 4, )] = x453 * x537 + x454 * x542 + x455 * x546 + x456 * x549 + x457 * x551 + x458 * x552
-        p[(..., 5, )] = x453 * x520 + x454 * x526 + x455 * x530 + x456 * x532 + x457 * x552 + x458 * x512
+        p[(..., 0, )] = x455 * x535 + x456 * x536 + x457 * x537 + x458 * x538 + x459 * x539 + x460 * x522
+        p[(..., 1, )] = x455 * x536 + x456 * x541 + x457 * x542 + x458 * x543 + x459 * x544 + x460 * x528
+        p[(..., 2, )] = x455 * x537 + x456 * x542 + x457 * x546 + x458 * x547 + x459 * x548 + x460 * x532
+        p[(..., 3, )] = x455 * x538 + x456 * x543 + x457 * x547 + x458 * x550 + x459 * x551 + x460 * x534
+        p[(..., 4, )] = x455 * x539 + x456 * x544 + x457 * x548 + x458 * x551 + x459 * x553 + x460 * x554
+        p[(..., 5, )] = x455 * x522 + x456 * x528 + x457 * x532 + x458 * x534 + x459 * x554 + x460 * x514
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x511 / x446 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x508 / x444 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x504 / x441 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x498 / x437 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x490 / x432 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x426 / x426 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x332 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x329 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x325 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x319 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x311 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x251 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x448 * x513 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x448 * x510 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x448 * x506 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x438 * x500 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x438 * x492 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x438 * x426 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x332 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x329 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x325 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x319 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x311 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x251 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0

@@ -18,7 +18,7 @@ IK_REACH_TOL = 1e-9  # ik: square-root arguments above -tol are clamped to 0
 IK_WRIST_TOL = 1e-12  # ik: sin^2 of the middle wrist angle below this is singular
 PD_TOL = 1e-12  # smallest LDL^T pivot of the mass matrix accepted (kg m^2)
 SINGULAR_TOL = 1e-12  # threshold below which a squared norm counts as zero
-TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over M_jj
+TASK_TOL = 1e-9  # smallest LDL^T pivot of M = J A^-1 J^T accepted, over its block's trace
 
 
 def _batch(name, value, size):
@@ -9343,8 +9343,9 @@ def task_space_inertia(q):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
     """
     q = _batch("q", q, 6)
@@ -9542,138 +9543,139 @@ def task_space_inertia(q):
         x228 = x33 * x6 * x170 - x41 * x169 - x36 * (x172 - x171 - x173)
         x229 = x174 + x12 * x169 - x7 * x170
         x230 = x72 * x185 + x73 * x184 + x74 * x183 + x75 * x182 - x76 * x181
-        x231 = x33 * (x185 + x184 + x183) + x58 * x182 + x61 * x181
-        x232 = x33 * x6 * x182 - x41 * x181 - x36 * (x185 + x184 + x183)
-        x233 = x12 * x181 + x120 * x185 + x122 * x184 + x124 * x183 + x126 * x182 + x127 * x181 - x119 * x91 - x7 * x182
-        x234 = x33 * (x196 + x195 + x194) + x58 * x193 + x61 * x192
-        x235 = x33 * x6 * x193 - x41 * x192 - x36 * (x196 + x195 + x194)
-        x236 = x12 * x192 + x120 * x196 + x122 * x195 + x124 * x194 + x126 * x193 + x127 * x192 - x119 * x91 - x7 * x193
-        x237 = x33 * x6 * x204 - x41 * x203 - x36 * (x207 + x206 + x205)
-        x238 = x12 * x203 + x120 * x207 + x122 * x206 + x124 * x205 + x126 * x204 + x127 * x203 - x119 * x91 - x7 * x204
-        x239 = x12 * x214 + x120 * x218 + x122 * x217 + x124 * x216 + x126 * x215 + x127 * x214 - x119 * x114 - x7 * x215
-        x262 = 1.0 / x219
-        x263 = x220 * x262
-        x264 = x219 * x263
-        x265 = x221 * x262
+        x231 = 1.0 / (x219 + x230 + x225)
+        x232 = x33 * (x185 + x184 + x183) + x58 * x182 + x61 * x181
+        x233 = x33 * x6 * x182 - x41 * x181 - x36 * (x185 + x184 + x183)
+        x234 = x12 * x181 + x120 * x185 + x122 * x184 + x124 * x183 + x126 * x182 + x127 * x181 - x119 * x91 - x7 * x182
+        x235 = x33 * (x196 + x195 + x194) + x58 * x193 + x61 * x192
+        x236 = x33 * x6 * x193 - x41 * x192 - x36 * (x196 + x195 + x194)
+        x237 = x12 * x192 + x120 * x196 + x122 * x195 + x124 * x194 + x126 * x193 + x127 * x192 - x119 * x91 - x7 * x193
+        x238 = x33 * x6 * x204 - x41 * x203 - x36 * (x207 + x206 + x205)
+        x239 = x12 * x203 + x120 * x207 + x122 * x206 + x124 * x205 + x126 * x204 + x127 * x203 - x119 * x91 - x7 * x204
+        x240 = x12 * x214 + x120 * x218 + x122 * x217 + x124 * x216 + x126 * x215 + x127 * x214 - x119 * x114 - x7 * x215
+        x241 = 1.0 / (x235 + x238 + x240)
+        x264 = 1.0 / x219
+        x265 = x220 * x264
         x266 = x219 * x265
-        x267 = x222 * x262
+        x267 = x221 * x264
         x268 = x219 * x267
-        x269 = x223 * x262
-        x270 = x224 * x262
-        x271 = x225 - x219 * x263 * x263
-        x272 = 1.0 / x271
-        x273 = x272 * (x226 - x264 * x265)
-        x274 = x271 * x273
-        x275 = x272 * (x227 - x264 * x267)
-        x276 = x271 * x275
-        x277 = x272 * (x228 - x264 * x269)
-        x278 = x272 * (x229 - x264 * x270)
-        x279 = x230 - x219 * x265 * x265 - x271 * x273 * x273
-        x280 = 1.0 / x279
-        x281 = x280 * (x231 - x266 * x267 - x274 * x275)
-        x282 = x279 * x281
-        x283 = x280 * (x232 - x266 * x269 - x274 * x277)
-        x284 = x280 * (x233 - x266 * x270 - x274 * x278)
-        x285 = x234 - x219 * x267 * x267 - x271 * x275 * x275 - x279 * x281 * x281
-        x286 = 1.0 / x285
-        x287 = x286 * (x235 - x268 * x269 - x276 * x277 - x282 * x283)
-        x288 = x286 * (x236 - x268 * x270 - x276 * x278 - x282 * x284)
-        x289 = x237 - x219 * x269 * x269 - x271 * x277 * x277 - x279 * x283 * x283 - x285 * x287 * x287
-        x290 = 1.0 / x289
-        x291 = x290 * (x238 - x219 * x269 * x270 - x271 * x277 * x278 - x279 * x283 * x284 - x285 * x287 * x288)
-        x292 = x239 - x219 * x270 * x270 - x271 * x278 * x278 - x279 * x284 * x284 - x285 * x288 * x288 - x289 * x291 * x291
-        x293 = 1.0 / x292
-        x294 = x263 * x273 - x265
-        x295 = x294 * x280
-        x296 = x263 * x275 - x267 - x281 * x294
-        x297 = x296 * x286
-        x298 = x263 * x277 - x269 - x283 * x294 - x287 * x296
-        x299 = x298 * x290
-        x300 = x263 * x278 - x270 - x284 * x294 - x288 * x296 - x291 * x298
-        x301 = x300 * x293
-        x302 = x273 * x281 - x275
-        x303 = x302 * x286
-        x304 = x273 * x283 - x277 - x287 * x302
-        x305 = x304 * x290
-        x306 = x273 * x284 - x278 - x288 * x302 - x291 * x304
-        x307 = x306 * x293
-        x308 = x281 * x287 - x283
-        x309 = x308 * x290
-        x310 = x281 * x288 - x284 - x291 * x308
-        x311 = x310 * x293
-        x312 = x287 * x291 - x288
-        x313 = x312 * x293
-        x314 = x262 + x272 * x263 * x263 + x280 * x294 * x294 + x286 * x296 * x296 + x290 * x298 * x298 + x293 * x300 * x300
-        x315 = x297 * x302 + x299 * x304 + x301 * x306 - x295 * x273 - x263 * x272
-        x316 = x295 + x299 * x308 + x301 * x310 - x297 * x281
-        x317 = x297 + x301 * x312 - x299 * x287
-        x318 = x299 - x301 * x291
-        x320 = x272 + x280 * x273 * x273 + x286 * x302 * x302 + x290 * x304 * x304 + x293 * x306 * x306
-        x321 = x307 * x310 + x305 * x308 - x303 * x281 - x273 * x280
-        x322 = x303 + x307 * x312 - x305 * x287
-        x323 = x305 - x307 * x291
-        x325 = x280 + x286 * x281 * x281 + x290 * x308 * x308 + x293 * x310 * x310
-        x326 = x311 * x312 - x309 * x287 - x281 * x286
-        x327 = x309 - x311 * x291
-        x329 = x286 + x290 * x287 * x287 + x293 * x312 * x312
-        x330 = -(x313 * x291 + x287 * x290)
-        x332 = x290 + x293 * x291 * x291
-        x333 = -x291 * x293
+        x269 = x222 * x264
+        x270 = x219 * x269
+        x271 = x223 * x264
+        x272 = x224 * x264
+        x273 = x225 - x219 * x265 * x265
+        x274 = 1.0 / x273
+        x275 = x274 * (x226 - x266 * x267)
+        x276 = x273 * x275
+        x277 = x274 * (x227 - x266 * x269)
+        x278 = x273 * x277
+        x279 = x274 * (x228 - x266 * x271)
+        x280 = x274 * (x229 - x266 * x272)
+        x281 = x230 - x219 * x267 * x267 - x273 * x275 * x275
+        x282 = 1.0 / x281
+        x283 = x282 * (x232 - x268 * x269 - x276 * x277)
+        x284 = x281 * x283
+        x285 = x282 * (x233 - x268 * x271 - x276 * x279)
+        x286 = x282 * (x234 - x268 * x272 - x276 * x280)
+        x287 = x235 - x219 * x269 * x269 - x273 * x277 * x277 - x281 * x283 * x283
+        x288 = 1.0 / x287
+        x289 = x288 * (x236 - x270 * x271 - x278 * x279 - x284 * x285)
+        x290 = x288 * (x237 - x270 * x272 - x278 * x280 - x284 * x286)
+        x291 = x238 - x219 * x271 * x271 - x273 * x279 * x279 - x281 * x285 * x285 - x287 * x289 * x289
+        x292 = 1.0 / x291
+        x293 = x292 * (x239 - x219 * x271 * x272 - x273 * x279 * x280 - x281 * x285 * x286 - x287 * x289 * x290)
+        x294 = x240 - x219 * x272 * x272 - x273 * x280 * x280 - x281 * x286 * x286 - x287 * x290 * x290 - x291 * x293 * x293
+        x295 = 1.0 / x294
+        x296 = x265 * x275 - x267
+        x297 = x296 * x282
+        x298 = x265 * x277 - x269 - x283 * x296
+        x299 = x298 * x288
+        x300 = x265 * x279 - x271 - x285 * x296 - x289 * x298
+        x301 = x300 * x292
+        x302 = x265 * x280 - x272 - x286 * x296 - x290 * x298 - x293 * x300
+        x303 = x302 * x295
+        x304 = x275 * x283 - x277
+        x305 = x304 * x288
+        x306 = x275 * x285 - x279 - x289 * x304
+        x307 = x306 * x292
+        x308 = x275 * x286 - x280 - x290 * x304 - x293 * x306
+        x309 = x308 * x295
+        x310 = x283 * x289 - x285
+        x311 = x310 * x292
+        x312 = x283 * x290 - x286 - x293 * x310
+        x313 = x312 * x295
+        x314 = x289 * x293 - x290
+        x315 = x314 * x295
+        x316 = x264 + x274 * x265 * x265 + x282 * x296 * x296 + x288 * x298 * x298 + x292 * x300 * x300 + x295 * x302 * x302
+        x317 = x299 * x304 + x301 * x306 + x303 * x308 - x297 * x275 - x265 * x274
+        x318 = x297 + x301 * x310 + x303 * x312 - x299 * x283
+        x319 = x299 + x303 * x314 - x301 * x289
+        x320 = x301 - x303 * x293
+        x322 = x274 + x282 * x275 * x275 + x288 * x304 * x304 + x292 * x306 * x306 + x295 * x308 * x308
+        x323 = x309 * x312 + x307 * x310 - x305 * x283 - x275 * x282
+        x324 = x305 + x309 * x314 - x307 * x289
+        x325 = x307 - x309 * x293
+        x327 = x282 + x288 * x283 * x283 + x292 * x310 * x310 + x295 * x312 * x312
+        x328 = x313 * x314 - x311 * x289 - x283 * x288
+        x329 = x311 - x313 * x293
+        x331 = x288 + x292 * x289 * x289 + x295 * x314 * x314
+        x332 = -(x315 * x293 + x289 * x292)
+        x334 = x292 + x295 * x293 * x293
+        x335 = -x293 * x295
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x314
-        Lambda[(..., 0, 1, )] = x315
-        Lambda[(..., 0, 2, )] = x316
-        Lambda[(..., 0, 3, )] = x317
-        Lambda[(..., 0, 4, )] = x318
-        Lambda[(..., 0, 5, )] = x301
-        Lambda[(..., 1, 0, )] = x315
-        Lambda[(..., 1, 1, )] = x320
-        Lambda[(..., 1, 2, )] = x321
-        Lambda[(..., 1, 3, )] = x322
-        Lambda[(..., 1, 4, )] = x323
-        Lambda[(..., 1, 5, )] = x307
-        Lambda[(..., 2, 0, )] = x316
-        Lambda[(..., 2, 1, )] = x321
-        Lambda[(..., 2, 2, )] = x325
-        Lambda[(..., 2, 3, )] = x326
-        Lambda[(..., 2, 4, )] = x327
-        Lambda[(..., 2, 5, )] = x311
-        Lambda[(..., 3, 0, )] = x317
-        Lambda[(..., 3, 1, )] = x322
-        Lambda[(..., 3, 2, )] = x326
-        Lambda[(..., 3, 3, )] = x329
-        Lambda[(..., 3, 4, )] = x330
-        Lambda[(..., 3, 5, )] = x313
-        Lambda[(..., 4, 0, )] = x318
-        Lambda[(..., 4, 1, )] = x323
-        Lambda[(..., 4, 2, )] = x327
-        Lambda[(..., 4, 3, )] = x330
-        Lambda[(..., 4, 4, )] = x332
-        Lambda[(..., 4, 5, )] = x333
-        Lambda[(..., 5, 0, )] = x301
-        Lambda[(..., 5, 1, )] = x307
-        Lambda[(..., 5, 2, )] = x311
-        Lambda[(..., 5, 3, )] = x313
-        Lambda[(..., 5, 4, )] = x333
-        Lambda[(..., 5, 5, )] = x293
+        Lambda[(..., 0, 0, )] = x316
+        Lambda[(..., 0, 1, )] = x317
+        Lambda[(..., 0, 2, )] = x318
+        Lambda[(..., 0, 3, )] = x319
+        Lambda[(..., 0, 4, )] = x320
+        Lambda[(..., 0, 5, )] = x303
+        Lambda[(..., 1, 0, )] = x317
+        Lambda[(..., 1, 1, )] = x322
+        Lambda[(..., 1, 2, )] = x323
+        Lambda[(..., 1, 3, )] = x324
+        Lambda[(..., 1, 4, )] = x325
+        Lambda[(..., 1, 5, )] = x309
+        Lambda[(..., 2, 0, )] = x318
+        Lambda[(..., 2, 1, )] = x323
+        Lambda[(..., 2, 2, )] = x327
+        Lambda[(..., 2, 3, )] = x328
+        Lambda[(..., 2, 4, )] = x329
+        Lambda[(..., 2, 5, )] = x313
+        Lambda[(..., 3, 0, )] = x319
+        Lambda[(..., 3, 1, )] = x324
+        Lambda[(..., 3, 2, )] = x328
+        Lambda[(..., 3, 3, )] = x331
+        Lambda[(..., 3, 4, )] = x332
+        Lambda[(..., 3, 5, )] = x315
+        Lambda[(..., 4, 0, )] = x320
+        Lambda[(..., 4, 1, )] = x325
+        Lambda[(..., 4, 2, )] = x329
+        Lambda[(..., 4, 3, )] = x332
+        Lambda[(..., 4, 4, )] = x334
+        Lambda[(..., 4, 5, )] = x335
+        Lambda[(..., 5, 0, )] = x303
+        Lambda[(..., 5, 1, )] = x309
+        Lambda[(..., 5, 2, )] = x313
+        Lambda[(..., 5, 3, )] = x315
+        Lambda[(..., 5, 4, )] = x335
+        Lambda[(..., 5, 5, )] = x295
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x292 / x239 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x289 / x237 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x285 / x234 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x279 / x230 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x271 / x225 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x219 / x219 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x149 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x146 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x142 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x136 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x128 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(-x77 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x241 * x294 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x241 * x291 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x241 * x287 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x231 * x281 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x231 * x273 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x231 * x219 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x149 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x146 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x142 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x136 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x128 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(-x77 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
@@ -9686,8 +9688,9 @@ def task_space_dynamics(q, qd):
 
     Lambda = (J A^-1 J^T)^-1 with J = jacobian0 (rows [v; w] at the tool, base frame), by
     LDL^T of A and of M = J A^-1 J^T (no allocation). Fails with E_SINGULAR and zero
-    output when a pivot D_j of M is below TASK_TOL M_jj (a kinematic singularity: the
-    tool loses a direction and Lambda grows without bound).
+    output when a pivot D_j of M is below TASK_TOL times the trace of its block of M,
+    linear (rows 0-2) or angular (3-5): a kinematic singularity, where the tool loses a
+    direction and Lambda grows without bound.
     mu = Lambda (J A^-1 h - J-dot qd) with h = inverse_dynamics(q, qd, 0) - G
     (velocity terms and friction), p = Lambda J A^-1 G; xdd = J qdd + J-dot qd.
     Returns Lambda of shape batch + (6, 6): 6x6 row-major, symmetric (kg, kg m, kg m^2).
@@ -9907,46 +9910,48 @@ def task_space_dynamics(q, qd):
         x424 = x0 * x17 * x342 - x73 * x341 - x1 * (x344 - x343 - x345)
         x425 = x346 + x27 * x341 - x18 * x342
         x426 = x95 * x357 + x96 * x356 + x97 * x355 + x98 * x354 + x99 * x353
-        x427 = x0 * (x357 + x356 + x355) + x77 * x354 + x93 * x353
-        x428 = x0 * x17 * x354 - x73 * x353 - x1 * (x357 + x356 + x355)
-        x429 = x27 * x353 + x292 * x357 + x294 * x356 + x296 * x355 + x298 * x354 + x299 * x353 - x291 * x255 - x18 * x354
-        x430 = x0 * (x368 + x367 + x366) + x77 * x365 + x93 * x364
-        x431 = x0 * x17 * x365 - x73 * x364 - x1 * (x368 + x367 + x366)
-        x432 = x27 * x364 + x292 * x368 + x294 * x367 + x296 * x366 + x298 * x365 + x299 * x364 - x291 * x255 - x18 * x365
-        x433 = x0 * x17 * x376 + x73 * x375 - x1 * (x379 + x378 + x377)
-        x434 = x292 * x379 + x294 * x378 + x296 * x377 + x298 * x376 - x299 * x375 - x291 * x255 - x27 * x375 - x18 * x376
-        x435 = x27 * x386 + x292 * x390 + x294 * x389 + x296 * x388 + x298 * x387 + x299 * x386 - x291 * x278 - x18 * x387
-        x470 = 1.0 / x415
-        x471 = x416 * x470
-        x472 = x415 * x471
-        x473 = x417 * x470
+        x427 = 1.0 / (x415 + x426 + x421)
+        x428 = x0 * (x357 + x356 + x355) + x77 * x354 + x93 * x353
+        x429 = x0 * x17 * x354 - x73 * x353 - x1 * (x357 + x356 + x355)
+        x430 = x27 * x353 + x292 * x357 + x294 * x356 + x296 * x355 + x298 * x354 + x299 * x353 - x291 * x255 - x18 * x354
+        x431 = x0 * (x368 + x367 + x366) + x77 * x365 + x93 * x364
+        x432 = x0 * x17 * x365 - x73 * x364 - x1 * (x368 + x367 + x366)
+        x433 = x27 * x364 + x292 * x368 + x294 * x367 + x296 * x366 + x298 * x365 + x299 * x364 - x291 * x255 - x18 * x365
+        x434 = x0 * x17 * x376 + x73 * x375 - x1 * (x379 + x378 + x377)
+        x435 = x292 * x379 + x294 * x378 + x296 * x377 + x298 * x376 - x299 * x375 - x291 * x255 - x27 * x375 - x18 * x376
+        x436 = x27 * x386 + x292 * x390 + x294 * x389 + x296 * x388 + x298 * x387 + x299 * x386 - x291 * x278 - x18 * x387
+        x437 = 1.0 / (x431 + x434 + x436)
+        x472 = 1.0 / x415
+        x473 = x416 * x472
         x474 = x415 * x473
-        x475 = x418 * x470
+        x475 = x417 * x472
         x476 = x415 * x475
-        x477 = x419 * x470
-        x478 = x420 * x470
-        x479 = x421 - x415 * x471 * x471
-        x480 = 1.0 / x479
-        x481 = x480 * (x422 - x472 * x473)
-        x482 = x479 * x481
-        x483 = x480 * (x423 - x472 * x475)
-        x484 = x479 * x483
-        x485 = x480 * (x424 - x472 * x477)
-        x486 = x480 * (x425 - x472 * x478)
-        x487 = x426 - x415 * x473 * x473 - x479 * x481 * x481
-        x488 = 1.0 / x487
-        x489 = x488 * (x427 - x474 * x475 - x482 * x483)
-        x490 = x487 * x489
-        x491 = x488 * (x428 - x474 * x477 - x482 * x485)
-        x492 = x488 * (x429 - x474 * x478 - x482 * x486)
-        x493 = x430 - x415 * x475 * x475 - x479 * x483 * x483 - x487 * x489 * x489
-        x494 = 1.0 / x493
-        x495 = x494 * (x431 - x476 * x477 - x484 * x485 - x490 * x491)
-        x496 = x494 * (x432 - x476 * x478 - x484 * x486 - x490 * x492)
-        x497 = x433 - x415 * x477 * x477 - x479 * x485 * x485 - x487 * x491 * x491 - x493 * x495 * x495
-        x498 = 1.0 / x497
-        x499 = x498 * (x434 - x415 * x477 * x478 - x479 * x485 * x486 - x487 * x491 * x492 - x493 * x495 * x496)
-        x500 = x435 - x415 * x478 * x478 - x479 * x486 * x486 - x487 * x492 * x492 - x493 * x496 * x496 - x497 * x499 * x499
+        x477 = x418 * x472
+        x478 = x415 * x477
+        x479 = x419 * x472
+        x480 = x420 * x472
+        x481 = x421 - x415 * x473 * x473
+        x482 = 1.0 / x481
+        x483 = x482 * (x422 - x474 * x475)
+        x484 = x481 * x483
+        x485 = x482 * (x423 - x474 * x477)
+        x486 = x481 * x485
+        x487 = x482 * (x424 - x474 * x479)
+        x488 = x482 * (x425 - x474 * x480)
+        x489 = x426 - x415 * x475 * x475 - x481 * x483 * x483
+        x490 = 1.0 / x489
+        x491 = x490 * (x428 - x476 * x477 - x484 * x485)
+        x492 = x489 * x491
+        x493 = x490 * (x429 - x476 * x479 - x484 * x487)
+        x494 = x490 * (x430 - x476 * x480 - x484 * x488)
+        x495 = x431 - x415 * x477 * x477 - x481 * x485 * x485 - x489 * x491 * x491
+        x496 = 1.0 / x495
+        x497 = x496 * (x432 - x478 * x479 - x486 * x487 - x492 * x493)
+        x498 = x496 * (x433 - x478 * x480 - x486 * x488 - x492 * x494)
+        x499 = x434 - x415 * x479 * x479 - x481 * x487 * x487 - x489 * x493 * x493 - x495 * x497 * x497
+        x500 = 1.0 / x499
+        x501 = x500 * (x435 - x415 * x479 * x480 - x481 * x487 * x488 - x489 * x493 * x494 - x495 * x497 * x498)
+        x502 = x436 - x415 * x480 * x480 - x481 * x488 * x488 - x489 * x494 * x494 - x495 * x498 * x498 - x499 * x501 * x501
         x4 = x3 * qd[..., 0]
         x5 = qd[..., 1] * qd[..., 1]
         x8 = qd[..., 1] + qd[..., 2]
@@ -10110,124 +10115,123 @@ def task_space_dynamics(q, qd):
         x412 = x309 * x405 + x310 * x411 - x312 * x410 - x313 * x409
         x413 = x301 * x404 + x304 * x411 - x302 * x412 - x306 * x410 - x307 * x409
         x414 = x292 * x413 + x294 * x412 + x296 * x411 + x298 * x410 + x299 * x409 - x291 * x255
-        x436 = x72 * x398 + x135 * qd[..., 0] + x60 * x402 - x74 * x397 - x1 * (x127 * qd[..., 1] + x125 * qd[..., 3] + x126 * qd[..., 2]) - x88 * x122 - x68 * x401 - x69 * x400 - x70 * x399 - x71 * x120 - x89 * x121 - qd[..., 4] * (x71 * x105 + x90 * qd[..., 0] + x132 * x18 - x102 * x57 - x125 * x50) - qd[..., 5] * (x11 * (x131 * x17 - x101 * x18 * x56) + x64 * x119 + x73 * (x123 + x124) - x12 * x17 * x56 * qd[..., 4])
-        x437 = x69 * x121 + x70 * x120 + x87 * x402 + x94 * x397 + x68 * x122 - x0 * (x127 * qd[..., 1] + x125 * qd[..., 3] + x126 * qd[..., 2]) - x92 * x398 - x88 * x401 - x71 * x399 - x89 * x400 - x140 * qd[..., 0] - qd[..., 4] * (x77 * x125 + x17 * (x84 * x101 + x0 * x65 * qd[..., 0]) - x70 * x105 - x137 * x18) - qd[..., 5] * (x93 * (0.0823 * (x101 * x11 * x18 + x12 * x17 * qd[..., 4])) + 0.0823 * x113 * x11 * x17 + x136 * x27 - x83 * (x100 + x103))
-        x438 = x95 * x401 + x96 * x400 + x97 * x399 + x98 * x398 + x99 * x397 - qd[..., 1] * (x0 * x135 + x1 * x140 - x87 * x114 - x104 * x60) - qd[..., 2] * (x0 * x134 + x1 * x139 - x86 * x114 - x104 * x59) - qd[..., 3] * (x0 * x133 + x1 * x138 - x85 * x114 - x104 * x58) - qd[..., 4] * (x1 * (x132 * x17 + x101 * x18 * x57) - x50 * (x57 * qd[..., 0] + x137) - x84 * x115 - x0 * x91 * x101) - qd[..., 5] * (x93 * x131 + x73 * x136 - x113 * x56 - x83 * x119)
-        x439 = x0 * (x401 + x400 + x399) + x77 * x398 + x93 * x397 + x0 * x17 * qd[..., 0] * qd[..., 4] - x104 * (qd[..., 1] + qd[..., 2] + qd[..., 3]) - x1 * x106 - x113 * qd[..., 5]
-        x440 = x0 * x17 * x398 - x73 * x397 - x1 * (x401 + x400 + x399) - x114 * (qd[..., 1] + qd[..., 2] + qd[..., 3]) - x0 * x106 - x115 * qd[..., 4] - x119 * qd[..., 5]
-        x441 = x402 + qd[..., 5] * (x100 + x103) + x27 * x397 - x102 * qd[..., 4] - x18 * x398
-        x442 = x72 * x410 + x60 * x414 - x74 * x409 - x68 * x413 - x69 * x412 - x70 * x411
-        x443 = x87 * x414 + x94 * x409 - x92 * x410 - x88 * x413 - x71 * x411 - x89 * x412
-        x444 = x95 * x413 + x96 * x412 + x97 * x411 + x98 * x410 + x99 * x409
-        x445 = x0 * (x413 + x412 + x411) + x77 * x410 + x93 * x409
-        x446 = x0 * x17 * x410 - x73 * x409 - x1 * (x413 + x412 + x411)
-        x447 = x414 + x27 * x409 - x18 * x410
-        x501 = 1.0 / x500
-        x502 = x471 * x481 - x473
-        x503 = x502 * x488
-        x504 = x471 * x483 - x475 - x489 * x502
-        x505 = x504 * x494
-        x506 = x471 * x485 - x477 - x491 * x502 - x495 * x504
-        x507 = x506 * x498
-        x508 = x471 * x486 - x478 - x492 * x502 - x496 * x504 - x499 * x506
-        x509 = x508 * x501
-        x510 = x481 * x489 - x483
-        x511 = x510 * x494
-        x512 = x481 * x491 - x485 - x495 * x510
-        x513 = x512 * x498
-        x514 = x481 * x492 - x486 - x496 * x510 - x499 * x512
-        x515 = x514 * x501
-        x516 = x489 * x495 - x491
-        x517 = x516 * x498
-        x518 = x489 * x496 - x492 - x499 * x516
-        x519 = x518 * x501
-        x520 = x495 * x499 - x496
-        x521 = x520 * x501
-        x522 = x470 + x480 * x471 * x471 + x488 * x502 * x502 + x494 * x504 * x504 + x498 * x506 * x506 + x501 * x508 * x508
-        x523 = x505 * x510 + x507 * x512 + x509 * x514 - x503 * x481 - x471 * x480
-        x524 = x503 + x507 * x516 + x509 * x518 - x505 * x489
-        x525 = x505 + x509 * x520 - x507 * x495
-        x526 = x507 - x509 * x499
-        x528 = x480 + x488 * x481 * x481 + x494 * x510 * x510 + x498 * x512 * x512 + x501 * x514 * x514
-        x529 = x513 * x516 + x515 * x518 - x511 * x489 - x481 * x488
-        x530 = x511 + x515 * x520 - x513 * x495
-        x531 = x513 - x515 * x499
-        x533 = x488 + x494 * x489 * x489 + x498 * x516 * x516 + x501 * x518 * x518
-        x534 = x519 * x520 - x517 * x495 - x489 * x494
-        x535 = x517 - x519 * x499
-        x537 = x494 + x498 * x495 * x495 + x501 * x520 * x520
-        x538 = -(x521 * x499 + x495 * x498)
-        x540 = x498 + x501 * x499 * x499
-        x541 = -x499 * x501
+        x438 = x72 * x398 + x135 * qd[..., 0] + x60 * x402 - x74 * x397 - x1 * (x127 * qd[..., 1] + x125 * qd[..., 3] + x126 * qd[..., 2]) - x88 * x122 - x68 * x401 - x69 * x400 - x70 * x399 - x71 * x120 - x89 * x121 - qd[..., 4] * (x71 * x105 + x90 * qd[..., 0] + x132 * x18 - x102 * x57 - x125 * x50) - qd[..., 5] * (x11 * (x131 * x17 - x101 * x18 * x56) + x64 * x119 + x73 * (x123 + x124) - x12 * x17 * x56 * qd[..., 4])
+        x439 = x69 * x121 + x70 * x120 + x87 * x402 + x94 * x397 + x68 * x122 - x0 * (x127 * qd[..., 1] + x125 * qd[..., 3] + x126 * qd[..., 2]) - x92 * x398 - x88 * x401 - x71 * x399 - x89 * x400 - x140 * qd[..., 0] - qd[..., 4] * (x77 * x125 + x17 * (x84 * x101 + x0 * x65 * qd[..., 0]) - x70 * x105 - x137 * x18) - qd[..., 5] * (x93 * (0.0823 * (x101 * x11 * x18 + x12 * x17 * qd[..., 4])) + 0.0823 * x113 * x11 * x17 + x136 * x27 - x83 * (x100 + x103))
+        x440 = x95 * x401 + x96 * x400 + x97 * x399 + x98 * x398 + x99 * x397 - qd[..., 1] * (x0 * x135 + x1 * x140 - x87 * x114 - x104 * x60) - qd[..., 2] * (x0 * x134 + x1 * x139 - x86 * x114 - x104 * x59) - qd[..., 3] * (x0 * x133 + x1 * x138 - x85 * x114 - x104 * x58) - qd[..., 4] * (x1 * (x132 * x17 + x101 * x18 * x57) - x50 * (x57 * qd[..., 0] + x137) - x84 * x115 - x0 * x91 * x101) - qd[..., 5] * (x93 * x131 + x73 * x136 - x113 * x56 - x83 * x119)
+        x441 = x0 * (x401 + x400 + x399) + x77 * x398 + x93 * x397 + x0 * x17 * qd[..., 0] * qd[..., 4] - x104 * (qd[..., 1] + qd[..., 2] + qd[..., 3]) - x1 * x106 - x113 * qd[..., 5]
+        x442 = x0 * x17 * x398 - x73 * x397 - x1 * (x401 + x400 + x399) - x114 * (qd[..., 1] + qd[..., 2] + qd[..., 3]) - x0 * x106 - x115 * qd[..., 4] - x119 * qd[..., 5]
+        x443 = x402 + qd[..., 5] * (x100 + x103) + x27 * x397 - x102 * qd[..., 4] - x18 * x398
+        x444 = x72 * x410 + x60 * x414 - x74 * x409 - x68 * x413 - x69 * x412 - x70 * x411
+        x445 = x87 * x414 + x94 * x409 - x92 * x410 - x88 * x413 - x71 * x411 - x89 * x412
+        x446 = x95 * x413 + x96 * x412 + x97 * x411 + x98 * x410 + x99 * x409
+        x447 = x0 * (x413 + x412 + x411) + x77 * x410 + x93 * x409
+        x448 = x0 * x17 * x410 - x73 * x409 - x1 * (x413 + x412 + x411)
+        x449 = x414 + x27 * x409 - x18 * x410
+        x503 = 1.0 / x502
+        x504 = x473 * x483 - x475
+        x505 = x504 * x490
+        x506 = x473 * x485 - x477 - x491 * x504
+        x507 = x506 * x496
+        x508 = x473 * x487 - x479 - x493 * x504 - x497 * x506
+        x509 = x508 * x500
+        x510 = x473 * x488 - x480 - x494 * x504 - x498 * x506 - x501 * x508
+        x511 = x510 * x503
+        x512 = x483 * x491 - x485
+        x513 = x512 * x496
+        x514 = x483 * x493 - x487 - x497 * x512
+        x515 = x514 * x500
+        x516 = x483 * x494 - x488 - x498 * x512 - x501 * x514
+        x517 = x516 * x503
+        x518 = x491 * x497 - x493
+        x519 = x518 * x500
+        x520 = x491 * x498 - x494 - x501 * x518
+        x521 = x520 * x503
+        x522 = x497 * x501 - x498
+        x523 = x522 * x503
+        x524 = x472 + x482 * x473 * x473 + x490 * x504 * x504 + x496 * x506 * x506 + x500 * x508 * x508 + x503 * x510 * x510
+        x525 = x507 * x512 + x509 * x514 + x511 * x516 - x505 * x483 - x473 * x482
+        x526 = x505 + x509 * x518 + x511 * x520 - x507 * x491
+        x527 = x507 + x511 * x522 - x509 * x497
+        x528 = x509 - x511 * x501
+        x530 = x482 + x490 * x483 * x483 + x496 * x512 * x512 + x500 * x514 * x514 + x503 * x516 * x516
+        x531 = x515 * x518 + x517 * x520 - x513 * x491 - x483 * x490
+        x532 = x513 + x517 * x522 - x515 * x497
+        x533 = x515 - x517 * x501
+        x535 = x490 + x496 * x491 * x491 + x500 * x518 * x518 + x503 * x520 * x520
+        x536 = x521 * x522 - x519 * x497 - x491 * x496
+        x537 = x519 - x521 * x501
+        x539 = x496 + x500 * x497 * x497 + x503 * x522 * x522
+        x540 = -(x523 * x501 + x497 * x500)
+        x542 = x500 + x503 * x501 * x501
+        x543 = -x501 * x503
         Lambda = np.zeros(batch + (6, 6))
-        Lambda[(..., 0, 0, )] = x522
-        Lambda[(..., 0, 1, )] = x523
-        Lambda[(..., 0, 2, )] = x524
-        Lambda[(..., 0, 3, )] = x525
-        Lambda[(..., 0, 4, )] = x526
-        Lambda[(..., 0, 5, )] = x509
-        Lambda[(..., 1, 0, )] = x523
-        Lambda[(..., 1, 1, )] = x528
-        Lambda[(..., 1, 2, )] = x529
-        Lambda[(..., 1, 3, )] = x530
-        Lambda[(..., 1, 4, )] = x531
-        Lambda[(..., 1, 5, )] = x515
-        Lambda[(..., 2, 0, )] = x524
-        Lambda[(..., 2, 1, )] = x529
-        Lambda[(..., 2, 2, )] = x533
-        Lambda[(..., 2, 3, )] = x534
-        Lambda[(..., 2, 4, )] = x535
-        Lambda[(..., 2, 5, )] = x519
-        Lambda[(..., 3, 0, )] = x525
-        Lambda[(..., 3, 1, )] = x530
-        Lambda[(..., 3, 2, )] = x534
-        Lambda[(..., 3, 3, )] = x537
-        Lambda[(..., 3, 4, )] = x538
-        Lambda[(..., 3, 5, )] = x521
-        Lambda[(..., 4, 0, )] = x526
-        Lambda[(..., 4, 1, )] = x531
-        Lambda[(..., 4, 2, )] = x535
-        Lambda[(..., 4, 3, )] = x538
-        Lambda[(..., 4, 4, )] = x540
-        Lambda[(..., 4, 5, )] = x541
-        Lambda[(..., 5, 0, )] = x509
-        Lambda[(..., 5, 1, )] = x515
-        Lambda[(..., 5, 2, )] = x519
-        Lambda[(..., 5, 3, )] = x521
-        Lambda[(..., 5, 4, )] = x541
-        Lambda[(..., 5, 5, )] = x501
+        Lambda[(..., 0, 0, )] = x524
+        Lambda[(..., 0, 1, )] = x525
+        Lambda[(..., 0, 2, )] = x526
+        Lambda[(..., 0, 3, )] = x527
+        Lambda[(..., 0, 4, )] = x528
+        Lambda[(..., 0, 5, )] = x511
+        Lambda[(..., 1, 0, )] = x525
+        Lambda[(..., 1, 1, )] = x530
+        Lambda[(..., 1, 2, )] = x531
+        Lambda[(..., 1, 3, )] = x532
+        Lambda[(..., 1, 4, )] = x533
+        Lambda[(..., 1, 5, )] = x517
+        Lambda[(..., 2, 0, )] = x526
+        Lambda[(..., 2, 1, )] = x531
+        Lambda[(..., 2, 2, )] = x535
+        Lambda[(..., 2, 3, )] = x536
+        Lambda[(..., 2, 4, )] = x537
+        Lambda[(..., 2, 5, )] = x521
+        Lambda[(..., 3, 0, )] = x527
+        Lambda[(..., 3, 1, )] = x532
+        Lambda[(..., 3, 2, )] = x536
+        Lambda[(..., 3, 3, )] = x539
+        Lambda[(..., 3, 4, )] = x540
+        Lambda[(..., 3, 5, )] = x523
+        Lambda[(..., 4, 0, )] = x528
+        Lambda[(..., 4, 1, )] = x533
+        Lambda[(..., 4, 2, )] = x537
+        Lambda[(..., 4, 3, )] = x540
+        Lambda[(..., 4, 4, )] = x542
+        Lambda[(..., 4, 5, )] = x543
+        Lambda[(..., 5, 0, )] = x511
+        Lambda[(..., 5, 1, )] = x517
+        Lambda[(..., 5, 2, )] = x521
+        Lambda[(..., 5, 3, )] = x523
+        Lambda[(..., 5, 4, )] = x543
+        Lambda[(..., 5, 5, )] = x503
         mu = np.zeros(batch + (6,))
-        mu[(..., 0, )] = x441 * x509 + x439 * x525 + x440 * x526 + x436 * x522 + x437 * x523 + x438 * x524
-        mu[(..., 1, )] = x441 * x515 + x439 * x530 + x440 * x531 + x436 * x523 + x437 * x528 + x438 * x529
-        mu[(..., 2, )] = x441 * x519 + x439 * x534 + x440 * x535 + x436 * x524 + x437 * x529 + x438 * x533
-        mu[(..., 3, )] = x441 * x521 + x439 * x537 + x440 * x538 + x436 * x525 + x437 * x530 + x438 * x534
-        mu[(..., 4, )] = x441 * x541 + x439 * x538 + x440 * x540 + x436 * x526 + x437 * x531 + x438 * x535
-        mu[(..., 5, )] = x441 * x501 + x439 * x521 + x440 * x541 + x436 * x509 + x437 * x515 + x438 * x519
+        mu[(..., 0, )] = x443 * x511 + x441 * x527 + x442 * x528 + x438 * x524 + x439 * x525 + x440 * x526
+        mu[(..., 1, )] = x443 * x517 + x441 * x532 + x442 * x533 + x438 * x525 + x439 * x530 + x440 * x531
+        mu[(..., 2, )] = x443 * x521 + x441 * x536 + x442 * x537 + x438 * x526 + x439 * x531 + x440 * x535
+        mu[(..., 3, )] = x443 * x523 + x441 * x539 + x442 * x540 + x438 * x527 + x439 * x532 + x440 * x536
+        mu[(..., 4, )] = x443 * x543 + x441 * x540 + x442 * x542 + x438 * x528 + x439 * x533 + x440 * x537
+        mu[(..., 5, )] = x443 * x503 + x441 * x523 + x442 * x543 + x438 * x511 + x439 * x517 + x440 * x521
         p = np.zeros(batch + (6,))
-        p[(..., 0, )] = x442 * x522 + x443 * x523 + x444 * x524 + x445 * x525 + x446 * x526 + x447 * x509
-        p[(..., 1, )] = x442 * x523 + x443 * x528 + x444 * x529 + x445 * x530 + x446 * x531 + x447 * x515
-        p[(..., 2, )] = x442 * x524 + x443 * x529 + x444 * x533 + x445 * x534 + x446 * x535 + x447 * x519
-        p[(..., 3, )] = x442 * x525 + x443 * x530 + x444 * x534 + x445 * x537 + x446 * x538 + x447 * x521
-        p[(..., 4, )] = x442 * x526 + x443 * x531 + x444 * x535 + x445 * x538 + x446 * x540 + x447 * x541
-        p[(..., 5, )] = x442 * x509 + x443 * x515 + x444 * x519 + x445 * x521 + x446 * x541 + x447 * x501
+        p[(..., 0, )] = x444 * x524 + x445 * x525 + x446 * x526 + x447 * x527 + x448 * x528 + x449 * x511
+        p[(..., 1, )] = x444 * x525 + x445 * x530 + x446 * x531 + x447 * x532 + x448 * x533 + x449 * x517
+        p[(..., 2, )] = x444 * x526 + x445 * x531 + x446 * x535 + x447 * x536 + x448 * x537 + x449 * x521
+        p[(..., 3, )] = x444 * x527 + x445 * x532 + x446 * x536 + x447 * x539 + x448 * x540 + x449 * x523
+        p[(..., 4, )] = x444 * x528 + x445 * x533 + x446 * x537 + x447 * x540 + x448 * x542 + x449 * x543
+        p[(..., 5, )] = x444 * x511 + x445 * x517 + x446 * x521 + x447 * x523 + x448 * x543 + x449 * x503
     # as in the C: NaN or infinite arguments are invalid, non-finite results an overflow
     finite = np.broadcast_to(np.isfinite(q).all(-1) & np.isfinite(qd).all(-1), batch)
     results_finite = np.isfinite(Lambda.reshape(batch + (-1,))).all(-1) & np.isfinite(mu.reshape(batch + (-1,))).all(-1) & np.isfinite(p.reshape(batch + (-1,))).all(-1)
     # the first guard that fails gives the status, as in the C
     status = np.zeros(batch, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 fails its guard, as in the C
-        status = np.where(x500 / x435 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x497 / x433 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x493 / x430 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x487 / x426 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x479 / x421 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x415 / x415 >= TASK_TOL, status, STATUS["E_SINGULAR"])
-        status = np.where(x321 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x318 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x314 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x308 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
-        status = np.where(-x241 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x437 * x502 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x437 * x499 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x437 * x495 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x427 * x489 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x427 * x481 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x427 * x415 >= TASK_TOL, status, STATUS["E_SINGULAR"])
+    status = np.where(x321 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x318 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x314 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x308 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(x300 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
+    status = np.where(-x241 >= PD_TOL, status, STATUS["E_NOT_POSITIVE_DEFINITE"])
     status = np.where(finite, status, STATUS["E_INVALID_ARGUMENT"])
     status = np.where((status == 0) & ~results_finite, STATUS["E_OVERFLOW"], status)
     ok = status == 0
