@@ -20,6 +20,7 @@ from bench import (
     report,
     scaling,
     snapshot,
+    urdf_survey,
 )
 from bench.build import BuildError
 from bench.config import FULL, QUICK, REPO, Settings
@@ -49,6 +50,16 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     )
     parser.add_argument(
         "--no-ik-solve", action="store_true", help="skip ik_solve's solve rates and ikpy"
+    )
+    parser.add_argument(
+        "--no-urdf-survey",
+        action="store_true",
+        help="skip reading every URDF of the example-robot-data package",
+    )
+    parser.add_argument(
+        "--urdf-generate",
+        action="store_true",
+        help="also generate the package's URDFs of up to 9 joints (minutes)",
     )
     return parser.parse_args(argv)
 
@@ -136,6 +147,12 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_ik_solve:
         poses = (1000, 20) if args.quick else (ik_solve.POSES, ik_solve.IKPY_POSES)
         results["ik_solve"] = ik_solve.results(args.generated, REPO, list(selection), *poses)
+    if not args.no_urdf_survey:
+        survey = urdf_survey.results(REPO, args.urdf_generate)
+        if survey is None:
+            results["notes"].append("example-robot-data not installed: no URDF survey")
+        else:
+            results["urdf_survey"] = survey
     results["machine"]["load_end"] = machine()["load_start"]
     results["wall_s"] = time.perf_counter() - start
     text = report.markdown(results)

@@ -219,6 +219,41 @@ def scaling_table(results: Results) -> list[str]:
     ]
 
 
+def urdf_survey_table(results: Results) -> list[str]:
+    """What `dhgen generate FILE` makes of every URDF of example-robot-data."""
+    survey = results.get("urdf_survey")
+    if not survey:
+        return []
+    rows = []
+    for e in survey["entries"]:
+        if e["refused"]:
+            outcome = e["refused"].replace("|", "/")
+        else:
+            kind = "tree" if e["tree"] else "chain"
+            outcome = f"{e['joints']} joints, {kind}, {e['snaps']} snapped, {e['warnings']} warned"
+        if e["failed"]:
+            generation = f"FAILED: {e['failed']}".replace("|", "/")
+        elif e["wall_s"] is not None:
+            generation = f"{number(e['wall_s'], ' s')}, {number(e['peak_rss_mib'], ' MiB')}"
+        else:
+            generation = ""
+        rows.append([e["file"], outcome, generation])
+    limit = survey["generated_up_to_joints"]
+    generated = (
+        f"; each file of at most {limit} joints generated with every function, one at a time"
+        if limit
+        else " (`--urdf-generate` generates the small ones too)"
+    )
+    return [
+        "## example-robot-data's URDFs as shipped (`dhgen generate FILE`, no options)",
+        "",
+        f"What the loader makes of each{generated}.",
+        "",
+        *_table(["file", "model or refusal", "generation"], rows),
+        "",
+    ]
+
+
 # TRAC-IK's published solve rates and mean times (traclabs/trac_ik README.md, "IK success and
 # average speed as of TRAC-IK tag v1.5.1"): robot -> (their chain, solve rate %, mean ms)
 TRAC_IK_PUBLISHED = {
@@ -360,6 +395,7 @@ def markdown(results: Results) -> str:
             lines.append("")
     lines += generation_table(results)
     lines += scaling_table(results)
+    lines += urdf_survey_table(results)
     lines += ik_solve_table(results)
     lines += cortex_m4_table(results)
     lines += [f"- {note}" for note in results.get("notes", [])]

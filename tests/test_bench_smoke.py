@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from bench import report, urdf_survey
 from bench.pinocchio_model import joints
 from tests.conftest import ROBOT_FILES, ROOT, require
 from verify import reference
@@ -48,6 +49,7 @@ def bench_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, dict[str, 
         "--no-cortex-m4",  # tests/test_cortex_m4.py builds and runs it
         "--no-scaling",  # tests/test_bench_smoke.py::test_scaling_chain runs one chain
         "--no-ik-solve",  # test_ik_solve_figures runs it on a few poses
+        "--no-urdf-survey",  # test_urdf_survey_reads_every_file runs it
         "--out",
         str(out),
     ]
@@ -193,3 +195,31 @@ def test_ik_solve_figures() -> None:
         assert scara["ikpy"]["fk_agreement"] < 1e-12
     lines = report.ik_solve_table({"ik_solve": figures})
     assert lines[0].startswith("## ik_solve: 50 reachable poses") and "| scara | 4 |" in lines[4]
+
+
+def test_urdf_survey_reads_every_file() -> None:
+    """Every URDF of example-robot-data is modelled or refused in one line naming the cause
+    (no internal error: iris_simple.urdf, fixed joints only, once stopped in an assert), and
+    the table shows both and the generation figures."""
+    root = urdf_survey.package_root()
+    assert root is not None, "example-robot-data is in the test extra"
+    entries = {e.file: e for e in urdf_survey.survey(root, ROOT, generate=False)}
+    assert len(entries) >= 60
+    assert "at least one revolute" in entries["iris_description/robots/iris_simple.urdf"].refused
+    centauro = entries["centauro_description/urdf/centauro.urdf"].refused
+    assert "'39 moving joints in the tree'" in centauro and "--tip LINK" in centauro
+    pendulum = entries["double_pendulum_description/urdf/double_pendulum.urdf"]
+    assert (pendulum.joints, pendulum.warnings) == (2, 2)  # both revolutes free, warned
+    assert entries["icub_description/robots/icub.urdf"].joints == 32
+    made = urdf_survey.Entry("arm.urdf", 6, False, 3, 0, wall_s=12.5, peak_rss_mib=150.0)
+    table = report.urdf_survey_table(
+        {
+            "urdf_survey": {
+                "generated_up_to_joints": urdf_survey.GENERATE_JOINTS,
+                "entries": [made.__dict__, entries["ur_description/urdf/ur3.urdf"].__dict__],
+            }
+        }
+    )
+    text = "\n".join(table)
+    assert "| arm.urdf | 6 joints, chain, 3 snapped, 0 warned | 12.5 s, 150 MiB |" in text
+    assert "| ur_description/urdf/ur3.urdf | FILE: line 6 <robot>: expected at least" in text
