@@ -132,3 +132,21 @@ def test_c_that_does_not_compile_is_one_clear_error(tmp_path: Path) -> None:
     assert "puma560.c: gcc refused the generated C (double)" in result.stderr
     assert "unused variable" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize("robot", ["ur5", "iiwa14"])
+def test_rank_deficient_configurations_are_singular(robot: str) -> None:
+    """The task-space checks' fallback singularities, found from the reference alone by
+    Newton on J^T u = 0, |u| = 1 (for arms whose candidates hold none): J loses rank at
+    each, to rounding, and the starts are distinct."""
+    import numpy as np
+
+    from verify import reference
+    from verify.robot_data import read_robot
+    from verify.task_space_checks import SINGULAR_SIGMA, rank_deficient
+
+    model = read_robot(ROOT / "robots" / f"{robot}.yaml")
+    q = rank_deficient(model)
+    sigma = np.linalg.svd(reference.jacobian0(model, q), compute_uv=False)[:, -1]
+    assert (sigma < SINGULAR_SIGMA).all(), sigma
+    assert len({tuple(np.round(row, 6)) for row in q}) == len(q)

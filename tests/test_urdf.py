@@ -183,17 +183,27 @@ def test_bad_urdf_names_element_and_line(
 
 
 @pytest.mark.parametrize(
-    "limit", ['<limit effort="35" velocity="20"/>', '<limit lower="0" upper="0" effort="1"/>']
+    "limit",
+    [
+        '<limit effort="35" velocity="20"/>',
+        '<limit lower="0" upper="0" effort="1"/>',
+        '<limit lower="-1e+16" upper="1e+16"/>',  # SDF's "no limit", iris.urdf's rotors
+    ],
 )
 def test_a_revolute_joint_without_a_range_turns_freely(tmp_path: Path, limit: str) -> None:
     """A revolute <limit> without lower and upper, or with both 0 (urdfdom's defaults, as a
-    wheel's or a knee's are written), is a continuous joint, and generate says so."""
+    wheel's or a knee's are written), or beyond +-1e6 rad, is a continuous joint, and generate
+    says so; verify's own reading of the file agrees."""
     path = _urdf(tmp_path, GOOD_JOINT.replace('<limit lower="-1" upper="1"/>', limit))
     robot = load_urdf(path)
     assert robot.links[0].continuous and robot.urdf is not None
     (note,) = robot.urdf.notes
     assert note.startswith('line 5 <joint name="j1">') and "modelled as continuous" in note
+    direct = read_urdf(path, robot.urdf.tip, {}, {})
+    assert (direct.lower[0], direct.upper[0]) == (-np.pi, np.pi)
     assert load_urdf(_urdf(tmp_path, GOOD_JOINT)).urdf.notes == ()  # type: ignore[union-attr]
+    bounded = read_urdf(_urdf(tmp_path, GOOD_JOINT), "b", {}, {})
+    assert (bounded.lower[0], bounded.upper[0]) == (-1.0, 1.0)
 
 
 def test_a_tree_of_more_joints_than_a_model_takes_names_the_count(tmp_path: Path) -> None:

@@ -58,9 +58,20 @@ def _zero_outputs(result: Result, signature: Signature) -> np.ndarray:
     return zero
 
 
+def _finite_outputs(result: Result, signature: Signature) -> np.ndarray:
+    """Per sample, whether every output of the call is finite."""
+    finite = np.ones(len(result.status), dtype=bool)
+    for out in signature["outputs"]:
+        if out.get("dtype") != "int":
+            values = result.outputs[out["name"]].reshape(len(finite), -1)
+            finite &= np.isfinite(values).all(axis=1)
+    return finite
+
+
 def check_arguments(backend: Backend, manifest: dict[str, Signature]) -> list[Row]:
     """Each argument entry set to NaN, +inf and -inf in turn: E_INVALID_ARGUMENT, zero
-    outputs; forward dynamics at joint rates that overflow: E_OVERFLOW, zero outputs."""
+    outputs; forward dynamics at joint rates that overflow: E_OVERFLOW, zero outputs (or OK
+    and finite ones where no velocity term grows with them)."""
     if backend.name == "CasADi":
         return []
     rows = []
@@ -102,12 +113,16 @@ def check_arguments(backend: Backend, manifest: dict[str, Signature]) -> list[Ro
             inputs = {key: value[fine] for key, value in inputs.items()}
             inputs["qd"][:] = HUGE_RATE[backend.precision] * np.sign(inputs["qd"])
             result = backend.call(name, signature, inputs)
-            missed = (status_of(result) != E_OVERFLOW) | ~_zero_outputs(result, signature)
+            overflowed = (status_of(result) == E_OVERFLOW) & _zero_outputs(result, signature)
+            # an arm without velocity terms (rotors on a fixed base) has nothing to overflow:
+            # OK and finite outputs are right there, and OK with inf or NaN never is
+            finite = (status_of(result) == 0) & _finite_outputs(result, signature)
+            missed = ~(overflowed | finite)
             rows.append(
                 Row(
                     name,
                     backend.name,
-                    f"qd = {HUGE_RATE[backend.precision]:.0e}: E_OVERFLOW, zero",
+                    f"qd = {HUGE_RATE[backend.precision]:.0e}: E_OVERFLOW, zero (or OK, finite)",
                     float(missed.sum() + (int(fine.sum()) < OVERFLOW_STATES // 2)),
                     0.0,
                     f"{int(fine.sum())} of {OVERFLOW_STATES} states",

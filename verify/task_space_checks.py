@@ -151,10 +151,16 @@ def _singular_row(
     function: str,
     candidates: np.ndarray,
 ) -> Row:
-    """E_SINGULAR and zero Lambda at the candidates where the reference J loses rank."""
-    q = candidates[
-        np.linalg.svd(ref.jacobian0(robot, candidates), compute_uv=False)[:, -1] < SINGULAR_SIGMA
-    ]
+    """E_SINGULAR and zero Lambda at the candidates where the reference J loses rank, or,
+    where none does (a redundant arm whose zero pose is not stretched), at rank-deficient
+    configurations found from the reference alone."""
+
+    def singular(q: np.ndarray) -> np.ndarray:
+        return q[np.linalg.svd(ref.jacobian0(robot, q), compute_uv=False)[:, -1] < SINGULAR_SIGMA]
+
+    q = singular(candidates)
+    if not len(q):
+        q = singular(rank_deficient(robot))
     if not len(q):
         return Row(function, backend.name, "E_SINGULAR at singularities", 1.0, 0.0, "none found")
     inputs = {"q": q} if function == "task_space_inertia" else {"q": q, "qd": np.zeros_like(q)}
@@ -170,3 +176,33 @@ def _singular_row(
         0.0,
         f"{len(q)} singular configurations",
     )
+
+
+def rank_deficient(robot: NumericRobot, starts: int = 4, seed: int = 17) -> np.ndarray:
+    """Configurations where the reference J (6 x n, n >= 6) loses rank, by Newton's method on
+    J(q)^T u = 0, |u| = 1 from random q within the limits and u the left singular vector of
+    J's smallest singular value: n + 1 equations in n + 6 unknowns, minimum-norm steps
+    (lstsq), d(J^T u)/dq by central differences of the reference J. Those that converge."""
+    rng = np.random.default_rng(seed)
+    n, step = robot.n, 1e-6
+    found = []
+    for _ in range(starts):
+        q = robot.lower + (robot.upper - robot.lower) * rng.random(n)
+        u = np.linalg.svd(ref.jacobian0(robot, q[None])[0])[0][:, -1]
+        for _ in range(30):
+            J = ref.jacobian0(robot, q[None])[0]
+            residual = np.concatenate([J.T @ u, [u @ u - 1.0]])
+            if np.abs(residual).max() < 1e-14:
+                break
+            shifted = q + step * np.eye(n)
+            dJ = (ref.jacobian0(robot, shifted) - ref.jacobian0(robot, q - step * np.eye(n))) / (
+                2 * step
+            )
+            jacobian = np.zeros((n + 1, n + 6))
+            jacobian[:n, :n] = np.einsum("kij,i->jk", dJ, u)  # d(J^T u)_j / dq_k
+            jacobian[:n, n:] = J.T
+            jacobian[n, n:] = 2 * u
+            delta = np.linalg.lstsq(jacobian, residual, rcond=None)[0]
+            q, u = q - delta[:n], u - delta[n:]
+        found.append(q)
+    return np.array(found)

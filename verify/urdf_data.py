@@ -38,6 +38,22 @@ def _axis(joint: ET.Element, snap: Rounding) -> np.ndarray:
     return axis / np.linalg.norm(axis)
 
 
+# a revolute's limits beyond +-1e6 rad both ways mean none (SDF writes +-1e16)
+FREE_TURNS = 1e6
+
+
+def _turns_freely(joint: ET.Element) -> bool:
+    """A continuous joint, or a revolute whose <limit> gives no range: lower and upper absent
+    or both 0 (urdfdom's defaults) or both beyond FREE_TURNS."""
+    if joint.get("type") == "continuous":
+        return True
+    limit = joint.find("limit")
+    if joint.get("type") != "revolute" or limit is None:
+        return False
+    lower, upper = float(limit.get("lower", "0")), float(limit.get("upper", "0"))
+    return (lower == upper == 0) or (lower <= -FREE_TURNS and upper >= FREE_TURNS)
+
+
 def _body(link: ET.Element, T: np.ndarray, snap: Rounding) -> tuple[float, np.ndarray, np.ndarray]:
     """Mass, first moment m c and inertia about the frame origin, in the frame where the
     link's frame is T."""
@@ -161,7 +177,7 @@ def read_urdf(
         axis = _axis(joint, snap)
         limit = joint.find("limit")
         dynamics = joint.find("dynamics")
-        continuous = joint.get("type") == "continuous"
+        continuous = _turns_freely(joint)
         origins.append(placement)
         axes.append(axis)
         kinds.append(joint.get("type") == "prismatic")

@@ -44,6 +44,9 @@ DIGITS = 50
 SNAP_RESULT = mpmath.mpf("1e-25")  # relative: a result this close to a short decimal is it
 PARALLEL = mpmath.mpf("1e-20")  # |z_k x z_k+1| below this: parallel axes
 MOVING = {"revolute", "continuous", "prismatic"}
+# revolute limits beyond this (rad, both ways) are "none" (SDF writes +-1e16): a joint that
+# turns freely, not one sampled over 1e16 rad, where sin and cos have no digits left
+FREE_TURNS = 1e6
 DEFAULT_GRAVITY = ("0", "0", "-9.81")
 
 Matrix = Any  # mpmath.matrix (untyped)
@@ -260,9 +263,9 @@ class _Reader:
     def bounds(self, element: Element, required: bool = True) -> tuple[Any, Any] | None:
         """A moving joint's (lower, upper), or None when it turns freely: continuous, or a
         revolute whose <limit> gives no range, lower and upper absent or both 0 (urdfdom's
-        defaults, written for wheels and unlimited joints; Pinocchio reads them as [0, 0]).
-        Limits that are not given fail when `required` (a joint of the model), else are None
-        (a joint frozen off it)."""
+        defaults, written for wheels and unlimited joints; Pinocchio reads them as [0, 0]),
+        or both beyond FREE_TURNS rad (SDF's +-1e16 for none). Limits that are not given fail
+        when `required` (a joint of the model), else are None (a joint frozen off it)."""
         kind, limit = element.attrs["type"], element.first("limit")
         if kind == "continuous":
             return None
@@ -270,7 +273,9 @@ class _Reader:
         if limit is not None:
             lower = self.number(limit, "lower", "0")
             upper = self.number(limit, "upper", "0")
-            if kind == "revolute" and lower == 0 and upper == 0:
+            if kind == "revolute" and (
+                (lower == 0 and upper == 0) or (lower <= -FREE_TURNS and upper >= FREE_TURNS)
+            ):
                 return None
             if given:
                 return lower, upper
@@ -298,8 +303,9 @@ class _Reader:
             if kind == "revolute":
                 kind = "continuous"
                 self.notes.append(
-                    f"{element.where}: its <limit> gives no range (lower and upper absent or "
-                    "both 0); modelled as continuous, a joint that turns freely"
+                    f"{element.where}: its <limit> gives no range (lower and upper absent, "
+                    f"both 0 or beyond +-{FREE_TURNS:g} rad); modelled as continuous, a joint "
+                    "that turns freely"
                 )
             limits = ("-pi", "pi")
         else:
