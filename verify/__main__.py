@@ -165,11 +165,17 @@ def snap_change(
     record = (entry.get("snapped") or {}).get("largest_change")
     if not record:
         return []
-    change = np.maximum.reduce(
+
+    def change_of(a: np.ndarray, b: np.ndarray) -> float:
+        """max |a - b| over max(1, max |b|), both over all samples (the manifest's measure:
+        relative to each sample's own G, an upright arm's would make it noise)."""
+        return float(np.abs(a - b).max() / max(1.0, float(np.abs(b).max())))
+
+    change = np.array(
         [
-            checks.relative_error(ref.fk(snapped, q), ref.fk(written, q)),
-            checks.relative_error(rd.mass_matrix(snapped, q), rd.mass_matrix(written, q)),
-            checks.relative_error(rd.gravity_torque(snapped, q), rd.gravity_torque(written, q)),
+            float(checks.relative_error(ref.fk(snapped, q), ref.fk(written, q)).max()),
+            change_of(rd.mass_matrix(snapped, q), rd.mass_matrix(written, q)),
+            change_of(rd.gravity_torque(snapped, q), rd.gravity_torque(written, q)),
         ]
     )
     tolerance = SNAP_MARGIN * max(record.values()) + checks.TOL_DOUBLE

@@ -165,8 +165,12 @@ def against_reference(
             error = relative_error(K[:, None], half[:, None])
             rows.append(worst_row("kinetic_energy", backend, "K = 1/2 qd^T A qd", error, tol))
     if have("potential_energy"):
-        U = call("potential_energy", q=q)["U"]
-        error = relative_error(U, rd.potential_energy(robot, q)[:, None])
+        U = call("potential_energy", q=q)["U"][:, 0]
+        U_ref = rd.potential_energy(robot, q)
+        # U sums terms m g z of either sign: its rounding is that of the terms, as large as
+        # U gets anywhere, not of the sum at each sample (near 0 where they cancel: a UR10
+        # in float, 1.6e-5 of the sample's own U)
+        error = np.abs(U - U_ref) / max(1.0, float(np.abs(U_ref).max()))
         rows.append(worst_row("potential_energy", backend, "U vs reference", error, tol))
     if have("forward_dynamics"):
         forward = call("forward_dynamics", q=q, qd=qd, tau=tau_ref)

@@ -47,7 +47,7 @@ class Snap:
 class SnapReport:
     """The snaps of one robot and the largest change they make together, against the model
     with the numbers as written: fk's position (m) and rotation (rad); A and G relative to
-    the larger of 1 and their largest entry (as the harness compares)."""
+    the larger of 1 and their largest entry over the samples (as the harness compares)."""
 
     snaps: tuple[Snap, ...]
     fk_position: float
@@ -135,10 +135,10 @@ def report(snapped: Robot, written: Robot | None, snaps: Sequence[Snap]) -> Snap
 
 
 def _relative_change(a: np.ndarray, b: np.ndarray) -> float:
-    """max |a - b| over max(1, max |b|), per sample, the largest."""
-    N = len(b)
-    scale = np.maximum(1.0, np.abs(b.reshape(N, -1)).max(axis=1))
-    return float((np.abs(a - b).reshape(N, -1).max(axis=1) / scale).max())
+    """max |a - b| over max(1, max |b|), both over every sample: relative to the largest
+    entry anywhere, not each sample's own (which is near 0 where G is, an arm held upright,
+    so that a sample's share of the change there is as noisy as its distance from it)."""
+    return float(np.abs(a - b).max() / max(1.0, float(np.abs(b).max())))
 
 
 def _rotations(axis: int, angles: np.ndarray) -> np.ndarray:
