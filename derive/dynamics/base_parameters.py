@@ -223,9 +223,11 @@ def _failing(
     Kf = [[mpmath.mpf(sp.N(k, DIGITS)) for k in row] for row in K]
     scales = [max(1, max(abs(value) for value in row)) for row in W]
     for d, j in enumerate(dependent):
-        weights = [(c, Kf[b][d]) for b, c in enumerate(columns)]
+        # K is sparse: a dependent column combines a few base columns
+        used = [(c, Kf[b][d]) for b, c in enumerate(columns) if Kf[b][d] != 0]
+        weights = [k for _, k in used]
         for row, scale in zip(W, scales, strict=True):
-            combined = sum(row[c] * k for c, k in weights)
+            combined = mpmath.fdot([row[c] for c, _ in used], weights)
             if abs(row[j] - combined) > SNAP * scale * 1e5:
                 return j
     return None
