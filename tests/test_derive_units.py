@@ -401,3 +401,30 @@ def test_trigonometric_zero_test_is_exact() -> None:
     ]
     for expr in nonzeros:
         assert not identically_zero(expr), expr
+
+
+def test_armstrong_b_of_a_tree_skips_pairs_on_two_branches() -> None:
+    """tests/data/robots/tree5.yaml: B from unit-velocity Newton-Euler passes (substituted)
+    equals B from derivatives of h at random states, and its columns of joints on two
+    branches (no body moves with both) are exactly zero without a pass of their own."""
+    from derive.model.robot import load_robot
+
+    robot = load_robot("tests/data/robots/tree5.yaml")
+    n = robot.n
+    q, qd = sp.symbols(f"q0:{n}"), sp.symbols(f"qd0:{n}")
+    frames = dyn.joint_frames(robot, q, dyn.nominal_parameters(robot))
+    name = Namer("_t")
+    substituted = dyn.armstrong_b_substituted(frames, name)
+    plain = dyn.armstrong_b(frames, qd)
+    pairs = [(j, k) for j in range(n) for k in range(j + 1, n)]
+    apart = [c for c, (j, k) in enumerate(pairs) if not dyn._ancestor(frames, j, k)]
+    assert apart, "tree5 has joints on two branches"
+    assert all(substituted[i, c] == 0 for i in range(n) for c in apart)
+    rng = np.random.default_rng(3)
+    for _ in range(2):
+        state = dict(zip(q, rng.uniform(-2, 2, n).tolist(), strict=True))
+        for symbol, value in name.definitions:
+            state[symbol] = value.xreplace(state)
+        values = np.array(substituted.xreplace(state).evalf(), dtype=float)
+        expected = np.array(plain.xreplace(state).evalf(), dtype=float)
+        np.testing.assert_allclose(values, expected, rtol=0, atol=1e-12)

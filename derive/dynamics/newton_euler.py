@@ -602,17 +602,32 @@ def armstrong_c(frames: Sequence[JointFrame], name: Namer | None = None) -> Matr
 
 def armstrong_b_substituted(frames: Sequence[JointFrame], name: Namer) -> Matrix:
     """B of armstrong_b from unit velocities, substituted on the fly: h quadratic gives
-    b_i,jk = 2 Gamma_i,jk = h_i(e_j + e_k) - h_i(e_j) - h_i(e_k)."""
+    b_i,jk = 2 Gamma_i,jk = h_i(e_j + e_k) - h_i(e_j) - h_i(e_k). In a tree, a column of
+    joints on two branches is zero: no body moves with both, so no term of h has both rates
+    (and the difference, of named steps, would not cancel symbolically)."""
     n = len(frames)
     zero = [sp.Integer(0)] * n
     single = [newton_euler(frames, _unit(n, j), zero, None, name=name) for j in range(n)]
     pairs = [(j, k) for j in range(n) for k in range(j + 1, n)]
     B = sp.zeros(n, len(pairs))
     for col, (j, k) in enumerate(pairs):
+        if not _ancestor(frames, j, k):
+            continue
         both = newton_euler(frames, _unit(n, j, k), zero, None, name=name)
         for i in range(n):
             B[i, col] = both[i] - single[j][i] - single[k][i]
     return B
+
+
+def _ancestor(frames: Sequence[JointFrame], j: int, k: int) -> bool:
+    """Whether frame j is on the path from the base to frame k (every frame of a chain is
+    on the path to those after it)."""
+    parent = frames[k].parent
+    while parent >= 0:
+        if parent == j:
+            return True
+        parent = frames[parent].parent
+    return False
 
 
 def christoffel_matrix_substituted(
