@@ -182,7 +182,8 @@ def rank_deficient(robot: NumericRobot, starts: int = 4, seed: int = 17) -> np.n
     """Configurations where the reference J (6 x n, n >= 6) loses rank, by Newton's method on
     J(q)^T u = 0, |u| = 1 from random q within the limits and u the left singular vector of
     J's smallest singular value: n + 1 equations in n + 6 unknowns, minimum-norm steps
-    (lstsq), d(J^T u)/dq by central differences of the reference J. Those that converge."""
+    (lstsq), d(J^T u)/dq by central differences of the reference J. The last iterate of each
+    start: the caller keeps those where J has lost rank."""
     rng = np.random.default_rng(seed)
     n, step = robot.n, 1e-6
     found = []
