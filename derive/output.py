@@ -72,6 +72,8 @@ def manifest_entry(
         }
         if robot.urdf.tree:  # every moving joint, not the chain to the tip
             record["urdf"]["tree"] = True
+        if robot.urdf.notes:  # how the file was read where it is not literal (warned)
+            record["urdf"]["notes"] = list(robot.urdf.notes)
     return record
 
 

@@ -5,6 +5,7 @@ element and its line."""
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -204,6 +205,26 @@ def test_a_revolute_joint_without_a_range_turns_freely(tmp_path: Path, limit: st
     assert load_urdf(_urdf(tmp_path, GOOD_JOINT)).urdf.notes == ()  # type: ignore[union-attr]
     bounded = read_urdf(_urdf(tmp_path, GOOD_JOINT), "b", {}, {})
     assert (bounded.lower[0], bounded.upper[0]) == (-1.0, 1.0)
+
+
+def test_generate_warns_and_records_a_free_revolute(tmp_path: Path) -> None:
+    """`dhgen generate` warns naming the joint taken as continuous, and the manifest keeps
+    the same line under "urdf"."""
+    path = _urdf(tmp_path, GOOD_JOINT.replace('lower="-1" upper="1"', 'lower="0" upper="0"'))
+    out = tmp_path / "out"
+    done = subprocess.run(
+        [sys.executable, "-m", "derive", str(path), "--out", str(out), "--only", "fk"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    warning = f'{path} line 5 <joint name="j1">: its <limit> gives no range'
+    assert warning in done.stderr
+    entry = json.loads((out / "manifest.json").read_text())["bad"]
+    (note,) = entry["urdf"]["notes"]
+    assert note.startswith('line 5 <joint name="j1">: its <limit> gives no range')
 
 
 def test_a_tree_of_more_joints_than_a_model_takes_names_the_count(tmp_path: Path) -> None:
