@@ -111,7 +111,7 @@ def _agree(
     dh = read_robot(dh_file)
     named = dict(robot.urdf.frames)
     # the file's numbers taken as exact values by verify's own reading of the rule
-    rule = Rounding(snapping.ANGLE, snapping.LENGTH, snapping.INERTIA_PRODUCT)
+    rule = Rounding(snapping.ANGLE, snapping.LENGTH, snapping.INERTIA_PRODUCT, snapping.GYRATION)
     direct = read_urdf(
         path, robot.urdf.tip, dict(robot.urdf.frozen), named, rule, tree=robot.urdf.tree
     )
@@ -459,3 +459,16 @@ def test_the_tree_passes_the_harness(gripper_arm: Path, tmp_path: Path) -> None:
     )
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr
     assert "FAIL" not in result.stdout and "link_transforms" in result.stdout
+
+
+def test_verify_takes_a_point_mass_as_the_generator_does() -> None:
+    """verify's own snapping rule (written apart from derive/model/snapping.py): iCub's point
+    mass, every entry below m (1 um)^2, is 0 with the manifest's tolerances and kept as
+    written without them; a real moment of 1e-4 beside it stays."""
+    rule = Rounding(snapping.ANGLE, snapping.LENGTH, snapping.INERTIA_PRODUCT, snapping.GYRATION)
+    point = [-5.42101e-20, 4.07592e-18, 0.0, 0.0, 0.0, -2.71051e-20]
+    assert rule.inertia_of(point, 0.526) == [0.0] * 6
+    assert Rounding().inertia_of(point, 0.526) == point
+    assert (
+        rule.inertia_of([1e-4, 1e-4, 2e-5, 1e-13, 0.0, 0.0], 0.5) == [1e-4, 1e-4, 2e-5] + [0.0] * 3
+    )
