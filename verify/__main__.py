@@ -102,6 +102,13 @@ def run(
         else {}
     )
     rows = snap_change(as_written, robot, entry, q)
+    task_singular = (
+        task_space_checks.singular_configurations(
+            robot, np.vstack([stretched, *singular_q.values()])
+        )
+        if any(f in manifest for f in task_space_checks.FUNCTIONS)
+        else np.zeros((0, robot.n))
+    )
     for backend in backends:
         rows += checks.against_reference(robot, backend, manifest, q, labels)
         rows += checks.singular_status(backend, manifest, singular)
@@ -132,7 +139,7 @@ def run(
         rows += derivative_checks.check_rates(robot, backend, manifest, fd_states)
         rows += step_checks.check_steps(robot, backend, manifest, fd_states)
         rows += task_space_checks.check_task_space(
-            robot, backend, manifest, fd_states, np.vstack([stretched, *singular_q.values()])
+            robot, backend, manifest, fd_states, task_singular
         )
         rows += dynamics_checks.against_reference(robot, backend, manifest, states)
         if backend.name.startswith("C "):

@@ -7,6 +7,8 @@ backends are held to it."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from verify.backends import Backend, Result, Signature
@@ -48,24 +50,21 @@ def _valid_inputs(
     return inputs
 
 
+def _every_entry(
+    result: Result, signature: Signature, test: Callable[[np.ndarray], np.ndarray]
+) -> np.ndarray:
+    """Per sample: `test` holds for every real output entry."""
+    holds = np.ones(len(result.status), dtype=bool)
+    for out in signature["outputs"]:
+        if out.get("dtype") != "int":
+            values = result.outputs[out["name"]].reshape(len(holds), -1)
+            holds &= test(values).all(axis=1)
+    return holds
+
+
 def _zero_outputs(result: Result, signature: Signature) -> np.ndarray:
     """Per sample: every real output entry is exactly zero."""
-    zero = np.ones(len(result.status), dtype=bool)
-    for out in signature["outputs"]:
-        if out.get("dtype") != "int":
-            values = result.outputs[out["name"]].reshape(len(zero), -1)
-            zero &= (values == 0).all(axis=1)
-    return zero
-
-
-def _finite_outputs(result: Result, signature: Signature) -> np.ndarray:
-    """Per sample, whether every output of the call is finite."""
-    finite = np.ones(len(result.status), dtype=bool)
-    for out in signature["outputs"]:
-        if out.get("dtype") != "int":
-            values = result.outputs[out["name"]].reshape(len(finite), -1)
-            finite &= np.isfinite(values).all(axis=1)
-    return finite
+    return _every_entry(result, signature, lambda values: values == 0)
 
 
 def check_arguments(backend: Backend, manifest: dict[str, Signature]) -> list[Row]:
@@ -116,7 +115,7 @@ def check_arguments(backend: Backend, manifest: dict[str, Signature]) -> list[Ro
             overflowed = (status_of(result) == E_OVERFLOW) & _zero_outputs(result, signature)
             # an arm without velocity terms (rotors on a fixed base) has nothing to overflow:
             # OK and finite outputs are right there, and OK with inf or NaN never is
-            finite = (status_of(result) == 0) & _finite_outputs(result, signature)
+            finite = (status_of(result) == 0) & _every_entry(result, signature, np.isfinite)
             missed = ~(overflowed | finite)
             rows.append(
                 Row(

@@ -48,9 +48,10 @@ def check_task_space(
     backend: Backend,
     manifest: dict[str, Signature],
     states: dict[str, np.ndarray],
-    singular_candidates: np.ndarray,
+    singular_q: np.ndarray,
 ) -> list[Row]:
-    """Both functions where present, on (q, qd) states, and their status at singularities."""
+    """Both functions where present, on (q, qd) states, and their status at the singular
+    configurations `singular_q` (singular_configurations)."""
     present = [f for f in FUNCTIONS if f in manifest]
     if not present:
         return []
@@ -86,7 +87,7 @@ def check_task_space(
             )
         )
         rows.append(_status_row(function, backend, result.status, pivots, backend.precision))
-        rows.append(_singular_row(robot, backend, manifest, function, singular_candidates))
+        rows.append(_singular_row(backend, manifest, function, singular_q))
     if "task_space_dynamics" in manifest:
         rows.append(_equation_row(robot, backend, manifest, q, qd, J, A, condition, tol_fd))
     return rows
@@ -144,23 +145,22 @@ def _status_row(
     )
 
 
-def _singular_row(
-    robot: NumericRobot,
-    backend: Backend,
-    manifest: dict[str, Signature],
-    function: str,
-    candidates: np.ndarray,
-) -> Row:
-    """E_SINGULAR and zero Lambda at the candidates where the reference J loses rank, or,
-    where none does (a redundant arm whose zero pose is not stretched), at rank-deficient
-    configurations found from the reference alone."""
+def singular_configurations(robot: NumericRobot, candidates: np.ndarray) -> np.ndarray:
+    """The candidates where the reference J loses rank, or, where none does (a redundant arm
+    whose zero pose is not stretched), rank-deficient configurations found from the
+    reference alone; chosen once per robot, for every backend."""
 
     def singular(q: np.ndarray) -> np.ndarray:
         return q[np.linalg.svd(ref.jacobian0(robot, q), compute_uv=False)[:, -1] < SINGULAR_SIGMA]
 
     q = singular(candidates)
-    if not len(q):
-        q = singular(rank_deficient(robot))
+    return q if len(q) else singular(rank_deficient(robot))
+
+
+def _singular_row(
+    backend: Backend, manifest: dict[str, Signature], function: str, q: np.ndarray
+) -> Row:
+    """E_SINGULAR and zero Lambda at the singular configurations q."""
     if not len(q):
         return Row(function, backend.name, "E_SINGULAR at singularities", 1.0, 0.0, "none found")
     inputs = {"q": q} if function == "task_space_inertia" else {"q": q, "qd": np.zeros_like(q)}
